@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.25)
+project(rotsync VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Virtual test bench for the dynamic synchronisation error of rotary and linear axes")
+
+option(ROTSYNC_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(ROTSYNC_BUILD_CLI "Build the rotsync command-line tool" ON)
+option(ROTSYNC_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(ROTSYNC_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
+option(ROTSYNC_BUILD_PYTHON "Build the Python module" OFF)
+option(ROTSYNC_WERROR "Treat warnings as errors" OFF)
+set(ROTSYNC_SANITIZE "" CACHE STRING "Sanitizers, e.g. address;undefined")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_library(rotsync_warnings INTERFACE)
+target_compile_options(rotsync_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${ROTSYNC_WERROR}>:-Werror>)
+
+if(ROTSYNC_SANITIZE)
+  string(REPLACE ";" "," _san "${ROTSYNC_SANITIZE}")
+  add_compile_options(-fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${_san})
+endif()
+
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/rotsync/version.hpp @ONLY)
+
+# One module = one folder in include/rotsync/, src/, tests/unit/.
+file(GLOB_RECURSE ROTSYNC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(rotsync ${ROTSYNC_SOURCES})
+add_library(rotsync::rotsync ALIAS rotsync)
+target_compile_features(rotsync PUBLIC cxx_std_20)
+target_include_directories(rotsync PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(rotsync PUBLIC Eigen3::Eigen fmt::fmt PRIVATE nlohmann_json::nlohmann_json rotsync_warnings)
+set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(ROTSYNC_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  file(GLOB_RECURSE ROTSYNC_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)
+  add_executable(rotsync_cli ${ROTSYNC_CLI_SOURCES})
+  set_target_properties(rotsync_cli PROPERTIES OUTPUT_NAME rotsync)
+  target_include_directories(rotsync_cli PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+  target_link_libraries(rotsync_cli PRIVATE rotsync CLI11::CLI11 nlohmann_json::nlohmann_json rotsync_warnings)
+endif()
+
+if(ROTSYNC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(ROTSYNC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+if(ROTSYNC_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS rotsync rotsync_warnings EXPORT rotsync-targets)
+if(ROTSYNC_BUILD_CLI)
+  install(TARGETS rotsync_cli)
+endif()
+install(DIRECTORY include/rotsync ${PROJECT_BINARY_DIR}/include/rotsync
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rotsync-targets NAMESPACE rotsync:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rotsync)
+configure_package_config_file(cmake/rotsync-config.cmake.in
+  ${PROJECT_BINARY_DIR}/rotsync-config.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rotsync)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/rotsync-config-version.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/rotsync-config.cmake ${PROJECT_BINARY_DIR}/rotsync-config-version.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rotsync)

@@ -1,0 +1,9 @@
+#pragma once
+// Each command adds its subcommand to the app and sets `action` when chosen.
+#include "options.hpp"
+
+namespace rotsync::cli {
+
+void add_reversal_command(CLI::App& app, Action& action);
+
+}  // namespace rotsync::cli

@@ -1,0 +1,150 @@
+// rotsync reversal: the paper's reversal test (§2, §4) at several feeds and schemes.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "commands/commands.hpp"
+#include "rotsync/analysis/reversal.hpp"
+#include "rotsync/report/reversal_report.hpp"
+#include "rotsync/report/series.hpp"
+
+namespace rotsync::cli {
+namespace {
+
+struct ReversalOptions {
+  std::string feed = "3060,7120,9180";
+  std::string x0 = "121.286";
+  std::string y_start;  // default: -length/2
+  std::string length = "183.6";
+  std::string peak = "45";
+  std::string axis = "C";
+  std::string blocks = "1";
+  std::string scheme = "both";
+  std::string out = "out";
+  SmoothingOptions smoothing;
+  MachineOptions machine;
+};
+
+Result<int> parse_blocks(const std::string& text) {
+  auto v = parse_number("--blocks", text, "an integer in [1, 1e7]");
+  if (!v) return Unexpected{v.error()};
+  if (*v != std::floor(*v) || *v < 1 || *v > 1e7) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--blocks must be an integer in [1, 1e7] (got {})", text));
+  }
+  return static_cast<int>(*v);
+}
+
+int run(const ReversalOptions& o) {
+  // 1. Parse and validate everything before writing anything.
+  auto feeds = parse_number_list("--feed", o.feed, "feeds in (0, 1e6] mm/min, comma-separated");
+  if (!feeds) return report_error(feeds.error());
+  auto x0 = parse_number("--x0", o.x0, "a distance in [-1e4, 1e4] mm");
+  if (!x0) return report_error(x0.error());
+  auto length = parse_number("--length", o.length, "a length in (0, 1e5] mm");
+  if (!length) return report_error(length.error());
+  auto peak = parse_number("--peak", o.peak, "a non-zero angle in [-180, 180] deg");
+  if (!peak) return report_error(peak.error());
+  double y_start = -0.5 * *length;
+  if (!o.y_start.empty()) {
+    auto y = parse_number("--y-start", o.y_start, "a position in [-1e5, 1e5] mm");
+    if (!y) return report_error(y.error());
+    y_start = *y;
+  }
+  if (o.axis.size() != 1 || std::string("ABC").find(o.axis[0]) == std::string::npos) {
+    return report_error(
+        Error{ErrorCode::InvalidArgument, fmt::format("--axis must be C, A or B (got '{}')", o.axis)});
+  }
+  auto blocks = parse_blocks(o.blocks);
+  if (!blocks) return report_error(blocks.error());
+  auto schemes = parse_schemes(o.scheme);
+  if (!schemes) return report_error(schemes.error());
+  auto filter = o.smoothing.filter();
+  if (!filter) return report_error(filter.error());
+  auto machine_r = o.machine.resolve();
+  if (!machine_r) return report_error(machine_r.error());
+  const kinematics::Machine& machine = *machine_r;
+
+  std::vector<testpiece::ReversalConfig> tests;
+  for (double f : *feeds) {
+    testpiece::ReversalConfig t;
+    t.axis = o.axis[0];
+    t.feed_mm_min = f;
+    t.offset_mm = *x0;
+    t.y_start_mm = y_start;
+    t.length_mm = *length;
+    t.peak_deg = *peak;
+    t.blocks_per_half = *blocks;
+    if (auto v = testpiece::validate(t, machine); !v) return report_error(v.error());
+    tests.push_back(t);
+  }
+  const std::filesystem::path dir(o.out);
+  if (auto w = report::ensure_writable_dir(dir, "--out"); !w) return report_error(w.error());
+
+  // 2. Run; outputs stay temporary until every run succeeded.
+  std::vector<report::ReversalRun> runs;
+  std::vector<report::SeriesWriter> series;
+  for (const auto& t : tests) {
+    for (smoothing::Scheme sch : *schemes) {
+      report::ReversalRun run;
+      run.test = t;
+      run.scheme = sch;
+      run.filter = *filter;
+      run.machine = machine.name;
+      run.series_file = fmt::format("reversal_{}_F{:g}_{}.csv", t.axis, t.feed_mm_min, to_string(sch));
+      auto w = report::SeriesWriter::open(dir / run.series_file, machine);
+      if (!w) return report_error(w.error());
+      SimConfig sim;
+      sim.scheme = sch;
+      sim.filter = *filter;
+      auto summary = analysis::run_reversal(t, machine, sim, [&](const Sample& s) { w->add(s); });
+      if (!summary) return report_error(summary.error());
+      run.summary = *summary;
+      runs.push_back(run);
+      series.push_back(std::move(*w));
+    }
+  }
+  for (auto& w : series) {
+    if (auto c = w.commit(); !c) return report_error(c.error());
+  }
+  if (auto c = report::write_file_atomic(dir / "summary.json", report::reversal_summary_json(runs)); !c) {
+    return report_error(c.error());
+  }
+  std::fputs(report::reversal_table(runs).c_str(), stdout);
+  std::printf("contour error along %s of the WCS (Eq. 16), mm; 'pred' = closed form "
+              "(docs/math/reversal-closed-form.md)\nwrote %s and %zu time series to %s\n",
+              o.axis == "C" ? "X" : "Z", (dir / "summary.json").c_str(), series.size(),
+              dir.c_str());
+  return k_exit_ok;
+}
+
+}  // namespace
+
+void add_reversal_command(CLI::App& app, Action& action) {
+  auto opts = std::make_shared<ReversalOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "reversal", "Simulate the reversal test (paper §2, §4) under MCS and/or WCS smoothing");
+  sub->add_option("--feed", opts->feed, "Tool-tip feeds in the WCS, mm/min, comma-separated")
+      ->capture_default_str();
+  sub->add_option("--x0", opts->x0, "Offset X0 of the line from the rotary axis, mm")
+      ->capture_default_str();
+  sub->add_option("--y-start", opts->y_start,
+                  "Start of the line along the feed direction, mm (default: -length/2)");
+  sub->add_option("--length", opts->length, "Length of the line, mm (the paper's text: 160)")
+      ->capture_default_str();
+  sub->add_option("--peak", opts->peak, "Rotary angle at the reversal, deg")->capture_default_str();
+  sub->add_option("--axis", opts->axis, "Reversing rotary axis: C (X,Y follow), B (X,Z), A (Y,Z)")
+      ->capture_default_str();
+  sub->add_option("--blocks", opts->blocks, "Straight blocks per half of the path")
+      ->capture_default_str();
+  opts->smoothing.add_to(*sub);
+  opts->machine.add_to(*sub);
+  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
+      ->capture_default_str();
+  sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
+}
+
+}  // namespace rotsync::cli

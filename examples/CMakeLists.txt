@@ -1,0 +1,6 @@
+file(GLOB ROTSYNC_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(ex IN LISTS ROTSYNC_EXAMPLES)
+  get_filename_component(name ${ex} NAME_WE)
+  add_executable(example_${name} ${ex})
+  target_link_libraries(example_${name} PRIVATE rotsync)
+endforeach()

@@ -1,0 +1,115 @@
+#pragma once
+/// \file reversal.hpp
+/// Results of the reversal test: plateaus of the contour error either side of the reversal,
+/// the step between them, and their closed-form prediction.
+///
+/// Closed form (docs/math/reversal-closed-form.md). In the steady parts, with the reference
+/// linear in time (feed F, rotary rate ω) and a filter kernel h of mean delay μ that is
+/// symmetric about μ, the contour error along n is constant:
+///   ΔwX = X0·(φ(ω) − 1) − F·φ'(ω),   φ(ω) = Σ_k h_k cos(ω(τ_k − μ)),
+/// φ the characteristic function of the centred kernel (a product over the stages of a
+/// chain). ω > 0 before the reversal and −ω after it (φ' is odd), so
+///   plateau_before/after = X0(φ(ω) − 1) ∓ F φ'(ω),   step = after − before = 2 F φ'(ω).
+/// For small ω: φ ≈ 1 − σ²ω²/2, so ΔwX ≈ σ²ω(±F − X0 ω/2) and |step| ≈ 2 F σ² ω, with σ²
+/// the kernel variance (Σ T_i²/12 for continuous moving averages).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rotsync/kinematics/machine.hpp"
+#include "rotsync/simulation.hpp"
+#include "rotsync/smoothing/filter.hpp"
+#include "rotsync/testpiece/reversal.hpp"
+
+namespace rotsync::analysis {
+
+/// Predicted plateaus and step, mm.
+struct ReversalPrediction {
+  double plateau_before_mm = 0.0;
+  double plateau_after_mm = 0.0;
+  double step_mm = 0.0;
+};
+
+/// Closed form for a moving-average chain sampled at its cycle (exact for the simulation).
+/// `omega_rad_s` is the signed rate of the rotation sense that moves the table point along
+/// the feed (see `reversal_sense`), F in mm/s.
+[[nodiscard]] ReversalPrediction predict_reversal(double feed_mm_s, double omega_rad_s,
+                                                  double offset_mm,
+                                                  const smoothing::FilterConfig& filter);
+
+/// Same, for continuous-time moving averages (φ_i = sinc(ωT_i/2)); differs from the
+/// sampled form by O((ωΔt)²) relative.
+[[nodiscard]] ReversalPrediction predict_reversal_continuous(double feed_mm_s, double omega_rad_s,
+                                                             double offset_mm,
+                                                             const std::vector<double>& t_s);
+
+/// Small-ω form from the kernel variance σ² (s²): ΔwX ≈ σ²ω(±F − X0 ω/2).
+[[nodiscard]] ReversalPrediction predict_reversal_moments(double feed_mm_s, double omega_rad_s,
+                                                          double offset_mm, double variance_s2);
+
+/// The paper's Eq. 14 at time t (s), for T1, T2: (1 − G11 G21) X0 + G12 G22 F (t − T1 − T2)
+/// sin(ω(T1 + T2)/2). Kept to document where it goes wrong; not used for predictions.
+[[nodiscard]] double paper_eq14(double feed_mm_s, double omega_rad_s, double offset_mm,
+                                double t1_s, double t2_s, double t_s);
+
+/// +1 or −1: the sign that turns the test's |ω| into the `omega_rad_s` of the prediction,
+/// for a table-mounted reversing axis through the WCS origin and normal to the path plane.
+/// std::nullopt when the machine's axis does not meet those conditions (no closed form).
+[[nodiscard]] std::optional<double> reversal_sense(const testpiece::ReversalConfig& cfg,
+                                                   const kinematics::Machine& m);
+
+/// Measured summary of one reversal run.
+struct ReversalSummary {
+  double omega_rad_s = 0.0;        ///< |ω| of the reversing axis
+  double max_abs_error_mm = 0.0;
+  double max_abs_error_t_s = 0.0;
+  std::optional<double> plateau_before_mm;  ///< mean over the steady window before the reversal
+  std::optional<double> plateau_after_mm;
+  std::optional<double> step_mm;            ///< after − before
+  double plateau_before_spread_mm = 0.0;    ///< max − min within the window
+  double plateau_after_spread_mm = 0.0;
+  std::string plateau_note;                 ///< why a plateau is missing, if it is
+  std::optional<ReversalPrediction> predicted;
+};
+
+/// Steady windows [lo, hi] (s) of the filtered output: from `span` after a change of the
+/// reference law (start, reversal) to the next change (reversal, end).
+struct ReversalWindows {
+  double before_lo_s = 0.0, before_hi_s = 0.0, after_lo_s = 0.0, after_hi_s = 0.0;
+};
+[[nodiscard]] ReversalWindows reversal_windows(const testpiece::ReversalConfig& cfg,
+                                               const smoothing::FilterConfig& filter);
+
+/// Streaming accumulator: feed it every Sample, then `finish`.
+class ReversalAccumulator {
+ public:
+  ReversalAccumulator(const testpiece::ReversalConfig& cfg, const smoothing::FilterConfig& filter);
+  void add(const Sample& s);
+  [[nodiscard]] ReversalSummary finish(const SimStats& stats) const;
+
+ private:
+  struct Window {
+    double lo, hi, sum = 0.0, min = 1e300, max = -1e300;
+    std::size_t n = 0;
+    void add(double t, double e);
+  };
+  testpiece::ReversalConfig cfg_;
+  Window before_, after_;
+};
+
+}  // namespace rotsync::analysis
+
+namespace rotsync::analysis {
+
+/// One reversal run end to end: path, simulation (sink sees every cycle), summary and, where
+/// the closed form applies, its prediction.
+[[nodiscard]] Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
+                                                   const kinematics::Machine& machine,
+                                                   const SimConfig& sim,
+                                                   const SampleSink& sink = {});
+
+/// The SimConfig of a reversal test: `sim` with the test's error direction set.
+[[nodiscard]] SimConfig reversal_sim_config(const testpiece::ReversalConfig& cfg, SimConfig sim);
+
+}  // namespace rotsync::analysis

@@ -1,0 +1,134 @@
+#pragma once
+/// \file error.hpp
+/// Error codes, located errors and the Result<T> type every fallible function returns.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace rotsync {
+
+/// Error codes grouped by range: 1xx bad input, 2xx parse, 3xx numerical, 4xx I/O.
+enum class ErrorCode : std::uint16_t {
+  InvalidArgument = 100,  ///< a parameter outside its allowed range
+  Unsupported = 101,      ///< a valid request this machine or build cannot do
+  Parse = 200,            ///< malformed text input (NC program, CSV, TOML)
+  Singular = 300,         ///< a kinematic singularity without a defined solution
+  NoSolution = 301,       ///< a pose the machine cannot reach
+  LimitExceeded = 302,    ///< an axis beyond its travel or dynamic limit
+  NotFinite = 303,        ///< a computation produced NaN or infinity
+  Io = 400,               ///< a file that cannot be read or written
+};
+
+/// A position in a text source: file name, 1-based line and column (0 = unknown).
+struct SourcePos {
+  std::string file;
+  int line = 0;
+  int column = 0;
+};
+
+/// An error: code, message naming the offending parameter/value/limit, optional location.
+struct Error {
+  ErrorCode code = ErrorCode::InvalidArgument;
+  std::string message;
+  SourcePos where{};
+
+  /// "file:line:col: error: message" when located, else "error: message".
+  [[nodiscard]] std::string to_string() const;
+};
+
+/// Process exit status for an error code: 2 for input/parse/I-O, 3 for numerical failures.
+[[nodiscard]] int exit_status(ErrorCode code) noexcept;
+
+/// The one exception type; thrown only by `..._or_throw` helpers and bindings.
+class Exception : public std::runtime_error {
+ public:
+  explicit Exception(Error e) : std::runtime_error(e.to_string()), error_(std::move(e)) {}
+  [[nodiscard]] const Error& error() const noexcept { return error_; }
+
+ private:
+  Error error_;
+};
+
+/// Tag to construct a failed Result.
+struct Unexpected {
+  Error error;
+};
+
+/// Build a failed result: `return fail(ErrorCode::InvalidArgument, "--feed must be > 0");`
+[[nodiscard]] inline Unexpected fail(ErrorCode code, std::string message, SourcePos where = {}) {
+  return Unexpected{Error{code, std::move(message), std::move(where)}};
+}
+
+/// A value or an Error (a small stand-in for std::expected, which needs C++23).
+template <class T>
+class [[nodiscard]] Result {
+ public:
+  Result(T value) : v_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(Unexpected u) : v_(std::move(u.error)) {}  // NOLINT(google-explicit-constructor)
+
+  [[nodiscard]] bool has_value() const noexcept { return v_.index() == 0; }
+  explicit operator bool() const noexcept { return has_value(); }
+  [[nodiscard]] T& value() & { return std::get<0>(v_); }
+  [[nodiscard]] const T& value() const& { return std::get<0>(v_); }
+  [[nodiscard]] T&& value() && { return std::get<0>(std::move(v_)); }
+  [[nodiscard]] const Error& error() const& { return std::get<1>(v_); }
+  [[nodiscard]] Error&& error() && { return std::get<1>(std::move(v_)); }
+  T& operator*() & { return value(); }
+  const T& operator*() const& { return value(); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+
+  /// The value, or throws rotsync::Exception.
+  T value_or_throw() && {
+    if (!has_value()) throw Exception(std::get<1>(std::move(v_)));
+    return std::get<0>(std::move(v_));
+  }
+
+ private:
+  std::variant<T, Error> v_;
+};
+
+/// Result without a value.
+template <>
+class [[nodiscard]] Result<void> {
+ public:
+  Result() = default;
+  Result(Unexpected u) : err_(std::move(u.error)), ok_(false) {}  // NOLINT
+  [[nodiscard]] bool has_value() const noexcept { return ok_; }
+  explicit operator bool() const noexcept { return ok_; }
+  [[nodiscard]] const Error& error() const& { return err_; }
+  void value_or_throw() const {
+    if (!ok_) throw Exception(err_);
+  }
+
+ private:
+  Error err_{};
+  bool ok_ = true;
+};
+
+}  // namespace rotsync
+
+/// Propagate a failed Result<U> from the enclosing function returning Result<T>.
+#define ROTSYNC_TRY(expr)                                               \
+  do {                                                                  \
+    auto&& rotsync_try_r_ = (expr);                                     \
+    if (!rotsync_try_r_) return ::rotsync::Unexpected{rotsync_try_r_.error()}; \
+  } while (false)
+
+/// Programmer-error check; on in Debug builds and tests, never triggered by user input.
+#ifndef NDEBUG
+#include <cstdio>
+#include <cstdlib>
+#define ROTSYNC_ASSERT(cond)                                                        \
+  do {                                                                              \
+    if (!(cond)) {                                                                  \
+      std::fprintf(stderr, "%s:%d: assertion failed: %s\n", __FILE__, __LINE__, #cond); \
+      std::abort();                                                                 \
+    }                                                                               \
+  } while (false)
+#else
+#define ROTSYNC_ASSERT(cond) ((void)0)
+#endif

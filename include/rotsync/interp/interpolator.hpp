@@ -1,0 +1,52 @@
+#pragma once
+/// \file interpolator.hpp
+/// Sampling of a Path at the control's cycle: the path length s(t) advances at each
+/// segment's programmed feed (a velocity step at the start, at feed changes and at the end;
+/// the acc/dec filters smooth them), then the path stands still for `settle_s` so that every
+/// filter settles.
+
+#include <cstddef>
+#include <vector>
+
+#include "rotsync/error.hpp"
+#include "rotsync/path.hpp"
+
+namespace rotsync::interp {
+
+struct InterpConfig {
+  double cycle_s = 0.001;  ///< interpolation cycle Δt, s
+  double settle_s = 0.0;   ///< standstill appended after the end of motion, s
+};
+
+/// One interpolation cycle.
+struct RefSample {
+  std::size_t index = 0;  ///< cycle number, t = index·Δt
+  double t_s = 0.0;
+  double s_mm = 0.0;      ///< reference path length
+};
+
+/// Streaming interpolator: `next` yields cycles 0, 1, … until the end of the standstill.
+class Interpolator {
+ public:
+  Interpolator(const Path& path, const InterpConfig& cfg);
+
+  /// Time at which the reference reaches path length s (mm), s.
+  [[nodiscard]] double time_at(double s_mm) const;
+  /// Duration of the motion (without the standstill), s.
+  [[nodiscard]] double motion_time_s() const noexcept { return seg_t_.back(); }
+  /// Number of cycles `next` yields in all.
+  [[nodiscard]] std::size_t cycle_count() const noexcept { return count_; }
+
+  /// Produce the next cycle; false when done.
+  bool next(RefSample& out);
+
+ private:
+  const Path* path_;
+  InterpConfig cfg_;
+  std::vector<double> seg_t_;  ///< time at each path point, s
+  std::size_t count_ = 0;
+  std::size_t index_ = 0;
+  std::size_t seg_ = 1;
+};
+
+}  // namespace rotsync::interp

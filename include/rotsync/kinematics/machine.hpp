@@ -1,0 +1,117 @@
+#pragma once
+/// \file machine.hpp
+/// Five-axis machine models (three linear axes X Y Z and two rotary axes R1 R2) and their
+/// forward and inverse kinematics.
+///
+/// Conventions (docs/conventions.md has the figures):
+/// - MCS: fixed frame aligned with the linear axes. WCS: attached to the table (rotated with
+///   the table-mounted rotary axes); WCS = MCS when every rotary axis is at 0.
+/// - Linear axis values J = (X, Y, Z) are the MCS position of the spindle gauge point. At
+///   home the tool tip is at J + (0, 0, -L) and the tool vector (tip -> spindle) is +Z.
+/// - Each rotary axis has a unit `direction` d and a `centre` c (a point on the axis, MCS at
+///   home, mm). A positive angle θ moves what the axis carries by the right-hand rotation
+///   about d: x -> c + Rot(d, θ)(x - c). Table axes carry the workpiece; head axes carry the
+///   spindle (their centres are relative to the gauge point J).
+/// - The paper's machine (Fig. 2, Eq. 2 and 6) has rX = wX cos C + wY sin C, i.e. the table
+///   turns clockwise seen from +Z for +C: d_C = -Z; likewise d_B = -Y. LinuxCNC's
+///   xyzbc-trt-kins has d_C = +Z, d_B = +Y (see ../shared/data/linuxcnc/README.md).
+/// - Chain order: table axes in array order from the machine base to the table (R1 carries
+///   R2 carries the table); head axes in array order from the ram to the spindle.
+
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "rotsync/error.hpp"
+#include "rotsync/types.hpp"
+
+namespace rotsync::kinematics {
+
+/// Where a rotary axis is mounted.
+enum class Mount { Table, Head };
+
+/// One rotary axis.
+struct RotaryAxis {
+  char name = 'C';                     ///< 'A', 'B' or 'C'
+  Mount mount = Mount::Table;
+  Vec3 direction = -Vec3::UnitZ();     ///< unit vector, MCS at home
+  Vec3 centre = Vec3::Zero();          ///< point on the axis, mm
+  double min_rad = -std::numeric_limits<double>::infinity();  ///< travel
+  double max_rad = std::numeric_limits<double>::infinity();
+  double max_velocity_rad_s = 0.0;     ///< 0 = not limited
+  double max_accel_rad_s2 = 0.0;
+  double max_jerk_rad_s3 = 0.0;
+};
+
+/// Limits of one linear axis.
+struct LinearAxis {
+  char name = 'X';
+  double min_mm = -std::numeric_limits<double>::infinity();
+  double max_mm = std::numeric_limits<double>::infinity();
+  double max_velocity_mm_s = 0.0;  ///< 0 = not limited
+  double max_accel_mm_s2 = 0.0;
+  double max_jerk_mm_s3 = 0.0;
+};
+
+/// A machine: built once, never changed by algorithms.
+struct Machine {
+  std::string name = "paper-bc";
+  std::string description;
+  std::array<LinearAxis, 3> linear{LinearAxis{'X'}, LinearAxis{'Y'}, LinearAxis{'Z'}};
+  std::array<RotaryAxis, 2> rotary{};  ///< [R1, R2] in chain order (see file comment)
+  double tool_length_mm = 0.0;         ///< L: gauge point to tool tip along the tool vector
+
+  /// Index (0 = R1, 1 = R2) of the rotary axis named `axis`, or -1.
+  [[nodiscard]] int rotary_index(char axis) const noexcept;
+  /// Axis names in Axes5 order, e.g. {"X","Y","Z","B","C"}.
+  [[nodiscard]] std::array<std::string, 5> axis_names() const;
+};
+
+/// The paper's machine (Fig. 2): B-C table-table, B about -Y carrying C about -Z, both
+/// through the WCS origin; tool length 0 mm (it only offsets Z on a table-table machine).
+[[nodiscard]] Machine paper_machine();
+
+/// Check a machine: unit, non-parallel rotary directions, finite values, min < max.
+[[nodiscard]] Result<void> validate(const Machine& m);
+
+/// Forward kinematics: tool-tip position and tool orientation in the WCS.
+[[nodiscard]] Pose forward(const Machine& m, const Axes5& axes);
+
+/// Tool-tip position (WCS) only; cheaper than `forward`.
+[[nodiscard]] Vec3 forward_tip(const Machine& m, const Axes5& axes);
+
+/// Linear axes that put the tool tip at `tip` (WCS) with rotary angles r1, r2 (rad).
+[[nodiscard]] Vec3 linear_for(const Machine& m, const Vec3& tip, double r1, double r2);
+
+/// Rotary solutions for a tool orientation (WCS unit vector): 0 (unreachable), 1 or 2
+/// pairs [R1, R2], angles in (-π, π]. At a pole (the orientation within `pole_tol_rad` of a
+/// rotary axis, so that axis' angle is undetermined) `pole` is true, `free_axis` names the
+/// undetermined axis (0 = R1, 1 = R2) and it keeps its `previous` angle.
+struct RotarySolutions {
+  std::array<std::array<double, 2>, 2> sol{};
+  int count = 0;
+  bool pole = false;
+  int free_axis = -1;
+};
+[[nodiscard]] RotarySolutions rotary_solutions(const Machine& m, const Vec3& orientation,
+                                               const std::array<double, 2>& previous = {0.0, 0.0},
+                                               double pole_tol_rad = 1e-9);
+
+/// Inverse-kinematics options.
+struct IkOptions {
+  double pole_tol_rad = 1e-9;  ///< orientation within this angle of the pole counts as the pole
+};
+
+/// Inverse kinematics following a previous axis position by continuity: the branch with the
+/// least rotary motion from `previous`, angles unwound to be continuous with it (no jump at
+/// ±180°). At the pole R2 stays at previous R2.
+/// \return ErrorCode::NoSolution if the orientation is unreachable.
+[[nodiscard]] Result<Axes5> inverse(const Machine& m, const Pose& pose, const Axes5& previous,
+                                    const IkOptions& opt = {});
+
+/// Nearest equivalent of angle `a` to `reference` (a + 2πk).
+[[nodiscard]] double unwind(double a, double reference) noexcept;
+
+}  // namespace rotsync::kinematics

@@ -1,0 +1,68 @@
+#pragma once
+/// \file path.hpp
+/// The Path: what every stage exchanges. A polyline of WCS tool-tip positions with tool
+/// orientations, optional programmed rotary angles and a feed per segment.
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "rotsync/error.hpp"
+#include "rotsync/types.hpp"
+
+namespace rotsync {
+
+/// How the segment that ends at a point is travelled.
+enum class Motion { Feed, Rapid };
+
+/// One vertex of a Path. The fields `feed_mm_s`, `motion` and `source_line` describe the
+/// straight segment that arrives at this point (they are ignored on the first point).
+struct PathPoint {
+  Vec3 tip = Vec3::Zero();                       ///< tool tip, WCS, mm
+  Vec3 orientation = Vec3::UnitZ();              ///< unit tool vector, tip -> spindle, WCS
+  std::optional<std::array<double, 2>> rotary;   ///< programmed [R1, R2], rad, if given
+  double feed_mm_s = 0.0;                        ///< tool-tip feed on the arriving segment
+  Motion motion = Motion::Feed;
+  int source_line = 0;                           ///< NC line (1-based), 0 if not from a file
+};
+
+/// A validated path. Build it with `make_path`; the cumulative path length `s_mm[i]` of
+/// every point is Eq. 15 of the paper (sum of segment lengths of the tool tip).
+struct Path {
+  std::vector<PathPoint> points;
+  std::vector<double> s_mm;  ///< cumulative tool-tip path length at each point, mm
+
+  [[nodiscard]] double length_mm() const noexcept { return s_mm.empty() ? 0.0 : s_mm.back(); }
+  [[nodiscard]] std::size_t size() const noexcept { return points.size(); }
+};
+
+/// Validate points (finite values, unit orientations within 1e-6, feed > 0 on every
+/// segment, rotary angles given on all points or none) and compute cumulative lengths.
+/// \return ErrorCode::InvalidArgument naming the point index (or NC line) on failure.
+[[nodiscard]] Result<Path> make_path(std::vector<PathPoint> points);
+
+/// A pose on the path at path length s.
+struct PathSample {
+  Vec3 tip = Vec3::Zero();
+  Vec3 orientation = Vec3::UnitZ();
+  std::optional<std::array<double, 2>> rotary;
+  std::size_t segment = 0;  ///< index of the arriving point of the segment holding s (>= 1)
+};
+
+/// Evaluate the path at s (clamped to [0, length]). Position and rotary angles are linear in
+/// s within a segment; the orientation is interpolated component-wise (I, J, K as in §4.4 of
+/// the paper) and normalised. `hint` is a segment index from a previous call (searching
+/// starts there, so monotone sweeps are O(1) amortised); it is updated.
+[[nodiscard]] PathSample evaluate(const Path& path, double s_mm, std::size_t& hint);
+
+/// Closest point of the polyline to `p`, searched over segments overlapping [s_lo, s_hi].
+struct ClosestPoint {
+  Vec3 point = Vec3::Zero();
+  double s_mm = 0.0;
+  double distance_mm = 0.0;
+};
+[[nodiscard]] ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm,
+                                         double s_hi_mm, std::size_t& hint);
+
+}  // namespace rotsync

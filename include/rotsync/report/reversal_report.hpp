@@ -1,0 +1,30 @@
+#pragma once
+/// \file reversal_report.hpp
+/// summary.json and the printed table of `rotsync reversal`.
+
+#include <string>
+#include <vector>
+
+#include "rotsync/analysis/reversal.hpp"
+#include "rotsync/smoothing/scheme.hpp"
+
+namespace rotsync::report {
+
+/// One (feed, scheme) run of the reversal test.
+struct ReversalRun {
+  testpiece::ReversalConfig test;
+  smoothing::Scheme scheme = smoothing::Scheme::Mcs;
+  smoothing::FilterConfig filter;
+  std::string machine;
+  analysis::ReversalSummary summary;
+  std::string series_file;  ///< CSV file name relative to the output directory
+};
+
+/// summary.json: a JSON array, one object per run. Units are in the key names; absent
+/// values (no steady plateau, no closed form) are null, never NaN.
+[[nodiscard]] std::string reversal_summary_json(const std::vector<ReversalRun>& runs);
+
+/// A readable fixed-width table of the runs.
+[[nodiscard]] std::string reversal_table(const std::vector<ReversalRun>& runs);
+
+}  // namespace rotsync::report

@@ -1,0 +1,61 @@
+#pragma once
+/// \file reversal.hpp
+/// The reversal test (§2 of the paper, Eq. 1, Fig. 1) and its A/B variants (Remark in §2).
+///
+/// Geometry, in the WCS, for a reversing rotary axis with unit vector a (its direction at
+/// home, up to sign: A ~ X, B ~ Y, C ~ Z):
+/// - the path is a straight line in the plane normal to a, at distance `offset` (X0) from
+///   the axis along the error direction n, fed along f:  p(u) = X0·n + (y_start + u)·f,
+///   u in [0, length];
+/// - the reversing axis goes 0 -> peak -> 0 linearly in path length, reversing at the
+///   middle; the other rotary axis stays at 0;
+/// - the contour error is the WCS component along n (the radial direction of the axis,
+///   which the finished surface copies): ΔwX = wX* - wX0 (Eq. 16) for C.
+///
+/// | axis | n (error) | f (feed) | synchronised linear axes |
+/// |------|-----------|----------|--------------------------|
+/// | C    | +X        | +Y       | X, Y                      |
+/// | B    | +Z        | +X       | X, Z                      |
+/// | A    | +Z        | +Y       | Y, Z                      |
+///
+/// Defaults: X0 = 121.286 mm, peak 45°, length 183.6 mm from y = -91.8 mm, which gives the
+/// paper's angular velocities (4500, 3490.20, 1500 °/min at 9180, 7120, 3060 mm/min). The
+/// paper's text says 160 mm; that reading is `length = 160, y_start = -80`.
+
+#include <string>
+
+#include "rotsync/error.hpp"
+#include "rotsync/kinematics/machine.hpp"
+#include "rotsync/path.hpp"
+
+namespace rotsync::testpiece {
+
+struct ReversalConfig {
+  char axis = 'C';               ///< reversing rotary axis: 'A', 'B' or 'C'
+  double feed_mm_min = 9180.0;   ///< tool-tip feed F in the WCS
+  double offset_mm = 121.286;    ///< X0: distance of the line from the rotary axis
+  double y_start_mm = -91.8;     ///< start of the line along the feed direction
+  double length_mm = 183.6;      ///< length of the line
+  double peak_deg = 45.0;        ///< rotary angle at the middle
+  int blocks_per_half = 1;       ///< straight segments per half (NC: CAM-like short blocks)
+};
+
+/// Directions of a variant.
+struct ReversalGeometry {
+  Vec3 error_dir;  ///< n
+  Vec3 feed_dir;   ///< f
+};
+[[nodiscard]] Result<ReversalGeometry> reversal_geometry(char axis);
+
+/// Check parameters (names are the CLI's): feed in (0, 1e6] mm/min, |offset| <= 1e4 mm,
+/// length in (0, 1e5] mm, |y_start| <= 1e5 mm, 0 < |peak| <= 180°, blocks in [1, 1e7], and
+/// that the machine has the axis.
+[[nodiscard]] Result<void> validate(const ReversalConfig& cfg, const kinematics::Machine& m);
+
+/// Angular velocity of the reversing axis, |peak| / (half length / F), rad/s.
+[[nodiscard]] double reversal_omega(const ReversalConfig& cfg);
+
+/// The test as a Path (rotary angles programmed on every point, orientation from FK).
+[[nodiscard]] Result<Path> reversal_path(const ReversalConfig& cfg, const kinematics::Machine& m);
+
+}  // namespace rotsync::testpiece

@@ -1,0 +1,179 @@
+#include "rotsync/analysis/reversal.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace rotsync::analysis {
+namespace {
+
+/// φ and φ' of one centred kernel given as weights on delays.
+struct CharFn {
+  double phi = 1.0, dphi = 0.0;
+};
+
+CharFn combine(const std::vector<CharFn>& parts) {
+  CharFn out{1.0, 0.0};
+  for (const CharFn& p : parts) {
+    out.dphi = out.dphi * p.phi + out.phi * p.dphi;  // product rule
+    out.phi *= p.phi;
+  }
+  return out;
+}
+
+ReversalPrediction from_charfn(double F, double X0, const CharFn& c) {
+  ReversalPrediction p;
+  p.plateau_before_mm = X0 * (c.phi - 1.0) - F * c.dphi;
+  p.plateau_after_mm = X0 * (c.phi - 1.0) + F * c.dphi;
+  p.step_mm = p.plateau_after_mm - p.plateau_before_mm;
+  return p;
+}
+
+}  // namespace
+
+ReversalPrediction predict_reversal(double F, double w, double X0,
+                                    const smoothing::FilterConfig& filter) {
+  std::vector<CharFn> parts;
+  for (int n : smoothing::taps(filter)) {
+    // Box of n taps at delays kΔt, centred: u_k = (k − (n−1)/2)Δt.
+    CharFn c{0.0, 0.0};
+    for (int k = 0; k < n; ++k) {
+      const double u = (k - 0.5 * (n - 1)) * filter.cycle_s;
+      c.phi += std::cos(w * u) / n;
+      c.dphi -= u * std::sin(w * u) / n;
+    }
+    parts.push_back(c);
+  }
+  return from_charfn(F, X0, combine(parts));
+}
+
+ReversalPrediction predict_reversal_continuous(double F, double w, double X0,
+                                               const std::vector<double>& t_s) {
+  std::vector<CharFn> parts;
+  for (double T : t_s) {
+    const double x = 0.5 * w * T;
+    CharFn c;
+    if (std::abs(x) < 1e-6) {
+      c.phi = 1.0 - x * x / 6.0;
+      c.dphi = -0.5 * T * x / 3.0;
+    } else {
+      c.phi = std::sin(x) / x;
+      c.dphi = 0.5 * T * (x * std::cos(x) - std::sin(x)) / (x * x);
+    }
+    parts.push_back(c);
+  }
+  return from_charfn(F, X0, combine(parts));
+}
+
+ReversalPrediction predict_reversal_moments(double F, double w, double X0, double var) {
+  return from_charfn(F, X0, CharFn{1.0 - 0.5 * var * w * w, -var * w});
+}
+
+double paper_eq14(double F, double w, double X0, double T1, double T2, double t) {
+  auto g1 = [&](double T) { const double x = 0.5 * w * T; return std::sin(x) / x; };
+  auto g2 = [&](double T) { const double x = w * T; return std::sin(x) / x; };
+  return (1.0 - g1(T1) * g1(T2)) * X0 +
+         g2(T1) * g2(T2) * F * (t - T1 - T2) * std::sin(0.5 * w * (T1 + T2));
+}
+
+std::optional<double> reversal_sense(const testpiece::ReversalConfig& cfg,
+                                     const kinematics::Machine& m) {
+  const int ri = m.rotary_index(cfg.axis);
+  auto g = testpiece::reversal_geometry(cfg.axis);
+  if (ri < 0 || !g) return std::nullopt;
+  const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(ri)];
+  const Vec3 a = g->error_dir.cross(g->feed_dir);  // normal of the path plane
+  const double along = ax.direction.dot(a);
+  if (ax.mount != kinematics::Mount::Table || std::abs(std::abs(along) - 1.0) > 1e-12 ||
+      ax.centre.cross(ax.direction).norm() > 1e-9) {
+    return std::nullopt;
+  }
+  // Derivation for d = −a (the paper's C: d = −Z with n × f = +Z): sense +1.
+  const double sense = along < 0.0 ? 1.0 : -1.0;
+  // The other rotary axis must stay at 0 and, if it carries this one, not move the plane;
+  // it is held at 0 by the test, so only the peak's sign remains.
+  return cfg.peak_deg > 0.0 ? sense : -sense;
+}
+
+ReversalWindows reversal_windows(const testpiece::ReversalConfig& cfg,
+                                 const smoothing::FilterConfig& filter) {
+  const double F = mm_per_min_to_mm_per_s(cfg.feed_mm_min);
+  const double t_rev = 0.5 * cfg.length_mm / F;
+  const double t_end = cfg.length_mm / F;
+  const double span = smoothing::span_cycles(filter) * filter.cycle_s;
+  return {span, t_rev, t_rev + span, t_end};
+}
+
+void ReversalAccumulator::Window::add(double t, double e) {
+  // Half a cycle of slack for the sampling of the window edges.
+  if (t < lo - 1e-9 || t > hi + 1e-9) return;
+  sum += e;
+  min = std::min(min, e);
+  max = std::max(max, e);
+  ++n;
+}
+
+ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
+                                         const smoothing::FilterConfig& filter)
+    : cfg_(cfg) {
+  const ReversalWindows w = reversal_windows(cfg, filter);
+  before_ = Window{w.before_lo_s, w.before_hi_s};
+  after_ = Window{w.after_lo_s, w.after_hi_s};
+}
+
+void ReversalAccumulator::add(const Sample& s) {
+  before_.add(s.t_s, s.error_mm);
+  after_.add(s.t_s, s.error_mm);
+}
+
+ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {
+  ReversalSummary r;
+  r.omega_rad_s = testpiece::reversal_omega(cfg_);
+  r.max_abs_error_mm = st.max_abs_error_mm;
+  r.max_abs_error_t_s = st.max_abs_error_t_s;
+  if (before_.n > 0 && after_.n > 0) {
+    r.plateau_before_mm = before_.sum / static_cast<double>(before_.n);
+    r.plateau_after_mm = after_.sum / static_cast<double>(after_.n);
+    r.step_mm = *r.plateau_after_mm - *r.plateau_before_mm;
+    r.plateau_before_spread_mm = before_.max - before_.min;
+    r.plateau_after_spread_mm = after_.max - after_.min;
+  } else {
+    r.plateau_note = fmt::format(
+        "no steady part: each half lasts {:.4f} s, shorter than the filter span {:.4f} s",
+        before_.hi, before_.lo);
+  }
+  return r;
+}
+
+}  // namespace rotsync::analysis
+
+namespace rotsync::analysis {
+
+SimConfig reversal_sim_config(const testpiece::ReversalConfig& cfg, SimConfig sim) {
+  if (auto g = testpiece::reversal_geometry(cfg.axis)) sim.error_dir = g->error_dir;
+  return sim;
+}
+
+Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
+                                     const kinematics::Machine& machine, const SimConfig& sim_in,
+                                     const SampleSink& sink) {
+  auto path = testpiece::reversal_path(cfg, machine);
+  if (!path) return Unexpected{path.error()};
+  const SimConfig sim = reversal_sim_config(cfg, sim_in);
+  ReversalAccumulator acc(cfg, sim.filter);
+  auto st = simulate(*path, machine, sim, [&](const Sample& s) {
+    acc.add(s);
+    if (sink) sink(s);
+  });
+  if (!st) return Unexpected{st.error()};
+  ReversalSummary r = acc.finish(*st);
+  if (sim.scheme == smoothing::Scheme::Wcs) {
+    r.predicted = ReversalPrediction{};  // smoothing along the path: no contour error
+  } else if (auto sense = reversal_sense(cfg, machine)) {
+    r.predicted = predict_reversal(mm_per_min_to_mm_per_s(cfg.feed_mm_min),
+                                   *sense * r.omega_rad_s, cfg.offset_mm, sim.filter);
+  }
+  return r;
+}
+
+}  // namespace rotsync::analysis

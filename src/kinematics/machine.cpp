@@ -1,0 +1,235 @@
+#include "rotsync/kinematics/machine.hpp"
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+namespace rotsync::kinematics {
+namespace {
+
+/// Rotation about unit axis d by angle θ (Rodrigues).
+Mat3 rot(const Vec3& d, double theta) {
+  return Eigen::AngleAxisd(theta, d).toRotationMatrix();
+}
+
+struct Chain {
+  Mat3 table_rot = Mat3::Identity();  ///< table point -> MCS, rotation part
+  Vec3 table_shift = Vec3::Zero();    ///< table point -> MCS, translation part
+  Mat3 head_rot = Mat3::Identity();   ///< spindle vector -> MCS
+  Vec3 head_tip = Vec3::Zero();       ///< tool tip relative to the gauge point J, MCS
+};
+
+/// Compose the two rotary transforms for the given angles.
+Chain chain(const Machine& m, double r1, double r2) {
+  Chain c;
+  const double ang[2] = {r1, r2};
+  // Table: m = T1(T2(w)) with Ti(x) = ci + Ri (x - ci); compose T = T1∘T2 as (R, t).
+  // Head: tip = H1(H2(tip_home)), with Hi(x) = ci + Ri (x - ci) relative to J.
+  for (int i = 1; i >= 0; --i) {  // innermost first
+    const RotaryAxis& ax = m.rotary[static_cast<std::size_t>(i)];
+    const Mat3 R = rot(ax.direction, ang[i]);
+    const Vec3 t = ax.centre - R * ax.centre;
+    if (ax.mount == Mount::Table) {
+      c.table_rot = R * c.table_rot;
+      c.table_shift = R * c.table_shift + t;
+    } else {
+      c.head_rot = R * c.head_rot;
+    }
+  }
+  Vec3 tip(0.0, 0.0, -m.tool_length_mm);
+  for (int i = 1; i >= 0; --i) {
+    const RotaryAxis& ax = m.rotary[static_cast<std::size_t>(i)];
+    if (ax.mount == Mount::Head) tip = ax.centre + rot(ax.direction, ang[i]) * (tip - ax.centre);
+  }
+  c.head_tip = tip;
+  return c;
+}
+
+/// Angle that turns u into v about unit axis w (Paden-Kahan subproblem 1).
+double subproblem1(const Vec3& w, const Vec3& u, const Vec3& v) {
+  const Vec3 up = u - w * w.dot(u);
+  const Vec3 vp = v - w * w.dot(v);
+  return std::atan2(w.dot(up.cross(vp)), up.dot(vp));
+}
+
+double wrap_pi(double a) {
+  a = std::remainder(a, 2.0 * k_pi);
+  return a <= -k_pi ? a + 2.0 * k_pi : a;
+}
+
+}  // namespace
+
+int Machine::rotary_index(char axis) const noexcept {
+  for (int i = 0; i < 2; ++i) {
+    if (rotary[static_cast<std::size_t>(i)].name == axis) return i;
+  }
+  return -1;
+}
+
+std::array<std::string, 5> Machine::axis_names() const {
+  return {std::string(1, linear[0].name), std::string(1, linear[1].name),
+          std::string(1, linear[2].name), std::string(1, rotary[0].name),
+          std::string(1, rotary[1].name)};
+}
+
+Machine paper_machine() {
+  Machine m;
+  m.name = "paper-bc";
+  m.description =
+      "B-C table-table machine of the paper (Fig. 2, DMG Mori NMV3000DCG): B about -Y "
+      "carrying C about -Z, both through the WCS origin";
+  m.rotary[0] = RotaryAxis{.name = 'B', .mount = Mount::Table, .direction = -Vec3::UnitY()};
+  m.rotary[1] = RotaryAxis{.name = 'C', .mount = Mount::Table, .direction = -Vec3::UnitZ()};
+  m.tool_length_mm = 0.0;
+  return m;
+}
+
+Result<void> validate(const Machine& m) {
+  for (const RotaryAxis& ax : m.rotary) {
+    if (!ax.direction.allFinite() || std::abs(ax.direction.norm() - 1.0) > 1e-9) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("machine '{}': axis {} direction must be a unit vector", m.name,
+                              ax.name));
+    }
+    if (!ax.centre.allFinite()) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("machine '{}': axis {} centre is not finite", m.name, ax.name));
+    }
+    if (!(ax.min_rad < ax.max_rad)) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("machine '{}': axis {} travel needs min < max", m.name, ax.name));
+    }
+  }
+  if (m.rotary[0].direction.cross(m.rotary[1].direction).norm() < 1e-6) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("machine '{}': rotary axes {} and {} are parallel", m.name,
+                            m.rotary[0].name, m.rotary[1].name));
+  }
+  if (!std::isfinite(m.tool_length_mm)) {
+    return fail(ErrorCode::InvalidArgument, fmt::format("machine '{}': tool length is not finite", m.name));
+  }
+  return {};
+}
+
+Pose forward(const Machine& m, const Axes5& a) {
+  const Chain c = chain(m, a[3], a[4]);
+  const Vec3 tip_mcs = a.linear() + c.head_tip;
+  Pose p;
+  p.tip = c.table_rot.transpose() * (tip_mcs - c.table_shift);
+  p.orientation = c.table_rot.transpose() * (c.head_rot * Vec3::UnitZ());
+  return p;
+}
+
+Vec3 forward_tip(const Machine& m, const Axes5& a) {
+  const Chain c = chain(m, a[3], a[4]);
+  return c.table_rot.transpose() * (a.linear() + c.head_tip - c.table_shift);
+}
+
+Vec3 linear_for(const Machine& m, const Vec3& tip, double r1, double r2) {
+  const Chain c = chain(m, r1, r2);
+  return c.table_rot * tip + c.table_shift - c.head_tip;
+}
+
+RotarySolutions rotary_solutions(const Machine& m, const Vec3& orientation,
+                                 const std::array<double, 2>& previous, double pole_tol_rad) {
+  // The orientation condition, with Ri = Rot(di, θi), written uniformly as
+  //   Rot(w1, θ1) Rot(w2, θ2) p = q   (Paden-Kahan subproblem 2):
+  //   table-table  R1 R2 v = z           -> w = (d1, d2), p = v, q = z
+  //   head-head    R1 R2 z = v           -> w = (d1, d2), p = z, q = v
+  //   head-table   Rt v = Rh z  <=>  Rot(-dh, θh) Rot(dt, θt) v = z -> w = (-dh, dt)
+  const RotaryAxis& a1 = m.rotary[0];
+  const RotaryAxis& a2 = m.rotary[1];
+  const Vec3 z = Vec3::UnitZ();
+  const Vec3& v = orientation;
+  Vec3 w1 = a1.direction, w2 = a2.direction, p = v, q = z;
+  bool swap = false;  // solved (θ1, θ2) are (R2, R1)
+  if (a1.mount == Mount::Head && a2.mount == Mount::Head) {
+    p = z;
+    q = v;
+  } else if (a1.mount != a2.mount) {
+    const bool first_is_head = a1.mount == Mount::Head;
+    const RotaryAxis& h = first_is_head ? a1 : a2;
+    const RotaryAxis& t = first_is_head ? a2 : a1;
+    w1 = -h.direction;
+    w2 = t.direction;
+    swap = !first_is_head;
+  }
+  const double prev1 = swap ? previous[1] : previous[0];
+  const double prev2 = swap ? previous[0] : previous[1];
+
+  RotarySolutions out;
+  auto push = [&](double th1, double th2) {
+    const std::array<double, 2> s{wrap_pi(th1), wrap_pi(th2)};
+    out.sol[static_cast<std::size_t>(out.count++)] =
+        swap ? std::array<double, 2>{s[1], s[0]} : s;
+  };
+  const double tol_len = std::sin(pole_tol_rad);
+  if (p.cross(w2).norm() <= tol_len) {  // θ2 free: p lies on axis 2
+    if (std::abs(w1.dot(p) - w1.dot(q)) > 1e-9) return out;
+    out.pole = true;
+    out.free_axis = swap ? 0 : 1;
+    push(subproblem1(w1, p, q), prev2);
+    return out;
+  }
+  if (q.cross(w1).norm() <= tol_len) {  // θ1 free: q lies on axis 1
+    if (std::abs(w2.dot(p) - w2.dot(q)) > 1e-9) return out;
+    out.pole = true;
+    out.free_axis = swap ? 1 : 0;
+    const Vec3 c = Eigen::AngleAxisd(-prev1, w1).toRotationMatrix() * q;
+    push(prev1, subproblem1(w2, p, c));
+    return out;
+  }
+  const double c12 = w1.dot(w2);
+  const double denom = c12 * c12 - 1.0;
+  const double alpha = (c12 * w2.dot(p) - w1.dot(q)) / denom;
+  const double beta = (c12 * w1.dot(q) - w2.dot(p)) / denom;
+  const Vec3 w12 = w1.cross(w2);
+  const double g2 =
+      (p.squaredNorm() - alpha * alpha - beta * beta - 2 * alpha * beta * c12) / w12.squaredNorm();
+  if (g2 < -1e-12) return out;  // unreachable orientation
+  const int n = g2 <= 1e-18 ? 1 : 2;
+  for (int k = 0; k < n; ++k) {
+    const double gamma = (k == 0 ? 1.0 : -1.0) * std::sqrt(std::max(0.0, g2));
+    const Vec3 c = alpha * w1 + beta * w2 + gamma * w12;
+    push(subproblem1(w1, c, q), subproblem1(w2, p, c));
+  }
+  return out;
+}
+
+double unwind(double a, double reference) noexcept {
+  return reference + std::remainder(a - reference, 2.0 * k_pi);
+}
+
+Result<Axes5> inverse(const Machine& m, const Pose& pose, const Axes5& previous,
+                      const IkOptions& opt) {
+  if (!pose.tip.allFinite() || !pose.orientation.allFinite()) {
+    return fail(ErrorCode::NotFinite, "inverse kinematics: pose is not finite");
+  }
+  const RotarySolutions rs = rotary_solutions(m, pose.orientation.normalized(),
+                                              {previous[3], previous[4]}, opt.pole_tol_rad);
+  if (rs.count == 0) {
+    return fail(ErrorCode::NoSolution,
+                fmt::format("machine '{}' cannot reach tool orientation ({:.6f}, {:.6f}, {:.6f})",
+                            m.name, pose.orientation.x(), pose.orientation.y(),
+                            pose.orientation.z()));
+  }
+  double best = std::numeric_limits<double>::infinity();
+  std::array<double, 2> pick{};
+  for (int k = 0; k < rs.count; ++k) {
+    const auto& s = rs.sol[static_cast<std::size_t>(k)];
+    const double r1 = unwind(s[0], previous[3]);
+    const double r2 = unwind(s[1], previous[4]);
+    const double cost = std::abs(r1 - previous[3]) + std::abs(r2 - previous[4]);
+    if (cost < best) {
+      best = cost;
+      pick = {r1, r2};
+    }
+  }
+  const Vec3 lin = linear_for(m, pose.tip, pick[0], pick[1]);
+  Axes5 out;
+  out.v = {lin.x(), lin.y(), lin.z(), pick[0], pick[1]};
+  return out;
+}
+
+}  // namespace rotsync::kinematics

@@ -1,0 +1,81 @@
+#include "rotsync/report/reversal_report.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "rotsync/version.hpp"
+
+namespace rotsync::report {
+namespace {
+
+nlohmann::json opt(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+std::string opt_str(const std::optional<double>& v) {
+  return v ? fmt::format("{:+.4f}", *v) : std::string("    -  ");
+}
+
+}  // namespace
+
+std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const ReversalRun& r : runs) {
+    const auto& s = r.summary;
+    nlohmann::json j;
+    j["feed_mm_per_min"] = r.test.feed_mm_min;
+    j["scheme"] = std::string(to_string(r.scheme));
+    j["axis"] = std::string(1, r.test.axis);
+    j["omega_deg_per_min"] = rad_per_s_to_deg_per_min(s.omega_rad_s);
+    j["max_abs_contour_error_mm"] = s.max_abs_error_mm;
+    j["max_abs_contour_error_time_s"] = s.max_abs_error_t_s;
+    j["plateau_before_mm"] = opt(s.plateau_before_mm);
+    j["plateau_after_mm"] = opt(s.plateau_after_mm);
+    j["step_mm"] = opt(s.step_mm);
+    j["plateau_before_spread_mm"] = s.plateau_before_mm ? nlohmann::json(s.plateau_before_spread_mm) : nlohmann::json(nullptr);
+    j["plateau_after_spread_mm"] = s.plateau_after_mm ? nlohmann::json(s.plateau_after_spread_mm) : nlohmann::json(nullptr);
+    if (!s.plateau_note.empty()) j["plateau_note"] = s.plateau_note;
+    if (s.predicted) {
+      j["predicted"] = {{"plateau_before_mm", s.predicted->plateau_before_mm},
+                        {"plateau_after_mm", s.predicted->plateau_after_mm},
+                        {"step_mm", s.predicted->step_mm}};
+    } else {
+      j["predicted"] = {{"plateau_before_mm", nullptr}, {"plateau_after_mm", nullptr},
+                        {"step_mm", nullptr}};
+    }
+    j["x0_mm"] = r.test.offset_mm;
+    j["y_start_mm"] = r.test.y_start_mm;
+    j["length_mm"] = r.test.length_mm;
+    j["peak_deg"] = r.test.peak_deg;
+    j["blocks_per_half"] = r.test.blocks_per_half;
+    j["cycle_s"] = r.filter.cycle_s;
+    j["fir_s"] = smoothing::effective_time_constants(r.filter);
+    j["machine"] = r.machine;
+    j["series_csv"] = r.series_file;
+    j["rotsync_version"] = std::string(k_version);
+    arr.push_back(std::move(j));
+  }
+  return arr.dump(2) + "\n";
+}
+
+std::string reversal_table(const std::vector<ReversalRun>& runs) {
+  std::string out = fmt::format(
+      "{:>9} {:>6} {:>4} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "F mm/min",
+      "scheme", "axis", "w deg/min", "max|e| mm", "before mm", "after mm", "step mm",
+      "pred bef", "pred aft", "pred step");
+  for (const ReversalRun& r : runs) {
+    const auto& s = r.summary;
+    const auto p = s.predicted;
+    out += fmt::format("{:>9.1f} {:>6} {:>4} {:>10.2f} {:>9.4f} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n",
+                       r.test.feed_mm_min, to_string(r.scheme), r.test.axis,
+                       rad_per_s_to_deg_per_min(s.omega_rad_s), s.max_abs_error_mm,
+                       opt_str(s.plateau_before_mm), opt_str(s.plateau_after_mm),
+                       opt_str(s.step_mm),
+                       opt_str(p ? std::optional(p->plateau_before_mm) : std::nullopt),
+                       opt_str(p ? std::optional(p->plateau_after_mm) : std::nullopt),
+                       opt_str(p ? std::optional(p->step_mm) : std::nullopt));
+  }
+  return out;
+}
+
+}  // namespace rotsync::report

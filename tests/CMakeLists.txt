@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per module folder under tests/unit/.
+file(GLOB ROTSYNC_TEST_MODULES LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/unit
+     ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
+foreach(mod IN LISTS ROTSYNC_TEST_MODULES)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${mod}/*.cpp)
+  if(NOT srcs)
+    continue()
+  endif()
+  add_executable(test_${mod} ${srcs})
+  target_link_libraries(test_${mod} PRIVATE rotsync GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_include_directories(test_${mod} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_${mod} PRIVATE
+    ROTSYNC_CLI_PATH="$<$<TARGET_EXISTS:rotsync_cli>:$<TARGET_FILE:rotsync_cli>>"
+    ROTSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(TARGET rotsync_cli)
+    add_dependencies(test_${mod} rotsync_cli)
+  endif()
+  gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
