@@ -1,0 +1,146 @@
+// Reversal test: simulation against the closed form, the WCS scheme, the paper's claims.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "rotsync/analysis/reversal.hpp"
+
+using namespace rotsync;
+using namespace rotsync::analysis;
+
+namespace {
+
+constexpr double k_closed_form_tol_mm = 1e-9;  // sampled closed form vs simulation
+constexpr double k_wcs_tol_mm = 1e-9;          // WCS scheme contour error
+
+ReversalSummary run(const testpiece::ReversalConfig& t, smoothing::Scheme s,
+                    const smoothing::FilterConfig& f = smoothing::paper_filter()) {
+  SimConfig sim;
+  sim.scheme = s;
+  sim.filter = f;
+  auto r = run_reversal(t, kinematics::paper_machine(), sim);
+  EXPECT_TRUE(r) << r.error().message;
+  return *r;
+}
+
+}  // namespace
+
+TEST(ReversalClosedForm, MatchesSimulationOverARangeOfParameters) {
+  struct Case {
+    double feed, x0, peak, length;
+    std::vector<double> fir;
+    char axis;
+  };
+  const std::vector<Case> cases = {
+      {3060, 121.286, 45, 183.6, {0.1, 0.064}, 'C'},
+      {9180, 121.286, 45, 183.6, {0.1, 0.064}, 'C'},
+      {9180, 121.286, 45, 160, {0.1, 0.064}, 'C'},
+      {6000, 50.0, 30, 120, {0.032, 0.008}, 'C'},
+      {12000, 250.0, -60, 300, {0.05}, 'C'},
+      {5000, 0.0, 45, 183.6, {0.04, 0.03, 0.02}, 'C'},
+      {7120, 121.286, 45, 183.6, {0.1, 0.064}, 'B'},
+      {4000, -80.0, 20, 150, {0.06, 0.016}, 'B'},
+  };
+  for (const Case& c : cases) {
+    testpiece::ReversalConfig t;
+    t.feed_mm_min = c.feed;
+    t.offset_mm = c.x0;
+    t.peak_deg = c.peak;
+    t.length_mm = c.length;
+    t.y_start_mm = -c.length / 2;
+    t.axis = c.axis;
+    const auto f = smoothing::moving_average_chain(c.fir, 0.001);
+    const ReversalSummary s = run(t, smoothing::Scheme::Mcs, f);
+    ASSERT_TRUE(s.predicted && s.plateau_before_mm && s.plateau_after_mm);
+    SCOPED_TRACE(testing::Message() << "F" << c.feed << " X0 " << c.x0 << " axis " << c.axis);
+    EXPECT_NEAR(*s.plateau_before_mm, s.predicted->plateau_before_mm, k_closed_form_tol_mm);
+    EXPECT_NEAR(*s.plateau_after_mm, s.predicted->plateau_after_mm, k_closed_form_tol_mm);
+    EXPECT_NEAR(*s.step_mm, s.predicted->step_mm, 2 * k_closed_form_tol_mm);
+    // The plateaus are flat (Eq. 14 would have them grow with t).
+    EXPECT_LT(s.plateau_before_spread_mm, 1e-9);
+    EXPECT_LT(s.plateau_after_spread_mm, 1e-9);
+    // Continuous-time form (sinc) and the small-ω variance form agree to their accuracy.
+    const double F = c.feed / 60.0;
+    const double w = std::abs(*reversal_sense(t, kinematics::paper_machine())) *
+                     (c.peak > 0 ? 1.0 : -1.0) * s.omega_rad_s;
+    const auto pc = predict_reversal_continuous(F, w, c.x0, c.fir);
+    EXPECT_NEAR(pc.step_mm, *s.step_mm, 0.01 * std::abs(*s.step_mm) + 1e-9);
+    double var = 0.0;
+    for (double T : c.fir) var += T * T / 12.0;
+    const auto pm = predict_reversal_moments(F, w, c.x0, var);
+    EXPECT_NEAR(pm.step_mm, *s.step_mm, 0.03 * std::abs(*s.step_mm) + 1e-9);
+  }
+}
+
+TEST(ReversalClosedForm, StepScalesWithFeedTimesOmegaTimesVariance) {
+  // Independent of the code: |step| ≈ 2 F σ² ω with σ² = (T1² + T2²)/12.
+  testpiece::ReversalConfig t;  // paper defaults, F9180
+  const ReversalSummary s = run(t, smoothing::Scheme::Mcs);
+  const double F = 9180.0 / 60.0, w = deg_to_rad(4500.0 / 60.0);
+  const double var = (0.1 * 0.1 + 0.064 * 0.064) / 12.0;
+  EXPECT_NEAR(std::abs(*s.step_mm), 2 * F * var * w, 0.01 * 2 * F * var * w);
+  EXPECT_NEAR(rad_per_s_to_deg_per_min(s.omega_rad_s), 4500.0, 1e-9);
+}
+
+TEST(ReversalPaper, McsErrorExceeds03mmAtF9180AndGrowsWithFeed) {
+  double prev = 0.0;
+  for (double feed : {3060.0, 7120.0, 9180.0}) {
+    testpiece::ReversalConfig t;
+    t.feed_mm_min = feed;
+    const ReversalSummary s = run(t, smoothing::Scheme::Mcs);
+    EXPECT_GT(s.max_abs_error_mm, prev);
+    prev = s.max_abs_error_mm;
+  }
+  EXPECT_GT(prev, 0.3);  // §4.5: "the maximum contour error even exceeds 0.3 mm"
+}
+
+TEST(ReversalPaper, AngularVelocitiesAreThePapers) {
+  const double expect[3] = {1500.0, 3490.196, 4500.0};
+  const double feeds[3] = {3060.0, 7120.0, 9180.0};
+  for (int i = 0; i < 3; ++i) {
+    testpiece::ReversalConfig t;
+    t.feed_mm_min = feeds[i];
+    EXPECT_NEAR(rad_per_s_to_deg_per_min(testpiece::reversal_omega(t)), expect[i], 0.01);
+  }
+}
+
+TEST(ReversalWcs, SmoothingAlongThePathLeavesNoContourError) {
+  for (char axis : {'C', 'B'}) {
+    for (double feed : {3060.0, 9180.0}) {
+      testpiece::ReversalConfig t;
+      t.feed_mm_min = feed;
+      t.axis = axis;
+      t.blocks_per_half = 7;
+      const ReversalSummary s = run(t, smoothing::Scheme::Wcs);
+      EXPECT_LT(s.max_abs_error_mm, k_wcs_tol_mm) << axis << feed;
+    }
+  }
+}
+
+TEST(ReversalPaper, Eq14GrowsWithTimeWhereTheSimulationIsFlat) {
+  // Eq. 14's second term grows with t; the simulated plateau does not (see docs).
+  const double F = 153.0, w = deg_to_rad(75.0);
+  const double e1 = paper_eq14(F, w, 121.286, 0.1, 0.064, 0.3);
+  const double e2 = paper_eq14(F, w, 121.286, 0.1, 0.064, 0.6);
+  EXPECT_GT(e2 - e1, 1.0);  // over 1 mm growth in 0.3 s: far from the flat simulation
+}
+
+TEST(ReversalSummaryTest, NoPlateauWhenTheHalfIsShorterThanTheFilter) {
+  testpiece::ReversalConfig t;
+  t.length_mm = 20.0;
+  t.y_start_mm = -10.0;
+  const ReversalSummary s = run(t, smoothing::Scheme::Mcs);
+  EXPECT_FALSE(s.plateau_before_mm);
+  EXPECT_FALSE(s.step_mm);
+  EXPECT_FALSE(s.plateau_note.empty());
+  EXPECT_TRUE(std::isfinite(s.max_abs_error_mm));
+}
+
+TEST(ReversalSummaryTest, AxisAIsRefusedOnAMachineWithoutA) {
+  testpiece::ReversalConfig t;
+  t.axis = 'A';
+  SimConfig sim;
+  auto r = run_reversal(t, kinematics::paper_machine(), sim);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("axis A"), std::string::npos);
+}

@@ -1,0 +1,132 @@
+// The CLI contract of `rotsync reversal`: outputs, JSON keys, bad input.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <algorithm>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+};
+
+CliRun run_cli(const std::string& args) {
+  const fs::path tmp = fs::temp_directory_path() / ("rotsync_cli_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const std::string cmd = std::string(ROTSYNC_CLI_PATH) + " " + args + " >" + (tmp / "o").string() +
+                          " 2>" + (tmp / "e").string();
+  const int st = std::system(cmd.c_str());
+  CliRun r;
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  auto slurp = [](const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(tmp / "o");
+  r.err = slurp(tmp / "e");
+  return r;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rotsync_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(CliReversal, DefaultRunWritesSummaryAndSixSeries) {
+  const fs::path d = fresh_dir("default");
+  const CliRun r = run_cli("reversal --out " + d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream f(d / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  ASSERT_TRUE(j.is_array());
+  ASSERT_EQ(j.size(), 6u);
+  for (const auto& o : j) {
+    for (const char* k : {"feed_mm_per_min", "scheme", "axis", "omega_deg_per_min",
+                          "max_abs_contour_error_mm", "plateau_before_mm", "plateau_after_mm",
+                          "step_mm", "predicted"}) {
+      EXPECT_TRUE(o.contains(k)) << k;
+    }
+    for (const char* k : {"plateau_before_mm", "plateau_after_mm", "step_mm"}) {
+      EXPECT_TRUE(o["predicted"].contains(k)) << k;
+    }
+    EXPECT_TRUE(fs::exists(d / o["series_csv"].get<std::string>()));
+    if (o["scheme"] == "mcs" && o["feed_mm_per_min"] == 9180.0) {
+      EXPECT_GT(o["max_abs_contour_error_mm"].get<double>(), 0.3);
+    }
+    if (o["scheme"] == "wcs") EXPECT_LT(o["max_abs_contour_error_mm"].get<double>(), 1e-9);
+  }
+  // The CSV time series: header and rows of equal width; tool tip x = X0 + error.
+  std::ifstream csv(d / "reversal_C_F9180_mcs.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t_s,s_ref_mm,X_ref_mm", 0), 0u);
+  const auto cols = std::count(header.begin(), header.end(), ',');
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), cols);
+    ++rows;
+  }
+  EXPECT_GT(rows, 1200);  // 1.2 s of motion at 1 ms plus settling
+  EXPECT_NE(r.out.find("9180"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(CliReversal, BadInputGivesOneLineExitTwoAndWritesNothing) {
+  const std::array<std::pair<const char*, const char*>, 12> cases{{
+      {"--feed 0", "--feed"},
+      {"--feed -5", "--feed"},
+      {"--feed abc", "--feed"},
+      {"--feed 3060,x", "--feed"},
+      {"--fir 0.1,-0.064", "--fir"},
+      {"--fir 0", "--fir"},
+      {"--cycle 0.2 --fir 0.1", "--cycle"},
+      {"--cycle 0.01 --fir 0.005", "--fir"},
+      {"--peak 0", "--peak"},
+      {"--axis D", "--axis"},
+      {"--axis A", "--axis"},
+      {"--scheme xyz", "--scheme"},
+  }};
+  for (const auto& [args, option] : cases) {
+    const fs::path d = fresh_dir("bad");
+    const CliRun r = run_cli(std::string("reversal ") + args + " --out " + d.string());
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(option), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(d)) << args;
+  }
+}
+
+TEST(CliReversal, UnwritableOutputDirectoryIsAnError) {
+  const CliRun r = run_cli("reversal --out /proc/rotsync_cannot_be_here");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+}
+
+TEST(CliReversal, PaperTextReadingOf160mmIsExpressible) {
+  const fs::path d = fresh_dir("l160");
+  const CliRun r = run_cli("reversal --length 160 --feed 9180 --scheme mcs --out " + d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream f(d / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  // 45° over 80 mm at 153 mm/s: 86.06°/s = 5163.75 °/min.
+  EXPECT_NEAR(j[0]["omega_deg_per_min"].get<double>(), 45.0 / (80.0 / 153.0) * 60.0, 1e-6);
+  EXPECT_NEAR(j[0]["y_start_mm"].get<double>(), -80.0, 1e-12);
+  fs::remove_all(d);
+}

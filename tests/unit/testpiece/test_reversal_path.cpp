@@ -1,0 +1,48 @@
+#include <gtest/gtest.h>
+
+#include "rotsync/testpiece/reversal.hpp"
+
+using namespace rotsync;
+
+TEST(ReversalPath, DefaultIsThePapersLineWithCRampingToThePeakAtTheMiddle) {
+  testpiece::ReversalConfig c;
+  c.blocks_per_half = 4;
+  const auto m = kinematics::paper_machine();
+  auto p = testpiece::reversal_path(c, m);
+  ASSERT_TRUE(p);
+  ASSERT_EQ(p->size(), 9u);
+  EXPECT_NEAR(p->length_mm(), 183.6, 1e-12);
+  for (const PathPoint& q : p->points) {
+    EXPECT_DOUBLE_EQ(q.tip.x(), 121.286);
+    EXPECT_DOUBLE_EQ(q.tip.z(), 0.0);
+    // C = peak · (1 − |y| / 91.8), linear in path length, B = 0.
+    EXPECT_NEAR((*q.rotary)[1], deg_to_rad(45.0) * (1.0 - std::abs(q.tip.y()) / 91.8), 1e-12);
+    EXPECT_EQ((*q.rotary)[0], 0.0);
+  }
+  EXPECT_NEAR(p->points.front().tip.y(), -91.8, 1e-12);
+  EXPECT_NEAR(p->points.back().tip.y(), 91.8, 1e-12);
+}
+
+TEST(ReversalPath, BVariantRunsAlongXAtZ0WithB) {
+  testpiece::ReversalConfig c;
+  c.axis = 'B';
+  auto p = testpiece::reversal_path(c, kinematics::paper_machine());
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(p->points[1].tip.z(), 121.286, 1e-12);
+  EXPECT_NEAR(p->points[1].tip.x(), 0.0, 1e-12);
+  EXPECT_NEAR((*p->points[1].rotary)[0], deg_to_rad(45.0), 1e-12);
+  // The tool tilts relative to the workpiece: orientation (sin B, 0, cos B)... in the WCS.
+  EXPECT_NEAR(std::abs(p->points[1].orientation.x()), std::sin(deg_to_rad(45.0)), 1e-12);
+}
+
+TEST(ReversalPath, ValidateNamesTheOption) {
+  const auto m = kinematics::paper_machine();
+  testpiece::ReversalConfig c;
+  c.peak_deg = 0.0;
+  auto v = testpiece::validate(c, m);
+  ASSERT_FALSE(v);
+  EXPECT_NE(v.error().message.find("--peak"), std::string::npos);
+  c = {};
+  c.feed_mm_min = -1;
+  EXPECT_NE(testpiece::validate(c, m).error().message.find("--feed"), std::string::npos);
+}
