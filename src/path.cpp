@@ -80,9 +80,13 @@ PathSample evaluate(const Path& path, double s_mm, std::size_t& hint) {
   PathSample out;
   out.segment = k;
   out.tip = a.tip + u * (b.tip - a.tip);
-  Vec3 o = a.orientation + u * (b.orientation - a.orientation);
-  const double on = o.norm();
-  out.orientation = on > 1e-12 ? Vec3(o / on) : b.orientation;
+  if (a.orientation == b.orientation) {
+    out.orientation = a.orientation;
+  } else {
+    const Vec3 o = a.orientation + u * (b.orientation - a.orientation);
+    const double on = o.norm();
+    out.orientation = on > 1e-12 ? Vec3(o / on) : b.orientation;
+  }
   if (a.rotary) {
     out.rotary = std::array<double, 2>{(*a.rotary)[0] + u * ((*b.rotary)[0] - (*a.rotary)[0]),
                                        (*a.rotary)[1] + u * ((*b.rotary)[1] - (*a.rotary)[1])};
@@ -100,17 +104,18 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
   for (std::size_t k = k0; k < n; ++k) {
     const Vec3& a = path.points[k - 1].tip;
     const Vec3 ab = path.points[k].tip - a;
-    const double l2 = ab.squaredNorm();
-    const double u = l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    const double len = path.s_mm[k] - path.s_mm[k - 1];
+    const double u = len > 0.0 ? std::clamp((p - a).dot(ab) / (len * len), 0.0, 1.0) : 0.0;
     const Vec3 q = a + u * ab;
-    const double d = (p - q).norm();
-    if (d < best.distance_mm) {
-      best.distance_mm = d;
+    const double d2 = (p - q).squaredNorm();
+    if (d2 < best.distance_mm) {
+      best.distance_mm = d2;
       best.point = q;
-      best.s_mm = path.s_mm[k - 1] + u * std::sqrt(l2);
+      best.s_mm = path.s_mm[k - 1] + u * len;
     }
     if (path.s_mm[k] >= s_hi_mm) break;
   }
+  best.distance_mm = std::sqrt(best.distance_mm);  // held the squared distance above
   return best;
 }
 

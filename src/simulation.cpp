@@ -56,6 +56,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
 
   // Reference path length `span` cycles ago bounds the closest-point search (MCS scheme).
   std::vector<double> s_hist(static_cast<std::size_t>(span) + 1, 0.0);
+  std::size_t hist_pos = 0;
   constexpr double k_search_margin_mm = 1.0;
 
   SimStats st;
@@ -75,12 +76,12 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
     double s_lo, s_hi;
     if (cfg.scheme == smoothing::Scheme::Mcs) {
       smp.cmd.v = axis_filter.step(arr(*ref));
-      const std::size_t slot = r.index % s_hist.size();
-      s_hist[slot] = r.s_mm;
-      const double s_old = r.index >= static_cast<std::size_t>(span)
-                               ? s_hist[(r.index - static_cast<std::size_t>(span)) % s_hist.size()]
-                               : 0.0;
-      s_lo = s_old - k_search_margin_mm;
+      // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles ago
+      // (0 before the start, the standstill).
+      const double s_old = s_hist[hist_pos];
+      s_hist[hist_pos] = r.s_mm;
+      if (++hist_pos == s_hist.size()) hist_pos = 0;
+      s_lo = std::min(s_old, r.s_mm) - k_search_margin_mm;
       s_hi = r.s_mm + k_search_margin_mm;
     } else {
       const double s_cmd = path_filter.step({r.s_mm})[0];

@@ -1,0 +1,51 @@
+// Whole pipeline (interp -> smoothing -> kinematics -> contour error) on long reversal paths.
+// Reports cycles per second (one core) and the process's peak resident memory, for path
+// durations of 1e6 and 4e6 cycles: memory must not grow with path length (no time series).
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include "rotsync/analysis/reversal.hpp"
+
+namespace {
+
+using namespace rotsync;
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+void run_pipeline(benchmark::State& state, smoothing::Scheme scheme) {
+  const auto cycles = static_cast<double>(state.range(0));
+  testpiece::ReversalConfig t;  // the paper's test, stretched to `cycles` ms of motion
+  t.length_mm = 90'000.0;
+  t.feed_mm_min = t.length_mm / (cycles * 1e-3) * 60.0;
+  t.y_start_mm = -t.length_mm / 2;
+  t.blocks_per_half = static_cast<int>(state.range(1));
+  const kinematics::Machine m = kinematics::paper_machine();
+  auto path = testpiece::reversal_path(t, m);
+  if (!path) {
+    state.SkipWithError(path.error().message.c_str());
+    return;
+  }
+  SimConfig sim = analysis::reversal_sim_config(t, {});
+  sim.scheme = scheme;
+  std::size_t total = 0;
+  for (auto _ : state) {
+    analysis::ReversalAccumulator acc(t, sim.filter);
+    auto st = simulate(*path, m, sim, [&](const Sample& s) { acc.add(s); });
+    benchmark::DoNotOptimize(acc.finish(*st));
+    total += st->cycles;
+  }
+  state.counters["cycles_per_s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+  state.counters["peak_rss_MB"] = peak_rss_mb();
+}
+
+void BM_PipelineMcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Mcs); }
+void BM_PipelineWcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Wcs); }
+
+}  // namespace
+
+BENCHMARK(BM_PipelineMcs)->Args({1'000'000, 1})->Args({4'000'000, 1})->Args({1'000'000, 1000})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PipelineWcs)->Args({1'000'000, 1})->Args({4'000'000, 1})->Args({1'000'000, 1000})->Unit(benchmark::kMillisecond);
