@@ -130,3 +130,22 @@ TEST(CliReversal, PaperTextReadingOf160mmIsExpressible) {
   EXPECT_NEAR(j[0]["y_start_mm"].get<double>(), -80.0, 1e-12);
   fs::remove_all(d);
 }
+
+TEST(CliReversal, InterruptedRunLeavesNoPartialFiles) {
+  const fs::path d = fresh_dir("interrupted");
+  // ~6e6 cycles per scheme: several seconds; SIGTERM arrives while the series are written.
+  const std::string cmd = "timeout -s TERM 0.5 " + std::string(ROTSYNC_CLI_PATH) +
+                          " reversal --feed 10 --length 1000 --out " + d.string() + " >/dev/null 2>&1";
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  ASSERT_EQ(WEXITSTATUS(st), 124) << "the run finished before the signal: make it longer";
+  std::size_t files = 0;
+  if (fs::exists(d)) {
+    for (const auto& e : fs::directory_iterator(d)) {
+      ++files;
+      ADD_FAILURE() << "left behind: " << e.path();
+    }
+  }
+  EXPECT_EQ(files, 0u);
+  fs::remove_all(d);
+}
