@@ -38,7 +38,8 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   }
   const double dt = cfg.filter.cycle_s;
   const int span = smoothing::span_cycles(cfg.filter);
-  interp::Interpolator ip(path, {dt, (span + 2) * dt + cfg.extra_settle_s});
+  // Exact stop: the filters' span plus one cycle for arrivals between cycles.
+  interp::Interpolator ip(path, {dt, (span + 2) * dt + cfg.extra_settle_s, (span + 1) * dt});
 
   std::size_t hint_ref = 1, hint_cmd = 1, hint_near = 1;
   // Start pose: standstill before the program.

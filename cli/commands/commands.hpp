@@ -5,5 +5,6 @@
 namespace rotsync::cli {
 
 void add_reversal_command(CLI::App& app, Action& action);
+void add_generate_command(CLI::App& app, Action& action); void add_simulate_command(CLI::App& app, Action& action);  // issue 3
 
 }  // namespace rotsync::cli

@@ -25,6 +25,12 @@ struct PathPoint {
   double feed_mm_s = 0.0;                        ///< tool-tip feed on the arriving segment
   Motion motion = Motion::Feed;
   int source_line = 0;                           ///< NC line (1-based), 0 if not from a file
+  /// Standstill at this point after arriving, s (NC dwell G4). 0 = none.
+  double dwell_s = 0.0;
+  /// After arriving (and any dwell), stand still until the smoothed axes have settled (the
+  /// interpolator's `exact_stop_s`, the filters' span in `simulate`) before the next
+  /// segment, as controls do at the end of a rapid move.
+  bool exact_stop = false;
 };
 
 /// A validated path. Build it with `make_path`; the cumulative path length `s_mm[i]` of

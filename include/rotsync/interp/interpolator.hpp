@@ -16,6 +16,8 @@ namespace rotsync::interp {
 struct InterpConfig {
   double cycle_s = 0.001;  ///< interpolation cycle Δt, s
   double settle_s = 0.0;   ///< standstill appended after the end of motion, s
+  /// Standstill at a point marked `exact_stop`, s (`simulate` sets the filters' span).
+  double exact_stop_s = 0.0;
 };
 
 /// One interpolation cycle.
@@ -33,7 +35,11 @@ class Interpolator {
   /// Time at which the reference reaches path length s (mm), s.
   [[nodiscard]] double time_at(double s_mm) const;
   /// Duration of the motion (without the standstill), s.
-  [[nodiscard]] double motion_time_s() const noexcept { return seg_t_.back(); }
+  [[nodiscard]] double motion_time_s() const noexcept { return depart_t_.back(); }
+  /// Time at which the reference arrives at path point i, s.
+  [[nodiscard]] double arrive_time(std::size_t i) const { return seg_t_[i]; }
+  /// Time at which the reference leaves path point i (after its dwell and exact stop), s.
+  [[nodiscard]] double depart_time(std::size_t i) const { return depart_t_[i]; }
   /// Number of cycles `next` yields in all.
   [[nodiscard]] std::size_t cycle_count() const noexcept { return count_; }
 
@@ -43,7 +49,8 @@ class Interpolator {
  private:
   const Path* path_;
   InterpConfig cfg_;
-  std::vector<double> seg_t_;  ///< time at each path point, s
+  std::vector<double> seg_t_;  ///< time of arrival at each path point, s
+  std::vector<double> depart_t_;  ///< time of departure from each path point, s
   std::size_t count_ = 0;
   std::size_t index_ = 0;
   std::size_t seg_ = 1;

@@ -1,0 +1,220 @@
+// rotsync simulate: any NC program through the virtual control.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands/commands.hpp"
+#include "rotsync/nc/reader.hpp"
+#include "rotsync/nc/simulate.hpp"
+#include "rotsync/report/reversal_report.hpp"
+#include "rotsync/report/series.hpp"
+#include "rotsync/version.hpp"
+
+namespace rotsync::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string program;
+  std::string dialect = "auto";
+  std::string scheme = "both";
+  std::string out = "out";
+  std::string rapid_rate = "24000";
+  std::string chord_tol = "0.001";
+  std::string reversal_axis;
+  bool lenient = false;
+  SmoothingOptions smoothing;
+  MachineOptions machine;
+};
+
+/// The reversal test a path is, for an explicit --reversal-axis: line offset and start from
+/// its first point, length, feed of its first segment, peak of the axis, blocks per half.
+Result<testpiece::ReversalConfig> infer_reversal(const Path& path, char axis,
+                                                 const kinematics::Machine& m) {
+  auto g = testpiece::reversal_geometry(axis);
+  if (!g) return Unexpected{g.error()};
+  const int ri = m.rotary_index(axis);
+  if (ri < 0) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--reversal-axis {}: machine '{}' has no {} axis", axis, m.name, axis));
+  }
+  testpiece::ReversalConfig c;
+  c.axis = axis;
+  const PathPoint& p0 = path.points.front();
+  c.offset_mm = p0.tip.dot(g->error_dir);
+  c.y_start_mm = p0.tip.dot(g->feed_dir);
+  c.length_mm = path.length_mm();
+  c.feed_mm_min = mm_per_s_to_mm_per_min(path.points[1].feed_mm_s);
+  double peak = 0.0;
+  for (const PathPoint& p : path.points) {
+    const double a = (*p.rotary)[static_cast<std::size_t>(ri)];
+    if (std::abs(a) > std::abs(peak)) peak = a;
+  }
+  c.peak_deg = rad_to_deg(peak);
+  c.blocks_per_half = std::max<int>(1, static_cast<int>((path.size() - 1) / 2));
+  ROTSYNC_TRY(testpiece::validate(c, m));
+  return c;
+}
+
+int run(const SimulateOptions& o) {
+  auto dialect = nc::parse_dialect(o.dialect);
+  if (!dialect) {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              fmt::format("--dialect must be auto, fanuc, siemens, heidenhain or "
+                                          "linuxcnc (got '{}')",
+                                          o.dialect)});
+  }
+  auto schemes = parse_schemes(o.scheme);
+  if (!schemes) return report_error(schemes.error());
+  auto filter = o.smoothing.filter();
+  if (!filter) return report_error(filter.error());
+  auto machine_r = o.machine.resolve();
+  if (!machine_r) return report_error(machine_r.error());
+  const kinematics::Machine& machine = *machine_r;
+  auto rapid = parse_number("--rapid-rate", o.rapid_rate, "a speed in (0, 1e6] mm/min");
+  if (!rapid) return report_error(rapid.error());
+  if (!(*rapid > 0.0) || *rapid > 1e6) {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              fmt::format("--rapid-rate must be in (0, 1e6] mm/min (got {})", o.rapid_rate)});
+  }
+  auto tol = parse_number("--chord-tol", o.chord_tol, "a tolerance in (0, 1] mm");
+  if (!tol) return report_error(tol.error());
+  if (!(*tol > 0.0) || *tol > 1.0) {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              fmt::format("--chord-tol must be in (0, 1] mm (got {})", o.chord_tol)});
+  }
+  std::optional<char> rev_axis;
+  if (!o.reversal_axis.empty()) {
+    if (o.reversal_axis.size() != 1 || std::string("ABC").find(o.reversal_axis[0]) == std::string::npos) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--reversal-axis must be C, A or B (got '{}')", o.reversal_axis)});
+    }
+    rev_axis = o.reversal_axis[0];
+  }
+  nc::ReadOptions ro;
+  ro.dialect = *dialect;
+  ro.machine = machine;
+  ro.lenient = o.lenient;
+  ro.rapid_rate_mm_min = *rapid;
+  ro.chord_tol_mm = *tol;
+  auto prog = nc::read_program_file(o.program, ro);
+  if (!prog) return report_error(prog.error());
+  std::optional<testpiece::ReversalConfig> rev = prog->reversal;
+  if (rev_axis) {
+    auto r = infer_reversal(prog->path, *rev_axis, machine);
+    if (!r) return report_error(r.error());
+    rev = *r;
+  }
+  const std::filesystem::path dir(o.out);
+  if (auto w = report::ensure_writable_dir(dir, "--out"); !w) return report_error(w.error());
+
+  const std::string stem = std::filesystem::path(o.program).stem().string();
+  nlohmann::json warnings = nlohmann::json::array();
+  for (const auto& w : prog->warnings) warnings.push_back(w.to_string());
+  nlohmann::json arr = nlohmann::json::array();
+  std::vector<report::SeriesWriter> series;
+  std::string table = fmt::format("{:>6} {:>12} {:>10} {:>10} {:>10} {:>10}\n", "scheme",
+                                  "max|e| mm", "at t s", "before mm", "after mm", "step mm");
+  for (smoothing::Scheme sch : *schemes) {
+    const std::string csv = fmt::format("simulate_{}_{}.csv", stem, to_string(sch));
+    auto w = report::SeriesWriter::open(dir / csv, machine);
+    if (!w) return report_error(w.error());
+    SimConfig sim;
+    sim.scheme = sch;
+    sim.filter = *filter;
+    auto r = nc::simulate_program(*prog, machine, sim, [&](const Sample& s) { w->add(s); }, rev);
+    if (!r) return report_error(r.error());
+    nlohmann::json j;
+    if (r->reversal) {
+      report::ReversalRun run;
+      run.test = *rev;
+      run.scheme = sch;
+      run.filter = *filter;
+      run.machine = machine.name;
+      run.summary = *r->reversal;
+      run.series_file = csv;
+      j = nlohmann::json::parse(report::reversal_summary_json({run}))[0];
+      j["reversal_test"] = true;
+    } else {
+      j["scheme"] = std::string(to_string(sch));
+      j["max_abs_contour_error_mm"] = r->stats.max_abs_error_mm;
+      j["max_abs_contour_error_time_s"] = r->stats.max_abs_error_t_s;
+      j["reversal_test"] = false;
+      j["cycle_s"] = filter->cycle_s;
+      j["fir_s"] = smoothing::effective_time_constants(*filter);
+      j["machine"] = machine.name;
+      j["series_csv"] = csv;
+      j["rotsync_version"] = std::string(k_version);
+    }
+    j["max_abs_contour_error_s_mm"] = r->stats.max_abs_error_s_mm;
+    j["contour_error"] = r->reversal ? "signed, along the test's error direction (Eq. 16)"
+                                     : "distance of the tool tip to the programmed path";
+    j["program"] = o.program;
+    j["dialect"] = std::string(nc::to_string(prog->dialect));
+    j["lines"] = prog->lines;
+    j["motion_blocks"] = prog->motion_blocks;
+    j["path_points"] = prog->path.size();
+    j["path_length_mm"] = prog->path.length_mm();
+    j["motion_time_s"] = r->stats.motion_time_s;
+    j["cycles"] = r->stats.cycles;
+    j["rapid_cycles_excluded"] = r->rapid_cycles;
+    j["rapid_rate_mm_per_min"] = *rapid;
+    j["warnings"] = warnings;
+    arr.push_back(std::move(j));
+    auto opt = [](const std::optional<double>& v) {
+      return v ? fmt::format("{:+.6f}", *v) : std::string("-");
+    };
+    table += fmt::format("{:>6} {:>12.6f} {:>10.3f} {:>10} {:>10} {:>10}\n", to_string(sch),
+                         r->stats.max_abs_error_mm, r->stats.max_abs_error_t_s,
+                         r->reversal ? opt(r->reversal->plateau_before_mm) : "-",
+                         r->reversal ? opt(r->reversal->plateau_after_mm) : "-",
+                         r->reversal ? opt(r->reversal->step_mm) : "-");
+    series.push_back(std::move(*w));
+  }
+  for (auto& w : series) {
+    if (auto c = w.commit(); !c) return report_error(c.error());
+  }
+  if (auto c = report::write_file_atomic(dir / "summary.json", arr.dump(2) + "\n"); !c) {
+    return report_error(c.error());
+  }
+  for (const auto& w : prog->warnings) std::fprintf(stderr, "%s\n", w.to_string().c_str());
+  std::printf("%s: %s, %zu lines, %zu motion blocks, %.3f mm%s\n", o.program.c_str(),
+              std::string(nc::to_string(prog->dialect)).c_str(), prog->lines,
+              prog->motion_blocks, prog->path.length_mm(),
+              rev ? fmt::format(", reversal test of {}", rev->axis).c_str() : "");
+  std::fputs(table.c_str(), stdout);
+  std::printf("wrote %s and %zu time series to %s\n", (dir / "summary.json").c_str(),
+              series.size(), dir.c_str());
+  return k_exit_ok;
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app, Action& action) {
+  auto opts = std::make_shared<SimulateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "simulate", "Simulate an NC program (Fanuc, Siemens, Heidenhain, LinuxCNC, ISO G-code)");
+  sub->add_option("program", opts->program, "NC program file")->required();
+  sub->add_option("--dialect", opts->dialect, "auto, fanuc, siemens, heidenhain or linuxcnc")
+      ->capture_default_str();
+  opts->machine.add_to(*sub);
+  opts->smoothing.add_to(*sub);
+  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
+      ->capture_default_str();
+  sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  sub->add_flag("--lenient", opts->lenient, "Unknown codes become warnings (listed in the summary)");
+  sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min")
+      ->capture_default_str();
+  sub->add_option("--chord-tol", opts->chord_tol,
+                  "Chord tolerance for arcs and machine-axis moves, mm")
+      ->capture_default_str();
+  sub->add_option("--reversal-axis", opts->reversal_axis,
+                  "Analyse the program as a reversal test of this axis (C, A, B); default: "
+                  "from its ROTSYNC REVERSAL header comment");
+  sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
+}
+
+}  // namespace rotsync::cli

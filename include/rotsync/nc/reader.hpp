@@ -1,0 +1,87 @@
+#pragma once
+/// \file reader.hpp
+/// Reading NC programs (the four dialects of dialect.hpp and the ISO 6983 / Fanuc / LinuxCNC
+/// G-code CAM systems post) into a Path of WCS tool-tip positions.
+///
+/// Semantics (README "NC programs" has the full list):
+/// - modal G0/G1/G2/G3 (arcs in G17/G18/G19, centre I J K or radius R, helical, linearised
+///   within `chord_tol_mm`), G90/G91, G20/G21 (G70/G71 Siemens), G93/G94, F S T M H D, N, `/`
+///   block delete, `%`, comments `( )` and `;`;
+/// - tool center point control on (G43.4/G43.5, TRAORI, FUNCTION TCPM / M128; always in
+///   `linuxcnc`): X Y Z are the WCS tool tip, A B C the rotary angles (or I J K the tool
+///   vector under G43.5, solved by inverse kinematics by continuity); F is the tool-tip feed
+///   (in `linuxcnc`, the XYZ path speed, which is the tip speed);
+/// - off: X Y Z A B C are machine axes, interpolated linearly; the WCS tip path is their
+///   forward kinematics, sampled within `chord_tol_mm`; F is the speed of the linear axes,
+///   or deg/min of the rotary axes in a block without linear motion;
+/// - G93 inverse time: the block lasts 1/F min;
+/// - rapids run at `rapid_rate_mm_min` with an exact stop before and after; G4 dwell (and
+///   G9, G61 exact stop) mark the path point (`PathPoint::dwell_s`, `exact_stop`);
+/// - the simulation starts at the end point of the first motion block (the position before
+///   it is unknown).
+/// Errors name `file:line:column` and the word; codes this reader does not know are errors,
+/// or warnings with `lenient`.
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rotsync/error.hpp"
+#include "rotsync/kinematics/machine.hpp"
+#include "rotsync/nc/dialect.hpp"
+#include "rotsync/path.hpp"
+#include "rotsync/testpiece/reversal.hpp"
+
+namespace rotsync::nc {
+
+/// How to read a program.
+struct ReadOptions {
+  Dialect dialect = Dialect::Auto;
+  kinematics::Machine machine = kinematics::paper_machine();
+  bool lenient = false;               ///< unknown codes become warnings
+  double rapid_rate_mm_min = 24000.0; ///< G0 speed (tool tip under TCP, else linear axes)
+  double chord_tol_mm = 0.001;        ///< linearisation of arcs and of TCP-off moves
+  bool block_delete = true;           ///< skip blocks starting with '/'
+};
+
+/// A warning about a program (lenient unknown codes, approximations).
+struct Diagnostic {
+  SourcePos where;
+  std::string message;
+  /// "file:line:col: warning: message".
+  [[nodiscard]] std::string to_string() const;
+};
+
+/// A program read into a Path.
+struct Program {
+  Path path;                     ///< WCS tool tip with programmed rotary angles on every point
+  Dialect dialect = Dialect::Fanuc;  ///< the dialect read (detected for Auto)
+  std::vector<Diagnostic> warnings;
+  std::size_t lines = 0;         ///< text lines
+  std::size_t motion_blocks = 0; ///< blocks with motion
+  /// The reversal test this program is, from its `ROTSYNC REVERSAL ...` header comment.
+  std::optional<testpiece::ReversalConfig> reversal;
+};
+
+/// Read a program from text. `file_name` is used in messages.
+/// \return ErrorCode::Parse (located) for bad programs, InvalidArgument for bad options,
+/// NoSolution for tool vectors the machine cannot reach.
+[[nodiscard]] Result<Program> read_program(std::string_view text, const std::string& file_name,
+                                           const ReadOptions& opt);
+
+/// Read a program file. \return ErrorCode::Io naming the file if it cannot be read.
+[[nodiscard]] Result<Program> read_program_file(const std::filesystem::path& file,
+                                                const ReadOptions& opt);
+
+/// The machine-readable header comment text of a reversal test (without comment delimiters):
+/// "ROTSYNC REVERSAL AXIS=C FEED=9180 X0=121.286 YSTART=-91.8 LENGTH=183.6 PEAK=45 BLOCKS=1".
+[[nodiscard]] std::string reversal_marker(const testpiece::ReversalConfig& cfg);
+
+/// Parse the text of `reversal_marker` (std::nullopt if `comment` is not one).
+[[nodiscard]] std::optional<testpiece::ReversalConfig> parse_reversal_marker(
+    std::string_view comment);
+
+}  // namespace rotsync::nc

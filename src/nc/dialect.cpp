@@ -1,0 +1,64 @@
+#include "rotsync/nc/dialect.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <string>
+
+namespace rotsync::nc {
+
+std::string_view to_string(Dialect d) noexcept {
+  switch (d) {
+    case Dialect::Auto: return "auto";
+    case Dialect::Fanuc: return "fanuc";
+    case Dialect::Siemens: return "siemens";
+    case Dialect::Heidenhain: return "heidenhain";
+    case Dialect::Linuxcnc: return "linuxcnc";
+  }
+  return "auto";
+}
+
+std::optional<Dialect> parse_dialect(std::string_view s) noexcept {
+  for (Dialect d : {Dialect::Auto, Dialect::Fanuc, Dialect::Siemens, Dialect::Heidenhain,
+                    Dialect::Linuxcnc}) {
+    if (s == to_string(d)) return d;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+bool contains(std::string_view hay, std::string_view needle) {
+  return hay.find(needle) != std::string_view::npos;
+}
+
+}  // namespace
+
+Dialect detect_dialect(std::string_view text) noexcept {
+  std::string up(text.substr(0, std::min<std::size_t>(text.size(), 65536)));
+  std::transform(up.begin(), up.end(), up.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  if (const auto p = up.find("ROTSYNC DIALECT="); p != std::string::npos) {
+    std::string name;
+    for (std::size_t i = p + 16; i < up.size() && std::isalpha(static_cast<unsigned char>(up[i])); ++i) {
+      name += static_cast<char>(std::tolower(static_cast<unsigned char>(up[i])));
+    }
+    if (auto d = parse_dialect(name); d && *d != Dialect::Auto) return *d;
+  }
+  if (contains(up, "BEGIN PGM") || contains(up, "FUNCTION TCPM")) return Dialect::Heidenhain;
+  if (contains(up, "TRAORI") || contains(up, "TRAFOOF") || contains(up, "G71") ||
+      contains(up, "M17")) {
+    return Dialect::Siemens;
+  }
+  if (contains(up, "G43.4") || contains(up, "G43.5")) return Dialect::Fanuc;
+  if (contains(up, "G64 P") || contains(up, "#<") || contains(up, "O<")) return Dialect::Linuxcnc;
+  return Dialect::Fanuc;
+}
+
+double rotary_word_sign(Dialect dialect, const kinematics::Machine& m, int index) noexcept {
+  if (dialect != Dialect::Linuxcnc) return 1.0;
+  const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(index)];
+  const int k = ax.name == 'A' ? 0 : ax.name == 'B' ? 1 : 2;
+  return ax.direction[k] < 0.0 ? -1.0 : 1.0;
+}
+
+}  // namespace rotsync::nc

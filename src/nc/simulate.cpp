@@ -1,0 +1,74 @@
+#include "rotsync/nc/simulate.hpp"
+
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "rotsync/interp/interpolator.hpp"
+
+namespace rotsync::nc {
+
+Result<ProgramSimResult> simulate_program(const Program& program,
+                                          const kinematics::Machine& machine,
+                                          const SimConfig& sim_in, const SampleSink& sink,
+                                          const std::optional<testpiece::ReversalConfig>& rev_in) {
+  ROTSYNC_TRY(smoothing::validate(sim_in.filter));
+  const std::optional<testpiece::ReversalConfig> rev = rev_in ? rev_in : program.reversal;
+  SimConfig sim = sim_in;
+  if (rev) {
+    ROTSYNC_TRY(testpiece::validate(*rev, machine));
+    sim = analysis::reversal_sim_config(*rev, sim);
+  }
+  const Path& path = program.path;
+  // Rapid windows (t_start, t_end]: from leaving the rapid's start point to the end of the
+  // exact stop at its end point; timed exactly as `simulate` times the path.
+  const double dt = sim.filter.cycle_s;
+  const int span = smoothing::span_cycles(sim.filter);
+  const interp::Interpolator timing(path, {dt, 0.0, (span + 1) * dt});
+  std::vector<std::pair<double, double>> rapid;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    if (path.points[i].motion != Motion::Rapid) continue;
+    const double lo = timing.depart_time(i - 1), hi = timing.depart_time(i);
+    if (!rapid.empty() && lo <= rapid.back().second + 1e-12) {
+      rapid.back().second = hi;
+    } else {
+      rapid.emplace_back(lo, hi);
+    }
+  }
+  std::optional<analysis::ReversalAccumulator> acc;
+  if (rev) acc.emplace(*rev, sim.filter);
+  ProgramSimResult out;
+  std::size_t w = 0;
+  SimStats mine;
+  auto st = simulate(path, machine, sim, [&](const Sample& s) {
+    while (w < rapid.size() && s.t_s >= rapid[w].second - 1e-9) ++w;
+    const bool in_rapid = w < rapid.size() && s.t_s > rapid[w].first + 1e-9;
+    if (in_rapid) {
+      ++out.rapid_cycles;
+    } else if (std::abs(s.error_mm) > mine.max_abs_error_mm) {
+      mine.max_abs_error_mm = std::abs(s.error_mm);
+      mine.max_abs_error_t_s = s.t_s;
+      mine.max_abs_error_s_mm = s.s_near_mm;
+    }
+    if (acc) acc->add(s);
+    if (sink) sink(s);
+  });
+  if (!st) return Unexpected{st.error()};
+  out.stats = *st;
+  out.stats.max_abs_error_mm = mine.max_abs_error_mm;
+  out.stats.max_abs_error_t_s = mine.max_abs_error_t_s;
+  out.stats.max_abs_error_s_mm = mine.max_abs_error_s_mm;
+  if (acc) {
+    analysis::ReversalSummary r = acc->finish(out.stats);
+    if (sim.scheme == smoothing::Scheme::Wcs) {
+      r.predicted = analysis::ReversalPrediction{};
+    } else if (auto sense = analysis::reversal_sense(*rev, machine)) {
+      r.predicted = analysis::predict_reversal(mm_per_min_to_mm_per_s(rev->feed_mm_min),
+                                               *sense * r.omega_rad_s, rev->offset_mm, sim.filter);
+    }
+    out.reversal = r;
+  }
+  return out;
+}
+
+}  // namespace rotsync::nc
