@@ -89,9 +89,11 @@ struct Block {
   std::optional<double> dwell_s;  ///< Heidenhain cycle 9
   bool end = false;            ///< END PGM
   int tcp_col = 0;
+  int first_col = 1;  ///< column of the block's first word
 
   void clear(int ln) {
     line = ln;
+    first_col = 1;
     mask = incr = 0;
     ng = nm = 0;
     tcp_on = tcp_off = tcp_vector = rapid_once = arc_block = radius_arc = set_centre = end = false;
@@ -312,6 +314,7 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
     }
     const char L = up(c);
     const int col = colof(p);
+    if (!any) b.first_col = col;
     ++p;
     if (p < e && is_letter(*p)) {  // a keyword
       const char* q = p - 1;
@@ -386,6 +389,7 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
     return false;
   }
   const int kcol = static_cast<int>(i) + 1;
+  b.first_col = kcol;
   // Comment at the end of any block.
   std::string_view body = line.substr(i);
   if (const auto sc = body.find(';'); sc != std::string_view::npos) {
@@ -526,7 +530,7 @@ void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double 
 Result<void> Reader::execute(const Block& b) {
   const int ln = b.line;
   // 1. G codes: modal groups, in RS274 order of execution.
-  int motion = -1, motion_col = 0;
+  int motion = -1, motion_col = b.first_col;
   bool dwell = false, one_shot_stop = false;
   for (int k = 0; k < b.ng; ++k) {
     const int g = b.g[static_cast<std::size_t>(k)].code10;
@@ -695,7 +699,7 @@ Result<void> Reader::execute(const Block& b) {
     motion = 0;
   } else if (b.arc_block || b.radius_arc) {
     motion = b.arc_dir ? b.arc_dir : (motion_ >= 2 ? motion_ : 2);
-    if (!b.arc_dir && motion_ < 2) return error(ln, 1, "circle block needs DR- or DR+");
+    if (!b.arc_dir && motion_ < 2) return error(ln, b.first_col, "circle block needs DR- or DR+");
   } else if (d_ == Dialect::Heidenhain && !b.set_centre &&
              (b.mask & ((1u << ('X' - 'A')) | (1u << ('Y' - 'A')) | (1u << ('Z' - 'A')) |
                         (1u << ('A' - 'A')) | (1u << ('B' - 'A')) | (1u << ('C' - 'A'))))) {
@@ -726,7 +730,7 @@ Result<void> Reader::execute(const Block& b) {
   const bool has_ijk = b.has('I') || b.has('J') || b.has('K');
   const int mo = d_ == Dialect::Heidenhain ? (motion >= 0 ? motion : -1) : motion_;
   if (has_axes || (has_ijk && mo >= 0) || b.arc_block) {
-    if (mo < 0) return error(ln, 1, "axis words without a motion");
+    if (mo < 0) return error(ln, b.first_col, "axis words without a motion");
     ROTSYNC_TRY(move(b, mo, motion_col));
     if (one_shot_stop || exact_stop_mode_) pts_.back().exact_stop = true;
   }
@@ -789,9 +793,9 @@ Result<void> Reader::move(const Block& b, int mo, int motion_col) {
     Vec3 c;
     if (d_ == Dialect::Heidenhain) {
       if (b.radius_arc) {
-        if (!b.has('R')) return error(ln, 1, "CR block needs R");
+        if (!b.has('R')) return error(ln, b.first_col, "CR block needs R");
       } else if (!hh_centre_) {
-        return error(ln, 1, "circle block C without a centre: program CC first");
+        return error(ln, b.first_col, "circle block C without a centre: program CC first");
       }
       if (!b.radius_arc) {
         c = Vec3(p0[0], p0[1], p0[2]);
@@ -950,7 +954,9 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
   if (rapid) pts_.back().exact_stop = true;
   const Motion motion = rapid ? Motion::Rapid : Motion::Feed;
   // The constant tip feed of a TCP block (exact, no division round-off).
-  const bool constant_tip_feed = tcp_ && !inverse_time_ && lxyz > 1e-12;
+  // (Arc chords are shorter than the arc: their feed follows from the arc's duration.)
+  const bool constant_tip_feed = !inverse_time_ && lxyz > 1e-12 && !centre &&
+                                 (tcp_ || (p1[3] == p0[3] && p1[4] == p0[4]));
   const double tip_feed = mm_per_min_to_mm_per_s(rapid ? opt_.rapid_rate_mm_min : feed_mm_min_ * unit);
   for (int k = 1; k <= n; ++k) {
     std::array<double, 5> q;
@@ -1036,9 +1042,8 @@ Result<Program> Reader::run() {
   prog_.lines = static_cast<std::size_t>(ln);
   if (pts_.size() < 2) {
     return fail(ErrorCode::Parse,
-                fmt::format("{}: the program has {} motion: a simulation needs at least two "
-                            "positions",
-                            file_, pts_.empty() ? "no" : "only one"),
+                fmt::format("the program has {}: a simulation needs at least two positions",
+                            pts_.empty() ? "no motion" : "only one position"),
                 SourcePos{file_, ln, 0});
   }
   auto path = make_path(std::move(pts_));
