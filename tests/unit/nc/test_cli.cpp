@@ -1,0 +1,150 @@
+// rotsync generate / simulate end to end: the summary equals `rotsync reversal`'s, and bad
+// programs fail with file:line:col, status 2 and no output.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+};
+
+class NcCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("rotsync_nc_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  CliRun run(const std::string& args) {
+    const std::string o = (dir_ / "stdout.txt").string(), e = (dir_ / "stderr.txt").string();
+    const std::string cmd = std::string("'") + ROTSYNC_CLI_PATH + "' " + args + " > '" + o +
+                            "' 2> '" + e + "'";
+    CliRun r;
+    const int rc = std::system(cmd.c_str());
+    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    r.out = slurp(o);
+    r.err = slurp(e);
+    return r;
+  }
+  static std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(NcCli, GenerateThenSimulateGivesTheSummaryOfReversalForEveryDialect) {
+  const std::string test = "--feed 7120 --blocks 4 --peak 30 --x0 100 --length 160";
+  ASSERT_EQ(run("reversal " + test + " --out " + path("ref")).status, 0);
+  const auto ref = nlohmann::json::parse(slurp(path("ref/summary.json")));
+  for (const char* d : {"fanuc", "siemens", "heidenhain", "linuxcnc"}) {
+    const std::string prog = path(std::string("rev.") + d);
+    const CliRun g = run("generate reversal " + test + " --dialect " + d +
+                      " --tool 3 --work-offset " + (std::string(d) == "heidenhain" ? "1" : "G55") +
+                      " -o " + prog);
+    ASSERT_EQ(g.status, 0) << g.err;
+    const CliRun s = run("simulate " + prog + " --out " + path(std::string("sim_") + d));
+    ASSERT_EQ(s.status, 0) << s.err;
+    const auto got = nlohmann::json::parse(slurp(path(std::string("sim_") + d + "/summary.json")));
+    ASSERT_EQ(got.size(), ref.size());
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      EXPECT_EQ(got[i]["scheme"], ref[i]["scheme"]);
+      EXPECT_EQ(got[i]["dialect"], d);
+      EXPECT_EQ(got[i]["reversal_test"], true);
+      for (const char* k : {"max_abs_contour_error_mm", "plateau_before_mm", "plateau_after_mm",
+                            "step_mm"}) {
+        EXPECT_NEAR(got[i][k].get<double>(), ref[i][k].get<double>(), 1e-6) << d << " " << k;
+      }
+      for (const char* k : {"feed_mm_per_min", "x0_mm", "length_mm", "peak_deg", "omega_deg_per_min"}) {
+        EXPECT_DOUBLE_EQ(got[i][k].get<double>(), ref[i][k].get<double>()) << d << " " << k;
+      }
+      EXPECT_TRUE(fs::exists(path(std::string("sim_") + d + "/" + got[i]["series_csv"].get<std::string>())));
+    }
+  }
+}
+
+TEST_F(NcCli, GenerateWritesToStandardOutputWithoutOutputFile) {
+  const CliRun g = run("generate reversal --dialect siemens");
+  ASSERT_EQ(g.status, 0);
+  EXPECT_NE(g.out.find("TRAORI"), std::string::npos);
+  EXPECT_NE(g.out.find("TRAFOOF"), std::string::npos);
+  EXPECT_NE(g.out.find("ROTSYNC REVERSAL AXIS=C FEED=9180"), std::string::npos);
+}
+
+TEST_F(NcCli, GenerateRejectsBadOptions) {
+  CliRun r = run("generate reversal --dialect haas -o " + path("x.nc"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "rotsync: error: --dialect must be fanuc, siemens, heidenhain or linuxcnc (got 'haas')\n");
+  r = run("generate reversal --dialect fanuc --feed 0 -o " + path("x.nc"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--feed must be in (0, 1e6] mm/min"), std::string::npos);
+  r = run("generate reversal --dialect fanuc --decimals 12 -o " + path("x.nc"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--decimals must be an integer in [3, 9]"), std::string::npos);
+  EXPECT_FALSE(fs::exists(path("x.nc")));
+}
+
+TEST_F(NcCli, ProgramErrorNamesFileLineColumnExitsTwoAndWritesNothing) {
+  std::ofstream(path("bad.nc")) << "G0 X0 Y0\nG1 X10 F100\nG1 X20 G68.2\n";
+  const CliRun r = run("simulate " + path("bad.nc") + " --out " + path("o"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, path("bad.nc") + ":3:8: error: unknown G code 'G68.2' (use --lenient to ignore it)\n");
+  EXPECT_FALSE(fs::exists(path("o/summary.json")));
+}
+
+TEST_F(NcCli, LenientListsWarningsInTheSummary) {
+  std::ofstream(path("w.nc")) << "G0 X0 Y0\nG1 X10 F100 M98\nG2 X20 Y0 I5 J0\n";
+  const CliRun r = run("simulate " + path("w.nc") + " --lenient --scheme mcs --out " + path("o"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s = nlohmann::json::parse(slurp(path("o/summary.json")));
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0]["reversal_test"], false);
+  ASSERT_EQ(s[0]["warnings"].size(), 1u);
+  EXPECT_EQ(s[0]["warnings"][0], path("w.nc") + ":2:13: warning: unknown M code 'M98': ignored");
+  EXPECT_GE(s[0]["max_abs_contour_error_mm"].get<double>(), 0.0);
+  EXPECT_NE(r.err.find("warning: unknown M code 'M98'"), std::string::npos);
+}
+
+TEST_F(NcCli, ExplicitReversalAxisAnalysesAProgramWithoutHeader) {
+  // The paper's test by hand, without the header comment: --reversal-axis C infers it.
+  std::ofstream(path("hand.nc")) << "G43.4 H1\nG0 X121.286 Y-91.8 Z0 B0 C0\nG1 Y0 C45 F9180\nY91.8 C0\nG49\nM30\n";
+  ASSERT_EQ(run("simulate " + path("hand.nc") + " --reversal-axis C --out " + path("o")).status, 0);
+  ASSERT_EQ(run("reversal --feed 9180 --out " + path("ref")).status, 0);
+  const auto got = nlohmann::json::parse(slurp(path("o/summary.json")));
+  const auto ref = nlohmann::json::parse(slurp(path("ref/summary.json")));
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_NEAR(got[i]["step_mm"].get<double>(), ref[i]["step_mm"].get<double>(), 1e-9);
+  }
+}
+
+TEST_F(NcCli, SimulateRejectsBadOptions) {
+  std::ofstream(path("p.nc")) << "G0 X0\nG1 X1 F60\n";
+  CliRun r = run("simulate " + path("p.nc") + " --dialect okuma");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--dialect must be auto, fanuc"), std::string::npos);
+  r = run("simulate " + path("p.nc") + " --rapid-rate -5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--rapid-rate must be in (0, 1e6] mm/min"), std::string::npos);
+  r = run("simulate " + path("missing.nc") + " --out " + path("o"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("cannot read"), std::string::npos);
+  EXPECT_FALSE(fs::exists(path("o/summary.json")));
+}
+
+}  // namespace
