@@ -17,6 +17,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(tomlplusplus REQUIRED)
 
 add_library(rotsync_warnings INTERFACE)
 target_compile_options(rotsync_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -39,7 +40,7 @@ target_include_directories(rotsync PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(rotsync PUBLIC Eigen3::Eigen fmt::fmt PRIVATE nlohmann_json::nlohmann_json rotsync_warnings)
+target_link_libraries(rotsync PUBLIC Eigen3::Eigen fmt::fmt PRIVATE nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus rotsync_warnings)
 set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(ROTSYNC_BUILD_CLI)

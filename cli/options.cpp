@@ -7,6 +7,10 @@
 #include <fmt/format.h>
 
 #include "rotsync/kinematics/catalog.hpp"
+#include "rotsync/kinematics/machine_file.hpp"
+
+#include <fstream>
+#include <sstream>
 
 namespace rotsync::cli {
 
@@ -81,12 +85,27 @@ Result<smoothing::FilterConfig> SmoothingOptions::filter() const {
 }
 
 void MachineOptions::add_to(CLI::App& app) {
-  app.add_option("--machine", machine, "Machine: a built-in name (see 'rotsync machines')")
+  app.add_option("--machine", machine,
+                 "Machine: a built-in name (see 'rotsync machines') or a machine file "
+                 "FILE.toml (docs/machines.md)")
       ->capture_default_str();
 }
 
 Result<kinematics::Machine> MachineOptions::resolve() const {
-  return kinematics::builtin_machine(machine);
+  const bool is_file = machine.size() > 5 && machine.compare(machine.size() - 5, 5, ".toml") == 0;
+  if (!is_file && machine.find('/') == std::string::npos) {
+    return kinematics::builtin_machine(machine);
+  }
+  std::ifstream in(machine, std::ios::binary);
+  if (!in) {
+    return fail(ErrorCode::Io, fmt::format("--machine: cannot read machine file '{}'", machine));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) {
+    return fail(ErrorCode::Io, fmt::format("--machine: error reading machine file '{}'", machine));
+  }
+  return kinematics::parse_machine_toml(text.str(), machine);
 }
 
 Result<std::vector<smoothing::Scheme>> parse_schemes(const std::string& text) {

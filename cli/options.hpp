@@ -41,7 +41,8 @@ struct SmoothingOptions {
   [[nodiscard]] Result<smoothing::FilterConfig> filter() const;
 };
 
-/// --machine NAME (a built-in; machine files come with the machines issue).
+/// --machine NAME|FILE: a built-in name, or a path ending in .toml (or containing '/') to a
+/// machine description file.
 struct MachineOptions {
   std::string machine = "paper-bc";
   void add_to(CLI::App& app);

@@ -5,5 +5,7 @@
 namespace rotsync::cli {
 
 void add_reversal_command(CLI::App& app, Action& action);
+void add_machines_command(CLI::App& app, Action& action);
+void add_singularity_command(CLI::App& app, Action& action);
 
 }  // namespace rotsync::cli

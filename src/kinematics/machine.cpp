@@ -73,6 +73,46 @@ std::array<std::string, 5> Machine::axis_names() const {
           std::string(1, rotary[1].name)};
 }
 
+KinematicType kinematic_type(const Machine& m) noexcept {
+  const bool h1 = m.rotary[0].mount == Mount::Head, h2 = m.rotary[1].mount == Mount::Head;
+  if (h1 && h2) return KinematicType::HeadHead;
+  if (!h1 && !h2) return KinematicType::TableTable;
+  return KinematicType::HeadTable;
+}
+
+const char* to_string(KinematicType t) noexcept {
+  switch (t) {
+    case KinematicType::TableTable: return "table-table";
+    case KinematicType::HeadHead: return "head-head";
+    case KinematicType::HeadTable: return "head-table";
+  }
+  return "?";
+}
+
+int tilt_axis(const Machine& m) noexcept {
+  const double z0 = std::abs(m.rotary[0].direction.z());
+  const double z1 = std::abs(m.rotary[1].direction.z());
+  return z0 <= z1 ? 0 : 1;
+}
+
+const char* to_string(Branch b) noexcept {
+  switch (b) {
+    case Branch::Continuity: return "continuity";
+    case Branch::SymPlus: return "sym+";
+    case Branch::SymMinus: return "sym-";
+    case Branch::Shortest: return "shortest";
+  }
+  return "?";
+}
+
+Result<Branch> parse_branch(const std::string& text) {
+  for (Branch b : {Branch::Continuity, Branch::SymPlus, Branch::SymMinus, Branch::Shortest}) {
+    if (text == to_string(b)) return b;
+  }
+  return fail(ErrorCode::InvalidArgument,
+              fmt::format("--branch must be continuity, sym+, sym- or shortest (got '{}')", text));
+}
+
 Machine paper_machine() {
   Machine m;
   m.name = "paper-bc";
@@ -100,6 +140,33 @@ Result<void> validate(const Machine& m) {
       return fail(ErrorCode::InvalidArgument,
                   fmt::format("machine '{}': axis {} travel needs min < max", m.name, ax.name));
     }
+    for (double lim : {ax.max_velocity_rad_s, ax.max_accel_rad_s2, ax.max_jerk_rad_s3}) {
+      if (!(lim >= 0.0) || !std::isfinite(lim)) {
+        return fail(ErrorCode::InvalidArgument,
+                    fmt::format("machine '{}': axis {} dynamic limits must be finite and >= 0 "
+                                "(0 = not limited)",
+                                m.name, ax.name));
+      }
+    }
+  }
+  for (const LinearAxis& ax : m.linear) {
+    if (!(ax.min_mm < ax.max_mm)) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("machine '{}': axis {} travel needs min < max", m.name, ax.name));
+    }
+    for (double lim : {ax.max_velocity_mm_s, ax.max_accel_mm_s2, ax.max_jerk_mm_s3}) {
+      if (!(lim >= 0.0) || !std::isfinite(lim)) {
+        return fail(ErrorCode::InvalidArgument,
+                    fmt::format("machine '{}': axis {} dynamic limits must be finite and >= 0 "
+                                "(0 = not limited)",
+                                m.name, ax.name));
+      }
+    }
+  }
+  if (m.rotary[0].name == m.rotary[1].name) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("machine '{}': the two rotary axes are both named {}", m.name,
+                            m.rotary[0].name));
   }
   if (m.rotary[0].direction.cross(m.rotary[1].direction).norm() < 1e-6) {
     return fail(ErrorCode::InvalidArgument,
@@ -201,35 +268,158 @@ double unwind(double a, double reference) noexcept {
   return reference + std::remainder(a - reference, 2.0 * k_pi);
 }
 
-Result<Axes5> inverse(const Machine& m, const Pose& pose, const Axes5& previous,
-                      const IkOptions& opt) {
-  if (!pose.tip.allFinite() || !pose.orientation.allFinite()) {
-    return fail(ErrorCode::NotFinite, "inverse kinematics: pose is not finite");
+namespace {
+
+constexpr double k_travel_tol = 1e-9;  // rad or mm of slack on travel limits
+
+/// `a` unwound next to `reference`, shifted by whole turns into [lo, hi] when possible
+/// (the equivalent nearest to `reference` among those inside).
+double place_in_travel(double a, double reference, double lo, double hi) {
+  const double u = unwind(a, reference);
+  if (u >= lo - k_travel_tol && u <= hi + k_travel_tol) return u;
+  if (!std::isfinite(lo) && !std::isfinite(hi)) return u;
+  double best = u, best_d = std::numeric_limits<double>::infinity();
+  for (int k = -3; k <= 3; ++k) {
+    const double c = u + 2.0 * k_pi * k;
+    if (c >= lo - k_travel_tol && c <= hi + k_travel_tol && std::abs(c - reference) < best_d) {
+      best = c;
+      best_d = std::abs(c - reference);
+    }
+  }
+  return best;
+}
+
+std::string fmt_limit(double v) {
+  return std::isfinite(v) ? fmt::format("{:g}", v) : (v < 0 ? "-inf" : "inf");
+}
+
+}  // namespace
+
+std::string travel_violation(const Machine& m, const Axes5& a) {
+  for (std::size_t i = 0; i < 3; ++i) {
+    const LinearAxis& ax = m.linear[i];
+    if (a[i] < ax.min_mm - k_travel_tol || a[i] > ax.max_mm + k_travel_tol) {
+      return fmt::format("{} = {:.3f} mm beyond its travel [{}, {}] mm", ax.name, a[i],
+                         fmt_limit(ax.min_mm), fmt_limit(ax.max_mm));
+    }
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    const RotaryAxis& ax = m.rotary[i];
+    const double v = a[3 + i];
+    if (v < ax.min_rad - k_travel_tol || v > ax.max_rad + k_travel_tol) {
+      return fmt::format("{} = {:.3f} deg beyond its travel [{}, {}] deg", ax.name, rad_to_deg(v),
+                         fmt_limit(rad_to_deg(ax.min_rad)), fmt_limit(rad_to_deg(ax.max_rad)));
+    }
+  }
+  return {};
+}
+
+IkBranches inverse_branches(const Machine& m, const Pose& pose, const Axes5& previous,
+                            const IkOptions& opt) {
+  IkBranches out;
+  if (!pose.tip.allFinite() || !pose.orientation.allFinite() ||
+      !(pose.orientation.norm() > 0.0)) {
+    return out;
   }
   const RotarySolutions rs = rotary_solutions(m, pose.orientation.normalized(),
                                               {previous[3], previous[4]}, opt.pole_tol_rad);
-  if (rs.count == 0) {
+  out.pole = rs.pole;
+  out.free_axis = rs.free_axis;
+  for (int k = 0; k < rs.count; ++k) {
+    const auto& s = rs.sol[static_cast<std::size_t>(k)];
+    const double r1 = place_in_travel(s[0], previous[3], m.rotary[0].min_rad, m.rotary[0].max_rad);
+    const double r2 = place_in_travel(s[1], previous[4], m.rotary[1].min_rad, m.rotary[1].max_rad);
+    const Vec3 lin = linear_for(m, pose.tip, r1, r2);
+    IkBranch& b = out.branch[static_cast<std::size_t>(out.count++)];
+    b.axes.v = {lin.x(), lin.y(), lin.z(), r1, r2};
+    b.violation = travel_violation(m, b.axes);
+    b.within_travel = b.violation.empty();
+  }
+  return out;
+}
+
+PoleState pole_state(const Machine& m, const Vec3& orientation, double tol_rad) {
+  const RotarySolutions rs = rotary_solutions(m, orientation.normalized(), {0.0, 0.0}, tol_rad);
+  return {rs.pole, rs.free_axis};
+}
+
+void PoleMonitor::add(double t_s, const Axes5& ref) {
+  const PoleState ps = pole_state(*m_, forward(*m_, ref).orientation, tol_);
+  if (ps.pole && !in_) {
+    in_ = true;
+    open_ = PoleEvent{};
+    open_.axis = ps.free_axis;
+    open_.enter_t_s = t_s;
+    open_.held_rad = ref[3 + static_cast<std::size_t>(ps.free_axis)];
+  } else if (!ps.pole && in_) {
+    in_ = false;
+    open_.leave_t_s = t_s;
+    open_.swing_rad = ref[3 + static_cast<std::size_t>(open_.axis)] - open_.held_rad;
+    open_.left = true;
+    done_.push_back(open_);
+  }
+  last_t_ = t_s;
+}
+
+std::vector<PoleEvent> PoleMonitor::events() const {
+  std::vector<PoleEvent> ev = done_;
+  if (in_) {
+    PoleEvent e = open_;
+    e.leave_t_s = last_t_;
+    ev.push_back(e);
+  }
+  return ev;
+}
+
+Result<Axes5> inverse(const Machine& m, const Pose& pose, const Axes5& previous,
+                      const IkOptions& opt) {
+  if (!pose.tip.allFinite() || !pose.orientation.allFinite() ||
+      !(pose.orientation.norm() > 1e-12)) {
+    return fail(ErrorCode::NotFinite, "inverse kinematics: pose is not finite");
+  }
+  const IkBranches bs = inverse_branches(m, pose, previous, opt);
+  if (bs.count == 0) {
     return fail(ErrorCode::NoSolution,
                 fmt::format("machine '{}' cannot reach tool orientation ({:.6f}, {:.6f}, {:.6f})",
                             m.name, pose.orientation.x(), pose.orientation.y(),
                             pose.orientation.z()));
   }
-  double best = std::numeric_limits<double>::infinity();
-  std::array<double, 2> pick{};
-  for (int k = 0; k < rs.count; ++k) {
-    const auto& s = rs.sol[static_cast<std::size_t>(k)];
-    const double r1 = unwind(s[0], previous[3]);
-    const double r2 = unwind(s[1], previous[4]);
-    const double cost = std::abs(r1 - previous[3]) + std::abs(r2 - previous[4]);
-    if (cost < best) {
-      best = cost;
-      pick = {r1, r2};
+  const std::size_t tilt = 3 + static_cast<std::size_t>(tilt_axis(m));
+  auto motion_sum = [&](const Axes5& a) {
+    return std::abs(a[3] - previous[3]) + std::abs(a[4] - previous[4]);
+  };
+  auto motion_max = [&](const Axes5& a) {
+    return std::max(std::abs(a[3] - previous[3]), std::abs(a[4] - previous[4]));
+  };
+  auto preferred = [&](const Axes5& a) {
+    const double t = wrap_pi(a[tilt]);
+    if (opt.branch == Branch::SymPlus) return t >= -1e-12;
+    if (opt.branch == Branch::SymMinus) return t <= 1e-12;
+    return true;
+  };
+  int pick = -1;
+  double best_cost = std::numeric_limits<double>::infinity();
+  bool best_pref = false;
+  for (int k = 0; k < bs.count; ++k) {
+    const IkBranch& b = bs.branch[static_cast<std::size_t>(k)];
+    if (opt.check_travel && !b.within_travel) continue;
+    const bool pref = preferred(b.axes);
+    const double cost = opt.branch == Branch::Shortest
+                            ? motion_max(b.axes) + 1e-9 * motion_sum(b.axes)
+                            : motion_sum(b.axes);
+    if (pick < 0 || (pref && !best_pref) || (pref == best_pref && cost < best_cost)) {
+      pick = k;
+      best_cost = cost;
+      best_pref = pref;
     }
   }
-  const Vec3 lin = linear_for(m, pose.tip, pick[0], pick[1]);
-  Axes5 out;
-  out.v = {lin.x(), lin.y(), lin.z(), pick[0], pick[1]};
-  return out;
+  if (pick < 0) {
+    return fail(ErrorCode::LimitExceeded,
+                fmt::format("machine '{}': every inverse-kinematics solution is outside the "
+                            "travel: {}",
+                            m.name, bs.branch[0].violation));
+  }
+  return bs.branch[static_cast<std::size_t>(pick)].axes;
 }
 
 }  // namespace rotsync::kinematics

@@ -32,6 +32,13 @@ namespace rotsync::kinematics {
 /// Where a rotary axis is mounted.
 enum class Mount { Table, Head };
 
+/// Kinematic type, from the mounts of the two rotary axes.
+enum class KinematicType {
+  TableTable,  ///< both rotary axes move the workpiece (trunnion / tilting rotary table)
+  HeadHead,    ///< both rotary axes move the spindle (fork head / tilting spindle)
+  HeadTable,   ///< one axis in the head, one in the table
+};
+
 /// One rotary axis.
 struct RotaryAxis {
   char name = 'C';                     ///< 'A', 'B' or 'C'
@@ -69,6 +76,17 @@ struct Machine {
   [[nodiscard]] std::array<std::string, 5> axis_names() const;
 };
 
+/// Kinematic type of a machine (from its mounts).
+[[nodiscard]] KinematicType kinematic_type(const Machine& m) noexcept;
+
+/// "table-table", "head-head" or "head-table" (the `type` key of machine files).
+[[nodiscard]] const char* to_string(KinematicType t) noexcept;
+
+/// Index (0 = R1, 1 = R2) of the tilting axis: the rotary axis that is the more
+/// perpendicular to the home tool vector +Z (B on a B-C machine, A on an A-C machine). The
+/// other one is the primary axis, undetermined at the pole. SYM+/SYM- choose by its sign.
+[[nodiscard]] int tilt_axis(const Machine& m) noexcept;
+
 /// The paper's machine (Fig. 2): B-C table-table, B about -Y carrying C about -Z, both
 /// through the WCS origin; tool length 0 mm (it only offsets Z on a table-table machine).
 [[nodiscard]] Machine paper_machine();
@@ -99,19 +117,97 @@ struct RotarySolutions {
                                                const std::array<double, 2>& previous = {0.0, 0.0},
                                                double pole_tol_rad = 1e-9);
 
+/// Which of the two IK branches to follow.
+enum class Branch {
+  Continuity,  ///< least |ΔR1| + |ΔR2| from the previous position (default)
+  SymPlus,     ///< Heidenhain SYM+: tilting axis >= 0, then continuity
+  SymMinus,    ///< Heidenhain SYM-: tilting axis <= 0, then continuity
+  Shortest,    ///< Fanuc-style shortest rotation: least max(|ΔR1|, |ΔR2|), then continuity
+};
+
+/// "continuity", "sym+", "sym-", "shortest".
+[[nodiscard]] const char* to_string(Branch b) noexcept;
+/// Parse a branch name (as `to_string`). \return InvalidArgument listing the names.
+[[nodiscard]] Result<Branch> parse_branch(const std::string& text);
+
 /// Inverse-kinematics options.
 struct IkOptions {
   double pole_tol_rad = 1e-9;  ///< orientation within this angle of the pole counts as the pole
+  Branch branch = Branch::Continuity;  ///< branch preference
+  /// Reject branches outside the machine's travel (rotary and linear). When no branch is
+  /// left, `inverse` fails with LimitExceeded naming the axis, value and limit.
+  bool check_travel = true;
 };
 
+/// One IK branch: full axis position (rotary angles unwound next to `previous` and shifted
+/// by 2π into the travel where possible) and whether it lies within every travel limit.
+struct IkBranch {
+  Axes5 axes;
+  bool within_travel = true;
+  std::string violation;  ///< the first travel limit it violates ("" if none)
+};
+
+/// Every IK branch of a pose (0, 1 or 2), with the pole flags of `rotary_solutions`.
+struct IkBranches {
+  std::array<IkBranch, 2> branch{};
+  int count = 0;
+  bool pole = false;
+  int free_axis = -1;
+};
+[[nodiscard]] IkBranches inverse_branches(const Machine& m, const Pose& pose,
+                                          const Axes5& previous, const IkOptions& opt = {});
+
 /// Inverse kinematics following a previous axis position by continuity: the branch with the
-/// least rotary motion from `previous`, angles unwound to be continuous with it (no jump at
-/// ±180°). At the pole R2 stays at previous R2.
-/// \return ErrorCode::NoSolution if the orientation is unreachable.
+/// least rotary motion from `previous` (or the preferred branch, `opt.branch`), angles
+/// unwound to be continuous with it (no jump at ±180°). At the pole the free (primary)
+/// axis stays at its previous angle.
+/// \return ErrorCode::NoSolution if the orientation is unreachable, LimitExceeded if every
+/// branch is outside the travel (opt.check_travel), NotFinite for a non-finite pose.
 [[nodiscard]] Result<Axes5> inverse(const Machine& m, const Pose& pose, const Axes5& previous,
                                     const IkOptions& opt = {});
 
 /// Nearest equivalent of angle `a` to `reference` (a + 2πk).
 [[nodiscard]] double unwind(double a, double reference) noexcept;
+
+/// First travel limit violated by `axes` ("" when within every limit), e.g.
+/// "B = 130.000 deg beyond its travel [-120, 120] deg".
+[[nodiscard]] std::string travel_violation(const Machine& m, const Axes5& axes);
+
+/// Whether a tool orientation (WCS) is within `tol_rad` of the pole (primary axis
+/// undetermined), and which axis is free.
+struct PoleState {
+  bool pole = false;
+  int free_axis = -1;
+};
+[[nodiscard]] PoleState pole_state(const Machine& m, const Vec3& orientation, double tol_rad);
+
+/// One passage through the pole: the free axis was held from `enter_t_s` to `leave_t_s`
+/// and had to swing by `swing_rad` in the first cycle after leaving it.
+struct PoleEvent {
+  int axis = -1;          ///< free axis (0 = R1, 1 = R2)
+  double enter_t_s = 0.0;
+  double leave_t_s = 0.0;  ///< equal to the end time if it never left
+  double held_rad = 0.0;   ///< angle it was held at
+  double swing_rad = 0.0;  ///< signed jump on leaving (0 if it never left)
+  bool left = false;
+};
+
+/// Streaming detector of pole passages from the reference axes of a simulation (feed it
+/// each cycle's time and reference axes; it recomputes the orientation by FK).
+class PoleMonitor {
+ public:
+  explicit PoleMonitor(const Machine& m, double tol_rad = 1e-9) : m_(&m), tol_(tol_rad) {}
+  void add(double t_s, const Axes5& ref);
+  /// Events so far (an open one is closed at the last time seen).
+  [[nodiscard]] std::vector<PoleEvent> events() const;
+
+ private:
+  const Machine* m_;
+  double tol_;
+  bool in_ = false;
+  double last_t_ = 0.0;
+  PoleEvent open_{};
+  std::vector<PoleEvent> done_;
+};
 
 }  // namespace rotsync::kinematics

@@ -1,0 +1,346 @@
+#include "rotsync/kinematics/machine_file.hpp"
+
+#include <cmath>
+#include <optional>
+#include <set>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace rotsync::kinematics {
+namespace {
+
+/// Parse context: the source name and error helpers with key locations.
+struct Ctx {
+  std::string source;
+
+  [[nodiscard]] SourcePos pos(const toml::node& n) const {
+    const auto& b = n.source().begin;
+    return SourcePos{source, static_cast<int>(b.line), static_cast<int>(b.column)};
+  }
+  [[nodiscard]] Unexpected err(ErrorCode c, const toml::node& n, const std::string& key,
+                               const std::string& msg) const {
+    return fail(c, fmt::format("key '{}': {}", key, msg), pos(n));
+  }
+};
+
+/// Reject keys of `t` that are not in `allowed`.
+Result<void> only_keys(const Ctx& c, const toml::table& t, const std::string& prefix,
+                       std::initializer_list<std::string_view> allowed) {
+  for (const auto& [k, v] : t) {
+    bool ok = false;
+    for (auto a : allowed) ok = ok || k.str() == a;
+    if (!ok) {
+      std::string list;
+      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      return c.err(ErrorCode::Parse, v, prefix + std::string(k.str()),
+                   fmt::format("unknown key (allowed here: {})", list));
+    }
+  }
+  return {};
+}
+
+/// An optional number (integer or float) at key `k` of `t`.
+Result<std::optional<double>> number(const Ctx& c, const toml::table& t, const std::string& prefix,
+                                     std::string_view k) {
+  const toml::node* n = t.get(k);
+  if (!n) return std::optional<double>{};
+  const std::string key = prefix + std::string(k);
+  std::optional<double> v;
+  if (auto f = n->value<double>()) v = *f;
+  if (!v || !(n->is_floating_point() || n->is_integer())) {
+    return c.err(ErrorCode::Parse, *n, key, "must be a number");
+  }
+  if (!std::isfinite(*v)) return c.err(ErrorCode::InvalidArgument, *n, key, "must be finite");
+  return v;
+}
+
+/// A non-negative dynamic limit (0 = not limited).
+Result<double> limit(const Ctx& c, const toml::table& t, const std::string& prefix,
+                     std::string_view k, double scale) {
+  auto v = number(c, t, prefix, k);
+  if (!v) return Unexpected{v.error()};
+  if (!*v) return 0.0;
+  if (**v < 0.0) {
+    return c.err(ErrorCode::InvalidArgument, *t.get(k), prefix + std::string(k),
+                 fmt::format("must be >= 0 (0 = not limited), got {}", **v));
+  }
+  return **v * scale;
+}
+
+Result<std::string> string(const Ctx& c, const toml::table& t, const std::string& prefix,
+                           std::string_view k, bool required, const toml::node& where) {
+  const toml::node* n = t.get(k);
+  const std::string key = prefix + std::string(k);
+  if (!n) {
+    if (required) return c.err(ErrorCode::Parse, where, key, "missing (required)");
+    return std::string();
+  }
+  if (!n->is_string()) return c.err(ErrorCode::Parse, *n, key, "must be a string");
+  return std::string(*n->value<std::string_view>());
+}
+
+/// A 3-vector: [x, y, z] or, if `allow_named`, "+X", "-Y", ...
+Result<std::optional<Vec3>> vec3(const Ctx& c, const toml::table& t, const std::string& prefix,
+                                 std::string_view k, bool allow_named) {
+  const toml::node* n = t.get(k);
+  if (!n) return std::optional<Vec3>{};
+  const std::string key = prefix + std::string(k);
+  if (allow_named && n->is_string()) {
+    const std::string s(*n->value<std::string_view>());
+    if (s.size() == 2 && (s[0] == '+' || s[0] == '-') && s[1] >= 'X' && s[1] <= 'Z') {
+      Vec3 v = Vec3::Zero();
+      v[s[1] - 'X'] = s[0] == '+' ? 1.0 : -1.0;
+      return std::optional<Vec3>{v};
+    }
+    return c.err(ErrorCode::InvalidArgument, *n, key,
+                 fmt::format("'{}' is not one of +X, -X, +Y, -Y, +Z, -Z (or give [x, y, z])", s));
+  }
+  const toml::array* a = n->as_array();
+  if (!a || a->size() != 3) {
+    return c.err(ErrorCode::Parse, *n, key,
+                 allow_named ? "must be [x, y, z] or one of +X, -X, +Y, -Y, +Z, -Z"
+                             : "must be an array of 3 numbers [x, y, z]");
+  }
+  Vec3 v;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const toml::node& e = *a->get(i);
+    auto f = e.value<double>();
+    if (!f || !(e.is_floating_point() || e.is_integer()) || !std::isfinite(*f)) {
+      return c.err(ErrorCode::Parse, e, key, "must be an array of 3 finite numbers");
+    }
+    v[static_cast<Eigen::Index>(i)] = *f;
+  }
+  return std::optional<Vec3>{v};
+}
+
+Result<void> parse_linear(const Ctx& c, const toml::table& t, const std::string& prefix,
+                          LinearAxis& ax) {
+  ROTSYNC_TRY(only_keys(c, t, prefix,
+                        {"min_mm", "max_mm", "max_velocity_mm_per_s", "max_accel_mm_per_s2",
+                         "max_jerk_mm_per_s3"}));
+  auto lo = number(c, t, prefix, "min_mm");
+  if (!lo) return Unexpected{lo.error()};
+  auto hi = number(c, t, prefix, "max_mm");
+  if (!hi) return Unexpected{hi.error()};
+  if (*lo) ax.min_mm = **lo;
+  if (*hi) ax.max_mm = **hi;
+  if (!(ax.min_mm < ax.max_mm)) {
+    const toml::node& n = *(*hi ? t.get("max_mm") : t.get("min_mm"));
+    return c.err(ErrorCode::InvalidArgument, n, prefix + (*hi ? "max_mm" : "min_mm"),
+                 fmt::format("travel needs min_mm < max_mm (got {} >= {})", ax.min_mm, ax.max_mm));
+  }
+  auto v = limit(c, t, prefix, "max_velocity_mm_per_s", 1.0);
+  if (!v) return Unexpected{v.error()};
+  auto a = limit(c, t, prefix, "max_accel_mm_per_s2", 1.0);
+  if (!a) return Unexpected{a.error()};
+  auto j = limit(c, t, prefix, "max_jerk_mm_per_s3", 1.0);
+  if (!j) return Unexpected{j.error()};
+  ax.max_velocity_mm_s = *v;
+  ax.max_accel_mm_s2 = *a;
+  ax.max_jerk_mm_s3 = *j;
+  return {};
+}
+
+Result<void> parse_rotary(const Ctx& c, const toml::table& t, const std::string& prefix,
+                          RotaryAxis& ax) {
+  ROTSYNC_TRY(only_keys(c, t, prefix,
+                        {"name", "mount", "direction", "centre_mm", "min_deg", "max_deg",
+                         "max_velocity_deg_per_s", "max_accel_deg_per_s2", "max_jerk_deg_per_s3"}));
+  auto name = string(c, t, prefix, "name", true, t);
+  if (!name) return Unexpected{name.error()};
+  if (name->size() != 1 || std::string("ABC").find((*name)[0]) == std::string::npos) {
+    return c.err(ErrorCode::InvalidArgument, *t.get("name"), prefix + "name",
+                 fmt::format("must be \"A\", \"B\" or \"C\" (got \"{}\")", *name));
+  }
+  ax.name = (*name)[0];
+  auto mount = string(c, t, prefix, "mount", true, t);
+  if (!mount) return Unexpected{mount.error()};
+  if (*mount == "table") {
+    ax.mount = Mount::Table;
+  } else if (*mount == "head") {
+    ax.mount = Mount::Head;
+  } else {
+    return c.err(ErrorCode::InvalidArgument, *t.get("mount"), prefix + "mount",
+                 fmt::format("must be \"table\" or \"head\" (got \"{}\")", *mount));
+  }
+  auto dir = vec3(c, t, prefix, "direction", true);
+  if (!dir) return Unexpected{dir.error()};
+  if (!*dir) return c.err(ErrorCode::Parse, t, prefix + "direction", "missing (required)");
+  if (std::abs((*dir)->norm() - 1.0) > 1e-6) {
+    return c.err(ErrorCode::InvalidArgument, *t.get("direction"), prefix + "direction",
+                 fmt::format("must be a unit vector (norm {:.9g})", (*dir)->norm()));
+  }
+  ax.direction = (*dir)->normalized();
+  auto centre = vec3(c, t, prefix, "centre_mm", false);
+  if (!centre) return Unexpected{centre.error()};
+  ax.centre = *centre ? **centre : Vec3::Zero();
+  auto lo = number(c, t, prefix, "min_deg");
+  if (!lo) return Unexpected{lo.error()};
+  auto hi = number(c, t, prefix, "max_deg");
+  if (!hi) return Unexpected{hi.error()};
+  ax.min_rad = *lo ? deg_to_rad(**lo) : -std::numeric_limits<double>::infinity();
+  ax.max_rad = *hi ? deg_to_rad(**hi) : std::numeric_limits<double>::infinity();
+  if (!(ax.min_rad < ax.max_rad)) {
+    const toml::node& n = *(*hi ? t.get("max_deg") : t.get("min_deg"));
+    return c.err(ErrorCode::InvalidArgument, n, prefix + (*hi ? "max_deg" : "min_deg"),
+                 "travel needs min_deg < max_deg");
+  }
+  const double k = deg_to_rad(1.0);
+  auto v = limit(c, t, prefix, "max_velocity_deg_per_s", k);
+  if (!v) return Unexpected{v.error()};
+  auto a = limit(c, t, prefix, "max_accel_deg_per_s2", k);
+  if (!a) return Unexpected{a.error()};
+  auto j = limit(c, t, prefix, "max_jerk_deg_per_s3", k);
+  if (!j) return Unexpected{j.error()};
+  ax.max_velocity_rad_s = *v;
+  ax.max_accel_rad_s2 = *a;
+  ax.max_jerk_rad_s3 = *j;
+  return {};
+}
+
+Result<Machine> parse_doc(const Ctx& c, const toml::table& root) {
+  ROTSYNC_TRY(only_keys(c, root, "",
+                        {"name", "description", "type", "tool_length_mm", "linear", "rotary"}));
+  Machine m;
+  auto name = string(c, root, "", "name", true, root);
+  if (!name) return Unexpected{name.error()};
+  if (name->empty()) return c.err(ErrorCode::InvalidArgument, *root.get("name"), "name", "must not be empty");
+  m.name = *name;
+  auto desc = string(c, root, "", "description", false, root);
+  if (!desc) return Unexpected{desc.error()};
+  m.description = *desc;
+  auto type = string(c, root, "", "type", true, root);
+  if (!type) return Unexpected{type.error()};
+  auto tl = number(c, root, "", "tool_length_mm");
+  if (!tl) return Unexpected{tl.error()};
+  m.tool_length_mm = *tl ? **tl : 0.0;
+
+  if (const toml::node* ln = root.get("linear")) {
+    const toml::table* lt = ln->as_table();
+    if (!lt) return c.err(ErrorCode::Parse, *ln, "linear", "must be a table ([linear.X] ...)");
+    ROTSYNC_TRY(only_keys(c, *lt, "linear.", {"X", "Y", "Z"}));
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::string an(1, static_cast<char>('X' + i));
+      if (const toml::node* an_n = lt->get(an)) {
+        const toml::table* at = an_n->as_table();
+        if (!at) return c.err(ErrorCode::Parse, *an_n, "linear." + an, "must be a table");
+        ROTSYNC_TRY(parse_linear(c, *at, "linear." + an + ".", m.linear[i]));
+      }
+    }
+  }
+  const toml::node* rn = root.get("rotary");
+  if (!rn) return c.err(ErrorCode::Parse, root, "rotary", "missing: give two [[rotary]] tables");
+  const toml::array* ra = rn->as_array();
+  if (!ra || ra->size() != 2 || !ra->is_array_of_tables()) {
+    return c.err(ErrorCode::Parse, *rn, "rotary",
+                 "must be exactly two [[rotary]] tables (R1 then R2, in chain order)");
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    ROTSYNC_TRY(parse_rotary(c, *ra->get(i)->as_table(), fmt::format("rotary[{}].", i),
+                             m.rotary[i]));
+  }
+  const char* actual = to_string(kinematic_type(m));
+  if (*type != "table-table" && *type != "head-head" && *type != "head-table") {
+    return c.err(ErrorCode::InvalidArgument, *root.get("type"), "type",
+                 fmt::format("must be \"table-table\", \"head-head\" or \"head-table\" (got \"{}\")",
+                             *type));
+  }
+  if (*type != actual) {
+    return c.err(ErrorCode::InvalidArgument, *root.get("type"), "type",
+                 fmt::format("\"{}\" does not match the rotary mounts ({} + {} is {})", *type,
+                             m.rotary[0].mount == Mount::Table ? "table" : "head",
+                             m.rotary[1].mount == Mount::Table ? "table" : "head", actual));
+  }
+  if (auto v = validate(m); !v) {
+    Error e = v.error();
+    e.where = c.pos(*rn);
+    return Unexpected{e};
+  }
+  return m;
+}
+
+/// Shortest text that reads back to the same double.
+std::string num(double v) { return fmt::format("{}", v); }
+
+/// Degrees from radians, at 15 significant digits (so -120° prints as -120, not
+/// -119.99999999999999; reading it back gives the same radians).
+std::string deg(double rad) { return fmt::format("{:.15g}", rad_to_deg(rad)); }
+
+std::string vec(const Vec3& v) {
+  return fmt::format("[{}, {}, {}]", num(v.x()), num(v.y()), num(v.z()));
+}
+
+/// "+X" etc. for an axis-aligned unit vector, else [x, y, z].
+std::string direction(const Vec3& d) {
+  for (int i = 0; i < 3; ++i) {
+    for (double s : {1.0, -1.0}) {
+      Vec3 e = Vec3::Zero();
+      e[i] = s;
+      if ((d - e).norm() == 0.0) return fmt::format("\"{}{}\"", s > 0 ? '+' : '-', char('X' + i));
+    }
+  }
+  return vec(d);
+}
+
+}  // namespace
+
+Result<Machine> parse_machine_toml(std::string_view text, const std::string& source) {
+  const Ctx c{source};
+#if TOML_EXCEPTIONS
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    return fail(ErrorCode::Parse, std::string(e.description()),
+                SourcePos{source, static_cast<int>(b.line), static_cast<int>(b.column)});
+  }
+  return parse_doc(c, root);
+#else
+  toml::parse_result r = toml::parse(text, source);
+  if (!r) {
+    const auto& b = r.error().source().begin;
+    return fail(ErrorCode::Parse, std::string(r.error().description()),
+                SourcePos{source, static_cast<int>(b.line), static_cast<int>(b.column)});
+  }
+  return parse_doc(c, r.table());
+#endif
+}
+
+std::string machine_to_toml(const Machine& m) {
+  std::string o;
+  o += fmt::format("# rotsync machine description (docs/machines.md documents every key).\n");
+  o += fmt::format("name = \"{}\"\n", m.name);
+  o += fmt::format("description = \"{}\"\n", m.description);
+  o += fmt::format("type = \"{}\"  # table-table | head-head | head-table\n",
+                   to_string(kinematic_type(m)));
+  o += fmt::format("tool_length_mm = {}  # gauge point to tool tip along the tool vector\n\n",
+                   num(m.tool_length_mm));
+  for (const LinearAxis& ax : m.linear) {
+    o += fmt::format("[linear.{}]\n", ax.name);
+    if (std::isfinite(ax.min_mm)) o += fmt::format("min_mm = {}\n", num(ax.min_mm));
+    if (std::isfinite(ax.max_mm)) o += fmt::format("max_mm = {}\n", num(ax.max_mm));
+    o += fmt::format("max_velocity_mm_per_s = {}\nmax_accel_mm_per_s2 = {}\nmax_jerk_mm_per_s3 = {}\n\n",
+                     num(ax.max_velocity_mm_s), num(ax.max_accel_mm_s2), num(ax.max_jerk_mm_s3));
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    const RotaryAxis& ax = m.rotary[i];
+    o += fmt::format("[[rotary]]  # R{}: {}\n", i + 1,
+                     ax.mount == Mount::Table ? (i == 0 ? "nearer the machine base" : "nearer the table")
+                                              : (i == 0 ? "nearer the ram" : "nearer the spindle"));
+    o += fmt::format("name = \"{}\"\nmount = \"{}\"\n", ax.name,
+                     ax.mount == Mount::Table ? "table" : "head");
+    o += fmt::format("direction = {}  # +angle = right-hand rotation about it\n", direction(ax.direction));
+    o += fmt::format("centre_mm = {}  # a point on the axis{}\n", vec(ax.centre),
+                     ax.mount == Mount::Head ? ", relative to the gauge point" : ", MCS at home");
+    if (std::isfinite(ax.min_rad)) o += fmt::format("min_deg = {}\n", deg(ax.min_rad));
+    if (std::isfinite(ax.max_rad)) o += fmt::format("max_deg = {}\n", deg(ax.max_rad));
+    o += fmt::format(
+        "max_velocity_deg_per_s = {}\nmax_accel_deg_per_s2 = {}\nmax_jerk_deg_per_s3 = {}\n\n",
+        deg(ax.max_velocity_rad_s), deg(ax.max_accel_rad_s2), deg(ax.max_jerk_rad_s3));
+  }
+  return o;
+}
+
+}  // namespace rotsync::kinematics
