@@ -1,0 +1,95 @@
+#pragma once
+/// \file axis_loads.hpp
+/// Axis loads of a simulation: per axis the peak velocity, acceleration and jerk of the
+/// commanded positions, from backward finite differences of the cycle samples
+///   v_k = (q_k − q_{k−1})/Δt,  a_k = (v_k − v_{k−1})/Δt,  j_k = (a_k − a_{k−1})/Δt,
+/// compared with the machine's limits (0 = not limited), and the travel used. For the WCS
+/// scheme, whose axis motion the filters do not limit, `feed_within_limits` finds the feed
+/// scale that keeps every axis within its dynamic limits and its cycle-time cost.
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rotsync/error.hpp"
+#include "rotsync/kinematics/machine.hpp"
+#include "rotsync/path.hpp"
+#include "rotsync/simulation.hpp"
+
+namespace rotsync::analysis {
+
+/// Peak of one derivative: value (mm/s^n or rad/s^n, absolute) and time (s) of the cycle
+/// whose difference ended there.
+struct Peak {
+  double value = 0.0;
+  double t_s = 0.0;
+};
+
+/// Loads of one axis. Rotary values are in rad, rad/s, ...; linear in mm, mm/s, ...
+struct AxisLoad {
+  std::string name;     ///< "X", ..., "C"
+  bool rotary = false;
+  Peak velocity, accel, jerk;
+  double min_pos = 0.0, max_pos = 0.0;  ///< travel used
+  double limit_velocity = 0.0, limit_accel = 0.0, limit_jerk = 0.0;  ///< 0 = not limited
+  bool velocity_exceeded = false, accel_exceeded = false, jerk_exceeded = false;
+  bool travel_exceeded = false;
+  /// Largest ratio peak/limit over the limited derivatives (0 if none is limited).
+  [[nodiscard]] double worst_ratio() const;
+};
+
+/// Loads of all five axes.
+struct AxisLoads {
+  std::array<AxisLoad, 5> axis{};
+  double cycle_s = 0.001;
+  /// One line per exceeded limit, e.g. "C velocity 812.3 deg/s > limit 360 deg/s at t = 1.234 s".
+  std::vector<std::string> violations;
+  [[nodiscard]] bool dynamic_exceeded() const;
+};
+
+/// Streaming accumulator (constant memory): feed it every Sample's commands, then `finish`.
+class AxisLoadAccumulator {
+ public:
+  AxisLoadAccumulator(const kinematics::Machine& m, double cycle_s);
+  void add(const Sample& s) { add(s.t_s, s.cmd); }
+  void add(double t_s, const Axes5& cmd);
+  [[nodiscard]] AxisLoads finish() const;
+
+ private:
+  AxisLoads loads_;
+  std::array<double, 5> q_{}, v_{}, a_{};
+  std::size_t n_ = 0;
+  std::array<std::pair<double, double>, 2> rot_travel_{};
+  std::array<std::pair<double, double>, 3> lin_travel_{};
+};
+
+/// Result of the feed search for the WCS scheme.
+struct FeedLimit {
+  bool within_at_programmed = false;  ///< the programmed feed already keeps every limit
+  std::optional<double> scale;        ///< largest feed scale found within every limit (<= 1)
+  double motion_time_s = 0.0;         ///< motion time at the programmed feed
+  std::optional<double> limited_motion_time_s;  ///< motion time at `scale`
+  std::optional<double> extra_time_s;           ///< limited − programmed
+  int simulations = 0;                          ///< runs the search took
+  std::string note;                             ///< why `scale` is missing, if it is
+};
+
+/// Largest uniform feed scale k in [k_min, 1] (all segment feeds × k) at which the commands
+/// of `sim` stay within every dynamic limit of the machine, by bisection (to 0.5 % of k)
+/// between the scale implied by linear scaling of the peaks (always within: velocity ∝ k,
+/// the filter parts of acceleration and jerk ∝ k, their geometric parts ∝ k², k³) and the
+/// one implied by geometric scaling. `path_at` builds the path for a scale (so that test
+/// pieces can refine blocks at lower feeds).
+/// \return errors of the simulations (e.g. LimitExceeded from IK).
+[[nodiscard]] Result<FeedLimit> feed_within_limits(
+    const std::function<Result<Path>(double scale)>& path_at, const kinematics::Machine& m,
+    const SimConfig& sim, const AxisLoads& at_programmed, double motion_time_s,
+    double k_min = 0.01);
+
+/// Loads of one simulation run (helper for tests and commands).
+[[nodiscard]] Result<AxisLoads> simulate_loads(const Path& path, const kinematics::Machine& m,
+                                               const SimConfig& sim, SimStats* stats = nullptr);
+
+}  // namespace rotsync::analysis

@@ -1,0 +1,208 @@
+#include "rotsync/analysis/axis_loads.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace rotsync::analysis {
+namespace {
+
+constexpr double k_limit_slack = 1e-9;  // relative slack when comparing with a limit
+
+bool exceeds(double peak, double limit) { return limit > 0.0 && peak > limit * (1.0 + k_limit_slack); }
+
+double ratio(double peak, double limit) { return limit > 0.0 ? peak / limit : 0.0; }
+
+}  // namespace
+
+double AxisLoad::worst_ratio() const {
+  return std::max({ratio(velocity.value, limit_velocity), ratio(accel.value, limit_accel),
+                   ratio(jerk.value, limit_jerk)});
+}
+
+bool AxisLoads::dynamic_exceeded() const {
+  for (const AxisLoad& a : axis) {
+    if (a.velocity_exceeded || a.accel_exceeded || a.jerk_exceeded) return true;
+  }
+  return false;
+}
+
+AxisLoadAccumulator::AxisLoadAccumulator(const kinematics::Machine& m, double cycle_s) {
+  loads_.cycle_s = cycle_s;
+  const auto names = m.axis_names();
+  for (std::size_t i = 0; i < 5; ++i) {
+    AxisLoad& a = loads_.axis[i];
+    a.name = names[i];
+    a.rotary = i >= 3;
+    if (i < 3) {
+      const auto& l = m.linear[i];
+      a.limit_velocity = l.max_velocity_mm_s;
+      a.limit_accel = l.max_accel_mm_s2;
+      a.limit_jerk = l.max_jerk_mm_s3;
+      lin_travel_[i] = {l.min_mm, l.max_mm};
+    } else {
+      const auto& r = m.rotary[i - 3];
+      a.limit_velocity = r.max_velocity_rad_s;
+      a.limit_accel = r.max_accel_rad_s2;
+      a.limit_jerk = r.max_jerk_rad_s3;
+      rot_travel_[i - 3] = {r.min_rad, r.max_rad};
+    }
+  }
+}
+
+void AxisLoadAccumulator::add(double t_s, const Axes5& cmd) {
+  const double inv = 1.0 / loads_.cycle_s;
+  for (std::size_t i = 0; i < 5; ++i) {
+    AxisLoad& L = loads_.axis[i];
+    const double q = cmd[i];
+    if (n_ == 0) {
+      L.min_pos = L.max_pos = q;
+    } else {
+      L.min_pos = std::min(L.min_pos, q);
+      L.max_pos = std::max(L.max_pos, q);
+    }
+    if (n_ >= 1) {
+      const double v = (q - q_[i]) * inv;
+      if (std::abs(v) > L.velocity.value) L.velocity = {std::abs(v), t_s};
+      if (n_ >= 2) {
+        const double a = (v - v_[i]) * inv;
+        if (std::abs(a) > L.accel.value) L.accel = {std::abs(a), t_s};
+        if (n_ >= 3) {
+          const double j = (a - a_[i]) * inv;
+          if (std::abs(j) > L.jerk.value) L.jerk = {std::abs(j), t_s};
+        }
+        a_[i] = a;
+      }
+      v_[i] = v;
+    }
+    q_[i] = q;
+  }
+  ++n_;
+}
+
+AxisLoads AxisLoadAccumulator::finish() const {
+  AxisLoads out = loads_;
+  for (std::size_t i = 0; i < 5; ++i) {
+    AxisLoad& a = out.axis[i];
+    const bool rot = a.rotary;
+    const double k = rot ? rad_to_deg(1.0) : 1.0;
+    const char* u = rot ? "deg" : "mm";
+    auto flag = [&](bool& f, const Peak& p, double lim, const char* what, const char* unit) {
+      f = exceeds(p.value, lim);
+      if (f) {
+        out.violations.push_back(fmt::format("{} {} {:.6g} {} > limit {:.6g} {} at t = {:.3f} s",
+                                             a.name, what, p.value * k, unit, lim * k, unit, p.t_s));
+      }
+    };
+    flag(a.velocity_exceeded, a.velocity, a.limit_velocity, "velocity", rot ? "deg/s" : "mm/s");
+    flag(a.accel_exceeded, a.accel, a.limit_accel, "acceleration", rot ? "deg/s^2" : "mm/s^2");
+    flag(a.jerk_exceeded, a.jerk, a.limit_jerk, "jerk", rot ? "deg/s^3" : "mm/s^3");
+    const auto [lo, hi] = rot ? rot_travel_[i - 3] : lin_travel_[i];
+    const double slack = 1e-9;
+    a.travel_exceeded = n_ > 0 && (a.min_pos < lo - slack || a.max_pos > hi + slack);
+    if (a.travel_exceeded) {
+      out.violations.push_back(fmt::format("{} travel [{:.6g}, {:.6g}] {} beyond limits [{:.6g}, {:.6g}] {}",
+                                           a.name, a.min_pos * k, a.max_pos * k, u, lo * k, hi * k, u));
+    }
+  }
+  return out;
+}
+
+Result<AxisLoads> simulate_loads(const Path& path, const kinematics::Machine& m,
+                                 const SimConfig& sim, SimStats* stats) {
+  AxisLoadAccumulator acc(m, sim.filter.cycle_s);
+  auto st = simulate(path, m, sim, [&](const Sample& s) { acc.add(s); });
+  if (!st) return Unexpected{st.error()};
+  if (stats) *stats = *st;
+  return acc.finish();
+}
+
+Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& path_at,
+                                     const kinematics::Machine& m, const SimConfig& sim,
+                                     const AxisLoads& at1, double motion_time_s, double k_min) {
+  FeedLimit out;
+  out.motion_time_s = motion_time_s;
+  if (!at1.dynamic_exceeded()) {
+    out.within_at_programmed = true;
+    out.scale = 1.0;
+    out.limited_motion_time_s = motion_time_s;
+    out.extra_time_s = 0.0;
+    return out;
+  }
+  // Brackets from the peaks at k = 1.
+  double k_lin = 1.0, k_geo = 1.0;
+  for (const AxisLoad& a : at1.axis) {
+    const double rv = ratio(a.velocity.value, a.limit_velocity);
+    const double ra = ratio(a.accel.value, a.limit_accel);
+    const double rj = ratio(a.jerk.value, a.limit_jerk);
+    for (double r : {rv, ra, rj}) {
+      if (r > 1.0) k_lin = std::min(k_lin, 1.0 / r);
+    }
+    if (rv > 1.0) k_geo = std::min(k_geo, 1.0 / rv);
+    if (ra > 1.0) k_geo = std::min(k_geo, 1.0 / std::sqrt(ra));
+    if (rj > 1.0) k_geo = std::min(k_geo, 1.0 / std::cbrt(rj));
+  }
+  struct Run {
+    bool within = false;
+    double time_s = 0.0;
+  };
+  auto run = [&](double k) -> Result<Run> {
+    auto p = path_at(k);
+    if (!p) return Unexpected{p.error()};
+    SimStats st;
+    auto loads = simulate_loads(*p, m, sim, &st);
+    ++out.simulations;
+    if (!loads) return Unexpected{loads.error()};
+    return Run{!loads->dynamic_exceeded(), st.motion_time_s};
+  };
+  double lo = std::max(k_lin, k_min), hi = k_geo;
+  auto r_lo = run(lo);
+  if (!r_lo) return Unexpected{r_lo.error()};
+  if (!r_lo->within) {
+    if (lo <= k_min * (1.0 + 1e-12)) {
+      out.note = fmt::format("not within the limits even at {:g} % of the programmed feed",
+                             100.0 * k_min);
+      return out;
+    }
+    hi = lo;  // linear scaling was not conservative (peaks not polynomial in k): go down
+    lo = k_min;
+    r_lo = run(lo);
+    if (!r_lo) return Unexpected{r_lo.error()};
+    if (!r_lo->within) {
+      out.note = fmt::format("not within the limits even at {:g} % of the programmed feed",
+                             100.0 * k_min);
+      return out;
+    }
+  }
+  Run best = *r_lo;
+  double best_k = lo;
+  if (hi > lo) {
+    auto r_hi = run(hi);
+    if (!r_hi) return Unexpected{r_hi.error()};
+    if (r_hi->within) {
+      best = *r_hi;
+      best_k = hi;
+    } else {
+      while (hi - lo > 0.005 * lo) {
+        const double mid = 0.5 * (lo + hi);
+        auto r = run(mid);
+        if (!r) return Unexpected{r.error()};
+        if (r->within) {
+          lo = mid;
+          best = *r;
+          best_k = mid;
+        } else {
+          hi = mid;
+        }
+      }
+    }
+  }
+  out.scale = best_k;
+  out.limited_motion_time_s = best.time_s;
+  out.extra_time_s = best.time_s - motion_time_s;
+  return out;
+}
+
+}  // namespace rotsync::analysis
