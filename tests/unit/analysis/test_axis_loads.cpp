@@ -1,0 +1,161 @@
+// Axis loads against closed forms: constant rotation, a ramp, a cubic, and the FIR chain's
+// velocity / acceleration / jerk plateaus F, F/T1, F/(T1 T2) on a straight line.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "rotsync/analysis/axis_loads.hpp"
+#include "rotsync/kinematics/catalog.hpp"
+
+namespace rotsync::analysis {
+namespace {
+
+constexpr double k_dt = 1e-3;
+
+kinematics::Machine unlimited() {
+  kinematics::Machine m = kinematics::paper_machine();
+  return m;  // no dynamic limits (all 0), infinite travel
+}
+
+TEST(AxisLoads, ConstantRotationHasPeakVelocityOmegaAndNoAccelerationOrJerk) {
+  const kinematics::Machine m = unlimited();
+  AxisLoadAccumulator acc(m, k_dt);
+  const double w = 2.0;  // rad/s
+  for (int k = 0; k <= 1000; ++k) {
+    Axes5 a;
+    a[4] = w * k * k_dt;
+    acc.add(k * k_dt, a);
+  }
+  const AxisLoads l = acc.finish();
+  EXPECT_NEAR(l.axis[4].velocity.value, w, 1e-9);
+  EXPECT_LT(l.axis[4].accel.value, 1e-6);
+  EXPECT_LT(l.axis[4].jerk.value, 1e-2);
+  EXPECT_EQ(l.axis[0].velocity.value, 0.0);
+  EXPECT_NEAR(l.axis[4].max_pos, 2.0, 1e-12);
+  EXPECT_TRUE(l.violations.empty());
+}
+
+TEST(AxisLoads, RampHasConstantAccelerationAndLinearVelocity) {
+  const kinematics::Machine m = unlimited();
+  AxisLoadAccumulator acc(m, k_dt);
+  const double alpha = 300.0;  // mm/s²
+  const int n = 500;
+  for (int k = 0; k <= n; ++k) {
+    const double t = k * k_dt;
+    Axes5 a;
+    a[0] = 0.5 * alpha * t * t;
+    acc.add(t, a);
+  }
+  const AxisLoads l = acc.finish();
+  // Backward difference of ½αt²: α(t_k − Δt/2), largest at the last sample.
+  EXPECT_NEAR(l.axis[0].velocity.value, alpha * (n * k_dt - 0.5 * k_dt), 1e-8);
+  EXPECT_DOUBLE_EQ(l.axis[0].velocity.t_s, n * k_dt);
+  EXPECT_NEAR(l.axis[0].accel.value, alpha, 1e-5);
+  EXPECT_LT(l.axis[0].jerk.value, 0.05);
+}
+
+TEST(AxisLoads, CubicHasConstantJerk) {
+  const kinematics::Machine m = unlimited();
+  AxisLoadAccumulator acc(m, k_dt);
+  const double jerk = 5000.0;  // mm/s³
+  for (int k = 0; k <= 200; ++k) {
+    const double t = k * k_dt;
+    Axes5 a;
+    a[1] = jerk * t * t * t / 6.0;
+    acc.add(t, a);
+  }
+  EXPECT_NEAR(acc.finish().axis[1].jerk.value, jerk, 0.05);
+}
+
+TEST(AxisLoads, LimitsAreFlaggedOnlyWhenExceeded) {
+  kinematics::Machine m = unlimited();
+  m.rotary[1].max_velocity_rad_s = 1.5;   // below ω = 2
+  m.rotary[0].max_velocity_rad_s = 10.0;  // B does not move
+  m.rotary[1].max_rad = 1.0;              // C reaches 2 rad
+  m.rotary[1].min_rad = -1.0;
+  AxisLoadAccumulator acc(m, k_dt);
+  for (int k = 0; k <= 1000; ++k) {
+    Axes5 a;
+    a[4] = 2.0 * k * k_dt;
+    acc.add(k * k_dt, a);
+  }
+  const AxisLoads l = acc.finish();
+  EXPECT_TRUE(l.axis[4].velocity_exceeded);
+  EXPECT_FALSE(l.axis[4].accel_exceeded);  // not limited
+  EXPECT_FALSE(l.axis[3].velocity_exceeded);
+  EXPECT_TRUE(l.axis[4].travel_exceeded);
+  EXPECT_TRUE(l.dynamic_exceeded());
+  ASSERT_EQ(l.violations.size(), 2u);
+  EXPECT_NE(l.violations[0].find("C velocity"), std::string::npos) << l.violations[0];
+  EXPECT_NE(l.violations[1].find("C travel"), std::string::npos) << l.violations[1];
+}
+
+Result<Path> line(double feed_mm_s, double length_mm) {
+  std::vector<PathPoint> pts(2);
+  pts[1].tip = Vec3(length_mm, 0.0, 0.0);
+  pts[1].feed_mm_s = feed_mm_s;
+  return make_path(pts);
+}
+
+TEST(AxisLoads, FirChainOnALineGivesFThenFOverT1ThenFOverT1T2) {
+  // A velocity step F through moving averages T1 = 0.1 s, T2 = 0.064 s: velocity F,
+  // trapezoidal acceleration of height F/T1, jerk F/(T1·T2) (§4.1, Fig. 7).
+  const kinematics::Machine m = unlimited();
+  const double F = 100.0;  // mm/s
+  auto p = line(F, 50.0);
+  ASSERT_TRUE(p);
+  for (smoothing::Scheme sch : {smoothing::Scheme::Mcs, smoothing::Scheme::Wcs}) {
+    SimConfig sim;
+    sim.scheme = sch;
+    auto l = simulate_loads(*p, m, sim);
+    ASSERT_TRUE(l) << l.error().message;
+    EXPECT_NEAR(l->axis[0].velocity.value, F, 1e-6);
+    EXPECT_NEAR(l->axis[0].accel.value, F / 0.1, 1e-3);
+    EXPECT_NEAR(l->axis[0].jerk.value, F / (0.1 * 0.064), 0.5);
+    EXPECT_LT(l->axis[1].velocity.value, 1e-9);
+  }
+}
+
+TEST(AxisLoads, FeedSearchHalvesTheFeedWhenAccelerationIsTwiceTheLimit) {
+  // On a line the acceleration is k·F/T1 (filter part only): a limit of F/(2 T1) needs
+  // k = 1/2; the motion then takes twice as long.
+  kinematics::Machine m = unlimited();
+  const double F = 100.0, L = 50.0;
+  m.linear[0].max_accel_mm_s2 = 0.5 * F / 0.1;
+  SimConfig sim;
+  sim.scheme = smoothing::Scheme::Wcs;
+  auto p = line(F, L);
+  ASSERT_TRUE(p);
+  SimStats st;
+  auto l = simulate_loads(*p, m, sim, &st);
+  ASSERT_TRUE(l);
+  ASSERT_TRUE(l->axis[0].accel_exceeded);
+  auto fl = feed_within_limits([&](double k) { return line(F * k, L); }, m, sim, *l,
+                               st.motion_time_s);
+  ASSERT_TRUE(fl) << fl.error().message;
+  ASSERT_TRUE(fl->scale);
+  EXPECT_NEAR(*fl->scale, 0.5, 0.5 * 0.006);
+  EXPECT_LE(*fl->scale, 0.5 * (1 + 1e-9));
+  EXPECT_NEAR(*fl->extra_time_s, L / (F * *fl->scale) - L / F, 1e-6);
+  EXPECT_FALSE(fl->within_at_programmed);
+}
+
+TEST(AxisLoads, FeedSearchKeepsTheProgrammedFeedWhenWithinLimits) {
+  kinematics::Machine m = unlimited();
+  m.linear[0].max_velocity_mm_s = 1000.0;
+  SimConfig sim;
+  sim.scheme = smoothing::Scheme::Wcs;
+  auto p = line(100.0, 20.0);
+  SimStats st;
+  auto l = simulate_loads(*p, m, sim, &st);
+  auto fl = feed_within_limits([&](double k) { return line(100.0 * k, 20.0); }, m, sim, *l,
+                               st.motion_time_s);
+  ASSERT_TRUE(fl);
+  EXPECT_TRUE(fl->within_at_programmed);
+  EXPECT_EQ(*fl->scale, 1.0);
+  EXPECT_EQ(*fl->extra_time_s, 0.0);
+  EXPECT_EQ(fl->simulations, 0);
+}
+
+}  // namespace
+}  // namespace rotsync::analysis
