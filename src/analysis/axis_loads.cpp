@@ -132,14 +132,11 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
     return out;
   }
   // Brackets from the peaks at k = 1.
-  double k_lin = 1.0, k_geo = 1.0;
+  double k_geo = 1.0;
   for (const AxisLoad& a : at1.axis) {
     const double rv = ratio(a.velocity.value, a.limit_velocity);
     const double ra = ratio(a.accel.value, a.limit_accel);
     const double rj = ratio(a.jerk.value, a.limit_jerk);
-    for (double r : {rv, ra, rj}) {
-      if (r > 1.0) k_lin = std::min(k_lin, 1.0 / r);
-    }
     if (rv > 1.0) k_geo = std::min(k_geo, 1.0 / rv);
     if (ra > 1.0) k_geo = std::min(k_geo, 1.0 / std::sqrt(ra));
     if (rj > 1.0) k_geo = std::min(k_geo, 1.0 / std::cbrt(rj));
@@ -157,51 +154,45 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
     if (!loads) return Unexpected{loads.error()};
     return Run{!loads->dynamic_exceeded(), st.motion_time_s};
   };
-  double lo = std::max(k_lin, k_min), hi = k_geo;
-  auto r_lo = run(lo);
-  if (!r_lo) return Unexpected{r_lo.error()};
-  if (!r_lo->within) {
-    if (lo <= k_min * (1.0 + 1e-12)) {
-      out.note = fmt::format("not within the limits even at {:g} % of the programmed feed",
-                             100.0 * k_min);
-      return out;
+  // Start at the geometric estimate (usually close above the answer) and step down by
+  // 0.7 until within (never below k_min), then bisect.
+  double hi = 1.0, k = std::max(k_geo, k_min);
+  std::optional<Run> best;
+  double best_k = 0.0;
+  while (true) {
+    auto r = run(k);
+    if (!r) return Unexpected{r.error()};
+    if (r->within) {
+      best = *r;
+      best_k = k;
+      break;
     }
-    hi = lo;  // linear scaling was not conservative (peaks not polynomial in k): go down
-    lo = k_min;
-    r_lo = run(lo);
-    if (!r_lo) return Unexpected{r_lo.error()};
-    if (!r_lo->within) {
-      out.note = fmt::format("not within the limits even at {:g} % of the programmed feed",
-                             100.0 * k_min);
-      return out;
-    }
+    hi = k;
+    if (k <= k_min * (1.0 + 1e-12)) break;
+    k = std::max(0.7 * k, k_min);
   }
-  Run best = *r_lo;
-  double best_k = lo;
-  if (hi > lo) {
-    auto r_hi = run(hi);
-    if (!r_hi) return Unexpected{r_hi.error()};
-    if (r_hi->within) {
-      best = *r_hi;
-      best_k = hi;
+  if (!best) {
+    out.note = fmt::format("not within the limits even at {:g} % of the programmed feed",
+                           100.0 * k_min);
+    return out;
+  }
+  double lo = best_k;
+  while (hi - lo > 0.005 * lo) {
+    const double mid = 0.5 * (lo + hi);
+    auto r = run(mid);
+    if (!r) return Unexpected{r.error()};
+    if (r->within) {
+      lo = mid;
+      best = *r;
+      best_k = mid;
     } else {
-      while (hi - lo > 0.005 * lo) {
-        const double mid = 0.5 * (lo + hi);
-        auto r = run(mid);
-        if (!r) return Unexpected{r.error()};
-        if (r->within) {
-          lo = mid;
-          best = *r;
-          best_k = mid;
-        } else {
-          hi = mid;
-        }
-      }
+      hi = mid;
     }
   }
+  const Run found = *best;
   out.scale = best_k;
-  out.limited_motion_time_s = best.time_s;
-  out.extra_time_s = best.time_s - motion_time_s;
+  out.limited_motion_time_s = found.time_s;
+  out.extra_time_s = found.time_s - motion_time_s;
   return out;
 }
 

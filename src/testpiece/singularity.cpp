@@ -61,7 +61,7 @@ Result<Path> singularity_path(const SingularityConfig& c, double cycle_s) {
   int n = c.transition_blocks;
   if (n == 0) {
     const double block = 0.25 * F * cycle_s;
-    n = static_cast<int>(std::clamp(std::ceil(T / block), 16.0, 1e6));
+    n = static_cast<int>(std::clamp(std::ceil(T / block), 16.0, 4000.0));
   }
   const double y0 = c.y_mm, z0 = c.y_mm + c.ball_radius_mm * std::sqrt(2.0);
   std::vector<PathPoint> pts;

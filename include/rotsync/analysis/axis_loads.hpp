@@ -77,10 +77,10 @@ struct FeedLimit {
 };
 
 /// Largest uniform feed scale k in [k_min, 1] (all segment feeds × k) at which the commands
-/// of `sim` stay within every dynamic limit of the machine, by bisection (to 0.5 % of k)
-/// between the scale implied by linear scaling of the peaks (always within: velocity ∝ k,
-/// the filter parts of acceleration and jerk ∝ k, their geometric parts ∝ k², k³) and the
-/// one implied by geometric scaling. `path_at` builds the path for a scale (so that test
+/// of `sim` stay within every dynamic limit of the machine. Starts at the scale implied by
+/// geometric scaling of the peaks at k = 1 (velocity ∝ k, acceleration ∝ k², jerk ∝ k³:
+/// an upper estimate, since the filter parts of acceleration and jerk scale only ∝ k),
+/// steps down by 0.7 until within, then bisects to 0.5 % of k. `path_at` builds the path for a scale (so that test
 /// pieces can refine blocks at lower feeds).
 /// \return errors of the simulations (e.g. LimitExceeded from IK).
 [[nodiscard]] Result<FeedLimit> feed_within_limits(

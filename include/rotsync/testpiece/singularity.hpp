@@ -20,7 +20,7 @@
 /// 90°·(15/8)·F/T, peak acceleration 90°·(10/√3)·F²/T² and jerk 90°·60·F³/T³ (at the ends
 /// of the transition) in the WCS scheme. The transition is written as N short blocks
 /// (component-wise orientation interpolation within each), N chosen so that a block is
-/// at most a quarter of the distance fed per cycle (or `transition_blocks`).
+/// at most a quarter of the distance fed per cycle (16 <= N <= 4000), or `transition_blocks`.
 
 #include "rotsync/error.hpp"
 #include "rotsync/kinematics/machine.hpp"
