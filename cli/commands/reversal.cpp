@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "commands/commands.hpp"
+#include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/report/series.hpp"
@@ -99,9 +100,27 @@ int run(const ReversalOptions& o) {
       SimConfig sim;
       sim.scheme = sch;
       sim.filter = *filter;
-      auto summary = analysis::run_reversal(t, machine, sim, [&](const Sample& s) { w->add(s); });
+      analysis::AxisLoadAccumulator loads(machine, filter->cycle_s);
+      auto summary = analysis::run_reversal(t, machine, sim, [&](const Sample& s) {
+        w->add(s);
+        loads.add(s);
+      });
       if (!summary) return report_error(summary.error());
       run.summary = *summary;
+      run.loads = loads.finish();
+      if (sch == smoothing::Scheme::Wcs) {
+        const SimConfig rsim = analysis::reversal_sim_config(t, sim);
+        const double motion_s = t.length_mm / mm_per_min_to_mm_per_s(t.feed_mm_min);
+        auto fl = analysis::feed_within_limits(
+            [&](double k) {
+              testpiece::ReversalConfig tk = t;
+              tk.feed_mm_min = t.feed_mm_min * k;
+              return testpiece::reversal_path(tk, machine);
+            },
+            machine, rsim, *run.loads, motion_s);
+        if (!fl) return report_error(fl.error());
+        run.feed_limit = *fl;
+      }
       runs.push_back(run);
       series.push_back(std::move(*w));
     }
@@ -113,6 +132,23 @@ int run(const ReversalOptions& o) {
     return report_error(c.error());
   }
   std::fputs(report::reversal_table(runs).c_str(), stdout);
+  for (const auto& r : runs) {
+    if (!r.loads) continue;
+    for (const auto& v : r.loads->violations) {
+      std::printf("F%g %s: %s\n", r.test.feed_mm_min, std::string(to_string(r.scheme)).c_str(),
+                  v.c_str());
+    }
+    if (r.feed_limit && r.feed_limit->scale && !r.feed_limit->within_at_programmed) {
+      std::printf("F%g wcs: every axis within its limits at F%.1f (+%.3f s)\n", r.test.feed_mm_min,
+                  *r.feed_limit->scale * r.test.feed_mm_min, *r.feed_limit->extra_time_s);
+    } else if (r.feed_limit && r.feed_limit->estimated_scale) {
+      std::printf("F%g wcs: %s; estimate F%.2f (motion %.1f s instead of %.3f s)\n",
+                  r.test.feed_mm_min, r.feed_limit->note.c_str(),
+                  *r.feed_limit->estimated_scale * r.test.feed_mm_min,
+                  r.feed_limit->motion_time_s / *r.feed_limit->estimated_scale,
+                  r.feed_limit->motion_time_s);
+    }
+  }
   std::printf("contour error along %s of the WCS (Eq. 16), mm; 'pred' = closed form "
               "(docs/math/reversal-closed-form.md)\nwrote %s and %zu time series to %s\n",
               o.axis == "C" ? "X" : "Z", (dir / "summary.json").c_str(), series.size(),

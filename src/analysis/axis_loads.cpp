@@ -144,6 +144,7 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
   struct Run {
     bool within = false;
     double time_s = 0.0;
+    double worst = 0.0;  // largest peak/limit ratio
   };
   auto run = [&](double k) -> Result<Run> {
     auto p = path_at(k);
@@ -152,7 +153,9 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
     auto loads = simulate_loads(*p, m, sim, &st);
     ++out.simulations;
     if (!loads) return Unexpected{loads.error()};
-    return Run{!loads->dynamic_exceeded(), st.motion_time_s};
+    double worst = 0.0;
+    for (const AxisLoad& a : loads->axis) worst = std::max(worst, a.worst_ratio());
+    return Run{!loads->dynamic_exceeded(), st.motion_time_s, worst};
   };
   // Start at the geometric estimate (usually close above the answer) and step down by
   // 0.7 until within (never below k_min), then bisect.
@@ -162,6 +165,9 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
   while (true) {
     auto r = run(k);
     if (!r) return Unexpected{r.error()};
+    if (!r->within && k <= k_min * (1.0 + 1e-12) && r->worst > 0.0) {
+      out.estimated_scale = k / r->worst;  // peaks fall at least ∝ k below k_min
+    }
     if (r->within) {
       best = *r;
       best_k = k;

@@ -45,6 +45,11 @@ nlohmann::json feed_limit_json(const analysis::FeedLimit& f, double feed_mm_min)
   j["limited_motion_time_s"] = opt(f.limited_motion_time_s);
   j["cycle_time_cost_s"] = opt(f.extra_time_s);
   j["simulations"] = f.simulations;
+  if (f.estimated_scale) {
+    j["estimated_feed_scale"] = *f.estimated_scale;
+    j["estimated_feed_mm_per_min"] = *f.estimated_scale * feed_mm_min;
+    j["estimated_motion_time_s"] = f.motion_time_s / *f.estimated_scale;
+  }
   if (!f.note.empty()) j["note"] = f.note;
   return j;
 }

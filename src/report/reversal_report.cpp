@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "axis_loads_json.hpp"
 #include "rotsync/version.hpp"
 
 namespace rotsync::report {
@@ -53,6 +54,8 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["machine"] = r.machine;
     j["series_csv"] = r.series_file;
     j["rotsync_version"] = std::string(k_version);
+    if (r.loads) j["axis_loads"] = detail::axis_loads_json(*r.loads);
+    if (r.feed_limit) j["feed_limit"] = detail::feed_limit_json(*r.feed_limit, r.test.feed_mm_min);
     arr.push_back(std::move(j));
   }
   return arr.dump(2) + "\n";

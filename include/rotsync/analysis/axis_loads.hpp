@@ -72,6 +72,10 @@ struct FeedLimit {
   double motion_time_s = 0.0;         ///< motion time at the programmed feed
   std::optional<double> limited_motion_time_s;  ///< motion time at `scale`
   std::optional<double> extra_time_s;           ///< limited − programmed
+  /// When not within even at k_min: k_min / (largest peak/limit at k_min), an estimate
+  /// (not simulated) from the linear scaling of the peaks below k_min, which holds when
+  /// they come from kinks of the path in joint space (peak ∝ k).
+  std::optional<double> estimated_scale;
   int simulations = 0;                          ///< runs the search took
   std::string note;                             ///< why `scale` is missing, if it is
 };

@@ -5,6 +5,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 
@@ -18,10 +21,13 @@ struct ReversalRun {
   std::string machine;
   analysis::ReversalSummary summary;
   std::string series_file;  ///< CSV file name relative to the output directory
+  std::optional<analysis::AxisLoads> loads;       ///< axis loads of the commands, if measured
+  std::optional<analysis::FeedLimit> feed_limit;  ///< WCS: feed within every axis limit
 };
 
 /// summary.json: a JSON array, one object per run. Units are in the key names; absent
-/// values (no steady plateau, no closed form) are null, never NaN.
+/// values (no steady plateau, no closed form) are null, never NaN. Optional keys
+/// "axis_loads" and "feed_limit" appear when the run has them.
 [[nodiscard]] std::string reversal_summary_json(const std::vector<ReversalRun>& runs);
 
 /// A readable fixed-width table of the runs.
