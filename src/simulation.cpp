@@ -46,7 +46,11 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   Axes5 seed;
   if (start.rotary) seed.v[3] = (*start.rotary)[0], seed.v[4] = (*start.rotary)[1];
   auto a0 = axes_for(machine, start, seed, cfg.ik);
-  if (!a0) return Unexpected{a0.error()};
+  if (!a0) {
+    Error e = std::move(a0).error();
+    e.message = fmt::format("t = 0.000 s, s = 0.000 mm (start of the path): {}", e.message);
+    return Unexpected{std::move(e)};
+  }
   Axes5 prev_ref = *a0, prev_cmd = *a0;
 
   smoothing::FilterChain<5> axis_filter(cfg.filter);
