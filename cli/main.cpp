@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   rotsync::cli::Action action;
   rotsync::cli::add_reversal_command(app, action);
   rotsync::cli::add_generate_command(app, action); rotsync::cli::add_simulate_command(app, action);  // issue 3
+  rotsync::cli::add_machines_command(app, action);
+  rotsync::cli::add_singularity_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
