@@ -1,0 +1,325 @@
+// rotsync analyze: a logged run of a test (axis encoders or controller log) converted to the
+// WCS and compared with the nominal path, optionally beside the simulation of the same test.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands/commands.hpp"
+#include "commands/measure_common.hpp"
+#include "rotsync/analysis/log_import.hpp"
+#include "rotsync/analysis/reversal.hpp"
+#include "rotsync/report/reversal_report.hpp"
+#include "rotsync/report/series.hpp"
+#include "rotsync/version.hpp"
+
+namespace rotsync::cli {
+namespace {
+
+struct AnalyzeOptions {
+  std::string log;
+  std::string test;
+  std::string program;
+  std::string polyline;
+  std::string error_dir;
+  std::string preset = "linuxcnc";
+  std::string columns;
+  std::string period;
+  std::string delimiter = "auto";
+  std::string t0 = "auto";
+  std::string lines;
+  std::string simulate;
+  std::string out = "out";
+  ReversalTestOptions rev;
+  SmoothingOptions smoothing;
+  MachineOptions machine;
+};
+
+Result<Path> parse_polyline(const std::string& text, double feed_mm_min) {
+  std::vector<PathPoint> pts;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t semi = text.find(';', start);
+    const std::string item = text.substr(start, semi == std::string::npos ? std::string::npos : semi - start);
+    start = semi == std::string::npos ? text.size() + 1 : semi + 1;
+    auto v = parse_vec3("--polyline", item);
+    if (!v) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("--polyline needs points x,y,z separated by ';' (bad point '{}')", item));
+    }
+    PathPoint p;
+    p.tip = *v;
+    p.feed_mm_s = mm_per_min_to_mm_per_s(feed_mm_min);
+    pts.push_back(p);
+  }
+  if (pts.size() < 2) return fail(ErrorCode::InvalidArgument, "--polyline needs at least two points");
+  return make_path(std::move(pts));
+}
+
+Result<std::pair<int, int>> parse_lines(const std::string& text) {
+  const std::size_t dash = text.find('-');
+  auto a = parse_number("--lines", text.substr(0, dash), "A-B, program line numbers A <= B");
+  if (!a) return Unexpected{a.error()};
+  double b = *a;
+  if (dash != std::string::npos) {
+    auto bb = parse_number("--lines", text.substr(dash + 1), "A-B, program line numbers A <= B");
+    if (!bb) return Unexpected{bb.error()};
+    b = *bb;
+  }
+  if (b < *a) return fail(ErrorCode::InvalidArgument, fmt::format("--lines: {} needs A <= B", text));
+  return std::pair{static_cast<int>(*a), static_cast<int>(b)};
+}
+
+nlohmann::json machine_json(const kinematics::Machine& m) {
+  nlohmann::json j;
+  j["name"] = m.name;
+  j["description"] = m.description;
+  j["tool_length_mm"] = m.tool_length_mm;
+  for (const auto& r : m.rotary) {
+    j["rotary"].push_back({{"name", std::string(1, r.name)},
+                           {"mount", r.mount == kinematics::Mount::Table ? "table" : "head"},
+                           {"direction", {r.direction.x(), r.direction.y(), r.direction.z()}},
+                           {"centre_mm", {r.centre.x(), r.centre.y(), r.centre.z()}}});
+  }
+  return j;
+}
+
+int run(const AnalyzeOptions& o) {
+  if (!o.program.empty()) {
+    return report_error(Error{ErrorCode::Unsupported,
+                              "--program needs the NC reader, which this build does not have yet; "
+                              "use --test reversal or --polyline"});
+  }
+  const bool reversal = o.test == "reversal";
+  if (!o.test.empty() && !reversal) {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              fmt::format("--test must be reversal (got '{}')", o.test)});
+  }
+  if (reversal == !o.polyline.empty()) {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              "give exactly one nominal path: --test reversal or --polyline"});
+  }
+  auto machine_r = resolve_machine(o.machine);
+  if (!machine_r) return report_error(machine_r.error());
+  const kinematics::Machine& machine = *machine_r;
+  auto filter = o.smoothing.filter();
+  if (!filter) return report_error(filter.error());
+
+  auto mapping = analysis::log_preset(o.preset, machine);
+  if (!mapping) return report_error(mapping.error());
+  if (!o.columns.empty()) {
+    mapping = analysis::apply_column_spec(*mapping, o.columns, machine);
+    if (!mapping) return report_error(mapping.error());
+  }
+  if (!o.period.empty()) {
+    auto p = parse_number("--period", o.period, "a sampling period in (0, 10] s");
+    if (!p) return report_error(p.error());
+    if (!(*p > 0.0 && *p <= 10.0)) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--period must be in (0, 10] s (got {})", *p)});
+    }
+    mapping->time.reset();
+    mapping->period_s = *p;
+  }
+  analysis::Delimiter delim = analysis::Delimiter::Auto;
+  if (o.delimiter == "comma") delim = analysis::Delimiter::Comma;
+  else if (o.delimiter == "semicolon") delim = analysis::Delimiter::Semicolon;
+  else if (o.delimiter == "whitespace") delim = analysis::Delimiter::Whitespace;
+  else if (o.delimiter != "auto") {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              fmt::format("--delimiter must be auto, comma, semicolon or whitespace (got '{}')", o.delimiter)});
+  }
+  std::optional<std::pair<int, int>> lines;
+  if (!o.lines.empty()) {
+    auto l = parse_lines(o.lines);
+    if (!l) return report_error(l.error());
+    lines = *l;
+  }
+  std::vector<smoothing::Scheme> sim_schemes;
+  if (!o.simulate.empty()) {
+    if (!reversal) {
+      return report_error(Error{ErrorCode::InvalidArgument, "--simulate needs --test reversal"});
+    }
+    auto s = parse_schemes(o.simulate);
+    if (!s) return report_error(s.error());
+    sim_schemes = *s;
+  }
+
+  // Nominal path and error direction.
+  std::optional<testpiece::ReversalConfig> test;
+  Path nominal;
+  analysis::LogAnalysisConfig acfg;
+  if (reversal) {
+    auto feeds = o.rev.feeds();
+    if (!feeds) return report_error(feeds.error());
+    if (feeds->size() != 1) {
+      return report_error(Error{ErrorCode::InvalidArgument, "--feed: give the one feed of the logged run, mm/min"});
+    }
+    auto t = o.rev.config(feeds->front(), machine);
+    if (!t) return report_error(t.error());
+    test = *t;
+    auto p = testpiece::reversal_path(*test, machine);
+    if (!p) return report_error(p.error());
+    nominal = std::move(*p);
+    acfg.error_dir = testpiece::reversal_geometry(test->axis)->error_dir;
+  } else {
+    auto feeds = o.rev.feeds();
+    if (!feeds) return report_error(feeds.error());
+    auto p = parse_polyline(o.polyline, feeds->front());
+    if (!p) return report_error(p.error());
+    nominal = std::move(*p);
+  }
+  if (!o.error_dir.empty()) {
+    auto d = parse_vec3("--error-dir", o.error_dir);
+    if (!d) return report_error(d.error());
+    if (d->norm() < 1e-12) {
+      return report_error(Error{ErrorCode::InvalidArgument, "--error-dir must not be zero"});
+    }
+    acfg.error_dir = d->normalized();
+  }
+
+  auto log = analysis::read_log(o.log, *mapping, delim);
+  if (!log) return report_error(log.error());
+  if (lines) {
+    std::vector<analysis::LogRecord> kept;
+    for (const auto& r : *log) {
+      if (r.program_line >= lines->first && r.program_line <= lines->second) kept.push_back(r);
+    }
+    if (kept.empty()) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--lines {}: no log rows on those program lines", o.lines)});
+    }
+    *log = std::move(kept);
+  }
+  if (o.t0 == "auto") {
+    acfg.t0_s = analysis::motion_start_s(*log);
+  } else {
+    auto t0 = parse_number("--t0", o.t0, "auto or a time in s");
+    if (!t0) return report_error(t0.error());
+    acfg.t0_s = *t0;
+  }
+
+  const std::filesystem::path dir(o.out);
+  if (auto w = report::ensure_writable_dir(dir, "--out"); !w) return report_error(w.error());
+
+  // Measured run.
+  auto series = report::SeriesWriter::open(dir / "log_wcs.csv", machine);
+  if (!series) return report_error(series.error());
+  std::optional<analysis::ReversalAccumulator> acc;
+  if (test) acc.emplace(*test, *filter);
+  auto st = analysis::analyze_log(*log, nominal, machine, acfg, [&](const Sample& s) {
+    series->add(s);
+    if (acc) acc->add(s);
+  });
+  if (!st) return report_error(st.error());
+
+  nlohmann::json summary;
+  std::vector<report::SeriesWriter> writers;
+  if (test) {
+    std::vector<report::ReversalRun> runs;
+    report::ReversalRun measured;
+    measured.test = *test;
+    measured.filter = *filter;
+    measured.machine = machine.name;
+    measured.summary = acc->finish(*st);
+    measured.series_file = "log_wcs.csv";
+    runs.push_back(measured);
+    for (smoothing::Scheme sch : sim_schemes) {
+      report::ReversalRun run = measured;
+      run.scheme = sch;
+      run.series_file = fmt::format("reversal_{}_F{:g}_{}.csv", test->axis, test->feed_mm_min, to_string(sch));
+      auto w = report::SeriesWriter::open(dir / run.series_file, machine);
+      if (!w) return report_error(w.error());
+      SimConfig sim;
+      sim.scheme = sch;
+      sim.filter = *filter;
+      auto s = analysis::run_reversal(*test, machine, sim, [&](const Sample& x) { w->add(x); });
+      if (!s) return report_error(s.error());
+      run.summary = *s;
+      runs.push_back(run);
+      writers.push_back(std::move(*w));
+    }
+    summary = nlohmann::json::parse(report::reversal_summary_json(runs));
+    for (std::size_t i = 0; i < summary.size(); ++i) {
+      summary[i]["source"] = i == 0 ? "log" : "simulation";
+      if (i == 0) {
+        summary[i]["scheme"] = "log";
+        summary[i]["log_file"] = o.log;
+        summary[i]["log_rows"] = log->size();
+        summary[i]["t0_s"] = acfg.t0_s;
+        summary[i]["predicted"] = {{"plateau_before_mm", nullptr}, {"plateau_after_mm", nullptr},
+                                   {"step_mm", nullptr}};
+      }
+    }
+    std::string table = report::reversal_table(runs);
+    std::printf("%s", table.c_str());
+    std::printf("row 1 is the log (%zu rows, t0 = %.6f s); 'scheme' of row 1 is not used\n",
+                log->size(), acfg.t0_s);
+  } else {
+    nlohmann::json j;
+    j["source"] = "log";
+    j["log_file"] = o.log;
+    j["log_rows"] = log->size();
+    j["t0_s"] = acfg.t0_s;
+    j["max_abs_contour_error_mm"] = st->max_abs_error_mm;
+    j["max_abs_contour_error_time_s"] = st->max_abs_error_t_s;
+    j["max_abs_contour_error_s_mm"] = st->max_abs_error_s_mm;
+    j["nominal_length_mm"] = nominal.length_mm();
+    j["machine"] = machine.name;
+    j["series_csv"] = "log_wcs.csv";
+    j["rotsync_version"] = std::string(k_version);
+    summary = nlohmann::json::array({j});
+    std::printf("%zu log rows, max |contour error| %.6f mm at t = %.4f s (s = %.3f mm)\n",
+                log->size(), st->max_abs_error_mm, st->max_abs_error_t_s, st->max_abs_error_s_mm);
+  }
+  if (auto c = series->commit(); !c) return report_error(c.error());
+  for (auto& w : writers) {
+    if (auto c = w.commit(); !c) return report_error(c.error());
+  }
+  if (auto c = report::write_file_atomic(dir / "summary.json", summary.dump(2) + "\n"); !c) {
+    return report_error(c.error());
+  }
+  nlohmann::json params = {{"command", "analyze"}, {"log", o.log}, {"preset", o.preset},
+                           {"columns", o.columns}, {"period", o.period}, {"t0", o.t0},
+                           {"lines", o.lines}, {"test", o.test}, {"polyline", o.polyline},
+                           {"feed", o.rev.feed}, {"x0", o.rev.x0}, {"length", o.rev.length},
+                           {"peak", o.rev.peak}, {"axis", o.rev.axis}, {"fir", o.smoothing.fir},
+                           {"cycle", o.smoothing.cycle}, {"simulate", o.simulate},
+                           {"machine", machine_json(machine)}};
+  if (auto c = report::write_file_atomic(dir / "parameters.json", params.dump(2) + "\n"); !c) {
+    return report_error(c.error());
+  }
+  std::printf("wrote %s\n", (dir / "summary.json").c_str());
+  return k_exit_ok;
+}
+
+}  // namespace
+
+void add_analyze_command(CLI::App& app, Action& action) {
+  auto o = std::make_shared<AnalyzeOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "analyze", "Convert a logged run to the WCS and compare it with the nominal path (Fig. 4)");
+  sub->add_option("LOG", o->log, "Log file (CSV or whitespace-separated)")->required();
+  sub->add_option("--test", o->test, "Nominal path: the reversal test (options as 'rotsync reversal')");
+  sub->add_option("--polyline", o->polyline, "Nominal path: WCS points 'x,y,z;x,y,z;...', mm");
+  sub->add_option("--error-dir", o->error_dir, "WCS direction of the signed contour error, x,y,z");
+  sub->add_option("--program", o->program, "Nominal path from an NC program (needs the NC reader)");
+  sub->add_option("--preset", o->preset, "Column preset: linuxcnc (t,X,Y,Z,B,C,line) or csv (rotsync series)")
+      ->capture_default_str();
+  sub->add_option("--columns", o->columns,
+                  "Column mapping over the preset: KEY=[-]COLUMN[:UNIT][:scale=K][:offset=V],...");
+  sub->add_option("--period", o->period, "Fixed sampling period, s (instead of a time column)");
+  sub->add_option("--delimiter", o->delimiter, "auto, comma, semicolon or whitespace")->capture_default_str();
+  sub->add_option("--t0", o->t0, "Log time of the test's t = 0, s, or auto (motion start)")->capture_default_str();
+  sub->add_option("--lines", o->lines, "Keep only rows whose program line is in A-B (line column)");
+  sub->add_option("--simulate", o->simulate, "Also simulate the test: mcs, wcs or both");
+  sub->add_option("--out", o->out, "Output directory")->capture_default_str();
+  o->rev.add_to(*sub, "Feed of the logged run, mm/min");
+  o->smoothing.add_to(*sub);
+  o->machine.add_to(*sub);
+  sub->callback([o, &action] { action = [o] { return run(*o); }; });
+}
+
+}  // namespace rotsync::cli

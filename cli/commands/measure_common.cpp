@@ -1,0 +1,91 @@
+#include "commands/measure_common.hpp"
+
+#include <cmath>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "rotsync/kinematics/catalog.hpp"
+
+namespace rotsync::cli {
+
+kinematics::Machine linuxcnc_trt_machine() {
+  kinematics::Machine m;
+  m.name = "linuxcnc-xyzbc-trt";
+  m.description = "LinuxCNC xyzbc-trt-kins, rotation points and offsets 0: B about +Y carrying "
+                  "C about +Z (+C turns the workpiece counter-clockwise seen from +Z)";
+  m.rotary[0] = kinematics::RotaryAxis{.name = 'B', .mount = kinematics::Mount::Table,
+                                       .direction = Vec3::UnitY()};
+  m.rotary[1] = kinematics::RotaryAxis{.name = 'C', .mount = kinematics::Mount::Table,
+                                       .direction = Vec3::UnitZ()};
+  m.tool_length_mm = 0.0;
+  return m;
+}
+
+Result<kinematics::Machine> resolve_machine(const MachineOptions& o) {
+  auto m = o.resolve();
+  if (!m && o.machine == "linuxcnc-xyzbc-trt") return linuxcnc_trt_machine();
+  return m;
+}
+
+void ReversalTestOptions::add_to(CLI::App& app, const std::string& feed_help) {
+  app.add_option("--feed", feed, feed_help)->capture_default_str();
+  app.add_option("--x0", x0, "Offset X0 of the line from the rotary axis, mm")->capture_default_str();
+  app.add_option("--y-start", y_start, "Start of the line along the feed direction, mm (default: -length/2)");
+  app.add_option("--length", length, "Length of the line, mm")->capture_default_str();
+  app.add_option("--peak", peak, "Rotary angle at the reversal, deg")->capture_default_str();
+  app.add_option("--axis", axis, "Reversing rotary axis: C, A or B")->capture_default_str();
+  app.add_option("--blocks", blocks, "Straight blocks per half of the path")->capture_default_str();
+}
+
+Result<std::vector<double>> ReversalTestOptions::feeds() const {
+  return parse_number_list("--feed", feed, "feeds in (0, 1e6] mm/min, comma-separated");
+}
+
+Result<testpiece::ReversalConfig> ReversalTestOptions::config(double feed_mm_min,
+                                                              const kinematics::Machine& m) const {
+  testpiece::ReversalConfig t;
+  auto x = parse_number("--x0", x0, "a distance in [-1e4, 1e4] mm");
+  if (!x) return Unexpected{x.error()};
+  auto len = parse_number("--length", length, "a length in (0, 1e5] mm");
+  if (!len) return Unexpected{len.error()};
+  auto pk = parse_number("--peak", peak, "a non-zero angle in [-180, 180] deg");
+  if (!pk) return Unexpected{pk.error()};
+  auto bl = parse_number("--blocks", blocks, "an integer in [1, 1e7]");
+  if (!bl) return Unexpected{bl.error()};
+  if (*bl != std::floor(*bl) || *bl < 1 || *bl > 1e7) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--blocks must be an integer in [1, 1e7] (got {})", blocks));
+  }
+  if (axis.size() != 1 || std::string("ABC").find(axis[0]) == std::string::npos) {
+    return fail(ErrorCode::InvalidArgument, fmt::format("--axis must be C, A or B (got '{}')", axis));
+  }
+  t.axis = axis[0];
+  t.feed_mm_min = feed_mm_min;
+  t.offset_mm = *x;
+  t.length_mm = *len;
+  t.peak_deg = *pk;
+  t.blocks_per_half = static_cast<int>(*bl);
+  t.y_start_mm = -0.5 * *len;
+  if (!y_start.empty()) {
+    auto y = parse_number("--y-start", y_start, "a position in [-1e5, 1e5] mm");
+    if (!y) return Unexpected{y.error()};
+    t.y_start_mm = *y;
+  }
+  ROTSYNC_TRY(testpiece::validate(t, m));
+  return t;
+}
+
+Result<Vec3> parse_vec3(const std::string& option, const std::string& text) {
+  auto v = parse_number_list(option, text, "three numbers x,y,z");
+  if (!v) return Unexpected{v.error()};
+  if (v->size() != 3) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("{} needs three numbers x,y,z (got '{}')", option, text));
+  }
+  return Vec3((*v)[0], (*v)[1], (*v)[2]);
+}
+
+bool stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }
+
+}  // namespace rotsync::cli
