@@ -42,6 +42,24 @@ target_include_directories(rotsync PUBLIC
 target_link_libraries(rotsync PUBLIC Eigen3::Eigen fmt::fmt PRIVATE nlohmann_json::nlohmann_json rotsync_warnings)
 set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# report/plplot: figures as PNG and SVG (optional; without PLplot the figure writers report
+# "not available" and the rest builds unchanged).
+option(ROTSYNC_WITH_PLPLOT "Draw figures with PLplot (Debian libplplot-dev, plplot-driver-cairo)" ON)
+if(ROTSYNC_WITH_PLPLOT)
+  find_package(PkgConfig QUIET)
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(ROTSYNC_PLPLOT QUIET plplot)
+  endif()
+  if(ROTSYNC_PLPLOT_FOUND)
+    target_include_directories(rotsync PRIVATE ${ROTSYNC_PLPLOT_INCLUDE_DIRS})
+    target_link_libraries(rotsync PRIVATE ${ROTSYNC_PLPLOT_LINK_LIBRARIES})
+    target_compile_definitions(rotsync PRIVATE ROTSYNC_HAVE_PLPLOT=1)
+    message(STATUS "rotsync: figures with PLplot ${ROTSYNC_PLPLOT_VERSION}")
+  else()
+    message(STATUS "rotsync: PLplot not found, figures disabled")
+  endif()
+endif()
+
 if(ROTSYNC_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   file(GLOB_RECURSE ROTSYNC_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)

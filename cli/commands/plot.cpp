@@ -1,0 +1,26 @@
+// rotsync plot DIR: figures (PNG + SVG) of a results directory's time series.
+#include <cstdio>
+#include <memory>
+
+#include "commands/commands.hpp"
+#include "rotsync/report/plots.hpp"
+
+namespace rotsync::cli {
+
+int plot_dir(const std::string& dir) {
+  auto w = report::plot_results_dir(dir);
+  if (!w) return report_error(w.error());
+  for (const auto& f : *w) std::printf("wrote %s.png and .svg\n", f.c_str());
+  return k_exit_ok;
+}
+
+void add_plot_command(CLI::App& app, Action& action) {
+  auto dir = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand(
+      "plot", "Figures (PNG, SVG) of a results directory: axes in the MCS, velocity and "
+              "acceleration, contour error along the WCS path per scheme");
+  sub->add_option("DIR", *dir, "Directory with summary.json and time series CSVs")->required();
+  sub->callback([dir, &action] { action = [dir] { return plot_dir(*dir); }; });
+}
+
+}  // namespace rotsync::cli

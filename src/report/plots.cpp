@@ -1,0 +1,350 @@
+#include "rotsync/report/plots.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#ifdef ROTSYNC_HAVE_PLPLOT
+#include <plplot.h>
+#endif
+
+namespace rotsync::report {
+
+const std::vector<double>* Table::column(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return &columns[i];
+  }
+  return nullptr;
+}
+
+Result<Table> read_table(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return fail(ErrorCode::Io, fmt::format("cannot read '{}'", file.string()));
+  Table t;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    std::size_t start = 0, k = 0;
+    const bool header = t.names.empty();
+    while (true) {
+      const std::size_t c = line.find(',', start);
+      std::string_view f(line.data() + start, (c == std::string::npos ? line.size() : c) - start);
+      if (header) {
+        t.names.emplace_back(f);
+        t.columns.emplace_back();
+      } else {
+        if (k >= t.names.size()) {
+          return fail(ErrorCode::Parse, fmt::format("more than {} fields", t.names.size()),
+                      SourcePos{file.string(), lineno, static_cast<int>(start) + 1});
+        }
+        double v = 0.0;
+        const auto [p, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
+        if (f.empty() || ec != std::errc() || p != f.data() + f.size()) {
+          return fail(ErrorCode::Parse, fmt::format("'{}' is not a number", f),
+                      SourcePos{file.string(), lineno, static_cast<int>(start) + 1});
+        }
+        t.columns[k].push_back(v);
+      }
+      ++k;
+      if (c == std::string::npos) break;
+      start = c + 1;
+    }
+    if (!header && k != t.names.size()) {
+      return fail(ErrorCode::Parse, fmt::format("{} fields, expected {}", k, t.names.size()),
+                  SourcePos{file.string(), lineno, static_cast<int>(line.size()) + 1});
+    }
+  }
+  if (t.names.empty()) return fail(ErrorCode::Parse, "empty table", SourcePos{file.string(), 1, 1});
+  return t;
+}
+
+Curve decimate(const Curve& c, std::size_t max_points) {
+  if (c.x.size() <= max_points || max_points < 2) return c;
+  Curve out{c.label, {}, {}};
+  const double step = static_cast<double>(c.x.size() - 1) / static_cast<double>(max_points - 1);
+  for (std::size_t i = 0; i < max_points; ++i) {
+    const auto k = static_cast<std::size_t>(std::llround(static_cast<double>(i) * step));
+    out.x.push_back(c.x[k]);
+    out.y.push_back(c.y[k]);
+  }
+  return out;
+}
+
+std::vector<double> derivative(const std::vector<double>& x, const std::vector<double>& y) {
+  const std::size_t n = x.size();
+  std::vector<double> d(n, 0.0);
+  if (n < 2) return d;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
+    const double dx = x[b] - x[a];
+    d[i] = dx != 0.0 ? (y[b] - y[a]) / dx : 0.0;
+  }
+  return d;
+}
+
+#ifdef ROTSYNC_HAVE_PLPLOT
+namespace {
+
+std::mutex g_plplot;  // PLplot keeps global state
+
+void palette() {
+  plscmap0n(16);
+  plscol0(0, 255, 255, 255);  // background
+  plscol0(1, 0, 0, 0);        // axes, text
+  const int c[][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {255, 127, 14},
+                      {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {127, 127, 127}};
+  for (int i = 0; i < 8; ++i) plscol0(2 + i, c[i][0], c[i][1], c[i][2]);
+}
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  void pad() {
+    if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
+    if (hi - lo < 1e-12 * std::max(1.0, std::abs(hi))) {
+      const double d = std::max(1e-9, 1e-3 * std::abs(hi));
+      lo -= d, hi += d;
+    }
+    const double m = 0.05 * (hi - lo);
+    lo -= m, hi += m;
+  }
+};
+
+void draw_panel(const Panel& p) {
+  pladv(0);
+  plvpor(0.1, 0.78, 0.14, 0.88);
+  Range rx, ry;
+  for (const Curve& c : p.curves) {
+    for (double v : c.x) rx.add(v);
+    for (double v : c.y) ry.add(v);
+  }
+  rx.pad();
+  ry.pad();
+  rx.lo += 0.05 * (rx.hi - rx.lo) / 1.1, rx.hi -= 0.05 * (rx.hi - rx.lo) / 1.1;
+  plwind(rx.lo, rx.hi, ry.lo, ry.hi);
+  plcol0(1);
+  plschr(0.0, 0.9);
+  plbox("bcgnst", 0.0, 0, "bcgnstv", 0.0, 0);
+  pllab(p.x_label.c_str(), p.y_label.c_str(), p.title.c_str());
+  std::vector<PLINT> opts, cols, styles;
+  std::vector<PLFLT> widths;
+  std::vector<const char*> texts;
+  for (std::size_t i = 0; i < p.curves.size(); ++i) {
+    const Curve c = decimate(p.curves[i], 20000);
+    const int col = 2 + static_cast<int>(i % 8);
+    plcol0(col);
+    plwidth(1.5);
+    plline(static_cast<PLINT>(c.x.size()), c.x.data(), c.y.data());
+    opts.push_back(PL_LEGEND_LINE);
+    cols.push_back(col);
+    styles.push_back(1);
+    widths.push_back(1.5);
+    texts.push_back(p.curves[i].label.c_str());
+  }
+  plwidth(1.0);
+  if (!texts.empty()) {
+    PLFLT lw = 0, lh = 0;
+    std::vector<PLINT> tcol(texts.size(), 1);
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+             PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.01, 0.0, 0.06, 0, 1, 1,
+             0, 0, static_cast<PLINT>(texts.size()), opts.data(), 0.6, 0.7, 1.8, 0.0, tcol.data(),
+             texts.data(), nullptr, nullptr, nullptr, nullptr, cols.data(), styles.data(),
+             widths.data(), nullptr, nullptr, nullptr, nullptr);
+  }
+}
+
+template <class Draw>
+Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) {
+  std::lock_guard<std::mutex> lock(g_plplot);
+  for (const char* dev : {"pngcairo", "svgcairo"}) {
+    const std::string ext = std::string(dev) == "pngcairo" ? ".png" : ".svg";
+    std::filesystem::path target = base;
+    target += ext;
+    std::filesystem::path tmp = target;
+    tmp += fmt::format(".tmp{}", getpid());
+    plsdev(dev);
+    plsfnam(tmp.c_str());
+    plspage(0.0, 0.0, w, h, 0, 0);
+    palette();
+    plinit();
+    draw();
+    plend();
+    std::error_code ec;
+    if (!std::filesystem::exists(tmp) || std::filesystem::file_size(tmp, ec) == 0) {
+      std::filesystem::remove(tmp, ec);
+      return fail(ErrorCode::Io, fmt::format("PLplot could not write '{}'", target.string()));
+    }
+    std::filesystem::rename(tmp, target, ec);
+    if (ec) {
+      std::filesystem::remove(tmp, ec);
+      return fail(ErrorCode::Io, fmt::format("cannot write '{}'", target.string()));
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+bool plots_available() noexcept { return true; }
+
+Result<void> write_figure(const Figure& fig, const std::filesystem::path& base) {
+  const int n = std::max<int>(1, static_cast<int>(fig.panels.size()));
+  const int h = fig.height_px > 0 ? fig.height_px : 60 + 320 * n;
+  return render(base, fig.width_px, h, [&] {
+    plssub(1, n);
+    for (const Panel& p : fig.panels) draw_panel(p);
+  });
+}
+
+Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) {
+  const std::size_t ny = m.z.size(), nx = ny ? m.z[0].size() : 0;
+  if (nx == 0) return fail(ErrorCode::InvalidArgument, "empty heat map");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& row : m.z)
+    for (double v : row)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
+  if (hi <= lo) hi = lo + 1.0;
+  return render(base, 200 + 110 * static_cast<int>(nx), 160 + 50 * static_cast<int>(ny), [&] {
+    pladv(0);
+    plvpor(0.22, 0.95, 0.16, 0.86);
+    plwind(0.0, static_cast<double>(nx), 0.0, static_cast<double>(ny));
+    // cmap1: white -> blue -> red.
+    PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {1.0, 0.3, 0.85}, g[] = {1.0, 0.5, 0.1}, b[] = {1.0, 0.9, 0.1};
+    plscmap1l(1, 3, pos, r, g, b, nullptr);
+    plschr(0.0, 0.8);
+    for (std::size_t j = 0; j < ny; ++j) {
+      for (std::size_t i = 0; i < nx; ++i) {
+        const double v = m.z[j][i];
+        const double xi = static_cast<double>(i), yj = static_cast<double>(j);
+        PLFLT xs[] = {xi, xi + 1, xi + 1, xi};
+        PLFLT ys[] = {yj, yj, yj + 1, yj + 1};
+        if (std::isfinite(v)) {
+          plcol1((v - lo) / (hi - lo));
+          plfill(4, xs, ys);
+        }
+        plcol0(1);
+        const std::string txt = std::isfinite(v) ? fmt::format("{:.2f}", v) : "-";
+        plptex(xi + 0.5, yj + 0.4, 1.0, 0.0, 0.5, txt.c_str());
+      }
+    }
+    plcol0(1);
+    plbox("bc", 0.0, 0, "bc", 0.0, 0);
+    for (std::size_t i = 0; i < nx && i < m.x_ticks.size(); ++i) {
+      plmtex("b", 1.2, (static_cast<double>(i) + 0.5) / static_cast<double>(nx), 0.5, m.x_ticks[i].c_str());
+    }
+    for (std::size_t j = 0; j < ny && j < m.y_ticks.size(); ++j) {
+      plmtex("lv", 0.8, (static_cast<double>(j) + 0.5) / static_cast<double>(ny), 1.0, m.y_ticks[j].c_str());
+    }
+    plmtex("b", 3.0, 0.5, 0.5, m.x_label.c_str());
+    plmtex("t", 2.5, 0.5, 0.5, m.title.c_str());
+    plmtex("t", 1.0, 0.5, 0.5, (m.y_label + " (rows); cells: " + m.z_label).c_str());
+  });
+}
+
+#else
+
+bool plots_available() noexcept { return false; }
+
+Result<void> write_figure(const Figure&, const std::filesystem::path&) {
+  return fail(ErrorCode::Unsupported, "this rotsync was built without PLplot: figures are not available");
+}
+Result<void> write_heatmap(const HeatMap&, const std::filesystem::path&) {
+  return fail(ErrorCode::Unsupported, "this rotsync was built without PLplot: figures are not available");
+}
+
+#endif
+
+Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  if (!in) return fail(ErrorCode::Io, fmt::format("cannot read '{}'", (dir / "summary.json").string()));
+  nlohmann::json runs;
+  try {
+    runs = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    return fail(ErrorCode::Parse, fmt::format("{}: not valid JSON: {}", (dir / "summary.json").string(), e.what()));
+  }
+  std::vector<std::filesystem::path> written;
+  std::map<std::string, Panel> error_by_scheme;
+  for (const auto& r : runs) {
+    if (!r.contains("series_csv")) continue;
+    const std::string csv = r["series_csv"].get<std::string>();
+    auto t = read_table(dir / csv);
+    if (!t) return Unexpected{t.error()};
+    const std::string scheme = r.value("scheme", std::string("run"));
+    const std::string axis = r.value("axis", std::string("C"));
+    const double feed = r.value("feed_mm_per_min", 0.0);
+    const std::string label = scheme == "log" ? fmt::format("log F{:g}", feed)
+                                              : fmt::format("F{:g} {}", feed, scheme);
+    const auto* ts = t->column("t_s");
+    if (!ts) return fail(ErrorCode::Parse, fmt::format("{}: no t_s column", csv));
+    Figure axes_fig, dyn_fig;
+    for (const std::string& name : t->names) {
+      if (name.find("_cmd_") == std::string::npos) continue;
+      const auto& v = *t->column(name);
+      const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
+      if (v.empty() || *mx - *mn < 1e-9) continue;  // axis at rest
+      const bool lin = name.ends_with("_mm");
+      const std::string an = name.substr(0, name.find('_'));
+      const std::string unit = lin ? "mm" : "deg";
+      axes_fig.panels.push_back(Panel{fmt::format("{} axis (MCS), {}", an, label), "time t (s)",
+                                      fmt::format("{} ({})", an, unit), {Curve{an + " cmd", *ts, v}}});
+      if (const auto* ref = t->column(an + "_ref_" + unit); ref && *ref != v) {
+        axes_fig.panels.back().curves.push_back(Curve{an + " ref", *ts, *ref});
+      }
+      const auto vel = derivative(*ts, v);
+      const auto acc = derivative(*ts, vel);
+      dyn_fig.panels.push_back(Panel{fmt::format("{} velocity, {}", an, label), "time t (s)",
+                                     fmt::format("d{}/dt ({}/s)", an, unit), {Curve{an, *ts, vel}}});
+      dyn_fig.panels.push_back(Panel{fmt::format("{} acceleration, {}", an, label), "time t (s)",
+                                     fmt::format("d2{}/dt2 ({}/s2)", an, unit), {Curve{an, *ts, acc}}});
+    }
+    const std::string stem = std::filesystem::path(csv).stem().string();
+    if (!axes_fig.panels.empty()) {
+      ROTSYNC_TRY(write_figure(axes_fig, dir / ("fig_axes_" + stem)));
+      written.push_back(dir / ("fig_axes_" + stem));
+      ROTSYNC_TRY(write_figure(dyn_fig, dir / ("fig_velocity_" + stem)));
+      written.push_back(dir / ("fig_velocity_" + stem));
+    }
+    // Contour error along the WCS path: the tip coordinate along the feed direction.
+    const std::string along = axis == "B" ? "tip_x_mm" : "tip_y_mm";
+    const auto* pos = t->column(along);
+    const auto* err = t->column("contour_error_mm");
+    if (pos && err) {
+      std::vector<double> um(err->size());
+      std::transform(err->begin(), err->end(), um.begin(), [](double e) { return e * 1e3; });
+      Panel& p = error_by_scheme[scheme];
+      p.title = fmt::format("Contour error along the WCS path ({})", scheme);
+      p.x_label = fmt::format("WCS {} (mm)", along == "tip_x_mm" ? "x" : "y");
+      p.y_label = "contour error (um)";
+      p.curves.push_back(Curve{label, *pos, um});
+      Panel& all = error_by_scheme["all"];
+      all.title = "Contour error along the WCS path, all runs";
+      all.x_label = p.x_label;
+      all.y_label = p.y_label;
+      all.curves.push_back(Curve{label, *pos, um});
+    }
+  }
+  for (const auto& [scheme, panel] : error_by_scheme) {
+    if (scheme == "all" && error_by_scheme.size() <= 2) continue;  // same as the one scheme
+    ROTSYNC_TRY(write_figure(Figure{{panel}}, dir / ("fig_contour_error_" + scheme)));
+    written.push_back(dir / ("fig_contour_error_" + scheme));
+  }
+  return written;
+}
+
+}  // namespace rotsync::report
