@@ -6,6 +6,7 @@ namespace rotsync::cli {
 
 void add_reversal_command(CLI::App& app, Action& action);
 void add_analyze_command(CLI::App& app, Action& action);
+void add_surface_command(CLI::App& app, Action& action);
 void add_plot_command(CLI::App& app, Action& action);
 int plot_dir(const std::string& dir);
 
