@@ -60,6 +60,25 @@ if(ROTSYNC_WITH_PLPLOT)
   endif()
 endif()
 
+# report/html: the HTML report embeds uPlot from web/node_modules (run `npm ci` in web/).
+# Without node_modules the report is skipped: `rotsync report` then says how to enable it.
+set(ROTSYNC_UPLOT_DIR ${PROJECT_SOURCE_DIR}/web/node_modules/uplot/dist)
+if(EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js AND EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.min.css)
+  set(_assets ${PROJECT_BINARY_DIR}/generated/report_assets.cpp)
+  add_custom_command(OUTPUT ${_assets}
+    COMMAND ${CMAKE_COMMAND} -DJS=${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js
+            -DCSS=${ROTSYNC_UPLOT_DIR}/uPlot.min.css -DOUT=${_assets}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
+    DEPENDS ${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js ${ROTSYNC_UPLOT_DIR}/uPlot.min.css
+            ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
+    COMMENT "Embedding uPlot from web/node_modules")
+  target_sources(rotsync PRIVATE ${_assets})
+  target_compile_definitions(rotsync PRIVATE ROTSYNC_HAVE_REPORT_ASSETS=1)
+  message(STATUS "rotsync: HTML report with uPlot from web/node_modules")
+else()
+  message(STATUS "rotsync: web/node_modules missing (run 'npm ci' in web/): HTML report disabled")
+endif()
+
 if(ROTSYNC_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   file(GLOB_RECURSE ROTSYNC_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)

@@ -1,0 +1,66 @@
+// rotsync report DIR -o FILE: the self-contained HTML report of a results directory.
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "commands/commands.hpp"
+#include "commands/measure_common.hpp"
+#include "rotsync/report/atomic_file.hpp"
+#include "rotsync/report/html.hpp"
+
+namespace rotsync::cli {
+
+std::string machine_description_json(const kinematics::Machine& m) {
+  nlohmann::json j;
+  j["name"] = m.name;
+  j["description"] = m.description;
+  j["tool_length_mm"] = m.tool_length_mm;
+  for (const auto& r : m.rotary) {
+    j["rotary"].push_back({{"name", std::string(1, r.name)},
+                           {"mount", r.mount == kinematics::Mount::Table ? "table" : "head"},
+                           {"direction", {r.direction.x(), r.direction.y(), r.direction.z()}},
+                           {"centre_mm", {r.centre.x(), r.centre.y(), r.centre.z()}}});
+  }
+  return j.dump();
+}
+
+int write_report(const std::string& dir, const std::string& file, const std::string& machine_json) {
+  auto html = report::html_report(dir, machine_json);
+  if (!html) return report_error(html.error());
+  if (auto w = report::write_file_atomic(file, *html); !w) return report_error(w.error());
+  std::printf("wrote %s\n", file.c_str());
+  return k_exit_ok;
+}
+
+namespace {
+struct ReportOptions {
+  std::string dir, out = "report.html";
+  MachineOptions machine;
+  bool machine_given = false;
+};
+}  // namespace
+
+void add_report_command(CLI::App& app, Action& action) {
+  auto o = std::make_shared<ReportOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "report", "Self-contained HTML report (zoomable charts, summary, parameters, machine) of a results directory");
+  sub->add_option("DIR", o->dir, "Directory with summary.json and time series CSVs")->required();
+  sub->add_option("-o,--output", o->out, "HTML file to write")->capture_default_str();
+  auto* m = sub->add_option("--machine", o->machine.machine,
+                            "Machine of the runs (default: the one recorded in parameters.json)");
+  sub->callback([o, m, &action] {
+    o->machine_given = m->count() > 0;
+    action = [o] {
+      std::string mj;
+      if (o->machine_given) {
+        auto mm = resolve_machine(o->machine);
+        if (!mm) return report_error(mm.error());
+        mj = machine_description_json(*mm);
+      }
+      return write_report(o->dir, o->out, mj);
+    };
+  });
+}
+
+}  // namespace rotsync::cli

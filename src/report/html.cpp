@@ -1,0 +1,284 @@
+#include "rotsync/report/html.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "rotsync/report/plots.hpp"
+#include "rotsync/version.hpp"
+
+#ifdef ROTSYNC_HAVE_REPORT_ASSETS
+namespace rotsync::report::detail {
+std::string_view chart_js();
+std::string_view chart_css();
+}  // namespace rotsync::report::detail
+#endif
+
+namespace rotsync::report {
+namespace {
+
+std::string escape(std::string_view s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+/// JSON safe inside <script>: no "</" sequence.
+std::string script_json(const nlohmann::json& j) {
+  std::string s = j.dump();
+  std::string o;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '<') o += "\\u003c";
+    else o += s[i];
+  }
+  return o;
+}
+
+Result<nlohmann::json> read_json(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  if (!in) return fail(ErrorCode::Io, fmt::format("cannot read '{}'", f.string()));
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    return fail(ErrorCode::Parse, fmt::format("{}: not valid JSON: {}", f.string(), e.what()));
+  }
+}
+
+nlohmann::json thin(const std::vector<double>& v, std::size_t step) {
+  nlohmann::json a = nlohmann::json::array();
+  for (std::size_t i = 0; i < v.size(); i += step) a.push_back(v[i]);
+  if (!v.empty() && (v.size() - 1) % step != 0) a.push_back(v.back());
+  return a;
+}
+
+std::string cell(const nlohmann::json& run, std::size_t i, const std::string& key, const char* unit_scale = "") {
+  (void)unit_scale;
+  const nlohmann::json* v = &run;
+  std::string k = key;
+  if (key.rfind("predicted.", 0) == 0) {
+    v = run.contains("predicted") ? &run["predicted"] : nullptr;
+    k = key.substr(10);
+  }
+  if (!v || !v->contains(k) || (*v)[k].is_null()) {
+    return fmt::format("<td data-run=\"{}\" data-key=\"{}\" class=\"null\">&ndash;</td>", i, key);
+  }
+  const auto& x = (*v)[k];
+  if (x.is_number()) {
+    return fmt::format("<td data-run=\"{}\" data-key=\"{}\" class=\"num\">{:.6f}</td>", i, key, x.get<double>());
+  }
+  return fmt::format("<td data-run=\"{}\" data-key=\"{}\">{}</td>", i, key,
+                     escape(x.is_string() ? x.get<std::string>() : x.dump()));
+}
+
+constexpr const char* k_page_css = R"(
+body{font-family:system-ui,sans-serif;margin:1.5em;color:#222;max-width:1200px}
+h1{font-size:1.4em}h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}
+table{border-collapse:collapse;font-size:.85em}td,th{border:1px solid #ccc;padding:2px 6px}
+td.num{text-align:right;font-variant-numeric:tabular-nums}th{background:#f3f3f3}
+.chart{margin:1em 0}.note{color:#555;font-size:.85em}pre{background:#f7f7f7;padding:.6em;overflow:auto;font-size:.8em}
+)";
+
+constexpr const char* k_page_js = R"(
+(function(){
+  var errors = [];
+  window.addEventListener('error', function(e){ errors.push(String(e.message)); });
+  var data = JSON.parse(document.getElementById('rotsync-data').textContent);
+  var colors = ['#1f77b4','#d62728','#2ca02c','#ff7f0e','#9467bd','#8c564b'];
+  var charts = [];
+  function make(el, c){
+    var series = [{label: c.x_label}];
+    for (var i = 0; i < c.labels.length; i++) {
+      series.push({label: c.labels[i], stroke: colors[i % colors.length], width: 1.5,
+                   scale: c.scales ? c.scales[i] : 'y'});
+    }
+    var axes = [{label: c.x_label}, {label: c.y_label, scale: 'y'}];
+    if (c.y2_label) axes.push({label: c.y2_label, scale: 'y2', side: 1, grid: {show: false}});
+    var opts = {title: c.title, width: Math.min(1100, window.innerWidth - 60) || 900, height: 320,
+                series: series, axes: axes, scales: {x: {time: false}},
+                cursor: {drag: {x: true, y: true}}};
+    charts.push(new uPlot(opts, [c.x].concat(c.y), el));
+  }
+  try {
+    var host = document.getElementById('charts');
+    data.charts.forEach(function(c){
+      var d = document.createElement('div'); d.className = 'chart'; host.appendChild(d); make(d, c);
+    });
+  } catch (e) { errors.push(String(e)); }
+  function drawn(u){
+    var cv = u.root.querySelector('canvas'); if (!cv) return false;
+    var px = cv.getContext('2d').getImageData(0, 0, cv.width, cv.height).data, n = 0;
+    for (var i = 0; i < px.length; i += 4) {
+      if (px[i+3] > 200 && Math.abs(px[i]-31) < 40 && Math.abs(px[i+1]-119) < 40 && Math.abs(px[i+2]-180) < 40) n++;
+    }
+    return n > 20;
+  }
+  function check(){
+    var ok = 0; charts.forEach(function(u){ if (drawn(u)) ok++; });
+    var st = document.getElementById('selftest');
+    st.setAttribute('data-charts', String(data.charts.length));
+    st.setAttribute('data-made', String(charts.length));
+    st.setAttribute('data-drawn', String(ok));
+    st.setAttribute('data-errors', String(errors.length));
+    st.textContent = 'charts ' + ok + '/' + data.charts.length + ' drawn' + (errors.length ? '; errors: ' + errors.join(' | ') : '');
+  }
+  requestAnimationFrame(function(){ setTimeout(check, 100); });
+})();
+)";
+
+}  // namespace
+
+#ifdef ROTSYNC_HAVE_REPORT_ASSETS
+bool html_report_available() noexcept { return true; }
+#else
+bool html_report_available() noexcept { return false; }
+#endif
+
+Result<std::string> html_report(const std::filesystem::path& dir, const std::string& machine_json,
+                                const std::string& title) {
+#ifndef ROTSYNC_HAVE_REPORT_ASSETS
+  (void)dir, (void)machine_json, (void)title;
+  return fail(ErrorCode::Unsupported,
+              "this rotsync was built without the chart library: run 'npm ci' in web/ and "
+              "reconfigure (cmake --preset release) to enable HTML reports");
+#else
+  auto runs = read_json(dir / "summary.json");
+  if (!runs) return Unexpected{runs.error()};
+  if (!runs->is_array()) {
+    return fail(ErrorCode::Parse, fmt::format("{}: expected a JSON array of runs", (dir / "summary.json").string()));
+  }
+  nlohmann::json params = nullptr;
+  if (std::filesystem::exists(dir / "parameters.json")) {
+    auto p = read_json(dir / "parameters.json");
+    if (!p) return Unexpected{p.error()};
+    params = *p;
+  }
+  nlohmann::json machine = nullptr;
+  if (!machine_json.empty()) {
+    try {
+      machine = nlohmann::json::parse(machine_json);
+    } catch (const std::exception& e) {
+      return fail(ErrorCode::InvalidArgument, fmt::format("machine description: {}", e.what()));
+    }
+  } else if (params.is_object() && params.contains("machine")) {
+    machine = params["machine"];
+  }
+
+  // Charts: per run, contour error along the WCS path and the moving axes against time.
+  nlohmann::json charts = nlohmann::json::array();
+  for (std::size_t i = 0; i < runs->size(); ++i) {
+    const auto& r = (*runs)[i];
+    if (!r.contains("series_csv") || !r["series_csv"].is_string()) continue;
+    auto t = read_table(dir / r["series_csv"].get<std::string>());
+    if (!t) return Unexpected{t.error()};
+    const std::size_t step = std::max<std::size_t>(1, t->rows() / 3000 + 1);
+    const std::string axis = r.value("axis", std::string("C"));
+    const std::string scheme = r.value("scheme", std::string());
+    const std::string label = fmt::format("run {}: {} F{:g} mm/min", i + 1, scheme,
+                                          r.value("feed_mm_per_min", 0.0));
+    const std::string along = axis == "B" ? "tip_x_mm" : "tip_y_mm";
+    const auto* ts = t->column("t_s");
+    const auto* pos = t->column(along);
+    const auto* err = t->column("contour_error_mm");
+    if (ts && err) {
+      std::vector<double> um(err->size());
+      std::transform(err->begin(), err->end(), um.begin(), [](double e) { return e * 1e3; });
+      // Against time (x must increase for uPlot); the WCS position is the second series' axis.
+      nlohmann::json c;
+      c["title"] = "Contour error, " + label;
+      c["x_label"] = "time t (s)";
+      c["y_label"] = "contour error (um)";
+      c["x"] = thin(*ts, step);
+      c["labels"] = {"contour error (um)"};
+      c["y"] = {thin(um, step)};
+      c["scales"] = {"y"};
+      if (pos) {
+        c["labels"].push_back(fmt::format("WCS {} (mm)", along == "tip_x_mm" ? "x" : "y"));
+        c["y"].push_back(thin(*pos, step));
+        c["scales"].push_back("y2");
+        c["y2_label"] = c["labels"][1];
+      }
+      charts.push_back(c);
+    }
+    if (ts) {
+      nlohmann::json c;
+      c["title"] = "Machine axes (MCS), " + label;
+      c["x_label"] = "time t (s)";
+      c["y_label"] = "linear axes (mm)";
+      c["y2_label"] = "rotary axes (deg)";
+      c["x"] = thin(*ts, step);
+      c["labels"] = nlohmann::json::array();
+      c["y"] = nlohmann::json::array();
+      c["scales"] = nlohmann::json::array();
+      for (const auto& name : t->names) {
+        if (name.find("_cmd_") == std::string::npos) continue;
+        const auto& v = *t->column(name);
+        const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
+        if (v.empty() || *mx - *mn < 1e-9) continue;
+        const bool lin = name.ends_with("_mm");
+        c["labels"].push_back(name.substr(0, name.find('_')) + (lin ? " (mm)" : " (deg)"));
+        c["y"].push_back(thin(v, step));
+        c["scales"].push_back(lin ? "y" : "y2");
+      }
+      if (!c["labels"].empty()) charts.push_back(c);
+    }
+  }
+
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n";
+  h += "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
+       "script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:\">\n";
+  h += fmt::format("<title>{}</title>\n<style>{}</style>\n<style>{}</style>\n</head><body>\n",
+                   escape(title), detail::chart_css(), k_page_css);
+  h += fmt::format("<h1>{}</h1>\n<p class=\"note\">rotsync <span id=\"version\">{}</span> &middot; "
+                   "{} run(s) from {} &middot; contour error along the test's error direction "
+                   "(Eq. 16), mm. Drag on a chart to zoom, double-click to reset.</p>\n",
+                   escape(title), k_version, runs->size(), escape(dir.string()));
+  h += "<h2>Summary</h2>\n<table id=\"summary\"><tr><th>run</th><th>source</th><th>scheme</th>"
+       "<th>axis</th><th>F mm/min</th><th>max |e| mm</th><th>plateau before mm</th>"
+       "<th>plateau after mm</th><th>step mm</th><th>predicted step mm</th></tr>\n";
+  for (std::size_t i = 0; i < runs->size(); ++i) {
+    const auto& r = (*runs)[i];
+    h += fmt::format("<tr><td>{}</td>", i + 1);
+    h += cell(r, i, "source") + cell(r, i, "scheme") + cell(r, i, "axis") +
+         cell(r, i, "feed_mm_per_min") + cell(r, i, "max_abs_contour_error_mm") +
+         cell(r, i, "plateau_before_mm") + cell(r, i, "plateau_after_mm") + cell(r, i, "step_mm") +
+         cell(r, i, "predicted.step_mm") + "</tr>\n";
+  }
+  h += "</table>\n<h2>Charts</h2>\n<div id=\"charts\"></div>\n<p id=\"selftest\" class=\"note\"></p>\n";
+  h += "<h2>Parameters of every run</h2>\n";
+  for (std::size_t i = 0; i < runs->size(); ++i) {
+    h += fmt::format("<h3>run {}</h3><table class=\"params\">", i + 1);
+    for (const auto& [k, v] : (*runs)[i].items()) {
+      h += fmt::format("<tr><th>{}</th><td>{}</td></tr>", escape(k),
+                       escape(v.is_string() ? v.get<std::string>() : v.dump()));
+    }
+    h += "</table>\n";
+  }
+  if (!params.is_null()) {
+    h += "<h2>Command parameters</h2>\n<pre id=\"parameters\">" + escape(params.dump(2)) + "</pre>\n";
+  }
+  h += "<h2>Machine</h2>\n<pre id=\"machine\">" +
+       escape(machine.is_null() ? std::string("(not recorded)") : machine.dump(2)) + "</pre>\n";
+  h += "<script type=\"application/json\" id=\"rotsync-data\">" +
+       script_json(nlohmann::json{{"charts", charts}}) + "</script>\n";
+  h += "<script>";
+  h += detail::chart_js();
+  h += "</script>\n<script>";
+  h += k_page_js;
+  h += "</script>\n</body></html>\n";
+  return h;
+#endif
+}
+
+}  // namespace rotsync::report
