@@ -48,6 +48,43 @@ target_include_directories(rotsync PUBLIC
 target_link_libraries(rotsync PUBLIC Eigen3::Eigen fmt::fmt PRIVATE nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus rotsync_warnings)
 set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# report/plplot: figures as PNG and SVG (optional; without PLplot the figure writers report
+# "not available" and the rest builds unchanged).
+option(ROTSYNC_WITH_PLPLOT "Draw figures with PLplot (Debian libplplot-dev, plplot-driver-cairo)" ON)
+if(ROTSYNC_WITH_PLPLOT)
+  find_package(PkgConfig QUIET)
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(ROTSYNC_PLPLOT QUIET plplot)
+  endif()
+  if(ROTSYNC_PLPLOT_FOUND)
+    target_include_directories(rotsync PRIVATE ${ROTSYNC_PLPLOT_INCLUDE_DIRS})
+    target_link_libraries(rotsync PRIVATE ${ROTSYNC_PLPLOT_LINK_LIBRARIES})
+    target_compile_definitions(rotsync PRIVATE ROTSYNC_HAVE_PLPLOT=1)
+    message(STATUS "rotsync: figures with PLplot ${ROTSYNC_PLPLOT_VERSION}")
+  else()
+    message(STATUS "rotsync: PLplot not found, figures disabled")
+  endif()
+endif()
+
+# report/html: the HTML report embeds uPlot from web/node_modules (run `npm ci` in web/).
+# Without node_modules the report is skipped: `rotsync report` then says how to enable it.
+set(ROTSYNC_UPLOT_DIR ${PROJECT_SOURCE_DIR}/web/node_modules/uplot/dist)
+if(EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js AND EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.min.css)
+  set(_assets ${PROJECT_BINARY_DIR}/generated/report_assets.cpp)
+  add_custom_command(OUTPUT ${_assets}
+    COMMAND ${CMAKE_COMMAND} -DJS=${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js
+            -DCSS=${ROTSYNC_UPLOT_DIR}/uPlot.min.css -DOUT=${_assets}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
+    DEPENDS ${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js ${ROTSYNC_UPLOT_DIR}/uPlot.min.css
+            ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
+    COMMENT "Embedding uPlot from web/node_modules")
+  target_sources(rotsync PRIVATE ${_assets})
+  target_compile_definitions(rotsync PRIVATE ROTSYNC_HAVE_REPORT_ASSETS=1)
+  message(STATUS "rotsync: HTML report with uPlot from web/node_modules")
+else()
+  message(STATUS "rotsync: web/node_modules missing (run 'npm ci' in web/): HTML report disabled")
+endif()
+
 if(ROTSYNC_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   file(GLOB_RECURSE ROTSYNC_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)

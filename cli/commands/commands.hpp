@@ -8,5 +8,12 @@ void add_reversal_command(CLI::App& app, Action& action);
 void add_generate_command(CLI::App& app, Action& action); void add_simulate_command(CLI::App& app, Action& action);  // issue 3
 void add_machines_command(CLI::App& app, Action& action);
 void add_singularity_command(CLI::App& app, Action& action);
+void add_analyze_command(CLI::App& app, Action& action);
+void add_report_command(CLI::App& app, Action& action);
+int write_report(const std::string& dir, const std::string& file, const std::string& machine_json);
+std::string machine_description_json(const kinematics::Machine& m);
+void add_surface_command(CLI::App& app, Action& action);
+void add_plot_command(CLI::App& app, Action& action);
+int plot_dir(const std::string& dir);
 
 }  // namespace rotsync::cli
