@@ -14,9 +14,34 @@
 
 namespace rotsync::cli {
 
+namespace {
+
+/// The message with control characters and bytes that are not UTF-8 written as \xNN, so that
+/// binary input quoted in a message cannot garble the terminal.
+std::string printable(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = len > 0 && i + len <= s.size() && !(c < 0x20 && c != '\t') && c != 0x7f;
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 0x2;
+    if (ok) {
+      out.append(s, i, len);
+      i += len;
+    } else {
+      out += fmt::format("\\x{:02X}", static_cast<unsigned>(c));
+      ++i;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 int report_error(const Error& e) {
-  std::fprintf(stderr, "%s\n",
-               e.where.file.empty() ? ("rotsync: " + e.to_string()).c_str() : e.to_string().c_str());
+  const std::string text = e.where.file.empty() ? "rotsync: " + e.to_string() : e.to_string();
+  std::fprintf(stderr, "%s\n", printable(text).c_str());
   return exit_status(e.code);
 }
 

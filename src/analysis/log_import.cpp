@@ -1,5 +1,6 @@
 #include "rotsync/analysis/log_import.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -302,9 +303,12 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::str
       if (!maps[k] || idx[k] < 0) continue;
       const Field& x = f[static_cast<std::size_t>(idx[k])];
       auto d = to_double(x.text);
+      if (d && k == 6 && !(std::abs(*d) < 2e9)) d.reset();  // a program line is an int
       if (!d) {
         return fail(ErrorCode::Parse,
-                    fmt::format("'{}' is not a number (column '{}')", x.text, maps[k]->column),
+                    x.text.empty()
+                        ? fmt::format("missing value (column '{}')", maps[k]->column)
+                        : fmt::format("'{}' is not a number (column '{}')", x.text, maps[k]->column),
                     where(lineno, x.column));
       }
       v[k] = k == 6 ? *d : maps[k]->sign * maps[k]->scale * *d * unit_factor(maps[k]->unit) + maps[k]->offset;
@@ -324,7 +328,8 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::str
     out.push_back(r);
   }
   if (out.empty()) {
-    return fail(ErrorCode::Parse, "the log has no data rows", where(lineno, 0));
+    return fail(ErrorCode::Parse, text.empty() ? "the log is empty" : "the log has no data rows",
+                where(std::max(lineno, 1), 0));
   }
   return out;
 }

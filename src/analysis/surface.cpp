@@ -117,7 +117,10 @@ Result<std::vector<Profile>> parse_scan(const std::string& text, const std::stri
       out.push_back(std::move(p));
     }
   }
-  if (out.empty()) return fail(ErrorCode::Parse, "the scan has no data rows", SourcePos{name, lineno, 0});
+  if (out.empty()) {
+    return fail(ErrorCode::Parse, text.empty() ? "the scan is empty" : "the scan has no data rows",
+                SourcePos{name, std::max(lineno, 1), 0});
+  }
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -143,13 +144,53 @@ const char* parse_num(const char* p, const char* end, double& out) {
   std::string tmp(neg ? s + 1 : s, p);
   if (!tmp.empty() && tmp[0] == '+') tmp.erase(0, 1);
   double v = 0.0;
-  std::from_chars(tmp.data(), tmp.data() + tmp.size(), v);
+  const auto res = std::from_chars(tmp.data(), tmp.data() + tmp.size(), v);
+  if (res.ec == std::errc::result_out_of_range) v = std::numeric_limits<double>::infinity();
   out = neg ? -v : v;
   return p;
 }
 
+/// Largest magnitude of a word value (mm, deg, mm/min, s): beyond it a value is a typo, and
+/// arithmetic on it (arc chords, durations) would overflow.
+constexpr double k_max_word_value = 1e9;
+
+/// A character for a message: printable as is, else as \xNN (binary data).
+std::string printable(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  if (u >= 0x20 && u < 0x7f) return std::string(1, c);
+  return fmt::format("\\x{:02X}", static_cast<unsigned>(u));
+}
+
 bool is_letter(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
 char up(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 32) : c; }
+
+/// Modal group of a G code (×10) other than motion, for the one-code-per-group rule of
+/// RS274 / ISO 6983: 0 = none, else an index into `k_group_names`.
+int modal_group(int code10) {
+  switch (code10) {
+    case 170: case 180: case 190: return 1;
+    case 900: case 910: return 2;
+    case 901: case 911: return 3;
+    case 930: case 940: case 950: return 4;
+    case 200: case 210: case 700: case 710: case 7000: case 7100: return 5;
+    case 400: case 410: case 420: return 6;
+    case 430: case 434: case 435: case 490: return 7;
+    case 540: case 550: case 560: case 570: case 580: case 590: case 541: case 591: case 592:
+    case 593: return 8;
+    case 600: case 610: case 611: case 640: case 6410: case 6420: case 6430: case 6440: return 9;
+    default: return 0;
+  }
+}
+constexpr const char* k_group_names[] = {"",
+                                         "plane selection",
+                                         "distance mode",
+                                         "arc distance mode",
+                                         "feed mode",
+                                         "units",
+                                         "cutter compensation",
+                                         "tool length / tool center point",
+                                         "work offset",
+                                         "path control mode"};
 
 std::string g_name(int code10) {
   return code10 % 10 ? fmt::format("G{}.{}", code10 / 10, code10 % 10) : fmt::format("G{}", code10 / 10);
@@ -239,8 +280,15 @@ class Reader {
 
 Result<void> Reader::add_word(Block& b, char letter, double v, int col, bool incremental) {
   const int k = letter - 'A';
-  if (k < 0 || k >= 26) return error(b.line, col, fmt::format("unexpected character '{}'", letter));
+  if (k < 0 || k >= 26) return error(b.line, col, fmt::format("unexpected character '{}'", printable(letter)));
+  if (!std::isfinite(v) || std::abs(v) > k_max_word_value) {
+    return error(b.line, col, fmt::format("word '{}': number out of range (|value| <= {:g})",
+                                          letter, k_max_word_value));
+  }
   if (letter == 'G' || letter == 'M') {
+    if (v > 9999.9) {
+      return error(b.line, col, fmt::format("word '{}{}' is not a valid {} code", letter, v, letter));
+    }
     const double c10 = v * 10.0;
     const double r = std::round(c10);
     if (std::abs(c10 - r) > 1e-6 || v < 0) {
@@ -310,7 +358,7 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       break;
     }
     if (!is_letter(c)) {
-      return error(ln, colof(p), fmt::format("unexpected character '{}'", c));
+      return error(ln, colof(p), fmt::format("unexpected character '{}'", printable(c)));
     }
     const char L = up(c);
     const int col = colof(p);
@@ -321,6 +369,12 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       while (p < e && (is_letter(*p) || (*p >= '0' && *p <= '9') || *p == '_')) ++p;
       std::string kw(q, p);
       std::transform(kw.begin(), kw.end(), kw.begin(), [](char ch) { return up(ch); });
+      if (kw.size() >= 4 && (kw.compare(1, 3, "NAN") == 0 || kw.compare(1, 3, "INF") == 0)) {
+        // "Xnan", "Finf": not a keyword but a word whose value is not a number.
+        return error(ln, col, fmt::format("word '{}' needs a number (got '{}'; NaN and infinity "
+                                          "are not values)",
+                                          L, std::string(q + 1, p)));
+      }
       if (d_ == Dialect::Siemens) {
         if (p < e && *p == '(') {  // TRAORI(1) and the like: skip the arguments
           const char* r = static_cast<const char*>(std::memchr(p, ')', static_cast<std::size_t>(e - p)));
@@ -336,11 +390,21 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
     }
     while (p < e && (*p == ' ' || *p == '\t')) ++p;
     double v = 0.0;
+    const char* const num_begin = p;
     const char* q = parse_num(p, e, v);
     if (!q) {
       return error(ln, col, fmt::format("word '{}' needs a number", L));
     }
     p = q;
+    if (p + 1 < e && (*p == 'e' || *p == 'E') &&
+        (std::isdigit(static_cast<unsigned char>(p[1])) || p[1] == '+' || p[1] == '-')) {
+      const char* x = p + 2;
+      while (x < e && std::isdigit(static_cast<unsigned char>(*x))) ++x;
+      return error(ln, col,
+                   fmt::format("word '{}': exponent notation ('{}') is not allowed in NC "
+                               "programs; write the number in full",
+                               L, std::string_view(num_begin, std::min<std::size_t>(static_cast<std::size_t>(x - num_begin), 40))));
+    }
     if (L == 'O' && first_word && d_ != Dialect::Linuxcnc) {  // program number
       any = true;
       first_word = false;
@@ -532,9 +596,20 @@ Result<void> Reader::execute(const Block& b) {
   // 1. G codes: modal groups, in RS274 order of execution.
   int motion = -1, motion_col = b.first_col;
   bool dwell = false, one_shot_stop = false;
+  std::array<int, std::size(k_group_names)> group_code{};
+  group_code.fill(-1);
   for (int k = 0; k < b.ng; ++k) {
     const int g = b.g[static_cast<std::size_t>(k)].code10;
     const int col = b.g[static_cast<std::size_t>(k)].col;
+    if (const int grp = modal_group(g); grp > 0) {
+      int& prev = group_code[static_cast<std::size_t>(grp)];
+      if (prev >= 0 && prev != g) {
+        return error(ln, col,
+                     fmt::format("{} and {} in one block: two codes of the {} group", g_name(prev),
+                                 g_name(g), k_group_names[grp]));
+      }
+      prev = g;
+    }
     auto set_motion = [&](int mo) -> Result<void> {
       if (motion >= 0 && motion != mo) {
         return error(ln, col, fmt::format("{} and G{} in one block: two motion codes", g_name(g), motion));
@@ -866,6 +941,21 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
                           int col) {
   const int ln = b.line;
   const std::array<double, 5> p0 = programmed();
+  {
+    // The block's end point must lie within the machine's travel (a control refuses it).
+    Axes5 end_axes;
+    const Vec3 lin = tcp_ ? kinematics::linear_for(m_, Vec3(p1[0], p1[1], p1[2]), p1[3], p1[4])
+                          : Vec3(p1[0], p1[1], p1[2]);
+    end_axes.v = {lin.x(), lin.y(), lin.z(), p1[3], p1[4]};
+    const std::string v = kinematics::travel_violation(m_, end_axes);
+    if (!v.empty()) {
+      const char axis = v[0];
+      const int where = axis >= 'A' && axis <= 'Z' && b.has(axis) ? b.column(axis) : col;
+      return fail(ErrorCode::LimitExceeded,
+                  fmt::format("the end point of this block puts axis {} on machine '{}'", v, m_.name),
+                  SourcePos{file_, ln, where});
+    }
+  }
   ++prog_.motion_blocks;
   // First motion: its end point is where the simulation starts.
   if (!started_) {
@@ -911,7 +1001,14 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
     }
     const double tol = std::min(opt_.chord_tol_mm, 0.5 * radius);
     const double step = 2.0 * std::acos(1.0 - tol / radius);
-    n = std::max(1, static_cast<int>(std::ceil(std::abs(sweep) / step)));
+    const double chords = std::ceil(std::abs(sweep) / step);
+    if (!(chords <= 1e6)) {  // also catches step == 0 (radius far above the tolerance)
+      return error(ln, col,
+                   fmt::format("arc of radius {:.6g} mm needs more than 1000000 chords within "
+                               "the chord tolerance of {:g} mm",
+                               radius, opt_.chord_tol_mm));
+    }
+    n = std::max(1, static_cast<int>(chords));
     const double dw = p1[static_cast<std::size_t>(w)] - p0[static_cast<std::size_t>(w)];
     lxyz = std::hypot(std::abs(sweep) * radius, dw);
   } else {
@@ -924,7 +1021,7 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
                            m_.rotary[0].centre.norm() + m_.rotary[1].centre.norm() + 1.0;
       const double step = std::sqrt(8.0 * opt_.chord_tol_mm / reach);
       const double dr = std::max(std::abs(p1[3] - p0[3]), std::abs(p1[4] - p0[4]));
-      n = std::clamp(static_cast<int>(std::ceil(dr / step)), 1, 100000);
+      n = static_cast<int>(std::clamp(std::ceil(dr / step), 1.0, 100000.0));
     }
   }
   if (p1 == p0 && !centre) {
@@ -1043,8 +1140,9 @@ Result<Program> Reader::run() {
   if (pts_.size() < 2) {
     return fail(ErrorCode::Parse,
                 fmt::format("the program has {}: a simulation needs at least two positions",
-                            pts_.empty() ? "no motion" : "only one position"),
-                SourcePos{file_, ln, 0});
+                            text_.empty() ? "no text (empty file)"
+                            : pts_.empty() ? "no motion" : "only one position"),
+                SourcePos{file_, std::max(ln, 1), 0});
   }
   auto path = make_path(std::move(pts_));
   if (!path) return Unexpected{path.error()};

@@ -1,4 +1,5 @@
 #include "rotsync/report/plots.hpp"
+#include "rotsync/report/atomic_file.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -174,8 +175,10 @@ Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) 
     const std::string ext = std::string(dev) == "pngcairo" ? ".png" : ".svg";
     std::filesystem::path target = base;
     target += ext;
-    std::filesystem::path tmp = target;
-    tmp += fmt::format(".tmp{}", getpid());
+    // The temporary comes from AtomicFile so that an interrupted run removes it too.
+    auto file = AtomicFile::open(target);
+    if (!file) return Unexpected{file.error()};
+    const std::filesystem::path tmp = file->temporary();
     plsdev(dev);
     plsfnam(tmp.c_str());
     plspage(0.0, 0.0, w, h, 0, 0);
@@ -185,14 +188,9 @@ Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) 
     plend();
     std::error_code ec;
     if (!std::filesystem::exists(tmp) || std::filesystem::file_size(tmp, ec) == 0) {
-      std::filesystem::remove(tmp, ec);
       return fail(ErrorCode::Io, fmt::format("PLplot could not write '{}'", target.string()));
     }
-    std::filesystem::rename(tmp, target, ec);
-    if (ec) {
-      std::filesystem::remove(tmp, ec);
-      return fail(ErrorCode::Io, fmt::format("cannot write '{}'", target.string()));
-    }
+    if (auto c = file->commit(); !c) return Unexpected{c.error()};
   }
   return {};
 }

@@ -29,6 +29,10 @@ class AtomicFile {
   [[nodiscard]] Result<void> commit();
 
   [[nodiscard]] const std::filesystem::path& target() const noexcept { return target_; }
+  /// The temporary file (removed unless committed, also by `remove_pending_temporaries`):
+  /// for writers that open the file by name themselves (PLplot). Write nothing through
+  /// `write` then; `commit` renames what they wrote.
+  [[nodiscard]] const std::filesystem::path& temporary() const noexcept { return tmp_; }
 
  private:
   std::filesystem::path target_, tmp_;
