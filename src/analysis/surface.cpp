@@ -88,6 +88,10 @@ Result<std::vector<Profile>> parse_scan(const std::string& text, const std::stri
         return fail(ErrorCode::Parse, fmt::format("'{}' is not a number", k.text),
                     SourcePos{name, lineno, k.column});
       }
+      if (std::abs(*d) > 1e9) {  // squares in the line fits would overflow
+        return fail(ErrorCode::Parse, fmt::format("'{}' is out of range (|value| <= 1e9)", k.text),
+                    SourcePos{name, lineno, k.column});
+      }
       v.push_back(*d);
     }
     if (v.size() != t.size()) {  // header
@@ -190,6 +194,13 @@ Result<ProfileResult> analyze_profile(const Profile& p, const StepOptions& opt) 
     return fail(ErrorCode::InvalidArgument,
                 fmt::format("profile at line {} has {} points; at least 3 are needed", p.source_line,
                             p.x_mm.size()));
+  }
+  if (std::all_of(p.x_mm.begin(), p.x_mm.end(), [&](double x) { return x == p.x_mm.front(); })) {
+    // No line through it: straightness and step are undefined (fuzz_surface found this).
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("profile at line {} has all its {} points at x = {} mm; a profile "
+                            "needs at least 2 distinct x",
+                            p.source_line, p.x_mm.size(), p.x_mm.front()));
   }
   if (!(opt.transition_mm >= 0.0) || !std::isfinite(opt.transition_mm)) {
     return fail(ErrorCode::InvalidArgument, "--transition must be >= 0 mm");

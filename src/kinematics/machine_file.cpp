@@ -260,6 +260,24 @@ Result<Machine> parse_doc(const Ctx& c, const toml::table& root) {
   return m;
 }
 
+/// A TOML basic string: quoted, with backslash, quote and control characters escaped, so
+/// that any name or description reads back unchanged.
+std::string quoted(const std::string& v) {
+  std::string o = "\"";
+  for (const char ch : v) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      o += '\\';
+      o += ch;
+    } else if (c < 0x20 || c == 0x7f) {
+      o += fmt::format("\\u{:04X}", static_cast<unsigned>(c));
+    } else {
+      o += ch;
+    }
+  }
+  return o + "\"";
+}
+
 /// Shortest text that reads back to the same double.
 std::string num(double v) { return fmt::format("{}", v); }
 
@@ -311,8 +329,8 @@ Result<Machine> parse_machine_toml(std::string_view text, const std::string& sou
 std::string machine_to_toml(const Machine& m) {
   std::string o;
   o += fmt::format("# rotsync machine description (docs/machines.md documents every key).\n");
-  o += fmt::format("name = \"{}\"\n", m.name);
-  o += fmt::format("description = \"{}\"\n", m.description);
+  o += fmt::format("name = {}\n", quoted(m.name));
+  o += fmt::format("description = {}\n", quoted(m.description));
   o += fmt::format("type = \"{}\"  # table-table | head-head | head-table\n",
                    to_string(kinematic_type(m)));
   o += fmt::format("tool_length_mm = {}  # gauge point to tool tip along the tool vector\n\n",

@@ -371,8 +371,8 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       std::transform(kw.begin(), kw.end(), kw.begin(), [](char ch) { return up(ch); });
       if (kw.size() >= 4 && (kw.compare(1, 3, "NAN") == 0 || kw.compare(1, 3, "INF") == 0)) {
         // "Xnan", "Finf": not a keyword but a word whose value is not a number.
-        return error(ln, col, fmt::format("word '{}' needs a number (got '{}'; NaN and infinity "
-                                          "are not values)",
+        return error(ln, col, fmt::format("word '{}' needs a number (got '{}'; a word needs a finite "
+                                          "number)",
                                           L, std::string(q + 1, p)));
       }
       if (d_ == Dialect::Siemens) {
@@ -604,9 +604,11 @@ Result<void> Reader::execute(const Block& b) {
     if (const int grp = modal_group(g); grp > 0) {
       int& prev = group_code[static_cast<std::size_t>(grp)];
       if (prev >= 0 && prev != g) {
-        return error(ln, col,
-                     fmt::format("{} and {} in one block: two codes of the {} group", g_name(prev),
-                                 g_name(g), k_group_names[grp]));
+        // RS274/NGC (LinuxCNC) rejects this; Fanuc takes the last one: so does --lenient.
+        const std::string msg = fmt::format("{} and {} in one block: two codes of the {} group",
+                                            g_name(prev), g_name(g), k_group_names[grp]);
+        if (!opt_.lenient) return error(ln, col, msg + " (use --lenient to take the last one)");
+        warn(ln, col, msg + ": the last one is taken");
       }
       prev = g;
     }

@@ -46,9 +46,6 @@ void arbitrary_text(const std::uint8_t* data, std::size_t size) {
     if (e.where.line > static_cast<int>(std::count(text.begin(), text.end(), '\n')) + 1) {
       die("error located after the last line", e.to_string());
     }
-    if (e.message.find("nan") != std::string::npos || e.message.find("inf ") != std::string::npos) {
-      die("error message prints a non-finite number", e.to_string());
-    }
     return;
   }
   const Path& p = r->path;

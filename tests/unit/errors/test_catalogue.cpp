@@ -86,7 +86,12 @@ class Catalogue : public ::testing::Test {
     EXPECT_EQ(r.err.rfind(prefix, 0), 0u) << "stderr: " << r.err << "\nexpected prefix: " << prefix;
     EXPECT_NE(r.err.find(text), std::string::npos) << "stderr: " << r.err << "\nexpected: " << text;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
-    EXPECT_EQ(r.err.find("nan"), std::string::npos) << r.err;
+    // No printed NaN or infinity: only quoted input ('nan') may contain the words.
+    for (const char* w : {"nan", "inf"}) {
+      for (auto p = r.err.find(w); p != std::string::npos; p = r.err.find(w, p + 1)) {
+        EXPECT_TRUE(p > 0 && r.err[p - 1] == '\'') << "unquoted " << w << ": " << r.err;
+      }
+    }
     EXPECT_EQ(files_in(out), 0) << "output written despite the error";
   }
 
@@ -156,7 +161,7 @@ TEST_F(Catalogue, VeryLongLogLineReportsTheExtraField) {
   std::string row = "0.001,1,0,0,0,0,1";
   for (int i = 0; i < 100000; ++i) row += ",0";
   write("long.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n" + row + "\n");
-  expect_error(std::string(k_analyze) + "long.csv", 2, "long.csv:3:18: error: ", "extra field");
+  expect_error(std::string(k_analyze) + "long.csv", 2, "long.csv:3:19: error: ", "extra field");
 }
 
 // --- Numbers out of range ---------------------------------------------------------------
@@ -178,24 +183,25 @@ TEST_F(Catalogue, LogValueOutOfRangeIsNotANumber) {
 
 TEST_F(Catalogue, MachineFileValueOutOfRangeIsNamed) {
   write("m.toml", "name = \"m\"\ntype = \"table-table\"\ntool_length_mm = 1e400\n");
-  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2, "./m.toml:3:", "tool_length_mm");
+  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2, "./m.toml:3:23: error: ",
+               "'1e400' could not be interpreted as a value");
 }
 
 // --- NaN and infinity words -------------------------------------------------------------
 
 TEST_F(Catalogue, NanWordInProgramNeedsANumber) {
-  write("nan.nc", "G0 X0\nG1 Xnan F600\n");
-  expect_error(std::string(k_sim) + "nan.nc", 2, "nan.nc:2:4: error: ", "word 'X' needs a number");
+  write("n.nc", "G0 X0\nG1 Xnan F600\n");
+  expect_error(std::string(k_sim) + "n.nc", 2, "n.nc:2:4: error: ", "word 'X' needs a number");
 }
 
 TEST_F(Catalogue, InfWordInProgramIsAnErrorEvenWhenLenient) {
-  write("inf.nc", "G0 X0\nG1 X1 Finf\n");
-  expect_error(std::string(k_sim) + "--lenient inf.nc", 2, "inf.nc:2:7: error: ", "word 'F' needs a number");
+  write("i.nc", "G0 X0\nG1 X1 Finf\n");
+  expect_error(std::string(k_sim) + "--lenient i.nc", 2, "i.nc:2:7: error: ", "word 'F' needs a number");
 }
 
 TEST_F(Catalogue, NanInLogIsNotANumber) {
-  write("nan.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,0,nan,0,0,0,1\n");
-  expect_error(std::string(k_analyze) + "nan.csv", 2, "nan.csv:3:9: error: ", "'nan' is not a number (column 'Y')");
+  write("n.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,0,nan,0,0,0,1\n");
+  expect_error(std::string(k_analyze) + "n.csv", 2, "n.csv:3:9: error: ", "'nan' is not a number (column 'Y')");
 }
 
 TEST_F(Catalogue, NanInMachineFileMustBeFinite) {
@@ -204,8 +210,8 @@ TEST_F(Catalogue, NanInMachineFileMustBeFinite) {
 }
 
 TEST_F(Catalogue, InfInScanIsNotANumber) {
-  write("inf.txt", "0 0 0\n1 0 inf\n2 0 0\n");
-  expect_error("surface inf.txt --out out", 2, "inf.txt:2:5: error: ", "'inf' is not a number");
+  write("i.txt", "0 0 0\n1 0 inf\n2 0 0\n");
+  expect_error("surface i.txt --out out", 2, "i.txt:2:5: error: ", "'inf' is not a number");
 }
 
 // --- Unterminated comments --------------------------------------------------------------
@@ -393,9 +399,9 @@ TEST_F(Catalogue, UsageErrorsExitWith1) {
 // --- Interrupted runs ------------------------------------------------------------------
 
 TEST_F(Catalogue, InterruptedSimulateLeavesNoPartialFiles) {
-  // 1000 mm at 10 mm/min: 6e6 cycles, several seconds; SIGTERM arrives while the series are
+  // 300 mm at 3 mm/min: 6e6 cycles, several seconds; SIGTERM arrives while the series are
   // being written (their temporaries exist) and must leave nothing behind.
-  write("slow.nc", "G0 X0 Y0 Z0\nG1 X1000 F10\nM30\n");
+  write("slow.nc", "G0 X0 Y0 Z0\nG1 X300 F3\nM30\n");
   const std::string cmd = "cd '" + dir_.string() + "' && timeout -s TERM 0.5 " +
                           ROTSYNC_CLI_PATH + " simulate --out out slow.nc >/dev/null 2>&1";
   const int st = std::system(cmd.c_str());

@@ -81,8 +81,11 @@ TEST(NcReader, InchModeConvertsLengthsAndFeeds) {
   const Program p = ok("G20 G0 X0\nG1 X1 F10\n");
   expect_tip(p.path.points[1], 25.4, 0, 0);
   EXPECT_NEAR(p.path.points[1].feed_mm_s, 254.0 / 60.0, 1e-12);
-  const Program q = ok("G20 G21 G0 X0\nG1 X1 F10\n");
-  expect_tip(q.path.points[1], 1, 0, 0);
+  // Two unit codes in one block are an error (docs/errors.md); --lenient takes the last.
+  auto q = read("G20 G21 G0 X0\nG1 X1 F10\n", Dialect::Fanuc, true);
+  ASSERT_TRUE(q) << q.error().to_string();
+  expect_tip(q->path.points[1], 1, 0, 0);
+  EXPECT_EQ(q->warnings.size(), 1u);
 }
 
 TEST(NcReader, ArcsInTheXyPlaneAreLinearisedWithinTheChordTolerance) {
