@@ -112,6 +112,13 @@ Result<std::string> write_program(const Path& path, Dialect d, const WriteOption
                             m.name, m.rotary[0].name, m.rotary[1].name));
   }
   const bool hh = d == Dialect::Heidenhain;
+  if (hh && o.work_offset &&
+      (o.work_offset->empty() ||
+       o.work_offset->find_first_not_of("0123456789") != std::string::npos)) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--work-offset for heidenhain is a preset number, e.g. 1 (got '{}')",
+                            *o.work_offset));
+  }
   const std::array<char, 5> names{'X', 'Y', 'Z', m.rotary[0].name, m.rotary[1].name};
   const std::array<double, 2> sign{rotary_word_sign(d, m, 0), rotary_word_sign(d, m, 1)};
   auto values = [&](const PathPoint& p) {
@@ -206,7 +213,6 @@ Result<std::string> write_program(const Path& path, Dialect d, const WriteOption
   }
 
   // --- Motion blocks.
-  Words last = w0;
   std::string last_text[5];
   for (int i = 0; i < 5; ++i) last_text[i] = number(w0.v[static_cast<std::size_t>(i)], o.decimals, hh);
   std::string last_f;
@@ -256,7 +262,6 @@ Result<std::string> write_program(const Path& path, Dialect d, const WriteOption
         default: break;
       }
     }
-    last = w;
     last_motion = p.motion;
   }
 
