@@ -213,7 +213,6 @@ class Reader {
   Program prog_;
   std::vector<PathPoint> pts_;
   std::array<double, 2> sign_{1.0, 1.0};
-  std::array<int, 2> rot_letter_{};  ///< letter index of R1, R2
 
   // Modal state.
   int motion_ = 0;            ///< 0 rapid, 1 feed, 2 cw, 3 ccw
