@@ -441,12 +441,17 @@ TEST(NcReaderErrors, ZeroToolVector) {
 }
 
 TEST(NcReaderErrors, UnreachableToolVectorIsNoSolution) {
-  // The paper's B-C table can tilt the tool about Y and spin it about Z: every unit vector
-  // is reachable. A machine with two parallel-ish... use a tool vector pointing down (-Z):
-  // reachable with B = 180. So check the error code path with a machine whose B travel is
-  // irrelevant to IK: skip if reachable.
-  auto r = read("G43.5 H1\nG0 X0 I0 J0 K1\nG1 X1 I0 J0 K-1 F60\n");
-  if (!r) EXPECT_EQ(r.error().code, ErrorCode::NoSolution);
+  // A tilting axis at 45° to the table (about (0, -1, -1)/√2) carrying C tilts the tool by
+  // at most 90° from +Z: the vector -Z is out of reach.
+  ReadOptions o;
+  o.dialect = Dialect::Fanuc;
+  o.machine.name = "tilted";
+  o.machine.rotary[0].direction = Vec3(0, -1, -1).normalized();
+  auto r = read_program("G43.5 H1\nG0 X0 I0 J0 K1\nG1 X1 I0 J0 K-1 F60\n", "t.nc", o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::NoSolution);
+  EXPECT_EQ(r.error().to_string(),
+            "t.nc:3:7: error: tool vector (0, 0, -1) is not reachable on machine 'tilted'");
 }
 
 TEST(NcReaderErrors, SiemensUnknownInstruction) {
