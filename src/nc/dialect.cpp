@@ -54,6 +54,22 @@ Dialect detect_dialect(std::string_view text) noexcept {
   return Dialect::Fanuc;
 }
 
+Dialect detect_dialect(std::string_view text, std::string_view file_name) noexcept {
+  std::string head(text.substr(0, std::min<std::size_t>(text.size(), 65536)));
+  std::transform(head.begin(), head.end(), head.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  if (head.find("ROTSYNC DIALECT=") == std::string::npos) {
+    const auto dot = file_name.rfind('.');
+    std::string ext(dot == std::string_view::npos ? std::string_view() : file_name.substr(dot + 1));
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == "ngc") return Dialect::Linuxcnc;
+    if (ext == "h") return Dialect::Heidenhain;
+    if (ext == "mpf" || ext == "spf") return Dialect::Siemens;
+  }
+  return detect_dialect(text);
+}
+
 double rotary_word_sign(Dialect dialect, const kinematics::Machine& m, int index) noexcept {
   if (dialect != Dialect::Linuxcnc) return 1.0;
   const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(index)];

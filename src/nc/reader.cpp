@@ -1015,7 +1015,7 @@ Result<Program> Reader::run() {
                 fmt::format("chord tolerance must be in (0, 1] mm (got {})", opt_.chord_tol_mm));
   }
   ROTSYNC_TRY(kinematics::validate(m_));
-  d_ = opt_.dialect == Dialect::Auto ? detect_dialect(text_) : opt_.dialect;
+  d_ = opt_.dialect == Dialect::Auto ? detect_dialect(text_, file_) : opt_.dialect;
   prog_.dialect = d_;
   for (int i = 0; i < 2; ++i) sign_[static_cast<std::size_t>(i)] = rotary_word_sign(d_, m_, i);
   tcp_ = d_ == Dialect::Linuxcnc;  // xyzbc-trt-kins: world coordinates always

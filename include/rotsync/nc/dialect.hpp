@@ -34,6 +34,10 @@ enum class Dialect { Auto, Fanuc, Siemens, Heidenhain, Linuxcnc };
 /// ISO 6983 G-code). Looks at the first 64 KiB only.
 [[nodiscard]] Dialect detect_dialect(std::string_view text) noexcept;
 
+/// Same, with the file name's extension taking precedence over the constructs (but not over
+/// the header comment): `.ngc` LinuxCNC, `.h` Heidenhain, `.mpf`/`.spf` Siemens.
+[[nodiscard]] Dialect detect_dialect(std::string_view text, std::string_view file_name) noexcept;
+
 /// Sign of a machine rotary angle as written in `dialect`: −1/+1 for `Linuxcnc` (see the file
 /// comment), +1 for every other dialect. `index` is 0 (R1) or 1 (R2).
 [[nodiscard]] double rotary_word_sign(Dialect dialect, const kinematics::Machine& m,

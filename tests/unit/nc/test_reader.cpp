@@ -317,6 +317,10 @@ TEST(NcReader, DialectIsDetected) {
   EXPECT_EQ(detect_dialect("G64 P0.01\n"), Dialect::Linuxcnc);
   EXPECT_EQ(detect_dialect("(ROTSYNC DIALECT=linuxcnc)\nG43.4\n"), Dialect::Linuxcnc);
   EXPECT_EQ(detect_dialect("G1 X1\n"), Dialect::Fanuc);
+  EXPECT_EQ(detect_dialect("G1 X1\n", "dir/part.ngc"), Dialect::Linuxcnc);
+  EXPECT_EQ(detect_dialect("G1 X1\n", "PART.MPF"), Dialect::Siemens);
+  EXPECT_EQ(detect_dialect("1 L X+1\n", "part.h"), Dialect::Heidenhain);
+  EXPECT_EQ(detect_dialect("(ROTSYNC DIALECT=fanuc)\n", "part.ngc"), Dialect::Fanuc);
   ReadOptions o;
   auto r = read_program("N10 TRAORI\nG0 X0\nG1 X1 F60\n", "t.nc", o);
   ASSERT_TRUE(r);
