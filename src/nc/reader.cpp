@@ -147,7 +147,8 @@ const char* parse_num(const char* p, const char* end, double& out) {
   std::string tmp(neg ? s + 1 : s, p);
   if (!tmp.empty() && tmp[0] == '+') tmp.erase(0, 1);
   double v = 0.0;
-  std::from_chars(tmp.data(), tmp.data() + tmp.size(), v);
+  const auto r = std::from_chars(tmp.data(), tmp.data() + tmp.size(), v);
+  if (r.ec != std::errc() || !std::isfinite(v)) return nullptr;  // out of range
   out = neg ? -v : v;
   return p;
 }
@@ -913,7 +914,13 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
     }
     const double tol = std::min(opt_.chord_tol_mm, 0.5 * radius);
     const double step = 2.0 * std::acos(1.0 - tol / radius);
-    n = std::max(1, static_cast<int>(std::ceil(std::abs(sweep) / step)));
+    const double want = std::ceil(std::abs(sweep) / step);
+    n = want > 100000.0 ? 100000 : std::max(1, static_cast<int>(want));
+    if (want > 100000.0) {
+      warn(ln, col, fmt::format("arc of radius {:.3f} mm: linearised with 100000 chords, "
+                                "coarser than the chord tolerance",
+                                radius));
+    }
     const double dw = p1[static_cast<std::size_t>(w)] - p0[static_cast<std::size_t>(w)];
     lxyz = std::hypot(std::abs(sweep) * radius, dw);
   } else {
