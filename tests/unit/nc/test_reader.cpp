@@ -148,6 +148,14 @@ TEST(NcReader, HelicalArcMovesTheNormalAxisLinearly) {
   EXPECT_NEAR(p.path.points.back().tip.z(), 5.0, 1e-12);
 }
 
+TEST(NcReader, HugeArcsAreCappedAtOneHundredThousandChordsWithAWarning) {
+  // Radius 1e8 mm: the 0.001 mm tolerance would need ~7e5 chords for the full circle.
+  const Program p = ok("G0 X10 Y0\nG2 X10 Y0 I-100000000 F60000\n");
+  EXPECT_EQ(p.path.size(), 100001u);
+  ASSERT_EQ(p.warnings.size(), 1u);
+  EXPECT_EQ(p.warnings[0].where.line, 2);
+}
+
 TEST(NcReader, InverseTimeFeedMakesTheBlockLastOneOverFMinutes) {
   // 30 mm in 1/2 min: 1 mm/s.
   const Program p = ok("G0 X0\nG93 G1 X30 F2\n");
@@ -359,6 +367,10 @@ TEST(NcReaderErrors, LenientTurnsUnknownCodesIntoWarnings) {
 
 TEST(NcReaderErrors, WordWithoutNumber) {
   EXPECT_EQ(err("G0 X\n"), "t.nc:1:4: error: word 'X' needs a number");
+}
+
+TEST(NcReaderErrors, NumberOutOfRange) {
+  EXPECT_EQ(err("G0 X1" + std::string(400, '0') + "\n"), "t.nc:1:4: error: word 'X' needs a number");
 }
 
 TEST(NcReaderErrors, WordTwiceInABlock) {
