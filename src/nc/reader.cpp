@@ -56,7 +56,10 @@ std::optional<testpiece::ReversalConfig> parse_reversal_marker(std::string_view 
     else if (k == "YSTART") c.y_start_mm = x;
     else if (k == "LENGTH") c.length_mm = x;
     else if (k == "PEAK") c.peak_deg = x;
-    else if (k == "BLOCKS") c.blocks_per_half = static_cast<int>(x);
+    else if (k == "BLOCKS") {
+      if (!(x >= 1.0 && x <= 1e7) || x != std::floor(x)) return std::nullopt;
+      c.blocks_per_half = static_cast<int>(x);
+    }
     else return std::nullopt;
     ++seen;
   }
@@ -247,7 +250,7 @@ Result<void> Reader::add_word(Block& b, char letter, double v, int col, bool inc
   if (letter == 'G' || letter == 'M') {
     const double c10 = v * 10.0;
     const double r = std::round(c10);
-    if (std::abs(c10 - r) > 1e-6 || v < 0) {
+    if (!(v >= 0.0 && v < 100000.0) || std::abs(c10 - r) > 1e-6) {
       return error(b.line, col, fmt::format("word '{}{}' is not a valid {} code", letter, v, letter));
     }
     if (letter == 'G') {
@@ -915,8 +918,8 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
     const double tol = std::min(opt_.chord_tol_mm, 0.5 * radius);
     const double step = 2.0 * std::acos(1.0 - tol / radius);
     const double want = std::ceil(std::abs(sweep) / step);
-    n = want > 100000.0 ? 100000 : std::max(1, static_cast<int>(want));
-    if (want > 100000.0) {
+    n = !(want <= 100000.0) ? 100000 : std::max(1, static_cast<int>(want));
+    if (!(want <= 100000.0)) {
       warn(ln, col, fmt::format("arc of radius {:.3f} mm: linearised with 100000 chords, "
                                 "coarser than the chord tolerance",
                                 radius));
@@ -933,7 +936,8 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
                            m_.rotary[0].centre.norm() + m_.rotary[1].centre.norm() + 1.0;
       const double step = std::sqrt(8.0 * opt_.chord_tol_mm / reach);
       const double dr = std::max(std::abs(p1[3] - p0[3]), std::abs(p1[4] - p0[4]));
-      n = std::clamp(static_cast<int>(std::ceil(dr / step)), 1, 100000);
+      const double want = std::ceil(dr / step);
+      n = !(want <= 100000.0) ? 100000 : std::max(1, static_cast<int>(want));
     }
   }
   if (p1 == p0 && !centre) {
