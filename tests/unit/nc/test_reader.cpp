@@ -151,6 +151,14 @@ TEST(NcReader, HelicalArcMovesTheNormalAxisLinearly) {
   EXPECT_NEAR(p.path.points.back().tip.z(), 5.0, 1e-12);
 }
 
+TEST(NcReader, HugeArcsAreCappedAtOneHundredThousandChordsWithAWarning) {
+  // Radius 1e8 mm: the 0.001 mm tolerance would need ~7e5 chords for the full circle.
+  const Program p = ok("G0 X10 Y0\nG2 X10 Y0 I-100000000 F60000\n");
+  EXPECT_EQ(p.path.size(), 100001u);
+  ASSERT_EQ(p.warnings.size(), 1u);
+  EXPECT_EQ(p.warnings[0].where.line, 2);
+}
+
 TEST(NcReader, InverseTimeFeedMakesTheBlockLastOneOverFMinutes) {
   // 30 mm in 1/2 min: 1 mm/s.
   const Program p = ok("G0 X0\nG93 G1 X30 F2\n");
@@ -320,6 +328,10 @@ TEST(NcReader, DialectIsDetected) {
   EXPECT_EQ(detect_dialect("G64 P0.01\n"), Dialect::Linuxcnc);
   EXPECT_EQ(detect_dialect("(ROTSYNC DIALECT=linuxcnc)\nG43.4\n"), Dialect::Linuxcnc);
   EXPECT_EQ(detect_dialect("G1 X1\n"), Dialect::Fanuc);
+  EXPECT_EQ(detect_dialect("G1 X1\n", "dir/part.ngc"), Dialect::Linuxcnc);
+  EXPECT_EQ(detect_dialect("G1 X1\n", "PART.MPF"), Dialect::Siemens);
+  EXPECT_EQ(detect_dialect("1 L X+1\n", "part.h"), Dialect::Heidenhain);
+  EXPECT_EQ(detect_dialect("(ROTSYNC DIALECT=fanuc)\n", "part.ngc"), Dialect::Fanuc);
   ReadOptions o;
   auto r = read_program("N10 TRAORI\nG0 X0\nG1 X1 F60\n", "t.nc", o);
   ASSERT_TRUE(r);
@@ -358,6 +370,10 @@ TEST(NcReaderErrors, LenientTurnsUnknownCodesIntoWarnings) {
 
 TEST(NcReaderErrors, WordWithoutNumber) {
   EXPECT_EQ(err("G0 X\n"), "t.nc:1:4: error: word 'X' needs a number");
+}
+
+TEST(NcReaderErrors, NumberOutOfRange) {
+  EXPECT_EQ(err("G0 X1" + std::string(400, '0') + "\n"), "t.nc:1:4: error: word 'X' needs a number");
 }
 
 TEST(NcReaderErrors, WordTwiceInABlock) {
@@ -444,12 +460,17 @@ TEST(NcReaderErrors, ZeroToolVector) {
 }
 
 TEST(NcReaderErrors, UnreachableToolVectorIsNoSolution) {
-  // The paper's B-C table can tilt the tool about Y and spin it about Z: every unit vector
-  // is reachable. A machine with two parallel-ish... use a tool vector pointing down (-Z):
-  // reachable with B = 180. So check the error code path with a machine whose B travel is
-  // irrelevant to IK: skip if reachable.
-  auto r = read("G43.5 H1\nG0 X0 I0 J0 K1\nG1 X1 I0 J0 K-1 F60\n");
-  if (!r) EXPECT_EQ(r.error().code, ErrorCode::NoSolution);
+  // A tilting axis at 45° to the table (about (0, -1, -1)/√2) carrying C tilts the tool by
+  // at most 90° from +Z: the vector -Z is out of reach.
+  ReadOptions o;
+  o.dialect = Dialect::Fanuc;
+  o.machine.name = "tilted";
+  o.machine.rotary[0].direction = Vec3(0, -1, -1).normalized();
+  auto r = read_program("G43.5 H1\nG0 X0 I0 J0 K1\nG1 X1 I0 J0 K-1 F60\n", "t.nc", o);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::NoSolution);
+  EXPECT_EQ(r.error().to_string(),
+            "t.nc:3:7: error: tool vector (0, 0, -1) is not reachable on machine 'tilted'");
 }
 
 TEST(NcReaderErrors, SiemensUnknownInstruction) {
