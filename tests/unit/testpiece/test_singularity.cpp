@@ -98,6 +98,22 @@ INSTANTIATE_TEST_SUITE_P(Machines, SingularityRun,
                          ::testing::Values("paper-bc", "linuxcnc-xyzbc-trt", "ac-table",
                                            "bc-head-head", "bc-head-table"));
 
+TEST(Singularity, WcsAxisLoadsOfCMatchTheSmoothstepClosedForms) {
+  // C(x) = 90°·b((x + T/2)/T) at constant feed F: peak rate 90°·(15/8)·F/T and peak
+  // acceleration 90°·(10/√3)·F²/T² (max of b' and b'' of the quintic smoothstep).
+  const kinematics::Machine m = kinematics::paper_machine();
+  SingularityConfig c;
+  SimConfig wcs;
+  wcs.scheme = smoothing::Scheme::Wcs;
+  auto r = analysis::run_singularity(c, m, wcs, {}, false);
+  ASSERT_TRUE(r);
+  const double F = mm_per_min_to_mm_per_s(c.feed_mm_min), T = c.transition_mm;
+  const auto& C = r->loads.axis[4];
+  EXPECT_NEAR(C.velocity.value, deg_to_rad(90.0) * 1.875 * F / T, 0.005 * C.velocity.value);
+  EXPECT_NEAR(C.accel.value, deg_to_rad(90.0) * 10.0 / std::sqrt(3.0) * F * F / (T * T),
+              0.01 * C.accel.value);
+}
+
 TEST(Singularity, WcsFeedSearchReturnsAFeedWithinEveryLimit) {
   const kinematics::Machine m = *kinematics::builtin_machine("paper-bc");
   SingularityConfig c;
