@@ -154,6 +154,8 @@ struct IkBranches {
   bool pole = false;
   int free_axis = -1;
 };
+/// Every IK branch of `pose`, unwound next to `previous` (no branch for a non-finite pose
+/// or an unreachable orientation: count = 0). Travel is marked, not filtered.
 [[nodiscard]] IkBranches inverse_branches(const Machine& m, const Pose& pose,
                                           const Axes5& previous, const IkOptions& opt = {});
 
