@@ -24,6 +24,7 @@ struct ReversalOptions {
   std::string blocks = "1";
   std::string scheme = "both";
   std::string out = "out";
+  bool feed_limit = false;
   SmoothingOptions smoothing;
   MachineOptions machine;
 };
@@ -108,7 +109,7 @@ int run(const ReversalOptions& o) {
       if (!summary) return report_error(summary.error());
       run.summary = *summary;
       run.loads = loads.finish();
-      if (sch == smoothing::Scheme::Wcs) {
+      if (sch == smoothing::Scheme::Wcs && o.feed_limit) {
         const SimConfig rsim = analysis::reversal_sim_config(t, sim);
         const double motion_s = t.length_mm / mm_per_min_to_mm_per_s(t.feed_mm_min);
         auto fl = analysis::feed_within_limits(
@@ -180,6 +181,9 @@ void add_reversal_command(CLI::App& app, Action& action) {
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  sub->add_flag("--feed-limit", opts->feed_limit,
+                "WCS runs: also search the feed that keeps every axis within the machine's "
+                "limits (simulates the test again at lower feeds)");
   sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
 }
 

@@ -26,6 +26,7 @@ struct SingularityOptions {
   std::string pole_tol = "1e-7";
   std::string scheme = "both";
   std::string out = "out";
+  bool no_feed_limit = false;
   SmoothingOptions smoothing;
   MachineOptions machine;
 };
@@ -90,7 +91,8 @@ int run(const SingularityOptions& o) {
     sim.scheme = sch;
     sim.filter = *filter;
     sim.ik = rep.ik;
-    auto s = analysis::run_singularity(t, machine, sim, [&](const Sample& smp) { w->add(smp); });
+    auto s = analysis::run_singularity(t, machine, sim, [&](const Sample& smp) { w->add(smp); },
+                                       !o.no_feed_limit);
     if (!s) return report_error(s.error());
     run.summary = *s;
     rep.runs.push_back(std::move(run));
@@ -144,6 +146,8 @@ void add_singularity_command(CLI::App& app, Action& action) {
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  sub->add_flag("--no-feed-limit", opts->no_feed_limit,
+                "WCS: skip the search of the feed that keeps every axis within its limits");
   sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
 }
 

@@ -157,6 +157,14 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
     for (const AxisLoad& a : loads->axis) worst = std::max(worst, a.worst_ratio());
     return Run{!loads->dynamic_exceeded(), st.motion_time_s, worst};
   };
+  if (k_geo < k_min) {  // not even the upper estimate reaches k_min: no simulation
+    double worst = 0.0;
+    for (const AxisLoad& a : at1.axis) worst = std::max(worst, a.worst_ratio());
+    out.estimated_scale = 1.0 / worst;
+    out.note = fmt::format("not within the limits even at {:g} % of the programmed feed",
+                           100.0 * k_min);
+    return out;
+  }
   // Start at the geometric estimate (usually close above the answer) and step down by
   // 0.7 until within (never below k_min), then bisect.
   double hi = 1.0, k = std::max(k_geo, k_min);

@@ -84,7 +84,8 @@ struct FeedLimit {
 /// of `sim` stay within every dynamic limit of the machine. Starts at the scale implied by
 /// geometric scaling of the peaks at k = 1 (velocity ∝ k, acceleration ∝ k², jerk ∝ k³:
 /// an upper estimate, since the filter parts of acceleration and jerk scale only ∝ k),
-/// steps down by 0.7 until within, then bisects to 0.5 % of k. `path_at` builds the path for a scale (so that test
+/// steps down by 0.7 until within, then bisects to 0.5 % of k. When even that estimate is
+/// below k_min nothing is simulated and `estimated_scale` = 1/(largest peak/limit at k = 1). `path_at` builds the path for a scale (so that test
 /// pieces can refine blocks at lower feeds).
 /// \return errors of the simulations (e.g. LimitExceeded from IK).
 [[nodiscard]] Result<FeedLimit> feed_within_limits(

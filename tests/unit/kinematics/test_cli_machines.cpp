@@ -65,14 +65,14 @@ TEST(CliMachines, ShippedMachineFileWorksWithEverySimulatingCommand) {
   const std::string m = std::string(ROTSYNC_SOURCE_DIR) + "/machines/paper-bc.toml";
   const Out r = run("reversal --feed 3060 --scheme mcs --machine " + m + " --out " + (d / "r").string());
   EXPECT_EQ(r.status, 0) << r.text;
-  const Out s = run("singularity --length 10 --scheme mcs --machine " + m + " --out " + (d / "s").string());
+  const Out s = run("singularity --length 10 --transition-blocks 32 --scheme mcs --machine " + m + " --out " + (d / "s").string());
   EXPECT_EQ(s.status, 0) << s.text;
   std::filesystem::remove_all(d);
 }
 
 TEST(CliSingularity, SummaryHoldsTheSwingAndTheErrorPerScheme) {
   const auto d = temp_dir("singularity");
-  const Out o = run("singularity --length 10 --out " + d.string());
+  const Out o = run("singularity --length 12 --transition 4 --out " + d.string());
   ASSERT_EQ(o.status, 0) << o.text;
   std::ifstream in(d / "summary.json");
   const auto j = nlohmann::json::parse(in);
@@ -112,7 +112,7 @@ TEST(CliSingularity, TravelLimitIsAnErrorNamingTheTimeAndTheAxis) {
   ASSERT_NE(at2, std::string::npos) << text;
   text.replace(at2, 13, "max_deg = 1");
   std::ofstream(d / "m.toml") << text;
-  const Out o = run("singularity --length 10 --scheme mcs --machine " + (d / "m.toml").string() +
+  const Out o = run("singularity --length 10 --transition-blocks 32 --scheme mcs --machine " + (d / "m.toml").string() +
                     " --out " + (d / "o").string());
   EXPECT_EQ(o.status, 3) << o.text;
   EXPECT_NE(o.text.find("t = 0.000 s"), std::string::npos) << o.text;

@@ -75,6 +75,8 @@ class SingularityRun : public ::testing::TestWithParam<const char*> {};
 TEST_P(SingularityRun, CSwingsNinetyDegreesAndOnlyTheMcsSchemeLeavesTheSurface) {
   const kinematics::Machine m = *kinematics::builtin_machine(GetParam());
   SingularityConfig c;
+  c.length_mm = 20.0;
+  c.transition_blocks = 64;
   SimConfig mcs, wcs;
   mcs.scheme = smoothing::Scheme::Mcs;
   wcs.scheme = smoothing::Scheme::Wcs;
@@ -103,6 +105,7 @@ TEST(Singularity, WcsAxisLoadsOfCMatchTheSmoothstepClosedForms) {
   // acceleration 90°·(10/√3)·F²/T² (max of b' and b'' of the quintic smoothstep).
   const kinematics::Machine m = kinematics::paper_machine();
   SingularityConfig c;
+  c.length_mm = 10.0;
   SimConfig wcs;
   wcs.scheme = smoothing::Scheme::Wcs;
   auto r = analysis::run_singularity(c, m, wcs, {}, false);
@@ -117,7 +120,8 @@ TEST(Singularity, WcsAxisLoadsOfCMatchTheSmoothstepClosedForms) {
 TEST(Singularity, WcsFeedSearchReturnsAFeedWithinEveryLimit) {
   const kinematics::Machine m = *kinematics::builtin_machine("paper-bc");
   SingularityConfig c;
-  c.length_mm = 8.0;  // short: the search runs the test ~10 times at lower feeds
+  c.length_mm = 12.0;     // short, with a long transition: the search runs the test ~10
+  c.transition_mm = 4.0;  // times at lower feeds (blocks refined with the feed)
   SimConfig wcs;
   wcs.scheme = smoothing::Scheme::Wcs;
   auto r = analysis::run_singularity(c, m, wcs);
