@@ -72,7 +72,7 @@ TEST(CliMachines, ShippedMachineFileWorksWithEverySimulatingCommand) {
 
 TEST(CliSingularity, SummaryHoldsTheSwingAndTheErrorPerScheme) {
   const auto d = temp_dir("singularity");
-  const Out o = run("singularity --length 12 --transition 4 --out " + d.string());
+  const Out o = run("singularity --length 10 --transition-blocks 32 --no-feed-limit --out " + d.string());
   ASSERT_EQ(o.status, 0) << o.text;
   std::ifstream in(d / "summary.json");
   const auto j = nlohmann::json::parse(in);
@@ -86,7 +86,7 @@ TEST(CliSingularity, SummaryHoldsTheSwingAndTheErrorPerScheme) {
   EXPECT_EQ(j["runs"][0]["scheme"], "mcs");
   EXPECT_GT(j["runs"][0]["max_contour_error_mm"].get<double>(), 1e-3);
   EXPECT_LT(j["runs"][1]["max_contour_error_mm"].get<double>(), 1e-6);
-  EXPECT_TRUE(j["runs"][1].contains("feed_limit"));
+  EXPECT_FALSE(j["runs"][1].contains("feed_limit"));  // --no-feed-limit (searched by default)
   std::filesystem::remove_all(d);
 }
 
