@@ -75,6 +75,8 @@ class SingularityRun : public ::testing::TestWithParam<const char*> {};
 TEST_P(SingularityRun, CSwingsNinetyDegreesAndOnlyTheMcsSchemeLeavesTheSurface) {
   const kinematics::Machine m = *kinematics::builtin_machine(GetParam());
   SingularityConfig c;
+  c.length_mm = 20.0;
+  c.transition_blocks = 64;
   SimConfig mcs, wcs;
   mcs.scheme = smoothing::Scheme::Mcs;
   wcs.scheme = smoothing::Scheme::Wcs;
@@ -98,10 +100,28 @@ INSTANTIATE_TEST_SUITE_P(Machines, SingularityRun,
                          ::testing::Values("paper-bc", "linuxcnc-xyzbc-trt", "ac-table",
                                            "bc-head-head", "bc-head-table"));
 
+TEST(Singularity, WcsAxisLoadsOfCMatchTheSmoothstepClosedForms) {
+  // C(x) = 90°·b((x + T/2)/T) at constant feed F: peak rate 90°·(15/8)·F/T and peak
+  // acceleration 90°·(10/√3)·F²/T² (max of b' and b'' of the quintic smoothstep).
+  const kinematics::Machine m = kinematics::paper_machine();
+  SingularityConfig c;
+  c.length_mm = 10.0;
+  SimConfig wcs;
+  wcs.scheme = smoothing::Scheme::Wcs;
+  auto r = analysis::run_singularity(c, m, wcs, {}, false);
+  ASSERT_TRUE(r);
+  const double F = mm_per_min_to_mm_per_s(c.feed_mm_min), T = c.transition_mm;
+  const auto& C = r->loads.axis[4];
+  EXPECT_NEAR(C.velocity.value, deg_to_rad(90.0) * 1.875 * F / T, 0.005 * C.velocity.value);
+  EXPECT_NEAR(C.accel.value, deg_to_rad(90.0) * 10.0 / std::sqrt(3.0) * F * F / (T * T),
+              0.01 * C.accel.value);
+}
+
 TEST(Singularity, WcsFeedSearchReturnsAFeedWithinEveryLimit) {
   const kinematics::Machine m = *kinematics::builtin_machine("paper-bc");
   SingularityConfig c;
-  c.length_mm = 8.0;  // short: the search runs the test ~10 times at lower feeds
+  c.length_mm = 12.0;     // short, with a long transition: the search runs the test ~10
+  c.transition_mm = 4.0;  // times at lower feeds (blocks refined with the feed)
   SimConfig wcs;
   wcs.scheme = smoothing::Scheme::Wcs;
   auto r = analysis::run_singularity(c, m, wcs);
