@@ -1,0 +1,75 @@
+// rotsync analyze / surface from the command line: exit statuses, located errors, nothing
+// written on bad input, the LinuxCNC log end to end.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int run(const std::string& args, const fs::path& err) {
+  const int rc = std::system((std::string(ROTSYNC_CLI_PATH) + " " + args + " >/dev/null 2>" + err.string()).c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+fs::path tmp(const std::string& n) {
+  fs::path d = fs::temp_directory_path() / ("rotsync_cli_" + n + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+std::string linuxcnc_log() {
+  const std::string p = std::string(ROTSYNC_SOURCE_DIR) + "/../../shared/data/linuxcnc/c_reversal.csv";
+  return fs::exists(p) ? p : "/work/shared/data/linuxcnc/c_reversal.csv";
+}
+
+TEST(AnalyzeCli, BadLogExitsTwoWithFileLineColumnAndWritesNothing) {
+  const fs::path d = tmp("bad");
+  fs::create_directories(d);
+  std::ofstream(d / "log.csv") << "t,X,Y,Z,B,C\n0,1,2,3,4,5\n0.001,1,2,3,4,oops\n";
+  const fs::path out = d / "out";
+  EXPECT_EQ(run("analyze " + (d / "log.csv").string() + " --polyline '0,0,0;1,0,0' --out " + out.string(), d / "err"), 2);
+  EXPECT_NE(slurp(d / "err").find("log.csv:3:15: error: 'oops' is not a number"), std::string::npos) << slurp(d / "err");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run("analyze " + (d / "log.csv").string() + " --program x.nc", d / "err"), 2);
+  EXPECT_NE(slurp(d / "err").find("needs the NC reader"), std::string::npos);
+  EXPECT_EQ(run("analyze " + (d / "log.csv").string() + " --polyline '0,0,0;1,0,0' --columns X=x:deg", d / "err"), 2);
+  EXPECT_NE(slurp(d / "err").find("--columns"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(AnalyzeCli, LinuxCncLogLiesOnTheProgrammedLine) {
+  const fs::path d = tmp("lcnc");
+  ASSERT_EQ(run("analyze " + linuxcnc_log() + " --machine linuxcnc-xyzbc-trt --polyline "
+                "'-20,10,0;0,10,0;20,10,0' --error-dir 0,1,0 --lines 4-5 --columns "
+                "X=Xc,Y=Yc,Z=Zc,B=Bc,C=Cc --feed 1200 --out " + d.string(), d.string() + ".err"), 0)
+      << slurp(d.string() + ".err");
+  const auto s = nlohmann::json::parse(slurp(d / "summary.json"));
+  EXPECT_EQ(s[0]["log_rows"].get<int>(), 2040);
+  EXPECT_LT(s[0]["max_abs_contour_error_mm"].get<double>(), 1e-6);
+  fs::remove_all(d);
+  fs::remove(d.string() + ".err");
+}
+
+TEST(SurfaceCli, BadScanExitsTwoAndWritesNothing) {
+  const fs::path d = tmp("scan");
+  fs::create_directories(d);
+  std::ofstream(d / "scan.txt") << "0 0 1\n1 0 2\n2 0 z\n";
+  EXPECT_EQ(run("surface " + (d / "scan.txt").string() + " --out " + (d / "out").string(), d / "err"), 2);
+  EXPECT_NE(slurp(d / "err").find("scan.txt:3:5:"), std::string::npos) << slurp(d / "err");
+  EXPECT_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
+}  // namespace

@@ -1,0 +1,57 @@
+// Figures and tables: finite differences, decimation, PNG/SVG files written atomically.
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "rotsync/report/plots.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+TEST(Plots, DerivativeOfAQuadraticIsExactInTheInterior) {
+  std::vector<double> x, y;
+  for (int i = 0; i <= 100; ++i) x.push_back(0.01 * i), y.push_back(3.0 * x.back() * x.back());
+  const auto d = rotsync::report::derivative(x, y);
+  for (std::size_t i = 1; i + 1 < x.size(); ++i) EXPECT_NEAR(d[i], 6.0 * x[i], 1e-9);
+}
+
+TEST(Plots, DecimateKeepsEndsAndBound) {
+  rotsync::report::Curve c{"c", {}, {}};
+  for (int i = 0; i < 1001; ++i) c.x.push_back(i), c.y.push_back(-i);
+  const auto d = rotsync::report::decimate(c, 11);
+  ASSERT_EQ(d.x.size(), 11u);
+  EXPECT_EQ(d.x.front(), 0.0);
+  EXPECT_EQ(d.x.back(), 1000.0);
+}
+
+TEST(Plots, FigureWritesPngAndSvg) {
+  if (!rotsync::report::plots_available()) GTEST_SKIP() << "built without PLplot";
+  const fs::path base = fs::temp_directory_path() / ("rotsync_fig_" + std::to_string(::getpid()));
+  rotsync::report::Figure f;
+  f.panels.push_back({"t", "time t (s)", "X (mm)", {{"X", {0, 1, 2}, {0, 1, 4}}}});
+  ASSERT_TRUE(rotsync::report::write_figure(f, base));
+  std::ifstream png(base.string() + ".png", std::ios::binary);
+  char sig[8] = {};
+  png.read(sig, 8);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  std::ifstream svg(base.string() + ".svg");
+  std::string head((std::istreambuf_iterator<char>(svg)), {});
+  EXPECT_NE(head.find("<svg"), std::string::npos);
+  fs::remove(base.string() + ".png");
+  fs::remove(base.string() + ".svg");
+}
+
+TEST(Plots, ReadTableNamesLineAndColumnOfBadCell) {
+  const fs::path p = fs::temp_directory_path() / ("rotsync_tab_" + std::to_string(::getpid()) + ".csv");
+  std::ofstream(p) << "a,b\n1,2\n3,x\n";
+  auto t = rotsync::report::read_table(p);
+  ASSERT_FALSE(t);
+  EXPECT_EQ(t.error().where.line, 3);
+  EXPECT_EQ(t.error().where.column, 3);
+  fs::remove(p);
+}
+
+}  // namespace
