@@ -1,0 +1,215 @@
+// rotsync sweep: the reversal test over feed x filter settings x scheme (x machine), on all
+// cores; a CSV table and heat maps of the max contour error and the step.
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands/commands.hpp"
+#include "commands/measure_common.hpp"
+#include "rotsync/analysis/reversal.hpp"
+#include "rotsync/report/atomic_file.hpp"
+#include "rotsync/report/plots.hpp"
+#include "rotsync/version.hpp"
+
+namespace rotsync::cli {
+namespace {
+
+struct SweepOptions {
+  ReversalTestOptions rev;
+  std::string firs = "0.1,0.064;0.05,0.032;0.02,0.008";
+  std::string cycle = "0.001";
+  std::string scheme = "both";
+  std::string machines = "paper-bc";
+  std::string threads = "0";
+  std::string out = "sweep";
+  bool plots = true;
+};
+
+struct Job {
+  std::size_t machine, filter, feed, scheme;
+  Result<analysis::ReversalSummary> result = fail(ErrorCode::InvalidArgument, "not run");
+};
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t k = s.find(sep, start);
+    out.push_back(s.substr(start, k == std::string::npos ? std::string::npos : k - start));
+    if (k == std::string::npos) break;
+    start = k + 1;
+  }
+  return out;
+}
+
+std::string opt_csv(const std::optional<double>& v) { return v ? fmt::format("{:.9g}", *v) : ""; }
+
+int run(const SweepOptions& o) {
+  auto feeds = o.rev.feeds();
+  if (!feeds) return report_error(feeds.error());
+  std::vector<std::string> fir_text = split(o.firs, ';');
+  std::vector<smoothing::FilterConfig> filters;
+  for (const auto& f : fir_text) {
+    SmoothingOptions so;
+    so.fir = f;
+    so.cycle = o.cycle;
+    auto cfg = so.filter();
+    if (!cfg) return report_error(cfg.error());
+    filters.push_back(*cfg);
+  }
+  auto schemes = parse_schemes(o.scheme);
+  if (!schemes) return report_error(schemes.error());
+  std::vector<kinematics::Machine> machines;
+  for (const auto& name : split(o.machines, ',')) {
+    MachineOptions mo;
+    mo.machine = name;
+    auto m = resolve_machine(mo);
+    if (!m) return report_error(m.error());
+    machines.push_back(*m);
+  }
+  std::vector<std::vector<testpiece::ReversalConfig>> tests(machines.size());
+  for (std::size_t mi = 0; mi < machines.size(); ++mi) {
+    for (double f : *feeds) {
+      auto t = o.rev.config(f, machines[mi]);
+      if (!t) return report_error(t.error());
+      tests[mi].push_back(*t);
+    }
+  }
+  auto th = parse_number("--threads", o.threads, "0 (all cores) or a count in [1, 256]");
+  if (!th) return report_error(th.error());
+  if (*th != std::floor(*th) || *th < 0 || *th > 256) {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              fmt::format("--threads must be 0 (all cores) or an integer in [1, 256] (got {})", o.threads)});
+  }
+  const std::filesystem::path dir(o.out);
+  if (auto w = report::ensure_writable_dir(dir, "--out"); !w) return report_error(w.error());
+
+  std::vector<Job> jobs;
+  for (std::size_t mi = 0; mi < machines.size(); ++mi)
+    for (std::size_t fi = 0; fi < filters.size(); ++fi)
+      for (std::size_t v = 0; v < feeds->size(); ++v)
+        for (std::size_t s = 0; s < schemes->size(); ++s) jobs.push_back(Job{mi, fi, v, s});
+
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned n_threads = static_cast<unsigned>(
+      std::min<std::size_t>(jobs.size(), *th > 0 ? static_cast<std::size_t>(*th) : hw));
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex progress_mutex;
+  const bool bar = stderr_is_terminal();
+  auto progress = [&](std::size_t d) {
+    if (!bar) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    const int width = 40;
+    const int filled = static_cast<int>(width * d / jobs.size());
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), d, jobs.size());
+    if (d == jobs.size()) std::fputc('\n', stderr);
+    std::fflush(stderr);
+  };
+  auto worker = [&] {
+    while (true) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= jobs.size()) return;
+      Job& j = jobs[k];
+      SimConfig sim;
+      sim.scheme = (*schemes)[j.scheme];
+      sim.filter = filters[j.filter];
+      j.result = analysis::run_reversal(tests[j.machine][j.feed], machines[j.machine], sim);
+      progress(done.fetch_add(1) + 1);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned i = 0; i < n_threads; ++i) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  for (const Job& j : jobs) {
+    if (!j.result) return report_error(j.result.error());
+  }
+
+  std::string csv = "machine,fir_s,scheme,feed_mm_per_min,omega_deg_per_min,max_abs_contour_error_mm,"
+                    "plateau_before_mm,plateau_after_mm,step_mm,predicted_step_mm\n";
+  nlohmann::json js = nlohmann::json::array();
+  for (const Job& j : jobs) {
+    const auto& s = *j.result;
+    const std::string fir = fir_text[j.filter];
+    const auto sch = std::string(to_string((*schemes)[j.scheme]));
+    const double feed = (*feeds)[j.feed];
+    csv += fmt::format("{},\"{}\",{},{:g},{:.6f},{:.9g},{},{},{},{}\n", machines[j.machine].name, fir, sch,
+                       feed, rad_per_s_to_deg_per_min(s.omega_rad_s), s.max_abs_error_mm,
+                       opt_csv(s.plateau_before_mm), opt_csv(s.plateau_after_mm), opt_csv(s.step_mm),
+                       s.predicted ? fmt::format("{:.9g}", s.predicted->step_mm) : "");
+    auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+    js.push_back({{"machine", machines[j.machine].name}, {"fir_s", fir}, {"cycle_s", o.cycle},
+                  {"scheme", sch}, {"feed_mm_per_min", feed},
+                  {"max_abs_contour_error_mm", s.max_abs_error_mm},
+                  {"plateau_before_mm", opt(s.plateau_before_mm)},
+                  {"plateau_after_mm", opt(s.plateau_after_mm)}, {"step_mm", opt(s.step_mm)},
+                  {"predicted", {{"step_mm", s.predicted ? nlohmann::json(s.predicted->step_mm) : nlohmann::json(nullptr)}}},
+                  {"axis", std::string(1, tests[j.machine][j.feed].axis)},
+                  {"x0_mm", tests[j.machine][j.feed].offset_mm},
+                  {"length_mm", tests[j.machine][j.feed].length_mm},
+                  {"peak_deg", tests[j.machine][j.feed].peak_deg},
+                  {"rotsync_version", std::string(k_version)}});
+  }
+  if (auto c = report::write_file_atomic(dir / "sweep.csv", csv); !c) return report_error(c.error());
+  if (auto c = report::write_file_atomic(dir / "summary.json", js.dump(2) + "\n"); !c) return report_error(c.error());
+
+  std::size_t maps = 0;
+  if (o.plots && report::plots_available()) {
+    for (std::size_t mi = 0; mi < machines.size(); ++mi) {
+      for (std::size_t s = 0; s < schemes->size(); ++s) {
+        for (int what = 0; what < 2; ++what) {
+          report::HeatMap h;
+          const auto sch = std::string(to_string((*schemes)[s]));
+          h.title = fmt::format("{} ({}, {})", what == 0 ? "max |contour error|" : "step at the reversal",
+                                sch, machines[mi].name);
+          h.x_label = "feed F (mm/min)";
+          h.y_label = "FIR time constants (s)";
+          h.z_label = what == 0 ? "max |e| (um)" : "step (um)";
+          for (double f : *feeds) h.x_ticks.push_back(fmt::format("{:g}", f));
+          h.y_ticks = fir_text;
+          h.z.assign(filters.size(), std::vector<double>(feeds->size(), std::nan("")));
+          for (const Job& j : jobs) {
+            if (j.machine != mi || j.scheme != s) continue;
+            const auto& r = *j.result;
+            h.z[j.filter][j.feed] = what == 0 ? r.max_abs_error_mm * 1e3
+                                    : r.step_mm ? *r.step_mm * 1e3 : std::nan("");
+          }
+          const auto base = dir / fmt::format("heatmap_{}_{}_{}", what == 0 ? "max_error" : "step", sch, machines[mi].name);
+          if (auto w = report::write_heatmap(h, base); !w) return report_error(w.error());
+          ++maps;
+        }
+      }
+    }
+  }
+  std::printf("%zu runs on %u threads; wrote %s, %s and %zu heat maps (PNG + SVG)\n", jobs.size(),
+              n_threads, (dir / "sweep.csv").c_str(), (dir / "summary.json").c_str(), maps);
+  return k_exit_ok;
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app, Action& action) {
+  auto o = std::make_shared<SweepOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep", "Reversal test over feed x filter settings x scheme (x machine) on all cores: CSV and heat maps");
+  o->rev.add_to(*sub, "Feeds, mm/min, comma-separated");
+  o->rev.feed = "1500,3060,5000,7120,9180";
+  sub->add_option("--firs", o->firs, "Filter settings separated by ';', each FIR time constants in s, comma-separated")
+      ->capture_default_str();
+  sub->add_option("--cycle", o->cycle, "Interpolation cycle, s")->capture_default_str();
+  sub->add_option("--scheme", o->scheme, "mcs, wcs or both")->capture_default_str();
+  sub->add_option("--machine", o->machines, "Machines, comma-separated")->capture_default_str();
+  sub->add_option("--threads", o->threads, "Worker threads (0 = all cores)")->capture_default_str();
+  sub->add_option("--out", o->out, "Output directory")->capture_default_str();
+  sub->add_flag("!--no-plots", o->plots, "Skip the heat maps");
+  sub->callback([o, &action] { action = [o] { return run(*o); }; });
+}
+
+}  // namespace rotsync::cli

@@ -1,0 +1,51 @@
+// rotsync sweep: every combination in the table, steps equal to the closed form, the same
+// table on one thread as on several, no progress output when stderr is not a terminal.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "rotsync/analysis/reversal.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(SweepCli, TableCoversTheGridAndStepsMatchTheClosedForm) {
+  const fs::path d = fs::temp_directory_path() / ("rotsync_sweep_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  const std::string args = " sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots";
+  const std::string cli = ROTSYNC_CLI_PATH;
+  ASSERT_EQ(std::system((cli + args + " --threads 1 --out " + (d / "a").string() + " >/dev/null 2>" + (d.string() + ".err")).c_str()), 0);
+  EXPECT_EQ(slurp(d.string() + ".err"), "");  // no progress bar without a terminal
+  ASSERT_EQ(std::system((cli + args + " --threads 3 --out " + (d / "b").string() + " >/dev/null 2>&1").c_str()), 0);
+  EXPECT_EQ(slurp(d / "a" / "sweep.csv"), slurp(d / "b" / "sweep.csv"));
+  const auto runs = nlohmann::json::parse(slurp(d / "a" / "summary.json"));
+  ASSERT_EQ(runs.size(), 2u * 2u * 2u);
+  int mcs = 0;
+  for (const auto& r : runs) {
+    if (r["scheme"] != "mcs") continue;
+    ++mcs;
+    const std::string fir = r["fir_s"];
+    const auto filter = fir == "0.05" ? rotsync::smoothing::moving_average_chain({0.05}, 0.001)
+                                      : rotsync::smoothing::moving_average_chain({0.1, 0.064}, 0.001);
+    const double F = r["feed_mm_per_min"].get<double>() / 60.0;
+    const double w = rotsync::deg_to_rad(45.0) / (91.8 / F);
+    const auto p = rotsync::analysis::predict_reversal(F, w, 121.286, filter);
+    EXPECT_NEAR(r["step_mm"].get<double>(), p.step_mm, 1e-6) << fir << " F" << F;
+  }
+  EXPECT_EQ(mcs, 4);
+  fs::remove_all(d);
+  fs::remove(d.string() + ".err");
+}
+
+}  // namespace
