@@ -32,6 +32,8 @@ struct AnalyzeOptions {
   std::string lines;
   std::string simulate;
   std::string out = "out";
+  std::string report_file;
+  bool plots = false;
   ReversalTestOptions rev;
   SmoothingOptions smoothing;
   MachineOptions machine;
@@ -254,9 +256,13 @@ int run(const AnalyzeOptions& o) {
       }
     }
     std::string table = report::reversal_table(runs);
+    // Row 1 is the log: show "log" in its scheme column.
+    if (const std::size_t nl = table.find('\n'); nl != std::string::npos) {
+      if (const std::size_t k = table.find("    mcs", nl); k != std::string::npos) table.replace(k, 7, "    log");
+    }
     std::printf("%s", table.c_str());
-    std::printf("row 1 is the log (%zu rows, t0 = %.6f s); 'scheme' of row 1 is not used\n",
-                log->size(), acfg.t0_s);
+    std::printf("row 1: the log (%zu rows, t0 = %.6f s); other rows: the simulation\n", log->size(),
+                acfg.t0_s);
   } else {
     nlohmann::json j;
     j["source"] = "log";
@@ -292,6 +298,12 @@ int run(const AnalyzeOptions& o) {
     return report_error(c.error());
   }
   std::printf("wrote %s\n", (dir / "summary.json").c_str());
+  if (o.plots) {
+    if (int rc = plot_dir(dir.string()); rc != k_exit_ok) return rc;
+  }
+  if (!o.report_file.empty()) {
+    return write_report(dir.string(), o.report_file, machine_description_json(machine));
+  }
   return k_exit_ok;
 }
 
@@ -316,6 +328,8 @@ void add_analyze_command(CLI::App& app, Action& action) {
   sub->add_option("--lines", o->lines, "Keep only rows whose program line is in A-B (line column)");
   sub->add_option("--simulate", o->simulate, "Also simulate the test: mcs, wcs or both");
   sub->add_option("--out", o->out, "Output directory")->capture_default_str();
+  sub->add_flag("--plots", o->plots, "Also draw the figures (PNG, SVG) into the output directory");
+  sub->add_option("--report", o->report_file, "Also write the HTML report to this file");
   o->rev.add_to(*sub, "Feed of the logged run, mm/min");
   o->smoothing.add_to(*sub);
   o->machine.add_to(*sub);
