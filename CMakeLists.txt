@@ -62,8 +62,9 @@ endif()
 
 # report/html: the HTML report embeds uPlot from web/node_modules (run `npm ci` in web/).
 # Without node_modules the report is skipped: `rotsync report` then says how to enable it.
+option(ROTSYNC_WITH_HTML_REPORT "Embed uPlot from web/node_modules for HTML reports" ON)
 set(ROTSYNC_UPLOT_DIR ${PROJECT_SOURCE_DIR}/web/node_modules/uplot/dist)
-if(EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js AND EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.min.css)
+if(ROTSYNC_WITH_HTML_REPORT AND EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js AND EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.min.css)
   set(_assets ${PROJECT_BINARY_DIR}/generated/report_assets.cpp)
   add_custom_command(OUTPUT ${_assets}
     COMMAND ${CMAKE_COMMAND} -DJS=${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js
