@@ -188,6 +188,7 @@ int run(const SweepOptions& o) {
       }
     }
   }
+  if (o.plots && !report::plots_available()) std::printf("built without PLplot: no heat maps\n");
   std::printf("%zu runs on %u threads; wrote %s, %s and %zu heat maps (PNG + SVG)\n", jobs.size(),
               n_threads, (dir / "sweep.csv").c_str(), (dir / "summary.json").c_str(), maps);
   return k_exit_ok;

@@ -62,8 +62,7 @@ nlohmann::json thin(const std::vector<double>& v, std::size_t step) {
   return a;
 }
 
-std::string cell(const nlohmann::json& run, std::size_t i, const std::string& key, const char* unit_scale = "") {
-  (void)unit_scale;
+std::string cell(const nlohmann::json& run, std::size_t i, const std::string& key) {
   const nlohmann::json* v = &run;
   std::string k = key;
   if (key.rfind("predicted.", 0) == 0) {
