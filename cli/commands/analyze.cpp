@@ -153,6 +153,7 @@ int run(const AnalyzeOptions& o) {
   std::optional<testpiece::ReversalConfig> test;
   Path nominal;
   analysis::LogAnalysisConfig acfg;
+  double nominal_feed = 0.0;
   if (reversal) {
     auto feeds = o.rev.feeds();
     if (!feeds) return report_error(feeds.error());
@@ -169,6 +170,7 @@ int run(const AnalyzeOptions& o) {
   } else {
     auto feeds = o.rev.feeds();
     if (!feeds) return report_error(feeds.error());
+    nominal_feed = feeds->front();
     auto p = parse_polyline(o.polyline, feeds->front());
     if (!p) return report_error(p.error());
     nominal = std::move(*p);
@@ -266,6 +268,8 @@ int run(const AnalyzeOptions& o) {
   } else {
     nlohmann::json j;
     j["source"] = "log";
+    j["scheme"] = "log";
+    j["feed_mm_per_min"] = nominal_feed;
     j["log_file"] = o.log;
     j["log_rows"] = log->size();
     j["t0_s"] = acfg.t0_s;

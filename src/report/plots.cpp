@@ -321,7 +321,9 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
       written.push_back(dir / ("fig_velocity_" + stem));
     }
     // Contour error along the WCS path: the tip coordinate along the feed direction.
-    const std::string along = axis == "B" ? "tip_x_mm" : "tip_y_mm";
+    // Without a test (a polyline nominal path) the position is the path length.
+    const bool has_axis = r.contains("axis");
+    const std::string along = !has_axis ? "s_ref_mm" : axis == "B" ? "tip_x_mm" : "tip_y_mm";
     const auto* pos = t->column(along);
     const auto* err = t->column("contour_error_mm");
     if (pos && err) {
@@ -329,7 +331,8 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
       std::transform(err->begin(), err->end(), um.begin(), [](double e) { return e * 1e3; });
       Panel& p = error_by_scheme[scheme];
       p.title = fmt::format("Contour error along the WCS path ({})", scheme);
-      p.x_label = fmt::format("WCS {} (mm)", along == "tip_x_mm" ? "x" : "y");
+      p.x_label = !has_axis ? std::string("path length s (mm)")
+                            : fmt::format("WCS {} (mm)", along == "tip_x_mm" ? "x" : "y");
       p.y_label = "contour error (um)";
       p.curves.push_back(Curve{label, *pos, um});
       Panel& all = error_by_scheme["all"];
