@@ -64,6 +64,23 @@ TEST(AnalyzeCli, LinuxCncLogLiesOnTheProgrammedLine) {
   fs::remove(d.string() + ".err");
 }
 
+TEST(AnalyzeCli, SimulatedSeriesReadBackAsLogGivesTheSimulationSummary) {
+  const fs::path d = tmp("roundtrip");
+  ASSERT_EQ(run("reversal --feed 7120 --scheme mcs --out " + (d / "sim").string(), d.string() + ".err"), 0);
+  ASSERT_EQ(run("analyze " + (d / "sim" / "reversal_C_F7120_mcs.csv").string() +
+                " --preset csv --test reversal --feed 7120 --out " + (d / "log").string(), d.string() + ".err"), 0)
+      << slurp(d.string() + ".err");
+  const auto sim = nlohmann::json::parse(slurp(d / "sim" / "summary.json"))[0];
+  const auto log = nlohmann::json::parse(slurp(d / "log" / "summary.json"))[0];
+  EXPECT_EQ(log["source"], "log");
+  // The series prints axes with 9 decimals (mm, deg): 1e-9 deg at 121 mm is 2e-9 mm.
+  for (const char* k : {"max_abs_contour_error_mm", "plateau_before_mm", "plateau_after_mm", "step_mm"}) {
+    EXPECT_NEAR(log[k].get<double>(), sim[k].get<double>(), 1e-7) << k;
+  }
+  fs::remove_all(d);
+  fs::remove(d.string() + ".err");
+}
+
 TEST(SurfaceCli, BadScanExitsTwoAndWritesNothing) {
   const fs::path d = tmp("scan");
   fs::create_directories(d);

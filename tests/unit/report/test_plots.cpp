@@ -10,6 +10,13 @@
 
 #include "rotsync/report/plots.hpp"
 
+// PLplot's cairo driver loads fonts (fontconfig) and drivers (libltdl) once per process and
+// never frees them; those are not rotsync's leaks.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libfontconfig\nleak:libltdl\nleak:libcairo\nleak:libpango\nleak:libglib\n"
+         "leak:libgobject\nleak:libplplot\nleak:libharfbuzz\n";
+}
+
 namespace {
 namespace fs = std::filesystem;
 
