@@ -64,6 +64,10 @@ if(ROTSYNC_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 
+if(ROTSYNC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS rotsync rotsync_warnings EXPORT rotsync-targets)

@@ -1,0 +1,49 @@
+# The Python module `rotsync` (ROTSYNC_BUILD_PYTHON=ON), built with Debian's pybind11-dev into
+# <build>/python/rotsync*.so; import it with PYTHONPATH=<build>/python.
+# Debian's python3 (the one python3-numpy, -pytest and -matplotlib are installed for) unless
+# -DPython3_EXECUTABLE=... names another: a pyenv or venv python3 first on PATH would lack them.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy"
+                RESULT_VARIABLE _numpy_missing OUTPUT_QUIET ERROR_QUIET)
+if(_numpy_missing)
+  message(FATAL_ERROR "ROTSYNC_BUILD_PYTHON: ${Python3_EXECUTABLE} cannot import numpy; install "
+          "python3-numpy (.ci/install-deps) or pass -DPython3_EXECUTABLE=<a python3 with numpy>")
+endif()
+
+file(GLOB ROTSYNC_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# NO_EXTRAS: no LTO (it triples the build time for no measurable gain here).
+pybind11_add_module(rotsync_python MODULE NO_EXTRAS ${ROTSYNC_PYTHON_SOURCES})
+set_target_properties(rotsync_python PROPERTIES
+  OUTPUT_NAME rotsync
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(rotsync_python PRIVATE rotsync rotsync_warnings)
+# pybind11's Eigen caster trips GCC 12's -Wmaybe-uninitialized (a false positive in its headers).
+target_compile_options(rotsync_python PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+
+if(ROTSYNC_BUILD_TESTS)
+  # The tests and the Fig. 14b example import the module from the build directory; nothing is
+  # written into the source tree (no bytecode, no pytest cache).
+  set(_env
+    "PYTHONPATH=$<TARGET_FILE_DIR:rotsync_python>"
+    "PYTHONDONTWRITEBYTECODE=1"
+    "MPLBACKEND=Agg"
+    "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig"
+    "ROTSYNC_CLI=$<$<TARGET_EXISTS:rotsync_cli>:$<TARGET_FILE:rotsync_cli>>")
+  file(GLOB ROTSYNC_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
+  foreach(t IN LISTS ROTSYNC_PYTHON_TESTS)
+    get_filename_component(name ${t} NAME_WE)
+    add_test(NAME python.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python.${name} PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 300)
+  endforeach()
+  add_test(NAME python.example_fig14b
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/fig14b.py
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/fig14b.png
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python.example_fig14b PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 300)
+endif()

@@ -1,0 +1,97 @@
+#pragma once
+// Shared helpers of the Python bindings: error translation, numpy conversion without copies.
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "rotsync/error.hpp"
+#include "rotsync/types.hpp"
+
+namespace rotsync::python {
+
+namespace py = pybind11;
+
+/// The value of a Result, or throw rotsync::Exception (translated to rotsync.Error).
+template <class T>
+T unwrap(Result<T>&& r) {
+  return std::move(r).value_or_throw();
+}
+inline void unwrap(const Result<void>& r) { r.value_or_throw(); }
+
+/// Throw an InvalidArgument rotsync::Exception (raised as rotsync.Error).
+[[noreturn]] inline void throw_invalid(std::string message) {
+  throw Exception(Error{ErrorCode::InvalidArgument, std::move(message), {}});
+}
+
+/// Hand a vector to numpy without copying: the array owns the vector through a capsule.
+/// `shape` must multiply to v.size(); the layout is C-contiguous.
+inline py::array_t<double> to_numpy(std::vector<double>&& v, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<double>(std::move(v));
+  py::capsule owner(owned, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  std::vector<py::ssize_t> strides(shape.size());
+  py::ssize_t stride = sizeof(double);
+  for (std::size_t i = shape.size(); i-- > 0;) {
+    strides[i] = stride;
+    stride *= shape[i];
+  }
+  return py::array_t<double>(shape, strides, owned->data(), owner);
+}
+
+/// A float64 array of shape (n, cols) (or (cols,) when cols_only) read from any array-like,
+/// with a message naming `param` when the shape is wrong.
+inline py::array_t<double, py::array::c_style | py::array::forcecast> as_matrix(
+    const py::handle& obj, py::ssize_t cols, const char* param) {
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!a) throw_invalid(std::string(param) + ": expected an array of numbers");
+  if (a.ndim() != 2 || a.shape(1) != cols) {
+    std::string got = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
+    got += a.ndim() == 1 ? ",)" : ")";
+    throw_invalid(std::string(param) + ": expected an array of shape (N, " + std::to_string(cols) +
+                  "), got shape " + got);
+  }
+  return a;
+}
+
+/// Axes5 from a sequence of 5 numbers [X, Y, Z, R1, R2] (mm, rad).
+inline Axes5 to_axes(const py::handle& obj, const char* param = "axes") {
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!a || a.ndim() != 1 || a.shape(0) != 5) {
+    throw_invalid(std::string(param) + ": expected 5 numbers [X, Y, Z, R1, R2] (mm, rad)");
+  }
+  Axes5 out;
+  for (std::size_t i = 0; i < 5; ++i) out[i] = a.at(static_cast<py::ssize_t>(i));
+  return out;
+}
+
+/// Axes5 as a numpy array of 5 (copy; 5 numbers).
+inline py::array_t<double> from_axes(const Axes5& a) {
+  py::array_t<double> out(5);
+  for (py::ssize_t i = 0; i < 5; ++i) out.mutable_at(i) = a[static_cast<std::size_t>(i)];
+  return out;
+}
+
+// One init function per binding file (mirrors the C++ modules).
+void init_errors(py::module_& m);
+void init_types(py::module_& m);
+void init_path(py::module_& m);
+void init_kinematics(py::module_& m, py::module_& sub);
+void init_smoothing(py::module_& m, py::module_& sub);
+void init_testpiece(py::module_& m, py::module_& sub);
+void init_simulation(py::module_& m);
+void init_analysis(py::module_& m, py::module_& sub);
+void init_report(py::module_& m, py::module_& sub);
+
+/// Make `name` of module `m` also reachable as `sub.name` (C++ namespace mirror).
+inline void mirror(py::module_& m, py::module_& sub, std::initializer_list<const char*> names) {
+  for (const char* n : names) sub.attr(n) = m.attr(n);
+}
+
+}  // namespace rotsync::python

@@ -1,0 +1,62 @@
+// rotsync.Error: rotsync::Exception and failed Results, with the CLI's message and location.
+#include "common.hpp"
+
+namespace rotsync::python {
+namespace {
+
+const char* code_name(ErrorCode c) {
+  switch (c) {
+    case ErrorCode::InvalidArgument: return "InvalidArgument";
+    case ErrorCode::Unsupported: return "Unsupported";
+    case ErrorCode::Parse: return "Parse";
+    case ErrorCode::Singular: return "Singular";
+    case ErrorCode::NoSolution: return "NoSolution";
+    case ErrorCode::LimitExceeded: return "LimitExceeded";
+    case ErrorCode::NotFinite: return "NotFinite";
+    case ErrorCode::Io: return "Io";
+  }
+  return "Unknown";
+}
+
+// Owned by the module (which keeps it alive as rotsync.Error); never released.
+PyObject* g_error_type = nullptr;
+
+}  // namespace
+
+void init_errors(py::module_& m) {
+  g_error_type = PyErr_NewExceptionWithDoc(
+      "rotsync.Error",
+      "Raised for every rotsync error (bad input, parse, numerical, I/O); a ValueError.\n\n"
+      "str(e) is the message the CLI prints after 'error: ', prefixed by 'file:line:col: '\n"
+      "when the error has a location. Attributes: message (str), code (int, the C++\n"
+      "ErrorCode: 1xx input, 2xx parse, 3xx numerical, 4xx I/O), code_name (str),\n"
+      "file (str, '' if none), line and column (int, 0 if unknown), exit_status (the CLI's\n"
+      "exit status for this error: 2 input/parse/I/O, 3 numerical).",
+      PyExc_ValueError, nullptr);
+  if (!g_error_type) throw py::error_already_set();
+  m.attr("Error") = py::handle(g_error_type);
+
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Exception& ex) {
+      const Error& e = ex.error();
+      std::string text = e.message;
+      if (!e.where.file.empty()) {
+        text = e.where.file + ":" + std::to_string(e.where.line) + ":" +
+               std::to_string(e.where.column) + ": " + e.message;
+      }
+      py::object inst = py::reinterpret_borrow<py::object>(g_error_type)(text);
+      inst.attr("message") = e.message;
+      inst.attr("code") = static_cast<int>(e.code);
+      inst.attr("code_name") = code_name(e.code);
+      inst.attr("file") = e.where.file;
+      inst.attr("line") = e.where.line;
+      inst.attr("column") = e.where.column;
+      inst.attr("exit_status") = exit_status(e.code);
+      PyErr_SetObject(g_error_type, inst.ptr());
+    }
+  });
+}
+
+}  // namespace rotsync::python

@@ -1,0 +1,141 @@
+// kinematics/machine.hpp and kinematics/catalog.hpp: machines, FK, IK, rotary solutions.
+#include "rotsync/kinematics/catalog.hpp"
+#include "rotsync/kinematics/machine.hpp"
+
+#include "common.hpp"
+
+namespace rotsync::python {
+
+using namespace rotsync::kinematics;
+
+namespace {
+
+char axis_char(const std::string& s, const char* what) {
+  if (s.size() != 1) throw_invalid(std::string(what) + ": expected one letter (got '" + s + "')");
+  return s[0];
+}
+
+/// Two elements of a std::array member, as live references into the parent object.
+template <class T, std::size_t N>
+py::list refs(std::array<T, N>& a, py::handle parent) {
+  py::list out;
+  for (auto& x : a) out.append(py::cast(&x, py::return_value_policy::reference_internal, parent));
+  return out;
+}
+
+}  // namespace
+
+void init_kinematics(py::module_& m, py::module_& sub) {
+  py::enum_<Mount>(m, "Mount", "Where a rotary axis is mounted.")
+      .value("Table", Mount::Table)
+      .value("Head", Mount::Head);
+
+  py::class_<RotaryAxis>(m, "RotaryAxis",
+                         "One rotary axis: a positive angle moves what it carries by the "
+                         "right-hand rotation about `direction` through `centre` (MCS at home).")
+      .def(py::init<>())
+      .def_property(
+          "name", [](const RotaryAxis& a) { return std::string(1, a.name); },
+          [](RotaryAxis& a, const std::string& s) { a.name = axis_char(s, "RotaryAxis.name"); },
+          "'A', 'B' or 'C'")
+      .def_readwrite("mount", &RotaryAxis::mount)
+      .def_readwrite("direction", &RotaryAxis::direction, "unit vector, MCS at home")
+      .def_readwrite("centre", &RotaryAxis::centre, "point on the axis, mm")
+      .def_readwrite("min_rad", &RotaryAxis::min_rad, "travel, rad")
+      .def_readwrite("max_rad", &RotaryAxis::max_rad, "travel, rad")
+      .def_readwrite("max_velocity_rad_s", &RotaryAxis::max_velocity_rad_s, "0 = not limited")
+      .def_readwrite("max_accel_rad_s2", &RotaryAxis::max_accel_rad_s2)
+      .def_readwrite("max_jerk_rad_s3", &RotaryAxis::max_jerk_rad_s3);
+
+  py::class_<LinearAxis>(m, "LinearAxis", "Limits of one linear axis.")
+      .def(py::init<>())
+      .def_property(
+          "name", [](const LinearAxis& a) { return std::string(1, a.name); },
+          [](LinearAxis& a, const std::string& s) { a.name = axis_char(s, "LinearAxis.name"); })
+      .def_readwrite("min_mm", &LinearAxis::min_mm)
+      .def_readwrite("max_mm", &LinearAxis::max_mm)
+      .def_readwrite("max_velocity_mm_s", &LinearAxis::max_velocity_mm_s, "0 = not limited")
+      .def_readwrite("max_accel_mm_s2", &LinearAxis::max_accel_mm_s2)
+      .def_readwrite("max_jerk_mm_s3", &LinearAxis::max_jerk_mm_s3);
+
+  py::class_<Machine>(m, "Machine",
+                      "A five-axis machine: three linear axes X Y Z and two rotary axes R1 R2 "
+                      "(chain order), tool length. `linear` and `rotary` are live lists: "
+                      "m.rotary[0].max_rad = 1.0 changes the machine.")
+      .def(py::init<>())
+      .def_readwrite("name", &Machine::name)
+      .def_readwrite("description", &Machine::description)
+      .def_property(
+          "linear", [](py::object self) { return refs(self.cast<Machine&>().linear, self); },
+          [](Machine& mc, const std::array<LinearAxis, 3>& v) { mc.linear = v; },
+          "[X, Y, Z] LinearAxis")
+      .def_property(
+          "rotary", [](py::object self) { return refs(self.cast<Machine&>().rotary, self); },
+          [](Machine& mc, const std::array<RotaryAxis, 2>& v) { mc.rotary = v; },
+          "[R1, R2] RotaryAxis in chain order")
+      .def_readwrite("tool_length_mm", &Machine::tool_length_mm,
+                     "L: gauge point to tool tip along the tool vector, mm")
+      .def("rotary_index",
+           [](const Machine& mc, const std::string& a) { return mc.rotary_index(axis_char(a, "axis")); },
+           py::arg("axis"), "index (0 = R1, 1 = R2) of the rotary axis named axis, or -1")
+      .def("axis_names", &Machine::axis_names, "axis names in Axes5 order, e.g. X Y Z B C")
+      .def("__repr__", [](const Machine& mc) { return "Machine('" + mc.name + "')"; });
+
+  m.def("paper_machine", &paper_machine,
+        "The paper's machine (Fig. 2): B-C table-table, B about -Y carrying C about -Z, both "
+        "through the WCS origin; tool length 0 mm.");
+  m.def("builtin_machines", &builtin_machines, "Every built-in machine; the first is the default.");
+  m.def("builtin_machine", [](const std::string& n) { return unwrap(builtin_machine(n)); },
+        py::arg("name"), "A built-in machine by name; rotsync.Error lists the known names.");
+  m.def("validate", [](const Machine& mc) { unwrap(validate(mc)); }, py::arg("machine"),
+        "Check a machine (unit, non-parallel rotary directions, finite values, min < max); "
+        "raises rotsync.Error.");
+
+  m.def("forward", [](const Machine& mc, const py::handle& axes) { return forward(mc, to_axes(axes)); },
+        py::arg("machine"), py::arg("axes"),
+        "Forward kinematics: Pose (tool tip and orientation, WCS) of axes [X, Y, Z, R1, R2] "
+        "(mm, rad).");
+  m.def("forward_tip",
+        [](const Machine& mc, const py::handle& axes) -> Vec3 { return forward_tip(mc, to_axes(axes)); },
+        py::arg("machine"), py::arg("axes"), "Tool-tip position (WCS) of axes [X, Y, Z, R1, R2].");
+  m.def("linear_for", &linear_for, py::arg("machine"), py::arg("tip"), py::arg("r1"), py::arg("r2"),
+        "Linear axes (mm) that put the tool tip at `tip` (WCS) with rotary angles r1, r2 (rad).");
+
+  py::class_<RotarySolutions>(m, "RotarySolutions",
+                              "0, 1 or 2 rotary solutions [R1, R2] (rad, in (-pi, pi]) for an "
+                              "orientation; pole/free_axis at a pole.")
+      .def_property_readonly("sol",
+                             [](const RotarySolutions& r) {
+                               std::vector<std::array<double, 2>> out(r.sol.begin(), r.sol.begin() + r.count);
+                               return out;
+                             },
+                             "the `count` solutions, list of [R1, R2]")
+      .def_readonly("count", &RotarySolutions::count)
+      .def_readonly("pole", &RotarySolutions::pole)
+      .def_readonly("free_axis", &RotarySolutions::free_axis,
+                    "undetermined axis at a pole (0 = R1, 1 = R2), else -1");
+  m.def("rotary_solutions", &rotary_solutions, py::arg("machine"), py::arg("orientation"),
+        py::arg("previous") = std::array<double, 2>{0.0, 0.0}, py::arg("pole_tol_rad") = 1e-9,
+        "Rotary solutions (Paden-Kahan, all branches) for a tool orientation (WCS unit vector).");
+
+  py::class_<IkOptions>(m, "IkOptions", "Inverse-kinematics options.")
+      .def(py::init([](double tol) { return IkOptions{tol}; }), py::arg("pole_tol_rad") = 1e-9)
+      .def_readwrite("pole_tol_rad", &IkOptions::pole_tol_rad);
+  m.def(
+      "inverse",
+      [](const Machine& mc, const Pose& pose, const py::handle& previous, const IkOptions& opt) {
+        return from_axes(unwrap(inverse(mc, pose, to_axes(previous, "previous"), opt)));
+      },
+      py::arg("machine"), py::arg("pose"), py::arg("previous") = std::array<double, 5>{},
+      py::arg("opt") = IkOptions{},
+      "Inverse kinematics by continuity with `previous` (least rotary motion, unwound); "
+      "returns axes [X, Y, Z, R1, R2]. Raises rotsync.Error (NoSolution) if unreachable.");
+  m.def("unwind", &unwind, py::arg("a"), py::arg("reference"),
+        "Nearest equivalent of angle a to reference (a + 2 pi k).");
+
+  mirror(m, sub, {"Mount", "RotaryAxis", "LinearAxis", "Machine", "paper_machine", "builtin_machines",
+                  "builtin_machine", "validate", "forward", "forward_tip", "linear_for",
+                  "RotarySolutions", "rotary_solutions", "IkOptions", "inverse", "unwind"});
+}
+
+}  // namespace rotsync::python

@@ -1,0 +1,29 @@
+// The Python module `rotsync`: every binding file registers its C++ module's names at the
+// top level (rotsync.Machine) and in a submodule named after the C++ namespace
+// (rotsync.kinematics.Machine).
+#include "rotsync/version.hpp"
+
+#include "common.hpp"
+
+PYBIND11_MODULE(rotsync, m) {
+  namespace rp = rotsync::python;
+  m.doc() =
+      "rotsync: virtual test bench for the dynamic synchronisation error of rotary and linear "
+      "axes on five-axis machines (reversal test, MCS/WCS smoothing, closed form). Units: mm, "
+      "s, rad; feeds of tests in mm/min as in the CLI. Errors raise rotsync.Error.";
+  m.attr("__version__") = std::string(rotsync::k_version);
+  auto kin = m.def_submodule("kinematics", "Machines, forward and inverse kinematics");
+  auto smo = m.def_submodule("smoothing", "Acc/dec filters and schemes");
+  auto tp = m.def_submodule("testpiece", "Test paths");
+  auto an = m.def_submodule("analysis", "Reversal summaries and the closed form");
+  auto rep = m.def_submodule("report", "summary.json records");
+  rp::init_errors(m);
+  rp::init_types(m);
+  rp::init_path(m);
+  rp::init_kinematics(m, kin);
+  rp::init_smoothing(m, smo);
+  rp::init_testpiece(m, tp);
+  rp::init_simulation(m);
+  rp::init_analysis(m, an);
+  rp::init_report(m, rep);
+}

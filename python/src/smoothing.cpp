@@ -1,0 +1,153 @@
+// smoothing/filter.hpp and smoothing/scheme.hpp: FIR chains, kernels, moments, schemes.
+#include <variant>
+
+#include "rotsync/smoothing/filter.hpp"
+#include "rotsync/smoothing/scheme.hpp"
+
+#include "common.hpp"
+
+namespace rotsync::python {
+
+using namespace rotsync::smoothing;
+
+namespace {
+
+/// FilterChain<N> for the channel counts the simulation uses (1: path length, 5: axes).
+class PyFilterChain {
+ public:
+  PyFilterChain(const FilterConfig& cfg, int channels) {
+    unwrap(validate(cfg));
+    if (channels == 1) {
+      chain_ = FilterChain<1>(cfg);
+    } else if (channels == 5) {
+      chain_ = FilterChain<5>(cfg);
+    } else {
+      throw_invalid("channels must be 1 or 5 (got " + std::to_string(channels) + ")");
+    }
+  }
+  [[nodiscard]] int channels() const { return chain_.index() == 0 ? 1 : 5; }
+
+  void reset(const py::handle& v) {
+    const std::vector<double> x = row(v);
+    std::visit([&](auto& c) { c.reset(to_arr<decltype(c)>(x.data())); }, chain_);
+  }
+  py::array_t<double> step(const py::handle& v) {
+    const std::vector<double> x = row(v);
+    std::vector<double> out;
+    std::visit([&](auto& c) {
+      const auto y = c.step(to_arr<decltype(c)>(x.data()));
+      out.assign(y.begin(), y.end());
+    }, chain_);
+    return to_numpy(std::move(out), {static_cast<py::ssize_t>(channels())});
+  }
+  /// Reset to x[0], then step every row; (N,) or (N, channels) in, same shape out.
+  py::array_t<double> run(const py::handle& obj) {
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+    const int ch = channels();
+    const bool flat = a && a.ndim() == 1 && ch == 1;
+    if (!a || !(flat || (a.ndim() == 2 && a.shape(1) == ch)) || a.shape(0) < 1) {
+      throw_invalid("x: expected an array of shape (N, " + std::to_string(ch) + ")" +
+                    (ch == 1 ? " or (N,)" : "") + " with N >= 1");
+    }
+    const py::ssize_t n = a.shape(0);
+    const double* p = a.data();
+    std::vector<double> out(static_cast<std::size_t>(n * ch));
+    std::visit([&](auto& c) {
+      using C = std::decay_t<decltype(c)>;
+      c.reset(to_arr<C>(p));
+      for (py::ssize_t i = 0; i < n; ++i) {
+        const auto y = c.step(to_arr<C>(p + i * ch));
+        std::copy(y.begin(), y.end(), out.begin() + i * ch);
+      }
+    }, chain_);
+    return flat ? to_numpy(std::move(out), {n}) : to_numpy(std::move(out), {n, ch});
+  }
+
+ private:
+  template <class C>
+  static typename std::decay_t<C>::Vec to_arr(const double* p) {
+    typename std::decay_t<C>::Vec v{};
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = p[i];
+    return v;
+  }
+  std::vector<double> row(const py::handle& obj) const {
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+    const auto ch = static_cast<py::ssize_t>(channels());
+    if (!a || a.size() != ch || a.ndim() > 1) {
+      throw_invalid("expected " + std::to_string(ch) + " value(s), one per channel");
+    }
+    return {a.data(), a.data() + ch};
+  }
+  std::variant<FilterChain<1>, FilterChain<5>> chain_{FilterChain<1>(FilterConfig{})};
+};
+
+}  // namespace
+
+void init_smoothing(py::module_& m, py::module_& sub) {
+  py::enum_<StageKind>(m, "StageKind", "Filter family of one stage.")
+      .value("MovingAverage", StageKind::MovingAverage);
+  py::class_<Stage>(m, "Stage", "One stage of a filter chain.")
+      .def(py::init([](StageKind k, double t) { return Stage{k, t}; }),
+           py::arg("kind") = StageKind::MovingAverage, py::arg("time_constant_s") = 0.1)
+      .def_readwrite("kind", &Stage::kind)
+      .def_readwrite("time_constant_s", &Stage::time_constant_s, "s");
+  py::class_<FilterConfig>(m, "FilterConfig",
+                           "A chain of stages at a fixed cycle. Default: the paper's two moving "
+                           "averages T1 = 0.1 s, T2 = 0.064 s, 1 ms cycle.")
+      .def(py::init<>())
+      .def(py::init([](std::vector<Stage> st, double c) { return FilterConfig{std::move(st), c}; }),
+           py::arg("stages"), py::arg("cycle_s") = 0.001)
+      .def_readwrite("stages", &FilterConfig::stages, "list of Stage (assign a new list to change)")
+      .def_readwrite("cycle_s", &FilterConfig::cycle_s, "s");
+  m.def("paper_filter", &paper_filter, "Two moving averages, T1 = 0.1 s, T2 = 0.064 s, 1 ms cycle (§4.5).");
+  m.def("moving_average_chain", &moving_average_chain, py::arg("t_s"), py::arg("cycle_s") = 0.001,
+        "A moving-average chain from time constants (s).");
+  m.def("validate", [](const FilterConfig& c) { unwrap(validate(c)); }, py::arg("filter"),
+        "Check a filter (1 to 16 stages, cycle in (0, 0.1] s, each T in [cycle, 10] s); raises "
+        "rotsync.Error naming the value and its range.");
+  m.def("taps", [](const FilterConfig& c) { unwrap(validate(c)); return taps(c); }, py::arg("filter"),
+        "Taps n = round(T / cycle) of each stage.");
+  m.def("effective_time_constants",
+        [](const FilterConfig& c) { unwrap(validate(c)); return effective_time_constants(c); },
+        py::arg("filter"), "Time constants actually used, n * cycle (s).");
+  m.def("span_cycles", [](const FilterConfig& c) { unwrap(validate(c)); return span_cycles(c); },
+        py::arg("filter"), "Cycles from the first input sample to the last that affects the output.");
+  m.def("kernel",
+        [](const FilterConfig& c) {
+          unwrap(validate(c));
+          std::vector<double> k = kernel(c);
+          const auto n = static_cast<py::ssize_t>(k.size());
+          return to_numpy(std::move(k), {n});
+        },
+        py::arg("filter"), "Impulse response of the chain, one weight per cycle of delay (sums to 1).");
+  py::class_<KernelMoments>(m, "KernelMoments", "Moments of a kernel (delays in s).")
+      .def_readonly("mean_delay_s", &KernelMoments::mean_delay_s)
+      .def_readonly("variance_s2", &KernelMoments::variance_s2);
+  m.def("moments", &moments, py::arg("kernel"), py::arg("cycle_s"),
+        "Mean delay and variance of a kernel (weights per cycle).");
+
+  py::class_<PyFilterChain>(m, "FilterChain",
+                            "Streaming filter chain over 1 or 5 channels (FilterChain<N>).")
+      .def(py::init<const FilterConfig&, int>(), py::arg("filter"), py::arg("channels") = 5)
+      .def_property_readonly("channels", &PyFilterChain::channels)
+      .def("reset", &PyFilterChain::reset, py::arg("value"),
+           "fill every stage with a constant value (standstill)")
+      .def("step", &PyFilterChain::step, py::arg("x"), "one cycle: push x, return the output")
+      .def("run", &PyFilterChain::run, py::arg("x"),
+           "reset to x[0], then filter every row of x ((N, channels) or (N,) for 1 channel)");
+
+  py::enum_<Scheme>(m, "Scheme",
+                    "Where the filters act: Mcs (each machine axis) or Wcs (the path length).")
+      .value("Mcs", Scheme::Mcs)
+      .value("Wcs", Scheme::Wcs);
+  m.def("to_string", [](Scheme s) { return std::string(to_string(s)); }, py::arg("scheme"),
+        "'mcs' or 'wcs'");
+  m.def("parse_scheme", [](const std::string& s) { return parse_scheme(s); }, py::arg("text"),
+        "Scheme from 'mcs' / 'wcs', or None");
+
+  mirror(m, sub, {"StageKind", "Stage", "FilterConfig", "paper_filter", "moving_average_chain",
+                  "validate", "taps", "effective_time_constants", "span_cycles", "kernel",
+                  "KernelMoments", "moments", "FilterChain", "Scheme", "to_string", "parse_scheme"});
+}
+
+}  // namespace rotsync::python

@@ -1,0 +1,61 @@
+// testpiece/reversal.hpp: the reversal test path (§2 of the paper) and its A/B variants.
+#include "rotsync/testpiece/reversal.hpp"
+
+#include "common.hpp"
+
+namespace rotsync::python {
+
+using namespace rotsync::testpiece;
+
+namespace {
+char one_letter(const std::string& s) {
+  // A wrong letter is reported by validate() with the CLI's message; only the length here.
+  if (s.size() != 1) throw_invalid("--axis must be one of C, A, B (got '" + s + "')");
+  return s[0];
+}
+}  // namespace
+
+void init_testpiece(py::module_& m, py::module_& sub) {
+  py::class_<ReversalConfig>(m, "ReversalConfig",
+                             "Parameters of the reversal test (defaults: the paper's C test at "
+                             "F9180, X0 = 121.286 mm, 45 deg peak over 183.6 mm).")
+      .def(py::init([](const std::string& axis, double feed, double offset, double y_start,
+                       double length, double peak, int blocks) {
+             return ReversalConfig{one_letter(axis), feed, offset, y_start, length, peak, blocks};
+           }),
+           py::arg("axis") = "C", py::arg("feed_mm_min") = 9180.0, py::arg("offset_mm") = 121.286,
+           py::arg("y_start_mm") = -91.8, py::arg("length_mm") = 183.6, py::arg("peak_deg") = 45.0,
+           py::arg("blocks_per_half") = 1)
+      .def_property(
+          "axis", [](const ReversalConfig& c) { return std::string(1, c.axis); },
+          [](ReversalConfig& c, const std::string& s) { c.axis = one_letter(s); },
+          "reversing rotary axis: 'A', 'B' or 'C'")
+      .def_readwrite("feed_mm_min", &ReversalConfig::feed_mm_min, "tool-tip feed F in the WCS, mm/min")
+      .def_readwrite("offset_mm", &ReversalConfig::offset_mm, "X0: distance of the line from the axis, mm")
+      .def_readwrite("y_start_mm", &ReversalConfig::y_start_mm, "start of the line along the feed, mm")
+      .def_readwrite("length_mm", &ReversalConfig::length_mm, "length of the line, mm")
+      .def_readwrite("peak_deg", &ReversalConfig::peak_deg, "rotary angle at the middle, deg")
+      .def_readwrite("blocks_per_half", &ReversalConfig::blocks_per_half, "straight segments per half");
+
+  py::class_<ReversalGeometry>(m, "ReversalGeometry", "Directions of a test variant.")
+      .def_readonly("error_dir", &ReversalGeometry::error_dir, "n, WCS")
+      .def_readonly("feed_dir", &ReversalGeometry::feed_dir, "f, WCS");
+  m.def("reversal_geometry", [](const std::string& a) { return unwrap(reversal_geometry(one_letter(a))); },
+        py::arg("axis"), "Error and feed directions of the test for axis 'C', 'B' or 'A'.");
+  m.def("validate",
+        [](const ReversalConfig& c, const kinematics::Machine& mc) { unwrap(validate(c, mc)); },
+        py::arg("cfg"), py::arg("machine"),
+        "Check test parameters (messages name the CLI's options, e.g. --feed) and that the "
+        "machine has the axis; raises rotsync.Error.");
+  m.def("reversal_omega", &reversal_omega, py::arg("cfg"),
+        "Angular velocity of the reversing axis, |peak| / (half length / F), rad/s.");
+  m.def("reversal_path",
+        [](const ReversalConfig& c, const kinematics::Machine& mc) { return unwrap(reversal_path(c, mc)); },
+        py::arg("cfg"), py::arg("machine"),
+        "The test as a Path (rotary angles on every point, orientation from FK).");
+
+  mirror(m, sub, {"ReversalConfig", "ReversalGeometry", "reversal_geometry", "validate",
+                  "reversal_omega", "reversal_path"});
+}
+
+}  // namespace rotsync::python
