@@ -4,6 +4,8 @@
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/version.hpp"
 
+#include <fmt/format.h>
+
 #include "common.hpp"
 
 namespace rotsync::python {
@@ -99,6 +101,15 @@ void init_analysis(py::module_& m, py::module_& sub) {
       .def_readonly("plateau_after_spread_mm", &ReversalSummary::plateau_after_spread_mm)
       .def_readonly("plateau_note", &ReversalSummary::plateau_note)
       .def_readonly("predicted", &ReversalSummary::predicted, "ReversalPrediction or None")
+      .def("__repr__",
+           [](const ReversalSummary& s) {
+             auto o = [](const std::optional<double>& v) { return v ? fmt::format("{}", *v) : std::string("None"); };
+             return fmt::format("ReversalSummary(omega_rad_s={}, max_abs_error_mm={}, plateau_before_mm={}, "
+                                "plateau_after_mm={}, step_mm={}, predicted step_mm={})",
+                                s.omega_rad_s, s.max_abs_error_mm, o(s.plateau_before_mm),
+                                o(s.plateau_after_mm), o(s.step_mm),
+                                o(s.predicted ? std::optional(s.predicted->step_mm) : std::nullopt));
+           })
       .def("to_dict",
            [](const ReversalSummary& s) {
              py::dict j;
@@ -123,7 +134,7 @@ void init_analysis(py::module_& m, py::module_& sub) {
       .def("add", &ReversalAccumulator::add, py::arg("sample"))
       .def("finish", &ReversalAccumulator::finish, py::arg("stats"));
 
-  m.def("reversal_sim_config", &reversal_sim_config, py::arg("cfg"), py::arg("sim") = SimConfig{},
+  m.def("reversal_sim_config", &reversal_sim_config, py::arg("cfg"), py::arg_v("sim", SimConfig{}, "SimConfig()"),
         "The SimConfig of a reversal test: sim with the test's error direction set.");
   m.def(
       "run_reversal",
@@ -133,7 +144,7 @@ void init_analysis(py::module_& m, py::module_& sub) {
         py::gil_scoped_release nogil;
         return unwrap(run_reversal(cfg, machine, sim));
       },
-      py::arg("cfg"), py::arg("machine"), py::arg("sim") = SimConfig{}, py::arg("sink") = py::none(),
+      py::arg("cfg"), py::arg("machine"), py::arg_v("sim", SimConfig{}, "SimConfig()"), py::arg("sink") = py::none(),
       "One reversal run end to end (path, simulation, summary, closed form where it applies). "
       "Returns a ReversalSummary; for the time series use simulate(reversal_path(cfg, m), m, "
       "reversal_sim_config(cfg, sim)). Raises rotsync.Error with the CLI's message.");

@@ -126,8 +126,8 @@ void init_kinematics(py::module_& m, py::module_& sub) {
       [](const Machine& mc, const Pose& pose, const py::handle& previous, const IkOptions& opt) {
         return from_axes(unwrap(inverse(mc, pose, to_axes(previous, "previous"), opt)));
       },
-      py::arg("machine"), py::arg("pose"), py::arg("previous") = std::array<double, 5>{},
-      py::arg("opt") = IkOptions{},
+      py::arg("machine"), py::arg("pose"), py::arg_v("previous", std::array<double, 5>{}, "[0, 0, 0, 0, 0]"),
+      py::arg_v("opt", IkOptions{}, "IkOptions()"),
       "Inverse kinematics by continuity with `previous` (least rotary motion, unwound); "
       "returns axes [X, Y, Z, R1, R2]. Raises rotsync.Error (NoSolution) if unreachable.");
   m.def("unwind", &unwind, py::arg("a"), py::arg("reference"),

@@ -2,6 +2,8 @@
 // the vectors filled during the run are handed to numpy).
 #include "rotsync/simulation.hpp"
 
+#include <fmt/format.h>
+
 #include "common.hpp"
 
 namespace rotsync::python {
@@ -44,8 +46,9 @@ void init_simulation(py::module_& m) {
                        std::optional<Vec3> error_dir, double extra_settle_s) {
              return SimConfig{scheme, std::move(filter), ik, error_dir, extra_settle_s};
            }),
-           py::arg("scheme") = smoothing::Scheme::Mcs, py::arg("filter") = smoothing::paper_filter(),
-           py::arg("ik") = kinematics::IkOptions{}, py::arg("error_dir") = py::none(),
+           py::arg("scheme") = smoothing::Scheme::Mcs,
+           py::arg_v("filter", smoothing::paper_filter(), "paper_filter()"),
+           py::arg_v("ik", kinematics::IkOptions{}, "IkOptions()"), py::arg("error_dir") = py::none(),
            py::arg("extra_settle_s") = 0.0)
       .def_readwrite("scheme", &SimConfig::scheme)
       .def_readwrite("filter", &SimConfig::filter, "FilterConfig (a copy: assign a new one to change)")
@@ -53,7 +56,16 @@ void init_simulation(py::module_& m) {
       .def_readwrite("error_dir", &SimConfig::error_dir,
                      "WCS direction of the signed contour error, or None (error = distance)")
       .def_readwrite("extra_settle_s", &SimConfig::extra_settle_s,
-                     "standstill after the motion, in addition to the filters' span, s");
+                     "standstill after the motion, in addition to the filters' span, s")
+      .def("__repr__", [](const SimConfig& c) {
+        return fmt::format("SimConfig(scheme={}, {} filter stages, cycle_s={}, error_dir={}, "
+                           "extra_settle_s={})",
+                           to_string(c.scheme), c.filter.stages.size(), c.filter.cycle_s,
+                           c.error_dir ? fmt::format("[{}, {}, {}]", c.error_dir->x(), c.error_dir->y(),
+                                                     c.error_dir->z())
+                                       : std::string("None"),
+                           c.extra_settle_s);
+      });
 
   py::class_<Sample>(m, "Sample", "One cycle of the simulation (what a sink receives).")
       .def_readonly("index", &Sample::index)
@@ -71,7 +83,13 @@ void init_simulation(py::module_& m) {
       .def_readonly("motion_time_s", &SimStats::motion_time_s)
       .def_readonly("max_abs_error_mm", &SimStats::max_abs_error_mm)
       .def_readonly("max_abs_error_t_s", &SimStats::max_abs_error_t_s)
-      .def_readonly("max_abs_error_s_mm", &SimStats::max_abs_error_s_mm);
+      .def_readonly("max_abs_error_s_mm", &SimStats::max_abs_error_s_mm)
+      .def("__repr__", [](const SimStats& s) {
+        return fmt::format("SimStats(cycles={}, motion_time_s={}, max_abs_error_mm={}, "
+                           "max_abs_error_t_s={}, max_abs_error_s_mm={})",
+                           s.cycles, s.motion_time_s, s.max_abs_error_mm, s.max_abs_error_t_s,
+                           s.max_abs_error_s_mm);
+      });
 
   py::class_<SimResult>(m, "SimResult",
                         (std::string("Result of simulate(): stats (SimStats) and the time series "
@@ -119,7 +137,7 @@ void init_simulation(py::module_& m) {
         }
         return out;
       },
-      py::arg("path"), py::arg("machine"), py::arg("cfg") = SimConfig{}, py::arg("sink") = py::none(),
+      py::arg("path"), py::arg("machine"), py::arg_v("cfg", SimConfig{}, "SimConfig()"), py::arg("sink") = py::none(),
       py::arg("record") = true,
       (std::string("Run the virtual control over the whole path. Returns a SimResult with "
                    "stats and, if record, the series: ") + k_series_doc +

@@ -4,6 +4,9 @@
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "common.hpp"
 
 namespace rotsync::python {
@@ -98,7 +101,12 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       .def(py::init([](std::vector<Stage> st, double c) { return FilterConfig{std::move(st), c}; }),
            py::arg("stages"), py::arg("cycle_s") = 0.001)
       .def_readwrite("stages", &FilterConfig::stages, "list of Stage (assign a new list to change)")
-      .def_readwrite("cycle_s", &FilterConfig::cycle_s, "s");
+      .def_readwrite("cycle_s", &FilterConfig::cycle_s, "s")
+      .def("__repr__", [](const FilterConfig& c) {
+        std::vector<double> t;
+        for (const Stage& s : c.stages) t.push_back(s.time_constant_s);
+        return fmt::format("FilterConfig(moving averages {} s, cycle_s={})", t, c.cycle_s);
+      });
   m.def("paper_filter", &paper_filter, "Two moving averages, T1 = 0.1 s, T2 = 0.064 s, 1 ms cycle (§4.5).");
   m.def("moving_average_chain", &moving_average_chain, py::arg("t_s"), py::arg("cycle_s") = 0.001,
         "A moving-average chain from time constants (s).");

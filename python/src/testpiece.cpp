@@ -1,6 +1,8 @@
 // testpiece/reversal.hpp: the reversal test path (§2 of the paper) and its A/B variants.
 #include "rotsync/testpiece/reversal.hpp"
 
+#include <fmt/format.h>
+
 #include "common.hpp"
 
 namespace rotsync::python {
@@ -35,7 +37,13 @@ void init_testpiece(py::module_& m, py::module_& sub) {
       .def_readwrite("y_start_mm", &ReversalConfig::y_start_mm, "start of the line along the feed, mm")
       .def_readwrite("length_mm", &ReversalConfig::length_mm, "length of the line, mm")
       .def_readwrite("peak_deg", &ReversalConfig::peak_deg, "rotary angle at the middle, deg")
-      .def_readwrite("blocks_per_half", &ReversalConfig::blocks_per_half, "straight segments per half");
+      .def_readwrite("blocks_per_half", &ReversalConfig::blocks_per_half, "straight segments per half")
+      .def("__repr__", [](const ReversalConfig& c) {
+        return fmt::format("ReversalConfig(axis='{}', feed_mm_min={}, offset_mm={}, y_start_mm={}, "
+                           "length_mm={}, peak_deg={}, blocks_per_half={})",
+                           c.axis, c.feed_mm_min, c.offset_mm, c.y_start_mm, c.length_mm, c.peak_deg,
+                           c.blocks_per_half);
+      });
 
   py::class_<ReversalGeometry>(m, "ReversalGeometry", "Directions of a test variant.")
       .def_readonly("error_dir", &ReversalGeometry::error_dir, "n, WCS")

@@ -1,0 +1,57 @@
+"""The module's surface: C++ names, docstrings, submodules, the Error class."""
+import subprocess
+
+import pytest
+
+import rotsync
+
+CXX_NAMES = [
+    # kinematics
+    "Machine", "RotaryAxis", "LinearAxis", "Mount", "paper_machine", "builtin_machines",
+    "builtin_machine", "forward", "forward_tip", "inverse", "linear_for", "rotary_solutions",
+    "unwind", "validate",
+    # path, interp
+    "Path", "PathPoint", "make_path", "evaluate", "closest_point", "Interpolator",
+    # smoothing
+    "FilterConfig", "Stage", "moving_average_chain", "paper_filter", "taps", "kernel", "moments",
+    "span_cycles", "effective_time_constants", "FilterChain", "Scheme",
+    # testpiece, simulation, analysis, report
+    "ReversalConfig", "reversal_path", "reversal_omega", "SimConfig", "simulate", "Sample",
+    "SimStats", "run_reversal", "reversal_sim_config", "predict_reversal",
+    "predict_reversal_continuous", "predict_reversal_moments", "reversal_sense",
+    "ReversalSummary", "ReversalAccumulator", "ReversalRun", "reversal_summary_json",
+]
+
+
+@pytest.mark.parametrize("name", CXX_NAMES)
+def test_cxx_names_exist_with_docstrings(name):
+    obj = getattr(rotsync, name)
+    assert obj.__doc__ and len(obj.__doc__.strip()) > 10, name
+
+
+def test_submodules_mirror_the_cxx_namespaces():
+    assert rotsync.kinematics.inverse is rotsync.inverse
+    assert rotsync.smoothing.FilterConfig is rotsync.FilterConfig
+    assert rotsync.testpiece.reversal_path is rotsync.reversal_path
+    assert rotsync.analysis.run_reversal is rotsync.run_reversal
+    assert rotsync.report.ReversalRun is rotsync.ReversalRun
+
+
+def test_error_is_a_value_error_without_location_for_api_input():
+    assert issubclass(rotsync.Error, ValueError)
+    with pytest.raises(rotsync.Error) as info:
+        rotsync.builtin_machine("x")
+    e = info.value
+    assert (e.file, e.line, e.column) == ("", 0, 0)
+    assert str(e) == e.message and e.exit_status == 2
+
+
+def test_version_is_the_cli_version(cli):
+    out = subprocess.run([cli, "--version"], capture_output=True, text=True, check=True).stdout
+    assert rotsync.__version__ in out
+
+
+def test_reprs_show_the_settings():
+    assert "feed_mm_min=9180" in repr(rotsync.ReversalConfig())
+    assert "0.064" in repr(rotsync.paper_filter())
+    assert "scheme=wcs" in repr(rotsync.SimConfig(scheme=rotsync.Scheme.Wcs))
