@@ -14,6 +14,26 @@ namespace {
 struct Series {
   std::vector<double> t, s_ref, ref, cmd, tip, s_near, error, distance;
 
+  /// Reserve for the expected number of cycles (motion at the programmed feeds, then the
+  /// filters' span and the extra standstill), so that the vectors are filled without moves.
+  void reserve(const Path& path, const SimConfig& cfg) {
+    const double dt = cfg.filter.cycle_s;
+    if (!(dt > 0.0) || smoothing::validate(cfg.filter).has_value() == false) return;
+    double motion_s = 0.0;
+    for (std::size_t i = 1; i < path.size(); ++i) {
+      const double len = path.s_mm[i] - path.s_mm[i - 1];
+      if (path.points[i].feed_mm_s > 0.0) motion_s += len / path.points[i].feed_mm_s;
+    }
+    const double n = motion_s / dt + smoothing::span_cycles(cfg.filter) +
+                     std::max(0.0, cfg.extra_settle_s) / dt + 16.0;
+    if (!(n < 1e9)) return;  // let a huge run grow (and fail) normally
+    const auto c = static_cast<std::size_t>(n);
+    for (auto* v : {&t, &s_ref, &s_near, &error, &distance}) v->reserve(c);
+    ref.reserve(5 * c);
+    cmd.reserve(5 * c);
+    tip.reserve(3 * c);
+  }
+
   void add(const Sample& s) {
     t.push_back(s.t_s);
     s_ref.push_back(s.s_ref_mm);
@@ -112,6 +132,7 @@ void init_simulation(py::module_& m) {
       [](const Path& path, const kinematics::Machine& machine, const SimConfig& cfg,
          const std::optional<std::function<void(const Sample&)>>& sink, bool record) {
         Series s;
+        if (record) s.reserve(path, cfg);
         Result<SimStats> r = SimStats{};
         if (sink) {
           r = simulate(path, machine, cfg, [&](const Sample& x) {
