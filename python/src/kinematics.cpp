@@ -23,6 +23,18 @@ py::list refs(std::array<T, N>& a, py::handle parent) {
   return out;
 }
 
+/// True for a 2-D array-like (rows of axes), false for one set of axes.
+bool is_rows(const py::handle& obj) {
+  auto a = py::array::ensure(obj);
+  return a && a.ndim() == 2;
+}
+
+Axes5 row_axes(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, py::ssize_t i) {
+  Axes5 x;
+  for (py::ssize_t j = 0; j < 5; ++j) x[static_cast<std::size_t>(j)] = a.at(i, j);
+  return x;
+}
+
 }  // namespace
 
 void init_kinematics(py::module_& m, py::module_& sub) {
@@ -91,13 +103,44 @@ void init_kinematics(py::module_& m, py::module_& sub) {
         "Check a machine (unit, non-parallel rotary directions, finite values, min < max); "
         "raises rotsync.Error.");
 
-  m.def("forward", [](const Machine& mc, const py::handle& axes) { return forward(mc, to_axes(axes)); },
-        py::arg("machine"), py::arg("axes"),
-        "Forward kinematics: Pose (tool tip and orientation, WCS) of axes [X, Y, Z, R1, R2] "
-        "(mm, rad).");
-  m.def("forward_tip",
-        [](const Machine& mc, const py::handle& axes) -> Vec3 { return forward_tip(mc, to_axes(axes)); },
-        py::arg("machine"), py::arg("axes"), "Tool-tip position (WCS) of axes [X, Y, Z, R1, R2].");
+  m.def(
+      "forward",
+      [](const Machine& mc, const py::handle& axes) -> py::object {
+        if (!is_rows(axes)) return py::cast(forward(mc, to_axes(axes)));
+        auto a = as_matrix(axes, 5, "axes");
+        const py::ssize_t n = a.shape(0);
+        std::vector<double> tip, ori;
+        tip.reserve(3 * static_cast<std::size_t>(n));
+        ori.reserve(3 * static_cast<std::size_t>(n));
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const Pose p = forward(mc, row_axes(a, i));
+          tip.insert(tip.end(), {p.tip.x(), p.tip.y(), p.tip.z()});
+          ori.insert(ori.end(), {p.orientation.x(), p.orientation.y(), p.orientation.z()});
+        }
+        py::dict out;
+        out["tip"] = to_numpy(std::move(tip), {n, 3});
+        out["orientation"] = to_numpy(std::move(ori), {n, 3});
+        return out;
+      },
+      py::arg("machine"), py::arg("axes"),
+      "Forward kinematics: Pose (tool tip and orientation, WCS) of axes [X, Y, Z, R1, R2] "
+      "(mm, rad). For an (N, 5) array: a dict with tip (N, 3) and orientation (N, 3).");
+  m.def(
+      "forward_tip",
+      [](const Machine& mc, const py::handle& axes) -> py::object {
+        if (!is_rows(axes)) return py::cast(Vec3(forward_tip(mc, to_axes(axes))));
+        auto a = as_matrix(axes, 5, "axes");
+        const py::ssize_t n = a.shape(0);
+        std::vector<double> tip;
+        tip.reserve(3 * static_cast<std::size_t>(n));
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const Vec3 t = forward_tip(mc, row_axes(a, i));
+          tip.insert(tip.end(), {t.x(), t.y(), t.z()});
+        }
+        return to_numpy(std::move(tip), {n, 3});
+      },
+      py::arg("machine"), py::arg("axes"),
+      "Tool-tip position (WCS) of axes [X, Y, Z, R1, R2]; (N, 5) in, (N, 3) out.");
   m.def("linear_for", &linear_for, py::arg("machine"), py::arg("tip"), py::arg("r1"), py::arg("r2"),
         "Linear axes (mm) that put the tool tip at `tip` (WCS) with rotary angles r1, r2 (rad).");
 
@@ -130,6 +173,38 @@ void init_kinematics(py::module_& m, py::module_& sub) {
       py::arg_v("opt", IkOptions{}, "IkOptions()"),
       "Inverse kinematics by continuity with `previous` (least rotary motion, unwound); "
       "returns axes [X, Y, Z, R1, R2]. Raises rotsync.Error (NoSolution) if unreachable.");
+  m.def(
+      "inverse",
+      [](const Machine& mc, const py::handle& tips, const py::handle& orientations,
+         const py::handle& previous, const IkOptions& opt) {
+        auto t = as_matrix(tips, 3, "tips");
+        auto o = as_matrix(orientations, 3, "orientations");
+        const py::ssize_t n = t.shape(0);
+        if (o.shape(0) != n) {
+          throw_invalid("orientations: expected " + std::to_string(n) + " rows (one per tip), got " +
+                        std::to_string(o.shape(0)));
+        }
+        Axes5 prev = to_axes(previous, "previous");
+        std::vector<double> out;
+        out.reserve(5 * static_cast<std::size_t>(n));
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const Pose p{Vec3(t.at(i, 0), t.at(i, 1), t.at(i, 2)), Vec3(o.at(i, 0), o.at(i, 1), o.at(i, 2))};
+          auto r = inverse(mc, p, prev, opt);
+          if (!r) {
+            Error e = std::move(r).error();
+            e.message = "pose " + std::to_string(i) + ": " + e.message;
+            throw Exception(std::move(e));
+          }
+          prev = *r;
+          out.insert(out.end(), prev.v.begin(), prev.v.end());
+        }
+        return to_numpy(std::move(out), {n, 5});
+      },
+      py::arg("machine"), py::arg("tips"), py::arg("orientations"),
+      py::arg_v("previous", std::array<double, 5>{}, "[0, 0, 0, 0, 0]"),
+      py::arg_v("opt", IkOptions{}, "IkOptions()"),
+      "Vectorised inverse kinematics of poses tips (N, 3), orientations (N, 3), each by "
+      "continuity with the one before (the first with `previous`); returns (N, 5) axes.");
   m.def("unwind", &unwind, py::arg("a"), py::arg("reference"),
         "Nearest equivalent of angle a to reference (a + 2 pi k).");
 

@@ -83,3 +83,26 @@ def test_unreachable_orientation_raises_no_solution():
     with pytest.raises(rotsync.Error, match="cannot reach tool orientation") as info:
         rotsync.inverse(m, rotsync.Pose(tip=[0, 0, 0], orientation=[0.0, 0.0, -1.0]))
     assert info.value.code_name == "NoSolution" and info.value.exit_status == 3
+
+
+def test_vectorised_fk_ik_round_trip_over_a_trajectory():
+    m = rotsync.paper_machine()
+    t = np.linspace(0, 1, 200)[:, None]
+    # A continuous trajectory crossing C = ±180 deg: IK must stay continuous (no 2π jump).
+    axes = np.hstack([100 * np.cos(3 * t), 50 * t, -20 + 0 * t, 0.8 * np.sin(2 * t), -2.0 + 5.5 * t])
+    fk = rotsync.forward(m, axes)
+    assert fk["tip"].shape == (200, 3) and fk["orientation"].shape == (200, 3)
+    np.testing.assert_allclose(rotsync.forward_tip(m, axes), fk["tip"], atol=1e-12)
+    for i in (0, 77, 199):
+        np.testing.assert_allclose(fk["tip"][i], rotsync.forward(m, axes[i]).tip, atol=1e-12)
+    back = rotsync.inverse(m, fk["tip"], fk["orientation"], previous=axes[0])
+    np.testing.assert_allclose(back, axes, atol=1e-9)
+
+
+def test_vectorised_inverse_names_the_failing_pose():
+    m = rotsync.paper_machine()
+    m.rotary[0].direction = np.array([0.0, -1.0, 1.0]) / np.sqrt(2.0)
+    tips = np.zeros((3, 3))
+    ori = np.array([[0.0, 0, 1], [0, 0, 1], [0, 0, -1]])
+    with pytest.raises(rotsync.Error, match=r"^pose 2: machine 'paper-bc' cannot reach"):
+        rotsync.inverse(m, tips, ori)
