@@ -37,7 +37,8 @@ if(ROTSYNC_BUILD_TESTS)
   foreach(t IN LISTS ROTSYNC_PYTHON_TESTS)
     get_filename_component(name ${t} NAME_WE)
     add_test(NAME python.${name}
-             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${name} ${t}
              WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(python.${name} PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 300)
   endforeach()
