@@ -57,6 +57,15 @@ void init_errors(py::module_& m) {
       PyErr_SetObject(g_error_type, inst.ptr());
     }
   });
+
+  // For tests of the translation (no API on main produces located errors yet).
+  m.def(
+      "_raise_error",
+      [](int code, const std::string& message, const std::string& file, int line, int column) {
+        throw Exception(Error{static_cast<ErrorCode>(code), message, SourcePos{file, line, column}});
+      },
+      py::arg("code"), py::arg("message"), py::arg("file") = "", py::arg("line") = 0,
+      py::arg("column") = 0, "Raise rotsync.Error from a C++ rotsync::Exception (testing aid).");
 }
 
 }  // namespace rotsync::python

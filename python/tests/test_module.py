@@ -55,3 +55,16 @@ def test_reprs_show_the_settings():
     assert "feed_mm_min=9180" in repr(rotsync.ReversalConfig())
     assert "0.064" in repr(rotsync.paper_filter())
     assert "scheme=wcs" in repr(rotsync.SimConfig(scheme=rotsync.Scheme.Wcs))
+
+
+def test_located_errors_carry_file_line_and_column_like_the_cli():
+    # The CLI prints Error::to_string(): "file:line:col: error: message" for located errors.
+    with pytest.raises(rotsync.Error) as info:
+        rotsync._raise_error(200, "G1: missing feed", "part.nc", 12, 5)
+    e = info.value
+    assert str(e) == "part.nc:12:5: G1: missing feed"
+    assert (e.file, e.line, e.column, e.message) == ("part.nc", 12, 5, "G1: missing feed")
+    assert e.code_name == "Parse" and e.exit_status == 2
+    with pytest.raises(rotsync.Error) as info:
+        rotsync._raise_error(303, "t = 1.000 s: not finite")
+    assert info.value.code_name == "NotFinite" and info.value.exit_status == 3
