@@ -91,6 +91,42 @@ void init_kinematics(py::module_& m, py::module_& sub) {
            [](const Machine& mc, const std::string& a) { return mc.rotary_index(axis_char(a, "axis")); },
            py::arg("axis"), "index (0 = R1, 1 = R2) of the rotary axis named axis, or -1")
       .def("axis_names", &Machine::axis_names, "axis names in Axes5 order, e.g. X Y Z B C")
+      .def(py::pickle(
+          [](const Machine& mc) {
+            py::list lin, rot;
+            for (const LinearAxis& a : mc.linear) {
+              lin.append(py::make_tuple(std::string(1, a.name), a.min_mm, a.max_mm, a.max_velocity_mm_s,
+                                        a.max_accel_mm_s2, a.max_jerk_mm_s3));
+            }
+            for (const RotaryAxis& a : mc.rotary) {
+              rot.append(py::make_tuple(std::string(1, a.name), a.mount, a.direction, a.centre, a.min_rad,
+                                        a.max_rad, a.max_velocity_rad_s, a.max_accel_rad_s2,
+                                        a.max_jerk_rad_s3));
+            }
+            return py::make_tuple(mc.name, mc.description, lin, rot, mc.tool_length_mm);
+          },
+          [](const py::tuple& t) {
+            Machine mc;
+            mc.name = t[0].cast<std::string>();
+            mc.description = t[1].cast<std::string>();
+            auto lin = t[2].cast<py::list>();
+            auto rot = t[3].cast<py::list>();
+            for (std::size_t i = 0; i < 3; ++i) {
+              auto a = lin[i].cast<py::tuple>();
+              mc.linear[i] = LinearAxis{axis_char(a[0].cast<std::string>(), "name"), a[1].cast<double>(),
+                                        a[2].cast<double>(), a[3].cast<double>(), a[4].cast<double>(),
+                                        a[5].cast<double>()};
+            }
+            for (std::size_t i = 0; i < 2; ++i) {
+              auto a = rot[i].cast<py::tuple>();
+              mc.rotary[i] = RotaryAxis{axis_char(a[0].cast<std::string>(), "name"), a[1].cast<Mount>(),
+                                        a[2].cast<Vec3>(), a[3].cast<Vec3>(), a[4].cast<double>(),
+                                        a[5].cast<double>(), a[6].cast<double>(), a[7].cast<double>(),
+                                        a[8].cast<double>()};
+            }
+            mc.tool_length_mm = t[4].cast<double>();
+            return mc;
+          }))
       .def("__repr__", [](const Machine& mc) { return "Machine('" + mc.name + "')"; });
 
   m.def("paper_machine", &paper_machine,

@@ -77,6 +77,15 @@ void init_simulation(py::module_& m) {
                      "WCS direction of the signed contour error, or None (error = distance)")
       .def_readwrite("extra_settle_s", &SimConfig::extra_settle_s,
                      "standstill after the motion, in addition to the filters' span, s")
+      .def(py::pickle(
+          [](const SimConfig& c) {
+            return py::make_tuple(c.scheme, c.filter, c.ik.pole_tol_rad, c.error_dir, c.extra_settle_s);
+          },
+          [](const py::tuple& t) {
+            return SimConfig{t[0].cast<smoothing::Scheme>(), t[1].cast<smoothing::FilterConfig>(),
+                             kinematics::IkOptions{t[2].cast<double>()}, t[3].cast<std::optional<Vec3>>(),
+                             t[4].cast<double>()};
+          }))
       .def("__repr__", [](const SimConfig& c) {
         return fmt::format("SimConfig(scheme={}, {} filter stages, cycle_s={}, error_dir={}, "
                            "extra_settle_s={})",

@@ -93,7 +93,9 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       .def(py::init([](StageKind k, double t) { return Stage{k, t}; }),
            py::arg("kind") = StageKind::MovingAverage, py::arg("time_constant_s") = 0.1)
       .def_readwrite("kind", &Stage::kind)
-      .def_readwrite("time_constant_s", &Stage::time_constant_s, "s");
+      .def_readwrite("time_constant_s", &Stage::time_constant_s, "s")
+      .def(py::pickle([](const Stage& s) { return py::make_tuple(s.kind, s.time_constant_s); },
+                      [](const py::tuple& t) { return Stage{t[0].cast<StageKind>(), t[1].cast<double>()}; }));
   py::class_<FilterConfig>(m, "FilterConfig",
                            "A chain of stages at a fixed cycle. Default: the paper's two moving "
                            "averages T1 = 0.1 s, T2 = 0.064 s, 1 ms cycle.")
@@ -102,6 +104,10 @@ void init_smoothing(py::module_& m, py::module_& sub) {
            py::arg("stages"), py::arg("cycle_s") = 0.001)
       .def_readwrite("stages", &FilterConfig::stages, "list of Stage (assign a new list to change)")
       .def_readwrite("cycle_s", &FilterConfig::cycle_s, "s")
+      .def(py::pickle([](const FilterConfig& c) { return py::make_tuple(c.stages, c.cycle_s); },
+                      [](const py::tuple& t) {
+                        return FilterConfig{t[0].cast<std::vector<Stage>>(), t[1].cast<double>()};
+                      }))
       .def("__repr__", [](const FilterConfig& c) {
         std::vector<double> t;
         for (const Stage& s : c.stages) t.push_back(s.time_constant_s);

@@ -38,6 +38,16 @@ void init_testpiece(py::module_& m, py::module_& sub) {
       .def_readwrite("length_mm", &ReversalConfig::length_mm, "length of the line, mm")
       .def_readwrite("peak_deg", &ReversalConfig::peak_deg, "rotary angle at the middle, deg")
       .def_readwrite("blocks_per_half", &ReversalConfig::blocks_per_half, "straight segments per half")
+      .def(py::pickle(
+          [](const ReversalConfig& c) {
+            return py::make_tuple(std::string(1, c.axis), c.feed_mm_min, c.offset_mm, c.y_start_mm,
+                                  c.length_mm, c.peak_deg, c.blocks_per_half);
+          },
+          [](const py::tuple& t) {
+            return ReversalConfig{one_letter(t[0].cast<std::string>()), t[1].cast<double>(),
+                                  t[2].cast<double>(), t[3].cast<double>(), t[4].cast<double>(),
+                                  t[5].cast<double>(), t[6].cast<int>()};
+          }))
       .def("__repr__", [](const ReversalConfig& c) {
         return fmt::format("ReversalConfig(axis='{}', feed_mm_min={}, offset_mm={}, y_start_mm={}, "
                            "length_mm={}, peak_deg={}, blocks_per_half={})",

@@ -68,3 +68,22 @@ def test_located_errors_carry_file_line_and_column_like_the_cli():
     with pytest.raises(rotsync.Error) as info:
         rotsync._raise_error(303, "t = 1.000 s: not finite")
     assert info.value.code_name == "NotFinite" and info.value.exit_status == 3
+
+
+def test_settings_and_machines_pickle_for_worker_processes():
+    import pickle
+
+    m = rotsync.paper_machine()
+    m.rotary[0].max_rad = 1.25
+    m.tool_length_mm = 80.0
+    cfg = rotsync.ReversalConfig(axis="B", feed_mm_min=7120, peak_deg=-30, blocks_per_half=4)
+    sim = rotsync.SimConfig(scheme=rotsync.Scheme.Wcs, filter=rotsync.moving_average_chain([0.05, 0.01], 0.0005),
+                            error_dir=[0.0, 0.0, 1.0], extra_settle_s=0.1)
+    m2, cfg2, sim2 = pickle.loads(pickle.dumps((m, cfg, sim)))
+    assert repr(cfg2) == repr(cfg) and repr(sim2) == repr(sim)
+    assert m2.rotary[0].max_rad == 1.25 and m2.tool_length_mm == 80.0
+    assert list(m2.rotary[1].direction) == list(m.rotary[1].direction)
+    assert [s.time_constant_s for s in sim2.filter.stages] == [0.05, 0.01]
+    a = rotsync.run_reversal(cfg, m, rotsync.SimConfig())
+    b = rotsync.run_reversal(cfg2, m2, rotsync.SimConfig())
+    assert a.to_dict() == b.to_dict()
