@@ -31,6 +31,11 @@ int main(int argc, char** argv) {
   rotsync::cli::add_reversal_command(app, action);
   rotsync::cli::add_machines_command(app, action);
   rotsync::cli::add_singularity_command(app, action);
+  rotsync::cli::add_analyze_command(app, action);
+  rotsync::cli::add_sweep_command(app, action);
+  rotsync::cli::add_report_command(app, action);
+  rotsync::cli::add_surface_command(app, action);
+  rotsync::cli::add_plot_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
