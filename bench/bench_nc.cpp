@@ -1,6 +1,7 @@
 // Reader throughput on a generated five-axis program of 10^6 blocks (target >= 100 MB/s on
 // one core), and LinuxCNC's own interpreter (rs274 -g) on the same file for comparison.
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 
 #include <chrono>
 #include <cmath>
@@ -10,8 +11,6 @@
 #include <fstream>
 #include <iterator>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "rotsync/nc/reader.hpp"
 
@@ -23,17 +22,19 @@ constexpr int k_blocks = 1'000'000;
 /// blocks. Valid for LinuxCNC (and any ISO reader).
 const std::string& program() {
   static const std::string text = [] {
-    std::string s = "%\n(rotsync bench: 10^6 five-axis blocks)\nG21 G90 G17 G94 G40 G49 G64 P0.001\n"
-                    "G0 X50 Y0 Z0 B0 C0\n";
+    std::string s =
+        "%\n(rotsync bench: 10^6 five-axis blocks)\nG21 G90 G17 G94 G40 G49 G64 P0.001\n"
+        "G0 X50 Y0 Z0 B0 C0\n";
     s.reserve(static_cast<std::size_t>(k_blocks) * 64);
     auto it = std::back_inserter(s);
     for (int i = 1; i <= k_blocks; ++i) {
       const double u = i * 1e-4;
       const double r = 50.0 + 10.0 * std::sin(7.0 * u);
       if (i % 1000 == 1) {
-        fmt::format_to(it, "N{} G1 X{:.4f} Y{:.4f} Z{:.4f} B{:.4f} C{:.4f} F{}\n", i, r * std::cos(u),
-                       r * std::sin(u), 5.0 * std::sin(3.0 * u), 30.0 * std::sin(u),
-                       std::fmod(u * 57.29577951308232, 360.0), 2000 + i % 7000);
+        fmt::format_to(it, "N{} G1 X{:.4f} Y{:.4f} Z{:.4f} B{:.4f} C{:.4f} F{}\n", i,
+                       r * std::cos(u), r * std::sin(u), 5.0 * std::sin(3.0 * u),
+                       30.0 * std::sin(u), std::fmod(u * 57.29577951308232, 360.0),
+                       2000 + i % 7000);
       } else {
         fmt::format_to(it, "N{} X{:.4f} Y{:.4f} Z{:.4f} B{:.4f} C{:.4f}\n", i, r * std::cos(u),
                        r * std::sin(u), 5.0 * std::sin(3.0 * u), 30.0 * std::sin(u),
@@ -79,7 +80,8 @@ void BM_Rs274SameProgram(benchmark::State& state) {
   std::filesystem::create_directories(dir);
   const auto file = dir / "bench.ngc";
   std::ofstream(file, std::ios::binary) << text;
-  const std::string cmd = fmt::format("'{}' -g '{}' > /dev/null 2>&1 < /dev/null", bin, file.string());
+  const std::string cmd =
+      fmt::format("'{}' -g '{}' > /dev/null 2>&1 < /dev/null", bin, file.string());
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     const int rc = std::system(cmd.c_str());

@@ -1,9 +1,9 @@
 // rotsync generate reversal: the reversal test as an NC program for a real control.
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "commands/commands.hpp"
 #include "rotsync/nc/reader.hpp"
@@ -36,8 +36,9 @@ Result<int> parse_int(const std::string& option, const std::string& text, double
   auto v = parse_number(option, text, fmt::format("an integer in [{:g}, {:g}]", lo, hi));
   if (!v) return Unexpected{v.error()};
   if (*v != std::floor(*v) || *v < lo || *v > hi) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("{} must be an integer in [{:g}, {:g}] (got {})", option, lo, hi, text));
+    return fail(
+        ErrorCode::InvalidArgument,
+        fmt::format("{} must be an integer in [{:g}, {:g}] (got {})", option, lo, hi, text));
   }
   return static_cast<int>(*v);
 }
@@ -52,24 +53,27 @@ std::vector<std::string> header(const testpiece::ReversalConfig& t, const kinema
   const char other = m.rotary[static_cast<std::size_t>(1 - ri)].name;
   const double s = nc::rotary_word_sign(d, m, ri);
   std::vector<std::string> h;
-  h.push_back(fmt::format("REVERSAL TEST OF ROTARY AXIS {} (LI, IBARAKI, WANG): DYNAMIC "
-                          "SYNCHRONISATION ERROR OF ROTARY AND LINEAR AXES",
-                          t.axis));
-  h.push_back(fmt::format("PATH: STRAIGHT LINE {}{:g} (X0 FROM THE {} AXIS), {}{:g} TO {}{:g} "
-                          "({:g} MM), OTHER COORDINATE 0",
-                          n, t.offset_mm, t.axis, f, t.y_start_mm, f, t.y_start_mm + t.length_mm,
-                          t.length_mm));
-  h.push_back(fmt::format("ROTARY: {} 0 -> {:g} -> 0 DEG (AS WRITTEN HERE), REVERSING AT THE "
-                          "MIDDLE; {} HELD AT 0",
-                          t.axis, s * t.peak_deg, other));
-  h.push_back(fmt::format("FEED {:g} MM/MIN AT THE TOOL TIP, {} AT {:.2f} DEG/MIN; {} BLOCK(S) "
-                          "PER HALF",
-                          t.feed_mm_min, t.axis,
-                          rad_per_s_to_deg_per_min(testpiece::reversal_omega(t)),
-                          t.blocks_per_half));
-  h.push_back(fmt::format("MEASURE: CONTOUR ERROR ALONG {} OF THE WORKPIECE; COMPARE WITH "
-                          "'ROTSYNC SIMULATE' OF THIS FILE",
-                          n));
+  h.push_back(
+      fmt::format("REVERSAL TEST OF ROTARY AXIS {} (LI, IBARAKI, WANG): DYNAMIC "
+                  "SYNCHRONISATION ERROR OF ROTARY AND LINEAR AXES",
+                  t.axis));
+  h.push_back(fmt::format(
+      "PATH: STRAIGHT LINE {}{:g} (X0 FROM THE {} AXIS), {}{:g} TO {}{:g} "
+      "({:g} MM), OTHER COORDINATE 0",
+      n, t.offset_mm, t.axis, f, t.y_start_mm, f, t.y_start_mm + t.length_mm, t.length_mm));
+  h.push_back(
+      fmt::format("ROTARY: {} 0 -> {:g} -> 0 DEG (AS WRITTEN HERE), REVERSING AT THE "
+                  "MIDDLE; {} HELD AT 0",
+                  t.axis, s * t.peak_deg, other));
+  h.push_back(
+      fmt::format("FEED {:g} MM/MIN AT THE TOOL TIP, {} AT {:.2f} DEG/MIN; {} BLOCK(S) "
+                  "PER HALF",
+                  t.feed_mm_min, t.axis, rad_per_s_to_deg_per_min(testpiece::reversal_omega(t)),
+                  t.blocks_per_half));
+  h.push_back(
+      fmt::format("MEASURE: CONTOUR ERROR ALONG {} OF THE WORKPIECE; COMPARE WITH "
+                  "'ROTSYNC SIMULATE' OF THIS FILE",
+                  n));
   h.push_back(nc::reversal_marker(t));
   return h;
 }
@@ -132,8 +136,9 @@ int run(const GenerateOptions& o) {
     auto s = parse_number("--spindle", o.spindle, "a speed in [0, 1e6] rpm");
     if (!s) return report_error(s.error());
     if (*s < 0 || *s > 1e6) {
-      return report_error(Error{ErrorCode::InvalidArgument,
-                                fmt::format("--spindle must be in [0, 1e6] rpm (got {})", o.spindle)});
+      return report_error(
+          Error{ErrorCode::InvalidArgument,
+                fmt::format("--spindle must be in [0, 1e6] rpm (got {})", o.spindle)});
     }
     w.spindle_rpm = *s;
   }

@@ -1,15 +1,16 @@
 // rotsync simulate: any NC program through the virtual control.
+#include "rotsync/nc/simulate.hpp"
+
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.hpp"
 #include "rotsync/nc/reader.hpp"
-#include "rotsync/nc/simulate.hpp"
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/report/series.hpp"
 #include "rotsync/version.hpp"
@@ -77,20 +78,24 @@ int run(const SimulateOptions& o) {
   auto rapid = parse_number("--rapid-rate", o.rapid_rate, "a speed in (0, 1e6] mm/min");
   if (!rapid) return report_error(rapid.error());
   if (!(*rapid > 0.0) || *rapid > 1e6) {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--rapid-rate must be in (0, 1e6] mm/min (got {})", o.rapid_rate)});
+    return report_error(
+        Error{ErrorCode::InvalidArgument,
+              fmt::format("--rapid-rate must be in (0, 1e6] mm/min (got {})", o.rapid_rate)});
   }
   auto tol = parse_number("--chord-tol", o.chord_tol, "a tolerance in (0, 1] mm");
   if (!tol) return report_error(tol.error());
   if (!(*tol > 0.0) || *tol > 1.0) {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--chord-tol must be in (0, 1] mm (got {})", o.chord_tol)});
+    return report_error(
+        Error{ErrorCode::InvalidArgument,
+              fmt::format("--chord-tol must be in (0, 1] mm (got {})", o.chord_tol)});
   }
   std::optional<char> rev_axis;
   if (!o.reversal_axis.empty()) {
-    if (o.reversal_axis.size() != 1 || std::string("ABC").find(o.reversal_axis[0]) == std::string::npos) {
-      return report_error(Error{ErrorCode::InvalidArgument,
-                                fmt::format("--reversal-axis must be C, A or B (got '{}')", o.reversal_axis)});
+    if (o.reversal_axis.size() != 1 ||
+        std::string("ABC").find(o.reversal_axis[0]) == std::string::npos) {
+      return report_error(
+          Error{ErrorCode::InvalidArgument,
+                fmt::format("--reversal-axis must be C, A or B (got '{}')", o.reversal_axis)});
     }
     rev_axis = o.reversal_axis[0];
   }
@@ -125,7 +130,8 @@ int run(const SimulateOptions& o) {
     SimConfig sim;
     sim.scheme = sch;
     sim.filter = *filter;
-    auto r = nc::simulate_program(*prog, machine, sim, [&](const Sample& s) { w->add(s); }, rev);
+    auto r = nc::simulate_program(
+        *prog, machine, sim, [&](const Sample& s) { w->add(s); }, rev);
     if (!r) return report_error(r.error());
     nlohmann::json j;
     if (r->reversal) {
@@ -182,12 +188,12 @@ int run(const SimulateOptions& o) {
   }
   for (const auto& w : prog->warnings) std::fprintf(stderr, "%s\n", w.to_string().c_str());
   std::printf("%s: %s, %zu lines, %zu motion blocks, %.3f mm%s\n", o.program.c_str(),
-              std::string(nc::to_string(prog->dialect)).c_str(), prog->lines,
-              prog->motion_blocks, prog->path.length_mm(),
+              std::string(nc::to_string(prog->dialect)).c_str(), prog->lines, prog->motion_blocks,
+              prog->path.length_mm(),
               rev ? fmt::format(", reversal test of {}", rev->axis).c_str() : "");
   std::fputs(table.c_str(), stdout);
-  std::printf("wrote %s and %zu time series to %s\n", (dir / "summary.json").c_str(),
-              series.size(), dir.c_str());
+  std::printf("wrote %s and %zu time series to %s\n", (dir / "summary.json").c_str(), series.size(),
+              dir.c_str());
   return k_exit_ok;
 }
 
@@ -205,7 +211,8 @@ void add_simulate_command(CLI::App& app, Action& action) {
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
-  sub->add_flag("--lenient", opts->lenient, "Unknown codes become warnings (listed in the summary)");
+  sub->add_flag("--lenient", opts->lenient,
+                "Unknown codes become warnings (listed in the summary)");
   sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min")
       ->capture_default_str();
   sub->add_option("--chord-tol", opts->chord_tol,

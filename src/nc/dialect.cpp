@@ -8,18 +8,23 @@ namespace rotsync::nc {
 
 std::string_view to_string(Dialect d) noexcept {
   switch (d) {
-    case Dialect::Auto: return "auto";
-    case Dialect::Fanuc: return "fanuc";
-    case Dialect::Siemens: return "siemens";
-    case Dialect::Heidenhain: return "heidenhain";
-    case Dialect::Linuxcnc: return "linuxcnc";
+    case Dialect::Auto:
+      return "auto";
+    case Dialect::Fanuc:
+      return "fanuc";
+    case Dialect::Siemens:
+      return "siemens";
+    case Dialect::Heidenhain:
+      return "heidenhain";
+    case Dialect::Linuxcnc:
+      return "linuxcnc";
   }
   return "auto";
 }
 
 std::optional<Dialect> parse_dialect(std::string_view s) noexcept {
-  for (Dialect d : {Dialect::Auto, Dialect::Fanuc, Dialect::Siemens, Dialect::Heidenhain,
-                    Dialect::Linuxcnc}) {
+  for (Dialect d :
+       {Dialect::Auto, Dialect::Fanuc, Dialect::Siemens, Dialect::Heidenhain, Dialect::Linuxcnc}) {
     if (s == to_string(d)) return d;
   }
   return std::nullopt;
@@ -39,7 +44,8 @@ Dialect detect_dialect(std::string_view text) noexcept {
                  [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
   if (const auto p = up.find("ROTSYNC DIALECT="); p != std::string::npos) {
     std::string name;
-    for (std::size_t i = p + 16; i < up.size() && std::isalpha(static_cast<unsigned char>(up[i])); ++i) {
+    for (std::size_t i = p + 16; i < up.size() && std::isalpha(static_cast<unsigned char>(up[i]));
+         ++i) {
       name += static_cast<char>(std::tolower(static_cast<unsigned char>(up[i])));
     }
     if (auto d = parse_dialect(name); d && *d != Dialect::Auto) return *d;

@@ -51,16 +51,21 @@ std::optional<testpiece::ReversalConfig> parse_reversal_marker(std::string_view 
     double x = 0.0;
     const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
     if (ec != std::errc() || ptr != v.data() + v.size()) return std::nullopt;
-    if (k == "FEED") c.feed_mm_min = x;
-    else if (k == "X0") c.offset_mm = x;
-    else if (k == "YSTART") c.y_start_mm = x;
-    else if (k == "LENGTH") c.length_mm = x;
-    else if (k == "PEAK") c.peak_deg = x;
+    if (k == "FEED")
+      c.feed_mm_min = x;
+    else if (k == "X0")
+      c.offset_mm = x;
+    else if (k == "YSTART")
+      c.y_start_mm = x;
+    else if (k == "LENGTH")
+      c.length_mm = x;
+    else if (k == "PEAK")
+      c.peak_deg = x;
     else if (k == "BLOCKS") {
       if (!(x >= 1.0 && x <= 1e7) || x != std::floor(x)) return std::nullopt;
       c.blocks_per_half = static_cast<int>(x);
-    }
-    else return std::nullopt;
+    } else
+      return std::nullopt;
     ++seen;
   }
   if (seen != 7) return std::nullopt;
@@ -74,8 +79,8 @@ constexpr double k_mm_per_inch = 25.4;
 /// Words of one block, as parsed.
 struct Block {
   int line = 0;
-  std::uint32_t mask = 0;       ///< letters present (bit = letter - 'A')
-  std::uint32_t incr = 0;       ///< letters given incrementally (Heidenhain IX, IC, ...)
+  std::uint32_t mask = 0;  ///< letters present (bit = letter - 'A')
+  std::uint32_t incr = 0;  ///< letters given incrementally (Heidenhain IX, IC, ...)
   std::array<double, 26> val{};
   std::array<int, 26> col{};
   struct Code {
@@ -88,13 +93,13 @@ struct Block {
   int nm = 0;
   // Dialect keywords resolved by the parsers into flags.
   bool tcp_on = false, tcp_off = false, tcp_vector = false;
-  bool rapid_once = false;     ///< Heidenhain FMAX
-  bool arc_block = false;      ///< Heidenhain C block (arc about CC)
-  int arc_dir = 0;             ///< Heidenhain DR-: 2, DR+: 3
-  bool radius_arc = false;     ///< Heidenhain CR block
-  bool set_centre = false;     ///< Heidenhain CC block
+  bool rapid_once = false;        ///< Heidenhain FMAX
+  bool arc_block = false;         ///< Heidenhain C block (arc about CC)
+  int arc_dir = 0;                ///< Heidenhain DR-: 2, DR+: 3
+  bool radius_arc = false;        ///< Heidenhain CR block
+  bool set_centre = false;        ///< Heidenhain CC block
   std::optional<double> dwell_s;  ///< Heidenhain cycle 9
-  bool end = false;            ///< END PGM
+  bool end = false;               ///< END PGM
   int tcp_col = 0;
   int first_col = 1;  ///< column of the block's first word
 
@@ -160,7 +165,8 @@ bool is_letter(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z')
 char up(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 32) : c; }
 
 std::string g_name(int code10) {
-  return code10 % 10 ? fmt::format("G{}.{}", code10 / 10, code10 % 10) : fmt::format("G{}", code10 / 10);
+  return code10 % 10 ? fmt::format("G{}.{}", code10 / 10, code10 % 10)
+                     : fmt::format("G{}", code10 / 10);
 }
 
 /// The reader: parses lines into Blocks and executes them on a modal machine state.
@@ -219,10 +225,10 @@ class Reader {
   std::array<double, 2> sign_{1.0, 1.0};
 
   // Modal state.
-  int motion_ = 0;            ///< 0 rapid, 1 feed, 2 cw, 3 ccw
+  int motion_ = 0;  ///< 0 rapid, 1 feed, 2 cw, 3 ccw
   int motion_line_ = 0;
   bool absolute_ = true;
-  bool arc_abs_ = false;      ///< LinuxCNC G90.1
+  bool arc_abs_ = false;  ///< LinuxCNC G90.1
   bool inch_ = false;
   bool inverse_time_ = false;
   int plane_ = 17;
@@ -251,20 +257,24 @@ Result<void> Reader::add_word(Block& b, char letter, double v, int col, bool inc
     const double c10 = v * 10.0;
     const double r = std::round(c10);
     if (!(v >= 0.0 && v < 100000.0) || std::abs(c10 - r) > 1e-6) {
-      return error(b.line, col, fmt::format("word '{}{}' is not a valid {} code", letter, v, letter));
+      return error(b.line, col,
+                   fmt::format("word '{}{}' is not a valid {} code", letter, v, letter));
     }
     if (letter == 'G') {
-      if (b.ng == static_cast<int>(b.g.size())) return error(b.line, col, "too many G codes in one block");
+      if (b.ng == static_cast<int>(b.g.size()))
+        return error(b.line, col, "too many G codes in one block");
       b.g[static_cast<std::size_t>(b.ng++)] = {static_cast<int>(r), col};
     } else {
-      if (b.nm == static_cast<int>(b.m.size())) return error(b.line, col, "too many M codes in one block");
+      if (b.nm == static_cast<int>(b.m.size()))
+        return error(b.line, col, "too many M codes in one block");
       b.m[static_cast<std::size_t>(b.nm++)] = {static_cast<int>(r), col};
     }
     return {};
   }
   if (b.mask & (1u << k)) {
-    return error(b.line, col, fmt::format("word '{}' appears twice in the block (first at column {})",
-                                          letter, b.col[static_cast<std::size_t>(k)]));
+    return error(b.line, col,
+                 fmt::format("word '{}' appears twice in the block (first at column {})", letter,
+                             b.col[static_cast<std::size_t>(k)]));
   }
   b.mask |= 1u << k;
   if (incremental) b.incr |= 1u << k;
@@ -274,8 +284,16 @@ Result<void> Reader::add_word(Block& b, char letter, double v, int col, bool inc
 }
 
 Result<void> Reader::siemens_keyword(Block& b, std::string_view kw, int col) {
-  if (kw == "TRAORI") { b.tcp_on = true; b.tcp_col = col; return {}; }
-  if (kw == "TRAFOOF") { b.tcp_off = true; b.tcp_col = col; return {}; }
+  if (kw == "TRAORI") {
+    b.tcp_on = true;
+    b.tcp_col = col;
+    return {};
+  }
+  if (kw == "TRAFOOF") {
+    b.tcp_off = true;
+    b.tcp_col = col;
+    return {};
+  }
   if (kw == "ORIAXES" || kw == "ORIWKS" || kw == "ORIMKS" || kw == "CFTCP" || kw == "CFC" ||
       kw == "BRISK" || kw == "SOFT" || kw == "FFWON" || kw == "FFWOF") {
     return {};
@@ -302,7 +320,8 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       continue;
     }
     if (c == '(' && d_ != Dialect::Siemens) {
-      const char* q = static_cast<const char*>(std::memchr(p, ')', static_cast<std::size_t>(e - p)));
+      const char* q =
+          static_cast<const char*>(std::memchr(p, ')', static_cast<std::size_t>(e - p)));
       if (!q) return error(ln, colof(p), "comment '(' is not closed by ')' on this line");
       comment(std::string_view(p + 1, static_cast<std::size_t>(q - p - 1)));
       p = q + 1;
@@ -330,7 +349,8 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       std::transform(kw.begin(), kw.end(), kw.begin(), [](char ch) { return up(ch); });
       if (d_ == Dialect::Siemens) {
         if (p < e && *p == '(') {  // TRAORI(1) and the like: skip the arguments
-          const char* r = static_cast<const char*>(std::memchr(p, ')', static_cast<std::size_t>(e - p)));
+          const char* r =
+              static_cast<const char*>(std::memchr(p, ')', static_cast<std::size_t>(e - p)));
           p = r ? r + 1 : e;
         }
         ROTSYNC_TRY(siemens_keyword(b, kw, col));
@@ -358,9 +378,25 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       continue;  // block number
     }
     switch (L) {
-      case 'G': case 'M': case 'X': case 'Y': case 'Z': case 'A': case 'B': case 'C':
-      case 'I': case 'J': case 'K': case 'F': case 'S': case 'T': case 'H': case 'D':
-      case 'P': case 'R': case 'Q':
+      case 'G':
+      case 'M':
+      case 'X':
+      case 'Y':
+      case 'Z':
+      case 'A':
+      case 'B':
+      case 'C':
+      case 'I':
+      case 'J':
+      case 'K':
+      case 'F':
+      case 'S':
+      case 'T':
+      case 'H':
+      case 'D':
+      case 'P':
+      case 'R':
+      case 'Q':
         ROTSYNC_TRY(add_word(b, L, v, col));
         break;
       default:
@@ -376,7 +412,9 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
 Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
   std::size_t i = 0;
   const std::size_t n = line.size();
-  auto skip = [&] { while (i < n && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i; };
+  auto skip = [&] {
+    while (i < n && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+  };
   auto word = [&] {
     skip();
     const std::size_t s = i;
@@ -415,21 +453,26 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
   if (up_kw == "BEGIN" || up_kw == "END") {
     const std::string r = rest_upper();
     if (r.find("PGM") == std::string::npos) return error(ln, kcol, "expected 'PGM' after " + up_kw);
-    if (up_kw == "BEGIN") inch_ = r.find(" INCH") != std::string::npos;
-    else b.end = true;
+    if (up_kw == "BEGIN")
+      inch_ = r.find(" INCH") != std::string::npos;
+    else
+      b.end = true;
     return up_kw == "END";
   }
-  if (up_kw == "BLK" || up_kw == "STOP" || up_kw == "TOOL") return false;  // TOOL CALL/DEF: no motion
+  if (up_kw == "BLK" || up_kw == "STOP" || up_kw == "TOOL")
+    return false;  // TOOL CALL/DEF: no motion
   if (up_kw == "FUNCTION") {
     const std::string r = rest_upper();
     if (r.find("RESET TCPM") != std::string::npos) {
       b.tcp_off = true;
     } else if (r.find("TCPM") != std::string::npos) {
       if (r.find("AXIS SPAT") != std::string::npos) {
-        return error(ln, kcol, "FUNCTION TCPM AXIS SPAT (spatial angles) is not supported; use AXIS POS");
+        return error(ln, kcol,
+                     "FUNCTION TCPM AXIS SPAT (spatial angles) is not supported; use AXIS POS");
       }
       if (r.find("PATHCTRL VECTOR") != std::string::npos) {
-        warn(ln, kcol, "PATHCTRL VECTOR: read as PATHCTRL AXIS (rotary axes linear between blocks)");
+        warn(ln, kcol,
+             "PATHCTRL VECTOR: read as PATHCTRL AXIS (rotary axes linear between blocks)");
       }
       b.tcp_on = true;
     } else {
@@ -452,7 +495,8 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
       b.dwell_s = v;
       return true;
     }
-    if (r.find("DEF 9.0") != std::string::npos || r.find("DEF 247") != std::string::npos) return false;
+    if (r.find("DEF 9.0") != std::string::npos || r.find("DEF 247") != std::string::npos)
+      return false;
     ROTSYNC_TRY(unknown(ln, kcol, "unknown cycle 'CYCL " + r + "'"));
     return false;
   }
@@ -469,16 +513,25 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
       const int col = static_cast<int>(i) + 1;
       std::string w = word();
       std::transform(w.begin(), w.end(), w.begin(), [](char ch) { return up(ch); });
-      if (w == "FMAX") { b.rapid_once = true; continue; }
+      if (w == "FMAX") {
+        b.rapid_once = true;
+        continue;
+      }
       if (w == "R0") continue;
       if (w == "RL" || w == "RR") {
         ROTSYNC_TRY(unknown(ln, col, "radius compensation '" + w + "' is not supported"));
         continue;
       }
-      if (w == "DR-" || w == "DR+") { b.arc_dir = w == "DR-" ? 2 : 3; continue; }
+      if (w == "DR-" || w == "DR+") {
+        b.arc_dir = w == "DR-" ? 2 : 3;
+        continue;
+      }
       bool incr = false;
       std::size_t k = 0;
-      if (w.size() > 1 && w[0] == 'I' && is_letter(w[1])) { incr = true; k = 1; }
+      if (w.size() > 1 && w[0] == 'I' && is_letter(w[1])) {
+        incr = true;
+        k = 1;
+      }
       const char L = w[k];
       double v = 0.0;
       const char* s = w.c_str() + k + 1;
@@ -487,7 +540,14 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
         return error(ln, col, fmt::format("word '{}' needs a number", w));
       }
       switch (L) {
-        case 'X': case 'Y': case 'Z': case 'A': case 'B': case 'C': case 'F': case 'R':
+        case 'X':
+        case 'Y':
+        case 'Z':
+        case 'A':
+        case 'B':
+        case 'C':
+        case 'F':
+        case 'R':
           ROTSYNC_TRY(add_word(b, L, v, col, incr));
           break;
         case 'M':
@@ -543,7 +603,8 @@ Result<void> Reader::execute(const Block& b) {
     const int col = b.g[static_cast<std::size_t>(k)].col;
     auto set_motion = [&](int mo) -> Result<void> {
       if (motion >= 0 && motion != mo) {
-        return error(ln, col, fmt::format("{} and G{} in one block: two motion codes", g_name(g), motion));
+        return error(ln, col,
+                     fmt::format("{} and G{} in one block: two motion codes", g_name(g), motion));
       }
       motion = mo;
       motion_col = col;
@@ -551,40 +612,75 @@ Result<void> Reader::execute(const Block& b) {
     };
     const bool fanuc_like = d_ == Dialect::Fanuc;
     switch (g) {
-      case 0: ROTSYNC_TRY(set_motion(0)); break;
-      case 10: ROTSYNC_TRY(set_motion(1)); break;
-      case 20: ROTSYNC_TRY(set_motion(2)); break;
-      case 30: ROTSYNC_TRY(set_motion(3)); break;
-      case 40: dwell = true; break;
-      case 90: one_shot_stop = true; break;
-      case 170: plane_ = 17; break;
-      case 180: plane_ = 18; break;
-      case 190: plane_ = 19; break;
-      case 200: case 210:
+      case 0:
+        ROTSYNC_TRY(set_motion(0));
+        break;
+      case 10:
+        ROTSYNC_TRY(set_motion(1));
+        break;
+      case 20:
+        ROTSYNC_TRY(set_motion(2));
+        break;
+      case 30:
+        ROTSYNC_TRY(set_motion(3));
+        break;
+      case 40:
+        dwell = true;
+        break;
+      case 90:
+        one_shot_stop = true;
+        break;
+      case 170:
+        plane_ = 17;
+        break;
+      case 180:
+        plane_ = 18;
+        break;
+      case 190:
+        plane_ = 19;
+        break;
+      case 200:
+      case 210:
         if (d_ == Dialect::Siemens) {
-          ROTSYNC_TRY(unknown(ln, col, fmt::format("{} is not a Siemens unit code (G70/G71)", g_name(g))));
+          ROTSYNC_TRY(
+              unknown(ln, col, fmt::format("{} is not a Siemens unit code (G70/G71)", g_name(g))));
         } else {
           inch_ = g == 200;
         }
         break;
-      case 700: case 710: case 7000: case 7100:
-        if (d_ == Dialect::Siemens) inch_ = g == 700 || g == 7000;
-        else ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown G code '{}'", g_name(g))));
+      case 700:
+      case 710:
+      case 7000:
+      case 7100:
+        if (d_ == Dialect::Siemens)
+          inch_ = g == 700 || g == 7000;
+        else
+          ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown G code '{}'", g_name(g))));
         break;
-      case 400: case 800: case 150: case 690: break;  // cutter comp off, canned cycle off, polar off, tilt off
-      case 410: case 420:
-        ROTSYNC_TRY(unknown(ln, col, fmt::format("{} (cutter radius compensation) is not supported", g_name(g))));
+      case 400:
+      case 800:
+      case 150:
+      case 690:
+        break;  // cutter comp off, canned cycle off, polar off, tilt off
+      case 410:
+      case 420:
+        ROTSYNC_TRY(unknown(
+            ln, col, fmt::format("{} (cutter radius compensation) is not supported", g_name(g))));
         break;
-      case 430: break;  // tool length offset (H): the tip is the controlled point
-      case 434: case 435:
+      case 430:
+        break;  // tool length offset (H): the tip is the controlled point
+      case 434:
+      case 435:
         if (!fanuc_like) {
-          ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown G code '{}' in {}", g_name(g), to_string(d_))));
+          ROTSYNC_TRY(
+              unknown(ln, col, fmt::format("unknown G code '{}' in {}", g_name(g), to_string(d_))));
           break;
         }
         if (!started_) {
           // nothing to convert yet
         } else if (!tcp_) {
-          tip_ = kinematics::forward_tip(m_, Axes5{{lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]}});
+          tip_ =
+              kinematics::forward_tip(m_, Axes5{{lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]}});
         }
         tcp_ = true;
         tcp_vector_ = g == 435;
@@ -596,22 +692,52 @@ Result<void> Reader::execute(const Block& b) {
         }
         tcp_vector_ = false;
         break;
-      case 540: case 550: case 560: case 570: case 580: case 590: case 541:
-      case 591: case 592: case 593:
+      case 540:
+      case 550:
+      case 560:
+      case 570:
+      case 580:
+      case 590:
+      case 541:
+      case 591:
+      case 592:
+      case 593:
         break;  // work offsets: program coordinates are taken as the WCS
-      case 600: exact_stop_mode_ = d_ == Dialect::Siemens; break;
+      case 600:
+        exact_stop_mode_ = d_ == Dialect::Siemens;
+        break;
       case 610:
         // Fanuc G61: exact stop mode; LinuxCNC G61: exact path (no stop).
         exact_stop_mode_ = d_ != Dialect::Linuxcnc;
         break;
-      case 611: exact_stop_mode_ = true; break;
-      case 640: case 6410: case 6420: case 6430: case 6440: exact_stop_mode_ = false; break;
-      case 900: absolute_ = true; break;
-      case 910: absolute_ = false; break;
-      case 901: arc_abs_ = true; break;
-      case 911: arc_abs_ = false; break;
-      case 930: inverse_time_ = true; break;
-      case 940: inverse_time_ = false; break;
+      case 611:
+        exact_stop_mode_ = true;
+        break;
+      case 640:
+      case 6410:
+      case 6420:
+      case 6430:
+      case 6440:
+        exact_stop_mode_ = false;
+        break;
+      case 900:
+        absolute_ = true;
+        break;
+      case 910:
+        absolute_ = false;
+        break;
+      case 901:
+        arc_abs_ = true;
+        break;
+      case 911:
+        arc_abs_ = false;
+        break;
+      case 930:
+        inverse_time_ = true;
+        break;
+      case 940:
+        inverse_time_ = false;
+        break;
       case 950:
         ROTSYNC_TRY(unknown(ln, col, "G95 (feed per revolution) is not supported"));
         break;
@@ -639,21 +765,39 @@ Result<void> Reader::execute(const Block& b) {
       continue;
     }
     switch (mc / 10) {
-      case 0: case 1: case 3: case 4: case 5: case 6: case 7: case 8: case 9: break;
-      case 2: case 30: stop_after = true; break;
+      case 0:
+      case 1:
+      case 3:
+      case 4:
+      case 5:
+      case 6:
+      case 7:
+      case 8:
+      case 9:
+        break;
+      case 2:
+      case 30:
+        stop_after = true;
+        break;
       case 17:
-        if (d_ == Dialect::Siemens) stop_after = true;
-        else ROTSYNC_TRY(unknown(ln, col, "unknown M code 'M17'"));
+        if (d_ == Dialect::Siemens)
+          stop_after = true;
+        else
+          ROTSYNC_TRY(unknown(ln, col, "unknown M code 'M17'"));
         break;
-      case 126: case 127:
-        if (d_ != Dialect::Heidenhain) ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown M code 'M{}'", mc / 10)));
+      case 126:
+      case 127:
+        if (d_ != Dialect::Heidenhain)
+          ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown M code 'M{}'", mc / 10)));
         break;
-      case 128: case 129:
+      case 128:
+      case 129:
         if (d_ != Dialect::Heidenhain) {
           ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown M code 'M{}'", mc / 10)));
         } else if (mc == 1280) {
           if (started_ && !tcp_) {
-            tip_ = kinematics::forward_tip(m_, Axes5{{lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]}});
+            tip_ = kinematics::forward_tip(m_,
+                                           Axes5{{lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]}});
           }
           tcp_ = true;
         } else {
@@ -817,10 +961,12 @@ Result<void> Reader::move(const Block& b, int mo, int motion_col) {
         const double du = p1[static_cast<std::size_t>(u)] - p0[static_cast<std::size_t>(u)];
         const double dv = p1[static_cast<std::size_t>(v)] - p0[static_cast<std::size_t>(v)];
         const double d = std::hypot(du, dv);
-        if (d < 1e-12) return error(ln, b.column('R'), "R arc with the end point equal to the start");
+        if (d < 1e-12)
+          return error(ln, b.column('R'), "R arc with the end point equal to the start");
         if (std::abs(r) < d / 2 - 1e-6) {
           return error(ln, b.column('R'),
-                       fmt::format("arc radius R{} is shorter than half the chord {:.6f} mm", b.get('R'), d / 2));
+                       fmt::format("arc radius R{} is shorter than half the chord {:.6f} mm",
+                                   b.get('R'), d / 2));
         }
         const double h = std::sqrt(std::max(0.0, r * r - d * d / 4));
         // Left of the chord for CCW short arcs.
@@ -840,9 +986,9 @@ Result<void> Reader::move(const Block& b, int mo, int motion_col) {
           }
         }
         if (!any) {
-          return error(ln, motion_col,
-                       fmt::format("arc G{} needs the centre ({}, {}) or R", mo,
-                                   k_off[u], k_off[v]));
+          return error(
+              ln, motion_col,
+              fmt::format("arc G{} needs the centre ({}, {}) or R", mo, k_off[u], k_off[v]));
         }
       }
       centre = c;
@@ -859,8 +1005,9 @@ Result<void> Reader::move(const Block& b, int mo, int motion_col) {
                                r0, r1));
     }
     if (r0 < 1e-9) return error(ln, motion_col, "arc radius is zero");
-    const bool full = std::abs(p1[static_cast<std::size_t>(u)] - p0[static_cast<std::size_t>(u)]) < 1e-9 &&
-                      std::abs(p1[static_cast<std::size_t>(v)] - p0[static_cast<std::size_t>(v)]) < 1e-9;
+    const bool full =
+        std::abs(p1[static_cast<std::size_t>(u)] - p0[static_cast<std::size_t>(u)]) < 1e-9 &&
+        std::abs(p1[static_cast<std::size_t>(v)] - p0[static_cast<std::size_t>(v)]) < 1e-9;
     turns = full ? 1.0 : 0.0;
     // Plane indices stored in the centre's unused component are recomputed in emit.
   }
@@ -876,8 +1023,9 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
   // First motion: its end point is where the simulation starts.
   if (!started_) {
     if (mo != 0) {
-      warn(ln, col, "the first motion block is not a rapid move: the simulation starts at its "
-                    "end point (the position before it is unknown)");
+      warn(ln, col,
+           "the first motion block is not a rapid move: the simulation starts at its "
+           "end point (the position before it is unknown)");
     }
     started_ = true;
     if (tcp_) {
@@ -920,9 +1068,10 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
     const double want = std::ceil(std::abs(sweep) / step);
     n = !(want <= 100000.0) ? 100000 : std::max(1, static_cast<int>(want));
     if (!(want <= 100000.0)) {
-      warn(ln, col, fmt::format("arc of radius {:.3f} mm: linearised with 100000 chords, "
-                                "coarser than the chord tolerance",
-                                radius));
+      warn(ln, col,
+           fmt::format("arc of radius {:.3f} mm: linearised with 100000 chords, "
+                       "coarser than the chord tolerance",
+                       radius));
     }
     const double dw = p1[static_cast<std::size_t>(w)] - p0[static_cast<std::size_t>(w)];
     lxyz = std::hypot(std::abs(sweep) * radius, dw);
@@ -931,9 +1080,9 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
                      (p1[2] - p0[2]) * (p1[2] - p0[2]));
     if (!tcp_ && (p1[3] != p0[3] || p1[4] != p0[4])) {
       // Machine-axis interpolation: the tip path is curved; sample it within the tolerance.
-      const double reach = std::max(tip_.norm(), Vec3(p1[0], p1[1], p1[2]).norm()) +
-                           lxyz + std::abs(m_.tool_length_mm) +
-                           m_.rotary[0].centre.norm() + m_.rotary[1].centre.norm() + 1.0;
+      const double reach = std::max(tip_.norm(), Vec3(p1[0], p1[1], p1[2]).norm()) + lxyz +
+                           std::abs(m_.tool_length_mm) + m_.rotary[0].centre.norm() +
+                           m_.rotary[1].centre.norm() + 1.0;
       const double step = std::sqrt(8.0 * opt_.chord_tol_mm / reach);
       const double dr = std::max(std::abs(p1[3] - p0[3]), std::abs(p1[4] - p0[4]));
       const double want = std::ceil(dr / step);
@@ -969,9 +1118,10 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
   const Motion motion = rapid ? Motion::Rapid : Motion::Feed;
   // The constant tip feed of a TCP block (exact, no division round-off).
   // (Arc chords are shorter than the arc: their feed follows from the arc's duration.)
-  const bool constant_tip_feed = !inverse_time_ && lxyz > 1e-12 && !centre &&
-                                 (tcp_ || (p1[3] == p0[3] && p1[4] == p0[4]));
-  const double tip_feed = mm_per_min_to_mm_per_s(rapid ? opt_.rapid_rate_mm_min : feed_mm_min_ * unit);
+  const bool constant_tip_feed =
+      !inverse_time_ && lxyz > 1e-12 && !centre && (tcp_ || (p1[3] == p0[3] && p1[4] == p0[4]));
+  const double tip_feed =
+      mm_per_min_to_mm_per_s(rapid ? opt_.rapid_rate_mm_min : feed_mm_min_ * unit);
   for (int k = 1; k <= n; ++k) {
     std::array<double, 5> q;
     const double f = static_cast<double>(k) / n;
@@ -998,8 +1148,9 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
       feed = tip_feed > 0.0 ? tip_feed : 1.0;  // a zero-length segment: takes no time
       if (!zero_time_warned_ && t_sub_s > 0.0) {
         zero_time_warned_ = true;
-        warn(ln, col, "the tool tip does not move in this block: the simulation, timed by the "
-                      "tool-tip path length, runs it (and any like it) in no time");
+        warn(ln, col,
+             "the tool tip does not move in this block: the simulation, timed by the "
+             "tool-tip path length, runs it (and any like it) in no time");
       }
     }
     push_point(tip, {q[3], q[4]}, feed, motion, ln);
@@ -1050,20 +1201,23 @@ Result<Program> Reader::run() {
   const char* const end = p + text_.size();
   int ln = 0;
   while (p < end && !stopped_) {
-    const char* nl = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    const char* nl =
+        static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
     const char* le = nl ? nl : end;
     ++ln;
     std::string_view line(p, static_cast<std::size_t>(le - p));
     p = nl ? nl + 1 : end;
     b.clear(ln);
-    Result<bool> got = d_ == Dialect::Heidenhain ? parse_heidenhain(line, ln, b) : parse_iso(line, ln, b);
+    Result<bool> got =
+        d_ == Dialect::Heidenhain ? parse_heidenhain(line, ln, b) : parse_iso(line, ln, b);
     if (!got) return Unexpected{got.error()};
     if (!*got) continue;
     ROTSYNC_TRY(execute(b));
   }
   // Count the remaining lines (after M2/M30).
   while (p < end) {
-    const char* nl = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    const char* nl =
+        static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
     ++ln;
     p = nl ? nl + 1 : end;
   }

@@ -4,10 +4,10 @@
 ///
 /// | dialect      | control                         | tool center point control             |
 /// |--------------|---------------------------------|---------------------------------------|
-/// | `fanuc`      | Fanuc 30i/31i-B5                | G43.4 H_ (angles), G43.5 H_ (vector I J K), G49 off |
-/// | `siemens`    | Siemens 840D sl                 | TRAORI ... TRAFOOF                    |
-/// | `heidenhain` | Heidenhain TNC 640, Klartext    | FUNCTION TCPM ... / FUNCTION RESET TCPM (M128/M129) |
-/// | `linuxcnc`   | LinuxCNC 2.9, xyzbc-trt-kins    | always on (world = table frame)       |
+/// | `fanuc`      | Fanuc 30i/31i-B5                | G43.4 H_ (angles), G43.5 H_ (vector I J K),
+/// G49 off | | `siemens`    | Siemens 840D sl                 | TRAORI ... TRAFOOF | | `heidenhain`
+/// | Heidenhain TNC 640, Klartext    | FUNCTION TCPM ... / FUNCTION RESET TCPM (M128/M129) | |
+/// `linuxcnc`   | LinuxCNC 2.9, xyzbc-trt-kins    | always on (world = table frame)       |
 ///
 /// Rotary angles are the machine's own angles (its `RotaryAxis::direction`), except in
 /// `linuxcnc`, whose xyzbc-trt-kins fixes +A, +B, +C as right-hand rotations of the

@@ -41,10 +41,10 @@ namespace rotsync::nc {
 struct ReadOptions {
   Dialect dialect = Dialect::Auto;
   kinematics::Machine machine = kinematics::paper_machine();
-  bool lenient = false;               ///< unknown codes become warnings
-  double rapid_rate_mm_min = 24000.0; ///< G0 speed (tool tip under TCP, else linear axes)
-  double chord_tol_mm = 0.001;        ///< linearisation of arcs and of TCP-off moves
-  bool block_delete = true;           ///< skip blocks starting with '/'
+  bool lenient = false;                ///< unknown codes become warnings
+  double rapid_rate_mm_min = 24000.0;  ///< G0 speed (tool tip under TCP, else linear axes)
+  double chord_tol_mm = 0.001;         ///< linearisation of arcs and of TCP-off moves
+  bool block_delete = true;            ///< skip blocks starting with '/'
 };
 
 /// A warning about a program (lenient unknown codes, approximations).
@@ -57,11 +57,11 @@ struct Diagnostic {
 
 /// A program read into a Path.
 struct Program {
-  Path path;                     ///< WCS tool tip with programmed rotary angles on every point
+  Path path;                         ///< WCS tool tip with programmed rotary angles on every point
   Dialect dialect = Dialect::Fanuc;  ///< the dialect read (detected for Auto)
   std::vector<Diagnostic> warnings;
-  std::size_t lines = 0;         ///< text lines
-  std::size_t motion_blocks = 0; ///< blocks with motion
+  std::size_t lines = 0;          ///< text lines
+  std::size_t motion_blocks = 0;  ///< blocks with motion
   /// The reversal test this program is, from its `ROTSYNC REVERSAL ...` header comment.
   std::optional<testpiece::ReversalConfig> reversal;
 };

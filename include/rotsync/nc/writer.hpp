@@ -19,14 +19,14 @@ namespace rotsync::nc {
 /// What goes around the motion blocks.
 struct WriteOptions {
   kinematics::Machine machine = kinematics::paper_machine();  ///< rotary names and signs
-  std::string program_name = "ROTSYNC";  ///< Heidenhain PGM name, Fanuc O number comment
-  int program_number = 1000;             ///< Fanuc O number
-  std::vector<std::string> comments;     ///< header comment lines (test, parameters, tool)
+  std::string program_name = "ROTSYNC";    ///< Heidenhain PGM name, Fanuc O number comment
+  int program_number = 1000;               ///< Fanuc O number
+  std::vector<std::string> comments;       ///< header comment lines (test, parameters, tool)
   std::optional<std::string> work_offset;  ///< e.g. "G54" (Heidenhain: a datum number)
-  std::optional<int> tool;               ///< tool number: tool change and length offset H
-  std::optional<double> spindle_rpm;     ///< S word with M3 if given
-  int decimals = 6;                      ///< decimals of mm and deg values, in [3, 9]
-  bool line_numbers = true;              ///< N words (Heidenhain: always numbered)
+  std::optional<int> tool;                 ///< tool number: tool change and length offset H
+  std::optional<double> spindle_rpm;       ///< S word with M3 if given
+  int decimals = 6;                        ///< decimals of mm and deg values, in [3, 9]
+  bool line_numbers = true;                ///< N words (Heidenhain: always numbered)
 };
 
 /// The program text. \return InvalidArgument for Dialect::Auto, decimals out of range, a

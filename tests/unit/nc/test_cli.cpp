@@ -5,9 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace {
 
@@ -22,7 +21,8 @@ class NcCli : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("rotsync_nc_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("rotsync_nc_cli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -30,8 +30,8 @@ class NcCli : public ::testing::Test {
 
   CliRun run(const std::string& args) {
     const std::string o = (dir_ / "stdout.txt").string(), e = (dir_ / "stderr.txt").string();
-    const std::string cmd = std::string("'") + ROTSYNC_CLI_PATH + "' " + args + " > '" + o +
-                            "' 2> '" + e + "'";
+    const std::string cmd =
+        std::string("'") + ROTSYNC_CLI_PATH + "' " + args + " > '" + o + "' 2> '" + e + "'";
     CliRun r;
     const int rc = std::system(cmd.c_str());
     r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -55,9 +55,9 @@ TEST_F(NcCli, GenerateThenSimulateGivesTheSummaryOfReversalForEveryDialect) {
   const auto ref = nlohmann::json::parse(slurp(path("ref/summary.json")));
   for (const char* d : {"fanuc", "siemens", "heidenhain", "linuxcnc"}) {
     const std::string prog = path(std::string("rev.") + d);
-    const CliRun g = run("generate reversal " + test + " --dialect " + d +
-                      " --tool 3 --work-offset " + (std::string(d) == "heidenhain" ? "1" : "G55") +
-                      " -o " + prog);
+    const CliRun g =
+        run("generate reversal " + test + " --dialect " + d + " --tool 3 --work-offset " +
+            (std::string(d) == "heidenhain" ? "1" : "G55") + " -o " + prog);
     ASSERT_EQ(g.status, 0) << g.err;
     const CliRun s = run("simulate " + prog + " --out " + path(std::string("sim_") + d));
     ASSERT_EQ(s.status, 0) << s.err;
@@ -67,14 +67,16 @@ TEST_F(NcCli, GenerateThenSimulateGivesTheSummaryOfReversalForEveryDialect) {
       EXPECT_EQ(got[i]["scheme"], ref[i]["scheme"]);
       EXPECT_EQ(got[i]["dialect"], d);
       EXPECT_EQ(got[i]["reversal_test"], true);
-      for (const char* k : {"max_abs_contour_error_mm", "plateau_before_mm", "plateau_after_mm",
-                            "step_mm"}) {
+      for (const char* k :
+           {"max_abs_contour_error_mm", "plateau_before_mm", "plateau_after_mm", "step_mm"}) {
         EXPECT_NEAR(got[i][k].get<double>(), ref[i][k].get<double>(), 1e-6) << d << " " << k;
       }
-      for (const char* k : {"feed_mm_per_min", "x0_mm", "length_mm", "peak_deg", "omega_deg_per_min"}) {
+      for (const char* k :
+           {"feed_mm_per_min", "x0_mm", "length_mm", "peak_deg", "omega_deg_per_min"}) {
         EXPECT_DOUBLE_EQ(got[i][k].get<double>(), ref[i][k].get<double>()) << d << " " << k;
       }
-      EXPECT_TRUE(fs::exists(path(std::string("sim_") + d + "/" + got[i]["series_csv"].get<std::string>())));
+      EXPECT_TRUE(fs::exists(
+          path(std::string("sim_") + d + "/" + got[i]["series_csv"].get<std::string>())));
     }
   }
 }
@@ -90,7 +92,9 @@ TEST_F(NcCli, GenerateWritesToStandardOutputWithoutOutputFile) {
 TEST_F(NcCli, GenerateRejectsBadOptions) {
   CliRun r = run("generate reversal --dialect haas -o " + path("x.nc"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, "rotsync: error: --dialect must be fanuc, siemens, heidenhain or linuxcnc (got 'haas')\n");
+  EXPECT_EQ(
+      r.err,
+      "rotsync: error: --dialect must be fanuc, siemens, heidenhain or linuxcnc (got 'haas')\n");
   r = run("generate reversal --dialect fanuc --feed 0 -o " + path("x.nc"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--feed must be in (0, 1e6] mm/min"), std::string::npos);
@@ -104,7 +108,8 @@ TEST_F(NcCli, ProgramErrorNamesFileLineColumnExitsTwoAndWritesNothing) {
   std::ofstream(path("bad.nc")) << "G0 X0 Y0\nG1 X10 F100\nG1 X20 G68.2\n";
   const CliRun r = run("simulate " + path("bad.nc") + " --out " + path("o"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, path("bad.nc") + ":3:8: error: unknown G code 'G68.2' (use --lenient to ignore it)\n");
+  EXPECT_EQ(r.err,
+            path("bad.nc") + ":3:8: error: unknown G code 'G68.2' (use --lenient to ignore it)\n");
   EXPECT_FALSE(fs::exists(path("o/summary.json")));
 }
 
@@ -123,7 +128,8 @@ TEST_F(NcCli, LenientListsWarningsInTheSummary) {
 
 TEST_F(NcCli, ExplicitReversalAxisAnalysesAProgramWithoutHeader) {
   // The paper's test by hand, without the header comment: --reversal-axis C infers it.
-  std::ofstream(path("hand.nc")) << "G43.4 H1\nG0 X121.286 Y-91.8 Z0 B0 C0\nG1 Y0 C45 F9180\nY91.8 C0\nG49\nM30\n";
+  std::ofstream(path("hand.nc"))
+      << "G43.4 H1\nG0 X121.286 Y-91.8 Z0 B0 C0\nG1 Y0 C45 F9180\nY91.8 C0\nG49\nM30\n";
   ASSERT_EQ(run("simulate " + path("hand.nc") + " --reversal-axis C --out " + path("o")).status, 0);
   ASSERT_EQ(run("reversal --feed 9180 --out " + path("ref")).status, 0);
   const auto got = nlohmann::json::parse(slurp(path("o/summary.json")));

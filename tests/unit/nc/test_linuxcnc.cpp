@@ -35,7 +35,8 @@ std::vector<std::array<double, 5>> feed_words(const std::string& program) {
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '(' || line[0] == '%') continue;
     bool motion = false;
-    for (auto it = std::sregex_iterator(line.begin(), line.end(), word); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(line.begin(), line.end(), word);
+         it != std::sregex_iterator(); ++it) {
       const char L = (*it)[1].str()[0];
       const double v = std::stod((*it)[2].str());
       if (L == 'G') {
@@ -93,13 +94,15 @@ TEST(NcLinuxcnc, Rs274AcceptsTheProgramAndItsStraightFeedEndPointsAreOurs) {
   w.spindle_rpm = 1000;
   auto text = write_program(*path, Dialect::Linuxcnc, w);
   ASSERT_TRUE(text);
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("rotsync_rs274_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                    "_" + std::to_string(reinterpret_cast<std::uintptr_t>(&w)));
+  const auto dir =
+      std::filesystem::temp_directory_path() /
+      ("rotsync_rs274_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+       std::to_string(reinterpret_cast<std::uintptr_t>(&w)));
   std::filesystem::create_directories(dir);
   const auto ngc = dir / "rev.ngc", out = dir / "rs274.txt";
   std::ofstream(ngc) << *text;
-  const std::string cmd = "cd '" + dir.string() + "' && '" + rs274 + "' -g rev.ngc > rs274.txt 2>&1 < /dev/null";
+  const std::string cmd =
+      "cd '" + dir.string() + "' && '" + rs274 + "' -g rev.ngc > rs274.txt 2>&1 < /dev/null";
   const int rc = std::system(cmd.c_str());
   std::ifstream in(out);
   std::stringstream ss;
@@ -110,9 +113,11 @@ TEST(NcLinuxcnc, Rs274AcceptsTheProgramAndItsStraightFeedEndPointsAreOurs) {
   EXPECT_EQ(log.find("rror"), std::string::npos) << log;
   EXPECT_NE(log.find("PROGRAM_END"), std::string::npos) << log;
   // STRAIGHT_FEED(x, y, z, a, b, c), 4 decimals.
-  const std::regex feed(R"(STRAIGHT_FEED\(([-0-9.]+), ([-0-9.]+), ([-0-9.]+), ([-0-9.]+), ([-0-9.]+), ([-0-9.]+)\))");
+  const std::regex feed(
+      R"(STRAIGHT_FEED\(([-0-9.]+), ([-0-9.]+), ([-0-9.]+), ([-0-9.]+), ([-0-9.]+), ([-0-9.]+)\))");
   std::vector<std::array<double, 6>> got;
-  for (auto it = std::sregex_iterator(log.begin(), log.end(), feed); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), feed); it != std::sregex_iterator();
+       ++it) {
     std::array<double, 6> v{};
     for (int k = 0; k < 6; ++k) v[static_cast<std::size_t>(k)] = std::stod((*it)[k + 1].str());
     got.push_back(v);
@@ -121,8 +126,12 @@ TEST(NcLinuxcnc, Rs274AcceptsTheProgramAndItsStraightFeedEndPointsAreOurs) {
   for (std::size_t i = 0; i < got.size(); ++i) {
     const PathPoint& p = path->points[i + 1];
     // Ours: tip, and B C in LinuxCNC's sense (both negated on the paper's machine).
-    const std::array<double, 6> ours{p.tip.x(), p.tip.y(), p.tip.z(), 0.0,
-                                     -rad_to_deg((*p.rotary)[0]), -rad_to_deg((*p.rotary)[1])};
+    const std::array<double, 6> ours{p.tip.x(),
+                                     p.tip.y(),
+                                     p.tip.z(),
+                                     0.0,
+                                     -rad_to_deg((*p.rotary)[0]),
+                                     -rad_to_deg((*p.rotary)[1])};
     for (std::size_t k = 0; k < 6; ++k) {
       EXPECT_NEAR(got[i][k], ours[k], 0.5e-4 + 1e-9) << "STRAIGHT_FEED " << i << " component " << k;
     }

@@ -53,8 +53,9 @@ TEST(NcReader, LinearMovesAreModalAndFeedIsInMmPerMin) {
 }
 
 TEST(NcReader, CommentsBlockNumbersBlockDeleteAndPercentAreSkipped) {
-  const Program p = ok("%\nO1234 (PROGRAM)\nN10 G0 X0 Y0 (move) Z0 ; rest\n/N20 G1 X99 F100\n"
-                       "N30 G1 X1 F60 ;(x\n%\n");
+  const Program p =
+      ok("%\nO1234 (PROGRAM)\nN10 G0 X0 Y0 (move) Z0 ; rest\n/N20 G1 X99 F100\n"
+         "N30 G1 X1 F60 ;(x\n%\n");
   ASSERT_EQ(p.path.size(), 2u);
   expect_tip(p.path.points[1], 1, 0, 0);
   EXPECT_EQ(p.lines, 6u);
@@ -216,7 +217,8 @@ TEST(NcReader, TcpOffCoordinatesAreMachineAxesConvertedByForwardKinematics) {
   }
   // F is deg/min for a rotary-only block: 90 deg at 3600 deg/min = 1.5 s.
   double t = 0.0;
-  for (std::size_t i = 1; i < pts.size(); ++i) t += (pts[i].tip - pts[i - 1].tip).norm() / pts[i].feed_mm_s;
+  for (std::size_t i = 1; i < pts.size(); ++i)
+    t += (pts[i].tip - pts[i - 1].tip).norm() / pts[i].feed_mm_s;
   EXPECT_NEAR(t, 1.5, 1e-9);
 }
 
@@ -233,8 +235,8 @@ TEST(NcReader, TcpOnFanucCoordinatesAreTheToolTipWithProgrammedAngles) {
 
 TEST(NcReader, ToolVectorFormSolvesTheAnglesByInverseKinematics) {
   const double s = std::sqrt(0.5);
-  const Program p = ok("G43.5 H1\nG0 X0 Y0 Z0 I0 J0 K1\nG1 X10 I" + std::to_string(s) +
-                       " J0 K" + std::to_string(s) + " F600\n");
+  const Program p = ok("G43.5 H1\nG0 X0 Y0 Z0 I0 J0 K1\nG1 X10 I" + std::to_string(s) + " J0 K" +
+                       std::to_string(s) + " F600\n");
   const auto& q = p.path.points.back();
   EXPECT_NEAR(q.orientation.x(), s, 1e-6);
   EXPECT_NEAR(q.orientation.z(), s, 1e-6);
@@ -246,9 +248,10 @@ TEST(NcReader, ToolVectorFormSolvesTheAnglesByInverseKinematics) {
 }
 
 TEST(NcReader, SiemensTraoriAndTrafoofSwitchTcp) {
-  const Program p = ok("; comment\nN10 G71 G90\nN20 TRAORI(1)\nORIAXES\nN30 G0 X100 Y0 Z0 B0 C0\n"
-                       "N40 G1 C90 F600\nN50 TRAFOOF\nN60 G1 X50\nM30\nG1 X1\n",
-                       Dialect::Siemens);
+  const Program p =
+      ok("; comment\nN10 G71 G90\nN20 TRAORI(1)\nORIAXES\nN30 G0 X100 Y0 Z0 B0 C0\n"
+         "N40 G1 C90 F600\nN50 TRAFOOF\nN60 G1 X50\nM30\nG1 X1\n",
+         Dialect::Siemens);
   expect_tip(p.path.points[1], 100, 0, 0);
   expect_tip(p.path.points.back(), 100, 50, 0, 1e-9);
   EXPECT_EQ(p.path.size(), 3u);  // nothing after M30
@@ -260,12 +263,13 @@ TEST(NcReader, SiemensInchIsG70) {
 }
 
 TEST(NcReader, HeidenhainConversationalBlocks) {
-  const Program p = ok(
-      "0 BEGIN PGM T MM\n1 ; comment\n2 TOOL CALL 1 Z S1000\n"
-      "3 FUNCTION TCPM F TCP AXIS POS PATHCTRL AXIS\n4 L X+100 Y+0 Z+0 B+0 C+0 R0 FMAX\n"
-      "5 L C+90 F600\n6 L IX-10 ; incremental\n7 CYCL DEF 9.0 DWELL TIME\n8 CYCL DEF 9.1 DWELL 1.5\n"
-      "9 CC X+100 Y+0\n10 C X+110 Y+0 DR+\n11 FUNCTION RESET TCPM\n12 M30\n13 END PGM T MM\n",
-      Dialect::Heidenhain);
+  const Program p =
+      ok("0 BEGIN PGM T MM\n1 ; comment\n2 TOOL CALL 1 Z S1000\n"
+         "3 FUNCTION TCPM F TCP AXIS POS PATHCTRL AXIS\n4 L X+100 Y+0 Z+0 B+0 C+0 R0 FMAX\n"
+         "5 L C+90 F600\n6 L IX-10 ; incremental\n7 CYCL DEF 9.0 DWELL TIME\n8 CYCL DEF 9.1 DWELL "
+         "1.5\n"
+         "9 CC X+100 Y+0\n10 C X+110 Y+0 DR+\n11 FUNCTION RESET TCPM\n12 M30\n13 END PGM T MM\n",
+         Dialect::Heidenhain);
   const auto& pts = p.path.points;
   ASSERT_GT(pts.size(), 4u);
   expect_tip(pts[0], 100, 0, 0);
@@ -282,9 +286,10 @@ TEST(NcReader, HeidenhainConversationalBlocks) {
 }
 
 TEST(NcReader, HeidenhainCircleAboutCc) {
-  const Program p = ok("0 BEGIN PGM T MM\n1 L X+10 Y+0 Z+0 FMAX\n2 CC X+0 Y+0\n"
-                       "3 C X-10 Y+0 DR+ F600\n4 END PGM T MM\n",
-                       Dialect::Heidenhain);
+  const Program p =
+      ok("0 BEGIN PGM T MM\n1 L X+10 Y+0 Z+0 FMAX\n2 CC X+0 Y+0\n"
+         "3 C X-10 Y+0 DR+ F600\n4 END PGM T MM\n",
+         Dialect::Heidenhain);
   EXPECT_NEAR(p.path.length_mm(), k_pi * 10.0, 0.005);
   double max_y = -1e9;
   for (const auto& q : p.path.points) max_y = std::max(max_y, q.tip.y());
@@ -292,8 +297,8 @@ TEST(NcReader, HeidenhainCircleAboutCc) {
 }
 
 TEST(NcReader, HeidenhainInchProgram) {
-  const Program p = ok("0 BEGIN PGM T INCH\n1 L X+0 FMAX\n2 L X+1 F10\n3 END PGM T INCH\n",
-                       Dialect::Heidenhain);
+  const Program p =
+      ok("0 BEGIN PGM T INCH\n1 L X+0 FMAX\n2 L X+1 F10\n3 END PGM T INCH\n", Dialect::Heidenhain);
   expect_tip(p.path.points[1], 25.4, 0, 0);
 }
 
@@ -306,8 +311,9 @@ TEST(NcReader, LinuxcncRotarySignIsOppositeToThePaperMachine) {
 }
 
 TEST(NcReader, ReversalHeaderCommentIsRecognised) {
-  const Program p = ok("(ROTSYNC REVERSAL AXIS=B FEED=3060 X0=100 YSTART=-80 LENGTH=160 PEAK=30 "
-                       "BLOCKS=4)\nG0 X0\nG1 X1 F60\n");
+  const Program p =
+      ok("(ROTSYNC REVERSAL AXIS=B FEED=3060 X0=100 YSTART=-80 LENGTH=160 PEAK=30 "
+         "BLOCKS=4)\nG0 X0\nG1 X1 F60\n");
   ASSERT_TRUE(p.reversal.has_value());
   EXPECT_EQ(p.reversal->axis, 'B');
   EXPECT_DOUBLE_EQ(p.reversal->feed_mm_min, 3060);
@@ -350,7 +356,8 @@ TEST(NcReaderErrors, UnknownGCodeNamesItsColumn) {
 }
 
 TEST(NcReaderErrors, UnknownMCode) {
-  EXPECT_EQ(err("G0 X0 M98\n"), "t.nc:1:7: error: unknown M code 'M98' (use --lenient to ignore it)");
+  EXPECT_EQ(err("G0 X0 M98\n"),
+            "t.nc:1:7: error: unknown M code 'M98' (use --lenient to ignore it)");
 }
 
 TEST(NcReaderErrors, UnknownWordLetter) {
@@ -370,7 +377,8 @@ TEST(NcReaderErrors, WordWithoutNumber) {
 }
 
 TEST(NcReaderErrors, NumberOutOfRange) {
-  EXPECT_EQ(err("G0 X1" + std::string(400, '0') + "\n"), "t.nc:1:4: error: word 'X' needs a number");
+  EXPECT_EQ(err("G0 X1" + std::string(400, '0') + "\n"),
+            "t.nc:1:4: error: word 'X' needs a number");
 }
 
 TEST(NcReaderErrors, WordTwiceInABlock) {
@@ -415,7 +423,8 @@ TEST(NcReaderErrors, ArcEndNotOnTheCircle) {
 }
 
 TEST(NcReaderErrors, ArcWithoutCentre) {
-  EXPECT_EQ(err("G0 X10 Y0\nG3 X0 Y10 F60\n"), "t.nc:2:1: error: arc G3 needs the centre (I, J) or R");
+  EXPECT_EQ(err("G0 X10 Y0\nG3 X0 Y10 F60\n"),
+            "t.nc:2:1: error: arc G3 needs the centre (I, J) or R");
 }
 
 TEST(NcReaderErrors, ArcRadiusTooShort) {
@@ -449,11 +458,13 @@ TEST(NcReaderErrors, FanucTcpCodesAreUnknownInLinuxcnc) {
 
 TEST(NcReaderErrors, DwellWithoutTime) {
   EXPECT_EQ(err("G0 X0\nG4\n"), "t.nc:2:1: error: G4 needs X<seconds> or P<milliseconds>");
-  EXPECT_EQ(err("G0 X0\nG4\n", Dialect::Siemens), "t.nc:2:1: error: G4 needs F<seconds> in Siemens");
+  EXPECT_EQ(err("G0 X0\nG4\n", Dialect::Siemens),
+            "t.nc:2:1: error: G4 needs F<seconds> in Siemens");
 }
 
 TEST(NcReaderErrors, ZeroToolVector) {
-  EXPECT_EQ(err("G43.5 H1\nG0 X0 I0 J0 K0\n"), "t.nc:2:7: error: tool vector I J K must not be zero");
+  EXPECT_EQ(err("G43.5 H1\nG0 X0 I0 J0 K0\n"),
+            "t.nc:2:7: error: tool vector I J K must not be zero");
 }
 
 TEST(NcReaderErrors, UnreachableToolVectorIsNoSolution) {
@@ -482,10 +493,12 @@ TEST(NcReaderErrors, KeywordsAreUnknownInIsoDialects) {
 TEST(NcReaderErrors, HeidenhainUnknownBlockAndSpatialAngles) {
   EXPECT_EQ(err("0 BEGIN PGM T MM\n1 LBL 1\n", Dialect::Heidenhain),
             "t.nc:2:3: error: unknown Heidenhain block 'LBL' (use --lenient to ignore it)");
-  EXPECT_EQ(err("0 BEGIN PGM T MM\n1 FUNCTION TCPM F TCP AXIS SPAT PATHCTRL AXIS\n", Dialect::Heidenhain),
-            "t.nc:2:3: error: FUNCTION TCPM AXIS SPAT (spatial angles) is not supported; use AXIS POS");
-  EXPECT_EQ(err("0 BEGIN PGM T MM\n1 L X+1 RL F100\n", Dialect::Heidenhain),
-            "t.nc:2:9: error: radius compensation 'RL' is not supported (use --lenient to ignore it)");
+  EXPECT_EQ(
+      err("0 BEGIN PGM T MM\n1 FUNCTION TCPM F TCP AXIS SPAT PATHCTRL AXIS\n", Dialect::Heidenhain),
+      "t.nc:2:3: error: FUNCTION TCPM AXIS SPAT (spatial angles) is not supported; use AXIS POS");
+  EXPECT_EQ(
+      err("0 BEGIN PGM T MM\n1 L X+1 RL F100\n", Dialect::Heidenhain),
+      "t.nc:2:9: error: radius compensation 'RL' is not supported (use --lenient to ignore it)");
   EXPECT_EQ(err("0 BEGIN PGM T MM\n1 L X+1 FMAX\n2 C X+0 Y+1 DR+\n", Dialect::Heidenhain),
             "t.nc:3:3: error: circle block C without a centre: program CC first");
   EXPECT_EQ(err("0 BEGIN PGM T MM\n1 L X+ FMAX\n", Dialect::Heidenhain),

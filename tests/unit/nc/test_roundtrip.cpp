@@ -48,7 +48,8 @@ TEST_P(NcRoundTrip, GenerateReadSimulateEqualsRunReversal) {
     SimConfig sim;
     sim.scheme = sch;
     std::vector<double> ea, eb;
-    auto ref = analysis::run_reversal(t, m, sim, [&](const Sample& s) { ea.push_back(s.error_mm); });
+    auto ref =
+        analysis::run_reversal(t, m, sim, [&](const Sample& s) { ea.push_back(s.error_mm); });
     ASSERT_TRUE(ref);
     auto got = simulate_program(*prog, m, sim, [&](const Sample& s) { eb.push_back(s.error_mm); });
     ASSERT_TRUE(got) << got.error().to_string();
@@ -81,8 +82,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Case{Dialect::Fanuc, 'C', 1, 9180}, Case{Dialect::Siemens, 'C', 1, 9180},
                       Case{Dialect::Heidenhain, 'C', 1, 9180},
                       Case{Dialect::Linuxcnc, 'C', 1, 9180}, Case{Dialect::Fanuc, 'C', 7, 7120},
-                      Case{Dialect::Siemens, 'C', 7, 7120},
-                      Case{Dialect::Heidenhain, 'C', 7, 7120},
+                      Case{Dialect::Siemens, 'C', 7, 7120}, Case{Dialect::Heidenhain, 'C', 7, 7120},
                       Case{Dialect::Linuxcnc, 'C', 7, 7120}, Case{Dialect::Fanuc, 'B', 3, 3060},
                       Case{Dialect::Linuxcnc, 'B', 3, 3060}),
     [](const auto& info) {

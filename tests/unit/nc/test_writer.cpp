@@ -20,7 +20,9 @@ std::string write(Dialect d, const WriteOptions& o = {}) {
   return r ? *r : std::string();
 }
 
-bool has(const std::string& text, const std::string& s) { return text.find(s) != std::string::npos; }
+bool has(const std::string& text, const std::string& s) {
+  return text.find(s) != std::string::npos;
+}
 
 TEST(NcWriter, FanucUsesG434WithToolLengthOffsetAndCancelsWithG49) {
   WriteOptions o;
