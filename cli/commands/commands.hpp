@@ -15,5 +15,7 @@ std::string machine_description_json(const kinematics::Machine& m);
 void add_surface_command(CLI::App& app, Action& action);
 void add_plot_command(CLI::App& app, Action& action);
 int plot_dir(const std::string& dir);
+void add_generate_command(CLI::App& app, Action& action);
+void add_simulate_command(CLI::App& app, Action& action);
 
 }  // namespace rotsync::cli
