@@ -1,5 +1,6 @@
 #include "rotsync/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -27,20 +28,107 @@ Result<Axes5> axes_for(const Machine& m, const PathSample& ps, const Axes5& prev
 
 std::array<double, 5> arr(const Axes5& a) { return a.v; }
 
+/// Highest programmed feed of the path's feed segments (all segments if none is a feed).
+double max_feed(const Path& path) {
+  double f = 0.0, any = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    any = std::max(any, path.points[i].feed_mm_s);
+    if (path.points[i].motion == Motion::Feed) f = std::max(f, path.points[i].feed_mm_s);
+  }
+  return f > 0.0 ? f : any;
+}
+
+constexpr const char* k_axis_label[5] = {"X (axis 1)", "Y (axis 2)", "Z (axis 3)", "R1 (axis 4)",
+                                         "R2 (axis 5)"};
+
+Result<void> validate_chains(const SimConfig& cfg) {
+  ROTSYNC_TRY(smoothing::validate(cfg.filter));
+  for (std::size_t i = 0; i < 5; ++i) {
+    if (!cfg.axis_filter[i]) continue;
+    if (auto v = smoothing::validate(*cfg.axis_filter[i]); !v) {
+      Error e = std::move(v).error();
+      e.message = fmt::format("chain of axis {}: {}", k_axis_label[i], e.message);
+      return Unexpected{std::move(e)};
+    }
+    if (std::abs(cfg.axis_filter[i]->cycle_s - cfg.filter.cycle_s) > 1e-15) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("chain of axis {}: cycle {} s differs from the cycle {} s of the "
+                              "other axes; all axes share one cycle",
+                              k_axis_label[i], cfg.axis_filter[i]->cycle_s, cfg.filter.cycle_s));
+    }
+  }
+  if (cfg.scheme == smoothing::Scheme::Wcs &&
+      (!(chain_of(cfg, 0) == chain_of(cfg, 1)) || !(chain_of(cfg, 0) == chain_of(cfg, 2)) ||
+       !(chain_of(cfg, 3) == chain_of(cfg, 4)))) {
+    return fail(ErrorCode::InvalidArgument,
+                "under the WCS scheme X, Y and Z must share one chain and the two rotary axes "
+                "another (the path length is filtered once for the tip, once for the "
+                "orientation)");
+  }
+  if (cfg.servo) ROTSYNC_TRY(servo::validate(*cfg.servo));
+  return {};
+}
+
 }  // namespace
 
-Result<SimStats> simulate(const Path& path, const Machine& machine, const SimConfig& cfg,
+const smoothing::FilterConfig& chain_of(const SimConfig& cfg, std::size_t axis) {
+  return cfg.axis_filter[axis] ? *cfg.axis_filter[axis] : cfg.filter;
+}
+
+bool has_axis_chains(const SimConfig& cfg) {
+  for (std::size_t i = 0; i < 5; ++i) {
+    if (cfg.axis_filter[i] && !(*cfg.axis_filter[i] == cfg.filter)) return true;
+  }
+  return false;
+}
+
+Result<SimConfig> resolve_feed(const SimConfig& cfg, double feed_mm_s) {
+  SimConfig out = cfg;
+  auto f = smoothing::resolve_feed(cfg.filter, feed_mm_s);
+  if (!f) return Unexpected{f.error()};
+  out.filter = *f;
+  for (std::size_t i = 0; i < 5; ++i) {
+    if (!cfg.axis_filter[i]) continue;
+    auto a = smoothing::resolve_feed(*cfg.axis_filter[i], feed_mm_s);
+    if (!a) {
+      Error e = std::move(a).error();
+      e.message = fmt::format("chain of axis {}: {}", k_axis_label[i], e.message);
+      return Unexpected{std::move(e)};
+    }
+    out.axis_filter[i] = *a;
+  }
+  return out;
+}
+
+const smoothing::FilterConfig& longest_chain(const SimConfig& cfg) {
+  const smoothing::FilterConfig* best = &cfg.filter;
+  int span = smoothing::span_cycles(cfg.filter);
+  for (std::size_t i = 0; i < 5; ++i) {
+    if (!cfg.axis_filter[i]) continue;
+    const int s = smoothing::span_cycles(*cfg.axis_filter[i]);
+    if (s > span) span = s, best = &*cfg.axis_filter[i];
+  }
+  return *best;
+}
+
+Result<SimStats> simulate(const Path& path, const Machine& machine, const SimConfig& cfg_in,
                           const SampleSink& sink) {
-  ROTSYNC_TRY(smoothing::validate(cfg.filter));
+  ROTSYNC_TRY(validate_chains(cfg_in));
   ROTSYNC_TRY(kinematics::validate(machine));
-  if (!(cfg.extra_settle_s >= 0.0) || !std::isfinite(cfg.extra_settle_s)) {
+  if (!(cfg_in.extra_settle_s >= 0.0) || !std::isfinite(cfg_in.extra_settle_s)) {
     return fail(ErrorCode::InvalidArgument, "extra settle time must be >= 0 s");
   }
+  auto resolved = resolve_feed(cfg_in, max_feed(path));
+  if (!resolved) return Unexpected{resolved.error()};
+  const SimConfig& cfg = *resolved;
+  const bool per_axis = has_axis_chains(cfg);
+  const bool with_servo = cfg.servo.has_value();
   const double dt = cfg.filter.cycle_s;
-  const int span = smoothing::span_cycles(cfg.filter);
-  interp::Interpolator ip(path, {dt, (span + 2) * dt + cfg.extra_settle_s});
+  const int span = smoothing::span_cycles(longest_chain(cfg));
+  const double servo_settle = with_servo ? servo::settle_time_s(*cfg.servo) : 0.0;
+  interp::Interpolator ip(path, {dt, (span + 2) * dt + cfg.extra_settle_s + servo_settle});
 
-  std::size_t hint_ref = 1, hint_cmd = 1, hint_near = 1;
+  std::size_t hint_ref = 1, hint_cmd = 1, hint_rot = 1, hint_near = 1, hint_act = 1;
   // Start pose: standstill before the program.
   const PathSample start = evaluate(path, 0.0, hint_ref);
   Axes5 seed;
@@ -50,9 +138,28 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   Axes5 prev_ref = *a0, prev_cmd = *a0;
 
   smoothing::FilterChain<5> axis_filter(cfg.filter);
-  smoothing::FilterChain<1> path_filter(cfg.filter);
+  smoothing::FilterChain<1> path_filter(per_axis ? chain_of(cfg, 0) : cfg.filter);
   axis_filter.reset(arr(*a0));
   path_filter.reset({0.0});
+  // Per-axis chains (only when configured): one single-channel chain per axis in the MCS
+  // scheme; a second path-length chain for the orientation in the WCS scheme.
+  std::vector<smoothing::FilterChain<1>> axis_chains;
+  std::vector<smoothing::FilterChain<1>> rot_path_filter;
+  if (per_axis) {
+    for (std::size_t i = 0; i < 5; ++i) {
+      axis_chains.emplace_back(chain_of(cfg, i));
+      axis_chains.back().reset({(*a0)[i]});
+    }
+    rot_path_filter.emplace_back(chain_of(cfg, 3));
+    rot_path_filter.back().reset({0.0});
+  }
+  std::optional<servo::ServoBank> servo_bank;
+  double act_lag_mm = 0.0;
+  if (with_servo) {
+    servo_bank.emplace(*cfg.servo, dt);
+    servo_bank->reset(*a0);
+    act_lag_mm = 5.0 * servo::max_lag_s(*cfg.servo) * max_feed(path);
+  }
 
   // Reference path length `span` cycles ago bounds the closest-point search (MCS scheme).
   std::vector<double> s_hist(static_cast<std::size_t>(span) + 1, 0.0);
@@ -60,6 +167,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
 
   SimStats st;
   st.motion_time_s = ip.motion_time_s();
+  if (with_servo) st.max_abs_error_act_mm = 0.0, st.max_abs_error_act_t_s = 0.0;
   Sample smp;
   interp::RefSample r;
   while (ip.next(r)) {
@@ -74,7 +182,11 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
     prev_ref = *ref;
     double s_lo, s_hi;
     if (cfg.scheme == smoothing::Scheme::Mcs) {
-      smp.cmd.v = axis_filter.step(arr(*ref));
+      if (!per_axis) [[likely]] {
+        smp.cmd.v = axis_filter.step(arr(*ref));
+      } else {
+        for (std::size_t i = 0; i < 5; ++i) smp.cmd.v[i] = axis_chains[i].step({(*ref)[i]})[0];
+      }
       const std::size_t slot = r.index % s_hist.size();
       s_hist[slot] = r.s_mm;
       const double s_old = r.index >= static_cast<std::size_t>(span)
@@ -84,7 +196,17 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
       s_hi = r.s_mm + k_search_margin_mm;
     } else {
       const double s_cmd = path_filter.step({r.s_mm})[0];
-      const PathSample pc = evaluate(path, s_cmd, hint_cmd);
+      PathSample pc = evaluate(path, s_cmd, hint_cmd);
+      double s_min = s_cmd, s_max = s_cmd;
+      if (per_axis) {
+        // Tip from the linear axes' chain, orientation and rotary angles from the rotary one.
+        const double s_rot = rot_path_filter[0].step({r.s_mm})[0];
+        const PathSample pr = evaluate(path, s_rot, hint_rot);
+        pc.orientation = pr.orientation;
+        pc.rotary = pr.rotary;
+        s_min = std::min(s_min, s_rot);
+        s_max = std::max(s_max, s_rot);
+      }
       auto cmd = axes_for(machine, pc, prev_cmd, cfg.ik);
       if (!cmd) {
         Error e = std::move(cmd).error();
@@ -92,8 +214,8 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
         return Unexpected{std::move(e)};
       }
       smp.cmd = *cmd;
-      s_lo = s_cmd - k_search_margin_mm;
-      s_hi = s_cmd + k_search_margin_mm;
+      s_lo = s_min - k_search_margin_mm;
+      s_hi = s_max + k_search_margin_mm;
     }
     prev_cmd = smp.cmd;
     smp.tip = kinematics::forward_tip(machine, smp.cmd);
@@ -113,6 +235,22 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
       st.max_abs_error_mm = std::abs(smp.error_mm);
       st.max_abs_error_t_s = smp.t_s;
       st.max_abs_error_s_mm = cp.s_mm;
+    }
+    if (with_servo) {
+      smp.act = servo_bank->step(smp.cmd);
+      smp.tip_act = kinematics::forward_tip(machine, smp.act);
+      const ClosestPoint ca = closest_point(path, smp.tip_act, s_lo - act_lag_mm, s_hi, hint_act);
+      smp.distance_act_mm = ca.distance_mm;
+      smp.error_act_mm =
+          cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
+      if (!std::isfinite(smp.error_act_mm)) {
+        return fail(ErrorCode::NotFinite,
+                    fmt::format("t = {:.3f} s: the actual tool tip (servo) is not finite", r.t_s));
+      }
+      if (std::abs(smp.error_act_mm) > *st.max_abs_error_act_mm) {
+        st.max_abs_error_act_mm = std::abs(smp.error_act_mm);
+        st.max_abs_error_act_t_s = smp.t_s;
+      }
     }
     if (sink) sink(smp);
     ++st.cycles;

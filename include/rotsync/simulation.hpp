@@ -4,6 +4,7 @@
 /// with the contour error of every cycle handed to a sink (analysis accumulators, report
 /// writers). Memory does not grow with the path's duration.
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <optional>
@@ -11,6 +12,7 @@
 #include "rotsync/error.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
+#include "rotsync/servo/servo.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 
@@ -25,7 +27,28 @@ struct SimConfig {
   std::optional<Vec3> error_dir;
   /// Standstill after the motion, in addition to the filters' span, s.
   double extra_settle_s = 0.0;
+  /// Per-axis chains [X, Y, Z, R1, R2]; an empty entry uses `filter`. All must have the
+  /// cycle of `filter`. Under the WCS scheme the path length is filtered by the linear
+  /// axes' chain for the tool tip and by the rotary axes' chain for the orientation, so X,
+  /// Y, Z must share one chain and R1, R2 another.
+  std::array<std::optional<smoothing::FilterConfig>, 5> axis_filter{};
+  /// Servo loops after the filters; empty: the actual axes are the commands (no `act`).
+  std::optional<servo::ServoConfig> servo;
 };
+
+/// The chain each axis uses (`axis_filter[i]` or `filter`).
+[[nodiscard]] const smoothing::FilterConfig& chain_of(const SimConfig& cfg, std::size_t axis);
+
+/// True if some axis has its own chain different from `filter`.
+[[nodiscard]] bool has_axis_chains(const SimConfig& cfg);
+
+/// `cfg` with the constant-acceleration stages of every chain resolved for the programmed
+/// feed F (mm/s): T = F / A (see smoothing::resolve_feed).
+[[nodiscard]] Result<SimConfig> resolve_feed(const SimConfig& cfg, double feed_mm_s);
+
+/// The chain with the longest span among those the simulation uses (its span bounds when
+/// the commands are steady).
+[[nodiscard]] const smoothing::FilterConfig& longest_chain(const SimConfig& cfg);
 
 /// One cycle of the simulation.
 struct Sample {
@@ -38,6 +61,11 @@ struct Sample {
   double s_near_mm = 0.0;  ///< path length of the path point nearest to `tip`
   double error_mm = 0.0;   ///< signed contour error along `error_dir` (else = distance)
   double distance_mm = 0.0;///< distance of `tip` to the nominal path
+  // With a servo configured (SimConfig::servo) only; otherwise left at their defaults.
+  Axes5 act;                    ///< actual axes (servo output)
+  Vec3 tip_act = Vec3::Zero();  ///< WCS tool tip: FK of `act`
+  double error_act_mm = 0.0;    ///< signed contour error of `tip_act` (as `error_mm`)
+  double distance_act_mm = 0.0; ///< distance of `tip_act` to the nominal path
 };
 
 using SampleSink = std::function<void(const Sample&)>;
@@ -49,9 +77,13 @@ struct SimStats {
   double max_abs_error_mm = 0.0;
   double max_abs_error_t_s = 0.0;
   double max_abs_error_s_mm = 0.0;  ///< path length where it occurs
+  /// With a servo: max |error_act_mm| (contour error of the actual axes) and its time.
+  std::optional<double> max_abs_error_act_mm;
+  std::optional<double> max_abs_error_act_t_s;
 };
 
-/// Validate the config, then run the whole path. `sink` may be empty.
+/// Validate the config, resolve constant-acceleration stages for the path's highest
+/// programmed feed, then run the whole path. `sink` may be empty.
 /// \return InvalidArgument for a bad filter; NoSolution/NotFinite from kinematics, naming
 /// the time and path length.
 [[nodiscard]] Result<SimStats> simulate(const Path& path, const kinematics::Machine& machine,

@@ -34,13 +34,18 @@ ReversalPrediction from_charfn(double F, double X0, const CharFn& c) {
 ReversalPrediction predict_reversal(double F, double w, double X0,
                                     const smoothing::FilterConfig& filter) {
   std::vector<CharFn> parts;
-  for (int n : smoothing::taps(filter)) {
-    // Box of n taps at delays kΔt, centred: u_k = (k − (n−1)/2)Δt.
+  for (const smoothing::Stage& st : filter.stages) {
+    // Kernel of the stage alone, centred at its mean: u_k = kΔt − μ.
+    smoothing::FilterConfig one;
+    one.stages.assign(1, st);
+    one.cycle_s = filter.cycle_s;
+    const std::vector<double> h = smoothing::kernel(one);
+    const double mu = smoothing::moments(h, filter.cycle_s).mean_delay_s;
     CharFn c{0.0, 0.0};
-    for (int k = 0; k < n; ++k) {
-      const double u = (k - 0.5 * (n - 1)) * filter.cycle_s;
-      c.phi += std::cos(w * u) / n;
-      c.dphi -= u * std::sin(w * u) / n;
+    for (std::size_t k = 0; k < h.size(); ++k) {
+      const double u = static_cast<double>(k) * filter.cycle_s - mu;
+      c.phi += h[k] * std::cos(w * u);
+      c.dphi -= h[k] * u * std::sin(w * u);
     }
     parts.push_back(c);
   }
@@ -114,16 +119,26 @@ void ReversalAccumulator::Window::add(double t, double e) {
 }
 
 ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
-                                         const smoothing::FilterConfig& filter)
+                                         const smoothing::FilterConfig& filter,
+                                         double act_settle_s)
     : cfg_(cfg) {
   const ReversalWindows w = reversal_windows(cfg, filter);
   before_ = Window{w.before_lo_s, w.before_hi_s};
   after_ = Window{w.after_lo_s, w.after_hi_s};
+  if (act_settle_s >= 0.0) {
+    with_act_ = true;
+    before_act_ = Window{w.before_lo_s + act_settle_s, w.before_hi_s};
+    after_act_ = Window{w.after_lo_s + act_settle_s, w.after_hi_s};
+  }
 }
 
 void ReversalAccumulator::add(const Sample& s) {
   before_.add(s.t_s, s.error_mm);
   after_.add(s.t_s, s.error_mm);
+  if (with_act_) {
+    before_act_.add(s.t_s, s.error_act_mm);
+    after_act_.add(s.t_s, s.error_act_mm);
+  }
 }
 
 ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {
@@ -142,6 +157,14 @@ ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {
         "no steady part: each half lasts {:.4f} s, shorter than the filter span {:.4f} s",
         before_.hi, before_.lo);
   }
+  if (with_act_) {
+    r.max_abs_error_act_mm = st.max_abs_error_act_mm;
+    if (before_act_.n > 0 && after_act_.n > 0) {
+      r.plateau_before_act_mm = before_act_.sum / static_cast<double>(before_act_.n);
+      r.plateau_after_act_mm = after_act_.sum / static_cast<double>(after_act_.n);
+      r.step_act_mm = *r.plateau_after_act_mm - *r.plateau_before_act_mm;
+    }
+  }
   return r;
 }
 
@@ -159,16 +182,23 @@ Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
                                      const SampleSink& sink) {
   auto path = testpiece::reversal_path(cfg, machine);
   if (!path) return Unexpected{path.error()};
-  const SimConfig sim = reversal_sim_config(cfg, sim_in);
-  ReversalAccumulator acc(cfg, sim.filter);
+  // Constant-acceleration stages take their time constants from this run's feed.
+  auto resolved = resolve_feed(reversal_sim_config(cfg, sim_in),
+                               mm_per_min_to_mm_per_s(cfg.feed_mm_min));
+  if (!resolved) return Unexpected{resolved.error()};
+  const SimConfig& sim = *resolved;
+  ReversalAccumulator acc(cfg, longest_chain(sim),
+                          sim.servo ? 0.5 * servo::settle_time_s(*sim.servo) : -1.0);
   auto st = simulate(*path, machine, sim, [&](const Sample& s) {
     acc.add(s);
     if (sink) sink(s);
   });
   if (!st) return Unexpected{st.error()};
   ReversalSummary r = acc.finish(*st);
-  if (sim.scheme == smoothing::Scheme::Wcs) {
+  if (sim.scheme == smoothing::Scheme::Wcs && !has_axis_chains(sim)) {
     r.predicted = ReversalPrediction{};  // smoothing along the path: no contour error
+  } else if (!smoothing::is_symmetric(sim.filter) || has_axis_chains(sim)) {
+    // Asymmetric kernels (exponential) or different chains per axis: no flat plateaus.
   } else if (auto sense = reversal_sense(cfg, machine)) {
     r.predicted = predict_reversal(mm_per_min_to_mm_per_s(cfg.feed_mm_min),
                                    *sense * r.omega_rad_s, cfg.offset_mm, sim.filter);

@@ -31,7 +31,9 @@ struct ReversalPrediction {
   double step_mm = 0.0;
 };
 
-/// Closed form for a moving-average chain sampled at its cycle (exact for the simulation).
+/// Closed form for a chain sampled at its cycle (exact for the simulation), φ computed from
+/// each stage's centred kernel. Valid for symmetric kernels (smoothing::is_symmetric):
+/// moving averages, bell and resolved constant-acceleration stages.
 /// `omega_rad_s` is the signed rate of the rotation sense that moves the table point along
 /// the feed (see `reversal_sense`), F in mm/s.
 [[nodiscard]] ReversalPrediction predict_reversal(double feed_mm_s, double omega_rad_s,
@@ -71,6 +73,13 @@ struct ReversalSummary {
   double plateau_after_spread_mm = 0.0;
   std::string plateau_note;                 ///< why a plateau is missing, if it is
   std::optional<ReversalPrediction> predicted;
+  // With a servo (SimConfig::servo): the same for the actual axes' contour error. The
+  // steady windows of the actual positions start half of `servo::settle_time_s` later
+  // (transients decayed to e^{-7} ≈ 1e-3).
+  std::optional<double> max_abs_error_act_mm;
+  std::optional<double> plateau_before_act_mm;
+  std::optional<double> plateau_after_act_mm;
+  std::optional<double> step_act_mm;
 };
 
 /// Steady windows [lo, hi] (s) of the filtered output: from `span` after a change of the
@@ -84,7 +93,10 @@ struct ReversalWindows {
 /// Streaming accumulator: feed it every Sample, then `finish`.
 class ReversalAccumulator {
  public:
-  ReversalAccumulator(const testpiece::ReversalConfig& cfg, const smoothing::FilterConfig& filter);
+  /// `act_settle_s` >= 0 enables the actual-position windows (servo), which start that
+  /// much later than the command windows; < 0 (default) disables them.
+  ReversalAccumulator(const testpiece::ReversalConfig& cfg, const smoothing::FilterConfig& filter,
+                      double act_settle_s = -1.0);
   void add(const Sample& s);
   [[nodiscard]] ReversalSummary finish(const SimStats& stats) const;
 
@@ -96,6 +108,8 @@ class ReversalAccumulator {
   };
   testpiece::ReversalConfig cfg_;
   Window before_, after_;
+  bool with_act_ = false;
+  Window before_act_{0, 0}, after_act_{0, 0};
 };
 
 }  // namespace rotsync::analysis
