@@ -135,7 +135,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   if (start.rotary) seed.v[3] = (*start.rotary)[0], seed.v[4] = (*start.rotary)[1];
   auto a0 = axes_for(machine, start, seed, cfg.ik);
   if (!a0) return Unexpected{a0.error()};
-  Axes5 prev_ref = *a0, prev_cmd = *a0;
+  Axes5 prev_ref = *a0, prev_cmd = *a0, prev_lin = *a0, prev_rot = *a0;
 
   smoothing::FilterChain<5> axis_filter(cfg.filter);
   smoothing::FilterChain<1> path_filter(per_axis ? chain_of(cfg, 0) : cfg.filter);
@@ -196,24 +196,34 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
       s_hi = r.s_mm + k_search_margin_mm;
     } else {
       const double s_cmd = path_filter.step({r.s_mm})[0];
-      PathSample pc = evaluate(path, s_cmd, hint_cmd);
+      const PathSample pc = evaluate(path, s_cmd, hint_cmd);
       double s_min = s_cmd, s_max = s_cmd;
-      if (per_axis) {
-        // Tip from the linear axes' chain, orientation and rotary angles from the rotary one.
-        const double s_rot = rot_path_filter[0].step({r.s_mm})[0];
-        const PathSample pr = evaluate(path, s_rot, hint_rot);
-        pc.orientation = pr.orientation;
-        pc.rotary = pr.rotary;
-        s_min = std::min(s_min, s_rot);
-        s_max = std::max(s_max, s_rot);
-      }
-      auto cmd = axes_for(machine, pc, prev_cmd, cfg.ik);
+      auto cmd = axes_for(machine, pc, per_axis ? prev_lin : prev_cmd, cfg.ik);
       if (!cmd) {
         Error e = std::move(cmd).error();
         e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_cmd, e.message);
         return Unexpected{std::move(e)};
       }
       smp.cmd = *cmd;
+      if (per_axis) {
+        // The linear axes come from the pose at the linear chain's s* (computed for the
+        // rotary angles there); the rotary axes follow their own chain's s*. A mismatch
+        // turns the table (or head) away from where the linear axes expect it.
+        const double s_rot = rot_path_filter[0].step({r.s_mm})[0];
+        const PathSample pr = evaluate(path, s_rot, hint_rot);
+        auto rot = axes_for(machine, pr, prev_rot, cfg.ik);
+        if (!rot) {
+          Error e = std::move(rot).error();
+          e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_rot, e.message);
+          return Unexpected{std::move(e)};
+        }
+        prev_rot = *rot;
+        smp.cmd.v[3] = (*rot)[3];
+        smp.cmd.v[4] = (*rot)[4];
+        prev_lin = *cmd;
+        s_min = std::min(s_min, s_rot);
+        s_max = std::max(s_max, s_rot);
+      }
       s_lo = s_min - k_search_margin_mm;
       s_hi = s_max + k_search_margin_mm;
     }

@@ -28,9 +28,11 @@ struct SimConfig {
   /// Standstill after the motion, in addition to the filters' span, s.
   double extra_settle_s = 0.0;
   /// Per-axis chains [X, Y, Z, R1, R2]; an empty entry uses `filter`. All must have the
-  /// cycle of `filter`. Under the WCS scheme the path length is filtered by the linear
-  /// axes' chain for the tool tip and by the rotary axes' chain for the orientation, so X,
-  /// Y, Z must share one chain and R1, R2 another.
+  /// cycle of `filter`. Under the WCS scheme the path length is filtered twice: the linear
+  /// axes are those of the pose at the linear axes' s* (IK with the rotary angles there),
+  /// the rotary axes those at the rotary axes' s*; so X, Y, Z must share one chain and R1,
+  /// R2 another. A mismatch then rotates the workpiece (or tool) away from where the linear
+  /// axes expect it.
   std::array<std::optional<smoothing::FilterConfig>, 5> axis_filter{};
   /// Servo loops after the filters; empty: the actual axes are the commands (no `act`).
   std::optional<servo::ServoConfig> servo;
