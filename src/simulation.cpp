@@ -76,8 +76,8 @@ const smoothing::FilterConfig& chain_of(const SimConfig& cfg, std::size_t axis) 
 }
 
 bool has_axis_chains(const SimConfig& cfg) {
-  for (std::size_t i = 0; i < 5; ++i) {
-    if (cfg.axis_filter[i] && !(*cfg.axis_filter[i] == cfg.filter)) return true;
+  for (std::size_t i = 1; i < 5; ++i) {
+    if (!(chain_of(cfg, i) == chain_of(cfg, 0))) return true;
   }
   return false;
 }
@@ -101,12 +101,11 @@ Result<SimConfig> resolve_feed(const SimConfig& cfg, double feed_mm_s) {
 }
 
 const smoothing::FilterConfig& longest_chain(const SimConfig& cfg) {
-  const smoothing::FilterConfig* best = &cfg.filter;
-  int span = smoothing::span_cycles(cfg.filter);
-  for (std::size_t i = 0; i < 5; ++i) {
-    if (!cfg.axis_filter[i]) continue;
-    const int s = smoothing::span_cycles(*cfg.axis_filter[i]);
-    if (s > span) span = s, best = &*cfg.axis_filter[i];
+  const smoothing::FilterConfig* best = &chain_of(cfg, 0);
+  int span = smoothing::span_cycles(*best);
+  for (std::size_t i = 1; i < 5; ++i) {
+    const int s = smoothing::span_cycles(chain_of(cfg, i));
+    if (s > span) span = s, best = &chain_of(cfg, i);
   }
   return *best;
 }
@@ -122,6 +121,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   if (!resolved) return Unexpected{resolved.error()};
   const SimConfig& cfg = *resolved;
   const bool per_axis = has_axis_chains(cfg);
+  const smoothing::FilterConfig& shared = chain_of(cfg, 0);  // = every axis' if !per_axis
   const bool with_servo = cfg.servo.has_value();
   const double dt = cfg.filter.cycle_s;
   const int span = smoothing::span_cycles(longest_chain(cfg));
@@ -137,8 +137,8 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   if (!a0) return Unexpected{a0.error()};
   Axes5 prev_ref = *a0, prev_cmd = *a0, prev_lin = *a0, prev_rot = *a0;
 
-  smoothing::FilterChain<5> axis_filter(cfg.filter);
-  smoothing::FilterChain<1> path_filter(per_axis ? chain_of(cfg, 0) : cfg.filter);
+  smoothing::FilterChain<5> axis_filter(shared);
+  smoothing::FilterChain<1> path_filter(shared);
   axis_filter.reset(arr(*a0));
   path_filter.reset({0.0});
   // Per-axis chains (only when configured): one single-channel chain per axis in the MCS

@@ -41,7 +41,7 @@ struct SimConfig {
 /// The chain each axis uses (`axis_filter[i]` or `filter`).
 [[nodiscard]] const smoothing::FilterConfig& chain_of(const SimConfig& cfg, std::size_t axis);
 
-/// True if some axis has its own chain different from `filter`.
+/// True if the axes do not all use the same chain.
 [[nodiscard]] bool has_axis_chains(const SimConfig& cfg);
 
 /// `cfg` with the constant-acceleration stages of every chain resolved for the programmed

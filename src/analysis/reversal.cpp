@@ -197,11 +197,11 @@ Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
   ReversalSummary r = acc.finish(*st);
   if (sim.scheme == smoothing::Scheme::Wcs && !has_axis_chains(sim)) {
     r.predicted = ReversalPrediction{};  // smoothing along the path: no contour error
-  } else if (!smoothing::is_symmetric(sim.filter) || has_axis_chains(sim)) {
+  } else if (!smoothing::is_symmetric(chain_of(sim, 0)) || has_axis_chains(sim)) {
     // Asymmetric kernels (exponential) or different chains per axis: no flat plateaus.
   } else if (auto sense = reversal_sense(cfg, machine)) {
     r.predicted = predict_reversal(mm_per_min_to_mm_per_s(cfg.feed_mm_min),
-                                   *sense * r.omega_rad_s, cfg.offset_mm, sim.filter);
+                                   *sense * r.omega_rad_s, cfg.offset_mm, chain_of(sim, 0));
   }
   return r;
 }
