@@ -46,23 +46,140 @@ Result<std::vector<double>> parse_number_list(const std::string& option, const s
 }
 
 void SmoothingOptions::add_to(CLI::App& app) {
-  app.add_option("--fir", fir,
-                 "Moving-average (FIR) time constants, s, comma-separated, in series; each "
-                 "is rounded to a whole number of cycles")
-      ->capture_default_str();
+  fir_opt = app.add_option("--fir", fir,
+                           "Moving-average (FIR) time constants, s, comma-separated, in series; "
+                           "each is rounded to a whole number of cycles (= --accdec fir:...)")
+                ->capture_default_str();
   app.add_option("--cycle", cycle, "Interpolation cycle, s (0 < cycle <= 0.1, <= every filter)")
       ->capture_default_str();
+  app.add_option("--accdec", accdec,
+                 "Acc/dec after interpolation, stages joined by '+': fir:T1,T2 (moving "
+                 "averages), exp:T (first-order lag), bell:T (raised-cosine FIR), const-acc:A "
+                 "(moving average of T = feed/A, A in mm/s^2); T in s. Replaces --fir");
+  app.add_option("--axis-accdec", axis_accdec,
+                 "Per-axis chain AXIS=SPEC (repeatable), e.g. C=exp:0.03; AXIS is an axis "
+                 "letter, 'linear' (X,Y,Z) or 'rotary' (both rotary axes; the WCS scheme needs "
+                 "one chain per group); other axes use --accdec/--fir");
+  app.add_option("--servo", servo,
+                 "Servo loop of every axis: kv=GAIN (1/s), ff=VELOCITY_FF (0..1), optional PI "
+                 "velocity loop kp=GAIN (1/s), ti=INTEGRAL_TIME (s), td=DRIVE_TIME_CONSTANT (s), "
+                 "aff=ACCEL_FF (0..1, needs kp); e.g. kv=30,ff=0.9");
+  app.add_option("--axis-servo", axis_servo,
+                 "Per-axis servo override AXIS=LIST (repeatable), e.g. C=kv=20");
+}
+
+Result<std::vector<smoothing::Stage>> parse_accdec(const std::string& option,
+                                                   const std::string& text) {
+  using smoothing::Stage;
+  using smoothing::StageKind;
+  const std::string allowed =
+      "stages joined by '+': fir:T1,T2,... | exp:T | bell:T | const-acc:A (T in (0, 10] s, A "
+      "in (0, 1e8] mm/s^2)";
+  std::vector<Stage> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t plus = text.find('+', start);
+    const std::string part = text.substr(start, plus - start);
+    const std::size_t colon = part.find(':');
+    if (colon == std::string::npos) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("{}: '{}' has no ':'; allowed: {}", option, part, allowed));
+    }
+    const std::string kind = part.substr(0, colon);
+    auto values = parse_number_list(option, part.substr(colon + 1), allowed);
+    if (!values) return Unexpected{values.error()};
+    if (kind == "fir" || kind == "exp" || kind == "bell") {
+      const StageKind k = kind == "fir" ? StageKind::MovingAverage
+                          : kind == "exp" ? StageKind::Exponential
+                                          : StageKind::Bell;
+      for (double t : *values) {
+        if (!(t > 0.0) || t > 10.0) {
+          return fail(ErrorCode::InvalidArgument,
+                      fmt::format("{}: {} time constant must be in (0, 10] s (got {})", option,
+                                  kind, t));
+        }
+        out.push_back(Stage{k, t});
+      }
+    } else if (kind == "const-acc") {
+      for (double a : *values) {
+        if (!(a > 0.0) || a > 1e8) {
+          return fail(ErrorCode::InvalidArgument,
+                      fmt::format("{}: const-acc acceleration must be in (0, 1e8] mm/s^2 (got {})",
+                                  option, a));
+        }
+        out.push_back(Stage{StageKind::ConstAccel, 0.0, a});
+      }
+    } else {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("{}: unknown acc/dec family '{}'; allowed: {}", option, kind, allowed));
+    }
+    if (plus == std::string::npos) break;
+    start = plus + 1;
+  }
+  return out;
+}
+
+Result<void> parse_servo(const std::string& option, const std::string& text,
+                         servo::AxisServo& a) {
+  const std::string allowed =
+      "comma-separated key=value with keys kv (1/s), ff (0..1), aff (0..1), kp (1/s), ti (s), "
+      "td (s)";
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    const std::string kv = text.substr(start, comma - start);
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("{}: '{}' is not key=value; allowed: {}", option, kv, allowed));
+    }
+    const std::string key = kv.substr(0, eq);
+    auto v = parse_number(option, kv.substr(eq + 1), allowed);
+    if (!v) return Unexpected{v.error()};
+    auto loop = [&]() -> servo::VelocityLoop& {
+      if (!a.velocity_loop) a.velocity_loop = servo::VelocityLoop{};
+      return *a.velocity_loop;
+    };
+    if (key == "kv") a.kv_per_s = *v;
+    else if (key == "ff") a.velocity_ff = *v;
+    else if (key == "aff") a.accel_ff = *v;
+    else if (key == "kp") loop().kp_per_s = *v;
+    else if (key == "ti") loop().ti_s = *v;
+    else if (key == "td") loop().drive_s = *v;
+    else {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("{}: unknown key '{}'; allowed: {}", option, key, allowed));
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return {};
 }
 
 Result<smoothing::FilterConfig> SmoothingOptions::filter() const {
-  auto t = parse_number_list("--fir", fir, "time constants in (0, 10] s, comma-separated");
-  if (!t) return Unexpected{t.error()};
   auto c = parse_number("--cycle", cycle, "a cycle in (0, 0.1] s");
   if (!c) return Unexpected{c.error()};
   if (!(*c > 0.0 && *c <= 0.1)) {
     return fail(ErrorCode::InvalidArgument,
                 fmt::format("--cycle must be in (0, 0.1] s (got {})", *c));
   }
+  if (!accdec.empty()) {
+    if (fir_opt != nullptr && fir_opt->count() > 0) {
+      return fail(ErrorCode::InvalidArgument,
+                  "--fir and --accdec both given: use one (--fir T1,T2 = --accdec fir:T1,T2)");
+    }
+    auto st = parse_accdec("--accdec", accdec);
+    if (!st) return Unexpected{st.error()};
+    smoothing::FilterConfig cfg;
+    cfg.cycle_s = *c;
+    cfg.stages = *st;
+    if (auto v = smoothing::validate(cfg); !v) {
+      return fail(ErrorCode::InvalidArgument, "--accdec: " + v.error().message);
+    }
+    return cfg;
+  }
+  auto t = parse_number_list("--fir", fir, "time constants in (0, 10] s, comma-separated");
+  if (!t) return Unexpected{t.error()};
   for (double v : *t) {
     if (!(v > 0.0) || v > 10.0) {
       return fail(ErrorCode::InvalidArgument,
@@ -78,6 +195,85 @@ Result<smoothing::FilterConfig> SmoothingOptions::filter() const {
   smoothing::FilterConfig cfg = smoothing::moving_average_chain(*t, *c);
   ROTSYNC_TRY(smoothing::validate(cfg));
   return cfg;
+}
+
+namespace {
+
+/// "C=exp:0.03" -> axis indices and the text after '='. Besides the machine's axis letters,
+/// "linear" names X, Y, Z and "rotary" both rotary axes.
+Result<std::pair<std::vector<std::size_t>, std::string>> split_axis(
+    const std::string& option, const std::string& text, const kinematics::Machine& m) {
+  const auto names = m.axis_names();
+  const std::size_t eq = text.find('=');
+  std::string list;
+  for (const auto& n : names) list += n + ", ";
+  list += "linear, rotary";
+  if (eq == std::string::npos) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("{}: '{}' must be AXIS=..., AXIS one of {}", option, text, list));
+  }
+  const std::string ax = text.substr(0, eq);
+  const std::string rest = text.substr(eq + 1);
+  if (ax == "linear") return std::pair{std::vector<std::size_t>{0, 1, 2}, rest};
+  if (ax == "rotary") return std::pair{std::vector<std::size_t>{3, 4}, rest};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == ax) return std::pair{std::vector<std::size_t>{i}, rest};
+  }
+  return fail(ErrorCode::InvalidArgument,
+              fmt::format("{}: axis '{}' is not an axis of machine {}; allowed: {}", option, ax,
+                          m.name, list));
+}
+
+}  // namespace
+
+Result<SimConfig> SmoothingOptions::sim_config(const kinematics::Machine& m) const {
+  SimConfig sim;
+  auto f = filter();
+  if (!f) return Unexpected{f.error()};
+  sim.filter = *f;
+  for (const std::string& a : axis_accdec) {
+    auto ax = split_axis("--axis-accdec", a, m);
+    if (!ax) return Unexpected{ax.error()};
+    auto st = parse_accdec("--axis-accdec " + a.substr(0, a.find('=')), ax->second);
+    if (!st) return Unexpected{st.error()};
+    smoothing::FilterConfig c;
+    c.cycle_s = sim.filter.cycle_s;
+    c.stages = *st;
+    if (auto v = smoothing::validate(c); !v) {
+      return fail(ErrorCode::InvalidArgument, "--axis-accdec " + a + ": " + v.error().message);
+    }
+    for (std::size_t i : ax->first) sim.axis_filter[i] = c;
+  }
+  if (!servo.empty() || !axis_servo.empty()) {
+    sim.servo = servo::ServoConfig{};
+    if (!servo.empty()) {
+      servo::AxisServo all;
+      if (auto r = parse_servo("--servo", servo, all); !r) return Unexpected{r.error()};
+      sim.servo->axes.fill(all);
+    }
+    for (const std::string& a : axis_servo) {
+      auto ax = split_axis("--axis-servo", a, m);
+      if (!ax) return Unexpected{ax.error()};
+      for (std::size_t i : ax->first) {
+        if (auto r = parse_servo("--axis-servo", ax->second, sim.servo->axes[i]); !r) {
+          return Unexpected{r.error()};
+        }
+      }
+    }
+    if (auto v = servo::validate(*sim.servo); !v) {
+      return fail(ErrorCode::InvalidArgument,
+                  (servo.empty() ? "--axis-servo: " : "--servo: ") + v.error().message);
+    }
+  }
+  return sim;
+}
+
+std::string SmoothingOptions::describe() const {
+  std::string d = accdec.empty() ? "fir:" + fir : accdec;
+  for (const auto& a : axis_accdec) d += "; " + a;
+  if (!servo.empty()) d += "; servo " + servo;
+  for (const auto& a : axis_servo) d += "; servo " + a;
+  return d;
 }
 
 void MachineOptions::add_to(CLI::App& app) {

@@ -32,14 +32,38 @@ int report_error(const Error& e);
 [[nodiscard]] Result<double> parse_number(const std::string& option, const std::string& text,
                                           const std::string& allowed);
 
-/// Smoothing options common to every simulating command (--fir, --cycle).
+/// Controller-model options common to every simulating command:
+///   --fir T1,T2,...        moving averages (shorthand for --accdec fir:T1,T2,...)
+///   --cycle S              interpolation cycle
+///   --accdec SPEC          acc/dec chain, stages joined by '+':
+///                          fir:T1,T2 | exp:T | bell:T | const-acc:A  (T s, A mm/s²)
+///   --axis-accdec AX=SPEC  per-axis chain (repeatable), AX a machine axis letter
+///   --servo LIST           servo of every axis: kv=1/s,ff=0..1[,aff=0..1,kp=1/s,ti=s,td=s]
+///   --axis-servo AX=LIST   per-axis servo override (repeatable)
 struct SmoothingOptions {
   std::string fir = "0.1,0.064";
   std::string cycle = "0.001";
+  std::string accdec;
+  std::vector<std::string> axis_accdec;
+  std::string servo;
+  std::vector<std::string> axis_servo;
+  CLI::Option* fir_opt = nullptr;
   void add_to(CLI::App& app);
-  /// The filter they describe, validated.
+  /// The shared chain they describe (--accdec, else --fir), validated.
   [[nodiscard]] Result<smoothing::FilterConfig> filter() const;
+  /// Chains and servos for a machine (axis letters from its axis names), validated.
+  [[nodiscard]] Result<SimConfig> sim_config(const kinematics::Machine& m) const;
+  /// One-line description for reports, e.g. "fir:0.1,0.064; C=exp:0.03; servo kv=30".
+  [[nodiscard]] std::string describe() const;
 };
+
+/// Parse an --accdec SPEC (see SmoothingOptions) into stages; `option` names the option in
+/// errors.
+[[nodiscard]] Result<std::vector<smoothing::Stage>> parse_accdec(const std::string& option,
+                                                                 const std::string& text);
+/// Parse a --servo LIST onto `axis` (keys not given keep their values).
+[[nodiscard]] Result<void> parse_servo(const std::string& option, const std::string& text,
+                                       servo::AxisServo& axis);
 
 /// --machine NAME (a built-in; machine files come with the machines issue).
 struct MachineOptions {

@@ -63,7 +63,7 @@ Result<void> validate_chains(const SimConfig& cfg) {
     return fail(ErrorCode::InvalidArgument,
                 "under the WCS scheme X, Y and Z must share one chain and the two rotary axes "
                 "another (the path length is filtered once for the tip, once for the "
-                "orientation)");
+                "orientation); give per-axis chains to 'linear' or 'rotary' as a group");
   }
   if (cfg.servo) ROTSYNC_TRY(servo::validate(*cfg.servo));
   return {};

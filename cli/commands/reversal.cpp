@@ -61,11 +61,11 @@ int run(const ReversalOptions& o) {
   if (!blocks) return report_error(blocks.error());
   auto schemes = parse_schemes(o.scheme);
   if (!schemes) return report_error(schemes.error());
-  auto filter = o.smoothing.filter();
-  if (!filter) return report_error(filter.error());
   auto machine_r = o.machine.resolve();
   if (!machine_r) return report_error(machine_r.error());
   const kinematics::Machine& machine = *machine_r;
+  auto base_sim = o.smoothing.sim_config(machine);
+  if (!base_sim) return report_error(base_sim.error());
 
   std::vector<testpiece::ReversalConfig> tests;
   for (double f : *feeds) {
@@ -78,6 +78,12 @@ int run(const ReversalOptions& o) {
     t.peak_deg = *peak;
     t.blocks_per_half = *blocks;
     if (auto v = testpiece::validate(t, machine); !v) return report_error(v.error());
+    // Constant-acceleration stages must give valid time constants at every feed.
+    if (auto r = resolve_feed(*base_sim, mm_per_min_to_mm_per_s(f)); !r) {
+      Error e = std::move(r).error();
+      e.message = fmt::format("--feed {:g} with --accdec: {}", f, e.message);
+      return report_error(e);
+    }
     tests.push_back(t);
   }
   const std::filesystem::path dir(o.out);
@@ -91,14 +97,14 @@ int run(const ReversalOptions& o) {
       report::ReversalRun run;
       run.test = t;
       run.scheme = sch;
-      run.filter = *filter;
+      run.filter = resolve_feed(*base_sim, mm_per_min_to_mm_per_s(t.feed_mm_min))->filter;
+      run.accdec = o.smoothing.describe();
       run.machine = machine.name;
       run.series_file = fmt::format("reversal_{}_F{:g}_{}.csv", t.axis, t.feed_mm_min, to_string(sch));
       auto w = report::SeriesWriter::open(dir / run.series_file, machine);
       if (!w) return report_error(w.error());
-      SimConfig sim;
+      SimConfig sim = *base_sim;
       sim.scheme = sch;
-      sim.filter = *filter;
       auto summary = analysis::run_reversal(t, machine, sim, [&](const Sample& s) { w->add(s); });
       if (!summary) return report_error(summary.error());
       run.summary = *summary;

@@ -50,6 +50,29 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["blocks_per_half"] = r.test.blocks_per_half;
     j["cycle_s"] = r.filter.cycle_s;
     j["fir_s"] = smoothing::effective_time_constants(r.filter);
+    {
+      nlohmann::json stages = nlohmann::json::array();
+      const auto t_eff = smoothing::effective_time_constants(r.filter);
+      for (std::size_t i = 0; i < r.filter.stages.size(); ++i) {
+        nlohmann::json st{{"kind", smoothing::to_string(r.filter.stages[i].kind)},
+                          {"time_constant_s", t_eff[i]}};
+        if (r.filter.stages[i].kind == smoothing::StageKind::ConstAccel) {
+          st["accel_mm_per_s2"] = r.filter.stages[i].accel_mm_s2;
+        }
+        stages.push_back(std::move(st));
+      }
+      j["accdec_stages"] = std::move(stages);
+      const smoothing::KernelMoments m = smoothing::chain_moments(r.filter);
+      j["kernel_mean_delay_s"] = m.mean_delay_s;
+      j["kernel_variance_s2"] = m.variance_s2;
+    }
+    if (!r.accdec.empty()) j["accdec"] = r.accdec;
+    if (s.max_abs_error_act_mm) {
+      j["actual"] = {{"max_abs_contour_error_mm", *s.max_abs_error_act_mm},
+                     {"plateau_before_mm", opt(s.plateau_before_act_mm)},
+                     {"plateau_after_mm", opt(s.plateau_after_act_mm)},
+                     {"step_mm", opt(s.step_act_mm)}};
+    }
     j["machine"] = r.machine;
     j["series_csv"] = r.series_file;
     j["rotsync_version"] = std::string(k_version);
@@ -74,6 +97,12 @@ std::string reversal_table(const std::vector<ReversalRun>& runs) {
                        opt_str(p ? std::optional(p->plateau_before_mm) : std::nullopt),
                        opt_str(p ? std::optional(p->plateau_after_mm) : std::nullopt),
                        opt_str(p ? std::optional(p->step_mm) : std::nullopt));
+    if (s.max_abs_error_act_mm) {
+      out += fmt::format("{:>9} {:>6} {:>4} {:>10} {:>9.4f} {:>9} {:>9} {:>9}   (actual: servo)\n",
+                         "", "act", "", "", *s.max_abs_error_act_mm,
+                         opt_str(s.plateau_before_act_mm), opt_str(s.plateau_after_act_mm),
+                         opt_str(s.step_act_mm));
+    }
   }
   return out;
 }

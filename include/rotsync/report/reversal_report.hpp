@@ -18,6 +18,7 @@ struct ReversalRun {
   std::string machine;
   analysis::ReversalSummary summary;
   std::string series_file;  ///< CSV file name relative to the output directory
+  std::string accdec;       ///< controller model as given on the command line (optional)
 };
 
 /// summary.json: a JSON array, one object per run. Units are in the key names; absent
