@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   rotsync::cli::Action action;
   rotsync::cli::add_reversal_command(app, action);
+  rotsync::cli::add_identify_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

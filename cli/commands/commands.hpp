@@ -5,5 +5,6 @@
 namespace rotsync::cli {
 
 void add_reversal_command(CLI::App& app, Action& action);
+void add_identify_command(CLI::App& app, Action& action);
 
 }  // namespace rotsync::cli

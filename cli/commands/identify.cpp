@@ -1,0 +1,259 @@
+// rotsync identify: effective smoothing of a control from reversal tests at one or more feeds
+// (analysis/identify.hpp).
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands/commands.hpp"
+#include "rotsync/analysis/identify.hpp"
+#include "rotsync/report/atomic_file.hpp"
+#include "rotsync/types.hpp"
+
+namespace rotsync::cli {
+namespace {
+
+struct IdentifyOptions {
+  std::string step, feed, omega, x0 = "121.286", before, after;
+  std::string step_u = "0.005", plateau_u = "0.005", feed_u = "0", omega_u = "0";
+  std::vector<std::string> summaries;
+  std::string scheme = "mcs";
+  std::string out;
+};
+
+/// A list option that may give one value for all tests or one per test.
+Result<std::vector<double>> per_test(const std::string& opt, const std::string& text,
+                                     std::size_t n, const std::string& allowed) {
+  auto v = parse_number_list(opt, text, allowed);
+  if (!v) return Unexpected{v.error()};
+  if (v->size() == 1) return std::vector<double>(n, v->front());
+  if (v->size() != n) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("{}: give 1 value or one per test ({}), got {}", opt, n, v->size()));
+  }
+  return v;
+}
+
+/// Observations from `rotsync reversal` summary.json files (runs of the chosen scheme with a
+/// step). Errors name file:line:col.
+Result<std::vector<analysis::ReversalObservation>> read_summary(const std::string& file,
+                                                                const std::string& scheme) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return fail(ErrorCode::Io, fmt::format("--summary: cannot open '{}'", file));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    int line = 1, col = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') ++line, col = 1; else ++col;
+    }
+    return fail(ErrorCode::Parse, "invalid JSON", SourcePos{file, line, col});
+  }
+  std::vector<analysis::ReversalObservation> out;
+  if (!j.is_array()) {
+    return fail(ErrorCode::Parse, "expected a JSON array of runs (rotsync reversal's summary.json)",
+                SourcePos{file, 1, 1});
+  }
+  for (const auto& r : j) {
+    if (!r.is_object() || r.value("scheme", std::string()) != scheme) continue;
+    auto num = [&](const char* k) -> std::optional<double> {
+      if (!r.contains(k) || !r[k].is_number()) return std::nullopt;
+      return r[k].get<double>();
+    };
+    // Measured logs report the actual positions; simulated ones may carry both.
+    const auto step = num("step_mm");
+    const auto feed = num("feed_mm_per_min");
+    const auto omega = num("omega_deg_per_min");
+    const auto x0 = num("x0_mm");
+    if (!step || !feed || !omega || !x0) continue;
+    analysis::ReversalObservation o;
+    o.feed_mm_s = mm_per_min_to_mm_per_s(*feed);
+    o.omega_rad_s = deg_to_rad(*omega) / 60.0;
+    o.offset_mm = *x0;
+    o.step_mm = *step;
+    o.plateau_before_mm = num("plateau_before_mm");
+    o.plateau_after_mm = num("plateau_after_mm");
+    out.push_back(o);
+  }
+  if (out.empty()) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--summary {}: no run of scheme '{}' with a step (step_mm, "
+                            "feed_mm_per_min, omega_deg_per_min, x0_mm)",
+                            file, scheme));
+  }
+  return out;
+}
+
+std::string est(const analysis::Estimate& e, double scale, const char* fmtspec) {
+  return fmt::format(fmt::runtime(fmtspec), e.value * scale, e.u * scale);
+}
+
+int run(const IdentifyOptions& o) {
+  std::vector<analysis::ReversalObservation> obs;
+  auto su = parse_number("--step-u", o.step_u, "an uncertainty >= 0 mm");
+  if (!su || !(*su >= 0.0)) return report_error(su ? Error{ErrorCode::InvalidArgument, "--step-u must be >= 0 mm"} : su.error());
+  auto pu = parse_number("--plateau-u", o.plateau_u, "an uncertainty >= 0 mm");
+  if (!pu || !(*pu >= 0.0)) return report_error(pu ? Error{ErrorCode::InvalidArgument, "--plateau-u must be >= 0 mm"} : pu.error());
+  auto fu = parse_number("--feed-u", o.feed_u, "a relative uncertainty >= 0");
+  if (!fu || !(*fu >= 0.0)) return report_error(fu ? Error{ErrorCode::InvalidArgument, "--feed-u must be >= 0"} : fu.error());
+  auto wu = parse_number("--omega-u", o.omega_u, "a relative uncertainty >= 0");
+  if (!wu || !(*wu >= 0.0)) return report_error(wu ? Error{ErrorCode::InvalidArgument, "--omega-u must be >= 0"} : wu.error());
+  if (!o.step.empty()) {
+    auto steps = parse_number_list("--step", o.step, "steps in mm, comma-separated, one per test");
+    if (!steps) return report_error(steps.error());
+    const std::size_t n = steps->size();
+    if (o.feed.empty() || o.omega.empty()) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                "--step needs --feed (mm/min) and --omega (deg/min)"});
+    }
+    auto feeds = per_test("--feed", o.feed, n, "feeds in (0, 1e6] mm/min");
+    if (!feeds) return report_error(feeds.error());
+    auto omegas = per_test("--omega", o.omega, n, "rotary rates > 0 deg/min");
+    if (!omegas) return report_error(omegas.error());
+    auto x0 = per_test("--x0", o.x0, n, "offsets in mm");
+    if (!x0) return report_error(x0.error());
+    std::optional<std::vector<double>> bef, aft;
+    if (!o.before.empty() || !o.after.empty()) {
+      if (o.before.empty() || o.after.empty()) {
+        return report_error(Error{ErrorCode::InvalidArgument, "give both --before and --after"});
+      }
+      auto b = per_test("--before", o.before, n, "plateaus in mm");
+      if (!b) return report_error(b.error());
+      auto a = per_test("--after", o.after, n, "plateaus in mm");
+      if (!a) return report_error(a.error());
+      bef = *b, aft = *a;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!((*feeds)[i] > 0.0 && (*feeds)[i] <= 1e6)) {
+        return report_error(Error{ErrorCode::InvalidArgument,
+                                  fmt::format("--feed must be in (0, 1e6] mm/min (got {})", (*feeds)[i])});
+      }
+      if (!((*omegas)[i] > 0.0)) {
+        return report_error(Error{ErrorCode::InvalidArgument,
+                                  fmt::format("--omega must be > 0 deg/min (got {})", (*omegas)[i])});
+      }
+      analysis::ReversalObservation ob;
+      ob.feed_mm_s = mm_per_min_to_mm_per_s((*feeds)[i]);
+      ob.omega_rad_s = deg_to_rad((*omegas)[i]) / 60.0;
+      ob.offset_mm = (*x0)[i];
+      ob.step_mm = (*steps)[i];
+      if (bef) ob.plateau_before_mm = (*bef)[i], ob.plateau_after_mm = (*aft)[i];
+      obs.push_back(ob);
+    }
+  }
+  for (const std::string& f : o.summaries) {
+    auto r = read_summary(f, o.scheme);
+    if (!r) return report_error(r.error());
+    obs.insert(obs.end(), r->begin(), r->end());
+  }
+  if (obs.empty()) {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              "give --step/--feed/--omega or --summary FILE"});
+  }
+  for (auto& ob : obs) {
+    ob.step_u_mm = *su;
+    ob.plateau_u_mm = *pu;
+    ob.feed_u_rel = *fu;
+    ob.omega_u_rel = *wu;
+  }
+  auto id = analysis::identify(obs);
+  if (!id) return report_error(id.error());
+
+  std::string table = fmt::format("{:>9} {:>9} {:>8} {:>19} {:>17} {:>17} {:>19} {:>19}\n",
+                                  "F mm/min", "w deg/min", "step mm", "sigma^2 ms^2",
+                                  "1 FIR T ms", "2 FIR T ms each", "A if const-acc", "sigma^2 plat ms^2");
+  nlohmann::json jt = nlohmann::json::array();
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const auto& ob = obs[i];
+    const auto& f = id->fits[i];
+    table += fmt::format(
+        "{:>9.1f} {:>9.1f} {:>8.4f} {:>19} {:>17} {:>17} {:>19} {:>19}\n", ob.feed_mm_s * 60.0,
+        rad_per_s_to_deg_per_min(ob.omega_rad_s), std::abs(ob.step_mm),
+        est(f.variance_s2, 1e6, "{:.4f} ± {:.4f}"), est(f.fir1_s, 1e3, "{:.2f} ± {:.2f}"),
+        est(f.fir2_s, 1e3, "{:.2f} ± {:.2f}"),
+        est(f.accel_if_const_acc_mm_s2, 1.0, "{:.0f} ± {:.0f}"),
+        f.variance_plateau_s2 ? est(*f.variance_plateau_s2, 1e6, "{:.4f} ± {:.4f}") : "-");
+    nlohmann::json j{{"feed_mm_per_min", ob.feed_mm_s * 60.0},
+                     {"omega_deg_per_min", rad_per_s_to_deg_per_min(ob.omega_rad_s)},
+                     {"x0_mm", ob.offset_mm},
+                     {"step_mm", std::abs(ob.step_mm)},
+                     {"step_u_mm", ob.step_u_mm},
+                     {"variance_s2", f.variance_s2.value},
+                     {"variance_u_s2", f.variance_s2.u},
+                     {"variance_if_one_fir_s2", f.variance_box_s2},
+                     {"variance_if_gaussian_s2", f.variance_gauss_s2},
+                     {"fir1_s", f.fir1_s.value},
+                     {"fir1_u_s", f.fir1_s.u},
+                     {"fir2_each_s", f.fir2_s.value},
+                     {"fir2_each_u_s", f.fir2_s.u},
+                     {"accel_if_one_const_acc_mm_per_s2", f.accel_if_const_acc_mm_s2.value},
+                     {"accel_if_one_const_acc_u_mm_per_s2", f.accel_if_const_acc_mm_s2.u}};
+    if (f.variance_plateau_s2) {
+      j["variance_from_plateaus_s2"] = f.variance_plateau_s2->value;
+      j["variance_from_plateaus_u_s2"] = f.variance_plateau_s2->u;
+    }
+    jt.push_back(std::move(j));
+  }
+  nlohmann::json root{{"tests", jt}};
+  std::string verdict;
+  if (id->scaling) {
+    const auto& s = *id->scaling;
+    verdict = fmt::format("feed scaling (sigma^2 = sigma0^2 + b F^2, {} tests): sigma0^2 = {} ms^2, "
+                          "b = {:.4g} ± {:.2g} s^4/mm^2, chi2 = {:.2f} ({} dof)\n{}\n",
+                          obs.size(), est(s.sigma0_s2, 1e6, "{:.4f} ± {:.4f}"),
+                          s.b_s2_per_mm2_s2.value, s.b_s2_per_mm2_s2.u, s.chi2, s.dof, s.verdict);
+    root["scaling"] = {{"sigma0_s2", s.sigma0_s2.value},
+                       {"sigma0_u_s2", s.sigma0_s2.u},
+                       {"b_s4_per_mm2", s.b_s2_per_mm2_s2.value},
+                       {"b_u_s4_per_mm2", s.b_s2_per_mm2_s2.u},
+                       {"scales_with_feed", s.scales_with_feed},
+                       {"accel_mm_per_s2", s.accel_mm_s2 ? nlohmann::json(s.accel_mm_s2->value) : nlohmann::json(nullptr)},
+                       {"accel_u_mm_per_s2", s.accel_mm_s2 ? nlohmann::json(s.accel_mm_s2->u) : nlohmann::json(nullptr)},
+                       {"chi2", s.chi2},
+                       {"dof", s.dof},
+                       {"verdict", s.verdict}};
+  } else {
+    verdict = "feed scaling: needs tests at two or more different feeds\n";
+    root["scaling"] = nullptr;
+  }
+  if (!o.out.empty()) {
+    if (auto w = report::write_file_atomic(o.out, root.dump(2) + "\n"); !w) return report_error(w.error());
+  }
+  std::fputs(table.c_str(), stdout);
+  std::fputs(verdict.c_str(), stdout);
+  std::puts("uncertainties are standard (k = 1); sigma^2 assumes a kernel symmetric about its mean "
+            "(docs/math/accdec-families.md)");
+  return k_exit_ok;
+}
+
+}  // namespace
+
+void add_identify_command(CLI::App& app, Action& action) {
+  auto o = std::make_shared<IdentifyOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "identify", "Estimate a control's smoothing (kernel variance, FIR equivalents, feed "
+                  "scaling) from reversal-test steps");
+  sub->add_option("--step", o->step, "Measured steps, mm, comma-separated (one per test)");
+  sub->add_option("--feed", o->feed, "Feeds, mm/min (one, or one per test)");
+  sub->add_option("--omega", o->omega, "Rotary rates, deg/min (one, or one per test)");
+  sub->add_option("--x0", o->x0, "Offsets X0, mm (one, or one per test)")->capture_default_str();
+  sub->add_option("--before", o->before, "Optional plateaus before the reversal, mm");
+  sub->add_option("--after", o->after, "Optional plateaus after the reversal, mm");
+  sub->add_option("--step-u", o->step_u, "Standard uncertainty of each step, mm")->capture_default_str();
+  sub->add_option("--plateau-u", o->plateau_u, "Standard uncertainty of each plateau, mm")->capture_default_str();
+  sub->add_option("--feed-u", o->feed_u, "Relative standard uncertainty of the feeds")->capture_default_str();
+  sub->add_option("--omega-u", o->omega_u, "Relative standard uncertainty of the rates")->capture_default_str();
+  sub->add_option("--summary", o->summaries, "summary.json of 'rotsync reversal' (repeatable)");
+  sub->add_option("--scheme", o->scheme, "Scheme of the summary runs to use")->capture_default_str();
+  sub->add_option("--out", o->out, "Write the result as JSON to this file");
+  sub->callback([o, &action] { action = [o] { return run(*o); }; });
+}
+
+}  // namespace rotsync::cli

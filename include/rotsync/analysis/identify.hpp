@@ -1,0 +1,86 @@
+#pragma once
+/// \file identify.hpp
+/// Identification of a control's effective smoothing from reversal tests
+/// (docs/math/accdec-families.md, "Identification").
+///
+/// For a kernel symmetric about its mean the step of the reversal test is
+/// |step| = 2 F |φ'(ω)| (analysis/reversal.hpp), and for small ω
+/// φ'(ω) = −σ²ω + μ4 ω³/6 − …, so |step| ≈ 2 F σ² ω: the step measures the kernel variance
+/// σ² almost independently of the kernel's shape. The residual shape dependence (through the
+/// fourth central moment μ4) is bracketed by inverting the step exactly for two extreme
+/// shapes: one moving average (μ4 = 1.8 σ⁴, the flattest kernel of a moving-average chain)
+/// and a Gaussian (μ4 = 3 σ⁴, the limit of long chains). The estimate is their mean and the
+/// half-range/√3 enters the uncertainty. The plateaus give a second, independent estimate:
+/// (before + after)/2 = X0 (φ(ω) − 1) ≈ −X0 σ² ω²/2.
+///
+/// Across feeds: σ² = σ0² + b F². A moving average with T = F/A (constant-acceleration mode,
+/// §4.5 remark) contributes T²/12 = F²/(12 A²), so b = 1/(12 A²); fixed time constants give
+/// b = 0. A weighted least-squares fit gives σ0², b, their uncertainties and A = 1/√(12 b).
+///
+/// Uncertainties are standard (k = 1), propagated linearly from the inputs' uncertainties.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rotsync/error.hpp"
+
+namespace rotsync::analysis {
+
+/// One measured (or simulated) reversal test.
+struct ReversalObservation {
+  double feed_mm_s = 0.0;      ///< F, WCS tool-tip feed
+  double omega_rad_s = 0.0;    ///< |ω| of the reversing axis
+  double offset_mm = 0.0;      ///< X0
+  double step_mm = 0.0;        ///< step between the plateaus (sign ignored)
+  double step_u_mm = 0.0;      ///< its standard uncertainty
+  std::optional<double> plateau_before_mm;  ///< optional: both plateaus
+  std::optional<double> plateau_after_mm;
+  double plateau_u_mm = 0.0;   ///< standard uncertainty of each plateau
+  double feed_u_rel = 0.0;     ///< relative standard uncertainty of F
+  double omega_u_rel = 0.0;    ///< relative standard uncertainty of ω
+};
+
+/// A value with its standard uncertainty.
+struct Estimate {
+  double value = 0.0;
+  double u = 0.0;
+};
+
+/// What one observation says.
+struct ObservationFit {
+  Estimate variance_s2;               ///< σ² from the step (shape-bracketed)
+  double variance_box_s2 = 0.0;       ///< σ² if the kernel were one moving average
+  double variance_gauss_s2 = 0.0;     ///< σ² if it were Gaussian
+  std::optional<Estimate> variance_plateau_s2;  ///< σ² from the plateaus' mean
+  Estimate fir1_s;  ///< equivalent single moving average: T = √(12 σ²)
+  Estimate fir2_s;  ///< equivalent two equal moving averages: T = √(6 σ²) each
+  Estimate accel_if_const_acc_mm_s2;  ///< A = F / T if all of it were one const-acc stage
+};
+
+/// What several feeds say together (≥ 2 distinct feeds).
+struct FeedScaling {
+  Estimate sigma0_s2;          ///< feed-independent part σ0²
+  Estimate b_s2_per_mm2_s2;    ///< b in σ² = σ0² + b F² (s⁴/mm²)
+  std::optional<Estimate> accel_mm_s2;  ///< A = 1/√(12 b), when b > 2 u(b)
+  bool scales_with_feed = false;        ///< b > 2 u(b)
+  double chi2 = 0.0;           ///< weighted residual sum of the fit
+  int dof = 0;                 ///< degrees of freedom (observations − 2)
+  std::string verdict;         ///< one sentence
+};
+
+struct Identification {
+  std::vector<ObservationFit> fits;  ///< one per observation, same order
+  std::optional<FeedScaling> scaling;
+};
+
+/// Exact step of one continuous moving average of T, and of a Gaussian kernel of variance
+/// σ², for a reversal at F (mm/s), ω (rad/s): 2 F |φ'(ω)|, mm.
+[[nodiscard]] double step_box(double feed_mm_s, double omega_rad_s, double t_s);
+[[nodiscard]] double step_gauss(double feed_mm_s, double omega_rad_s, double variance_s2);
+
+/// Identify. InvalidArgument if an observation is out of range (F, ω, |step| > 0, finite,
+/// uncertainties >= 0) or a step is too large for any kernel of that family (naming it).
+[[nodiscard]] Result<Identification> identify(const std::vector<ReversalObservation>& obs);
+
+}  // namespace rotsync::analysis

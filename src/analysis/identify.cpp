@@ -1,0 +1,139 @@
+#include "rotsync/analysis/identify.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+namespace rotsync::analysis {
+namespace {
+
+/// Root of an increasing f on [lo, hi] by bisection (f(lo) < 0 < f(hi) checked by caller).
+double bisect(const std::function<double(double)>& f, double lo, double hi) {
+  for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+double step_box(double F, double w, double T) {
+  // φ = sin x / x, x = ωT/2; |φ'(ω)| = (T/2)(sin x − x cos x)/x².
+  const double x = 0.5 * w * T;
+  if (std::abs(x) < 1e-4) return 2.0 * F * (T * T / 12.0) * w;
+  return 2.0 * F * 0.5 * T * (std::sin(x) - x * std::cos(x)) / (x * x);
+}
+
+double step_gauss(double F, double w, double var) {
+  return 2.0 * F * var * w * std::exp(-0.5 * var * w * w);
+}
+
+Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
+  if (obs.empty()) return fail(ErrorCode::InvalidArgument, "identify needs at least one test");
+  Identification out;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const ReversalObservation& o = obs[i];
+    const std::string which = fmt::format("test {} (F {:g} mm/min)", i + 1, o.feed_mm_s * 60.0);
+    auto bad = [&](const std::string& what) {
+      return fail(ErrorCode::InvalidArgument, which + ": " + what);
+    };
+    if (!(o.feed_mm_s > 0.0) || !std::isfinite(o.feed_mm_s)) return bad("feed must be > 0");
+    if (!(o.omega_rad_s > 0.0) || !std::isfinite(o.omega_rad_s)) return bad("omega must be > 0");
+    if (!std::isfinite(o.offset_mm)) return bad("x0 must be finite");
+    const double step = std::abs(o.step_mm);
+    if (!(step > 0.0) || !std::isfinite(step)) return bad("step must be non-zero");
+    for (double u : {o.step_u_mm, o.plateau_u_mm, o.feed_u_rel, o.omega_u_rel}) {
+      if (!(u >= 0.0) || !std::isfinite(u)) return bad("uncertainties must be >= 0");
+    }
+    const double F = o.feed_mm_s, w = o.omega_rad_s;
+    // Box: step_box increases with T up to x = ωT/2 ≈ 2.08 (max of (sin x − x cos x)/x).
+    const double t_hi = 2.0 * 2.0815 / w;
+    if (step >= step_box(F, w, t_hi)) {
+      return bad(fmt::format("a step of {:g} mm is larger than any moving average can give at "
+                             "this feed and rate (max {:g} mm)",
+                             step, step_box(F, w, t_hi)));
+    }
+    const double t_box = bisect([&](double T) { return step_box(F, w, T) - step; }, 0.0, t_hi);
+    // Gaussian: increasing in σ² up to σ²ω² = 1.
+    const double v_hi = 1.0 / (w * w);
+    if (step >= step_gauss(F, w, v_hi)) {
+      return bad(fmt::format("a step of {:g} mm is larger than any Gaussian kernel can give "
+                             "(max {:g} mm)",
+                             step, step_gauss(F, w, v_hi)));
+    }
+    const double v_gauss = bisect([&](double v) { return step_gauss(F, w, v) - step; }, 0.0, v_hi);
+    ObservationFit fit;
+    fit.variance_box_s2 = t_box * t_box / 12.0;
+    fit.variance_gauss_s2 = v_gauss;
+    const double v = 0.5 * (fit.variance_box_s2 + v_gauss);
+    // σ² ∝ step / (F ω) to first order.
+    const double rel2 = std::pow(o.step_u_mm / step, 2) + std::pow(o.feed_u_rel, 2) +
+                        std::pow(o.omega_u_rel, 2);
+    const double u_model = std::abs(fit.variance_box_s2 - v_gauss) / 2.0 / std::sqrt(3.0);
+    fit.variance_s2 = {v, std::sqrt(rel2 * v * v + u_model * u_model)};
+    const double rel_v = fit.variance_s2.u / v;
+    fit.fir1_s = {std::sqrt(12.0 * v), 0.5 * rel_v * std::sqrt(12.0 * v)};
+    fit.fir2_s = {std::sqrt(6.0 * v), 0.5 * rel_v * std::sqrt(6.0 * v)};
+    const double a = F / fit.fir1_s.value;
+    fit.accel_if_const_acc_mm_s2 = {a, a * std::sqrt(0.25 * rel_v * rel_v + o.feed_u_rel * o.feed_u_rel)};
+    if (o.plateau_before_mm && o.plateau_after_mm) {
+      // (b + a)/2 = X0(φ − 1), φ ≈ 1 − σ²ω²/2.
+      const double m = 0.5 * (*o.plateau_before_mm + *o.plateau_after_mm);
+      const double d = o.offset_mm * w * w;
+      if (std::abs(d) > 0.0) {
+        const double vp = -2.0 * m / d;
+        const double up = std::sqrt(std::pow(2.0 * (o.plateau_u_mm / std::sqrt(2.0)) / d, 2) +
+                                    vp * vp * 4.0 * o.omega_u_rel * o.omega_u_rel);
+        fit.variance_plateau_s2 = Estimate{vp, up};
+      }
+    }
+    out.fits.push_back(fit);
+  }
+  // Feed scaling: weighted least squares of σ² = σ0² + b F².
+  std::vector<double> feeds;
+  for (const auto& o : obs) feeds.push_back(o.feed_mm_s);
+  std::sort(feeds.begin(), feeds.end());
+  const bool distinct = feeds.back() > feeds.front() * (1.0 + 1e-6);
+  if (obs.size() >= 2 && distinct) {
+    const int n = static_cast<int>(obs.size());
+    Eigen::MatrixXd A(n, 2);
+    Eigen::VectorXd y(n);
+    for (int i = 0; i < n; ++i) {
+      const double u = std::max(out.fits[static_cast<std::size_t>(i)].variance_s2.u, 1e-300);
+      const double F = obs[static_cast<std::size_t>(i)].feed_mm_s;
+      A(i, 0) = 1.0 / u;
+      A(i, 1) = F * F / u;
+      y(i) = out.fits[static_cast<std::size_t>(i)].variance_s2.value / u;
+    }
+    const Eigen::Matrix2d N = A.transpose() * A;
+    const Eigen::Matrix2d C = N.inverse();  // covariance of [σ0², b]
+    const Eigen::Vector2d p = C * (A.transpose() * y);
+    FeedScaling s;
+    s.sigma0_s2 = {p(0), std::sqrt(C(0, 0))};
+    s.b_s2_per_mm2_s2 = {p(1), std::sqrt(C(1, 1))};
+    s.chi2 = (A * p - y).squaredNorm();
+    s.dof = n - 2;
+    s.scales_with_feed = p(1) > 2.0 * s.b_s2_per_mm2_s2.u;
+    if (s.scales_with_feed) {
+      const double acc = 1.0 / std::sqrt(12.0 * p(1));
+      s.accel_mm_s2 = Estimate{acc, 0.5 * acc * s.b_s2_per_mm2_s2.u / p(1)};
+      s.verdict = fmt::format(
+          "the smoothing grows with the feed: consistent with a constant-acceleration stage of "
+          "A = {:.0f} ± {:.0f} mm/s² (T = F/A) plus a fixed part of variance {:.3g} ± {:.2g} s²",
+          acc, s.accel_mm_s2->u, p(0), s.sigma0_s2.u);
+    } else {
+      s.verdict = fmt::format(
+          "no significant growth with the feed (b = {:.3g} ± {:.2g} s⁴/mm²): consistent with "
+          "fixed time constants",
+          p(1), s.b_s2_per_mm2_s2.u);
+    }
+    out.scaling = s;
+  }
+  return out;
+}
+
+}  // namespace rotsync::analysis
