@@ -55,7 +55,9 @@ void SmoothingOptions::add_to(CLI::App& app) {
   app.add_option("--accdec", accdec,
                  "Acc/dec after interpolation, stages joined by '+': fir:T1,T2 (moving "
                  "averages), exp:T (first-order lag), bell:T (raised-cosine FIR), const-acc:A "
-                 "(moving average of T = feed/A, A in mm/s^2); T in s. Replaces --fir");
+                 "(moving average of T = feed/A, A in mm/s^2), before:acc=A,jerk=J (S-curve "
+                 "feed profile before interpolation, mm/s^2, mm/s^3, within the axes' limits); "
+                 "T in s. Replaces --fir");
   app.add_option("--axis-accdec", axis_accdec,
                  "Per-axis chain AXIS=SPEC (repeatable), e.g. C=exp:0.03; AXIS is an axis "
                  "letter, 'linear' (X,Y,Z) or 'rotary' (both rotary axes; the WCS scheme needs "
@@ -156,6 +158,60 @@ Result<void> parse_servo(const std::string& option, const std::string& text,
   return {};
 }
 
+namespace {
+
+/// Split "before:acc=A,jerk=J+fir:0.01" into the before-interpolation settings and the rest.
+Result<std::pair<std::optional<smoothing::FeedProfileConfig>, std::string>> split_before(
+    const std::string& option, const std::string& spec) {
+  std::optional<smoothing::FeedProfileConfig> before;
+  std::string rest;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t plus = spec.find('+', start);
+    const std::string part = spec.substr(start, plus - start);
+    if (part.rfind("before:", 0) == 0) {
+      if (before) {
+        return fail(ErrorCode::InvalidArgument, option + ": 'before:' given twice");
+      }
+      smoothing::FeedProfileConfig c;
+      const std::string allowed = "before:acc=A,jerk=J[,axis-limits=0|1] (A mm/s^2, J mm/s^3)";
+      std::size_t s = 7;
+      while (true) {
+        const std::size_t comma = part.find(',', s);
+        const std::string kv = part.substr(s, comma - s);
+        const std::size_t eq = kv.find('=');
+        if (eq == std::string::npos) {
+          return fail(ErrorCode::InvalidArgument,
+                      fmt::format("{}: '{}' is not key=value; allowed: {}", option, kv, allowed));
+        }
+        auto v = parse_number(option, kv.substr(eq + 1), allowed);
+        if (!v) return Unexpected{v.error()};
+        const std::string key = kv.substr(0, eq);
+        if (key == "acc") c.accel_mm_s2 = *v;
+        else if (key == "jerk") c.jerk_mm_s3 = *v;
+        else if (key == "axis-limits") c.axis_limits = *v != 0.0;
+        else {
+          return fail(ErrorCode::InvalidArgument,
+                      fmt::format("{}: unknown key '{}'; allowed: {}", option, key, allowed));
+        }
+        if (comma == std::string::npos) break;
+        s = comma + 1;
+      }
+      if (auto v = smoothing::validate(c); !v) {
+        return fail(ErrorCode::InvalidArgument, option + ": " + v.error().message);
+      }
+      before = c;
+    } else {
+      rest += (rest.empty() ? "" : "+") + part;
+    }
+    if (plus == std::string::npos) break;
+    start = plus + 1;
+  }
+  return std::pair{before, rest};
+}
+
+}  // namespace
+
 Result<smoothing::FilterConfig> SmoothingOptions::filter() const {
   auto c = parse_number("--cycle", cycle, "a cycle in (0, 0.1] s");
   if (!c) return Unexpected{c.error()};
@@ -168,11 +224,17 @@ Result<smoothing::FilterConfig> SmoothingOptions::filter() const {
       return fail(ErrorCode::InvalidArgument,
                   "--fir and --accdec both given: use one (--fir T1,T2 = --accdec fir:T1,T2)");
     }
-    auto st = parse_accdec("--accdec", accdec);
-    if (!st) return Unexpected{st.error()};
+    auto split = split_before("--accdec", accdec);
+    if (!split) return Unexpected{split.error()};
     smoothing::FilterConfig cfg;
     cfg.cycle_s = *c;
-    cfg.stages = *st;
+    if (split->second.empty()) {
+      cfg.stages = {smoothing::Stage{smoothing::StageKind::MovingAverage, *c}};  // identity
+    } else {
+      auto st = parse_accdec("--accdec", split->second);
+      if (!st) return Unexpected{st.error()};
+      cfg.stages = *st;
+    }
     if (auto v = smoothing::validate(cfg); !v) {
       return fail(ErrorCode::InvalidArgument, "--accdec: " + v.error().message);
     }
@@ -231,6 +293,11 @@ Result<SimConfig> SmoothingOptions::sim_config(const kinematics::Machine& m) con
   auto f = filter();
   if (!f) return Unexpected{f.error()};
   sim.filter = *f;
+  if (!accdec.empty()) {
+    auto split = split_before("--accdec", accdec);
+    if (!split) return Unexpected{split.error()};
+    sim.before = split->first;
+  }
   for (const std::string& a : axis_accdec) {
     auto ax = split_axis("--axis-accdec", a, m);
     if (!ax) return Unexpected{ax.error()};

@@ -37,6 +37,7 @@ int report_error(const Error& e);
 ///   --cycle S              interpolation cycle
 ///   --accdec SPEC          acc/dec chain, stages joined by '+':
 ///                          fir:T1,T2 | exp:T | bell:T | const-acc:A  (T s, A mm/s²)
+///                          | before:acc=A,jerk=J (S-curve before interpolation)
 ///   --axis-accdec AX=SPEC  per-axis chain (repeatable), AX a machine axis letter
 ///   --servo LIST           servo of every axis: kv=1/s,ff=0..1[,aff=0..1,kp=1/s,ti=s,td=s]
 ///   --axis-servo AX=LIST   per-axis servo override (repeatable)

@@ -126,7 +126,14 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   const double dt = cfg.filter.cycle_s;
   const int span = smoothing::span_cycles(longest_chain(cfg));
   const double servo_settle = with_servo ? servo::settle_time_s(*cfg.servo) : 0.0;
-  interp::Interpolator ip(path, {dt, (span + 2) * dt + cfg.extra_settle_s + servo_settle});
+  const double settle = (span + 2) * dt + cfg.extra_settle_s + servo_settle;
+  interp::Interpolator ip(path, {dt, settle});
+  std::optional<smoothing::FeedProfile> profile;
+  if (cfg.before) {
+    auto fp = smoothing::FeedProfile::plan(path, machine, *cfg.before, dt, settle);
+    if (!fp) return Unexpected{fp.error()};
+    profile.emplace(std::move(*fp));
+  }
 
   std::size_t hint_ref = 1, hint_cmd = 1, hint_rot = 1, hint_near = 1, hint_act = 1;
   // Start pose: standstill before the program.
@@ -166,11 +173,11 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   constexpr double k_search_margin_mm = 1.0;
 
   SimStats st;
-  st.motion_time_s = ip.motion_time_s();
+  st.motion_time_s = profile ? profile->motion_time_s() : ip.motion_time_s();
   if (with_servo) st.max_abs_error_act_mm = 0.0, st.max_abs_error_act_t_s = 0.0;
   Sample smp;
   interp::RefSample r;
-  while (ip.next(r)) {
+  while (profile ? profile->next(r) : ip.next(r)) {
     const PathSample ps = evaluate(path, r.s_mm, hint_ref);
     auto ref = axes_for(machine, ps, prev_ref, cfg.ik);
     if (!ref) {

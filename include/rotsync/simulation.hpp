@@ -13,6 +13,7 @@
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
 #include "rotsync/servo/servo.hpp"
+#include "rotsync/smoothing/feed_profile.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 
@@ -36,6 +37,9 @@ struct SimConfig {
   std::array<std::optional<smoothing::FilterConfig>, 5> axis_filter{};
   /// Servo loops after the filters; empty: the actual axes are the commands (no `act`).
   std::optional<servo::ServoConfig> servo;
+  /// Acc/dec before interpolation (S-curve feed profile along the path, jerk and axis
+  /// limits); empty: the reference steps to each segment's feed (the paper's model).
+  std::optional<smoothing::FeedProfileConfig> before;
 };
 
 /// The chain each axis uses (`axis_filter[i]` or `filter`).

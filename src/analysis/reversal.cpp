@@ -109,6 +109,22 @@ ReversalWindows reversal_windows(const testpiece::ReversalConfig& cfg,
   return {span, t_rev, t_rev + span, t_end};
 }
 
+std::optional<ReversalWindows> reversal_windows_before(const testpiece::ReversalConfig& cfg,
+                                                      const smoothing::FilterConfig& filter,
+                                                      const smoothing::FeedProfileConfig& b,
+                                                      double dt) {
+  const double F = mm_per_min_to_mm_per_s(cfg.feed_mm_min);
+  const double ta = F / b.accel_mm_s2;
+  if (0.5 * F * ta > 0.5 * cfg.length_mm) return std::nullopt;  // feed not reached
+  const auto jf = smoothing::moving_average_chain({std::max(dt, b.accel_mm_s2 / b.jerk_mm_s3)}, dt);
+  const double span_j = smoothing::span_cycles(jf) * dt;
+  const double mu_j = 0.5 * span_j;
+  const double span = smoothing::span_cycles(filter) * filter.cycle_s;
+  const double t_rev = 0.5 * cfg.length_mm / F + 0.5 * ta + mu_j;
+  const double t_dec = cfg.length_mm / F - 0.5 * ta;  // deceleration enters the jerk filter
+  return ReversalWindows{ta + span_j + span, t_rev, t_rev + span, t_dec};
+}
+
 void ReversalAccumulator::Window::add(double t, double e) {
   // Half a cycle of slack for the sampling of the window edges.
   if (t < lo - 1e-9 || t > hi + 1e-9) return;
@@ -123,6 +139,18 @@ ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
                                          double act_settle_s)
     : cfg_(cfg) {
   const ReversalWindows w = reversal_windows(cfg, filter);
+  before_ = Window{w.before_lo_s, w.before_hi_s};
+  after_ = Window{w.after_lo_s, w.after_hi_s};
+  if (act_settle_s >= 0.0) {
+    with_act_ = true;
+    before_act_ = Window{w.before_lo_s + act_settle_s, w.before_hi_s};
+    after_act_ = Window{w.after_lo_s + act_settle_s, w.after_hi_s};
+  }
+}
+
+ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
+                                         const ReversalWindows& w, double act_settle_s)
+    : cfg_(cfg) {
   before_ = Window{w.before_lo_s, w.before_hi_s};
   after_ = Window{w.after_lo_s, w.after_hi_s};
   if (act_settle_s >= 0.0) {
@@ -187,14 +215,45 @@ Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
                                mm_per_min_to_mm_per_s(cfg.feed_mm_min));
   if (!resolved) return Unexpected{resolved.error()};
   const SimConfig& sim = *resolved;
-  ReversalAccumulator acc(cfg, longest_chain(sim),
-                          sim.servo ? 0.5 * servo::settle_time_s(*sim.servo) : -1.0);
+  const double act_settle = sim.servo ? 0.5 * servo::settle_time_s(*sim.servo) : -1.0;
+  // Acc/dec before interpolation: is the feed reached, and not cut by the axis limits?
+  bool before_ok = true;
+  std::string before_note;
+  ReversalWindows windows = reversal_windows(cfg, longest_chain(sim));
+  if (sim.before) {
+    auto plan = smoothing::FeedProfile::plan(*path, machine, *sim.before, sim.filter.cycle_s, 0.0);
+    if (!plan) return Unexpected{plan.error()};
+    const double F = mm_per_min_to_mm_per_s(cfg.feed_mm_min);
+    double vmin = F;
+    for (std::size_t i = 1; i < plan->speed_limits().size(); ++i) {
+      vmin = std::min(vmin, plan->speed_limits()[i]);
+      if (i + 1 < plan->speed_limits().size()) vmin = std::min(vmin, plan->junction_speeds()[i]);
+    }
+    auto w = reversal_windows_before(cfg, longest_chain(sim), *sim.before, sim.filter.cycle_s);
+    if (vmin < F * (1.0 - 1e-9)) {
+      before_ok = false;
+      before_note = fmt::format("the axes' limits cut the feed to {:.1f} mm/min (or at the "
+                                "reversal): the plateaus "
+                                "are not those of F {:g} (no closed form)",
+                                vmin * 60.0, cfg.feed_mm_min);
+    } else if (!w) {
+      before_ok = false;
+      before_note = "the feed is not reached within each half (acc too low): no steady part";
+    } else {
+      windows = *w;
+    }
+  }
+  ReversalAccumulator acc(cfg, windows, act_settle);
   auto st = simulate(*path, machine, sim, [&](const Sample& s) {
     acc.add(s);
     if (sink) sink(s);
   });
   if (!st) return Unexpected{st.error()};
   ReversalSummary r = acc.finish(*st);
+  if (!before_ok) {
+    r.plateau_note = before_note;
+    return r;
+  }
   if (sim.scheme == smoothing::Scheme::Wcs && !has_axis_chains(sim)) {
     r.predicted = ReversalPrediction{};  // smoothing along the path: no contour error
   } else if (!smoothing::is_symmetric(chain_of(sim, 0)) || has_axis_chains(sim)) {

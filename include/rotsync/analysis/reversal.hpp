@@ -89,6 +89,13 @@ struct ReversalWindows {
 };
 [[nodiscard]] ReversalWindows reversal_windows(const testpiece::ReversalConfig& cfg,
                                                const smoothing::FilterConfig& filter);
+/// Windows with acc/dec before interpolation (SimConfig::before) reaching the feed F: the
+/// reference is F(t − t_a/2 − μ_j) in the cruise (t_a = F/A, μ_j the jerk filter's mean
+/// delay), so the windows shift by t_a/2 + μ_j and start after t_a + span_j. std::nullopt if
+/// the feed is not reached in each half.
+[[nodiscard]] std::optional<ReversalWindows> reversal_windows_before(
+    const testpiece::ReversalConfig& cfg, const smoothing::FilterConfig& filter,
+    const smoothing::FeedProfileConfig& before, double cycle_s);
 
 /// Streaming accumulator: feed it every Sample, then `finish`.
 class ReversalAccumulator {
@@ -96,6 +103,9 @@ class ReversalAccumulator {
   /// `act_settle_s` >= 0 enables the actual-position windows (servo), which start that
   /// much later than the command windows; < 0 (default) disables them.
   ReversalAccumulator(const testpiece::ReversalConfig& cfg, const smoothing::FilterConfig& filter,
+                      double act_settle_s = -1.0);
+  /// Same with explicit command windows (e.g. acc/dec before interpolation).
+  ReversalAccumulator(const testpiece::ReversalConfig& cfg, const ReversalWindows& windows,
                       double act_settle_s = -1.0);
   void add(const Sample& s);
   [[nodiscard]] ReversalSummary finish(const SimStats& stats) const;
