@@ -1,0 +1,132 @@
+// CLI contract of the controller-model options (--accdec, --axis-accdec, --servo) and of
+// `rotsync identify`: results against closed forms, bad input -> one line, exit 2, no output.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "rotsync/analysis/reversal.hpp"
+#include "rotsync/smoothing/filter.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+};
+
+CliRun run_cli(const std::string& args) {
+  const fs::path tmp = fs::temp_directory_path() / ("rotsync_ctl_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const std::string cmd = std::string(ROTSYNC_CLI_PATH) + " " + args + " >" +
+                          (tmp / "o").string() + " 2>" + (tmp / "e").string();
+  const int st = std::system(cmd.c_str());
+  CliRun r;
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  auto slurp = [](const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(tmp / "o");
+  r.err = slurp(tmp / "e");
+  return r;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("rotsync_ctl_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+nlohmann::json summary(const fs::path& d) {
+  std::ifstream f(d / "summary.json");
+  return nlohmann::json::parse(f);
+}
+
+TEST(CliController, ConstAccStepMatchesTheClosedFormOfTheResolvedChain) {
+  const fs::path d = fresh_dir("ca");
+  const auto r = run_cli("reversal --feed 9180 --scheme mcs --accdec const-acc:1530+fir:0.032 --out " +
+                         d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = summary(d)[0];
+  EXPECT_NEAR(j["accdec_stages"][0]["time_constant_s"].get<double>(), 0.1, 1e-12);  // 153/1530
+  // Closed form for moving averages of 100 and 32 taps.
+  const auto p = rotsync::analysis::predict_reversal(
+      153.0, -rotsync::deg_to_rad(4500.0) / 60.0, 121.286,
+      rotsync::smoothing::moving_average_chain({0.1, 0.032}, 0.001));
+  EXPECT_NEAR(std::abs(j["step_mm"].get<double>()), std::abs(p.step_mm), 1e-6);
+}
+
+TEST(CliController, ServoAddsActualResultsAndFirStillWorks) {
+  const fs::path d = fresh_dir("servo");
+  const auto r = run_cli("reversal --feed 9180 --scheme wcs --fir 0.1,0.064 --servo kv=30,ff=0.5 --out " +
+                         d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = summary(d)[0];
+  ASSERT_TRUE(j.contains("actual"));
+  EXPECT_GT(j["actual"]["max_abs_contour_error_mm"].get<double>(), 0.01);
+  EXPECT_NEAR(j["max_abs_contour_error_mm"].get<double>(), 0.0, 1e-9);  // WCS command: exact
+}
+
+TEST(CliController, BadControllerOptionsFailWithOneLineAndWriteNothing) {
+  for (const std::string bad :
+       {"--accdec foo:1", "--accdec exp:-1", "--accdec const-acc:0", "--accdec fir:0.1 --fir 0.1",
+        "--axis-accdec Q=exp:0.01", "--servo kv=-3", "--servo gain=3",
+        "--accdec const-acc:1e6",  // F/A below the cycle at 9180 mm/min
+        "--accdec before:acc=0,jerk=1"}) {
+    const fs::path d = fresh_dir("bad");
+    const auto r = run_cli("reversal --feed 9180 " + bad + " --out " + d.string());
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.find("nan"), std::string::npos);
+    EXPECT_FALSE(fs::exists(d / "summary.json")) << bad;
+  }
+}
+
+TEST(CliController, IdentifyRecoversTheVarianceOfTheStepItIsGiven) {
+  // Step of the paper's chain at F9180 (closed form), then identify it back.
+  const auto f = rotsync::smoothing::paper_filter();
+  const auto p = rotsync::analysis::predict_reversal(153.0, rotsync::deg_to_rad(4500.0) / 60.0,
+                                                     121.286, f);
+  const fs::path d = fresh_dir("id");
+  fs::create_directories(d);
+  const auto r = run_cli("identify --step " + std::to_string(std::abs(p.step_mm)) +
+                         " --feed 9180 --omega 4500 --x0 121.286 --step-u 0.001 --out " +
+                         (d / "id.json").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream in(d / "id.json");
+  const auto j = nlohmann::json::parse(in);
+  const double v = j["tests"][0]["variance_s2"].get<double>();
+  const double u = j["tests"][0]["variance_u_s2"].get<double>();
+  EXPECT_NEAR(v, rotsync::smoothing::chain_moments(f).variance_s2, 2 * u);
+  EXPECT_TRUE(j["scaling"].is_null());
+}
+
+TEST(CliController, IdentifyRejectsMismatchedListsAndBadJson) {
+  auto r = run_cli("identify --step 0.1,0.2 --feed 9180,7120,3060 --omega 4500");
+  EXPECT_EQ(r.status, 2) << r.err;
+  const fs::path d = fresh_dir("json");
+  fs::create_directories(d);
+  {
+    std::ofstream f(d / "s.json");
+    f << "[\n  {\"scheme\": \"mcs\",\n   oops}\n]\n";
+  }
+  r = run_cli("identify --summary " + (d / "s.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("s.json:3:"), std::string::npos) << r.err;
+}
+
+}  // namespace
