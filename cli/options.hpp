@@ -66,7 +66,8 @@ struct SmoothingOptions {
 [[nodiscard]] Result<void> parse_servo(const std::string& option, const std::string& text,
                                        servo::AxisServo& axis);
 
-/// --machine NAME (a built-in; machine files come with the machines issue).
+/// --machine NAME|FILE: a built-in name, or a path ending in .toml (or containing '/') to a
+/// machine description file.
 struct MachineOptions {
   std::string machine = "paper-bc";
   void add_to(CLI::App& app);

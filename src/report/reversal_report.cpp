@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "axis_loads_json.hpp"
 #include "rotsync/version.hpp"
 
 namespace rotsync::report {
@@ -50,7 +51,7 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["blocks_per_half"] = r.test.blocks_per_half;
     j["cycle_s"] = r.filter.cycle_s;
     j["fir_s"] = smoothing::effective_time_constants(r.filter);
-    {
+    if (!r.accdec.empty()) {  // controller-model runs: resolved stages and kernel moments
       nlohmann::json stages = nlohmann::json::array();
       const auto t_eff = smoothing::effective_time_constants(r.filter);
       for (std::size_t i = 0; i < r.filter.stages.size(); ++i) {
@@ -65,8 +66,8 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
       const smoothing::KernelMoments m = smoothing::chain_moments(r.filter);
       j["kernel_mean_delay_s"] = m.mean_delay_s;
       j["kernel_variance_s2"] = m.variance_s2;
+      j["accdec"] = r.accdec;
     }
-    if (!r.accdec.empty()) j["accdec"] = r.accdec;
     if (s.max_abs_error_act_mm) {
       j["actual"] = {{"max_abs_contour_error_mm", *s.max_abs_error_act_mm},
                      {"plateau_before_mm", opt(s.plateau_before_act_mm)},
@@ -76,6 +77,8 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["machine"] = r.machine;
     j["series_csv"] = r.series_file;
     j["rotsync_version"] = std::string(k_version);
+    if (r.loads) j["axis_loads"] = detail::axis_loads_json(*r.loads);
+    if (r.feed_limit) j["feed_limit"] = detail::feed_limit_json(*r.feed_limit, r.test.feed_mm_min);
     arr.push_back(std::move(j));
   }
   return arr.dump(2) + "\n";

@@ -1,0 +1,213 @@
+#include "rotsync/analysis/axis_loads.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace rotsync::analysis {
+namespace {
+
+constexpr double k_limit_slack = 1e-9;  // relative slack when comparing with a limit
+
+bool exceeds(double peak, double limit) { return limit > 0.0 && peak > limit * (1.0 + k_limit_slack); }
+
+double ratio(double peak, double limit) { return limit > 0.0 ? peak / limit : 0.0; }
+
+}  // namespace
+
+double AxisLoad::worst_ratio() const {
+  return std::max({ratio(velocity.value, limit_velocity), ratio(accel.value, limit_accel),
+                   ratio(jerk.value, limit_jerk)});
+}
+
+bool AxisLoads::dynamic_exceeded() const {
+  for (const AxisLoad& a : axis) {
+    if (a.velocity_exceeded || a.accel_exceeded || a.jerk_exceeded) return true;
+  }
+  return false;
+}
+
+AxisLoadAccumulator::AxisLoadAccumulator(const kinematics::Machine& m, double cycle_s) {
+  loads_.cycle_s = cycle_s;
+  const auto names = m.axis_names();
+  for (std::size_t i = 0; i < 5; ++i) {
+    AxisLoad& a = loads_.axis[i];
+    a.name = names[i];
+    a.rotary = i >= 3;
+    if (i < 3) {
+      const auto& l = m.linear[i];
+      a.limit_velocity = l.max_velocity_mm_s;
+      a.limit_accel = l.max_accel_mm_s2;
+      a.limit_jerk = l.max_jerk_mm_s3;
+      lin_travel_[i] = {l.min_mm, l.max_mm};
+    } else {
+      const auto& r = m.rotary[i - 3];
+      a.limit_velocity = r.max_velocity_rad_s;
+      a.limit_accel = r.max_accel_rad_s2;
+      a.limit_jerk = r.max_jerk_rad_s3;
+      rot_travel_[i - 3] = {r.min_rad, r.max_rad};
+    }
+  }
+}
+
+void AxisLoadAccumulator::add(double t_s, const Axes5& cmd) {
+  const double inv = 1.0 / loads_.cycle_s;
+  for (std::size_t i = 0; i < 5; ++i) {
+    AxisLoad& L = loads_.axis[i];
+    const double q = cmd[i];
+    if (n_ == 0) {
+      L.min_pos = L.max_pos = q;
+    } else {
+      L.min_pos = std::min(L.min_pos, q);
+      L.max_pos = std::max(L.max_pos, q);
+    }
+    if (n_ >= 1) {
+      const double v = (q - q_[i]) * inv;
+      if (std::abs(v) > L.velocity.value) L.velocity = {std::abs(v), t_s};
+      if (n_ >= 2) {
+        const double a = (v - v_[i]) * inv;
+        if (std::abs(a) > L.accel.value) L.accel = {std::abs(a), t_s};
+        if (n_ >= 3) {
+          const double j = (a - a_[i]) * inv;
+          if (std::abs(j) > L.jerk.value) L.jerk = {std::abs(j), t_s};
+        }
+        a_[i] = a;
+      }
+      v_[i] = v;
+    }
+    q_[i] = q;
+  }
+  ++n_;
+}
+
+AxisLoads AxisLoadAccumulator::finish() const {
+  AxisLoads out = loads_;
+  for (std::size_t i = 0; i < 5; ++i) {
+    AxisLoad& a = out.axis[i];
+    const bool rot = a.rotary;
+    const double k = rot ? rad_to_deg(1.0) : 1.0;
+    const char* u = rot ? "deg" : "mm";
+    auto flag = [&](bool& f, const Peak& p, double lim, const char* what, const char* unit) {
+      f = exceeds(p.value, lim);
+      if (f) {
+        out.violations.push_back(fmt::format("{} {} {:.6g} {} > limit {:.6g} {} at t = {:.3f} s",
+                                             a.name, what, p.value * k, unit, lim * k, unit, p.t_s));
+      }
+    };
+    flag(a.velocity_exceeded, a.velocity, a.limit_velocity, "velocity", rot ? "deg/s" : "mm/s");
+    flag(a.accel_exceeded, a.accel, a.limit_accel, "acceleration", rot ? "deg/s^2" : "mm/s^2");
+    flag(a.jerk_exceeded, a.jerk, a.limit_jerk, "jerk", rot ? "deg/s^3" : "mm/s^3");
+    const auto [lo, hi] = rot ? rot_travel_[i - 3] : lin_travel_[i];
+    const double slack = 1e-9;
+    a.travel_exceeded = n_ > 0 && (a.min_pos < lo - slack || a.max_pos > hi + slack);
+    if (a.travel_exceeded) {
+      out.violations.push_back(fmt::format("{} travel [{:.6g}, {:.6g}] {} beyond limits [{:.6g}, {:.6g}] {}",
+                                           a.name, a.min_pos * k, a.max_pos * k, u, lo * k, hi * k, u));
+    }
+  }
+  return out;
+}
+
+Result<AxisLoads> simulate_loads(const Path& path, const kinematics::Machine& m,
+                                 const SimConfig& sim, SimStats* stats) {
+  AxisLoadAccumulator acc(m, sim.filter.cycle_s);
+  auto st = simulate(path, m, sim, [&](const Sample& s) { acc.add(s); });
+  if (!st) return Unexpected{st.error()};
+  if (stats) *stats = *st;
+  return acc.finish();
+}
+
+Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& path_at,
+                                     const kinematics::Machine& m, const SimConfig& sim,
+                                     const AxisLoads& at1, double motion_time_s, double k_min) {
+  FeedLimit out;
+  out.motion_time_s = motion_time_s;
+  if (!at1.dynamic_exceeded()) {
+    out.within_at_programmed = true;
+    out.scale = 1.0;
+    out.limited_motion_time_s = motion_time_s;
+    out.extra_time_s = 0.0;
+    return out;
+  }
+  // Brackets from the peaks at k = 1.
+  double k_geo = 1.0;
+  for (const AxisLoad& a : at1.axis) {
+    const double rv = ratio(a.velocity.value, a.limit_velocity);
+    const double ra = ratio(a.accel.value, a.limit_accel);
+    const double rj = ratio(a.jerk.value, a.limit_jerk);
+    if (rv > 1.0) k_geo = std::min(k_geo, 1.0 / rv);
+    if (ra > 1.0) k_geo = std::min(k_geo, 1.0 / std::sqrt(ra));
+    if (rj > 1.0) k_geo = std::min(k_geo, 1.0 / std::cbrt(rj));
+  }
+  struct Run {
+    bool within = false;
+    double time_s = 0.0;
+    double worst = 0.0;  // largest peak/limit ratio
+  };
+  auto run = [&](double k) -> Result<Run> {
+    auto p = path_at(k);
+    if (!p) return Unexpected{p.error()};
+    SimStats st;
+    auto loads = simulate_loads(*p, m, sim, &st);
+    ++out.simulations;
+    if (!loads) return Unexpected{loads.error()};
+    double worst = 0.0;
+    for (const AxisLoad& a : loads->axis) worst = std::max(worst, a.worst_ratio());
+    return Run{!loads->dynamic_exceeded(), st.motion_time_s, worst};
+  };
+  if (k_geo < k_min) {  // not even the upper estimate reaches k_min: no simulation
+    double worst = 0.0;
+    for (const AxisLoad& a : at1.axis) worst = std::max(worst, a.worst_ratio());
+    out.estimated_scale = 1.0 / worst;
+    out.note = fmt::format("not within the limits even at {:g} % of the programmed feed",
+                           100.0 * k_min);
+    return out;
+  }
+  // Start at the geometric estimate (usually close above the answer) and step down by
+  // 0.7 until within (never below k_min), then bisect.
+  double hi = 1.0, k = std::max(k_geo, k_min);
+  std::optional<Run> best;
+  double best_k = 0.0;
+  while (true) {
+    auto r = run(k);
+    if (!r) return Unexpected{r.error()};
+    if (!r->within && k <= k_min * (1.0 + 1e-12) && r->worst > 0.0) {
+      out.estimated_scale = k / r->worst;  // peaks fall at least ∝ k below k_min
+    }
+    if (r->within) {
+      best = *r;
+      best_k = k;
+      break;
+    }
+    hi = k;
+    if (k <= k_min * (1.0 + 1e-12)) break;
+    k = std::max(0.7 * k, k_min);
+  }
+  if (!best) {
+    out.note = fmt::format("not within the limits even at {:g} % of the programmed feed",
+                           100.0 * k_min);
+    return out;
+  }
+  double lo = best_k;
+  while (hi - lo > 0.005 * lo) {
+    const double mid = 0.5 * (lo + hi);
+    auto r = run(mid);
+    if (!r) return Unexpected{r.error()};
+    if (r->within) {
+      lo = mid;
+      best = *r;
+      best_k = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  const Run found = *best;
+  out.scale = best_k;
+  out.limited_motion_time_s = found.time_s;
+  out.extra_time_s = found.time_s - motion_time_s;
+  return out;
+}
+
+}  // namespace rotsync::analysis
