@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   rotsync::cli::Action action;
   rotsync::cli::add_reversal_command(app, action);
-  rotsync::cli::add_generate_command(app, action); rotsync::cli::add_simulate_command(app, action);  // issue 3
+  rotsync::cli::add_identify_command(app, action);
   rotsync::cli::add_machines_command(app, action);
   rotsync::cli::add_singularity_command(app, action);
   rotsync::cli::add_analyze_command(app, action);
@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
   rotsync::cli::add_report_command(app, action);
   rotsync::cli::add_surface_command(app, action);
   rotsync::cli::add_plot_command(app, action);
+  rotsync::cli::add_generate_command(app, action);
+  rotsync::cli::add_simulate_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -5,7 +5,7 @@
 namespace rotsync::cli {
 
 void add_reversal_command(CLI::App& app, Action& action);
-void add_generate_command(CLI::App& app, Action& action); void add_simulate_command(CLI::App& app, Action& action);  // issue 3
+void add_identify_command(CLI::App& app, Action& action);
 void add_machines_command(CLI::App& app, Action& action);
 void add_singularity_command(CLI::App& app, Action& action);
 void add_analyze_command(CLI::App& app, Action& action);
@@ -16,5 +16,7 @@ std::string machine_description_json(const kinematics::Machine& m);
 void add_surface_command(CLI::App& app, Action& action);
 void add_plot_command(CLI::App& app, Action& action);
 int plot_dir(const std::string& dir);
+void add_generate_command(CLI::App& app, Action& action);
+void add_simulate_command(CLI::App& app, Action& action);
 
 }  // namespace rotsync::cli

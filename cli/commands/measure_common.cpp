@@ -9,23 +9,8 @@
 
 namespace rotsync::cli {
 
-kinematics::Machine linuxcnc_trt_machine() {
-  kinematics::Machine m;
-  m.name = "linuxcnc-xyzbc-trt";
-  m.description = "LinuxCNC xyzbc-trt-kins, rotation points and offsets 0: B about +Y carrying "
-                  "C about +Z (+C turns the workpiece counter-clockwise seen from +Z)";
-  m.rotary[0] = kinematics::RotaryAxis{.name = 'B', .mount = kinematics::Mount::Table,
-                                       .direction = Vec3::UnitY()};
-  m.rotary[1] = kinematics::RotaryAxis{.name = 'C', .mount = kinematics::Mount::Table,
-                                       .direction = Vec3::UnitZ()};
-  m.tool_length_mm = 0.0;
-  return m;
-}
-
 Result<kinematics::Machine> resolve_machine(const MachineOptions& o) {
-  auto m = o.resolve();
-  if (!m && o.machine == "linuxcnc-xyzbc-trt") return linuxcnc_trt_machine();
-  return m;
+  return o.resolve();
 }
 
 void ReversalTestOptions::add_to(CLI::App& app, const std::string& feed_help) {

@@ -9,11 +9,8 @@
 
 namespace rotsync::cli {
 
-/// LinuxCNC's xyzbc-trt-kins with all rotation points and offsets 0 and tool length 0
-/// (../shared/data/linuxcnc/README.md): B about +Y carrying C about +Z.
-[[nodiscard]] kinematics::Machine linuxcnc_trt_machine();
 
-/// --machine, also accepting "linuxcnc-xyzbc-trt" while the catalog does not have it.
+/// --machine NAME|FILE.
 [[nodiscard]] Result<kinematics::Machine> resolve_machine(const MachineOptions& o);
 
 /// The reversal test's geometry options (one feed), as in `rotsync reversal`.

@@ -71,6 +71,8 @@ int run(const SingularityOptions& o) {
   auto machine_r = o.machine.resolve();
   if (!machine_r) return report_error(machine_r.error());
   const kinematics::Machine& machine = *machine_r;
+  auto base_sim = o.smoothing.sim_config(machine);  // --accdec/--axis-accdec/--servo
+  if (!base_sim) return report_error(base_sim.error());
   const std::filesystem::path dir(o.out);
   if (auto w = report::ensure_writable_dir(dir, "--out"); !w) return report_error(w.error());
 
@@ -87,9 +89,8 @@ int run(const SingularityOptions& o) {
     run.series_file = fmt::format("singularity_{}.csv", to_string(sch));
     auto w = report::SeriesWriter::open(dir / run.series_file, machine);
     if (!w) return report_error(w.error());
-    SimConfig sim;
+    SimConfig sim = *base_sim;
     sim.scheme = sch;
-    sim.filter = *filter;
     sim.ik = rep.ik;
     auto s = analysis::run_singularity(t, machine, sim, [&](const Sample& smp) { w->add(smp); },
                                        !o.no_feed_limit);
