@@ -46,6 +46,10 @@ target_include_directories(rotsync PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(rotsync PUBLIC Eigen3::Eigen fmt::fmt PRIVATE nlohmann_json::nlohmann_json rotsync_warnings)
 set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Vectorised sin/cos through glibc's libmvec (src/kinematics/axis_trig.cpp only).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/kinematics/axis_trig.cpp PROPERTIES
+  COMPILE_OPTIONS "-O3;-ffast-math;-fopenmp-simd")
+target_link_libraries(rotsync PUBLIC mvec m)
 
 if(ROTSYNC_BUILD_CLI)
   find_package(CLI11 REQUIRED)

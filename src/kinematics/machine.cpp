@@ -162,6 +162,16 @@ Vec3 linear_for(const Machine& m, const Vec3& tip, double r1, double r2) {
   return table_to_mcs(m, cs, tip) - head_tip(m, cs);
 }
 
+Vec3 forward_tip(const Machine& m, const Vec3& linear, const AxisTrig& t) {
+  const CosSin cs[2] = {CosSin(t.c[0], t.s[0]), CosSin(t.c[1], t.s[1])};
+  return mcs_to_table(m, cs, linear + head_tip(m, cs), false);
+}
+
+Vec3 linear_for(const Machine& m, const Vec3& tip, const AxisTrig& t) {
+  const CosSin cs[2] = {CosSin(t.c[0], t.s[0]), CosSin(t.c[1], t.s[1])};
+  return table_to_mcs(m, cs, tip) - head_tip(m, cs);
+}
+
 RotarySolutions rotary_solutions(const Machine& m, const Vec3& orientation,
                                  const std::array<double, 2>& previous, double pole_tol_rad) {
   // The orientation condition, with Ri = Rot(di, θi), written uniformly as

@@ -85,6 +85,21 @@ struct Machine {
 /// Linear axes that put the tool tip at `tip` (WCS) with rotary angles r1, r2 (rad).
 [[nodiscard]] Vec3 linear_for(const Machine& m, const Vec3& tip, double r1, double r2);
 
+/// Cosines and sines of the two rotary angles, for the calls below that take them
+/// precomputed (the simulation computes them for blocks of cycles at once).
+struct AxisTrig {
+  double c[2] = {1.0, 1.0};
+  double s[2] = {0.0, 0.0};
+};
+
+/// `forward_tip` with the rotary angles' trig given.
+[[nodiscard]] Vec3 forward_tip(const Machine& m, const Vec3& linear, const AxisTrig& trig);
+/// `linear_for` with the rotary angles' trig given.
+[[nodiscard]] Vec3 linear_for(const Machine& m, const Vec3& tip, const AxisTrig& trig);
+
+/// trig[i] = cos/sin of (r1[i], r2[i]) for i < n; vectorised (glibc libmvec), within 4 ulp.
+void axis_trig(const double* r1, const double* r2, std::size_t n, AxisTrig* trig);
+
 /// Rotary solutions for a tool orientation (WCS unit vector): 0 (unreachable), 1 or 2
 /// pairs [R1, R2], angles in (-π, π]. At a pole (the orientation within `pole_tol_rad` of a
 /// rotary axis, so that axis' angle is undetermined) `pole` is true, `free_axis` names the

@@ -1,0 +1,65 @@
+// Vectorised cos/sin of rotary angles for blocks of cycles. This file is compiled with
+// -O3 -ffast-math -fopenmp-simd (CMakeLists.txt) so that GCC calls glibc's libmvec SIMD
+// sin/cos (≤ 4 ulp); inputs are finite angles (the simulation checks its values). An AVX2
+// variant is chosen at run time where the processor has it.
+#include <cmath>
+
+#include "rotsync/kinematics/machine.hpp"
+
+namespace rotsync::kinematics {
+namespace {
+
+// Plain pointers (no __restrict) and one angle per loop: with __restrict GCC 12 fuses sin and
+// cos into scalar sincos calls instead of vectorising.
+void trig_loop(const double* a, double* s, double* c, int n) {
+#pragma omp simd
+  for (int i = 0; i < n; i++) {
+    s[i] = std::sin(a[i]);
+    c[i] = std::cos(a[i]);
+  }
+}
+
+__attribute__((target("avx2,fma"))) void trig_loop_avx2(const double* a, double* s, double* c,
+                                                       int n) {
+#pragma omp simd
+  for (int i = 0; i < n; i++) {
+    s[i] = std::sin(a[i]);
+    c[i] = std::cos(a[i]);
+  }
+}
+
+}  // namespace
+
+void axis_trig(const double* r1, const double* r2, std::size_t n, AxisTrig* trig) {
+  constexpr std::size_t k_block = 256;
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  double c1[k_block], s1[k_block], c2[k_block], s2[k_block];
+  for (std::size_t b = 0; b < n; b += k_block) {
+    const std::size_t m = n - b < k_block ? n - b : k_block;
+    const int mi = static_cast<int>(m);
+    // An axis that stays at 0 through the block (the idle one of a test) needs no trig.
+    auto idle = [m](const double* a) {
+      for (std::size_t i = 0; i < m; ++i) {
+        if (a[i] != 0.0) return false;
+      }
+      return true;
+    };
+    const double* in[2] = {r1 + b, r2 + b};
+    double* ss[2] = {s1, s2};
+    double* cc[2] = {c1, c2};
+    for (int k = 0; k < 2; ++k) {
+      if (idle(in[k])) {
+        for (std::size_t i = 0; i < m; ++i) ss[k][i] = 0.0, cc[k][i] = 1.0;
+      } else if (avx2) {
+        trig_loop_avx2(in[k], ss[k], cc[k], mi);
+      } else {
+        trig_loop(in[k], ss[k], cc[k], mi);
+      }
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      trig[b + i] = AxisTrig{{c1[i], c2[i]}, {s1[i], s2[i]}};
+    }
+  }
+}
+
+}  // namespace rotsync::kinematics
