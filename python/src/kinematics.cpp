@@ -177,7 +177,7 @@ void init_kinematics(py::module_& m, py::module_& sub) {
       },
       py::arg("machine"), py::arg("axes"),
       "Tool-tip position (WCS) of axes [X, Y, Z, R1, R2]; (N, 5) in, (N, 3) out.");
-  m.def("linear_for", &linear_for, py::arg("machine"), py::arg("tip"), py::arg("r1"), py::arg("r2"),
+  m.def("linear_for", py::overload_cast<const Machine&, const Vec3&, double, double>(&linear_for), py::arg("machine"), py::arg("tip"), py::arg("r1"), py::arg("r2"),
         "Linear axes (mm) that put the tool tip at `tip` (WCS) with rotary angles r1, r2 (rad).");
 
   py::class_<RotarySolutions>(m, "RotarySolutions",
