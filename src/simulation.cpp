@@ -1,5 +1,6 @@
 #include "rotsync/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -27,20 +28,115 @@ Result<Axes5> axes_for(const Machine& m, const PathSample& ps, const Axes5& prev
 
 std::array<double, 5> arr(const Axes5& a) { return a.v; }
 
+/// Highest programmed feed of the path's feed segments (all segments if none is a feed).
+double max_feed(const Path& path) {
+  double f = 0.0, any = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    any = std::max(any, path.points[i].feed_mm_s);
+    if (path.points[i].motion == Motion::Feed) f = std::max(f, path.points[i].feed_mm_s);
+  }
+  return f > 0.0 ? f : any;
+}
+
+constexpr const char* k_axis_label[5] = {"X (axis 1)", "Y (axis 2)", "Z (axis 3)", "R1 (axis 4)",
+                                         "R2 (axis 5)"};
+
+Result<void> validate_chains(const SimConfig& cfg) {
+  ROTSYNC_TRY(smoothing::validate(cfg.filter));
+  for (std::size_t i = 0; i < 5; ++i) {
+    if (!cfg.axis_filter[i]) continue;
+    if (auto v = smoothing::validate(*cfg.axis_filter[i]); !v) {
+      Error e = std::move(v).error();
+      e.message = fmt::format("chain of axis {}: {}", k_axis_label[i], e.message);
+      return Unexpected{std::move(e)};
+    }
+    if (std::abs(cfg.axis_filter[i]->cycle_s - cfg.filter.cycle_s) > 1e-15) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("chain of axis {}: cycle {} s differs from the cycle {} s of the "
+                              "other axes; all axes share one cycle",
+                              k_axis_label[i], cfg.axis_filter[i]->cycle_s, cfg.filter.cycle_s));
+    }
+  }
+  if (cfg.scheme == smoothing::Scheme::Wcs &&
+      (!(chain_of(cfg, 0) == chain_of(cfg, 1)) || !(chain_of(cfg, 0) == chain_of(cfg, 2)) ||
+       !(chain_of(cfg, 3) == chain_of(cfg, 4)))) {
+    return fail(ErrorCode::InvalidArgument,
+                "under the WCS scheme X, Y and Z must share one chain and the two rotary axes "
+                "another (the path length is filtered once for the tip, once for the "
+                "orientation); give per-axis chains to 'linear' or 'rotary' as a group");
+  }
+  if (cfg.servo) ROTSYNC_TRY(servo::validate(*cfg.servo));
+  return {};
+}
+
 }  // namespace
 
-Result<SimStats> simulate(const Path& path, const Machine& machine, const SimConfig& cfg,
+const smoothing::FilterConfig& chain_of(const SimConfig& cfg, std::size_t axis) {
+  return cfg.axis_filter[axis] ? *cfg.axis_filter[axis] : cfg.filter;
+}
+
+bool has_axis_chains(const SimConfig& cfg) {
+  for (std::size_t i = 1; i < 5; ++i) {
+    if (!(chain_of(cfg, i) == chain_of(cfg, 0))) return true;
+  }
+  return false;
+}
+
+Result<SimConfig> resolve_feed(const SimConfig& cfg, double feed_mm_s) {
+  SimConfig out = cfg;
+  auto f = smoothing::resolve_feed(cfg.filter, feed_mm_s);
+  if (!f) return Unexpected{f.error()};
+  out.filter = *f;
+  for (std::size_t i = 0; i < 5; ++i) {
+    if (!cfg.axis_filter[i]) continue;
+    auto a = smoothing::resolve_feed(*cfg.axis_filter[i], feed_mm_s);
+    if (!a) {
+      Error e = std::move(a).error();
+      e.message = fmt::format("chain of axis {}: {}", k_axis_label[i], e.message);
+      return Unexpected{std::move(e)};
+    }
+    out.axis_filter[i] = *a;
+  }
+  return out;
+}
+
+const smoothing::FilterConfig& longest_chain(const SimConfig& cfg) {
+  const smoothing::FilterConfig* best = &chain_of(cfg, 0);
+  int span = smoothing::span_cycles(*best);
+  for (std::size_t i = 1; i < 5; ++i) {
+    const int s = smoothing::span_cycles(chain_of(cfg, i));
+    if (s > span) span = s, best = &chain_of(cfg, i);
+  }
+  return *best;
+}
+
+Result<SimStats> simulate(const Path& path, const Machine& machine, const SimConfig& cfg_in,
                           const SampleSink& sink) {
-  ROTSYNC_TRY(smoothing::validate(cfg.filter));
+  ROTSYNC_TRY(validate_chains(cfg_in));
   ROTSYNC_TRY(kinematics::validate(machine));
-  if (!(cfg.extra_settle_s >= 0.0) || !std::isfinite(cfg.extra_settle_s)) {
+  if (!(cfg_in.extra_settle_s >= 0.0) || !std::isfinite(cfg_in.extra_settle_s)) {
     return fail(ErrorCode::InvalidArgument, "extra settle time must be >= 0 s");
   }
+  auto resolved = resolve_feed(cfg_in, max_feed(path));
+  if (!resolved) return Unexpected{resolved.error()};
+  const SimConfig& cfg = *resolved;
+  const bool per_axis = has_axis_chains(cfg);
+  const smoothing::FilterConfig& shared = chain_of(cfg, 0);  // = every axis' if !per_axis
+  const bool with_servo = cfg.servo.has_value();
   const double dt = cfg.filter.cycle_s;
-  const int span = smoothing::span_cycles(cfg.filter);
-  interp::Interpolator ip(path, {dt, (span + 2) * dt + cfg.extra_settle_s});
+  const int span = smoothing::span_cycles(longest_chain(cfg));
+  const double servo_settle = with_servo ? servo::settle_time_s(*cfg.servo) : 0.0;
+  const double settle = (span + 2) * dt + cfg.extra_settle_s + servo_settle;
+  // Exact stop: the filters' span plus one cycle for arrivals between cycles.
+  interp::Interpolator ip(path, {dt, settle, (span + 1) * dt});
+  std::optional<smoothing::FeedProfile> profile;
+  if (cfg.before) {
+    auto fp = smoothing::FeedProfile::plan(path, machine, *cfg.before, dt, settle);
+    if (!fp) return Unexpected{fp.error()};
+    profile.emplace(std::move(*fp));
+  }
 
-  std::size_t hint_ref = 1, hint_cmd = 1, hint_near = 1;
+  std::size_t hint_ref = 1, hint_cmd = 1, hint_rot = 1, hint_near = 1, hint_act = 1;
   // Start pose: standstill before the program.
   const PathSample start = evaluate(path, 0.0, hint_ref);
   Axes5 seed;
@@ -51,12 +147,31 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
     e.message = fmt::format("t = 0.000 s, s = 0.000 mm (start of the path): {}", e.message);
     return Unexpected{std::move(e)};
   }
-  Axes5 prev_ref = *a0, prev_cmd = *a0;
+  Axes5 prev_ref = *a0, prev_cmd = *a0, prev_lin = *a0, prev_rot = *a0;
 
-  smoothing::FilterChain<5> axis_filter(cfg.filter);
-  smoothing::FilterChain<1> path_filter(cfg.filter);
+  smoothing::FilterChain<5> axis_filter(shared);
+  smoothing::FilterChain<1> path_filter(shared);
   axis_filter.reset(arr(*a0));
   path_filter.reset({0.0});
+  // Per-axis chains (only when configured): one single-channel chain per axis in the MCS
+  // scheme; a second path-length chain for the orientation in the WCS scheme.
+  std::vector<smoothing::FilterChain<1>> axis_chains;
+  std::vector<smoothing::FilterChain<1>> rot_path_filter;
+  if (per_axis) {
+    for (std::size_t i = 0; i < 5; ++i) {
+      axis_chains.emplace_back(chain_of(cfg, i));
+      axis_chains.back().reset({(*a0)[i]});
+    }
+    rot_path_filter.emplace_back(chain_of(cfg, 3));
+    rot_path_filter.back().reset({0.0});
+  }
+  std::optional<servo::ServoBank> servo_bank;
+  double act_lag_mm = 0.0;
+  if (with_servo) {
+    servo_bank.emplace(*cfg.servo, dt);
+    servo_bank->reset(*a0);
+    act_lag_mm = 5.0 * servo::max_lag_s(*cfg.servo) * max_feed(path);
+  }
 
   // Reference path length `span` cycles ago bounds the closest-point search (MCS scheme).
   std::vector<double> s_hist(static_cast<std::size_t>(span) + 1, 0.0);
@@ -64,14 +179,18 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   constexpr double k_search_margin_mm = 1.0;
 
   SimStats st;
-  st.motion_time_s = ip.motion_time_s();
+  st.motion_time_s = profile ? profile->motion_time_s() : ip.motion_time_s();
+  if (with_servo) st.max_abs_error_act_mm = 0.0, st.max_abs_error_act_t_s = 0.0;
 
-  // Cycles run in blocks so that the cos/sin of the rotary angles, the bulk of the cost, are
-  // computed vectorised (kinematics::axis_trig) between the sequential stages.
+  // Cycles run in blocks so that the cos/sin of the rotary angles, much of the cost, are
+  // computed vectorised (kinematics::axis_trig) between the sequential stages:
+  // 1. interpolation and the reference pose; 2. reference axes and the filters, cycle by
+  // cycle; 3. forward kinematics, contour error, servo and sink, cycle by cycle.
   constexpr std::size_t k_block = 256;
   struct Cycle {
     interp::RefSample r;
     PathSample ps;
+    Vec3 tip_cmd = Vec3::Zero();  ///< WCS scheme: pose at S* whose linear axes follow in 3.
     double s_lo = 0.0, s_hi = 0.0;
   };
   std::vector<Cycle> cyc(k_block);
@@ -79,19 +198,18 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   std::vector<double> a1(k_block), a2(k_block);
   std::vector<kinematics::AxisTrig> trig(k_block);
   const bool programmed = path.points.front().rotary.has_value();
-  const bool wcs_programmed = programmed && cfg.scheme == smoothing::Scheme::Wcs;
+  const bool wcs_deferred = programmed && !per_axis && cfg.scheme == smoothing::Scheme::Wcs;
 
   for (;;) {
-    // 1. Interpolation and the reference pose of each cycle.
     std::size_t n = 0;
-    while (n < k_block && ip.next(cyc[n].r)) {
+    while (n < k_block && (profile ? profile->next(cyc[n].r) : ip.next(cyc[n].r))) {
       cyc[n].ps = evaluate(path, cyc[n].r.s_mm, hint_ref);
       if (programmed) a1[n] = (*cyc[n].ps.rotary)[0], a2[n] = (*cyc[n].ps.rotary)[1];
       ++n;
     }
     if (n == 0) break;
     if (programmed) kinematics::axis_trig(a1.data(), a2.data(), n, trig.data());
-    // 2. Reference axes and the filters, cycle by cycle.
+
     for (std::size_t i = 0; i < n; ++i) {
       Cycle& c = cyc[i];
       Sample& smp = blk[i];
@@ -100,7 +218,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
         const Vec3 lin = kinematics::linear_for(machine, c.ps.tip, trig[i]);
         smp.ref.v = {lin.x(), lin.y(), lin.z(), a1[i], a2[i]};
       } else {
-        auto ref = kinematics::inverse(machine, Pose{c.ps.tip, c.ps.orientation}, prev_ref, cfg.ik);
+        auto ref = axes_for(machine, c.ps, prev_ref, cfg.ik);
         if (!ref) {
           Error e = std::move(ref).error();
           e.message = fmt::format("t = {:.3f} s, s = {:.3f} mm (line {}): {}", r.t_s, r.s_mm,
@@ -111,7 +229,11 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
       }
       prev_ref = smp.ref;
       if (cfg.scheme == smoothing::Scheme::Mcs) {
-        smp.cmd.v = axis_filter.step(arr(smp.ref));
+        if (!per_axis) [[likely]] {
+          smp.cmd.v = axis_filter.step(arr(smp.ref));
+        } else {
+          for (std::size_t k = 0; k < 5; ++k) smp.cmd.v[k] = axis_chains[k].step({smp.ref[k]})[0];
+        }
         // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles
         // ago (0 before the start, the standstill).
         const double s_old = s_hist[hist_pos];
@@ -122,12 +244,12 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
       } else {
         const double s_cmd = path_filter.step({r.s_mm})[0];
         const PathSample pc = evaluate(path, s_cmd, hint_cmd);
-        if (programmed) {
-          // Rotary angles at S*; the linear axes follow once their trig is known (step 3).
-          c.ps.tip = pc.tip;
+        double s_min = s_cmd, s_max = s_cmd;
+        if (wcs_deferred) {
+          c.tip_cmd = pc.tip;
           smp.cmd.v = {0.0, 0.0, 0.0, (*pc.rotary)[0], (*pc.rotary)[1]};
         } else {
-          auto cmd = axes_for(machine, pc, prev_cmd, cfg.ik);
+          auto cmd = axes_for(machine, pc, per_axis ? prev_lin : prev_cmd, cfg.ik);
           if (!cmd) {
             Error e = std::move(cmd).error();
             e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_cmd, e.message);
@@ -135,20 +257,39 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
           }
           smp.cmd = *cmd;
         }
-        c.s_lo = s_cmd - k_search_margin_mm;
-        c.s_hi = s_cmd + k_search_margin_mm;
+        if (per_axis) {
+          // The linear axes come from the pose at the linear chain's s* (computed for the
+          // rotary angles there); the rotary axes follow their own chain's s*. A mismatch
+          // turns the table (or head) away from where the linear axes expect it.
+          const double s_rot = rot_path_filter[0].step({r.s_mm})[0];
+          const PathSample pr = evaluate(path, s_rot, hint_rot);
+          auto rot = axes_for(machine, pr, prev_rot, cfg.ik);
+          if (!rot) {
+            Error e = std::move(rot).error();
+            e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_rot, e.message);
+            return Unexpected{std::move(e)};
+          }
+          prev_rot = *rot;
+          prev_lin = smp.cmd;
+          smp.cmd.v[3] = (*rot)[3];
+          smp.cmd.v[4] = (*rot)[4];
+          s_min = std::min(s_min, s_rot);
+          s_max = std::max(s_max, s_rot);
+        }
+        c.s_lo = s_min - k_search_margin_mm;
+        c.s_hi = s_max + k_search_margin_mm;
       }
       prev_cmd = smp.cmd;
       a1[i] = smp.cmd[3];
       a2[i] = smp.cmd[4];
     }
     kinematics::axis_trig(a1.data(), a2.data(), n, trig.data());
-    // 3. Forward kinematics of the commands, contour error, sink.
+
     for (std::size_t i = 0; i < n; ++i) {
       const Cycle& c = cyc[i];
       Sample& smp = blk[i];
-      if (wcs_programmed) {
-        const Vec3 lin = kinematics::linear_for(machine, c.ps.tip, trig[i]);
+      if (wcs_deferred) {
+        const Vec3 lin = kinematics::linear_for(machine, c.tip_cmd, trig[i]);
         smp.cmd.v[0] = lin.x(), smp.cmd.v[1] = lin.y(), smp.cmd.v[2] = lin.z();
       }
       smp.tip = kinematics::forward_tip(machine, smp.cmd.linear(), trig[i]);
@@ -167,6 +308,24 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
         st.max_abs_error_mm = std::abs(smp.error_mm);
         st.max_abs_error_t_s = smp.t_s;
         st.max_abs_error_s_mm = cp.s_mm;
+      }
+      if (with_servo) {
+        smp.act = servo_bank->step(smp.cmd);
+        smp.tip_act = kinematics::forward_tip(machine, smp.act);
+        const ClosestPoint ca =
+            closest_point(path, smp.tip_act, c.s_lo - act_lag_mm, c.s_hi, hint_act);
+        smp.distance_act_mm = ca.distance_mm;
+        smp.error_act_mm =
+            cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
+        if (!std::isfinite(smp.error_act_mm)) {
+          return fail(ErrorCode::NotFinite,
+                      fmt::format("t = {:.3f} s: the actual tool tip (servo) is not finite",
+                                  smp.t_s));
+        }
+        if (std::abs(smp.error_act_mm) > *st.max_abs_error_act_mm) {
+          st.max_abs_error_act_mm = std::abs(smp.error_act_mm);
+          st.max_abs_error_act_t_s = smp.t_s;
+        }
       }
       if (sink) sink(smp);
       ++st.cycles;

@@ -34,13 +34,18 @@ ReversalPrediction from_charfn(double F, double X0, const CharFn& c) {
 ReversalPrediction predict_reversal(double F, double w, double X0,
                                     const smoothing::FilterConfig& filter) {
   std::vector<CharFn> parts;
-  for (int n : smoothing::taps(filter)) {
-    // Box of n taps at delays kΔt, centred: u_k = (k − (n−1)/2)Δt.
+  for (const smoothing::Stage& st : filter.stages) {
+    // Kernel of the stage alone, centred at its mean: u_k = kΔt − μ.
+    smoothing::FilterConfig one;
+    one.stages.assign(1, st);
+    one.cycle_s = filter.cycle_s;
+    const std::vector<double> h = smoothing::kernel(one);
+    const double mu = smoothing::moments(h, filter.cycle_s).mean_delay_s;
     CharFn c{0.0, 0.0};
-    for (int k = 0; k < n; ++k) {
-      const double u = (k - 0.5 * (n - 1)) * filter.cycle_s;
-      c.phi += std::cos(w * u) / n;
-      c.dphi -= u * std::sin(w * u) / n;
+    for (std::size_t k = 0; k < h.size(); ++k) {
+      const double u = static_cast<double>(k) * filter.cycle_s - mu;
+      c.phi += h[k] * std::cos(w * u);
+      c.dphi -= h[k] * u * std::sin(w * u);
     }
     parts.push_back(c);
   }
@@ -104,6 +109,22 @@ ReversalWindows reversal_windows(const testpiece::ReversalConfig& cfg,
   return {span, t_rev, t_rev + span, t_end};
 }
 
+std::optional<ReversalWindows> reversal_windows_before(const testpiece::ReversalConfig& cfg,
+                                                      const smoothing::FilterConfig& filter,
+                                                      const smoothing::FeedProfileConfig& b,
+                                                      double dt) {
+  const double F = mm_per_min_to_mm_per_s(cfg.feed_mm_min);
+  const double ta = F / b.accel_mm_s2;
+  if (0.5 * F * ta > 0.5 * cfg.length_mm) return std::nullopt;  // feed not reached
+  const auto jf = smoothing::moving_average_chain({std::max(dt, b.accel_mm_s2 / b.jerk_mm_s3)}, dt);
+  const double span_j = smoothing::span_cycles(jf) * dt;
+  const double mu_j = 0.5 * span_j;
+  const double span = smoothing::span_cycles(filter) * filter.cycle_s;
+  const double t_rev = 0.5 * cfg.length_mm / F + 0.5 * ta + mu_j;
+  const double t_dec = cfg.length_mm / F - 0.5 * ta;  // deceleration enters the jerk filter
+  return ReversalWindows{ta + span_j + span, t_rev, t_rev + span, t_dec};
+}
+
 void ReversalAccumulator::Window::add(double t, double e) {
   // Half a cycle of slack for the sampling of the window edges.
   if (t < lo - 1e-9 || t > hi + 1e-9) return;
@@ -114,16 +135,38 @@ void ReversalAccumulator::Window::add(double t, double e) {
 }
 
 ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
-                                         const smoothing::FilterConfig& filter)
+                                         const smoothing::FilterConfig& filter,
+                                         double act_settle_s)
     : cfg_(cfg) {
   const ReversalWindows w = reversal_windows(cfg, filter);
   before_ = Window{w.before_lo_s, w.before_hi_s};
   after_ = Window{w.after_lo_s, w.after_hi_s};
+  if (act_settle_s >= 0.0) {
+    with_act_ = true;
+    before_act_ = Window{w.before_lo_s + act_settle_s, w.before_hi_s};
+    after_act_ = Window{w.after_lo_s + act_settle_s, w.after_hi_s};
+  }
+}
+
+ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
+                                         const ReversalWindows& w, double act_settle_s)
+    : cfg_(cfg) {
+  before_ = Window{w.before_lo_s, w.before_hi_s};
+  after_ = Window{w.after_lo_s, w.after_hi_s};
+  if (act_settle_s >= 0.0) {
+    with_act_ = true;
+    before_act_ = Window{w.before_lo_s + act_settle_s, w.before_hi_s};
+    after_act_ = Window{w.after_lo_s + act_settle_s, w.after_hi_s};
+  }
 }
 
 void ReversalAccumulator::add(const Sample& s) {
   before_.add(s.t_s, s.error_mm);
   after_.add(s.t_s, s.error_mm);
+  if (with_act_) {
+    before_act_.add(s.t_s, s.error_act_mm);
+    after_act_.add(s.t_s, s.error_act_mm);
+  }
 }
 
 ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {
@@ -142,6 +185,14 @@ ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {
         "no steady part: each half lasts {:.4f} s, shorter than the filter span {:.4f} s",
         before_.hi, before_.lo);
   }
+  if (with_act_) {
+    r.max_abs_error_act_mm = st.max_abs_error_act_mm;
+    if (before_act_.n > 0 && after_act_.n > 0) {
+      r.plateau_before_act_mm = before_act_.sum / static_cast<double>(before_act_.n);
+      r.plateau_after_act_mm = after_act_.sum / static_cast<double>(after_act_.n);
+      r.step_act_mm = *r.plateau_after_act_mm - *r.plateau_before_act_mm;
+    }
+  }
   return r;
 }
 
@@ -159,19 +210,57 @@ Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
                                      const SampleSink& sink) {
   auto path = testpiece::reversal_path(cfg, machine);
   if (!path) return Unexpected{path.error()};
-  const SimConfig sim = reversal_sim_config(cfg, sim_in);
-  ReversalAccumulator acc(cfg, sim.filter);
+  // Constant-acceleration stages take their time constants from this run's feed.
+  auto resolved = resolve_feed(reversal_sim_config(cfg, sim_in),
+                               mm_per_min_to_mm_per_s(cfg.feed_mm_min));
+  if (!resolved) return Unexpected{resolved.error()};
+  const SimConfig& sim = *resolved;
+  const double act_settle = sim.servo ? 0.5 * servo::settle_time_s(*sim.servo) : -1.0;
+  // Acc/dec before interpolation: is the feed reached, and not cut by the axis limits?
+  bool before_ok = true;
+  std::string before_note;
+  ReversalWindows windows = reversal_windows(cfg, longest_chain(sim));
+  if (sim.before) {
+    auto plan = smoothing::FeedProfile::plan(*path, machine, *sim.before, sim.filter.cycle_s, 0.0);
+    if (!plan) return Unexpected{plan.error()};
+    const double F = mm_per_min_to_mm_per_s(cfg.feed_mm_min);
+    double vmin = F;
+    for (std::size_t i = 1; i < plan->speed_limits().size(); ++i) {
+      vmin = std::min(vmin, plan->speed_limits()[i]);
+      if (i + 1 < plan->speed_limits().size()) vmin = std::min(vmin, plan->junction_speeds()[i]);
+    }
+    auto w = reversal_windows_before(cfg, longest_chain(sim), *sim.before, sim.filter.cycle_s);
+    if (vmin < F * (1.0 - 1e-9)) {
+      before_ok = false;
+      before_note = fmt::format("the axes' limits cut the feed to {:.1f} mm/min (or at the "
+                                "reversal): the plateaus "
+                                "are not those of F {:g} (no closed form)",
+                                vmin * 60.0, cfg.feed_mm_min);
+    } else if (!w) {
+      before_ok = false;
+      before_note = "the feed is not reached within each half (acc too low): no steady part";
+    } else {
+      windows = *w;
+    }
+  }
+  ReversalAccumulator acc(cfg, windows, act_settle);
   auto st = simulate(*path, machine, sim, [&](const Sample& s) {
     acc.add(s);
     if (sink) sink(s);
   });
   if (!st) return Unexpected{st.error()};
   ReversalSummary r = acc.finish(*st);
-  if (sim.scheme == smoothing::Scheme::Wcs) {
+  if (!before_ok) {
+    r.plateau_note = before_note;
+    return r;
+  }
+  if (sim.scheme == smoothing::Scheme::Wcs && !has_axis_chains(sim)) {
     r.predicted = ReversalPrediction{};  // smoothing along the path: no contour error
+  } else if (!smoothing::is_symmetric(chain_of(sim, 0)) || has_axis_chains(sim)) {
+    // Asymmetric kernels (exponential) or different chains per axis: no flat plateaus.
   } else if (auto sense = reversal_sense(cfg, machine)) {
     r.predicted = predict_reversal(mm_per_min_to_mm_per_s(cfg.feed_mm_min),
-                                   *sense * r.omega_rad_s, cfg.offset_mm, sim.filter);
+                                   *sense * r.omega_rad_s, cfg.offset_mm, chain_of(sim, 0));
   }
   return r;
 }

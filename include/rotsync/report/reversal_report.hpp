@@ -21,6 +21,9 @@ struct ReversalRun {
   std::string machine;
   analysis::ReversalSummary summary;
   std::string series_file;  ///< CSV file name relative to the output directory
+  /// Controller model as given on the command line; when set, summary.json also gets
+  /// "accdec", "accdec_stages" (resolved) and the kernel's mean delay and variance.
+  std::string accdec;
   std::optional<analysis::AxisLoads> loads;       ///< axis loads of the commands, if measured
   std::optional<analysis::FeedLimit> feed_limit;  ///< WCS: feed within every axis limit
 };

@@ -1,0 +1,324 @@
+#include "rotsync/nc/writer.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <iterator>
+
+#include "rotsync/version.hpp"
+
+namespace rotsync::nc {
+namespace {
+
+/// A value with `decimals` decimals, trailing zeros removed, never "-0"; `plus` writes '+'
+/// (Heidenhain).
+std::string number(double v, int decimals, bool plus = false) {
+  std::string s = fmt::format("{:.{}f}", v, decimals);
+  if (s.find('.') != std::string::npos) {
+    while (s.back() == '0') s.pop_back();
+    if (s.back() == '.') s.pop_back();
+  }
+  if (s == "-0") s = "0";
+  if (plus && s[0] != '-') s.insert(s.begin(), '+');
+  return s;
+}
+
+std::string upper(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  return s;
+}
+
+/// Comment text safe inside "( )": no parentheses.
+std::string paren_safe(std::string s) {
+  std::replace(s.begin(), s.end(), '(', '[');
+  std::replace(s.begin(), s.end(), ')', ']');
+  return s;
+}
+
+/// Values of one block: X Y Z (mm), R1 R2 (deg, as written), F (mm/min).
+struct Words {
+  std::array<double, 5> v{};
+};
+
+class Emitter {
+ public:
+  Emitter(Dialect d, const WriteOptions& o) : d_(d), o_(o) {}
+
+  void comment(const std::string& text) {
+    switch (d_) {
+      case Dialect::Fanuc:
+        raw("(" + paren_safe(upper(text)) + ")");
+        break;
+      case Dialect::Linuxcnc:
+        raw("(" + paren_safe(text) + ")");
+        break;
+      case Dialect::Siemens:
+        raw("; " + text);
+        break;
+      case Dialect::Heidenhain:
+        block("; " + text);
+        break;
+      case Dialect::Auto:
+        break;
+    }
+  }
+  /// A line without a block number.
+  void raw(const std::string& line) {
+    out_ += line;
+    out_ += '\n';
+  }
+  /// A numbered block.
+  void block(const std::string& text) {
+    if (d_ == Dialect::Heidenhain) {
+      fmt::format_to(std::back_inserter(out_), "{} {}\n", hh_n_++, text);
+    } else if (o_.line_numbers) {
+      n_ += 10;
+      fmt::format_to(std::back_inserter(out_), "N{} {}\n", n_, text);
+    } else {
+      raw(text);
+    }
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  Dialect d_;
+  const WriteOptions& o_;
+  std::string out_;
+  int n_ = 0;
+  int hh_n_ = 0;
+};
+
+}  // namespace
+
+Result<std::string> write_program(const Path& path, Dialect d, const WriteOptions& o) {
+  if (d == Dialect::Auto) {
+    return fail(ErrorCode::InvalidArgument,
+                "--dialect must be fanuc, siemens, heidenhain or linuxcnc to write a program");
+  }
+  if (o.decimals < 3 || o.decimals > 9) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--decimals must be an integer in [3, 9] (got {})", o.decimals));
+  }
+  if (path.points.empty() || !path.points.front().rotary) {
+    return fail(ErrorCode::InvalidArgument,
+                "write_program needs a path with programmed rotary angles on every point");
+  }
+  const kinematics::Machine& m = o.machine;
+  for (const auto& ax : m.rotary) {
+    if (ax.name != 'A' && ax.name != 'B' && ax.name != 'C') {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("machine '{}': rotary axis '{}' is not A, B or C", m.name, ax.name));
+    }
+  }
+  if (d == Dialect::Linuxcnc && !(m.rotary[0].name == 'B' && m.rotary[1].name == 'C')) {
+    return fail(ErrorCode::Unsupported,
+                fmt::format("--dialect linuxcnc writes for xyzbc-trt-kins: machine '{}' has "
+                            "rotary axes {} and {}, not B and C",
+                            m.name, m.rotary[0].name, m.rotary[1].name));
+  }
+  const bool hh = d == Dialect::Heidenhain;
+  if (hh && o.work_offset &&
+      (o.work_offset->empty() ||
+       o.work_offset->find_first_not_of("0123456789") != std::string::npos)) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--work-offset for heidenhain is a preset number, e.g. 1 (got '{}')",
+                            *o.work_offset));
+  }
+  const std::array<char, 5> names{'X', 'Y', 'Z', m.rotary[0].name, m.rotary[1].name};
+  const std::array<double, 2> sign{rotary_word_sign(d, m, 0), rotary_word_sign(d, m, 1)};
+  auto values = [&](const PathPoint& p) {
+    Words w;
+    w.v = {p.tip.x(), p.tip.y(), p.tip.z(), sign[0] * rad_to_deg((*p.rotary)[0]),
+           sign[1] * rad_to_deg((*p.rotary)[1])};
+    return w;
+  };
+  auto fmt_word = [&](int i, double v) {
+    return fmt::format("{}{}", names[static_cast<std::size_t>(i)], number(v, o.decimals, hh));
+  };
+
+  Emitter e(d, o);
+  const std::string tool = o.tool ? fmt::format("{}", *o.tool) : std::string();
+
+  // --- Program start and header comments.
+  switch (d) {
+    case Dialect::Fanuc:
+      e.raw("%");
+      e.raw(fmt::format("O{:04d} ({})", o.program_number, paren_safe(upper(o.program_name))));
+      break;
+    case Dialect::Linuxcnc:
+      e.raw("%");
+      break;
+    case Dialect::Heidenhain:
+      e.block(fmt::format("BEGIN PGM {} MM", upper(o.program_name)));
+      break;
+    default:
+      break;
+  }
+  e.comment(fmt::format("ROTSYNC DIALECT={} (generated by rotsync {})", to_string(d), k_version));
+  for (const std::string& c : o.comments) e.comment(c);
+  e.comment(fmt::format("MACHINE: {} ({}, {}), TOOL LENGTH {} MM", m.name, m.rotary[0].name,
+                        m.rotary[1].name, number(m.tool_length_mm, 3)));
+  e.comment(tool.empty() ? std::string("TOOL: NONE NAMED (ADD THE TOOL CALL FOR YOUR MACHINE)")
+                         : "TOOL: T" + tool);
+  switch (d) {
+    case Dialect::Fanuc:
+      e.comment(
+          "COORDINATES: TOOL TIP IN THE WORKPIECE (TABLE) SYSTEM, ROTARY AXES IN DEG, "
+          "F = TOOL-TIP FEED MM/MIN (TCP TYPE 1)");
+      break;
+    case Dialect::Siemens:
+      e.comment(
+          "coordinates: tool tip in the workpiece system (TRAORI), rotary axis positions "
+          "in deg (ORIAXES), F = tool-tip feed mm/min");
+      break;
+    case Dialect::Heidenhain:
+      e.comment(
+          "coordinates: tool tip, rotary axis positions in deg (TCPM AXIS POS), "
+          "F = tool-tip feed mm/min (F TCP)");
+      break;
+    case Dialect::Linuxcnc:
+      e.comment(
+          "coordinates: tool tip in the table frame (xyzbc-trt-kins), B C in LinuxCNC's "
+          "sense (+C turns the workpiece counter-clockwise seen from +Z), F = XYZ path "
+          "speed mm/min");
+      break;
+    default:
+      break;
+  }
+
+  // --- Start-up.
+  const Words w0 = values(path.points.front());
+  std::string first;
+  for (int i = 0; i < 5; ++i)
+    first += (i ? " " : "") + fmt_word(i, w0.v[static_cast<std::size_t>(i)]);
+  switch (d) {
+    case Dialect::Fanuc:
+      e.block("G21 G90 G17 G94 G40 G49 G80 G64");
+      if (o.work_offset) e.block(*o.work_offset);
+      if (o.tool) e.block(fmt::format("T{} M6", tool));
+      if (o.spindle_rpm) e.block(fmt::format("S{} M3", number(*o.spindle_rpm, 0)));
+      e.block(fmt::format("G43.4 H{}", tool.empty() ? "0" : tool));
+      e.block("G0 " + first);
+      break;
+    case Dialect::Siemens:
+      e.block("G71 G90 G17 G94 G40 G64");
+      if (o.work_offset) e.block(*o.work_offset);
+      if (o.tool) e.block(fmt::format("T{} D1 M6", tool));
+      if (o.spindle_rpm) e.block(fmt::format("S{} M3", number(*o.spindle_rpm, 0)));
+      e.block("TRAORI");
+      e.block("ORIAXES");
+      e.block("G0 " + first);
+      break;
+    case Dialect::Heidenhain:
+      if (o.work_offset)
+        e.block(
+            fmt::format("CYCL DEF 247 DATUM SETTING ~\n  Q339=+{} ;DATUM NUMBER", *o.work_offset));
+      if (o.tool) {
+        e.block(fmt::format("TOOL CALL {} Z{}", tool,
+                            o.spindle_rpm ? " S" + number(*o.spindle_rpm, 0) : std::string()));
+      }
+      e.block("FUNCTION TCPM F TCP AXIS POS PATHCTRL AXIS");
+      e.block("L " + first + " R0 FMAX" + (o.spindle_rpm ? " M3" : ""));
+      break;
+    case Dialect::Linuxcnc:
+      e.block("G21 G90 G17 G94 G40 G49 G64 P0.001");
+      if (o.work_offset) e.block(*o.work_offset);
+      if (o.tool) e.block(fmt::format("T{} M6 G43 H{}", tool, tool));
+      if (o.spindle_rpm) e.block(fmt::format("S{} M3", number(*o.spindle_rpm, 0)));
+      e.block("G0 " + first);
+      break;
+    default:
+      break;
+  }
+
+  // --- Motion blocks.
+  std::string last_text[5];
+  for (int i = 0; i < 5; ++i)
+    last_text[i] = number(w0.v[static_cast<std::size_t>(i)], o.decimals, hh);
+  std::string last_f;
+  Motion last_motion = Motion::Rapid;
+  for (std::size_t k = 1; k < path.points.size(); ++k) {
+    const PathPoint& p = path.points[k];
+    const Words w = values(p);
+    std::string text;
+    const bool rapid = p.motion == Motion::Rapid;
+    if (!hh) {
+      if (rapid != (last_motion == Motion::Rapid) || k == 1) text = rapid ? "G0" : "G1";
+    } else {
+      text = "L";
+    }
+    bool any = false;
+    for (int i = 0; i < 5; ++i) {
+      std::string t = number(w.v[static_cast<std::size_t>(i)], o.decimals, hh);
+      if (t != last_text[i]) {
+        text += (text.empty() ? "" : " ") + std::string(1, names[static_cast<std::size_t>(i)]) + t;
+        last_text[i] = std::move(t);
+        any = true;
+      }
+    }
+    if (!any) {  // a repeated point: keep the block (it carries a dwell or a feed change)
+      text += (text.empty() ? "" : " ") + std::string(1, names[0]) + last_text[0];
+    }
+    if (hh && rapid) {
+      text += " FMAX";
+    } else if (!rapid) {
+      std::string f = number(mm_per_s_to_mm_per_min(p.feed_mm_s), 3);
+      if (f != last_f || (hh && last_motion == Motion::Rapid)) {
+        text += " F" + f;
+        last_f = f;
+      }
+    }
+    e.block(text);
+    if (p.dwell_s > 0.0) {
+      const std::string s = number(p.dwell_s, 3);
+      switch (d) {
+        case Dialect::Fanuc:
+          e.block("G4 X" + s);
+          break;
+        case Dialect::Siemens:
+          e.block("G4 F" + s);
+          break;
+        case Dialect::Linuxcnc:
+          e.block("G4 P" + s);
+          break;
+        case Dialect::Heidenhain:
+          e.block("CYCL DEF 9.0 DWELL TIME");
+          e.block("CYCL DEF 9.1 DWELL" + number(p.dwell_s, 3, true));
+          break;
+        default:
+          break;
+      }
+    }
+    last_motion = p.motion;
+  }
+
+  // --- End.
+  switch (d) {
+    case Dialect::Fanuc:
+      e.block("G49");
+      e.block("M30");
+      e.raw("%");
+      break;
+    case Dialect::Siemens:
+      e.block("TRAFOOF");
+      e.block("M30");
+      break;
+    case Dialect::Heidenhain:
+      e.block("FUNCTION RESET TCPM");
+      e.block("M30");
+      e.block(fmt::format("END PGM {} MM", upper(o.program_name)));
+      break;
+    case Dialect::Linuxcnc:
+      e.block("M2");
+      e.raw("%");
+      break;
+    default:
+      break;
+  }
+  return e.take();
+}
+
+}  // namespace rotsync::nc
