@@ -181,102 +181,155 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   SimStats st;
   st.motion_time_s = profile ? profile->motion_time_s() : ip.motion_time_s();
   if (with_servo) st.max_abs_error_act_mm = 0.0, st.max_abs_error_act_t_s = 0.0;
-  Sample smp;
-  interp::RefSample r;
-  while (profile ? profile->next(r) : ip.next(r)) {
-    const PathSample ps = evaluate(path, r.s_mm, hint_ref);
-    auto ref = axes_for(machine, ps, prev_ref, cfg.ik);
-    if (!ref) {
-      Error e = std::move(ref).error();
-      e.message = fmt::format("t = {:.3f} s, s = {:.3f} mm (line {}): {}", r.t_s, r.s_mm,
-                              path.points[ps.segment].source_line, e.message);
-      return Unexpected{std::move(e)};
+
+  // Cycles run in blocks so that the cos/sin of the rotary angles, much of the cost, are
+  // computed vectorised (kinematics::axis_trig) between the sequential stages:
+  // 1. interpolation and the reference pose; 2. reference axes and the filters, cycle by
+  // cycle; 3. forward kinematics, contour error, servo and sink, cycle by cycle.
+  constexpr std::size_t k_block = 256;
+  struct Cycle {
+    interp::RefSample r;
+    PathSample ps;
+    Vec3 tip_cmd = Vec3::Zero();  ///< WCS scheme: pose at S* whose linear axes follow in 3.
+    double s_lo = 0.0, s_hi = 0.0;
+  };
+  std::vector<Cycle> cyc(k_block);
+  std::vector<Sample> blk(k_block);
+  std::vector<double> a1(k_block), a2(k_block);
+  std::vector<kinematics::AxisTrig> trig(k_block);
+  const bool programmed = path.points.front().rotary.has_value();
+  const bool wcs_deferred = programmed && !per_axis && cfg.scheme == smoothing::Scheme::Wcs;
+
+  for (;;) {
+    std::size_t n = 0;
+    while (n < k_block && (profile ? profile->next(cyc[n].r) : ip.next(cyc[n].r))) {
+      cyc[n].ps = evaluate(path, cyc[n].r.s_mm, hint_ref);
+      if (programmed) a1[n] = (*cyc[n].ps.rotary)[0], a2[n] = (*cyc[n].ps.rotary)[1];
+      ++n;
     }
-    prev_ref = *ref;
-    double s_lo, s_hi;
-    if (cfg.scheme == smoothing::Scheme::Mcs) {
-      if (!per_axis) [[likely]] {
-        smp.cmd.v = axis_filter.step(arr(*ref));
+    if (n == 0) break;
+    if (programmed) kinematics::axis_trig(a1.data(), a2.data(), n, trig.data());
+
+    for (std::size_t i = 0; i < n; ++i) {
+      Cycle& c = cyc[i];
+      Sample& smp = blk[i];
+      const interp::RefSample& r = c.r;
+      if (programmed) {
+        const Vec3 lin = kinematics::linear_for(machine, c.ps.tip, trig[i]);
+        smp.ref.v = {lin.x(), lin.y(), lin.z(), a1[i], a2[i]};
       } else {
-        for (std::size_t i = 0; i < 5; ++i) smp.cmd.v[i] = axis_chains[i].step({(*ref)[i]})[0];
-      }
-      // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles ago
-      // (0 before the start, the standstill).
-      const double s_old = s_hist[hist_pos];
-      s_hist[hist_pos] = r.s_mm;
-      if (++hist_pos == s_hist.size()) hist_pos = 0;
-      s_lo = std::min(s_old, r.s_mm) - k_search_margin_mm;
-      s_hi = r.s_mm + k_search_margin_mm;
-    } else {
-      const double s_cmd = path_filter.step({r.s_mm})[0];
-      const PathSample pc = evaluate(path, s_cmd, hint_cmd);
-      double s_min = s_cmd, s_max = s_cmd;
-      auto cmd = axes_for(machine, pc, per_axis ? prev_lin : prev_cmd, cfg.ik);
-      if (!cmd) {
-        Error e = std::move(cmd).error();
-        e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_cmd, e.message);
-        return Unexpected{std::move(e)};
-      }
-      smp.cmd = *cmd;
-      if (per_axis) {
-        // The linear axes come from the pose at the linear chain's s* (computed for the
-        // rotary angles there); the rotary axes follow their own chain's s*. A mismatch
-        // turns the table (or head) away from where the linear axes expect it.
-        const double s_rot = rot_path_filter[0].step({r.s_mm})[0];
-        const PathSample pr = evaluate(path, s_rot, hint_rot);
-        auto rot = axes_for(machine, pr, prev_rot, cfg.ik);
-        if (!rot) {
-          Error e = std::move(rot).error();
-          e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_rot, e.message);
+        auto ref = axes_for(machine, c.ps, prev_ref, cfg.ik);
+        if (!ref) {
+          Error e = std::move(ref).error();
+          e.message = fmt::format("t = {:.3f} s, s = {:.3f} mm (line {}): {}", r.t_s, r.s_mm,
+                                  path.points[c.ps.segment].source_line, e.message);
           return Unexpected{std::move(e)};
         }
-        prev_rot = *rot;
-        smp.cmd.v[3] = (*rot)[3];
-        smp.cmd.v[4] = (*rot)[4];
-        prev_lin = *cmd;
-        s_min = std::min(s_min, s_rot);
-        s_max = std::max(s_max, s_rot);
+        smp.ref = *ref;
       }
-      s_lo = s_min - k_search_margin_mm;
-      s_hi = s_max + k_search_margin_mm;
+      prev_ref = smp.ref;
+      if (cfg.scheme == smoothing::Scheme::Mcs) {
+        if (!per_axis) [[likely]] {
+          smp.cmd.v = axis_filter.step(arr(smp.ref));
+        } else {
+          for (std::size_t k = 0; k < 5; ++k) smp.cmd.v[k] = axis_chains[k].step({smp.ref[k]})[0];
+        }
+        // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles
+        // ago (0 before the start, the standstill).
+        const double s_old = s_hist[hist_pos];
+        s_hist[hist_pos] = r.s_mm;
+        if (++hist_pos == s_hist.size()) hist_pos = 0;
+        c.s_lo = std::min(s_old, r.s_mm) - k_search_margin_mm;
+        c.s_hi = r.s_mm + k_search_margin_mm;
+      } else {
+        const double s_cmd = path_filter.step({r.s_mm})[0];
+        const PathSample pc = evaluate(path, s_cmd, hint_cmd);
+        double s_min = s_cmd, s_max = s_cmd;
+        if (wcs_deferred) {
+          c.tip_cmd = pc.tip;
+          smp.cmd.v = {0.0, 0.0, 0.0, (*pc.rotary)[0], (*pc.rotary)[1]};
+        } else {
+          auto cmd = axes_for(machine, pc, per_axis ? prev_lin : prev_cmd, cfg.ik);
+          if (!cmd) {
+            Error e = std::move(cmd).error();
+            e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_cmd, e.message);
+            return Unexpected{std::move(e)};
+          }
+          smp.cmd = *cmd;
+        }
+        if (per_axis) {
+          // The linear axes come from the pose at the linear chain's s* (computed for the
+          // rotary angles there); the rotary axes follow their own chain's s*. A mismatch
+          // turns the table (or head) away from where the linear axes expect it.
+          const double s_rot = rot_path_filter[0].step({r.s_mm})[0];
+          const PathSample pr = evaluate(path, s_rot, hint_rot);
+          auto rot = axes_for(machine, pr, prev_rot, cfg.ik);
+          if (!rot) {
+            Error e = std::move(rot).error();
+            e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_rot, e.message);
+            return Unexpected{std::move(e)};
+          }
+          prev_rot = *rot;
+          prev_lin = smp.cmd;
+          smp.cmd.v[3] = (*rot)[3];
+          smp.cmd.v[4] = (*rot)[4];
+          s_min = std::min(s_min, s_rot);
+          s_max = std::max(s_max, s_rot);
+        }
+        c.s_lo = s_min - k_search_margin_mm;
+        c.s_hi = s_max + k_search_margin_mm;
+      }
+      prev_cmd = smp.cmd;
+      a1[i] = smp.cmd[3];
+      a2[i] = smp.cmd[4];
     }
-    prev_cmd = smp.cmd;
-    smp.tip = kinematics::forward_tip(machine, smp.cmd);
-    const ClosestPoint cp = closest_point(path, smp.tip, s_lo, s_hi, hint_near);
-    smp.index = r.index;
-    smp.t_s = r.t_s;
-    smp.s_ref_mm = r.s_mm;
-    smp.ref = *ref;
-    smp.s_near_mm = cp.s_mm;
-    smp.distance_mm = cp.distance_mm;
-    smp.error_mm = cfg.error_dir ? (smp.tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
-    if (!std::isfinite(smp.error_mm) || !smp.tip.allFinite()) {
-      return fail(ErrorCode::NotFinite,
-                  fmt::format("t = {:.3f} s: the commanded tool tip is not finite", r.t_s));
-    }
-    if (std::abs(smp.error_mm) > st.max_abs_error_mm) {
-      st.max_abs_error_mm = std::abs(smp.error_mm);
-      st.max_abs_error_t_s = smp.t_s;
-      st.max_abs_error_s_mm = cp.s_mm;
-    }
-    if (with_servo) {
-      smp.act = servo_bank->step(smp.cmd);
-      smp.tip_act = kinematics::forward_tip(machine, smp.act);
-      const ClosestPoint ca = closest_point(path, smp.tip_act, s_lo - act_lag_mm, s_hi, hint_act);
-      smp.distance_act_mm = ca.distance_mm;
-      smp.error_act_mm =
-          cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
-      if (!std::isfinite(smp.error_act_mm)) {
+    kinematics::axis_trig(a1.data(), a2.data(), n, trig.data());
+
+    for (std::size_t i = 0; i < n; ++i) {
+      const Cycle& c = cyc[i];
+      Sample& smp = blk[i];
+      if (wcs_deferred) {
+        const Vec3 lin = kinematics::linear_for(machine, c.tip_cmd, trig[i]);
+        smp.cmd.v[0] = lin.x(), smp.cmd.v[1] = lin.y(), smp.cmd.v[2] = lin.z();
+      }
+      smp.tip = kinematics::forward_tip(machine, smp.cmd.linear(), trig[i]);
+      const ClosestPoint cp = closest_point(path, smp.tip, c.s_lo, c.s_hi, hint_near);
+      smp.index = c.r.index;
+      smp.t_s = c.r.t_s;
+      smp.s_ref_mm = c.r.s_mm;
+      smp.s_near_mm = cp.s_mm;
+      smp.distance_mm = cp.distance_mm;
+      smp.error_mm = cfg.error_dir ? (smp.tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
+      if (!std::isfinite(smp.error_mm) || !smp.tip.allFinite()) {
         return fail(ErrorCode::NotFinite,
-                    fmt::format("t = {:.3f} s: the actual tool tip (servo) is not finite", r.t_s));
+                    fmt::format("t = {:.3f} s: the commanded tool tip is not finite", smp.t_s));
       }
-      if (std::abs(smp.error_act_mm) > *st.max_abs_error_act_mm) {
-        st.max_abs_error_act_mm = std::abs(smp.error_act_mm);
-        st.max_abs_error_act_t_s = smp.t_s;
+      if (std::abs(smp.error_mm) > st.max_abs_error_mm) {
+        st.max_abs_error_mm = std::abs(smp.error_mm);
+        st.max_abs_error_t_s = smp.t_s;
+        st.max_abs_error_s_mm = cp.s_mm;
       }
+      if (with_servo) {
+        smp.act = servo_bank->step(smp.cmd);
+        smp.tip_act = kinematics::forward_tip(machine, smp.act);
+        const ClosestPoint ca =
+            closest_point(path, smp.tip_act, c.s_lo - act_lag_mm, c.s_hi, hint_act);
+        smp.distance_act_mm = ca.distance_mm;
+        smp.error_act_mm =
+            cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
+        if (!std::isfinite(smp.error_act_mm)) {
+          return fail(ErrorCode::NotFinite,
+                      fmt::format("t = {:.3f} s: the actual tool tip (servo) is not finite",
+                                  smp.t_s));
+        }
+        if (std::abs(smp.error_act_mm) > *st.max_abs_error_act_mm) {
+          st.max_abs_error_act_mm = std::abs(smp.error_act_mm);
+          st.max_abs_error_act_t_s = smp.t_s;
+        }
+      }
+      if (sink) sink(smp);
+      ++st.cycles;
     }
-    if (sink) sink(smp);
-    ++st.cycles;
   }
   return st;
 }
