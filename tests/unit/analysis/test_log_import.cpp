@@ -189,7 +189,14 @@ TEST(LogRoundTrip, SimulatedRunWrittenAsLogGivesTheSimulationSummary) {
   const ReversalSummary got = acc.finish(*st);
   const double tol = 1e-9;
   EXPECT_NEAR(got.max_abs_error_mm, summary->max_abs_error_mm, tol);
-  EXPECT_NEAR(got.max_abs_error_t_s, summary->max_abs_error_t_s, 1e-9);
+  // The maximum lies on the flat plateau after the reversal, where its cycle is decided by
+  // rounding (the log's FK and the simulation's vectorised trig differ in the last bits):
+  // both times must lie in that steady window.
+  const ReversalWindows w = reversal_windows(test, sc.filter);
+  for (double t : {got.max_abs_error_t_s, summary->max_abs_error_t_s}) {
+    EXPECT_GE(t, w.after_lo_s - 1e-9);
+    EXPECT_LE(t, w.after_hi_s + 1e-9);
+  }
   ASSERT_TRUE(got.step_mm && summary->step_mm);
   EXPECT_NEAR(*got.plateau_before_mm, *summary->plateau_before_mm, tol);
   EXPECT_NEAR(*got.plateau_after_mm, *summary->plateau_after_mm, tol);
