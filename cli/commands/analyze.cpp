@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.hpp"
+#include "rotsync/nc/reader.hpp"
 #include "commands/measure_common.hpp"
 #include "rotsync/analysis/log_import.hpp"
 #include "rotsync/analysis/reversal.hpp"
@@ -89,19 +90,14 @@ nlohmann::json machine_json(const kinematics::Machine& m) {
 }
 
 int run(const AnalyzeOptions& o) {
-  if (!o.program.empty()) {
-    return report_error(Error{ErrorCode::Unsupported,
-                              "--program needs the NC reader, which this build does not have yet; "
-                              "use --test reversal or --polyline"});
-  }
   const bool reversal = o.test == "reversal";
   if (!o.test.empty() && !reversal) {
     return report_error(Error{ErrorCode::InvalidArgument,
                               fmt::format("--test must be reversal (got '{}')", o.test)});
   }
-  if (reversal == !o.polyline.empty()) {
+  if (int(reversal) + int(!o.polyline.empty()) + int(!o.program.empty()) != 1) {
     return report_error(Error{ErrorCode::InvalidArgument,
-                              "give exactly one nominal path: --test reversal or --polyline"});
+                              "give exactly one nominal path: --test reversal, --polyline or --program"});
   }
   auto machine_r = resolve_machine(o.machine);
   if (!machine_r) return report_error(machine_r.error());
@@ -141,8 +137,9 @@ int run(const AnalyzeOptions& o) {
   }
   std::vector<smoothing::Scheme> sim_schemes;
   if (!o.simulate.empty()) {
-    if (!reversal) {
-      return report_error(Error{ErrorCode::InvalidArgument, "--simulate needs --test reversal"});
+    if (!reversal && o.program.empty()) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                "--simulate needs --test reversal or a reversal-test --program"});
     }
     auto s = parse_schemes(o.simulate);
     if (!s) return report_error(s.error());
@@ -167,6 +164,22 @@ int run(const AnalyzeOptions& o) {
     if (!p) return report_error(p.error());
     nominal = std::move(*p);
     acfg.error_dir = testpiece::reversal_geometry(test->axis)->error_dir;
+  } else if (!o.program.empty()) {
+    // The programmed path (tool tip in the WCS); a reversal test written by
+    // `rotsync generate` also gives its parameters, so the summary is the reversal test's.
+    nc::ReadOptions ro;
+    ro.machine = machine;
+    auto prog = nc::read_program_file(o.program, ro);
+    if (!prog) return report_error(prog.error());
+    nominal = std::move(prog->path);
+    if (prog->reversal) {
+      test = *prog->reversal;
+      acfg.error_dir = testpiece::reversal_geometry(test->axis)->error_dir;
+    } else if (!sim_schemes.empty()) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                "--simulate needs a reversal-test program (ROTSYNC REVERSAL header)"});
+    }
+    nominal_feed = mm_per_s_to_mm_per_min(nominal.points.back().feed_mm_s);
   } else {
     auto feeds = o.rev.feeds();
     if (!feeds) return report_error(feeds.error());
@@ -321,7 +334,8 @@ void add_analyze_command(CLI::App& app, Action& action) {
   sub->add_option("--test", o->test, "Nominal path: the reversal test (options as 'rotsync reversal')");
   sub->add_option("--polyline", o->polyline, "Nominal path: WCS points 'x,y,z;x,y,z;...', mm");
   sub->add_option("--error-dir", o->error_dir, "WCS direction of the signed contour error, x,y,z");
-  sub->add_option("--program", o->program, "Nominal path from an NC program (needs the NC reader)");
+  sub->add_option("--program", o->program,
+                  "Nominal path from an NC program (any dialect `rotsync simulate` reads)");
   sub->add_option("--preset", o->preset, "Column preset: linuxcnc (t,X,Y,Z,B,C,line) or csv (rotsync series)")
       ->capture_default_str();
   sub->add_option("--columns", o->columns,

@@ -45,7 +45,7 @@ TEST(AnalyzeCli, BadLogExitsTwoWithFileLineColumnAndWritesNothing) {
   EXPECT_NE(slurp(d / "err").find("log.csv:3:15: error: 'oops' is not a number"), std::string::npos) << slurp(d / "err");
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(run("analyze " + (d / "log.csv").string() + " --program x.nc", d / "err"), 2);
-  EXPECT_NE(slurp(d / "err").find("needs the NC reader"), std::string::npos);
+  EXPECT_NE(slurp(d / "err").find("x.nc"), std::string::npos);  // a program that is not there
   EXPECT_EQ(run("analyze " + (d / "log.csv").string() + " --polyline '0,0,0;1,0,0' --columns X=x:deg", d / "err"), 2);
   EXPECT_NE(slurp(d / "err").find("--columns"), std::string::npos);
   fs::remove_all(d);
@@ -92,3 +92,22 @@ TEST(SurfaceCli, BadScanExitsTwoAndWritesNothing) {
 }
 
 }  // namespace
+
+TEST(AnalyzeCli, ProgramAsNominalPathGivesTheReversalSummaryOfTheSimulation) {
+  // A simulated run written as a log, compared with the NC program of the same test.
+  const fs::path d = tmp("program");
+  fs::create_directories(d);
+  ASSERT_EQ(run("generate reversal --dialect fanuc --feed 9180 --blocks 3 -o " + (d / "rev.nc").string(),
+                d.string() + ".err"), 0) << slurp(d.string() + ".err");
+  ASSERT_EQ(run("reversal --feed 9180 --blocks 3 --scheme mcs --out " + (d / "sim").string(), d.string() + ".err"), 0);
+  ASSERT_EQ(run("analyze " + (d / "sim" / "reversal_C_F9180_mcs.csv").string() + " --preset csv --program " +
+                (d / "rev.nc").string() + " --out " + (d / "log").string(), d.string() + ".err"), 0)
+      << slurp(d.string() + ".err");
+  const auto sim = nlohmann::json::parse(slurp(d / "sim" / "summary.json"))[0];
+  const auto log = nlohmann::json::parse(slurp(d / "log" / "summary.json"))[0];
+  for (const char* k : {"max_abs_contour_error_mm", "plateau_before_mm", "plateau_after_mm", "step_mm"}) {
+    EXPECT_NEAR(log[k].get<double>(), sim[k].get<double>(), 1e-6) << k;
+  }
+  fs::remove_all(d);
+  fs::remove(d.string() + ".err");
+}
