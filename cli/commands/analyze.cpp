@@ -104,6 +104,8 @@ int run(const AnalyzeOptions& o) {
   const kinematics::Machine& machine = *machine_r;
   auto filter = o.smoothing.filter();
   if (!filter) return report_error(filter.error());
+  auto base_sim = o.smoothing.sim_config(machine);
+  if (!base_sim) return report_error(base_sim.error());
 
   auto mapping = analysis::log_preset(o.preset, machine);
   if (!mapping) return report_error(mapping.error());
@@ -249,9 +251,8 @@ int run(const AnalyzeOptions& o) {
       run.series_file = fmt::format("reversal_{}_F{:g}_{}.csv", test->axis, test->feed_mm_min, to_string(sch));
       auto w = report::SeriesWriter::open(dir / run.series_file, machine);
       if (!w) return report_error(w.error());
-      SimConfig sim;
+      SimConfig sim = *base_sim;  // --fir/--accdec, per-axis chains, servo
       sim.scheme = sch;
-      sim.filter = *filter;
       auto s = analysis::run_reversal(*test, machine, sim, [&](const Sample& x) { w->add(x); });
       if (!s) return report_error(s.error());
       run.summary = *s;

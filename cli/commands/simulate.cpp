@@ -75,6 +75,8 @@ int run(const SimulateOptions& o) {
   auto machine_r = o.machine.resolve();
   if (!machine_r) return report_error(machine_r.error());
   const kinematics::Machine& machine = *machine_r;
+  auto base_sim = o.smoothing.sim_config(machine);
+  if (!base_sim) return report_error(base_sim.error());
   auto rapid = parse_number("--rapid-rate", o.rapid_rate, "a speed in (0, 1e6] mm/min");
   if (!rapid) return report_error(rapid.error());
   if (!(*rapid > 0.0) || *rapid > 1e6) {
@@ -127,9 +129,8 @@ int run(const SimulateOptions& o) {
     const std::string csv = fmt::format("simulate_{}_{}.csv", stem, to_string(sch));
     auto w = report::SeriesWriter::open(dir / csv, machine);
     if (!w) return report_error(w.error());
-    SimConfig sim;
+    SimConfig sim = *base_sim;  // --fir/--accdec, per-axis chains, servo
     sim.scheme = sch;
-    sim.filter = *filter;
     auto r = nc::simulate_program(
         *prog, machine, sim, [&](const Sample& s) { w->add(s); }, rev);
     if (!r) return report_error(r.error());
@@ -156,6 +157,10 @@ int run(const SimulateOptions& o) {
       j["rotsync_version"] = std::string(k_version);
     }
     j["max_abs_contour_error_s_mm"] = r->stats.max_abs_error_s_mm;
+    if (r->stats.max_abs_error_act_mm) {  // with --servo: the actual (servo) positions too
+      j["max_abs_contour_error_actual_mm"] = *r->stats.max_abs_error_act_mm;
+      j["max_abs_contour_error_actual_time_s"] = r->stats.max_abs_error_act_t_s.value_or(0.0);
+    }
     j["contour_error"] = r->reversal ? "signed, along the test's error direction (Eq. 16)"
                                      : "distance of the tool tip to the programmed path";
     j["program"] = o.program;

@@ -154,3 +154,22 @@ TEST_F(NcCli, SimulateRejectsBadOptions) {
 }
 
 }  // namespace
+
+TEST_F(NcCli, ServoOptionsReachTheSimulationAndTheActualErrorIsReported) {
+  ASSERT_EQ(run("generate reversal --dialect fanuc --feed 9180 -o " + path("r.nc")).status, 0);
+  ASSERT_EQ(run("simulate " + path("r.nc") + " --scheme both --out " + path("plain")).status, 0);
+  ASSERT_EQ(run("simulate " + path("r.nc") + " --scheme both --servo kv=30 --out " + path("servo")).status, 0);
+  const auto plain = nlohmann::json::parse(slurp(path("plain/summary.json")));
+  const auto servo = nlohmann::json::parse(slurp(path("servo/summary.json")));
+  ASSERT_EQ(servo.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_FALSE(plain[i].contains("max_abs_contour_error_actual_mm"));
+    // The commands are the same with or without a servo; the actual positions lag them.
+    EXPECT_NEAR(servo[i]["max_abs_contour_error_mm"].get<double>(),
+                plain[i]["max_abs_contour_error_mm"].get<double>(), 1e-12);
+    ASSERT_TRUE(servo[i].contains("max_abs_contour_error_actual_mm"));
+  }
+  // Under the WCS scheme the commands are on the path and the whole error is the servo's.
+  EXPECT_LT(servo[1]["max_abs_contour_error_mm"].get<double>(), 1e-9);
+  EXPECT_GT(servo[1]["max_abs_contour_error_actual_mm"].get<double>(), 1e-3);
+}
