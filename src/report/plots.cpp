@@ -278,14 +278,23 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
   }
   std::vector<std::filesystem::path> written;
   std::map<std::string, Panel> error_by_scheme;
-  for (const auto& r : runs) {
-    if (!r.contains("series_csv")) continue;
+  // summary.json is an array of runs (reversal, simulate, analyze) or an object holding
+  // them under "runs" (singularity: Fig. 16 axes against time, Fig. 17 contour error).
+  const nlohmann::json& list = runs.is_object() && runs.contains("runs") ? runs["runs"] : runs;
+  if (!list.is_array()) {
+    return fail(ErrorCode::Parse, fmt::format("{}: expected an array of runs", (dir / "summary.json").string()));
+  }
+  for (const auto& r : list) {
+    if (!r.is_object() || !r.contains("series_csv")) continue;
     const std::string csv = r["series_csv"].get<std::string>();
     auto t = read_table(dir / csv);
     if (!t) return Unexpected{t.error()};
     const std::string scheme = r.value("scheme", std::string("run"));
     const std::string axis = r.value("axis", std::string("C"));
-    const double feed = r.value("feed_mm_per_min", 0.0);
+    const double test_feed = runs.is_object() && runs.contains("test") && runs["test"].is_object()
+                                 ? runs["test"].value("feed_mm_per_min", 0.0)
+                                 : 0.0;
+    const double feed = r.value("feed_mm_per_min", test_feed);
     const std::string label = scheme == "log" ? fmt::format("log F{:g}", feed)
                                               : fmt::format("F{:g} {}", feed, scheme);
     const auto* ts = t->column("t_s");
@@ -344,6 +353,11 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
     if (scheme == "all" && error_by_scheme.size() <= 2) continue;  // same as the one scheme
     ROTSYNC_TRY(write_figure(Figure{{panel}}, dir / ("fig_contour_error_" + scheme)));
     written.push_back(dir / ("fig_contour_error_" + scheme));
+  }
+  if (written.empty()) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("{}: no run with a time series (series_csv) to plot",
+                            (dir / "summary.json").string()));
   }
   return written;
 }

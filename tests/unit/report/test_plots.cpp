@@ -64,3 +64,29 @@ TEST(Plots, ReadTableNamesLineAndColumnOfBadCell) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Plots, ResultsDirectoryAsObjectWithRunsIsPlottedAndEmptyOneIsAnError) {
+  if (!rotsync::report::plots_available()) GTEST_SKIP() << "built without PLplot";
+  const fs::path d = fs::temp_directory_path() / ("rotsync_plotdir_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  {
+    std::ofstream csv(d / "run_mcs.csv");
+    csv << "t_s,s_ref_mm,X_cmd_mm,C_cmd_deg,contour_error_mm\n";
+    for (int i = 0; i < 50; ++i) csv << i * 0.01 << ',' << i << ',' << i * 0.5 << ',' << i << ",0.001\n";
+  }
+  // The singularity test's layout: {"test": {...}, "runs": [...]}.
+  std::ofstream(d / "summary.json")
+      << R"({"test": {"feed_mm_per_min": 1000}, "runs": [{"scheme": "mcs", "series_csv": "run_mcs.csv"}]})";
+  auto w = rotsync::report::plot_results_dir(d);
+  ASSERT_TRUE(w) << w.error().to_string();
+  EXPECT_TRUE(fs::exists(d / "fig_axes_run_mcs.png"));
+  // No run with a time series: an error, not a silent success.
+  std::ofstream(d / "summary.json") << R"({"runs": [{"scheme": "mcs"}]})";
+  EXPECT_FALSE(rotsync::report::plot_results_dir(d));
+  fs::remove_all(d);
+}
+
+}  // namespace
