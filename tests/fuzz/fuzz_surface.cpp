@@ -3,6 +3,7 @@
 // scan text. Properties: no crash, no hang; an error has a message and names the file with
 // a line >= 1; every profile read has finite coordinates; the analysis of each profile is an
 // error or finite numbers with 0 <= minimum-zone straightness <= least-squares straightness.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -52,7 +53,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!std::isfinite(ls) || !std::isfinite(mz) || !std::isfinite(r->reversal_x_mm)) {
       die("non-finite straightness", std::to_string(p.source_line));
     }
-    if (mz < 0.0 || mz > ls * (1 + 1e-9) + 1e-12) die("minimum zone wider than least squares", std::to_string(p.source_line));
+    // Rounding: both widths are differences of values as large as the profile's z (and the
+    // slope times x), so the comparison allows 1e-9 of that scale.
+    double scale = 1.0;
+    for (std::size_t i = 0; i < p.z_mm.size(); ++i) scale = std::max(scale, std::abs(p.z_mm[i]));
+    if (mz < 0.0 || mz > ls * (1 + 1e-9) + 1e-9 * scale) {
+      die("minimum zone wider than least squares", std::to_string(p.source_line));
+    }
     if (r->step_mm && !std::isfinite(*r->step_mm)) die("non-finite step", std::to_string(p.source_line));
   }
   return 0;
