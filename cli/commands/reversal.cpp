@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "commands/commands.hpp"
+#include "commands/measure_common.hpp"
 #include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/reversal_report.hpp"
@@ -15,13 +16,7 @@ namespace rotsync::cli {
 namespace {
 
 struct ReversalOptions {
-  std::string feed = "3060,7120,9180";
-  std::string x0 = "121.286";
-  std::string y_start;  // default: -length/2
-  std::string length = "183.6";
-  std::string peak = "45";
-  std::string axis = "C";
-  std::string blocks = "1";
+  ReversalTestOptions test{.feed = "3060,7120,9180"};
   std::string scheme = "both";
   std::string out = "out";
   bool feed_limit = false;
@@ -29,38 +24,10 @@ struct ReversalOptions {
   MachineOptions machine;
 };
 
-Result<int> parse_blocks(const std::string& text) {
-  auto v = parse_number("--blocks", text, "an integer in [1, 1e7]");
-  if (!v) return Unexpected{v.error()};
-  if (*v != std::floor(*v) || *v < 1 || *v > 1e7) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--blocks must be an integer in [1, 1e7] (got {})", text));
-  }
-  return static_cast<int>(*v);
-}
-
 int run(const ReversalOptions& o) {
   // 1. Parse and validate everything before writing anything.
-  auto feeds = parse_number_list("--feed", o.feed, "feeds in (0, 1e6] mm/min, comma-separated");
+  auto feeds = o.test.feeds();
   if (!feeds) return report_error(feeds.error());
-  auto x0 = parse_number("--x0", o.x0, "a distance in [-1e4, 1e4] mm");
-  if (!x0) return report_error(x0.error());
-  auto length = parse_number("--length", o.length, "a length in (0, 1e5] mm");
-  if (!length) return report_error(length.error());
-  auto peak = parse_number("--peak", o.peak, "a non-zero angle in [-180, 180] deg");
-  if (!peak) return report_error(peak.error());
-  double y_start = -0.5 * *length;
-  if (!o.y_start.empty()) {
-    auto y = parse_number("--y-start", o.y_start, "a position in [-1e5, 1e5] mm");
-    if (!y) return report_error(y.error());
-    y_start = *y;
-  }
-  if (o.axis.size() != 1 || std::string("ABC").find(o.axis[0]) == std::string::npos) {
-    return report_error(
-        Error{ErrorCode::InvalidArgument, fmt::format("--axis must be C, A or B (got '{}')", o.axis)});
-  }
-  auto blocks = parse_blocks(o.blocks);
-  if (!blocks) return report_error(blocks.error());
   auto schemes = parse_schemes(o.scheme);
   if (!schemes) return report_error(schemes.error());
   auto machine_r = o.machine.resolve();
@@ -71,15 +38,9 @@ int run(const ReversalOptions& o) {
 
   std::vector<testpiece::ReversalConfig> tests;
   for (double f : *feeds) {
-    testpiece::ReversalConfig t;
-    t.axis = o.axis[0];
-    t.feed_mm_min = f;
-    t.offset_mm = *x0;
-    t.y_start_mm = y_start;
-    t.length_mm = *length;
-    t.peak_deg = *peak;
-    t.blocks_per_half = *blocks;
-    if (auto v = testpiece::validate(t, machine); !v) return report_error(v.error());
+    auto tr = o.test.config(f, machine);
+    if (!tr) return report_error(tr.error());
+    const testpiece::ReversalConfig& t = *tr;
     // Constant-acceleration stages must give valid time constants at every feed.
     if (auto r = resolve_feed(*base_sim, mm_per_min_to_mm_per_s(f)); !r) {
       Error e = std::move(r).error();
@@ -162,7 +123,7 @@ int run(const ReversalOptions& o) {
   }
   std::printf("contour error along %s of the WCS (Eq. 16), mm; 'pred' = closed form "
               "(docs/math/reversal-closed-form.md)\nwrote %s and %zu time series to %s\n",
-              o.axis == "C" ? "X" : "Z", (dir / "summary.json").c_str(), series.size(),
+              o.test.axis == "C" ? "X" : "Z", (dir / "summary.json").c_str(), series.size(),
               dir.c_str());
   return k_exit_ok;
 }
@@ -173,19 +134,7 @@ void add_reversal_command(CLI::App& app, Action& action) {
   auto opts = std::make_shared<ReversalOptions>();
   CLI::App* sub = app.add_subcommand(
       "reversal", "Simulate the reversal test (paper §2, §4) under MCS and/or WCS smoothing");
-  sub->add_option("--feed", opts->feed, "Tool-tip feeds in the WCS, mm/min, comma-separated")
-      ->capture_default_str();
-  sub->add_option("--x0", opts->x0, "Offset X0 of the line from the rotary axis, mm")
-      ->capture_default_str();
-  sub->add_option("--y-start", opts->y_start,
-                  "Start of the line along the feed direction, mm (default: -length/2)");
-  sub->add_option("--length", opts->length, "Length of the line, mm (the paper's text: 160)")
-      ->capture_default_str();
-  sub->add_option("--peak", opts->peak, "Rotary angle at the reversal, deg")->capture_default_str();
-  sub->add_option("--axis", opts->axis, "Reversing rotary axis: C (X,Y follow), B (X,Z), A (Y,Z)")
-      ->capture_default_str();
-  sub->add_option("--blocks", opts->blocks, "Straight blocks per half of the path")
-      ->capture_default_str();
+  opts->test.add_to(*sub, "Tool-tip feeds in the WCS, mm/min, comma-separated");
   opts->smoothing.add_to(*sub);
   opts->machine.add_to(*sub);
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
