@@ -4,7 +4,7 @@
 
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/kinematics/machine.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/testpiece/reversal.hpp"
 

@@ -45,6 +45,11 @@ int report_error(const Error& e) {
   return exit_status(e.code);
 }
 
+Error with_option(const std::string& option, Error e) {
+  e.message = option + ": " + e.message;
+  return e;
+}
+
 Result<double> parse_number(const std::string& option, const std::string& text,
                             const std::string& allowed) {
   std::size_t b = text.find_first_not_of(" \t");

@@ -8,7 +8,7 @@
 
 #include "rotsync/error.hpp"
 #include "rotsync/kinematics/machine.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 
 namespace rotsync::cli {
 
@@ -23,6 +23,10 @@ inline constexpr int k_exit_numerical = 3;
 
 /// Print "rotsync: error: ..." (or "file:line:col: error: ...") and return its exit status.
 int report_error(const Error& e);
+
+/// `e` with the option that gave the value in front of its message ("--flag: message"): the
+/// library speaks in its own terms, the CLI says which of its options it was.
+[[nodiscard]] Error with_option(const std::string& option, Error e);
 
 /// Parse a comma-separated list of numbers; the error names the option and the range.
 [[nodiscard]] Result<std::vector<double>> parse_number_list(const std::string& option,

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.hpp"
+#include "rotsync/testpiece/markers.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "commands/measure_common.hpp"
 #include "rotsync/analysis/log_import.hpp"
@@ -174,8 +175,8 @@ int run(const AnalyzeOptions& o) {
     auto prog = nc::read_program_file(o.program, ro);
     if (!prog) return report_error(prog.error());
     nominal = std::move(prog->path);
-    if (prog->reversal) {
-      test = *prog->reversal;
+    if (const auto marked = testpiece::find_reversal_marker(prog->header_comments)) {
+      test = *marked;
       acfg.error_dir = testpiece::reversal_geometry(test->axis)->error_dir;
     } else if (!sim_schemes.empty()) {
       return report_error(Error{ErrorCode::InvalidArgument,

@@ -8,6 +8,7 @@
 #include "commands/commands.hpp"
 #include "commands/measure_common.hpp"
 #include "commands/singularity_options.hpp"
+#include "rotsync/testpiece/markers.hpp"
 #include "rotsync/kinematics/path_ik.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/nc/writer.hpp"
@@ -140,7 +141,7 @@ std::vector<std::string> reversal_header(const testpiece::ReversalConfig& t,
       fmt::format("MEASURE: CONTOUR ERROR ALONG {} OF THE WORKPIECE; COMPARE WITH "
                   "'ROTSYNC SIMULATE' OF THIS FILE",
                   n));
-  h.push_back(nc::reversal_marker(t));
+  h.push_back(testpiece::reversal_marker(t));
   return h;
 }
 
@@ -202,7 +203,7 @@ std::vector<std::string> singularity_header(const testpiece::SingularityConfig& 
       "OF THIS FILE");
   testpiece::SingularityConfig marked = t;
   marked.transition_blocks = blocks;
-  h.push_back(nc::singularity_marker(marked));
+  h.push_back(testpiece::singularity_marker(marked));
   return h;
 }
 

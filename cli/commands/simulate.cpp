@@ -1,5 +1,5 @@
 // rotsync simulate: any NC program through the virtual control.
-#include "rotsync/nc/simulate.hpp"
+#include "rotsync/run/program.hpp"
 
 #include <fmt/format.h>
 
@@ -11,6 +11,7 @@
 
 #include "commands/commands.hpp"
 #include "rotsync/nc/reader.hpp"
+#include "rotsync/testpiece/markers.hpp"
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/report/singularity_report.hpp"
 #include "rotsync/report/series.hpp"
@@ -32,35 +33,6 @@ struct SimulateOptions {
   MachineOptions machine;
   IkChoiceOptions ik_choice;  ///< how tool vectors (G43.5 I J K, A3=, TX) are solved
 };
-
-/// The reversal test a path is, for an explicit --reversal-axis: line offset and start from
-/// its first point, length, feed of its first segment, peak of the axis, blocks per half.
-Result<testpiece::ReversalConfig> infer_reversal(const Path& path, char axis,
-                                                 const kinematics::Machine& m) {
-  auto g = testpiece::reversal_geometry(axis);
-  if (!g) return Unexpected{g.error()};
-  const int ri = m.rotary_index(axis);
-  if (ri < 0) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--reversal-axis {}: machine '{}' has no {} axis", axis, m.name, axis));
-  }
-  testpiece::ReversalConfig c;
-  c.axis = axis;
-  const PathPoint& p0 = path.points.front();
-  c.offset_mm = p0.tip.dot(g->error_dir);
-  c.y_start_mm = p0.tip.dot(g->feed_dir);
-  c.length_mm = path.length_mm();
-  c.feed_mm_min = mm_per_s_to_mm_per_min(path.points[1].feed_mm_s);
-  double peak = 0.0;
-  for (const PathPoint& p : path.points) {
-    const double a = (*p.rotary)[static_cast<std::size_t>(ri)];
-    if (std::abs(a) > std::abs(peak)) peak = a;
-  }
-  c.peak_deg = rad_to_deg(peak);
-  c.blocks_per_half = std::max<int>(1, static_cast<int>((path.size() - 1) / 2));
-  ROTSYNC_TRY(testpiece::validate(c, m));
-  return c;
-}
 
 int run(const SimulateOptions& o) {
   auto dialect = nc::parse_dialect(o.dialect);
@@ -118,10 +90,11 @@ int run(const SimulateOptions& o) {
   // The shared chain as it runs: const-acc stages resolved at the program's highest feed.
   auto run_filter = smoothing::resolve_feed(*filter, max_feed_mm_s(prog->path));
   if (!run_filter) return report_error(run_filter.error());
-  std::optional<testpiece::ReversalConfig> rev = prog->reversal;
+  std::optional<testpiece::ReversalConfig> rev =
+      testpiece::find_reversal_marker(prog->header_comments);
   if (rev_axis) {
-    auto r = infer_reversal(prog->path, *rev_axis, machine);
-    if (!r) return report_error(r.error());
+    auto r = run::infer_reversal(prog->path, *rev_axis, machine);
+    if (!r) return report_error(with_option("--reversal-axis", r.error()));
     rev = *r;
   }
   const std::filesystem::path dir(o.out);
@@ -134,8 +107,9 @@ int run(const SimulateOptions& o) {
   nlohmann::json arr = nlohmann::json::array();
   std::vector<report::SeriesWriter> series;
   report::SingularityReport sing;  // a near-singularity program: its runs, table as `singularity`
-  if (!rev && prog->singularity) {
-    sing.test = *prog->singularity;
+  const auto marked_singularity = testpiece::find_singularity_marker(prog->header_comments);
+  if (!rev && marked_singularity) {
+    sing.test = *marked_singularity;
     sing.filter = *filter;
     sing.machine = machine;
     sing.ik = base_sim->ik;
@@ -148,7 +122,7 @@ int run(const SimulateOptions& o) {
     if (!w) return report_error(w.error());
     SimConfig sim = *base_sim;  // --fir/--accdec, per-axis chains, servo
     sim.scheme = sch;
-    auto r = nc::simulate_program(
+    auto r = run::simulate_program(
         *prog, machine, sim, [&](const Sample& s) { w->add(s); }, rev);
     if (!r) return report_error(r.error());
     nlohmann::json j;

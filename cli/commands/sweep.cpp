@@ -1,12 +1,9 @@
 // rotsync sweep: the reversal test over feed x filter settings x scheme (x machine), on all
 // cores; a CSV table and heat maps of the max contour error and the step.
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -16,6 +13,7 @@
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
+#include "rotsync/run/sweep.hpp"
 #include "rotsync/version.hpp"
 
 namespace rotsync::cli {
@@ -30,11 +28,6 @@ struct SweepOptions {
   std::string threads = "0";
   std::string out = "sweep";
   bool plots = true;
-};
-
-struct Job {
-  std::size_t machine, filter, feed, scheme;
-  Result<analysis::ReversalSummary> result = fail(ErrorCode::InvalidArgument, "not run");
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -92,52 +85,32 @@ int run(const SweepOptions& o) {
   auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
   if (!out_dir) return report_error(out_dir.error());
 
-  std::vector<Job> jobs;
-  for (std::size_t mi = 0; mi < machines.size(); ++mi)
-    for (std::size_t fi = 0; fi < filters.size(); ++fi)
-      for (std::size_t v = 0; v < feeds->size(); ++v)
-        for (std::size_t s = 0; s < schemes->size(); ++s) jobs.push_back(Job{mi, fi, v, s});
-
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const unsigned n_threads = static_cast<unsigned>(
-      std::min<std::size_t>(jobs.size(), *th > 0 ? static_cast<std::size_t>(*th) : hw));
-  std::atomic<std::size_t> next{0}, done{0};
-  std::mutex progress_mutex;
+  run::SweepSpec spec;
+  spec.machines = machines;
+  spec.filters = filters;
+  spec.tests = tests;
+  spec.schemes = *schemes;
+  spec.threads = static_cast<unsigned>(*th);
   const bool bar = stderr_is_terminal();
-  auto progress = [&](std::size_t d) {
+  auto progress = [&](std::size_t d, std::size_t n) {
     if (!bar) return;
-    std::lock_guard<std::mutex> lock(progress_mutex);
     const int width = 40;
-    const int filled = static_cast<int>(width * d / jobs.size());
+    const int filled = static_cast<int>(width * d / n);
     std::fprintf(stderr, "\r[%s%s] %zu/%zu", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), d, jobs.size());
-    if (d == jobs.size()) std::fputc('\n', stderr);
+                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), d, n);
+    if (d == n) std::fputc('\n', stderr);
     std::fflush(stderr);
   };
-  auto worker = [&] {
-    while (true) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= jobs.size()) return;
-      Job& j = jobs[k];
-      SimConfig sim;
-      sim.scheme = (*schemes)[j.scheme];
-      sim.filter = filters[j.filter];
-      j.result = analysis::run_reversal(tests[j.machine][j.feed], machines[j.machine], sim);
-      progress(done.fetch_add(1) + 1);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned i = 0; i < n_threads; ++i) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  for (const Job& j : jobs) {
-    if (!j.result) return report_error(j.result.error());
-  }
+  auto swept = run::run_sweep(spec, progress);
+  if (!swept) return report_error(swept.error());
+  const std::vector<run::SweepRun>& jobs = *swept;
+  const unsigned n_threads = run::thread_count(jobs.size(), spec.threads);
 
   std::string csv = "machine,fir_s,scheme,feed_mm_per_min,omega_deg_per_min,max_abs_contour_error_mm,"
                     "plateau_before_mm,plateau_after_mm,step_mm,predicted_step_mm\n";
   nlohmann::json js = nlohmann::json::array();
-  for (const Job& j : jobs) {
-    const auto& s = *j.result;
+  for (const run::SweepRun& j : jobs) {
+    const auto& s = j.summary;
     const std::string fir = fir_text[j.filter];
     const auto sch = std::string(to_string((*schemes)[j.scheme]));
     const double feed = (*feeds)[j.feed];
@@ -176,9 +149,9 @@ int run(const SweepOptions& o) {
           for (double f : *feeds) h.x_ticks.push_back(fmt::format("{:g}", f));
           h.y_ticks = fir_text;
           h.z.assign(filters.size(), std::vector<double>(feeds->size(), std::nan("")));
-          for (const Job& j : jobs) {
+          for (const run::SweepRun& j : jobs) {
             if (j.machine != mi || j.scheme != s) continue;
-            const auto& r = *j.result;
+            const auto& r = j.summary;
             h.z[j.filter][j.feed] = what == 0 ? r.max_abs_error_mm * 1e3
                                     : r.step_mm ? *r.step_mm * 1e3 : std::nan("");
           }

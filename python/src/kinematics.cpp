@@ -2,6 +2,7 @@
 #include "rotsync/kinematics/catalog.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/kinematics/machine_file.hpp"
+#include "rotsync/analysis/poles.hpp"
 #include "rotsync/kinematics/path_ik.hpp"
 
 #include <fstream>
@@ -283,18 +284,18 @@ void init_kinematics(py::module_& m, py::module_& sub) {
       .def_readonly("free_axis", &PoleState::free_axis);
   m.def("pole_state", &pole_state, py::arg("machine"), py::arg("orientation"), py::arg("tol_rad"),
         "Whether a tool orientation (WCS) is within tol_rad of the pole, and which axis is free.");
-  py::class_<PoleEvent>(m, "PoleEvent", "One passage through the pole (times s, angles rad).")
-      .def_readonly("axis", &PoleEvent::axis, "free axis (0 = R1, 1 = R2)")
-      .def_readonly("enter_t_s", &PoleEvent::enter_t_s)
-      .def_readonly("leave_t_s", &PoleEvent::leave_t_s)
-      .def_readonly("held_rad", &PoleEvent::held_rad)
-      .def_readonly("swing_rad", &PoleEvent::swing_rad, "signed jump on leaving (0 if it never left)")
-      .def_readonly("left", &PoleEvent::left);
-  py::class_<PoleMonitor>(m, "PoleMonitor", "Streaming detector of pole passages from reference axes.")
+  py::class_<analysis::PoleEvent>(m, "PoleEvent", "One passage through the pole (times s, angles rad).")
+      .def_readonly("axis", &analysis::PoleEvent::axis, "free axis (0 = R1, 1 = R2)")
+      .def_readonly("enter_t_s", &analysis::PoleEvent::enter_t_s)
+      .def_readonly("leave_t_s", &analysis::PoleEvent::leave_t_s)
+      .def_readonly("held_rad", &analysis::PoleEvent::held_rad)
+      .def_readonly("swing_rad", &analysis::PoleEvent::swing_rad, "signed jump on leaving (0 if it never left)")
+      .def_readonly("left", &analysis::PoleEvent::left);
+  py::class_<analysis::PoleMonitor>(m, "PoleMonitor", "Streaming detector of pole passages from reference axes.")
       .def(py::init<const Machine&, double>(), py::arg("machine"), py::arg("tol_rad") = 1e-9, py::keep_alive<1, 2>())
-      .def("add", [](PoleMonitor& pm, double t, const py::handle& ref) { pm.add(t, to_axes(ref, "ref")); },
+      .def("add", [](analysis::PoleMonitor& pm, double t, const py::handle& ref) { pm.add(t, to_axes(ref, "ref")); },
            py::arg("t_s"), py::arg("ref"))
-      .def("events", &PoleMonitor::events);
+      .def("events", &analysis::PoleMonitor::events);
   m.def(
       "inverse",
       [](const Machine& mc, const Pose& pose, const py::handle& previous, const IkOptions& opt) {

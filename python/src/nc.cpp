@@ -1,9 +1,10 @@
-// nc/dialect.hpp, nc/reader.hpp, nc/writer.hpp, nc/simulate.hpp: NC programs in and out, and
+// nc/dialect.hpp, nc/reader.hpp, nc/writer.hpp, run/program.hpp: NC programs in and out, and
 // their simulation (series as numpy arrays, as simulate()).
 #include "rotsync/nc/dialect.hpp"
 #include "rotsync/nc/reader.hpp"
-#include "rotsync/nc/simulate.hpp"
 #include "rotsync/nc/writer.hpp"
+#include "rotsync/run/program.hpp"
+#include "rotsync/testpiece/markers.hpp"
 
 #include <fmt/format.h>
 
@@ -18,7 +19,7 @@ namespace {
 
 /// What simulate_program() returns in Python: the C++ result and the series.
 struct PyProgramSimResult {
-  ProgramSimResult result;
+  run::ProgramSimResult result;
   py::dict series;
 };
 
@@ -88,8 +89,11 @@ void init_nc(py::module_& m, py::module_& sub) {
       .def_readonly("warnings", &Program::warnings, "list of Diagnostic")
       .def_readonly("lines", &Program::lines, "text lines")
       .def_readonly("motion_blocks", &Program::motion_blocks, "blocks with motion")
-      .def_readonly("reversal", &Program::reversal,
-                    "ReversalConfig from the ROTSYNC REVERSAL header comment, or None")
+      .def_readonly("header_comments", &Program::header_comments,
+                    "text of the comments before the first motion block")
+      .def_property_readonly(
+          "reversal", [](const Program& p) { return testpiece::find_reversal_marker(p.header_comments); },
+          "ReversalConfig from the ROTSYNC REVERSAL header comment, or None")
       .def("__repr__", [](const Program& p) {
         return fmt::format("Program(dialect={}, lines={}, motion_blocks={}, points={}, length_mm={})",
                            to_string(p.dialect), p.lines, p.motion_blocks, p.path.size(), p.path.length_mm());
@@ -106,9 +110,9 @@ void init_nc(py::module_& m, py::module_& sub) {
         [](const std::string& file, const ReadOptions& opt) { return unwrap(read_program_file(file, opt)); },
         py::arg("file"), py::arg_v("opt", ReadOptions{}, "ReadOptions()"),
         "Read a program file (as `rotsync simulate PROGRAM`); Io error naming the file if unreadable.");
-  m.def("reversal_marker", &reversal_marker, py::arg("cfg"),
+  m.def("reversal_marker", &testpiece::reversal_marker, py::arg("cfg"),
         "The ROTSYNC REVERSAL header comment text of a reversal test.");
-  m.def("parse_reversal_marker", [](const std::string& c) { return parse_reversal_marker(c); }, py::arg("comment"),
+  m.def("parse_reversal_marker", [](const std::string& c) { return testpiece::parse_reversal_marker(c); }, py::arg("comment"),
         "ReversalConfig from a reversal_marker text, or None.");
 
   py::class_<WriteOptions>(m, "WriteOptions", "What goes around the motion blocks of a written program.")
@@ -167,8 +171,8 @@ void init_nc(py::module_& m, py::module_& sub) {
          const std::optional<testpiece::ReversalConfig>& reversal, bool record) {
         Series s;
         if (record) s.reserve(program.path, sim);
-        Result<ProgramSimResult> r = run_recorded(s, record, sink, [&](const SampleSink& k) {
-          return simulate_program(program, machine, sim, k, reversal);
+        Result<run::ProgramSimResult> r = run_recorded(s, record, sink, [&](const SampleSink& k) {
+          return run::simulate_program(program, machine, sim, k, reversal);
         });
         PyProgramSimResult out{unwrap(std::move(r)), py::dict()};
         if (record) out.series = std::move(s).to_dict();

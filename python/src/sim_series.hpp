@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 #include "rotsync/smoothing/filter.hpp"
 
 #include "common.hpp"

@@ -1,6 +1,6 @@
 // simulation.hpp: simulate() with the per-cycle series returned as numpy arrays (no copies:
 // the vectors filled during the run are handed to numpy).
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 
 #include <fmt/format.h>
 

@@ -204,11 +204,8 @@ def test_identify_equals_the_cli_json(cli, tmp_path):
 
 
 def test_analyze_linuxcnc_log_equals_the_cli_summary(cli, tmp_path):
-    # A real tool's output: LinuxCNC's log of a C reversal (../shared/data/linuxcnc).
-    candidates = [d / "shared" / "data" / "linuxcnc" / "c_reversal.csv" for d in MACHINE_FILE.parents[2:4]]
-    log_file = next((c for c in candidates if c.exists()), None)
-    if log_file is None:
-        pytest.skip("the LinuxCNC log (shared/data/linuxcnc/c_reversal.csv) is not here")
+    # A real tool's output: LinuxCNC's log of a C reversal (tests/data/linuxcnc).
+    log_file = MACHINE_FILE.parents[1] / "tests" / "data" / "linuxcnc" / "c_reversal.csv"
     out = tmp_path / "o"
     expected = run_json(cli, ["analyze", str(log_file), "--preset", "linuxcnc",
                               "--machine", "linuxcnc-xyzbc-trt-zero",

@@ -44,7 +44,7 @@ Machine linuxcnc_trt(bool offsets) {
       offsets ? "LinuxCNC xyzbc-trt-kins, B-C table-table, +B about +Y, +C about +Z (CCW); "
                 "rotation point (10, 20, 30) mm, x-offset 40 mm, z-offset 60 mm"
               : "LinuxCNC xyzbc-trt-kins with every rotation point and offset 0 (the "
-                "configuration of ../shared/data/linuxcnc/c_reversal.csv)";
+                "configuration of the LinuxCNC log in tests/data/linuxcnc/)";
   m.linear = small_vmc_linear(500.0, 500.0, -500.0, 500.0);
   m.rotary[0] = rotary('B', Mount::Table, Vec3::UnitY(), r + d, -120.0, 120.0, 180.0, 1800.0, 36000.0);
   m.rotary[1] = rotary('C', Mount::Table, Vec3::UnitZ(), r, -k_inf, k_inf, 360.0, 3600.0, 72000.0);

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <cstdio>
 
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 
 namespace {
 

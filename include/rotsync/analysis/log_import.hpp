@@ -19,7 +19,7 @@
 #include "rotsync/error.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 
 namespace rotsync::analysis {
 

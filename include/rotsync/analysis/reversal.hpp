@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "rotsync/kinematics/machine.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/testpiece/reversal.hpp"
 

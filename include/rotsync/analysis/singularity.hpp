@@ -8,8 +8,9 @@
 #include <vector>
 
 #include "rotsync/analysis/axis_loads.hpp"
+#include "rotsync/analysis/poles.hpp"
 #include "rotsync/kinematics/machine.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 #include "rotsync/testpiece/singularity.hpp"
 
 namespace rotsync::analysis {
@@ -29,7 +30,7 @@ struct SingularitySummary {
   double cmd_swing_rad = 0.0;       ///< same, commands
   ErrorLocation max_distance;       ///< distance of the tip to the nominal path
   ErrorLocation max_normal;         ///< component along the surface normal (surface error)
-  std::vector<kinematics::PoleEvent> poles;
+  std::vector<PoleEvent> poles;
   AxisLoads loads;
   std::optional<FeedLimit> feed_limit;  ///< WCS scheme only
   double motion_time_s = 0.0;
@@ -47,7 +48,7 @@ class SingularityAccumulator {
   int primary_;
   double ref_min_ = 1e300, ref_max_ = -1e300, cmd_min_ = 1e300, cmd_max_ = -1e300;
   ErrorLocation dist_{}, normal_{};
-  kinematics::PoleMonitor poles_;
+  PoleMonitor poles_;
   AxisLoadAccumulator loads_;
 };
 

@@ -33,8 +33,6 @@
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/nc/dialect.hpp"
 #include "rotsync/path.hpp"
-#include "rotsync/testpiece/reversal.hpp"
-#include "rotsync/testpiece/singularity.hpp"
 
 namespace rotsync::nc {
 
@@ -64,11 +62,9 @@ struct Program {
   std::vector<Diagnostic> warnings;
   std::size_t lines = 0;          ///< text lines
   std::size_t motion_blocks = 0;  ///< blocks with motion
-  /// The reversal test this program is, from its `ROTSYNC REVERSAL ...` header comment.
-  std::optional<testpiece::ReversalConfig> reversal;
-  /// The near-singularity test this program is, from its `ROTSYNC SINGULARITY ...` header
-  /// comment (transition_blocks = the number written).
-  std::optional<testpiece::SingularityConfig> singularity;
+  /// Text of the comments before the first motion block (at most 1000), in order; a test
+  /// program says which test it is there (testpiece/markers.hpp).
+  std::vector<std::string> header_comments;
 };
 
 /// Read a program from text. `file_name` is used in messages.
@@ -80,22 +76,5 @@ struct Program {
 /// Read a program file. \return ErrorCode::Io naming the file if it cannot be read.
 [[nodiscard]] Result<Program> read_program_file(const std::filesystem::path& file,
                                                 const ReadOptions& opt);
-
-/// The machine-readable header comment text of a reversal test (without comment delimiters):
-/// "ROTSYNC REVERSAL AXIS=C FEED=9180 X0=121.286 YSTART=-91.8 LENGTH=183.6 PEAK=45 BLOCKS=1".
-[[nodiscard]] std::string reversal_marker(const testpiece::ReversalConfig& cfg);
-
-/// Parse the text of `reversal_marker` (std::nullopt if `comment` is not one).
-[[nodiscard]] std::optional<testpiece::ReversalConfig> parse_reversal_marker(
-    std::string_view comment);
-
-/// The machine-readable header comment of the near-singularity test: "ROTSYNC SINGULARITY
-/// FEED=1000 TILT=0.1 LENGTH=60 Y=2 RADIUS=3 TRANSITION=1 BLOCKS=240" (BLOCKS = the
-/// transition blocks written, never 0, so the test does not depend on the cycle).
-[[nodiscard]] std::string singularity_marker(const testpiece::SingularityConfig& cfg);
-
-/// Parse the text of `singularity_marker` (std::nullopt if not one, or not a valid test).
-[[nodiscard]] std::optional<testpiece::SingularityConfig> parse_singularity_marker(
-    std::string_view comment);
 
 }  // namespace rotsync::nc

@@ -11,7 +11,7 @@
 
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/report/atomic_file.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 
 namespace rotsync::report {
 

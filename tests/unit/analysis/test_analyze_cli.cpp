@@ -32,8 +32,7 @@ fs::path tmp(const std::string& n) {
 }
 
 std::string linuxcnc_log() {
-  const std::string p = std::string(ROTSYNC_SOURCE_DIR) + "/../../shared/data/linuxcnc/c_reversal.csv";
-  return fs::exists(p) ? p : "/work/shared/data/linuxcnc/c_reversal.csv";
+  return std::string(ROTSYNC_SOURCE_DIR) + "/tests/data/linuxcnc/c_reversal.csv";
 }
 
 TEST(AnalyzeCli, BadLogExitsTwoWithFileLineColumnAndWritesNothing) {

@@ -25,11 +25,8 @@ kinematics::Machine linuxcnc_machine() {
   return m;
 }
 
-const std::string k_log = std::string(ROTSYNC_SOURCE_DIR) + "/../../shared/data/linuxcnc/c_reversal.csv";
-
 std::string linuxcnc_log_path() {
-  if (std::filesystem::exists(k_log)) return k_log;
-  return "/work/shared/data/linuxcnc/c_reversal.csv";
+  return std::string(ROTSYNC_SOURCE_DIR) + "/tests/data/linuxcnc/c_reversal.csv";
 }
 
 TEST(LogImport, ColumnSpecSetsUnitsSignScaleAndOffset) {

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "rotsync/kinematics/machine.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 
 namespace rotsync {
 namespace {

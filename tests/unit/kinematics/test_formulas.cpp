@@ -55,7 +55,7 @@ TEST(Formulas, PaperEq2OmitsTheSinBTermsAtNonZeroB) {
 
 TEST(Formulas, LinuxcncXyzbcTrtWithOffsetsMatchesItsFormula) {
   // J = Ry(B)(Rz(C)(P - r) - d) + d + r and P = Rz(C)^T (Ry(B)^T (J - d - r) + d) + r
-  // with r = rotation point, d = (x-offset, 0, z-offset) (../shared/data/linuxcnc/README.md).
+  // with r = rotation point, d = (x-offset, 0, z-offset) (tests/data/linuxcnc/README.md).
   const Machine m = *builtin_machine("linuxcnc-xyzbc-trt");
   const Vec3 r(10.0, 20.0, 30.0), d(40.0, 0.0, 60.0);
   std::mt19937_64 rng(test::property_args().seed + 5);

@@ -1,6 +1,6 @@
 // Kinematics against a real controller: LinuxCNC 2.9 xyzbc-trt-kins (all offsets 0) logged
 // the world position (wx..wc) and its inverse kinematics (Xc..Cc) every servo cycle
-// (../shared/data/linuxcnc/README.md). Our linuxcnc-xyzbc-trt-zero must reproduce them.
+// (tests/data/linuxcnc/README.md). Our linuxcnc-xyzbc-trt-zero must reproduce them.
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -17,16 +17,9 @@ namespace {
 constexpr double k_log_tol_mm = 5e-6;  // the log prints 6 decimals (mm and deg)
 
 TEST(LinuxcncLog, InverseAndForwardKinematicsReproduceTheLoggedJoints) {
-  // The shared data sits next to the checkout (../shared) or next to the worktrees.
-  std::ifstream in;
-  std::string path;
-  for (const char* rel : {"/../shared", "/../../shared"}) {
-    path = std::string(ROTSYNC_SOURCE_DIR) + rel + "/data/linuxcnc/c_reversal.csv";
-    in.open(path);
-    if (in) break;
-    in.clear();
-  }
-  if (!in.is_open()) GTEST_SKIP() << "no LinuxCNC log next to " << ROTSYNC_SOURCE_DIR;
+  const std::string path = std::string(ROTSYNC_SOURCE_DIR) + "/tests/data/linuxcnc/c_reversal.csv";
+  std::ifstream in(path);
+  ASSERT_TRUE(in.is_open()) << "cannot read " << path;
   const Machine m = *builtin_machine("linuxcnc-xyzbc-trt-zero");
   std::string line;
   std::getline(in, line);  // header

@@ -1,6 +1,6 @@
 // The generated LinuxCNC program against LinuxCNC itself: its interpreter (rs274 -g from
 // Debian's linuxcnc-uspace) and its xyzbc-trt kinematics formula
-// (../shared/data/linuxcnc/README.md).
+// (tests/data/linuxcnc/README.md).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -5,6 +5,7 @@
 
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/nc/reader.hpp"
+#include "rotsync/testpiece/markers.hpp"
 
 namespace rotsync::nc {
 namespace {
@@ -316,15 +317,18 @@ TEST(NcReader, LinuxcncRotarySignIsOppositeToThePaperMachine) {
 TEST(NcReader, ReversalHeaderCommentIsRecognised) {
   const Program p =
       ok("(ROTSYNC REVERSAL AXIS=B FEED=3060 X0=100 YSTART=-80 LENGTH=160 PEAK=30 "
-         "BLOCKS=4)\nG0 X0\nG1 X1 F60\n");
-  ASSERT_TRUE(p.reversal.has_value());
-  EXPECT_EQ(p.reversal->axis, 'B');
-  EXPECT_DOUBLE_EQ(p.reversal->feed_mm_min, 3060);
-  EXPECT_DOUBLE_EQ(p.reversal->offset_mm, 100);
-  EXPECT_DOUBLE_EQ(p.reversal->y_start(), -80);
-  EXPECT_DOUBLE_EQ(p.reversal->length_mm, 160);
-  EXPECT_DOUBLE_EQ(p.reversal->peak_deg, 30);
-  EXPECT_EQ(p.reversal->blocks_per_half, 4);
+         "BLOCKS=4)\nG0 X0\n(AFTER MOTION)\nG1 X1 F60\n");
+  // Only comments before the first motion block are the header.
+  ASSERT_EQ(p.header_comments.size(), 1u);
+  const auto rev = testpiece::find_reversal_marker(p.header_comments);
+  ASSERT_TRUE(rev.has_value());
+  EXPECT_EQ(rev->axis, 'B');
+  EXPECT_DOUBLE_EQ(rev->feed_mm_min, 3060);
+  EXPECT_DOUBLE_EQ(rev->offset_mm, 100);
+  EXPECT_DOUBLE_EQ(rev->y_start(), -80);
+  EXPECT_DOUBLE_EQ(rev->length_mm, 160);
+  EXPECT_DOUBLE_EQ(rev->peak_deg, 30);
+  EXPECT_EQ(rev->blocks_per_half, 4);
 }
 
 TEST(NcReader, DialectIsDetected) {

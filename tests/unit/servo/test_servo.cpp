@@ -11,7 +11,7 @@
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
 #include "rotsync/servo/servo.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 
 namespace rotsync {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/kinematics/machine.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 #include "rotsync/testpiece/reversal.hpp"
 
 namespace rotsync {

@@ -9,7 +9,7 @@
 
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/kinematics/machine.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 #include "rotsync/smoothing/feed_profile.hpp"
 #include "rotsync/testpiece/reversal.hpp"
 

@@ -1,25 +1,30 @@
-#include "rotsync/nc/simulate.hpp"
+#include "rotsync/run/program.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "rotsync/interp/interpolator.hpp"
+#include "rotsync/testpiece/markers.hpp"
 
-namespace rotsync::nc {
+namespace rotsync::run {
 
-Result<ProgramSimResult> simulate_program(const Program& program,
+Result<ProgramSimResult> simulate_program(const nc::Program& program,
                                           const kinematics::Machine& machine,
                                           const SimConfig& sim_in, const SampleSink& sink,
                                           const std::optional<testpiece::ReversalConfig>& rev_in) {
   ROTSYNC_TRY(smoothing::validate(sim_in.filter));
-  const std::optional<testpiece::ReversalConfig> rev = rev_in ? rev_in : program.reversal;
+  const std::optional<testpiece::ReversalConfig> rev = rev_in ? rev_in : testpiece::find_reversal_marker(program.header_comments);
   SimConfig sim = sim_in;
   if (rev) {
     ROTSYNC_TRY(testpiece::validate(*rev, machine));
     sim = analysis::reversal_sim_config(*rev, sim);
   }
-  const bool singular = !rev && program.singularity;
+  const bool singular =
+      !rev && testpiece::find_singularity_marker(program.header_comments).has_value();
   if (singular) sim.error_dir = testpiece::singularity_normal();
   const Path& path = program.path;
   // Rapid windows (t_start, t_end]: from leaving the rapid's start point to the end of the
@@ -77,4 +82,31 @@ Result<ProgramSimResult> simulate_program(const Program& program,
   return out;
 }
 
-}  // namespace rotsync::nc
+Result<testpiece::ReversalConfig> infer_reversal(const Path& path, char axis,
+                                                 const kinematics::Machine& m) {
+  auto g = testpiece::reversal_geometry(axis);
+  if (!g) return Unexpected{g.error()};
+  const int ri = m.rotary_index(axis);
+  if (ri < 0) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("machine '{}' has no {} axis", m.name, axis));
+  }
+  testpiece::ReversalConfig c;
+  c.axis = axis;
+  const PathPoint& p0 = path.points.front();
+  c.offset_mm = p0.tip.dot(g->error_dir);
+  c.y_start_mm = p0.tip.dot(g->feed_dir);
+  c.length_mm = path.length_mm();
+  c.feed_mm_min = mm_per_s_to_mm_per_min(path.points[1].feed_mm_s);
+  double peak = 0.0;
+  for (const PathPoint& p : path.points) {
+    const double a = (*p.rotary)[static_cast<std::size_t>(ri)];
+    if (std::abs(a) > std::abs(peak)) peak = a;
+  }
+  c.peak_deg = rad_to_deg(peak);
+  c.blocks_per_half = std::max<int>(1, static_cast<int>((path.size() - 1) / 2));
+  ROTSYNC_TRY(testpiece::validate(c, m));
+  return c;
+}
+
+}  // namespace rotsync::run

@@ -1,5 +1,5 @@
 #pragma once
-/// \file simulate.hpp
+/// \file program.hpp
 /// Simulating a program read by `read_program`: the core `simulate` on its path, with the
 /// contour error of feed moves only (rapid moves and the exact stop that ends them are left
 /// out) and, for a reversal-test program, the reversal summary of `rotsync reversal`.
@@ -11,9 +11,10 @@
 #include "rotsync/analysis/singularity.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/nc/reader.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/testpiece/reversal.hpp"
+#include "rotsync/sim/simulation.hpp"
 
-namespace rotsync::nc {
+namespace rotsync::run {
 
 /// What a program simulation reports.
 struct ProgramSimResult {
@@ -35,8 +36,15 @@ struct ProgramSimResult {
 /// the tool tip to the programmed path.
 /// `sink` sees every cycle.
 [[nodiscard]] Result<ProgramSimResult> simulate_program(
-    const Program& program, const kinematics::Machine& machine, const SimConfig& sim,
+    const nc::Program& program, const kinematics::Machine& machine, const SimConfig& sim,
     const SampleSink& sink = {},
     const std::optional<testpiece::ReversalConfig>& reversal = std::nullopt);
 
-}  // namespace rotsync::nc
+/// The reversal test a program's path is, taken as a test of rotary axis `axis` (A, B, C):
+/// line offset and start from its first point, length, feed of its first segment, peak of
+/// the axis, blocks per half. InvalidArgument if the machine has no such axis or the
+/// result is not a valid test.
+[[nodiscard]] Result<testpiece::ReversalConfig> infer_reversal(const Path& path, char axis,
+                                                               const kinematics::Machine& m);
+
+}  // namespace rotsync::run

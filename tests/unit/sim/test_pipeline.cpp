@@ -14,7 +14,7 @@
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/interp/interpolator.hpp"
 #include "rotsync/kinematics/catalog.hpp"
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 #include "rotsync/testpiece/reversal.hpp"
 
 namespace rotsync {

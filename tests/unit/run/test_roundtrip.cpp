@@ -4,12 +4,15 @@
 
 #include <cmath>
 
+#include "rotsync/testpiece/markers.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/nc/reader.hpp"
-#include "rotsync/nc/simulate.hpp"
+#include "rotsync/run/program.hpp"
 #include "rotsync/nc/writer.hpp"
 
-namespace rotsync::nc {
+namespace rotsync::run {
+using namespace rotsync::nc;
+using namespace rotsync::testpiece;
 namespace {
 
 struct Case {
@@ -42,7 +45,7 @@ TEST_P(NcRoundTrip, GenerateReadSimulateEqualsRunReversal) {
   ASSERT_TRUE(prog) << prog.error().to_string() << "\n" << *text;
   EXPECT_EQ(prog->dialect, c.dialect);
   EXPECT_TRUE(prog->warnings.empty());
-  ASSERT_TRUE(prog->reversal.has_value());
+  ASSERT_TRUE(find_reversal_marker(prog->header_comments).has_value());
   EXPECT_EQ(prog->path.size(), path->size());
   for (const smoothing::Scheme sch : {smoothing::Scheme::Mcs, smoothing::Scheme::Wcs}) {
     SimConfig sim;
@@ -126,4 +129,4 @@ TEST(NcSimulate, DwellAndExactStopLengthenTheMotion) {
 }
 
 }  // namespace
-}  // namespace rotsync::nc
+}  // namespace rotsync::run

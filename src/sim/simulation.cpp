@@ -1,4 +1,4 @@
-#include "rotsync/simulation.hpp"
+#include "rotsync/sim/simulation.hpp"
 
 #include <algorithm>
 #include <cmath>

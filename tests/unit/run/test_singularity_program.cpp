@@ -9,15 +9,18 @@
 #include <sstream>
 #include <string>
 
+#include "rotsync/testpiece/markers.hpp"
 #include "rotsync/analysis/singularity.hpp"
 #include "rotsync/kinematics/catalog.hpp"
 #include "rotsync/kinematics/path_ik.hpp"
 #include "rotsync/nc/reader.hpp"
-#include "rotsync/nc/simulate.hpp"
+#include "rotsync/run/program.hpp"
 #include "rotsync/nc/writer.hpp"
 #include "rotsync/testpiece/singularity.hpp"
 
-namespace rotsync::nc {
+namespace rotsync::run {
+using namespace rotsync::nc;
+using namespace rotsync::testpiece;
 namespace {
 
 constexpr int k_decimals = 6;         // mm and deg
@@ -95,8 +98,9 @@ TEST_P(NcSingularityRoundTrip, GenerateReadSimulateEqualsRunSingularity) {
   ASSERT_TRUE(prog) << prog.error().to_string() << "\n" << text.substr(0, 2000);
   EXPECT_EQ(prog->dialect, c.dialect);
   EXPECT_TRUE(prog->warnings.empty()) << prog->warnings.front().to_string();
-  ASSERT_TRUE(prog->singularity.has_value());
-  EXPECT_EQ(prog->singularity->transition_blocks, 240);  // ceil(1 mm / (F·1 ms / 4))
+  const auto marked = find_singularity_marker(prog->header_comments);
+  ASSERT_TRUE(marked.has_value());
+  EXPECT_EQ(marked->transition_blocks, 240);  // ceil(1 mm / (F·1 ms / 4))
   const Bounds b = bounds(c.vector);
   for (const smoothing::Scheme sch : {smoothing::Scheme::Mcs, smoothing::Scheme::Wcs}) {
     SimConfig sim;
@@ -311,4 +315,4 @@ TEST(NcSingularityProgram, VectorWordsNeedToolCenterPointControl) {
 }
 
 }  // namespace
-}  // namespace rotsync::nc
+}  // namespace rotsync::run

@@ -1,0 +1,40 @@
+#pragma once
+/// \file sweep.hpp
+/// The reversal test over machines × filter settings × feeds × schemes, on several threads.
+
+#include <cstddef>
+#include <vector>
+
+#include "rotsync/analysis/reversal.hpp"
+#include "rotsync/error.hpp"
+#include "rotsync/kinematics/machine.hpp"
+#include "rotsync/run/parallel.hpp"
+#include "rotsync/smoothing/filter.hpp"
+#include "rotsync/smoothing/scheme.hpp"
+#include "rotsync/testpiece/reversal.hpp"
+
+namespace rotsync::run {
+
+/// What to sweep. `tests[m][f]` is the test of feed f on machine m (the machines may need
+/// different offsets or peaks, so each has its own).
+struct SweepSpec {
+  std::vector<kinematics::Machine> machines;
+  std::vector<smoothing::FilterConfig> filters;
+  std::vector<std::vector<testpiece::ReversalConfig>> tests;
+  std::vector<smoothing::Scheme> schemes;
+  unsigned threads = 0;  ///< 0 = every core
+};
+
+/// One run of the sweep: indices into the spec and its summary.
+struct SweepRun {
+  std::size_t machine = 0, filter = 0, feed = 0, scheme = 0;
+  analysis::ReversalSummary summary;
+};
+
+/// Every combination, in the order machine, filter, feed, scheme (the last varies fastest),
+/// whatever the number of threads. The first failing run's error (naming its machine, filter
+/// and feed) if any fails.
+[[nodiscard]] Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec,
+                                                      const Progress& progress = {});
+
+}  // namespace rotsync::run

@@ -1,0 +1,49 @@
+#include "rotsync/run/sweep.hpp"
+
+#include <optional>
+
+#include <fmt/format.h>
+
+namespace rotsync::run {
+
+Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec, const Progress& progress) {
+  if (spec.tests.size() != spec.machines.size()) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("sweep: {} machines but tests for {}", spec.machines.size(),
+                            spec.tests.size()));
+  }
+  std::vector<SweepRun> runs;
+  for (std::size_t mi = 0; mi < spec.machines.size(); ++mi)
+    for (std::size_t fi = 0; fi < spec.filters.size(); ++fi)
+      for (std::size_t v = 0; v < spec.tests[mi].size(); ++v)
+        for (std::size_t s = 0; s < spec.schemes.size(); ++s) runs.push_back({mi, fi, v, s, {}});
+  std::vector<std::optional<Error>> errors(runs.size());
+  parallel_for(
+      runs.size(), spec.threads,
+      [&](std::size_t k) {
+        SweepRun& r = runs[k];
+        SimConfig sim;
+        sim.scheme = spec.schemes[r.scheme];
+        sim.filter = spec.filters[r.filter];
+        auto got = analysis::run_reversal(spec.tests[r.machine][r.feed], spec.machines[r.machine], sim);
+        if (got) {
+          r.summary = *got;
+        } else {
+          errors[k] = got.error();
+        }
+      },
+      progress);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (!errors[k]) continue;
+    const SweepRun& r = runs[k];
+    Error e = *errors[k];
+    e.message = fmt::format("machine '{}', filter {}, feed {:g} mm/min, scheme {}: {}",
+                            spec.machines[r.machine].name, r.filter + 1,
+                            spec.tests[r.machine][r.feed].feed_mm_min,
+                            smoothing::to_string(spec.schemes[r.scheme]), e.message);
+    return Unexpected{std::move(e)};
+  }
+  return runs;
+}
+
+}  // namespace rotsync::run
