@@ -40,17 +40,22 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/rotsync/versio
 file(GLOB_RECURSE ROTSYNC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(rotsync ${ROTSYNC_SOURCES})
 add_library(rotsync::rotsync ALIAS rotsync)
+# The public headers need C++20 (defaulted operator==, std::numbers), so consumers get it too.
 target_compile_features(rotsync PUBLIC cxx_std_20)
 target_include_directories(rotsync PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(rotsync PUBLIC Eigen3::Eigen fmt::fmt PRIVATE nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus rotsync_warnings)
+# Public headers use Eigen only; fmt, JSON and TOML are implementation details (link-only for
+# consumers of the static library). The warning flags are for rotsync's own code.
+target_link_libraries(rotsync PUBLIC Eigen3::Eigen
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
+          $<BUILD_INTERFACE:rotsync_warnings>)
 set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Vectorised sin/cos through glibc's libmvec (src/kinematics/axis_trig.cpp only).
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/kinematics/axis_trig.cpp PROPERTIES
   COMPILE_OPTIONS "-O3;-ffast-math;-fopenmp-simd")
-target_link_libraries(rotsync PUBLIC mvec m)
+target_link_libraries(rotsync PRIVATE mvec m)
 
 # report/plplot: figures as PNG and SVG (optional; without PLplot the figure writers report
 # "not available" and the rest builds unchanged).
@@ -58,13 +63,14 @@ option(ROTSYNC_WITH_PLPLOT "Draw figures with PLplot (Debian libplplot-dev, plpl
 if(ROTSYNC_WITH_PLPLOT)
   find_package(PkgConfig QUIET)
   if(PKG_CONFIG_FOUND)
-    pkg_check_modules(ROTSYNC_PLPLOT QUIET plplot)
+    pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot)
   endif()
-  if(ROTSYNC_PLPLOT_FOUND)
-    target_include_directories(rotsync PRIVATE ${ROTSYNC_PLPLOT_INCLUDE_DIRS})
-    target_link_libraries(rotsync PRIVATE ${ROTSYNC_PLPLOT_LINK_LIBRARIES})
+  if(PLPLOT_FOUND)
+    # An imported target, so that the exported package names no path of this machine
+    # (cmake/rotsync-config.cmake.in finds it again on the consumer's).
+    target_link_libraries(rotsync PRIVATE PkgConfig::PLPLOT)
     target_compile_definitions(rotsync PRIVATE ROTSYNC_HAVE_PLPLOT=1)
-    message(STATUS "rotsync: figures with PLplot ${ROTSYNC_PLPLOT_VERSION}")
+    message(STATUS "rotsync: figures with PLplot ${PLPLOT_VERSION}")
   else()
     message(STATUS "rotsync: PLplot not found, figures disabled")
   endif()
@@ -96,7 +102,7 @@ if(ROTSYNC_BUILD_CLI)
   add_executable(rotsync_cli ${ROTSYNC_CLI_SOURCES})
   set_target_properties(rotsync_cli PROPERTIES OUTPUT_NAME rotsync)
   target_include_directories(rotsync_cli PRIVATE ${PROJECT_SOURCE_DIR}/cli)
-  target_link_libraries(rotsync_cli PRIVATE rotsync CLI11::CLI11 nlohmann_json::nlohmann_json rotsync_warnings)
+  target_link_libraries(rotsync_cli PRIVATE rotsync CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json rotsync_warnings)
 endif()
 
 if(ROTSYNC_BUILD_TESTS)
@@ -120,15 +126,25 @@ if(ROTSYNC_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 
+# Packaging tests (tests/packaging/): after python/, whose module and install dir they use.
+if(ROTSYNC_BUILD_TESTS)
+  add_subdirectory(tests/packaging)
+endif()
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS rotsync rotsync_warnings EXPORT rotsync-targets)
+install(TARGETS rotsync EXPORT rotsync-targets)
 if(ROTSYNC_BUILD_CLI)
   install(TARGETS rotsync_cli)
 endif()
 install(DIRECTORY include/rotsync ${PROJECT_BINARY_DIR}/include/rotsync
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT rotsync-targets NAMESPACE rotsync:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rotsync)
+if(PLPLOT_FOUND)
+  set(ROTSYNC_CONFIG_WITH_PLPLOT ON)
+else()
+  set(ROTSYNC_CONFIG_WITH_PLPLOT OFF)
+endif()
 configure_package_config_file(cmake/rotsync-config.cmake.in
   ${PROJECT_BINARY_DIR}/rotsync-config.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rotsync)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/rotsync-config-version.cmake

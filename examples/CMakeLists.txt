@@ -4,3 +4,12 @@ foreach(ex IN LISTS ROTSYNC_EXAMPLES)
   add_executable(example_${name} ${ex})
   target_link_libraries(example_${name} PRIVATE rotsync)
 endforeach()
+
+# Every C++ example runs in ctest (the Python ones: python/CMakeLists.txt, python.example_*).
+if(ROTSYNC_BUILD_TESTS)
+  foreach(ex IN LISTS ROTSYNC_EXAMPLES)
+    get_filename_component(name ${ex} NAME_WE)
+    add_test(NAME example.${name} COMMAND example_${name})
+    set_tests_properties(example.${name} PROPERTIES TIMEOUT 120)
+  endforeach()
+endif()

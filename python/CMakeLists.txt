@@ -7,6 +7,7 @@ if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG REQUIRED)
+set(ROTSYNC_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "The module's Python")
 execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy"
                 RESULT_VARIABLE _numpy_missing OUTPUT_QUIET ERROR_QUIET)
 if(_numpy_missing)
@@ -45,6 +46,11 @@ if(ROTSYNC_BUILD_TESTS)
              WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(python.${name} PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 300)
   endforeach()
+  # The shipped .pyi stubs equal the built module's and pass mypy --strict (Debian's mypy).
+  add_test(NAME python.stubs
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_stubs.py
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/stubs-check)
+  set_tests_properties(python.stubs PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 300)
   add_test(NAME python.example_fig14b
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/fig14b.py
                    --out ${CMAKE_CURRENT_BINARY_DIR}/fig14b.png
@@ -56,3 +62,28 @@ if(ROTSYNC_BUILD_TESTS)
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(python.example_singularity PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 300)
 endif()
+
+# cmake --install: the module and its PEP 561 stubs (python/rotsync-stubs/) into the Python
+# site directory under the install prefix: Debian's dist-packages for its own prefixes
+# (/usr/local -> lib/python3.X/dist-packages), else lib/python3.X/site-packages.
+if(NOT DEFINED ROTSYNC_PYTHON_INSTALL_DIR)
+  execute_process(
+    COMMAND ${Python3_EXECUTABLE} -c [=[
+import sys, sysconfig
+prefix = sys.argv[1].rstrip("/")
+site = sysconfig.get_path("platlib")
+if site.startswith(prefix + "/"):
+    print(site[len(prefix) + 1:], end="")
+else:
+    print(sysconfig.get_path("platlib", "posix_prefix", vars={"platbase": ".", "base": "."})[2:], end="")
+]=] ${CMAKE_INSTALL_PREFIX}
+    OUTPUT_VARIABLE _site RESULT_VARIABLE _site_failed)
+  if(_site_failed OR NOT _site)
+    message(FATAL_ERROR "ROTSYNC_BUILD_PYTHON: ${Python3_EXECUTABLE} gives no site directory")
+  endif()
+  set(ROTSYNC_PYTHON_INSTALL_DIR ${_site} CACHE STRING
+      "Where cmake --install puts the Python module, relative to CMAKE_INSTALL_PREFIX")
+endif()
+install(TARGETS rotsync_python LIBRARY DESTINATION ${ROTSYNC_PYTHON_INSTALL_DIR} COMPONENT python)
+install(DIRECTORY rotsync-stubs DESTINATION ${ROTSYNC_PYTHON_INSTALL_DIR} COMPONENT python
+        FILES_MATCHING PATTERN "*.pyi")

@@ -21,6 +21,12 @@ PYBIND11_MODULE(rotsync, m) {
   auto rep = m.def_submodule("report", "summary.json records");
   auto srv = m.def_submodule("servo", "Servo loops per axis");
   auto nc = m.def_submodule("nc", "NC programs: reader, writer, dialects, simulation");
+  // `import rotsync.kinematics` and `from rotsync.nc import ...` work, as the stubs say.
+  auto modules = pybind11::module_::import("sys").attr("modules");
+  for (const auto& [name, sub] : {std::pair{"kinematics", kin}, {"smoothing", smo}, {"testpiece", tp},
+                                  {"analysis", an}, {"report", rep}, {"servo", srv}, {"nc", nc}}) {
+    modules[pybind11::str(std::string("rotsync.") + name)] = sub;
+  }
   rp::init_errors(m);
   rp::init_types(m);
   rp::init_path(m);

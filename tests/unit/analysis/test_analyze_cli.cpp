@@ -6,29 +6,20 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
+
+#include "cli_test.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using rotsync::test::slurp;
 
+/// The CLI's exit status; its standard error is written to the file `err`.
 int run(const std::string& args, const fs::path& err) {
-  const int rc = std::system((std::string(ROTSYNC_CLI_PATH) + " " + args + " >/dev/null 2>" + err.string()).c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-fs::path tmp(const std::string& n) {
-  fs::path d = fs::temp_directory_path() / ("rotsync_cli_" + n + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
+  const rotsync::test::CliRun r = rotsync::test::run_cli(args);
+  std::ofstream(err) << r.err;
+  return r.status;
 }
 
 std::string linuxcnc_log() {
@@ -37,7 +28,8 @@ std::string linuxcnc_log() {
 }
 
 TEST(AnalyzeCli, BadLogExitsTwoWithFileLineColumnAndWritesNothing) {
-  const fs::path d = tmp("bad");
+  const rotsync::test::TempDir tmp_d("bad");
+  const fs::path d = tmp_d.path();
   fs::create_directories(d);
   std::ofstream(d / "log.csv") << "t,X,Y,Z,B,C\n0,1,2,3,4,5\n0.001,1,2,3,4,oops\n";
   const fs::path out = d / "out";
@@ -48,28 +40,28 @@ TEST(AnalyzeCli, BadLogExitsTwoWithFileLineColumnAndWritesNothing) {
   EXPECT_NE(slurp(d / "err").find("x.nc"), std::string::npos);  // a program that is not there
   EXPECT_EQ(run("analyze " + (d / "log.csv").string() + " --polyline '0,0,0;1,0,0' --columns X=x:deg", d / "err"), 2);
   EXPECT_NE(slurp(d / "err").find("--columns"), std::string::npos);
-  fs::remove_all(d);
 }
 
 TEST(AnalyzeCli, LinuxCncLogLiesOnTheProgrammedLine) {
-  const fs::path d = tmp("lcnc");
+  const rotsync::test::TempDir tmp_d("lcnc");
+  const fs::path d = tmp_d.path();
   ASSERT_EQ(run("analyze " + linuxcnc_log() + " --machine linuxcnc-xyzbc-trt-zero --polyline "
                 "'-20,10,0;0,10,0;20,10,0' --error-dir 0,1,0 --lines 4-5 --columns "
-                "X=Xc,Y=Yc,Z=Zc,B=Bc,C=Cc --feed 1200 --out " + d.string(), d.string() + ".err"), 0)
-      << slurp(d.string() + ".err");
+                "X=Xc,Y=Yc,Z=Zc,B=Bc,C=Cc --feed 1200 --out " + d.string(), d / "err"), 0)
+      << slurp(d / "err");
   const auto s = nlohmann::json::parse(slurp(d / "summary.json"));
   EXPECT_EQ(s[0]["log_rows"].get<int>(), 2040);
   EXPECT_LT(s[0]["max_abs_contour_error_mm"].get<double>(), 1e-6);
-  fs::remove_all(d);
-  fs::remove(d.string() + ".err");
+  fs::remove(d / "err");
 }
 
 TEST(AnalyzeCli, SimulatedSeriesReadBackAsLogGivesTheSimulationSummary) {
-  const fs::path d = tmp("roundtrip");
-  ASSERT_EQ(run("reversal --feed 7120 --scheme mcs --out " + (d / "sim").string(), d.string() + ".err"), 0);
+  const rotsync::test::TempDir tmp_d("roundtrip");
+  const fs::path d = tmp_d.path();
+  ASSERT_EQ(run("reversal --feed 7120 --scheme mcs --out " + (d / "sim").string(), d / "err"), 0);
   ASSERT_EQ(run("analyze " + (d / "sim" / "reversal_C_F7120_mcs.csv").string() +
-                " --preset csv --test reversal --feed 7120 --out " + (d / "log").string(), d.string() + ".err"), 0)
-      << slurp(d.string() + ".err");
+                " --preset csv --test reversal --feed 7120 --out " + (d / "log").string(), d / "err"), 0)
+      << slurp(d / "err");
   const auto sim = nlohmann::json::parse(slurp(d / "sim" / "summary.json"))[0];
   const auto log = nlohmann::json::parse(slurp(d / "log" / "summary.json"))[0];
   EXPECT_EQ(log["source"], "log");
@@ -77,37 +69,36 @@ TEST(AnalyzeCli, SimulatedSeriesReadBackAsLogGivesTheSimulationSummary) {
   for (const char* k : {"max_abs_contour_error_mm", "plateau_before_mm", "plateau_after_mm", "step_mm"}) {
     EXPECT_NEAR(log[k].get<double>(), sim[k].get<double>(), 1e-7) << k;
   }
-  fs::remove_all(d);
-  fs::remove(d.string() + ".err");
+  fs::remove(d / "err");
 }
 
 TEST(SurfaceCli, BadScanExitsTwoAndWritesNothing) {
-  const fs::path d = tmp("scan");
+  const rotsync::test::TempDir tmp_d("scan");
+  const fs::path d = tmp_d.path();
   fs::create_directories(d);
   std::ofstream(d / "scan.txt") << "0 0 1\n1 0 2\n2 0 z\n";
   EXPECT_EQ(run("surface " + (d / "scan.txt").string() + " --out " + (d / "out").string(), d / "err"), 2);
   EXPECT_NE(slurp(d / "err").find("scan.txt:3:5:"), std::string::npos) << slurp(d / "err");
   EXPECT_FALSE(fs::exists(d / "out"));
-  fs::remove_all(d);
 }
 
 }  // namespace
 
 TEST(AnalyzeCli, ProgramAsNominalPathGivesTheReversalSummaryOfTheSimulation) {
   // A simulated run written as a log, compared with the NC program of the same test.
-  const fs::path d = tmp("program");
+  const rotsync::test::TempDir tmp_d("program");
+  const fs::path d = tmp_d.path();
   fs::create_directories(d);
   ASSERT_EQ(run("generate reversal --dialect fanuc --feed 9180 --blocks 3 -o " + (d / "rev.nc").string(),
-                d.string() + ".err"), 0) << slurp(d.string() + ".err");
-  ASSERT_EQ(run("reversal --feed 9180 --blocks 3 --scheme mcs --out " + (d / "sim").string(), d.string() + ".err"), 0);
+                d / "err"), 0) << slurp(d / "err");
+  ASSERT_EQ(run("reversal --feed 9180 --blocks 3 --scheme mcs --out " + (d / "sim").string(), d / "err"), 0);
   ASSERT_EQ(run("analyze " + (d / "sim" / "reversal_C_F9180_mcs.csv").string() + " --preset csv --program " +
-                (d / "rev.nc").string() + " --out " + (d / "log").string(), d.string() + ".err"), 0)
-      << slurp(d.string() + ".err");
+                (d / "rev.nc").string() + " --out " + (d / "log").string(), d / "err"), 0)
+      << slurp(d / "err");
   const auto sim = nlohmann::json::parse(slurp(d / "sim" / "summary.json"))[0];
   const auto log = nlohmann::json::parse(slurp(d / "log" / "summary.json"))[0];
   for (const char* k : {"max_abs_contour_error_mm", "plateau_before_mm", "plateau_after_mm", "step_mm"}) {
     EXPECT_NEAR(log[k].get<double>(), sim[k].get<double>(), 1e-6) << k;
   }
-  fs::remove_all(d);
-  fs::remove(d.string() + ".err");
+  fs::remove(d / "err");
 }

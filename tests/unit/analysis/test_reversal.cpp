@@ -118,11 +118,21 @@ TEST(ReversalWcs, SmoothingAlongThePathLeavesNoContourError) {
 }
 
 TEST(ReversalPaper, Eq14GrowsWithTimeWhereTheSimulationIsFlat) {
-  // Eq. 14's second term grows with t; the simulated plateau does not (see docs).
-  const double F = 153.0, w = deg_to_rad(75.0);
-  const double e1 = paper_eq14(F, w, 121.286, 0.1, 0.064, 0.3);
-  const double e2 = paper_eq14(F, w, 121.286, 0.1, 0.064, 0.6);
-  EXPECT_GT(e2 - e1, 1.0);  // over 1 mm growth in 0.3 s: far from the flat simulation
+  // The paper's test at F9180 (ω = 75 °/s) simulated under MCS smoothing: the contour error
+  // is constant over the steady window before the reversal, while Eq. 14, evaluated at the
+  // window's two ends, grows by F G12 G22 sin(ω(T1 + T2)/2) ≈ 16 mm/s (see docs).
+  testpiece::ReversalConfig t;
+  t.feed_mm_min = 9180.0;
+  const ReversalSummary s = run(t, smoothing::Scheme::Mcs);
+  const ReversalWindows w = reversal_windows(t, smoothing::paper_filter());
+  ASSERT_GT(w.before_hi_s - w.before_lo_s, 0.2);
+  ASSERT_TRUE(s.plateau_before_mm);
+  EXPECT_LT(s.plateau_before_spread_mm, 1e-9);  // flat to rounding
+  const double F = 153.0, omega = deg_to_rad(75.0);
+  EXPECT_NEAR(s.omega_rad_s, omega, 1e-12);
+  const double e_lo = paper_eq14(F, omega, 121.286, 0.1, 0.064, w.before_lo_s);
+  const double e_hi = paper_eq14(F, omega, 121.286, 0.1, 0.064, w.before_hi_s);
+  EXPECT_GT(std::abs(e_hi - e_lo), 1.0);  // over 1 mm of growth where the simulation is flat
 }
 
 TEST(ReversalSummaryTest, NoPlateauWhenTheHalfIsShorterThanTheFilter) {

@@ -6,30 +6,27 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
+
+#include "cli_test.hpp"
 
 #include "rotsync/analysis/reversal.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using rotsync::test::run_cli;
+using rotsync::test::slurp;
+using rotsync::test::TempDir;
 
 TEST(SweepCli, TableCoversTheGridAndStepsMatchTheClosedForm) {
-  const fs::path d = fs::temp_directory_path() / ("rotsync_sweep_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  const std::string args = " sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots";
-  const std::string cli = ROTSYNC_CLI_PATH;
-  ASSERT_EQ(std::system((cli + args + " --threads 1 --out " + (d / "a").string() + " >/dev/null 2>" + (d.string() + ".err")).c_str()), 0);
-  EXPECT_EQ(slurp(d.string() + ".err"), "");  // no progress bar without a terminal
-  ASSERT_EQ(std::system((cli + args + " --threads 3 --out " + (d / "b").string() + " >/dev/null 2>&1").c_str()), 0);
+  const TempDir d("sweep");
+  const std::string args = "sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots";
+  const auto one = run_cli(args + " --threads 1 --out " + d.str("a"));
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_EQ(one.err, "");  // no progress bar without a terminal
+  const auto three = run_cli(args + " --threads 3 --out " + d.str("b"));
+  ASSERT_EQ(three.status, 0) << three.err;
   EXPECT_EQ(slurp(d / "a" / "sweep.csv"), slurp(d / "b" / "sweep.csv"));
   const auto runs = nlohmann::json::parse(slurp(d / "a" / "summary.json"));
   ASSERT_EQ(runs.size(), 2u * 2u * 2u);
@@ -46,8 +43,6 @@ TEST(SweepCli, TableCoversTheGridAndStepsMatchTheClosedForm) {
     EXPECT_NEAR(r["step_mm"].get<double>(), p.step_mm, 1e-6) << fir << " F" << F;
   }
   EXPECT_EQ(mcs, 4);
-  fs::remove_all(d);
-  fs::remove(d.string() + ".err");
 }
 
 TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
@@ -55,17 +50,14 @@ TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
   // (during the runs, and later while the table and heat maps are written) must leave no
   // temporary file, and every file that is there must be complete.
   for (const double delay_s : {0.5, 1.0, 1.5, 2.0, 2.5, 3.0}) {
-    const fs::path d = fs::temp_directory_path() /
-                       ("rotsync_sweep_int_" + std::to_string(::getpid()) + "_" + std::to_string(delay_s));
-    fs::remove_all(d);
-    const std::string cmd = "timeout -s TERM " + std::to_string(delay_s) + " " +
-                            std::string(ROTSYNC_CLI_PATH) +
-                            " sweep --feed 10,20 --length 1000 --firs '0.1;0.05' --scheme mcs"
-                            " --threads 2 --out " + d.string() + " >/dev/null 2>&1";
-    const int st = std::system(cmd.c_str());
-    ASSERT_TRUE(WIFEXITED(st));
+    const TempDir tmp("sweep_int");
+    const fs::path d = tmp / "out";
+    const int st = rotsync::test::run_shell(
+        "timeout -s TERM " + std::to_string(delay_s) + " " + rotsync::test::cli() +
+        " sweep --feed 10,20 --length 1000 --firs '0.1;0.05' --scheme mcs --threads 2 --out " +
+        d.string() + " >/dev/null 2>&1");
     if (delay_s == 0.5) {
-      ASSERT_EQ(WEXITSTATUS(st), 124) << "the sweep finished before the signal: make it longer";
+      ASSERT_EQ(st, 124) << "the sweep finished before the signal: make it longer";
     }
     if (fs::exists(d)) {
       for (const auto& e : fs::recursive_directory_iterator(d)) {
@@ -76,8 +68,7 @@ TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
         }
       }
     }
-    fs::remove_all(d);
-    if (WEXITSTATUS(st) != 124) break;  // the sweep completed: later signals change nothing
+    if (st != 124) break;  // the sweep completed: later signals change nothing
   }
 }
 

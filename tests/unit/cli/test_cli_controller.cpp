@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "cli_test.hpp"
 
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/smoothing/filter.hpp"
@@ -26,13 +26,7 @@ namespace {
 
 using rotsync::test::CliRun;
 using rotsync::test::run_cli;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("rotsync_ctl_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+using rotsync::test::TempDir;
 
 nlohmann::json summary(const fs::path& d) {
   std::ifstream f(d / "summary.json");
@@ -40,7 +34,8 @@ nlohmann::json summary(const fs::path& d) {
 }
 
 TEST(CliController, ConstAccStepMatchesTheClosedFormOfTheResolvedChain) {
-  const fs::path d = fresh_dir("ca");
+  const TempDir tmp_d("ca");
+  const fs::path d = tmp_d / "out";
   const auto r = run_cli("reversal --feed 9180 --scheme mcs --accdec const-acc:1530+fir:0.032 --out " +
                          d.string());
   ASSERT_EQ(r.status, 0) << r.err;
@@ -54,7 +49,8 @@ TEST(CliController, ConstAccStepMatchesTheClosedFormOfTheResolvedChain) {
 }
 
 TEST(CliController, ServoAddsActualResultsAndFirStillWorks) {
-  const fs::path d = fresh_dir("servo");
+  const TempDir tmp_d("servo");
+  const fs::path d = tmp_d / "out";
   const auto r = run_cli("reversal --feed 9180 --scheme wcs --fir 0.1,0.064 --servo kv=30,ff=0.5 --out " +
                          d.string());
   ASSERT_EQ(r.status, 0) << r.err;
@@ -69,7 +65,8 @@ TEST(CliController, ServoWritesActualAxisColumnsWithTheRampFollowingError) {
   // position gain Kv and velocity feedforward f_v, the axis lags the command on a ramp by
   // exactly (1 − f_v) v / Kv once the loop's transient has decayed (servo.hpp):
   // 0.5 · 100 / 25 = 2 mm. The move is along the path, so the actual tip stays on it.
-  const fs::path d = fresh_dir("servo_csv");
+  const TempDir tmp_d("servo_csv");
+  const fs::path d = tmp_d / "out";
   fs::create_directories(d);
   const fs::path prog = d / "line.nc";
   std::ofstream(prog) << "G90 G21 G94\nG43.4 H1\nG0 X0 Y0 Z0 B0 C0\nG1 X200 F6000\nM30\n";
@@ -106,7 +103,8 @@ TEST(CliController, ServoWritesActualAxisColumnsWithTheRampFollowingError) {
 
 TEST(CliController, SimulateReportsConstAccTimeConstantResolvedAtTheProgramsFeed) {
   // const-acc:1000 at the program's highest feed, 6000 mm/min = 100 mm/s: T = F / A = 0.1 s.
-  const fs::path d = fresh_dir("ca_sim");
+  const TempDir tmp_d("ca_sim");
+  const fs::path d = tmp_d / "out";
   fs::create_directories(d);
   std::ofstream(d / "p.nc") << "G0 X0 Y0 Z0 B0 C0\nG1 X50 F3000\nG1 X100 F6000\nM30\n";
   const auto r = run_cli("simulate " + (d / "p.nc").string() +
@@ -123,7 +121,8 @@ TEST(CliController, BadControllerOptionsFailWithOneLineAndWriteNothing) {
         "--axis-accdec Q=exp:0.01", "--servo kv=-3", "--servo gain=3",
         "--accdec const-acc:1e6",  // F/A below the cycle at 9180 mm/min
         "--accdec before:acc=0,jerk=1"}) {
-    const fs::path d = fresh_dir("bad");
+    const TempDir tmp_d("bad");
+    const fs::path d = tmp_d / "out";
     const auto r = run_cli("reversal --feed 9180 " + bad + " --out " + d.string());
     EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -137,7 +136,8 @@ TEST(CliController, IdentifyRecoversTheVarianceOfTheStepItIsGiven) {
   const auto f = rotsync::smoothing::paper_filter();
   const auto p = rotsync::analysis::predict_reversal(153.0, rotsync::deg_to_rad(4500.0) / 60.0,
                                                      121.286, f);
-  const fs::path d = fresh_dir("id");
+  const TempDir tmp_d("id");
+  const fs::path d = tmp_d / "out";
   fs::create_directories(d);
   const auto r = run_cli("identify --step " + std::to_string(std::abs(p.step_mm)) +
                          " --feed 9180 --omega 4500 --x0 121.286 --step-u 0.001 --out " +
@@ -154,7 +154,8 @@ TEST(CliController, IdentifyRecoversTheVarianceOfTheStepItIsGiven) {
 TEST(CliController, IdentifyRejectsMismatchedListsAndBadJson) {
   auto r = run_cli("identify --step 0.1,0.2 --feed 9180,7120,3060 --omega 4500");
   EXPECT_EQ(r.status, 2) << r.err;
-  const fs::path d = fresh_dir("json");
+  const TempDir tmp_d("json");
+  const fs::path d = tmp_d / "out";
   fs::create_directories(d);
   {
     std::ofstream f(d / "s.json");

@@ -17,7 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "cli_test.hpp"
 
 namespace fs = std::filesystem;
 
@@ -26,21 +26,11 @@ namespace {
 using rotsync::test::CliRun;
 using rotsync::test::run_cli;
 
-fs::path scratch_path() {
-  return fs::temp_directory_path() / ("rotsync_cli_gen_" + std::to_string(::getpid()));
-}
-
+/// One scratch directory for the file's tests, removed at exit.
 fs::path scratch() {
-  const fs::path d = scratch_path();
-  fs::create_directories(d);
-  return d;
+  static const rotsync::test::TempDir d("cli_generate");
+  return d.path();
 }
-
-/// Removes the scratch directory after the last test.
-struct ScratchCleanup : ::testing::Environment {
-  void TearDown() override { fs::remove_all(scratch_path()); }
-};
-[[maybe_unused]] const auto* const k_cleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream f(p);

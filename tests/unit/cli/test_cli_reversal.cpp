@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "cli_test.hpp"
 
 namespace fs = std::filesystem;
 
@@ -21,17 +21,13 @@ namespace {
 
 using rotsync::test::CliRun;
 using rotsync::test::run_cli;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rotsync_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+using rotsync::test::TempDir;
 
 }  // namespace
 
 TEST(CliReversal, DefaultRunWritesSummaryAndSixSeries) {
-  const fs::path d = fresh_dir("default");
+  const TempDir tmp_d("default");
+  const fs::path d = tmp_d / "out";
   const CliRun r = run_cli("reversal --out " + d.string());
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream f(d / "summary.json");
@@ -66,7 +62,6 @@ TEST(CliReversal, DefaultRunWritesSummaryAndSixSeries) {
   }
   EXPECT_GT(rows, 1200);  // 1.2 s of motion at 1 ms plus settling
   EXPECT_NE(r.out.find("9180"), std::string::npos);
-  fs::remove_all(d);
 }
 
 TEST(CliReversal, BadInputGivesOneLineExitTwoAndWritesNothing) {
@@ -88,7 +83,8 @@ TEST(CliReversal, BadInputGivesOneLineExitTwoAndWritesNothing) {
       {"--max-cycles many", "--max-cycles"},
   }};
   for (const auto& [args, option] : cases) {
-    const fs::path d = fresh_dir("bad");
+    const TempDir tmp_d("bad");
+    const fs::path d = tmp_d / "out";
     const CliRun r = run_cli(std::string("reversal ") + args + " --out " + d.string());
     EXPECT_EQ(r.status, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find(option), std::string::npos) << args << ": " << r.err;
@@ -104,7 +100,8 @@ TEST(CliReversal, UnwritableOutputDirectoryIsAnError) {
 }
 
 TEST(CliReversal, PaperTextReadingOf160mmIsExpressible) {
-  const fs::path d = fresh_dir("l160");
+  const TempDir tmp_d("l160");
+  const fs::path d = tmp_d / "out";
   const CliRun r = run_cli("reversal --length 160 --feed 9180 --scheme mcs --out " + d.string());
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream f(d / "summary.json");
@@ -112,17 +109,16 @@ TEST(CliReversal, PaperTextReadingOf160mmIsExpressible) {
   // 45° over 80 mm at 153 mm/s: 86.06°/s = 5163.75 °/min.
   EXPECT_NEAR(j[0]["omega_deg_per_min"].get<double>(), 45.0 / (80.0 / 153.0) * 60.0, 1e-6);
   EXPECT_NEAR(j[0]["y_start_mm"].get<double>(), -80.0, 1e-12);
-  fs::remove_all(d);
 }
 
 TEST(CliReversal, InterruptedRunLeavesNoPartialFiles) {
-  const fs::path d = fresh_dir("interrupted");
+  const TempDir tmp_d("interrupted");
+  const fs::path d = tmp_d / "out";
   // ~6e6 cycles per scheme: several seconds; SIGTERM arrives while the series are written.
-  const std::string cmd = "timeout -s TERM 0.5 " + std::string(ROTSYNC_CLI_PATH) +
-                          " reversal --feed 10 --length 1000 --out " + d.string() + " >/dev/null 2>&1";
-  const int st = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(st));
-  ASSERT_EQ(WEXITSTATUS(st), 124) << "the run finished before the signal: make it longer";
+  const int st = rotsync::test::run_shell("timeout -s TERM 0.5 " + rotsync::test::cli() +
+                                          " reversal --feed 10 --length 1000 --out " +
+                                          d.string() + " >/dev/null 2>&1");
+  ASSERT_EQ(st, 124) << "the run finished before the signal: make it longer";
   std::size_t files = 0;
   if (fs::exists(d)) {
     for (const auto& e : fs::directory_iterator(d)) {
@@ -131,5 +127,4 @@ TEST(CliReversal, InterruptedRunLeavesNoPartialFiles) {
     }
   }
   EXPECT_EQ(files, 0u);
-  fs::remove_all(d);
 }

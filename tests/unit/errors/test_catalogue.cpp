@@ -18,69 +18,30 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_test.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using rotsync::test::CliRun;
+using rotsync::test::slurp;
 
 /// A scratch directory per test: inputs are written there and the CLI runs in it, so that
 /// messages name files as given (relative).
 class Catalogue : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           (std::string("rotsync_errors_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  void write(const std::string& name, const std::string& text) { dir_.write(name, text); }
 
-  void write(const std::string& name, const std::string& text) {
-    std::ofstream f(dir_ / name, std::ios::binary);
-    f << text;
-  }
+  CliRun run(const std::string& args) { return rotsync::test::run_cli(args, dir_.path()); }
 
-  CliRun run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && " + ROTSYNC_CLI_PATH + " " + args +
-                            " >stdout.txt 2>stderr.txt";
-    const int st = std::system(cmd.c_str());
-    CliRun r;
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    r.out = slurp(dir_ / "stdout.txt");
-    r.err = slurp(dir_ / "stderr.txt");
-    fs::remove(dir_ / "stdout.txt");
-    fs::remove(dir_ / "stderr.txt");
-    return r;
-  }
-
-  /// Files under `out` (recursively), or none if it does not exist.
-  int files_in(const std::string& out) const {
-    const fs::path p = dir_ / out;
-    if (!fs::exists(p)) return 0;
-    int n = 0;
-    for (const auto& e : fs::recursive_directory_iterator(p)) n += e.is_regular_file() ? 1 : 0;
-    return n;
-  }
+  int files_in(const std::string& out) const { return rotsync::test::files_in(dir_ / out); }
 
   /// Run `args` (which writes to directory `out`), expect `status`, one line on stderr that
   /// starts with `prefix` and contains `text`, and no file written under `out`.
   void expect_error(const std::string& args, int status, const std::string& prefix,
                     const std::string& text, const std::string& out = "out") {
+    ASSERT_FALSE(text.empty()) << "expect_error needs the message's text";
     const CliRun r = run(args);
     EXPECT_EQ(r.status, status) << args << "\n" << r.err;
     EXPECT_EQ(r.err.rfind(prefix, 0), 0u) << "stderr: " << r.err << "\nexpected prefix: " << prefix;
@@ -95,7 +56,7 @@ class Catalogue : public ::testing::Test {
     EXPECT_EQ(files_in(out), 0) << "output written despite the error";
   }
 
-  fs::path dir_;
+  const rotsync::test::TempDir dir_ = ROTSYNC_TEST_DIR();
 };
 
 constexpr const char* k_sim = "simulate --scheme mcs --out out ";
@@ -427,11 +388,10 @@ TEST_F(Catalogue, InterruptedSimulateLeavesNoPartialFiles) {
   // 300 mm at 3 mm/min: 6e6 cycles, several seconds; SIGTERM arrives while the series are
   // being written (their temporaries exist) and must leave nothing behind.
   write("slow.nc", "G0 X0 Y0 Z0\nG1 X300 F3\nM30\n");
-  const std::string cmd = "cd '" + dir_.string() + "' && timeout -s TERM 0.5 " +
-                          ROTSYNC_CLI_PATH + " simulate --out out slow.nc >/dev/null 2>&1";
-  const int st = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(st));
-  ASSERT_EQ(WEXITSTATUS(st), 124) << "the run finished before the signal: make it longer";
+  const int st = rotsync::test::run_shell("cd " + rotsync::test::shell_quote(dir_.str()) +
+                                          " && timeout -s TERM 0.5 " + rotsync::test::cli() +
+                                          " simulate --out out slow.nc >/dev/null 2>&1");
+  ASSERT_EQ(st, 124) << "the run finished before the signal: make it longer";
   if (fs::exists(dir_ / "out")) {
     for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
   }
@@ -440,13 +400,12 @@ TEST_F(Catalogue, InterruptedSimulateLeavesNoPartialFiles) {
 TEST_F(Catalogue, InterruptedAnalyzeWithSimulationLeavesNoPartialFiles) {
   // The log is short; the simulation of the test beside it (1000 mm at 10 mm/min) is long.
   write("l.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,0,0,0,0,0,1\n");
-  const std::string cmd = "cd '" + dir_.string() + "' && timeout -s TERM 0.5 " +
-                          ROTSYNC_CLI_PATH +
-                          " analyze --preset linuxcnc --test reversal --feed 10 --length 1000 "
-                          "--simulate both --out out l.csv >/dev/null 2>&1";
-  const int st = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(st));
-  ASSERT_EQ(WEXITSTATUS(st), 124) << "the run finished before the signal: make it longer";
+  const int st = rotsync::test::run_shell(
+      "cd " + rotsync::test::shell_quote(dir_.str()) + " && timeout -s TERM 0.5 " +
+      rotsync::test::cli() +
+      " analyze --preset linuxcnc --test reversal --feed 10 --length 1000 "
+      "--simulate both --out out l.csv >/dev/null 2>&1");
+  ASSERT_EQ(st, 124) << "the run finished before the signal: make it longer";
   if (fs::exists(dir_ / "out")) {
     for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
   }

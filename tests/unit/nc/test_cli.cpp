@@ -6,47 +6,23 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "cli_test.hpp"
 #include <sstream>
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
+using rotsync::test::CliRun;
+using rotsync::test::slurp;
 
+/// A scratch directory per test.
 class NcCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("rotsync_nc_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  CliRun run(const std::string& args) {
-    const std::string o = (dir_ / "stdout.txt").string(), e = (dir_ / "stderr.txt").string();
-    const std::string cmd =
-        std::string("'") + ROTSYNC_CLI_PATH + "' " + args + " > '" + o + "' 2> '" + e + "'";
-    CliRun r;
-    const int rc = std::system(cmd.c_str());
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = slurp(o);
-    r.err = slurp(e);
-    return r;
-  }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  CliRun run(const std::string& args) { return rotsync::test::run_cli(args); }
+  std::string path(const std::string& name) const { return dir_.str(name); }
+  const rotsync::test::TempDir dir_ = ROTSYNC_TEST_DIR();
 };
 
 TEST_F(NcCli, GenerateThenSimulateGivesTheSummaryOfReversalForEveryDialect) {

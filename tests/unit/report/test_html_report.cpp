@@ -14,40 +14,31 @@
 
 #include "rotsync/report/html.hpp"
 
+#include "cli_test.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using rotsync::test::slurp;
 
-int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
-
-fs::path fresh_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("rotsync_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using rotsync::test::run_shell;
 
 TEST(HtmlReport, OpensInHeadlessChromiumWithEveryChartDrawnAndTheSummaryNumbers) {
   if (!rotsync::report::html_report_available()) GTEST_SKIP() << "built without web/node_modules";
-  if (sh("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "chromium not installed";
-  const fs::path d = fresh_dir("html");
-  const std::string cli = ROTSYNC_CLI_PATH;
-  ASSERT_EQ(sh(cli + " reversal --feed 3060,9180 --out " + d.string() + " >/dev/null"), 0);
-  ASSERT_EQ(sh(cli + " report " + d.string() + " -o " + (d / "report.html").string() + " >/dev/null"), 0);
+  if (run_shell("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "chromium not installed";
+  const rotsync::test::TempDir tmp("html");
+  const fs::path d = tmp.path();
+  const std::string cli = rotsync::test::cli();
+  ASSERT_EQ(run_shell(cli + " reversal --feed 3060,9180 --out " + d.string() + " >/dev/null"), 0);
+  ASSERT_EQ(run_shell(cli + " report " + d.string() + " -o " + (d / "report.html").string() + " >/dev/null"), 0);
   const fs::path profile = d / "chromium-profile";
   const std::string cmd =
       "timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
       "--disable-component-update --disable-sync --no-first-run --user-data-dir=" + profile.string() +
       " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
       (d / "report.html").string() + " >" + (d / "dom.html").string() + " 2>" + (d / "log.txt").string();
-  ASSERT_EQ(sh(cmd), 0) << slurp(d / "log.txt");
+  ASSERT_EQ(run_shell(cmd), 0) << slurp(d / "log.txt");
   const std::string dom = slurp(d / "dom.html");
   const std::string log = slurp(d / "log.txt");
   EXPECT_EQ(log.find(":CONSOLE"), std::string::npos) << log;
@@ -77,7 +68,6 @@ TEST(HtmlReport, OpensInHeadlessChromiumWithEveryChartDrawnAndTheSummaryNumbers)
     ++checked;
   }
   EXPECT_GE(checked, 4 * 5);
-  fs::remove_all(d);
 }
 
 }  // namespace
