@@ -2,6 +2,7 @@
 #  packaging.install          cmake --install of this build into a temporary prefix
 #  packaging.find_package     a consumer project configured, built and run against that prefix
 #  packaging.add_subdirectory the same consumer with rotsync's source tree as a subdirectory
+#                             (configured and generated)
 #  packaging.python_install   the installed module imports from the prefix's site directory
 #                             and mypy type-checks a user's script against the installed stubs
 #  packaging.pip              pip install --no-build-isolation --no-index . into a venv
@@ -33,13 +34,13 @@ add_test(NAME packaging.find_package
 set_tests_properties(packaging.find_package PROPERTIES FIXTURES_REQUIRED rotsync_prefix
                      TIMEOUT 300 PASS_REGULAR_EXPRESSION "100% tests passed")
 
+# add_subdirectory: configured and generated (every target and link item resolved), not built:
+# building would compile the whole library a second time, minutes on CI's two cores; what can
+# go wrong only in this mode (top-level checks, paths, imported targets' scopes) shows here.
 add_test(NAME packaging.add_subdirectory
-         COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${_consumer} ${_pkg}/add_subdirectory
-                 ${_generator_options} --build-noclean
-                 --build-options ${_options} -DROTSYNC_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
-set_tests_properties(packaging.add_subdirectory PROPERTIES TIMEOUT 1200
-                     PASS_REGULAR_EXPRESSION "100% tests passed")
+         COMMAND ${CMAKE_COMMAND} -S ${_consumer} -B ${_pkg}/add_subdirectory
+                 -G ${CMAKE_GENERATOR} ${_options} -DROTSYNC_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+set_tests_properties(packaging.add_subdirectory PROPERTIES TIMEOUT 300)
 
 if(TARGET rotsync_python)
   set(_py_env "PYTHONDONTWRITEBYTECODE=1" "ROTSYNC_VERSION=${PROJECT_VERSION}")

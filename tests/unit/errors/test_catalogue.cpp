@@ -184,7 +184,9 @@ TEST_F(Catalogue, UnterminatedCommentIsLocatedAtItsParenthesis) {
 
 TEST_F(Catalogue, UnterminatedTomlStringIsLocated) {
   write("m.toml", "name = \"m\ntype = \"table-table\"\n");
-  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2, "./m.toml:1:", "error:");
+  // Column 10: the line break inside the string that is not closed on line 1.
+  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2, "./m.toml:1:10: error: ",
+               "unescaped control characters");
 }
 
 // --- A word twice, conflicting modal codes ----------------------------------------------
@@ -287,7 +289,8 @@ TEST_F(Catalogue, ToolVectorTheMachineCannotReachIsLocated) {
   // about -X, needs A = +90 or -90 deg with C turned; A = -90 is reachable, so ask for a
   // vector beyond both: (0, 0, -1) pointing up from under the table (A = 180 deg).
   write("v.nc", "G43.5 H1\nG0 X0 Y0 Z0 I0 J0 K1\nG1 X1 I0 J0 K-1 F600\nM30\n");
-  expect_error("simulate --machine ac-table --scheme wcs --out out v.nc", 3, "v.nc:3:", "");
+  expect_error("simulate --machine ac-table --scheme wcs --out out v.nc", 3, "v.nc:3:7: error: ",
+               "tool vector (0, 0, -1) is not reachable on machine 'ac-table'");
 }
 
 // --- Filter times shorter than the cycle ------------------------------------------------
@@ -365,7 +368,7 @@ TEST_F(Catalogue, RepeatedTimeIsNonMonotonic) {
 // --- I/O --------------------------------------------------------------------------------
 
 TEST_F(Catalogue, MissingInputFileIsAnIoError) {
-  expect_error(std::string(k_sim) + "nope.nc", 2, "rotsync: error: cannot read 'nope.nc'", "");
+  expect_error(std::string(k_sim) + "nope.nc", 2, "rotsync: error: ", "cannot read 'nope.nc'");
 }
 
 TEST_F(Catalogue, UnwritableOutputDirectoryIsAnIoError) {

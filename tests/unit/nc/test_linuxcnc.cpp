@@ -12,6 +12,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "cli_test.hpp"
 #include "rotsync/nc/writer.hpp"
 #include "rotsync/kinematics/path_ik.hpp"
 #include "rotsync/testpiece/reversal.hpp"
@@ -91,22 +92,13 @@ struct Rs274Run {
   std::string log;
 };
 Rs274Run run_rs274(const std::string& rs274, const std::string& text, const std::string& tag) {
-  const auto dir =
-      std::filesystem::temp_directory_path() /
-      ("rotsync_rs274_" + tag + "_" +
-       std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-       std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "prog.ngc") << text;
-  const std::string cmd =
-      "cd '" + dir.string() + "' && '" + rs274 + "' -g prog.ngc > rs274.txt 2>&1 < /dev/null";
+  const rotsync::test::TempDir dir("rs274_" + tag);
+  dir.write("prog.ngc", text);
   Rs274Run r;
-  r.rc = std::system(cmd.c_str());
-  std::ifstream in(dir / "rs274.txt");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.log = ss.str();
-  std::filesystem::remove_all(dir);
+  r.rc = rotsync::test::run_shell("cd " + rotsync::test::shell_quote(dir.str()) + " && " +
+                                  rotsync::test::shell_quote(rs274) +
+                                  " -g prog.ngc > rs274.txt 2>&1 < /dev/null");
+  r.log = rotsync::test::slurp(dir / "rs274.txt");
   return r;
 }
 
