@@ -69,13 +69,14 @@ endif()
 if(NOT DEFINED ROTSYNC_PYTHON_INSTALL_DIR)
   execute_process(
     COMMAND ${Python3_EXECUTABLE} -c [=[
-import sys, sysconfig
+import os, sys, sysconfig
 prefix = sys.argv[1].rstrip("/")
 site = sysconfig.get_path("platlib")
 if site.startswith(prefix + "/"):
     print(site[len(prefix) + 1:], end="")
 else:
-    print(sysconfig.get_path("platlib", "posix_prefix", vars={"platbase": ".", "base": "."})[2:], end="")
+    site = sysconfig.get_path("platlib", "posix_prefix", vars={"platbase": prefix, "base": prefix})
+    print(os.path.relpath(site, prefix), end="")
 ]=] ${CMAKE_INSTALL_PREFIX}
     OUTPUT_VARIABLE _site RESULT_VARIABLE _site_failed)
   if(_site_failed OR NOT _site)
