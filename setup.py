@@ -73,6 +73,9 @@ class CMakeBuild(build_ext):
 
 setup(
     version=project_version(),
+    packages=["rotsync-stubs"],
+    package_dir={"rotsync-stubs": "python/rotsync-stubs"},
+    package_data={"rotsync-stubs": ["*.pyi"]},
     ext_modules=[CMakeExtension("rotsync")],
     cmdclass={"build_ext": CMakeBuild},
     zip_safe=False,

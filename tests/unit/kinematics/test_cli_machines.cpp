@@ -41,15 +41,15 @@ TEST(CliMachines, BadMachineFileNamesFileLineColumnAndKeyAndWritesNothing) {
 TEST(CliMachines, ShippedMachineFileWorksWithEverySimulatingCommand) {
   const TempDir d("filemachine");
   const std::string m = std::string(ROTSYNC_SOURCE_DIR) + "/machines/paper-bc.toml";
-  const CliRun r = run_cli("reversal --feed 3060 --scheme mcs --machine " + m + " --out " + (d / "r").string());
+  const CliRun r = run_cli("reversal --feed 3060 --scheme mcs --machine " + m + " --out " + d.str("r"));
   EXPECT_EQ(r.status, 0) << r.err;
-  const CliRun s = run_cli("singularity --length 10 --transition-blocks 32 --scheme mcs --machine " + m + " --out " + (d / "s").string());
+  const CliRun s = run_cli("singularity --length 10 --transition-blocks 32 --scheme mcs --machine " + m + " --out " + d.str("s"));
   EXPECT_EQ(s.status, 0) << s.err;
 }
 
 TEST(CliSingularity, SummaryHoldsTheSwingAndTheErrorPerScheme) {
   const TempDir d("singularity");
-  const CliRun o = run_cli("singularity --length 10 --transition-blocks 32 --no-feed-limit --out " + d.string());
+  const CliRun o = run_cli("singularity --length 10 --transition-blocks 32 --no-feed-limit --out " + d.str());
   ASSERT_EQ(o.status, 0) << o.err;
   std::ifstream in(d / "summary.json");
   const auto j = nlohmann::json::parse(in);
@@ -88,8 +88,8 @@ TEST(CliSingularity, TravelLimitIsAnErrorNamingTheTimeAndTheAxis) {
   ASSERT_NE(at2, std::string::npos) << text;
   text.replace(at2, 13, "max_deg = 1");
   std::ofstream(d / "m.toml") << text;
-  const CliRun o = run_cli("singularity --length 10 --transition-blocks 32 --scheme mcs --machine " + (d / "m.toml").string() +
-                    " --out " + (d / "o").string());
+  const CliRun o = run_cli("singularity --length 10 --transition-blocks 32 --scheme mcs --machine " + d.str("m.toml") +
+                    " --out " + d.str("o"));
   EXPECT_EQ(o.status, 3) << o.err;
   EXPECT_NE(o.err.find("t = 0.000 s"), std::string::npos) << o.err;
   EXPECT_NE(o.err.find("B = "), std::string::npos) << o.err;
