@@ -38,7 +38,7 @@ def main() -> int:
         if run("check_layers.py", bad) != 1:
             failures.append("layers: kinematics including analysis is not reported")
         if run("check_self_contained.py", bad) != 1:
-            failures.append("self_contained: a ../shared path is not reported")
+            failures.append("self_contained: a path outside the repository is not reported")
     for f in failures:
         print(f, file=sys.stderr)
     return 1 if failures else 0
