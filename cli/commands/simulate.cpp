@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.hpp"
+#include "commands/simulate_linuxcnc.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/report/singularity_report.hpp"
@@ -31,7 +32,29 @@ struct SimulateOptions {
   SmoothingOptions smoothing;
   MachineOptions machine;
   IkChoiceOptions ik_choice;  ///< how tool vectors (G43.5 I J K, A3=, TX) are solved
+  std::string control;        ///< "" (rotsync's smoothing models) or "linuxcnc"
+  std::string ini;            ///< --ini: the LinuxCNC configuration of --control linuxcnc
+  bool machine_given = false;
 };
+
+/// --control linuxcnc --ini FILE [--machine M]: LinuxCNC 2.9's motion.
+int run_control(const SimulateOptions& o) {
+  if (o.control != "linuxcnc") {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              fmt::format("--control must be linuxcnc (got '{}')", o.control)});
+  }
+  if (o.ini.empty()) {
+    return report_error(
+        Error{ErrorCode::InvalidArgument, "--control linuxcnc needs --ini FILE.ini"});
+  }
+  LinuxcncSimulateArgs a{o.program, o.ini, o.out, std::nullopt};
+  if (o.machine_given) {
+    auto m = o.machine.resolve();
+    if (!m) return report_error(m.error());
+    a.machine = *m;
+  }
+  return run_simulate_linuxcnc(a);
+}
 
 /// The reversal test a path is, for an explicit --reversal-axis: line offset and start from
 /// its first point, length, feed of its first segment, peak of the axis, blocks per half.
@@ -63,6 +86,7 @@ Result<testpiece::ReversalConfig> infer_reversal(const Path& path, char axis,
 }
 
 int run(const SimulateOptions& o) {
+  if (!o.control.empty() || !o.ini.empty()) return run_control(o);
   auto dialect = nc::parse_dialect(o.dialect);
   if (!dialect) {
     return report_error(Error{ErrorCode::InvalidArgument,
@@ -263,7 +287,15 @@ void add_simulate_command(CLI::App& app, Action& action) {
   sub->add_option("--reversal-axis", opts->reversal_axis,
                   "Analyse the program as a reversal test of this axis (C, A, B); default: "
                   "from its ROTSYNC REVERSAL header comment");
-  sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
+  sub->add_option("--control", opts->control,
+                  "Reproduce a real control's motion instead: linuxcnc (LinuxCNC 2.9, with --ini)");
+  sub->add_option("--ini", opts->ini,
+                  "LinuxCNC INI file of --control linuxcnc (limits, servo period, kinematics, "
+                  "tool table); with --machine, the machine file gives the kinematics");
+  sub->callback([opts, sub, &action] {
+    opts->machine_given = sub->get_option("--machine")->count() > 0;
+    action = [opts] { return run(*opts); };
+  });
 }
 
 }  // namespace rotsync::cli

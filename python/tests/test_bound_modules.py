@@ -116,7 +116,7 @@ def test_axis_loads_of_a_parabola_are_its_derivatives():
 
 @pytest.mark.parametrize("dialect", ["fanuc", "siemens", "heidenhain", "linuxcnc"])
 def test_written_programs_read_back_to_the_path(dialect):
-    m = rotsync.builtin_machine("linuxcnc-xyzbc-trt-zero") if dialect == "linuxcnc" else rotsync.paper_machine()
+    m = rotsync.builtin_machine("linuxcnc-xyzbc-trt") if dialect == "linuxcnc" else rotsync.paper_machine()
     cfg = rotsync.ReversalConfig(feed_mm_min=7120, blocks_per_half=3)
     path = rotsync.reversal_path(cfg, m)
     text = rotsync.write_program(path, dialect, rotsync.WriteOptions(machine=m, comments=[rotsync.reversal_marker(cfg)]))

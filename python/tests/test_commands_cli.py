@@ -211,11 +211,11 @@ def test_analyze_linuxcnc_log_equals_the_cli_summary(cli, tmp_path):
         pytest.skip("the LinuxCNC log (shared/data/linuxcnc/c_reversal.csv) is not here")
     out = tmp_path / "o"
     expected = run_json(cli, ["analyze", str(log_file), "--preset", "linuxcnc",
-                              "--machine", "linuxcnc-xyzbc-trt-zero",
+                              "--machine", "linuxcnc-xyzbc-trt",
                               "--polyline", "-20,10,0;0,10,0;20,10,0", "--error-dir", "0,1,0",
                               "--lines", "4-5", "--feed", "1200", "--out", str(out)],
                         out / "summary.json")
-    m = rotsync.builtin_machine("linuxcnc-xyzbc-trt-zero")
+    m = rotsync.builtin_machine("linuxcnc-xyzbc-trt")
     log = rotsync.read_log(str(log_file), rotsync.linuxcnc_preset(m))
     lines = log.arrays()["program_line"]
     log = log.select((lines >= 4) & (lines <= 5))

@@ -39,12 +39,13 @@ Machine linuxcnc_trt(bool offsets) {
   const Vec3 r = offsets ? Vec3(10.0, 20.0, 30.0) : Vec3::Zero();   // x/y/z-rot-point
   const Vec3 d = offsets ? Vec3(40.0, 0.0, 60.0) : Vec3::Zero();    // x-offset, 0, z-offset
   Machine m;
-  m.name = offsets ? "linuxcnc-xyzbc-trt" : "linuxcnc-xyzbc-trt-zero";
+  m.name = offsets ? "linuxcnc-xyzbc-trt-offsets" : "linuxcnc-xyzbc-trt";
   m.description =
       offsets ? "LinuxCNC xyzbc-trt-kins, B-C table-table, +B about +Y, +C about +Z (CCW); "
-                "rotation point (10, 20, 30) mm, x-offset 40 mm, z-offset 60 mm"
-              : "LinuxCNC xyzbc-trt-kins with every rotation point and offset 0 (the "
-                "configuration of ../shared/data/linuxcnc/c_reversal.csv)";
+                "rotation point (10, 20, 30) mm, x-offset 40 mm, z-offset 60 mm (example "
+                "offsets, not LinuxCNC's defaults)"
+              : "LinuxCNC xyzbc-trt-kins as it ships: every rotation point and offset 0 "
+                "(B-C table-table, +B about +Y, +C about +Z, CCW)";
   m.linear = small_vmc_linear(500.0, 500.0, -500.0, 500.0);
   m.rotary[0] = rotary('B', Mount::Table, Vec3::UnitY(), r + d, -120.0, 120.0, 180.0, 1800.0, 36000.0);
   m.rotary[1] = rotary('C', Mount::Table, Vec3::UnitZ(), r, -k_inf, k_inf, 360.0, 3600.0, 72000.0);
@@ -115,7 +116,7 @@ Machine head_table() {
 }  // namespace
 
 std::vector<Machine> builtin_machines() {
-  return {paper(), linuxcnc_trt(true), linuxcnc_trt(false), ac_table(), bc_head(), head_table()};
+  return {paper(), linuxcnc_trt(false), linuxcnc_trt(true), ac_table(), bc_head(), head_table()};
 }
 
 Result<Machine> builtin_machine(const std::string& name) {

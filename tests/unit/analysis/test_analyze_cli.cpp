@@ -53,7 +53,7 @@ TEST(AnalyzeCli, BadLogExitsTwoWithFileLineColumnAndWritesNothing) {
 
 TEST(AnalyzeCli, LinuxCncLogLiesOnTheProgrammedLine) {
   const fs::path d = tmp("lcnc");
-  ASSERT_EQ(run("analyze " + linuxcnc_log() + " --machine linuxcnc-xyzbc-trt-zero --polyline "
+  ASSERT_EQ(run("analyze " + linuxcnc_log() + " --machine linuxcnc-xyzbc-trt --polyline "
                 "'-20,10,0;0,10,0;20,10,0' --error-dir 0,1,0 --lines 4-5 --columns "
                 "X=Xc,Y=Yc,Z=Zc,B=Bc,C=Cc --feed 1200 --out " + d.string(), d.string() + ".err"), 0)
       << slurp(d.string() + ".err");

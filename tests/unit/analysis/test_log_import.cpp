@@ -17,7 +17,7 @@ namespace {
 kinematics::Machine linuxcnc_machine() {
   // xyzbc-trt-kins, rotation points 0: J = Ry(B) Rz(C) P, i.e. B about +Y carrying C about +Z.
   kinematics::Machine m;
-  m.name = "linuxcnc-xyzbc-trt";
+  m.name = "linuxcnc-xyzbc-trt-offsets";
   m.rotary[0] = kinematics::RotaryAxis{.name = 'B', .mount = kinematics::Mount::Table,
                                        .direction = Vec3::UnitY()};
   m.rotary[1] = kinematics::RotaryAxis{.name = 'C', .mount = kinematics::Mount::Table,

@@ -38,7 +38,7 @@ std::filesystem::path temp_dir(const std::string& name) {
 TEST(CliMachines, ListsEveryBuiltinWithTypeAndAxes) {
   const Out o = run("machines");
   ASSERT_EQ(o.status, 0) << o.text;
-  for (const char* n : {"paper-bc", "linuxcnc-xyzbc-trt", "ac-table", "bc-head-head", "bc-head-table"}) {
+  for (const char* n : {"paper-bc", "linuxcnc-xyzbc-trt-offsets", "ac-table", "bc-head-head", "bc-head-table"}) {
     EXPECT_NE(o.text.find(n), std::string::npos) << n;
   }
   EXPECT_NE(o.text.find("head-head"), std::string::npos);

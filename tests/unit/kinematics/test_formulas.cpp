@@ -55,8 +55,8 @@ TEST(Formulas, PaperEq2OmitsTheSinBTermsAtNonZeroB) {
 
 TEST(Formulas, LinuxcncXyzbcTrtWithOffsetsMatchesItsFormula) {
   // J = Ry(B)(Rz(C)(P - r) - d) + d + r and P = Rz(C)^T (Ry(B)^T (J - d - r) + d) + r
-  // with r = rotation point, d = (x-offset, 0, z-offset) (../shared/data/linuxcnc/README.md).
-  const Machine m = *builtin_machine("linuxcnc-xyzbc-trt");
+  // with r = rotation point, d = (x-offset, 0, z-offset) (tests/data/linuxcnc/README.md).
+  const Machine m = *builtin_machine("linuxcnc-xyzbc-trt-offsets");
   const Vec3 r(10.0, 20.0, 30.0), d(40.0, 0.0, 60.0);
   std::mt19937_64 rng(test::property_args().seed + 5);
   std::uniform_real_distribution<double> pos(-150.0, 150.0), b_ang(-2.0, 2.0), c_ang(-k_pi, k_pi);
@@ -76,9 +76,21 @@ TEST(Formulas, LinuxcncXyzbcTrtWithOffsetsMatchesItsFormula) {
   }
 }
 
+TEST(Formulas, LinuxcncXyzbcTrtIsTheStockConfiguration) {
+  // LinuxCNC's xyzbc-trt-kins ships with every rotation point and offset 0: the built-in
+  // machine named after it must be that one, J = Ry(B) Rz(C) P.
+  const Machine m = *builtin_machine("linuxcnc-xyzbc-trt");
+  EXPECT_EQ(m.rotary[0].centre, Vec3::Zero());
+  EXPECT_EQ(m.rotary[1].centre, Vec3::Zero());
+  EXPECT_EQ(m.tool_length_mm, 0.0);
+  const Vec3 p(12.0, -34.0, 56.0);
+  const double b = 0.3, c = -1.1;
+  EXPECT_LT((linear_for(m, p, b, c) - ry(b) * rz(c) * p).norm(), 1e-9);
+}
+
 TEST(Formulas, LinuxcncAndPaperMachinesTurnTheTableInOppositeSenses) {
   // +C: LinuxCNC turns the workpiece counter-clockwise seen from +Z, the paper clockwise.
-  const Machine lc = *builtin_machine("linuxcnc-xyzbc-trt-zero");
+  const Machine lc = *builtin_machine("linuxcnc-xyzbc-trt");
   const Machine pa = *builtin_machine("paper-bc");
   const Vec3 w(100.0, 0.0, 0.0);
   const double c = deg_to_rad(90.0);

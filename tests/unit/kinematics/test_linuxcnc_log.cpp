@@ -1,6 +1,6 @@
 // Kinematics against a real controller: LinuxCNC 2.9 xyzbc-trt-kins (all offsets 0) logged
 // the world position (wx..wc) and its inverse kinematics (Xc..Cc) every servo cycle
-// (../shared/data/linuxcnc/README.md). Our linuxcnc-xyzbc-trt-zero must reproduce them.
+// (../shared/data/linuxcnc/README.md). Our linuxcnc-xyzbc-trt must reproduce them.
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -27,7 +27,7 @@ TEST(LinuxcncLog, InverseAndForwardKinematicsReproduceTheLoggedJoints) {
     in.clear();
   }
   if (!in.is_open()) GTEST_SKIP() << "no LinuxCNC log next to " << ROTSYNC_SOURCE_DIR;
-  const Machine m = *builtin_machine("linuxcnc-xyzbc-trt-zero");
+  const Machine m = *builtin_machine("linuxcnc-xyzbc-trt");
   std::string line;
   std::getline(in, line);  // header
   ASSERT_EQ(line.rfind("t,X,Y,Z,B,C,Xc,Yc,Zc,Bc,Cc,wx,wy,wz,wb,wc", 0), 0u) << line;

@@ -106,7 +106,7 @@ TEST(Pipeline, BlockedSimulationAgreesWithThePerCycleComputation) {
   t.blocks_per_half = 3;
   const kinematics::Machine paper = kinematics::paper_machine();
   const kinematics::Machine offsets =
-      kinematics::builtin_machine("linuxcnc-xyzbc-trt").value_or_throw();
+      kinematics::builtin_machine("linuxcnc-xyzbc-trt-offsets").value_or_throw();
   for (auto scheme : {smoothing::Scheme::Mcs, smoothing::Scheme::Wcs}) {
     const std::string sch = scheme == smoothing::Scheme::Mcs ? "mcs" : "wcs";
     expect_agrees(t, paper, scheme, "C, paper machine, " + sch);

@@ -97,7 +97,7 @@ TEST_P(SingularityRun, CSwingsNinetyDegreesAndOnlyTheMcsSchemeLeavesTheSurface) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Machines, SingularityRun,
-                         ::testing::Values("paper-bc", "linuxcnc-xyzbc-trt", "ac-table",
+                         ::testing::Values("paper-bc", "linuxcnc-xyzbc-trt-offsets", "ac-table",
                                            "bc-head-head", "bc-head-table"));
 
 TEST(Singularity, WcsAxisLoadsOfCMatchTheSmoothstepClosedForms) {

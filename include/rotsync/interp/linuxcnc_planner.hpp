@@ -1,0 +1,102 @@
+#pragma once
+/// \file linuxcnc_planner.hpp
+/// LinuxCNC 2.9's trajectory planner as a reference generator: the moves of a program (nc/
+/// linuxcnc_program.hpp) in world coordinates, one trajectory cycle at a time. Written from
+/// LinuxCNC's documented behaviour and from reading its source (src/emc/tp, emccanon.cc);
+/// the code is rotsync's own. What it reproduces:
+/// - the canonical layer's per-move limits: speed = min(F, the XYZ length over the slowest
+///   axis's time d_i / v_max,i over all moving axes, rotary ones included), acceleration
+///   likewise from MAX_ACCELERATION ("the rotary axes' share"); rapids at that speed;
+///   rotary-only moves along the ABC length at F in deg/min;
+/// - per cycle: the trapezoidal velocity update (the next speed from the distance to go,
+///   clipped to the segment's maximum), trapezoidal integration of the progress, the end
+///   condition (a stop within the cycle at G61/G61.1), the planner's Cartesian speed cap
+///   [TRAJ]MAX_LINEAR_VELOCITY;
+/// - G64 between moves with rotary motion (and every move when ARC_BLEND_ENABLE = 0):
+///   parabolic blending — half the acceleration on the blending segment, the next segment
+///   starting once the current one is on its final deceleration below the blend speed
+///   (limited by G64 P through the corner angle), the split cycle at the end of a segment;
+///   rapid <-> feed changes stop.
+/// Not modelled (`warnings` names the lines): arc blends, tangent look-ahead and naive-CAM
+/// joining of consecutive G64 moves without rotary motion while ARC_BLEND_ENABLE = 1; and
+/// LinuxCNC's task timing: the planner assumes every move is queued before motion starts
+/// (LinuxCNC halves the first move's acceleration for the few cycles until the second move
+/// is queued when the first is in G64).
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "rotsync/error.hpp"
+#include "rotsync/nc/linuxcnc_ini.hpp"
+#include "rotsync/nc/linuxcnc_program.hpp"
+
+namespace rotsync::interp {
+
+/// One trajectory cycle of the planner.
+struct LinuxcncCycle {
+  std::array<double, 6> world{};  ///< X Y Z A B C, mm / deg
+  double vel = 0.0;               ///< LinuxCNC's motion.current-vel, mm/s (deg/s)
+  int line = 0;                   ///< program line of the segment reported (0: idle)
+  double tool_offset_mm = 0.0;    ///< tool length offset of the active move
+};
+
+class LinuxcncPlanner {
+ public:
+  /// Validates the program against the configuration (limits > 0).
+  static Result<LinuxcncPlanner> create(const nc::LinuxcncProgram& program,
+                                        const nc::LinuxcncConfig& cfg);
+
+  /// Run one trajectory cycle; false once the queue is empty (then `out` is the end point).
+  bool step(LinuxcncCycle& out);
+
+  /// Lines the planner does not reproduce (see the file comment), as diagnostics.
+  [[nodiscard]] const std::vector<nc::Diagnostic>& warnings() const noexcept { return warn_; }
+
+  /// Segments queued (zero-length moves are dropped as LinuxCNC does).
+  [[nodiscard]] std::size_t segment_count() const noexcept { return segs_.size(); }
+
+  struct Segment;  // internal
+
+ private:
+  LinuxcncPlanner() = default;
+  void run_segment_cycle(std::size_t i, std::size_t next);
+  void update_cycle(std::size_t i, std::ptrdiff_t next);
+  void check_end(std::size_t i);
+  [[nodiscard]] double target_vel(std::size_t i) const;
+  [[nodiscard]] double tangential_accel(std::size_t i) const;
+  void position(std::size_t i, std::array<double, 6>& p) const;
+
+  std::vector<Segment> segs_;
+  std::vector<nc::Diagnostic> warn_;
+  std::size_t head_ = 0;
+  double dt_ = 0.001;
+  double vlimit_ = 0.0;
+  std::array<double, 6> pos_{};
+  double status_vel_ = 0.0;
+  int status_line_ = 0;
+  double status_tool_ = 0.0;
+};
+
+/// LinuxCNC's segment state (exposed for the out-of-line definition only).
+struct LinuxcncPlanner::Segment {
+  int line = 0;
+  bool rapid = false;
+  std::array<double, 3> xyz0{}, xyz_u{}, abc0{}, abc_u{};  ///< starts, unit directions
+  std::array<double, 3> xyz1{}, abc1{};
+  double xyz_len = 0.0, abc_len = 0.0;
+  bool xyz_zero = true, abc_zero = true;
+  double target = 0.0, reqvel = 0.0, maxvel = 0.0, maxaccel = 0.0;
+  bool blend = false;       ///< TC_TERM_COND_PARABOLIC (else stop / exact)
+  bool blend_prev = false;  ///< LinuxCNC's blend_prev (halves this segment's acceleration)
+  bool finalized = false;
+  double tolerance = 0.0;
+  double tool_offset = 0.0;
+  // cycle state
+  double progress = 0.0, currentvel = 0.0, cycle_time = 0.0;
+  double vel_at_blend_start = 0.0, blend_vel = 0.0, term_vel = 0.0;
+  bool active = false, splitting = false, remove = false, blending_next = false;
+  bool on_final_decel = false;
+};
+
+}  // namespace rotsync::interp

@@ -1,0 +1,75 @@
+#pragma once
+/// \file linuxcnc_ini.hpp
+/// A LinuxCNC 2.9 machine configuration read from its INI file (and the tool table it
+/// names): what rotsync's LinuxCNC control model (sim/linuxcnc.hpp) needs to reproduce the
+/// control's motion. Values stay in LinuxCNC's user units (mm and degrees, per second), as
+/// its planner works in them; only `LINEAR_UNITS = mm` and `ANGULAR_UNITS = deg` are read.
+///
+/// Read keys:
+/// - `[EMCMOT] SERVO_PERIOD` (ns; the trajectory period is the servo period);
+/// - `[TRAJ] COORDINATES` (the letters of X Y Z A B C present), `MAX_LINEAR_VELOCITY` (the
+///   planner's Cartesian speed cap), `ARC_BLEND_ENABLE`, `LINEAR_UNITS`, `ANGULAR_UNITS`;
+/// - `[AXIS_x] MAX_VELOCITY`, `MAX_ACCELERATION` for every coordinate letter;
+/// - `[JOINT_n] HOME` (the start of motion), `MIN_LIMIT`, `MAX_LIMIT`;
+/// - `[KINS] KINEMATICS` (`xyzbc-trt-kins`, optionally `sparm=identityfirst`, or `trivkins`)
+///   and the xyzbc-trt-kins parameters `X_ROT_POINT Y_ROT_POINT Z_ROT_POINT X_OFFSET
+///   Z_OFFSET` (mm, default 0 as in LinuxCNC; stock configurations set them as HAL pins, the
+///   rotsync harness in tests/linuxcnc/ keeps them in [KINS] and its HAL file reads them);
+/// - `[EMCIO] TOOL_TABLE` (relative to the INI's folder): `T<n> ... Z<length>` lines.
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <string_view>
+
+#include "rotsync/error.hpp"
+#include "rotsync/kinematics/machine.hpp"
+
+namespace rotsync::nc {
+
+/// The kinematics module of a LinuxCNC configuration.
+enum class LinuxcncKins {
+  XyzbcTrt,  ///< xyzbc-trt-kins, tool centre point control on
+  Identity,  ///< trivkins, or xyzbc-trt-kins with sparm=identityfirst: joints = world
+};
+
+/// One world axis (coordinate letter) as the planner sees it.
+struct LinuxcncAxis {
+  bool present = false;
+  double max_velocity = 0.0;      ///< mm/s or deg/s
+  double max_acceleration = 0.0;  ///< mm/s² or deg/s²
+};
+
+struct LinuxcncConfig {
+  std::string file;             ///< the INI, as given (for messages)
+  double servo_period_s = 0.001;
+  double max_linear_velocity = 0.0;  ///< [TRAJ]MAX_LINEAR_VELOCITY, mm/s
+  bool arc_blend_enable = true;
+  std::array<LinuxcncAxis, 6> axis{};  ///< X Y Z A B C
+  std::array<double, 5> joint_home{};  ///< X Y Z B C joints at home, mm / deg
+  std::array<double, 5> joint_min{};   ///< joint travel, mm / deg
+  std::array<double, 5> joint_max{};
+  LinuxcncKins kins = LinuxcncKins::XyzbcTrt;
+  std::array<double, 3> rot_point{};  ///< x/y/z-rot-point, mm
+  double x_offset = 0.0;              ///< mm
+  double z_offset = 0.0;              ///< mm
+  std::map<int, double> tool_length;  ///< tool number -> Z length, mm
+};
+
+/// Parse the text of an INI (`file` names it in messages; the tool table is looked up in
+/// `dir`). \return Parse errors with file and line, InvalidArgument naming [SECTION]KEY.
+[[nodiscard]] Result<LinuxcncConfig> parse_linuxcnc_ini(std::string_view text,
+                                                        const std::string& file,
+                                                        const std::filesystem::path& dir);
+
+/// Read an INI file and its tool table. \return Io naming the file if it cannot be read.
+[[nodiscard]] Result<LinuxcncConfig> read_linuxcnc_ini(const std::filesystem::path& file);
+
+/// The rotsync machine of an xyzbc-trt-kins configuration: B about +Y through r + d, C about
+/// +Z through r (r = rotation point, d = (x-offset, 0, z-offset)), the joint travel from
+/// [JOINT_n], the axis limits from [AXIS_x], tool length `tool_length_mm`.
+[[nodiscard]] kinematics::Machine linuxcnc_machine(const LinuxcncConfig& cfg,
+                                                   double tool_length_mm = 0.0);
+
+}  // namespace rotsync::nc

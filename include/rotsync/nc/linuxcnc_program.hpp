@@ -1,0 +1,61 @@
+#pragma once
+/// \file linuxcnc_program.hpp
+/// An NC program read as LinuxCNC 2.9's interpreter and canonical layer hand it to the
+/// trajectory planner: straight moves in world coordinates (the workpiece frame of
+/// xyzbc-trt-kins, tool length offset included), each with its motion type, feed and the
+/// termination condition in force (G61 stop, G61.1 exact path, G64 blend with tolerance P).
+///
+/// The words read: G0 G1, G17 G18 G19, G21, G40, G43 [H], G49, G54, G61, G61.1, G64 [P] [Q],
+/// G80, G90 G91, G94, F, S, T, M3 M4 M5 M6 M7 M8 M9, M2 M30, M428 M429 (the stock switchkins
+/// remaps: identity / tool centre point kinematics; read before the first motion only),
+/// N, comments and block delete. Anything else is an Unsupported error naming the line and
+/// column: rotsync then cannot say what LinuxCNC does with the program.
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rotsync/error.hpp"
+#include "rotsync/nc/linuxcnc_ini.hpp"
+#include "rotsync/nc/reader.hpp"
+
+namespace rotsync::nc {
+
+/// LinuxCNC's termination conditions (its TC_TERM_COND_*).
+enum class LinuxcncTerm { Stop, Exact, Blend };
+
+/// One straight move as the planner receives it.
+struct LinuxcncMove {
+  int line = 0;     ///< 1-based line of the program
+  bool rapid = false;
+  std::array<double, 6> end{};  ///< world X Y Z A B C, mm / deg (tool length offset in Z)
+  double feed = 0.0;            ///< programmed F / 60: mm/s, or deg/s for a rotary-only move
+  LinuxcncTerm term = LinuxcncTerm::Blend;
+  double tolerance_mm = 0.0;    ///< G64 P (0 = none)
+  double tool_offset_mm = 0.0;  ///< tool length offset in force (G43), mm
+};
+
+struct LinuxcncProgram {
+  std::string file;  ///< as given, for messages
+  std::vector<LinuxcncMove> moves;
+  std::array<double, 6> start{};  ///< world position at the start (home), mm / deg
+  bool tcp = true;                ///< tool centre point kinematics (M429 / not M428)
+  std::size_t lines = 0;
+  std::vector<Diagnostic> warnings;
+};
+
+/// Read a program for a configuration; `start` is the world position at home.
+[[nodiscard]] Result<LinuxcncProgram> read_linuxcnc_program(std::string_view text,
+                                                            const std::string& file,
+                                                            const LinuxcncConfig& cfg,
+                                                            const std::array<double, 6>& start);
+
+/// Read a program file. \return Io naming the file if it cannot be read.
+[[nodiscard]] Result<LinuxcncProgram> read_linuxcnc_program_file(
+    const std::filesystem::path& file, const LinuxcncConfig& cfg,
+    const std::array<double, 6>& start);
+
+}  // namespace rotsync::nc

@@ -1,0 +1,348 @@
+#include "rotsync/interp/linuxcnc_planner.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "rotsync/types.hpp"
+
+namespace rotsync::interp {
+namespace {
+
+constexpr double k_pos_eps = 1e-12;   // LinuxCNC's TP_POS_EPSILON
+constexpr double k_time_eps = 1e-12;  // TP_TIME_EPSILON
+constexpr double k_vel_eps = 1e-8;    // TP_VEL_EPSILON
+constexpr double k_fuzz = 1e-8;       // CART_FUZZ: smaller displacements count as none
+constexpr double k_min_arc_angle = 1e-3;
+
+double saturate(double x, double max) { return x > max ? max : (x < -max ? -max : x); }
+
+struct Line3 {
+  std::array<double, 3> u{1.0, 0.0, 0.0};
+  double len = 0.0;
+  bool zero = true;
+};
+
+Line3 line3(const double* a, const double* b) {
+  Line3 l;
+  double d[3];
+  double inf = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    d[i] = b[i] - a[i];
+    inf = std::max(inf, std::abs(d[i]));
+  }
+  l.len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  if (inf < k_fuzz) return l;
+  l.zero = false;
+  for (int i = 0; i < 3; ++i) l.u[static_cast<std::size_t>(i)] = d[i] / l.len;
+  return l;
+}
+
+/// The canonical layer's speed or acceleration of a straight move (emccanon's
+/// getStraightVelocity / getStraightAcceleration): the XYZ (else ABC) length over the time
+/// the slowest moving axis needs at its own limit. 0 for a move to nowhere.
+double straight_limit(const std::array<double, 6>& from, const std::array<double, 6>& to,
+                      const nc::LinuxcncConfig& cfg, bool accel) {
+  std::array<double, 6> d{};
+  bool cart = false, ang = false;
+  for (std::size_t i = 0; i < 6; ++i) {
+    d[i] = std::abs(to[i] - from[i]);
+    if (!cfg.axis[i].present || d[i] < k_fuzz) d[i] = 0.0;
+    if (d[i] > 0.0) (i < 3 ? cart : ang) = true;
+  }
+  double tmax = 0.0;
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (d[i] == 0.0) continue;
+    if (cart && !ang && i >= 3) continue;
+    if (!cart && ang && i < 3) continue;
+    const double lim = accel ? cfg.axis[i].max_acceleration : cfg.axis[i].max_velocity;
+    tmax = std::max(tmax, d[i] / lim);
+  }
+  const double dtot = cart ? std::hypot(d[0], d[1], d[2]) : std::hypot(d[3], d[4], d[5]);
+  return tmax > 0.0 ? dtot / tmax : 0.0;
+}
+
+}  // namespace
+
+Result<LinuxcncPlanner> LinuxcncPlanner::create(const nc::LinuxcncProgram& program,
+                                                const nc::LinuxcncConfig& cfg) {
+  if (!(cfg.servo_period_s > 0.0)) {
+    return fail(ErrorCode::InvalidArgument, "the servo period must be > 0");
+  }
+  LinuxcncPlanner p;
+  p.dt_ = cfg.servo_period_s;
+  p.vlimit_ = cfg.max_linear_velocity;
+  p.pos_ = program.start;
+  std::array<double, 6> from = program.start;
+  const nc::LinuxcncMove* prev_move = nullptr;
+  for (const nc::LinuxcncMove& mv : program.moves) {
+    const double vel_lim = straight_limit(from, mv.end, cfg, false);
+    const double acc = straight_limit(from, mv.end, cfg, true);
+    if (!(vel_lim > 0.0) || !(acc > 0.0)) {  // a move to nowhere: LinuxCNC sends nothing
+      from = mv.end;
+      continue;
+    }
+    Segment s;
+    s.line = mv.line;
+    s.rapid = mv.rapid;
+    const Line3 lx = line3(&from[0], &mv.end[0]);
+    const Line3 la = line3(&from[3], &mv.end[3]);
+    for (std::size_t i = 0; i < 3; ++i) {
+      s.xyz0[i] = from[i];
+      s.xyz1[i] = mv.end[i];
+      s.abc0[i] = from[i + 3];
+      s.abc1[i] = mv.end[i + 3];
+    }
+    s.xyz_u = lx.u;
+    s.abc_u = la.u;
+    s.xyz_len = lx.len;
+    s.abc_len = la.len;
+    s.xyz_zero = lx.zero;
+    s.abc_zero = la.zero;
+    s.target = !lx.zero ? lx.len : (!la.zero ? la.len : 0.0);
+    if (s.target < k_pos_eps) {
+      from = mv.end;
+      continue;
+    }
+    s.maxvel = vel_lim;
+    s.reqvel = mv.rapid ? vel_lim : std::min(vel_lim, mv.feed);
+    s.maxaccel = acc;
+    s.blend = mv.term == nc::LinuxcncTerm::Blend;
+    s.tolerance = mv.tolerance_mm;
+    s.tool_offset = mv.tool_offset_mm;
+    s.cycle_time = p.dt_;
+    s.maxvel = std::min(s.maxvel, s.target / p.dt_);  // at most one segment per cycle
+    if (!p.segs_.empty()) {
+      Segment& prev = p.segs_.back();
+      if (prev.rapid != s.rapid) prev.blend = false;  // no blends between rapid and feed
+      // A segment's acceleration is halved when it blends into the next, and when the
+      // previous one blends into it only if the arc-blend chooser picked the parabolic blend
+      // (segments without rotary motion, ARC_BLEND_ENABLE = 1): LinuxCNC marks `blend_prev`
+      // there alone.
+      const bool rotary = !prev.abc_zero || !s.abc_zero;
+      if (prev.blend && !rotary && cfg.arc_blend_enable) {
+        s.blend_prev = true;
+        p.warn_.push_back(
+            {SourcePos{"", s.line, 0},
+             fmt::format("G64 between lines {} and {} without rotary motion: LinuxCNC makes an "
+                         "arc blend or tangent segments there (and may join collinear moves "
+                         "under G64 Q), which rotsync does not model; it blends "
+                         "parabolically",
+                         prev.line, s.line)});
+      } else if (prev.blend && !rotary && prev_move && prev_move->tolerance_mm > 0.0) {
+        p.warn_.push_back(
+            {SourcePos{"", s.line, 0},
+             fmt::format("G64 P between lines {} and {} without rotary motion: LinuxCNC may "
+                         "join collinear moves (naive CAM detector), which rotsync does not "
+                         "model",
+                         prev.line, s.line)});
+      }
+      prev.finalized = true;
+      prev.maxvel = std::min(prev.maxvel, prev.target / prev.cycle_time);
+    }
+    p.segs_.push_back(s);
+    prev_move = &mv;
+    from = mv.end;
+  }
+  return p;
+}
+
+double LinuxcncPlanner::tangential_accel(std::size_t i) const {
+  const Segment& s = segs_[i];
+  return (s.blend_prev || s.blend) ? 0.5 * s.maxaccel : s.maxaccel;
+}
+
+double LinuxcncPlanner::target_vel(std::size_t i) const {
+  const Segment& s = segs_[i];
+  double v = std::min(s.reqvel, s.maxvel);
+  const bool pure_rotary = s.xyz_zero;
+  if (!pure_rotary && vlimit_ > 0.0) v = std::min(v, vlimit_);
+  return v;
+}
+
+void LinuxcncPlanner::position(std::size_t i, std::array<double, 6>& p) const {
+  const Segment& s = segs_[i];
+  for (std::size_t k = 0; k < 3; ++k) {
+    p[k] = s.xyz_zero ? s.xyz1[k] : s.xyz0[k] + s.xyz_u[k] * (s.progress * s.xyz_len / s.target);
+    p[k + 3] =
+        s.abc_zero ? s.abc1[k] : s.abc0[k] + s.abc_u[k] * (s.progress * s.abc_len / s.target);
+  }
+}
+
+void LinuxcncPlanner::check_end(std::size_t i) {
+  Segment& s = segs_[i];
+  s.cycle_time = dt_;
+  const double dx = s.target - s.progress;
+  const auto split = [&](double t, double vf) {
+    if (s.splitting && t > 0.0) return;  // LinuxCNC reports and ignores this
+    s.splitting = true;
+    s.cycle_time = t;
+    s.term_vel = vf;
+  };
+  if (dx <= k_pos_eps) {
+    s.progress = s.target;
+    split(0.0, s.currentvel);
+    if (!s.blend) s.remove = true;
+    return;
+  }
+  if (!s.blend) return;
+  // Final velocity 0 (not tangent): time to the end at constant deceleration.
+  double v_f = 0.0;
+  const double v_avg = 0.5 * s.currentvel;
+  double t = 0.5 * k_time_eps;
+  if (v_avg > k_vel_eps) {
+    t = std::max(t, dx / v_avg);
+  } else if (dx > v_avg * dt_ && dx > k_pos_eps) {
+    return;
+  }
+  double a = (v_f - s.currentvel) / t;
+  const double a_max = tangential_accel(i);
+  if (a > a_max || a < -a_max) {
+    a = saturate(a, a_max);
+    const double disc = (s.currentvel / a) * (s.currentvel / a) + 2.0 / a * dx;
+    if (disc < 0.0) return;
+    if (disc < k_time_eps * k_time_eps) {
+      t = -s.currentvel / a;
+    } else if (a > 0.0) {
+      t = -s.currentvel / a + std::sqrt(disc);
+    } else {
+      t = -s.currentvel / a - std::sqrt(disc);
+    }
+    v_f = s.currentvel + t * a;
+  }
+  if (t < k_time_eps) {
+    s.progress = s.target;
+    split(0.0, v_f);
+  } else if (t < dt_) {
+    split(t, v_f);
+  }
+}
+
+void LinuxcncPlanner::update_cycle(std::size_t i, std::ptrdiff_t /*next*/) {
+  Segment& s = segs_[i];
+  std::array<double, 6> before{};
+  position(i, before);
+  if (!s.blending_next) s.vel_at_blend_start = s.currentvel;
+  // Trapezoidal velocity: the highest speed from which the segment can still stop at its
+  // end (final velocity 0: no tangent segments), clipped to its target speed.
+  const double v_target = target_vel(i);
+  const double dx = s.target - s.progress;
+  const double a_max = tangential_accel(i);
+  const double half_adt = a_max * s.cycle_time * 0.5;
+  const double term3 = half_adt * half_adt;
+  const double disc = a_max * (2.0 * dx - s.currentvel * s.cycle_time) + term3;
+  double max_new_vel = -half_adt;
+  if (disc > term3) max_new_vel += std::sqrt(disc);
+  const double new_vel = saturate(max_new_vel, v_target);
+  const double acc =
+      saturate((new_vel - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+  // Progress by trapezoidal integration.
+  double v_next = s.currentvel + acc * s.cycle_time;
+  if (v_next < 0.0) {
+    v_next = 0.0;
+    if (s.target - s.progress < s.currentvel * s.cycle_time) s.progress = s.target;
+  } else {
+    s.progress += (v_next + s.currentvel) * 0.5 * s.cycle_time;
+    s.progress = std::clamp(s.progress, 0.0, s.target);
+  }
+  s.currentvel = v_next;
+  s.on_final_decel = std::abs(max_new_vel - s.currentvel) < k_vel_eps && acc < 0.0;
+  check_end(i);
+  std::array<double, 6> after{};
+  position(i, after);
+  for (std::size_t k = 0; k < 6; ++k) pos_[k] += after[k] - before[k];
+}
+
+void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
+  Segment& s = segs_[i];
+  const bool has_next = next_i < segs_.size();
+  if (s.splitting) {
+    if (s.remove) return;
+    std::array<double, 6> before{}, after{};
+    position(i, before);
+    s.progress = s.target;
+    position(i, after);
+    for (std::size_t k = 0; k < 6; ++k) pos_[k] += after[k] - before[k];
+    s.remove = true;
+    if (!has_next) return;
+    update_cycle(next_i, 0);
+    status_vel_ = segs_[next_i].currentvel;
+    status_line_ = segs_[next_i].line;
+    return;
+  }
+  if (s.remove) return;
+  s.cycle_time = dt_;
+  update_cycle(i, 0);
+  // Parabolic blend speeds of this segment and the next.
+  double v_this = 0.0, v_next = 0.0;
+  if (has_next) {
+    const Segment& n = segs_[next_i];
+    const double acc_this = tangential_accel(i);
+    const double acc_next = tangential_accel(next_i);
+    const auto triangle = [&](const Segment& g, double a) {
+      return std::sqrt(a * (g.finalized ? g.target : 0.5 * g.target));
+    };
+    const double reach_this = std::min(triangle(s, acc_this), target_vel(i));
+    const double reach_next = std::min(triangle(n, acc_next), target_vel(next_i));
+    const double t_reachable = std::min(s.target / reach_this, n.target / reach_next);
+    const double t_min_blend = std::max(reach_this / acc_this, reach_next / acc_next);
+    const double t_blend = std::min(t_reachable, t_min_blend);
+    v_this = std::min(reach_this, t_blend * acc_this);
+    v_next = std::min(reach_next, t_blend * acc_next);
+    double dot = 0.0;
+    for (std::size_t k = 0; k < 3; ++k) dot += s.xyz_u[k] * n.xyz_u[k];
+    dot = std::clamp(dot, -1.0, 1.0);
+    const double theta = std::acos(-dot) / 2.0;
+    const double cos_theta = std::cos(theta);
+    if (s.tolerance > 0.0 && cos_theta > std::cos(k_pi / 2.0 - k_min_arc_angle)) {
+      const double v_tol = 2.0 * std::sqrt(acc_this * s.tolerance / cos_theta);
+      v_this = std::min(v_this, v_tol);
+      v_next = std::min(v_next, v_tol);
+    }
+    segs_[next_i].blend_vel = v_next;
+  }
+  s.blend_vel = v_this;
+  const bool starts = s.blend && s.on_final_decel && s.currentvel < s.blend_vel;
+  s.blending_next = s.blending_next || starts;
+  if (has_next && s.blending_next) {
+    update_cycle(next_i, -1);  // the next segment runs alongside (its own target speed)
+    const Segment& n = segs_[next_i];
+    status_line_ = s.currentvel > n.currentvel ? s.line : n.line;
+    status_vel_ = s.currentvel + n.currentvel;
+  } else {
+    status_vel_ = s.currentvel;
+    status_line_ = s.line;
+  }
+}
+
+bool LinuxcncPlanner::step(LinuxcncCycle& out) {
+  status_vel_ = 0.0;
+  if (head_ >= segs_.size()) {
+    status_line_ = 0;
+    out.world = pos_;
+    out.vel = 0.0;
+    out.line = 0;
+    out.tool_offset_mm = status_tool_;
+    return false;
+  }
+  Segment& s = segs_[head_];
+  if (!s.active) {
+    s.active = true;
+    s.blending_next = false;
+    s.on_final_decel = false;
+  }
+  status_tool_ = s.tool_offset;
+  run_segment_cycle(head_, head_ + 1);
+  if (s.remove) {
+    s.currentvel = 0.0;
+    ++head_;
+  }
+  out.world = pos_;
+  out.vel = status_vel_;
+  out.line = status_line_;
+  out.tool_offset_mm = status_tool_;
+  return true;
+}
+
+}  // namespace rotsync::interp
