@@ -20,3 +20,12 @@ foreach(mod IN LISTS ROTSYNC_TEST_MODULES)
   endif()
   gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# Live comparison with LinuxCNC 2.9 (tests/linuxcnc/): skipped where it is not installed;
+# one LinuxCNC runs at a time on a machine.
+add_executable(test_linuxcnc_live ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/test_live.cpp)
+target_link_libraries(test_linuxcnc_live PRIVATE rotsync GTest::gtest GTest::gtest_main)
+target_include_directories(test_linuxcnc_live PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc)
+target_compile_definitions(test_linuxcnc_live PRIVATE ROTSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_linuxcnc_live DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 RESOURCE_LOCK linuxcnc SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -136,6 +136,7 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
   std::size_t cycle = 0;
   std::size_t rest = 0;
   interp::LinuxcncCycle c;
+  int line = 0;  // motion.program-line shows the segment of the previous cycle
   while (rest < settle_cycles + 3) {  // the cubic stage settles 3 cycles after the planner
     const bool moving = planner->step(c);
     if (!moving) ++rest;
@@ -151,7 +152,8 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
       s.joint[j] = cubic[j].push(s.coarse[j]);
     }
     s.vel = c.vel;
-    s.line = c.line;
+    s.line = line;
+    line = c.line;
     emit(++cycle);
   }
   if (first_change) {

@@ -31,7 +31,7 @@ struct LinuxcncSample {
   std::array<double, 5> coarse{};  ///< inverse kinematics of the planned point, mm / deg
   std::array<double, 6> world{};   ///< planned world X Y Z A B C, mm / deg
   double vel = 0.0;                ///< planner speed, mm/s (deg/s)
-  int line = 0;                    ///< program line (0 idle)
+  int line = 0;  ///< program line (0 idle), as LinuxCNC's pin: one cycle after the planner
 };
 
 struct LinuxcncRunResult {

@@ -153,6 +153,39 @@ TEST_F(NcCli, SimulateRejectsBadOptions) {
   EXPECT_FALSE(fs::exists(path("o/summary.json")));
 }
 
+TEST_F(NcCli, SimulateWithTheLinuxcncControlWritesALogLikeLinuxcncs) {
+  const std::string lc = std::string(ROTSYNC_SOURCE_DIR) + "/tests/linuxcnc/";
+  const CliRun r = run("simulate " + lc + "programs/g61_moves.ngc --control linuxcnc --ini " + lc +
+                       "xyzbc-trt.ini --out " + path("lc"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(path("lc/summary.json")))[0];
+  EXPECT_EQ(j["control"], "linuxcnc");
+  EXPECT_EQ(j["segments"], 6);  // the program's six moves
+  EXPECT_DOUBLE_EQ(j["servo_period_s"].get<double>(), 0.001);
+  EXPECT_DOUBLE_EQ(j["peak_path_speed_mm_per_s"].get<double>(), 200.0);  // MAX_LINEAR_VELOCITY
+  const std::string csv = slurp(path("lc/simulate_g61_moves_linuxcnc.csv"));
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,X,Y,Z,B,C,Xc,Yc,Zc,Bc,Cc,wx,wy,wz,wb,wc,vel,line");
+  // The machine given too: its kinematics (here the example offsets move the joints).
+  const CliRun m = run("simulate " + lc + "programs/g61_moves.ngc --control linuxcnc --ini " + lc +
+                       "xyzbc-trt.ini --machine linuxcnc-xyzbc-trt-offsets --out " + path("lm"));
+  ASSERT_EQ(m.status, 0) << m.err;
+  EXPECT_NE(slurp(path("lm/simulate_g61_moves_linuxcnc.csv")), csv);
+
+  const CliRun bad = run("simulate " + lc + "programs/g61_moves.ngc --control haas --ini x.ini");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err, "rotsync: error: --control must be linuxcnc (got 'haas')\n");
+  const CliRun no_ini = run("simulate " + lc + "programs/g61_moves.ngc --control linuxcnc");
+  EXPECT_EQ(no_ini.status, 2);
+  EXPECT_EQ(no_ini.err, "rotsync: error: --control linuxcnc needs --ini FILE.ini\n");
+  std::ofstream(path("arc.ngc")) << "G21 G90\nG1 X1 F100\nG2 X2 Y1 R1\nM2\n";
+  const CliRun arc = run("simulate " + path("arc.ngc") + " --control linuxcnc --ini " + lc +
+                         "xyzbc-trt.ini --out " + path("arc_out"));
+  EXPECT_EQ(arc.status, 2);
+  EXPECT_EQ(arc.err, path("arc.ngc") +
+                         ":3:1: error: G2: an arc is not modelled by rotsync's LinuxCNC control\n");
+  EXPECT_FALSE(fs::exists(path("arc_out")));
+}
+
 }  // namespace
 
 TEST_F(NcCli, ServoOptionsReachTheSimulationAndTheActualErrorIsReported) {

@@ -1,0 +1,121 @@
+// LinuxCNC's trajectory planner against closed forms: the canonical layer's limits of a move
+// (the slowest axis's time at its own limit), a trapezoid's duration and peak, the halved
+// acceleration of parabolic blends, exact stops.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include "rotsync/interp/linuxcnc_planner.hpp"
+
+namespace rotsync::interp {
+namespace {
+
+nc::LinuxcncConfig harness() {
+  auto c = nc::read_linuxcnc_ini(std::filesystem::path(ROTSYNC_SOURCE_DIR) / "tests" /
+                                 "linuxcnc" / "xyzbc-trt.ini");
+  EXPECT_TRUE(c);
+  return *c;
+}
+
+std::vector<LinuxcncCycle> run(const std::string& text) {
+  const nc::LinuxcncConfig cfg = harness();
+  auto p = nc::read_linuxcnc_program(text, "t.ngc", cfg, {});
+  EXPECT_TRUE(p) << (p ? "" : p.error().to_string());
+  auto planner = LinuxcncPlanner::create(*p, cfg);
+  EXPECT_TRUE(planner);
+  std::vector<LinuxcncCycle> out;
+  LinuxcncCycle c;
+  while (planner->step(c)) out.push_back(c);
+  return out;
+}
+
+TEST(LinuxcncPlanner, ExactStopMoveIsATrapezoidAtTheFeed) {
+  // X 0 -> 50 at F1200 (20 mm/s), a = 1000 mm/s²: t = L/v + v/a = 2.52 s.
+  const auto cyc = run("G61\nG1 X50 F1200\nM2\n");
+  const double dt = 0.001;
+  const double t = static_cast<double>(cyc.size()) * dt;
+  EXPECT_NEAR(t, 50.0 / 20.0 + 20.0 / 1000.0, 2.5 * dt);
+  double peak = 0.0;
+  for (std::size_t i = 1; i < cyc.size(); ++i) {
+    peak = std::max(peak, cyc[i].vel);
+    EXPECT_LE(std::abs(cyc[i].vel - cyc[i - 1].vel), 1000.0 * dt + 1e-9) << i;
+    EXPECT_GE(cyc[i].world[0], cyc[i - 1].world[0]);
+  }
+  EXPECT_DOUBLE_EQ(peak, 20.0);
+  EXPECT_DOUBLE_EQ(cyc.back().world[0], 50.0);
+  EXPECT_EQ(cyc.front().line, 2);
+}
+
+TEST(LinuxcncPlanner, RapidLimitsComeFromTheSlowestAxisIncludingRotary) {
+  // X 200, Y 100, C 200 deg: speed = |XYZ| / max(200/200, 100/150, 200/360) = 223.6 mm/s,
+  // capped by MAX_LINEAR_VELOCITY 200; acceleration |XYZ| / max(200/1000, 100/800,
+  // 200/3600) = 1118 mm/s².
+  const auto cyc = run("G61\nG0 X200 Y100 C200\nM2\n");
+  const double acc = std::sqrt(50000.0) / (200.0 / 1000.0);
+  EXPECT_NEAR(cyc[0].vel, acc * 0.001, 1e-9);
+  double peak = 0.0;
+  for (const auto& c : cyc) peak = std::max(peak, c.vel);
+  EXPECT_DOUBLE_EQ(peak, 200.0);
+  // C moves in proportion to the XYZ progress.
+  for (const auto& c : cyc) EXPECT_NEAR(c.world[5], c.world[0], 1e-9);
+  // With C slow enough to limit: C 90 deg -> tmax = 90/360 = 0.25 s, v = 22.36/0.25 (the
+  // acceleration, 22.36 / (90/3600), lets it reach that speed within the move).
+  const auto slow = run("G61\nG0 X20 Y10 C90\nM2\n");
+  peak = 0.0;
+  for (const auto& c : slow) peak = std::max(peak, c.vel);
+  EXPECT_NEAR(peak, std::sqrt(500.0) / 0.25, 1e-9);
+}
+
+TEST(LinuxcncPlanner, RotaryOnlyFeedIsInDegreesPerMinute) {
+  const auto cyc = run("G61\nG1 C90 F3600\nM2\n");
+  double peak = 0.0;
+  for (const auto& c : cyc) {
+    peak = std::max(peak, c.vel);
+    EXPECT_DOUBLE_EQ(c.world[0], 0.0);
+  }
+  EXPECT_DOUBLE_EQ(peak, 60.0);  // deg/s
+  EXPECT_NEAR(static_cast<double>(cyc.size()) * 0.001, 90.0 / 60.0 + 60.0 / 3600.0, 0.0025);
+}
+
+TEST(LinuxcncPlanner, ParabolicBlendHalvesTheAccelerationAndDoesNotStop) {
+  // Two collinear moves with C: G64 blends them; the first accelerates at half its limit
+  // (1000/2), and while they overlap the sum of the two speeds stays at the feed (one
+  // decelerates as the other accelerates, both at 500 mm/s²).
+  const auto cyc = run("G64\nG1 X10 C10 F600\nG1 X20 C0\nM2\n");
+  double max_dv = 0.0, min_v = 1e9;
+  bool second = false;
+  for (std::size_t i = 1; i < cyc.size(); ++i) {
+    if (cyc[i].line == 2) max_dv = std::max(max_dv, std::abs(cyc[i].vel - cyc[i - 1].vel));
+    second |= cyc[i].line == 3;
+    if (cyc[i].world[0] > 1.0 && cyc[i].world[0] < 19.0) min_v = std::min(min_v, cyc[i].vel);
+  }
+  EXPECT_NEAR(max_dv, 0.5 * 1000.0 * 0.001, 1e-9);
+  EXPECT_NEAR(min_v, 10.0, 0.5 * 1000.0 * 0.001 + 1e-9);
+  EXPECT_TRUE(second);
+  // Exact stop instead: the speed falls to 0 at X10 at full acceleration (1000 mm/s²).
+  const auto stop = run("G61\nG1 X10 C10 F600\nG1 X20 C0\nM2\n");
+  min_v = 1e9;
+  max_dv = 0.0;
+  for (std::size_t i = 1; i < stop.size(); ++i) {
+    if (stop[i].world[0] > 1.0 && stop[i].world[0] < 19.0) min_v = std::min(min_v, stop[i].vel);
+    max_dv = std::max(max_dv, std::abs(stop[i].vel - stop[i - 1].vel));
+  }
+  EXPECT_LT(min_v, 1000.0 * 0.001);
+  EXPECT_NEAR(max_dv, 1000.0 * 0.001, 1e-9);
+}
+
+TEST(LinuxcncPlanner, WarnsWhereLinuxcncWouldMakeArcBlends) {
+  const nc::LinuxcncConfig cfg = harness();
+  auto p = nc::read_linuxcnc_program("G64\nG1 X10 F600\nG1 X10 Y10\nM2\n", "t.ngc", cfg, {});
+  ASSERT_TRUE(p);
+  auto planner = LinuxcncPlanner::create(*p, cfg);
+  ASSERT_TRUE(planner);
+  ASSERT_EQ(planner->warnings().size(), 1U);
+  EXPECT_EQ(planner->warnings()[0].where.line, 3);
+  EXPECT_NE(planner->warnings()[0].message.find("arc blend"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rotsync::interp

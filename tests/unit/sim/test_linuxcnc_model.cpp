@@ -1,0 +1,70 @@
+// The LinuxCNC control model: inverse kinematics of every planned point against
+// xyzbc-trt-kins's formula J = Ry(B)(Rz(C)(P - r) - d) + d + r with d = (x-offset, 0,
+// z-offset + tool offset), written out here; and the model against LinuxCNC logs sampled by
+// the harness in tests/linuxcnc (tests/data/linuxcnc-harness/README.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "linuxcnc/compare.hpp"
+#include "rotsync/sim/linuxcnc.hpp"
+
+namespace rotsync::sim {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path k_src = fs::path(ROTSYNC_SOURCE_DIR);
+
+TEST(LinuxcncModel, InverseKinematicsIsXyzbcTrtKinsWithToolOffset) {
+  auto cfg = nc::read_linuxcnc_ini(k_src / "tests/linuxcnc/xyzbc-trt.ini");
+  ASSERT_TRUE(cfg);
+  cfg->rot_point = {10.0, 20.0, 30.0};
+  cfg->x_offset = 40.0;
+  cfg->z_offset = 60.0;
+  auto home = linuxcnc_home_world(*cfg, std::nullopt, true);
+  ASSERT_TRUE(home);
+  // Joints at home are 0: the world point is the FK of 0, here the home of the formula.
+  auto prog = nc::read_linuxcnc_program_file(k_src / "tests/linuxcnc/programs/tool_length.ngc",
+                                             *cfg, *home);
+  ASSERT_TRUE(prog) << prog.error().to_string();
+  std::size_t checked = 0;
+  auto r = simulate_linuxcnc(*prog, *cfg, std::nullopt, [&](const LinuxcncSample& s) {
+    const double b = deg_to_rad(s.world[4]), c = deg_to_rad(s.world[5]);
+    const double L = 50.0;  // G43 H1 (tool 1 of the tool table) before the first move
+    const double px = s.world[0] - 10.0, py = s.world[1] - 20.0, pz = s.world[2] - 30.0;
+    const double dx = 40.0, dz = 60.0 + L;
+    const double ux = std::cos(c) * px - std::sin(c) * py - dx;
+    const double uy = std::sin(c) * px + std::cos(c) * py;
+    const double uz = pz - dz;
+    const double jx = std::cos(b) * ux + std::sin(b) * uz + dx + 10.0;
+    const double jy = uy + 20.0;
+    const double jz = -std::sin(b) * ux + std::cos(b) * uz + dz + 30.0;
+    if (s.line == 0) return;
+    EXPECT_NEAR(s.coarse[0], jx, 1e-9);
+    EXPECT_NEAR(s.coarse[1], jy, 1e-9);
+    EXPECT_NEAR(s.coarse[2], jz, 1e-9);
+    EXPECT_DOUBLE_EQ(s.coarse[3], s.world[4]);
+    EXPECT_DOUBLE_EQ(s.coarse[4], s.world[5]);
+    ++checked;
+  });
+  ASSERT_TRUE(r);
+  EXPECT_GT(checked, 1000U);
+}
+
+TEST(LinuxcncModel, MatchesLinuxcncLogsOfTheHarness) {
+  // Logs LinuxCNC 2.9 wrote for these programs (6 decimals): every joint within 1 µm /
+  // 0.001°, motion time within 2 cycles (the live tests in tests/linuxcnc repeat this
+  // against a running LinuxCNC).
+  for (const char* p : {"c_reversal", "g64p_segmented"}) {
+    const auto log = test::read_log_joints(k_src / "tests/data/linuxcnc-harness" /
+                                           (std::string(p) + ".csv"));
+    const auto model = test::model_joints(k_src / "tests/linuxcnc/xyzbc-trt.ini",
+                                          k_src / "tests/linuxcnc/programs" / (std::string(p) + ".ngc"));
+    ASSERT_FALSE(log.empty()) << p;
+    test::expect_matches(test::compare_joints(log, model), p);
+  }
+}
+
+}  // namespace
+}  // namespace rotsync::sim
