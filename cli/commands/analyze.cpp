@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "commands/analyze_linuxcnc.hpp"
 #include "commands/commands.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "commands/measure_common.hpp"
@@ -38,6 +39,9 @@ struct AnalyzeOptions {
   ReversalTestOptions rev;
   SmoothingOptions smoothing;
   MachineOptions machine;
+  std::string control;  ///< "linuxcnc": also the LinuxCNC model of --program (--ini)
+  std::string ini;
+  bool machine_given = false;
 };
 
 Result<Path> parse_polyline(const std::string& text, double feed_mm_min) {
@@ -136,6 +140,16 @@ int run(const AnalyzeOptions& o) {
     auto l = parse_lines(o.lines);
     if (!l) return report_error(l.error());
     lines = *l;
+  }
+  if (!o.control.empty() || !o.ini.empty()) {
+    if (o.control != "linuxcnc") {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--control must be linuxcnc (got '{}')", o.control)});
+    }
+    if (o.ini.empty() || o.program.empty()) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                "--control linuxcnc needs --ini FILE.ini and --program"});
+    }
   }
   std::vector<smoothing::Scheme> sim_schemes;
   if (!o.simulate.empty()) {
@@ -299,6 +313,17 @@ int run(const AnalyzeOptions& o) {
     std::printf("%zu log rows, max |contour error| %.6f mm at t = %.4f s (s = %.3f mm)\n",
                 log->size(), st->max_abs_error_mm, st->max_abs_error_t_s, st->max_abs_error_s_mm);
   }
+  if (!o.control.empty()) {
+    std::optional<kinematics::Machine> mm;
+    if (o.machine_given) mm = machine;
+    auto ov = linuxcnc_overlay(o.program, o.ini, mm, machine, *mapping, lines, nominal, acfg, *log, dir);
+    if (!ov) return report_error(ov.error());
+    if (ov->row.is_object() && !test) ov->row["feed_mm_per_min"] = nominal_feed;
+    if (test) ov->row["feed_mm_per_min"] = test->feed_mm_min;
+    summary.push_back(ov->row);
+    writers.push_back(std::move(ov->series));
+    std::printf("%s\n", ov->line.c_str());
+  }
   if (auto c = series->commit(); !c) return report_error(c.error());
   for (auto& w : writers) {
     if (auto c = w.commit(); !c) return report_error(c.error());
@@ -353,7 +378,13 @@ void add_analyze_command(CLI::App& app, Action& action) {
   o->rev.add_to(*sub, "Feed of the logged run, mm/min");
   o->smoothing.add_to(*sub);
   o->machine.add_to(*sub);
-  sub->callback([o, &action] { action = [o] { return run(*o); }; });
+  sub->add_option("--control", o->control,
+                  "Also predict the run with a control model: linuxcnc (needs --ini, --program)");
+  sub->add_option("--ini", o->ini, "LinuxCNC INI file of --control linuxcnc");
+  sub->callback([o, sub, &action] {
+    o->machine_given = sub->get_option("--machine")->count() > 0;
+    action = [o] { return run(*o); };
+  });
 }
 
 }  // namespace rotsync::cli

@@ -186,6 +186,30 @@ TEST_F(NcCli, SimulateWithTheLinuxcncControlWritesALogLikeLinuxcncs) {
   EXPECT_FALSE(fs::exists(path("arc_out")));
 }
 
+TEST_F(NcCli, AnalyzeOverlaysTheLinuxcncModelOnALinuxcncLog) {
+  // A log LinuxCNC 2.9 sampled (tests/data/linuxcnc-harness/README.md) and the model of its
+  // program: both analysed the same way; their joints agree to the log's 6 decimals.
+  const std::string src = std::string(ROTSYNC_SOURCE_DIR);
+  const CliRun r = run("analyze " + src + "/tests/data/linuxcnc-harness/c_reversal.csv --machine "
+                       "linuxcnc-xyzbc-trt --program " + src +
+                       "/tests/linuxcnc/programs/c_reversal.ngc --lines 5-6 --control linuxcnc "
+                       "--ini " + src + "/tests/linuxcnc/xyzbc-trt.ini --out " + path("ov"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s = nlohmann::json::parse(slurp(path("ov/summary.json")));
+  ASSERT_EQ(s.size(), 2U);
+  EXPECT_EQ(s[1]["source"], "linuxcnc model");
+  EXPECT_LE(s[1]["max_abs_joint_difference_to_log_mm"].get<double>(), 1e-6);
+  EXPECT_LE(s[1]["max_abs_joint_difference_to_log_deg"].get<double>(), 1e-3);
+  EXPECT_GT(s[1]["compared_cycles"].get<int>(), 2000);
+  EXPECT_NEAR(s[1]["max_abs_contour_error_mm"].get<double>(),
+              s[0]["max_abs_contour_error_mm"].get<double>(), 1e-6);
+  EXPECT_TRUE(fs::exists(path("ov/linuxcnc_model_wcs.csv")));
+  const CliRun no_prog = run("analyze " + src + "/tests/data/linuxcnc-harness/c_reversal.csv "
+                             "--polyline '0,0,0;1,0,0' --control linuxcnc --ini x.ini");
+  EXPECT_EQ(no_prog.status, 2);
+  EXPECT_EQ(no_prog.err, "rotsync: error: --control linuxcnc needs --ini FILE.ini and --program\n");
+}
+
 }  // namespace
 
 TEST_F(NcCli, ServoOptionsReachTheSimulationAndTheActualErrorIsReported) {
