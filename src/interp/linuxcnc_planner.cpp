@@ -63,6 +63,22 @@ double straight_limit(const std::array<double, 6>& from, const std::array<double
   return tmax > 0.0 ? dtot / tmax : 0.0;
 }
 
+/// LinuxCNC's naive CAM detector would join the two moves: the corner lies within the
+/// tolerance of the straight line from the first move's start to the second's end.
+bool joinable(const LinuxcncPlanner::Segment& a, const LinuxcncPlanner::Segment& b, double tol) {
+  double m[3], p[3], mm = 0.0, mp = 0.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    m[k] = b.xyz1[k] - a.xyz0[k];
+    p[k] = a.xyz1[k] - a.xyz0[k];
+    mm += m[k] * m[k];
+    mp += m[k] * p[k];
+  }
+  const double t = mm > 0.0 ? std::clamp(mp / mm, 0.0, 1.0) : 0.0;
+  double d2 = 0.0;
+  for (std::size_t k = 0; k < 3; ++k) d2 += (p[k] - t * m[k]) * (p[k] - t * m[k]);
+  return std::sqrt(d2) <= tol;
+}
+
 }  // namespace
 
 Result<LinuxcncPlanner> LinuxcncPlanner::create(const nc::LinuxcncProgram& program,
@@ -124,15 +140,16 @@ Result<LinuxcncPlanner> LinuxcncPlanner::create(const nc::LinuxcncProgram& progr
       if (prev.blend && !rotary && cfg.arc_blend_enable) {
         s.blend_prev = true;
         p.warn_.push_back(
-            {SourcePos{"", s.line, 0},
+            {SourcePos{"", s.line, 1},
              fmt::format("G64 between lines {} and {} without rotary motion: LinuxCNC makes an "
                          "arc blend or tangent segments there (and may join collinear moves "
                          "under G64 Q), which rotsync does not model; it blends "
                          "parabolically",
                          prev.line, s.line)});
-      } else if (prev.blend && !rotary && prev_move && prev_move->tolerance_mm > 0.0) {
+      } else if (prev.blend && !rotary && prev_move && prev_move->tolerance_mm > 0.0 &&
+                 joinable(prev, s, prev_move->tolerance_mm)) {
         p.warn_.push_back(
-            {SourcePos{"", s.line, 0},
+            {SourcePos{"", s.line, 1},
              fmt::format("G64 P between lines {} and {} without rotary motion: LinuxCNC may "
                          "join collinear moves (naive CAM detector), which rotsync does not "
                          "model",
