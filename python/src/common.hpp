@@ -94,7 +94,6 @@ void init_identify(py::module_& m, py::module_& sub);
 void init_measured(py::module_& m, py::module_& sub);
 void init_analysis(py::module_& m, py::module_& sub);
 void init_report(py::module_& m, py::module_& sub);
-void init_linuxcnc(py::module_& m, py::module_& sub);
 
 /// Make `name` of module `m` also reachable as `sub.name` (C++ namespace mirror).
 inline void mirror(py::module_& m, py::module_& sub, std::initializer_list<const char*> names) {

@@ -36,6 +36,4 @@ PYBIND11_MODULE(rotsync, m) {
   rp::init_identify(m, an);
   rp::init_measured(m, an);
   rp::init_nc(m, nc);
-  auto simm = m.def_submodule("sim", "Control models: LinuxCNC 2.9");
-  rp::init_linuxcnc(m, simm);
 }

@@ -236,7 +236,7 @@ void LinuxcncPlanner::check_end(std::size_t i) {
   }
 }
 
-void LinuxcncPlanner::update_cycle(std::size_t i, std::ptrdiff_t /*next*/) {
+void LinuxcncPlanner::update_cycle(std::size_t i) {
   Segment& s = segs_[i];
   std::array<double, 6> before{};
   position(i, before);
@@ -283,14 +283,14 @@ void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
     for (std::size_t k = 0; k < 6; ++k) pos_[k] += after[k] - before[k];
     s.remove = true;
     if (!has_next) return;
-    update_cycle(next_i, 0);
+    update_cycle(next_i);
     status_vel_ = segs_[next_i].currentvel;
     status_line_ = segs_[next_i].line;
     return;
   }
   if (s.remove) return;
   s.cycle_time = dt_;
-  update_cycle(i, 0);
+  update_cycle(i);
   // Parabolic blend speeds of this segment and the next.
   double v_this = 0.0, v_next = 0.0;
   if (has_next) {
@@ -323,7 +323,7 @@ void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
   const bool starts = s.blend && s.on_final_decel && s.currentvel < s.blend_vel;
   s.blending_next = s.blending_next || starts;
   if (has_next && s.blending_next) {
-    update_cycle(next_i, -1);  // the next segment runs alongside (its own target speed)
+    update_cycle(next_i);  // the next segment runs alongside (its own target speed)
     const Segment& n = segs_[next_i];
     status_line_ = s.currentvel > n.currentvel ? s.line : n.line;
     status_vel_ = s.currentvel + n.currentvel;

@@ -61,7 +61,7 @@ class LinuxcncPlanner {
  private:
   LinuxcncPlanner() = default;
   void run_segment_cycle(std::size_t i, std::size_t next);
-  void update_cycle(std::size_t i, std::ptrdiff_t next);
+  void update_cycle(std::size_t i);
   void check_end(std::size_t i);
   [[nodiscard]] double target_vel(std::size_t i) const;
   [[nodiscard]] double tangential_accel(std::size_t i) const;
