@@ -30,3 +30,11 @@ add_test(NAME repo.self_contained COMMAND Python3::Interpreter
          ${CMAKE_CURRENT_SOURCE_DIR}/repo/check_self_contained.py ${PROJECT_SOURCE_DIR})
 add_test(NAME repo.checks_fail_where_they_must COMMAND Python3::Interpreter
          ${CMAKE_CURRENT_SOURCE_DIR}/repo/test_checks.py)
+# Live comparison with LinuxCNC 2.9 (tests/linuxcnc/): skipped where it is not installed;
+# one LinuxCNC runs at a time on a machine.
+add_executable(test_linuxcnc_live ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/test_live.cpp)
+target_link_libraries(test_linuxcnc_live PRIVATE rotsync GTest::gtest GTest::gtest_main)
+target_include_directories(test_linuxcnc_live PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc)
+target_compile_definitions(test_linuxcnc_live PRIVATE ROTSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_linuxcnc_live DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 RESOURCE_LOCK linuxcnc SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -17,7 +17,7 @@ using rotsync::test::TempDir;
 TEST(CliMachines, ListsEveryBuiltinWithTypeAndAxes) {
   const CliRun o = run_cli("machines");
   ASSERT_EQ(o.status, 0) << o.err;
-  for (const char* n : {"paper-bc", "linuxcnc-xyzbc-trt", "ac-table", "bc-head-head", "bc-head-table"}) {
+  for (const char* n : {"paper-bc", "linuxcnc-xyzbc-trt-offsets", "ac-table", "bc-head-head", "bc-head-table"}) {
     EXPECT_NE(o.out.find(n), std::string::npos) << n;
   }
   EXPECT_NE(o.out.find("head-head"), std::string::npos);

@@ -1,6 +1,6 @@
 // Kinematics against a real controller: LinuxCNC 2.9 xyzbc-trt-kins (all offsets 0) logged
 // the world position (wx..wc) and its inverse kinematics (Xc..Cc) every servo cycle
-// (tests/data/linuxcnc/README.md). Our linuxcnc-xyzbc-trt-zero must reproduce them.
+// (tests/data/linuxcnc/README.md). Our linuxcnc-xyzbc-trt must reproduce them.
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -20,7 +20,7 @@ TEST(LinuxcncLog, InverseAndForwardKinematicsReproduceTheLoggedJoints) {
   const std::string path = std::string(ROTSYNC_SOURCE_DIR) + "/tests/data/linuxcnc/c_reversal.csv";
   std::ifstream in(path);
   ASSERT_TRUE(in.is_open()) << "cannot read " << path;
-  const Machine m = *builtin_machine("linuxcnc-xyzbc-trt-zero");
+  const Machine m = *builtin_machine("linuxcnc-xyzbc-trt");
   std::string line;
   std::getline(in, line);  // header
   ASSERT_EQ(line.rfind("t,X,Y,Z,B,C,Xc,Yc,Zc,Bc,Cc,wx,wy,wz,wb,wc", 0), 0u) << line;
