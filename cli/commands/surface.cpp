@@ -11,6 +11,7 @@
 #include "rotsync/analysis/surface.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
+#include "rotsync/report/scan.hpp"
 #include "rotsync/version.hpp"
 
 namespace rotsync::cli {
@@ -18,42 +19,91 @@ namespace {
 
 struct SurfaceOptions {
   std::string scan;
-  std::string format = "points";
+  std::string format = "auto";
   std::string z_unit = "mm";
-  std::string dx = "1";
+  std::string pitch;
   std::string x0 = "0";
+  std::string skip_rows;
+  std::string separator = "auto";
+  std::string decimal = "auto";
+  std::string invalid = "default";
+  std::string y_tol = "0.05";
+  std::string outliers = "none";
   std::string reversal_x;
   std::string transition = "10";
   std::string out = "out";
   bool plots = false;
 };
 
+Error bad(std::string msg) { return Error{ErrorCode::InvalidArgument, std::move(msg)}; }
+
 int run(const SurfaceOptions& o) {
-  analysis::ScanOptions so;
-  if (o.format == "rows") so.format = analysis::ScanFormat::Rows;
-  else if (o.format != "points") {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--format must be points or rows (got '{}')", o.format)});
+  report::ScanOptions so;
+  bool found = false;
+  for (auto f : {report::ScanFormat::Auto, report::ScanFormat::Points, report::ScanFormat::Xz,
+                 report::ScanFormat::Column, report::ScanFormat::Rows}) {
+    if (o.format == report::to_string(f)) {
+      so.format = f;
+      found = true;
+    }
   }
+  if (!found) return report_error(bad(fmt::format("--format must be auto, points, xz, column or rows (got '{}')", o.format)));
+  found = false;
+  for (auto f : {report::ScanSeparator::Auto, report::ScanSeparator::Comma, report::ScanSeparator::Semicolon,
+                 report::ScanSeparator::Tab, report::ScanSeparator::Whitespace}) {
+    if (o.separator == report::to_string(f)) {
+      so.separator = f;
+      found = true;
+    }
+  }
+  if (!found) {
+    return report_error(bad(fmt::format("--separator must be auto, comma, semicolon, tab or whitespace (got '{}')", o.separator)));
+  }
+  if (o.decimal == "point") so.decimal_comma = false;
+  else if (o.decimal == "comma") so.decimal_comma = true;
+  else if (o.decimal != "auto") return report_error(bad(fmt::format("--decimal must be auto, point or comma (got '{}')", o.decimal)));
   if (o.z_unit == "um") so.z_unit_mm = 1e-3;
-  else if (o.z_unit != "mm") {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--z-unit must be mm or um (got '{}')", o.z_unit)});
+  else if (o.z_unit != "mm") return report_error(bad(fmt::format("--z-unit must be mm or um (got '{}')", o.z_unit)));
+  if (!o.pitch.empty()) {
+    auto dx = parse_number("--pitch", o.pitch, "a spacing in (0, 1e4] mm");
+    if (!dx) return report_error(dx.error());
+    if (!(*dx > 0 && *dx <= 1e4)) return report_error(bad(fmt::format("--pitch must be in (0, 1e4] mm (got {})", *dx)));
+    so.dx_mm = *dx;
   }
-  auto dx = parse_number("--dx", o.dx, "a spacing in (0, 1e4] mm");
-  if (!dx) return report_error(dx.error());
-  if (!(*dx > 0 && *dx <= 1e4)) {
-    return report_error(Error{ErrorCode::InvalidArgument, fmt::format("--dx must be in (0, 1e4] mm (got {})", *dx)});
-  }
-  so.dx_mm = *dx;
   auto x0 = parse_number("--x0", o.x0, "a position in mm");
   if (!x0) return report_error(x0.error());
   so.x0_mm = *x0;
+  if (!o.skip_rows.empty()) {
+    auto n = parse_number("--skip-rows", o.skip_rows, "a line count in [0, 1e6]");
+    if (!n) return report_error(n.error());
+    if (!(*n >= 0 && *n <= 1e6 && *n == std::floor(*n))) {
+      return report_error(bad(fmt::format("--skip-rows must be a whole number in [0, 1e6] (got {})", o.skip_rows)));
+    }
+    so.skip_rows = static_cast<int>(*n);
+  }
+  if (o.invalid == "none") so.invalid.clear();
+  else if (o.invalid != "default") {
+    auto v = parse_number_list("--invalid", o.invalid, "numbers (raw values of no reading), 'default' or 'none'");
+    if (!v) return report_error(v.error());
+    so.invalid = *v;
+  }
+  auto yt = parse_number("--y-tol", o.y_tol, "a tolerance in [0, 1e4] mm");
+  if (!yt) return report_error(yt.error());
+  if (!(*yt >= 0 && *yt <= 1e4)) return report_error(bad(fmt::format("--y-tol must be in [0, 1e4] mm (got {})", *yt)));
+  so.y_tolerance_mm = *yt;
   analysis::StepOptions st;
+  if (o.outliers.rfind("mad:", 0) == 0) {
+    auto k = parse_number("--outliers", o.outliers.substr(4), "mad:K with K in [1, 100]");
+    if (!k) return report_error(k.error());
+    if (!(*k >= 1 && *k <= 100)) return report_error(bad(fmt::format("--outliers mad:K needs K in [1, 100] (got {})", *k)));
+    st.outlier_mad_k = *k;
+  } else if (o.outliers != "none") {
+    return report_error(bad(fmt::format("--outliers must be none or mad:K (got '{}')", o.outliers)));
+  }
   auto tr = parse_number("--transition", o.transition, "a width in [0, 1e4] mm");
   if (!tr) return report_error(tr.error());
   if (!(*tr >= 0 && *tr <= 1e4)) {
-    return report_error(Error{ErrorCode::InvalidArgument, fmt::format("--transition must be in [0, 1e4] mm (got {})", *tr)});
+    return report_error(bad(fmt::format("--transition must be in [0, 1e4] mm (got {})", *tr)));
   }
   st.transition_mm = *tr;
   if (!o.reversal_x.empty()) {
@@ -61,8 +111,14 @@ int run(const SurfaceOptions& o) {
     if (!xr) return report_error(xr.error());
     st.reversal_x_mm = *xr;
   }
-  auto profiles = analysis::read_scan(o.scan, so);
-  if (!profiles) return report_error(profiles.error());
+  auto scan = report::read_scan_data(o.scan, so);
+  if (!scan) return report_error(scan.error());
+  if (o.pitch.empty() && (scan->format == report::ScanFormat::Column || scan->format == report::ScanFormat::Rows)) {
+    return report_error(bad(fmt::format("{}: the scan has the {} layout (z values only); give their x spacing with "
+                                        "--pitch MM (and --x0 for the first x)",
+                                        o.scan, report::to_string(scan->format))));
+  }
+  const std::vector<analysis::Profile>* profiles = &scan->profiles;
   std::vector<analysis::ProfileResult> res;
   for (const auto& p : *profiles) {
     auto r = analysis::analyze_profile(p, st);
@@ -73,11 +129,20 @@ int run(const SurfaceOptions& o) {
     }
     res.push_back(*r);
   }
+  std::size_t rejected = 0;
+  for (const auto& r : res) rejected += r.outlier_x_mm.size();
+  std::printf("read %s: layout %s%s, separator %s%s, %d header line%s, %zu data rows, %zu points kept; "
+              "dropped %zu invalid-marker and %zu NaN/blank values\n",
+              o.scan.c_str(), report::to_string(scan->format), so.format == report::ScanFormat::Auto ? " (auto)" : "",
+              report::to_string(scan->separator), scan->decimal_comma ? ", decimal comma" : "", scan->header_lines,
+              scan->header_lines == 1 ? "" : "s", scan->rows, scan->points, scan->invalid_points, scan->blank_points);
+  std::printf("outliers: %s%s\n", o.outliers.c_str(),
+              st.outlier_mad_k ? fmt::format(", {} point{} rejected", rejected, rejected == 1 ? "" : "s").c_str() : "");
   const std::filesystem::path dir(o.out);
   auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
   if (!out_dir) return report_error(out_dir.error());
   std::string csv = "profile,y_mm,points,straightness_ls_um,straightness_mz_um,reversal_x_mm,step_um,"
-                    "slope_left_um_per_mm,slope_right_um_per_mm\n";
+                    "slope_left_um_per_mm,slope_right_um_per_mm,invalid_points,blank_points,outliers_rejected\n";
   nlohmann::json j = nlohmann::json::array();
   std::printf("%7s %9s %6s %10s %10s %10s\n", "profile", "y mm", "points", "LS um", "MZ um", "step um");
   for (std::size_t i = 0; i < res.size(); ++i) {
@@ -85,9 +150,10 @@ int run(const SurfaceOptions& o) {
     auto um = [](const std::optional<double>& v) {
       return v ? fmt::format("{:.4f}", *v * 1e3) : std::string();
     };
-    csv += fmt::format("{},{:.6g},{},{:.4f},{:.4f},{:.6g},{},{},{}\n", i + 1, r.y_mm, r.points,
+    csv += fmt::format("{},{:.6g},{},{:.4f},{:.4f},{:.6g},{},{},{},{},{},{}\n", i + 1, r.y_mm, r.points,
                        r.straightness_ls_mm * 1e3, r.straightness_mz_mm * 1e3, r.reversal_x_mm,
-                       um(r.step_mm), r.left ? um(r.left->slope) : "", r.right ? um(r.right->slope) : "");
+                       um(r.step_mm), r.left ? um(r.left->slope) : "", r.right ? um(r.right->slope) : "",
+                       r.invalid_points, r.blank_points, r.outlier_x_mm.size());
     std::printf("%7zu %9.3f %6zu %10.4f %10.4f %10s\n", i + 1, r.y_mm, r.points,
                 r.straightness_ls_mm * 1e3, r.straightness_mz_mm * 1e3,
                 r.step_mm ? fmt::format("{:+.4f}", *r.step_mm * 1e3).c_str() : "-");
@@ -101,6 +167,13 @@ int run(const SurfaceOptions& o) {
     e["transition_mm"] = st.transition_mm;
     e["step_mm"] = r.step_mm ? nlohmann::json(*r.step_mm) : nlohmann::json(nullptr);
     if (!r.note.empty()) e["note"] = r.note;
+    e["invalid_points"] = r.invalid_points;
+    e["blank_points"] = r.blank_points;
+    e["outliers"] = o.outliers;
+    e["outliers_rejected"] = r.outlier_x_mm.size();
+    e["outlier_x_mm"] = r.outlier_x_mm;
+    e["scan_layout"] = report::to_string(scan->format);
+    e["header_lines"] = scan->header_lines;
     e["scan_file"] = o.scan;
     e["rotsync_version"] = std::string(k_version);
     j.push_back(e);
@@ -151,11 +224,23 @@ void add_surface_command(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "surface", "Straightness and step height of scanned profiles of the test piece (Fig. 5-6)");
   sub->add_option("SCAN", o->scan, "Scan file")->required();
-  sub->add_option("--format", o->format, "points (rows 'x y z', a profile per y) or rows (a profile per line)")
+  sub->add_option("--format", o->format,
+                  "auto (from the first data line: 3 fields points, 2 xz, 1 column, more rows), points (rows "
+                  "'x y z', a profile per y), xz (rows 'x z'), column (one z per row) or rows (a profile per line)")
       ->capture_default_str();
   sub->add_option("--z-unit", o->z_unit, "Unit of the heights: mm or um")->capture_default_str();
-  sub->add_option("--dx", o->dx, "Spacing of the rows format, mm")->capture_default_str();
-  sub->add_option("--x0", o->x0, "First x of the rows format, mm")->capture_default_str();
+  sub->add_option("--pitch,--dx", o->pitch, "x spacing of the column and rows layouts, mm (required for them)");
+  sub->add_option("--x0", o->x0, "First x of the column and rows layouts, mm")->capture_default_str();
+  sub->add_option("--skip-rows", o->skip_rows, "Header lines to skip (default: auto-detected)");
+  sub->add_option("--separator", o->separator, "auto, comma, semicolon, tab or whitespace")->capture_default_str();
+  sub->add_option("--decimal", o->decimal, "Decimal mark: auto (comma with a semicolon separator), point or comma")
+      ->capture_default_str();
+  sub->add_option("--invalid", o->invalid,
+                  "Raw values meaning no reading, comma-separated; 'default' (+-99999.9999, +-999999) or 'none'")
+      ->capture_default_str();
+  sub->add_option("--y-tol", o->y_tol, "Points layout: rows within this in y are one profile, mm")->capture_default_str();
+  sub->add_option("--outliers", o->outliers, "none or mad:K (reject |r - median| > K*1.4826*MAD, K in [1, 100])")
+      ->capture_default_str();
   sub->add_option("--reversal-x", o->reversal_x, "x of the reversal, mm (default: middle of each profile)");
   sub->add_option("--transition", o->transition, "Width left out around the reversal, mm")->capture_default_str();
   sub->add_option("--out", o->out, "Output directory")->capture_default_str();

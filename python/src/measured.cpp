@@ -2,6 +2,7 @@
 // contour error) and scans of the finished surface (straightness, step).
 #include "rotsync/analysis/log_import.hpp"
 #include "rotsync/analysis/surface.hpp"
+#include "rotsync/report/scan.hpp"
 
 #include <fmt/format.h>
 
@@ -11,6 +12,12 @@
 namespace rotsync::python {
 
 using namespace rotsync::analysis;
+using rotsync::report::ScanData;
+using rotsync::report::ScanFormat;
+using rotsync::report::ScanOptions;
+using rotsync::report::ScanSeparator;
+using rotsync::report::parse_scan;
+using rotsync::report::read_scan;
 
 namespace {
 
@@ -171,9 +178,16 @@ void init_measured(py::module_& m, py::module_& sub) {
   py::class_<Profile>(m, "Profile", "One scanned profile: heights z (mm) at positions x (mm).")
       .def(py::init([](const py::handle& x, const py::handle& z, double y, int line) {
              auto [xs, zs] = xz(x, z);
-             return Profile{std::move(xs), std::move(zs), y, line};
+             Profile p;
+             p.x_mm = std::move(xs);
+             p.z_mm = std::move(zs);
+             p.y_mm = y;
+             p.source_line = line;
+             return p;
            }),
            py::arg("x_mm"), py::arg("z_mm"), py::arg("y_mm") = 0.0, py::arg("source_line") = 0)
+      .def_readonly("invalid_points", &Profile::invalid_points, "points dropped by the reader: invalid marker")
+      .def_readonly("blank_points", &Profile::blank_points, "points dropped by the reader: NaN or blank")
       .def_property_readonly("x_mm", [](py::object self) { return view(self, self.cast<Profile&>().x_mm); },
                              "positions, (N,) mm: a view of the profile's memory (no copy)")
       .def_property_readonly("z_mm", [](py::object self) { return view(self, self.cast<Profile&>().z_mm); },
@@ -181,16 +195,37 @@ void init_measured(py::module_& m, py::module_& sub) {
       .def_readwrite("y_mm", &Profile::y_mm)
       .def_readwrite("source_line", &Profile::source_line);
   py::enum_<ScanFormat>(m, "ScanFormat", "Layout of a scan file.")
-      .value("Points", ScanFormat::Points, "rows 'x y z' (mm); profiles are runs of equal y")
-      .value("Rows", ScanFormat::Rows, "one profile per line: z at x = x0 + i dx");
+      .value("Points", ScanFormat::Points, "rows 'x y z' (mm); profiles are the groups of y")
+      .value("Rows", ScanFormat::Rows, "one profile per line: z at x = x0 + i dx")
+      .value("Xz", ScanFormat::Xz, "rows 'x z': one profile")
+      .value("Column", ScanFormat::Column, "one z per row at x = x0 + i dx: one profile")
+      .value("Auto", ScanFormat::Auto, "from the first data line: 3 fields Points, 2 Xz, 1 Column, more Rows");
+  py::enum_<ScanSeparator>(m, "ScanSeparator", "Field separator of a scan file.")
+      .value("Auto", ScanSeparator::Auto)
+      .value("Comma", ScanSeparator::Comma)
+      .value("Semicolon", ScanSeparator::Semicolon)
+      .value("Tab", ScanSeparator::Tab)
+      .value("Whitespace", ScanSeparator::Whitespace);
   py::class_<ScanOptions>(m, "ScanOptions", "Reading options of a scan.")
-      .def(py::init([](ScanFormat f, double zu, double dx, double x0) { return ScanOptions{f, zu, dx, x0}; }),
-           py::arg("format") = ScanFormat::Points, py::arg("z_unit_mm") = 1.0, py::arg("dx_mm") = 1.0,
+      .def(py::init([](ScanFormat f, double zu, double dx, double x0) {
+             ScanOptions o;
+             o.format = f;
+             o.z_unit_mm = zu;
+             o.dx_mm = dx;
+             o.x0_mm = x0;
+             return o;
+           }),
+           py::arg("format") = ScanFormat::Auto, py::arg("z_unit_mm") = 1.0, py::arg("dx_mm") = 1.0,
            py::arg("x0_mm") = 0.0)
       .def_readwrite("format", &ScanOptions::format)
       .def_readwrite("z_unit_mm", &ScanOptions::z_unit_mm, "factor of the z values to mm (1e-3 for um)")
-      .def_readwrite("dx_mm", &ScanOptions::dx_mm)
-      .def_readwrite("x0_mm", &ScanOptions::x0_mm);
+      .def_readwrite("dx_mm", &ScanOptions::dx_mm, "pitch of the Column and Rows layouts, mm")
+      .def_readwrite("x0_mm", &ScanOptions::x0_mm)
+      .def_readwrite("skip_rows", &ScanOptions::skip_rows, "header lines to skip; None: auto-detected")
+      .def_readwrite("separator", &ScanOptions::separator)
+      .def_readwrite("decimal_comma", &ScanOptions::decimal_comma, "None: auto (semicolon separator with commas)")
+      .def_readwrite("invalid", &ScanOptions::invalid, "raw values meaning no reading (dropped and counted)")
+      .def_readwrite("y_tolerance_mm", &ScanOptions::y_tolerance_mm, "Points: rows within this in y are one profile");
   m.def("parse_scan",
         [](const std::string& text, const std::string& name, const ScanOptions& o) { return unwrap(parse_scan(text, name, o)); },
         py::arg("text"), py::arg("name") = "<string>", py::arg_v("opt", ScanOptions{}, "ScanOptions()"),
@@ -213,8 +248,9 @@ void init_measured(py::module_& m, py::module_& sub) {
         [](const py::handle& x, const py::handle& z) { auto [a, b] = xz(x, z); return straightness_minimum_zone(a, b); },
         py::arg("x"), py::arg("z"), "Minimum-zone straightness (exact, from the convex hull).");
   py::class_<StepOptions>(m, "StepOptions", "Reversal position (None: middle of the x range) and transition width.")
-      .def(py::init([](std::optional<double> x, double w) { return StepOptions{x, w}; }),
-           py::arg("reversal_x_mm") = py::none(), py::arg("transition_mm") = 10.0)
+      .def(py::init([](std::optional<double> x, double w, std::optional<double> k) { return StepOptions{x, w, k}; }),
+           py::arg("reversal_x_mm") = py::none(), py::arg("transition_mm") = 10.0, py::arg("outlier_mad_k") = py::none())
+      .def_readwrite("outlier_mad_k", &StepOptions::outlier_mad_k, "K of mad:K outlier rejection; None: none")
       .def_readwrite("reversal_x_mm", &StepOptions::reversal_x_mm)
       .def_readwrite("transition_mm", &StepOptions::transition_mm);
   py::class_<ProfileResult>(m, "ProfileResult", "Results for one profile.")
@@ -226,7 +262,10 @@ void init_measured(py::module_& m, py::module_& sub) {
       .def_readonly("step_mm", &ProfileResult::step_mm, "None if a side has fewer than 2 points")
       .def_readonly("left", &ProfileResult::left)
       .def_readonly("right", &ProfileResult::right)
-      .def_readonly("note", &ProfileResult::note);
+      .def_readonly("note", &ProfileResult::note)
+      .def_readonly("invalid_points", &ProfileResult::invalid_points)
+      .def_readonly("blank_points", &ProfileResult::blank_points)
+      .def_readonly("outlier_x_mm", &ProfileResult::outlier_x_mm, "x of the points rejected as outliers");
   m.def("analyze_profile",
         [](const Profile& p, const StepOptions& o) { return unwrap(analyze_profile(p, o)); }, py::arg("profile"),
         py::arg_v("opt", StepOptions{}, "StepOptions()"),
@@ -235,7 +274,7 @@ void init_measured(py::module_& m, py::module_& sub) {
 
   mirror(m, sub, {"LogUnit", "unit_factor", "ColumnMap", "LogMapping", "linuxcnc_preset", "csv_preset", "log_preset",
                   "apply_column_spec", "Delimiter", "LogRecord", "Log", "read_log", "parse_log", "motion_start_s",
-                  "LogAnalysisConfig", "analyze_log", "Profile", "ScanFormat", "ScanOptions", "parse_scan",
+                  "LogAnalysisConfig", "analyze_log", "Profile", "ScanFormat", "ScanSeparator", "ScanOptions", "parse_scan",
                   "read_scan", "Line2", "fit_line", "straightness_least_squares", "MinimumZone",
                   "straightness_minimum_zone", "StepOptions", "ProfileResult", "analyze_profile"});
 }

@@ -254,6 +254,9 @@ def test_surface_scan_equals_the_cli_summary(cli, tmp_path):
         j = {"profile": i + 1, "y_mm": r.y_mm, "points": r.points,
              "straightness_ls_mm": r.straightness_ls_mm, "straightness_mz_mm": r.straightness_mz_mm,
              "reversal_x_mm": r.reversal_x_mm, "transition_mm": 6.0, "step_mm": r.step_mm,
+             "invalid_points": r.invalid_points, "blank_points": r.blank_points, "outliers": "none",
+             "outliers_rejected": len(r.outlier_x_mm), "outlier_x_mm": list(r.outlier_x_mm),
+             "scan_layout": "points", "header_lines": 0,
              "scan_file": str(scan), "rotsync_version": rotsync.__version__}
         if r.note:
             j["note"] = r.note

@@ -1,45 +1,14 @@
 #include "rotsync/analysis/surface.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <numeric>
-#include <sstream>
 
 #include <fmt/format.h>
 
 namespace rotsync::analysis {
 namespace {
-
-std::optional<double> num(std::string_view s) {
-  double v = 0.0;
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
-
-struct Tok {
-  std::string_view text;
-  int column;
-};
-
-std::vector<Tok> tokens(std::string_view line) {
-  std::vector<Tok> out;
-  std::size_t i = 0;
-  auto sep = [](char c) { return c == ' ' || c == '\t' || c == ',' || c == ';'; };
-  while (i < line.size()) {
-    while (i < line.size() && sep(line[i])) ++i;
-    if (i >= line.size()) break;
-    std::size_t j = i;
-    while (j < line.size() && !sep(line[j])) ++j;
-    out.push_back({line.substr(i, j - i), static_cast<int>(i) + 1});
-    i = j;
-  }
-  return out;
-}
 
 /// Convex hull (Andrew's monotone chain) of points sorted by x then z.
 std::vector<std::pair<double, double>> hull(std::vector<std::pair<double, double>> p) {
@@ -64,77 +33,6 @@ std::vector<std::pair<double, double>> hull(std::vector<std::pair<double, double
 }
 
 }  // namespace
-
-Result<std::vector<Profile>> parse_scan(const std::string& text, const std::string& name,
-                                        const ScanOptions& opt) {
-  std::vector<Profile> out;
-  std::size_t pos = 0;
-  int lineno = 0;
-  bool first_data = true;
-  while (pos < text.size()) {
-    std::size_t nl = text.find('\n', pos);
-    if (nl == std::string::npos) nl = text.size();
-    std::string_view line(text.data() + pos, nl - pos);
-    pos = nl + 1;
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    const auto t = tokens(line);
-    if (t.empty() || t[0].text[0] == '#') continue;
-    std::vector<double> v;
-    for (const Tok& k : t) {
-      auto d = num(k.text);
-      if (!d) {
-        if (first_data) break;  // a header line
-        return fail(ErrorCode::Parse, fmt::format("'{}' is not a number", k.text),
-                    SourcePos{name, lineno, k.column});
-      }
-      if (std::abs(*d) > 1e9) {  // squares in the line fits would overflow
-        return fail(ErrorCode::Parse, fmt::format("'{}' is out of range (|value| <= 1e9)", k.text),
-                    SourcePos{name, lineno, k.column});
-      }
-      v.push_back(*d);
-    }
-    if (v.size() != t.size()) {  // header
-      first_data = false;
-      continue;
-    }
-    first_data = false;
-    if (opt.format == ScanFormat::Points) {
-      if (v.size() != 3) {
-        return fail(ErrorCode::Parse,
-                    fmt::format("{} fields, expected 3 (x y z)", v.size()),
-                    SourcePos{name, lineno, v.size() < 3 ? static_cast<int>(line.size()) + 1 : t[3].column});
-      }
-      if (out.empty() || out.back().y_mm != v[1]) {
-        out.push_back(Profile{{}, {}, v[1], lineno});
-      }
-      out.back().x_mm.push_back(v[0]);
-      out.back().z_mm.push_back(v[2] * opt.z_unit_mm);
-    } else {
-      Profile p;
-      p.y_mm = static_cast<double>(out.size());
-      p.source_line = lineno;
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        p.x_mm.push_back(opt.x0_mm + static_cast<double>(i) * opt.dx_mm);
-        p.z_mm.push_back(v[i] * opt.z_unit_mm);
-      }
-      out.push_back(std::move(p));
-    }
-  }
-  if (out.empty()) {
-    return fail(ErrorCode::Parse, text.empty() ? "the scan is empty" : "the scan has no data rows",
-                SourcePos{name, std::max(lineno, 1), 0});
-  }
-  return out;
-}
-
-Result<std::vector<Profile>> read_scan(const std::filesystem::path& file, const ScanOptions& opt) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return fail(ErrorCode::Io, fmt::format("cannot read scan '{}'", file.string()));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_scan(ss.str(), file.string(), opt);
-}
 
 std::optional<Line2> fit_line(const std::vector<double>& x, const std::vector<double>& z) {
   const std::size_t n = x.size();
@@ -205,25 +103,87 @@ Result<ProfileResult> analyze_profile(const Profile& p, const StepOptions& opt) 
   if (!(opt.transition_mm >= 0.0) || !std::isfinite(opt.transition_mm)) {
     return fail(ErrorCode::InvalidArgument, "--transition must be >= 0 mm");
   }
+  if (opt.outlier_mad_k && !(*opt.outlier_mad_k > 0.0 && std::isfinite(*opt.outlier_mad_k))) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("outlier factor K of mad:K must be > 0 (got {})", *opt.outlier_mad_k));
+  }
   ProfileResult r;
-  r.points = p.x_mm.size();
   r.y_mm = p.y_mm;
-  r.straightness_ls_mm = straightness_least_squares(p.x_mm, p.z_mm);
-  r.straightness_mz_mm = straightness_minimum_zone(p.x_mm, p.z_mm).width_mm;
+  r.invalid_points = p.invalid_points;
+  r.blank_points = p.blank_points;
   const auto [mn, mx] = std::minmax_element(p.x_mm.begin(), p.x_mm.end());
   r.reversal_x_mm = opt.reversal_x_mm ? *opt.reversal_x_mm : 0.5 * (*mn + *mx);
-  std::vector<double> xl, zl, xr, zr;
-  for (std::size_t i = 0; i < p.x_mm.size(); ++i) {
-    if (p.x_mm[i] < r.reversal_x_mm - 0.5 * opt.transition_mm) {
-      xl.push_back(p.x_mm[i]);
-      zl.push_back(p.z_mm[i]);
-    } else if (p.x_mm[i] > r.reversal_x_mm + 0.5 * opt.transition_mm) {
-      xr.push_back(p.x_mm[i]);
-      zr.push_back(p.z_mm[i]);
+  const double lo_edge = r.reversal_x_mm - 0.5 * opt.transition_mm;
+  const double hi_edge = r.reversal_x_mm + 0.5 * opt.transition_mm;
+  // side: -1 left, +1 right, 0 transition zone.
+  const std::size_t n = p.x_mm.size();
+  std::vector<int> side(n);
+  for (std::size_t i = 0; i < n; ++i) side[i] = p.x_mm[i] < lo_edge ? -1 : p.x_mm[i] > hi_edge ? 1 : 0;
+  std::vector<char> keep(n, 1);
+  auto fit_side = [&](int s) {
+    std::vector<double> xs, zs;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (keep[i] && side[i] == s) {
+        xs.push_back(p.x_mm[i]);
+        zs.push_back(p.z_mm[i]);
+      }
+    }
+    return fit_line(xs, zs);
+  };
+  r.left = fit_side(-1);
+  r.right = fit_side(1);
+  if (opt.outlier_mad_k) {
+    double zscale = 1.0;
+    for (double z : p.z_mm) zscale = std::max(zscale, std::abs(z));
+    for (int iter = 0; iter < 100 && r.left && r.right; ++iter) {
+      // Residuals of every point outside the transition zone to the current lines; the
+      // median and MAD of the kept ones; the new kept set: all within the limit (a point
+      // rejected on a line biased by the outliers comes back once the line is not).
+      std::vector<double> res(n, 0.0), kept_res;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (side[i] == 0) continue;
+        res[i] = p.z_mm[i] - (side[i] < 0 ? r.left : r.right)->at(p.x_mm[i]);
+        if (keep[i]) kept_res.push_back(res[i]);
+      }
+      auto median = [](std::vector<double> v) {
+        const std::size_t h = v.size() / 2;
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+        double m = v[h];
+        if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
+        return m;
+      };
+      const double med = median(kept_res);
+      for (double& v : kept_res) v = std::abs(v - med);
+      // Rounding floor: a noise-free profile has MAD ~ 1e-16 of its heights.
+      const double limit = std::max(*opt.outlier_mad_k * 1.4826 * median(kept_res), 1e-12 * zscale);
+      std::vector<char> next(n, 1);
+      for (std::size_t i = 0; i < n; ++i) next[i] = side[i] == 0 || std::abs(res[i] - med) <= limit;
+      if (next == keep) break;
+      const std::vector<char> prev = keep;
+      keep = next;
+      r.left = fit_side(-1);
+      r.right = fit_side(1);
+      if (!r.left || !r.right) {  // too few left on a side: keep the last set that fitted
+        keep = prev;
+        r.left = fit_side(-1);
+        r.right = fit_side(1);
+        break;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!keep[i]) r.outlier_x_mm.push_back(p.x_mm[i]);
     }
   }
-  r.left = fit_line(xl, zl);
-  r.right = fit_line(xr, zr);
+  std::vector<double> xk, zk;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (keep[i]) {
+      xk.push_back(p.x_mm[i]);
+      zk.push_back(p.z_mm[i]);
+    }
+  }
+  r.points = xk.size();
+  r.straightness_ls_mm = straightness_least_squares(xk, zk);
+  r.straightness_mz_mm = straightness_minimum_zone(xk, zk).width_mm;
   if (r.left && r.right) {
     r.step_mm = r.right->at(r.reversal_x_mm) - r.left->at(r.reversal_x_mm);
   } else {

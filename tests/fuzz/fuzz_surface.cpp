@@ -1,5 +1,5 @@
-// Fuzzer of the surface-scan importer and profile analysis (analysis/surface.hpp). The first
-// byte picks the format (x y z points, or one profile per line) and options; the rest is the
+// Fuzzer of the surface-scan importer (report/scan.hpp) and profile analysis (analysis/surface.hpp).
+// The first byte picks the format (x y z points, one profile per line, auto) and options; the rest is the
 // scan text. Properties: no crash, no hang; an error has a message and names the file with
 // a line >= 1; every profile read has finite coordinates; the analysis of each profile is an
 // error or finite numbers with 0 <= minimum-zone straightness <= least-squares straightness.
@@ -11,11 +11,14 @@
 #include <string>
 
 #include "rotsync/analysis/surface.hpp"
+#include "rotsync/report/scan.hpp"
 
 namespace {
 
 using namespace rotsync;
 using namespace rotsync::analysis;
+using rotsync::report::ScanFormat;
+using rotsync::report::ScanOptions;
 
 [[noreturn]] void die(const char* what, const std::string& detail) {
   std::fprintf(stderr, "PROPERTY VIOLATED: %s\n%s\n", what, detail.c_str());
@@ -28,14 +31,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   const unsigned sel = data[0];
   ScanOptions opt;
-  opt.format = sel % 2 ? ScanFormat::Rows : ScanFormat::Points;
+  opt.format = (sel / 32) % 2 ? ScanFormat::Auto : sel % 2 ? ScanFormat::Rows : ScanFormat::Points;
   opt.z_unit_mm = (sel / 2) % 2 ? 1e-3 : 1.0;
+  if ((sel / 64) % 2) opt.skip_rows = 1;
   opt.dx_mm = 0.05;
   StepOptions so;
   so.transition_mm = (sel / 4) % 2 ? 0.0 : 2.0;
   if ((sel / 8) % 2) so.reversal_x_mm = 1.0;
+  if ((sel / 16) % 2) so.outlier_mad_k = 3.0;
   const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
-  auto scan = parse_scan(text, "fuzz.txt", opt);
+  auto scan = rotsync::report::parse_scan(text, "fuzz.txt", opt);
   if (!scan) {
     const Error& e = scan.error();
     if (e.message.empty()) die("error without a message", e.to_string());

@@ -13,7 +13,7 @@
 /// - step: zR(xr) − zL(xr), zL/zR the least-squares lines of the points with x < xr − w/2 and
 ///   x > xr + w/2. The tilt of the piece cancels.
 
-#include <filesystem>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,29 +28,9 @@ struct Profile {
   std::vector<double> z_mm;
   double y_mm = 0.0;     ///< position of the profile across the scan direction
   int source_line = 0;   ///< first line of the profile in the scan file
+  std::size_t invalid_points = 0;  ///< points of the profile dropped by the reader: marker
+  std::size_t blank_points = 0;    ///< points of the profile dropped by the reader: NaN/blank
 };
-
-/// How a scan file is laid out.
-enum class ScanFormat {
-  Points,  ///< rows "x y z" (mm); profiles are the runs of equal y
-  Rows,    ///< one profile per line: z values at x = x0 + i·dx
-};
-
-/// Reading options.
-struct ScanOptions {
-  ScanFormat format = ScanFormat::Points;
-  double z_unit_mm = 1.0;  ///< factor of the z values to mm (1e-3 for um)
-  double dx_mm = 1.0;      ///< spacing in the Rows format
-  double x0_mm = 0.0;      ///< first x in the Rows format
-};
-
-/// Read a scan (comma- or whitespace-separated, '#' comments, optional header).
-/// \return Parse errors at FILE:LINE:COLUMN; Io if unreadable.
-[[nodiscard]] Result<std::vector<Profile>> parse_scan(const std::string& text,
-                                                      const std::string& name,
-                                                      const ScanOptions& opt);
-[[nodiscard]] Result<std::vector<Profile>> read_scan(const std::filesystem::path& file,
-                                                     const ScanOptions& opt);
 
 /// A straight line z = slope·x + intercept.
 struct Line2 {
@@ -79,6 +59,12 @@ struct MinimumZone {
 struct StepOptions {
   std::optional<double> reversal_x_mm;
   double transition_mm = 10.0;
+  /// Robust outlier rejection outside the transition zone: unset for none, else K of
+  /// "mad:K". Residuals r to the line of the point's side; points with
+  /// |r − median(r)| > K·1.4826·MAD(r) are left out and the lines refitted, until no point
+  /// is beyond (1.4826·MAD is σ for normal noise). The transition zone is never touched: it
+  /// holds the surface's own shape.
+  std::optional<double> outlier_mad_k;
 };
 
 /// Results for one profile.
@@ -91,9 +77,13 @@ struct ProfileResult {
   std::optional<double> step_mm;     ///< unset if a side has fewer than 2 points
   std::optional<Line2> left, right;  ///< the fitted lines either side
   std::string note;                  ///< why the step is missing
+  std::size_t invalid_points = 0;    ///< dropped by the reader (copied from the Profile)
+  std::size_t blank_points = 0;
+  std::vector<double> outlier_x_mm;  ///< x of the points rejected as outliers
 };
 
-/// Analyse one profile. \return InvalidArgument for fewer than 3 points or transition < 0.
+/// Analyse one profile (straightness and step of the points left after outlier rejection).
+/// \return InvalidArgument for fewer than 3 points, transition < 0 or K <= 0.
 [[nodiscard]] Result<ProfileResult> analyze_profile(const Profile& p, const StepOptions& opt);
 
 }  // namespace rotsync::analysis

@@ -74,33 +74,45 @@ TEST(Surface, MinimumZoneNeverExceedsLeastSquaresOnNoise) {
   }
 }
 
-TEST(Surface, ReadsPointsAndRowsFormats) {
-  ScanOptions o;
-  auto pts = parse_scan("x y z\n0 0 1\n1 0 2\n2 0 3\n0 1 5\n1 1 5\n2 1 5\n", "scan", o);
-  ASSERT_TRUE(pts) << pts.error().to_string();
-  ASSERT_EQ(pts->size(), 2u);
-  EXPECT_EQ((*pts)[1].source_line, 5);
-  EXPECT_DOUBLE_EQ((*pts)[1].y_mm, 1.0);
-  o.format = ScanFormat::Rows;
-  o.dx_mm = 0.25;
-  o.z_unit_mm = 1e-3;
-  auto rows = parse_scan("# um\n1 2 3 4\n5,6,7,8\n", "scan", o);
-  ASSERT_TRUE(rows);
-  ASSERT_EQ(rows->size(), 2u);
-  EXPECT_DOUBLE_EQ((*rows)[1].x_mm[3], 0.75);
-  EXPECT_DOUBLE_EQ((*rows)[1].z_mm[3], 0.008);
+TEST(Surface, MadRejectionRemovesSpikesAndRecoversTheCleanFit) {
+  // Exact surface plus a zero-mean, x-orthogonal noise of period 6 per side; spikes at the
+  // pattern's zeros: once they are out, the fits are the noise-free lines exactly.
+  Profile p;
+  const double pattern[6] = {1, -1, 0, -1, 1, 0};
+  for (int i = 0; i < 240; ++i) {  // left x in [-60, -0.5], right in [0.5, 60] (transition 0.9)
+    const double x = i < 120 ? -60.0 + 0.5 * i : 0.5 + 0.5 * (i - 120);
+    const int k = i < 120 ? i : i - 120;
+    double z = 0.1 + 0.003 * x + (x > 0 ? 0.015 : 0.0) + 0.0004 * pattern[k % 6];
+    if (i == 122 || i == 128 || i == 134 || i == 140) z += 0.05;  // k % 6 == 2: noise 0
+    p.x_mm.push_back(x);
+    p.z_mm.push_back(z);
+  }
+  auto plain = analyze_profile(p, StepOptions{0.0, 0.9});
+  ASSERT_TRUE(plain && plain->step_mm);
+  EXPECT_GT(std::abs(*plain->step_mm - 0.015), 1e-3);  // biased by the spikes
+  auto r = analyze_profile(p, StepOptions{0.0, 0.9, 3.5});
+  ASSERT_TRUE(r && r->step_mm);
+  EXPECT_NEAR(*r->step_mm, 0.015, 1e-12);
+  EXPECT_NEAR(r->right->slope, 0.003, 1e-12);
+  ASSERT_EQ(r->outlier_x_mm.size(), 4u);
+  EXPECT_DOUBLE_EQ(r->outlier_x_mm[0], 1.5);
+  EXPECT_EQ(r->points, 236u);
+  EXPECT_FALSE(analyze_profile(p, StepOptions{0.0, 0.9, 0.0}));
 }
 
-TEST(Surface, ScanErrorsNameLineAndColumn) {
-  ScanOptions o;
-  auto r = parse_scan("0 0 1\n1 0 x\n", "scan.txt", o);
-  ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().where.line, 2);
-  EXPECT_EQ(r.error().where.column, 5);
-  auto r2 = parse_scan("0 0 1\n1 0\n", "scan.txt", o);
-  ASSERT_FALSE(r2);
-  EXPECT_EQ(r2.error().where.line, 2);
-  EXPECT_NE(r2.error().message.find("expected 3"), std::string::npos);
+TEST(Surface, MadRejectionLeavesTheTransitionZoneAlone) {
+  // A smooth ramp inside the zone is the surface's shape, not an outlier.
+  Profile p;
+  for (int i = 0; i <= 200; ++i) {
+    const double x = -50.0 + 0.5 * i;
+    p.x_mm.push_back(x);
+    p.z_mm.push_back(x < -2.5 ? 0.0 : x > 2.5 ? 0.02 : 0.02 * (x + 2.5) / 5.0);
+  }
+  auto r = analyze_profile(p, StepOptions{0.0, 5.0, 3.0});
+  ASSERT_TRUE(r && r->step_mm);
+  EXPECT_TRUE(r->outlier_x_mm.empty());
+  EXPECT_EQ(r->points, 201u);
+  EXPECT_NEAR(*r->step_mm, 0.02, 1e-12);
 }
 
 }  // namespace
