@@ -21,14 +21,17 @@ void ReversalTestOptions::add_to(CLI::App& app, const std::string& feed_help) {
   app.add_option("--peak", peak, "Rotary angle at the reversal, deg")->capture_default_str();
   app.add_option("--axis", axis, "Reversing rotary axis: C, A or B")->capture_default_str();
   app.add_option("--blocks", blocks, "Straight blocks per half of the path")->capture_default_str();
+  app.add_flag("--allow-travel", allow_travel,
+               "Clamp a --peak beyond the reversing axis's travel to the travel's end (with a warning) "
+               "instead of refusing it");
 }
 
 Result<std::vector<double>> ReversalTestOptions::feeds() const {
   return parse_number_list("--feed", feed, "feeds in (0, 1e6] mm/min, comma-separated");
 }
 
-Result<testpiece::ReversalConfig> ReversalTestOptions::config(double feed_mm_min,
-                                                              const kinematics::Machine& m) const {
+Result<testpiece::ReversalConfig> ReversalTestOptions::config(double feed_mm_min, const kinematics::Machine& m,
+                                                              std::vector<std::string>* warnings) const {
   testpiece::ReversalConfig t;
   auto x = parse_number("--x0", x0, "a distance in [-1e4, 1e4] mm");
   if (!x) return Unexpected{x.error()};
@@ -55,6 +58,9 @@ Result<testpiece::ReversalConfig> ReversalTestOptions::config(double feed_mm_min
     auto y = parse_number("--y-start", y_start, "a position in [-1e5, 1e5] mm");
     if (!y) return Unexpected{y.error()};
     t.y_start_mm = *y;
+  }
+  if (allow_travel) {
+    if (auto w = testpiece::clamp_peak_to_travel(t, m); w && warnings) warnings->push_back(*w);
   }
   ROTSYNC_TRY(testpiece::validate(t, m));
   return t;

@@ -22,11 +22,14 @@ struct ReversalTestOptions {
   std::string peak = "45";
   std::string axis = "C";
   std::string blocks = "1";
+  bool allow_travel = false;  ///< --allow-travel: clamp a peak beyond the axis's travel
   /// Add the options; `feed_help` describes --feed (one value or a list).
   void add_to(CLI::App& app, const std::string& feed_help);
   /// The test for one feed (mm/min), validated against the machine.
-  [[nodiscard]] Result<testpiece::ReversalConfig> config(double feed_mm_min,
-                                                         const kinematics::Machine& m) const;
+  /// A peak beyond the travel is an error, or with --allow-travel clamped: the warning is
+  /// appended to `warnings` (when given).
+  [[nodiscard]] Result<testpiece::ReversalConfig> config(double feed_mm_min, const kinematics::Machine& m,
+                                                         std::vector<std::string>* warnings = nullptr) const;
   /// The feeds of --feed.
   [[nodiscard]] Result<std::vector<double>> feeds() const;
 };

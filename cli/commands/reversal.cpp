@@ -1,4 +1,5 @@
 // rotsync reversal: the paper's reversal test (§2, §4) at several feeds and schemes.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -41,8 +42,9 @@ int run(const ReversalOptions& o) {
   if (!base_sim) return report_error(base_sim.error());
 
   std::vector<testpiece::ReversalConfig> tests;
+  std::vector<std::string> warnings;
   for (double f : *feeds) {
-    auto tr = o.test.config(f, machine);
+    auto tr = o.test.config(f, machine, warnings.empty() ? &warnings : nullptr);
     if (!tr) return report_error(tr.error());
     const testpiece::ReversalConfig& t = *tr;
     // Constant-acceleration stages must give valid time constants at every feed.
@@ -53,6 +55,7 @@ int run(const ReversalOptions& o) {
     }
     tests.push_back(t);
   }
+  for (const auto& w : warnings) std::fprintf(stderr, "rotsync: warning: %s\n", w.c_str());
   const std::filesystem::path dir(o.out);
   auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
   if (!out_dir) return report_error(out_dir.error());
@@ -72,6 +75,7 @@ int run(const ReversalOptions& o) {
         run.accdec = o.smoothing.describe();
       }
       run.machine = machine.name;
+      run.warnings = warnings;
       run.series_file = fmt::format("reversal_{}_F{:g}_{}.csv", t.axis, t.feed_mm_min, to_string(sch));
       auto w = report::SeriesWriter::open(dir / run.series_file, machine, base_sim->servo.has_value());
       if (!w) return report_error(w.error());
@@ -109,6 +113,13 @@ int run(const ReversalOptions& o) {
     return report_error(c.error());
   }
   std::fputs(report::reversal_table(runs).c_str(), stdout);
+  std::vector<std::string> notes;  // each reason once (the same for most runs)
+  for (const auto& r : runs) {
+    const std::string& n = r.summary.prediction_note;
+    if (n.empty() || std::find(notes.begin(), notes.end(), n) != notes.end()) continue;
+    notes.push_back(n);
+    std::printf("F%g %s: %s\n", r.test.feed_mm_min, std::string(to_string(r.scheme)).c_str(), n.c_str());
+  }
   for (const auto& r : runs) {
     if (!r.loads) continue;
     for (const auto& v : r.loads->violations) {

@@ -81,22 +81,36 @@ double paper_eq14(double F, double w, double X0, double T1, double T2, double t)
          g2(T1) * g2(T2) * F * (t - T1 - T2) * std::sin(0.5 * w * (T1 + T2));
 }
 
-std::optional<double> reversal_sense(const testpiece::ReversalConfig& cfg,
-                                     const kinematics::Machine& m) {
+std::string reversal_geometry_note(const testpiece::ReversalConfig& cfg, const kinematics::Machine& m) {
   const int ri = m.rotary_index(cfg.axis);
   auto g = testpiece::reversal_geometry(cfg.axis);
-  if (ri < 0 || !g) return std::nullopt;
+  if (ri < 0 || !g) return fmt::format("machine '{}' has no {} axis", m.name, cfg.axis);
   const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(ri)];
-  const Vec3 a = g->error_dir.cross(g->feed_dir);  // normal of the path plane
-  const double along = ax.direction.dot(a);
-  if (ax.mount != kinematics::Mount::Table || std::abs(std::abs(along) - 1.0) > 1e-12 ||
-      ax.centre.cross(ax.direction).norm() > 1e-9) {
-    return std::nullopt;
+  if (ax.mount != kinematics::Mount::Table) {
+    return fmt::format("the {} axis of machine '{}' is in the head: smoothing its pivot offset gives an "
+                       "error along the tool that changes with the angle, not the closed form's table "
+                       "plateaus",
+                       cfg.axis, m.name);
   }
-  // Derivation for d = −a (the paper's C: d = −Z with n × f = +Z): sense +1.
+  const Vec3 a = g->error_dir.cross(g->feed_dir);  // normal of the path plane
+  if (std::abs(std::abs(ax.direction.dot(a)) - 1.0) > 1e-12) {
+    return fmt::format("the {} axis of machine '{}' is not normal to the test's plane (direction "
+                       "{:g},{:g},{:g})",
+                       cfg.axis, m.name, ax.direction.x(), ax.direction.y(), ax.direction.z());
+  }
+  return {};
+}
+
+std::optional<double> reversal_sense(const testpiece::ReversalConfig& cfg,
+                                     const kinematics::Machine& m) {
+  if (!reversal_geometry_note(cfg, m).empty()) return std::nullopt;
+  const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(m.rotary_index(cfg.axis))];
+  auto g = testpiece::reversal_geometry(cfg.axis);
+  const double along = ax.direction.dot(g->error_dir.cross(g->feed_dir));
+  // Derivation for d = −a (the paper's C: d = −Z with n × f = +Z): sense +1. The line is
+  // placed relative to the axis (a constant passes every filter unchanged), and the other
+  // rotary axis is held at 0 by the test, so only the peak's sign remains.
   const double sense = along < 0.0 ? 1.0 : -1.0;
-  // The other rotary axis must stay at 0 and, if it carries this one, not move the plane;
-  // it is held at 0 by the test, so only the peak's sign remains.
   return cfg.peak_deg > 0.0 ? sense : -sense;
 }
 
@@ -252,15 +266,23 @@ Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
   ReversalSummary r = acc.finish(*st);
   if (!before_ok) {
     r.plateau_note = before_note;
+    r.prediction_note = "no closed form: " + before_note;
     return r;
   }
   if (sim.scheme == smoothing::Scheme::Wcs && !has_axis_chains(sim)) {
     r.predicted = ReversalPrediction{};  // smoothing along the path: no contour error
-  } else if (!smoothing::is_symmetric(chain_of(sim, 0)) || has_axis_chains(sim)) {
-    // Asymmetric kernels (exponential) or different chains per axis: no flat plateaus.
+  } else if (has_axis_chains(sim)) {
+    r.prediction_note = "no closed form: the axes have different acc/dec chains (the closed form "
+                        "needs one chain for every axis)";
+  } else if (!smoothing::is_symmetric(chain_of(sim, 0))) {
+    r.prediction_note = "no closed form: the acc/dec kernel is not symmetric about its mean delay "
+                        "(an exp: stage is a first-order lag); the closed form holds for moving "
+                        "averages, bell and resolved const-acc stages";
   } else if (auto sense = reversal_sense(cfg, machine)) {
     r.predicted = predict_reversal(mm_per_min_to_mm_per_s(cfg.feed_mm_min),
                                    *sense * r.omega_rad_s, cfg.offset_mm, chain_of(sim, 0));
+  } else {
+    r.prediction_note = "no closed form: " + reversal_geometry_note(cfg, machine);
   }
   return r;
 }

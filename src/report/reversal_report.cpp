@@ -36,6 +36,7 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["plateau_before_spread_mm"] = s.plateau_before_mm ? nlohmann::json(s.plateau_before_spread_mm) : nlohmann::json(nullptr);
     j["plateau_after_spread_mm"] = s.plateau_after_mm ? nlohmann::json(s.plateau_after_spread_mm) : nlohmann::json(nullptr);
     if (!s.plateau_note.empty()) j["plateau_note"] = s.plateau_note;
+    if (!s.prediction_note.empty()) j["prediction_note"] = s.prediction_note;
     if (s.predicted) {
       j["predicted"] = {{"plateau_before_mm", s.predicted->plateau_before_mm},
                         {"plateau_after_mm", s.predicted->plateau_after_mm},
@@ -78,6 +79,11 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["series_csv"] = r.series_file;
     j["rotsync_version"] = std::string(k_version);
     if (r.loads) j["axis_loads"] = detail::axis_loads_json(*r.loads);
+    nlohmann::json warnings = r.warnings;
+    if (r.loads) {
+      for (const auto& v : r.loads->violations) warnings.push_back(v);
+    }
+    j["warnings"] = std::move(warnings);
     if (r.feed_limit) j["feed_limit"] = detail::feed_limit_json(*r.feed_limit, r.test.feed_mm_min);
     arr.push_back(std::move(j));
   }

@@ -1,5 +1,6 @@
 #include "rotsync/testpiece/reversal.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -45,13 +46,46 @@ Result<void> validate(const ReversalConfig& c, const kinematics::Machine& m) {
     return fail(ErrorCode::InvalidArgument,
                 fmt::format("--blocks must be in [1, 1e7] (got {})", c.blocks_per_half));
   }
-  if (m.rotary_index(c.axis) < 0) {
+  const int ri = m.rotary_index(c.axis);
+  if (ri < 0) {
     return fail(ErrorCode::Unsupported,
                 fmt::format("--axis {}: machine '{}' has rotary axes {} and {} (choose another "
                             "machine with --machine)",
                             c.axis, m.name, m.rotary[0].name, m.rotary[1].name));
   }
+  const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(ri)];
+  const double peak = deg_to_rad(c.peak_deg);
+  if (peak < ax.min_rad - 1e-12 || peak > ax.max_rad + 1e-12 || ax.min_rad > 0.0 || ax.max_rad < 0.0) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--peak {:g} deg: the {} axis of machine '{}' travels over [{:g}, {:g}] deg "
+                            "(from 0, the test's start, to the peak must lie within it; give a --peak "
+                            "within the travel, or --allow-travel to clamp it)",
+                            c.peak_deg, c.axis, m.name, rad_to_deg(ax.min_rad), rad_to_deg(ax.max_rad)));
+  }
   return {};
+}
+
+std::optional<std::string> clamp_peak_to_travel(ReversalConfig& c, const kinematics::Machine& m) {
+  const int ri = m.rotary_index(c.axis);
+  if (ri < 0 || !std::isfinite(c.peak_deg)) return std::nullopt;
+  const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(ri)];
+  const double lo = std::min(0.0, rad_to_deg(ax.min_rad)), hi = std::max(0.0, rad_to_deg(ax.max_rad));
+  const double clamped = std::clamp(c.peak_deg, lo, hi);
+  if (clamped == c.peak_deg) return std::nullopt;
+  std::string w = fmt::format("--peak {:g} deg clamped to {:g} deg, the end of the {} axis's travel [{:g}, {:g}] "
+                              "deg on machine '{}' (--allow-travel)",
+                              c.peak_deg, clamped, c.axis, rad_to_deg(ax.min_rad), rad_to_deg(ax.max_rad), m.name);
+  c.peak_deg = clamped;
+  return w;
+}
+
+Vec3 reversal_line_origin(const ReversalConfig& c, const kinematics::Machine& m) {
+  const int ri = m.rotary_index(c.axis);
+  if (ri < 0) return Vec3::Zero();
+  const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(ri)];
+  if (ax.mount != kinematics::Mount::Table) return Vec3::Zero();
+  const Vec3 a = ax.direction.normalized();
+  return ax.centre - ax.centre.dot(a) * a;
 }
 
 double reversal_omega(const ReversalConfig& c) {
@@ -63,6 +97,7 @@ Result<Path> reversal_path(const ReversalConfig& c, const kinematics::Machine& m
   ROTSYNC_TRY(validate(c, m));
   const ReversalGeometry g = *reversal_geometry(c.axis);
   const int ri = m.rotary_index(c.axis);
+  const Vec3 origin = reversal_line_origin(c, m);
   const double feed = mm_per_min_to_mm_per_s(c.feed_mm_min);
   const int nb = c.blocks_per_half;
   std::vector<PathPoint> pts;
@@ -74,7 +109,7 @@ Result<Path> reversal_path(const ReversalConfig& c, const kinematics::Machine& m
     std::array<double, 2> rot{0.0, 0.0};
     rot[static_cast<std::size_t>(ri)] = deg_to_rad(c.peak_deg) * ramp;
     PathPoint p;
-    p.tip = c.offset_mm * g.error_dir + (c.y_start() + u) * g.feed_dir;
+    p.tip = origin + c.offset_mm * g.error_dir + (c.y_start() + u) * g.feed_dir;
     Axes5 ax;
     ax.v = {0.0, 0.0, 0.0, rot[0], rot[1]};
     p.orientation = kinematics::forward(m, ax).orientation;

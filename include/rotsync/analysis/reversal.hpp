@@ -56,10 +56,16 @@ struct ReversalPrediction {
                                 double t1_s, double t2_s, double t_s);
 
 /// +1 or −1: the sign that turns the test's |ω| into the `omega_rad_s` of the prediction,
-/// for a table-mounted reversing axis through the WCS origin and normal to the path plane.
-/// std::nullopt when the machine's axis does not meet those conditions (no closed form).
+/// for a table-mounted reversing axis normal to the path plane, wherever it lies (the test's
+/// line is placed relative to the axis, testpiece::reversal_line_origin). std::nullopt when
+/// the machine's axis does not meet those conditions (no closed form; see
+/// `reversal_geometry_note` for why).
 [[nodiscard]] std::optional<double> reversal_sense(const testpiece::ReversalConfig& cfg,
                                                    const kinematics::Machine& m);
+
+/// Why the closed form does not apply to the machine's reversing axis ("" when it does).
+[[nodiscard]] std::string reversal_geometry_note(const testpiece::ReversalConfig& cfg,
+                                                 const kinematics::Machine& m);
 
 /// Measured summary of one reversal run.
 struct ReversalSummary {
@@ -73,6 +79,7 @@ struct ReversalSummary {
   double plateau_after_spread_mm = 0.0;
   std::string plateau_note;                 ///< why a plateau is missing, if it is
   std::optional<ReversalPrediction> predicted;
+  std::string prediction_note;              ///< why `predicted` is missing, if it is
   // With a servo (SimConfig::servo): the same for the actual axes' contour error. The
   // steady windows of the actual positions start half of `servo::settle_time_s` later
   // (transients decayed to e^{-7} ≈ 1e-3).

@@ -26,10 +26,13 @@ struct ReversalRun {
   std::string accdec;
   std::optional<analysis::AxisLoads> loads;       ///< axis loads of the commands, if measured
   std::optional<analysis::FeedLimit> feed_limit;  ///< WCS: feed within every axis limit
+  std::vector<std::string> warnings;  ///< e.g. a peak clamped to the travel (--allow-travel)
 };
 
 /// summary.json: a JSON array, one object per run. Units are in the key names; absent
-/// values (no steady plateau, no closed form) are null, never NaN. Optional keys
+/// values (no steady plateau, no closed form) are null, never NaN; "prediction_note" says
+/// why a prediction is null; "warnings" lists the run's warnings (axis-limit violations of
+/// its loads included). Optional keys
 /// "axis_loads" and "feed_limit" appear when the run has them.
 [[nodiscard]] std::string reversal_summary_json(const std::vector<ReversalRun>& runs);
 

@@ -5,8 +5,11 @@
 /// Geometry, in the WCS, for a reversing rotary axis with unit vector a (its direction at
 /// home, up to sign: A ~ X, B ~ Y, C ~ Z):
 /// - the path is a straight line in the plane normal to a, at distance `offset` (X0) from
-///   the axis along the error direction n, fed along f:  p(u) = X0·n + (y_start + u)·f,
-///   u in [0, length];
+///   the axis along the error direction n, fed along f:  p(u) = o + X0·n + (y_start + u)·f,
+///   u in [0, length], o the foot of a table-mounted reversing axis in the plane normal to
+///   it through the WCS origin (`reversal_line_origin`; the WCS origin for a head axis).
+///   So X0 is the offset from the reversing axis wherever the machine places that axis
+///   (ac-table's A runs through z = −80 mm: the line lies at z = X0 − 80 mm);
 /// - the reversing axis goes 0 -> peak -> 0 linearly in path length, reversing at the
 ///   middle; the other rotary axis stays at 0;
 /// - the contour error is the WCS component along n (the radial direction of the axis,
@@ -34,7 +37,7 @@ namespace rotsync::testpiece {
 struct ReversalConfig {
   char axis = 'C';               ///< reversing rotary axis: 'A', 'B' or 'C'
   double feed_mm_min = 9180.0;   ///< tool-tip feed F in the WCS
-  double offset_mm = 121.286;    ///< X0: distance of the line from the rotary axis
+  double offset_mm = 121.286;    ///< X0: distance of the line from the reversing rotary axis
   /// Start of the line along the feed direction; empty: centred on the axis, -length/2
   /// (the CLI's default; -91.8 mm for the default length). `y_start()` is the value used.
   std::optional<double> y_start_mm;
@@ -54,9 +57,19 @@ struct ReversalGeometry {
 [[nodiscard]] Result<ReversalGeometry> reversal_geometry(char axis);
 
 /// Check parameters (names are the CLI's): feed in (0, 1e6] mm/min, |offset| <= 1e4 mm,
-/// length in (0, 1e5] mm, |y_start| <= 1e5 mm, 0 < |peak| <= 180°, blocks in [1, 1e7], and
-/// that the machine has the axis.
+/// length in (0, 1e5] mm, |y_start| <= 1e5 mm, 0 < |peak| <= 180°, blocks in [1, 1e7], that
+/// the machine has the axis and that the peak lies within the axis's travel.
 [[nodiscard]] Result<void> validate(const ReversalConfig& cfg, const kinematics::Machine& m);
+
+/// The peak clamped into the reversing axis's travel; returns the warning to show when it
+/// was clamped (std::nullopt when the peak was within the travel, or the machine lacks the
+/// axis). A peak clamped to 0 (travel on one side only) is left for `validate` to refuse.
+[[nodiscard]] std::optional<std::string> clamp_peak_to_travel(ReversalConfig& cfg,
+                                                              const kinematics::Machine& m);
+
+/// o of the geometry above: for a table-mounted reversing axis, its point at home with the
+/// component along the axis removed; the WCS origin for a head-mounted one.
+[[nodiscard]] Vec3 reversal_line_origin(const ReversalConfig& cfg, const kinematics::Machine& m);
 
 /// Angular velocity of the reversing axis, |peak| / (half length / F), rad/s.
 [[nodiscard]] double reversal_omega(const ReversalConfig& cfg);

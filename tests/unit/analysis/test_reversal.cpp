@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "rotsync/analysis/reversal.hpp"
+#include "rotsync/kinematics/catalog.hpp"
 
 using namespace rotsync;
 using namespace rotsync::analysis;
@@ -143,4 +144,86 @@ TEST(ReversalSummaryTest, AxisAIsRefusedOnAMachineWithoutA) {
   auto r = run_reversal(t, kinematics::paper_machine(), sim);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("axis A"), std::string::npos);
+}
+
+// Every built-in machine, every reversing axis it has: X0 is measured from that axis wherever
+// the machine puts it (ac-table's A runs 80 mm below the WCS origin), the closed form predicts
+// the table axes, and a null prediction says why.
+TEST(ReversalEveryMachine, TableAxesMatchTheClosedFormHeadAxesSayWhyNot) {
+  const std::vector<double> fir{0.05, 0.02};
+  const auto f = smoothing::moving_average_chain(fir, 0.001);
+  int table_runs = 0, head_runs = 0;
+  for (const kinematics::Machine& m : kinematics::builtin_machines()) {
+    for (char axis : {'A', 'B', 'C'}) {
+      if (m.rotary_index(axis) < 0) continue;
+      SCOPED_TRACE(testing::Message() << m.name << " axis " << axis);
+      testpiece::ReversalConfig t;
+      t.axis = axis;
+      t.feed_mm_min = 7120;
+      t.peak_deg = 30;  // within every built-in travel
+      t.offset_mm = 100;
+      SimConfig sim;
+      sim.scheme = smoothing::Scheme::Mcs;
+      sim.filter = f;
+      auto r = run_reversal(t, m, sim);
+      ASSERT_TRUE(r) << r.error().to_string();
+      const bool head = m.rotary[static_cast<std::size_t>(m.rotary_index(axis))].mount == kinematics::Mount::Head;
+      if (head) {
+        ++head_runs;
+        EXPECT_FALSE(r->predicted);
+        EXPECT_NE(r->prediction_note.find("in the head"), std::string::npos) << r->prediction_note;
+        continue;
+      }
+      ++table_runs;
+      ASSERT_TRUE(r->predicted && r->plateau_before_mm && r->plateau_after_mm) << r->prediction_note;
+      EXPECT_TRUE(r->prediction_note.empty());
+      EXPECT_NEAR(*r->plateau_before_mm, r->predicted->plateau_before_mm, k_closed_form_tol_mm);
+      EXPECT_NEAR(*r->plateau_after_mm, r->predicted->plateau_after_mm, k_closed_form_tol_mm);
+      // Independent of the sense: the continuous form (sinc) gives the mean of the plateaus,
+      // X0 (φ − 1), and |step| = 2 F |φ'| to O((ω Δt)²) and the sampling of the averages.
+      const auto pc = predict_reversal_continuous(7120 / 60.0, r->omega_rad_s, t.offset_mm, fir);
+      const double mean = 0.5 * (*r->plateau_before_mm + *r->plateau_after_mm);
+      const double mean_c = 0.5 * (pc.plateau_before_mm + pc.plateau_after_mm);
+      EXPECT_NEAR(mean, mean_c, 0.01 * std::abs(mean_c));
+      EXPECT_NEAR(std::abs(*r->step_mm), std::abs(pc.step_mm), 0.01 * std::abs(pc.step_mm));
+    }
+  }
+  EXPECT_EQ(table_runs, 9);  // paper-bc B C, two linuxcnc B C, ac-table A C, bc-head-table C
+  EXPECT_EQ(head_runs, 3);    // bc-head-head C B, bc-head-table B
+}
+
+TEST(ReversalEveryMachine, AsymmetricKernelAndPerAxisChainsGiveANote) {
+  testpiece::ReversalConfig t;
+  SimConfig sim;
+  sim.scheme = smoothing::Scheme::Mcs;
+  sim.filter = smoothing::moving_average_chain({0.02}, 0.001);
+  sim.filter.stages[0].kind = smoothing::StageKind::Exponential;
+  auto r = run_reversal(t, kinematics::paper_machine(), sim);
+  ASSERT_TRUE(r) << r.error().to_string();
+  EXPECT_FALSE(r->predicted);
+  EXPECT_NE(r->prediction_note.find("not symmetric"), std::string::npos) << r->prediction_note;
+}
+
+TEST(ReversalEveryMachine, PeakBeyondTheTravelIsRefusedOrClamped) {
+  const auto m = kinematics::builtin_machine("ac-table");
+  ASSERT_TRUE(m);
+  testpiece::ReversalConfig t;
+  t.axis = 'A';  // travel [-120, 30] deg, default peak 45
+  const auto v = testpiece::validate(t, *m);
+  ASSERT_FALSE(v);
+  EXPECT_NE(v.error().message.find("[-120, 30]"), std::string::npos) << v.error().message;
+  EXPECT_FALSE(testpiece::reversal_path(t, *m));
+  const auto w = testpiece::clamp_peak_to_travel(t, *m);
+  ASSERT_TRUE(w);
+  EXPECT_DOUBLE_EQ(t.peak_deg, 30.0);
+  EXPECT_TRUE(testpiece::validate(t, *m));
+  EXPECT_FALSE(testpiece::clamp_peak_to_travel(t, *m));  // already within
+  t.peak_deg = -45;
+  EXPECT_FALSE(testpiece::clamp_peak_to_travel(t, *m));
+  t.peak_deg = 10;
+  t.offset_mm = 50;
+  // The line lies X0 from the A axis, which runs through z = -80 mm.
+  auto p = testpiece::reversal_path(t, *m);
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(p->points.front().tip.z(), 50.0 - 80.0, 1e-12);
 }

@@ -133,3 +133,38 @@ TEST(CliReversal, InterruptedRunLeavesNoPartialFiles) {
   EXPECT_EQ(files, 0u);
   fs::remove_all(d);
 }
+
+TEST(CliReversal, PeakBeyondTheTravelExitsTwoUnlessAllowedAndClamped) {
+  const fs::path d = fresh_dir("travel");
+  // ac-table's A travels over [-120, 30] deg; the default peak is 45 deg.
+  const CliRun bad = run_cli("reversal --machine ac-table --axis A --feed 9180 --out " + d.string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--allow-travel"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(d));
+  const CliRun ok = run_cli("reversal --machine ac-table --axis A --feed 9180 --scheme mcs --allow-travel --out " +
+                            d.string());
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ok.err.find("clamped to 30 deg"), std::string::npos) << ok.err;
+  std::ifstream f(d / "summary.json");
+  const auto j = nlohmann::json::parse(f)[0];
+  EXPECT_EQ(j["peak_deg"], 30.0);
+  ASSERT_TRUE(j["warnings"].is_array());
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("clamped"), std::string::npos);
+  // The closed form predicts A with X0 from the A axis: the plateaus match it.
+  ASSERT_TRUE(j["predicted"]["step_mm"].is_number()) << j.dump(2);
+  EXPECT_NEAR(j["plateau_before_mm"].get<double>(), j["predicted"]["plateau_before_mm"].get<double>(), 1e-9);
+  EXPECT_NEAR(j["plateau_after_mm"].get<double>(), j["predicted"]["plateau_after_mm"].get<double>(), 1e-9);
+  fs::remove_all(d);
+}
+
+TEST(CliReversal, NullPredictionCarriesItsReason) {
+  const fs::path d = fresh_dir("note");
+  const CliRun r = run_cli("reversal --accdec exp:0.02 --feed 9180 --scheme mcs --out " + d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream f(d / "summary.json");
+  const auto j = nlohmann::json::parse(f)[0];
+  EXPECT_TRUE(j["predicted"]["step_mm"].is_null());
+  EXPECT_NE(j["prediction_note"].get<std::string>().find("not symmetric"), std::string::npos);
+  EXPECT_NE(r.out.find("no closed form"), std::string::npos) << r.out;
+  fs::remove_all(d);
+}
