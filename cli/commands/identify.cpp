@@ -1,5 +1,6 @@
 // rotsync identify: effective smoothing of a control from reversal tests at one or more feeds
 // (analysis/identify.hpp).
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -170,6 +171,7 @@ int run(const IdentifyOptions& o) {
                                   "F mm/min", "w deg/min", "step mm", "sigma^2 ms^2",
                                   "1 FIR T ms", "2 FIR T ms each", "A if const-acc", "sigma^2 plat ms^2");
   nlohmann::json jt = nlohmann::json::array();
+  std::string warnings;
   for (std::size_t i = 0; i < obs.size(); ++i) {
     const auto& ob = obs[i];
     const auto& f = id->fits[i];
@@ -199,6 +201,9 @@ int run(const IdentifyOptions& o) {
       j["variance_from_plateaus_s2"] = f.variance_plateau_s2->value;
       j["variance_from_plateaus_u_s2"] = f.variance_plateau_s2->u;
     }
+    j["consistency_z"] = f.consistency_z ? nlohmann::json(std::min(*f.consistency_z, 1e300)) : nlohmann::json(nullptr);
+    j["warnings"] = f.warning.empty() ? nlohmann::json::array() : nlohmann::json::array({f.warning});
+    if (!f.warning.empty()) warnings += fmt::format("F{:g}: {}\n", ob.feed_mm_s * 60.0, f.warning);
     jt.push_back(std::move(j));
   }
   nlohmann::json root{{"tests", jt}};
@@ -228,6 +233,7 @@ int run(const IdentifyOptions& o) {
   }
   std::fputs(table.c_str(), stdout);
   std::fputs(verdict.c_str(), stdout);
+  std::fputs(warnings.c_str(), stdout);
   std::puts("uncertainties are standard (k = 1); sigma^2 assumes a kernel symmetric about its mean "
             "(docs/math/accdec-families.md)");
   return k_exit_ok;

@@ -80,6 +80,7 @@ void init_analysis(py::module_& m, py::module_& sub) {
       .def_readonly("plateau_before_spread_mm", &ReversalSummary::plateau_before_spread_mm)
       .def_readonly("plateau_after_spread_mm", &ReversalSummary::plateau_after_spread_mm)
       .def_readonly("plateau_note", &ReversalSummary::plateau_note)
+      .def_readonly("prediction_note", &ReversalSummary::prediction_note, "why predicted is None, if it is")
       .def_readonly("predicted", &ReversalSummary::predicted, "ReversalPrediction or None")
       .def("__repr__",
            [](const ReversalSummary& s) {
@@ -138,7 +139,7 @@ void init_analysis(py::module_& m, py::module_& sub) {
                        std::optional<FeedLimit> feed_limit) {
              return report::ReversalRun{test, scheme, std::move(filter), std::move(machine),
                                         std::move(summary), std::move(series_file), std::move(accdec),
-                                        std::move(loads), std::move(feed_limit)};
+                                        std::move(loads), std::move(feed_limit), {}};
            }),
            py::arg("test"), py::arg("scheme"), py::arg("filter"), py::arg("machine"), py::arg("summary"),
            py::arg("series_file") = "", py::arg("accdec") = "", py::arg("loads") = py::none(),

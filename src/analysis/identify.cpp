@@ -89,6 +89,19 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
         const double up = std::sqrt(std::pow(2.0 * (o.plateau_u_mm / std::sqrt(2.0)) / d, 2) +
                                     vp * vp * 4.0 * o.omega_u_rel * o.omega_u_rel);
         fit.variance_plateau_s2 = Estimate{vp, up};
+        // Cross-check: one symmetric kernel gives both; beyond 3 standard uncertainties the
+        // inputs do not describe one (X0, the plateau windows, or a lag's asymmetry).
+        const double diff = std::abs(fit.variance_s2.value - vp);
+        const double uc = std::hypot(fit.variance_s2.u, up);
+        fit.consistency_z = uc > 0.0 ? diff / uc : (diff > 1e-12 * std::abs(v) ? 1e300 : 0.0);
+        if (*fit.consistency_z > 3.0) {
+          fit.warning = fmt::format(
+              "sigma^2 from the step ({:.4g} ± {:.2g} ms^2) and from the plateaus ({:.4g} ± {:.2g} ms^2) "
+              "differ by {} standard uncertainties: the inputs are not those of one kernel symmetric "
+              "about its mean (check X0 and the plateaus, or a first-order lag)",
+              fit.variance_s2.value * 1e6, fit.variance_s2.u * 1e6, vp * 1e6, up * 1e6,
+              *fit.consistency_z > 1e6 ? std::string("more than 1e6") : fmt::format("{:.1f}", *fit.consistency_z));
+        }
       }
     }
     out.fits.push_back(fit);

@@ -53,6 +53,9 @@ struct ObservationFit {
   double variance_box_s2 = 0.0;       ///< σ² if the kernel were one moving average
   double variance_gauss_s2 = 0.0;     ///< σ² if it were Gaussian
   std::optional<Estimate> variance_plateau_s2;  ///< σ² from the plateaus' mean
+  /// |σ²(step) − σ²(plateaus)| over their combined standard uncertainty (with plateaus).
+  std::optional<double> consistency_z;
+  std::string warning;  ///< set when consistency_z > 3: the two estimates disagree
   Estimate fir1_s;  ///< equivalent single moving average: T = √(12 σ²)
   Estimate fir2_s;  ///< equivalent two equal moving averages: T = √(6 σ²) each
   Estimate accel_if_const_acc_mm_s2;  ///< A = F / T if all of it were one const-acc stage

@@ -114,5 +114,32 @@ TEST(Identify, RejectsStepsNoKernelCanGive) {
   EXPECT_FALSE(identify({o}));
 }
 
+TEST(Identify, StepAndPlateausAreCrossChecked) {
+  // Consistent: the plateaus and step of a simulated FIR run (they equal the closed form).
+  std::mt19937 rng(3);
+  const ReversalObservation ok = measure(9180, smoothing::moving_average_chain({0.1, 0.064}, 0.001), 1e-4, rng);
+  auto a = identify({ok});
+  ASSERT_TRUE(a) << a.error().message;
+  ASSERT_TRUE(a->fits[0].consistency_z);
+  EXPECT_LT(*a->fits[0].consistency_z, 3.0);
+  EXPECT_TRUE(a->fits[0].warning.empty());
+  // Inconsistent (the example: step 0.16 mm, plateaus 0 and -0.5 mm at the paper's
+  // F9180, X0 121.286 mm): sigma^2 from the step 2|step|/(4 F w) = 399.6 ms^2 small-w, from
+  // the plateaus -2 mean/(X0 w^2) = 2406 ms^2.
+  ReversalObservation bad;
+  bad.feed_mm_s = 9180.0 / 60.0;
+  bad.omega_rad_s = deg_to_rad(4500.0 / 60.0);
+  bad.offset_mm = 121.286;
+  bad.step_mm = 0.16;
+  bad.plateau_before_mm = 0.0;
+  bad.plateau_after_mm = -0.5;
+  auto b = identify({bad});
+  ASSERT_TRUE(b) << b.error().message;
+  const double w = bad.omega_rad_s;
+  EXPECT_NEAR(b->fits[0].variance_plateau_s2->value, 2 * 0.25 / (121.286 * w * w), 1e-12);
+  EXPECT_GT(*b->fits[0].consistency_z, 3.0);
+  EXPECT_NE(b->fits[0].warning.find("differ by"), std::string::npos) << b->fits[0].warning;
+}
+
 }  // namespace
 }  // namespace rotsync::analysis
