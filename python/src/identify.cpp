@@ -39,6 +39,8 @@ void init_identify(py::module_& m, py::module_& sub) {
       .def_readonly("variance_box_s2", &ObservationFit::variance_box_s2, "sigma^2 if one moving average")
       .def_readonly("variance_gauss_s2", &ObservationFit::variance_gauss_s2, "sigma^2 if Gaussian")
       .def_readonly("variance_plateau_s2", &ObservationFit::variance_plateau_s2, "sigma^2 from the plateaus, or None")
+      .def_readonly("consistency_z", &ObservationFit::consistency_z, "|sigma^2(step) - sigma^2(plateaus)| over their combined uncertainty, or None")
+      .def_readonly("warning", &ObservationFit::warning, "set when consistency_z > 3")
       .def_readonly("fir1_s", &ObservationFit::fir1_s, "equivalent single moving average T = sqrt(12 sigma^2)")
       .def_readonly("fir2_s", &ObservationFit::fir2_s, "two equal moving averages, T = sqrt(6 sigma^2) each")
       .def_readonly("accel_if_const_acc_mm_s2", &ObservationFit::accel_if_const_acc_mm_s2,

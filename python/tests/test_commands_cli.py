@@ -161,6 +161,8 @@ def identify_dict(obs, ident):
         if f.variance_plateau_s2 is not None:
             j["variance_from_plateaus_s2"] = f.variance_plateau_s2.value
             j["variance_from_plateaus_u_s2"] = f.variance_plateau_s2.u
+        j["consistency_z"] = f.consistency_z
+        j["warnings"] = [f.warning] if f.warning else []
         tests.append(j)
     s = ident.scaling
     scaling = None if s is None else {

@@ -147,7 +147,7 @@ TEST(CliReversal, PeakBeyondTheTravelExitsTwoUnlessAllowedAndClamped) {
   EXPECT_NE(ok.err.find("clamped to 30 deg"), std::string::npos) << ok.err;
   std::ifstream f(d / "summary.json");
   const auto j = nlohmann::json::parse(f)[0];
-  EXPECT_EQ(j["peak_deg"], 30.0);
+  EXPECT_NEAR(j["peak_deg"].get<double>(), 30.0, 1e-12);
   ASSERT_TRUE(j["warnings"].is_array());
   EXPECT_NE(j["warnings"][0].get<std::string>().find("clamped"), std::string::npos);
   // The closed form predicts A with X0 from the A axis: the plateaus match it.

@@ -209,9 +209,10 @@ TEST_F(Catalogue, NanInMachineFileMustBeFinite) {
   expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2, "./m.toml:3:", "must be finite");
 }
 
-TEST_F(Catalogue, InfInScanIsNotANumber) {
-  write("i.txt", "0 0 0\n1 0 inf\n2 0 0\n");
-  expect_error("surface i.txt --out out", 2, "i.txt:2:5: error: ", "'inf' is not a number");
+TEST_F(Catalogue, TextInScanIsNotANumber) {
+  // (inf and NaN are no reading: dropped and counted, docs/measured-data.md)
+  write("i.txt", "0 0 0\n1 0 abc\n2 0 0\n");
+  expect_error("surface i.txt --out out", 2, "i.txt:2:5: error: ", "'abc' is not a number");
 }
 
 // --- Unterminated comments --------------------------------------------------------------
