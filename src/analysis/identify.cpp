@@ -85,9 +85,13 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
       const double m = 0.5 * (*o.plateau_before_mm + *o.plateau_after_mm);
       const double d = o.offset_mm * w * w;
       if (std::abs(d) > 0.0) {
-        const double vp = -2.0 * m / d;
+        // −2m/(X0ω²) = σ² − μ4ω²/12: the fourth moment, bracketed as for the step
+        // (μ4 = c σ⁴, c in [1.8, 3]), corrects it and enters its uncertainty.
+        const double v2 = -2.0 * m / d;
+        const double vp = v2 * (1.0 + 2.4 * v2 * w * w / 12.0);
+        const double u_mod = 0.6 * v2 * v2 * w * w / 12.0 / std::sqrt(3.0);
         const double up = std::sqrt(std::pow(2.0 * (o.plateau_u_mm / std::sqrt(2.0)) / d, 2) +
-                                    vp * vp * 4.0 * o.omega_u_rel * o.omega_u_rel);
+                                    vp * vp * 4.0 * o.omega_u_rel * o.omega_u_rel + u_mod * u_mod);
         fit.variance_plateau_s2 = Estimate{vp, up};
         // Cross-check: one symmetric kernel gives both; beyond 3 standard uncertainties the
         // inputs do not describe one (X0, the plateau windows, or a lag's asymmetry).

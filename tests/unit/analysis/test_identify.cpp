@@ -136,7 +136,8 @@ TEST(Identify, StepAndPlateausAreCrossChecked) {
   auto b = identify({bad});
   ASSERT_TRUE(b) << b.error().message;
   const double w = bad.omega_rad_s;
-  EXPECT_NEAR(b->fits[0].variance_plateau_s2->value, 2 * 0.25 / (121.286 * w * w), 1e-12);
+  const double v2 = 2 * 0.25 / (121.286 * w * w);  // small-w, then the mid-bracket mu4 term
+  EXPECT_NEAR(b->fits[0].variance_plateau_s2->value, v2 * (1 + 2.4 * v2 * w * w / 12), 1e-12);
   EXPECT_GT(*b->fits[0].consistency_z, 3.0);
   EXPECT_NE(b->fits[0].warning.find("differ by"), std::string::npos) << b->fits[0].warning;
 }
