@@ -85,10 +85,27 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
       const double m = 0.5 * (*o.plateau_before_mm + *o.plateau_after_mm);
       const double d = o.offset_mm * w * w;
       if (std::abs(d) > 0.0) {
-        const double vp = -2.0 * m / d;
+        // −2m/(X0ω²) = σ² − μ4ω²/12: the fourth moment, bracketed as for the step
+        // (μ4 = c σ⁴, c in [1.8, 3]), corrects it and enters its uncertainty.
+        const double v2 = -2.0 * m / d;
+        const double vp = v2 * (1.0 + 2.4 * v2 * w * w / 12.0);
+        const double u_mod = 0.6 * v2 * v2 * w * w / 12.0 / std::sqrt(3.0);
         const double up = std::sqrt(std::pow(2.0 * (o.plateau_u_mm / std::sqrt(2.0)) / d, 2) +
-                                    vp * vp * 4.0 * o.omega_u_rel * o.omega_u_rel);
+                                    vp * vp * 4.0 * o.omega_u_rel * o.omega_u_rel + u_mod * u_mod);
         fit.variance_plateau_s2 = Estimate{vp, up};
+        // Cross-check: one symmetric kernel gives both; beyond 3 standard uncertainties the
+        // inputs do not describe one (X0, the plateau windows, or a lag's asymmetry).
+        const double diff = std::abs(fit.variance_s2.value - vp);
+        const double uc = std::hypot(fit.variance_s2.u, up);
+        fit.consistency_z = uc > 0.0 ? diff / uc : (diff > 1e-12 * std::abs(v) ? 1e300 : 0.0);
+        if (*fit.consistency_z > 3.0) {
+          fit.warning = fmt::format(
+              "sigma^2 from the step ({:.4g} ± {:.2g} ms^2) and from the plateaus ({:.4g} ± {:.2g} ms^2) "
+              "differ by {} standard uncertainties: the inputs are not those of one kernel symmetric "
+              "about its mean (check X0 and the plateaus, or a first-order lag)",
+              fit.variance_s2.value * 1e6, fit.variance_s2.u * 1e6, vp * 1e6, up * 1e6,
+              *fit.consistency_z > 1e6 ? std::string("more than 1e6") : fmt::format("{:.1f}", *fit.consistency_z));
+        }
       }
     }
     out.fits.push_back(fit);
