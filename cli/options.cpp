@@ -101,6 +101,15 @@ void SmoothingOptions::add_to(CLI::App& app) {
                  "Refuse a run longer than this many cycles (1 .. 1e12), e.g. from a tiny feed "
                  "or a long dwell")
       ->capture_default_str();
+  app.add_option("--tolerance", tolerance_mm,
+                 "Planned scheme: tip blend tolerance at the path's corners, mm (0 = exact path)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--rotary-tolerance", rotary_tolerance_deg,
+                 "Planned scheme: rotary-axis (tool orientation) blend tolerance at rotary kinks, "
+                 "deg (0 = exact path)")
+      ->check(CLI::Range(0.0, 11.4))
+      ->capture_default_str();
 }
 
 Result<std::vector<smoothing::Stage>> parse_accdec(const std::string& option,
@@ -194,9 +203,9 @@ Result<void> parse_servo(const std::string& option, const std::string& text,
 namespace {
 
 /// Split "before:acc=A,jerk=J+fir:0.01" into the before-interpolation settings and the rest.
-Result<std::pair<std::optional<smoothing::FeedProfileConfig>, std::string>> split_before(
+Result<std::pair<std::optional<interp::FeedProfileConfig>, std::string>> split_before(
     const std::string& option, const std::string& spec) {
-  std::optional<smoothing::FeedProfileConfig> before;
+  std::optional<interp::FeedProfileConfig> before;
   std::string rest;
   std::size_t start = 0;
   while (true) {
@@ -206,7 +215,7 @@ Result<std::pair<std::optional<smoothing::FeedProfileConfig>, std::string>> spli
       if (before) {
         return fail(ErrorCode::InvalidArgument, option + ": 'before:' given twice");
       }
-      smoothing::FeedProfileConfig c;
+      interp::FeedProfileConfig c;
       const std::string allowed = "before:acc=A,jerk=J[,axis-limits=0|1] (A mm/s^2, J mm/s^3)";
       std::size_t s = 7;
       while (true) {
@@ -230,7 +239,7 @@ Result<std::pair<std::optional<smoothing::FeedProfileConfig>, std::string>> spli
         if (comma == std::string::npos) break;
         s = comma + 1;
       }
-      if (auto v = smoothing::validate(c); !v) {
+      if (auto v = interp::validate(c); !v) {
         return fail(ErrorCode::InvalidArgument, option + ": " + v.error().message);
       }
       before = c;
@@ -333,6 +342,8 @@ Result<SimConfig> SmoothingOptions::sim_config(const kinematics::Machine& m) con
                 fmt::format("--max-cycles must be in [1, 1e12] (got {})", max_cycles));
   }
   sim.max_cycles = *mc;
+  sim.planner.tolerance_mm = tolerance_mm;
+  sim.planner.rotary_tolerance_rad = deg_to_rad(rotary_tolerance_deg);
   if (!accdec.empty()) {
     auto split = split_before("--accdec", accdec);
     if (!split) return Unexpected{split.error()};
@@ -432,9 +443,12 @@ Result<kinematics::Machine> MachineOptions::resolve() const {
 
 Result<std::vector<smoothing::Scheme>> parse_schemes(const std::string& text) {
   if (text == "both") return std::vector{smoothing::Scheme::Mcs, smoothing::Scheme::Wcs};
+  if (text == "all") {
+    return std::vector{smoothing::Scheme::Mcs, smoothing::Scheme::Wcs, smoothing::Scheme::Planned};
+  }
   if (auto s = smoothing::parse_scheme(text)) return std::vector{*s};
   return fail(ErrorCode::InvalidArgument,
-              fmt::format("--scheme must be mcs, wcs or both (got '{}')", text));
+              fmt::format("--scheme must be mcs, wcs, planned, both (mcs, wcs) or all (got '{}')", text));
 }
 
 }  // namespace rotsync::cli

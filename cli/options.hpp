@@ -50,6 +50,8 @@ struct SmoothingOptions {
   std::string servo;
   std::vector<std::string> axis_servo;
   std::string max_cycles = "1e8";
+  double tolerance_mm = 0.01;      ///< planned scheme: tip blend tolerance
+  double rotary_tolerance_deg = 0.1;  ///< planned scheme: rotary/orientation tolerance
   CLI::Option* fir_opt = nullptr;
   void add_to(CLI::App& app);
   /// The shared chain they describe (--accdec, else --fir), validated.

@@ -7,7 +7,9 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/interp/feed_profile.hpp"
 #include "rotsync/interp/interpolator.hpp"
+#include "rotsync/interp/planner.hpp"
 #include "rotsync/kinematics/prepared.hpp"
 
 namespace rotsync {
@@ -113,6 +115,37 @@ Result<void> check_run_length(const SimConfig& cfg, double cycles) {
                           cycles, cycles * dt, dt, cfg.max_cycles));
 }
 
+/// The reference generator of a run: the plain interpolator (exact stop: the filters' span
+/// plus one cycle for arrivals between cycles), or the feed profile before interpolation.
+/// The run length is checked before any planning that is not cheap.
+Result<std::unique_ptr<interp::ReferenceGenerator>> make_reference(const Path& path,
+                                                                   const Machine& machine,
+                                                                   const SimConfig& cfg, double dt,
+                                                                   double settle, int span) {
+  if (cfg.scheme == smoothing::Scheme::Planned) {
+    if (cfg.before) {
+      return fail(ErrorCode::InvalidArgument,
+                  "acc/dec before interpolation does not apply to the planned scheme (its "
+                  "planner already limits every axis)");
+    }
+    // No filters follow the planner: settle for the servo and two cycles only.
+    auto pl = interp::Planner::plan(path, machine, cfg.planner, dt,
+                                    settle - (span * dt), cfg.ik);
+    if (!pl) return Unexpected{pl.error()};
+    ROTSYNC_TRY(check_run_length(cfg, static_cast<double>(pl->cycle_count())));
+    return std::unique_ptr<interp::ReferenceGenerator>(
+        std::make_unique<interp::Planner>(std::move(*pl)));
+  }
+  auto ip = std::make_unique<interp::Interpolator>(path, interp::InterpConfig{dt, settle, (span + 1) * dt});
+  ROTSYNC_TRY(check_run_length(cfg, static_cast<double>(ip->cycle_count())));
+  if (!cfg.before) return std::unique_ptr<interp::ReferenceGenerator>(std::move(ip));
+  auto fp = interp::FeedProfile::plan(path, machine, *cfg.before, dt, settle);
+  if (!fp) return Unexpected{fp.error()};
+  ROTSYNC_TRY(check_run_length(cfg, (fp->motion_time_s() + settle) / dt));
+  return std::unique_ptr<interp::ReferenceGenerator>(
+      std::make_unique<interp::FeedProfile>(std::move(*fp)));
+}
+
 }  // namespace
 
 Result<SimStats> simulate(const Path& path, const Machine& machine, const SimConfig& cfg_in,
@@ -136,15 +169,11 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   const double servo_settle = with_servo ? servo::settle_time_s(*cfg.servo) : 0.0;
   const double settle = (span + 2) * dt + cfg.extra_settle_s + servo_settle;
   // Exact stop: the filters' span plus one cycle for arrivals between cycles.
-  interp::Interpolator ip(path, {dt, settle, (span + 1) * dt});
-  ROTSYNC_TRY(check_run_length(cfg, static_cast<double>(ip.cycle_count())));
-  std::optional<smoothing::FeedProfile> profile;
-  if (cfg.before) {
-    auto fp = smoothing::FeedProfile::plan(path, machine, *cfg.before, dt, settle);
-    if (!fp) return Unexpected{fp.error()};
-    profile.emplace(std::move(*fp));
-    ROTSYNC_TRY(check_run_length(cfg, (profile->motion_time_s() + settle) / dt));
-  }
+  auto generator = make_reference(path, machine, cfg, dt, settle, span);
+  if (!generator) return Unexpected{generator.error()};
+  interp::ReferenceGenerator& ref_gen = **generator;  // one code path for every generator
+  // The planned scheme commands the pose of its blended path at the planned S.
+  const auto* planner = dynamic_cast<const interp::Planner*>(&ref_gen);
 
   std::size_t hint_ref = 1, hint_cmd = 1, hint_rot = 1, hint_near = 1, hint_act = 1;
   // Start pose: standstill before the program.
@@ -189,7 +218,12 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   constexpr double k_search_margin_mm = 1.0;
 
   SimStats st;
-  st.motion_time_s = profile ? profile->motion_time_s() : ip.motion_time_s();
+  st.motion_time_s = ref_gen.motion_time_s();
+  double plan_margin_mm = k_search_margin_mm;  // a blend's tip may be nearest anywhere in it
+  if (planner) {
+    st.plan = planner->stats();
+    for (double a : planner->blended().tip_width()) plan_margin_mm = std::max(plan_margin_mm, 2.0 * a + 1.0);
+  }
   if (with_servo) st.max_abs_error_act_mm = 0.0, st.max_abs_error_act_t_s = 0.0;
 
   // Cycles run in blocks, each quantity of a block in its own array (structure of arrays),
@@ -237,12 +271,13 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   const kinematics::PreparedMachine pm(machine);  // axes decided once for the whole run
   const kinematics::PointBlock tip_xyz{b.tip[0].data(), b.tip[1].data(), b.tip[2].data()};
   const bool programmed = path.points.front().rotary.has_value();
-  const bool wcs_deferred = programmed && !per_axis && cfg.scheme == smoothing::Scheme::Wcs;
+  const bool wcs_deferred =
+      programmed && (planner || (!per_axis && cfg.scheme == smoothing::Scheme::Wcs));
   Sample smp;  // what the sink sees, filled only when there is a sink or a servo
 
   for (;;) {
     std::size_t n = 0;
-    while (n < k_block && (profile ? profile->next(b.r[n]) : ip.next(b.r[n]))) {
+    while (n < k_block && ref_gen.next(b.r[n])) {
       const interp::RefSample& r = b.r[n];
       if (programmed) {
         const PathPosition q = position_at(path, r.s_mm, hint_ref);
@@ -285,6 +320,26 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
         if (++hist_pos == s_hist.size()) hist_pos = 0;
         b.s_lo[i] = std::min(s_old, s_ref) - k_search_margin_mm;
         b.s_hi[i] = s_ref + k_search_margin_mm;
+      }
+    } else if (planner) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double s_cmd = b.r[i].s_mm;
+        const PathSample ps = planner->blended().at(s_cmd, hint_cmd);
+        if (programmed) {
+          set_axes(b.cmd, i, Axes5{{ps.tip.x(), ps.tip.y(), ps.tip.z(), (*ps.rotary)[0],
+                                    (*ps.rotary)[1]}});
+        } else {
+          auto cmd = axes_for(machine, ps, prev_cmd, cfg.ik);
+          if (!cmd) {
+            Error e = std::move(cmd).error();
+            e.message = fmt::format("t = {:.3f} s, s = {:.3f} mm: {}", b.r[i].t_s, s_cmd, e.message);
+            return Unexpected{std::move(e)};
+          }
+          prev_cmd = *cmd;
+          set_axes(b.cmd, i, *cmd);
+        }
+        b.s_lo[i] = s_cmd - plan_margin_mm;
+        b.s_hi[i] = s_cmd + plan_margin_mm;
       }
     } else {
       for (std::size_t i = 0; i < n; ++i) b.s_cmd[i] = b.s_rot[i] = b.r[i].s_mm;

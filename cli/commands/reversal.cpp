@@ -142,7 +142,7 @@ void add_reversal_command(CLI::App& app, Action& action) {
   opts->test.add_to(*sub, "Tool-tip feeds in the WCS, mm/min, comma-separated");
   opts->smoothing.add_to(*sub);
   opts->machine.add_to(*sub);
-  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
+  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
   sub->add_flag("--feed-limit", opts->feed_limit,

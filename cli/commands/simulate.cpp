@@ -250,7 +250,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
   opts->machine.add_to(*sub);
   opts->smoothing.add_to(*sub);
   opts->ik_choice.add_to(*sub);
-  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
+  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
   sub->add_flag("--lenient", opts->lenient,

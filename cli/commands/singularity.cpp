@@ -93,7 +93,7 @@ void add_singularity_command(CLI::App& app, Action& action) {
   opts->test.add_to(*sub);
   opts->smoothing.add_to(*sub);
   opts->machine.add_to(*sub);
-  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
+  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
   sub->add_flag("--no-feed-limit", opts->no_feed_limit,

@@ -206,7 +206,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
   sub->add_option("--firs", o->firs, "Filter settings separated by ';', each FIR time constants in s, comma-separated")
       ->capture_default_str();
   sub->add_option("--cycle", o->cycle, "Interpolation cycle, s")->capture_default_str();
-  sub->add_option("--scheme", o->scheme, "mcs, wcs or both")->capture_default_str();
+  sub->add_option("--scheme", o->scheme, "mcs, wcs, planned, both (mcs, wcs) or all")->capture_default_str();
   sub->add_option("--machine", o->machines, "Machines, comma-separated")->capture_default_str();
   sub->add_option("--threads", o->threads, "Worker threads (0 = all cores)")->capture_default_str();
   sub->add_option("--out", o->out, "Output directory")->capture_default_str();

@@ -13,7 +13,8 @@
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
 #include "rotsync/servo/servo.hpp"
-#include "rotsync/smoothing/feed_profile.hpp"
+#include "rotsync/interp/feed_profile.hpp"
+#include "rotsync/interp/planner.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 
@@ -39,7 +40,9 @@ struct SimConfig {
   std::optional<servo::ServoConfig> servo;
   /// Acc/dec before interpolation (S-curve feed profile along the path, jerk and axis
   /// limits); empty: the reference steps to each segment's feed (the paper's model).
-  std::optional<smoothing::FeedProfileConfig> before;
+  std::optional<interp::FeedProfileConfig> before;
+  /// Settings of the planned scheme (`scheme` = Planned; `filter` and `before` unused there).
+  interp::PlannerConfig planner{};
   /// Largest number of cycles a run may take; a longer run (a tiny feed, a long dwell) is
   /// refused before it starts. 1e8 cycles are 27.8 h of motion at a 1 ms cycle: seconds of
   /// computation, but about 20 GB of time series CSV.
@@ -90,6 +93,8 @@ struct SimStats {
   /// With a servo: max |error_act_mm| (contour error of the actual axes) and its time.
   std::optional<double> max_abs_error_act_mm;
   std::optional<double> max_abs_error_act_t_s;
+  /// Planned scheme: tolerances, deviations of the blended path, the planner's grid.
+  std::optional<interp::PlanStats> plan;
 };
 
 /// Validate the config, resolve constant-acceleration stages for the path's highest

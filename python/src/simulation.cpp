@@ -30,7 +30,7 @@ void init_simulation(py::module_& m) {
       .def(py::init([](smoothing::Scheme scheme, smoothing::FilterConfig filter, kinematics::IkOptions ik,
                        std::optional<Vec3> error_dir, double extra_settle_s, AxisFilters axis_filter,
                        std::optional<servo::ServoConfig> servo,
-                       std::optional<smoothing::FeedProfileConfig> before, double max_cycles) {
+                       std::optional<interp::FeedProfileConfig> before, double max_cycles) {
              return SimConfig{scheme, std::move(filter), ik, error_dir, extra_settle_s, std::move(axis_filter),
                               servo, before, max_cycles};
            }),
@@ -69,7 +69,7 @@ void init_simulation(py::module_& m) {
                                                    ik[2].cast<bool>()},
                              t[3].cast<std::optional<Vec3>>(), t[4].cast<double>(), t[5].cast<AxisFilters>(),
                              t[6].cast<std::optional<servo::ServoConfig>>(),
-                             t[7].cast<std::optional<smoothing::FeedProfileConfig>>(), t[8].cast<double>()};
+                             t[7].cast<std::optional<interp::FeedProfileConfig>>(), t[8].cast<double>()};
           }))
       .def("__repr__", [](const SimConfig& c) {
         int chains = 0;

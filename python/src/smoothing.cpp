@@ -1,7 +1,7 @@
 // smoothing/filter.hpp and smoothing/scheme.hpp: FIR chains, kernels, moments, schemes.
 #include <variant>
 
-#include "rotsync/smoothing/feed_profile.hpp"
+#include "rotsync/interp/feed_profile.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 
@@ -14,6 +14,8 @@
 namespace rotsync::python {
 
 using namespace rotsync::smoothing;
+using interp::FeedProfile;
+using interp::FeedProfileConfig;
 
 namespace {
 
@@ -248,7 +250,8 @@ void init_smoothing(py::module_& m, py::module_& sub) {
   py::enum_<Scheme>(m, "Scheme",
                     "Where the filters act: Mcs (each machine axis) or Wcs (the path length).")
       .value("Mcs", Scheme::Mcs)
-      .value("Wcs", Scheme::Wcs);
+      .value("Wcs", Scheme::Wcs)
+      .value("Planned", Scheme::Planned);
   m.def("to_string", [](Scheme s) { return std::string(to_string(s)); }, py::arg("scheme"),
         "'mcs' or 'wcs'");
   m.def("parse_scheme", [](const std::string& s) { return parse_scheme(s); }, py::arg("text"),

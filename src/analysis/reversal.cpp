@@ -111,7 +111,7 @@ ReversalWindows reversal_windows(const testpiece::ReversalConfig& cfg,
 
 std::optional<ReversalWindows> reversal_windows_before(const testpiece::ReversalConfig& cfg,
                                                       const smoothing::FilterConfig& filter,
-                                                      const smoothing::FeedProfileConfig& b,
+                                                      const interp::FeedProfileConfig& b,
                                                       double dt) {
   const double F = mm_per_min_to_mm_per_s(cfg.feed_mm_min);
   const double ta = F / b.accel_mm_s2;
@@ -221,7 +221,7 @@ Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
   std::string before_note;
   ReversalWindows windows = reversal_windows(cfg, longest_chain(sim));
   if (sim.before) {
-    auto plan = smoothing::FeedProfile::plan(*path, machine, *sim.before, sim.filter.cycle_s, 0.0);
+    auto plan = interp::FeedProfile::plan(*path, machine, *sim.before, sim.filter.cycle_s, 0.0);
     if (!plan) return Unexpected{plan.error()};
     const double F = mm_per_min_to_mm_per_s(cfg.feed_mm_min);
     double vmin = F;
@@ -250,11 +250,16 @@ Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
   });
   if (!st) return Unexpected{st.error()};
   ReversalSummary r = acc.finish(*st);
+  r.motion_time_s = st->motion_time_s;
+  r.plan = st->plan;
   if (!before_ok) {
     r.plateau_note = before_note;
     return r;
   }
-  if (sim.scheme == smoothing::Scheme::Wcs && !has_axis_chains(sim)) {
+  if (sim.scheme == smoothing::Scheme::Planned) {
+    // The tip stays on the line (blending rounds the rotary kink only): no contour error.
+    r.predicted = ReversalPrediction{};
+  } else if (sim.scheme == smoothing::Scheme::Wcs && !has_axis_chains(sim)) {
     r.predicted = ReversalPrediction{};  // smoothing along the path: no contour error
   } else if (!smoothing::is_symmetric(chain_of(sim, 0)) || has_axis_chains(sim)) {
     // Asymmetric kernels (exponential) or different chains per axis: no flat plateaus.

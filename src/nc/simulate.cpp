@@ -66,7 +66,9 @@ Result<ProgramSimResult> simulate_program(const Program& program,
   if (sacc) out.singularity = sacc->finish(out.stats);
   if (acc) {
     analysis::ReversalSummary r = acc->finish(out.stats);
-    if (sim.scheme == smoothing::Scheme::Wcs) {
+    r.motion_time_s = out.stats.motion_time_s;
+    r.plan = out.stats.plan;
+    if (sim.scheme != smoothing::Scheme::Mcs) {  // along the path: no contour error
       r.predicted = analysis::ReversalPrediction{};
     } else if (auto sense = analysis::reversal_sense(*rev, machine)) {
       r.predicted = analysis::predict_reversal(mm_per_min_to_mm_per_s(rev->feed_mm_min),

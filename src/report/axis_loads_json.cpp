@@ -54,4 +54,15 @@ nlohmann::json feed_limit_json(const analysis::FeedLimit& f, double feed_mm_min)
   return j;
 }
 
+nlohmann::json plan_stats_json(const interp::PlanStats& p) {
+  return {{"tolerance_mm", p.tolerance_mm},
+          {"rotary_tolerance_deg", rad_to_deg(p.rotary_tolerance_rad)},
+          {"max_tip_deviation_mm", p.max_tip_deviation_mm},
+          {"max_orientation_deviation_deg", rad_to_deg(p.max_orientation_deviation_rad)},
+          {"jerk_window_s", p.jerk_window_s},
+          {"grid_nodes", p.nodes},
+          {"repairs", p.repairs},
+          {"verified", p.verified}};
+}
+
 }  // namespace rotsync::report::detail

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rotsync/analysis/axis_loads.hpp"
+#include "rotsync/interp/planner.hpp"
 
 namespace rotsync::report::detail {
 
@@ -14,5 +15,10 @@ nlohmann::json axis_loads_json(const analysis::AxisLoads& loads);
 
 /// The feed search of the WCS scheme; `programmed_feed_mm_min` turns the scale into a feed.
 nlohmann::json feed_limit_json(const analysis::FeedLimit& f, double programmed_feed_mm_min);
+
+/// The planned scheme's settings and deviations: {"tolerance_mm", "rotary_tolerance_deg",
+/// "max_tip_deviation_mm", "max_orientation_deviation_deg", "jerk_window_s", "grid_nodes",
+/// "repairs", "verified"}.
+nlohmann::json plan_stats_json(const interp::PlanStats& p);
 
 }  // namespace rotsync::report::detail

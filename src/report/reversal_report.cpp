@@ -30,6 +30,8 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["omega_deg_per_min"] = rad_per_s_to_deg_per_min(s.omega_rad_s);
     j["max_abs_contour_error_mm"] = s.max_abs_error_mm;
     j["max_abs_contour_error_time_s"] = s.max_abs_error_t_s;
+    j["motion_time_s"] = s.motion_time_s;
+    if (s.plan) j["planned"] = detail::plan_stats_json(*s.plan);
     j["plateau_before_mm"] = opt(s.plateau_before_mm);
     j["plateau_after_mm"] = opt(s.plateau_after_mm);
     j["step_mm"] = opt(s.step_mm);
@@ -86,22 +88,22 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
 
 std::string reversal_table(const std::vector<ReversalRun>& runs) {
   std::string out = fmt::format(
-      "{:>9} {:>6} {:>4} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "F mm/min",
+      "{:>9} {:>7} {:>4} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}\n", "F mm/min",
       "scheme", "axis", "w deg/min", "max|e| mm", "before mm", "after mm", "step mm",
-      "pred bef", "pred aft", "pred step");
+      "pred bef", "pred aft", "pred step", "time s");
   for (const ReversalRun& r : runs) {
     const auto& s = r.summary;
     const auto p = s.predicted;
-    out += fmt::format("{:>9.1f} {:>6} {:>4} {:>10.2f} {:>9.4f} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n",
+    out += fmt::format("{:>9.1f} {:>7} {:>4} {:>10.2f} {:>9.4f} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8.4f}\n",
                        r.test.feed_mm_min, to_string(r.scheme), r.test.axis,
                        rad_per_s_to_deg_per_min(s.omega_rad_s), s.max_abs_error_mm,
                        opt_str(s.plateau_before_mm), opt_str(s.plateau_after_mm),
                        opt_str(s.step_mm),
                        opt_str(p ? std::optional(p->plateau_before_mm) : std::nullopt),
                        opt_str(p ? std::optional(p->plateau_after_mm) : std::nullopt),
-                       opt_str(p ? std::optional(p->step_mm) : std::nullopt));
+                       opt_str(p ? std::optional(p->step_mm) : std::nullopt), s.motion_time_s);
     if (s.max_abs_error_act_mm) {
-      out += fmt::format("{:>9} {:>6} {:>4} {:>10} {:>9.4f} {:>9} {:>9} {:>9}   (actual: servo)\n",
+      out += fmt::format("{:>9} {:>7} {:>4} {:>10} {:>9.4f} {:>9} {:>9} {:>9}   (actual: servo)\n",
                          "", "act", "", "", *s.max_abs_error_act_mm,
                          opt_str(s.plateau_before_act_mm), opt_str(s.plateau_after_act_mm),
                          opt_str(s.step_act_mm));

@@ -80,6 +80,8 @@ struct ReversalSummary {
   std::optional<double> plateau_before_act_mm;
   std::optional<double> plateau_after_act_mm;
   std::optional<double> step_act_mm;
+  double motion_time_s = 0.0;  ///< duration of the reference motion (SimStats)
+  std::optional<interp::PlanStats> plan;  ///< planned scheme: tolerances and deviations
 };
 
 /// Steady windows [lo, hi] (s) of the filtered output: from `span` after a change of the
@@ -95,7 +97,7 @@ struct ReversalWindows {
 /// the feed is not reached in each half.
 [[nodiscard]] std::optional<ReversalWindows> reversal_windows_before(
     const testpiece::ReversalConfig& cfg, const smoothing::FilterConfig& filter,
-    const smoothing::FeedProfileConfig& before, double cycle_s);
+    const interp::FeedProfileConfig& before, double cycle_s);
 
 /// Streaming accumulator: feed it every Sample, then `finish`.
 class ReversalAccumulator {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rotsync/error.hpp"
+#include "rotsync/interp/reference.hpp"
 #include "rotsync/path.hpp"
 
 namespace rotsync::interp {
@@ -20,31 +21,24 @@ struct InterpConfig {
   double exact_stop_s = 0.0;
 };
 
-/// One interpolation cycle.
-struct RefSample {
-  std::size_t index = 0;  ///< cycle number, t = index·Δt
-  double t_s = 0.0;
-  double s_mm = 0.0;      ///< reference path length
-};
-
 /// Streaming interpolator: `next` yields cycles 0, 1, … until the end of the standstill.
-class Interpolator {
+class Interpolator final : public ReferenceGenerator {
  public:
   Interpolator(const Path& path, const InterpConfig& cfg);
 
   /// Time at which the reference reaches path length s (mm), s.
   [[nodiscard]] double time_at(double s_mm) const;
   /// Duration of the motion (without the standstill), s.
-  [[nodiscard]] double motion_time_s() const noexcept { return depart_t_.back(); }
+  [[nodiscard]] double motion_time_s() const noexcept override { return depart_t_.back(); }
   /// Time at which the reference arrives at path point i, s.
   [[nodiscard]] double arrive_time(std::size_t i) const { return seg_t_[i]; }
   /// Time at which the reference leaves path point i (after its dwell and exact stop), s.
   [[nodiscard]] double depart_time(std::size_t i) const { return depart_t_[i]; }
   /// Number of cycles `next` yields in all.
-  [[nodiscard]] std::size_t cycle_count() const noexcept { return count_; }
+  [[nodiscard]] std::size_t cycle_count() const noexcept override { return count_; }
 
   /// Produce the next cycle; false when done.
-  bool next(RefSample& out);
+  bool next(RefSample& out) override;
 
  private:
   const Path* path_;

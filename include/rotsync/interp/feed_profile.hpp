@@ -1,7 +1,7 @@
 #pragma once
 /// \file feed_profile.hpp
 /// Acc/dec before interpolation: an S-curve feed profile along the path parameter s
-/// (docs/math/accdec-families.md, "Before interpolation").
+/// (docs/math/accdec-families.md, "Before interpolation"). A ReferenceGenerator.
 ///
 /// 1. Per segment a speed limit: the programmed feed, and for every axis j with a velocity
 ///    limit v_j, v ≤ v_j / |Δq_j/Δs| (Δq_j the axis travel of the segment, from the axes at
@@ -24,12 +24,13 @@
 #include <vector>
 
 #include "rotsync/error.hpp"
-#include "rotsync/interp/interpolator.hpp"
+#include "rotsync/interp/moving_average.hpp"
+#include "rotsync/interp/reference.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
-#include "rotsync/smoothing/filter.hpp"
 
-namespace rotsync::smoothing {
+namespace rotsync::interp {
+
 
 /// Settings of acc/dec before interpolation.
 struct FeedProfileConfig {
@@ -42,20 +43,21 @@ struct FeedProfileConfig {
 [[nodiscard]] Result<void> validate(const FeedProfileConfig& cfg);
 
 /// The planned profile, sampled at the cycle like interp::Interpolator.
-class FeedProfile {
+class FeedProfile final : public ReferenceGenerator {
  public:
   /// Plan for a path on a machine. Fails if a segment's axes cannot be computed (IK).
   [[nodiscard]] static Result<FeedProfile> plan(const Path& path, const kinematics::Machine& m,
                                                 const FeedProfileConfig& cfg, double cycle_s,
                                                 double settle_s);
   /// Duration of the planned motion plus the jerk filter's span, s.
-  [[nodiscard]] double motion_time_s() const noexcept { return t_end_ + tj_s_; }
+  [[nodiscard]] double motion_time_s() const noexcept override { return t_end_ + tj_s_; }
+  [[nodiscard]] std::size_t cycle_count() const noexcept override { return count_; }
   /// Speed limit of each segment (index of its arriving point), mm/s.
   [[nodiscard]] const std::vector<double>& speed_limits() const noexcept { return v_lim_; }
   /// Planned speed at each path point (0 at the ends), mm/s.
   [[nodiscard]] const std::vector<double>& junction_speeds() const noexcept { return v_junction_; }
-  /// Next cycle, as interp::Interpolator::next.
-  bool next(interp::RefSample& out);
+  /// Next cycle, as Interpolator::next.
+  bool next(RefSample& out) override;
 
  private:
   struct Seg {
@@ -66,8 +68,7 @@ class FeedProfile {
   std::vector<double> v_lim_, v_junction_;
   double t_end_ = 0.0, tj_s_ = 0.0, dt_ = 0.001, length_ = 0.0;
   std::size_t count_ = 0, index_ = 0, cur_ = 0;
-  FilterConfig jerk_filter_;
-  std::vector<FilterChain<1>> jerk_;  // one chain (FilterChain has no default constructor)
+  MovingAverage jerk_;  ///< the jerk stage: moving average of A/J (at least one cycle)
 };
 
-}  // namespace rotsync::smoothing
+}  // namespace rotsync::interp

@@ -10,7 +10,7 @@
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/simulation.hpp"
-#include "rotsync/smoothing/feed_profile.hpp"
+#include "rotsync/interp/feed_profile.hpp"
 #include "rotsync/testpiece/reversal.hpp"
 
 namespace rotsync {
@@ -21,7 +21,7 @@ struct Trace {
   double max_err = 0.0;
 };
 
-Trace run(const kinematics::Machine& m, const smoothing::FeedProfileConfig& b) {
+Trace run(const kinematics::Machine& m, const interp::FeedProfileConfig& b) {
   testpiece::ReversalConfig t;
   const Path p = testpiece::reversal_path(t, m).value_or_throw();
   SimConfig sim;
@@ -50,7 +50,7 @@ double max_diff(const std::vector<double>& x, int k, double dt) {
 }
 
 TEST(FeedProfile, StaysOnThePathAndRespectsAccelerationAndJerk) {
-  const smoothing::FeedProfileConfig b{2000.0, 50000.0, true};
+  const interp::FeedProfileConfig b{2000.0, 50000.0, true};
   const Trace tr = run(kinematics::paper_machine(), b);
   EXPECT_LT(tr.max_err, 1e-9);
   EXPECT_LE(max_diff(tr.s, 1, 0.001), 9180.0 / 60 * (1 + 1e-9));
@@ -65,7 +65,7 @@ TEST(FeedProfile, RespectsTheRotaryAxisVelocityAndAccelerationLimits) {
   const int c = m.rotary_index('C');
   m.rotary[static_cast<std::size_t>(c)].max_velocity_rad_s = 0.5;  // the test needs 1.309
   m.rotary[static_cast<std::size_t>(c)].max_accel_rad_s2 = 4.0;
-  const smoothing::FeedProfileConfig b{5000.0, 1e6, true};
+  const interp::FeedProfileConfig b{5000.0, 1e6, true};
   const Trace tr = run(m, b);
   EXPECT_LE(max_diff(tr.c, 1, 0.001), 0.5 * (1 + 1e-6));
   EXPECT_GT(max_diff(tr.c, 1, 0.001), 0.49);
@@ -86,9 +86,9 @@ TEST(FeedProfile, RespectsTheRotaryAxisVelocityAndAccelerationLimits) {
 }
 
 TEST(FeedProfile, ValidateRejectsBadLimits) {
-  EXPECT_FALSE(smoothing::validate(smoothing::FeedProfileConfig{0.0, 1.0, true}));
-  EXPECT_FALSE(smoothing::validate(smoothing::FeedProfileConfig{100.0, -1.0, true}));
-  EXPECT_FALSE(smoothing::validate(smoothing::FeedProfileConfig{1e4, 1.0, true}));  // A/J > 10 s
+  EXPECT_FALSE(interp::validate(interp::FeedProfileConfig{0.0, 1.0, true}));
+  EXPECT_FALSE(interp::validate(interp::FeedProfileConfig{100.0, -1.0, true}));
+  EXPECT_FALSE(interp::validate(interp::FeedProfileConfig{1e4, 1.0, true}));  // A/J > 10 s
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "rotsync/smoothing/feed_profile.hpp"
+#include "rotsync/interp/feed_profile.hpp"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-namespace rotsync::smoothing {
+namespace rotsync::interp {
 
 Result<void> validate(const FeedProfileConfig& c) {
   if (!std::isfinite(c.accel_mm_s2) || !(c.accel_mm_s2 > 0.0) || c.accel_mm_s2 > 1e8) {
@@ -84,8 +84,10 @@ Result<FeedProfile> FeedProfile::plan(const Path& path, const kinematics::Machin
     prev = *q;
   }
   // Jerk filter: moving average of A/J (at least one cycle).
-  fp.jerk_filter_ = moving_average_chain({std::max(dt, cfg.accel_mm_s2 / cfg.jerk_mm_s3)}, dt);
-  fp.tj_s_ = effective_time_constants(fp.jerk_filter_)[0];
+  // Taps as the smoothing module's moving averages: round(T/Δt), at least one.
+  const auto taps = static_cast<std::size_t>(
+      std::max(1L, std::lround(std::max(dt, cfg.accel_mm_s2 / cfg.jerk_mm_s3) / dt)));
+  fp.tj_s_ = static_cast<double>(taps) * dt;
   // Junction speeds: vj[i] at point i. At a corner the axis velocity v·dq/ds jumps by
   // v·Δ(dq/ds) within one cycle (smoothing s cannot round a geometric kink), so
   // v <= a_j Δt / |Δ(dq_j/ds)| keeps that jump within one cycle of acceleration a_j.
@@ -130,8 +132,7 @@ Result<FeedProfile> FeedProfile::plan(const Path& path, const kinematics::Machin
   }
   fp.t_end_ = t;
   fp.v_junction_ = vj;
-  fp.jerk_.emplace_back(fp.jerk_filter_);
-  fp.jerk_.back().reset({0.0});
+  fp.jerk_ = MovingAverage(taps, 0.0);
   fp.count_ = static_cast<std::size_t>(std::ceil((fp.t_end_ + fp.tj_s_ + settle_s) / dt - 1e-9)) + 1;
   return fp;
 }
@@ -152,14 +153,14 @@ double FeedProfile::s_planned(double t) {
   return std::min(s.s0 + x + s.vc * u - 0.5 * s.a * u * u, s.s0 + s.len);
 }
 
-bool FeedProfile::next(interp::RefSample& out) {
+bool FeedProfile::next(RefSample& out) {
   if (index_ >= count_) return false;
   const double t = static_cast<double>(index_) * dt_;
   out.index = index_;
   out.t_s = t;
-  out.s_mm = std::clamp(jerk_.front().step({s_planned(t)})[0], 0.0, length_);
+  out.s_mm = std::clamp(jerk_.step(s_planned(t)), 0.0, length_);
   ++index_;
   return true;
 }
 
-}  // namespace rotsync::smoothing
+}  // namespace rotsync::interp

@@ -1,0 +1,36 @@
+#pragma once
+/// \file reference.hpp
+/// The one interface of the reference generators (interp::Interpolator, interp::FeedProfile,
+/// interp::Planner): each produces the reference path length s(t) on the programmed path, one
+/// sample per interpolation cycle, for the pipeline (sim) to turn into axis commands.
+
+#include <cstddef>
+
+namespace rotsync::interp {
+
+/// One interpolation cycle.
+struct RefSample {
+  std::size_t index = 0;  ///< cycle number, t = index·Δt
+  double t_s = 0.0;
+  double s_mm = 0.0;      ///< reference path length on the programmed path
+};
+
+/// A streaming source of reference samples at the cycle.
+class ReferenceGenerator {
+ public:
+  ReferenceGenerator() = default;
+  ReferenceGenerator(const ReferenceGenerator&) = default;
+  ReferenceGenerator(ReferenceGenerator&&) = default;
+  ReferenceGenerator& operator=(const ReferenceGenerator&) = default;
+  ReferenceGenerator& operator=(ReferenceGenerator&&) = default;
+  virtual ~ReferenceGenerator() = default;
+
+  /// Produce the next cycle (0, 1, …); false when done.
+  virtual bool next(RefSample& out) = 0;
+  /// Duration of the motion (without the standstill appended for settling), s.
+  [[nodiscard]] virtual double motion_time_s() const noexcept = 0;
+  /// Number of cycles `next` yields in all (known before the run: the run-length bound).
+  [[nodiscard]] virtual std::size_t cycle_count() const noexcept = 0;
+};
+
+}  // namespace rotsync::interp

@@ -1,0 +1,546 @@
+#include "rotsync/interp/planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace rotsync::interp {
+
+Result<void> validate(const PlannerConfig& c) {
+  if (!std::isfinite(c.tolerance_mm) || c.tolerance_mm < 0.0 || c.tolerance_mm > 10.0) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("tip tolerance must be in [0, 10] mm (got {})", c.tolerance_mm));
+  }
+  if (!std::isfinite(c.rotary_tolerance_rad) || c.rotary_tolerance_rad < 0.0 ||
+      c.rotary_tolerance_rad > 0.2) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("rotary tolerance must be in [0, 0.2] rad = [0, 11.46] deg (got {} rad)",
+                            c.rotary_tolerance_rad));
+  }
+  if (!std::isfinite(c.grid_mm) || !(c.grid_mm > 0.0) || c.grid_mm > 100.0) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("planner grid must be in (0, 100] mm (got {})", c.grid_mm));
+  }
+  if (c.max_repairs < 0 || c.max_repairs > 1000) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("planner repairs must be in [0, 1000] (got {})", c.max_repairs));
+  }
+  return {};
+}
+
+namespace {
+
+constexpr double k_eps = 1e-12;
+
+/// Correction of a blend of half-width a at offset x from its vertex, per unit slope change.
+inline double blend_shape(double x, double a) {
+  const double r = a - std::abs(x);
+  return r > 0.0 ? r * r * r / (6.0 * a * a) : 0.0;
+}
+
+}  // namespace
+
+Result<BlendedPath> BlendedPath::make(const Path& path, double tol, double rtol) {
+  if (path.size() < 2) return fail(ErrorCode::InvalidArgument, "the path needs at least two points");
+  if (!(tol >= 0.0) || !(rtol >= 0.0)) {
+    return fail(ErrorCode::InvalidArgument, "blend tolerances must be >= 0");
+  }
+  BlendedPath b;
+  b.path_ = &path;
+  b.programmed_ = path.points.front().rotary.has_value();
+  const std::size_t n = path.size();
+  b.a_tip_.assign(n, 0.0);
+  b.a_rot_.assign(n, 0.0);
+  b.d_tip_.assign(n, Vec3::Zero());
+  b.d_rot_.assign(n, std::array<double, 3>{});
+  b.kink_.assign(n, 0);
+  auto len = [&](std::size_t i) { return path.s_mm[i] - path.s_mm[i - 1]; };
+  auto tip_slope = [&](std::size_t i) -> Vec3 {
+    const double l = len(i);
+    return l > 0.0 ? Vec3((path.points[i].tip - path.points[i - 1].tip) / l) : Vec3::Zero();
+  };
+  auto rot_slope = [&](std::size_t i) {
+    std::array<double, 3> d{};
+    const double l = len(i);
+    if (!(l > 0.0)) return d;
+    if (b.programmed_) {
+      for (std::size_t k = 0; k < 2; ++k) {
+        d[k] = ((*path.points[i].rotary)[k] - (*path.points[i - 1].rotary)[k]) / l;
+      }
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        d[static_cast<std::size_t>(k)] =
+            (path.points[i].orientation[k] - path.points[i - 1].orientation[k]) / l;
+      }
+    }
+    return d;
+  };
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const PathPoint& p = path.points[i];
+    b.d_tip_[i] = tip_slope(i + 1) - tip_slope(i);
+    const auto r0 = rot_slope(i), r1 = rot_slope(i + 1);
+    for (std::size_t k = 0; k < 3; ++k) b.d_rot_[i][k] = r1[k] - r0[k];
+    const double dt = b.d_tip_[i].norm();
+    // Programmed angles: the sum of the axes' deviations bounds the tool vector's angle.
+    const double dr = b.programmed_
+                          ? std::abs(b.d_rot_[i][0]) + std::abs(b.d_rot_[i][1])
+                          : std::hypot(b.d_rot_[i][0], b.d_rot_[i][1], b.d_rot_[i][2]);
+    // A standstill at the vertex (dwell, exact stop) or a zero-length neighbour: no blend.
+    const bool stop = p.dwell_s > 0.0 || p.exact_stop;
+    const double cap = 0.5 * std::min(len(i), len(i + 1));
+    const bool can = !stop && cap > 0.0;
+    if (dt > k_eps && can && tol > 0.0) b.a_tip_[i] = std::min(cap, 6.0 * tol / dt);
+    // Tool vectors: 10 % margin for the normalisation (the interpolated vector is shorter
+    // than 1 near the vertex).
+    const double rt = b.programmed_ ? rtol : 0.9 * rtol;
+    if (dr > k_eps && can && rtol > 0.0) b.a_rot_[i] = std::min(cap, 6.0 * rt / dr);
+    b.kink_[i] = (dt > k_eps && b.a_tip_[i] == 0.0) || (dr > k_eps && b.a_rot_[i] == 0.0);
+    b.dev_tip_ = std::max(b.dev_tip_, dt * b.a_tip_[i] / 6.0);
+    if (b.programmed_) {
+      b.dev_rot_ = std::max(b.dev_rot_, dr * b.a_rot_[i] / 6.0);
+    } else if (b.a_rot_[i] > 0.0) {
+      std::size_t h = i;
+      const PathSample ps = b.at(path.s_mm[i], h);
+      const double c = std::clamp(ps.orientation.dot(p.orientation), -1.0, 1.0);
+      b.dev_rot_ = std::max(b.dev_rot_, std::acos(c));
+    }
+  }
+  return b;
+}
+
+PathSample BlendedPath::at(double s_mm, std::size_t& hint) const {
+  const Path& path = *path_;
+  const PathPosition q = position_at(path, s_mm, hint);
+  const std::size_t k = q.segment;
+  const PathPoint& pa = path.points[k - 1];
+  const PathPoint& pb = path.points[k];
+  const double s = std::clamp(s_mm, 0.0, path.length_mm());
+  PathSample out;
+  out.segment = k;
+  out.tip = tip_at(path, q);
+  Vec3 o = pa.orientation + q.u * (pb.orientation - pa.orientation);
+  std::array<double, 2> rot{};
+  if (programmed_) rot = rotary_at(path, q);
+  // Only the segment's two end vertices have windows reaching into it (a <= half a segment).
+  for (std::size_t v : {k - 1, k}) {
+    if (v == 0 || v + 1 >= path.size()) continue;
+    const double x = s - path.s_mm[v];
+    if (a_tip_[v] > 0.0) out.tip += d_tip_[v] * blend_shape(x, a_tip_[v]);
+    if (a_rot_[v] > 0.0) {
+      const double g = blend_shape(x, a_rot_[v]);
+      if (programmed_) {
+        rot[0] += d_rot_[v][0] * g;
+        rot[1] += d_rot_[v][1] * g;
+      } else {
+        o += Vec3(d_rot_[v][0], d_rot_[v][1], d_rot_[v][2]) * g;
+      }
+    }
+  }
+  const double on = o.norm();
+  out.orientation = on > 1e-12 ? Vec3(o / on) : pb.orientation;
+  if (programmed_) out.rotary = rot;
+  return out;
+}
+
+namespace {
+
+struct AxisLimits {
+  std::array<double, 5> v{}, a{}, j{};  ///< 0 = not limited
+};
+
+AxisLimits limits_of(const kinematics::Machine& m) {
+  AxisLimits l;
+  for (std::size_t i = 0; i < 3; ++i) {
+    l.v[i] = m.linear[i].max_velocity_mm_s;
+    l.a[i] = m.linear[i].max_accel_mm_s2;
+    l.j[i] = m.linear[i].max_jerk_mm_s3;
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    l.v[i + 3] = m.rotary[i].max_velocity_rad_s;
+    l.a[i + 3] = m.rotary[i].max_accel_rad_s2;
+    l.j[i + 3] = m.rotary[i].max_jerk_rad_s3;
+  }
+  return l;
+}
+
+Result<Axes5> axes_of(const kinematics::Machine& m, const PathSample& ps, const Axes5& prev,
+                      const kinematics::IkOptions& ik) {
+  if (ps.rotary) {
+    const auto& r = *ps.rotary;
+    const Vec3 lin = kinematics::linear_for(m, ps.tip, r[0], r[1]);
+    Axes5 a;
+    a.v = {lin.x(), lin.y(), lin.z(), r[0], r[1]};
+    return a;
+  }
+  return kinematics::inverse(m, Pose{ps.tip, ps.orientation}, prev, ik);
+}
+
+/// Lines l(x) = c + d·x bounding u = σ̈ at a node for x = σ̇².
+struct Line {
+  double c, d;
+};
+
+/// Largest x >= 0 with max(lower(x)) <= min(upper(x)), given all lowers <= uppers at x = 0.
+double max_feasible_x(const std::vector<Line>& lo, const std::vector<Line>& hi, double x_cap) {
+  double x = x_cap;
+  for (const Line& l : lo) {
+    for (const Line& h : hi) {
+      if (l.d > h.d) x = std::min(x, std::max(0.0, (h.c - l.c) / (l.d - h.d)));
+    }
+  }
+  return x;
+}
+
+}  // namespace
+
+std::vector<double> Planner::node_speeds_mm_s() const {
+  std::vector<double> v(x_.size());
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::sqrt(std::max(0.0, x_[i]));
+  return v;
+}
+
+double Planner::sigma_at(double t, std::size_t& k) const {
+  const std::size_t n = s_.size();
+  while (k + 1 < n && t >= t_[k + 1]) ++k;
+  if (k + 1 >= n) return length_;
+  const double dep = t_[k] + hold_[k];
+  if (t <= dep) return s_[k];
+  const double tau = t - dep;
+  const double h = s_[k + 1] - s_[k];
+  const double u = h > 0.0 ? (x_[k + 1] - x_[k]) / (2.0 * h) : 0.0;
+  const double s = s_[k] + std::sqrt(std::max(0.0, x_[k])) * tau + 0.5 * u * tau * tau;
+  return std::clamp(s, s_[k], s_[k + 1]);
+}
+
+void Planner::restart() {
+  index_ = 0;
+  cur_ = 0;
+  jerk_ = MovingAverage(taps_, 0.0);
+}
+
+bool Planner::next(RefSample& out) {
+  if (index_ >= count_) return false;
+  const double t = static_cast<double>(index_) * dt_;
+  out.index = index_;
+  out.t_s = t;
+  out.s_mm = std::clamp(jerk_.step(sigma_at(t, cur_)), 0.0, length_);
+  ++index_;
+  return true;
+}
+
+Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
+                              const PlannerConfig& cfg, double dt, double settle_s,
+                              const kinematics::IkOptions& ik) {
+  ROTSYNC_TRY(validate(cfg));
+  if (!std::isfinite(dt) || !(dt > 0.0) || !std::isfinite(settle_s) || settle_s < 0.0) {
+    return fail(ErrorCode::InvalidArgument, "planner cycle must be > 0 s and settle >= 0 s");
+  }
+  auto blend = BlendedPath::make(path, cfg.tolerance_mm, cfg.rotary_tolerance_rad);
+  if (!blend) return Unexpected{blend.error()};
+  Planner p;
+  p.blend_ = std::move(*blend);
+  p.dt_ = dt;
+  p.length_ = path.length_mm();
+  const BlendedPath& bp = p.blend_;
+  const std::size_t nv = path.size();
+  const AxisLimits lim = limits_of(m);
+
+  // 1. Grid: every vertex; each blend window in 8 intervals; elsewhere at most grid_mm;
+  //    at least two intervals per segment (room to start and stop within it).
+  std::vector<double>& s = p.s_;
+  std::vector<double> feed;        // speed cap at each node, mm/s
+  std::vector<char> kink, stop;    // exact kink / standstill at each node
+  std::vector<double>& hold = p.hold_;
+  auto push = [&](double sv, double f, bool is_kink, bool is_stop, double h) {
+    if (!s.empty() && sv <= s.back() + 1e-12) {
+      feed.back() = std::min(feed.back(), f);
+      kink.back() = static_cast<char>(kink.back() || is_kink);
+      stop.back() = static_cast<char>(stop.back() || is_stop);
+      hold.back() += h;
+      return;
+    }
+    s.push_back(sv);
+    feed.push_back(f);
+    kink.push_back(is_kink);
+    stop.push_back(is_stop);
+    hold.push_back(h);
+  };
+  push(0.0, path.points[1].feed_mm_s, false, true, path.points[0].dwell_s);
+  for (std::size_t i = 1; i < nv; ++i) {
+    const double s0 = path.s_mm[i - 1], s1 = path.s_mm[i], f = path.points[i].feed_mm_s;
+    const double l = s1 - s0;
+    if (l > 0.0) {
+      std::vector<double> br{s0, s1};
+      for (double a : {bp.tip_width()[i - 1], bp.rotary_width()[i - 1]}) {
+        if (a > 0.0 && a < l) br.push_back(s0 + a);
+      }
+      for (double a : {bp.tip_width()[i], bp.rotary_width()[i]}) {
+        if (a > 0.0 && a < l) br.push_back(s1 - a);
+      }
+      std::sort(br.begin(), br.end());
+      const double wl = s0 + std::max(bp.tip_width()[i - 1], bp.rotary_width()[i - 1]);
+      const double wr = s1 - std::max(bp.tip_width()[i], bp.rotary_width()[i]);
+      for (std::size_t b = 0; b + 1 < br.size(); ++b) {
+        const double lo = br[b], hi = br[b + 1];
+        if (!(hi > lo)) continue;
+        const bool in_window = hi <= wl + 1e-12 || lo >= wr - 1e-12;
+        auto nsub = static_cast<std::size_t>(std::ceil((hi - lo) / cfg.grid_mm - 1e-9));
+        nsub = std::max<std::size_t>(nsub, in_window ? 8 : (br.size() == 2 ? 2 : 1));
+        for (std::size_t k = 1; k < nsub; ++k) {
+          push(lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(nsub), f, false,
+               false, 0.0);
+        }
+        if (b + 2 < br.size()) push(hi, f, false, false, 0.0);
+      }
+    }
+    const PathPoint& pt = path.points[i];
+    const bool last = i + 1 == nv;
+    const double fv = last ? f : std::min(f, path.points[i + 1].feed_mm_s);
+    push(s1, fv, bp.exact_kink(i), last || pt.dwell_s > 0.0 || pt.exact_stop, pt.dwell_s);
+  }
+  const std::size_t n = s.size();
+  if (n < 2) return fail(ErrorCode::InvalidArgument, "the path has no length to plan along");
+
+  // 2. Axes at the nodes (as the pipeline computes them) and their derivatives in σ.
+  std::vector<std::array<double, 5>> q(n);
+  {
+    std::size_t hint = 1;
+    PathSample ps0 = bp.at(0.0, hint);
+    Axes5 prev;
+    if (ps0.rotary) prev.v[3] = (*ps0.rotary)[0], prev.v[4] = (*ps0.rotary)[1];
+    for (std::size_t k = 0; k < n; ++k) {
+      const PathSample ps = bp.at(s[k], hint);
+      auto a = axes_of(m, ps, prev, ik);
+      if (!a) {
+        Error e = std::move(a).error();
+        e.message = fmt::format("planning at s = {:.3f} mm (line {}): {}", s[k],
+                                path.points[ps.segment].source_line, e.message);
+        return Unexpected{std::move(e)};
+      }
+      prev = *a;
+      q[k] = a->v;
+    }
+  }
+  std::vector<std::array<double, 5>> d1(n), d2(n), d3(n), slope(n);  // slope: interval k
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double h = s[k + 1] - s[k];
+    for (std::size_t j = 0; j < 5; ++j) slope[k][j] = (q[k + 1][j] - q[k][j]) / h;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t j = 0; j < 5; ++j) {
+      if (k == 0 || k + 1 == n || kink[k]) {
+        // One-sided: the interval leaving the node (the last node: the arriving one).
+        d1[k][j] = slope[k + 1 == n ? k - 1 : k][j];
+        d2[k][j] = 0.0;
+      } else {
+        const double h0 = s[k] - s[k - 1], h1 = s[k + 1] - s[k];
+        d1[k][j] = (slope[k - 1][j] * h1 + slope[k][j] * h0) / (h0 + h1);
+        d2[k][j] = 2.0 * (slope[k][j] - slope[k - 1][j]) / (h0 + h1);
+      }
+    }
+  }
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    if (kink[k] || kink[k - 1] || kink[k + 1]) continue;
+    for (std::size_t j = 0; j < 5; ++j) d3[k][j] = (d2[k + 1][j] - d2[k - 1][j]) / (s[k + 1] - s[k - 1]);
+  }
+
+  // 3. Velocity limit curve (in x = σ̇²) and the jerk stage's window.
+  constexpr double k_margin = 1.0 - 1e-3;  // planned against 99.9 % of each limit
+  double tj = dt;
+  for (std::size_t j = 0; j < 5; ++j) {
+    if (lim.a[j] > 0.0 && lim.j[j] > 0.0) tj = std::max(tj, lim.a[j] / lim.j[j]);
+  }
+  p.taps_ = static_cast<std::size_t>(std::max(1.0, std::ceil(tj / dt - 1e-9)));
+  const double T = static_cast<double>(p.taps_) * dt;
+  std::vector<double> vlc0(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    double x = feed[k] * feed[k];
+    if (stop[k]) x = 0.0;
+    for (std::size_t j = 0; j < 5; ++j) {
+      double g1 = std::abs(d1[k][j]);
+      if (kink[k] && k > 0) g1 = std::max(g1, std::abs(slope[k - 1][j]));
+      if (lim.v[j] > 0.0 && g1 > k_eps) x = std::min(x, std::pow(k_margin * lim.v[j] / g1, 2));
+      const double g3 = std::abs(d3[k][j]);
+      if (lim.j[j] > 0.0 && g3 > k_eps) x = std::min(x, std::pow(0.9 * lim.j[j] / g3, 2.0 / 3.0));
+      if (kink[k] && k > 0) {
+        // The axis velocity jumps by σ̇·Δ within a cycle: Δ/Δt of acceleration, Δ/Δt² of jerk.
+        const double jump = std::abs(slope[k][j] - slope[k - 1][j]);
+        if (jump > k_eps) {
+          double v = std::numeric_limits<double>::infinity();
+          if (lim.a[j] > 0.0) v = std::min(v, lim.a[j] * dt / jump);
+          if (lim.j[j] > 0.0) v = std::min(v, lim.j[j] * dt * dt / jump);
+          if (std::isfinite(v)) x = std::min(x, std::pow(k_margin * v, 2));
+        }
+      }
+    }
+    vlc0[k] = x;
+  }
+
+  std::vector<double> scale(n, 1.0);  // repairs: local factor on limits (x and acceleration)
+  std::vector<double> vlc(n), K(n);
+  std::vector<double>& x = p.x_;
+  std::vector<double>& t = p.t_;
+  x.assign(n, 0.0);
+  t.assign(n, 0.0);
+  std::vector<Line> lo, hi;
+  lo.reserve(6);
+  hi.reserve(6);
+  // Acceleration bounds on u at node k for x: |q'_j u + q''_j x| <= A_j; cap: x limits of
+  // axes with q' ~ 0.
+  auto bounds = [&](std::size_t k, double& x_cap) {
+    lo.clear();
+    hi.clear();
+    for (std::size_t j = 0; j < 5; ++j) {
+      if (!(lim.a[j] > 0.0)) continue;
+      const double A = k_margin * lim.a[j] * scale[k];
+      const double g1 = d1[k][j], g2 = d2[k][j];
+      if (std::abs(g1) <= k_eps) {
+        if (std::abs(g2) > k_eps) x_cap = std::min(x_cap, A / std::abs(g2));
+        continue;
+      }
+      // (±A − g2 x)/g1
+      Line a{A / g1, -g2 / g1}, b{-A / g1, -g2 / g1};
+      if (g1 > 0.0) {
+        hi.push_back(a);
+        lo.push_back(b);
+      } else {
+        hi.push_back(b);
+        lo.push_back(a);
+      }
+    }
+  };
+
+  int repairs = 0;
+  bool verified = false;
+  for (;;) {
+    // 4. Erode the limit curve by the jerk stage's reach T·σ̇ around each node.
+    for (std::size_t k = 0; k < n; ++k) vlc[k] = vlc0[k] * scale[k] * scale[k];
+    std::vector<double> er = vlc;
+    for (std::size_t mnode = 0; mnode < n; ++mnode) {
+      const double r = T * std::sqrt(vlc[mnode]) + 1e-9;
+      for (std::size_t k = mnode + 1; k < n && s[k] - s[mnode] <= r; ++k) er[k] = std::min(er[k], vlc[mnode]);
+      for (std::size_t k = mnode; k-- > 0 && s[mnode] - s[k] <= r;) er[k] = std::min(er[k], vlc[mnode]);
+    }
+    // 5. Backward pass: K_k, the largest x at node k from which node k+1 is reachable
+    //    within K_{k+1} under the acceleration bounds (TOPP-RA's controllable sets).
+    K[n - 1] = 0.0;
+    for (std::size_t k = n - 1; k-- > 0;) {
+      const double h = s[k + 1] - s[k];
+      double cap = er[k];
+      bounds(k, cap);
+      lo.push_back({0.0, -1.0 / (2.0 * h)});
+      hi.push_back({K[k + 1] / (2.0 * h), -1.0 / (2.0 * h)});
+      K[k] = max_feasible_x(lo, hi, cap);
+    }
+    // 6. Forward pass: the largest acceleration that stays controllable.
+    x[0] = 0.0;
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      const double h = s[k + 1] - s[k];
+      double cap = er[k];
+      bounds(k, cap);
+      double u = (K[k + 1] - x[k]) / (2.0 * h);
+      for (const Line& l : hi) u = std::min(u, l.c + l.d * x[k]);
+      x[k + 1] = std::clamp(x[k] + 2.0 * h * u, 0.0, K[k + 1]);
+    }
+    // 7. Times of arrival (constant σ̈ per interval) and holds.
+    t[0] = 0.0;
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      const double v = std::sqrt(x[k]) + std::sqrt(x[k + 1]);
+      const double h = s[k + 1] - s[k];
+      if (!(v > 0.0)) {
+        return fail(ErrorCode::LimitExceeded,
+                    fmt::format("the axis limits allow no motion at s = {:.3f} mm", s[k]));
+      }
+      t[k + 1] = t[k] + hold[k] + 2.0 * h / v;
+    }
+    p.t_end_ = t[n - 1] + hold[n - 1];
+    if (!std::isfinite(p.t_end_)) {
+      return fail(ErrorCode::NotFinite, "the planned motion time is not finite");
+    }
+    p.motion_s_ = p.t_end_ + static_cast<double>(p.taps_ - 1) * dt;
+    p.count_ = static_cast<std::size_t>(std::ceil((p.motion_s_ + settle_s) / dt - 1e-9)) + 1;
+
+    // 8. Verify at the cycle: backward differences of the axes, as the axis loads do.
+    p.restart();
+    std::vector<std::pair<double, double>> bad;  // σ ranges to lower
+    {
+      std::size_t hint = 1;
+      std::size_t kc = 0;
+      const std::size_t taps = p.taps_;
+      std::vector<double> su_ring(taps + 4, 0.0);  // recent unfiltered σ (reach of a window)
+      std::size_t ring_pos = 0;
+      std::array<double, 5> qp{}, vp{}, ap{};
+      Axes5 prev;
+      RefSample r;
+      std::size_t i = 0;
+      while (p.next(r)) {
+        su_ring[ring_pos] = p.sigma_at(r.t_s, kc);
+        ring_pos = (ring_pos + 1) % su_ring.size();
+        const PathSample ps = bp.at(r.s_mm, hint);
+        if (i == 0 && ps.rotary) prev.v[3] = (*ps.rotary)[0], prev.v[4] = (*ps.rotary)[1];
+        auto a = axes_of(m, ps, prev, ik);
+        if (!a) return Unexpected{a.error()};
+        prev = *a;
+        bool exceeded = false;
+        for (std::size_t j = 0; j < 5; ++j) {
+          const double qj = (*a)[j];
+          if (i >= 1) {
+            const double v = (qj - qp[j]) / dt;
+            if (lim.v[j] > 0.0 && std::abs(v) > lim.v[j] * (1.0 - 1e-7)) exceeded = true;
+            if (i >= 2) {
+              const double acc = (v - vp[j]) / dt;
+              if (lim.a[j] > 0.0 && std::abs(acc) > lim.a[j] * (1.0 - 1e-7)) exceeded = true;
+              if (i >= 3) {
+                const double jk = (acc - ap[j]) / dt;
+                if (lim.j[j] > 0.0 && std::abs(jk) > lim.j[j] * (1.0 - 1e-7)) exceeded = true;
+              }
+              ap[j] = acc;
+            }
+            vp[j] = v;
+          }
+          qp[j] = qj;
+        }
+        if (exceeded) {
+          double lo_s = r.s_mm, hi_s = r.s_mm;
+          for (double v : su_ring) lo_s = std::min(lo_s, v), hi_s = std::max(hi_s, v);
+          bad.emplace_back(lo_s, hi_s);
+        }
+        ++i;
+      }
+    }
+    p.restart();
+    if (bad.empty()) {
+      verified = true;
+      break;
+    }
+    if (repairs >= cfg.max_repairs) break;
+    ++repairs;
+    // Lower the limits once per round on every node within an offending range (widened
+    // by one node either side).
+    std::vector<char> hit(n, 0);
+    for (const auto& [a, b] : bad) {
+      auto k0 = static_cast<std::size_t>(std::lower_bound(s.begin(), s.end(), a) - s.begin());
+      if (k0 > 0) --k0;
+      for (std::size_t k = k0; k < n; ++k) {
+        hit[k] = 1;
+        if (s[k] > b) break;
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (hit[k]) scale[k] *= 0.85;
+    }
+  }
+  p.stats_.tolerance_mm = cfg.tolerance_mm;
+  p.stats_.rotary_tolerance_rad = cfg.rotary_tolerance_rad;
+  p.stats_.max_tip_deviation_mm = bp.max_tip_deviation_mm();
+  p.stats_.max_orientation_deviation_rad = bp.max_orientation_deviation_rad();
+  p.stats_.jerk_window_s = T;
+  p.stats_.nodes = n;
+  p.stats_.repairs = repairs;
+  p.stats_.verified = verified;
+  return p;
+}
+
+}  // namespace rotsync::interp
