@@ -255,6 +255,7 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
   std::vector<double>& hold = p.hold_;
   auto push = [&](double sv, double f, bool is_kink, bool is_stop, double h) {
     if (!s.empty() && sv <= s.back() + 1e-12) {
+      if (sv < s.back() - 1e-12) return;  // inside the kink nodes already placed
       feed.back() = std::min(feed.back(), f);
       kink.back() = static_cast<char>(kink.back() || is_kink);
       stop.back() = static_cast<char>(stop.back() || is_stop);
@@ -297,8 +298,24 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
     }
     const PathPoint& pt = path.points[i];
     const bool last = i + 1 == nv;
+    // An exact kink is crossed at a tiny feed, held over the jerk stage's reach either side:
+    // log-spaced nodes (1e-5 mm ·3^k) resolve that plateau.
+    auto kink_nodes = [&](double sv, double sign, double room) {
+      std::vector<double> off;
+      for (double o = 1e-5; o < room; o *= 3.0) off.push_back(o);
+      if (sign < 0.0) {
+        for (auto it = off.rbegin(); it != off.rend(); ++it) push(sv - *it, f, false, false, 0.0);
+      } else {
+        for (double o : off) push(sv + o, path.points[i + 1].feed_mm_s, false, false, 0.0);
+      }
+    };
+    const double room_l = 0.25 * std::min(l, cfg.grid_mm);
+    if (!last && bp.exact_kink(i)) kink_nodes(s1, -1.0, room_l);
     const double fv = last ? f : std::min(f, path.points[i + 1].feed_mm_s);
     push(s1, fv, bp.exact_kink(i), last || pt.dwell_s > 0.0 || pt.exact_stop, pt.dwell_s);
+    if (!last && bp.exact_kink(i)) {
+      kink_nodes(s1, 1.0, 0.25 * std::min(path.s_mm[i + 1] - s1, cfg.grid_mm));
+    }
   }
   const std::size_t n = s.size();
   if (n < 2) return fail(ErrorCode::InvalidArgument, "the path has no length to plan along");
@@ -419,7 +436,9 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
     for (std::size_t k = 0; k < n; ++k) vlc[k] = vlc0[k] * scale[k] * scale[k];
     std::vector<double> er = vlc;
     for (std::size_t mnode = 0; mnode < n; ++mnode) {
-      const double r = T * std::sqrt(vlc[mnode]) + 1e-9;
+      // The window's reach (plus a few cycles); at a kink three times that, so that the
+      // log-spaced nodes hold the plateau over the whole reach.
+      const double r = (kink[mnode] ? 3.0 : 1.0) * (T + 4.0 * dt) * std::sqrt(vlc[mnode]) + 1e-9;
       for (std::size_t k = mnode + 1; k < n && s[k] - s[mnode] <= r; ++k) er[k] = std::min(er[k], vlc[mnode]);
       for (std::size_t k = mnode; k-- > 0 && s[mnode] - s[k] <= r;) er[k] = std::min(er[k], vlc[mnode]);
     }
