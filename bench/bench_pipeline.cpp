@@ -44,8 +44,12 @@ void run_pipeline(benchmark::State& state, smoothing::Scheme scheme) {
 
 void BM_PipelineMcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Mcs); }
 void BM_PipelineWcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Wcs); }
+// The planned scheme on the same path: planning (blend, grid, passes, one verification pass
+// at the cycle) plus the run; issue target: at most 2x the WCS case.
+void BM_PipelinePlanned(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Planned); }
 
 }  // namespace
 
 BENCHMARK(BM_PipelineMcs)->Args({1'000'000, 1})->Args({4'000'000, 1})->Args({1'000'000, 1000})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PipelineWcs)->Args({1'000'000, 1})->Args({4'000'000, 1})->Args({1'000'000, 1000})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PipelinePlanned)->Args({1'000'000, 1})->Args({1'000'000, 1000})->Unit(benchmark::kMillisecond);

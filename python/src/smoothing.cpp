@@ -185,7 +185,7 @@ void init_smoothing(py::module_& m, py::module_& sub) {
   m.def("exponential_length", &exponential_length, py::arg("time_constant_s"), py::arg("cycle_s"),
         "Truncated kernel length of an Exponential stage, ceil(ln(1e9) T / cycle) + 1.");
 
-  // smoothing/feed_profile.hpp
+  // interp/feed_profile.hpp
   py::class_<FeedProfileConfig>(m, "FeedProfileConfig",
                                 "Acc/dec before interpolation: S-curve feed profile along the path "
                                 "(CLI --accdec before:acc=A,jerk=J[,axis-limits=0|1]).")

@@ -133,3 +133,31 @@ TEST(CliReversal, InterruptedRunLeavesNoPartialFiles) {
   EXPECT_EQ(files, 0u);
   fs::remove_all(d);
 }
+
+TEST(CliReversal, SchemeAllAddsAPlannedRowWithinEveryLimitAndOnTheLine) {
+  const fs::path d = fresh_dir("all");
+  const CliRun r = run_cli("reversal --scheme all --feed 9180 --out " + d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream f(d / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  ASSERT_EQ(j.size(), 3u);
+  const double ideal_s = 183.6 / (9180.0 / 60.0);  // the programmed feed all the way
+  for (const auto& o : j) {
+    ASSERT_TRUE(o.contains("motion_time_s"));
+    if (o["scheme"] != "planned") continue;
+    EXPECT_LT(o["max_abs_contour_error_mm"].get<double>(), 1e-6);
+    EXPECT_FALSE(o["axis_loads"]["any_exceeded"].get<bool>());
+    EXPECT_GT(o["motion_time_s"].get<double>(), ideal_s);  // slower than the ideal WCS row
+    const auto& p = o["planned"];
+    EXPECT_DOUBLE_EQ(p["tolerance_mm"].get<double>(), 0.01);
+    EXPECT_NEAR(p["rotary_tolerance_deg"].get<double>(), 0.1, 1e-12);
+    EXPECT_LE(p["max_orientation_deviation_deg"].get<double>(), 0.1 * (1 + 1e-9));
+    EXPECT_TRUE(p["verified"].get<bool>());
+  }
+  EXPECT_NE(r.out.find("planned"), std::string::npos);
+  fs::remove_all(d);
+  // Out-of-range tolerance: bad input.
+  const CliRun bad = run_cli("reversal --scheme planned --rotary-tolerance 20 --out " + d.string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_FALSE(fs::exists(d));
+}
