@@ -103,12 +103,10 @@ void SmoothingOptions::add_to(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--tolerance", tolerance_mm,
                  "Planned scheme: tip blend tolerance at the path's corners, mm (0 = exact path)")
-      ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   app.add_option("--rotary-tolerance", rotary_tolerance_deg,
                  "Planned scheme: rotary-axis (tool orientation) blend tolerance at rotary kinks, "
                  "deg (0 = exact path)")
-      ->check(CLI::Range(0.0, 11.4))
       ->capture_default_str();
 }
 
@@ -344,6 +342,15 @@ Result<SimConfig> SmoothingOptions::sim_config(const kinematics::Machine& m) con
   sim.max_cycles = *mc;
   sim.planner.tolerance_mm = tolerance_mm;
   sim.planner.rotary_tolerance_rad = deg_to_rad(rotary_tolerance_deg);
+  if (!(tolerance_mm >= 0.0 && tolerance_mm <= 10.0)) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--tolerance must be in [0, 10] mm (got {})", tolerance_mm));
+  }
+  if (!(rotary_tolerance_deg >= 0.0 && rotary_tolerance_deg <= 11.4)) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--rotary-tolerance must be in [0, 11.4] deg (got {})",
+                            rotary_tolerance_deg));
+  }
   if (!accdec.empty()) {
     auto split = split_before("--accdec", accdec);
     if (!split) return Unexpected{split.error()};
