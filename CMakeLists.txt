@@ -52,6 +52,12 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/src/kinematics/axis_trig.cpp P
   COMPILE_OPTIONS "-O3;-ffast-math;-fopenmp-simd")
 target_link_libraries(rotsync PUBLIC mvec m)
 
+# report/npz: numpy archives of the time series (Debian libminizip-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ROTSYNC_MINIZIP REQUIRED minizip)
+target_include_directories(rotsync PRIVATE ${ROTSYNC_MINIZIP_INCLUDE_DIRS})
+target_link_libraries(rotsync PRIVATE ${ROTSYNC_MINIZIP_LINK_LIBRARIES})
+
 # report/plplot: figures as PNG and SVG (optional; without PLplot the figure writers report
 # "not available" and the rest builds unchanged).
 option(ROTSYNC_WITH_PLPLOT "Draw figures with PLplot (Debian libplplot-dev, plplot-driver-cairo)" ON)

@@ -10,6 +10,7 @@
 #include "commands/commands.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "commands/measure_common.hpp"
+#include "commands/run_options.hpp"
 #include "rotsync/analysis/log_import.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/reversal_report.hpp"
@@ -38,6 +39,7 @@ struct AnalyzeOptions {
   ReversalTestOptions rev;
   SmoothingOptions smoothing;
   MachineOptions machine;
+  RunOptions run;
 };
 
 Result<Path> parse_polyline(const std::string& text, double feed_mm_min) {
@@ -224,8 +226,10 @@ int run(const AnalyzeOptions& o) {
   auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
   if (!out_dir) return report_error(out_dir.error());
 
+  auto series_opts = o.run.series_options();
+  if (!series_opts) return report_error(series_opts.error());
   // Measured run.
-  auto series = report::SeriesWriter::open(dir / "log_wcs.csv", machine);
+  auto series = report::SeriesWriter::open(dir, "log_wcs", machine, false, *series_opts);
   if (!series) return report_error(series.error());
   std::optional<analysis::ReversalAccumulator> acc;
   if (test) acc.emplace(*test, *filter);
@@ -244,14 +248,16 @@ int run(const AnalyzeOptions& o) {
     measured.filter = *filter;
     measured.machine = machine.name;
     measured.summary = acc->finish(*st);
-    measured.series_file = "log_wcs.csv";
+    measured.series_file = series->file_name();
     runs.push_back(measured);
     for (smoothing::Scheme sch : sim_schemes) {
       report::ReversalRun run = measured;
       run.scheme = sch;
-      run.series_file = fmt::format("reversal_{}_F{:g}_{}.csv", test->axis, test->feed_mm_min, to_string(sch));
-      auto w = report::SeriesWriter::open(dir / run.series_file, machine, base_sim->servo.has_value());
+      auto w = report::SeriesWriter::open(
+          dir, fmt::format("reversal_{}_F{:g}_{}", test->axis, test->feed_mm_min, to_string(sch)),
+          machine, base_sim->servo.has_value(), *series_opts);
       if (!w) return report_error(w.error());
+      run.series_file = w->file_name();
       SimConfig sim = *base_sim;  // --fir/--accdec, per-axis chains, servo
       sim.scheme = sch;
       auto s = analysis::run_reversal(*test, machine, sim, [&](const Sample& x) { w->add(x); });
@@ -293,7 +299,9 @@ int run(const AnalyzeOptions& o) {
     j["max_abs_contour_error_s_mm"] = st->max_abs_error_s_mm;
     j["nominal_length_mm"] = nominal.length_mm();
     j["machine"] = machine.name;
-    j["series_csv"] = "log_wcs.csv";
+    if (const auto key = report::series_key(series->file_name()); !key.empty()) {
+      j[std::string(key)] = series->file_name();
+    }
     j["rotsync_version"] = std::string(k_version);
     summary = nlohmann::json::array({j});
     std::printf("%zu log rows, max |contour error| %.6f mm at t = %.4f s (s = %.3f mm)\n",
@@ -353,6 +361,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
   o->rev.add_to(*sub, "Feed of the logged run, mm/min");
   o->smoothing.add_to(*sub);
   o->machine.add_to(*sub);
+  o->run.add_to(*sub, true, false);
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }
 

@@ -2,15 +2,18 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "commands/commands.hpp"
 #include "commands/measure_common.hpp"
+#include "commands/run_options.hpp"
 #include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/report/series.hpp"
+#include "rotsync/run/parallel.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -26,6 +29,7 @@ struct ReversalOptions {
   bool feed_limit = false;
   SmoothingOptions smoothing;
   MachineOptions machine;
+  RunOptions run;
 };
 
 int run(const ReversalOptions& o) {
@@ -57,53 +61,80 @@ int run(const ReversalOptions& o) {
   auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
   if (!out_dir) return report_error(out_dir.error());
 
-  // 2. Run; outputs stay temporary until every run succeeded.
-  std::vector<report::ReversalRun> runs;
-  std::vector<report::SeriesWriter> series;
+  auto series_opts = o.run.series_options();
+  if (!series_opts) return report_error(series_opts.error());
+  auto threads = o.run.threads();
+  if (!threads) return report_error(threads.error());
+
+  // 2. Run, in parallel (each job fills its own slot); outputs stay temporary until every
+  //    run succeeded.
+  struct Job {
+    const testpiece::ReversalConfig* test = nullptr;
+    smoothing::Scheme scheme = smoothing::Scheme::Mcs;
+    report::ReversalRun run;
+    std::optional<report::SeriesWriter> series;
+    std::optional<Error> error;
+  };
+  std::vector<Job> jobs;
   for (const auto& t : tests) {
-    for (smoothing::Scheme sch : *schemes) {
-      report::ReversalRun run;
-      run.test = t;
-      run.scheme = sch;
-      run.filter = resolve_feed(*base_sim, mm_per_min_to_mm_per_s(t.feed_mm_min))->filter;
-      // Only with controller-model options, so that plain runs keep the core's keys.
-      if (!o.smoothing.accdec.empty() || !o.smoothing.axis_accdec.empty() ||
-          !o.smoothing.servo.empty() || !o.smoothing.axis_servo.empty()) {
-        run.accdec = o.smoothing.describe();
-      }
-      run.machine = machine.name;
-      run.series_file = fmt::format("reversal_{}_F{:g}_{}.csv", t.axis, t.feed_mm_min, to_string(sch));
-      auto w = report::SeriesWriter::open(dir / run.series_file, machine, base_sim->servo.has_value());
-      if (!w) return report_error(w.error());
-      SimConfig sim = *base_sim;
-      sim.scheme = sch;
-      analysis::AxisLoadAccumulator loads(machine, base_sim->filter.cycle_s);
-      auto summary = analysis::run_reversal(t, machine, sim, [&](const Sample& s) {
-        w->add(s);
-        loads.add(s);
-      });
-      if (!summary) return report_error(summary.error());
-      run.summary = *summary;
-      run.loads = loads.finish();
-      if (sch == smoothing::Scheme::Wcs && o.feed_limit) {
-        const SimConfig rsim = analysis::reversal_sim_config(t, sim);
-        const double motion_s = t.length_mm / mm_per_min_to_mm_per_s(t.feed_mm_min);
-        auto fl = analysis::feed_within_limits(
-            [&](double k) {
-              testpiece::ReversalConfig tk = t;
-              tk.feed_mm_min = t.feed_mm_min * k;
-              return testpiece::reversal_path(tk, machine);
-            },
-            machine, rsim, *run.loads, motion_s);
-        if (!fl) return report_error(fl.error());
-        run.feed_limit = *fl;
-      }
-      runs.push_back(run);
-      series.push_back(std::move(*w));
-    }
+    for (smoothing::Scheme sch : *schemes) jobs.push_back(Job{&t, sch, {}, {}, {}});
   }
-  for (auto& w : series) {
-    if (auto c = w.commit(); !c) return report_error(c.error());
+  const bool controller_options = !o.smoothing.accdec.empty() ||
+                                  !o.smoothing.axis_accdec.empty() ||
+                                  !o.smoothing.servo.empty() || !o.smoothing.axis_servo.empty();
+  auto run_one = [&](Job& job) -> Result<void> {
+    const testpiece::ReversalConfig& t = *job.test;
+    const smoothing::Scheme sch = job.scheme;
+    report::ReversalRun& run = job.run;
+    run.test = t;
+    run.scheme = sch;
+    run.filter = resolve_feed(*base_sim, mm_per_min_to_mm_per_s(t.feed_mm_min))->filter;
+    // Only with controller-model options, so that plain runs keep the core's keys.
+    if (controller_options) run.accdec = o.smoothing.describe();
+    run.machine = machine.name;
+    auto w = report::SeriesWriter::open(
+        dir, fmt::format("reversal_{}_F{:g}_{}", t.axis, t.feed_mm_min, to_string(sch)), machine,
+        base_sim->servo.has_value(), *series_opts);
+    if (!w) return Unexpected{w.error()};
+    run.series_file = w->file_name();
+    SimConfig sim = *base_sim;
+    sim.scheme = sch;
+    analysis::AxisLoadAccumulator loads(machine, base_sim->filter.cycle_s);
+    auto summary = analysis::run_reversal(t, machine, sim, [&](const Sample& s) {
+      w->add(s);
+      loads.add(s);
+    });
+    if (!summary) return Unexpected{summary.error()};
+    run.summary = *summary;
+    run.loads = loads.finish();
+    if (sch == smoothing::Scheme::Wcs && o.feed_limit) {
+      const SimConfig rsim = analysis::reversal_sim_config(t, sim);
+      const double motion_s = t.length_mm / mm_per_min_to_mm_per_s(t.feed_mm_min);
+      auto fl = analysis::feed_within_limits(
+          [&](double k) {
+            testpiece::ReversalConfig tk = t;
+            tk.feed_mm_min = t.feed_mm_min * k;
+            return testpiece::reversal_path(tk, machine);
+          },
+          machine, rsim, *run.loads, motion_s);
+      if (!fl) return Unexpected{fl.error()};
+      run.feed_limit = *fl;
+    }
+    job.series = std::move(*w);
+    return {};
+  };
+  run::parallel_for(jobs.size(), *threads, [&](std::size_t i) {
+    if (auto r = run_one(jobs[i]); !r) jobs[i].error = r.error();
+  });
+  std::vector<report::ReversalRun> runs;
+  for (Job& job : jobs) {  // the first failure in run order, whatever the thread count
+    if (job.error) return report_error(*job.error);
+    runs.push_back(job.run);
+  }
+  std::size_t n_series = 0;
+  for (Job& job : jobs) {
+    if (auto c = job.series->commit(); !c) return report_error(c.error());
+    n_series += job.series->file_name().empty() ? 0 : 1;
   }
   if (auto c = report::write_file_atomic(dir / "summary.json", report::reversal_summary_json(runs)); !c) {
     return report_error(c.error());
@@ -128,7 +159,7 @@ int run(const ReversalOptions& o) {
   }
   std::printf("contour error along %s of the WCS (Eq. 16), mm; 'pred' = closed form "
               "(docs/math/reversal-closed-form.md)\nwrote %s and %zu time series to %s\n",
-              o.test.axis == "C" ? "X" : "Z", (dir / "summary.json").c_str(), series.size(),
+              o.test.axis == "C" ? "X" : "Z", (dir / "summary.json").c_str(), n_series,
               dir.c_str());
   return k_exit_ok;
 }
@@ -145,6 +176,7 @@ void add_reversal_command(CLI::App& app, Action& action) {
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  opts->run.add_to(*sub);
   sub->add_flag("--feed-limit", opts->feed_limit,
                 "WCS runs: also search the feed that keeps every axis within the machine's "
                 "limits (simulates the test again at lower feeds)");

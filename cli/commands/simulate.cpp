@@ -7,13 +7,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.hpp"
+#include "commands/run_options.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/report/singularity_report.hpp"
 #include "rotsync/report/series.hpp"
+#include "rotsync/run/parallel.hpp"
 #include "rotsync/version.hpp"
 
 namespace rotsync::cli {
@@ -31,6 +34,7 @@ struct SimulateOptions {
   SmoothingOptions smoothing;
   MachineOptions machine;
   IkChoiceOptions ik_choice;  ///< how tool vectors (G43.5 I J K, A3=, TX) are solved
+  RunOptions run;
 };
 
 /// The reversal test a path is, for an explicit --reversal-axis: line offset and start from
@@ -132,7 +136,6 @@ int run(const SimulateOptions& o) {
   nlohmann::json warnings = nlohmann::json::array();
   for (const auto& w : prog->warnings) warnings.push_back(w.to_string());
   nlohmann::json arr = nlohmann::json::array();
-  std::vector<report::SeriesWriter> series;
   report::SingularityReport sing;  // a near-singularity program: its runs, table as `singularity`
   if (!rev && prog->singularity) {
     sing.test = *prog->singularity;
@@ -142,15 +145,35 @@ int run(const SimulateOptions& o) {
   }
   std::string table = fmt::format("{:>6} {:>12} {:>10} {:>10} {:>10} {:>10}\n", "scheme",
                                   "max|e| mm", "at t s", "before mm", "after mm", "step mm");
-  for (smoothing::Scheme sch : *schemes) {
-    const std::string csv = fmt::format("simulate_{}_{}.csv", stem, to_string(sch));
-    auto w = report::SeriesWriter::open(dir / csv, machine, base_sim->servo.has_value());
-    if (!w) return report_error(w.error());
+  auto series_opts = o.run.series_options();
+  if (!series_opts) return report_error(series_opts.error());
+  auto threads = o.run.threads();
+  if (!threads) return report_error(threads.error());
+  // The schemes in parallel, each into its own slot; then the summary in scheme order.
+  struct Job {
+    std::optional<Result<nc::ProgramSimResult>> result;
+    std::optional<report::SeriesWriter> series;
+  };
+  std::vector<Job> jobs(schemes->size());
+  run::parallel_for(jobs.size(), *threads, [&](std::size_t i) {
+    const smoothing::Scheme sch = (*schemes)[i];
+    auto w = report::SeriesWriter::open(dir, fmt::format("simulate_{}_{}", stem, to_string(sch)),
+                                        machine, base_sim->servo.has_value(), *series_opts);
+    if (!w) {
+      jobs[i].result = Unexpected{w.error()};
+      return;
+    }
     SimConfig sim = *base_sim;  // --fir/--accdec, per-axis chains, servo
     sim.scheme = sch;
-    auto r = nc::simulate_program(
+    jobs[i].result = nc::simulate_program(
         *prog, machine, sim, [&](const Sample& s) { w->add(s); }, rev);
+    jobs[i].series = std::move(*w);
+  });
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const smoothing::Scheme sch = (*schemes)[i];
+    const auto& r = *jobs[i].result;
     if (!r) return report_error(r.error());
+    const std::string csv = jobs[i].series->file_name();
     nlohmann::json j;
     if (r->reversal) {
       report::ReversalRun run;
@@ -182,7 +205,7 @@ int run(const SimulateOptions& o) {
       j["cycle_s"] = filter->cycle_s;
       j["fir_s"] = smoothing::effective_time_constants(*run_filter);
       j["machine"] = machine.name;
-      j["series_csv"] = csv;
+      if (const auto key = report::series_key(csv); !key.empty()) j[std::string(key)] = csv;
       j["rotsync_version"] = std::string(k_version);
     }
     j["max_abs_contour_error_s_mm"] = r->stats.max_abs_error_s_mm;
@@ -215,10 +238,11 @@ int run(const SimulateOptions& o) {
                          r->reversal ? opt(r->reversal->plateau_before_mm) : "-",
                          r->reversal ? opt(r->reversal->plateau_after_mm) : "-",
                          r->reversal ? opt(r->reversal->step_mm) : "-");
-    series.push_back(std::move(*w));
   }
-  for (auto& w : series) {
-    if (auto c = w.commit(); !c) return report_error(c.error());
+  std::size_t n_series = 0;
+  for (Job& job : jobs) {
+    if (auto c = job.series->commit(); !c) return report_error(c.error());
+    n_series += job.series->file_name().empty() ? 0 : 1;
   }
   if (auto c = report::write_file_atomic(dir / "summary.json", arr.dump(2) + "\n"); !c) {
     return report_error(c.error());
@@ -233,7 +257,7 @@ int run(const SimulateOptions& o) {
     std::printf("near-singularity test (from the program's header):\n");
     std::fputs(report::singularity_table(sing).c_str(), stdout);
   }
-  std::printf("wrote %s and %zu time series to %s\n", (dir / "summary.json").c_str(), series.size(),
+  std::printf("wrote %s and %zu time series to %s\n", (dir / "summary.json").c_str(), n_series,
               dir.c_str());
   return k_exit_ok;
 }
@@ -253,6 +277,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  opts->run.add_to(*sub);
   sub->add_flag("--lenient", opts->lenient,
                 "Unknown codes become warnings (listed in the summary)");
   sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min")

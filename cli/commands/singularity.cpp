@@ -3,14 +3,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "commands/commands.hpp"
+#include "commands/run_options.hpp"
 #include "commands/singularity_options.hpp"
 #include "rotsync/analysis/singularity.hpp"
 #include "rotsync/report/series.hpp"
 #include "rotsync/report/singularity_report.hpp"
+#include "rotsync/run/parallel.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -22,6 +25,7 @@ struct SingularityOptions {
   bool no_feed_limit = false;
   SmoothingOptions smoothing;
   MachineOptions machine;
+  RunOptions run;
 };
 
 int run(const SingularityOptions& o) {
@@ -48,25 +52,44 @@ int run(const SingularityOptions& o) {
   rep.filter = *filter;
   rep.machine = machine;
   rep.ik = *ik;
-  std::vector<report::SeriesWriter> series;
-  for (smoothing::Scheme sch : *schemes) {
-    report::SingularityRun run;
-    run.scheme = sch;
-    run.series_file = fmt::format("singularity_{}.csv", to_string(sch));
-    auto w = report::SeriesWriter::open(dir / run.series_file, machine, base_sim->servo.has_value());
-    if (!w) return report_error(w.error());
+  auto series_opts = o.run.series_options();
+  if (!series_opts) return report_error(series_opts.error());
+  auto threads = o.run.threads();
+  if (!threads) return report_error(threads.error());
+  // One job per scheme, in parallel; each fills its own slot.
+  struct Job {
+    smoothing::Scheme scheme;
+    std::optional<report::SingularityRun> run;
+    std::optional<report::SeriesWriter> series;
+    std::optional<Error> error;
+  };
+  std::vector<Job> jobs;
+  for (smoothing::Scheme sch : *schemes) jobs.push_back(Job{sch, {}, {}, {}});
+  auto run_one = [&](Job& job) -> Result<void> {
+    auto w = report::SeriesWriter::open(dir, fmt::format("singularity_{}", to_string(job.scheme)),
+                                        machine, base_sim->servo.has_value(), *series_opts);
+    if (!w) return Unexpected{w.error()};
     SimConfig sim = *base_sim;
-    sim.scheme = sch;
+    sim.scheme = job.scheme;
     sim.ik = rep.ik;
     auto s = analysis::run_singularity(t, machine, sim, [&](const Sample& smp) { w->add(smp); },
                                        !o.no_feed_limit);
-    if (!s) return report_error(s.error());
-    run.summary = *s;
-    rep.runs.push_back(std::move(run));
-    series.push_back(std::move(*w));
+    if (!s) return Unexpected{s.error()};
+    job.run = report::SingularityRun{job.scheme, *s, w->file_name()};
+    job.series = std::move(*w);
+    return {};
+  };
+  run::parallel_for(jobs.size(), *threads, [&](std::size_t i) {
+    if (auto r = run_one(jobs[i]); !r) jobs[i].error = r.error();
+  });
+  std::size_t n_series = 0;
+  for (Job& job : jobs) {  // the first failure in run order, whatever the thread count
+    if (job.error) return report_error(*job.error);
+    rep.runs.push_back(std::move(*job.run));
   }
-  for (auto& w : series) {
-    if (auto c = w.commit(); !c) return report_error(c.error());
+  for (Job& job : jobs) {
+    if (auto c = job.series->commit(); !c) return report_error(c.error());
+    n_series += job.series->file_name().empty() ? 0 : 1;
   }
   if (auto c = report::write_file_atomic(dir / "summary.json", report::singularity_summary_json(rep)); !c) {
     return report_error(c.error());
@@ -79,7 +102,7 @@ int run(const SingularityOptions& o) {
   }
   std::printf("contour error = distance of the tool (ball centre) to the path; surface = its "
               "component along the surface normal\nwrote %s and %zu time series to %s\n",
-              (dir / "summary.json").c_str(), series.size(), dir.c_str());
+              (dir / "summary.json").c_str(), n_series, dir.c_str());
   return k_exit_ok;
 }
 
@@ -96,6 +119,7 @@ void add_singularity_command(CLI::App& app, Action& action) {
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs or both")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  opts->run.add_to(*sub);
   sub->add_flag("--no-feed-limit", opts->no_feed_limit,
                 "WCS: skip the search of the feed that keeps every axis within its limits");
   sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rotsync/report/series.hpp"
+
 #include "axis_loads_json.hpp"
 #include "rotsync/version.hpp"
 
@@ -75,7 +77,7 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
                      {"step_mm", opt(s.step_act_mm)}};
     }
     j["machine"] = r.machine;
-    j["series_csv"] = r.series_file;
+    if (const auto key = series_key(r.series_file); !key.empty()) j[std::string(key)] = r.series_file;
     j["rotsync_version"] = std::string(k_version);
     if (r.loads) j["axis_loads"] = detail::axis_loads_json(*r.loads);
     if (r.feed_limit) j["feed_limit"] = detail::feed_limit_json(*r.feed_limit, r.test.feed_mm_min);

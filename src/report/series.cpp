@@ -1,77 +1,215 @@
 #include "rotsync/report/series.hpp"
 
-#include <iterator>
+#include <array>
+#include <charconv>
+#include <cstring>
+#include <optional>
+#include <system_error>
 
 #include <fmt/format.h>
 
+#include "rotsync/report/atomic_file.hpp"
+#include "rotsync/report/npz.hpp"
+
 namespace rotsync::report {
+
+Result<SeriesFormat> parse_series_format(std::string_view text) {
+  if (text == "csv") return SeriesFormat::Csv;
+  if (text == "npz") return SeriesFormat::Npz;
+  if (text == "none") return SeriesFormat::None;
+  return fail(ErrorCode::InvalidArgument,
+              fmt::format("series format must be csv, npz or none (got '{}')", text));
+}
+
+std::string_view to_string(SeriesFormat f) noexcept {
+  switch (f) {
+    case SeriesFormat::Csv: return "csv";
+    case SeriesFormat::Npz: return "npz";
+    case SeriesFormat::None: return "none";
+  }
+  return "none";
+}
+
+std::string_view series_key(std::string_view file_name) noexcept {
+  if (file_name.empty()) return "";
+  return file_name.ends_with(".npz") ? "series_npz" : "series_csv";
+}
+
+std::vector<std::string> series_columns(const kinematics::Machine& m, bool actual) {
+  const auto names = m.axis_names();
+  std::vector<std::string> c{"t_s", "s_ref_mm"};
+  auto axes = [&](const char* kind) {
+    for (std::size_t i = 0; i < 5; ++i) {
+      c.push_back(fmt::format("{}_{}_{}", names[i], kind, i < 3 ? "mm" : "deg"));
+    }
+  };
+  axes("ref");
+  axes("cmd");
+  for (const char* n : {"tip_x_mm", "tip_y_mm", "tip_z_mm", "contour_error_mm", "distance_mm"}) {
+    c.emplace_back(n);
+  }
+  if (actual) {
+    axes("act");
+    for (const char* n : {"tip_act_x_mm", "tip_act_y_mm", "tip_act_z_mm", "contour_error_act_mm",
+                          "distance_act_mm"}) {
+      c.emplace_back(n);
+    }
+  }
+  return c;
+}
+
+std::string series_header(const kinematics::Machine& m, bool actual) {
+  std::string h;
+  for (const std::string& c : series_columns(m, actual)) h += (h.empty() ? "" : ",") + c;
+  return h + "\n";
+}
 
 namespace {
 
-void append_axis_names(std::string& h, const kinematics::Machine& m, const char* kind) {
-  const auto names = m.axis_names();
-  for (std::size_t i = 0; i < 5; ++i) {
-    h += fmt::format(",{}_{}_{}", names[i], kind, i < 3 ? "mm" : "deg");
+/// The values of one row in column order (series_columns); returns the count.
+std::size_t row_values(const Sample& s, bool actual, double* v) {
+  std::size_t n = 0;
+  v[n++] = s.t_s;
+  v[n++] = s.s_ref_mm;
+  auto axes = [&](const Axes5& a) {
+    v[n++] = a[0], v[n++] = a[1], v[n++] = a[2];
+    v[n++] = rad_to_deg(a[3]), v[n++] = rad_to_deg(a[4]);
+  };
+  axes(s.ref);
+  axes(s.cmd);
+  v[n++] = s.tip.x(), v[n++] = s.tip.y(), v[n++] = s.tip.z();
+  v[n++] = s.error_mm, v[n++] = s.distance_mm;
+  if (actual) {
+    axes(s.act);
+    v[n++] = s.tip_act.x(), v[n++] = s.tip_act.y(), v[n++] = s.tip_act.z();
+    v[n++] = s.error_act_mm, v[n++] = s.distance_act_mm;
   }
+  return n;
 }
 
-void append_axes(std::back_insert_iterator<std::string> it, const Axes5& a) {
-  fmt::format_to(it, ",{:.9f},{:.9f},{:.9f},{:.9f},{:.9f}", a[0], a[1], a[2], rad_to_deg(a[3]),
-                 rad_to_deg(a[4]));
+constexpr std::size_t k_max_columns = 27;
+// A %.9f of the largest double has 309 integer digits: 330 characters bound any field.
+constexpr std::size_t k_max_field = 330;
+constexpr std::size_t k_max_row = k_max_columns * (k_max_field + 1) + 1;
+
+/// Format one row into `p` (room for k_max_row characters); returns the end.
+char* format_row(char* p, const Sample& s, bool actual) {
+  std::array<double, k_max_columns> v{};
+  const std::size_t n = row_values(s, actual, v.data());
+  // Columns 2-14 and 17-24 (axes, tips) %.9f; 15, 16, 25, 26 (errors, distances) %.9e.
+  auto put = [&p](double x, std::chars_format f, int precision) {
+    p = std::to_chars(p, p + k_max_field, x, f, precision).ptr;
+  };
+  put(v[0], std::chars_format::fixed, 6);
+  *p++ = ',';
+  put(v[1], std::chars_format::general, 9);
+  for (std::size_t i = 2; i < n; ++i) {
+    *p++ = ',';
+    const bool scientific = i == 15 || i == 16 || i == 25 || i == 26;  // errors, distances
+    put(v[i], scientific ? std::chars_format::scientific : std::chars_format::fixed, 9);
+  }
+  *p++ = '\n';
+  return p;
 }
 
 }  // namespace
 
-std::string series_header(const kinematics::Machine& m, bool actual) {
-  std::string h = "t_s,s_ref_mm";
-  append_axis_names(h, m, "ref");
-  append_axis_names(h, m, "cmd");
-  h += ",tip_x_mm,tip_y_mm,tip_z_mm,contour_error_mm,distance_mm";
-  if (actual) {
-    append_axis_names(h, m, "act");
-    h += ",tip_act_x_mm,tip_act_y_mm,tip_act_z_mm,contour_error_act_mm,distance_act_mm";
-  }
-  return h + "\n";
+void append_series_row(std::string& out, const Sample& s, bool actual) {
+  std::array<char, k_max_row> buf;
+  char* end = format_row(buf.data(), s, actual);
+  out.append(buf.data(), static_cast<std::size_t>(end - buf.data()));
 }
 
-void append_series_row(std::string& out, const Sample& s, bool actual) {
-  auto it = std::back_inserter(out);
-  fmt::format_to(it, "{:.6f},{:.9g}", s.t_s, s.s_ref_mm);
-  append_axes(it, s.ref);
-  append_axes(it, s.cmd);
-  fmt::format_to(it, ",{:.9f},{:.9f},{:.9f},{:.9e},{:.9e}", s.tip.x(), s.tip.y(), s.tip.z(),
-                 s.error_mm, s.distance_mm);
-  if (actual) {
-    append_axes(it, s.act);
-    fmt::format_to(it, ",{:.9f},{:.9f},{:.9f},{:.9e},{:.9e}", s.tip_act.x(), s.tip_act.y(),
-                   s.tip_act.z(), s.error_act_mm, s.distance_act_mm);
-  }
-  out += '\n';
+struct SeriesWriter::Impl {
+  std::string name;
+  bool actual = false;
+  std::size_t every = 1, count = 0;
+  // CSV
+  std::optional<AtomicFile> csv;
+  std::string buf;
+  std::size_t used = 0;
+  // NPZ
+  std::optional<NpzWriter> npz;
+};
+
+namespace {
+constexpr std::size_t k_flush = std::size_t{1} << 20;
 }
+
+SeriesWriter::SeriesWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SeriesWriter::SeriesWriter(SeriesWriter&&) noexcept = default;
+SeriesWriter& SeriesWriter::operator=(SeriesWriter&&) noexcept = default;
+SeriesWriter::~SeriesWriter() = default;
 
 Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& file,
                                         const kinematics::Machine& m, bool actual) {
+  auto impl = std::make_unique<Impl>();
   auto f = AtomicFile::open(file);
   if (!f) return Unexpected{f.error()};
-  SeriesWriter w;
-  w.file_ = std::move(*f);
-  w.buf_ = series_header(m, actual);
-  w.actual_ = actual;
-  return w;
+  impl->csv = std::move(*f);
+  impl->name = file.filename().string();
+  impl->actual = actual;
+  const std::string h = series_header(m, actual);
+  impl->buf.resize(k_flush + k_max_row + h.size());
+  std::memcpy(impl->buf.data(), h.data(), h.size());
+  impl->used = h.size();
+  return SeriesWriter(std::move(impl));
+}
+
+Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& dir, std::string_view stem,
+                                        const kinematics::Machine& m, bool actual,
+                                        const SeriesOptions& options) {
+  if (options.every < 1) {
+    return fail(ErrorCode::InvalidArgument, "series decimation must keep every n >= 1 cycles");
+  }
+  switch (options.format) {
+    case SeriesFormat::Csv: {
+      auto w = open(dir / (std::string(stem) + ".csv"), m, actual);
+      if (w) w->impl_->every = options.every;
+      return w;
+    }
+    case SeriesFormat::Npz: {
+      auto impl = std::make_unique<Impl>();
+      impl->name = std::string(stem) + ".npz";
+      auto w = NpzWriter::open(dir / impl->name, series_columns(m, actual));
+      if (!w) return Unexpected{w.error()};
+      impl->npz = std::move(*w);
+      impl->actual = actual;
+      impl->every = options.every;
+      return SeriesWriter(std::move(impl));
+    }
+    case SeriesFormat::None: break;
+  }
+  return SeriesWriter(std::make_unique<Impl>());
 }
 
 void SeriesWriter::add(const Sample& s) {
-  append_series_row(buf_, s, actual_);
-  if (buf_.size() > (1u << 20)) {
-    file_.write(buf_);
-    buf_.clear();
+  Impl& w = *impl_;
+  if (w.count++ % w.every != 0) return;
+  if (w.csv) {
+    w.used = static_cast<std::size_t>(format_row(w.buf.data() + w.used, s, w.actual) - w.buf.data());
+    if (w.used >= k_flush) {
+      w.csv->write(std::string_view(w.buf.data(), w.used));
+      w.used = 0;
+    }
+  } else if (w.npz) {
+    std::array<double, k_max_columns> v{};
+    row_values(s, w.actual, v.data());
+    w.npz->add_row(v.data());
   }
 }
 
 Result<void> SeriesWriter::commit() {
-  file_.write(buf_);
-  buf_.clear();
-  return file_.commit();
+  Impl& w = *impl_;
+  if (w.csv) {
+    w.csv->write(std::string_view(w.buf.data(), w.used));
+    w.used = 0;
+    return w.csv->commit();
+  }
+  if (w.npz) return w.npz->commit();
+  return {};
 }
+
+const std::string& SeriesWriter::file_name() const noexcept { return impl_->name; }
 
 }  // namespace rotsync::report

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rotsync/report/series.hpp"
+
 #include "axis_loads_json.hpp"
 #include "rotsync/version.hpp"
 
@@ -54,7 +56,7 @@ std::string singularity_summary_json(const SingularityReport& r) {
     if (s.feed_limit) x["feed_limit"] = detail::feed_limit_json(*s.feed_limit, t.feed_mm_min);
     x["motion_time_s"] = s.motion_time_s;
     x["cycles"] = s.cycles;
-    x["series_csv"] = run.series_file;
+    if (const auto key = series_key(run.series_file); !key.empty()) x[std::string(key)] = run.series_file;
     runs.push_back(std::move(x));
   }
   j["runs"] = std::move(runs);

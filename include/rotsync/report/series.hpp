@@ -1,13 +1,26 @@
 #pragma once
 /// \file series.hpp
-/// Time series CSV of a simulation: one row per cycle. Columns (units in the names):
+/// Time series of a simulation: one row per cycle (or per `every` cycles). Columns (units in
+/// the names):
 /// t_s, s_ref_mm, <axis>_ref_(mm|deg) ×5, <axis>_cmd_(mm|deg) ×5, tip_x_mm, tip_y_mm,
 /// tip_z_mm (WCS, FK of the commands), contour_error_mm (signed), distance_mm; with
 /// `actual` (a servo model ran) also <axis>_act_(mm|deg) ×5, tip_act_x_mm, tip_act_y_mm,
 /// tip_act_z_mm (FK of the actual axes), contour_error_act_mm, distance_act_mm.
+///
+/// Formats (docs/series.md):
+/// - csv: one header line, then one line per row, fixed digits per column.
+/// - npz: numpy's archive of arrays: one stored (uncompressed) `<column>.npy` entry per
+///   column, little-endian float64, read by `numpy.load` (and `pandas.DataFrame(dict(...))`)
+///   with no custom code. Written with constant memory: rows go to a temporary file in
+///   blocks, the archive is assembled column by column at `commit`.
+/// - none: nothing is written.
 
+#include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/report/atomic_file.hpp"
@@ -15,26 +28,63 @@
 
 namespace rotsync::report {
 
-/// Header line (with '\n') for a machine's axis names; `actual` adds the servo columns.
+enum class SeriesFormat { Csv, Npz, None };
+
+/// "csv", "npz" or "none". \return InvalidArgument naming the allowed values.
+[[nodiscard]] Result<SeriesFormat> parse_series_format(std::string_view text);
+[[nodiscard]] std::string_view to_string(SeriesFormat f) noexcept;
+
+/// What a command writes of each run's time series.
+struct SeriesOptions {
+  SeriesFormat format = SeriesFormat::Csv;
+  std::size_t every = 1;  ///< keep every n-th cycle (the first cycle is always kept), >= 1
+};
+
+/// The column names for a machine's axis names; `actual` adds the servo columns.
+[[nodiscard]] std::vector<std::string> series_columns(const kinematics::Machine& m,
+                                                      bool actual = false);
+
+/// CSV header line (with '\n') for a machine's axis names; `actual` adds the servo columns.
 [[nodiscard]] std::string series_header(const kinematics::Machine& m, bool actual = false);
 
-/// Append one row (with '\n') to `out`; `actual` adds the servo columns.
+/// Append one CSV row (with '\n') to `out`; `actual` adds the servo columns.
+/// Numbers: t_s %.6f, s_ref_mm %.9g, axes and tips %.9f (rotary axes in degrees), errors
+/// and distances %.9e (printf conventions; std::to_chars, correctly rounded).
 void append_series_row(std::string& out, const Sample& s, bool actual = false);
 
-/// Streams rows to an AtomicFile in large chunks.
+/// The summary.json key that names a series file: "series_csv" for a .csv, "series_npz"
+/// for a .npz, "" for no file.
+[[nodiscard]] std::string_view series_key(std::string_view file_name) noexcept;
+
+/// Streams rows into a file that appears only at `commit` (report/atomic_file.hpp).
+/// Thread-compatible: one writer per thread.
 class SeriesWriter {
  public:
-  /// `actual`: write the actual-axis columns too (set it when SimConfig::servo is set).
+  /// A CSV writer for `file` (every cycle). `actual`: write the actual-axis columns too (set
+  /// it when SimConfig::servo is set).
   [[nodiscard]] static Result<SeriesWriter> open(const std::filesystem::path& file,
                                                  const kinematics::Machine& m,
                                                  bool actual = false);
+  /// A writer of `dir`/`stem`.csv or .npz (or nothing, for SeriesFormat::None).
+  [[nodiscard]] static Result<SeriesWriter> open(const std::filesystem::path& dir,
+                                                 std::string_view stem,
+                                                 const kinematics::Machine& m, bool actual,
+                                                 const SeriesOptions& options);
+  SeriesWriter(SeriesWriter&&) noexcept;
+  SeriesWriter& operator=(SeriesWriter&&) noexcept;
+  ~SeriesWriter();
+
   void add(const Sample& s);
+  /// Finish the file and rename it into place. \return Io naming the file.
   [[nodiscard]] Result<void> commit();
+  /// The file's name relative to its directory; "" when nothing is written.
+  [[nodiscard]] const std::string& file_name() const noexcept;
+
+  struct Impl;
 
  private:
-  AtomicFile file_;
-  std::string buf_;
-  bool actual_ = false;
+  explicit SeriesWriter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace rotsync::report

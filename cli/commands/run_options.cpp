@@ -1,0 +1,60 @@
+#include "commands/run_options.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "rotsync/run/parallel.hpp"
+
+namespace rotsync::cli {
+
+void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
+  if (with_series) {
+    app.add_option("--series", series,
+                   "Time series of every run: csv, npz (numpy archive, one float64 array per "
+                   "column) or none")
+        ->capture_default_str();
+    app.add_option("--series-every", series_every,
+                   "Keep every N-th cycle in the time series (1 .. 1e9); summaries use every "
+                   "cycle")
+        ->capture_default_str();
+  }
+  if (with_jobs) {
+    app.add_option("--jobs", jobs,
+                 fmt::format("Runs in parallel, 1 .. 256 (default: the machine's {} cores); "
+                             "the output does not depend on it",
+                             run::default_jobs()));
+  }
+  app.add_flag("--quiet", quiet, "No progress lines on stderr");
+}
+
+Result<report::SeriesOptions> RunOptions::series_options() const {
+  report::SeriesOptions o;
+  auto f = report::parse_series_format(series);
+  if (!f) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--series must be csv, npz or none (got '{}')", series));
+  }
+  o.format = *f;
+  auto n = parse_number("--series-every", series_every, "an integer in [1, 1e9]");
+  if (!n) return Unexpected{n.error()};
+  if (*n != std::floor(*n) || *n < 1 || *n > 1e9) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--series-every must be an integer in [1, 1e9] (got {})", series_every));
+  }
+  o.every = static_cast<std::size_t>(*n);
+  return o;
+}
+
+Result<unsigned> RunOptions::threads() const {
+  if (jobs.empty()) return run::default_jobs();
+  auto n = parse_number("--jobs", jobs, "an integer in [1, 256]");
+  if (!n) return Unexpected{n.error()};
+  if (*n != std::floor(*n) || *n < 1 || *n > 256) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--jobs must be an integer in [1, 256] (got {})", jobs));
+  }
+  return static_cast<unsigned>(*n);
+}
+
+}  // namespace rotsync::cli

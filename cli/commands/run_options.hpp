@@ -1,0 +1,27 @@
+#pragma once
+// Options of every simulating command for what it writes and how it runs:
+//   --series csv|npz|none   time series format (docs/series.md)
+//   --series-every N        keep every N-th cycle of the series
+//   --jobs N                runs in parallel (default: the machine's cores)
+//   --quiet                 no progress on stderr
+#include <string>
+
+#include "options.hpp"
+#include "rotsync/report/series.hpp"
+
+namespace rotsync::cli {
+
+struct RunOptions {
+  std::string series = "csv";
+  std::string series_every = "1";
+  std::string jobs;  ///< empty: the machine's cores
+  bool quiet = false;
+  /// `series`: add --series and --series-every (commands that write time series);
+  /// `jobs`: add --jobs (commands with several runs). --quiet always.
+  void add_to(CLI::App& app, bool series = true, bool jobs = true);
+  [[nodiscard]] Result<report::SeriesOptions> series_options() const;
+  /// Threads for the runs, validated: 1 .. 256.
+  [[nodiscard]] Result<unsigned> threads() const;
+};
+
+}  // namespace rotsync::cli
