@@ -1,6 +1,9 @@
 #include "rotsync/report/series.hpp"
 
 #include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <charconv>
 #include <cstring>
 #include <optional>
@@ -92,6 +95,53 @@ constexpr std::size_t k_max_columns = 27;
 constexpr std::size_t k_max_field = 330;
 constexpr std::size_t k_max_row = k_max_columns * (k_max_field + 1) + 1;
 
+constexpr std::array<std::uint64_t, 10> k_pow10{1, 10, 100, 1000, 10000, 100000, 1000000,
+                                                10000000, 100000000, 1000000000};
+
+/// printf's %.{precision}f of `x` (precision <= 9), correctly rounded (ties to even, as
+/// printf and fmt): exact integer arithmetic on the double's mantissa for |x| < 1e9, else
+/// std::to_chars. `p` has room for k_max_field characters; returns the end.
+char* put_fixed(char* p, double x, int precision) {
+  if (!(std::abs(x) < 1e9)) {
+    return std::to_chars(p, p + k_max_field, x, std::chars_format::fixed, precision).ptr;
+  }
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  std::uint64_t m = bits & ((std::uint64_t{1} << 52) - 1);
+  int e = 0;
+  if (biased == 0) {
+    e = -1074;  // subnormal (or zero)
+  } else {
+    m |= std::uint64_t{1} << 52;
+    e = biased - 1075;
+  }
+  // |x| = m * 2^e; the digits are round(m * 10^precision * 2^e).
+  const unsigned __int128 n = static_cast<unsigned __int128>(m) * k_pow10[static_cast<std::size_t>(precision)];
+  std::uint64_t q = 0;
+  if (e >= 0) {
+    q = static_cast<std::uint64_t>(n << e);  // < 1e18: |x| < 1e9
+  } else if (e > -100) {  // n < 2^83: for -e >= 100 the value rounds to 0
+    const int sh = -e;
+    q = static_cast<std::uint64_t>(n >> sh);
+    const unsigned __int128 r = n & ((static_cast<unsigned __int128>(1) << sh) - 1);
+    const unsigned __int128 half = static_cast<unsigned __int128>(1) << (sh - 1);
+    if (r > half || (r == half && (q & 1) != 0)) ++q;
+  }
+  if (bits >> 63) *p++ = '-';
+  const std::uint64_t scale = k_pow10[static_cast<std::size_t>(precision)];
+  p = std::to_chars(p, p + 20, q / scale).ptr;
+  if (precision > 0) {
+    *p++ = '.';
+    std::uint64_t frac = q % scale;
+    for (int i = precision - 1; i >= 0; --i) {
+      p[i] = static_cast<char>('0' + frac % 10);
+      frac /= 10;
+    }
+    p += precision;
+  }
+  return p;
+}
+
 /// Format one row into `p` (room for k_max_row characters); returns the end.
 char* format_row(char* p, const Sample& s, bool actual) {
   std::array<double, k_max_columns> v{};
@@ -100,13 +150,16 @@ char* format_row(char* p, const Sample& s, bool actual) {
   auto put = [&p](double x, std::chars_format f, int precision) {
     p = std::to_chars(p, p + k_max_field, x, f, precision).ptr;
   };
-  put(v[0], std::chars_format::fixed, 6);
+  p = put_fixed(p, v[0], 6);
   *p++ = ',';
   put(v[1], std::chars_format::general, 9);
   for (std::size_t i = 2; i < n; ++i) {
     *p++ = ',';
-    const bool scientific = i == 15 || i == 16 || i == 25 || i == 26;  // errors, distances
-    put(v[i], scientific ? std::chars_format::scientific : std::chars_format::fixed, 9);
+    if (i == 15 || i == 16 || i == 25 || i == 26) {  // errors, distances
+      put(v[i], std::chars_format::scientific, 9);
+    } else {
+      p = put_fixed(p, v[i], 9);
+    }
   }
   *p++ = '\n';
   return p;
@@ -133,7 +186,7 @@ struct SeriesWriter::Impl {
 };
 
 namespace {
-constexpr std::size_t k_flush = std::size_t{1} << 20;
+constexpr std::size_t k_flush = std::size_t{1} << 16;  // 64 KiB writes: cache-warm, no page faults
 }
 
 SeriesWriter::SeriesWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

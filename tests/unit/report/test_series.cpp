@@ -45,21 +45,23 @@ std::string reference_row(const Sample& s, bool actual) {
 }
 
 Sample random_sample(std::mt19937_64& rng, std::size_t i) {
-  // Magnitudes from 1e-12 to 1e6, both signs, exact zeros and negative zeros, halfway cases.
+  // Magnitudes from 1e-12 to 1e9, both signs, exact zeros and negative zeros, halfway cases.
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::uniform_int_distribution<int> e(-12, 6), pick(0, 9);
+  std::uniform_int_distribution<int> e(-12, 9), pick(0, 9);
   auto v = [&]() -> double {
     switch (pick(rng)) {
       case 0: return 0.0;
       case 1: return -0.0;
       case 2: return 0.0000005 * (1 + pick(rng));  // ties of %.6f in decimal, not in binary
       case 3: return std::ldexp(1.0, e(rng) * 3);  // exact powers of two
+      case 4: return (2 * pick(rng) + 1) / 1024.0 * (pick(rng) < 5 ? 1 : -1);  // %.9f ties
+      case 5: return (2 * pick(rng) + 1) / 128.0;  // %.6f ties
       default: return u(rng) * std::pow(10.0, e(rng));
     }
   };
   Sample s;
   s.index = i;
-  s.t_s = static_cast<double>(i) * 0.001;
+  s.t_s = pick(rng) < 3 ? v() : static_cast<double>(i) * 0.001;
   s.s_ref_mm = v();
   for (std::size_t k = 0; k < 5; ++k) s.ref[k] = v(), s.cmd[k] = v(), s.act[k] = v();
   s.tip = Vec3(v(), v(), v());
