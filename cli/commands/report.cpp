@@ -1,5 +1,6 @@
 // rotsync report DIR -o FILE: the self-contained HTML report of a results directory.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include <nlohmann/json.hpp>
@@ -35,7 +36,7 @@ int write_report(const std::string& dir, const std::string& file, const std::str
 
 namespace {
 struct ReportOptions {
-  std::string dir, out = "report.html";
+  std::string dir, out;  ///< empty: DIR/report.html
   MachineOptions machine;
   bool machine_given = false;
 };
@@ -45,8 +46,8 @@ void add_report_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<ReportOptions>();
   CLI::App* sub = app.add_subcommand(
       "report", "Self-contained HTML report (zoomable charts, summary, parameters, machine) of a results directory");
-  sub->add_option("DIR", o->dir, "Directory with summary.json and time series CSVs")->required();
-  sub->add_option("-o,--output", o->out, "HTML file to write")->capture_default_str();
+  sub->add_option("DIR", o->dir, "Directory with summary.json and its time series (CSV or npz)")->required();
+  sub->add_option("-o,--output", o->out, "HTML file to write (default: DIR/report.html)");
   auto* m = sub->add_option("--machine", o->machine.machine,
                             "Machine of the runs (default: the one recorded in parameters.json)");
   sub->callback([o, m, &action] {
@@ -58,7 +59,9 @@ void add_report_command(CLI::App& app, Action& action) {
         if (!mm) return report_error(mm.error());
         mj = machine_description_json(*mm);
       }
-      return write_report(o->dir, o->out, mj);
+      const std::string out =
+          o->out.empty() ? (std::filesystem::path(o->dir) / "report.html").string() : o->out;
+      return write_report(o->dir, out, mj);
     };
   });
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -55,11 +56,51 @@ Result<nlohmann::json> read_json(const std::filesystem::path& f) {
   }
 }
 
-nlohmann::json thin(const std::vector<double>& v, std::size_t step) {
+/// The runs of a summary.json: an array (reversal, simulate, analyze, sweep) or an object's
+/// "runs" (singularity).
+std::optional<nlohmann::json> summary_runs(const nlohmann::json& s) {
+  if (s.is_array()) return s;
+  if (s.is_object() && s.contains("runs") && s["runs"].is_array()) return s["runs"];
+  return std::nullopt;
+}
+
+/// The run's time series file ("" if none).
+std::string series_file(const nlohmann::json& r) {
+  for (const char* k : {"series_csv", "series_npz"}) {
+    if (r.is_object() && r.contains(k) && r[k].is_string()) return r[k].get<std::string>();
+  }
+  return {};
+}
+
+/// The run's programmed feed: its own, or the test's (singularity), mm/min.
+double run_feed(const nlohmann::json& summary, const nlohmann::json& r) {
+  if (r.contains("feed_mm_per_min") && r["feed_mm_per_min"].is_number()) return r["feed_mm_per_min"].get<double>();
+  for (const char* t : {"test", "singularity_test"}) {
+    const nlohmann::json& src = r.contains(t) ? r : summary;
+    if (src.is_object() && src.contains(t) && src[t].is_object() && src[t].contains("feed_mm_per_min")) {
+      return src[t]["feed_mm_per_min"].get<double>();
+    }
+  }
+  return 0.0;
+}
+
+/// The values at `idx`.
+nlohmann::json pick(const std::vector<double>& v, const std::vector<std::size_t>& idx) {
   nlohmann::json a = nlohmann::json::array();
-  for (std::size_t i = 0; i < v.size(); i += step) a.push_back(v[i]);
-  if (!v.empty() && (v.size() - 1) % step != 0) a.push_back(v.back());
+  for (std::size_t i : idx) a.push_back(v[i]);
   return a;
+}
+
+/// A parameter's value as text: numbers with 10 significant digits (no 4500.000000000001).
+std::string param_text(const nlohmann::json& v) {
+  if (v.is_number_float()) return fmt::format("{:.10g}", v.get<double>());
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_array() && v.size() <= 8 && std::all_of(v.begin(), v.end(), [](const auto& x) { return x.is_number(); })) {
+    std::string t;
+    for (const auto& x : v) t += (t.empty() ? "" : ", ") + param_text(x);
+    return t;
+  }
+  return v.dump();
 }
 
 std::string cell(const nlohmann::json& run, std::size_t i, const std::string& key) {
@@ -82,6 +123,7 @@ std::string cell(const nlohmann::json& run, std::size_t i, const std::string& ke
 
 constexpr const char* k_page_css = R"(
 body{font-family:system-ui,sans-serif;margin:1.5em;color:#222;max-width:1200px}
+table.params td{max-width:900px;overflow-wrap:anywhere}
 h1{font-size:1.4em}h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}
 table{border-collapse:collapse;font-size:.85em}td,th{border:1px solid #ccc;padding:2px 6px}
 td.num{text-align:right;font-variant-numeric:tabular-nums}th{background:#f3f3f3}
@@ -103,8 +145,10 @@ constexpr const char* k_page_js = R"(
     }
     var axes = [{label: c.x_label}, {label: c.y_label, scale: 'y'}];
     if (c.y2_label) axes.push({label: c.y2_label, scale: 'y2', side: 1, grid: {show: false}});
+    var scales = {x: {time: false}};
+    if (c.y_range) scales.y = {auto: false, range: c.y_range};
     var opts = {title: c.title, width: Math.min(1100, window.innerWidth - 60) || 900, height: 320,
-                series: series, axes: axes, scales: {x: {time: false}},
+                series: series, axes: axes, scales: scales,
                 cursor: {drag: {x: true, y: true}}};
     charts.push(new uPlot(opts, [c.x].concat(c.y), el));
   }
@@ -129,6 +173,14 @@ constexpr const char* k_page_js = R"(
     st.setAttribute('data-made', String(charts.length));
     st.setAttribute('data-drawn', String(ok));
     st.setAttribute('data-errors', String(errors.length));
+    // The largest |contour error| each contour chart plots (um), from the chart's own data.
+    var peaks = {};
+    charts.forEach(function(u, k){
+      var c = data.charts[k]; if (c.kind !== 'contour') return;
+      var m = 0; u.data[1].forEach(function(v){ if (Math.abs(v) > m) m = Math.abs(v); });
+      peaks[c.run] = m;
+    });
+    st.setAttribute('data-peaks', JSON.stringify(peaks));
     st.textContent = 'charts ' + ok + '/' + data.charts.length + ' drawn' + (errors.length ? '; errors: ' + errors.join(' | ') : '');
   }
   requestAnimationFrame(function(){ setTimeout(check, 100); });
@@ -151,10 +203,18 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
               "this rotsync was built without the chart library: run 'npm ci' in web/ and "
               "reconfigure (cmake --preset release) to enable HTML reports");
 #else
-  auto runs = read_json(dir / "summary.json");
-  if (!runs) return Unexpected{runs.error()};
-  if (!runs->is_array()) {
-    return fail(ErrorCode::Parse, fmt::format("{}: expected a JSON array of runs", (dir / "summary.json").string()));
+  auto summary = read_json(dir / "summary.json");
+  if (!summary) return Unexpected{summary.error()};
+  auto runs = summary_runs(*summary);
+  if (!runs) {
+    return fail(ErrorCode::Parse,
+                fmt::format("{}: expected a JSON array of runs or an object with \"runs\"",
+                            (dir / "summary.json").string()));
+  }
+  for (auto& r : *runs) {  // a singularity run's feed is the test's
+    if (r.is_object() && !r.contains("feed_mm_per_min")) {
+      if (const double f = run_feed(*summary, r); f > 0.0) r["feed_mm_per_min"] = f;
+    }
   }
   nlohmann::json params = nullptr;
   if (std::filesystem::exists(dir / "parameters.json")) {
@@ -177,37 +237,73 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
   nlohmann::json charts = nlohmann::json::array();
   for (std::size_t i = 0; i < runs->size(); ++i) {
     const auto& r = (*runs)[i];
-    if (!r.contains("series_csv") || !r["series_csv"].is_string()) continue;
-    auto t = read_table(dir / r["series_csv"].get<std::string>());
+    const std::string file = series_file(r);
+    if (file.empty()) continue;
+    auto t = read_series(dir / file);
     if (!t) return Unexpected{t.error()};
-    const std::size_t step = std::max<std::size_t>(1, t->rows() / 3000 + 1);
     const std::string axis = r.value("axis", std::string("C"));
     const std::string scheme = r.value("scheme", std::string());
-    const std::string label = fmt::format("run {}: {} F{:g} mm/min", i + 1, scheme,
-                                          r.value("feed_mm_per_min", 0.0));
+    const bool log = scheme == "log" || r.value("source", std::string()) == "log";
+    const std::string what = log ? "logged" : "commanded";
+    const std::string label = fmt::format("run {}: {} F{:g} mm/min", i + 1,
+                                          log ? std::string("log") : "simulation, " + scheme,
+                                          run_feed(*summary, r));
     const std::string along = axis == "B" ? "tip_x_mm" : "tip_y_mm";
     const auto* ts = t->column("t_s");
     const auto* pos = t->column(along);
-    const auto* err = t->column("contour_error_mm");
+    // The near-singularity test's contour error is the distance to the path (its summary's
+    // max_contour_error_mm); the signed column is its surface-normal component.
+    const bool singular = r.contains("max_contour_error_mm");
+    const auto* err = t->column(singular ? "distance_mm" : "contour_error_mm");
+    const auto* surface = singular ? t->column("contour_error_mm") : nullptr;
+    if (singular) pos = surface;
     if (ts && err) {
       std::vector<double> um(err->size());
       std::transform(err->begin(), err->end(), um.begin(), [](double e) { return e * 1e3; });
+      const bool floor = below_floor(*err);  // numerical noise: drawn as 0 on a fixed axis
+      if (floor) std::fill(um.begin(), um.end(), 0.0);
+      // Min and max of every bucket kept: the drawn peak is the series' peak.
+      const auto idx = decimation_indices(*ts, {&um}, 3000);
       // Against time (x must increase for uPlot); the WCS position is the second series' axis.
       nlohmann::json c;
-      c["title"] = "Contour error, " + label;
+      c["kind"] = "contour";
+      c["run"] = i;
+      c["title"] = fmt::format("Contour error ({}), {}", what, label);
       c["x_label"] = "time t (s)";
-      c["y_label"] = "contour error (um)";
-      c["x"] = thin(*ts, step);
-      c["labels"] = {"contour error (um)"};
-      c["y"] = {thin(um, step)};
+      c["y_label"] = floor ? "contour error (um): 0 (< 1 nm)" : "contour error (um)";
+      if (floor) c["y_range"] = {-1.0, 1.0};
+      c["x"] = pick(*ts, idx);
+      c["labels"] = {floor ? "contour error: 0 (< 1 nm)" : "contour error (um)"};
+      c["y"] = {pick(um, idx)};
       c["scales"] = {"y"};
-      if (pos) {
+      if (singular && pos) {
+        std::vector<double> sum(pos->size());
+        std::transform(pos->begin(), pos->end(), sum.begin(), [](double e) { return e * 1e3; });
+        c["labels"].push_back("surface-normal component (um)");
+        c["y"].push_back(pick(sum, idx));
+        c["scales"].push_back("y");
+        charts.push_back(c);
+        // Zoom of the transition (paper Fig. 16-17): 0.4 s around the largest error.
+        const auto peak = static_cast<std::size_t>(
+            std::max_element(um.begin(), um.end(), [](double a, double b) { return std::abs(a) < std::abs(b); }) - um.begin());
+        const double t0 = (*ts)[peak] - 0.2, t1 = (*ts)[peak] + 0.2;
+        std::vector<std::size_t> zi;
+        for (std::size_t k = 0; k < ts->size(); ++k) {
+          if ((*ts)[k] >= t0 && (*ts)[k] <= t1) zi.push_back(k);
+        }
+        nlohmann::json z = c;
+        z["kind"] = "zoom";
+        z["title"] = fmt::format("Transition (zoom, t = {:.3f} .. {:.3f} s), {}", t0, t1, label);
+        z["x"] = pick(*ts, zi);
+        z["y"] = {pick(um, zi), pick(sum, zi)};
+        charts.push_back(z);
+      } else if (pos) {
         c["labels"].push_back(fmt::format("WCS {} (mm)", along == "tip_x_mm" ? "x" : "y"));
-        c["y"].push_back(thin(*pos, step));
+        c["y"].push_back(pick(*pos, idx));
         c["scales"].push_back("y2");
         c["y2_label"] = c["labels"][1];
       }
-      charts.push_back(c);
+      if (!singular || !pos) charts.push_back(c);
     }
     if (ts) {
       nlohmann::json c;
@@ -215,18 +311,26 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
       c["x_label"] = "time t (s)";
       c["y_label"] = "linear axes (mm)";
       c["y2_label"] = "rotary axes (deg)";
-      c["x"] = thin(*ts, step);
       c["labels"] = nlohmann::json::array();
       c["y"] = nlohmann::json::array();
       c["scales"] = nlohmann::json::array();
+      std::vector<const std::vector<double>*> moving;
       for (const auto& name : t->names) {
         if (name.find("_cmd_") == std::string::npos) continue;
         const auto& v = *t->column(name);
         const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
         if (v.empty() || *mx - *mn < 1e-9) continue;
+        moving.push_back(&v);
+      }
+      const auto idx = decimation_indices(*ts, moving, 3000);
+      c["x"] = pick(*ts, idx);
+      for (const auto& name : t->names) {
+        if (name.find("_cmd_") == std::string::npos) continue;
+        const auto& v = *t->column(name);
+        if (std::find(moving.begin(), moving.end(), &v) == moving.end()) continue;
         const bool lin = name.ends_with("_mm");
-        c["labels"].push_back(name.substr(0, name.find('_')) + (lin ? " (mm)" : " (deg)"));
-        c["y"].push_back(thin(v, step));
+        c["labels"].push_back(name.substr(0, name.find('_')) + " " + what + (lin ? " (mm)" : " (deg)"));
+        c["y"].push_back(pick(v, idx));
         c["scales"].push_back(lin ? "y" : "y2");
       }
       if (!c["labels"].empty()) charts.push_back(c);
@@ -243,6 +347,13 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
                    "{} run(s) from {} &middot; contour error along the test's error direction "
                    "(Eq. 16), mm. Drag on a chart to zoom, double-click to reset.</p>\n",
                    escape(title), k_version, runs->size(), escape(dir.string()));
+  if (summary->is_object() && summary->contains("test")) {
+    h += "<h2>Test</h2>\n<table class=\"params\" id=\"test\">";
+    for (const auto& [k, v] : (*summary)["test"].items()) {
+      h += fmt::format("<tr><th>{}</th><td>{}</td></tr>", escape(k), escape(param_text(v)));
+    }
+    h += "</table>\n";
+  }
   h += "<h2>Summary</h2>\n<table id=\"summary\"><tr><th>run</th><th>source</th><th>scheme</th>"
        "<th>axis</th><th>F mm/min</th><th>max |e| mm</th><th>plateau before mm</th>"
        "<th>plateau after mm</th><th>step mm</th><th>predicted step mm</th></tr>\n";
@@ -260,7 +371,7 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
     h += fmt::format("<h3>run {}</h3><table class=\"params\">", i + 1);
     for (const auto& [k, v] : (*runs)[i].items()) {
       h += fmt::format("<tr><th>{}</th><td>{}</td></tr>", escape(k),
-                       escape(v.is_string() ? v.get<std::string>() : v.dump()));
+                       escape(param_text(v)));
     }
     h += "</table>\n";
   }

@@ -1,5 +1,6 @@
 #include "rotsync/report/plots.hpp"
 #include "rotsync/report/atomic_file.hpp"
+#include "rotsync/report/npz.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -71,14 +72,52 @@ Result<Table> read_table(const std::filesystem::path& file) {
   return t;
 }
 
+Result<Table> read_series(const std::filesystem::path& file) {
+  if (file.extension() == ".npz") return read_npz(file);
+  return read_table(file);
+}
+
+bool below_floor(const std::vector<double>& v_mm) {
+  return std::all_of(v_mm.begin(), v_mm.end(), [](double v) { return std::abs(v) < k_error_floor_mm; });
+}
+
+std::vector<std::size_t> decimation_indices(const std::vector<double>& x,
+                                            const std::vector<const std::vector<double>*>& ys,
+                                            std::size_t buckets) {
+  const std::size_t n = x.size();
+  std::vector<std::size_t> idx;
+  if (buckets < 1 || n <= buckets * (1 + 2 * ys.size())) {
+    idx.resize(n);
+    for (std::size_t i = 0; i < n; ++i) idx[i] = i;
+    return idx;
+  }
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t lo = b * n / buckets, hi = (b + 1) * n / buckets;
+    if (lo >= hi) continue;
+    const std::size_t first = idx.size();
+    idx.push_back(lo);
+    for (const auto* y : ys) {
+      std::size_t mn = lo, mx = lo;
+      for (std::size_t i = lo + 1; i < hi; ++i) {
+        if ((*y)[i] < (*y)[mn]) mn = i;
+        if ((*y)[i] > (*y)[mx]) mx = i;
+      }
+      idx.push_back(mn);
+      idx.push_back(mx);
+    }
+    std::sort(idx.begin() + static_cast<std::ptrdiff_t>(first), idx.end());
+    idx.erase(std::unique(idx.begin() + static_cast<std::ptrdiff_t>(first), idx.end()), idx.end());
+  }
+  if (idx.back() != n - 1) idx.push_back(n - 1);
+  return idx;
+}
+
 Curve decimate(const Curve& c, std::size_t max_points) {
   if (c.x.size() <= max_points || max_points < 2) return c;
   Curve out{c.label, {}, {}};
-  const double step = static_cast<double>(c.x.size() - 1) / static_cast<double>(max_points - 1);
-  for (std::size_t i = 0; i < max_points; ++i) {
-    const auto k = static_cast<std::size_t>(std::llround(static_cast<double>(i) * step));
-    out.x.push_back(c.x[k]);
-    out.y.push_back(c.y[k]);
+  for (std::size_t i : decimation_indices(c.x, {&c.y}, std::max<std::size_t>(1, max_points / 2))) {
+    out.x.push_back(c.x[i]);
+    out.y.push_back(c.y[i]);
   }
   return out;
 }
@@ -135,6 +174,7 @@ void draw_panel(const Panel& p) {
   }
   rx.pad();
   ry.pad();
+  if (p.y_range) ry.lo = (*p.y_range)[0], ry.hi = (*p.y_range)[1];
   rx.lo += 0.05 * (rx.hi - rx.lo) / 1.1, rx.hi -= 0.05 * (rx.hi - rx.lo) / 1.1;
   plwind(rx.lo, rx.hi, ry.lo, ry.hi);
   plcol0(1);
@@ -285,9 +325,13 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
     return fail(ErrorCode::Parse, fmt::format("{}: expected an array of runs", (dir / "summary.json").string()));
   }
   for (const auto& r : list) {
-    if (!r.is_object() || !r.contains("series_csv")) continue;
-    const std::string csv = r["series_csv"].get<std::string>();
-    auto t = read_table(dir / csv);
+    if (!r.is_object()) continue;
+    std::string csv;
+    for (const char* k : {"series_csv", "series_npz"}) {
+      if (r.contains(k) && r[k].is_string()) csv = r[k].get<std::string>();
+    }
+    if (csv.empty()) continue;
+    auto t = read_series(dir / csv);
     if (!t) return Unexpected{t.error()};
     const std::string scheme = r.value("scheme", std::string("run"));
     const std::string axis = r.value("axis", std::string("C"));
@@ -295,8 +339,10 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
                                  ? runs["test"].value("feed_mm_per_min", 0.0)
                                  : 0.0;
     const double feed = r.value("feed_mm_per_min", test_feed);
-    const std::string label = scheme == "log" ? fmt::format("log F{:g}", feed)
-                                              : fmt::format("F{:g} {}", feed, scheme);
+    const bool log = scheme == "log" || r.value("source", std::string()) == "log";
+    const std::string what = log ? "logged" : "commanded";
+    const std::string label = log ? fmt::format("log F{:g}", feed)
+                                  : fmt::format("simulation F{:g} {}", feed, scheme);
     const auto* ts = t->column("t_s");
     if (!ts) return fail(ErrorCode::Parse, fmt::format("{}: no t_s column", csv));
     Figure axes_fig, dyn_fig;
@@ -309,9 +355,9 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
       const std::string an = name.substr(0, name.find('_'));
       const std::string unit = lin ? "mm" : "deg";
       axes_fig.panels.push_back(Panel{fmt::format("{} axis (MCS), {}", an, label), "time t (s)",
-                                      fmt::format("{} ({})", an, unit), {Curve{an + " cmd", *ts, v}}});
+                                      fmt::format("{} ({})", an, unit), {Curve{an + " " + what, *ts, v}}});
       if (const auto* ref = t->column(an + "_ref_" + unit); ref && *ref != v) {
-        axes_fig.panels.back().curves.push_back(Curve{an + " ref", *ts, *ref});
+        axes_fig.panels.back().curves.push_back(Curve{an + " reference", *ts, *ref});
       }
       const auto vel = derivative(*ts, v);
       const auto acc = derivative(*ts, vel);
@@ -336,12 +382,15 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
     if (pos && err) {
       std::vector<double> um(err->size());
       std::transform(err->begin(), err->end(), um.begin(), [](double e) { return e * 1e3; });
+      const bool floor = below_floor(*err);  // noise: 0 on a fixed axis, never autoscaled
+      if (floor) std::fill(um.begin(), um.end(), 0.0);
       Panel& p = error_by_scheme[scheme];
+      if (floor) p.y_range = {-1.0, 1.0};
       p.title = fmt::format("Contour error along the WCS path ({})", scheme);
       p.x_label = !has_axis ? std::string("path length s (mm)")
                             : fmt::format("WCS {} (mm)", along == "tip_x_mm" ? "x" : "y");
       p.y_label = "contour error (um)";
-      p.curves.push_back(Curve{label, *pos, um});
+      p.curves.push_back(Curve{floor ? label + ": 0 (< 1 nm)" : label, *pos, um});
       Panel& all = error_by_scheme["all"];
       all.title = "Contour error along the WCS path, all runs";
       all.x_label = p.x_label;

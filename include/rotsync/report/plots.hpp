@@ -4,6 +4,7 @@
 /// `plots_available()` is false and the writers return ErrorCode::Unsupported), and the
 /// reading of time series CSV files that figures and reports are made from.
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -36,6 +37,7 @@ struct Panel {
   std::string title;
   std::string x_label, y_label;
   std::vector<Curve> curves;
+  std::optional<std::array<double, 2>> y_range;  ///< fixed y axis (else from the data)
 };
 
 /// A figure of panels stacked vertically.
@@ -60,7 +62,24 @@ struct HeatMap {
 /// Write `base`.png and `base`.svg of a heat map.
 [[nodiscard]] Result<void> write_heatmap(const HeatMap& map, const std::filesystem::path& base);
 
-/// Every n-th point so that at most `max_points` remain (first and last kept).
+/// A time series file: .npz (report/npz.hpp) or CSV (read_table), by its extension.
+[[nodiscard]] Result<Table> read_series(const std::filesystem::path& file);
+
+/// The numerical floor of contour errors: 1e-9 mm (1 nm). Below it a value is noise.
+inline constexpr double k_error_floor_mm = 1e-9;
+/// True if every |v| is below k_error_floor_mm (then figures show "0 (< 1 nm)").
+[[nodiscard]] bool below_floor(const std::vector<double>& v_mm);
+
+/// Indices of at most ~`buckets` × (1 + 2 × ys.size()) samples that keep every local extreme:
+/// the samples are split into `buckets` runs of consecutive indices, and of each run the
+/// first sample and, for every series in `ys`, its minimum and maximum are kept (sorted,
+/// unique; the last sample too). All of `x` when it is short enough.
+[[nodiscard]] std::vector<std::size_t> decimation_indices(
+    const std::vector<double>& x, const std::vector<const std::vector<double>*>& ys,
+    std::size_t buckets);
+
+/// At most about 3 × `max_points` / 2 points keeping each bucket's minimum and maximum of y
+/// (decimation_indices with max_points / 2 buckets), so the drawn peak is the data's peak.
 [[nodiscard]] Curve decimate(const Curve& c, std::size_t max_points);
 
 /// Central finite-difference derivative dy/dx (one-sided at the ends).

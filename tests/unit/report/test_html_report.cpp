@@ -81,3 +81,92 @@ TEST(HtmlReport, OpensInHeadlessChromiumWithEveryChartDrawnAndTheSummaryNumbers)
 }
 
 }  // namespace
+
+namespace {
+
+struct Page {
+  int charts = -1, made = -1, drawn = -1, errors = -1;
+  nlohmann::json peaks;  ///< run index -> largest |contour error| the page plots, um
+  std::string dom, log;
+};
+
+/// `rotsync report DIR` (default output DIR/report.html) opened in headless Chromium.
+Page open_report(const fs::path& d) {
+  Page p;
+  const std::string cli = ROTSYNC_CLI_PATH;
+  EXPECT_EQ(sh(cli + " report " + d.string() + " >/dev/null"), 0);
+  EXPECT_TRUE(fs::exists(d / "report.html"));
+  const fs::path profile = d / "chromium-profile";
+  const std::string cmd =
+      "timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--user-data-dir=" + profile.string() +
+      " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
+      (d / "report.html").string() + " >" + (d / "dom.html").string() + " 2>" + (d / "log.txt").string();
+  EXPECT_EQ(sh(cmd), 0);
+  p.dom = slurp(d / "dom.html");
+  p.log = slurp(d / "log.txt");
+  std::smatch m;
+  if (std::regex_search(p.dom, m, std::regex(
+          R"re(id="selftest"[^>]*data-charts="(\d+)" data-made="(\d+)" data-drawn="(\d+)" data-errors="(\d+)" data-peaks="([^"]*)")re"))) {
+    p.charts = std::stoi(m[1]), p.made = std::stoi(m[2]), p.drawn = std::stoi(m[3]);
+    p.errors = std::stoi(m[4]);
+    p.peaks = nlohmann::json::parse(std::regex_replace(std::string(m[5]), std::regex("&quot;"), "\""));
+  }
+  return p;
+}
+
+/// The runs of a summary.json (array, or an object's "runs").
+nlohmann::json runs_of(const fs::path& d) {
+  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
+  return j.is_array() ? j : j.at("runs");
+}
+
+void expect_page_tells_the_summary(const fs::path& d, int min_charts) {
+  const Page p = open_report(d);
+  EXPECT_EQ(p.log.find(":CONSOLE"), std::string::npos) << p.log;
+  ASSERT_GE(p.charts, min_charts) << p.dom.substr(0, 2000);
+  EXPECT_EQ(p.made, p.charts);
+  EXPECT_EQ(p.drawn, p.charts);
+  EXPECT_EQ(p.errors, 0);
+  const auto runs = runs_of(d);
+  int compared = 0;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto& r = runs[i];
+    if (!p.peaks.contains(std::to_string(i))) continue;
+    const double summary_mm = r.contains("max_contour_error_mm") ? r["max_contour_error_mm"].get<double>()
+                                                                 : r["max_abs_contour_error_mm"].get<double>();
+    const double page_um = p.peaks[std::to_string(i)].get<double>();
+    if (summary_mm < 1e-9) {
+      EXPECT_EQ(page_um, 0.0) << "run " << i << ": below 1 nm is drawn as 0";
+    } else {
+      // The plotted maximum is the summary's, to the series' printed digits.
+      EXPECT_NEAR(page_um, summary_mm * 1e3, 1e-5) << d << " run " << i;
+    }
+    ++compared;
+  }
+  EXPECT_EQ(compared, min_charts > 0 ? static_cast<int>(runs.size()) : 0) << d;
+}
+
+bool have_chromium() {
+  return rotsync::report::html_report_available() && sh("command -v chromium >/dev/null 2>&1") == 0;
+}
+
+}  // namespace
+
+TEST(HtmlReport, EveryKindOfResultDirectoryInChromiumPlotsTheSummaryPeak) {
+  if (!have_chromium()) GTEST_SKIP() << "chromium or web/node_modules missing: HTML not tested";
+  const std::string cli = ROTSYNC_CLI_PATH;
+  const fs::path root = fresh_dir("html_kinds");
+  // A long run (36 000 cycles, 12x the chart's buckets) as npz: decimation must keep the peak.
+  ASSERT_EQ(sh(cli + " reversal --feed 300 --series npz --out " + (root / "rev").string() + " >/dev/null"), 0);
+  expect_page_tells_the_summary(root / "rev", 4);
+  ASSERT_EQ(sh(cli + " singularity --out " + (root / "sing").string() + " >/dev/null"), 0);
+  expect_page_tells_the_summary(root / "sing", 6);  // per scheme: error, zoom, axes
+  ASSERT_EQ(sh(cli + " generate reversal --dialect fanuc --feed 5000 -o " + (root / "p.nc").string() + " >/dev/null"), 0);
+  ASSERT_EQ(sh(cli + " simulate " + (root / "p.nc").string() + " --out " + (root / "sim").string() + " >/dev/null"), 0);
+  expect_page_tells_the_summary(root / "sim", 4);
+  ASSERT_EQ(sh(cli + " sweep --feed 3060 --firs 0.1,0.064 --no-plots --out " + (root / "sweep").string() + " >/dev/null"), 0);
+  expect_page_tells_the_summary(root / "sweep", 0);  // a table, no series
+  fs::remove_all(root);
+}
