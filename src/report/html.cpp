@@ -283,20 +283,6 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
         c["y"].push_back(pick(sum, idx));
         c["scales"].push_back("y");
         charts.push_back(c);
-        // Zoom of the transition (paper Fig. 16-17): 0.4 s around the largest error.
-        const auto peak = static_cast<std::size_t>(
-            std::max_element(um.begin(), um.end(), [](double a, double b) { return std::abs(a) < std::abs(b); }) - um.begin());
-        const double t0 = (*ts)[peak] - 0.2, t1 = (*ts)[peak] + 0.2;
-        std::vector<std::size_t> zi;
-        for (std::size_t k = 0; k < ts->size(); ++k) {
-          if ((*ts)[k] >= t0 && (*ts)[k] <= t1) zi.push_back(k);
-        }
-        nlohmann::json z = c;
-        z["kind"] = "zoom";
-        z["title"] = fmt::format("Transition (zoom, t = {:.3f} .. {:.3f} s), {}", t0, t1, label);
-        z["x"] = pick(*ts, zi);
-        z["y"] = {pick(um, zi), pick(sum, zi)};
-        charts.push_back(z);
       } else if (pos) {
         c["labels"].push_back(fmt::format("WCS {} (mm)", along == "tip_x_mm" ? "x" : "y"));
         c["y"].push_back(pick(*pos, idx));

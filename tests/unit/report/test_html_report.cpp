@@ -162,7 +162,7 @@ TEST(HtmlReport, EveryKindOfResultDirectoryInChromiumPlotsTheSummaryPeak) {
   ASSERT_EQ(sh(cli + " reversal --feed 300 --series npz --out " + (root / "rev").string() + " >/dev/null"), 0);
   expect_page_tells_the_summary(root / "rev", 4);
   ASSERT_EQ(sh(cli + " singularity --out " + (root / "sing").string() + " >/dev/null"), 0);
-  expect_page_tells_the_summary(root / "sing", 6);  // per scheme: error, zoom, axes
+  expect_page_tells_the_summary(root / "sing", 4);  // per scheme: error, axes
   ASSERT_EQ(sh(cli + " generate reversal --dialect fanuc --feed 5000 -o " + (root / "p.nc").string() + " >/dev/null"), 0);
   ASSERT_EQ(sh(cli + " simulate " + (root / "p.nc").string() + " --out " + (root / "sim").string() + " >/dev/null"), 0);
   expect_page_tells_the_summary(root / "sim", 4);

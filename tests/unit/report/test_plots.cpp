@@ -5,6 +5,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,11 +31,14 @@ TEST(Plots, DerivativeOfAQuadraticIsExactInTheInterior) {
 
 TEST(Plots, DecimateKeepsEndsAndBound) {
   rotsync::report::Curve c{"c", {}, {}};
-  for (int i = 0; i < 1001; ++i) c.x.push_back(i), c.y.push_back(-i);
-  const auto d = rotsync::report::decimate(c, 11);
-  ASSERT_EQ(d.x.size(), 11u);
+  for (int i = 0; i < 1001; ++i) c.x.push_back(i), c.y.push_back(i == 503 ? 50.0 : -i * 1e-3);
+  const auto d = rotsync::report::decimate(c, 10);
+  EXPECT_LE(d.x.size(), 16u);  // 5 buckets x (first, min, max) + the last
   EXPECT_EQ(d.x.front(), 0.0);
   EXPECT_EQ(d.x.back(), 1000.0);
+  // A one-sample spike survives (dropping samples would have lost it), and so does the minimum.
+  EXPECT_EQ(*std::max_element(d.y.begin(), d.y.end()), 50.0);
+  EXPECT_EQ(*std::min_element(d.y.begin(), d.y.end()), -1.0);
 }
 
 TEST(Plots, FigureWritesPngAndSvg) {
