@@ -141,7 +141,8 @@ constexpr const char* k_page_js = R"(
     var series = [{label: c.x_label}];
     for (var i = 0; i < c.labels.length; i++) {
       series.push({label: c.labels[i], stroke: colors[i % colors.length], width: 1.5,
-                   scale: c.scales ? c.scales[i] : 'y'});
+                   scale: c.scales ? c.scales[i] : 'y',
+                   dash: c.dashes && c.dashes[i] ? [6, 6] : undefined});
     }
     var axes = [{label: c.x_label}, {label: c.y_label, scale: 'y'}];
     if (c.y2_label) axes.push({label: c.y2_label, scale: 'y2', side: 1, grid: {show: false}});
@@ -280,6 +281,7 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
         std::vector<double> sum(pos->size());
         std::transform(pos->begin(), pos->end(), sum.begin(), [](double e) { return e * 1e3; });
         c["labels"].push_back("surface-normal component (um)");
+        c["dashes"] = {false, true};  // dashed: the distance stays visible where they coincide
         c["y"].push_back(pick(sum, idx));
         c["scales"].push_back("y");
         charts.push_back(c);
