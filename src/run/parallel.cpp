@@ -9,9 +9,10 @@
 
 namespace rotsync::run {
 
+unsigned default_jobs() noexcept { return std::max(1u, std::thread::hardware_concurrency()); }
+
 unsigned thread_count(std::size_t jobs, unsigned requested) noexcept {
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t want = requested > 0 ? requested : hw;
+  const std::size_t want = requested > 0 ? requested : default_jobs();
   return static_cast<unsigned>(std::max<std::size_t>(1, std::min(jobs, want)));
 }
 

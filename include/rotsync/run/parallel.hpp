@@ -8,6 +8,9 @@
 
 namespace rotsync::run {
 
+/// The machine's hardware threads (at least 1): the default of `--jobs`.
+[[nodiscard]] unsigned default_jobs() noexcept;
+
 /// Threads to use for `jobs` jobs when `requested` are asked for (0 = every core): at least 1,
 /// at most the number of jobs.
 [[nodiscard]] unsigned thread_count(std::size_t jobs, unsigned requested) noexcept;
