@@ -149,7 +149,7 @@ int run(const SimulateOptions& o) {
   if (!threads) return report_error(threads.error());
   // The schemes in parallel, each into its own slot; then the summary in scheme order.
   struct Job {
-    std::optional<Result<nc::ProgramSimResult>> result;
+    std::optional<Result<run::ProgramSimResult>> result;
     std::optional<report::SeriesWriter> series;
   };
   std::vector<Job> jobs(schemes->size());
