@@ -43,9 +43,47 @@ void run_pipeline(benchmark::State& state, smoothing::Scheme scheme) {
 }
 
 void BM_PipelineMcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Mcs); }
+
+// The same test cut into blocks of range(1) µm (CAM-like fine segmentation): cycles/s should
+// not depend on the block length (closest_point's hierarchy, monotone hints). Compare with
+// BM_PipelineMcs/1000000/1 (one block per half) in the same run.
+void BM_PipelineBlocks(benchmark::State& state) {
+  const double block_mm = static_cast<double>(state.range(1)) * 1e-3;
+  testpiece::ReversalConfig t;
+  t.length_mm = 90'000.0;
+  t.feed_mm_min = t.length_mm / (static_cast<double>(state.range(0)) * 1e-3) * 60.0;
+  t.y_start_mm = -t.length_mm / 2;
+  t.blocks_per_half = static_cast<int>(t.length_mm / 2 / block_mm);
+  const kinematics::Machine m = kinematics::paper_machine();
+  auto path = testpiece::reversal_path(t, m);
+  if (!path) {
+    state.SkipWithError(path.error().message.c_str());
+    return;
+  }
+  const SimConfig sim = analysis::reversal_sim_config(t, {});
+  std::size_t total = 0;
+  for (auto _ : state) {
+    analysis::ReversalAccumulator acc(t, sim.filter);
+    auto st = simulate(*path, m, sim, [&](const Sample& s) { acc.add(s); });
+    benchmark::DoNotOptimize(acc.finish(*st));
+    total += st->cycles;
+  }
+  state.counters["cycles_per_s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+  state.counters["blocks"] = static_cast<double>(path->size() - 1);
+  // Memory the path holds per block: its point, its cumulative length, its share of the
+  // closest-point boxes.
+  std::size_t boxes = 0;
+  for (const auto& level : path->boxes.levels) boxes += level.size();
+  state.counters["path_bytes_per_block"] =
+      static_cast<double>(path->size() * (sizeof(PathPoint) + sizeof(double)) +
+                          boxes * sizeof(SegmentBoxes::Box)) /
+      static_cast<double>(path->size() - 1);
+  state.counters["peak_rss_MB"] = peak_rss_mb();
+}
 void BM_PipelineWcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Wcs); }
 
 }  // namespace
 
 BENCHMARK(BM_PipelineMcs)->Args({1'000'000, 1})->Args({4'000'000, 1})->Args({1'000'000, 1000})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PipelineWcs)->Args({1'000'000, 1})->Args({4'000'000, 1})->Args({1'000'000, 1000})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PipelineBlocks)->Args({1'000'000, 10'000})->Args({1'000'000, 1'000})->Args({1'000'000, 100})->Unit(benchmark::kMillisecond);

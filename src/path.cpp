@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <fmt/format.h>
@@ -52,6 +53,7 @@ Result<Path> make_path(std::vector<PathPoint> points) {
     path.s_mm.push_back(s);
   }
   path.points = std::move(points);
+  build_segment_boxes(path);
   return path;
 }
 
@@ -95,28 +97,147 @@ PathSample evaluate(const Path& path, double s_mm, std::size_t& hint) {
   return out;
 }
 
-ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, double s_hi_mm,
-                           std::size_t& hint) {
-  const std::size_t n = path.points.size();
-  const std::size_t k0 = locate(path, std::max(0.0, s_lo_mm), hint);
-  hint = k0;
-  ClosestPoint best;
+namespace {
+
+using Box = SegmentBoxes::Box;
+
+Box box_of(const Vec3& a, const Vec3& b) {
+  Box x;
+  for (int i = 0; i < 3; ++i) x.lo[i] = std::min(a[i], b[i]), x.hi[i] = std::max(a[i], b[i]);
+  return x;
+}
+
+Box merge(const Box& a, const Box& b) {
+  Box x;
+  for (int i = 0; i < 3; ++i) x.lo[i] = std::min(a.lo[i], b.lo[i]), x.hi[i] = std::max(a.hi[i], b.hi[i]);
+  return x;
+}
+
+double dist2(const Box& x, const Vec3& p) {
+  double d2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double d = std::max({x.lo[i] - p[i], 0.0, p[i] - x.hi[i]});
+    d2 += d * d;
+  }
+  return d2;
+}
+
+/// The search of one closest_point call: segments are leaves j = k - 1 of the hierarchy;
+/// leaf j spans path lengths [s_mm[j], s_mm[j + 1]]. The range is tested by path length, so
+/// no search for its first and last segment is needed.
+struct Search {
+  const Path& path;
+  const Vec3& p;
+  double lo, hi;  ///< path-length range: leaves with s_mm[j + 1] >= lo and s_mm[j] <= hi
+  std::size_t m;  ///< number of segments
   double best_d2 = std::numeric_limits<double>::infinity();
-  for (std::size_t k = k0; k < n; ++k) {
+  std::size_t best_k = 0;
+  double best_u = 0.0;
+
+  /// Squared distance of p to segment k; keeps it if it is the best so far.
+  double visit(std::size_t k) {
     const Vec3& a = path.points[k - 1].tip;
     const Vec3 ab = path.points[k].tip - a;
     const double len = path.s_mm[k] - path.s_mm[k - 1];
     const double u = len > 0.0 ? std::clamp((p - a).dot(ab) / (len * len), 0.0, 1.0) : 0.0;
-    const Vec3 q = a + u * ab;
-    const double d2 = (p - q).squaredNorm();
-    if (d2 < best_d2) {
-      best_d2 = d2;
-      best.point = q;
-      best.s_mm = path.s_mm[k - 1] + u * len;
-    }
-    if (path.s_mm[k] >= s_hi_mm) break;
+    const double d2 = (p - (a + u * ab)).squaredNorm();
+    if (d2 < best_d2) best_d2 = d2, best_k = k, best_u = u;
+    return d2;
   }
-  best.distance_mm = std::sqrt(best_d2);
+
+  [[nodiscard]] bool in_range(std::size_t k) const {
+    return k >= 1 && k <= m && path.s_mm[k] >= lo && path.s_mm[k - 1] <= hi;
+  }
+
+  /// Visit the leaves under node i of exponent e (it spans 2^e leaves) nearer than the best.
+  void descend(std::size_t e, std::size_t i) {
+    const std::size_t first = i << e;
+    if (first >= m) return;
+    const std::size_t last = std::min(((i + 1) << e) - 1, m - 1);
+    if (path.s_mm[last + 1] < lo || path.s_mm[first] > hi) return;
+    if (e == 0) {
+      visit(i + 1);
+      return;
+    }
+    if (!(dist2(path.boxes.levels[e - 1][i], p) < best_d2)) return;
+    descend(e - 1, 2 * i);
+    descend(e - 1, 2 * i + 1);
+  }
+};
+
+}  // namespace
+
+void build_segment_boxes(Path& path) {
+  SegmentBoxes& bx = path.boxes;
+  bx.levels.clear();
+  const std::size_t m = path.points.size() < 2 ? 0 : path.points.size() - 1;
+  bx.segments = m;
+  if (m < 2) return;
+  std::vector<Box> level((m + 1) / 2);
+  for (std::size_t i = 0; i < level.size(); ++i) {
+    const std::size_t a = 2 * i, b = std::min(2 * i + 2, m);
+    Box x = box_of(path.points[a].tip, path.points[a + 1].tip);
+    if (b > a + 1) x = merge(x, box_of(path.points[a + 1].tip, path.points[b].tip));
+    level[i] = x;
+  }
+  bx.levels.push_back(std::move(level));
+  while (bx.levels.back().size() > 1) {
+    const std::vector<Box>& below = bx.levels.back();
+    std::vector<Box> up((below.size() + 1) / 2);
+    for (std::size_t i = 0; i < up.size(); ++i) {
+      up[i] = 2 * i + 1 < below.size() ? merge(below[2 * i], below[2 * i + 1]) : below[2 * i];
+    }
+    bx.levels.push_back(std::move(up));
+  }
+}
+
+ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, double s_hi_mm,
+                           std::size_t& hint) {
+  const std::size_t m = path.points.size() - 1;
+  Search sr{path, p, std::max(0.0, s_lo_mm), s_hi_mm, m};
+  // Start from the previous answer (moved into the range) and walk while the neighbours come
+  // closer.
+  std::size_t k = std::clamp<std::size_t>(hint, 1, m);
+  while (k < m && path.s_mm[k] < sr.lo) ++k;
+  while (k > 1 && path.s_mm[k - 1] > sr.hi) --k;
+  double d = sr.visit(k);
+  for (std::size_t j = k + 1; sr.in_range(j); ++j) {
+    const double dj = sr.visit(j);
+    if (!(dj < d)) break;
+    d = dj, k = j;
+  }
+  for (std::size_t j = k - 1; sr.in_range(j); --j) {
+    const double dj = sr.visit(j);
+    if (!(dj < d)) break;
+    d = dj;
+  }
+  if (path.boxes.segments == m) {
+    // Climb from the start leaf: at each exponent e the sibling run of 2^e leaves is visited
+    // unless its box is farther than the best; stop at the first node that covers the range.
+    const std::size_t j = k - 1;
+    for (std::size_t e = 0; e < 64; ++e) {
+      const std::size_t first = (j >> e) << e;
+      const std::size_t last = std::min(first + (std::size_t{1} << e) - 1, m - 1);
+      if ((first == 0 || path.s_mm[first] < sr.lo) &&
+          (last == m - 1 || path.s_mm[last + 1] > sr.hi)) {
+        break;
+      }
+      sr.descend(e, (j >> e) ^ 1U);
+    }
+  } else {
+    for (std::size_t q = 1; q <= m; ++q) {
+      if (sr.in_range(q)) sr.visit(q);  // no hierarchy: plain scan
+    }
+  }
+  hint = sr.best_k;
+  const std::size_t kb = sr.best_k;
+  const Vec3& a = path.points[kb - 1].tip;
+  const double len = path.s_mm[kb] - path.s_mm[kb - 1];
+  ClosestPoint best;
+  best.point = a + sr.best_u * (path.points[kb].tip - a);
+  best.s_mm = path.s_mm[kb - 1] + sr.best_u * len;
+  best.distance_mm = std::sqrt(sr.best_d2);
+  best.segment = kb;
   return best;
 }
 

@@ -353,6 +353,8 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
         st.max_abs_error_mm = std::abs(error);
         st.max_abs_error_t_s = r.t_s;
         st.max_abs_error_s_mm = cp.s_mm;
+        st.max_abs_error_line = path.points[cp.segment].source_line;
+        st.max_abs_error_block = path.points[cp.segment].block_number;
       }
       ++st.cycles;
       if (!sink && !with_servo) continue;
@@ -365,6 +367,8 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
       smp.s_near_mm = cp.s_mm;
       smp.error_mm = error;
       smp.distance_mm = cp.distance_mm;
+      smp.near_segment = cp.segment;
+      smp.line = path.points[cp.segment].source_line;
       if (with_servo) {
         smp.act = servo_bank->step(smp.cmd);
         smp.tip_act =

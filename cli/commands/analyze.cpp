@@ -1,6 +1,8 @@
 // rotsync analyze: a logged run of a test (axis encoders or controller log) converted to the
 // WCS and compared with the nominal path, optionally beside the simulation of the same test.
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <memory>
 
@@ -31,6 +33,11 @@ struct AnalyzeOptions {
   std::string delimiter = "auto";
   std::string t0 = "auto";
   std::string lines;
+  std::string skip_rows;
+  std::string constant;
+  std::string t_range;
+  std::string tool_length;
+  bool all_rows = false;
   std::string simulate;
   std::string out = "out";
   std::string report_file;
@@ -101,6 +108,15 @@ int run(const AnalyzeOptions& o) {
   }
   auto machine_r = resolve_machine(o.machine);
   if (!machine_r) return report_error(machine_r.error());
+  if (!o.tool_length.empty()) {
+    auto l = parse_number("--tool-length", o.tool_length, "a tool length in [0, 10000] mm");
+    if (!l) return report_error(l.error());
+    if (!(*l >= 0.0 && *l <= 10000.0)) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--tool-length must be in [0, 10000] mm (got {})", *l)});
+    }
+    machine_r->tool_length_mm = *l;
+  }
   const kinematics::Machine& machine = *machine_r;
   auto filter = o.smoothing.filter();
   if (!filter) return report_error(filter.error());
@@ -122,6 +138,49 @@ int run(const AnalyzeOptions& o) {
     }
     mapping->time.reset();
     mapping->period_s = *p;
+  }
+  if (!o.constant.empty()) {
+    mapping = analysis::apply_constant_spec(*mapping, o.constant, machine);
+    if (!mapping) {
+      Error e = mapping.error();
+      e.message = "--constant: " + e.message;
+      return report_error(e);
+    }
+  }
+  if (!o.skip_rows.empty() && o.skip_rows != "auto") {
+    auto n = parse_number("--skip-rows", o.skip_rows, "auto or a number of lines in [0, 1000000]");
+    if (!n) return report_error(n.error());
+    if (!(*n >= 0.0 && *n <= 1e6) || *n != std::floor(*n)) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--skip-rows must be auto or an integer in [0, 1000000] (got {})", o.skip_rows)});
+    }
+    mapping->skip_rows = static_cast<int>(*n);
+  }
+  std::optional<std::pair<double, double>> t_range;
+  if (!o.t_range.empty()) {
+    const std::size_t colon = o.t_range.find(':');
+    const char* allowed = "T0:T1, log times in s with T0 < T1 (either may be empty: open)";
+    if (colon == std::string::npos) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--t-range must be {} (got '{}')", allowed, o.t_range)});
+    }
+    const std::string a = o.t_range.substr(0, colon), b = o.t_range.substr(colon + 1);
+    double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+    if (!a.empty()) {
+      auto v = parse_number("--t-range", a, allowed);
+      if (!v) return report_error(v.error());
+      lo = *v;
+    }
+    if (!b.empty()) {
+      auto v = parse_number("--t-range", b, allowed);
+      if (!v) return report_error(v.error());
+      hi = *v;
+    }
+    if (!(lo < hi)) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--t-range must be {} (got '{}')", allowed, o.t_range)});
+    }
+    t_range = std::pair{lo, hi};
   }
   analysis::Delimiter delim = analysis::Delimiter::Auto;
   if (o.delimiter == "comma") delim = analysis::Delimiter::Comma;
@@ -201,6 +260,23 @@ int run(const AnalyzeOptions& o) {
 
   auto log = analysis::read_log(o.log, *mapping, delim);
   if (!log) return report_error(log.error());
+  const std::size_t rows_read = log->size();
+  if (t_range) {
+    std::vector<analysis::LogRecord> kept;
+    for (const auto& r : *log) {
+      if (r.t_s >= t_range->first && r.t_s <= t_range->second) kept.push_back(r);
+    }
+    if (kept.empty()) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--t-range {}: no log rows in that time range (the log has "
+                                            "{} s to {} s)",
+                                            o.t_range, log->front().t_s, log->back().t_s)});
+    }
+    *log = std::move(kept);
+  }
+  // A program's rapid moves and the standstill before motion are not contour: by default
+  // only its feed moves count (--all-rows keeps every row).
+  acfg.feed_moves_only = !o.program.empty() && !o.all_rows;
   if (lines) {
     std::vector<analysis::LogRecord> kept;
     for (const auto& r : *log) {
@@ -291,13 +367,27 @@ int run(const AnalyzeOptions& o) {
     j["max_abs_contour_error_mm"] = st->max_abs_error_mm;
     j["max_abs_contour_error_time_s"] = st->max_abs_error_t_s;
     j["max_abs_contour_error_s_mm"] = st->max_abs_error_s_mm;
+    j["max_abs_contour_error_line"] = st->max_abs_error_line;
+    j["max_abs_contour_error_block_number"] =
+        st->max_abs_error_block >= 0 ? nlohmann::json(st->max_abs_error_block) : nlohmann::json(nullptr);
+    j["log_rows_read"] = rows_read;
+    j["log_rows_analysed"] = st->cycles;
+    j["rows_kept"] = acfg.feed_moves_only ? "feed moves of the program" : "all rows";
+    j["tool_length_mm"] = machine.tool_length_mm;
     j["nominal_length_mm"] = nominal.length_mm();
     j["machine"] = machine.name;
     j["series_csv"] = "log_wcs.csv";
     j["rotsync_version"] = std::string(k_version);
     summary = nlohmann::json::array({j});
-    std::printf("%zu log rows, max |contour error| %.6f mm at t = %.4f s (s = %.3f mm)\n",
-                log->size(), st->max_abs_error_mm, st->max_abs_error_t_s, st->max_abs_error_s_mm);
+    const std::string at_line =
+        st->max_abs_error_line > 0
+            ? (st->max_abs_error_block >= 0
+                   ? fmt::format(", line {} N{}", st->max_abs_error_line, st->max_abs_error_block)
+                   : fmt::format(", line {}", st->max_abs_error_line))
+            : std::string();
+    std::printf("%zu log rows (%zu analysed), max |contour error| %.6f mm at t = %.4f s (s = %.3f mm%s)\n",
+                rows_read, st->cycles, st->max_abs_error_mm, st->max_abs_error_t_s,
+                st->max_abs_error_s_mm, at_line.c_str());
   }
   if (auto c = series->commit(); !c) return report_error(c.error());
   for (auto& w : writers) {
@@ -308,7 +398,9 @@ int run(const AnalyzeOptions& o) {
   }
   nlohmann::json params = {{"command", "analyze"}, {"log", o.log}, {"preset", o.preset},
                            {"columns", o.columns}, {"period", o.period}, {"t0", o.t0},
-                           {"lines", o.lines}, {"test", o.test}, {"polyline", o.polyline},
+                           {"lines", o.lines}, {"skip_rows", o.skip_rows}, {"constant", o.constant},
+                           {"t_range", o.t_range}, {"all_rows", o.all_rows},
+                           {"tool_length", o.tool_length}, {"test", o.test}, {"polyline", o.polyline},
                            {"feed", o.rev.feed}, {"x0", o.rev.x0}, {"length", o.rev.length},
                            {"peak", o.rev.peak}, {"axis", o.rev.axis}, {"fir", o.smoothing.fir},
                            {"cycle", o.smoothing.cycle}, {"simulate", o.simulate},
@@ -346,6 +438,16 @@ void add_analyze_command(CLI::App& app, Action& action) {
   sub->add_option("--delimiter", o->delimiter, "auto, comma, semicolon or whitespace")->capture_default_str();
   sub->add_option("--t0", o->t0, "Log time of the test's t = 0, s, or auto (motion start)")->capture_default_str();
   sub->add_option("--lines", o->lines, "Keep only rows whose program line is in A-B (line column)");
+  sub->add_option("--skip-rows", o->skip_rows,
+                  "Lines to skip before the header, or auto (a preamble before the header is detected)")
+      ->default_str("auto");
+  sub->add_option("--constant", o->constant,
+                  "Axes that were not logged, at a fixed value: AXIS=VALUE,... (mm, deg), e.g. Z=0,B=0");
+  sub->add_option("--t-range", o->t_range, "Keep only rows with log time in T0:T1, s (either end may be empty)");
+  sub->add_flag("--all-rows", o->all_rows,
+                "With --program: keep every row (default: only the rows of feed moves, from motion start)");
+  sub->add_option("--tool-length", o->tool_length,
+                  "Tool length for the forward kinematics of the logged axes, mm (default: the machine's)");
   sub->add_option("--simulate", o->simulate, "Also simulate the test: mcs, wcs or both");
   sub->add_option("--out", o->out, "Output directory")->capture_default_str();
   sub->add_flag("--plots", o->plots, "Also draw the figures (PNG, SVG) into the output directory");

@@ -131,6 +131,8 @@ int run(const SimulateOptions& o) {
   const std::string stem = std::filesystem::path(o.program).stem().string();
   nlohmann::json warnings = nlohmann::json::array();
   for (const auto& w : prog->warnings) warnings.push_back(w.to_string());
+  nlohmann::json modes = nlohmann::json::array();  // look-ahead / smoothing modes set
+  for (const auto& m : prog->modes) modes.push_back({{"line", m.where.line}, {"code", m.message}});
   nlohmann::json arr = nlohmann::json::array();
   std::vector<report::SeriesWriter> series;
   report::SingularityReport sing;  // a near-singularity program: its runs, table as `singularity`
@@ -140,8 +142,9 @@ int run(const SimulateOptions& o) {
     sing.machine = machine;
     sing.ik = base_sim->ik;
   }
-  std::string table = fmt::format("{:>6} {:>12} {:>10} {:>10} {:>10} {:>10}\n", "scheme",
-                                  "max|e| mm", "at t s", "before mm", "after mm", "step mm");
+  std::string table = fmt::format("{:>6} {:>12} {:>10} {:>10} {:>10} {:>10} {:>8}\n", "scheme",
+                                  "max|e| mm", "at t s", "before mm", "after mm", "step mm",
+                                  "at line");
   for (smoothing::Scheme sch : *schemes) {
     const std::string csv = fmt::format("simulate_{}_{}.csv", stem, to_string(sch));
     auto w = report::SeriesWriter::open(dir / csv, machine, base_sim->servo.has_value());
@@ -186,6 +189,11 @@ int run(const SimulateOptions& o) {
       j["rotsync_version"] = std::string(k_version);
     }
     j["max_abs_contour_error_s_mm"] = r->stats.max_abs_error_s_mm;
+    // Where in the program: the line (and N number) of the block nearest to the tool there.
+    j["max_abs_contour_error_line"] = r->stats.max_abs_error_line;
+    j["max_abs_contour_error_block_number"] =
+        r->stats.max_abs_error_block >= 0 ? nlohmann::json(r->stats.max_abs_error_block)
+                                          : nlohmann::json(nullptr);
     if (r->stats.max_abs_error_act_mm) {  // with --servo: the actual (servo) positions too
       j["max_abs_contour_error_actual_mm"] = *r->stats.max_abs_error_act_mm;
       j["max_abs_contour_error_actual_time_s"] = r->stats.max_abs_error_act_t_s.value_or(0.0);
@@ -206,15 +214,20 @@ int run(const SimulateOptions& o) {
     j["rapid_cycles_excluded"] = r->rapid_cycles;
     j["rapid_rate_mm_per_min"] = *rapid;
     j["warnings"] = warnings;
+    j["program_modes"] = modes;
     arr.push_back(std::move(j));
     auto opt = [](const std::optional<double>& v) {
       return v ? fmt::format("{:+.6f}", *v) : std::string("-");
     };
-    table += fmt::format("{:>6} {:>12.6f} {:>10.3f} {:>10} {:>10} {:>10}\n", to_string(sch),
+    const std::string at_line =
+        r->stats.max_abs_error_block >= 0
+            ? fmt::format("{} N{}", r->stats.max_abs_error_line, r->stats.max_abs_error_block)
+            : fmt::format("{}", r->stats.max_abs_error_line);
+    table += fmt::format("{:>6} {:>12.6f} {:>10.3f} {:>10} {:>10} {:>10} {:>8}\n", to_string(sch),
                          r->stats.max_abs_error_mm, r->stats.max_abs_error_t_s,
                          r->reversal ? opt(r->reversal->plateau_before_mm) : "-",
                          r->reversal ? opt(r->reversal->plateau_after_mm) : "-",
-                         r->reversal ? opt(r->reversal->step_mm) : "-");
+                         r->reversal ? opt(r->reversal->step_mm) : "-", at_line);
     series.push_back(std::move(*w));
   }
   for (auto& w : series) {
@@ -254,7 +267,7 @@ void add_simulate_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
   sub->add_flag("--lenient", opts->lenient,
-                "Unknown codes become warnings (listed in the summary)");
+                "Unknown codes that cannot change the path become warnings (listed in the summary); codes that move an axis stay errors");
   sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min")
       ->capture_default_str();
   sub->add_option("--chord-tol", opts->chord_tol,

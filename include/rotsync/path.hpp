@@ -25,6 +25,7 @@ struct PathPoint {
   double feed_mm_s = 0.0;                        ///< tool-tip feed on the arriving segment
   Motion motion = Motion::Feed;
   int source_line = 0;                           ///< NC line (1-based), 0 if not from a file
+  int block_number = -1;                         ///< N number of that NC block, -1 if none
   /// Standstill at this point after arriving, s (NC dwell G4). 0 = none.
   double dwell_s = 0.0;
   /// After arriving (and any dwell), stand still until the smoothed axes have settled (the
@@ -33,11 +34,24 @@ struct PathPoint {
   bool exact_stop = false;
 };
 
+/// Axis-aligned bounding boxes of the tool tip over runs of consecutive segments: a complete
+/// binary hierarchy over segment indices, built by `make_path` and used by `closest_point`
+/// to skip whole runs that cannot hold the closest point. Level 0 holds pairs of segments,
+/// level L runs of 2^(L+1) segments; about 48 bytes per segment in all.
+struct SegmentBoxes {
+  struct Box {
+    std::array<double, 3> lo, hi;
+  };
+  std::vector<std::vector<Box>> levels;
+  std::size_t segments = 0;  ///< number of segments the hierarchy was built for
+};
+
 /// A validated path. Build it with `make_path`; the cumulative path length `s_mm[i]` of
 /// every point is Eq. 15 of the paper (sum of segment lengths of the tool tip).
 struct Path {
   std::vector<PathPoint> points;
   std::vector<double> s_mm;  ///< cumulative tool-tip path length at each point, mm
+  SegmentBoxes boxes;        ///< search hierarchy of `closest_point` (rebuilt by make_path)
 
   [[nodiscard]] double length_mm() const noexcept { return s_mm.empty() ? 0.0 : s_mm.back(); }
   [[nodiscard]] std::size_t size() const noexcept { return points.size(); }
@@ -47,6 +61,10 @@ struct Path {
 /// segment, rotary angles given on all points or none) and compute cumulative lengths.
 /// \return ErrorCode::InvalidArgument naming the point index (or NC line) on failure.
 [[nodiscard]] Result<Path> make_path(std::vector<PathPoint> points);
+
+/// (Re)build `path.boxes` from the points; make_path does it. Call it after changing the
+/// tips of a path's points, or closest_point falls back to scanning the range.
+void build_segment_boxes(Path& path);
 
 /// A pose on the path at path length s.
 struct PathSample {
@@ -87,10 +105,16 @@ struct PathPosition {
 [[nodiscard]] PathSample evaluate(const Path& path, double s_mm, std::size_t& hint);
 
 /// Closest point of the polyline to `p`, searched over segments overlapping [s_lo, s_hi].
+/// `hint` is the segment of a previous answer (updated): the search starts there, walks to
+/// the neighbour segments while they come closer, then climbs the path's `boxes` hierarchy
+/// and visits only the runs of segments whose box is nearer than the best so far. The answer
+/// is the exact minimum over the range; a path that keeps close to the previous answer costs
+/// a few segment tests and one box test per level of the hierarchy below the range's size.
 struct ClosestPoint {
   Vec3 point = Vec3::Zero();
   double s_mm = 0.0;
   double distance_mm = 0.0;
+  std::size_t segment = 1;  ///< index of the arriving point of the segment holding the point
 };
 [[nodiscard]] ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm,
                                          double s_hi_mm, std::size_t& hint);

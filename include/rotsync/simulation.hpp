@@ -71,6 +71,8 @@ struct Sample {
   double s_near_mm = 0.0;  ///< path length of the path point nearest to `tip`
   double error_mm = 0.0;   ///< signed contour error along `error_dir` (else = distance)
   double distance_mm = 0.0;///< distance of `tip` to the nominal path
+  std::size_t near_segment = 1;  ///< path segment (its arriving point) holding `s_near_mm`
+  int line = 0;            ///< NC line of that segment (PathPoint::source_line), 0 if none
   // With a servo configured (SimConfig::servo) only; otherwise left at their defaults.
   Axes5 act;                    ///< actual axes (servo output)
   Vec3 tip_act = Vec3::Zero();  ///< WCS tool tip: FK of `act`
@@ -87,6 +89,10 @@ struct SimStats {
   double max_abs_error_mm = 0.0;
   double max_abs_error_t_s = 0.0;
   double max_abs_error_s_mm = 0.0;  ///< path length where it occurs
+  /// NC line (0 if the path is not from a file) and N number (-1 if none) of the path
+  /// segment nearest to the tool tip where the largest error occurs.
+  int max_abs_error_line = 0;
+  int max_abs_error_block = -1;
   /// With a servo: max |error_act_mm| (contour error of the actual axes) and its time.
   std::optional<double> max_abs_error_act_mm;
   std::optional<double> max_abs_error_act_t_s;

@@ -52,26 +52,27 @@ AxisLoadAccumulator::AxisLoadAccumulator(const kinematics::Machine& m, double cy
   }
 }
 
-void AxisLoadAccumulator::add(double t_s, const Axes5& cmd) {
+void AxisLoadAccumulator::add(double t_s, const Axes5& cmd, int line) {
   const double inv = 1.0 / loads_.cycle_s;
   for (std::size_t i = 0; i < 5; ++i) {
     AxisLoad& L = loads_.axis[i];
     const double q = cmd[i];
     if (n_ == 0) {
       L.min_pos = L.max_pos = q;
+      L.min_pos_line = L.max_pos_line = line;
     } else {
-      L.min_pos = std::min(L.min_pos, q);
-      L.max_pos = std::max(L.max_pos, q);
+      if (q < L.min_pos) L.min_pos = q, L.min_pos_line = line;
+      if (q > L.max_pos) L.max_pos = q, L.max_pos_line = line;
     }
     if (n_ >= 1) {
       const double v = (q - q_[i]) * inv;
-      if (std::abs(v) > L.velocity.value) L.velocity = {std::abs(v), t_s};
+      if (std::abs(v) > L.velocity.value) L.velocity = {std::abs(v), t_s, line};
       if (n_ >= 2) {
         const double a = (v - v_[i]) * inv;
-        if (std::abs(a) > L.accel.value) L.accel = {std::abs(a), t_s};
+        if (std::abs(a) > L.accel.value) L.accel = {std::abs(a), t_s, line};
         if (n_ >= 3) {
           const double j = (a - a_[i]) * inv;
-          if (std::abs(j) > L.jerk.value) L.jerk = {std::abs(j), t_s};
+          if (std::abs(j) > L.jerk.value) L.jerk = {std::abs(j), t_s, line};
         }
         a_[i] = a;
       }
@@ -89,11 +90,13 @@ AxisLoads AxisLoadAccumulator::finish() const {
     const bool rot = a.rotary;
     const double k = rot ? rad_to_deg(1.0) : 1.0;
     const char* u = rot ? "deg" : "mm";
+    auto at_line = [](int line) { return line > 0 ? fmt::format(" (line {})", line) : std::string(); };
     auto flag = [&](bool& f, const Peak& p, double lim, const char* what, const char* unit) {
       f = exceeds(p.value, lim);
       if (f) {
-        out.violations.push_back(fmt::format("{} {} {:.6g} {} > limit {:.6g} {} at t = {:.3f} s",
-                                             a.name, what, p.value * k, unit, lim * k, unit, p.t_s));
+        out.violations.push_back(fmt::format("{} {} {:.6g} {} > limit {:.6g} {} at t = {:.3f} s{}",
+                                             a.name, what, p.value * k, unit, lim * k, unit, p.t_s,
+                                             at_line(p.line)));
       }
     };
     flag(a.velocity_exceeded, a.velocity, a.limit_velocity, "velocity", rot ? "deg/s" : "mm/s");
@@ -103,8 +106,12 @@ AxisLoads AxisLoadAccumulator::finish() const {
     const double slack = 1e-9;
     a.travel_exceeded = n_ > 0 && (a.min_pos < lo - slack || a.max_pos > hi + slack);
     if (a.travel_exceeded) {
-      out.violations.push_back(fmt::format("{} travel [{:.6g}, {:.6g}] {} beyond limits [{:.6g}, {:.6g}] {}",
-                                           a.name, a.min_pos * k, a.max_pos * k, u, lo * k, hi * k, u));
+      const bool below = a.min_pos < lo - slack;
+      const int line = below ? a.min_pos_line : a.max_pos_line;
+      out.violations.push_back(fmt::format("{} travel [{:.6g}, {:.6g}] {} beyond limits [{:.6g}, {:.6g}] {}{}",
+                                           a.name, a.min_pos * k, a.max_pos * k, u, lo * k, hi * k, u,
+                                           line > 0 ? fmt::format(" ({} at line {})", below ? "min" : "max", line)
+                                                    : std::string()));
     }
   }
   return out;

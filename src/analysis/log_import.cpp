@@ -218,14 +218,72 @@ Result<LogMapping> apply_column_spec(LogMapping map, const std::string& spec,
   return map;
 }
 
-Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::string& name,
-                                         const LogMapping& map, Delimiter delim) {
+Result<LogMapping> apply_constant_spec(LogMapping map, const std::string& spec,
+                                       const kinematics::Machine& m) {
+  const auto names = m.axis_names();
+  std::size_t start = 0;
+  while (start <= spec.size()) {
+    const std::size_t comma = spec.find(',', start);
+    const std::string item = spec.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    start = comma == std::string::npos ? spec.size() + 1 : comma + 1;
+    if (item.empty()) continue;
+    const std::size_t eq = item.find('=');
+    std::size_t axis = 5;
+    if (eq != std::string::npos) {
+      for (std::size_t i = 0; i < 5; ++i) {
+        if (item.compare(0, eq, names[i]) == 0 && names[i].size() == eq) axis = i;
+      }
+    }
+    const auto v = eq == std::string::npos ? std::nullopt : to_double(std::string_view(item).substr(eq + 1));
+    if (axis == 5 || !v) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("'{}' is not AXIS=VALUE with AXIS one of {}, {}, {}, {}, {} and VALUE a "
+                              "finite number (mm for linear, deg for rotary axes)",
+                              item, names[0], names[1], names[2], names[3], names[4]));
+    }
+    map.constant[axis] = axis < 3 ? *v : deg_to_rad(*v);
+  }
+  return map;
+}
+
+namespace {
+
+/// A number of a log field; `decimal_comma` accepts one ',' as the decimal mark.
+std::optional<double> log_number(std::string_view s, bool decimal_comma) {
+  if (!decimal_comma || s.find(',') == std::string_view::npos) return to_double(s);
+  char buf[64];
+  if (s.size() >= sizeof buf) return std::nullopt;
+  for (std::size_t i = 0; i < s.size(); ++i) buf[i] = s[i] == ',' ? '.' : s[i];
+  return to_double(std::string_view(buf, s.size()));
+}
+
+Delimiter detect_delimiter(std::string_view line) {
+  const bool semi = line.find(';') != std::string_view::npos;
+  const bool comma = line.find(',') != std::string_view::npos;
+  const bool tab = line.find('\t') != std::string_view::npos;
+  if (semi) return Delimiter::Semicolon;
+  if (comma && tab) return Delimiter::Whitespace;  // tab-separated with decimal commas
+  if (comma) return Delimiter::Comma;
+  return Delimiter::Whitespace;
+}
+
+}  // namespace
+
+Result<std::vector<LogRecord>> parse_log(const std::string& text_in, const std::string& name,
+                                         const LogMapping& map, Delimiter delim_in) {
   auto where = [&](int line, int column) { return SourcePos{name, line, column}; };
+  std::string_view text(text_in);
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 BOM
   std::vector<LogRecord> out;
-  // Resolved field index of every mapped column: time, 5 axes, line.
+  // Resolved field index of every mapped column: time, 5 axes, line. Constant axes have none.
   std::array<const ColumnMap*, 7> maps{map.time ? &*map.time : nullptr, &map.axes[0], &map.axes[1],
                                        &map.axes[2], &map.axes[3], &map.axes[4],
                                        map.line ? &*map.line : nullptr};
+  for (std::size_t i = 0; i < 5; ++i) {
+    if (map.constant[i]) maps[i + 1] = nullptr;
+  }
+  bool by_name = false;  // some required column is mapped by header name
+  for (std::size_t k = 0; k < 6; ++k) by_name = by_name || (maps[k] && maps[k]->column[0] != '#');
   std::array<int, 7> idx{};
   idx.fill(-1);
   bool resolved = false;
@@ -238,26 +296,71 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::str
     return fail(ErrorCode::InvalidArgument,
                 "the log needs a time column (--columns t=COLUMN) or a sampling period > 0 s (--period)");
   }
+  if (map.skip_rows && (*map.skip_rows < 0 || *map.skip_rows > 1000000)) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("rows to skip must be in [0, 1000000] (got {})", *map.skip_rows));
+  }
+  const bool detect = !map.skip_rows;
+  Delimiter delim = delim_in;
+  // Preamble detection: the last non-numeric line seen before the header (for errors).
+  int cand_line = 0;
+  std::string cand_fields;
+  std::vector<std::string> cand_names;
+  auto cand_has = [&](const std::string& c) {
+    return std::find(cand_names.begin(), cand_names.end(), c) != cand_names.end();
+  };
   while (pos < text.size()) {
     std::size_t nl = text.find('\n', pos);
-    if (nl == std::string::npos) nl = text.size();
-    std::string_view line(text.data() + pos, nl - pos);
+    if (nl == std::string_view::npos) nl = text.size();
+    std::string_view line = text.substr(pos, nl - pos);
     pos = nl + 1;
     ++lineno;
+    if (map.skip_rows && lineno <= *map.skip_rows) continue;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     std::size_t first = line.find_first_not_of(" \t");
     if (first == std::string_view::npos || line[first] == '#') continue;
-    if (delim == Delimiter::Auto) {
-      delim = line.find(',') != std::string_view::npos   ? Delimiter::Comma
-              : line.find(';') != std::string_view::npos ? Delimiter::Semicolon
-                                                         : Delimiter::Whitespace;
-    }
-    const std::vector<Field> f = split(line, delim);
+    const Delimiter d = delim == Delimiter::Auto ? detect_delimiter(line) : delim;
+    const bool decimal_comma = d != Delimiter::Comma;
+    const std::vector<Field> f = split(line, d);
     if (!resolved) {
-      resolved = true;
-      expected_fields = f.size();
       bool header = false;
-      for (const Field& x : f) header = header || !to_double(x.text);
+      for (const Field& x : f) header = header || !log_number(x.text, decimal_comma);
+      std::string have;
+      for (const Field& x : f) {
+        if (!have.empty()) have += ' ';
+        have += x.text;
+      }
+      if (detect && header) {
+        // A header holds every column mapped by name; a line that does not is a preamble.
+        bool all = by_name;
+        for (std::size_t k = 0; k < 6 && all; ++k) {
+          if (!maps[k] || maps[k]->column[0] == '#') continue;
+          bool found = false;
+          for (const Field& x : f) found = found || x.text == maps[k]->column;
+          all = found;
+        }
+        if (!all) {
+          cand_line = lineno;
+          cand_fields = have;
+          cand_names.clear();
+          for (const Field& x : f) cand_names.emplace_back(x.text);
+          continue;
+        }
+      }
+      if (!header && by_name && cand_line > 0) {
+        // Data started without a line naming the mapped columns: report the likeliest header.
+        for (std::size_t k = 0; k < 6; ++k) {
+          if (!maps[k] || maps[k]->column[0] == '#') continue;
+          if (!cand_has(maps[k]->column)) {
+            return fail(ErrorCode::Parse,
+                        fmt::format("missing column '{}' (header has: {})", maps[k]->column, cand_fields),
+                        where(cand_line, 1));
+          }
+        }
+      }
+      resolved = true;
+      delim = d;
+      expected_fields = f.size();
       for (std::size_t k = 0; k < maps.size(); ++k) {
         const ColumnMap* c = maps[k];
         if (!c) continue;
@@ -271,6 +374,7 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::str
           continue;
         }
         if (!header) {
+          if (k == 6) continue;  // the program line column is optional
           return fail(ErrorCode::Parse,
                       fmt::format("the log has no header line, so column '{}' must be given as #N "
                                   "(--columns)", c->column),
@@ -280,11 +384,6 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::str
           if (f[j].text == c->column) idx[k] = static_cast<int>(j);
         }
         if (idx[k] < 0) {
-          std::string have;
-          for (const Field& x : f) {
-            if (!have.empty()) have += ' ';
-            have += x.text;
-          }
           if (k == 6) continue;  // the program line column is optional
           return fail(ErrorCode::Parse,
                       fmt::format("missing column '{}' (header has: {})", c->column, have),
@@ -305,21 +404,21 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::str
     for (std::size_t k = 0; k < maps.size(); ++k) {
       if (!maps[k] || idx[k] < 0) continue;
       const Field& x = f[static_cast<std::size_t>(idx[k])];
-      auto d = to_double(x.text);
-      if (d && k == 6 && !(std::abs(*d) < 2e9)) d.reset();  // a program line is an int
-      if (!d) {
+      auto dv = log_number(x.text, decimal_comma);
+      if (dv && k == 6 && !(std::abs(*dv) < 2e9)) dv.reset();  // a program line is an int
+      if (!dv) {
         return fail(ErrorCode::Parse,
                     x.text.empty()
                         ? fmt::format("missing value (column '{}')", maps[k]->column)
                         : fmt::format("'{}' is not a number (column '{}')", x.text, maps[k]->column),
                     where(lineno, x.column));
       }
-      v[k] = k == 6 ? *d : maps[k]->sign * maps[k]->scale * *d * unit_factor(maps[k]->unit) + maps[k]->offset;
+      v[k] = k == 6 ? *dv : maps[k]->sign * maps[k]->scale * *dv * unit_factor(maps[k]->unit) + maps[k]->offset;
     }
     LogRecord r;
     r.file_line = lineno;
     r.t_s = map.time ? v[0] : static_cast<double>(out.size()) * map.period_s;
-    for (std::size_t i = 0; i < 5; ++i) r.axes[i] = v[i + 1];
+    for (std::size_t i = 0; i < 5; ++i) r.axes[i] = map.constant[i] ? *map.constant[i] : v[i + 1];
     r.program_line = idx[6] >= 0 ? static_cast<int>(v[6]) : 0;
     if (map.time && !(r.t_s > prev_t)) {
       return fail(ErrorCode::Parse,
@@ -331,6 +430,18 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::str
     out.push_back(r);
   }
   if (out.empty()) {
+    if (cand_line > 0 && by_name) {
+      for (std::size_t k = 0; k < 6; ++k) {
+        if (!maps[k] || maps[k]->column[0] == '#') continue;
+        if (!cand_has(maps[k]->column)) {
+          return fail(ErrorCode::Parse,
+                      fmt::format("missing column '{}' (no line names all mapped columns; line {} "
+                                  "has: {})",
+                                  maps[k]->column, cand_line, cand_fields),
+                      where(cand_line, 1));
+        }
+      }
+    }
     return fail(ErrorCode::Parse, text.empty() ? "the log is empty" : "the log has no data rows",
                 where(std::max(lineno, 1), 0));
   }
@@ -364,6 +475,19 @@ Result<SimStats> analyze_log(const std::vector<LogRecord>& log, const Path& nomi
                              const SampleSink& sink) {
   ROTSYNC_TRY(kinematics::validate(m));
   SimStats st;
+  // Feed lines of the nominal path (for feed_moves_only with a program-line column).
+  bool has_lines = false;
+  for (const LogRecord& r : log) has_lines = has_lines || r.program_line > 0;
+  std::vector<char> feed_line;
+  if (cfg.feed_moves_only && has_lines) {
+    for (std::size_t i = 1; i < nominal.size(); ++i) {
+      const PathPoint& p = nominal.points[i];
+      if (p.motion != Motion::Feed || p.source_line <= 0) continue;
+      const auto l = static_cast<std::size_t>(p.source_line);
+      if (feed_line.size() <= l) feed_line.resize(l + 1, 0);
+      feed_line[l] = 1;
+    }
+  }
   std::size_t hint = 1;
   bool first = true;
   double s_prev = 0.0;
@@ -392,11 +516,22 @@ Result<SimStats> analyze_log(const std::vector<LogRecord>& log, const Path& nomi
     smp.s_ref_mm = cp.s_mm;
     smp.s_near_mm = cp.s_mm;
     smp.distance_mm = cp.distance_mm;
+    smp.near_segment = cp.segment;
+    smp.line = nominal.points[cp.segment].source_line;
     smp.error_mm = cfg.error_dir ? (smp.tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
+    if (cfg.feed_moves_only) {
+      const bool keep =
+          has_lines ? (r.program_line > 0 && static_cast<std::size_t>(r.program_line) < feed_line.size() &&
+                       feed_line[static_cast<std::size_t>(r.program_line)] != 0)
+                    : (smp.t_s >= 0.0 && nominal.points[cp.segment].motion == Motion::Feed);
+      if (!keep) continue;
+    }
     if (std::abs(smp.error_mm) > st.max_abs_error_mm) {
       st.max_abs_error_mm = std::abs(smp.error_mm);
       st.max_abs_error_t_s = smp.t_s;
       st.max_abs_error_s_mm = cp.s_mm;
+      st.max_abs_error_line = smp.line;
+      st.max_abs_error_block = nominal.points[cp.segment].block_number;
     }
     if (sink) sink(smp);
     ++st.cycles;

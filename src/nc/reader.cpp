@@ -135,6 +135,7 @@ constexpr double k_mm_per_inch = 25.4;
 /// Words of one block, as parsed.
 struct Block {
   int line = 0;
+  int n_number = -1;       ///< N word of the block, -1 if none
   std::uint32_t mask = 0;  ///< letters present (bit = letter - 'A')
   std::uint32_t incr = 0;  ///< letters given incrementally (Heidenhain IX, IC, ...)
   std::array<double, 26> val{};
@@ -166,6 +167,7 @@ struct Block {
 
   void clear(int ln) {
     line = ln;
+    n_number = -1;
     first_col = 1;
     mask = incr = 0;
     ng = nm = 0;
@@ -292,6 +294,15 @@ class Reader {
     warn(line, col, std::move(msg) + ": ignored");
     return {};
   }
+  /// A code that would change the path but is not read: an error even under --lenient
+  /// (ignoring it would simulate another path than the program's).
+  Result<void> refuse(int line, int col, const std::string& what) {
+    return error(line, col,
+                 what + " is not read; it changes the path, so it is an error even with --lenient");
+  }
+  void mode(int line, int col, std::string code) {
+    prog_.modes.push_back(Diagnostic{SourcePos{file_, line, col}, std::move(code)});
+  }
   void warn(int line, int col, std::string msg) {
     prog_.warnings.push_back(Diagnostic{SourcePos{file_, line, col}, std::move(msg)});
   }
@@ -352,6 +363,8 @@ class Reader {
   Vec3 lin_ = Vec3::Zero();
   bool started_ = false;
   double pending_dwell_ = 0.0;
+  int block_n_ = -1;               ///< N number of the block being executed
+  bool hh_cycle_def_ = false;      ///< Heidenhain: inside a CYCL DEF (its Q parameter lines)
   std::optional<Vec3> hh_centre_;  ///< Heidenhain CC (programmed coordinates, mm)
   bool stopped_ = false;           ///< after M2/M30/END PGM
   bool zero_time_warned_ = false;
@@ -430,8 +443,22 @@ Result<void> Reader::siemens_keyword(Block& b, std::string_view kw, int col) {
   // ORIAXES (rotary axes linear between the block ends' IK solutions).
   if (kw == "ORIAXES" || kw == "ORIVECT" || kw == "ORIPLANE" || kw == "ORIWKS" || kw == "ORIMKS" ||
       kw == "CFTCP" || kw == "CFC" ||
-      kw == "BRISK" || kw == "SOFT" || kw == "FFWON" || kw == "FFWOF") {
+      kw == "BRISK" || kw == "SOFT" || kw == "FFWON" || kw == "FFWOF" || kw == "MSG") {
     return {};
+  }
+  // Look-ahead and smoothing: program state, the path is unchanged.
+  if (kw == "CYCLE832" || kw == "COMPCAD" || kw == "COMPCURV" || kw == "COMPSURF" ||
+      kw == "COMPOF" || kw == "G641" || kw == "G642" || kw == "G643" || kw == "G644" ||
+      kw == "G645") {
+    mode(b.line, col, std::string(kw));
+    return {};
+  }
+  if (kw == "SUPA" || kw == "CIP" || kw == "CR" || kw == "CT" || kw == "TRANS" ||
+      kw == "ATRANS" || kw == "ROT" || kw == "AROT" || kw == "SCALE" || kw == "ASCALE" ||
+      kw == "MIRROR" || kw == "AMIRROR" || kw == "CYCLE800" || kw == "TOROT" || kw == "TCARR" ||
+      kw == "CALL" || kw == "PCALL" || kw == "MCALL" || kw == "REPEAT" || kw == "GOTOF" ||
+      kw == "GOTOB" || kw == "IF" || kw == "WHILE" || kw == "FOR" || kw == "DEF") {
+    return refuse(b.line, col, fmt::format("Siemens instruction '{}'", kw));
   }
   return unknown(b.line, col, fmt::format("unknown Siemens instruction '{}'", kw));
 }
@@ -547,6 +574,7 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
     }
     if (L == 'N') {
       first_word = false;
+      if (v >= 0.0 && v < 2147483647.0) b.n_number = static_cast<int>(v);
       continue;  // block number
     }
     switch (L) {
@@ -570,6 +598,11 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       case 'R':
       case 'Q':
         ROTSYNC_TRY(add_word(b, L, v, col));
+        break;
+      case 'U':
+      case 'V':
+      case 'W':
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("axis word '{}' (an axis the machine model does not have)", L)));
         break;
       default:
         ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown word '{}'", L)));
@@ -598,7 +631,15 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
     if (opt_.block_delete) return false;
     ++i;
   }
-  while (i < n && std::isdigit(static_cast<unsigned char>(line[i]))) ++i;  // block number
+  {
+    const std::size_t n0 = i;
+    long num = 0;
+    while (i < n && std::isdigit(static_cast<unsigned char>(line[i]))) {  // block number
+      if (num < 100000000) num = num * 10 + (line[i] - '0');
+      ++i;
+    }
+    if (i > n0) b.n_number = static_cast<int>(num);
+  }
   skip();
   if (i >= n) return false;
   if (line[i] == ';' || line[i] == '*') {
@@ -667,13 +708,39 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
       b.dwell_s = v;
       return true;
     }
+    hh_cycle_def_ = true;  // Q lines that follow are the cycle's parameters
     if (r.find("DEF 9.0") != std::string::npos || r.find("DEF 247") != std::string::npos)
       return false;
+    if (r.find("DEF 32") != std::string::npos) {  // TOLERANCE: smoothing, program state
+      mode(ln, kcol, "CYCL " + r);
+      return false;
+    }
+    if (r.find("CALL") != std::string::npos || r.find("DEF 7") != std::string::npos ||
+        r.find("DEF 8") != std::string::npos || r.find("DEF 10") != std::string::npos ||
+        r.find("DEF 11") != std::string::npos || r.find("DEF 19") != std::string::npos ||
+        r.find("DEF 26") != std::string::npos) {
+      ROTSYNC_TRY(refuse(ln, kcol, "'CYCL " + r + "' (cycle call, datum shift, mirror, rotation, "
+                                   "scaling or tilted plane)"));
+    }
     ROTSYNC_TRY(unknown(ln, kcol, "unknown cycle 'CYCL " + r + "'"));
     return false;
   }
   if (up_kw.size() > 1 && up_kw[0] == 'Q' && std::isdigit(static_cast<unsigned char>(up_kw[1]))) {
-    return false;  // cycle parameter line (continuation of CYCL DEF)
+    // Cycle parameter lines continue a CYCL DEF; elsewhere a Q line sets a parameter.
+    if (hh_cycle_def_) return false;
+    ROTSYNC_TRY(refuse(ln, kcol, "Q parameter assignment '" + kw + "'"));
+    return false;
+  }
+  hh_cycle_def_ = false;
+  if (up_kw == "PLANE" && rest_upper().find("RESET") != std::string::npos) {
+    return false;  // no tilted plane can be active (PLANE SPATIAL & co. are refused)
+  }
+  if (up_kw == "CALL" || up_kw == "LBL" || up_kw == "PLANE" || up_kw == "FN" ||
+      up_kw == "APPR" || up_kw == "DEP" || up_kw == "RND" || up_kw == "CHF" || up_kw == "CT" ||
+      up_kw == "CP" || up_kw == "FL" || up_kw == "FLT" || up_kw == "FC" || up_kw == "FCT" ||
+      up_kw == "FPOL" || up_kw == "TRANS" || up_kw == "DECLARE") {
+    ROTSYNC_TRY(refuse(ln, kcol, "Heidenhain block '" + kw + "'"));
+    return false;
   }
   if (up_kw == "L" || up_kw == "LN" || up_kw == "C" || up_kw == "CC" || up_kw == "CR") {
     b.ln_block = up_kw == "LN";
@@ -784,10 +851,12 @@ void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double 
   p.feed_mm_s = feed_mm_s;
   p.motion = mo;
   p.source_line = line;
+  p.block_number = block_n_;
 }
 
 Result<void> Reader::execute(const Block& b) {
   const int ln = b.line;
+  block_n_ = b.n_number;
   // 1. G codes: modal groups, in RS274 order of execution.
   int motion = -1, motion_col = b.first_col;
   bool dwell = false, one_shot_stop = false;
@@ -870,8 +939,45 @@ Result<void> Reader::execute(const Block& b) {
         break;  // cutter comp off, canned cycle off, polar off, tilt off
       case 410:
       case 420:
-        ROTSYNC_TRY(unknown(
-            ln, col, fmt::format("{} (cutter radius compensation) is not supported", g_name(g))));
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("{} (cutter radius compensation)", g_name(g))));
+        break;
+      case 280:
+      case 300:
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("{} (reference point return)", g_name(g))));
+        break;
+      case 530:
+        ROTSYNC_TRY(refuse(ln, col, "G53 (move in machine coordinates)"));
+        break;
+      case 520:
+      case 920:
+      case 921:
+      case 922:
+      case 923:
+      case 100:
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("{} (coordinate system shift)", g_name(g))));
+        break;
+      case 680:
+      case 681:
+      case 682:
+      case 683:
+      case 510:
+      case 511:
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("{} (rotation, tilted plane or scaling)", g_name(g))));
+        break;
+      case 650:
+      case 660:
+      case 661:
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("{} (macro call)", g_name(g))));
+        break;
+      case 50:
+      case 51:
+      case 80:
+        // Fanuc high-speed / AI contour control, look-ahead: program state, path unchanged.
+        if (fanuc_like && d_ != Dialect::Linuxcnc) {
+          mode(ln, col, g_name(g));
+        } else {
+          ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown G code '{}' in {}", g_name(g), to_string(d_))));
+        }
         break;
       case 430:
         break;  // tool length offset (H): the tip is the controlled point
@@ -925,6 +1031,11 @@ Result<void> Reader::execute(const Block& b) {
       case 6430:
       case 6440:
         exact_stop_mode_ = false;
+        if (g != 640) {
+          mode(ln, col, g_name(g));
+        } else if (b.has('P')) {
+          mode(ln, col, fmt::format("G64 P{:g}", b.get('P')));
+        }
         break;
       case 900:
         absolute_ = true;
@@ -1001,6 +1112,29 @@ Result<void> Reader::execute(const Block& b) {
         if (d_ != Dialect::Heidenhain) {
           ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown M code 'M{}'", mc / 10)));
         } else if (mc == 1280) {
+          if (started_ && !tcp_) {
+            tip_ = kinematics::forward_tip(m_,
+                                           Axes5{{lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]}});
+          }
+          tcp_ = true;
+        } else {
+          if (tcp_) lin_ = kinematics::linear_for(m_, tip_, rot_[0], rot_[1]);
+          tcp_ = false;
+        }
+        break;
+      case 97:
+      case 98:
+      case 99:
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("M{} (subprogram call or return)", mc / 10)));
+        break;
+      case 428:
+      case 429:
+        // LinuxCNC switchable kinematics (remapped M codes of the xyz[ab]c-trt configs):
+        // M428 the machine's kinematics (TCP: programmed coordinates are the tool tip),
+        // M429 identity kinematics (programmed coordinates are the machine axes).
+        if (d_ != Dialect::Linuxcnc) {
+          ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown M code 'M{}'", mc / 10)));
+        } else if (mc == 4280) {
           if (started_ && !tcp_) {
             tip_ = kinematics::forward_tip(m_,
                                            Axes5{{lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]}});
@@ -1088,6 +1222,10 @@ Result<void> Reader::execute(const Block& b) {
   const int mo = d_ == Dialect::Heidenhain ? (motion >= 0 ? motion : -1) : motion_;
   if (has_axes || (has_ijk && mo >= 0) || b.arc_block) {
     if (mo < 0) return error(ln, b.first_col, "axis words without a motion");
+    if ((mo == 2 || mo == 3) && b.has('P') && b.get('P') != 1.0) {
+      // RS274NGC: P full turns of a helix (or circle) before the end point.
+      ROTSYNC_TRY(refuse(ln, b.column('P'), fmt::format("an arc of P{:g} turns", b.get('P'))));
+    }
     ROTSYNC_TRY(move(b, mo, motion_col));
     if (one_shot_stop || exact_stop_mode_) pts_.back().exact_stop = true;
   }
@@ -1261,6 +1399,13 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
   ++prog_.motion_blocks;
   // First motion: its end point is where the simulation starts.
   if (!started_) {
+    // A feed move needs a feed even when it is the first one (whose start is unknown).
+    if (mo != 0 && !inverse_time_ && !(feed_mm_min_ > 0.0)) {
+      return error(ln, col, "feed move without a feed: program F before or in this block");
+    }
+    if (mo != 0 && inverse_time_ && !b.has('F')) {
+      return error(ln, col, "G93 (inverse time): every feed block needs its own F (1/min)");
+    }
     if (mo != 0) {
       warn(ln, col,
            "the first motion block is not a rapid move: the simulation starts at its "

@@ -53,6 +53,8 @@ Result<ProgramSimResult> simulate_program(const Program& program,
       mine.max_abs_error_mm = std::abs(s.error_mm);
       mine.max_abs_error_t_s = s.t_s;
       mine.max_abs_error_s_mm = s.s_near_mm;
+      mine.max_abs_error_line = s.line;
+      mine.max_abs_error_block = program.path.points[s.near_segment].block_number;
     }
     if (acc) acc->add(s);
     if (sacc) sacc->add(s);
@@ -63,6 +65,8 @@ Result<ProgramSimResult> simulate_program(const Program& program,
   out.stats.max_abs_error_mm = mine.max_abs_error_mm;
   out.stats.max_abs_error_t_s = mine.max_abs_error_t_s;
   out.stats.max_abs_error_s_mm = mine.max_abs_error_s_mm;
+  out.stats.max_abs_error_line = mine.max_abs_error_line;
+  out.stats.max_abs_error_block = mine.max_abs_error_block;
   if (sacc) out.singularity = sacc->finish(out.stats);
   if (acc) {
     analysis::ReversalSummary r = acc->finish(out.stats);

@@ -13,10 +13,13 @@ nlohmann::json axis_loads_json(const analysis::AxisLoads& loads) {
     nlohmann::json x;
     x["peak_velocity_" + u + "_per_s"] = a.velocity.value * k;
     x["peak_velocity_time_s"] = a.velocity.t_s;
+    x["peak_velocity_line"] = a.velocity.line;
     x["peak_accel_" + u + "_per_s2"] = a.accel.value * k;
     x["peak_accel_time_s"] = a.accel.t_s;
+    x["peak_accel_line"] = a.accel.line;
     x["peak_jerk_" + u + "_per_s3"] = a.jerk.value * k;
     x["peak_jerk_time_s"] = a.jerk.t_s;
+    x["peak_jerk_line"] = a.jerk.line;
     x["limit_velocity_" + u + "_per_s"] = lim(a.limit_velocity);
     x["limit_accel_" + u + "_per_s2"] = lim(a.limit_accel);
     x["limit_jerk_" + u + "_per_s3"] = lim(a.limit_jerk);
@@ -25,6 +28,8 @@ nlohmann::json axis_loads_json(const analysis::AxisLoads& loads) {
     x["jerk_exceeded"] = a.jerk_exceeded;
     x["min_" + u] = a.min_pos * k;
     x["max_" + u] = a.max_pos * k;
+    x["min_line"] = a.min_pos_line;
+    x["max_line"] = a.max_pos_line;
     x["travel_exceeded"] = a.travel_exceeded;
     j[a.name] = std::move(x);
   }

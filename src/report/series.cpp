@@ -31,7 +31,7 @@ std::string series_header(const kinematics::Machine& m, bool actual) {
     append_axis_names(h, m, "act");
     h += ",tip_act_x_mm,tip_act_y_mm,tip_act_z_mm,contour_error_act_mm,distance_act_mm";
   }
-  return h + "\n";
+  return h + ",line\n";
 }
 
 void append_series_row(std::string& out, const Sample& s, bool actual) {
@@ -46,7 +46,7 @@ void append_series_row(std::string& out, const Sample& s, bool actual) {
     fmt::format_to(it, ",{:.9f},{:.9f},{:.9f},{:.9e},{:.9e}", s.tip_act.x(), s.tip_act.y(),
                    s.tip_act.z(), s.error_act_mm, s.distance_act_mm);
   }
-  out += '\n';
+  fmt::format_to(it, ",{}\n", s.line);
 }
 
 Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& file,

@@ -25,6 +25,7 @@ namespace rotsync::analysis {
 struct Peak {
   double value = 0.0;
   double t_s = 0.0;
+  int line = 0;  ///< NC line of the path segment nearest to the tool then (0 if none)
 };
 
 /// Loads of one axis. Rotary values are in rad, rad/s, ...; linear in mm, mm/s, ...
@@ -33,6 +34,7 @@ struct AxisLoad {
   bool rotary = false;
   Peak velocity, accel, jerk;
   double min_pos = 0.0, max_pos = 0.0;  ///< travel used
+  int min_pos_line = 0, max_pos_line = 0;  ///< NC lines where min_pos and max_pos occur
   double limit_velocity = 0.0, limit_accel = 0.0, limit_jerk = 0.0;  ///< 0 = not limited
   bool velocity_exceeded = false, accel_exceeded = false, jerk_exceeded = false;
   bool travel_exceeded = false;
@@ -53,8 +55,8 @@ struct AxisLoads {
 class AxisLoadAccumulator {
  public:
   AxisLoadAccumulator(const kinematics::Machine& m, double cycle_s);
-  void add(const Sample& s) { add(s.t_s, s.cmd); }
-  void add(double t_s, const Axes5& cmd);
+  void add(const Sample& s) { add(s.t_s, s.cmd, s.line); }
+  void add(double t_s, const Axes5& cmd, int line = 0);
   [[nodiscard]] AxisLoads finish() const;
 
  private:

@@ -4,9 +4,13 @@
 /// the WCS by forward kinematics and compared with the nominal path: the measured
 /// counterpart of `simulate` (Fig. 4 of the paper). This is an edge module: it reads files.
 ///
-/// A log is a text table, comma-, semicolon- or whitespace-separated, with an optional header
-/// line (detected: a first line with a non-numeric field is a header); lines starting with
-/// '#' and blank lines are skipped. Each mapped value is converted as
+/// A log is a text table, comma-, semicolon- or whitespace-separated (tab included), with an
+/// optional header line; lines starting with '#' and blank lines are skipped, and so is a
+/// UTF-8 byte-order mark. A preamble before the header (lines such as `Trace: Session 1`) is
+/// skipped: the header is the first line that holds every mapped column name (with columns
+/// mapped by number, the first line whose fields are all numbers starts the data), unless
+/// `skip_rows` says how many lines to skip. Unless the separator is a comma, a comma inside a
+/// number is its decimal mark (`0,125;10,5`). Each mapped value is converted as
 ///   internal = sign · scale · raw · unit + offset
 /// with `unit` the factor to mm, rad or s, and `offset` in the internal unit (mm, rad, s).
 
@@ -45,7 +49,18 @@ struct LogMapping {
   double period_s = 0.0;              ///< sampling period when there is no time column, s
   std::array<ColumnMap, 5> axes{};    ///< X, Y, Z, R1, R2
   std::optional<ColumnMap> line;      ///< program line column (optional)
+  /// Axes that were not logged: their value on every row, internal unit (mm, rad). An axis
+  /// given here needs no column (its mapping is ignored).
+  std::array<std::optional<double>, 5> constant{};
+  /// Lines at the top of the file to skip before the header or first data row; unset: a
+  /// preamble is detected as described above.
+  std::optional<int> skip_rows;
 };
+
+/// Apply `KEY=VALUE,...` constants (KEY an axis name of `m`, VALUE in mm for linear and
+/// degrees for rotary axes) to `map.constant`. Errors name the item and the allowed keys.
+[[nodiscard]] Result<LogMapping> apply_constant_spec(LogMapping map, const std::string& spec,
+                                                     const kinematics::Machine& m);
 
 /// Preset for LinuxCNC halsampler/sampler logs converted to CSV (header `t,X,Y,Z,B,C,...,line`,
 /// s / mm / deg): columns named like the machine's axes.
@@ -99,11 +114,17 @@ struct LogAnalysisConfig {
   std::optional<Vec3> error_dir;   ///< signed error along this WCS direction (else distance)
   double t0_s = 0.0;               ///< subtracted from the log's times (see motion_start_s)
   double search_margin_mm = 5.0;   ///< closest-point search window around the previous match
+  /// Keep only the rows of feed moves of the nominal path: with a program-line column, the
+  /// rows whose line is a feed block of the path; without one, the rows from t0 on whose
+  /// nearest path segment is a feed move. Other rows are skipped (not in the statistics,
+  /// not sent to the sink).
+  bool feed_moves_only = false;
 };
 
 /// Convert every record to the WCS (FK of the logged axes) and compare with `nominal`: the
 /// sink gets one Sample per record (ref = cmd = logged axes, s_ref = s_near). Statistics as
-/// `simulate`. \return NotFinite for a non-finite tip, naming the file line.
+/// `simulate`, with `cycles` the rows kept. \return NotFinite for a non-finite tip, naming
+/// the file line.
 [[nodiscard]] Result<SimStats> analyze_log(const std::vector<LogRecord>& log, const Path& nominal,
                                            const kinematics::Machine& m,
                                            const LogAnalysisConfig& cfg,

@@ -62,6 +62,11 @@ struct Program {
   Path path;                         ///< WCS tool tip with programmed rotary angles on every point
   Dialect dialect = Dialect::Fanuc;  ///< the dialect read (detected for Auto)
   std::vector<Diagnostic> warnings;
+  /// Look-ahead and smoothing modes the program sets (Fanuc G5.1/G05.1/G08, Siemens
+  /// CYCLE832/COMPCAD/G64x, Heidenhain CYCL DEF 32, LinuxCNC G64 P), each with its line and
+  /// the code as written. They do not change the programmed path; the control model may use
+  /// them.
+  std::vector<Diagnostic> modes;
   std::size_t lines = 0;          ///< text lines
   std::size_t motion_blocks = 0;  ///< blocks with motion
   /// The reversal test this program is, from its `ROTSYNC REVERSAL ...` header comment.

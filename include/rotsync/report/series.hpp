@@ -4,7 +4,8 @@
 /// t_s, s_ref_mm, <axis>_ref_(mm|deg) ×5, <axis>_cmd_(mm|deg) ×5, tip_x_mm, tip_y_mm,
 /// tip_z_mm (WCS, FK of the commands), contour_error_mm (signed), distance_mm; with
 /// `actual` (a servo model ran) also <axis>_act_(mm|deg) ×5, tip_act_x_mm, tip_act_y_mm,
-/// tip_act_z_mm (FK of the actual axes), contour_error_act_mm, distance_act_mm.
+/// tip_act_z_mm (FK of the actual axes), contour_error_act_mm, distance_act_mm; last,
+/// `line`: the NC line of the path segment nearest to the tool tip (0 if not from a file).
 
 #include <filesystem>
 #include <string>

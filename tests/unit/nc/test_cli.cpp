@@ -109,21 +109,22 @@ TEST_F(NcCli, ProgramErrorNamesFileLineColumnExitsTwoAndWritesNothing) {
   const CliRun r = run("simulate " + path("bad.nc") + " --out " + path("o"));
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err,
-            path("bad.nc") + ":3:8: error: unknown G code 'G68.2' (use --lenient to ignore it)\n");
+            path("bad.nc") + ":3:8: error: G68.2 (rotation, tilted plane or scaling) is not read; it "
+                             "changes the path, so it is an error even with --lenient\n");
   EXPECT_FALSE(fs::exists(path("o/summary.json")));
 }
 
 TEST_F(NcCli, LenientListsWarningsInTheSummary) {
-  std::ofstream(path("w.nc")) << "G0 X0 Y0\nG1 X10 F100 M98\nG2 X20 Y0 I5 J0\n";
+  std::ofstream(path("w.nc")) << "G0 X0 Y0\nG1 X10 F100 M123\nG2 X20 Y0 I5 J0\n";
   const CliRun r = run("simulate " + path("w.nc") + " --lenient --scheme mcs --out " + path("o"));
   ASSERT_EQ(r.status, 0) << r.err;
   const auto s = nlohmann::json::parse(slurp(path("o/summary.json")));
   ASSERT_EQ(s.size(), 1u);
   EXPECT_EQ(s[0]["reversal_test"], false);
   ASSERT_EQ(s[0]["warnings"].size(), 1u);
-  EXPECT_EQ(s[0]["warnings"][0], path("w.nc") + ":2:13: warning: unknown M code 'M98': ignored");
+  EXPECT_EQ(s[0]["warnings"][0], path("w.nc") + ":2:13: warning: unknown M code 'M123': ignored");
   EXPECT_GE(s[0]["max_abs_contour_error_mm"].get<double>(), 0.0);
-  EXPECT_NE(r.err.find("warning: unknown M code 'M98'"), std::string::npos);
+  EXPECT_NE(r.err.find("warning: unknown M code 'M123'"), std::string::npos);
 }
 
 TEST_F(NcCli, ExplicitReversalAxisAnalysesAProgramWithoutHeader) {

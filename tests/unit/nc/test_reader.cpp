@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "rotsync/kinematics/catalog.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/nc/reader.hpp"
 
@@ -354,24 +355,24 @@ TEST(NcReader, FirstMotionFromAnUnknownPositionWarns) {
 // ---- errors: each names file:line:column and the word, ErrorCode::Parse
 
 TEST(NcReaderErrors, UnknownGCodeNamesItsColumn) {
-  EXPECT_EQ(err("G0 X0\nG1 X1 G68.2 F60\n"),
-            "t.nc:2:7: error: unknown G code 'G68.2' (use --lenient to ignore it)");
+  EXPECT_EQ(err("G0 X0\nG1 X1 G12.3 F60\n"),
+            "t.nc:2:7: error: unknown G code 'G12.3' (use --lenient to ignore it)");
 }
 
 TEST(NcReaderErrors, UnknownMCode) {
-  EXPECT_EQ(err("G0 X0 M98\n"),
-            "t.nc:1:7: error: unknown M code 'M98' (use --lenient to ignore it)");
+  EXPECT_EQ(err("G0 X0 M123\n"),
+            "t.nc:1:7: error: unknown M code 'M123' (use --lenient to ignore it)");
 }
 
 TEST(NcReaderErrors, UnknownWordLetter) {
-  EXPECT_EQ(err("G0 X0 U5\n"), "t.nc:1:7: error: unknown word 'U' (use --lenient to ignore it)");
+  EXPECT_EQ(err("G0 X0 E5\n"), "t.nc:1:7: error: unknown word 'E' (use --lenient to ignore it)");
 }
 
 TEST(NcReaderErrors, LenientTurnsUnknownCodesIntoWarnings) {
-  auto r = read("G0 X0 U5\nG1 X1 G68.2 F60 M98\n", Dialect::Fanuc, true);
+  auto r = read("G0 X0 E5\nG1 X1 G12.3 F60 M123\n", Dialect::Fanuc, true);
   ASSERT_TRUE(r);
   ASSERT_EQ(r->warnings.size(), 3u);
-  EXPECT_EQ(r->warnings[0].to_string(), "t.nc:1:7: warning: unknown word 'U': ignored");
+  EXPECT_EQ(r->warnings[0].to_string(), "t.nc:1:7: warning: unknown word 'E': ignored");
   EXPECT_EQ(r->warnings[1].where.line, 2);
 }
 
@@ -408,6 +409,112 @@ TEST(NcReaderErrors, InvalidGCodeNumber) {
 TEST(NcReaderErrors, FeedMoveWithoutFeed) {
   EXPECT_EQ(err("G0 X0\nG1 X1\n"),
             "t.nc:2:1: error: feed move without a feed: program F before or in this block");
+}
+
+TEST(NcReaderErrors, FirstMoveWithoutFeedIsLocatedAtItsOwnLine) {
+  // The only move of the program lacks a feed: the error is that block's, not "only one
+  // position" at the line after it.
+  EXPECT_EQ(err("G90\nG1 X10 Y5\nM30\n"),
+            "t.nc:2:1: error: feed move without a feed: program F before or in this block");
+}
+
+TEST(NcReader, BlockNumbersAndLinesReachThePathPoints) {
+  const Program p = ok("N10 G0 X0 Y0\nG1 X1 F100\nN30 G1 X2\n");
+  ASSERT_EQ(p.path.size(), 3u);
+  EXPECT_EQ(p.path.points[1].source_line, 2);
+  EXPECT_EQ(p.path.points[1].block_number, -1);
+  EXPECT_EQ(p.path.points[2].source_line, 3);
+  EXPECT_EQ(p.path.points[2].block_number, 30);
+  const Program h = ok("0 BEGIN PGM T MM\n1 L X+0 Y+0 FMAX\n2 L X+5 F100\n3 END PGM T MM\n",
+                       Dialect::Heidenhain);
+  EXPECT_EQ(h.path.points.back().block_number, 2);
+}
+
+TEST(NcReader, LinuxCncM429SwitchesToIdentityKinematicsAndM428Back) {
+  // Under M429 the programmed X Y Z are machine axes: with the table turned by C = 90°
+  // (LinuxCNC's C about +Z), the machine point (10, 0, 0) is the workpiece point
+  // Rz(-90°)(10, 0, 0) = (0, -10, 0). Under M428 (the default) X Y Z are the tool tip.
+  ReadOptions ro;
+  ro.dialect = Dialect::Linuxcnc;
+  ro.machine = kinematics::builtin_machine("linuxcnc-xyzbc-trt-zero").value();
+  auto p = read_program("G0 X0 Y0 Z0 B0 C90\nM429\nG1 X10 F100\nM428\nG1 X5 Y5\nM2\n", "t.ngc", ro);
+  ASSERT_TRUE(p.has_value()) << p.error().to_string();
+  const Vec3 a = p->path.points.back().tip;
+  EXPECT_NEAR(a.x(), 5.0, 1e-12);
+  EXPECT_NEAR(a.y(), 5.0, 1e-12);
+  // The point reached under M429.
+  bool found = false;
+  for (const PathPoint& q : p->path.points) {
+    if (q.source_line == 3 && std::abs(q.tip.y() + 10.0) < 1e-9 && std::abs(q.tip.x()) < 1e-9) found = true;
+  }
+  EXPECT_TRUE(found);
+  EXPECT_NE(err("M429\nG0 X1\nG0 X2\n"), "");  // not a Fanuc code
+}
+
+/// The error of a program read with --lenient (fails the test if it reads).
+std::string lenient_err(std::string_view text, Dialect d) {
+  auto r = read(text, d, true);
+  EXPECT_FALSE(r.has_value()) << text;
+  return r ? std::string() : r.error().message;
+}
+
+TEST(NcReaderErrors, CodesThatMoveAnAxisAreErrorsEvenWhenLenient) {
+  const std::string tail = "it changes the path, so it is an error even with --lenient";
+  auto expect_refused = [&](std::string_view text, Dialect d, std::string_view what) {
+    const std::string e = lenient_err(text, d);
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+    EXPECT_NE(e.find(tail), std::string::npos) << e;
+  };
+  expect_refused("G0 X0 Y0 Z10\nG53 G0 Z0\n", Dialect::Fanuc, "G53");
+  expect_refused("G0 X0\nG28 U0 W0\n", Dialect::Fanuc, "G28");
+  expect_refused("G0 X0\nG30 Z0\n", Dialect::Fanuc, "G30");
+  expect_refused("G0 X0\nM98 P1000 L3\n", Dialect::Fanuc, "M98");
+  expect_refused("G0 X0\nG68.2 X0 Y0 Z0 I0 J45 K0\n", Dialect::Fanuc, "G68.2");
+  expect_refused("G0 X0\nG41 D1 G1 X5 F100\n", Dialect::Fanuc, "G41");
+  expect_refused("G0 X0\nG0 SUPA Z0\n", Dialect::Siemens, "SUPA");
+  expect_refused("G0 X0 Y0 Z0\nG2 X0 Y0 Z-5 I5 J0 P100000 F100\nM2\n", Dialect::Linuxcnc, "P100000 turns");
+  expect_refused("G0 X0 Y0 Z0\nG0 U5\n", Dialect::Fanuc, "axis word 'U'");
+  expect_refused("G0 X0 Y0\nCIP X10 Y0 I1=5 J1=5 F100\n", Dialect::Siemens, "CIP");
+  expect_refused("G0 X0\nCYCLE800(1,\"TC1\",0,57,0,0,0,0,45,0,0,0,0,1)\n", Dialect::Siemens, "CYCLE800");
+  expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 Q1 = 5 BLAH\n", Dialect::Heidenhain, "Q1");
+  expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 CALL LBL 1 REP 3\n", Dialect::Heidenhain, "CALL");
+  expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 PLANE SPATIAL SPA+0 SPB+45 SPC+0 TURN MB MAX FMAX\n",
+                 Dialect::Heidenhain, "PLANE");
+  expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 CYCL DEF 7.0 DATUM SHIFT\n", Dialect::Heidenhain,
+                 "CYCL DEF 7.0");
+  expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 CYCL CALL\n", Dialect::Heidenhain, "CYCL CALL");
+  // A code that cannot change the path is still ignored with a warning.
+  auto ok_lenient = read("G0 X0\nG1 X1 F100 M123\n", Dialect::Fanuc, true);
+  ASSERT_TRUE(ok_lenient.has_value());
+  ASSERT_EQ(ok_lenient->warnings.size(), 1u);
+  EXPECT_EQ(ok_lenient->warnings[0].where.line, 2);
+}
+
+TEST(NcReader, LookAheadAndSmoothingModesAreProgramState) {
+  const Program f = ok("G5.1 Q1\nG0 X0\nG1 X1 F100\nG08 P1\nG1 X2\n");
+  ASSERT_EQ(f.modes.size(), 2u);
+  EXPECT_EQ(f.modes[0].message, "G5.1");
+  EXPECT_EQ(f.modes[0].where.line, 1);
+  EXPECT_EQ(f.modes[1].message, "G8");
+  EXPECT_EQ(f.modes[1].where.line, 4);
+  expect_tip(f.path.points.back(), 2, 0, 0);  // the path is the programmed one
+  const Program s = ok("CYCLE832(0.01,_ORI_FINISH,1)\nG642\nG0 X0\nG1 X1 F100\n", Dialect::Siemens);
+  ASSERT_EQ(s.modes.size(), 2u);
+  EXPECT_EQ(s.modes[0].message, "CYCLE832");
+  EXPECT_EQ(s.modes[1].where.line, 2);
+  const Program h = ok("0 BEGIN PGM T MM\n1 CYCL DEF 32.0 TOLERANCE\n2 CYCL DEF 32.1 T0.01\n"
+                       "3 L X+0 FMAX\n4 L X+1 F100\n5 END PGM T MM\n",
+                       Dialect::Heidenhain);
+  ASSERT_EQ(h.modes.size(), 2u);
+  EXPECT_EQ(h.modes[0].where.line, 2);
+  const Program l = ok("G64 P0.01\nG0 X0\nG1 X1 F100\nM2\n", Dialect::Linuxcnc);
+  ASSERT_EQ(l.modes.size(), 1u);
+  EXPECT_EQ(l.modes[0].message, "G64 P0.01");
+  // Cycle parameter lines after a CYCL DEF are not parameter assignments.
+  auto c = read("0 BEGIN PGM T MM\n1 CYCL DEF 200 DRILLING\n2 Q200=2 ;SAFETY\n3 L X+0 FMAX\n"
+                "4 L X+1 F100\n5 END PGM T MM\n",
+                Dialect::Heidenhain, true);
+  EXPECT_TRUE(c.has_value()) << c.error().to_string();
 }
 
 TEST(NcReaderErrors, ZeroFeed) {
@@ -447,8 +554,8 @@ TEST(NcReaderErrors, TwoMotionCodes) {
 
 TEST(NcReaderErrors, CutterCompensationAndFeedPerRevolutionAreNotSupported) {
   EXPECT_EQ(err("G41 G0 X1\n"),
-            "t.nc:1:1: error: G41 (cutter radius compensation) is not supported (use --lenient "
-            "to ignore it)");
+            "t.nc:1:1: error: G41 (cutter radius compensation) is not read; it changes the path, "
+            "so it is an error even with --lenient");
   EXPECT_EQ(err("G95 G0 X1\n"),
             "t.nc:1:1: error: G95 (feed per revolution) is not supported (use --lenient to "
             "ignore it)");
