@@ -488,6 +488,25 @@ Result<SimStats> analyze_log(const std::vector<LogRecord>& log, const Path& nomi
       feed_line[l] = 1;
     }
   }
+  // Without a line column, the rows before the tool arrives at the path's start are the
+  // approach to the program's first position, not part of its path: the arrival is the row
+  // nearest to the start within the first run of rows within k_start_tol_mm of it. If no row
+  // comes that near, rows count from t0 on.
+  constexpr double k_start_tol_mm = 0.1;
+  std::size_t first_at_start = 0;
+  if (cfg.feed_moves_only && !has_lines) {
+    double best = k_start_tol_mm;
+    bool in_run = false;
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      const double d = (kinematics::forward_tip(m, log[i].axes) - nominal.points.front().tip).norm();
+      if (d <= k_start_tol_mm) {
+        in_run = true;
+        if (d < best) best = d, first_at_start = i;
+      } else if (in_run) {
+        break;
+      }
+    }
+  }
   std::size_t hint = 1;
   bool first = true;
   double s_prev = 0.0;
@@ -523,7 +542,8 @@ Result<SimStats> analyze_log(const std::vector<LogRecord>& log, const Path& nomi
       const bool keep =
           has_lines ? (r.program_line > 0 && static_cast<std::size_t>(r.program_line) < feed_line.size() &&
                        feed_line[static_cast<std::size_t>(r.program_line)] != 0)
-                    : (smp.t_s >= 0.0 && nominal.points[cp.segment].motion == Motion::Feed);
+                    : (i >= first_at_start && smp.t_s >= 0.0 &&
+                       nominal.points[cp.segment].motion == Motion::Feed);
       if (!keep) continue;
     }
     if (std::abs(smp.error_mm) > st.max_abs_error_mm) {

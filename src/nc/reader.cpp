@@ -712,14 +712,14 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
     if (r.find("DEF 9.0") != std::string::npos || r.find("DEF 247") != std::string::npos)
       return false;
     if (r.find("DEF 32") != std::string::npos) {  // TOLERANCE: smoothing, program state
-      mode(ln, kcol, "CYCL " + r);
+      mode(ln, kcol, "CYCL" + r);
       return false;
     }
     if (r.find("CALL") != std::string::npos || r.find("DEF 7") != std::string::npos ||
         r.find("DEF 8") != std::string::npos || r.find("DEF 10") != std::string::npos ||
         r.find("DEF 11") != std::string::npos || r.find("DEF 19") != std::string::npos ||
         r.find("DEF 26") != std::string::npos) {
-      ROTSYNC_TRY(refuse(ln, kcol, "'CYCL " + r + "' (cycle call, datum shift, mirror, rotation, "
+      ROTSYNC_TRY(refuse(ln, kcol, "'CYCL" + r + "' (cycle call, datum shift, mirror, rotation, "
                                    "scaling or tilted plane)"));
     }
     ROTSYNC_TRY(unknown(ln, kcol, "unknown cycle 'CYCL " + r + "'"));

@@ -115,9 +115,11 @@ struct LogAnalysisConfig {
   double t0_s = 0.0;               ///< subtracted from the log's times (see motion_start_s)
   double search_margin_mm = 5.0;   ///< closest-point search window around the previous match
   /// Keep only the rows of feed moves of the nominal path: with a program-line column, the
-  /// rows whose line is a feed block of the path; without one, the rows from t0 on whose
-  /// nearest path segment is a feed move. Other rows are skipped (not in the statistics,
-  /// not sent to the sink).
+  /// rows whose line is a feed block of the path; without one, the rows from t0 on and from
+  /// the arrival at the path's start (the row nearest to it in the first run of rows within
+  /// 0.1 mm of it, if any row comes that near), whose
+  /// nearest path segment is a feed move. Other rows are skipped (not in the statistics, not
+  /// sent to the sink).
   bool feed_moves_only = false;
 };
 

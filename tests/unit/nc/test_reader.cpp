@@ -466,7 +466,7 @@ TEST(NcReaderErrors, CodesThatMoveAnAxisAreErrorsEvenWhenLenient) {
     EXPECT_NE(e.find(tail), std::string::npos) << e;
   };
   expect_refused("G0 X0 Y0 Z10\nG53 G0 Z0\n", Dialect::Fanuc, "G53");
-  expect_refused("G0 X0\nG28 U0 W0\n", Dialect::Fanuc, "G28");
+  expect_refused("G0 X0\nG28 X0 Y0\n", Dialect::Fanuc, "G28");
   expect_refused("G0 X0\nG30 Z0\n", Dialect::Fanuc, "G30");
   expect_refused("G0 X0\nM98 P1000 L3\n", Dialect::Fanuc, "M98");
   expect_refused("G0 X0\nG68.2 X0 Y0 Z0 I0 J45 K0\n", Dialect::Fanuc, "G68.2");
@@ -592,8 +592,8 @@ TEST(NcReaderErrors, UnreachableToolVectorIsNoSolution) {
 }
 
 TEST(NcReaderErrors, SiemensUnknownInstruction) {
-  EXPECT_EQ(err("N10 CYCLE800\n", Dialect::Siemens),
-            "t.nc:1:5: error: unknown Siemens instruction 'CYCLE800' (use --lenient to ignore it)");
+  EXPECT_EQ(err("N10 WAITM\n", Dialect::Siemens),
+            "t.nc:1:5: error: unknown Siemens instruction 'WAITM' (use --lenient to ignore it)");
 }
 
 TEST(NcReaderErrors, KeywordsAreUnknownInIsoDialects) {
@@ -602,7 +602,8 @@ TEST(NcReaderErrors, KeywordsAreUnknownInIsoDialects) {
 
 TEST(NcReaderErrors, HeidenhainUnknownBlockAndSpatialAngles) {
   EXPECT_EQ(err("0 BEGIN PGM T MM\n1 LBL 1\n", Dialect::Heidenhain),
-            "t.nc:2:3: error: unknown Heidenhain block 'LBL' (use --lenient to ignore it)");
+            "t.nc:2:3: error: Heidenhain block 'LBL' is not read; it changes the path, so it is an "
+            "error even with --lenient");
   EXPECT_EQ(
       err("0 BEGIN PGM T MM\n1 FUNCTION TCPM F TCP AXIS SPAT PATHCTRL AXIS\n", Dialect::Heidenhain),
       "t.nc:2:3: error: FUNCTION TCPM AXIS SPAT (spatial angles) is not supported; use AXIS POS");
