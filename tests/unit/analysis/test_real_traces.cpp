@@ -16,7 +16,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "unit/cli/cli_run.hpp"
+#include "cli_test.hpp"
 
 namespace {
 namespace fs = std::filesystem;
