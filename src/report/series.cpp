@@ -58,6 +58,7 @@ std::vector<std::string> series_columns(const kinematics::Machine& m, bool actua
       c.emplace_back(n);
     }
   }
+  c.emplace_back("line");  // the NC line of the path segment nearest to the tool tip
   return c;
 }
 
@@ -87,10 +88,11 @@ std::size_t row_values(const Sample& s, bool actual, double* v) {
     v[n++] = s.tip_act.x(), v[n++] = s.tip_act.y(), v[n++] = s.tip_act.z();
     v[n++] = s.error_act_mm, v[n++] = s.distance_act_mm;
   }
+  v[n++] = static_cast<double>(s.line);
   return n;
 }
 
-constexpr std::size_t k_max_columns = 27;
+constexpr std::size_t k_max_columns = 28;
 // A %.9f of the largest double has 309 integer digits: 330 characters bound any field.
 constexpr std::size_t k_max_field = 330;
 constexpr std::size_t k_max_row = k_max_columns * (k_max_field + 1) + 1;
@@ -153,7 +155,7 @@ char* format_row(char* p, const Sample& s, bool actual) {
   p = put_fixed(p, v[0], 6);
   *p++ = ',';
   put(v[1], std::chars_format::general, 9);
-  for (std::size_t i = 2; i < n; ++i) {
+  for (std::size_t i = 2; i + 1 < n; ++i) {
     *p++ = ',';
     if (i == 15 || i == 16 || i == 25 || i == 26) {  // errors, distances
       put(v[i], std::chars_format::scientific, 9);
@@ -161,6 +163,8 @@ char* format_row(char* p, const Sample& s, bool actual) {
       p = put_fixed(p, v[i], 9);
     }
   }
+  *p++ = ',';  // the last column: the program line, an integer
+  p = std::to_chars(p, p + 20, s.line).ptr;
   *p++ = '\n';
   return p;
 }
