@@ -23,6 +23,13 @@ using rotsync::test::CliRun;
 using rotsync::test::run_cli;
 using rotsync::test::TempDir;
 
+/// An empty path for a test's output directory (removed first; the CLI creates it).
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rotsync_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
 }  // namespace
 
 TEST(CliReversal, DefaultRunWritesSummaryAndSixSeries) {

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_run.hpp"
+#include "cli_test.hpp"
 #include "rotsync/report/npz.hpp"
 #include "rotsync/report/plots.hpp"
 

@@ -24,6 +24,13 @@ using rotsync::test::slurp;
 
 using rotsync::test::run_shell;
 
+/// An empty path for a test's output directory (removed first; the CLI creates it).
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rotsync_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
 TEST(HtmlReport, OpensInHeadlessChromiumWithEveryChartDrawnAndTheSummaryNumbers) {
   if (!rotsync::report::html_report_available()) GTEST_SKIP() << "built without web/node_modules";
   if (run_shell("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "chromium not installed";
@@ -84,7 +91,7 @@ struct Page {
 Page open_report(const fs::path& d) {
   Page p;
   const std::string cli = ROTSYNC_CLI_PATH;
-  EXPECT_EQ(sh(cli + " report " + d.string() + " >/dev/null"), 0);
+  EXPECT_EQ(run_shell(cli + " report " + d.string() + " >/dev/null"), 0);
   EXPECT_TRUE(fs::exists(d / "report.html"));
   const fs::path profile = d / "chromium-profile";
   const std::string cmd =
@@ -93,7 +100,7 @@ Page open_report(const fs::path& d) {
       "--user-data-dir=" + profile.string() +
       " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
       (d / "report.html").string() + " >" + (d / "dom.html").string() + " 2>" + (d / "log.txt").string();
-  EXPECT_EQ(sh(cmd), 0);
+  EXPECT_EQ(run_shell(cmd), 0);
   p.dom = slurp(d / "dom.html");
   p.log = slurp(d / "log.txt");
   std::smatch m;
@@ -139,7 +146,7 @@ void expect_page_tells_the_summary(const fs::path& d, int min_charts) {
 }
 
 bool have_chromium() {
-  return rotsync::report::html_report_available() && sh("command -v chromium >/dev/null 2>&1") == 0;
+  return rotsync::report::html_report_available() && run_shell("command -v chromium >/dev/null 2>&1") == 0;
 }
 
 }  // namespace
@@ -149,14 +156,14 @@ TEST(HtmlReport, EveryKindOfResultDirectoryInChromiumPlotsTheSummaryPeak) {
   const std::string cli = ROTSYNC_CLI_PATH;
   const fs::path root = fresh_dir("html_kinds");
   // A long run (36 000 cycles, 12x the chart's buckets) as npz: decimation must keep the peak.
-  ASSERT_EQ(sh(cli + " reversal --feed 300 --series npz --out " + (root / "rev").string() + " >/dev/null"), 0);
+  ASSERT_EQ(run_shell(cli + " reversal --feed 300 --series npz --out " + (root / "rev").string() + " >/dev/null"), 0);
   expect_page_tells_the_summary(root / "rev", 4);
-  ASSERT_EQ(sh(cli + " singularity --out " + (root / "sing").string() + " >/dev/null"), 0);
+  ASSERT_EQ(run_shell(cli + " singularity --out " + (root / "sing").string() + " >/dev/null"), 0);
   expect_page_tells_the_summary(root / "sing", 4);  // per scheme: error, axes
-  ASSERT_EQ(sh(cli + " generate reversal --dialect fanuc --feed 5000 -o " + (root / "p.nc").string() + " >/dev/null"), 0);
-  ASSERT_EQ(sh(cli + " simulate " + (root / "p.nc").string() + " --out " + (root / "sim").string() + " >/dev/null"), 0);
+  ASSERT_EQ(run_shell(cli + " generate reversal --dialect fanuc --feed 5000 -o " + (root / "p.nc").string() + " >/dev/null"), 0);
+  ASSERT_EQ(run_shell(cli + " simulate " + (root / "p.nc").string() + " --out " + (root / "sim").string() + " >/dev/null"), 0);
   expect_page_tells_the_summary(root / "sim", 4);
-  ASSERT_EQ(sh(cli + " sweep --feed 3060 --firs 0.1,0.064 --no-plots --out " + (root / "sweep").string() + " >/dev/null"), 0);
+  ASSERT_EQ(run_shell(cli + " sweep --feed 3060 --firs 0.1,0.064 --no-plots --out " + (root / "sweep").string() + " >/dev/null"), 0);
   expect_page_tells_the_summary(root / "sweep", 0);  // a table, no series
   fs::remove_all(root);
 }

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rotsync/report/scan.hpp"
-#include "unit/cli/cli_run.hpp"
+#include "cli_test.hpp"
 
 namespace rotsync::report {
 namespace {
