@@ -59,9 +59,8 @@ target_link_libraries(rotsync PRIVATE mvec m)
 
 # report/npz: numpy archives of the time series (Debian libminizip-dev).
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(ROTSYNC_MINIZIP REQUIRED minizip)
-target_include_directories(rotsync PRIVATE ${ROTSYNC_MINIZIP_INCLUDE_DIRS})
-target_link_libraries(rotsync PRIVATE ${ROTSYNC_MINIZIP_LINK_LIBRARIES})
+pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)
+target_link_libraries(rotsync PRIVATE PkgConfig::MINIZIP)
 
 # report/plplot: figures as PNG and SVG (optional; without PLplot the figure writers report
 # "not available" and the rest builds unchanged).

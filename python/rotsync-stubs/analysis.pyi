@@ -27,6 +27,7 @@ from rotsync import ReversalSummary as ReversalSummary
 from rotsync import ReversalWindows as ReversalWindows
 from rotsync import ScanFormat as ScanFormat
 from rotsync import ScanOptions as ScanOptions
+from rotsync import ScanSeparator as ScanSeparator
 from rotsync import SingularityAccumulator as SingularityAccumulator
 from rotsync import SingularitySummary as SingularitySummary
 from rotsync import StepOptions as StepOptions

@@ -85,7 +85,7 @@ fs::path tmp(const std::string& n) {
   return fs::temp_directory_path() / ("rotsync_traces_" + n + "_" + std::to_string(::getpid()));
 }
 
-const std::string k_machine = " --machine linuxcnc-xyzbc-trt-zero";
+const std::string k_machine = " --machine linuxcnc-xyzbc-trt";
 const std::string k_line = " --polyline '-20,10,0;0,10,0;20,10,0' --feed 1200";
 
 std::string t_range(const Reference& ref) {

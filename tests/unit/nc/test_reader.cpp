@@ -440,7 +440,7 @@ TEST(NcReader, LinuxCncM429SwitchesToIdentityKinematicsAndM428Back) {
   // Rz(-90°)(10, 0, 0) = (0, -10, 0). Under M428 (the default) X Y Z are the tool tip.
   ReadOptions ro;
   ro.dialect = Dialect::Linuxcnc;
-  ro.machine = kinematics::builtin_machine("linuxcnc-xyzbc-trt-zero").value();
+  ro.machine = kinematics::builtin_machine("linuxcnc-xyzbc-trt").value();
   auto p = read_program("G0 X0 Y0 Z0 B0 C90\nM429\nG1 X10 F100\nM428\nG1 X5 Y5\nM2\n", "t.ngc", ro);
   ASSERT_TRUE(p.has_value()) << p.error().to_string();
   const Vec3 a = p->path.points.back().tip;

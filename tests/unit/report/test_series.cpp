@@ -41,6 +41,7 @@ std::string reference_row(const Sample& s, bool actual) {
     fmt::format_to(it, ",{:.9f},{:.9f},{:.9f},{:.9e},{:.9e}", s.tip_act.x(), s.tip_act.y(),
                    s.tip_act.z(), s.error_act_mm, s.distance_act_mm);
   }
+  fmt::format_to(it, ",{}", s.line);  // the program line, last
   return out + "\n";
 }
 
