@@ -1,4 +1,5 @@
 #include "rotsync/interp/planner.hpp"
+#include "rotsync/kinematics/path_ik.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -165,18 +166,6 @@ AxisLimits limits_of(const kinematics::Machine& m) {
   return l;
 }
 
-Result<Axes5> axes_of(const kinematics::Machine& m, const PathSample& ps, const Axes5& prev,
-                      const kinematics::IkOptions& ik) {
-  if (ps.rotary) {
-    const auto& r = *ps.rotary;
-    const Vec3 lin = kinematics::linear_for(m, ps.tip, r[0], r[1]);
-    Axes5 a;
-    a.v = {lin.x(), lin.y(), lin.z(), r[0], r[1]};
-    return a;
-  }
-  return kinematics::inverse(m, Pose{ps.tip, ps.orientation}, prev, ik);
-}
-
 /// Lines l(x) = c + d·x bounding u = σ̈ at a node for x = σ̇².
 struct Line {
   double c, d;
@@ -329,7 +318,7 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
     if (ps0.rotary) prev.v[3] = (*ps0.rotary)[0], prev.v[4] = (*ps0.rotary)[1];
     for (std::size_t k = 0; k < n; ++k) {
       const PathSample ps = bp.at(s[k], hint);
-      auto a = axes_of(m, ps, prev, ik);
+      auto a = kinematics::axes_for(m, ps, prev, ik);
       if (!a) {
         Error e = std::move(a).error();
         e.message = fmt::format("planning at s = {:.3f} mm (line {}): {}", s[k],
@@ -499,7 +488,7 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
         ring_pos = (ring_pos + 1) % su_ring.size();
         const PathSample ps = bp.at(r.s_mm, hint);
         if (i == 0 && ps.rotary) prev.v[3] = (*ps.rotary)[0], prev.v[4] = (*ps.rotary)[1];
-        auto a = axes_of(m, ps, prev, ik);
+        auto a = kinematics::axes_for(m, ps, prev, ik);
         if (!a) return Unexpected{a.error()};
         prev = *a;
         bool exceeded = false;

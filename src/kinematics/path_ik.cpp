@@ -22,4 +22,16 @@ Result<Path> with_rotary_angles(const Path& path, const Machine& m, const IkOpti
   return make_path(std::move(pts));
 }
 
+Result<Axes5> axes_for(const Machine& m, const PathSample& ps, const Axes5& previous,
+                       const IkOptions& ik) {
+  if (ps.rotary) {
+    const auto& r = *ps.rotary;
+    const Vec3 lin = linear_for(m, ps.tip, r[0], r[1]);
+    Axes5 a;
+    a.v = {lin.x(), lin.y(), lin.z(), r[0], r[1]};
+    return a;
+  }
+  return inverse(m, Pose{ps.tip, ps.orientation}, previous, ik);
+}
+
 }  // namespace rotsync::kinematics

@@ -1,4 +1,5 @@
 #include "rotsync/sim/simulation.hpp"
+#include "rotsync/kinematics/path_ik.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,19 +17,6 @@ namespace rotsync {
 namespace {
 
 using kinematics::Machine;
-
-/// Axes for a pose on the path: programmed rotary angles if given, else IK by continuity.
-Result<Axes5> axes_for(const Machine& m, const PathSample& ps, const Axes5& previous,
-                       const kinematics::IkOptions& ik) {
-  if (ps.rotary) {
-    const auto& r = *ps.rotary;
-    const Vec3 lin = kinematics::linear_for(m, ps.tip, r[0], r[1]);
-    Axes5 a;
-    a.v = {lin.x(), lin.y(), lin.z(), r[0], r[1]};
-    return a;
-  }
-  return kinematics::inverse(m, Pose{ps.tip, ps.orientation}, previous, ik);
-}
 
 std::array<double, 5> arr(const Axes5& a) { return a.v; }
 
@@ -180,7 +168,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   const PathSample start = evaluate(path, 0.0, hint_ref);
   Axes5 seed;
   if (start.rotary) seed.v[3] = (*start.rotary)[0], seed.v[4] = (*start.rotary)[1];
-  auto a0 = axes_for(machine, start, seed, cfg.ik);
+  auto a0 = kinematics::axes_for(machine, start, seed, cfg.ik);
   if (!a0) {
     Error e = std::move(a0).error();
     e.message = fmt::format("t = 0.000 s, s = 0.000 mm (start of the path): {}", e.message);
@@ -286,7 +274,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
         set_axes(b.ref, n, Axes5{{tip.x(), tip.y(), tip.z(), rot[0], rot[1]}});
       } else {
         const PathSample ps = evaluate(path, r.s_mm, hint_ref);
-        auto ref = axes_for(machine, ps, prev_ref, cfg.ik);
+        auto ref = kinematics::axes_for(machine, ps, prev_ref, cfg.ik);
         if (!ref) {
           Error e = std::move(ref).error();
           e.message = fmt::format("t = {:.3f} s, s = {:.3f} mm (line {}): {}", r.t_s, r.s_mm,
@@ -329,7 +317,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
           set_axes(b.cmd, i, Axes5{{ps.tip.x(), ps.tip.y(), ps.tip.z(), (*ps.rotary)[0],
                                     (*ps.rotary)[1]}});
         } else {
-          auto cmd = axes_for(machine, ps, prev_cmd, cfg.ik);
+          auto cmd = kinematics::axes_for(machine, ps, prev_cmd, cfg.ik);
           if (!cmd) {
             Error e = std::move(cmd).error();
             e.message = fmt::format("t = {:.3f} s, s = {:.3f} mm: {}", b.r[i].t_s, s_cmd, e.message);
@@ -355,7 +343,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
           const std::array<double, 2> rot = rotary_at(path, q);
           set_axes(b.cmd, i, Axes5{{tip.x(), tip.y(), tip.z(), rot[0], rot[1]}});
         } else {
-          auto cmd = axes_for(machine, evaluate(path, s_cmd, hint_cmd),
+          auto cmd = kinematics::axes_for(machine, evaluate(path, s_cmd, hint_cmd),
                               per_axis ? prev_lin : prev_cmd, cfg.ik);
           if (!cmd) {
             Error e = std::move(cmd).error();
@@ -368,7 +356,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
             // rotary angles there); the rotary axes follow their own chain's s*. A mismatch
             // turns the table (or head) away from where the linear axes expect it.
             const double s_rot = b.s_rot[i];
-            auto rot = axes_for(machine, evaluate(path, s_rot, hint_rot), prev_rot, cfg.ik);
+            auto rot = kinematics::axes_for(machine, evaluate(path, s_rot, hint_rot), prev_rot, cfg.ik);
             if (!rot) {
               Error e = std::move(rot).error();
               e.message = fmt::format("t = {:.3f} s, s* = {:.3f} mm: {}", r.t_s, s_rot, e.message);

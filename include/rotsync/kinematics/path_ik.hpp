@@ -18,4 +18,9 @@ namespace rotsync::kinematics {
 [[nodiscard]] Result<Path> with_rotary_angles(const Path& path, const Machine& m,
                                               const IkOptions& ik = {});
 
+/// Axes for a sample of a path: its programmed rotary angles with the linear axes that put
+/// the tip there, if it has angles; else IK of its pose by continuity from `previous`.
+[[nodiscard]] Result<Axes5> axes_for(const Machine& m, const PathSample& ps,
+                                     const Axes5& previous, const IkOptions& ik);
+
 }  // namespace rotsync::kinematics
