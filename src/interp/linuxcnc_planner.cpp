@@ -333,6 +333,8 @@ void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
   }
 }
 
+std::size_t LinuxcncPlanner::segment_count() const noexcept { return segs_.size(); }
+
 bool LinuxcncPlanner::step(LinuxcncCycle& out) {
   status_vel_ = 0.0;
   if (head_ >= segs_.size()) {

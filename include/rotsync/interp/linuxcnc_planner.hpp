@@ -54,7 +54,7 @@ class LinuxcncPlanner {
   [[nodiscard]] const std::vector<nc::Diagnostic>& warnings() const noexcept { return warn_; }
 
   /// Segments queued (zero-length moves are dropped as LinuxCNC does).
-  [[nodiscard]] std::size_t segment_count() const noexcept { return segs_.size(); }
+  [[nodiscard]] std::size_t segment_count() const noexcept;
 
   struct Segment;  // internal
 
