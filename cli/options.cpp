@@ -1,6 +1,9 @@
 #include "options.hpp"
 
+#include <cctype>
 #include <charconv>
+#include <string_view>
+#include <utility>
 #include <cmath>
 #include <cstdio>
 
@@ -8,6 +11,9 @@
 
 #include "rotsync/kinematics/catalog.hpp"
 #include "rotsync/kinematics/machine_file.hpp"
+#include "rotsync/parse.hpp"
+#include "rotsync/servo/spec.hpp"
+#include "rotsync/smoothing/spec.hpp"
 
 #include <fstream>
 #include <sstream>
@@ -37,9 +43,57 @@ std::string printable(const std::string& s) {
   return out;
 }
 
+/// The CLI's flag for each field the library names in its errors (Error::field).
+constexpr std::pair<std::string_view, std::string_view> k_flag_of[] = {
+    {"feed_mm_min", "--feed"},        {"offset_mm", "--x0"},
+    {"length_mm", "--length"},        {"y_start_mm", "--y-start"},
+    {"peak_deg", "--peak"},           {"blocks_per_half", "--blocks"},
+    {"axis", "--axis"},               {"cycle_s", "--cycle"},
+    {"max_cycles", "--max-cycles"},   {"tilt_deg", "--tilt"},
+    {"y_mm", "--y"},                  {"ball_radius_mm", "--ball-radius"},
+    {"transition_mm", "--transition"}, {"transition_blocks", "--transition-blocks"},
+    {"chord_tol_mm", "--chord-tol"},  {"rapid_rate_mm_min", "--rapid-rate"},
+    {"work_offset", "--work-offset"}, {"tool", "--tool"},
+    {"pole_tol_rad", "--pole-tol"},   {"accdec", "--accdec"},
+    {"servo", "--servo"},             {"decimals", "--decimals"},
+    {"vector_decimals", "--vector-decimals"},
+};
+
+bool is_word_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
+}
+
 }  // namespace
 
-int report_error(const Error& e) {
+Error in_cli_terms(Error e) {
+  if (e.field.empty()) return e;
+  for (const auto& [field, flag] : k_flag_of) {
+    if (e.field != field) continue;
+    // Every whole-word mention of the field becomes the flag; with none, the flag leads.
+    std::string out;
+    bool named = false;
+    for (std::size_t i = 0; i < e.message.size();) {
+      const bool starts = e.message.compare(i, field.size(), field) == 0 &&
+                          (i == 0 || !is_word_char(e.message[i - 1])) &&
+                          (i + field.size() >= e.message.size() ||
+                           !is_word_char(e.message[i + field.size()]));
+      if (starts) {
+        out += flag;
+        i += field.size();
+        named = true;
+      } else {
+        out += e.message[i++];
+      }
+    }
+    e.message = named ? out : std::string(flag) + ": " + out;
+    break;
+  }
+  e.field.clear();
+  return e;
+}
+
+int report_error(const Error& error) {
+  const Error e = in_cli_terms(error);
   const std::string text = e.where.file.empty() ? "rotsync: " + e.to_string() : e.to_string();
   std::fprintf(stderr, "%s\n", printable(text).c_str());
   return exit_status(e.code);
@@ -47,16 +101,12 @@ int report_error(const Error& e) {
 
 Result<double> parse_number(const std::string& option, const std::string& text,
                             const std::string& allowed) {
-  std::size_t b = text.find_first_not_of(" \t");
-  std::size_t e = text.find_last_not_of(" \t");
-  const std::string t = b == std::string::npos ? std::string() : text.substr(b, e - b + 1);
-  double v = 0.0;
-  const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (t.empty() || ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(v)) {
+  auto v = parse_finite(text);
+  if (!v) {
     return fail(ErrorCode::InvalidArgument,
-                fmt::format("{}: '{}' is not a number; allowed: {}", option, t, allowed));
+                fmt::format("{}: {}; allowed: {}", option, v.error().message, allowed));
   }
-  return v;
+  return *v;
 }
 
 Result<std::vector<double>> parse_number_list(const std::string& option, const std::string& text,
@@ -77,218 +127,86 @@ Result<std::vector<double>> parse_number_list(const std::string& option, const s
 void SmoothingOptions::add_to(CLI::App& app) {
   fir_opt = app.add_option("--fir", fir,
                            "Moving-average (FIR) time constants, s, comma-separated, in series; "
-                           "each is rounded to a whole number of cycles (= --accdec fir:...)")
+                           "each is rounded to a whole number of cycles (= --accdec fir:...); "
+                           "each in [cycle, 10] s")
+                ->type_name("LIST")
                 ->capture_default_str();
-  app.add_option("--cycle", cycle, "Interpolation cycle, s (0 < cycle <= 0.1, <= every filter)")
+  app.add_option("--cycle", cycle,
+                 "Interpolation cycle, s, in [1e-6, 0.1] (<= every filter; at most 1e6 filter "
+                 "taps)")
+      ->type_name("S")
       ->capture_default_str();
+  add_controller_to(app);
+}
+
+void SmoothingOptions::add_controller_to(CLI::App& app) {
   app.add_option("--accdec", accdec,
                  "Acc/dec after interpolation, stages joined by '+': fir:T1,T2 (moving "
                  "averages), exp:T (first-order lag), bell:T (raised-cosine FIR), const-acc:A "
                  "(moving average of T = feed/A, A in mm/s^2), before:acc=A,jerk=J (S-curve "
                  "feed profile before interpolation, mm/s^2, mm/s^3, within the axes' limits); "
-                 "T in s. Replaces --fir");
+                 "T in s. Replaces --fir")
+      ->type_name("SPEC");
   app.add_option("--axis-accdec", axis_accdec,
                  "Per-axis chain AXIS=SPEC (repeatable), e.g. C=exp:0.03; AXIS is an axis "
                  "letter, 'linear' (X,Y,Z) or 'rotary' (both rotary axes; the WCS scheme needs "
-                 "one chain per group); other axes use --accdec/--fir");
+                 "one chain per group); other axes use --accdec/--fir")
+      ->type_name("AXIS=SPEC");
   app.add_option("--servo", servo,
                  "Servo loop of every axis: kv=GAIN (1/s), ff=VELOCITY_FF (0..1), optional PI "
                  "velocity loop kp=GAIN (1/s), ti=INTEGRAL_TIME (s), td=DRIVE_TIME_CONSTANT (s), "
-                 "aff=ACCEL_FF (0..1, needs kp); e.g. kv=30,ff=0.9");
+                 "aff=ACCEL_FF (0..1, needs kp); kv, kp in [0.01, 1e4|1e5], ti in [1e-5, 10], "
+                 "td in [1e-6, 1]; e.g. kv=30,ff=0.9")
+      ->type_name("LIST");
   app.add_option("--axis-servo", axis_servo,
-                 "Per-axis servo override AXIS=LIST (repeatable), e.g. C=kv=20");
+                 "Per-axis servo override AXIS=LIST (repeatable), e.g. C=kv=20")
+      ->type_name("AXIS=LIST");
   app.add_option("--max-cycles", max_cycles,
                  "Refuse a run longer than this many cycles (1 .. 1e12), e.g. from a tiny feed "
                  "or a long dwell")
+      ->type_name("N")
       ->capture_default_str();
-}
-
-Result<std::vector<smoothing::Stage>> parse_accdec(const std::string& option,
-                                                   const std::string& text) {
-  using smoothing::Stage;
-  using smoothing::StageKind;
-  const std::string allowed =
-      "stages joined by '+': fir:T1,T2,... | exp:T | bell:T | const-acc:A (T in (0, 10] s, A "
-      "in (0, 1e8] mm/s^2)";
-  std::vector<Stage> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t plus = text.find('+', start);
-    const std::string part = text.substr(start, plus - start);
-    const std::size_t colon = part.find(':');
-    if (colon == std::string::npos) {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("{}: '{}' has no ':'; allowed: {}", option, part, allowed));
-    }
-    const std::string kind = part.substr(0, colon);
-    auto values = parse_number_list(option, part.substr(colon + 1), allowed);
-    if (!values) return Unexpected{values.error()};
-    if (kind == "fir" || kind == "exp" || kind == "bell") {
-      const StageKind k = kind == "fir" ? StageKind::MovingAverage
-                          : kind == "exp" ? StageKind::Exponential
-                                          : StageKind::Bell;
-      for (double t : *values) {
-        if (!(t > 0.0) || t > 10.0) {
-          return fail(ErrorCode::InvalidArgument,
-                      fmt::format("{}: {} time constant must be in (0, 10] s (got {})", option,
-                                  kind, t));
-        }
-        out.push_back(Stage{k, t});
-      }
-    } else if (kind == "const-acc") {
-      for (double a : *values) {
-        if (!(a > 0.0) || a > 1e8) {
-          return fail(ErrorCode::InvalidArgument,
-                      fmt::format("{}: const-acc acceleration must be in (0, 1e8] mm/s^2 (got {})",
-                                  option, a));
-        }
-        out.push_back(Stage{StageKind::ConstAccel, 0.0, a});
-      }
-    } else {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("{}: unknown acc/dec family '{}'; allowed: {}", option, kind, allowed));
-    }
-    if (plus == std::string::npos) break;
-    start = plus + 1;
-  }
-  return out;
-}
-
-Result<void> parse_servo(const std::string& option, const std::string& text,
-                         servo::AxisServo& a) {
-  const std::string allowed =
-      "comma-separated key=value with keys kv (1/s), ff (0..1), aff (0..1), kp (1/s), ti (s), "
-      "td (s)";
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', start);
-    const std::string kv = text.substr(start, comma - start);
-    const std::size_t eq = kv.find('=');
-    if (eq == std::string::npos) {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("{}: '{}' is not key=value; allowed: {}", option, kv, allowed));
-    }
-    const std::string key = kv.substr(0, eq);
-    auto v = parse_number(option, kv.substr(eq + 1), allowed);
-    if (!v) return Unexpected{v.error()};
-    auto loop = [&]() -> servo::VelocityLoop& {
-      if (!a.velocity_loop) a.velocity_loop = servo::VelocityLoop{};
-      return *a.velocity_loop;
-    };
-    if (key == "kv") a.kv_per_s = *v;
-    else if (key == "ff") a.velocity_ff = *v;
-    else if (key == "aff") a.accel_ff = *v;
-    else if (key == "kp") loop().kp_per_s = *v;
-    else if (key == "ti") loop().ti_s = *v;
-    else if (key == "td") loop().drive_s = *v;
-    else {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("{}: unknown key '{}'; allowed: {}", option, key, allowed));
-    }
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return {};
 }
 
 namespace {
 
-/// Split "before:acc=A,jerk=J+fir:0.01" into the before-interpolation settings and the rest.
-Result<std::pair<std::optional<smoothing::FeedProfileConfig>, std::string>> split_before(
-    const std::string& option, const std::string& spec) {
-  std::optional<smoothing::FeedProfileConfig> before;
-  std::string rest;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t plus = spec.find('+', start);
-    const std::string part = spec.substr(start, plus - start);
-    if (part.rfind("before:", 0) == 0) {
-      if (before) {
-        return fail(ErrorCode::InvalidArgument, option + ": 'before:' given twice");
-      }
-      smoothing::FeedProfileConfig c;
-      const std::string allowed = "before:acc=A,jerk=J[,axis-limits=0|1] (A mm/s^2, J mm/s^3)";
-      std::size_t s = 7;
-      while (true) {
-        const std::size_t comma = part.find(',', s);
-        const std::string kv = part.substr(s, comma - s);
-        const std::size_t eq = kv.find('=');
-        if (eq == std::string::npos) {
-          return fail(ErrorCode::InvalidArgument,
-                      fmt::format("{}: '{}' is not key=value; allowed: {}", option, kv, allowed));
-        }
-        auto v = parse_number(option, kv.substr(eq + 1), allowed);
-        if (!v) return Unexpected{v.error()};
-        const std::string key = kv.substr(0, eq);
-        if (key == "acc") c.accel_mm_s2 = *v;
-        else if (key == "jerk") c.jerk_mm_s3 = *v;
-        else if (key == "axis-limits") c.axis_limits = *v != 0.0;
-        else {
-          return fail(ErrorCode::InvalidArgument,
-                      fmt::format("{}: unknown key '{}'; allowed: {}", option, key, allowed));
-        }
-        if (comma == std::string::npos) break;
-        s = comma + 1;
-      }
-      if (auto v = smoothing::validate(c); !v) {
-        return fail(ErrorCode::InvalidArgument, option + ": " + v.error().message);
-      }
-      before = c;
-    } else {
-      rest += (rest.empty() ? "" : "+") + part;
-    }
-    if (plus == std::string::npos) break;
-    start = plus + 1;
-  }
-  return std::pair{before, rest};
+/// A library error about an option's text, prefixed with the option.
+Error about(std::string_view option, Error e) {
+  e = in_cli_terms(std::move(e));
+  e.message = fmt::format("{}: {}", option, e.message);
+  return e;
 }
 
 }  // namespace
 
 Result<smoothing::FilterConfig> SmoothingOptions::filter() const {
-  auto c = parse_number("--cycle", cycle, "a cycle in (0, 0.1] s");
+  auto c = parse_number("--cycle", cycle, "a cycle in s");
   if (!c) return Unexpected{c.error()};
-  if (!(*c > 0.0 && *c <= 0.1)) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--cycle must be in (0, 0.1] s (got {})", *c));
-  }
   if (!accdec.empty()) {
     if (fir_opt != nullptr && fir_opt->count() > 0) {
       return fail(ErrorCode::InvalidArgument,
                   "--fir and --accdec both given: use one (--fir T1,T2 = --accdec fir:T1,T2)");
     }
-    auto split = split_before("--accdec", accdec);
-    if (!split) return Unexpected{split.error()};
-    smoothing::FilterConfig cfg;
-    cfg.cycle_s = *c;
-    if (split->second.empty()) {
-      cfg.stages = {smoothing::Stage{smoothing::StageKind::MovingAverage, *c}};  // identity
-    } else {
-      auto st = parse_accdec("--accdec", split->second);
-      if (!st) return Unexpected{st.error()};
-      cfg.stages = *st;
+    auto spec = smoothing::parse_accdec(accdec);
+    if (!spec) return Unexpected{about("--accdec", spec.error())};
+    auto cfg = smoothing::accdec_filter(*spec, *c);
+    if (!cfg) {
+      if (cfg.error().field == "cycle_s") return Unexpected{in_cli_terms(cfg.error())};
+      return Unexpected{about("--accdec", cfg.error())};
     }
-    if (auto v = smoothing::validate(cfg); !v) {
-      return fail(ErrorCode::InvalidArgument, "--accdec: " + v.error().message);
-    }
-    return cfg;
+    return *cfg;
   }
-  auto t = parse_number_list("--fir", fir, "time constants in (0, 10] s, comma-separated");
-  if (!t) return Unexpected{t.error()};
-  for (double v : *t) {
-    if (!(v > 0.0) || v > 10.0) {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("--fir: each time constant must be in (0, 10] s (got {})", v));
-    }
-    if (v < *c * (1.0 - 1e-9)) {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("--fir: time constant {} s is shorter than --cycle {} s; each "
-                              "time constant must be >= the cycle",
-                              v, *c));
-    }
+  auto t = parse_numbers(fir);
+  if (!t) {
+    Error e = about("--fir", t.error());
+    e.message += "; allowed: time constants in (0, 10] s, comma-separated";
+    return Unexpected{std::move(e)};
   }
   smoothing::FilterConfig cfg = smoothing::moving_average_chain(*t, *c);
-  ROTSYNC_TRY(smoothing::validate(cfg));
+  if (auto v = smoothing::validate(cfg); !v) {
+    if (v.error().field == "cycle_s") return Unexpected{in_cli_terms(v.error())};
+    return Unexpected{about("--fir", v.error())};
+  }
   return cfg;
 }
 
@@ -326,52 +244,48 @@ Result<SimConfig> SmoothingOptions::sim_config(const kinematics::Machine& m) con
   auto f = filter();
   if (!f) return Unexpected{f.error()};
   sim.filter = *f;
-  auto mc = parse_number("--max-cycles", max_cycles, "a number of cycles in [1, 1e12]");
+  auto mc = parse_number("--max-cycles", max_cycles, "a number of cycles");
   if (!mc) return Unexpected{mc.error()};
-  if (!(*mc >= 1.0 && *mc <= 1e12)) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--max-cycles must be in [1, 1e12] (got {})", max_cycles));
-  }
   sim.max_cycles = *mc;
-  if (!accdec.empty()) {
-    auto split = split_before("--accdec", accdec);
-    if (!split) return Unexpected{split.error()};
-    sim.before = split->first;
-  }
+  if (!accdec.empty()) sim.before = smoothing::parse_accdec(accdec)->before;  // parsed above
   for (const std::string& a : axis_accdec) {
     auto ax = split_axis("--axis-accdec", a, m);
     if (!ax) return Unexpected{ax.error()};
-    auto st = parse_accdec("--axis-accdec " + a.substr(0, a.find('=')), ax->second);
-    if (!st) return Unexpected{st.error()};
-    smoothing::FilterConfig c;
-    c.cycle_s = sim.filter.cycle_s;
-    c.stages = *st;
-    if (auto v = smoothing::validate(c); !v) {
-      return fail(ErrorCode::InvalidArgument, "--axis-accdec " + a + ": " + v.error().message);
+    const std::string option = "--axis-accdec " + a;
+    auto spec = smoothing::parse_accdec(ax->second);
+    if (!spec) return Unexpected{about(option, spec.error())};
+    if (spec->before) {
+      return fail(ErrorCode::InvalidArgument,
+                  option + ": 'before:' acts on the path, not on one axis: give it in --accdec");
     }
-    for (std::size_t i : ax->first) sim.axis_filter[i] = c;
+    if (spec->stages.empty()) {
+      return fail(ErrorCode::InvalidArgument, option + ": no filter stage");
+    }
+    auto c = smoothing::accdec_filter(*spec, sim.filter.cycle_s);
+    if (!c) return Unexpected{about(option, c.error())};
+    for (std::size_t i : ax->first) sim.axis_filter[i] = *c;
   }
   if (!servo.empty() || !axis_servo.empty()) {
     sim.servo = servo::ServoConfig{};
     if (!servo.empty()) {
       servo::AxisServo all;
-      if (auto r = parse_servo("--servo", servo, all); !r) return Unexpected{r.error()};
+      if (auto r = servo::parse_servo(servo, all); !r) return Unexpected{about("--servo", r.error())};
       sim.servo->axes.fill(all);
     }
     for (const std::string& a : axis_servo) {
       auto ax = split_axis("--axis-servo", a, m);
       if (!ax) return Unexpected{ax.error()};
       for (std::size_t i : ax->first) {
-        if (auto r = parse_servo("--axis-servo", ax->second, sim.servo->axes[i]); !r) {
-          return Unexpected{r.error()};
+        if (auto r = servo::parse_servo(ax->second, sim.servo->axes[i]); !r) {
+          return Unexpected{about("--axis-servo " + a, r.error())};
         }
       }
     }
     if (auto v = servo::validate(*sim.servo); !v) {
-      return fail(ErrorCode::InvalidArgument,
-                  (servo.empty() ? "--axis-servo: " : "--servo: ") + v.error().message);
+      return Unexpected{about(servo.empty() ? "--axis-servo" : "--servo", v.error())};
     }
   }
+  if (auto v = validate(sim); !v) return Unexpected{in_cli_terms(v.error())};
   return sim;
 }
 
@@ -385,9 +299,12 @@ std::string SmoothingOptions::describe() const {
 
 void IkChoiceOptions::add_to(CLI::App& app) {
   app.add_option("--branch", branch, "IK branch: continuity, sym+, sym-, shortest")
+      ->type_name("NAME")
       ->capture_default_str();
   app.add_option("--pole-tol", pole_tol,
-                 "Tool within this angle of the primary axis counts as at the pole, deg")
+                 "Tool within this angle of the primary axis counts as at the pole, deg, in "
+                 "(0, 10]")
+      ->type_name("DEG")
       ->capture_default_str();
 }
 
@@ -410,6 +327,7 @@ void MachineOptions::add_to(CLI::App& app) {
   app.add_option("--machine", machine,
                  "Machine: a built-in name (see 'rotsync machines') or a machine file "
                  "FILE.toml (docs/machines.md)")
+      ->type_name("NAME|FILE")
       ->capture_default_str();
 }
 

@@ -21,7 +21,12 @@ inline constexpr int k_exit_usage = 1;
 inline constexpr int k_exit_input = 2;
 inline constexpr int k_exit_numerical = 3;
 
-/// Print "rotsync: error: ..." (or "file:line:col: error: ...") and return its exit status.
+/// A library error in the CLI's words: the field it names (Error::field, e.g. "feed_mm_min")
+/// becomes the flag that set it (--feed); fields the CLI does not know stay as they are.
+[[nodiscard]] Error in_cli_terms(Error e);
+
+/// Print "rotsync: error: ..." (or "file:line:col: error: ...") in the CLI's terms and
+/// return its exit status.
 int report_error(const Error& e);
 
 /// Parse a comma-separated list of numbers; the error names the option and the range.
@@ -52,6 +57,9 @@ struct SmoothingOptions {
   std::string max_cycles = "1e8";
   CLI::Option* fir_opt = nullptr;
   void add_to(CLI::App& app);
+  /// Only --accdec, --axis-accdec, --servo, --axis-servo, --max-cycles (a command with its
+  /// own --fir/--cycle, e.g. sweep).
+  void add_controller_to(CLI::App& app);
   /// The shared chain they describe (--accdec, else --fir), validated.
   [[nodiscard]] Result<smoothing::FilterConfig> filter() const;
   /// Chains and servos for a machine (axis letters from its axis names), validated.
@@ -59,14 +67,6 @@ struct SmoothingOptions {
   /// One-line description for reports, e.g. "fir:0.1,0.064; C=exp:0.03; servo kv=30".
   [[nodiscard]] std::string describe() const;
 };
-
-/// Parse an --accdec SPEC (see SmoothingOptions) into stages; `option` names the option in
-/// errors.
-[[nodiscard]] Result<std::vector<smoothing::Stage>> parse_accdec(const std::string& option,
-                                                                 const std::string& text);
-/// Parse a --servo LIST onto `axis` (keys not given keep their values).
-[[nodiscard]] Result<void> parse_servo(const std::string& option, const std::string& text,
-                                       servo::AxisServo& axis);
 
 /// --machine NAME|FILE: a built-in name, or a path ending in .toml (or containing '/') to a
 /// machine description file.

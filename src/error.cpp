@@ -1,6 +1,10 @@
 #include "rotsync/error.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
+
+#include "rotsync/limits.hpp"
 
 namespace rotsync {
 
@@ -16,6 +20,15 @@ int exit_status(ErrorCode code) noexcept {
   const auto c = static_cast<unsigned>(code);
   if (c >= 300 && c < 400) return 3;
   return 2;
+}
+
+Result<void> check_size(const std::string& field, const std::string& what, double needed,
+                        double limit, const std::string& unit) {
+  if (needed <= limit) return {};
+  const std::string amount = std::isfinite(needed) ? fmt::format("{:.3g}", needed) : "unboundedly many";
+  return fail_field(ErrorCode::InvalidArgument, field,
+                    fmt::format("{} needs {} {}, more than the limit {:.3g}", what, amount, unit,
+                                limit));
 }
 
 }  // namespace rotsync

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/limits.hpp"
+
 #include "rotsync/interp/interpolator.hpp"
 #include "rotsync/kinematics/prepared.hpp"
 
@@ -58,10 +60,25 @@ Result<void> validate_chains(const SimConfig& cfg) {
                 "orientation); give per-axis chains to 'linear' or 'rotary' as a group");
   }
   if (cfg.servo) ROTSYNC_TRY(servo::validate(*cfg.servo));
+  if (cfg.before) ROTSYNC_TRY(smoothing::validate(*cfg.before));
   return {};
 }
 
 }  // namespace
+
+Result<void> validate(const SimConfig& cfg) {
+  ROTSYNC_TRY(validate_chains(cfg));
+  if (!(cfg.extra_settle_s >= 0.0 && cfg.extra_settle_s <= 1e6)) {
+    return fail_field(ErrorCode::InvalidArgument, "extra_settle_s",
+                      fmt::format("extra_settle_s must be in [0, 1e6] s (got {})",
+                                  cfg.extra_settle_s));
+  }
+  if (!(cfg.max_cycles >= 1.0 && cfg.max_cycles <= k_max_cycles)) {
+    return fail_field(ErrorCode::InvalidArgument, "max_cycles",
+                      fmt::format("max_cycles must be in [1, 1e12] (got {})", cfg.max_cycles));
+  }
+  return {};
+}
 
 const smoothing::FilterConfig& chain_of(const SimConfig& cfg, std::size_t axis) {
   return cfg.axis_filter[axis] ? *cfg.axis_filter[axis] : cfg.filter;
@@ -107,24 +124,26 @@ namespace {
 Result<void> check_run_length(const SimConfig& cfg, double cycles) {
   if (cycles <= cfg.max_cycles) return {};
   const double dt = cfg.filter.cycle_s;
-  return fail(ErrorCode::InvalidArgument,
-              fmt::format("the run needs {:.3g} cycles ({:.6g} s at a {:g} s cycle), more than "
-                          "--max-cycles {:.3g}: check the feeds and dwells, or raise the limit",
-                          cycles, cycles * dt, dt, cfg.max_cycles));
+  if (!std::isfinite(cycles)) {
+    return fail_field(ErrorCode::InvalidArgument, "max_cycles",
+                      fmt::format("the run needs unboundedly many cycles at a {:g} s cycle "
+                                  "(a feed or a servo gain too small to finish), more than "
+                                  "max_cycles {:.3g}",
+                                  dt, cfg.max_cycles));
+  }
+  return fail_field(ErrorCode::InvalidArgument, "max_cycles",
+                    fmt::format("the run needs {:.3g} cycles ({:.6g} s at a {:g} s cycle), more "
+                                "than max_cycles {:.3g}: check the feeds and dwells, or raise "
+                                "the limit",
+                                cycles, cycles * dt, dt, cfg.max_cycles));
 }
 
 }  // namespace
 
 Result<SimStats> simulate(const Path& path, const Machine& machine, const SimConfig& cfg_in,
                           const SampleSink& sink) {
-  ROTSYNC_TRY(validate_chains(cfg_in));
+  ROTSYNC_TRY(validate(cfg_in));
   ROTSYNC_TRY(kinematics::validate(machine));
-  if (!(cfg_in.extra_settle_s >= 0.0) || !std::isfinite(cfg_in.extra_settle_s)) {
-    return fail(ErrorCode::InvalidArgument, "extra settle time must be >= 0 s");
-  }
-  if (!(cfg_in.max_cycles >= 1.0 && cfg_in.max_cycles <= 1e12)) {
-    return fail(ErrorCode::InvalidArgument, "--max-cycles must be in [1, 1e12]");
-  }
   auto resolved = resolve_feed(cfg_in, max_feed_mm_s(path));
   if (!resolved) return Unexpected{resolved.error()};
   const SimConfig& cfg = *resolved;
@@ -137,7 +156,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   const double settle = (span + 2) * dt + cfg.extra_settle_s + servo_settle;
   // Exact stop: the filters' span plus one cycle for arrivals between cycles.
   interp::Interpolator ip(path, {dt, settle, (span + 1) * dt});
-  ROTSYNC_TRY(check_run_length(cfg, static_cast<double>(ip.cycle_count())));
+  ROTSYNC_TRY(check_run_length(cfg, ip.cycles()));
   std::optional<smoothing::FeedProfile> profile;
   if (cfg.before) {
     auto fp = smoothing::FeedProfile::plan(path, machine, *cfg.before, dt, settle);

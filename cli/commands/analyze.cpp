@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.hpp"
+#include "rotsync/report/plots.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "commands/measure_common.hpp"
 #include "rotsync/analysis/log_import.hpp"
@@ -220,9 +221,10 @@ int run(const AnalyzeOptions& o) {
     acfg.t0_s = *t0;
   }
 
-  const std::filesystem::path dir(o.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
+  const std::filesystem::path target(o.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
   // Measured run.
   auto series = report::SeriesWriter::open(dir / "log_wcs.csv", machine);
@@ -316,12 +318,17 @@ int run(const AnalyzeOptions& o) {
   if (auto c = report::write_file_atomic(dir / "parameters.json", params.dump(2) + "\n"); !c) {
     return report_error(c.error());
   }
-  std::printf("wrote %s\n", (dir / "summary.json").c_str());
-  if (o.plots) {
-    if (int rc = plot_dir(dir.string()); rc != k_exit_ok) return rc;
+  std::vector<std::string> figures;
+  if (o.plots) {  // into the set, before it is put in place
+    auto w = report::plot_results_dir(dir.string());
+    if (!w) return report_error(w.error());
+    for (const auto& f : *w) figures.push_back(std::filesystem::path(f).filename().string());
   }
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
+  std::printf("wrote %s\n", (target / "summary.json").c_str());
+  for (const auto& f : figures) std::printf("wrote %s.png and .svg\n", (target / f).c_str());
   if (!o.report_file.empty()) {
-    return write_report(dir.string(), o.report_file, machine_description_json(machine));
+    return write_report(target.string(), o.report_file, machine_description_json(machine));
   }
   return k_exit_ok;
 }

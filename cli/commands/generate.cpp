@@ -218,11 +218,10 @@ int run_singularity(const SingularityGenerateOptions& o) {
   if (!t) return report_error(t.error());
   auto ik = o.test.ik();
   if (!ik) return report_error(ik.error());
-  auto cycle = parse_number("--cycle", o.cycle, "a cycle in (0, 0.1] s");
+  auto cycle = parse_number("--cycle", o.cycle, "a cycle in s");
   if (!cycle) return report_error(cycle.error());
-  if (!(*cycle > 0.0) || *cycle > 0.1) {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--cycle must be in (0, 0.1] s (got {})", o.cycle)});
+  if (auto p = testpiece::check_pole_tolerance(*t, ik->pole_tol_rad); !p) {
+    return report_error(p.error());
   }
   auto vdec = parse_int("--vector-decimals", o.vector_decimals, 3, 9);
   if (!vdec) return report_error(vdec.error());

@@ -14,35 +14,51 @@ Result<kinematics::Machine> resolve_machine(const MachineOptions& o) {
 }
 
 void ReversalTestOptions::add_to(CLI::App& app, const std::string& feed_help) {
-  app.add_option("--feed", feed, feed_help)->capture_default_str();
-  app.add_option("--x0", x0, "Offset X0 of the line from the rotary axis, mm")->capture_default_str();
-  app.add_option("--y-start", y_start, "Start of the line along the feed direction, mm (default: -length/2)");
-  app.add_option("--length", length, "Length of the line, mm")->capture_default_str();
-  app.add_option("--peak", peak, "Rotary angle at the reversal, deg")->capture_default_str();
-  app.add_option("--axis", axis, "Reversing rotary axis: C, A or B")->capture_default_str();
-  app.add_option("--blocks", blocks, "Straight blocks per half of the path")->capture_default_str();
+  app.add_option("--feed", feed, feed_help + ", each in [0.001, 1e6]")
+      ->type_name("MM/MIN")
+      ->capture_default_str();
+  app.add_option("--x0", x0, "Offset X0 of the line from the rotary axis, mm, in [-1e4, 1e4]")
+      ->type_name("MM")
+      ->capture_default_str();
+  app.add_option("--y-start", y_start,
+                 "Start of the line along the feed direction, mm, in [-1e5, 1e5] (default: "
+                 "-length/2)")
+      ->type_name("MM");
+  app.add_option("--length", length, "Length of the line, mm, in [0.001, 1e5]")
+      ->type_name("MM")
+      ->capture_default_str();
+  app.add_option("--peak", peak, "Rotary angle at the reversal, deg, 1e-6 <= |peak| <= 180")
+      ->type_name("DEG")
+      ->capture_default_str();
+  app.add_option("--axis", axis, "Reversing rotary axis: C, A or B")
+      ->type_name("AXIS")
+      ->capture_default_str();
+  app.add_option("--blocks", blocks,
+                 "Straight blocks per half of the path, >= 1 (the path at most 1e6 points)")
+      ->type_name("N")
+      ->capture_default_str();
 }
 
 Result<std::vector<double>> ReversalTestOptions::feeds() const {
-  return parse_number_list("--feed", feed, "feeds in (0, 1e6] mm/min, comma-separated");
+  return parse_number_list("--feed", feed, "feeds in mm/min, comma-separated");
 }
 
 Result<testpiece::ReversalConfig> ReversalTestOptions::config(double feed_mm_min,
                                                               const kinematics::Machine& m) const {
   testpiece::ReversalConfig t;
-  auto x = parse_number("--x0", x0, "a distance in [-1e4, 1e4] mm");
+  auto x = parse_number("--x0", x0, "a distance in mm");
   if (!x) return Unexpected{x.error()};
-  auto len = parse_number("--length", length, "a length in (0, 1e5] mm");
+  auto len = parse_number("--length", length, "a length in mm");
   if (!len) return Unexpected{len.error()};
-  auto pk = parse_number("--peak", peak, "a non-zero angle in [-180, 180] deg");
+  auto pk = parse_number("--peak", peak, "an angle in deg");
   if (!pk) return Unexpected{pk.error()};
-  auto bl = parse_number("--blocks", blocks, "an integer in [1, 1e7]");
+  auto bl = parse_number("--blocks", blocks, "a whole number of blocks");
   if (!bl) return Unexpected{bl.error()};
-  if (*bl != std::floor(*bl) || *bl < 1 || *bl > 1e7) {
+  if (*bl != std::floor(*bl) || std::abs(*bl) > 2e9) {  // representable; the library checks the size
     return fail(ErrorCode::InvalidArgument,
-                fmt::format("--blocks must be an integer in [1, 1e7] (got {})", blocks));
+                fmt::format("--blocks must be a whole number (got {})", blocks));
   }
-  if (axis.size() != 1 || std::string("ABC").find(axis[0]) == std::string::npos) {
+  if (axis.size() != 1) {
     return fail(ErrorCode::InvalidArgument, fmt::format("--axis must be C, A or B (got '{}')", axis));
   }
   t.axis = axis[0];
@@ -52,11 +68,11 @@ Result<testpiece::ReversalConfig> ReversalTestOptions::config(double feed_mm_min
   t.peak_deg = *pk;
   t.blocks_per_half = static_cast<int>(*bl);
   if (!y_start.empty()) {  // else centred, -length/2 (ReversalConfig's default)
-    auto y = parse_number("--y-start", y_start, "a position in [-1e5, 1e5] mm");
+    auto y = parse_number("--y-start", y_start, "a position in mm");
     if (!y) return Unexpected{y.error()};
     t.y_start_mm = *y;
   }
-  ROTSYNC_TRY(testpiece::validate(t, m));
+  if (auto v = testpiece::validate(t, m); !v) return Unexpected{in_cli_terms(v.error())};
   return t;
 }
 

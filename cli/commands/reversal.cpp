@@ -53,9 +53,10 @@ int run(const ReversalOptions& o) {
     }
     tests.push_back(t);
   }
-  const std::filesystem::path dir(o.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
+  const std::filesystem::path target(o.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
   // 2. Run; outputs stay temporary until every run succeeded.
   std::vector<report::ReversalRun> runs;
@@ -108,6 +109,7 @@ int run(const ReversalOptions& o) {
   if (auto c = report::write_file_atomic(dir / "summary.json", report::reversal_summary_json(runs)); !c) {
     return report_error(c.error());
   }
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   std::fputs(report::reversal_table(runs).c_str(), stdout);
   for (const auto& r : runs) {
     if (!r.loads) continue;
@@ -128,8 +130,8 @@ int run(const ReversalOptions& o) {
   }
   std::printf("contour error along %s of the WCS (Eq. 16), mm; 'pred' = closed form "
               "(docs/math/reversal-closed-form.md)\nwrote %s and %zu time series to %s\n",
-              o.test.axis == "C" ? "X" : "Z", (dir / "summary.json").c_str(), series.size(),
-              dir.c_str());
+              o.test.axis == "C" ? "X" : "Z", (target / "summary.json").c_str(), series.size(),
+              target.c_str());
   return k_exit_ok;
 }
 

@@ -82,20 +82,11 @@ int run(const SimulateOptions& o) {
   auto ik = o.ik_choice.ik();
   if (!ik) return report_error(ik.error());
   base_sim->ik = *ik;
-  auto rapid = parse_number("--rapid-rate", o.rapid_rate, "a speed in (0, 1e6] mm/min");
+  // Ranges are the reader's (nc::ReadOptions), named in its errors by field.
+  auto rapid = parse_number("--rapid-rate", o.rapid_rate, "a speed in mm/min");
   if (!rapid) return report_error(rapid.error());
-  if (!(*rapid > 0.0) || *rapid > 1e6) {
-    return report_error(
-        Error{ErrorCode::InvalidArgument,
-              fmt::format("--rapid-rate must be in (0, 1e6] mm/min (got {})", o.rapid_rate)});
-  }
-  auto tol = parse_number("--chord-tol", o.chord_tol, "a tolerance in (0, 1] mm");
+  auto tol = parse_number("--chord-tol", o.chord_tol, "a tolerance in mm");
   if (!tol) return report_error(tol.error());
-  if (!(*tol > 0.0) || *tol > 1.0) {
-    return report_error(
-        Error{ErrorCode::InvalidArgument,
-              fmt::format("--chord-tol must be in (0, 1] mm (got {})", o.chord_tol)});
-  }
   std::optional<char> rev_axis;
   if (!o.reversal_axis.empty()) {
     if (o.reversal_axis.size() != 1 ||
@@ -124,9 +115,10 @@ int run(const SimulateOptions& o) {
     if (!r) return report_error(r.error());
     rev = *r;
   }
-  const std::filesystem::path dir(o.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
+  const std::filesystem::path target(o.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
   const std::string stem = std::filesystem::path(o.program).stem().string();
   nlohmann::json warnings = nlohmann::json::array();
@@ -223,6 +215,7 @@ int run(const SimulateOptions& o) {
   if (auto c = report::write_file_atomic(dir / "summary.json", arr.dump(2) + "\n"); !c) {
     return report_error(c.error());
   }
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   for (const auto& w : prog->warnings) std::fprintf(stderr, "%s\n", w.to_string().c_str());
   std::printf("%s: %s, %zu lines, %zu motion blocks, %.3f mm%s\n", o.program.c_str(),
               std::string(nc::to_string(prog->dialect)).c_str(), prog->lines, prog->motion_blocks,
@@ -233,8 +226,8 @@ int run(const SimulateOptions& o) {
     std::printf("near-singularity test (from the program's header):\n");
     std::fputs(report::singularity_table(sing).c_str(), stdout);
   }
-  std::printf("wrote %s and %zu time series to %s\n", (dir / "summary.json").c_str(), series.size(),
-              dir.c_str());
+  std::printf("wrote %s and %zu time series to %s\n", (target / "summary.json").c_str(),
+              series.size(), target.c_str());
   return k_exit_ok;
 }
 

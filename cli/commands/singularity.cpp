@@ -39,9 +39,10 @@ int run(const SingularityOptions& o) {
   const kinematics::Machine& machine = *machine_r;
   auto base_sim = o.smoothing.sim_config(machine);  // --accdec/--axis-accdec/--servo
   if (!base_sim) return report_error(base_sim.error());
-  const std::filesystem::path dir(o.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
+  const std::filesystem::path target(o.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
   report::SingularityReport rep;
   rep.test = t;
@@ -71,6 +72,7 @@ int run(const SingularityOptions& o) {
   if (auto c = report::write_file_atomic(dir / "summary.json", report::singularity_summary_json(rep)); !c) {
     return report_error(c.error());
   }
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   std::fputs(report::singularity_table(rep).c_str(), stdout);
   for (const auto& run : rep.runs) {
     for (const auto& v : run.summary.loads.violations) {
@@ -79,7 +81,7 @@ int run(const SingularityOptions& o) {
   }
   std::printf("contour error = distance of the tool (ball centre) to the path; surface = its "
               "component along the surface normal\nwrote %s and %zu time series to %s\n",
-              (dir / "summary.json").c_str(), series.size(), dir.c_str());
+              (target / "summary.json").c_str(), series.size(), target.c_str());
   return k_exit_ok;
 }
 

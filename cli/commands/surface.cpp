@@ -73,9 +73,10 @@ int run(const SurfaceOptions& o) {
     }
     res.push_back(*r);
   }
-  const std::filesystem::path dir(o.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
+  const std::filesystem::path target(o.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
   std::string csv = "profile,y_mm,points,straightness_ls_um,straightness_mz_um,reversal_x_mm,step_um,"
                     "slope_left_um_per_mm,slope_right_um_per_mm\n";
   nlohmann::json j = nlohmann::json::array();
@@ -136,11 +137,12 @@ int run(const SurfaceOptions& o) {
       fig.panels.push_back(panel);
     }
     if (auto w = report::write_figure(fig, dir / "fig_surface"); !w) return report_error(w.error());
-    std::printf("wrote %s.png and .svg\n", (dir / "fig_surface").c_str());
   }
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
+  if (o.plots) std::printf("wrote %s.png and .svg\n", (target / "fig_surface").c_str());
   std::printf("heights along z; LS = least-squares straightness, MZ = minimum zone; "
               "step = right line - left line at x = reversal\nwrote %s and %s\n",
-              (dir / "surface.csv").c_str(), (dir / "surface_summary.json").c_str());
+              (target / "surface.csv").c_str(), (target / "surface_summary.json").c_str());
   return k_exit_ok;
 }
 

@@ -29,7 +29,10 @@ struct SweepOptions {
   std::string machines = "paper-bc";
   std::string threads = "0";
   std::string out = "sweep";
-  bool plots = true;
+  bool no_plots = false;
+  /// The shared controller options: --accdec (filter settings to sweep instead of --firs,
+  /// separated by ';'), --axis-accdec, --servo, --axis-servo, --max-cycles.
+  SmoothingOptions ctl;
 };
 
 struct Job {
@@ -54,13 +57,19 @@ std::string opt_csv(const std::optional<double>& v) { return v ? fmt::format("{:
 int run(const SweepOptions& o) {
   auto feeds = o.rev.feeds();
   if (!feeds) return report_error(feeds.error());
-  std::vector<std::string> fir_text = split(o.firs, ';');
+  const bool by_accdec = !o.ctl.accdec.empty();
+  std::vector<std::string> fir_text = split(by_accdec ? o.ctl.accdec : o.firs, ';');
+  auto options_for = [&](const std::string& f) {
+    SmoothingOptions so = o.ctl;
+    so.fir_opt = nullptr;
+    so.accdec = by_accdec ? f : std::string();
+    so.fir = by_accdec ? so.fir : f;
+    so.cycle = o.cycle;
+    return so;
+  };
   std::vector<smoothing::FilterConfig> filters;
   for (const auto& f : fir_text) {
-    SmoothingOptions so;
-    so.fir = f;
-    so.cycle = o.cycle;
-    auto cfg = so.filter();
+    auto cfg = options_for(f).filter();
     if (!cfg) return report_error(cfg.error());
     filters.push_back(*cfg);
   }
@@ -73,6 +82,15 @@ int run(const SweepOptions& o) {
     auto m = resolve_machine(mo);
     if (!m) return report_error(m.error());
     machines.push_back(*m);
+  }
+  // Every machine x filter setting: the whole controller model (chains, servos, limits).
+  std::vector<std::vector<SimConfig>> sims(machines.size());
+  for (std::size_t mi = 0; mi < machines.size(); ++mi) {
+    for (const auto& f : fir_text) {
+      auto sc = options_for(f).sim_config(machines[mi]);
+      if (!sc) return report_error(sc.error());
+      sims[mi].push_back(*sc);
+    }
   }
   std::vector<std::vector<testpiece::ReversalConfig>> tests(machines.size());
   for (std::size_t mi = 0; mi < machines.size(); ++mi) {
@@ -88,9 +106,10 @@ int run(const SweepOptions& o) {
     return report_error(Error{ErrorCode::InvalidArgument,
                               fmt::format("--threads must be 0 (all cores) or an integer in [1, 256] (got {})", o.threads)});
   }
-  const std::filesystem::path dir(o.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
+  const std::filesystem::path target(o.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
   std::vector<Job> jobs;
   for (std::size_t mi = 0; mi < machines.size(); ++mi)
@@ -119,9 +138,8 @@ int run(const SweepOptions& o) {
       const std::size_t k = next.fetch_add(1);
       if (k >= jobs.size()) return;
       Job& j = jobs[k];
-      SimConfig sim;
+      SimConfig sim = sims[j.machine][j.filter];
       sim.scheme = (*schemes)[j.scheme];
-      sim.filter = filters[j.filter];
       j.result = analysis::run_reversal(tests[j.machine][j.feed], machines[j.machine], sim);
       progress(done.fetch_add(1) + 1);
     }
@@ -162,7 +180,7 @@ int run(const SweepOptions& o) {
   if (auto c = report::write_file_atomic(dir / "summary.json", js.dump(2) + "\n"); !c) return report_error(c.error());
 
   std::size_t maps = 0;
-  if (o.plots && report::plots_available()) {
+  if (!o.no_plots && report::plots_available()) {
     for (std::size_t mi = 0; mi < machines.size(); ++mi) {
       for (std::size_t s = 0; s < schemes->size(); ++s) {
         for (int what = 0; what < 2; ++what) {
@@ -189,9 +207,10 @@ int run(const SweepOptions& o) {
       }
     }
   }
-  if (o.plots && !report::plots_available()) std::printf("built without PLplot: no heat maps\n");
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
+  if (!o.no_plots && !report::plots_available()) std::printf("built without PLplot: no heat maps\n");
   std::printf("%zu runs on %u threads; wrote %s, %s and %zu heat maps (PNG + SVG)\n", jobs.size(),
-              n_threads, (dir / "sweep.csv").c_str(), (dir / "summary.json").c_str(), maps);
+              n_threads, (target / "sweep.csv").c_str(), (target / "summary.json").c_str(), maps);
   return k_exit_ok;
 }
 
@@ -203,14 +222,19 @@ void add_sweep_command(CLI::App& app, Action& action) {
       "sweep", "Reversal test over feed x filter settings x scheme (x machine) on all cores: CSV and heat maps");
   o->rev.add_to(*sub, "Feeds, mm/min, comma-separated");
   o->rev.feed = "1500,3060,5000,7120,9180";
-  sub->add_option("--firs", o->firs, "Filter settings separated by ';', each FIR time constants in s, comma-separated")
+  sub->add_option("--firs", o->firs, "Filter settings separated by ';', each FIR time constants in s, comma-separated "
+                  "(or sweep --accdec 'SPEC1;SPEC2')")
+      ->type_name("LIST;LIST")
       ->capture_default_str();
-  sub->add_option("--cycle", o->cycle, "Interpolation cycle, s")->capture_default_str();
+  sub->add_option("--cycle", o->cycle, "Interpolation cycle, s, in [1e-6, 0.1]")
+      ->type_name("S")
+      ->capture_default_str();
+  o->ctl.add_controller_to(*sub);
   sub->add_option("--scheme", o->scheme, "mcs, wcs or both")->capture_default_str();
   sub->add_option("--machine", o->machines, "Machines, comma-separated")->capture_default_str();
   sub->add_option("--threads", o->threads, "Worker threads (0 = all cores)")->capture_default_str();
   sub->add_option("--out", o->out, "Output directory")->capture_default_str();
-  sub->add_flag("!--no-plots", o->plots, "Skip the heat maps");
+  sub->add_flag("--no-plots", o->no_plots, "Skip the heat maps");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }
 

@@ -34,6 +34,10 @@ struct Error {
   ErrorCode code = ErrorCode::InvalidArgument;
   std::string message;
   SourcePos where{};
+  /// The configuration field the error is about, in the library's terms (e.g. "feed_mm_min",
+  /// "cycle_s", "max_cycles"); empty if none. A front end that took the value under another
+  /// name (a CLI flag) maps it and rewrites the message in its own terms.
+  std::string field{};
 
   /// "file:line:col: error: message" when located, else "error: message".
   [[nodiscard]] std::string to_string() const;
@@ -60,6 +64,13 @@ struct Unexpected {
 /// Build a failed result: `return fail(ErrorCode::InvalidArgument, "--feed must be > 0");`
 [[nodiscard]] inline Unexpected fail(ErrorCode code, std::string message, SourcePos where = {}) {
   return Unexpected{Error{code, std::move(message), std::move(where)}};
+}
+
+/// Build a failed result about one configuration field: `message` names the field in the
+/// library's terms, e.g. `fail_field(ErrorCode::InvalidArgument, "feed_mm_min",
+/// "feed_mm_min must be in [0.001, 1e6] mm/min (got 0)")`.
+[[nodiscard]] inline Unexpected fail_field(ErrorCode code, std::string field, std::string message) {
+  return Unexpected{Error{code, std::move(message), {}, std::move(field)}};
 }
 
 /// A value or an Error (a small stand-in for std::expected, which needs C++23).

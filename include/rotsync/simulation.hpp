@@ -46,6 +46,11 @@ struct SimConfig {
   double max_cycles = 1e8;
 };
 
+/// Check the whole config: every chain (`smoothing::validate`, one cycle for all), the WCS
+/// grouping, the servo, `before`, extra_settle_s in [0, 1e6] s, max_cycles in [1, 1e12].
+/// Errors name the field (`Error::field`: "cycle_s", "max_cycles", ...).
+[[nodiscard]] Result<void> validate(const SimConfig& cfg);
+
 /// The chain each axis uses (`axis_filter[i]` or `filter`).
 [[nodiscard]] const smoothing::FilterConfig& chain_of(const SimConfig& cfg, std::size_t axis);
 

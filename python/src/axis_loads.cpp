@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "common.hpp"
+#include "rotsync/limits.hpp"
 #include "json_util.hpp"
 #include "report/axis_loads_json.hpp"  // the summary.json keys (private helper of src/report)
 
@@ -43,9 +44,28 @@ void init_axis_loads(py::module_& m, py::module_& sub) {
            "The `axis_loads` record of summary.json (deg for rotary axes, None for no limit).");
   py::class_<AxisLoadAccumulator>(m, "AxisLoadAccumulator",
                                   "Streaming accumulator: add() every Sample (or add_series), then finish().")
-      .def(py::init<const kinematics::Machine&, double>(), py::arg("machine"), py::arg("cycle_s"))
-      .def("add", py::overload_cast<const Sample&>(&AxisLoadAccumulator::add), py::arg("sample"))
-      .def("add", [](AxisLoadAccumulator& a, double t, const py::handle& cmd) { a.add(t, to_axes(cmd, "cmd")); },
+      .def(py::init([](const kinematics::Machine& mc, double cycle_s) {
+             unwrap(kinematics::validate(mc));
+             if (!(cycle_s >= k_min_cycle_s && cycle_s <= 0.1)) {
+               throw_invalid(fmt::format("cycle_s must be in [1e-06, 0.1] s (got {})", cycle_s));
+             }
+             return AxisLoadAccumulator(mc, cycle_s);
+           }),
+           py::arg("machine"), py::arg("cycle_s"))
+      .def("add",
+           [](AxisLoadAccumulator& a, const Sample& smp) {
+             require_finite(smp.t_s, "sample.t_s");
+             require_finite(smp.cmd, "sample.cmd");
+             a.add(smp);
+           },
+           py::arg("sample"))
+      .def("add",
+           [](AxisLoadAccumulator& a, double t, const py::handle& cmd) {
+             require_finite(t, "t_s");
+             const Axes5 x = to_axes(cmd, "cmd");
+             require_finite(x, "cmd");
+             a.add(t, x);
+           },
            py::arg("t_s"), py::arg("cmd"))
       .def(
           "add_series",
@@ -59,6 +79,8 @@ void init_axis_loads(py::module_& m, py::module_& sub) {
             for (py::ssize_t i = 0; i < c.shape(0); ++i) {
               Axes5 x;
               for (std::size_t j = 0; j < 5; ++j) x[j] = p[i * 5 + static_cast<py::ssize_t>(j)];
+              require_finite(tt.at(i), "t");
+              require_finite(x, "cmd");
               a.add(tt.at(i), x);
             }
           },

@@ -1,6 +1,7 @@
 #pragma once
 // Shared helpers of the Python bindings: error translation, numpy conversion without copies.
 #include <array>
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,6 +29,23 @@ inline void unwrap(const Result<void>& r) { r.value_or_throw(); }
 /// Throw an InvalidArgument rotsync::Exception (raised as rotsync.Error).
 [[noreturn]] inline void throw_invalid(std::string message) {
   throw Exception(Error{ErrorCode::InvalidArgument, std::move(message), {}});
+}
+
+/// NaN in, error out: throw (rotsync.Error) unless `v` is finite.
+inline void require_finite(double v, const char* name) {
+  if (!std::isfinite(v)) throw_invalid(std::string(name) + " must be finite (got " + std::to_string(v) + ")");
+}
+inline void require_finite(const Axes5& a, const char* name) {
+  for (double v : a.v) {
+    if (!std::isfinite(v)) throw_invalid(std::string(name) + ": every axis value must be finite");
+  }
+}
+
+/// A cycle in [1e-6, 0.1] s, else throw.
+inline void require_cycle(double cycle_s) {
+  if (!(cycle_s >= 1e-6 && cycle_s <= 0.1)) {
+    throw_invalid("cycle_s must be in [1e-06, 0.1] s (got " + std::to_string(cycle_s) + ")");
+  }
 }
 
 /// Hand a vector to numpy without copying: the array owns the vector through a capsule.
@@ -88,6 +106,8 @@ void init_testpiece(py::module_& m, py::module_& sub);
 void init_servo(py::module_& m, py::module_& sub);
 void init_simulation(py::module_& m);
 void init_nc(py::module_& m, py::module_& sub);
+/// Give every bound class a __new__ that never leaves an uninitialised value (seal.cpp).
+void seal_classes(py::module_& m);
 void init_axis_loads(py::module_& m, py::module_& sub);
 void init_singularity(py::module_& m, py::module_& testpiece, py::module_& analysis, py::module_& report);
 void init_identify(py::module_& m, py::module_& sub);

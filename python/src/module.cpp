@@ -36,4 +36,5 @@ PYBIND11_MODULE(rotsync, m) {
   rp::init_identify(m, an);
   rp::init_measured(m, an);
   rp::init_nc(m, nc);
+  rp::seal_classes(m);
 }

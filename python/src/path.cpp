@@ -185,7 +185,11 @@ void init_path(py::module_& m) {
 
   // interp/interpolator.hpp
   py::class_<interp::InterpConfig>(m, "InterpConfig", "Interpolation settings.")
-      .def(py::init([](double cycle_s, double settle_s) { return interp::InterpConfig{cycle_s, settle_s}; }),
+      .def(py::init([](double cycle_s, double settle_s) {
+             interp::InterpConfig c{cycle_s, settle_s};
+             unwrap(interp::validate(c));
+             return c;
+           }),
            py::arg("cycle_s") = 0.001, py::arg("settle_s") = 0.0)
       .def_readwrite("cycle_s", &interp::InterpConfig::cycle_s, "interpolation cycle, s")
       .def_readwrite("settle_s", &interp::InterpConfig::settle_s,
@@ -198,8 +202,10 @@ void init_path(py::module_& m) {
       m, "Interpolator",
       "Streaming interpolator: s(t) at each segment's feed, then standstill. Iterate it "
       "(or call next()) for RefSample per cycle.")
-      .def(py::init<const Path&, const interp::InterpConfig&>(), py::arg("path"), py::arg("cfg"),
-           py::keep_alive<1, 2>())
+      .def(py::init([](const Path& p, const interp::InterpConfig& c) {
+             return unwrap(interp::Interpolator::create(p, c));  // validated: every call ends
+           }),
+           py::arg("path"), py::arg("cfg"), py::keep_alive<1, 2>())
       .def("time_at", &interp::Interpolator::time_at, py::arg("s_mm"),
            "time at which the reference reaches s_mm, s")
       .def("motion_time_s", &interp::Interpolator::motion_time_s)

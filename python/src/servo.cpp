@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "common.hpp"
+#include "rotsync/servo/spec.hpp"
 
 namespace rotsync::python {
 
@@ -93,12 +94,27 @@ void init_servo(py::module_& m, py::module_& sub) {
         return s + "])";
       });
   m.def("validate", [](const ServoConfig& c) { unwrap(validate(c)); }, py::arg("servo"),
-        "Check Kv in (0, 1e4] 1/s, feedforwards in [0, 1] (acceleration feedforward only with a "
-        "velocity loop), Kp in (0, 1e5] 1/s, Ti in (0, 10] s, Td in (0, 1] s; raises rotsync.Error "
+        "Check Kv in [0.01, 1e4] 1/s, feedforwards in [0, 1] (acceleration feedforward only with a "
+        "velocity loop), Kp in [0.01, 1e5] 1/s, Ti in [1e-5, 10] s, Td in [1e-6, 1] s; raises rotsync.Error "
         "naming the axis and the value.");
-  m.def("settle_time_s", &settle_time_s, py::arg("servo"),
+  m.def(
+      "parse_servo",
+      [](const std::string& text, const AxisServo& base) {
+        AxisServo a = base;
+        unwrap(parse_servo(text, a));
+        ServoConfig c;
+        c.axes.fill(a);
+        unwrap(validate(c));
+        return a;
+      },
+      py::arg("spec"), py::arg("base") = AxisServo{},
+      "Parse a servo spec as the CLI's --servo takes it (e.g. 'kv=30,ff=0.9,kp=600'), applied "
+      "onto `base`; validated, raises rotsync.Error.");
+  m.def("settle_time_s", [](const ServoConfig& c) { unwrap(validate(c)); return settle_time_s(c); },
+        py::arg("servo"),
         "Time after which the loops' transients have decayed: 14/Kv of the slowest axis (+14 Ti).");
-  m.def("max_lag_s", &max_lag_s, py::arg("servo"),
+  m.def("max_lag_s", [](const ServoConfig& c) { unwrap(validate(c)); return max_lag_s(c); },
+        py::arg("servo"),
         "Delay of the actual position behind the command on a ramp, (1 - f_v)/Kv of the slowest axis, s.");
 
   py::class_<AxisLoop>(m, "AxisLoop", "Streaming servo of one axis at a fixed cycle.")
@@ -106,7 +122,7 @@ void init_servo(py::module_& m, py::module_& sub) {
              ServoConfig c;
              c.axes.fill(a);
              unwrap(validate(c));
-             if (!(cycle_s > 0.0)) throw_invalid(fmt::format("cycle_s must be > 0 s (got {})", cycle_s));
+             require_cycle(cycle_s);
              return AxisLoop(a, cycle_s);
            }),
            py::arg("servo"), py::arg("cycle_s") = 0.001)

@@ -10,6 +10,7 @@
 #include <pybind11/operators.h>
 
 #include "common.hpp"
+#include "rotsync/smoothing/spec.hpp"
 
 namespace rotsync::python {
 
@@ -165,9 +166,24 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       .def("__repr__", [](const KernelMoments& k) {
         return fmt::format("KernelMoments(mean_delay_s={}, variance_s2={})", k.mean_delay_s, k.variance_s2);
       });
-  m.def("moments", &moments, py::arg("kernel"), py::arg("cycle_s"),
+  m.def("moments",
+        [](const std::vector<double>& h, double cycle_s) {
+          require_cycle(cycle_s);
+          for (double w : h) require_finite(w, "kernel weight");
+          return moments(h, cycle_s);
+        },
+        py::arg("kernel"), py::arg("cycle_s"),
         "Mean delay and variance of a kernel (weights per cycle).");
-  m.def("stage_moments", &stage_moments, py::arg("stage"), py::arg("cycle_s"),
+  m.def("stage_moments",
+        [](const Stage& st, double cycle_s) {
+          FilterConfig c;
+          c.cycle_s = cycle_s;
+          c.stages = {st};
+          if (st.kind == StageKind::ConstAccel) c.stages[0].kind = StageKind::MovingAverage;
+          unwrap(validate(c));  // the stage at its current time constant
+          return stage_moments(st, cycle_s);
+        },
+        py::arg("stage"), py::arg("cycle_s"),
         "Closed-form moments of one stage at a cycle (ConstAccel: its current time constant).");
   m.def("chain_moments", [](const FilterConfig& c) { unwrap(validate(c)); return chain_moments(c); },
         py::arg("filter"), "Sum of stage_moments over the chain.");
@@ -180,14 +196,36 @@ void init_smoothing(py::module_& m, py::module_& sub) {
         "rotsync.Error naming feed and acceleration if a T leaves [cycle, 10] s.");
   m.def("is_symmetric", &is_symmetric, py::arg("filter"),
         "True if every stage kernel is symmetric about its mean (no Exponential stage).");
-  m.def("exponential_length", &exponential_length, py::arg("time_constant_s"), py::arg("cycle_s"),
+  m.def("exponential_length",
+        [](double t, double cycle_s) {
+          unwrap(validate(FilterConfig{{Stage{StageKind::Exponential, t}}, cycle_s}));
+          return exponential_length(t, cycle_s);
+        },
+        py::arg("time_constant_s"), py::arg("cycle_s"),
         "Truncated kernel length of an Exponential stage, ceil(ln(1e9) T / cycle) + 1.");
+
+  // smoothing/spec.hpp: the CLI's --accdec language
+  m.def(
+      "parse_accdec",
+      [](const std::string& text, double cycle_s) {
+        const AccDecSpec spec = unwrap(parse_accdec(text));
+        FilterConfig f = unwrap(accdec_filter(spec, cycle_s));
+        return py::make_tuple(f, spec.before ? py::cast(*spec.before) : py::none());
+      },
+      py::arg("spec"), py::arg("cycle_s") = 0.001,
+      "Parse an acc/dec spec as the CLI's --accdec takes it (e.g. 'fir:0.1,0.064', "
+      "'before:acc=2000,jerk=50000+exp:0.01'): returns (FilterConfig, FeedProfileConfig or "
+      "None), validated; raises rotsync.Error.");
 
   // smoothing/feed_profile.hpp
   py::class_<FeedProfileConfig>(m, "FeedProfileConfig",
                                 "Acc/dec before interpolation: S-curve feed profile along the path "
                                 "(CLI --accdec before:acc=A,jerk=J[,axis-limits=0|1]).")
-      .def(py::init([](double a, double j, bool lim) { return FeedProfileConfig{a, j, lim}; }),
+      .def(py::init([](double a, double j, bool lim) {
+             FeedProfileConfig c{a, j, lim};
+             unwrap(validate(c));
+             return c;
+           }),
            py::arg("accel_mm_s2") = 2000.0, py::arg("jerk_mm_s3") = 50000.0, py::arg("axis_limits") = true)
       .def_readwrite("accel_mm_s2", &FeedProfileConfig::accel_mm_s2, "A: path acceleration limit, mm/s^2")
       .def_readwrite("jerk_mm_s3", &FeedProfileConfig::jerk_mm_s3, "J: path jerk limit, mm/s^3")

@@ -117,11 +117,11 @@ def test_error_raised_from_a_sink_propagates():
         rotsync.run_reversal(cfg, m, rotsync.SimConfig(), sink)
 
 
-def test_bad_test_parameters_raise_with_the_option_names():
+def test_bad_test_parameters_raise_with_the_field_names():
     m = rotsync.paper_machine()
-    with pytest.raises(rotsync.Error, match=r"--peak must be non-zero"):
+    with pytest.raises(rotsync.Error, match=r"peak_deg must be in .*: a peak of 0 has no reversal"):
         rotsync.reversal_path(rotsync.ReversalConfig(peak_deg=0), m)
-    with pytest.raises(rotsync.Error, match=r"--axis A: machine 'paper-bc' has rotary axes B and C") as info:
+    with pytest.raises(rotsync.Error, match=r"axis A: machine 'paper-bc' has rotary axes B and C") as info:
         rotsync.run_reversal(rotsync.ReversalConfig(axis="A"), m)
     assert info.value.code_name == "Unsupported"
     with pytest.raises(rotsync.Error, match="--axis must be one of C, A, B"):

@@ -23,6 +23,7 @@ double AxisLoad::worst_ratio() const {
 }
 
 bool AxisLoads::dynamic_exceeded() const {
+  if (nonfinite_samples > 0) return true;  // unknown is not within
   for (const AxisLoad& a : axis) {
     if (a.velocity_exceeded || a.accel_exceeded || a.jerk_exceeded) return true;
   }
@@ -53,6 +54,13 @@ AxisLoadAccumulator::AxisLoadAccumulator(const kinematics::Machine& m, double cy
 }
 
 void AxisLoadAccumulator::add(double t_s, const Axes5& cmd) {
+  if (!std::isfinite(t_s) || !std::all_of(cmd.v.begin(), cmd.v.end(),
+                                          [](double x) { return std::isfinite(x); })) {
+    // Never folded into the peaks (an inf would hide every comparison): counted, and
+    // `finish` reports the loads as not within the limits.
+    if (loads_.nonfinite_samples++ == 0) first_nonfinite_t_s_ = t_s;
+    return;
+  }
   const double inv = 1.0 / loads_.cycle_s;
   for (std::size_t i = 0; i < 5; ++i) {
     AxisLoad& L = loads_.axis[i];
@@ -84,6 +92,13 @@ void AxisLoadAccumulator::add(double t_s, const Axes5& cmd) {
 
 AxisLoads AxisLoadAccumulator::finish() const {
   AxisLoads out = loads_;
+  if (out.nonfinite_samples > 0) {
+    out.violations.push_back(fmt::format(
+        "{} samples with non-finite axis commands (first {}): the loads are unknown there",
+        out.nonfinite_samples,
+        std::isfinite(first_nonfinite_t_s_) ? fmt::format("at t = {:.3f} s", first_nonfinite_t_s_)
+                                            : std::string("at a non-finite time")));
+  }
   for (std::size_t i = 0; i < 5; ++i) {
     AxisLoad& a = out.axis[i];
     const bool rot = a.rotary;
@@ -165,6 +180,15 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
                            100.0 * k_min);
     return out;
   }
+  // A slower run may need more cycles than the test itself: the search then stops with a
+  // note naming its own count (the test's result stands), never the test's error.
+  auto stopped = [&](double k, const Error& e) -> Result<FeedLimit> {
+    if (e.field != "max_cycles") return Unexpected{e};
+    if (!out.estimated_scale) out.estimated_scale = k_geo;
+    out.note = fmt::format("feed-limit search stopped at {:.3g} % of the programmed feed: {}",
+                           100.0 * k, e.message);
+    return out;
+  };
   // Start at the geometric estimate (usually close above the answer) and step down by
   // 0.7 until within (never below k_min), then bisect.
   double hi = 1.0, k = std::max(k_geo, k_min);
@@ -172,7 +196,7 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
   double best_k = 0.0;
   while (true) {
     auto r = run(k);
-    if (!r) return Unexpected{r.error()};
+    if (!r) return stopped(k, r.error());
     if (!r->within && k <= k_min * (1.0 + 1e-12) && r->worst > 0.0) {
       out.estimated_scale = k / r->worst;  // peaks fall at least ∝ k below k_min
     }
@@ -194,7 +218,7 @@ Result<FeedLimit> feed_within_limits(const std::function<Result<Path>(double)>& 
   while (hi - lo > 0.005 * lo) {
     const double mid = 0.5 * (lo + hi);
     auto r = run(mid);
-    if (!r) return Unexpected{r.error()};
+    if (!r) return stopped(mid, r.error());
     if (r->within) {
       lo = mid;
       best = *r;

@@ -41,13 +41,27 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
     auto bad = [&](const std::string& what) {
       return fail(ErrorCode::InvalidArgument, which + ": " + what);
     };
-    if (!(o.feed_mm_s > 0.0) || !std::isfinite(o.feed_mm_s)) return bad("feed must be > 0");
-    if (!(o.omega_rad_s > 0.0) || !std::isfinite(o.omega_rad_s)) return bad("omega must be > 0");
-    if (!std::isfinite(o.offset_mm)) return bad("x0 must be finite");
+    // Ranges in which every quantity below (rates, kernels, their products) stays finite.
+    if (!(o.feed_mm_s >= 1e-5 && o.feed_mm_s <= 1e5)) {
+      return bad(fmt::format("feed_mm_s must be in [1e-5, 1e5] mm/s (got {})", o.feed_mm_s));
+    }
+    if (!(o.omega_rad_s >= 1e-9 && o.omega_rad_s <= 1e3)) {
+      return bad(fmt::format("omega_rad_s must be in [1e-9, 1e3] rad/s (got {})", o.omega_rad_s));
+    }
+    if (!(std::abs(o.offset_mm) <= 1e5)) {
+      return bad(fmt::format("offset_mm must be in [-1e5, 1e5] mm (got {})", o.offset_mm));
+    }
     const double step = std::abs(o.step_mm);
-    if (!(step > 0.0) || !std::isfinite(step)) return bad("step must be non-zero");
+    if (!(step >= 1e-12 && step <= 1e3)) {
+      return bad(fmt::format("|step_mm| must be in [1e-12, 1e3] mm (got {})", o.step_mm));
+    }
     for (double u : {o.step_u_mm, o.plateau_u_mm, o.feed_u_rel, o.omega_u_rel}) {
-      if (!(u >= 0.0) || !std::isfinite(u)) return bad("uncertainties must be >= 0");
+      if (!(u >= 0.0 && u <= 1e3)) return bad(fmt::format("uncertainties must be in [0, 1e3] (got {})", u));
+    }
+    for (const auto& p : {o.plateau_before_mm, o.plateau_after_mm}) {
+      if (p && !(std::abs(*p) <= 1e3)) {
+        return bad(fmt::format("plateaus must be in [-1e3, 1e3] mm (got {})", *p));
+      }
     }
     const double F = o.feed_mm_s, w = o.omega_rad_s;
     // Box: step_box increases with T up to x = ωT/2 ≈ 2.08 (max of (sin x − x cos x)/x).
@@ -91,6 +105,19 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
         fit.variance_plateau_s2 = Estimate{vp, up};
       }
     }
+    for (double x : {fit.variance_s2.value, fit.variance_s2.u, fit.fir1_s.value, fit.fir1_s.u,
+                     fit.fir2_s.u, fit.accel_if_const_acc_mm_s2.value,
+                     fit.accel_if_const_acc_mm_s2.u}) {
+      if (!std::isfinite(x)) {
+        return fail(ErrorCode::NotFinite,
+                    which + ": the fit is not finite for these values (step, feed and rate "
+                            "too far apart)");
+      }
+    }
+    if (fit.variance_plateau_s2 &&
+        !(std::isfinite(fit.variance_plateau_s2->value) && std::isfinite(fit.variance_plateau_s2->u))) {
+      fit.variance_plateau_s2.reset();
+    }
     out.fits.push_back(fit);
   }
   // Feed scaling: weighted least squares of σ² = σ0² + b F².
@@ -117,6 +144,11 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
     s.b_s2_per_mm2_s2 = {p(1), std::sqrt(C(1, 1))};
     s.chi2 = (A * p - y).squaredNorm();
     s.dof = n - 2;
+    if (!(std::isfinite(p(0)) && std::isfinite(p(1)) && std::isfinite(s.sigma0_s2.u) &&
+          std::isfinite(s.b_s2_per_mm2_s2.u) && std::isfinite(s.chi2))) {
+      // An ill-conditioned fit (feeds or uncertainties too far apart): no scaling, not NaN.
+      return out;
+    }
     s.scales_with_feed = p(1) > 2.0 * s.b_s2_per_mm2_s2.u;
     if (s.scales_with_feed) {
       const double acc = 1.0 / std::sqrt(12.0 * p(1));

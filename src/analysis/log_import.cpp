@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/parse.hpp"
+
 namespace rotsync::analysis {
 namespace {
 
@@ -130,7 +132,7 @@ Result<LogMapping> apply_column_spec(LogMapping map, const std::string& spec,
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {
       return fail(ErrorCode::InvalidArgument,
-                  fmt::format("--columns: '{}' is not KEY=COLUMN; allowed: {}", item, k_columns_help));
+                  fmt::format("--columns: '{}' is not KEY=COLUMN; allowed: {}", quote(item), k_columns_help));
     }
     const std::string key = item.substr(0, eq);
     std::vector<std::string> parts;
@@ -176,7 +178,7 @@ Result<LogMapping> apply_column_spec(LogMapping map, const std::string& spec,
     if (column.empty() || (column[0] == '#' && (!to_double(column.substr(1)) ||
                                                 *to_double(column.substr(1)) < 1))) {
       return fail(ErrorCode::InvalidArgument,
-                  fmt::format("--columns: '{}': COLUMN must be a header name or #N (N >= 1)", item));
+                  fmt::format("--columns: '{}': COLUMN must be a header name or #N (N >= 1)", quote(item)));
     }
     ColumnMap cm = *target;
     cm.column = column;
@@ -311,7 +313,7 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text, const std::str
         return fail(ErrorCode::Parse,
                     x.text.empty()
                         ? fmt::format("missing value (column '{}')", maps[k]->column)
-                        : fmt::format("'{}' is not a number (column '{}')", x.text, maps[k]->column),
+                        : fmt::format("'{}' is not a number (column '{}')", quote(x.text), maps[k]->column),
                     where(lineno, x.column));
       }
       v[k] = k == 6 ? *d : maps[k]->sign * maps[k]->scale * *d * unit_factor(maps[k]->unit) + maps[k]->offset;

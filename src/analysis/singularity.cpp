@@ -40,6 +40,7 @@ Result<SingularitySummary> run_singularity(const testpiece::SingularityConfig& c
                                            const kinematics::Machine& machine,
                                            const SimConfig& sim_in, const SampleSink& sink,
                                            bool search_feed) {
+  ROTSYNC_TRY(testpiece::check_pole_tolerance(cfg, sim_in.ik.pole_tol_rad));
   SimConfig sim = sim_in;
   sim.error_dir = testpiece::singularity_normal();
   auto path = testpiece::singularity_path(cfg, sim.filter.cycle_s);

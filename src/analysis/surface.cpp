@@ -10,6 +10,9 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/limits.hpp"
+#include "rotsync/parse.hpp"
+
 namespace rotsync::analysis {
 namespace {
 
@@ -85,11 +88,11 @@ Result<std::vector<Profile>> parse_scan(const std::string& text, const std::stri
       auto d = num(k.text);
       if (!d) {
         if (first_data) break;  // a header line
-        return fail(ErrorCode::Parse, fmt::format("'{}' is not a number", k.text),
+        return fail(ErrorCode::Parse, fmt::format("'{}' is not a number", quote(k.text)),
                     SourcePos{name, lineno, k.column});
       }
       if (std::abs(*d) > 1e9) {  // squares in the line fits would overflow
-        return fail(ErrorCode::Parse, fmt::format("'{}' is out of range (|value| <= 1e9)", k.text),
+        return fail(ErrorCode::Parse, fmt::format("'{}' is out of range (|value| <= 1e9)", quote(k.text)),
                     SourcePos{name, lineno, k.column});
       }
       v.push_back(*d);
@@ -106,11 +109,21 @@ Result<std::vector<Profile>> parse_scan(const std::string& text, const std::stri
                     SourcePos{name, lineno, v.size() < 3 ? static_cast<int>(line.size()) + 1 : t[3].column});
       }
       if (out.empty() || out.back().y_mm != v[1]) {
+        if (auto c = check_size("", "the scan", static_cast<double>(out.size()) + 1.0,
+                                k_max_scan_profiles, "profiles");
+            !c) {
+          return fail(ErrorCode::InvalidArgument, c.error().message, SourcePos{name, lineno, 1});
+        }
         out.push_back(Profile{{}, {}, v[1], lineno});
       }
       out.back().x_mm.push_back(v[0]);
       out.back().z_mm.push_back(v[2] * opt.z_unit_mm);
     } else {
+      if (auto c = check_size("", "the scan", static_cast<double>(out.size()) + 1.0,
+                              k_max_scan_profiles, "profiles (one per line)");
+          !c) {
+        return fail(ErrorCode::InvalidArgument, c.error().message, SourcePos{name, lineno, 1});
+      }
       Profile p;
       p.y_mm = static_cast<double>(out.size());
       p.source_line = lineno;

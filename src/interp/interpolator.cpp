@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "rotsync/limits.hpp"
 
 namespace rotsync::interp {
 
@@ -20,7 +25,46 @@ Interpolator::Interpolator(const Path& path, const InterpConfig& cfg) : path_(&p
     depart_t_[i] = seg_t_[i] + hold(i);
   }
   const double total = depart_t_.back() + cfg_.settle_s;
-  count_ = static_cast<std::size_t>(std::ceil(total / cfg_.cycle_s - 1e-9)) + 1;
+  cycles_ = std::ceil(total / cfg_.cycle_s - 1e-9) + 1.0;
+  if (!(cycles_ >= 1.0)) cycles_ = std::numeric_limits<double>::infinity();  // NaN: unbounded
+  // Sized in floating point first: a count that does not fit (or a bad config) yields nothing.
+  count_ = cycles_ <= k_max_cycles ? static_cast<std::size_t>(cycles_) : 0;
+}
+
+Result<void> validate(const InterpConfig& c) {
+  if (!(c.cycle_s >= k_min_cycle_s && c.cycle_s <= 0.1)) {
+    return fail_field(ErrorCode::InvalidArgument, "cycle_s",
+                      fmt::format("cycle_s must be in [{:g}, 0.1] s (got {})", k_min_cycle_s,
+                                  c.cycle_s));
+  }
+  if (!(c.settle_s >= 0.0 && c.settle_s <= 1e6)) {
+    return fail_field(ErrorCode::InvalidArgument, "settle_s",
+                      fmt::format("settle_s must be in [0, 1e6] s (got {})", c.settle_s));
+  }
+  if (!(c.exact_stop_s >= 0.0 && c.exact_stop_s <= 1e6)) {
+    return fail_field(ErrorCode::InvalidArgument, "exact_stop_s",
+                      fmt::format("exact_stop_s must be in [0, 1e6] s (got {})", c.exact_stop_s));
+  }
+  return {};
+}
+
+Result<Interpolator> Interpolator::create(const Path& path, const InterpConfig& cfg) {
+  ROTSYNC_TRY(validate(cfg));
+  if (path.size() < 1) {
+    return fail(ErrorCode::InvalidArgument, "the path has no points");
+  }
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double f = path.points[i].feed_mm_s;
+    if (!(f > 0.0) || !std::isfinite(f)) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("path point {}: feed must be > 0 and finite (got {} mm/s)", i, f));
+    }
+  }
+  Interpolator ip(path, cfg);
+  if (!(ip.cycles() <= k_max_cycles)) {
+    ROTSYNC_TRY(check_size("cycle_s", "the path", ip.cycles(), k_max_cycles, "cycles"));
+  }
+  return ip;
 }
 
 double Interpolator::time_at(double s_mm) const {

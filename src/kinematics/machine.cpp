@@ -1,10 +1,13 @@
 #include "rotsync/kinematics/machine.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <math.h>
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
+
+#include "rotsync/limits.hpp"
 
 #include "rotsync/kinematics/prepared.hpp"
 
@@ -97,9 +100,11 @@ Result<void> validate(const Machine& m) {
                   fmt::format("machine '{}': axis {} direction must be a unit vector", m.name,
                               ax.name));
     }
-    if (!ax.centre.allFinite()) {
+    if (!ax.centre.allFinite() || !(ax.centre.cwiseAbs().maxCoeff() <= k_max_machine_length_mm)) {
       return fail(ErrorCode::InvalidArgument,
-                  fmt::format("machine '{}': axis {} centre is not finite", m.name, ax.name));
+                  fmt::format("machine '{}': axis {} centre must be finite, each coordinate "
+                              "within ±{:g} mm",
+                              m.name, ax.name, k_max_machine_length_mm));
     }
     if (!(ax.min_rad < ax.max_rad)) {
       return fail(ErrorCode::InvalidArgument,
@@ -138,8 +143,10 @@ Result<void> validate(const Machine& m) {
                 fmt::format("machine '{}': rotary axes {} and {} are parallel", m.name,
                             m.rotary[0].name, m.rotary[1].name));
   }
-  if (!std::isfinite(m.tool_length_mm)) {
-    return fail(ErrorCode::InvalidArgument, fmt::format("machine '{}': tool length is not finite", m.name));
+  if (!(std::abs(m.tool_length_mm) <= k_max_machine_length_mm)) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("machine '{}': tool length must be finite, within ±{:g} mm", m.name,
+                            k_max_machine_length_mm));
   }
   return {};
 }
@@ -344,6 +351,14 @@ Result<Axes5> inverse(const Machine& m, const Pose& pose, const Axes5& previous,
   if (!pose.tip.allFinite() || !pose.orientation.allFinite() ||
       !(pose.orientation.norm() > 1e-12)) {
     return fail(ErrorCode::NotFinite, "inverse kinematics: pose is not finite");
+  }
+  if (!std::all_of(previous.v.begin(), previous.v.end(), [](double x) { return std::isfinite(x); })) {
+    return fail_field(ErrorCode::InvalidArgument, "previous",
+                      "inverse kinematics: previous axes must be finite");
+  }
+  if (!(opt.pole_tol_rad >= 0.0 && opt.pole_tol_rad <= 0.2)) {
+    return fail_field(ErrorCode::InvalidArgument, "pole_tol_rad",
+                      fmt::format("pole_tol_rad must be in [0, 0.2] rad (got {})", opt.pole_tol_rad));
   }
   const IkBranches bs = inverse_branches(m, pose, previous, opt);
   if (bs.count == 0) {

@@ -5,6 +5,8 @@
 #include <set>
 
 #include <fmt/format.h>
+
+#include "rotsync/limits.hpp"
 #include <toml++/toml.h>
 
 namespace rotsync::kinematics {
@@ -52,6 +54,16 @@ Result<std::optional<double>> number(const Ctx& c, const toml::table& t, const s
     return c.err(ErrorCode::Parse, *n, key, "must be a number");
   }
   if (!std::isfinite(*v)) return c.err(ErrorCode::InvalidArgument, *n, key, "must be finite");
+  // Lengths within 100 m, everything else within 1e9: every product the kinematics form
+  // (rotations of offsets, squares of lengths, limits times times) stays finite and exact
+  // enough.
+  const bool length = k.size() > 3 && k.substr(k.size() - 3) == "_mm";
+  const double bound = length ? k_max_machine_length_mm : 1e9;
+  if (!(std::abs(*v) <= bound)) {
+    return c.err(ErrorCode::InvalidArgument, *n, key,
+                 fmt::format("must be in [-{:g}, {:g}]{} (got {:g})", bound, bound,
+                             length ? " mm" : "", *v));
+  }
   return v;
 }
 
@@ -108,6 +120,11 @@ Result<std::optional<Vec3>> vec3(const Ctx& c, const toml::table& t, const std::
     auto f = e.value<double>();
     if (!f || !(e.is_floating_point() || e.is_integer()) || !std::isfinite(*f)) {
       return c.err(ErrorCode::Parse, e, key, "must be an array of 3 finite numbers");
+    }
+    if (!(std::abs(*f) <= k_max_machine_length_mm)) {
+      return c.err(ErrorCode::InvalidArgument, e, key,
+                   fmt::format("must be in [-{:g}, {:g}] (got {:g})", k_max_machine_length_mm,
+                               k_max_machine_length_mm, *f));
     }
     v[static_cast<Eigen::Index>(i)] = *f;
   }

@@ -19,6 +19,9 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/limits.hpp"
+#include "rotsync/parse.hpp"
+
 namespace rotsync::nc {
 
 std::string Diagnostic::to_string() const {
@@ -433,7 +436,7 @@ Result<void> Reader::siemens_keyword(Block& b, std::string_view kw, int col) {
       kw == "BRISK" || kw == "SOFT" || kw == "FFWON" || kw == "FFWOF") {
     return {};
   }
-  return unknown(b.line, col, fmt::format("unknown Siemens instruction '{}'", kw));
+  return unknown(b.line, col, fmt::format("unknown Siemens instruction '{}'", quote(kw)));
 }
 
 Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
@@ -507,7 +510,7 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
         // "Xnan", "Finf": not a keyword but a word whose value is not a number.
         return error(ln, col, fmt::format("word '{}' needs a number (got '{}'; a word needs a finite "
                                           "number)",
-                                          L, std::string(q + 1, p)));
+                                          L, quote(std::string_view(q + 1, static_cast<std::size_t>(p - q - 1)))));
       }
       if (d_ == Dialect::Siemens) {
         if (p < e && *p == '(') {  // TRAORI(1) and the like: skip the arguments
@@ -517,7 +520,7 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
         }
         ROTSYNC_TRY(siemens_keyword(b, kw, col));
       } else {
-        ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown word '{}'", kw)));
+        ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown word '{}'", quote(kw))));
       }
       any = true;
       first_word = false;
@@ -1352,6 +1355,14 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
     t_min = (lxyz > 1e-12 ? lxyz : lrot_deg / unit) / (feed_mm_min_ * unit);
   }
   const double t_sub_s = 60.0 * t_min / n;
+  // One rule for sizes: the points this block adds, counted before they are made.
+  if (static_cast<double>(pts_.size()) + n > k_max_path_points) {
+    return error(ln, col,
+                 fmt::format("the program needs more than {:.3g} path points (this block adds "
+                             "{}, linearised at a chord tolerance of {:g} mm): raise the chord "
+                             "tolerance or split the program",
+                             k_max_path_points, n, opt_.chord_tol_mm));
+  }
   // Exact stop before a rapid (the control decelerates to a stop).
   if (rapid) pts_.back().exact_stop = true;
   const Motion motion = rapid ? Motion::Rapid : Motion::Feed;
@@ -1407,13 +1418,15 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, int m
 }
 
 Result<Program> Reader::run() {
-  if (!(opt_.rapid_rate_mm_min > 0.0) || !std::isfinite(opt_.rapid_rate_mm_min)) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--rapid-rate must be > 0 mm/min (got {})", opt_.rapid_rate_mm_min));
+  if (!(opt_.rapid_rate_mm_min >= 1.0 && opt_.rapid_rate_mm_min <= 1e6)) {
+    return fail_field(ErrorCode::InvalidArgument, "rapid_rate_mm_min",
+                      fmt::format("rapid_rate_mm_min must be in [1, 1e6] mm/min (got {})",
+                                  opt_.rapid_rate_mm_min));
   }
-  if (!(opt_.chord_tol_mm > 0.0) || opt_.chord_tol_mm > 1.0) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("chord tolerance must be in (0, 1] mm (got {})", opt_.chord_tol_mm));
+  if (!(opt_.chord_tol_mm >= 1e-6 && opt_.chord_tol_mm <= 1.0)) {
+    return fail_field(ErrorCode::InvalidArgument, "chord_tol_mm",
+                      fmt::format("chord_tol_mm must be in [1e-06, 1] mm (got {})",
+                                  opt_.chord_tol_mm));
   }
   ROTSYNC_TRY(kinematics::validate(m_));
   d_ = opt_.dialect == Dialect::Auto ? detect_dialect(text_, file_) : opt_.dialect;

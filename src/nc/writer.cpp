@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/parse.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -94,6 +96,37 @@ class Emitter {
   int hh_n_ = 0;
 };
 
+/// The work offset codes a dialect has, for messages.
+std::string work_offset_words(Dialect d) {
+  switch (d) {
+    case Dialect::Fanuc: return "G54 .. G59, or G54.1 P1 .. G54.1 P300";
+    case Dialect::Siemens: return "G54 .. G57, G505 .. G599, or G500";
+    case Dialect::Linuxcnc: return "G54 .. G59, G59.1, G59.2, G59.3";
+    default: return "G54 .. G59";
+  }
+}
+
+/// True if `w` is one of the work offset codes of `d` (its words, as the reader reads them).
+bool is_work_offset_word(Dialect d, std::string_view w) {
+  auto digits = [](std::string_view t) {
+    return !t.empty() && t.size() <= 3 &&
+           t.find_first_not_of("0123456789") == std::string_view::npos;
+  };
+  if (w.size() == 3 && w[0] == 'G' && w[1] == '5' && w[2] >= '4' && w[2] <= '9') {
+    return !(d == Dialect::Siemens && w[2] > '7');
+  }
+  if (d == Dialect::Linuxcnc) return w == "G59.1" || w == "G59.2" || w == "G59.3";
+  if (d == Dialect::Fanuc && w.rfind("G54.1 P", 0) == 0 && digits(w.substr(7))) {
+    const int p = std::stoi(std::string(w.substr(7)));
+    return p >= 1 && p <= 300;
+  }
+  if (d == Dialect::Siemens && w.size() == 4 && w[0] == 'G' && w[1] == '5' && digits(w.substr(1))) {
+    const int g = std::stoi(std::string(w.substr(1)));
+    return g == 500 || (g >= 505 && g <= 599);
+  }
+  return false;
+}
+
 }  // namespace
 
 Result<std::string> write_program(const Path& path, Dialect d, const WriteOptions& o) {
@@ -102,8 +135,8 @@ Result<std::string> write_program(const Path& path, Dialect d, const WriteOption
                 "--dialect must be fanuc, siemens, heidenhain or linuxcnc to write a program");
   }
   if (o.decimals < 3 || o.decimals > 9) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--decimals must be an integer in [3, 9] (got {})", o.decimals));
+    return fail_field(ErrorCode::InvalidArgument, "decimals",
+                      fmt::format("decimals must be an integer in [3, 9] (got {})", o.decimals));
   }
   const bool vec = o.tool_vector;
   if (vec && d == Dialect::Linuxcnc) {
@@ -112,9 +145,9 @@ Result<std::string> write_program(const Path& path, Dialect d, const WriteOption
                 "rotary angles); use --form angles");
   }
   if (o.vector_decimals < 3 || o.vector_decimals > 9) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--vector-decimals must be an integer in [3, 9] (got {})",
-                            o.vector_decimals));
+    return fail_field(ErrorCode::InvalidArgument, "vector_decimals",
+                      fmt::format("vector_decimals must be an integer in [3, 9] (got {})",
+                                  o.vector_decimals));
   }
   if (path.points.empty() || (!vec && !path.points.front().rotary)) {
     return fail(ErrorCode::InvalidArgument,
@@ -137,9 +170,18 @@ Result<std::string> write_program(const Path& path, Dialect d, const WriteOption
   if (hh && o.work_offset &&
       (o.work_offset->empty() ||
        o.work_offset->find_first_not_of("0123456789") != std::string::npos)) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--work-offset for heidenhain is a preset number, e.g. 1 (got '{}')",
+    return fail_field(ErrorCode::InvalidArgument, "work_offset",
+                fmt::format("work_offset for heidenhain is a preset number, e.g. 1 (got '{}')",
                             *o.work_offset));
+  }
+  if (!hh && o.work_offset && !is_work_offset_word(d, *o.work_offset)) {
+    return fail_field(ErrorCode::InvalidArgument, "work_offset",
+                      fmt::format("work_offset must be a work offset code of {}: {} (got '{}')",
+                                  to_string(d), work_offset_words(d), quote(*o.work_offset)));
+  }
+  if (o.tool && (*o.tool < 0 || *o.tool > 9999)) {
+    return fail_field(ErrorCode::InvalidArgument, "tool",
+                      fmt::format("tool must be a tool number in [0, 9999] (got {})", *o.tool));
   }
   // Words: X Y Z, then the rotary axes or the tool vector (written as a group: a component
   // left out would be read as 0 by Fanuc and Siemens; Heidenhain: in every LN block).

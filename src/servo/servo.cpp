@@ -19,9 +19,9 @@ Result<void> validate(const ServoConfig& cfg) {
   for (std::size_t i = 0; i < 5; ++i) {
     const AxisServo& a = cfg.axes[i];
     const char* ax = k_axis_label[i];
-    if (!in(a.kv_per_s, 0.0, 1e4) || !(a.kv_per_s > 0.0)) {
+    if (!in(a.kv_per_s, 1e-2, 1e4)) {
       return fail(ErrorCode::InvalidArgument,
-                  fmt::format("servo {}: kv must be in (0, 1e4] 1/s (got {})", ax, a.kv_per_s));
+                  fmt::format("servo {}: kv must be in [0.01, 1e4] 1/s (got {})", ax, a.kv_per_s));
     }
     if (!in(a.velocity_ff, 0.0, 1.0)) {
       return fail(ErrorCode::InvalidArgument,
@@ -39,17 +39,17 @@ Result<void> validate(const ServoConfig& cfg) {
     }
     if (a.velocity_loop) {
       const VelocityLoop& v = *a.velocity_loop;
-      if (!in(v.kp_per_s, 0.0, 1e5) || !(v.kp_per_s > 0.0)) {
+      if (!in(v.kp_per_s, 1e-2, 1e5)) {
         return fail(ErrorCode::InvalidArgument,
-                    fmt::format("servo {}: kp must be in (0, 1e5] 1/s (got {})", ax, v.kp_per_s));
+                    fmt::format("servo {}: kp must be in [0.01, 1e5] 1/s (got {})", ax, v.kp_per_s));
       }
-      if (!in(v.ti_s, 0.0, 10.0) || !(v.ti_s > 0.0)) {
+      if (!in(v.ti_s, 1e-5, 10.0)) {
         return fail(ErrorCode::InvalidArgument,
-                    fmt::format("servo {}: ti must be in (0, 10] s (got {})", ax, v.ti_s));
+                    fmt::format("servo {}: ti must be in [1e-5, 10] s (got {})", ax, v.ti_s));
       }
-      if (!in(v.drive_s, 0.0, 1.0) || !(v.drive_s > 0.0)) {
+      if (!in(v.drive_s, 1e-6, 1.0)) {
         return fail(ErrorCode::InvalidArgument,
-                    fmt::format("servo {}: td must be in (0, 1] s (got {})", ax, v.drive_s));
+                    fmt::format("servo {}: td must be in [1e-6, 1] s (got {})", ax, v.drive_s));
       }
     }
   }

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/limits.hpp"
+
 namespace rotsync::smoothing {
 
 const char* to_string(StageKind k) noexcept {
@@ -43,12 +45,32 @@ Result<void> check_time_constant(std::size_t i, double t, double cycle_s) {
   return {};
 }
 
+/// Taps of the chain in floating point, before any is allocated (one rule for sizes):
+/// round(T/Δt) per FIR stage, the truncated length of an exponential stage; a const-acc
+/// stage counts once `resolve_feed` has set its time constant (`resolved`).
+Result<void> check_taps(const FilterConfig& cfg, bool resolved) {
+  double n = 0.0;
+  for (const Stage& s : cfg.stages) {
+    if (s.kind == StageKind::ConstAccel && !resolved) {
+      n += 1.0;
+      continue;
+    }
+    const double t = s.time_constant_s;
+    n += s.kind == StageKind::Exponential ? std::ceil(std::log(1e9) * t / cfg.cycle_s) + 1.0
+                                          : std::max(1.0, std::round(t / cfg.cycle_s));
+  }
+  return check_size("cycle_s",
+                    fmt::format("the filter chain at a cycle of {:g} s", cfg.cycle_s), n,
+                    k_max_filter_taps, "taps");
+}
+
 }  // namespace
 
 Result<void> validate(const FilterConfig& cfg) {
-  if (!(cfg.cycle_s > 0.0 && cfg.cycle_s <= 0.1)) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("cycle must be in (0, 0.1] s (got {} s)", cfg.cycle_s));
+  if (!(cfg.cycle_s >= k_min_cycle_s && cfg.cycle_s <= 0.1)) {
+    return fail_field(ErrorCode::InvalidArgument, "cycle_s",
+                      fmt::format("cycle_s must be in [{:g}, 0.1] s (got {} s)", k_min_cycle_s,
+                                  cfg.cycle_s));
   }
   if (cfg.stages.empty() || cfg.stages.size() > 16) {
     return fail(ErrorCode::InvalidArgument,
@@ -57,9 +79,9 @@ Result<void> validate(const FilterConfig& cfg) {
   for (std::size_t i = 0; i < cfg.stages.size(); ++i) {
     const Stage& st = cfg.stages[i];
     if (st.kind == StageKind::ConstAccel) {
-      if (!std::isfinite(st.accel_mm_s2) || !(st.accel_mm_s2 > 0.0) || st.accel_mm_s2 > 1e8) {
+      if (!std::isfinite(st.accel_mm_s2) || !(st.accel_mm_s2 >= 1e-6) || st.accel_mm_s2 > 1e8) {
         return fail(ErrorCode::InvalidArgument,
-                    fmt::format("filter stage {}: const-acc acceleration must be in (0, 1e8] "
+                    fmt::format("filter stage {}: const-acc acceleration must be in [1e-6, 1e8] "
                                 "mm/s² (got {})",
                                 i + 1, st.accel_mm_s2));
       }
@@ -67,6 +89,7 @@ Result<void> validate(const FilterConfig& cfg) {
     }
     ROTSYNC_TRY(check_time_constant(i, st.time_constant_s, cfg.cycle_s));
   }
+  ROTSYNC_TRY(check_taps(cfg, false));
   return {};
 }
 
@@ -94,6 +117,7 @@ Result<FilterConfig> resolve_feed(const FilterConfig& cfg, double feed_mm_s) {
     }
     st.time_constant_s = t;
   }
+  ROTSYNC_TRY(check_taps(out, true));
   return out;
 }
 

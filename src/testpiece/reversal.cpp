@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/limits.hpp"
+
 namespace rotsync::testpiece {
 
 Result<ReversalGeometry> reversal_geometry(char axis) {
@@ -12,44 +14,50 @@ Result<ReversalGeometry> reversal_geometry(char axis) {
     case 'B': return ReversalGeometry{Vec3::UnitZ(), Vec3::UnitX()};
     case 'A': return ReversalGeometry{Vec3::UnitZ(), Vec3::UnitY()};
     default:
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("--axis must be one of C, A, B (got '{}')", axis));
+      return fail_field(ErrorCode::InvalidArgument, "axis",
+                        fmt::format("axis must be one of C, A, B (got '{}')", axis));
   }
 }
 
+namespace {
+
+/// Fails about `field` unless lo <= |v| <= hi (`magnitude`) or lo <= v <= hi: the ranges keep
+/// every derived quantity (durations, rates, angles) finite, denormals excluded.
+Result<void> check_range(const char* field, double v, double lo, double hi, const char* unit,
+                         const char* note = "") {
+  if (v >= lo && v <= hi) return {};
+  return fail_field(ErrorCode::InvalidArgument, field,
+                    fmt::format("{} must be in [{:g}, {:g}] {} (got {}){}", field, lo, hi, unit, v,
+                                note));
+}
+
+}  // namespace
+
 Result<void> validate(const ReversalConfig& c, const kinematics::Machine& m) {
   ROTSYNC_TRY(reversal_geometry(c.axis));
-  if (!std::isfinite(c.feed_mm_min) || !(c.feed_mm_min > 0.0) || c.feed_mm_min > 1e6) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--feed must be in (0, 1e6] mm/min (got {})", c.feed_mm_min));
+  ROTSYNC_TRY(check_range("feed_mm_min", c.feed_mm_min, 1e-3, 1e6, "mm/min"));
+  ROTSYNC_TRY(check_range("offset_mm", c.offset_mm, -1e4, 1e4, "mm"));
+  ROTSYNC_TRY(check_range("length_mm", c.length_mm, 1e-3, 1e5, "mm"));
+  ROTSYNC_TRY(check_range("y_start_mm", c.y_start(), -1e5, 1e5, "mm"));
+  if (!(std::abs(c.peak_deg) >= 1e-6 && std::abs(c.peak_deg) <= 180.0)) {
+    return fail_field(ErrorCode::InvalidArgument, "peak_deg",
+                      fmt::format("peak_deg must be in [-180, -1e-6] or [1e-6, 180] deg (got "
+                                  "{}){}",
+                                  c.peak_deg,
+                                  c.peak_deg == 0.0 ? ": a peak of 0 has no reversal" : ""));
   }
-  if (!std::isfinite(c.offset_mm) || std::abs(c.offset_mm) > 1e4) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--x0 must be in [-1e4, 1e4] mm (got {})", c.offset_mm));
+  if (c.blocks_per_half < 1) {
+    return fail_field(ErrorCode::InvalidArgument, "blocks_per_half",
+                      fmt::format("blocks_per_half must be >= 1 (got {})", c.blocks_per_half));
   }
-  if (!std::isfinite(c.length_mm) || !(c.length_mm > 0.0) || c.length_mm > 1e5) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--length must be in (0, 1e5] mm (got {})", c.length_mm));
-  }
-  if (!std::isfinite(c.y_start()) || std::abs(c.y_start()) > 1e5) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--y-start must be in [-1e5, 1e5] mm (got {})", c.y_start()));
-  }
-  if (!std::isfinite(c.peak_deg) || c.peak_deg == 0.0 || std::abs(c.peak_deg) > 180.0) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--peak must be non-zero, in [-180, 180] deg (got {}): a peak of 0 "
-                            "has no reversal",
-                            c.peak_deg));
-  }
-  if (c.blocks_per_half < 1 || c.blocks_per_half > 10000000) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--blocks must be in [1, 1e7] (got {})", c.blocks_per_half));
-  }
+  ROTSYNC_TRY(check_size("blocks_per_half",
+                         fmt::format("a path of {} blocks per half", c.blocks_per_half),
+                         2.0 * c.blocks_per_half + 1.0, k_max_path_points, "points"));
   if (m.rotary_index(c.axis) < 0) {
-    return fail(ErrorCode::Unsupported,
-                fmt::format("--axis {}: machine '{}' has rotary axes {} and {} (choose another "
-                            "machine with --machine)",
-                            c.axis, m.name, m.rotary[0].name, m.rotary[1].name));
+    return fail_field(ErrorCode::Unsupported, "axis",
+                      fmt::format("axis {}: machine '{}' has rotary axes {} and {} (choose "
+                                  "another machine)",
+                                  c.axis, m.name, m.rotary[0].name, m.rotary[1].name));
   }
   return {};
 }

@@ -13,31 +13,37 @@ double smoothstep5(double u) { return u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
 }  // namespace
 
 Result<void> validate(const SingularityConfig& c) {
-  auto bad = [](const std::string& m) { return fail(ErrorCode::InvalidArgument, m); };
-  if (!std::isfinite(c.feed_mm_min) || !(c.feed_mm_min > 0.0) || c.feed_mm_min > 1e5) {
-    return bad(fmt::format("--feed must be in (0, 1e5] mm/min (got {})", c.feed_mm_min));
-  }
-  if (!std::isfinite(c.tilt_deg) || !(c.tilt_deg > 0.0) || c.tilt_deg > 10.0) {
-    return bad(fmt::format("--tilt must be in (0, 10] deg (got {})", c.tilt_deg));
-  }
-  if (!std::isfinite(c.length_mm) || !(c.length_mm > 0.0) || c.length_mm > 1e4) {
-    return bad(fmt::format("--length must be in (0, 1e4] mm (got {})", c.length_mm));
-  }
-  if (!std::isfinite(c.y_mm) || std::abs(c.y_mm) > 1e4) {
-    return bad(fmt::format("--y must be in [-1e4, 1e4] mm (got {})", c.y_mm));
-  }
-  if (!std::isfinite(c.ball_radius_mm) || c.ball_radius_mm < 0.0 || c.ball_radius_mm > 100.0) {
-    return bad(fmt::format("--ball-radius must be in [0, 100] mm (got {})", c.ball_radius_mm));
-  }
-  if (!std::isfinite(c.transition_mm) || !(c.transition_mm > 0.0) ||
-      c.transition_mm > 0.5 * c.length_mm) {
-    return bad(fmt::format("--transition must be in (0, length/2 = {}] mm (got {})",
-                           0.5 * c.length_mm, c.transition_mm));
+  auto range = [](const char* field, double v, double lo, double hi,
+                  const char* unit) -> Result<void> {
+    if (v >= lo && v <= hi) return {};
+    return fail_field(ErrorCode::InvalidArgument, field,
+                      fmt::format("{} must be in [{:g}, {:g}] {} (got {})", field, lo, hi, unit, v));
+  };
+  ROTSYNC_TRY(range("feed_mm_min", c.feed_mm_min, 1e-3, 1e5, "mm/min"));
+  ROTSYNC_TRY(range("tilt_deg", c.tilt_deg, 1e-6, 10.0, "deg"));
+  ROTSYNC_TRY(range("length_mm", c.length_mm, 1e-3, 1e4, "mm"));
+  ROTSYNC_TRY(range("y_mm", c.y_mm, -1e4, 1e4, "mm"));
+  ROTSYNC_TRY(range("ball_radius_mm", c.ball_radius_mm, 0.0, 100.0, "mm"));
+  if (!(c.transition_mm >= 1e-6 && c.transition_mm <= 0.5 * c.length_mm)) {
+    return fail_field(ErrorCode::InvalidArgument, "transition_mm",
+                      fmt::format("transition_mm must be in [1e-06, length/2 = {:g}] mm (got {})",
+                                  0.5 * c.length_mm, c.transition_mm));
   }
   if (c.transition_blocks < 0 || c.transition_blocks > 1000000) {
-    return bad(fmt::format("--transition-blocks must be in [0, 1e6] (got {})", c.transition_blocks));
+    return fail_field(ErrorCode::InvalidArgument, "transition_blocks",
+                      fmt::format("transition_blocks must be in [0, 1e6] (got {})",
+                                  c.transition_blocks));
   }
   return {};
+}
+
+Result<void> check_pole_tolerance(const SingularityConfig& c, double pole_tol_rad) {
+  if (pole_tol_rad < deg_to_rad(c.tilt_deg)) return {};
+  return fail_field(ErrorCode::InvalidArgument, "pole_tol_rad",
+                    fmt::format("pole_tol_rad of {:g} deg is not below the test's tilt of {:g} "
+                                "deg: every orientation of the test would count as at the "
+                                "pole; give a pole tolerance below the tilt",
+                                rad_to_deg(pole_tol_rad), c.tilt_deg));
 }
 
 Vec3 singularity_normal() { return Vec3(0.0, -1.0, 1.0).normalized(); }
@@ -59,8 +65,9 @@ int singularity_transition_blocks(const SingularityConfig& c, double cycle_s) {
 
 Result<Path> singularity_path(const SingularityConfig& c, double cycle_s) {
   ROTSYNC_TRY(validate(c));
-  if (!(cycle_s > 0.0) || !std::isfinite(cycle_s)) {
-    return fail(ErrorCode::InvalidArgument, "--cycle must be > 0 s");
+  if (!(cycle_s >= 1e-6 && cycle_s <= 0.1)) {
+    return fail_field(ErrorCode::InvalidArgument, "cycle_s",
+                      fmt::format("cycle_s must be in [1e-06, 0.1] s (got {})", cycle_s));
   }
   const double F = mm_per_min_to_mm_per_s(c.feed_mm_min);
   const double T = c.transition_mm;

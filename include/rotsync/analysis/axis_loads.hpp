@@ -46,6 +46,9 @@ struct AxisLoads {
   double cycle_s = 0.001;
   /// One line per exceeded limit, e.g. "C velocity 812.3 deg/s > limit 360 deg/s at t = 1.234 s".
   std::vector<std::string> violations;
+  /// Samples whose commands or time were not finite (not folded into the peaks).
+  std::size_t nonfinite_samples = 0;
+  /// True if a dynamic limit is exceeded, or if any sample was not finite.
   [[nodiscard]] bool dynamic_exceeded() const;
 };
 
@@ -61,6 +64,7 @@ class AxisLoadAccumulator {
   AxisLoads loads_;
   std::array<double, 5> q_{}, v_{}, a_{};
   std::size_t n_ = 0;
+  double first_nonfinite_t_s_ = 0.0;
   std::array<std::pair<double, double>, 2> rot_travel_{};
   std::array<std::pair<double, double>, 3> lin_travel_{};
 };

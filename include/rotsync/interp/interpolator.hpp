@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rotsync/error.hpp"
+#include "rotsync/limits.hpp"
 #include "rotsync/path.hpp"
 
 namespace rotsync::interp {
@@ -28,9 +29,16 @@ struct RefSample {
 };
 
 /// Streaming interpolator: `next` yields cycles 0, 1, … until the end of the standstill.
+/// Check: cycle_s in [1e-6, 0.1] s, settle_s and exact_stop_s in [0, 1e6] s.
+[[nodiscard]] Result<void> validate(const InterpConfig& cfg);
+
 class Interpolator {
  public:
+  /// For a path and config known to be valid (feeds > 0 and finite, `validate(cfg)`); a
+  /// count of cycles beyond `k_max_cycles` (or not finite) yields no cycle at all.
   Interpolator(const Path& path, const InterpConfig& cfg);
+  /// Validated: the config, every feed, and the count of cycles (<= k_max_cycles).
+  [[nodiscard]] static Result<Interpolator> create(const Path& path, const InterpConfig& cfg);
 
   /// Time at which the reference reaches path length s (mm), s.
   [[nodiscard]] double time_at(double s_mm) const;
@@ -42,6 +50,8 @@ class Interpolator {
   [[nodiscard]] double depart_time(std::size_t i) const { return depart_t_[i]; }
   /// Number of cycles `next` yields in all.
   [[nodiscard]] std::size_t cycle_count() const noexcept { return count_; }
+  /// The same count computed in floating point (inf if unbounded): size checks use it.
+  [[nodiscard]] double cycles() const noexcept { return cycles_; }
 
   /// Produce the next cycle; false when done.
   bool next(RefSample& out);
@@ -52,6 +62,7 @@ class Interpolator {
   std::vector<double> seg_t_;  ///< time of arrival at each path point, s
   std::vector<double> depart_t_;  ///< time of departure from each path point, s
   std::size_t count_ = 0;
+  double cycles_ = 0.0;
   std::size_t index_ = 0;
   std::size_t seg_ = 1;
 };

@@ -43,8 +43,9 @@ struct ServoConfig {
   std::array<AxisServo, 5> axes{};
 };
 
-/// Check: Kv in (0, 1e4] 1/s, f_v and f_a in [0, 1], f_a > 0 only with a velocity loop,
-/// Kp in (0, 1e5] 1/s, Ti in (0, 10] s, Td in (0, 1] s. Errors name the axis and the value.
+/// Check: Kv in [0.01, 1e4] 1/s, f_v and f_a in [0, 1], f_a > 0 only with a velocity loop,
+/// Kp in [0.01, 1e5] 1/s, Ti in [1e-5, 10] s, Td in [1e-6, 1] s (no denormals: the settle
+/// time and the discretisation stay finite). Errors name the axis and the value.
 [[nodiscard]] Result<void> validate(const ServoConfig& cfg);
 
 /// Time after which the loops' transients have decayed (used to extend the standstill and

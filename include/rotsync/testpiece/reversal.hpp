@@ -53,9 +53,10 @@ struct ReversalGeometry {
 };
 [[nodiscard]] Result<ReversalGeometry> reversal_geometry(char axis);
 
-/// Check parameters (names are the CLI's): feed in (0, 1e6] mm/min, |offset| <= 1e4 mm,
-/// length in (0, 1e5] mm, |y_start| <= 1e5 mm, 0 < |peak| <= 180°, blocks in [1, 1e7], and
-/// that the machine has the axis.
+/// Check parameters (errors name the field, `Error::field`): feed_mm_min in [1e-3, 1e6]
+/// mm/min, |offset_mm| <= 1e4 mm, length_mm in [1e-3, 1e5] mm, |y_start| <= 1e5 mm,
+/// 1e-6 <= |peak_deg| <= 180°, blocks_per_half >= 1 with 2·blocks + 1 <= k_max_path_points,
+/// and that the machine has the axis. Within these ranges every derived quantity is finite.
 [[nodiscard]] Result<void> validate(const ReversalConfig& cfg, const kinematics::Machine& m);
 
 /// Angular velocity of the reversing axis, |peak| / (half length / F), rad/s.

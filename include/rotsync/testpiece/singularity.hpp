@@ -38,10 +38,15 @@ struct SingularityConfig {
   int transition_blocks = 0;     ///< N; 0 = automatic (see file comment)
 };
 
-/// Check (names are the CLI's): feed in (0, 1e5] mm/min, tilt in (0, 10] deg, length in
-/// (0, 1e4] mm, |y| <= 1e4 mm, radius in [0, 100] mm, transition in (0, length/2] mm,
-/// blocks in [0, 1e6].
+/// Check (errors name the field, `Error::field`): feed_mm_min in [1e-3, 1e5] mm/min,
+/// tilt_deg in [1e-6, 10] deg, length_mm in [1e-3, 1e4] mm, |y_mm| <= 1e4 mm,
+/// ball_radius_mm in [0, 100] mm, transition_mm in [1e-6, length/2] mm, transition_blocks
+/// in [0, 1e6].
 [[nodiscard]] Result<void> validate(const SingularityConfig& cfg);
+
+/// The pole tolerance of IK (kinematics::IkOptions::pole_tol_rad) must be below the test's
+/// tilt, else the whole test counts as at the pole. Error field "pole_tol_rad".
+[[nodiscard]] Result<void> check_pole_tolerance(const SingularityConfig& cfg, double pole_tol_rad);
 
 /// Surface normal n (WCS), the direction of the signed contour error.
 [[nodiscard]] Vec3 singularity_normal();

@@ -90,7 +90,7 @@ TEST(CliGenerateSingularity, BadTestOptionIsRejectedAsByTheSingularityCommand) {
   const fs::path out = scratch() / "bad_tilt.nc";
   expect_rejected(
       run_cli("generate singularity --dialect fanuc --tilt 20 -o " + out.string()), out,
-      "--tilt must be in (0, 10] deg (got 20)");
+      "--tilt must be in [1e-06, 10] deg (got 20)");
 }
 
 TEST(CliGenerateSingularity, SimulatedProgramReproducesTheSingularityCommand) {

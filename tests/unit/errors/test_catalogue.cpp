@@ -333,11 +333,11 @@ TEST_F(Catalogue, ToolVectorTheMachineCannotReachIsLocated) {
 
 TEST_F(Catalogue, FilterShorterThanTheCycleNamesBothOptions) {
   expect_error("reversal --fir 0.0005 --cycle 0.001 --out out", 2, "rotsync: error: --fir: ",
-               "shorter than --cycle");
+               "shorter than the cycle");
 }
 
 TEST_F(Catalogue, CycleOutOfRangeNamesItsRange) {
-  expect_error("reversal --cycle 0.5 --out out", 2, "rotsync: error: --cycle ", "(0, 0.1]");
+  expect_error("reversal --cycle 0.5 --out out", 2, "rotsync: error: --cycle ", "[1e-06, 0.1]");
 }
 
 TEST_F(Catalogue, NonNumericOptionNamesTheAllowedRange) {

@@ -28,7 +28,10 @@ TEST(RunLength, RunLongerThanMaxCyclesIsRefusedNamingTheCount) {
   const auto r = simulate(p, kinematics::paper_machine(), cfg, [&](const Sample&) { ++seen; });
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::InvalidArgument);
-  EXPECT_NE(r.error().message.find("--max-cycles"), std::string::npos) << r.error().message;
+  // In the library's words: the field, never a CLI flag.
+  EXPECT_EQ(r.error().field, "max_cycles");
+  EXPECT_NE(r.error().message.find("max_cycles"), std::string::npos) << r.error().message;
+  EXPECT_EQ(r.error().message.find("--"), std::string::npos) << r.error().message;
   // "the run needs N cycles": N = 1e4 of motion plus the filters' standstill (< 1000).
   const std::string& m = r.error().message;
   const auto at = m.find("needs ");
@@ -56,7 +59,8 @@ TEST(RunLength, MaxCyclesOutsideItsRangeIsAnError) {
     cfg.max_cycles = bad;
     const auto r = simulate(p, kinematics::paper_machine(), cfg);
     ASSERT_FALSE(r) << bad;
-    EXPECT_NE(r.error().message.find("--max-cycles must be in [1, 1e12]"), std::string::npos);
+    EXPECT_NE(r.error().message.find("max_cycles must be in [1, 1e12]"), std::string::npos);
+    EXPECT_EQ(r.error().field, "max_cycles");
   }
 }
 

@@ -93,7 +93,7 @@ TEST(CliSingularity, SummaryHoldsTheSwingAndTheErrorPerScheme) {
 TEST(CliSingularity, OutOfRangeOptionIsOneLineAndExitStatus2) {
   const Out o = run("singularity --tilt 20 --out /nonexistent/never");
   EXPECT_EQ(o.status, 2);
-  EXPECT_NE(o.text.find("--tilt must be in (0, 10] deg"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("--tilt must be in [1e-06, 10] deg"), std::string::npos) << o.text;
   const Out b = run("singularity --branch up");
   EXPECT_EQ(b.status, 2);
   EXPECT_NE(b.text.find("--branch"), std::string::npos) << b.text;

@@ -97,7 +97,7 @@ TEST_F(NcCli, GenerateRejectsBadOptions) {
       "rotsync: error: --dialect must be fanuc, siemens, heidenhain or linuxcnc (got 'haas')\n");
   r = run("generate reversal --dialect fanuc --feed 0 -o " + path("x.nc"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("--feed must be in (0, 1e6] mm/min"), std::string::npos);
+  EXPECT_NE(r.err.find("--feed must be in [0.001, 1e+06] mm/min"), std::string::npos);
   r = run("generate reversal --dialect fanuc --decimals 12 -o " + path("x.nc"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--decimals must be an integer in [3, 9]"), std::string::npos);
@@ -146,7 +146,7 @@ TEST_F(NcCli, SimulateRejectsBadOptions) {
   EXPECT_NE(r.err.find("--dialect must be auto, fanuc"), std::string::npos);
   r = run("simulate " + path("p.nc") + " --rapid-rate -5");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("--rapid-rate must be in (0, 1e6] mm/min"), std::string::npos);
+  EXPECT_NE(r.err.find("--rapid-rate must be in [1, 1e+06] mm/min"), std::string::npos);
   r = run("simulate " + path("missing.nc") + " --out " + path("o"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("cannot read"), std::string::npos);

@@ -121,11 +121,11 @@ TEST(NcWriter, RejectsWhatItCannotWrite) {
   WriteOptions o;
   o.decimals = 2;
   EXPECT_EQ(write_program(reversal(), Dialect::Fanuc, o).error().message,
-            "--decimals must be an integer in [3, 9] (got 2)");
+            "decimals must be an integer in [3, 9] (got 2)");
   o = WriteOptions{};
   o.work_offset = "G54";
   EXPECT_EQ(write_program(reversal(), Dialect::Heidenhain, o).error().message,
-            "--work-offset for heidenhain is a preset number, e.g. 1 (got 'G54')");
+            "work_offset for heidenhain is a preset number, e.g. 1 (got 'G54')");
   std::vector<PathPoint> pts(2);
   pts[1].tip = Vec3(1, 0, 0);
   pts[1].feed_mm_s = 1;
