@@ -17,8 +17,8 @@ inline constexpr double k_min_cycle_s = 1e-6;
 /// truncated kernel): 1e6 taps, 40 MB for the five axes.
 inline constexpr double k_max_filter_taps = 1e6;
 /// Points of one path: generated tests, and NC programs after arcs and machine-axis moves
-/// are linearised (about 0.2 kB each: 2e6 points are 400 MB).
-inline constexpr double k_max_path_points = 2e6;
+/// are linearised (about 0.3 kB each with what a simulation keeps per point: 300 MB).
+inline constexpr double k_max_path_points = 1e6;
 /// Cycles of one run: the hard ceiling above any `max_cycles` a user may set.
 inline constexpr double k_max_cycles = 1e12;
 /// Lengths of a machine description (axis centres, travels, tool length), mm: 100 m.

@@ -18,8 +18,11 @@ def _seal(m):
     def walk(obj):
         nonlocal base
         for name in dir(obj):
+            if name.startswith('__'):
+                continue
             c = getattr(obj, name, None)
-            if isinstance(c, type) and type(c).__name__ == 'pybind11_type' and c not in seen:
+            if (isinstance(c, type) and type(c).__name__ == 'pybind11_type' and c not in seen
+                    and getattr(c, '__module__', '').startswith(m.__name__)):
                 seen.add(c)
                 if base is None:
                     base = next(b for b in c.__mro__ if b.__name__ == 'pybind11_object')
@@ -38,6 +41,8 @@ def _seal(m):
     m._restore = _restore
 
     for c in seen:
+        if c is base:
+            continue
         if '__init__' not in c.__dict__:
             def new(cls, *args, _name=c.__name__, **kwargs):
                 raise TypeError('rotsync.%s cannot be created directly (no constructor): '

@@ -109,20 +109,22 @@ Result<std::vector<Profile>> parse_scan(const std::string& text, const std::stri
                     SourcePos{name, lineno, v.size() < 3 ? static_cast<int>(line.size()) + 1 : t[3].column});
       }
       if (out.empty() || out.back().y_mm != v[1]) {
-        if (auto c = check_size("", "the scan", static_cast<double>(out.size()) + 1.0,
-                                k_max_scan_profiles, "profiles");
-            !c) {
-          return fail(ErrorCode::InvalidArgument, c.error().message, SourcePos{name, lineno, 1});
+        if (static_cast<double>(out.size()) + 1.0 > k_max_scan_profiles) {
+          return fail(ErrorCode::InvalidArgument,
+                      fmt::format("the scan has more than {:g} profiles (the limit)",
+                                  k_max_scan_profiles),
+                      SourcePos{name, lineno, 1});
         }
         out.push_back(Profile{{}, {}, v[1], lineno});
       }
       out.back().x_mm.push_back(v[0]);
       out.back().z_mm.push_back(v[2] * opt.z_unit_mm);
     } else {
-      if (auto c = check_size("", "the scan", static_cast<double>(out.size()) + 1.0,
-                              k_max_scan_profiles, "profiles (one per line)");
-          !c) {
-        return fail(ErrorCode::InvalidArgument, c.error().message, SourcePos{name, lineno, 1});
+      if (static_cast<double>(out.size()) + 1.0 > k_max_scan_profiles) {
+        return fail(ErrorCode::InvalidArgument,
+                    fmt::format("the scan has more than {:g} profiles, one per line (the limit)",
+                                k_max_scan_profiles),
+                    SourcePos{name, lineno, 1});
       }
       Profile p;
       p.y_mm = static_cast<double>(out.size());

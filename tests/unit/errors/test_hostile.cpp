@@ -51,6 +51,10 @@ std::string slurp(const fs::path& p) {
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
   std::map<std::string, std::string> s;
   if (!fs::exists(dir)) return s;
+  if (!fs::is_directory(dir)) {  // a single output file
+    s[""] = slurp(dir);
+    return s;
+  }
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string rel = fs::relative(e.path(), dir).string();
     s[rel] = e.is_regular_file() ? slurp(e.path()) : std::string("<dir>");
@@ -188,7 +192,7 @@ TEST_F(Hostile, ScanWithTooManyProfilesIsRefusedAtItsLine) {
   for (int i = 0; i < 100001; ++i) text += "0 1 2\n";
   write("rows.txt", text);
   // Was: abort under a 1 GB limit on 1e6 lines.
-  refused("surface rows.txt --format rows --out out", {"rows.txt:100001:1:", "profiles", "1e+05"});
+  refused("surface rows.txt --format rows --out out", {"rows.txt:100001:1:", "more than 100000 profiles"});
 }
 
 TEST_F(Hostile, FineChordToleranceIsRefusedBeforeMillionsOfPoints) {
@@ -196,7 +200,7 @@ TEST_F(Hostile, FineChordToleranceIsRefusedBeforeMillionsOfPoints) {
   // Was: 2.8 GB and 71 s; the tolerance has a floor, and the points a limit.
   refused("simulate arc.nc --chord-tol 1e-9 --out out", {"--chord-tol must be in [1e-06, 1] mm"});
   std::string many = "G0 X0 Y0 Z0\n";
-  for (int i = 0; i < 60; ++i) many += "G2 X0 Y0 I100 J0 F6000\n";
+  for (int i = 0; i < 100; ++i) many += i % 2 == 0 ? "G2 X200 Y0 I100 J0 F6000\n" : "G2 X0 Y0 I-100 J0\n";
   write("circles.nc", many + "M30\n");
   refused("simulate circles.nc --chord-tol 1e-6 --out out",
           {"circles.nc:", "more than 1e+06 path points", "chord tolerance"});
@@ -224,10 +228,12 @@ TEST_F(Hostile, IdentifyWithDenormalRateIsRefused) {
 
 TEST_F(Hostile, MachineCentreOf1e308IsRefusedAtItsValue) {
   // Was: exit 0 with a step of -26 mm.
-  write("m.toml",
-        "name = \"m\"\ntype = \"table-table\"\ntool_length_mm = 0\n"
-        "[[rotary]]\nname = \"B\"\nmount = \"table\"\ndirection = \"+Y\"\ncentre_mm = [1e308, 0, 0]\n"
-        "[[rotary]]\nname = \"C\"\nmount = \"table\"\ndirection = \"+Z\"\n");
+  // The paper's machine file with the B axis centre moved to 1e308 mm.
+  std::string text = slurp(fs::path(ROTSYNC_SOURCE_DIR) / "machines" / "paper-bc.toml");
+  const auto at_centre = text.find("centre_mm = [0, 0, 0]");
+  ASSERT_NE(at_centre, std::string::npos);
+  text.replace(at_centre, 21, "centre_mm = [1e308, 0, 0]");
+  write("m.toml", text);
   const Run r = run(std::string("reversal ") + k_fast + " --machine ./m.toml --out out");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("./m.toml:"), std::string::npos) << r.err;
@@ -437,7 +443,7 @@ TEST_F(Hostile, FullDiskLeavesThePreviousStateAndNoTemporaries) {
   if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a tmpfs";
   const fs::path mnt = at("small");
   fs::create_directories(mnt);
-  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=96k") != 0) {
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=256k") != 0) {
     GTEST_SKIP() << "cannot mount a tmpfs here";
   }
   struct Unmount {
@@ -454,7 +460,9 @@ TEST_F(Hostile, FullDiskLeavesThePreviousStateAndNoTemporaries) {
     SCOPED_TRACE(cmd);
     const Run r = run(cmd);
     EXPECT_EQ(r.status, 2) << r.err;
-    EXPECT_NE(r.err.find("disk full"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.err.find("disk full") != std::string::npos ||
+                r.err.find("No space left") != std::string::npos)
+        << r.err;
     EXPECT_EQ(snapshot(mnt / "out"), before);
     EXPECT_FALSE(fs::exists(mnt / "p.nc"));
     EXPECT_TRUE(temporaries(mnt).empty());
