@@ -43,10 +43,16 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
     };
     // Ranges in which every quantity below (rates, kernels, their products) stays finite.
     if (!(o.feed_mm_s >= 1e-5 && o.feed_mm_s <= 1e5)) {
-      return bad(fmt::format("feed_mm_s must be in [1e-5, 1e5] mm/s (got {})", o.feed_mm_s));
+      return bad(std::isfinite(o.feed_mm_s)
+                     ? fmt::format("feed_mm_s must be in [1e-5, 1e5] mm/s (got {})", o.feed_mm_s)
+                     : std::string("feed_mm_s must be in [1e-5, 1e5] mm/s (got a value beyond the "
+                                   "range of a double)"));
     }
     if (!(o.omega_rad_s >= 1e-9 && o.omega_rad_s <= 1e3)) {
-      return bad(fmt::format("omega_rad_s must be in [1e-9, 1e3] rad/s (got {})", o.omega_rad_s));
+      return bad(std::isfinite(o.omega_rad_s)
+                     ? fmt::format("omega_rad_s must be in [1e-9, 1e3] rad/s (got {})", o.omega_rad_s)
+                     : std::string("omega_rad_s must be in [1e-9, 1e3] rad/s (got a value beyond "
+                                   "the range of a double)"));
     }
     if (!(std::abs(o.offset_mm) <= 1e5)) {
       return bad(fmt::format("offset_mm must be in [-1e5, 1e5] mm (got {})", o.offset_mm));

@@ -34,7 +34,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct Outcome {
   int status = -1;  ///< exit status, or -1 if killed by a signal
   int signal = 0;
   std::string out, err;
@@ -102,7 +102,7 @@ class Hostile : public ::testing::Test {
 
   /// `rotsync ARGS` in the scratch directory (ARGS split at blanks; no quoting needed here).
   /// With `signal_after` > 0 the signal `sig` is sent after that many seconds.
-  Run run(const std::string& args, int sig = 0, double signal_after = 0.0) {
+  Outcome run(const std::string& args, int sig = 0, double signal_after = 0.0) {
     std::vector<std::string> words{ROTSYNC_CLI_PATH};
     std::istringstream in(args);
     for (std::string w; in >> w;) words.push_back(w);
@@ -118,7 +118,7 @@ class Hostile : public ::testing::Test {
     pid_t pid = 0;
     const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
-    Run r;
+    Outcome r;
     if (rc != 0) return r;
     if (sig != 0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(signal_after));
@@ -140,7 +140,7 @@ class Hostile : public ::testing::Test {
   void refused(const std::string& args, const std::vector<std::string>& needles,
                const std::string& out = "out") {
     SCOPED_TRACE(args);
-    const Run r = run(args);
+    const Outcome r = run(args);
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     for (const auto& n : needles) EXPECT_NE(r.err.find(n), std::string::npos) << r.err;
@@ -220,7 +220,7 @@ TEST_F(Hostile, DenormalLengthAndFeedAreRefused) {
 
 TEST_F(Hostile, IdentifyWithDenormalRateIsRefused) {
   // Was: "inf ± -nan".
-  const Run r = run("identify --step 0.01 --feed 9180 --omega 1e-320");
+  const Outcome r = run("identify --step 0.01 --feed 9180 --omega 1e-320");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("omega_rad_s must be in"), std::string::npos) << r.err;
   EXPECT_FALSE(has_nonfinite(r.out + r.err)) << r.out << r.err;
@@ -234,7 +234,7 @@ TEST_F(Hostile, MachineCentreOf1e308IsRefusedAtItsValue) {
   ASSERT_NE(at_centre, std::string::npos);
   text.replace(at_centre, 21, "centre_mm = [1e308, 0, 0]");
   write("m.toml", text);
-  const Run r = run(std::string("reversal ") + k_fast + " --machine ./m.toml --out out");
+  const Outcome r = run(std::string("reversal ") + k_fast + " --machine ./m.toml --out out");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("./m.toml:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("centre_mm"), std::string::npos) << r.err;
@@ -251,7 +251,7 @@ TEST_F(Hostile, WorkOffsetMustBeAWordOfTheDialect) {
     std::istringstream in(ok);
     std::string d, w;
     in >> d >> w;
-    const Run r = run("generate reversal --dialect " + d + " --work-offset " + w + " -o ok.nc");
+    const Outcome r = run("generate reversal --dialect " + d + " --work-offset " + w + " -o ok.nc");
     EXPECT_EQ(r.status, 0) << ok << ": " << r.err;
     EXPECT_NE(slurp(at("ok.nc")).find(w), std::string::npos) << ok;
   }
@@ -260,7 +260,7 @@ TEST_F(Hostile, WorkOffsetMustBeAWordOfTheDialect) {
 // --- 5. Messages that name the right thing --------------------------------------------------
 
 TEST_F(Hostile, HugePeakIsNotCalledAPeakOfZero) {
-  const Run r = run("reversal --peak 1e308 --out out");
+  const Outcome r = run("reversal --peak 1e308 --out out");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--peak must be in [-180, -1e-6] or [1e-6, 180] deg (got 1e+308)"),
             std::string::npos)
@@ -279,7 +279,7 @@ TEST_F(Hostile, MaxCyclesNamesTheTestsOwnCount) {
   // Was: the count of the hidden feed-limit search (at a lower feed) was reported. The test
   // itself fits in 4000 cycles or is refused with its own count; a search that would need
   // more stops with a note, and the test's result stands.
-  const Run r = run("singularity --scheme wcs --max-cycles 4000 --out out");
+  const Outcome r = run("singularity --scheme wcs --max-cycles 4000 --out out");
   if (r.status == 0) {
     const std::string s = slurp(at("out/summary.json"));
     EXPECT_FALSE(has_nonfinite(s));
@@ -288,7 +288,7 @@ TEST_F(Hostile, MaxCyclesNamesTheTestsOwnCount) {
     EXPECT_NE(r.err.find("--max-cycles"), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("feed-limit"), std::string::npos) << r.err;
   }
-  const Run full = run("singularity --scheme wcs --out full");
+  const Outcome full = run("singularity --scheme wcs --out full");
   ASSERT_EQ(full.status, 0) << full.err;
 }
 
@@ -297,7 +297,7 @@ TEST_F(Hostile, HugeLogFieldIsNotEchoedWhole) {
   std::string big(10 * 1000 * 1000, '7');
   big[5] = 'x';
   write("big.csv", "t,X,Y,Z,B,C\n0,0,0,0,0,0\n0.001," + big + ",0,0,0,0\n");
-  const Run r = run("analyze big.csv --polyline 0,0,0;1,0,0 --out out");
+  const Outcome r = run("analyze big.csv --polyline 0,0,0;1,0,0 --out out");
   EXPECT_EQ(r.status, 2) << r.err.substr(0, 300);
   EXPECT_LT(r.err.size(), 400u) << r.err.substr(0, 300);
   EXPECT_NE(r.err.find("big.csv:3:"), std::string::npos) << r.err.substr(0, 300);
@@ -310,7 +310,7 @@ TEST_F(Hostile, EarlierOutputDirectoryIsReplacedAsAWhole) {
   const auto first = snapshot(at("out"));
   ASSERT_TRUE(first.count("reversal_C_F9180_wcs.csv"));
   ASSERT_TRUE(first.count(".rotsync-output"));
-  const Run r = run("reversal --feed 9180 --scheme mcs --out out");
+  const Outcome r = run("reversal --feed 9180 --scheme mcs --out out");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto second = snapshot(at("out"));
   EXPECT_FALSE(second.count("reversal_C_F9180_wcs.csv")) << "mixed with the earlier run";
@@ -324,13 +324,13 @@ TEST_F(Hostile, EarlierOutputDirectoryIsReplacedAsAWhole) {
 TEST_F(Hostile, SystemDirectoriesAndForeignDirectoriesAreRefused) {
   // Was: --out / wrote results into the root directory.
   for (const char* d : {"/", "/etc", "/usr", "/tmp", "."}) {
-    const Run r = run(std::string("reversal ") + k_fast + " --out " + d);
+    const Outcome r = run(std::string("reversal ") + k_fast + " --out " + d);
     EXPECT_EQ(r.status, 2) << d << ": " << r.err;
     EXPECT_NE(r.err.find("refusing to write results into"), std::string::npos) << r.err;
   }
   fs::create_directories(at("mine"));
   write("mine/notes.txt", "keep me");
-  const Run r = run(std::string("reversal ") + k_fast + " --out mine");
+  const Outcome r = run(std::string("reversal ") + k_fast + " --out mine");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("not an output directory of rotsync"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(at("mine/notes.txt")), "keep me");
@@ -340,7 +340,7 @@ TEST_F(Hostile, SystemDirectoriesAndForeignDirectoriesAreRefused) {
 TEST_F(Hostile, SymlinkAsOutputDirectoryIsRefused) {
   fs::create_directories(at("real"));
   fs::create_directory_symlink("real", at("link"));
-  const Run r = run(std::string("reversal ") + k_fast + " --out link");
+  const Outcome r = run(std::string("reversal ") + k_fast + " --out link");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("symbolic link"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::is_symlink(at("link")));
@@ -352,7 +352,7 @@ TEST_F(Hostile, FifoOutputIsWrittenThroughNotReplaced) {
   ASSERT_EQ(::mkfifo(at("pipe.nc").c_str(), 0644), 0);
   std::string got;
   std::thread reader([&] { got = slurp(at("pipe.nc")); });
-  const Run r = run("generate reversal --dialect fanuc -o pipe.nc");
+  const Outcome r = run("generate reversal --dialect fanuc -o pipe.nc");
   reader.join();
   EXPECT_EQ(r.status, 0) << r.err;
   struct stat st {};
@@ -365,7 +365,7 @@ TEST_F(Hostile, FifoOutputIsWrittenThroughNotReplaced) {
 TEST_F(Hostile, SymlinkOutputFileReplacesItsTargetAndStays) {
   write("target.nc", "old");
   fs::create_symlink("target.nc", at("link.nc"));
-  const Run r = run("generate reversal --dialect fanuc -o link.nc");
+  const Outcome r = run("generate reversal --dialect fanuc -o link.nc");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::is_symlink(at("link.nc")));
   EXPECT_NE(slurp(at("target.nc")).find("G1"), std::string::npos);
@@ -373,12 +373,12 @@ TEST_F(Hostile, SymlinkOutputFileReplacesItsTargetAndStays) {
 
 TEST_F(Hostile, DirectoryOrDeviceAsOutputFileIsRefused) {
   fs::create_directories(at("d.nc"));
-  const Run r = run("generate reversal --dialect fanuc -o d.nc");
+  const Outcome r = run("generate reversal --dialect fanuc -o d.nc");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::is_directory(at("d.nc")));
   // /dev/null is a character device: written through, never replaced.
-  const Run n = run("generate reversal --dialect fanuc -o /dev/null");
+  const Outcome n = run("generate reversal --dialect fanuc -o /dev/null");
   EXPECT_EQ(n.status, 0) << n.err;
   struct stat st {};
   ASSERT_EQ(::stat("/dev/null", &st), 0);
@@ -388,13 +388,13 @@ TEST_F(Hostile, DirectoryOrDeviceAsOutputFileIsRefused) {
 TEST_F(Hostile, AfterSigkillTheNextRunRemovesTheTemporaryDirectory) {
   // Was: .tmp.* files left in 22 of 26 runs. SIGKILL cannot be handled: it may leave only the
   // clearly named temporary directory, which the next run removes.
-  const Run k = run("reversal --feed 3060,7120,9180 --scheme both --out out", SIGKILL, 0.4);
+  const Outcome k = run("reversal --feed 3060,7120,9180 --scheme both --out out", SIGKILL, 0.4);
   for (const auto& e : fs::directory_iterator(dir_)) {
     const std::string n = e.path().filename().string();
     if (n == "out") continue;
     EXPECT_EQ(n.rfind(".out.rotsync-tmp.", 0), 0u) << "unexpected " << n;
   }
-  const Run r = run(std::string("reversal ") + k_fast + " --out out");
+  const Outcome r = run(std::string("reversal ") + k_fast + " --out out");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(temporaries(dir_).empty());
   (void)k;
@@ -424,7 +424,7 @@ TEST_F(Hostile, SignalsAtRandomMomentsLeaveThePreviousStateOrTheNewSet) {
     for (int k = 0; k < 3; ++k) {
       const auto before = snapshot(at("out"));
       const double t = delay(rng);
-      const Run r = run(cmd, sigs[k], t);
+      const Outcome r = run(cmd, sigs[k], t);
       SCOPED_TRACE(cmd + " signal " + std::to_string(sigs[k]) + " after " + std::to_string(t) + " s");
       const auto after = snapshot(at("out"));
       if (r.status == 0) {
@@ -451,14 +451,14 @@ TEST_F(Hostile, FullDiskLeavesThePreviousStateAndNoTemporaries) {
     ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
   } unmount{mnt};
   // A small earlier result that fits, then runs that do not.
-  const Run ok = run("reversal --feed 9180 --scheme mcs --length 10 --out small/out");
+  const Outcome ok = run("reversal --feed 9180 --scheme mcs --length 10 --out small/out");
   ASSERT_EQ(ok.status, 0) << ok.err;
   const auto before = snapshot(mnt / "out");
   for (const char* cmd : {"reversal --feed 3060,7120,9180 --scheme both --out small/out",
                           "singularity --out small/out",
                           "generate reversal --dialect fanuc --blocks 20000 -o small/p.nc"}) {
     SCOPED_TRACE(cmd);
-    const Run r = run(cmd);
+    const Outcome r = run(cmd);
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_TRUE(r.err.find("disk full") != std::string::npos ||
                 r.err.find("No space left") != std::string::npos)
@@ -477,8 +477,9 @@ TEST_F(Hostile, EverySimulatingCommandTakesTheSharedControllerOptions) {
                                              "simulate p.nc", "sweep --feed 9180 --no-plots"};
   for (const auto& c : commands) {
     SCOPED_TRACE(c);
+    fs::remove_all(at("out"));
     const std::string name = c.substr(0, c.find(' '));
-    const Run h = run(name + " --help");
+    const Outcome h = run(name + " --help");
     ASSERT_EQ(h.status, 0);
     for (const char* opt : {"--accdec", "--axis-accdec", "--servo", "--axis-servo", "--max-cycles"}) {
       EXPECT_NE(h.out.find(opt), std::string::npos) << opt;
@@ -486,35 +487,36 @@ TEST_F(Hostile, EverySimulatingCommandTakesTheSharedControllerOptions) {
     // Wired, not only listed: a limit of 10 cycles refuses each run, naming the option.
     refused(c + " --max-cycles 10 --out out", {"more than --max-cycles 10"});
     refused(c + " --servo kv=1e-320 --out out", {"--servo", "kv must be in [0.01, 1e4]"});
-    const Run ok = run(c + " --servo kv=40,ff=0.5 --out out");
+    fs::remove_all(at("out"));
+    const Outcome ok = run(c + " --servo kv=40,ff=0.5 --out out");
     EXPECT_EQ(ok.status, 0) << ok.err;
   }
   // analyze takes them too (it needs a log to run).
-  const Run a = run("analyze --help");
+  const Outcome a = run("analyze --help");
   for (const char* opt : {"--accdec", "--servo", "--max-cycles"}) {
     EXPECT_NE(a.out.find(opt), std::string::npos) << opt;
   }
 }
 
 TEST_F(Hostile, HelpIsConventional) {
-  const Run bare = run("");
+  const Outcome bare = run("");
   EXPECT_EQ(bare.status, 1);  // usage, not success
   EXPECT_NE(bare.err.find("Usage: rotsync"), std::string::npos) << bare.err;
-  const Run h = run("reversal --help");
+  const Outcome h = run("reversal --help");
   EXPECT_NE(h.out.find("Usage: rotsync reversal"), std::string::npos) << h.out;
   EXPECT_EQ(h.out.find(ROTSYNC_CLI_PATH), std::string::npos) << "usage shows the binary's path";
   EXPECT_NE(h.out.find("--feed MM/MIN"), std::string::npos) << h.out;
   EXPECT_NE(h.out.find("--cycle S"), std::string::npos) << h.out;
   EXPECT_NE(h.out.find("[1e-6, 0.1]"), std::string::npos) << h.out;
-  const Run sw = run("sweep --help");
+  const Outcome sw = run("sweep --help");
   EXPECT_EQ(sw.out.find("{false}"), std::string::npos) << sw.out;
-  const Run typo = run("reversal --feeed 9180");
+  const Outcome typo = run("reversal --feeed 9180");
   EXPECT_EQ(typo.status, 1);
   EXPECT_NE(typo.err.find("Did you mean '--feed'"), std::string::npos) << typo.err;
-  const Run cmd = run("reversl");
+  const Outcome cmd = run("reversl");
   EXPECT_EQ(cmd.status, 1);
   EXPECT_NE(cmd.err.find("Did you mean 'reversal'"), std::string::npos) << cmd.err;
-  const Run v = run("--version");
+  const Outcome v = run("--version");
   EXPECT_EQ(v.status, 0);
   EXPECT_NE(v.out.find("rotsync "), std::string::npos);
   EXPECT_NE(v.out.find("CLI11"), std::string::npos) << v.out;
@@ -539,7 +541,7 @@ TEST_F(Hostile, RandomAndExtremeOptionValuesGiveExitZeroOrTwoAndNoNanOrInf) {
       {"reversal --scheme mcs --max-cycles 3e5 --out out", "--blocks"},
       {"reversal --scheme mcs --max-cycles 3e5 --out out", "--cycle"},
       {"reversal --scheme mcs --max-cycles 3e5 --out out", "--fir"},
-      {"reversal --scheme mcs --max-cycles 3e5 --out out", "--max-cycles"},
+      {"reversal --scheme mcs --feed 9180 --out out", "--max-cycles"},
       {"reversal --scheme mcs --max-cycles 3e5 --out out", "--y-start"},
       {"reversal --scheme wcs --max-cycles 3e5 --out out --servo", "kv="},
       {"singularity --scheme mcs --no-feed-limit --max-cycles 3e5 --out out", "--tilt"},
@@ -561,7 +563,7 @@ TEST_F(Hostile, RandomAndExtremeOptionValuesGiveExitZeroOrTwoAndNoNanOrInf) {
                                    ? c.cmd + " " + c.option + v
                                    : c.cmd + " " + c.option + " " + v;
       fs::remove_all(at("out"));
-      const Run r = run(args);
+      const Outcome r = run(args);
       ++runs;
       SCOPED_TRACE(args);
       EXPECT_EQ(r.signal, 0) << "killed by signal " << r.signal;
