@@ -1,12 +1,9 @@
 // rotsync sweep: the reversal test over feed x filter settings x scheme (x machine), on all
 // cores; a CSV table and heat maps of the max contour error and the step.
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -16,6 +13,7 @@
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
+#include "rotsync/run/sweep.hpp"
 #include "rotsync/version.hpp"
 
 namespace rotsync::cli {
@@ -33,11 +31,6 @@ struct SweepOptions {
   /// The shared controller options: --accdec (filter settings to sweep instead of --firs,
   /// separated by ';'), --axis-accdec, --servo, --axis-servo, --max-cycles.
   SmoothingOptions ctl;
-};
-
-struct Job {
-  std::size_t machine, filter, feed, scheme;
-  Result<analysis::ReversalSummary> result = fail(ErrorCode::InvalidArgument, "not run");
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -111,51 +104,33 @@ int run(const SweepOptions& o) {
   if (!out_dir) return report_error(out_dir.error());
   const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
-  std::vector<Job> jobs;
-  for (std::size_t mi = 0; mi < machines.size(); ++mi)
-    for (std::size_t fi = 0; fi < filters.size(); ++fi)
-      for (std::size_t v = 0; v < feeds->size(); ++v)
-        for (std::size_t s = 0; s < schemes->size(); ++s) jobs.push_back(Job{mi, fi, v, s});
-
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const unsigned n_threads = static_cast<unsigned>(
-      std::min<std::size_t>(jobs.size(), *th > 0 ? static_cast<std::size_t>(*th) : hw));
-  std::atomic<std::size_t> next{0}, done{0};
-  std::mutex progress_mutex;
+  run::SweepSpec spec;
+  spec.machines = machines;
+  spec.filters = filters;
+  spec.tests = tests;
+  spec.schemes = *schemes;
+  spec.threads = static_cast<unsigned>(*th);
+  spec.sims = sims;
   const bool bar = stderr_is_terminal();
-  auto progress = [&](std::size_t d) {
+  auto progress = [&](std::size_t d, std::size_t n) {
     if (!bar) return;
-    std::lock_guard<std::mutex> lock(progress_mutex);
     const int width = 40;
-    const int filled = static_cast<int>(width * d / jobs.size());
+    const int filled = static_cast<int>(width * d / n);
     std::fprintf(stderr, "\r[%s%s] %zu/%zu", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), d, jobs.size());
-    if (d == jobs.size()) std::fputc('\n', stderr);
+                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), d, n);
+    if (d == n) std::fputc('\n', stderr);
     std::fflush(stderr);
   };
-  auto worker = [&] {
-    while (true) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= jobs.size()) return;
-      Job& j = jobs[k];
-      SimConfig sim = sims[j.machine][j.filter];
-      sim.scheme = (*schemes)[j.scheme];
-      j.result = analysis::run_reversal(tests[j.machine][j.feed], machines[j.machine], sim);
-      progress(done.fetch_add(1) + 1);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned i = 0; i < n_threads; ++i) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  for (const Job& j : jobs) {
-    if (!j.result) return report_error(j.result.error());
-  }
+  auto swept = run::run_sweep(spec, progress);
+  if (!swept) return report_error(swept.error());
+  const std::vector<run::SweepRun>& jobs = *swept;
+  const unsigned n_threads = run::thread_count(jobs.size(), spec.threads);
 
   std::string csv = "machine,fir_s,scheme,feed_mm_per_min,omega_deg_per_min,max_abs_contour_error_mm,"
                     "plateau_before_mm,plateau_after_mm,step_mm,predicted_step_mm\n";
   nlohmann::json js = nlohmann::json::array();
-  for (const Job& j : jobs) {
-    const auto& s = *j.result;
+  for (const run::SweepRun& j : jobs) {
+    const auto& s = j.summary;
     const std::string fir = fir_text[j.filter];
     const auto sch = std::string(to_string((*schemes)[j.scheme]));
     const double feed = (*feeds)[j.feed];
@@ -194,9 +169,9 @@ int run(const SweepOptions& o) {
           for (double f : *feeds) h.x_ticks.push_back(fmt::format("{:g}", f));
           h.y_ticks = fir_text;
           h.z.assign(filters.size(), std::vector<double>(feeds->size(), std::nan("")));
-          for (const Job& j : jobs) {
+          for (const run::SweepRun& j : jobs) {
             if (j.machine != mi || j.scheme != s) continue;
-            const auto& r = *j.result;
+            const auto& r = j.summary;
             h.z[j.filter][j.feed] = what == 0 ? r.max_abs_error_mm * 1e3
                                     : r.step_mm ? *r.step_mm * 1e3 : std::nan("");
           }
@@ -207,8 +182,8 @@ int run(const SweepOptions& o) {
       }
     }
   }
-  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   if (!o.no_plots && !report::plots_available()) std::printf("built without PLplot: no heat maps\n");
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   std::printf("%zu runs on %u threads; wrote %s, %s and %zu heat maps (PNG + SVG)\n", jobs.size(),
               n_threads, (target / "sweep.csv").c_str(), (target / "summary.json").c_str(), maps);
   return k_exit_ok;
@@ -222,9 +197,7 @@ void add_sweep_command(CLI::App& app, Action& action) {
       "sweep", "Reversal test over feed x filter settings x scheme (x machine) on all cores: CSV and heat maps");
   o->rev.add_to(*sub, "Feeds, mm/min, comma-separated");
   o->rev.feed = "1500,3060,5000,7120,9180";
-  sub->add_option("--firs", o->firs, "Filter settings separated by ';', each FIR time constants in s, comma-separated "
-                  "(or sweep --accdec 'SPEC1;SPEC2')")
-      ->type_name("LIST;LIST")
+  sub->add_option("--firs", o->firs, "Filter settings separated by ';', each FIR time constants in s, comma-separated")
       ->capture_default_str();
   sub->add_option("--cycle", o->cycle, "Interpolation cycle, s, in [1e-6, 0.1]")
       ->type_name("S")
