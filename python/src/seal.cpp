@@ -4,6 +4,8 @@
 // given, exactly as T(...) does; pybind11 ignores the second __init__ a call T(...) then
 // makes), or raises TypeError for classes made only by factories (Path: make_path). Classes
 // that pickle are restored through `_restore`, which fills a fresh instance from its state.
+#include <pybind11/eval.h>
+
 #include "common.hpp"
 
 namespace rotsync::python {

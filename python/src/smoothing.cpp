@@ -221,11 +221,7 @@ void init_smoothing(py::module_& m, py::module_& sub) {
   py::class_<FeedProfileConfig>(m, "FeedProfileConfig",
                                 "Acc/dec before interpolation: S-curve feed profile along the path "
                                 "(CLI --accdec before:acc=A,jerk=J[,axis-limits=0|1]).")
-      .def(py::init([](double a, double j, bool lim) {
-             FeedProfileConfig c{a, j, lim};
-             unwrap(validate(c));
-             return c;
-           }),
+      .def(py::init([](double a, double j, bool lim) { return FeedProfileConfig{a, j, lim}; }),
            py::arg("accel_mm_s2") = 2000.0, py::arg("jerk_mm_s3") = 50000.0, py::arg("axis_limits") = true)
       .def_readwrite("accel_mm_s2", &FeedProfileConfig::accel_mm_s2, "A: path acceleration limit, mm/s^2")
       .def_readwrite("jerk_mm_s3", &FeedProfileConfig::jerk_mm_s3, "J: path jerk limit, mm/s^3")

@@ -179,9 +179,9 @@ def test_surface_step_of_a_tilted_step_profile_is_the_step():
 def test_run_longer_than_max_cycles_raises_before_it_starts():
     # 40 mm at 5000 mm/min: 0.48 s of motion = 480 cycles at 1 ms, plus the filters' settling.
     cfg = rotsync.ReversalConfig(feed_mm_min=5000, length_mm=40, y_start_mm=-20)
-    with pytest.raises(rotsync.Error, match=r"the run needs .* cycles .* more than --max-cycles 100"):
+    with pytest.raises(rotsync.Error, match=r"the run needs .* cycles .* more than max_cycles 100"):
         rotsync.run_reversal(cfg, rotsync.paper_machine(), rotsync.SimConfig(max_cycles=100))
-    with pytest.raises(rotsync.Error, match=r"--max-cycles must be in \[1, 1e12\]"):
+    with pytest.raises(rotsync.Error, match=r"max_cycles must be in \[1, 1e12\]"):
         rotsync.run_reversal(cfg, rotsync.paper_machine(), rotsync.SimConfig(max_cycles=0))
 
 

@@ -83,8 +83,10 @@ def test_bad_settings_in_a_simconfig_raise_from_simulate():
 def test_singularity_settings_raise_the_cli_message(cli, tmp_path):
     status, line = cli_error(cli, ["singularity", "--tilt", "20", "--out", str(tmp_path / "o")])
     e = raises(rotsync.run_singularity, rotsync.SingularityConfig(tilt_deg=20), rotsync.paper_machine())
-    assert line == "rotsync: error: " + str(e) and status == e.exit_status == 2
-    assert "--tilt" in e.message
+    # The library names its field (tilt_deg), the CLI the flag that set it (--tilt).
+    assert line == "rotsync: error: " + str(e).replace("tilt_deg", "--tilt")
+    assert status == e.exit_status == 2
+    assert "tilt_deg" in e.message and "--" not in e.message
 
 
 def test_identify_step_too_large_raises_the_cli_message(cli):

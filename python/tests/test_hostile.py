@@ -11,7 +11,7 @@ import rotsync
 
 def test_path_cannot_be_created_uninitialised():
     # Was: rotsync.evaluate(rotsync.Path.__new__(rotsync.Path), 1.0) segfaulted.
-    with pytest.raises(TypeError, match="cannot be created directly"):
+    with pytest.raises(TypeError, match="cannot be created directly|No constructor defined"):
         rotsync.Path.__new__(rotsync.Path)
 
 

@@ -138,6 +138,8 @@ def clean(text: str) -> str:
     text = re.sub(r"def __eq__\(self, arg0: \w+\)", "def __eq__(self, other: object)", text)
     text = text.replace("__hash__: ClassVar[None] = ...",
                         "__hash__: ClassVar[None] = ...  # type: ignore[assignment]")
+    # Pickling hook set at import (python/src/seal.cpp): object's own __reduce_ex__ suffices
+    text = re.sub(r"\n\s*__reduce_ex__: ClassVar\[function\] = \.\.\.", "", text)
     text = _collapse_same_overloads(text)
     # Strict-clean: bare generics and unannotated parameters
     text = re.sub(r"\btuple\b(?!\[)", "tuple[Any, ...]", text)
