@@ -60,9 +60,10 @@ int run(const ReversalOptions& o) {
     tests.push_back(t);
   }
   for (const auto& w : warnings) std::fprintf(stderr, "rotsync: warning: %s\n", w.c_str());
-  const std::filesystem::path dir(o.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");  // removed again if left empty
+  const std::filesystem::path target(o.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
   auto series_opts = o.run.series_options();
   if (!series_opts) return report_error(series_opts.error());
@@ -143,6 +144,7 @@ int run(const ReversalOptions& o) {
   if (auto c = report::write_file_atomic(dir / "summary.json", report::reversal_summary_json(runs)); !c) {
     return report_error(c.error());
   }
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   std::fputs(report::reversal_table(runs).c_str(), stdout);
   std::vector<std::string> notes;  // each reason once (the same for most runs)
   for (const auto& r : runs) {
@@ -170,8 +172,8 @@ int run(const ReversalOptions& o) {
   }
   std::printf("contour error along %s of the WCS (Eq. 16), mm; 'pred' = closed form "
               "(docs/math/reversal-closed-form.md)\nwrote %s and %zu time series to %s\n",
-              o.test.axis == "C" ? "X" : "Z", (dir / "summary.json").c_str(), n_series,
-              dir.c_str());
+              o.test.axis == "C" ? "X" : "Z", (target / "summary.json").c_str(), n_series,
+              target.c_str());
   return k_exit_ok;
 }
 

@@ -7,6 +7,9 @@
 
 #include <fmt/format.h>
 
+#include "rotsync/limits.hpp"
+#include "rotsync/parse.hpp"
+
 namespace rotsync::analysis {
 namespace {
 

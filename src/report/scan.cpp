@@ -1,4 +1,5 @@
 #include "rotsync/report/scan.hpp"
+#include "rotsync/limits.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -320,7 +321,15 @@ Result<ScanData> parse_scan_data(const std::string& text, const std::string& nam
         d.invalid_points += p.invalid_points;
         d.blank_points += p.blank_points;
         d.points += p.x_mm.size();
-        if (!p.x_mm.empty()) d.profiles.push_back(std::move(p));
+        if (!p.x_mm.empty()) {
+          if (static_cast<double>(d.profiles.size()) + 1.0 > k_max_scan_profiles) {
+            return fail(ErrorCode::InvalidArgument,
+                        fmt::format("the scan has more than {:g} profiles (one per line), the limit",
+                                    k_max_scan_profiles),
+                        SourcePos{name, L.number, 1});
+          }
+          d.profiles.push_back(std::move(p));
+        }
         break;
       }
       case ScanFormat::Auto: break;
@@ -361,7 +370,16 @@ Result<ScanData> parse_scan_data(const std::string& text, const std::string& nam
       }
       p.y_mm = yn ? ysum / static_cast<double>(yn) : rows[g.front()].y;
       d.points += p.x_mm.size();
-      if (!p.x_mm.empty()) d.profiles.push_back(std::move(p));
+      if (!p.x_mm.empty()) {
+        if (static_cast<double>(d.profiles.size()) + 1.0 > k_max_scan_profiles) {
+          return fail(ErrorCode::InvalidArgument,
+                      fmt::format("the scan has more than {:g} profiles (one per y within the y "
+                                  "tolerance), the limit",
+                                  k_max_scan_profiles),
+                      SourcePos{name, rows[g.front()].line, 1});
+        }
+        d.profiles.push_back(std::move(p));
+      }
       a = b;
     }
   }

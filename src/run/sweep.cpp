@@ -22,7 +22,7 @@ Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec, const Progress& p
       runs.size(), spec.threads,
       [&](std::size_t k) {
         SweepRun& r = runs[k];
-        SimConfig sim;
+        SimConfig sim = spec.sims.empty() ? SimConfig{} : spec.sims[r.machine][r.filter];
         sim.scheme = spec.schemes[r.scheme];
         sim.filter = spec.filters[r.filter];
         auto got = analysis::run_reversal(spec.tests[r.machine][r.feed], spec.machines[r.machine], sim);

@@ -23,6 +23,9 @@ struct SweepSpec {
   std::vector<std::vector<testpiece::ReversalConfig>> tests;
   std::vector<smoothing::Scheme> schemes;
   unsigned threads = 0;  ///< 0 = every core
+  /// Optional controller model per machine x filter (servos, per-axis chains, max_cycles);
+  /// empty: the defaults. Its `filter` is replaced by `filters[i]`, its scheme by the run's.
+  std::vector<std::vector<SimConfig>> sims;
 };
 
 /// One run of the sweep: indices into the spec and its summary.

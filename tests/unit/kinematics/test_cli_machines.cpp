@@ -69,7 +69,7 @@ TEST(CliSingularity, SummaryHoldsTheSwingAndTheErrorPerScheme) {
 TEST(CliSingularity, OutOfRangeOptionIsOneLineAndExitStatus2) {
   const CliRun o = run_cli("singularity --tilt 20 --out /nonexistent/never");
   EXPECT_EQ(o.status, 2);
-  EXPECT_NE(o.err.find("--tilt must be in (0, 10] deg"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("--tilt must be in [1e-06, 10] deg"), std::string::npos) << o.err;
   const CliRun b = run_cli("singularity --branch up");
   EXPECT_EQ(b.status, 2);
   EXPECT_NE(b.err.find("--branch"), std::string::npos) << b.err;
