@@ -8,6 +8,7 @@
 #include "rotsync/nc/linuxcnc_ini.hpp"
 #include "rotsync/nc/linuxcnc_program.hpp"
 #include "rotsync/report/linuxcnc_log.hpp"
+#include "rotsync/run/linuxcnc.hpp"
 #include "rotsync/sim/linuxcnc.hpp"
 
 namespace rotsync::cli {
@@ -27,11 +28,7 @@ Result<LinuxcncOverlay> linuxcnc_overlay(const std::string& program, const std::
     if (e.code == ErrorCode::Io) e.message = "--ini: " + e.message;
     return Unexpected{e};
   }
-  auto first = nc::read_linuxcnc_program_file(program, *cfg, {});
-  if (!first) return Unexpected{first.error()};
-  auto home = sim::linuxcnc_home_world(*cfg, model_machine, first->tcp);
-  if (!home) return Unexpected{home.error()};
-  auto prog = nc::read_linuxcnc_program_file(program, *cfg, *home);
+  auto prog = run::read_linuxcnc_program_file_at_home(program, *cfg, model_machine);
   if (!prog) return Unexpected{prog.error()};
   std::string text = report::linuxcnc_log_header();
   auto run = sim::simulate_linuxcnc(*prog, *cfg, model_machine, [&](const sim::LinuxcncSample& s) {

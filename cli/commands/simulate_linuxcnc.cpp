@@ -14,6 +14,7 @@
 #include "rotsync/nc/linuxcnc_program.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/linuxcnc_log.hpp"
+#include "rotsync/run/linuxcnc.hpp"
 #include "rotsync/sim/linuxcnc.hpp"
 #include "rotsync/version.hpp"
 
@@ -26,45 +27,35 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
     if (e.code == ErrorCode::Io) e.message = "--ini: " + e.message;
     return report_error(e);
   }
-  // M428/M429 decide the kinematics at the start: read once for the home position.
-  std::array<double, 6> home{};
-  auto prog = nc::read_linuxcnc_program_file(a.program, *cfg, home);
-  if (!prog) return report_error(prog.error());
-  auto start = sim::linuxcnc_home_world(*cfg, a.machine, prog->tcp);
-  if (!start) return report_error(start.error());
-  prog = nc::read_linuxcnc_program_file(a.program, *cfg, *start);
+  auto prog = run::read_linuxcnc_program_file_at_home(a.program, *cfg, a.machine);
   if (!prog) return report_error(prog.error());
 
-  const std::filesystem::path dir(a.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");
+  const std::filesystem::path target(a.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
   const std::string stem = std::filesystem::path(a.program).stem().string();
   const std::string csv = fmt::format("simulate_{}_linuxcnc.csv", stem);
   std::string text = report::linuxcnc_log_header();
-  double peak_vel = 0.0;
-  auto r = sim::simulate_linuxcnc(*prog, *cfg, a.machine, [&](const sim::LinuxcncSample& s) {
+  auto r = run::simulate_linuxcnc_program(*prog, *cfg, a.machine, [&](const sim::LinuxcncSample& s) {
     report::append_linuxcnc_log_row(text, s);
-    peak_vel = std::max(peak_vel, s.vel);
   });
   if (!r) return report_error(r.error());
   auto w = report::write_file_atomic(dir / csv, text);
   if (!w) return report_error(w.error());
 
   nlohmann::json warnings = nlohmann::json::array();
-  for (const auto& d : r->warnings) warnings.push_back(d.to_string());
+  for (const auto& d : r->run.warnings) warnings.push_back(d.to_string());
   nlohmann::json j;
   j["control"] = "linuxcnc";
   j["program"] = a.program;
   j["ini"] = a.ini;
-  j["kinematics"] = !prog->tcp || cfg->kins == nc::LinuxcncKins::Identity
-                        ? "identity (joints = world)"
-                        : (a.machine ? "machine " + a.machine->name
-                                     : std::string("xyzbc-trt-kins of the INI"));
+  j["kinematics"] = r->kinematics;
   j["servo_period_s"] = cfg->servo_period_s;
-  j["segments"] = r->segments;
-  j["cycles"] = r->cycles;
-  j["motion_time_s"] = r->motion_time_s;
-  j["peak_path_speed_mm_per_s"] = peak_vel;
+  j["segments"] = r->run.segments;
+  j["cycles"] = r->run.cycles;
+  j["motion_time_s"] = r->run.motion_time_s;
+  j["peak_path_speed_mm_per_s"] = r->peak_path_speed;
   j["series_csv"] = csv;
   j["warnings"] = warnings;
   j["rotsync_version"] = std::string(k_version);
@@ -72,12 +63,13 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
       !c) {
     return report_error(c.error());
   }
-  for (const auto& d : r->warnings) std::fprintf(stderr, "%s\n", d.to_string().c_str());
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
+  for (const auto& d : r->run.warnings) std::fprintf(stderr, "%s\n", d.to_string().c_str());
   std::printf("%s: LinuxCNC 2.9 model (%s), %zu lines, %zu segments, motion %.3f s (%zu cycles "
               "of %.3f ms), peak speed %.3f mm/s\n",
-              a.program.c_str(), a.ini.c_str(), prog->lines, r->segments, r->motion_time_s,
-              r->cycles, cfg->servo_period_s * 1e3, peak_vel);
-  std::printf("wrote %s and %s to %s\n", csv.c_str(), "summary.json", dir.c_str());
+              a.program.c_str(), a.ini.c_str(), prog->lines, r->run.segments, r->run.motion_time_s,
+              r->run.cycles, cfg->servo_period_s * 1e3, r->peak_path_speed);
+  std::printf("wrote %s and %s to %s\n", csv.c_str(), "summary.json", target.c_str());
   return k_exit_ok;
 }
 

@@ -1,0 +1,64 @@
+#include "rotsync/run/linuxcnc.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+namespace rotsync::run {
+
+Result<nc::LinuxcncProgram> read_linuxcnc_program_at_home(
+    std::string_view text, const std::string& file, const nc::LinuxcncConfig& cfg,
+    const std::optional<kinematics::Machine>& machine) {
+  // M428/M429 before the first move decide the kinematics, and with them the world position
+  // of home: read once to learn them, then again from home.
+  auto first = nc::read_linuxcnc_program(text, file, cfg, {});
+  if (!first) return first;
+  auto home = sim::linuxcnc_home_world(cfg, machine, first->tcp);
+  if (!home) return Unexpected{home.error()};
+  return nc::read_linuxcnc_program(text, file, cfg, *home);
+}
+
+Result<nc::LinuxcncProgram> read_linuxcnc_program_file_at_home(
+    const std::filesystem::path& file, const nc::LinuxcncConfig& cfg,
+    const std::optional<kinematics::Machine>& machine) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return fail(ErrorCode::Io, fmt::format("cannot read '{}'", file.string()));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return read_linuxcnc_program_at_home(ss.str(), file.string(), cfg, machine);
+}
+
+std::string linuxcnc_kinematics_description(const nc::LinuxcncProgram& program,
+                                            const nc::LinuxcncConfig& cfg,
+                                            const std::optional<kinematics::Machine>& machine) {
+  if (!program.tcp || cfg.kins == nc::LinuxcncKins::Identity) return "identity (joints = world)";
+  return machine ? "machine " + machine->name : std::string("xyzbc-trt-kins of the INI");
+}
+
+Result<LinuxcncProgramRun> simulate_linuxcnc_program(
+    const nc::LinuxcncProgram& program, const nc::LinuxcncConfig& cfg,
+    const std::optional<kinematics::Machine>& machine,
+    const std::function<void(const sim::LinuxcncSample&)>& sink, std::size_t settle_cycles) {
+  if (settle_cycles > k_max_linuxcnc_settle_cycles) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("settle_cycles must be in [0, {}] (got {})",
+                            k_max_linuxcnc_settle_cycles, settle_cycles));
+  }
+  if (machine) ROTSYNC_TRY(kinematics::validate(*machine));
+  LinuxcncProgramRun out;
+  auto r = sim::simulate_linuxcnc(
+      program, cfg, machine,
+      [&](const sim::LinuxcncSample& s) {
+        out.peak_path_speed = std::max(out.peak_path_speed, s.vel);
+        if (sink) sink(s);
+      },
+      settle_cycles);
+  if (!r) return Unexpected{r.error()};
+  out.run = std::move(*r);
+  out.kinematics = linuxcnc_kinematics_description(program, cfg, machine);
+  return out;
+}
+
+}  // namespace rotsync::run
