@@ -1,0 +1,279 @@
+#!/usr/bin/env python3
+"""Write the CAM-style five-axis program corpus of this folder (see README.md).
+
+Three parts, each posted for four controls (Fanuc 30i with G43.4, Siemens 840D with TRAORI,
+Heidenhain TNC 640 with FUNCTION TCPM, LinuxCNC 2.9 with xyzbc-trt-kins), in the style of
+post-processor output: a header, a tool change, the look-ahead mode of the control, tool
+centre point control on, rapids, the cut, retract, end.
+
+- c_reversal: the paper's C reversal test (X0 = 121.286 mm, y from -91.8 to +91.8 mm, C
+  0 -> 45 -> 0 deg, F 9180 mm/min) as a finishing pass cut into 2000 blocks of 0.0918 mm,
+  entered from a rapid down beside the part. Its feed moves are the built-in reversal test's
+  path exactly (every value is a short decimal), so its contour error must equal
+  `rotsync reversal`'s.
+- pocket: a 3+2 finishing contour with the tool held at B-15 C30 under TCP: a rounded
+  rectangle 80 x 50 mm with 8 mm corner arcs (G2/G3, Heidenhain CC/C), five depth passes of
+  1 mm, each plunged from 2 mm above, rapids between them.
+- spiral: simultaneous five-axis spiral finishing of a boss: the tip on a helix of radius
+  30 mm, 4 turns, pitch 1 mm (z 0 -> -4), in 2400 blocks, C following the helix angle and B
+  swinging -20 +- 5 deg twice per turn.
+
+Only the Python standard library is used; the geometry is written from the formulas above.
+Run: cd tests/data/programs && python3 make_programs.py
+"""
+
+import math
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+# --- The parts, as (kind, words) steps: kind in rapid, feed, arc_ccw, dwell; words a dict of
+# X Y Z B C (and I J for arcs, incremental to the centre; F for feeds, mm/min).
+
+REV = dict(x0=121.286, y_start=-91.8, length=183.6, peak=45.0, feed=9180.0, blocks_per_half=1000)
+
+
+def c_reversal():
+    r = REV
+    n = r["blocks_per_half"]
+    # Rapid down beside the part (the line starts outside the stock), then the cut.
+    steps = [("rapid", dict(X=r["x0"], Y=r["y_start"], Z=50.0, B=0.0, C=0.0)),
+             ("rapid", dict(Z=0.0))]
+    first = True
+    for k in range(1, 2 * n + 1):
+        u = k / (2 * n)  # fraction of the length
+        y = r["y_start"] + u * r["length"]
+        c = r["peak"] * (k / n if k <= n else (2 * n - k) / n)
+        w = dict(Y=y, C=c)
+        if first:
+            w["F"] = r["feed"]
+            first = False
+        steps.append(("feed", w))
+    steps.append(("rapid", dict(Z=50.0)))
+    return steps
+
+
+POCKET = dict(w=80.0, h=50.0, r=8.0, levels=5, step=1.0, b=-15.0, c=30.0, feed=1500.0,
+              plunge=300.0)
+
+
+def pocket():
+    p = POCKET
+    a, b, r = p["w"] / 2, p["h"] / 2, p["r"]
+    steps = [("rapid", dict(X=0.0, Y=-b, Z=50.0, B=p["b"], C=p["c"]))]
+    for level in range(1, p["levels"] + 1):
+        z = -level * p["step"]
+        steps.append(("rapid", dict(Z=z + 2.0)))
+        steps.append(("feed", dict(Z=z, F=p["plunge"])))
+        steps += [("feed", dict(X=a - r, F=p["feed"])),
+                  ("arc_ccw", dict(X=a, Y=-b + r, I=0.0, J=r)),
+                  ("feed", dict(Y=b - r)),
+                  ("arc_ccw", dict(X=a - r, Y=b, I=-r, J=0.0)),
+                  ("feed", dict(X=-a + r)),
+                  ("arc_ccw", dict(X=-a, Y=b - r, I=0.0, J=-r)),
+                  ("feed", dict(Y=-b + r)),
+                  ("arc_ccw", dict(X=-a + r, Y=-b, I=r, J=0.0)),
+                  ("feed", dict(X=0.0)),
+                  ("rapid", dict(Z=50.0))]
+    return steps
+
+
+SPIRAL = dict(radius=30.0, turns=4, pitch=1.0, blocks_per_turn=600, b0=-20.0, b_amp=5.0,
+              feed=2000.0)
+
+
+def spiral():
+    s = SPIRAL
+    n = s["turns"] * s["blocks_per_turn"]
+    R = s["radius"]
+    steps = [("rapid", dict(X=R, Y=0.0, Z=30.0, B=s["b0"], C=0.0)),
+             ("rapid", dict(Z=2.0)),
+             ("feed", dict(Z=0.0, F=500.0))]
+    for k in range(1, n + 1):
+        th = 2 * math.pi * k / s["blocks_per_turn"]
+        w = dict(X=R * math.cos(th), Y=R * math.sin(th), Z=-s["pitch"] * th / (2 * math.pi),
+                 B=s["b0"] + s["b_amp"] * math.sin(2 * th), C=math.degrees(th))
+        if k == 1:
+            w["F"] = s["feed"]
+        steps.append(("feed", w))
+    steps.append(("rapid", dict(Z=30.0)))
+    return steps
+
+
+PARTS = {
+    "c_reversal": (c_reversal, "C REVERSAL FINISHING PASS, 2000 BLOCKS", 3, 1001),
+    "pocket": (pocket, "3+2 CONTOUR B-15 C30, 5 PASSES", 4, 1002),
+    "spiral": (spiral, "5-AXIS SPIRAL FINISH R30 4 TURNS, 2400 BLOCKS", 4, 1003),
+}
+
+# Machines: paper-bc for Fanuc, Siemens and Heidenhain; LinuxCNC's stock xyzbc-trt-kins
+# (linuxcnc-xyzbc-trt) for LinuxCNC. Both write B and C as the machine's own angles.
+
+
+def num(v, decimals, plus=False):
+    """A value with at most `decimals` decimals, trailing zeros dropped (CAM style)."""
+    t = f"{v:.{decimals}f}"
+    if "." in t:
+        t = t.rstrip("0").rstrip(".")
+    if t in ("-0", ""):
+        t = "0"
+    if plus and not t.startswith("-"):
+        t = "+" + t
+    return t
+
+
+class Post:
+    """Modal word output shared by the ISO-style dialects."""
+
+    def __init__(self, decimals):
+        self.decimals = decimals
+        self.last = {}
+
+    def words(self, w, plus=False, keep=()):
+        out = []
+        for k in ("X", "Y", "Z", "B", "C"):
+            if k in w:
+                t = num(w[k], self.decimals, plus)
+                if self.last.get(k) != t or k in keep:
+                    out.append(k + t)
+                    self.last[k] = t
+        return out
+
+
+def post_iso(steps, dialect, title, number):
+    """Fanuc, Siemens and LinuxCNC blocks (G-code)."""
+    post = Post(4)
+    lines, n = [], [0]
+    numbered = dialect != "linuxcnc"
+
+    def block(text):
+        if numbered:
+            n[0] += 10
+            lines.append(f"N{n[0]} {text}")
+        else:
+            lines.append(text)
+
+    if dialect == "fanuc":
+        lines += ["%", f"O{number}({title})", "(POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS)",
+                  "(MACHINE: PAPER-BC B-C TABLE-TABLE, TCP G43.4)", "(T1 BALL D10 L0)"]
+        block("G21 G90 G17 G94 G40 G49 G80")
+        block("G54")
+        block("T1 M6")
+        block("S8000 M3")
+        block("G5.1 Q1")
+        block("G43.4 H1")
+    elif dialect == "siemens":
+        lines += [f"; {title}", "; POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS",
+                  "; MACHINE: PAPER-BC B-C TABLE-TABLE, TRAORI", "; T1 BALL D10"]
+        block("G71 G90 G17 G94 G40")
+        block("G54")
+        block("T1 D1 M6")
+        block("S8000 M3")
+        block("CYCLE832(0.01,_FINISH,1)")
+        block("TRAORI")
+        block("ORIAXES")
+        block("G64")
+    else:
+        lines += ["%", f"({title})", "(POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS)",
+                  "(MACHINE: LINUXCNC XYZBC-TRT-KINS, TOOL CENTRE POINT)", "(T1 BALL D10)"]
+        block("G21 G90 G17 G94 G40 G49")
+        block("G54")
+        block("T1 M6 G43 H1")
+        block("S8000 M3")
+        block("G64 P0.005")
+    mode, feed = None, None
+    for kind, w in steps:
+        if kind == "dwell":
+            block({"fanuc": "G4 X", "siemens": "G4 F", "linuxcnc": "G4 P"}[dialect] + num(w, 3))
+            continue
+        g = {"rapid": "G0", "feed": "G1", "arc_ccw": "G3"}[kind]
+        words = post.words(w)
+        if kind == "arc_ccw":
+            words += [f"I{num(w['I'], 4)}", f"J{num(w['J'], 4)}"]
+        text = ([g] if g != mode else []) + words
+        mode = g
+        if kind != "rapid" and "F" in w and w["F"] != feed:
+            text.append(f"F{num(w['F'], 1)}")
+            feed = w["F"]
+        if kind == "rapid":
+            feed = None if dialect == "siemens" else feed
+        block(" ".join(text))
+    block("M5")
+    if dialect == "fanuc":
+        block("G5.1 Q0")
+        block("G49")
+        block("M30")
+        lines.append("%")
+    elif dialect == "siemens":
+        block("TRAFOOF")
+        block("M30")
+    else:
+        block("M2")
+        lines.append("%")
+    return "\n".join(lines) + "\n"
+
+
+def post_heidenhain(steps, name, title):
+    """Heidenhain Klartext (block numbers from 0, L / CC / C, FMAX)."""
+    post = Post(4)
+    lines = []
+
+    def block(text):
+        lines.append(f"{len(lines)} {text}")
+
+    block(f"BEGIN PGM {name} MM")
+    block(f"; {title}")
+    block("; POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS, MACHINE PAPER-BC")
+    block("BLK FORM 0.1 Z X-200 Y-200 Z-50")
+    block("BLK FORM 0.2 X+200 Y+200 Z+0")
+    block("TOOL CALL 1 Z S8000")
+    block("CYCL DEF 32.0 TOLERANCE")
+    block("CYCL DEF 32.1 T0.01")
+    block("FUNCTION TCPM F TCP AXIS POS PATHCTRL AXIS")
+    last = {}
+    m3 = " M3"
+    for kind, w in steps:
+        if kind == "dwell":
+            block("CYCL DEF 9.0 DWELL TIME")
+            block(f"CYCL DEF 9.1 DWELL{num(w, 3)}")
+            continue
+        if kind == "arc_ccw":
+            # centre from the start (the previous end) and I J
+            cx = float(last["X"]) + w["I"]
+            cy = float(last["Y"]) + w["J"]
+            block(f"CC X{num(cx, 4, True)} Y{num(cy, 4, True)}")
+            words = post.words({"X": w["X"], "Y": w["Y"]}, plus=True, keep=("X", "Y"))
+            text = "C " + " ".join(words) + " DR+"
+        else:
+            words = post.words(w, plus=True)
+            text = "L " + " ".join(words)
+            if kind == "rapid":
+                text += " R0 FMAX" + m3
+                m3 = ""
+            elif "F" in w:
+                text += f" F{num(w['F'], 0)}"
+        for k in ("X", "Y", "Z", "B", "C"):
+            if k in w:
+                last[k] = num(w[k], 4)
+        block(text)
+    block("FUNCTION RESET TCPM")
+    block("M5")
+    block("M30")
+    block(f"END PGM {name} MM")
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    ext = {"fanuc": "nc", "siemens": "mpf", "heidenhain": "h", "linuxcnc": "ngc"}
+    for part, (make, title, _, number) in PARTS.items():
+        steps = make()
+        for dialect, e in ext.items():
+            if dialect == "heidenhain":
+                text = post_heidenhain(steps, part.upper(), title)
+            else:
+                text = post_iso(steps, dialect, title, number)
+            (HERE / f"{dialect}_{part}.{e}").write_text(text)
+
+
+if __name__ == "__main__":
+    main()
