@@ -34,6 +34,7 @@ from rotsync import StepOptions as StepOptions
 from rotsync import analyze_log as analyze_log
 from rotsync import analyze_profile as analyze_profile
 from rotsync import apply_column_spec as apply_column_spec
+from rotsync import apply_constant_spec as apply_constant_spec
 from rotsync import csv_preset as csv_preset
 from rotsync import feed_within_limits as feed_within_limits
 from rotsync import fit_line as fit_line

@@ -92,7 +92,32 @@ void init_measured(py::module_& m, py::module_& sub) {
       .def_readwrite("time", &LogMapping::time, "ColumnMap or None (then period_s)")
       .def_readwrite("period_s", &LogMapping::period_s)
       .def_readwrite("axes", &LogMapping::axes, "5 ColumnMap [X Y Z R1 R2] (a copy: assign a new list)")
-      .def_readwrite("line", &LogMapping::line, "ColumnMap or None");
+      .def_readwrite("line", &LogMapping::line, "ColumnMap or None")
+      .def_property(
+          "constant", [](const LogMapping& mp) { return mp.constant; },
+          [](LogMapping& mp, const std::array<std::optional<double>, 5>& c) {
+            for (const auto& v : c) {
+              if (v && !std::isfinite(*v)) throw_invalid("constant: every value must be finite (mm, rad) or None");
+            }
+            mp.constant = c;
+          },
+          "5 values [X Y Z R1 R2] (mm, rad) or None: axes not logged, their value on every row "
+          "(CLI --constant; an axis given here needs no column)")
+      .def_property(
+          "skip_rows", [](const LogMapping& mp) { return mp.skip_rows; },
+          [](LogMapping& mp, const std::optional<int>& n) {
+            if (n && (*n < 0 || *n > 1000000)) {
+              throw_invalid(fmt::format("skip_rows must be None (detect a preamble) or in [0, 1000000] (got {})", *n));
+            }
+            mp.skip_rows = n;
+          },
+          "lines to skip before the header or first row (CLI --skip-rows), None: a preamble is detected");
+  m.def("apply_constant_spec",
+        [](LogMapping base, const std::string& spec, const kinematics::Machine& mc) {
+          return unwrap(apply_constant_spec(std::move(base), spec, mc));
+        },
+        py::arg("base"), py::arg("spec"), py::arg("machine"),
+        "Apply a --constant spec 'KEY=VALUE,...' (axis names of the machine; mm, deg) on top of base.");
   m.def("linuxcnc_preset", &linuxcnc_preset, py::arg("machine"),
         "Mapping of LinuxCNC logs (header t,X,Y,Z,B,C,...,line; s, mm, deg).");
   m.def("csv_preset", &csv_preset, py::arg("machine"), "Mapping of rotsync's own time series CSV.");
@@ -154,8 +179,15 @@ void init_measured(py::module_& m, py::module_& sub) {
   m.def("motion_start_s", [](const Log& l, double tol) { return motion_start_s(l.records, tol); }, py::arg("log"), py::arg("tol") = 1e-9,
         "Time of the last record before the axes start moving (the simulation's t = 0).");
   py::class_<LogAnalysisConfig>(m, "LogAnalysisConfig", "Settings of analyze_log.")
-      .def(py::init([](std::optional<Vec3> dir, double t0, double margin) { return LogAnalysisConfig{dir, t0, margin}; }),
-           py::arg("error_dir") = py::none(), py::arg("t0_s") = 0.0, py::arg("search_margin_mm") = 5.0)
+      .def(py::init([](std::optional<Vec3> dir, double t0, double margin, bool feed_only) {
+             return LogAnalysisConfig{dir, t0, margin, feed_only};
+           }),
+           py::arg("error_dir") = py::none(), py::arg("t0_s") = 0.0, py::arg("search_margin_mm") = 5.0,
+           py::arg("feed_moves_only") = false)
+      .def_readwrite("feed_moves_only", &LogAnalysisConfig::feed_moves_only,
+                     "keep only the rows of the nominal path's feed moves (by program line if the log "
+                     "has one, else from the arrival at the path's start); `rotsync analyze --program` "
+                     "does this unless --all-rows")
       .def_readwrite("error_dir", &LogAnalysisConfig::error_dir, "signed error along this WCS direction, or None")
       .def_readwrite("t0_s", &LogAnalysisConfig::t0_s, "subtracted from the log's times")
       .def_readwrite("search_margin_mm", &LogAnalysisConfig::search_margin_mm);
@@ -272,7 +304,7 @@ void init_measured(py::module_& m, py::module_& sub) {
         "Straightness (least squares, minimum zone) and step of one profile; rotsync.Error for fewer "
         "than 3 points or a negative transition.");
 
-  mirror(m, sub, {"LogUnit", "unit_factor", "ColumnMap", "LogMapping", "linuxcnc_preset", "csv_preset", "log_preset",
+  mirror(m, sub, {"LogUnit", "unit_factor", "ColumnMap", "LogMapping", "linuxcnc_preset", "csv_preset", "log_preset", "apply_constant_spec",
                   "apply_column_spec", "Delimiter", "LogRecord", "Log", "read_log", "parse_log", "motion_start_s",
                   "LogAnalysisConfig", "analyze_log", "Profile", "ScanFormat", "ScanSeparator", "ScanOptions", "parse_scan",
                   "read_scan", "Line2", "fit_line", "straightness_least_squares", "MinimumZone",

@@ -42,5 +42,6 @@ PYBIND11_MODULE(rotsync, m) {
   rp::init_identify(m, an);
   rp::init_measured(m, an);
   rp::init_nc(m, nc);
+  rp::init_linuxcnc(m, nc);
   rp::seal_classes(m);
 }

@@ -87,6 +87,10 @@ void init_nc(py::module_& m, py::module_& sub) {
       .def_readonly("path", &Program::path, "WCS tool tip with programmed rotary angles on every point")
       .def_readonly("dialect", &Program::dialect, "the dialect read (detected for Auto)")
       .def_readonly("warnings", &Program::warnings, "list of Diagnostic")
+      .def_readonly("modes", &Program::modes,
+                    "look-ahead and smoothing modes the program sets (Fanuc G5.1/G05.1/G08, Siemens "
+                    "CYCLE832/COMPCAD/G64x, Heidenhain CYCL DEF 32, LinuxCNC G64 P): list of Diagnostic, "
+                    "each with its line and the code as written (message); they do not change the path")
       .def_readonly("lines", &Program::lines, "text lines")
       .def_readonly("motion_blocks", &Program::motion_blocks, "blocks with motion")
       .def_readonly("header_comments", &Program::header_comments,

@@ -118,6 +118,16 @@ void init_simulation(py::module_& m) {
       .def_readonly("max_abs_error_mm", &SimStats::max_abs_error_mm)
       .def_readonly("max_abs_error_t_s", &SimStats::max_abs_error_t_s)
       .def_readonly("max_abs_error_s_mm", &SimStats::max_abs_error_s_mm)
+      .def_readonly("max_abs_error_line", &SimStats::max_abs_error_line,
+                    "program line of the path segment nearest to the tool tip where the largest "
+                    "error occurs (0 if the path is not from a program)")
+      .def_property_readonly(
+          "max_abs_error_block_number",
+          [](const SimStats& s) -> std::optional<int> {
+            if (s.max_abs_error_block < 0) return std::nullopt;
+            return s.max_abs_error_block;
+          },
+          "N number of that block, or None if it has none")
       .def_readonly("max_abs_error_act_mm", &SimStats::max_abs_error_act_mm,
                     "with a servo: max |error| of the actual axes, else None")
       .def_readonly("max_abs_error_act_t_s", &SimStats::max_abs_error_act_t_s)

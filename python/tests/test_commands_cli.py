@@ -52,15 +52,6 @@ def test_singularity_with_accdec_and_servo_equals_the_cli_summary(cli, tmp_path)
     assert_same(got, expected)
 
 
-# Keys of `simulate`'s summary that the Python binding does not expose yet (SimStats has no
-# line of the worst error, Program no modes): left out of the comparison, not faked.
-NOT_BOUND_YET = ("max_abs_contour_error_line", "max_abs_contour_error_block_number", "program_modes")
-
-
-def without_unbound(records):
-    return [{k: v for k, v in r.items() if k not in NOT_BOUND_YET} for r in records]
-
-
 def program_records(program_file, prog, machine, sims, rapid=24000.0):
     """The records `rotsync simulate` writes for each (scheme, SimConfig)."""
     warnings = [str(w) for w in prog.warnings]
@@ -85,6 +76,8 @@ def program_records(program_file, prog, machine, sims, rapid=24000.0):
                  "series_csv": csv, "rotsync_version": rotsync.__version__,
                  "contour_error": "distance of the tool tip to the programmed path"}
         j["max_abs_contour_error_s_mm"] = r.stats.max_abs_error_s_mm
+        j["max_abs_contour_error_line"] = r.stats.max_abs_error_line
+        j["max_abs_contour_error_block_number"] = r.stats.max_abs_error_block_number
         if r.stats.max_abs_error_act_mm is not None:
             j["max_abs_contour_error_actual_mm"] = r.stats.max_abs_error_act_mm
             j["max_abs_contour_error_actual_time_s"] = r.stats.max_abs_error_act_t_s
@@ -92,7 +85,8 @@ def program_records(program_file, prog, machine, sims, rapid=24000.0):
                  lines=prog.lines, motion_blocks=prog.motion_blocks, path_points=len(prog.path),
                  path_length_mm=prog.path.length_mm(), motion_time_s=r.stats.motion_time_s,
                  cycles=r.stats.cycles, rapid_cycles_excluded=r.rapid_cycles,
-                 rapid_rate_mm_per_min=rapid, warnings=warnings)
+                 rapid_rate_mm_per_min=rapid, warnings=warnings,
+                 program_modes=[{"line": d.line, "code": d.message} for d in prog.modes])
         records.append(j)
     return records
 
@@ -114,7 +108,7 @@ def test_simulate_reversal_program_with_accdec_axis_chain_and_servo_equals_the_c
     sim = rotsync.SimConfig(scheme=MCS, filter=chain,
                             axis_filter=[None, None, None, None, rotsync.paper_filter()],
                             servo=rotsync.ServoConfig(rotsync.AxisServo(kv_per_s=40, velocity_ff=0.5)))
-    assert_same(program_records(program, prog, m, [(MCS, sim)]), without_unbound(expected))
+    assert_same(program_records(program, prog, m, [(MCS, sim)]), expected)
 
 
 GCODE = """%
@@ -150,7 +144,7 @@ def test_simulate_plain_program_with_feed_profile_and_velocity_loop_equals_the_c
     servo = rotsync.ServoConfig(rotsync.AxisServo(50, 0.8, 0.5, loop))
     before = rotsync.FeedProfileConfig(accel_mm_s2=1500, jerk_mm_s3=40000)
     sims = [(s, rotsync.SimConfig(scheme=s, filter=chain, servo=servo, before=before)) for s in BOTH]
-    assert_same(program_records(program, prog, m, sims, rapid=12000.0), without_unbound(expected))
+    assert_same(program_records(program, prog, m, sims, rapid=12000.0), expected)
 
 
 def identify_dict(obs, ident):
@@ -225,6 +219,7 @@ def test_analyze_linuxcnc_log_equals_the_cli_summary(cli, tmp_path):
                         out / "summary.json")
     m = rotsync.builtin_machine("linuxcnc-xyzbc-trt")
     log = rotsync.read_log(str(log_file), rotsync.linuxcnc_preset(m))
+    rows_read = len(log)
     lines = log.arrays()["program_line"]
     log = log.select((lines >= 4) & (lines <= 5))
     tips = [[-20.0, 10, 0], [0.0, 10, 0], [20.0, 10, 0]]
@@ -235,13 +230,14 @@ def test_analyze_linuxcnc_log_equals_the_cli_summary(cli, tmp_path):
             "log_rows": len(log), "t0_s": t0, "max_abs_contour_error_mm": stats.max_abs_error_mm,
             "max_abs_contour_error_time_s": stats.max_abs_error_t_s,
             "max_abs_contour_error_s_mm": stats.max_abs_error_s_mm,
+            "max_abs_contour_error_line": stats.max_abs_error_line,
+            "max_abs_contour_error_block_number": stats.max_abs_error_block_number,
+            "log_rows_read": rows_read, "log_rows_analysed": stats.cycles,
+            "rows_kept": "all rows", "tool_length_mm": m.tool_length_mm,
             "nominal_length_mm": nominal.length_mm(), "machine": m.name,
             "series_csv": "log_wcs.csv", "rotsync_version": rotsync.__version__}]
-    # Keys `analyze` writes that the Python binding does not compute yet (where in the program
-    # the worst error is, the row selection of real traces): left out, not faked.
-    unbound = set(expected[0]) - set(got[0])
-    expected = [{k: v for k, v in r.items() if k not in unbound} for r in expected]
     assert_same(got, expected)
+    assert stats.max_abs_error_line == 0 and stats.max_abs_error_block_number is None  # a polyline
     assert series["tip"].shape == (len(log), 3)
     assert abs(series["error"]).max() == stats.max_abs_error_mm
 
@@ -275,3 +271,76 @@ def test_surface_scan_equals_the_cli_summary(cli, tmp_path):
         got.append(j)
     assert_same(got, expected)
     assert all(abs(g["step_mm"] - 0.012) < 0.0016 for g in got)  # 12 um, ripple 0.8 um
+
+
+LOGS = MACHINE_FILE.parents[1] / "tests" / "data" / "logs"
+
+
+def log_record(stats, log, rows_read, t0, nominal, m, log_file, feed, rows_kept):
+    """The record `rotsync analyze` writes for a log without a reversal test."""
+    return [{"source": "log", "scheme": "log", "feed_mm_per_min": feed, "log_file": str(log_file),
+             "log_rows": len(log), "t0_s": t0, "max_abs_contour_error_mm": stats.max_abs_error_mm,
+             "max_abs_contour_error_time_s": stats.max_abs_error_t_s,
+             "max_abs_contour_error_s_mm": stats.max_abs_error_s_mm,
+             "max_abs_contour_error_line": stats.max_abs_error_line,
+             "max_abs_contour_error_block_number": stats.max_abs_error_block_number,
+             "log_rows_read": rows_read, "log_rows_analysed": stats.cycles, "rows_kept": rows_kept,
+             "tool_length_mm": m.tool_length_mm, "nominal_length_mm": nominal.length_mm(),
+             "machine": m.name, "series_csv": "log_wcs.csv", "rotsync_version": rotsync.__version__}]
+
+
+def test_analyze_halsampler_trace_with_program_equals_the_cli(cli, tmp_path):
+    # A halsampler file (no header, no time column) against the program: only the rows of its
+    # feed moves count (the CLI's default with --program), the worst error named by line.
+    log_file = LOGS / "halsampler.txt"
+    program = MACHINE_FILE.parents[1] / "tests" / "data" / "linuxcnc" / "c_reversal.ngc"
+    out = tmp_path / "o"
+    columns = "X=#2,Y=#3,Z=#4,B=#5,C=#6,line=#7"
+    expected = run_json(cli, ["analyze", str(log_file), "--machine", "linuxcnc-xyzbc-trt",
+                              "--program", str(program), "--period", "0.001", "--columns", columns,
+                              "--out", str(out)], out / "summary.json")
+    m = rotsync.builtin_machine("linuxcnc-xyzbc-trt")
+    mp = rotsync.apply_column_spec(rotsync.linuxcnc_preset(m), columns, m)
+    mp.time = None
+    mp.period_s = 0.001
+    log = rotsync.read_log(str(log_file), mp)
+    nominal = rotsync.read_program_file(str(program), rotsync.ReadOptions(machine=m)).path
+    t0 = rotsync.motion_start_s(log)
+    stats, _ = rotsync.analyze_log(log, nominal, m,
+                                   rotsync.LogAnalysisConfig(t0_s=t0, feed_moves_only=True), record=False)
+    feed = nominal.points[-1].feed_mm_s * 60.0
+    got = log_record(stats, log, len(log), t0, nominal, m, log_file, feed, "feed moves of the program")
+    assert_same(got, expected)
+    assert stats.max_abs_error_line in (4, 5) and stats.cycles < len(log)  # the two feed moves
+
+
+def test_analyze_three_axis_trace_with_constants_equals_the_cli(cli, tmp_path):
+    # X, Y, C logged only: Z and B given as constants (--constant), a time window (--t-range).
+    log_file = LOGS / "xyc_only.csv"
+    out = tmp_path / "o"
+    expected = run_json(cli, ["analyze", str(log_file), "--machine", "linuxcnc-xyzbc-trt",
+                              "--polyline", "-20,10,0;0,10,0;20,10,0", "--feed", "1200",
+                              "--constant", "Z=0,B=0", "--t-range", "0.5:", "--out", str(out)],
+                        out / "summary.json")
+    m = rotsync.builtin_machine("linuxcnc-xyzbc-trt")
+    mp = rotsync.apply_constant_spec(rotsync.linuxcnc_preset(m), "Z=0,B=0", m)
+    assert mp.constant[2] == 0.0 and mp.constant[3] == 0.0 and mp.constant[0] is None
+    log = rotsync.read_log(str(log_file), mp)
+    rows_read = len(log)
+    log = log.select(log.arrays()["t"] >= 0.5)
+    nominal = rotsync.make_path([[-20.0, 10, 0], [0.0, 10, 0], [20.0, 10, 0]], [[0.0, 0, 1]] * 3, None,
+                                1200 / 60)
+    t0 = rotsync.motion_start_s(log)
+    stats, _ = rotsync.analyze_log(log, nominal, m, rotsync.LogAnalysisConfig(t0_s=t0), record=False)
+    got = log_record(stats, log, rows_read, t0, nominal, m, log_file, 1200.0, "all rows")
+    assert_same(got, expected)
+
+
+def test_log_mapping_fields_are_validated():
+    mp = rotsync.LogMapping()
+    with pytest.raises(rotsync.Error, match="skip_rows"):
+        mp.skip_rows = -1
+    with pytest.raises(rotsync.Error, match="finite"):
+        mp.constant = [None, None, math.nan, None, None]
+    mp.skip_rows = 3
+    assert mp.skip_rows == 3
