@@ -27,7 +27,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 
-# --- The parts, as (kind, words) steps: kind in rapid, feed, arc_ccw, dwell; words a dict of
+# --- The parts, as (kind, words) steps: kind in rapid, feed, arc_ccw; words a dict of
 # X Y Z B C (and I J for arcs, incremental to the centre; F for feeds, mm/min).
 
 REV = dict(x0=121.286, y_start=-91.8, length=183.6, peak=45.0, feed=9180.0, blocks_per_half=1000)
@@ -100,10 +100,11 @@ def spiral():
     return steps
 
 
+# part -> (steps, title comment, Fanuc program number)
 PARTS = {
-    "c_reversal": (c_reversal, "C REVERSAL FINISHING PASS, 2000 BLOCKS", 3, 1001),
-    "pocket": (pocket, "3+2 CONTOUR B-15 C30, 5 PASSES", 4, 1002),
-    "spiral": (spiral, "5-AXIS SPIRAL FINISH R30 4 TURNS, 2400 BLOCKS", 4, 1003),
+    "c_reversal": (c_reversal, "C REVERSAL FINISHING PASS, 2000 BLOCKS", 1001),
+    "pocket": (pocket, "3+2 CONTOUR B-15 C30, 5 PASSES", 1002),
+    "spiral": (spiral, "5-AXIS SPIRAL FINISH R30 4 TURNS, 2400 BLOCKS", 1003),
 }
 
 # Machines: paper-bc for Fanuc, Siemens and Heidenhain; LinuxCNC's stock xyzbc-trt-kins
@@ -183,9 +184,6 @@ def post_iso(steps, dialect, title, number):
         block("G64 P0.005")
     mode, feed = None, None
     for kind, w in steps:
-        if kind == "dwell":
-            block({"fanuc": "G4 X", "siemens": "G4 F", "linuxcnc": "G4 P"}[dialect] + num(w, 3))
-            continue
         g = {"rapid": "G0", "feed": "G1", "arc_ccw": "G3"}[kind]
         words = post.words(w)
         if kind == "arc_ccw":
@@ -195,8 +193,6 @@ def post_iso(steps, dialect, title, number):
         if kind != "rapid" and "F" in w and w["F"] != feed:
             text.append(f"F{num(w['F'], 1)}")
             feed = w["F"]
-        if kind == "rapid":
-            feed = None if dialect == "siemens" else feed
         block(" ".join(text))
     block("M5")
     if dialect == "fanuc":
@@ -233,10 +229,6 @@ def post_heidenhain(steps, name, title):
     last = {}
     m3 = " M3"
     for kind, w in steps:
-        if kind == "dwell":
-            block("CYCL DEF 9.0 DWELL TIME")
-            block(f"CYCL DEF 9.1 DWELL{num(w, 3)}")
-            continue
         if kind == "arc_ccw":
             # centre from the start (the previous end) and I J
             cx = float(last["X"]) + w["I"]
@@ -265,7 +257,7 @@ def post_heidenhain(steps, name, title):
 
 def main():
     ext = {"fanuc": "nc", "siemens": "mpf", "heidenhain": "h", "linuxcnc": "ngc"}
-    for part, (make, title, _, number) in PARTS.items():
+    for part, (make, title, number) in PARTS.items():
         steps = make()
         for dialect, e in ext.items():
             if dialect == "heidenhain":
