@@ -54,14 +54,15 @@ TEST(ReversalPath, BVariantRunsAlongXAtZ0WithB) {
   EXPECT_NEAR(std::abs(p->points[1].orientation.x()), std::sin(deg_to_rad(45.0)), 1e-12);
 }
 
-TEST(ReversalPath, ValidateNamesTheOption) {
+TEST(ReversalPath, ValidateNamesTheField) {
   const auto m = kinematics::paper_machine();
   testpiece::ReversalConfig c;
   c.peak_deg = 0.0;
   auto v = testpiece::validate(c, m);
   ASSERT_FALSE(v);
-  EXPECT_NE(v.error().message.find("--peak"), std::string::npos);
+  // The library names its own field; the CLI prefixes its flag (docs/errors.md).
+  EXPECT_NE(v.error().message.find("peak_deg"), std::string::npos);
   c = {};
   c.feed_mm_min = -1;
-  EXPECT_NE(testpiece::validate(c, m).error().message.find("--feed"), std::string::npos);
+  EXPECT_NE(testpiece::validate(c, m).error().message.find("feed_mm_min"), std::string::npos);
 }

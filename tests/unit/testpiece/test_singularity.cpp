@@ -59,12 +59,12 @@ TEST(Singularity, CFollowsTheSmoothstepThroughTheTransitionOnThePaperMachine) {
   }
 }
 
-TEST(Singularity, BadParametersNameTheOption) {
+TEST(Singularity, BadParametersNameTheField) {
   SingularityConfig c;
   c.transition_mm = 40.0;  // > length / 2
   auto v = validate(c);
   ASSERT_FALSE(v);
-  EXPECT_NE(v.error().message.find("--transition"), std::string::npos);
+  EXPECT_NE(v.error().message.find("transition_mm"), std::string::npos);
   c = SingularityConfig{};
   c.tilt_deg = 0.0;
   EXPECT_FALSE(validate(c));
