@@ -51,7 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (auto spec = smoothing::parse_accdec(text)) {
     if (spec->stages.size() > 16) die("more than 16 stages", std::string(text));
     if (spec->before) {
-      if (auto b = smoothing::validate(*spec->before); !b) die("before: not valid", b.error().message);
+      if (auto b = interp::validate(*spec->before); !b) die("before: not valid", b.error().message);
     }
     if (auto f = smoothing::accdec_filter(*spec, cycle)) {
       double n = 0.0;

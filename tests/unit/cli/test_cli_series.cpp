@@ -31,6 +31,7 @@ fs::path fresh_dir(const std::string& name) {
 std::map<std::string, std::string> files_of(const fs::path& d) {
   std::map<std::string, std::string> m;
   for (const auto& e : fs::directory_iterator(d)) {
+    if (e.path().filename() == ".rotsync-output") continue;  // the output-set marker
     std::ifstream f(e.path(), std::ios::binary);
     std::stringstream ss;
     ss << f.rdbuf();

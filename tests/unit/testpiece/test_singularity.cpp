@@ -59,12 +59,14 @@ TEST(Singularity, CFollowsTheSmoothstepThroughTheTransitionOnThePaperMachine) {
   }
 }
 
-TEST(Singularity, BadParametersNameTheOption) {
+TEST(Singularity, BadParametersNameTheFieldInTheLibrarysTerms) {
   SingularityConfig c;
   c.transition_mm = 40.0;  // > length / 2
   auto v = validate(c);
   ASSERT_FALSE(v);
-  EXPECT_NE(v.error().message.find("--transition"), std::string::npos);
+  EXPECT_EQ(v.error().field, "transition_mm");
+  EXPECT_NE(v.error().message.find("transition_mm"), std::string::npos) << v.error().message;
+  EXPECT_EQ(v.error().message.find("--"), std::string::npos) << "no CLI flag: " << v.error().message;
   c = SingularityConfig{};
   c.tilt_deg = 0.0;
   EXPECT_FALSE(validate(c));
