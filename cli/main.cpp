@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
   rotsync::cli::add_singularity_command(app, action);
   rotsync::cli::add_analyze_command(app, action);
   rotsync::cli::add_sweep_command(app, action);
+  rotsync::cli::add_tradeoff_command(app, action);
   rotsync::cli::add_report_command(app, action);
   rotsync::cli::add_surface_command(app, action);
   rotsync::cli::add_plot_command(app, action);

@@ -57,6 +57,7 @@ constexpr std::pair<std::string_view, std::string_view> k_flag_of[] = {
     {"pole_tol_rad", "--pole-tol"},   {"accdec", "--accdec"},
     {"servo", "--servo"},             {"decimals", "--decimals"},
     {"vector_decimals", "--vector-decimals"},
+    {"filter_scales", "--fir-scales"},  {"tolerances_mm", "--tolerances"},
 };
 
 bool is_word_char(char c) {

@@ -201,6 +201,9 @@ int run(const SimulateOptions& o) {
       if (const auto key = report::series_key(csv); !key.empty()) j[std::string(key)] = csv;
       j["rotsync_version"] = std::string(k_version);
     }
+    if (r->stats.plan && !j.contains("planned")) {  // tolerances used, deviations
+      j["planned"] = nlohmann::json::parse(report::plan_stats_json(*r->stats.plan));
+    }
     j["max_abs_contour_error_s_mm"] = r->stats.max_abs_error_s_mm;
     // Where in the program: the line (and N number) of the block nearest to the tool there.
     j["max_abs_contour_error_line"] = r->stats.max_abs_error_line;

@@ -11,7 +11,7 @@ Every command's options with defaults and allowed ranges, as `rotsync CMD --help
 refused with exit status 2 and one line naming the option and its range ([errors.md](errors.md)).
 HEAD
 for c in reversal singularity machines "generate reversal" "generate singularity" simulate \
-         analyze surface plot report sweep identify; do
+         analyze surface plot report sweep tradeoff identify; do
   printf '\n## `rotsync %s`\n\n```\n' "$c"
   # shellcheck disable=SC2086
   "$cli" $c --help 2>&1 | sed "s|^Usage: [^ ]*rotsync|Usage: rotsync|"

@@ -32,6 +32,7 @@ SingularitySummary SingularityAccumulator::finish(const SimStats& st) const {
   r.poles = poles_.events();
   r.loads = loads_.finish();
   r.motion_time_s = st.motion_time_s;
+  r.plan = st.plan;
   r.cycles = st.cycles;
   return r;
 }

@@ -114,7 +114,7 @@ std::vector<std::size_t> decimation_indices(const std::vector<double>& x,
 
 Curve decimate(const Curve& c, std::size_t max_points) {
   if (c.x.size() <= max_points || max_points < 2) return c;
-  Curve out{c.label, {}, {}};
+  Curve out{c.label, {}, {}, c.symbol, c.line, {}};  // labels do not survive decimation
   for (std::size_t i : decimation_indices(c.x, {&c.y}, std::max<std::size_t>(1, max_points / 2))) {
     out.x.push_back(c.x[i]);
     out.y.push_back(c.y[i]);
@@ -176,25 +176,41 @@ void draw_panel(const Panel& p) {
   ry.pad();
   if (p.y_range) ry.lo = (*p.y_range)[0], ry.hi = (*p.y_range)[1];
   rx.lo += 0.05 * (rx.hi - rx.lo) / 1.1, rx.hi -= 0.05 * (rx.hi - rx.lo) / 1.1;
+  if (p.x_range) rx.lo = (*p.x_range)[0], rx.hi = (*p.x_range)[1];
   plwind(rx.lo, rx.hi, ry.lo, ry.hi);
   plcol0(1);
   plschr(0.0, 0.9);
   plbox("bcgnst", 0.0, 0, "bcgnstv", 0.0, 0);
   pllab(p.x_label.c_str(), p.y_label.c_str(), p.title.c_str());
   std::vector<PLINT> opts, cols, styles;
-  std::vector<PLFLT> widths;
-  std::vector<const char*> texts;
+  std::vector<PLFLT> widths, symbol_scales(p.curves.size(), 1.0);
+  std::vector<PLINT> symbol_numbers(p.curves.size(), 1);
+  std::vector<const char*> texts, symbols;
   for (std::size_t i = 0; i < p.curves.size(); ++i) {
     const Curve c = decimate(p.curves[i], 20000);
     const int col = 2 + static_cast<int>(i % 8);
     plcol0(col);
     plwidth(1.5);
-    plline(static_cast<PLINT>(c.x.size()), c.x.data(), c.y.data());
-    opts.push_back(PL_LEGEND_LINE);
+    if (c.line) plline(static_cast<PLINT>(c.x.size()), c.x.data(), c.y.data());
+    if (!c.symbol.empty()) {
+      plstring(static_cast<PLINT>(c.x.size()), c.x.data(), c.y.data(), c.symbol.c_str());
+    }
+    if (c.point_labels.size() == c.x.size()) {
+      plschr(0.0, 0.6);
+      const double dx = 0.012 * (rx.hi - rx.lo), dy = 0.02 * (ry.hi - ry.lo);
+      for (std::size_t k = 0; k < c.x.size(); ++k) {
+        // Alternately above and below, so that labels of close points do not overlap.
+        const double y = c.y[k] + (k % 2 == 0 ? dy : -1.8 * dy);
+        plptex(c.x[k] + dx, y, 1.0, 0.0, 0.0, c.point_labels[k].c_str());
+      }
+      plschr(0.0, 0.9);
+    }
+    opts.push_back((c.line ? PL_LEGEND_LINE : 0) | (c.symbol.empty() ? 0 : PL_LEGEND_SYMBOL));
     cols.push_back(col);
     styles.push_back(1);
     widths.push_back(1.5);
     texts.push_back(p.curves[i].label.c_str());
+    symbols.push_back(p.curves[i].symbol.c_str());
   }
   plwidth(1.0);
   if (!texts.empty()) {
@@ -204,7 +220,8 @@ void draw_panel(const Panel& p) {
              PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.01, 0.0, 0.06, 0, 1, 1,
              0, 0, static_cast<PLINT>(texts.size()), opts.data(), 0.6, 0.7, 1.8, 0.0, tcol.data(),
              texts.data(), nullptr, nullptr, nullptr, nullptr, cols.data(), styles.data(),
-             widths.data(), nullptr, nullptr, nullptr, nullptr);
+             widths.data(), cols.data(), symbol_scales.data(), symbol_numbers.data(),
+             symbols.data());
   }
 }
 

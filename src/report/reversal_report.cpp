@@ -21,6 +21,10 @@ std::string opt_str(const std::optional<double>& v) {
 
 }  // namespace
 
+std::string plan_stats_json(const interp::PlanStats& p) {
+  return detail::plan_stats_json(p).dump();
+}
+
 std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
   nlohmann::json arr = nlohmann::json::array();
   for (const ReversalRun& r : runs) {

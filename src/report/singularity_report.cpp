@@ -55,6 +55,7 @@ std::string singularity_summary_json(const SingularityReport& r) {
     x["axis_loads"] = detail::axis_loads_json(s.loads);
     if (s.feed_limit) x["feed_limit"] = detail::feed_limit_json(*s.feed_limit, t.feed_mm_min);
     x["motion_time_s"] = s.motion_time_s;
+    if (s.plan) x["planned"] = detail::plan_stats_json(*s.plan);
     x["cycles"] = s.cycles;
     if (const auto key = series_key(run.series_file); !key.empty()) x[std::string(key)] = run.series_file;
     runs.push_back(std::move(x));

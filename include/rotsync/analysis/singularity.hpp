@@ -35,6 +35,7 @@ struct SingularitySummary {
   std::optional<FeedLimit> feed_limit;  ///< WCS scheme only
   double motion_time_s = 0.0;
   std::size_t cycles = 0;
+  std::optional<interp::PlanStats> plan;  ///< planned scheme: tolerances and deviations
 };
 
 /// Streaming accumulator over the Samples of one run.

@@ -1,0 +1,77 @@
+#pragma once
+/// \file tradeoff.hpp
+/// The time/error trade-off of one path at its programmed feeds (`rotsync tradeoff`): MCS
+/// smoothing with every time constant scaled over a range, the ideal WCS scheme, and the
+/// planned scheme over pairs of tip and rotary tolerances, each run once (on several
+/// threads) with its settled time, max contour error and axis loads; then the Pareto front
+/// of the feasible runs (analysis/tradeoff.hpp).
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "rotsync/analysis/tradeoff.hpp"
+#include "rotsync/error.hpp"
+#include "rotsync/kinematics/machine.hpp"
+#include "rotsync/nc/reader.hpp"
+#include "rotsync/path.hpp"
+#include "rotsync/run/parallel.hpp"
+#include "rotsync/sim/simulation.hpp"
+#include "rotsync/testpiece/reversal.hpp"
+
+namespace rotsync::run {
+
+/// What to run.
+struct TradeoffSpec {
+  /// MCS: factors on every time constant of the chains (constant-acceleration stages: the
+  /// acceleration divided by it), each in [0.01, 100]; 1 to 64 of them. The scaled
+  /// chains must still be valid (every time constant >= the cycle).
+  std::vector<double> filter_scales{0.125, 0.25, 0.5, 1.0, 2.0};
+  bool wcs = true;  ///< one run of the ideal WCS scheme with the chains as given
+  /// Planned: run i takes the pair (tolerances_mm[i], rotary_tolerances_rad[i]); a list of
+  /// one value pairs with every value of the other. Each within the planner's ranges
+  /// (interp::PlannerConfig); 0 to 64 values each (both empty: no planned run).
+  std::vector<double> tolerances_mm{0.0, 0.001, 0.01, 0.1};
+  std::vector<double> rotary_tolerances_rad{0.0, 0.01 * 3.14159265358979323846 / 180.0,
+                                            0.1 * 3.14159265358979323846 / 180.0,
+                                            1.0 * 3.14159265358979323846 / 180.0};
+  unsigned threads = 0;  ///< 0 = every core
+};
+
+/// Check the ranges above. Errors name the field ("filter_scales", "tolerances_mm",
+/// "rotary_tolerances_rad").
+[[nodiscard]] Result<void> validate(const TradeoffSpec& spec);
+
+/// `cfg` with every time constant of its chains (shared and per axis) multiplied by `scale`.
+[[nodiscard]] SimConfig scale_filters(SimConfig cfg, double scale);
+
+/// One simulation of the path under a config (scheme and chains set by the trade-off);
+/// returns its statistics, `max_abs_error_mm` being the contour error the trade-off uses.
+using TradeoffSimulation = std::function<Result<SimStats>(const SimConfig&, const SampleSink&)>;
+
+/// Every run of `spec` (order: MCS by scale as given, WCS, planned by pair), whatever the number of threads, with the Pareto front marked. `base` gives
+/// the chains, servo, IK and error direction; its scheme and planner tolerances are set
+/// per run. The first failing run's error (naming the run) if any fails.
+[[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
+    const TradeoffSimulation& simulate, const kinematics::Machine& machine, const SimConfig& base,
+    const TradeoffSpec& spec, const Progress& progress = {});
+
+/// The trade-off of a path (the core `simulate`).
+[[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
+    const Path& path, const kinematics::Machine& machine, const SimConfig& base,
+    const TradeoffSpec& spec, const Progress& progress = {});
+
+/// The trade-off of a reversal test: its path, with the contour error signed along the
+/// test's error direction (as `analysis::run_reversal`).
+[[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
+    const testpiece::ReversalConfig& test, const kinematics::Machine& machine,
+    const SimConfig& base, const TradeoffSpec& spec, const Progress& progress = {});
+
+/// The trade-off of a program (`simulate_program`: contour error of the feed moves only;
+/// `reversal` as there).
+[[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
+    const nc::Program& program, const kinematics::Machine& machine, const SimConfig& base,
+    const TradeoffSpec& spec, const std::optional<testpiece::ReversalConfig>& reversal,
+    const Progress& progress = {});
+
+}  // namespace rotsync::run

@@ -1,0 +1,226 @@
+#include "rotsync/run/tradeoff.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "rotsync/analysis/reversal.hpp"
+#include "rotsync/run/program.hpp"
+#include "rotsync/types.hpp"
+
+namespace rotsync::run {
+namespace {
+
+Result<void> check_list(const std::vector<double>& v, const char* field, std::size_t min_n,
+                        double lo, double hi, const char* unit) {
+  if (v.size() < min_n || v.size() > 64) {
+    return fail_field(ErrorCode::InvalidArgument, field,
+                      fmt::format("{} must have {} to 64 values (got {})", field, min_n, v.size()));
+  }
+  for (double x : v) {
+    if (!(x >= lo && x <= hi)) {
+      return fail_field(ErrorCode::InvalidArgument, field,
+                        fmt::format("{} must be in [{:g}, {:g}]{} (got {})", field, lo, hi, unit, x));
+    }
+  }
+  return {};
+}
+
+void scale_chain(smoothing::FilterConfig& f, double k) {
+  for (auto& s : f.stages) {
+    if (s.kind == smoothing::StageKind::ConstAccel) {
+      s.accel_mm_s2 /= k;  // T = F / A
+    } else {
+      s.time_constant_s *= k;
+    }
+  }
+}
+
+/// The time the commands come to rest: the last cycle whose command moved.
+class SettleTracker {
+ public:
+  void add(const Sample& s) {
+    if (n_++ > 0) {
+      for (std::size_t i = 0; i < 5; ++i) {
+        if (std::abs(s.cmd[i] - prev_[i]) > 1e-9) {
+          last_move_t_ = s.t_s;
+          break;
+        }
+      }
+    }
+    prev_ = s.cmd;
+  }
+  [[nodiscard]] double settled_s() const { return last_move_t_; }
+
+ private:
+  Axes5 prev_{};
+  std::size_t n_ = 0;
+  double last_move_t_ = 0.0;
+};
+
+std::string run_name(const analysis::TradeoffPoint& p) {
+  switch (p.scheme) {
+    case smoothing::Scheme::Mcs: return fmt::format("mcs with time constants x{:g}", p.filter_scale);
+    case smoothing::Scheme::Wcs: return "wcs";
+    default:
+      return fmt::format("planned with tolerance {:g} mm, rotary tolerance {:g} deg",
+                         p.tolerance_mm, rad_to_deg(p.rotary_tolerance_rad));
+  }
+}
+
+}  // namespace
+
+Result<void> validate(const TradeoffSpec& spec) {
+  ROTSYNC_TRY(check_list(spec.filter_scales, "filter_scales", 1, 0.01, 100.0, ""));
+  ROTSYNC_TRY(check_list(spec.tolerances_mm, "tolerances_mm", 0, 0.0, 10.0, " mm"));
+  ROTSYNC_TRY(check_list(spec.rotary_tolerances_rad, "rotary_tolerances_rad", 0, 0.0, 0.2, " rad"));
+  const std::size_t nt = spec.tolerances_mm.size(), nr = spec.rotary_tolerances_rad.size();
+  if ((nt == 0) != (nr == 0)) {
+    return fail_field(ErrorCode::InvalidArgument, "tolerances_mm",
+                      "tolerances_mm and rotary_tolerances_rad must both be empty (no planned "
+                      "runs) or both have values");
+  }
+  if (nt > 1 && nr > 1 && nt != nr) {
+    return fail_field(ErrorCode::InvalidArgument, "tolerances_mm",
+                      fmt::format("tolerances_mm ({} values) and rotary_tolerances_rad ({}) are "
+                                  "taken in pairs: give as many of each, or one of either",
+                                  nt, nr));
+  }
+  return {};
+}
+
+SimConfig scale_filters(SimConfig cfg, double scale) {
+  scale_chain(cfg.filter, scale);
+  for (auto& f : cfg.axis_filter) {
+    if (f) scale_chain(*f, scale);
+  }
+  return cfg;
+}
+
+Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const TradeoffSimulation& simulate,
+                                                          const kinematics::Machine& machine,
+                                                          const SimConfig& base,
+                                                          const TradeoffSpec& spec,
+                                                          const Progress& progress) {
+  ROTSYNC_TRY(validate(spec));
+  std::vector<analysis::TradeoffPoint> points;
+  std::vector<SimConfig> sims;
+  for (double k : spec.filter_scales) {
+    analysis::TradeoffPoint p;
+    p.scheme = smoothing::Scheme::Mcs;
+    p.filter_scale = k;
+    SimConfig s = scale_filters(base, k);
+    s.scheme = smoothing::Scheme::Mcs;
+    points.push_back(p);
+    sims.push_back(s);
+  }
+  if (spec.wcs) {
+    analysis::TradeoffPoint p;
+    p.scheme = smoothing::Scheme::Wcs;
+    SimConfig s = base;
+    s.scheme = smoothing::Scheme::Wcs;
+    points.push_back(p);
+    sims.push_back(s);
+  }
+  const std::size_t n_planned = std::max(spec.tolerances_mm.size(), spec.rotary_tolerances_rad.size());
+  for (std::size_t i = 0; i < n_planned; ++i) {
+    {
+      const double tol = spec.tolerances_mm[spec.tolerances_mm.size() == 1 ? 0 : i];
+      const double rtol =
+          spec.rotary_tolerances_rad[spec.rotary_tolerances_rad.size() == 1 ? 0 : i];
+      analysis::TradeoffPoint p;
+      p.scheme = smoothing::Scheme::Planned;
+      p.filter_scale = 0.0;  // no filters
+      p.tolerance_mm = tol;
+      p.rotary_tolerance_rad = rtol;
+      SimConfig s = base;
+      s.scheme = smoothing::Scheme::Planned;
+      s.planner.tolerance_mm = tol;
+      s.planner.rotary_tolerance_rad = rtol;
+      points.push_back(p);
+      sims.push_back(s);
+    }
+  }
+  for (std::size_t i = 0; i < sims.size(); ++i) {
+    if (auto v = rotsync::validate(sims[i]); !v) {
+      Error e = v.error();
+      e.message = fmt::format("{}: {}", run_name(points[i]), e.message);
+      return Unexpected{std::move(e)};
+    }
+  }
+  std::vector<std::optional<Error>> errors(points.size());
+  parallel_for(
+      points.size(), spec.threads,
+      [&](std::size_t i) {
+        analysis::TradeoffPoint& p = points[i];
+        const SimConfig& sim = sims[i];
+        analysis::AxisLoadAccumulator loads(machine, sim.filter.cycle_s);
+        SettleTracker settle;
+        auto st = simulate(sim, [&](const Sample& s) {
+          loads.add(s);
+          settle.add(s);
+        });
+        if (!st) {
+          Error e = st.error();
+          e.message = fmt::format("{}: {}", run_name(p), e.message);
+          errors[i] = std::move(e);
+          return;
+        }
+        p.motion_time_s = st->motion_time_s;
+        p.settled_time_s = settle.settled_s();
+        p.max_abs_error_mm = st->max_abs_error_mm;
+        p.loads = loads.finish();
+        p.feasible = !p.loads.dynamic_exceeded();
+        p.plan = st->plan;
+        if (p.scheme != smoothing::Scheme::Planned) {
+          // The chain as it ran (constant-acceleration stages at the path's highest feed).
+          p.time_constants_s = smoothing::effective_time_constants(sim.filter);
+        }
+      },
+      progress);
+  for (auto& e : errors) {
+    if (e) return Unexpected{*e};
+  }
+  analysis::mark_pareto_front(points);
+  return points;
+}
+
+Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const Path& path,
+                                                          const kinematics::Machine& machine,
+                                                          const SimConfig& base,
+                                                          const TradeoffSpec& spec,
+                                                          const Progress& progress) {
+  return run_tradeoff(
+      [&](const SimConfig& sim, const SampleSink& sink) {
+        return rotsync::simulate(path, machine, sim, sink);
+      },
+      machine, base, spec, progress);
+}
+
+Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const testpiece::ReversalConfig& test,
+                                                          const kinematics::Machine& machine,
+                                                          const SimConfig& base,
+                                                          const TradeoffSpec& spec,
+                                                          const Progress& progress) {
+  ROTSYNC_TRY(testpiece::validate(test, machine));
+  auto path = testpiece::reversal_path(test, machine);
+  if (!path) return Unexpected{path.error()};
+  return run_tradeoff(*path, machine, analysis::reversal_sim_config(test, base), spec, progress);
+}
+
+Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
+    const nc::Program& program, const kinematics::Machine& machine, const SimConfig& base,
+    const TradeoffSpec& spec, const std::optional<testpiece::ReversalConfig>& reversal,
+    const Progress& progress) {
+  return run_tradeoff(
+      [&](const SimConfig& sim, const SampleSink& sink) -> Result<SimStats> {
+        auto r = simulate_program(program, machine, sim, sink, reversal);
+        if (!r) return Unexpected{r.error()};
+        return r->stats;
+      },
+      machine, base, spec, progress);
+}
+
+}  // namespace rotsync::run
