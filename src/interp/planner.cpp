@@ -1,5 +1,6 @@
 #include "rotsync/interp/planner.hpp"
 #include "rotsync/kinematics/path_ik.hpp"
+#include "rotsync/kinematics/prepared.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -309,8 +310,12 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
   const std::size_t n = s.size();
   if (n < 2) return fail(ErrorCode::InvalidArgument, "the path has no length to plan along");
 
-  // 2. Axes at the nodes (as the pipeline computes them) and their derivatives in σ.
-  std::vector<std::array<double, 5>> q(n);
+  // 2. Axes at the nodes (as the pipeline computes them) and their derivatives in σ. Only
+  //    q is kept; its slopes, q', q'' and q''' are taken from it where needed.
+  const bool programmed = path.points.front().rotary.has_value();
+  const kinematics::PreparedMachine pm(m);  // the machine's geometry decided once
+  std::vector<std::array<double, 5>> q;  // written once (no zero fill first)
+  q.reserve(n);
   {
     std::size_t hint = 1;
     PathSample ps0 = bp.at(0.0, hint);
@@ -318,6 +323,12 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
     if (ps0.rotary) prev.v[3] = (*ps0.rotary)[0], prev.v[4] = (*ps0.rotary)[1];
     for (std::size_t k = 0; k < n; ++k) {
       const PathSample ps = bp.at(s[k], hint);
+      if (programmed) {
+        const auto& r = *ps.rotary;
+        const Vec3 lin = pm.linear_for(ps.tip, kinematics::axis_trig(r[0], r[1]));
+        q.push_back({lin.x(), lin.y(), lin.z(), r[0], r[1]});
+        continue;
+      }
       auto a = kinematics::axes_for(m, ps, prev, ik);
       if (!a) {
         Error e = std::move(a).error();
@@ -326,31 +337,37 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
         return Unexpected{std::move(e)};
       }
       prev = *a;
-      q[k] = a->v;
+      q.push_back(a->v);
     }
   }
-  std::vector<std::array<double, 5>> d1(n), d2(n), d3(n), slope(n);  // slope: interval k
-  for (std::size_t k = 0; k + 1 < n; ++k) {
-    const double h = s[k + 1] - s[k];
-    for (std::size_t j = 0; j < 5; ++j) slope[k][j] = (q[k + 1][j] - q[k][j]) / h;
-  }
-  for (std::size_t k = 0; k < n; ++k) {
-    for (std::size_t j = 0; j < 5; ++j) {
-      if (k == 0 || k + 1 == n || kink[k]) {
-        // One-sided: the interval leaving the node (the last node: the arriving one).
-        d1[k][j] = slope[k + 1 == n ? k - 1 : k][j];
-        d2[k][j] = 0.0;
-      } else {
-        const double h0 = s[k] - s[k - 1], h1 = s[k + 1] - s[k];
-        d1[k][j] = (slope[k - 1][j] * h1 + slope[k][j] * h0) / (h0 + h1);
-        d2[k][j] = 2.0 * (slope[k][j] - slope[k - 1][j]) / (h0 + h1);
-      }
+  // Slope of axis j over interval k (nodes k, k+1).
+  auto slope = [&](std::size_t k, std::size_t j) {
+    return (q[k + 1][j] - q[k][j]) / (s[k + 1] - s[k]);
+  };
+  // q' and q'' of axis j at node k from the neighbouring slopes (computed when needed: the
+  // passes read them node by node, and n × 5 arrays of them would be most of the memory).
+  auto d12 = [&](std::size_t k, std::size_t j, double& g1, double& g2) {
+    if (k == 0 || k + 1 == n || kink[k]) {
+      // One-sided: the interval leaving the node (the last node: the arriving one).
+      g1 = slope(k + 1 == n ? k - 1 : k, j);
+      g2 = 0.0;
+      return;
     }
-  }
-  for (std::size_t k = 1; k + 1 < n; ++k) {
-    if (kink[k] || kink[k - 1] || kink[k + 1]) continue;
-    for (std::size_t j = 0; j < 5; ++j) d3[k][j] = (d2[k + 1][j] - d2[k - 1][j]) / (s[k + 1] - s[k - 1]);
-  }
+    const double h0 = s[k] - s[k - 1], h1 = s[k + 1] - s[k];
+    const double m0 = slope(k - 1, j), m1 = slope(k, j);
+    g1 = (m0 * h1 + m1 * h0) / (h0 + h1);
+    g2 = 2.0 * (m1 - m0) / (h0 + h1);
+  };
+  auto d2 = [&](std::size_t k, std::size_t j) {
+    double g1 = 0.0, g2 = 0.0;
+    d12(k, j, g1, g2);
+    return g2;
+  };
+  // q''' at node k (0 at the ends and next to an exact kink).
+  auto d3 = [&](std::size_t k, std::size_t j) {
+    if (k == 0 || k + 1 >= n || kink[k] || kink[k - 1] || kink[k + 1]) return 0.0;
+    return (d2(k + 1, j) - d2(k - 1, j)) / (s[k + 1] - s[k - 1]);
+  };
 
   // 3. Velocity limit curve (in x = σ̇²) and the jerk stage's window.
   constexpr double k_margin = 1.0 - 1e-3;  // planned against 99.9 % of each limit
@@ -365,14 +382,16 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
     double x = feed[k] * feed[k];
     if (stop[k]) x = 0.0;
     for (std::size_t j = 0; j < 5; ++j) {
-      double g1 = std::abs(d1[k][j]);
-      if (kink[k] && k > 0) g1 = std::max(g1, std::abs(slope[k - 1][j]));
+      double g1 = 0.0, g2 = 0.0;
+      d12(k, j, g1, g2);
+      g1 = std::abs(g1);
+      if (kink[k] && k > 0) g1 = std::max(g1, std::abs(slope(k - 1, j)));
       if (lim.v[j] > 0.0 && g1 > k_eps) x = std::min(x, std::pow(k_margin * lim.v[j] / g1, 2));
-      const double g3 = std::abs(d3[k][j]);
+      const double g3 = std::abs(d3(k, j));
       if (lim.j[j] > 0.0 && g3 > k_eps) x = std::min(x, std::pow(0.9 * lim.j[j] / g3, 2.0 / 3.0));
       if (kink[k] && k > 0) {
         // The axis velocity jumps by σ̇·Δ within a cycle: Δ/Δt of acceleration, Δ/Δt² of jerk.
-        const double jump = std::abs(slope[k][j] - slope[k - 1][j]);
+        const double jump = std::abs((k + 1 < n ? slope(k, j) : 0.0) - slope(k - 1, j));
         if (jump > k_eps) {
           double v = std::numeric_limits<double>::infinity();
           if (lim.a[j] > 0.0) v = std::min(v, lim.a[j] * dt / jump);
@@ -401,7 +420,8 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
     for (std::size_t j = 0; j < 5; ++j) {
       if (!(lim.a[j] > 0.0)) continue;
       const double A = k_margin * lim.a[j] * scale[k];
-      const double g1 = d1[k][j], g2 = d2[k][j];
+      double g1 = 0.0, g2 = 0.0;
+      d12(k, j, g1, g2);
       if (std::abs(g1) <= k_eps) {
         if (std::abs(g2) > k_eps) x_cap = std::min(x_cap, A / std::abs(g2));
         continue;
@@ -470,52 +490,88 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
     p.motion_s_ = p.t_end_ + static_cast<double>(p.taps_ - 1) * dt;
     p.count_ = static_cast<std::size_t>(std::ceil((p.motion_s_ + settle_s) / dt - 1e-9)) + 1;
 
-    // 8. Verify at the cycle: backward differences of the axes, as the axis loads do.
+    // 8. Verify at the cycle: backward differences of the axes, as the axis loads do, of
+    //    the axes computed as the pipeline computes them (blocks of cycles; programmed
+    //    angles: the vectorised cos/sin and linear axes of a prepared machine).
     p.restart();
     std::vector<std::pair<double, double>> bad;  // σ ranges to lower
     {
+      constexpr std::size_t k_block = 256;
+      using Lane = std::array<double, k_block>;
+      struct Lanes {
+        std::array<Lane, 5> q;     ///< axes (programmed: the tip until the IK of the block)
+        std::array<Lane, 4> trig;  ///< cos R1, sin R1, cos R2, sin R2
+      };
+      const auto lanes = std::make_unique<Lanes>();
+      std::array<Lane, 5>& qb = lanes->q;
+      const kinematics::PointBlock xyz{qb[0].data(), qb[1].data(), qb[2].data()};
+      const kinematics::TrigBlock trig{{lanes->trig[0].data(), lanes->trig[2].data()},
+                                       {lanes->trig[1].data(), lanes->trig[3].data()}};
+      // The unfiltered σ of recent cycles (reach of the jerk window) by cycle index.
+      const std::size_t reach = p.taps_ + 4;
+      std::vector<double> su_ring(reach + k_block, 0.0);
+      std::vector<double> sf(k_block);  // the filtered σ of the block
       std::size_t hint = 1;
-      std::size_t kc = 0;
-      const std::size_t taps = p.taps_;
-      std::vector<double> su_ring(taps + 4, 0.0);  // recent unfiltered σ (reach of a window)
-      std::size_t ring_pos = 0;
       std::array<double, 5> qp{}, vp{}, ap{};
       Axes5 prev;
-      RefSample r;
-      std::size_t i = 0;
-      while (p.next(r)) {
-        su_ring[ring_pos] = p.sigma_at(r.t_s, kc);
-        ring_pos = (ring_pos + 1) % su_ring.size();
-        const PathSample ps = bp.at(r.s_mm, hint);
-        if (i == 0 && ps.rotary) prev.v[3] = (*ps.rotary)[0], prev.v[4] = (*ps.rotary)[1];
-        auto a = kinematics::axes_for(m, ps, prev, ik);
-        if (!a) return Unexpected{a.error()};
-        prev = *a;
-        bool exceeded = false;
-        for (std::size_t j = 0; j < 5; ++j) {
-          const double qj = (*a)[j];
-          if (i >= 1) {
-            const double v = (qj - qp[j]) / dt;
-            if (lim.v[j] > 0.0 && std::abs(v) > lim.v[j] * (1.0 - 1e-7)) exceeded = true;
-            if (i >= 2) {
-              const double acc = (v - vp[j]) / dt;
-              if (lim.a[j] > 0.0 && std::abs(acc) > lim.a[j] * (1.0 - 1e-7)) exceeded = true;
-              if (i >= 3) {
-                const double jk = (acc - ap[j]) / dt;
-                if (lim.j[j] > 0.0 && std::abs(jk) > lim.j[j] * (1.0 - 1e-7)) exceeded = true;
-              }
-              ap[j] = acc;
-            }
-            vp[j] = v;
+      std::size_t i = 0;  // cycles checked
+      for (;;) {
+        std::size_t nb = 0;
+        for (; nb < k_block && p.index_ < p.count_; ++nb) {
+          // As `next`, keeping the unfiltered σ too.
+          const double t_s = static_cast<double>(p.index_++) * dt;
+          const double su = p.sigma_at(t_s, p.cur_);
+          su_ring[(i + nb) % su_ring.size()] = su;
+          sf[nb] = std::clamp(p.jerk_.step(su), 0.0, p.length_);
+          const PathSample ps = bp.at(sf[nb], hint);
+          if (programmed) {
+            qb[0][nb] = ps.tip.x(), qb[1][nb] = ps.tip.y(), qb[2][nb] = ps.tip.z();
+            qb[3][nb] = (*ps.rotary)[0], qb[4][nb] = (*ps.rotary)[1];
+            continue;
           }
-          qp[j] = qj;
+          if (i + nb == 0 && ps.rotary) prev.v[3] = (*ps.rotary)[0], prev.v[4] = (*ps.rotary)[1];
+          auto a = kinematics::axes_for(m, ps, prev, ik);
+          if (!a) return Unexpected{a.error()};
+          prev = *a;
+          for (std::size_t j = 0; j < 5; ++j) qb[j][nb] = (*a)[j];
         }
-        if (exceeded) {
-          double lo_s = r.s_mm, hi_s = r.s_mm;
-          for (double v : su_ring) lo_s = std::min(lo_s, v), hi_s = std::max(hi_s, v);
-          bad.emplace_back(lo_s, hi_s);
+        if (nb == 0) break;
+        if (programmed) {
+          kinematics::axis_trig(qb[3].data(), qb[4].data(), nb, lanes->trig[0].data(),
+                                lanes->trig[1].data(), lanes->trig[2].data(),
+                                lanes->trig[3].data());
+          pm.linear_for(xyz, trig, nb);
         }
-        ++i;
+        for (std::size_t c = 0; c < nb; ++c, ++i) {
+          bool exceeded = false;
+          for (std::size_t j = 0; j < 5; ++j) {
+            const double qj = qb[j][c];
+            if (i >= 1) {
+              const double v = (qj - qp[j]) / dt;
+              if (lim.v[j] > 0.0 && std::abs(v) > lim.v[j] * (1.0 - 1e-7)) exceeded = true;
+              if (i >= 2) {
+                const double acc = (v - vp[j]) / dt;
+                if (lim.a[j] > 0.0 && std::abs(acc) > lim.a[j] * (1.0 - 1e-7)) exceeded = true;
+                if (i >= 3) {
+                  const double jk = (acc - ap[j]) / dt;
+                  if (lim.j[j] > 0.0 && std::abs(jk) > lim.j[j] * (1.0 - 1e-7)) exceeded = true;
+                }
+                ap[j] = acc;
+              }
+              vp[j] = v;
+            }
+            qp[j] = qj;
+          }
+          if (exceeded) {
+            // Before the start the window held σ = 0 (the standstill).
+            double lo_s = i + 1 < reach ? std::min(sf[c], 0.0) : sf[c], hi_s = sf[c];
+            for (std::size_t back = 0; back < reach && back <= i; ++back) {
+              const double v = su_ring[(i - back) % su_ring.size()];
+              lo_s = std::min(lo_s, v), hi_s = std::max(hi_s, v);
+            }
+            bad.emplace_back(lo_s, hi_s);
+          }
+        }
       }
     }
     p.restart();
