@@ -4,6 +4,8 @@ from rotsync import FeedProfileConfig as FeedProfileConfig
 from rotsync import FilterChain as FilterChain
 from rotsync import FilterConfig as FilterConfig
 from rotsync import KernelMoments as KernelMoments
+from rotsync import PlanStats as PlanStats
+from rotsync import PlannerConfig as PlannerConfig
 from rotsync import Scheme as Scheme
 from rotsync import Stage as Stage
 from rotsync import StageKind as StageKind

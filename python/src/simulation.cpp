@@ -30,16 +30,18 @@ void init_simulation(py::module_& m) {
       .def(py::init([](smoothing::Scheme scheme, smoothing::FilterConfig filter, kinematics::IkOptions ik,
                        std::optional<Vec3> error_dir, double extra_settle_s, AxisFilters axis_filter,
                        std::optional<servo::ServoConfig> servo,
-                       std::optional<interp::FeedProfileConfig> before, double max_cycles) {
+                       std::optional<interp::FeedProfileConfig> before, double max_cycles,
+                       interp::PlannerConfig planner) {
              return SimConfig{scheme, std::move(filter), ik, error_dir, extra_settle_s, std::move(axis_filter),
-                              servo, before, interp::PlannerConfig{}, max_cycles};
+                              servo, before, planner, max_cycles};
            }),
            py::arg("scheme") = smoothing::Scheme::Mcs,
            py::arg_v("filter", smoothing::paper_filter(), "paper_filter()"),
            py::arg_v("ik", kinematics::IkOptions{}, "IkOptions()"), py::arg("error_dir") = py::none(),
            py::arg("extra_settle_s") = 0.0, py::arg_v("axis_filter", AxisFilters{}, "[None] * 5"),
            py::arg("servo") = py::none(), py::arg("before") = py::none(),
-           py::arg("max_cycles") = SimConfig{}.max_cycles)
+           py::arg("max_cycles") = SimConfig{}.max_cycles,
+           py::arg_v("planner", interp::PlannerConfig{}, "PlannerConfig()"))
       .def_readwrite("scheme", &SimConfig::scheme)
       .def_readwrite("filter", &SimConfig::filter, "FilterConfig (a copy: assign a new one to change)")
       .def_readwrite("ik", &SimConfig::ik)
@@ -53,6 +55,9 @@ void init_simulation(py::module_& m) {
       .def_readwrite("servo", &SimConfig::servo, "ServoConfig or None (actual axes = commands)")
       .def_readwrite("before", &SimConfig::before,
                      "FeedProfileConfig (S-curve acc/dec before interpolation) or None")
+      .def_readwrite("planner", &SimConfig::planner,
+                     "PlannerConfig of the planned scheme (Scheme.Planned): tolerances, grid "
+                     "(a copy: assign a new one to change)")
       .def_readwrite("max_cycles", &SimConfig::max_cycles,
                      "largest number of cycles a run may take (CLI --max-cycles), in [1, 1e12]; "
                      "a longer run raises rotsync.Error before it starts")
@@ -60,7 +65,7 @@ void init_simulation(py::module_& m) {
           [](const SimConfig& c) {
             return py::make_tuple(c.scheme, c.filter, py::make_tuple(c.ik.pole_tol_rad, c.ik.branch, c.ik.check_travel),
                                   c.error_dir, c.extra_settle_s, c.axis_filter, c.servo, c.before,
-                                  c.max_cycles);
+                                  c.max_cycles, c.planner);
           },
           [](const py::tuple& t) {
             auto ik = t[2].cast<py::tuple>();
@@ -69,7 +74,8 @@ void init_simulation(py::module_& m) {
                                                    ik[2].cast<bool>()},
                              t[3].cast<std::optional<Vec3>>(), t[4].cast<double>(), t[5].cast<AxisFilters>(),
                              t[6].cast<std::optional<servo::ServoConfig>>(),
-                             t[7].cast<std::optional<interp::FeedProfileConfig>>(), interp::PlannerConfig{},
+                             t[7].cast<std::optional<interp::FeedProfileConfig>>(),
+                             t.size() > 9 ? t[9].cast<interp::PlannerConfig>() : interp::PlannerConfig{},
                              t[8].cast<double>()};
           }))
       .def("__repr__", [](const SimConfig& c) {
@@ -121,6 +127,7 @@ void init_simulation(py::module_& m) {
       .def_readonly("max_abs_error_act_mm", &SimStats::max_abs_error_act_mm,
                     "with a servo: max |error| of the actual axes, else None")
       .def_readonly("max_abs_error_act_t_s", &SimStats::max_abs_error_act_t_s)
+      .def_readonly("plan", &SimStats::plan, "PlanStats (planned scheme) or None")
       .def("__repr__", [](const SimStats& s) {
         return fmt::format("SimStats(cycles={}, motion_time_s={}, max_abs_error_mm={}, "
                            "max_abs_error_t_s={}, max_abs_error_s_mm={})",

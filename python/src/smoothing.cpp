@@ -2,6 +2,7 @@
 #include <variant>
 
 #include "rotsync/interp/feed_profile.hpp"
+#include "rotsync/interp/planner.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 
@@ -240,6 +241,61 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       });
   m.def("validate", [](const FeedProfileConfig& c) { unwrap(validate(c)); }, py::arg("profile"),
         "Check A in (0, 1e8] mm/s^2, J in (0, 1e12] mm/s^3, A/J <= 10 s; raises rotsync.Error.");
+  // interp/planner.hpp
+  py::class_<interp::PlannerConfig>(
+      m, "PlannerConfig",
+      "Settings of the planned scheme (docs/math/planner.md): blend tolerances at the path's "
+      "kinks (CLI --tolerance MM, --rotary-tolerance DEG; here in mm and rad), the planning "
+      "grid and the verification rounds.")
+      .def(py::init([](double tol, double rtol, double grid, int repairs) {
+             return interp::PlannerConfig{tol, rtol, grid, repairs};
+           }),
+           py::arg("tolerance_mm") = interp::PlannerConfig{}.tolerance_mm,
+           py::arg("rotary_tolerance_rad") = interp::PlannerConfig{}.rotary_tolerance_rad,
+           py::arg("grid_mm") = interp::PlannerConfig{}.grid_mm,
+           py::arg("max_repairs") = interp::PlannerConfig{}.max_repairs)
+      .def_readwrite("tolerance_mm", &interp::PlannerConfig::tolerance_mm,
+                     "tip blend tolerance, mm, [0, 10] (0 = exact path)")
+      .def_readwrite("rotary_tolerance_rad", &interp::PlannerConfig::rotary_tolerance_rad,
+                     "orientation (rotary) blend tolerance, rad, [0, 0.2] (0 = exact path)")
+      .def_readwrite("grid_mm", &interp::PlannerConfig::grid_mm,
+                     "largest grid spacing along the path, mm, (0, 100]")
+      .def_readwrite("max_repairs", &interp::PlannerConfig::max_repairs,
+                     "verification rounds, [0, 1000]")
+      .def(py::pickle(
+          [](const interp::PlannerConfig& c) {
+            return py::make_tuple(c.tolerance_mm, c.rotary_tolerance_rad, c.grid_mm, c.max_repairs);
+          },
+          [](const py::tuple& t) {
+            return interp::PlannerConfig{t[0].cast<double>(), t[1].cast<double>(),
+                                         t[2].cast<double>(), t[3].cast<int>()};
+          }))
+      .def("__repr__", [](const interp::PlannerConfig& c) {
+        return fmt::format("PlannerConfig(tolerance_mm={}, rotary_tolerance_rad={}, grid_mm={}, "
+                           "max_repairs={})",
+                           c.tolerance_mm, c.rotary_tolerance_rad, c.grid_mm, c.max_repairs);
+      });
+  m.def("validate", [](const interp::PlannerConfig& c) { unwrap(validate(c)); }, py::arg("planner"),
+        "Check the PlannerConfig ranges; raises rotsync.Error.");
+  py::class_<interp::PlanStats>(m, "PlanStats",
+                                "What the planned scheme reports: tolerances used, largest tip "
+                                "and orientation deviations of the blended path, jerk window, "
+                                "grid nodes, repairs, verified.")
+      .def_readonly("tolerance_mm", &interp::PlanStats::tolerance_mm)
+      .def_readonly("rotary_tolerance_rad", &interp::PlanStats::rotary_tolerance_rad)
+      .def_readonly("max_tip_deviation_mm", &interp::PlanStats::max_tip_deviation_mm)
+      .def_readonly("max_orientation_deviation_rad", &interp::PlanStats::max_orientation_deviation_rad)
+      .def_readonly("jerk_window_s", &interp::PlanStats::jerk_window_s)
+      .def_readonly("nodes", &interp::PlanStats::nodes)
+      .def_readonly("repairs", &interp::PlanStats::repairs)
+      .def_readonly("verified", &interp::PlanStats::verified,
+                    "the last verification found every axis within its limits")
+      .def("__repr__", [](const interp::PlanStats& p) {
+        return fmt::format("PlanStats(tolerance_mm={}, rotary_tolerance_rad={}, "
+                           "max_tip_deviation_mm={}, max_orientation_deviation_rad={}, verified={})",
+                           p.tolerance_mm, p.rotary_tolerance_rad, p.max_tip_deviation_mm,
+                           p.max_orientation_deviation_rad, p.verified ? "True" : "False");
+      });
   py::class_<FeedProfile>(m, "FeedProfile", "The planned S-curve profile, sampled at the cycle.")
       .def_static(
           "plan",
@@ -292,7 +348,8 @@ void init_smoothing(py::module_& m, py::module_& sub) {
         "Scheme from 'mcs' / 'wcs', or None");
 
   mirror(m, sub, {"stage_kind_name", "stage_moments", "chain_moments", "depends_on_feed", "resolve_feed",
-                  "is_symmetric", "exponential_length", "FeedProfileConfig", "FeedProfile"});
+                  "is_symmetric", "exponential_length", "FeedProfileConfig", "FeedProfile",
+                  "PlannerConfig", "PlanStats"});
   mirror(m, sub, {"StageKind", "Stage", "FilterConfig", "paper_filter", "moving_average_chain",
                   "validate", "taps", "effective_time_constants", "span_cycles", "kernel",
                   "KernelMoments", "moments", "FilterChain", "Scheme", "to_string", "parse_scheme"});
