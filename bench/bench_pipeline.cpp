@@ -82,7 +82,8 @@ void BM_PipelineBlocks(benchmark::State& state) {
 }
 void BM_PipelineWcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Wcs); }
 // The planned scheme on the same path: planning (blend, grid, passes, one verification pass
-// at the cycle) plus the run; issue target: at most 2x the WCS case.
+// at the cycle) plus the run; issue target: at most 2x the WCS case (measured 3.7x CPU,
+// 2.3x instructions: docs/benchmarks.md).
 void BM_PipelinePlanned(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Planned); }
 
 }  // namespace
