@@ -36,8 +36,9 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
   if (!prog) return report_error(prog.error());
 
   const std::filesystem::path dir(a.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");
+  auto out_dir = report::OutputDir::create(dir, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path stage = out_dir->path();  // temporary until committed
   const std::string stem = std::filesystem::path(a.program).stem().string();
   const std::string csv = fmt::format("simulate_{}_linuxcnc.csv", stem);
   std::string text = report::linuxcnc_log_header();
@@ -47,7 +48,7 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
     peak_vel = std::max(peak_vel, s.vel);
   });
   if (!r) return report_error(r.error());
-  auto w = report::write_file_atomic(dir / csv, text);
+  auto w = report::write_file_atomic(stage / csv, text);
   if (!w) return report_error(w.error());
 
   nlohmann::json warnings = nlohmann::json::array();
@@ -68,10 +69,12 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
   j["series_csv"] = csv;
   j["warnings"] = warnings;
   j["rotsync_version"] = std::string(k_version);
-  if (auto c = report::write_file_atomic(dir / "summary.json", nlohmann::json::array({j}).dump(2) + "\n");
+  if (auto c = report::write_file_atomic(stage / "summary.json",
+                                         nlohmann::json::array({j}).dump(2) + "\n");
       !c) {
     return report_error(c.error());
   }
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   for (const auto& d : r->warnings) std::fprintf(stderr, "%s\n", d.to_string().c_str());
   std::printf("%s: LinuxCNC 2.9 model (%s), %zu lines, %zu segments, motion %.3f s (%zu cycles "
               "of %.3f ms), peak speed %.3f mm/s\n",

@@ -86,7 +86,10 @@ TEST(CliSeries, NpzHoldsTheCsvNumbersAndNoneWritesNoSeries) {
   ASSERT_EQ(jz[0]["series_npz"], "reversal_C_F9180_mcs.npz");
   EXPECT_FALSE(jz[0].contains("series_csv"));
   EXPECT_FALSE(jn[0].contains("series_csv"));
-  EXPECT_EQ(files_of(n).size(), 1u);  // summary.json only
+  // summary.json only, besides the marker of a committed output directory (docs/errors.md)
+  EXPECT_EQ(files_of(n).size(), 2u);
+  EXPECT_EQ(files_of(n).count("summary.json"), 1u);
+  EXPECT_EQ(files_of(n).count(".rotsync-output"), 1u);
   // The summary does not depend on the series: every cycle counts.
   std::ifstream fc(c / "summary.json");
   const auto jc = nlohmann::json::parse(fc);

@@ -54,14 +54,16 @@ TEST(ReversalPath, BVariantRunsAlongXAtZ0WithB) {
   EXPECT_NEAR(std::abs(p->points[1].orientation.x()), std::sin(deg_to_rad(45.0)), 1e-12);
 }
 
-TEST(ReversalPath, ValidateNamesTheOption) {
+TEST(ReversalPath, ValidateNamesTheField) {
+  // The library speaks in its own terms (Error::field); the CLI turns the field into its flag.
   const auto m = kinematics::paper_machine();
   testpiece::ReversalConfig c;
   c.peak_deg = 0.0;
   auto v = testpiece::validate(c, m);
   ASSERT_FALSE(v);
-  EXPECT_NE(v.error().message.find("--peak"), std::string::npos);
+  EXPECT_EQ(v.error().field, "peak_deg");
+  EXPECT_NE(v.error().message.find("peak_deg"), std::string::npos);
   c = {};
   c.feed_mm_min = -1;
-  EXPECT_NE(testpiece::validate(c, m).error().message.find("--feed"), std::string::npos);
+  EXPECT_EQ(testpiece::validate(c, m).error().field, "feed_mm_min");
 }
