@@ -35,10 +35,10 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
   prog = nc::read_linuxcnc_program_file(a.program, *cfg, *start);
   if (!prog) return report_error(prog.error());
 
-  const std::filesystem::path dir(a.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");  // one set: see docs/errors.md
+  const std::filesystem::path target(a.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
-  const std::filesystem::path stage = out_dir->path();  // temporary until committed
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
   const std::string stem = std::filesystem::path(a.program).stem().string();
   const std::string csv = fmt::format("simulate_{}_linuxcnc.csv", stem);
   std::string text = report::linuxcnc_log_header();
@@ -48,7 +48,7 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
     peak_vel = std::max(peak_vel, s.vel);
   });
   if (!r) return report_error(r.error());
-  auto w = report::write_file_atomic(stage / csv, text);
+  auto w = report::write_file_atomic(dir / csv, text);
   if (!w) return report_error(w.error());
 
   nlohmann::json warnings = nlohmann::json::array();
@@ -69,8 +69,7 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
   j["series_csv"] = csv;
   j["warnings"] = warnings;
   j["rotsync_version"] = std::string(k_version);
-  if (auto c = report::write_file_atomic(stage / "summary.json",
-                                         nlohmann::json::array({j}).dump(2) + "\n");
+  if (auto c = report::write_file_atomic(dir / "summary.json", nlohmann::json::array({j}).dump(2) + "\n");
       !c) {
     return report_error(c.error());
   }
@@ -80,7 +79,7 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
               "of %.3f ms), peak speed %.3f mm/s\n",
               a.program.c_str(), a.ini.c_str(), prog->lines, r->segments, r->motion_time_s,
               r->cycles, cfg->servo_period_s * 1e3, peak_vel);
-  std::printf("wrote %s and %s to %s\n", csv.c_str(), "summary.json", dir.c_str());
+  std::printf("wrote %s and %s to %s\n", csv.c_str(), "summary.json", target.c_str());
   return k_exit_ok;
 }
 

@@ -54,8 +54,7 @@ TEST(ReversalPath, BVariantRunsAlongXAtZ0WithB) {
   EXPECT_NEAR(std::abs(p->points[1].orientation.x()), std::sin(deg_to_rad(45.0)), 1e-12);
 }
 
-TEST(ReversalPath, ValidateNamesTheField) {
-  // The library speaks in its own terms (Error::field); the CLI turns the field into its flag.
+TEST(ReversalPath, ValidateNamesTheFieldInTheLibrarysTerms) {
   const auto m = kinematics::paper_machine();
   testpiece::ReversalConfig c;
   c.peak_deg = 0.0;
@@ -63,6 +62,7 @@ TEST(ReversalPath, ValidateNamesTheField) {
   ASSERT_FALSE(v);
   EXPECT_EQ(v.error().field, "peak_deg");
   EXPECT_NE(v.error().message.find("peak_deg"), std::string::npos);
+  EXPECT_EQ(v.error().message.find("--"), std::string::npos) << "no CLI flag: " << v.error().message;
   c = {};
   c.feed_mm_min = -1;
   EXPECT_EQ(testpiece::validate(c, m).error().field, "feed_mm_min");
