@@ -113,6 +113,15 @@ TEST(CliTradeoff, BadInputIsRefusedAndNothingIsWritten) {
   }
 }
 
+TEST(CliTradeoff, OneThreadGivesTheSameFilesAsSeveral) {
+  const TempDir d("tradeoff_jobs");
+  const std::string args = "tradeoff --fir-scales 0.5,1 --no-plots --out ";
+  ASSERT_EQ(run_cli(args + d.str("one") + " --jobs 1").status, 0);
+  ASSERT_EQ(run_cli(args + d.str("two") + " --jobs 2").status, 0);
+  EXPECT_EQ(slurp(d / "one" / "tradeoff.csv"), slurp(d / "two" / "tradeoff.csv"));
+  EXPECT_EQ(slurp(d / "one" / "tradeoff.json"), slurp(d / "two" / "tradeoff.json"));
+}
+
 TEST(CliTradeoff, ProgramWithAReversalHeaderGivesTheSameRowsAsTheTest) {
   const TempDir d("tradeoff_prog");
   ASSERT_EQ(run_cli("generate reversal --dialect fanuc --feed 9180 -o " + d.str("rev.nc")).status, 0);
