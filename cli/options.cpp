@@ -56,7 +56,7 @@ constexpr std::pair<std::string_view, std::string_view> k_flag_of[] = {
     {"work_offset", "--work-offset"}, {"tool", "--tool"},
     {"pole_tol_rad", "--pole-tol"},   {"accdec", "--accdec"},
     {"servo", "--servo"},             {"decimals", "--decimals"},
-    {"vector_decimals", "--vector-decimals"},
+    {"vector_decimals", "--vector-decimals"}, {"max_errors", "--max-errors"},
 };
 
 bool is_word_char(char c) {
@@ -94,8 +94,13 @@ Error in_cli_terms(Error e) {
 
 int report_error(const Error& error) {
   const Error e = in_cli_terms(error);
-  const std::string text = e.where.file.empty() ? "rotsync: " + e.to_string() : e.to_string();
-  std::fprintf(stderr, "%s\n", printable(text).c_str());
+  auto print = [](const Error& one) {
+    const std::string text =
+        one.where.file.empty() ? "rotsync: " + one.line_string() : one.line_string();
+    std::fprintf(stderr, "%s\n", printable(text).c_str());
+  };
+  print(e);
+  for (const Error& more : e.more) print(more);
   return exit_status(e.code);
 }
 

@@ -9,6 +9,12 @@
 namespace rotsync {
 
 std::string Error::to_string() const {
+  std::string s = line_string();
+  for (const Error& e : more) s += "\n" + e.line_string();
+  return s;
+}
+
+std::string Error::line_string() const {
   if (where.file.empty() && where.line == 0) return "error: " + message;
   if (where.column > 0) {
     return fmt::format("{}:{}:{}: error: {}", where.file, where.line, where.column, message);

@@ -33,6 +33,7 @@ struct SimulateOptions {
   std::string chord_tol = "0.001";
   std::string reversal_axis;
   bool lenient = false;
+  std::size_t max_errors = 20;  ///< located errors of the program reported before stopping
   SmoothingOptions smoothing;
   MachineOptions machine;
   IkChoiceOptions ik_choice;  ///< how tool vectors (G43.5 I J K, A3=, TX) are solved
@@ -101,6 +102,7 @@ int run(const SimulateOptions& o) {
   ro.dialect = *dialect;
   ro.machine = machine;
   ro.lenient = o.lenient;
+  ro.max_errors = o.max_errors;
   ro.rapid_rate_mm_min = *rapid;
   ro.chord_tol_mm = *tol;
   ro.ik = *ik;
@@ -284,6 +286,11 @@ void add_simulate_command(CLI::App& app, Action& action) {
   opts->run.add_to(*sub);
   sub->add_flag("--lenient", opts->lenient,
                 "Unknown codes that cannot change the path become warnings (listed in the summary); codes that move an axis stay errors");
+  sub->add_option("--max-errors", opts->max_errors,
+                  "Errors of the program reported before reading stops, in [1, 1000] (every "
+                  "located error is reported, in order)")
+      ->type_name("N")
+      ->capture_default_str();
   sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min")
       ->capture_default_str();
   sub->add_option("--chord-tol", opts->chord_tol,

@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 #include <variant>
+#include <vector>
 
 namespace rotsync {
 
@@ -38,9 +39,15 @@ struct Error {
   /// "cycle_s", "max_cycles"); empty if none. A front end that took the value under another
   /// name (a CLI flag) maps it and rewrites the message in its own terms.
   std::string field{};
+  /// Further errors of the same input, in order (the NC reader reports every located error
+  /// of a program, up to `ReadOptions::max_errors`); empty for a single error.
+  std::vector<Error> more{};
 
-  /// "file:line:col: error: message" when located, else "error: message".
+  /// "file:line:col: error: message" when located, else "error: message"; one such line per
+  /// error when there are `more`.
   [[nodiscard]] std::string to_string() const;
+  /// The line of this error alone (without `more`).
+  [[nodiscard]] std::string line_string() const;
 };
 
 /// Process exit status for an error code: 2 for input/parse/I-O, 3 for numerical failures.

@@ -31,7 +31,10 @@ void init_errors(py::module_& m) {
       "('file:line: ' when the column is unknown) when the error has a location. Attributes: message (str), code (int, the C++\n"
       "ErrorCode: 1xx input, 2xx parse, 3xx numerical, 4xx I/O), code_name (str),\n"
       "file (str, '' if none), line and column (int, 0 if unknown), exit_status (the CLI's\n"
-      "exit status for this error: 2 input/parse/I/O, 3 numerical).",
+      "exit status for this error: 2 input/parse/I/O, 3 numerical), errors (every error of the\n"
+      "input as a list of dicts with message, code, file, line, column: the NC reader reports\n"
+      "all of a program's located errors, up to ReadOptions.max_errors; str(e) has one line\n"
+      "per error).",
       PyExc_ValueError, nullptr);
   if (!g_error_type) throw py::error_already_set();
   m.attr("Error") = py::handle(g_error_type);
@@ -41,13 +44,28 @@ void init_errors(py::module_& m) {
       if (p) std::rethrow_exception(p);
     } catch (const Exception& ex) {
       const Error& e = ex.error();
-      std::string text = e.message;
-      if (!e.where.file.empty()) {  // as Error::to_string: no column when it is unknown
-        text = e.where.file + ":" + std::to_string(e.where.line) +
-               (e.where.column > 0 ? ":" + std::to_string(e.where.column) : std::string()) + ": " +
-               e.message;
+      auto line_of = [](const Error& one) {  // as Error::to_string: no column when unknown
+        if (one.where.file.empty()) return one.message;
+        return one.where.file + ":" + std::to_string(one.where.line) +
+               (one.where.column > 0 ? ":" + std::to_string(one.where.column) : std::string()) +
+               ": " + one.message;
+      };
+      std::vector<const Error*> all{&e};
+      for (const Error& more : e.more) all.push_back(&more);
+      std::string text;
+      py::list errors;
+      for (const Error* one : all) {
+        text += (text.empty() ? "" : "\n") + line_of(*one);
+        py::dict d;
+        d["message"] = one->message;
+        d["code"] = static_cast<int>(one->code);
+        d["file"] = one->where.file;
+        d["line"] = one->where.line;
+        d["column"] = one->where.column;
+        errors.append(d);
       }
       py::object inst = py::reinterpret_borrow<py::object>(g_error_type)(text);
+      inst.attr("errors") = errors;
       inst.attr("message") = e.message;
       inst.attr("code") = static_cast<int>(e.code);
       inst.attr("code_name") = code_name(e.code);

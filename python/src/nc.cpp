@@ -57,12 +57,15 @@ void init_nc(py::module_& m, py::module_& sub) {
 
   py::class_<ReadOptions>(m, "ReadOptions", "How to read a program (the options of `rotsync simulate`).")
       .def(py::init([](const py::handle& dialect, kinematics::Machine machine, bool lenient, double rapid,
-                       double chord, bool block_delete, kinematics::IkOptions ik) {
-             return ReadOptions{dialect_arg(dialect), std::move(machine), lenient, rapid, chord, block_delete, ik};
+                       double chord, bool block_delete, kinematics::IkOptions ik,
+                       std::size_t max_errors) {
+             return ReadOptions{dialect_arg(dialect), std::move(machine), lenient, rapid, chord,
+                                block_delete, ik, max_errors};
            }),
            py::arg("dialect") = Dialect::Auto, py::arg_v("machine", kinematics::paper_machine(), "paper_machine()"),
            py::arg("lenient") = false, py::arg("rapid_rate_mm_min") = 24000.0, py::arg("chord_tol_mm") = 0.001,
-           py::arg("block_delete") = true, py::arg_v("ik", kinematics::IkOptions{}, "IkOptions()"))
+           py::arg("block_delete") = true, py::arg_v("ik", kinematics::IkOptions{}, "IkOptions()"),
+           py::arg("max_errors") = 20)
       .def_readwrite("ik", &ReadOptions::ik,
                      "IkOptions for tool vectors (G43.5 I J K, A3= B3= C3=, TX TY TZ): branch, pole "
                      "tolerance (CLI --branch, --pole-tol)")
@@ -73,7 +76,10 @@ void init_nc(py::module_& m, py::module_& sub) {
       .def_readwrite("lenient", &ReadOptions::lenient, "unknown codes become warnings")
       .def_readwrite("rapid_rate_mm_min", &ReadOptions::rapid_rate_mm_min, "G0 speed, mm/min")
       .def_readwrite("chord_tol_mm", &ReadOptions::chord_tol_mm, "linearisation of arcs and TCP-off moves, mm")
-      .def_readwrite("block_delete", &ReadOptions::block_delete, "skip blocks starting with '/'");
+      .def_readwrite("block_delete", &ReadOptions::block_delete, "skip blocks starting with '/'")
+      .def_readwrite("max_errors", &ReadOptions::max_errors,
+                     "located errors reported before reading stops, in [1, 1000] (rotsync.Error."
+                     "errors lists them)");
 
   py::class_<Diagnostic>(m, "Diagnostic", "A warning about a program.")
       .def_property_readonly("file", [](const Diagnostic& d) { return d.where.file; })

@@ -20,7 +20,13 @@
 /// - the simulation starts at the end point of the first motion block (the position before
 ///   it is unknown).
 /// Errors name `file:line:column` and the word; codes this reader does not know are errors,
-/// or warnings with `lenient`.
+/// or warnings with `lenient`. Every located error of a program is reported, up to
+/// `max_errors` (the first is the Error, the others its `more`).
+///
+/// The reader's parts (src/nc/reader/): a lexer per syntax family (ISO words; Heidenhain
+/// conversational), an interpreter driven by tables of the G and M codes (modal group, the
+/// dialects that know the code, its meaning), and a motion builder (end points, arcs, tool
+/// vectors, path points).
 
 #include <cstddef>
 #include <filesystem>
@@ -45,6 +51,9 @@ struct ReadOptions {
   double chord_tol_mm = 0.001;         ///< linearisation of arcs and of TCP-off moves
   bool block_delete = true;            ///< skip blocks starting with '/'
   kinematics::IkOptions ik{};          ///< how tool vectors are solved (branch, pole tolerance)
+  /// Located errors reported before reading stops, in [1, 1000]: every error of a program
+  /// is reported (`Error::more`), up to this many.
+  std::size_t max_errors = 20;
 };
 
 /// A warning about a program (lenient unknown codes, approximations).

@@ -1,0 +1,415 @@
+// The interpreter of the NC reader: what each G and M code means (one table each), and the
+// modal state a block changes. See reader_impl.hpp for the reader's parts.
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+
+#include "reader_impl.hpp"
+
+namespace rotsync::nc::detail {
+
+std::string g_name(int code10) {
+  return code10 % 10 ? fmt::format("G{}.{}", code10 / 10, code10 % 10)
+                     : fmt::format("G{}", code10 / 10);
+}
+
+namespace {
+
+/// Dialects as bits, for the dialects in which a code is known.
+constexpr unsigned bit(Dialect d) { return 1u << static_cast<unsigned>(d); }
+constexpr unsigned k_fanuc = bit(Dialect::Fanuc), k_siemens = bit(Dialect::Siemens),
+                   k_heidenhain = bit(Dialect::Heidenhain), k_linuxcnc = bit(Dialect::Linuxcnc);
+constexpr unsigned k_all = k_fanuc | k_siemens | k_heidenhain | k_linuxcnc;
+
+/// Modal groups other than motion, for the one-code-per-group rule of RS274 / ISO 6983.
+enum class Group : std::uint8_t {
+  None,
+  Plane,
+  Distance,
+  ArcDistance,
+  FeedMode,
+  Units,
+  CutterComp,
+  ToolLength,
+  WorkOffset,
+  PathControl,
+};
+constexpr const char* k_group_names[] = {"",
+                                         "plane selection",
+                                         "distance mode",
+                                         "arc distance mode",
+                                         "feed mode",
+                                         "units",
+                                         "cutter compensation",
+                                         "tool length / tool center point",
+                                         "work offset",
+                                         "path control mode"};
+
+/// What a G code does.
+enum class GKind : std::uint8_t {
+  Motion,         ///< arg: MotionMode
+  Dwell,          ///< G4
+  ExactStopOnce,  ///< G9
+  Plane,          ///< arg: Plane
+  Units,          ///< arg: 1 inch, 0 mm
+  Distance,       ///< arg: 1 absolute
+  ArcDistance,    ///< arg: 1 absolute (G90.1)
+  FeedMode,       ///< arg: 1 inverse time
+  Ignore,         ///< no effect on the path (the controlled point is the tip anyway)
+  Refuse,         ///< changes the path in a way the reader does not follow: `what` says how
+  Unsupported,    ///< unknown with a specific reason (`what`)
+  SmoothingMode,  ///< Fanuc look-ahead / smoothing: program state, recorded in Program::modes
+  Tcp,            ///< arg: 1 tool vector (G43.5), 0 angles (G43.4)
+  TcpCancel,      ///< G49
+  ExactStopMode,  ///< exact stop mode on in the dialects of `arg` (a dialect mask), else off
+  Blending,       ///< G64, G641..G644: exact stop mode off, recorded as a mode
+};
+
+struct GCode {
+  int code10;  ///< code × 10 (G43.4 -> 434)
+  Group group;
+  GKind kind;
+  unsigned arg = 0;
+  unsigned dialects = k_all;  ///< where the code is known; elsewhere it is unknown
+  const char* what = "";      ///< for Refuse and Unsupported; or a hint when unknown
+};
+
+// Sorted by code10 (checked at compile time below).
+constexpr GCode k_g_codes[] = {
+    {0, Group::None, GKind::Motion, static_cast<unsigned>(MotionMode::Rapid)},
+    {10, Group::None, GKind::Motion, static_cast<unsigned>(MotionMode::Linear)},
+    {20, Group::None, GKind::Motion, static_cast<unsigned>(MotionMode::ArcCw)},
+    {30, Group::None, GKind::Motion, static_cast<unsigned>(MotionMode::ArcCcw)},
+    {40, Group::None, GKind::Dwell},
+    {50, Group::None, GKind::SmoothingMode, 0, k_fanuc},  // G5 high-speed machining
+    {51, Group::None, GKind::SmoothingMode, 0, k_fanuc},  // G5.1 AI contour control
+    {80, Group::None, GKind::SmoothingMode, 0, k_fanuc},  // G8 look-ahead
+    {90, Group::None, GKind::ExactStopOnce},
+    {100, Group::None, GKind::Refuse, 0, k_all, "coordinate system shift"},
+    {150, Group::None, GKind::Ignore},  // polar coordinates off
+    {170, Group::Plane, GKind::Plane, static_cast<unsigned>(Plane::XY)},
+    {180, Group::Plane, GKind::Plane, static_cast<unsigned>(Plane::ZX)},
+    {190, Group::Plane, GKind::Plane, static_cast<unsigned>(Plane::YZ)},
+    {200, Group::Units, GKind::Units, 1, k_all & ~k_siemens, "Siemens units are G70/G71"},
+    {210, Group::Units, GKind::Units, 0, k_all & ~k_siemens, "Siemens units are G70/G71"},
+    {280, Group::None, GKind::Refuse, 0, k_all, "reference point return"},
+    {300, Group::None, GKind::Refuse, 0, k_all, "reference point return"},
+    {400, Group::CutterComp, GKind::Ignore},  // cutter compensation off
+    {410, Group::CutterComp, GKind::Refuse, 0, k_all, "cutter radius compensation"},
+    {420, Group::CutterComp, GKind::Refuse, 0, k_all, "cutter radius compensation"},
+    {430, Group::ToolLength, GKind::Ignore},  // tool length offset: the tip is the controlled point
+    {434, Group::ToolLength, GKind::Tcp, 0, k_fanuc},
+    {435, Group::ToolLength, GKind::Tcp, 1, k_fanuc},
+    {490, Group::ToolLength, GKind::TcpCancel},
+    {510, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
+    {511, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
+    {520, Group::None, GKind::Refuse, 0, k_all, "coordinate system shift"},
+    {530, Group::None, GKind::Refuse, 0, k_all, "move in machine coordinates"},
+    // Work offsets: program coordinates are taken as the WCS.
+    {540, Group::WorkOffset, GKind::Ignore},
+    {541, Group::WorkOffset, GKind::Ignore},
+    {550, Group::WorkOffset, GKind::Ignore},
+    {560, Group::WorkOffset, GKind::Ignore},
+    {570, Group::WorkOffset, GKind::Ignore},
+    {580, Group::WorkOffset, GKind::Ignore},
+    {590, Group::WorkOffset, GKind::Ignore},
+    {591, Group::WorkOffset, GKind::Ignore},
+    {592, Group::WorkOffset, GKind::Ignore},
+    {593, Group::WorkOffset, GKind::Ignore},
+    // Exact stop: Siemens G60; Fanuc G61 (LinuxCNC G61 is exact path, no stop); G61.1.
+    {600, Group::PathControl, GKind::ExactStopMode, k_siemens},
+    {610, Group::PathControl, GKind::ExactStopMode, k_fanuc | k_siemens | k_heidenhain},
+    {611, Group::PathControl, GKind::ExactStopMode, k_all},
+    {640, Group::PathControl, GKind::Blending},
+    {650, Group::None, GKind::Refuse, 0, k_all, "macro call"},
+    {660, Group::None, GKind::Refuse, 0, k_all, "macro call"},
+    {661, Group::None, GKind::Refuse, 0, k_all, "macro call"},
+    {680, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
+    {681, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
+    {682, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
+    {683, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
+    {690, Group::None, GKind::Ignore},  // tilted plane off
+    {700, Group::Units, GKind::Units, 1, k_siemens},
+    {710, Group::Units, GKind::Units, 0, k_siemens},
+    {800, Group::None, GKind::Ignore},  // canned cycle off
+    {900, Group::Distance, GKind::Distance, 1},
+    {901, Group::ArcDistance, GKind::ArcDistance, 1},
+    {910, Group::Distance, GKind::Distance, 0},
+    {911, Group::ArcDistance, GKind::ArcDistance, 0},
+    {920, Group::None, GKind::Refuse, 0, k_all, "coordinate system shift"},
+    {921, Group::None, GKind::Refuse, 0, k_all, "coordinate system shift"},
+    {922, Group::None, GKind::Refuse, 0, k_all, "coordinate system shift"},
+    {923, Group::None, GKind::Refuse, 0, k_all, "coordinate system shift"},
+    {930, Group::FeedMode, GKind::FeedMode, 1},
+    {940, Group::FeedMode, GKind::FeedMode, 0},
+    {950, Group::FeedMode, GKind::Unsupported, 0, k_all, "G95 (feed per revolution) is not supported"},
+    {6410, Group::PathControl, GKind::Blending},
+    {6420, Group::PathControl, GKind::Blending},
+    {6430, Group::PathControl, GKind::Blending},
+    {6440, Group::PathControl, GKind::Blending},
+    {7000, Group::Units, GKind::Units, 1, k_siemens},
+    {7100, Group::Units, GKind::Units, 0, k_siemens},
+};
+
+constexpr bool sorted_by_code(const GCode* first, const GCode* last) {
+  for (const GCode* p = first; p + 1 != last; ++p) {
+    if (!(p->code10 < (p + 1)->code10)) return false;
+  }
+  return true;
+}
+static_assert(sorted_by_code(std::begin(k_g_codes), std::end(k_g_codes)),
+              "k_g_codes must be sorted by code10 (binary search)");
+
+const GCode* find_g(int code10) {
+  const auto* it = std::lower_bound(std::begin(k_g_codes), std::end(k_g_codes), code10,
+                                    [](const GCode& g, int c) { return g.code10 < c; });
+  return it != std::end(k_g_codes) && it->code10 == code10 ? it : nullptr;
+}
+
+/// What an M code does.
+enum class MKind : std::uint8_t {
+  Ignore,      ///< spindle, coolant, tool change, optional stop: no effect on the path
+  End,         ///< end of program (reading stops after the block)
+  Tcp,         ///< tool center point control on (Heidenhain M128, LinuxCNC M428)
+  TcpCancel,   ///< off (M129, M429: identity kinematics)
+  Refuse,      ///< subprogram call or return
+};
+
+struct MCode {
+  int code;
+  MKind kind;
+  unsigned dialects = k_all;
+};
+
+// Sorted by code.
+constexpr MCode k_m_codes[] = {
+    {0, MKind::Ignore},     {1, MKind::Ignore},  {2, MKind::End},
+    {3, MKind::Ignore},     {4, MKind::Ignore},  {5, MKind::Ignore},
+    {6, MKind::Ignore},     {7, MKind::Ignore},  {8, MKind::Ignore},
+    {9, MKind::Ignore},     {17, MKind::End, k_siemens},
+    {30, MKind::End},       {97, MKind::Refuse}, {98, MKind::Refuse},
+    {99, MKind::Refuse},    {126, MKind::Ignore, k_heidenhain},  // rotary shortest path
+    {127, MKind::Ignore, k_heidenhain},
+    {128, MKind::Tcp, k_heidenhain},
+    {129, MKind::TcpCancel, k_heidenhain},
+    // LinuxCNC switchable kinematics (remapped M codes of the xyz[ab]c-trt configs): M428
+    // the machine's kinematics (TCP: programmed coordinates are the tool tip), M429
+    // identity kinematics (programmed coordinates are the machine axes).
+    {428, MKind::Tcp, k_linuxcnc},
+    {429, MKind::TcpCancel, k_linuxcnc},
+};
+
+constexpr bool sorted_m(const MCode* first, const MCode* last) {
+  for (const MCode* p = first; p + 1 != last; ++p) {
+    if (!(p->code < (p + 1)->code)) return false;
+  }
+  return true;
+}
+static_assert(sorted_m(std::begin(k_m_codes), std::end(k_m_codes)),
+              "k_m_codes must be sorted by code (binary search)");
+
+const MCode* find_m(int code) {
+  const auto* it = std::lower_bound(std::begin(k_m_codes), std::end(k_m_codes), code,
+                                    [](const MCode& m, int c) { return m.code < c; });
+  return it != std::end(k_m_codes) && it->code == code ? it : nullptr;
+}
+
+constexpr std::uint32_t letter_bit(char c) { return 1u << (c - 'A'); }
+constexpr std::uint32_t k_axis_letters = letter_bit('X') | letter_bit('Y') | letter_bit('Z') |
+                                         letter_bit('A') | letter_bit('B') | letter_bit('C');
+
+}  // namespace
+
+void Reader::tcp_on() {
+  if (started_ && !tcp_) {
+    tip_ = kinematics::forward_tip(m_, Axes5{{lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]}});
+  }
+  tcp_ = true;
+}
+
+void Reader::tcp_off() {
+  if (tcp_) lin_ = kinematics::linear_for(m_, tip_, rot_[0], rot_[1]);
+  tcp_ = false;
+}
+
+Result<void> Reader::execute(const Block& b) {
+  const int ln = b.line;
+  block_n_ = b.n_number;
+  // 1. G codes: modal groups, in RS274 order of execution.
+  std::optional<MotionMode> motion;
+  int motion_col = b.first_col, motion_code = -1;
+  bool dwell = false, one_shot_stop = false;
+  std::array<int, std::size(k_group_names)> group_code{};
+  group_code.fill(-1);
+  for (int k = 0; k < b.ng; ++k) {
+    const int g = b.g[static_cast<std::size_t>(k)].code10;
+    const int col = b.g[static_cast<std::size_t>(k)].col;
+    const GCode* code = find_g(g);
+    if (code == nullptr) {
+      ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown G code '{}'", g_name(g))));
+      continue;
+    }
+    if (code->group != Group::None) {
+      const auto grp = static_cast<std::size_t>(code->group);
+      int& prev = group_code[grp];
+      if (prev >= 0 && prev != g) {
+        // RS274/NGC (LinuxCNC) rejects this; Fanuc takes the last one: so does --lenient.
+        const std::string msg = fmt::format("{} and {} in one block: two codes of the {} group",
+                                            g_name(prev), g_name(g), k_group_names[grp]);
+        if (!opt_.lenient) return error(ln, col, msg + " (use --lenient to take the last one)");
+        warn(ln, col, msg + ": the last one is taken");
+      }
+      prev = g;
+    }
+    if (!(code->dialects & bit(d_))) {
+      ROTSYNC_TRY(unknown(ln, col,
+                          fmt::format("unknown G code '{}' in {}{}", g_name(g), to_string(d_),
+                                      *code->what ? fmt::format(" ({})", code->what) : "")));
+      continue;
+    }
+    switch (code->kind) {
+      case GKind::Motion: {
+        const auto mo = static_cast<MotionMode>(code->arg);
+        if (motion && *motion != mo) {
+          return error(ln, col, fmt::format("{} and {} in one block: two motion codes", g_name(g),
+                                            g_name(motion_code)));
+        }
+        motion = mo;
+        motion_col = col;
+        motion_code = g;
+        break;
+      }
+      case GKind::Dwell: dwell = true; break;
+      case GKind::ExactStopOnce: one_shot_stop = true; break;
+      case GKind::Plane: plane_ = static_cast<Plane>(code->arg); break;
+      case GKind::Units: inch_ = code->arg != 0; break;
+      case GKind::Distance: absolute_ = code->arg != 0; break;
+      case GKind::ArcDistance: arc_abs_ = code->arg != 0; break;
+      case GKind::FeedMode: inverse_time_ = code->arg != 0; break;
+      case GKind::Ignore: break;
+      case GKind::Refuse:
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("{} ({})", g_name(g), code->what)));
+        break;
+      case GKind::Unsupported: ROTSYNC_TRY(unknown(ln, col, code->what)); break;
+      case GKind::SmoothingMode: mode(ln, col, g_name(g)); break;
+      case GKind::Tcp:
+        tcp_on();
+        tcp_vector_ = code->arg != 0;
+        break;
+      case GKind::TcpCancel:
+        if (d_ != Dialect::Linuxcnc) tcp_off();  // LinuxCNC: world coordinates always
+        tcp_vector_ = false;
+        break;
+      case GKind::ExactStopMode: exact_stop_mode_ = (code->arg & bit(d_)) != 0; break;
+      case GKind::Blending:
+        exact_stop_mode_ = false;
+        if (g != 640) {
+          mode(ln, col, g_name(g));
+        } else if (b.has('P')) {
+          mode(ln, col, fmt::format("G64 P{:g}", b.get('P')));
+        }
+        break;
+    }
+  }
+  if (b.tcp_on) tcp_on();
+  if (b.tcp_off) tcp_off();
+  // 2. M codes.
+  bool stop_after = false;
+  for (int k = 0; k < b.nm; ++k) {
+    const int mc = b.m[static_cast<std::size_t>(k)].code10;
+    const int col = b.m[static_cast<std::size_t>(k)].col;
+    const MCode* code = mc % 10 == 0 ? find_m(mc / 10) : nullptr;
+    if (code == nullptr || !(code->dialects & bit(d_))) {
+      ROTSYNC_TRY(unknown(ln, col, mc % 10 ? fmt::format("unknown M code 'M{}'", mc / 10.0)
+                                           : fmt::format("unknown M code 'M{}'", mc / 10)));
+      continue;
+    }
+    switch (code->kind) {
+      case MKind::Ignore: break;
+      case MKind::End: stop_after = true; break;
+      case MKind::Tcp: tcp_on(); break;
+      case MKind::TcpCancel: tcp_off(); break;
+      case MKind::Refuse:
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("M{} (subprogram call or return)", code->code)));
+        break;
+    }
+  }
+  // 3. Dwell.
+  if (dwell || b.dwell_s) {
+    double s = 0.0;
+    if (b.dwell_s) {
+      s = *b.dwell_s;
+    } else if (d_ == Dialect::Siemens) {
+      if (!b.has('F')) return error(ln, motion_col, "G4 needs F<seconds> in Siemens");
+      s = b.get('F');
+    } else if (d_ == Dialect::Linuxcnc) {
+      if (!b.has('P')) return error(ln, motion_col, "G4 needs P<seconds>");
+      s = b.get('P');
+    } else if (b.has('X')) {
+      s = b.get('X');
+    } else if (b.has('P')) {
+      s = b.get('P') / 1000.0;  // Fanuc: P in ms
+    } else {
+      return error(ln, motion_col, "G4 needs X<seconds> or P<milliseconds>");
+    }
+    if (!(s >= 0.0) || !std::isfinite(s)) return error(ln, motion_col, "G4: dwell must be >= 0 s");
+    if (pts_.empty()) {
+      pending_dwell_ += s;
+    } else {
+      pts_.back().dwell_s += s;
+      pts_.back().exact_stop = true;
+    }
+    if (motion) return error(ln, motion_col, "G4 and a motion code in one block");
+    if (stop_after) stopped_ = true;
+    return {};
+  }
+  // 4. Feed (not in a Siemens G4 block: handled above).
+  if (b.has('F')) {
+    const double f = b.get('F');
+    if (!(f > 0.0)) return error(ln, b.column('F'), fmt::format("F must be > 0 (got {})", f));
+    feed_mm_min_ = f;
+  }
+  // 5. Motion. Heidenhain blocks say their own motion (L, C, CR; FMAX); ISO motion is modal.
+  if (b.rapid_once) {
+    motion = MotionMode::Rapid;
+  } else if (b.arc_block || b.radius_arc) {
+    if (!b.arc_dir && !is_arc(motion_)) return error(ln, b.first_col, "circle block needs DR- or DR+");
+    motion = b.arc_dir ? *b.arc_dir : motion_;
+  } else if (d_ == Dialect::Heidenhain && !b.set_centre &&
+             (b.vec_mask || (b.mask & k_axis_letters))) {
+    motion = MotionMode::Linear;
+  }
+  if (motion && d_ != Dialect::Heidenhain) motion_ = *motion;
+  if (b.set_centre) {
+    Vec3 c = hh_centre_.value_or(Vec3::Zero());
+    const auto p = programmed();
+    for (int a = 0; a < 2; ++a) {
+      const char L = a == 0 ? 'X' : 'Y';
+      if (b.has(L)) {
+        const double v = b.get(L) * (inch_ ? k_mm_per_inch : 1.0);
+        c[a] = (b.incr >> (L - 'A')) & 1u ? p[static_cast<std::size_t>(a)] + v : v;
+      } else if (!hh_centre_) {
+        c[a] = p[static_cast<std::size_t>(a)];
+      }
+    }
+    hh_centre_ = c;
+    return {};
+  }
+  const bool has_axes = (b.mask & k_axis_letters) != 0 || b.vec_mask != 0;
+  const bool has_ijk = b.has('I') || b.has('J') || b.has('K');
+  const std::optional<MotionMode> mo = d_ == Dialect::Heidenhain ? motion : motion_;
+  if (has_axes || (has_ijk && mo) || b.arc_block) {
+    if (!mo) return error(ln, b.first_col, "axis words without a motion");
+    if (is_arc(*mo) && b.has('P') && b.get('P') != 1.0) {
+      // RS274NGC: P full turns of a helix (or circle) before the end point.
+      ROTSYNC_TRY(refuse(ln, b.column('P'), fmt::format("an arc of P{:g} turns", b.get('P'))));
+    }
+    ROTSYNC_TRY(move(b, *mo, motion_col));
+    if (one_shot_stop || exact_stop_mode_) pts_.back().exact_stop = true;
+  }
+  if (stop_after || b.end) stopped_ = true;
+  return {};
+}
+
+}  // namespace rotsync::nc::detail

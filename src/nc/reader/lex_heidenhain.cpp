@@ -1,0 +1,230 @@
+// The Heidenhain conversational (Klartext) lexer of the NC reader: a block into a Block of
+// words and flags (L, LN, C, CC, CR, FUNCTION TCPM, CYCL DEF ...). See reader_impl.hpp.
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "reader_impl.hpp"
+
+namespace rotsync::nc::detail {
+
+/// Heidenhain conversational (Klartext) blocks.
+Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  auto skip = [&] {
+    while (i < n && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+  };
+  auto word = [&] {
+    skip();
+    const std::size_t s = i;
+    while (i < n && line[i] != ' ' && line[i] != '\t' && line[i] != '\r' && line[i] != ';') ++i;
+    return std::string(line.substr(s, i - s));
+  };
+  skip();
+  if (i < n && line[i] == '/') {
+    if (opt_.block_delete) return false;
+    ++i;
+  }
+  {
+    const std::size_t n0 = i;
+    long num = 0;
+    while (i < n && std::isdigit(static_cast<unsigned char>(line[i]))) {  // block number
+      if (num < 100000000) num = num * 10 + (line[i] - '0');
+      ++i;
+    }
+    if (i > n0) b.n_number = static_cast<int>(num);
+  }
+  skip();
+  if (i >= n) return false;
+  if (line[i] == ';' || line[i] == '*') {
+    comment(line.substr(i + 1));
+    return false;
+  }
+  const int kcol = static_cast<int>(i) + 1;
+  b.first_col = kcol;
+  // Comment at the end of any block.
+  std::string_view body = line.substr(i);
+  if (const auto sc = body.find(';'); sc != std::string_view::npos) {
+    comment(body.substr(sc + 1));
+    body = body.substr(0, sc);
+  }
+  const std::size_t body_end = i + body.size();
+  std::string kw = word();
+  std::string up_kw = kw;
+  std::transform(up_kw.begin(), up_kw.end(), up_kw.begin(), [](char ch) { return up(ch); });
+  auto rest_upper = [&] {
+    std::string r(line.substr(i, body_end - i));
+    std::transform(r.begin(), r.end(), r.begin(), [](char ch) { return up(ch); });
+    return r;
+  };
+  if (up_kw == "BEGIN" || up_kw == "END") {
+    const std::string r = rest_upper();
+    if (r.find("PGM") == std::string::npos) return error(ln, kcol, "expected 'PGM' after " + up_kw);
+    if (up_kw == "BEGIN")
+      inch_ = r.find(" INCH") != std::string::npos;
+    else
+      b.end = true;
+    return up_kw == "END";
+  }
+  if (up_kw == "BLK" || up_kw == "STOP" || up_kw == "TOOL")
+    return false;  // TOOL CALL/DEF: no motion
+  if (up_kw == "FUNCTION") {
+    const std::string r = rest_upper();
+    if (r.find("RESET TCPM") != std::string::npos) {
+      b.tcp_off = true;
+    } else if (r.find("TCPM") != std::string::npos) {
+      if (r.find("AXIS SPAT") != std::string::npos) {
+        return error(ln, kcol,
+                     "FUNCTION TCPM AXIS SPAT (spatial angles) is not supported; use AXIS POS");
+      }
+      if (r.find("PATHCTRL VECTOR") != std::string::npos) {
+        warn(ln, kcol,
+             "PATHCTRL VECTOR: read as PATHCTRL AXIS (rotary axes linear between blocks)");
+      }
+      b.tcp_on = true;
+    } else {
+      ROTSYNC_TRY(unknown(ln, kcol, "unknown FUNCTION '" + r + "'"));
+      return false;
+    }
+    b.tcp_col = kcol;
+    return true;
+  }
+  if (up_kw == "CYCL") {
+    const std::string r = rest_upper();
+    if (r.find("DEF 9.1") != std::string::npos) {
+      const auto p = r.find("DWELL");
+      double v = 0.0;
+      const char* s = r.c_str() + (p == std::string::npos ? r.size() : p + 5);
+      while (*s == ' ') ++s;
+      if (p == std::string::npos || !parse_num(s, r.c_str() + r.size(), v) || v < 0) {
+        return error(ln, kcol, "CYCL DEF 9.1 needs 'DWELL <seconds>'");
+      }
+      b.dwell_s = v;
+      return true;
+    }
+    hh_cycle_def_ = true;  // Q lines that follow are the cycle's parameters
+    if (r.find("DEF 9.0") != std::string::npos || r.find("DEF 247") != std::string::npos)
+      return false;
+    if (r.find("DEF 32") != std::string::npos) {  // TOLERANCE: smoothing, program state
+      mode(ln, kcol, "CYCL" + r);
+      return false;
+    }
+    if (r.find("CALL") != std::string::npos || r.find("DEF 7") != std::string::npos ||
+        r.find("DEF 8") != std::string::npos || r.find("DEF 10") != std::string::npos ||
+        r.find("DEF 11") != std::string::npos || r.find("DEF 19") != std::string::npos ||
+        r.find("DEF 26") != std::string::npos) {
+      ROTSYNC_TRY(refuse(ln, kcol, "'CYCL" + r + "' (cycle call, datum shift, mirror, rotation, "
+                                   "scaling or tilted plane)"));
+    }
+    ROTSYNC_TRY(unknown(ln, kcol, "unknown cycle 'CYCL " + r + "'"));
+    return false;
+  }
+  if (up_kw.size() > 1 && up_kw[0] == 'Q' && std::isdigit(static_cast<unsigned char>(up_kw[1]))) {
+    // Cycle parameter lines continue a CYCL DEF; elsewhere a Q line sets a parameter.
+    if (hh_cycle_def_) return false;
+    ROTSYNC_TRY(refuse(ln, kcol, "Q parameter assignment '" + kw + "'"));
+    return false;
+  }
+  hh_cycle_def_ = false;
+  if (up_kw == "PLANE" && rest_upper().find("RESET") != std::string::npos) {
+    return false;  // no tilted plane can be active (PLANE SPATIAL & co. are refused)
+  }
+  if (up_kw == "CALL" || up_kw == "LBL" || up_kw == "PLANE" || up_kw == "FN" ||
+      up_kw == "APPR" || up_kw == "DEP" || up_kw == "RND" || up_kw == "CHF" || up_kw == "CT" ||
+      up_kw == "CP" || up_kw == "FL" || up_kw == "FLT" || up_kw == "FC" || up_kw == "FCT" ||
+      up_kw == "FPOL" || up_kw == "TRANS" || up_kw == "DECLARE") {
+    ROTSYNC_TRY(refuse(ln, kcol, "Heidenhain block '" + kw + "'"));
+    return false;
+  }
+  if (up_kw == "L" || up_kw == "LN" || up_kw == "C" || up_kw == "CC" || up_kw == "CR") {
+    b.ln_block = up_kw == "LN";
+    b.arc_block = up_kw == "C";
+    b.radius_arc = up_kw == "CR";
+    b.set_centre = up_kw == "CC";
+    while (true) {
+      skip();
+      if (i >= body_end) break;
+      const int col = static_cast<int>(i) + 1;
+      std::string w = word();
+      std::transform(w.begin(), w.end(), w.begin(), [](char ch) { return up(ch); });
+      if (w == "FMAX") {
+        b.rapid_once = true;
+        continue;
+      }
+      if (w == "R0") continue;
+      if (w == "RL" || w == "RR") {
+        ROTSYNC_TRY(unknown(ln, col, "radius compensation '" + w + "' is not supported"));
+        continue;
+      }
+      if (w == "DR-" || w == "DR+") {
+        b.arc_dir = w == "DR-" ? MotionMode::ArcCw : MotionMode::ArcCcw;
+        continue;
+      }
+      if (w.size() > 1 && (w[0] == 'T' || w[0] == 'N') && w[1] >= 'X' && w[1] <= 'Z') {
+        // LN: TX TY TZ the normalised tool vector; NX NY NZ the surface normal (3-D tool
+        // compensation, not simulated).
+        if (w[0] == 'N') {
+          ROTSYNC_TRY(unknown(ln, col, fmt::format("surface normal '{}' (3-D tool compensation) is "
+                                                   "not supported",
+                                                   w.substr(0, 2))));
+          continue;
+        }
+        if (!b.ln_block) {
+          return error(ln, col, fmt::format("tool vector word '{}' needs an LN block", w.substr(0, 2)));
+        }
+        double v = 0.0;
+        const char* q = parse_num(w.c_str() + 2, w.c_str() + w.size(), v);
+        if (!q || q != w.c_str() + w.size()) {
+          return error(ln, col, fmt::format("word '{}' needs a number", w));
+        }
+        ROTSYNC_TRY(add_vector_word(b, w[1] - 'X', v, col, w.substr(0, 2)));
+        continue;
+      }
+      bool incr = false;
+      std::size_t k = 0;
+      if (w.size() > 1 && w[0] == 'I' && is_letter(w[1])) {
+        incr = true;
+        k = 1;
+      }
+      const char L = w[k];
+      double v = 0.0;
+      const char* s = w.c_str() + k + 1;
+      const char* q = parse_num(s, w.c_str() + w.size(), v);
+      if (!q || q != w.c_str() + w.size()) {
+        return error(ln, col, fmt::format("word '{}' needs a number", w));
+      }
+      switch (L) {
+        case 'X':
+        case 'Y':
+        case 'Z':
+        case 'A':
+        case 'B':
+        case 'C':
+        case 'F':
+        case 'R':
+          ROTSYNC_TRY(add_word(b, L, v, col, incr));
+          break;
+        case 'M':
+          ROTSYNC_TRY(add_word(b, 'M', v, col));
+          break;
+        default:
+          ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown word '{}'", w)));
+      }
+    }
+    return true;
+  }
+  if (up_kw.size() > 1 && up_kw[0] == 'M') {  // "5 M30"
+    double v = 0.0;
+    if (!parse_num(up_kw.c_str() + 1, up_kw.c_str() + up_kw.size(), v)) {
+      return error(ln, kcol, "word '" + kw + "' needs a number");
+    }
+    ROTSYNC_TRY(add_word(b, 'M', v, kcol));
+    return true;
+  }
+  ROTSYNC_TRY(unknown(ln, kcol, "unknown Heidenhain block '" + kw + "'"));
+  return false;
+}
+
+}  // namespace rotsync::nc::detail

@@ -1,0 +1,254 @@
+// The ISO word lexer of the NC reader (Fanuc, Siemens, LinuxCNC): a line into a Block of
+// words, Siemens keywords resolved into flags. See reader_impl.hpp for the reader's parts.
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+
+#include "reader_impl.hpp"
+#include "rotsync/parse.hpp"
+
+namespace rotsync::nc::detail {
+
+Result<void> Reader::add_vector_word(Block& b, int component, double v, int col,
+                                     const std::string& name) {
+  if (!std::isfinite(v) || std::abs(v) > k_max_word_value) {
+    return error(b.line, col, fmt::format("word '{}': number out of range (|value| <= {:g})",
+                                          name, k_max_word_value));
+  }
+  if (b.vec_mask & (1u << component)) {
+    return error(b.line, col, fmt::format("word '{}' appears twice in the block", name));
+  }
+  if (!b.vec_mask) b.vec_col = col;
+  b.vec_mask |= 1u << component;
+  b.vec[static_cast<std::size_t>(component)] = v;
+  return {};
+}
+
+Result<void> Reader::add_word(Block& b, char letter, double v, int col, bool incremental) {
+  const int k = letter - 'A';
+  if (k < 0 || k >= 26) return error(b.line, col, fmt::format("unexpected character '{}'", printable(letter)));
+  if (!std::isfinite(v) || std::abs(v) > k_max_word_value) {
+    return error(b.line, col, fmt::format("word '{}': number out of range (|value| <= {:g})",
+                                          letter, k_max_word_value));
+  }
+  if (letter == 'G' || letter == 'M') {
+    if (v > 9999.9) {
+      return error(b.line, col, fmt::format("word '{}{}' is not a valid {} code", letter, v, letter));
+    }
+    const double c10 = v * 10.0;
+    const double r = std::round(c10);
+    if (!(v >= 0.0 && v < 100000.0) || std::abs(c10 - r) > 1e-6) {
+      return error(b.line, col,
+                   fmt::format("word '{}{}' is not a valid {} code", letter, v, letter));
+    }
+    if (letter == 'G') {
+      if (b.ng == static_cast<int>(b.g.size()))
+        return error(b.line, col, "too many G codes in one block");
+      b.g[static_cast<std::size_t>(b.ng++)] = {static_cast<int>(r), col};
+    } else {
+      if (b.nm == static_cast<int>(b.m.size()))
+        return error(b.line, col, "too many M codes in one block");
+      b.m[static_cast<std::size_t>(b.nm++)] = {static_cast<int>(r), col};
+    }
+    return {};
+  }
+  if (b.mask & (1u << k)) {
+    return error(b.line, col,
+                 fmt::format("word '{}' appears twice in the block (first at column {})", letter,
+                             b.col[static_cast<std::size_t>(k)]));
+  }
+  b.mask |= 1u << k;
+  if (incremental) b.incr |= 1u << k;
+  b.val[static_cast<std::size_t>(k)] = v;
+  b.col[static_cast<std::size_t>(k)] = col;
+  return {};
+}
+
+Result<void> Reader::siemens_keyword(Block& b, std::string_view kw, int col) {
+  if (kw == "TRAORI") {
+    b.tcp_on = true;
+    b.tcp_col = col;
+    return {};
+  }
+  if (kw == "TRAFOOF") {
+    b.tcp_off = true;
+    b.tcp_col = col;
+    return {};
+  }
+  // Orientation interpolation and reference: ORIVECT/ORIPLANE (large circle) are read as
+  // ORIAXES (rotary axes linear between the block ends' IK solutions).
+  if (kw == "ORIAXES" || kw == "ORIVECT" || kw == "ORIPLANE" || kw == "ORIWKS" || kw == "ORIMKS" ||
+      kw == "CFTCP" || kw == "CFC" ||
+      kw == "BRISK" || kw == "SOFT" || kw == "FFWON" || kw == "FFWOF" || kw == "MSG") {
+    return {};
+  }
+  // Look-ahead and smoothing: program state, the path is unchanged.
+  if (kw == "CYCLE832" || kw == "COMPCAD" || kw == "COMPCURV" || kw == "COMPSURF" ||
+      kw == "COMPOF" || kw == "G641" || kw == "G642" || kw == "G643" || kw == "G644" ||
+      kw == "G645") {
+    mode(b.line, col, std::string(kw));
+    return {};
+  }
+  if (kw == "SUPA" || kw == "CIP" || kw == "CR" || kw == "CT" || kw == "TRANS" ||
+      kw == "ATRANS" || kw == "ROT" || kw == "AROT" || kw == "SCALE" || kw == "ASCALE" ||
+      kw == "MIRROR" || kw == "AMIRROR" || kw == "CYCLE800" || kw == "TOROT" || kw == "TCARR" ||
+      kw == "CALL" || kw == "PCALL" || kw == "MCALL" || kw == "REPEAT" || kw == "GOTOF" ||
+      kw == "GOTOB" || kw == "IF" || kw == "WHILE" || kw == "FOR" || kw == "DEF") {
+    return refuse(b.line, col, fmt::format("Siemens instruction '{}'", quote(kw)));
+  }
+  return unknown(b.line, col, fmt::format("unknown Siemens instruction '{}'", quote(kw)));
+}
+
+Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
+  const char* p = line.data();
+  const char* const e = p + line.size();
+  const char* const base = p;
+  auto colof = [&](const char* q) { return static_cast<int>(q - base) + 1; };
+  while (p < e && (*p == ' ' || *p == '\t')) ++p;
+  if (p < e && *p == '/') {
+    if (opt_.block_delete) return false;
+    ++p;
+  }
+  bool any = false;
+  bool first_word = true;
+  while (p < e) {
+    const char c = *p;
+    if (c == ' ' || c == '\t' || c == '\r') {
+      ++p;
+      continue;
+    }
+    if (c == '(' && d_ != Dialect::Siemens) {
+      const char* q =
+          static_cast<const char*>(std::memchr(p, ')', static_cast<std::size_t>(e - p)));
+      if (!q) return error(ln, colof(p), "comment '(' is not closed by ')' on this line");
+      comment(std::string_view(p + 1, static_cast<std::size_t>(q - p - 1)));
+      p = q + 1;
+      continue;
+    }
+    if (c == ';') {
+      comment(std::string_view(p + 1, static_cast<std::size_t>(e - p - 1)));
+      break;
+    }
+    if (c == '%') {
+      if (any) return error(ln, colof(p), "'%' must stand alone on its line");
+      break;
+    }
+    if (!is_letter(c)) {
+      return error(ln, colof(p), fmt::format("unexpected character '{}'", printable(c)));
+    }
+    const char L = up(c);
+    const int col = colof(p);
+    if (!any) b.first_col = col;
+    ++p;
+    if (d_ == Dialect::Siemens && (L == 'A' || L == 'B' || L == 'C') && p + 1 < e &&
+        (p[0] == '2' || p[0] == '3') && p[1] == '=') {
+      // Orientation programming: A3= B3= C3= direction vector (A2= ... Euler/RPY angles).
+      const std::string name = fmt::format("{}{}=", L, p[0]);
+      if (p[0] == '2') {
+        ROTSYNC_TRY(unknown(ln, col,
+                            fmt::format("'{}' (Euler/RPY orientation angles) is not supported; "
+                                        "program the direction vector A3= B3= C3=",
+                                        name)));
+      }
+      const bool vector_word = p[0] == '3';
+      p += 2;
+      double v = 0.0;
+      const char* q = parse_num(p, e, v);
+      if (!q) return error(ln, col, fmt::format("word '{}' needs a number", name));
+      p = q;
+      if (vector_word) ROTSYNC_TRY(add_vector_word(b, L - 'A', v, col, name));
+      any = true;
+      first_word = false;
+      continue;
+    }
+    if (p < e && is_letter(*p)) {  // a keyword
+      const char* q = p - 1;
+      while (p < e && (is_letter(*p) || (*p >= '0' && *p <= '9') || *p == '_')) ++p;
+      std::string kw(q, p);
+      std::transform(kw.begin(), kw.end(), kw.begin(), [](char ch) { return up(ch); });
+      if (kw.size() >= 4 && (kw.compare(1, 3, "NAN") == 0 || kw.compare(1, 3, "INF") == 0)) {
+        // "Xnan", "Finf": not a keyword but a word whose value is not a number.
+        return error(ln, col, fmt::format("word '{}' needs a number (got '{}'; a word needs a finite "
+                                          "number)",
+                                          L, quote(std::string_view(q + 1, static_cast<std::size_t>(p - q - 1)))));
+      }
+      if (d_ == Dialect::Siemens) {
+        if (p < e && *p == '(') {  // TRAORI(1) and the like: skip the arguments
+          const char* r =
+              static_cast<const char*>(std::memchr(p, ')', static_cast<std::size_t>(e - p)));
+          p = r ? r + 1 : e;
+        }
+        ROTSYNC_TRY(siemens_keyword(b, kw, col));
+      } else {
+        ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown word '{}'", quote(kw))));
+      }
+      any = true;
+      first_word = false;
+      continue;
+    }
+    while (p < e && (*p == ' ' || *p == '\t')) ++p;
+    double v = 0.0;
+    const char* const num_begin = p;
+    const char* q = parse_num(p, e, v);
+    if (!q) {
+      return error(ln, col, fmt::format("word '{}' needs a number", L));
+    }
+    p = q;
+    if (p + 1 < e && (*p == 'e' || *p == 'E') &&
+        (std::isdigit(static_cast<unsigned char>(p[1])) || p[1] == '+' || p[1] == '-')) {
+      const char* x = p + 2;
+      while (x < e && std::isdigit(static_cast<unsigned char>(*x))) ++x;
+      return error(ln, col,
+                   fmt::format("word '{}': exponent notation ('{}') is not allowed in NC "
+                               "programs; write the number in full",
+                               L, std::string_view(num_begin, std::min<std::size_t>(static_cast<std::size_t>(x - num_begin), 40))));
+    }
+    if (L == 'O' && first_word && d_ != Dialect::Linuxcnc) {  // program number
+      any = true;
+      first_word = false;
+      continue;
+    }
+    if (L == 'N') {
+      first_word = false;
+      if (v >= 0.0 && v < 2147483647.0) b.n_number = static_cast<int>(v);
+      continue;  // block number
+    }
+    switch (L) {
+      case 'G':
+      case 'M':
+      case 'X':
+      case 'Y':
+      case 'Z':
+      case 'A':
+      case 'B':
+      case 'C':
+      case 'I':
+      case 'J':
+      case 'K':
+      case 'F':
+      case 'S':
+      case 'T':
+      case 'H':
+      case 'D':
+      case 'P':
+      case 'R':
+      case 'Q':
+        ROTSYNC_TRY(add_word(b, L, v, col));
+        break;
+      case 'U':
+      case 'V':
+      case 'W':
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("axis word '{}' (an axis the machine model does not have)", L)));
+        break;
+      default:
+        ROTSYNC_TRY(unknown(ln, col, fmt::format("unknown word '{}'", L)));
+    }
+    any = true;
+    first_word = false;
+  }
+  return any;
+}
+
+}  // namespace rotsync::nc::detail

@@ -1,0 +1,361 @@
+// The motion builder of the NC reader: a block's end point (linear and rotary words, tool
+// vectors by inverse kinematics), arc centres, and the path points of the move (arcs and
+// machine-axis moves linearised within the chord tolerance). See reader_impl.hpp.
+
+#include <algorithm>
+#include <cmath>
+
+#include "reader_impl.hpp"
+#include "rotsync/limits.hpp"
+
+namespace rotsync::nc::detail {
+
+std::array<double, 5> Reader::programmed() const {
+  if (tcp_) return {tip_.x(), tip_.y(), tip_.z(), rot_[0], rot_[1]};
+  return {lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]};
+}
+
+void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double feed_mm_s,
+                        Motion mo, int line) {
+  if (r != orient_rot_) {
+    Axes5 a;
+    a.v = {0.0, 0.0, 0.0, r[0], r[1]};
+    orient_ = kinematics::forward(m_, a).orientation;
+    orient_rot_ = r;
+  }
+  PathPoint& p = pts_.emplace_back();
+  p.tip = tip;
+  p.orientation = orient_;
+  p.rotary = r;
+  p.feed_mm_s = feed_mm_s;
+  p.motion = mo;
+  p.source_line = line;
+  p.block_number = block_n_;
+}
+
+Result<void> Reader::move(const Block& b, MotionMode mo, int motion_col) {
+  const int ln = b.line;
+  const double unit = inch_ ? k_mm_per_inch : 1.0;
+  const std::array<double, 5> p0 = programmed();
+  std::array<double, 5> p1 = p0;
+  static constexpr char k_lin[3] = {'X', 'Y', 'Z'};
+  for (int a = 0; a < 3; ++a) {
+    const char L = k_lin[a];
+    if (!b.has(L)) continue;
+    const double v = b.get(L) * unit;
+    const bool inc = !absolute_ || ((b.incr >> (L - 'A')) & 1u);
+    p1[static_cast<std::size_t>(a)] = inc ? p0[static_cast<std::size_t>(a)] + v : v;
+  }
+  for (char L : {'A', 'B', 'C'}) {
+    if (!b.has(L)) continue;
+    const int idx = m_.rotary_index(L);
+    if (idx < 0) {
+      return error(ln, b.column(L),
+                   fmt::format("word '{}': machine '{}' has no {} axis (its rotary axes are {} and "
+                               "{}; choose the machine with --machine)",
+                               L, m_.name, L, m_.rotary[0].name, m_.rotary[1].name));
+    }
+    const double v = rotary_to_rad(idx, b.get(L));
+    const bool inc = !absolute_ || ((b.incr >> (L - 'A')) & 1u);
+    p1[static_cast<std::size_t>(3 + idx)] = inc ? p0[static_cast<std::size_t>(3 + idx)] + v : v;
+  }
+  // Tool vector (Fanuc G43.5 I J K, Siemens A3= B3= C3=, Heidenhain LN TX TY TZ): the
+  // orientation at the block's end; the rotary angles follow by IK. Components left out
+  // are 0 (Fanuc, Siemens; Heidenhain writes all three).
+  const bool fanuc_vec =
+      tcp_ && tcp_vector_ && !is_arc(mo) && (b.has('I') || b.has('J') || b.has('K'));
+  if (b.vec_mask) {
+    const char* what = d_ == Dialect::Siemens ? "A3= B3= C3=" : "TX TY TZ";
+    if (!tcp_) {
+      return error(ln, b.vec_col,
+                   fmt::format("tool vector {} needs tool center point control ({})", what,
+                               d_ == Dialect::Siemens ? "TRAORI" : "FUNCTION TCPM or M128"));
+    }
+    if (is_arc(mo)) return error(ln, b.vec_col, fmt::format("tool vector {} in a circle block is not supported", what));
+  }
+  if (fanuc_vec || b.vec_mask) {
+    const Vec3 v = b.vec_mask ? Vec3(b.vec[0], b.vec[1], b.vec[2])
+                              : Vec3(b.has('I') ? b.get('I') : 0.0, b.has('J') ? b.get('J') : 0.0,
+                                     b.has('K') ? b.get('K') : 0.0);
+    const int col = b.vec_mask     ? b.vec_col
+                    : b.has('I') ? b.column('I')
+                    : b.has('J') ? b.column('J')
+                                 : b.column('K');
+    const char* what = b.vec_mask ? (d_ == Dialect::Siemens ? "A3= B3= C3=" : "TX TY TZ") : "I J K";
+    if (v.norm() < 1e-9) return error(ln, col, fmt::format("tool vector {} must not be zero", what));
+    Axes5 prev;
+    prev.v = {0.0, 0.0, 0.0, rot_[0], rot_[1]};
+    auto ik = kinematics::inverse(m_, Pose{Vec3::Zero(), v.normalized()}, prev, opt_.ik);
+    if (!ik) {
+      return fail(ErrorCode::NoSolution,
+                  fmt::format("tool vector ({}, {}, {}) is not reachable on machine '{}'", v.x(),
+                              v.y(), v.z(), m_.name),
+                  SourcePos{file_, ln, col});
+    }
+    p1[3] = (*ik)[3];
+    p1[4] = (*ik)[4];
+  }
+  // Arc centre.
+  std::optional<Vec3> centre;
+  double turns = 0.0;
+  if (is_arc(mo)) {
+    const std::array<int, 3> axes = plane_axes();
+    const int u = axes[0], v = axes[1];
+    static constexpr char k_off[3] = {'I', 'J', 'K'};
+    Vec3 c;
+    if (d_ == Dialect::Heidenhain) {
+      if (b.radius_arc) {
+        if (!b.has('R')) return error(ln, b.first_col, "CR block needs R");
+      } else if (!hh_centre_) {
+        return error(ln, b.first_col, "circle block C without a centre: program CC first");
+      }
+      if (!b.radius_arc) {
+        c = Vec3(p0[0], p0[1], p0[2]);
+        c[0] = (*hh_centre_)[0];
+        c[1] = (*hh_centre_)[1];
+        centre = c;
+      }
+    }
+    if (!centre) {
+      if (b.has('R')) {
+        // Radius format: centre on the perpendicular bisector; R < 0 takes the long way.
+        const double r = b.get('R') * unit;
+        const double du = p1[static_cast<std::size_t>(u)] - p0[static_cast<std::size_t>(u)];
+        const double dv = p1[static_cast<std::size_t>(v)] - p0[static_cast<std::size_t>(v)];
+        const double d = std::hypot(du, dv);
+        if (d < 1e-12)
+          return error(ln, b.column('R'), "R arc with the end point equal to the start");
+        if (std::abs(r) < d / 2 - 1e-6) {
+          return error(ln, b.column('R'),
+                       fmt::format("arc radius R{} is shorter than half the chord {:.6f} mm",
+                                   b.get('R'), d / 2));
+        }
+        const double h = std::sqrt(std::max(0.0, r * r - d * d / 4));
+        // Left of the chord for CCW short arcs.
+        double s = (mo == MotionMode::ArcCcw) == (r > 0) ? 1.0 : -1.0;
+        c = Vec3(p0[0], p0[1], p0[2]);
+        c[u] = p0[static_cast<std::size_t>(u)] + du / 2 - s * h * dv / d;
+        c[v] = p0[static_cast<std::size_t>(v)] + dv / 2 + s * h * du / d;
+      } else {
+        const bool abs_c = arc_abs_;
+        c = Vec3(p0[0], p0[1], p0[2]);
+        bool any = false;
+        for (int a : {u, v}) {
+          const char L = k_off[a];
+          if (b.has(L)) {
+            any = true;
+            c[a] = (abs_c ? 0.0 : p0[static_cast<std::size_t>(a)]) + b.get(L) * unit;
+          }
+        }
+        if (!any) {
+          return error(
+              ln, motion_col,
+              fmt::format("arc {} needs the centre ({}, {}) or R", g_word(mo), k_off[u], k_off[v]));
+        }
+      }
+      centre = c;
+    }
+    // End point on the circle.
+    const double r0 = std::hypot(p0[static_cast<std::size_t>(u)] - (*centre)[u],
+                                 p0[static_cast<std::size_t>(v)] - (*centre)[v]);
+    const double r1 = std::hypot(p1[static_cast<std::size_t>(u)] - (*centre)[u],
+                                 p1[static_cast<std::size_t>(v)] - (*centre)[v]);
+    if (std::abs(r0 - r1) > std::max(0.002, 1e-4 * r0)) {
+      return error(ln, motion_col,
+                   fmt::format("arc end point is not on the circle: start radius {:.6f} mm, end "
+                               "radius {:.6f} mm",
+                               r0, r1));
+    }
+    if (r0 < 1e-9) return error(ln, motion_col, "arc radius is zero");
+    const bool full =
+        std::abs(p1[static_cast<std::size_t>(u)] - p0[static_cast<std::size_t>(u)]) < 1e-9 &&
+        std::abs(p1[static_cast<std::size_t>(v)] - p0[static_cast<std::size_t>(v)]) < 1e-9;
+    turns = full ? 1.0 : 0.0;
+    // Plane indices stored in the centre's unused component are recomputed in emit.
+  }
+  return emit(b, p1, mo, centre, turns, motion_col);
+}
+
+Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, MotionMode mo,
+                          const std::optional<Vec3>& centre, double turns, int col) {
+  const int ln = b.line;
+  const std::array<double, 5> p0 = programmed();
+  {
+    // The block's end point must lie within the machine's travel (a control refuses it).
+    Axes5 end_axes;
+    const Vec3 lin = tcp_ ? kinematics::linear_for(m_, Vec3(p1[0], p1[1], p1[2]), p1[3], p1[4])
+                          : Vec3(p1[0], p1[1], p1[2]);
+    end_axes.v = {lin.x(), lin.y(), lin.z(), p1[3], p1[4]};
+    const std::string v = kinematics::travel_violation(m_, end_axes);
+    if (!v.empty()) {
+      const char axis = v[0];
+      const int where = axis >= 'A' && axis <= 'Z' && b.has(axis) ? b.column(axis) : col;
+      return fail(ErrorCode::LimitExceeded,
+                  fmt::format("the end point of this block puts axis {} on machine '{}'", v, m_.name),
+                  SourcePos{file_, ln, where});
+    }
+  }
+  ++prog_.motion_blocks;
+  // First motion: its end point is where the simulation starts.
+  if (!started_) {
+    // A feed move needs a feed even when it is the first one (whose start is unknown).
+    if (mo != MotionMode::Rapid && !inverse_time_ && !(feed_mm_min_ > 0.0)) {
+      return error(ln, col, "feed move without a feed: program F before or in this block");
+    }
+    if (mo != MotionMode::Rapid && inverse_time_ && !b.has('F')) {
+      return error(ln, col, "G93 (inverse time): every feed block needs its own F (1/min)");
+    }
+    if (mo != MotionMode::Rapid) {
+      warn(ln, col,
+           "the first motion block is not a rapid move: the simulation starts at its "
+           "end point (the position before it is unknown)");
+    }
+    started_ = true;
+    if (tcp_) {
+      tip_ = Vec3(p1[0], p1[1], p1[2]);
+      rot_ = {p1[3], p1[4]};
+      lin_ = kinematics::linear_for(m_, tip_, rot_[0], rot_[1]);
+    } else {
+      lin_ = Vec3(p1[0], p1[1], p1[2]);
+      rot_ = {p1[3], p1[4]};
+      tip_ = kinematics::forward_tip(m_, Axes5{{p1[0], p1[1], p1[2], p1[3], p1[4]}});
+    }
+    push_point(tip_, rot_, 0.0, Motion::Feed, ln);
+    pts_.back().dwell_s = pending_dwell_;
+    if (pending_dwell_ > 0) pts_.back().exact_stop = true;
+    return {};
+  }
+  // Sub-points in programmed coordinates, with their programmed XYZ length.
+  const std::array<int, 3> axes = plane_axes();
+  const int u = axes[0], v = axes[1], w = axes[2];
+  int n = 1;
+  double sweep = 0.0, radius = 0.0, lxyz = 0.0;
+  if (centre) {
+    const double a0 = std::atan2(p0[static_cast<std::size_t>(v)] - (*centre)[v],
+                                 p0[static_cast<std::size_t>(u)] - (*centre)[u]);
+    const double a1 = std::atan2(p1[static_cast<std::size_t>(v)] - (*centre)[v],
+                                 p1[static_cast<std::size_t>(u)] - (*centre)[u]);
+    radius = std::hypot(p0[static_cast<std::size_t>(u)] - (*centre)[u],
+                        p0[static_cast<std::size_t>(v)] - (*centre)[v]);
+    sweep = a1 - a0;
+    if (mo == MotionMode::ArcCcw) {  // CCW: positive sweep
+      while (sweep <= 1e-12) sweep += 2 * k_pi;
+      if (turns == 0.0 && sweep > 2 * k_pi - 1e-12) sweep -= 2 * k_pi;
+    } else {
+      while (sweep >= -1e-12) sweep -= 2 * k_pi;
+      if (turns == 0.0 && sweep < -2 * k_pi + 1e-12) sweep += 2 * k_pi;
+    }
+    const double tol = std::min(opt_.chord_tol_mm, 0.5 * radius);
+    const double step = 2.0 * std::acos(1.0 - tol / radius);
+    const double want = std::ceil(std::abs(sweep) / step);
+    n = !(want <= 100000.0) ? 100000 : std::max(1, static_cast<int>(want));
+    if (!(want <= 100000.0)) {
+      warn(ln, col,
+           fmt::format("arc of radius {:.3f} mm: linearised with 100000 chords, "
+                       "coarser than the chord tolerance",
+                       radius));
+    }
+    const double dw = p1[static_cast<std::size_t>(w)] - p0[static_cast<std::size_t>(w)];
+    lxyz = std::hypot(std::abs(sweep) * radius, dw);
+  } else {
+    lxyz = std::sqrt((p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]) +
+                     (p1[2] - p0[2]) * (p1[2] - p0[2]));
+    if (!tcp_ && (p1[3] != p0[3] || p1[4] != p0[4])) {
+      // Machine-axis interpolation: the tip path is curved; sample it within the tolerance.
+      const double reach = std::max(tip_.norm(), Vec3(p1[0], p1[1], p1[2]).norm()) + lxyz +
+                           std::abs(m_.tool_length_mm) + m_.rotary[0].centre.norm() +
+                           m_.rotary[1].centre.norm() + 1.0;
+      const double step = std::sqrt(8.0 * opt_.chord_tol_mm / reach);
+      const double dr = std::max(std::abs(p1[3] - p0[3]), std::abs(p1[4] - p0[4]));
+      const double want = std::ceil(dr / step);
+      n = !(want <= 100000.0) ? 100000 : std::max(1, static_cast<int>(want));
+    }
+  }
+  if (p1 == p0 && !centre) {
+    --prog_.motion_blocks;  // no motion
+    return {};
+  }
+  // Block duration, min.
+  const bool rapid = mo == MotionMode::Rapid;
+  double t_min = 0.0;
+  const double lrot_deg =
+      rad_to_deg(std::sqrt((p1[3] - p0[3]) * (p1[3] - p0[3]) + (p1[4] - p0[4]) * (p1[4] - p0[4])));
+  const double unit = inch_ ? k_mm_per_inch : 1.0;
+  if (rapid) {
+    t_min = (lxyz > 1e-12 ? lxyz : lrot_deg) / opt_.rapid_rate_mm_min;
+  } else if (inverse_time_) {
+    if (!b.has('F')) {
+      return error(ln, col, "G93 (inverse time): every feed block needs its own F (1/min)");
+    }
+    t_min = 1.0 / b.get('F');
+  } else {
+    if (!(feed_mm_min_ > 0.0)) {
+      return error(ln, col, "feed move without a feed: program F before or in this block");
+    }
+    t_min = (lxyz > 1e-12 ? lxyz : lrot_deg / unit) / (feed_mm_min_ * unit);
+  }
+  const double t_sub_s = 60.0 * t_min / n;
+  // One rule for sizes: the points this block adds, counted before they are made.
+  if (static_cast<double>(pts_.size()) + n > k_max_path_points) {
+    fatal_ = true;  // reading on could only fail again at every move
+    return error(ln, col,
+                 fmt::format("the program needs more than {:.3g} path points (this block adds "
+                             "{}, linearised at a chord tolerance of {:g} mm): raise the chord "
+                             "tolerance or split the program",
+                             k_max_path_points, n, opt_.chord_tol_mm));
+  }
+  // Exact stop before a rapid (the control decelerates to a stop).
+  if (rapid) pts_.back().exact_stop = true;
+  const Motion motion = rapid ? Motion::Rapid : Motion::Feed;
+  // The constant tip feed of a TCP block (exact, no division round-off).
+  // (Arc chords are shorter than the arc: their feed follows from the arc's duration.)
+  const bool constant_tip_feed =
+      !inverse_time_ && lxyz > 1e-12 && !centre && (tcp_ || (p1[3] == p0[3] && p1[4] == p0[4]));
+  const double tip_feed =
+      mm_per_min_to_mm_per_s(rapid ? opt_.rapid_rate_mm_min : feed_mm_min_ * unit);
+  for (int k = 1; k <= n; ++k) {
+    std::array<double, 5> q;
+    const double f = static_cast<double>(k) / n;
+    if (k == n) {
+      q = p1;
+    } else {
+      for (std::size_t i = 0; i < 5; ++i) q[i] = p0[i] + f * (p1[i] - p0[i]);
+      if (centre) {
+        const double a0 = std::atan2(p0[static_cast<std::size_t>(v)] - (*centre)[v],
+                                     p0[static_cast<std::size_t>(u)] - (*centre)[u]);
+        q[static_cast<std::size_t>(u)] = (*centre)[u] + radius * std::cos(a0 + f * sweep);
+        q[static_cast<std::size_t>(v)] = (*centre)[v] + radius * std::sin(a0 + f * sweep);
+      }
+    }
+    Vec3 tip;
+    if (tcp_) {
+      tip = Vec3(q[0], q[1], q[2]);
+    } else {
+      tip = kinematics::forward_tip(m_, Axes5{{q[0], q[1], q[2], q[3], q[4]}});
+    }
+    const double len = (tip - pts_.back().tip).norm();
+    double feed = constant_tip_feed ? tip_feed : len / t_sub_s;
+    if (!(feed > 0.0) || !std::isfinite(feed)) {
+      feed = tip_feed > 0.0 ? tip_feed : 1.0;  // a zero-length segment: takes no time
+      if (!zero_time_warned_ && t_sub_s > 0.0) {
+        zero_time_warned_ = true;
+        warn(ln, col,
+             "the tool tip does not move in this block: the simulation, timed by the "
+             "tool-tip path length, runs it (and any like it) in no time");
+      }
+    }
+    push_point(tip, {q[3], q[4]}, feed, motion, ln);
+  }
+  if (rapid) pts_.back().exact_stop = true;
+  // New state.
+  rot_ = {p1[3], p1[4]};
+  if (tcp_) {
+    tip_ = Vec3(p1[0], p1[1], p1[2]);
+  } else {
+    lin_ = Vec3(p1[0], p1[1], p1[2]);
+    tip_ = pts_.back().tip;
+  }
+  return {};
+}
+
+}  // namespace rotsync::nc::detail

@@ -1,0 +1,263 @@
+#pragma once
+/// \file reader_impl.hpp
+/// Internal to the NC reader (not installed). The reader is three parts over one state:
+/// - lexers, one per syntax family: ISO words (Fanuc, Siemens, LinuxCNC; lex_iso.cpp) and
+///   Heidenhain conversational blocks (lex_heidenhain.cpp), turning a line into a Block;
+/// - the interpreter (interpreter.cpp): the tables of G and M codes (modal group, dialects,
+///   meaning) and the modal state they change;
+/// - the motion builder (motion.cpp): end points, arcs, tool vectors, path points.
+/// reader.cpp runs them line by line and collects the errors of a program.
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "rotsync/nc/reader.hpp"
+
+namespace rotsync::nc::detail {
+
+/// The motion modes of group 1 (G0, G1, G2, G3), in that order.
+enum class MotionMode : std::uint8_t { Rapid, Linear, ArcCw, ArcCcw };
+/// The plane of arcs (G17, G18, G19): normal Z, Y, X.
+enum class Plane : std::uint8_t { XY, ZX, YZ };
+
+/// "G2" for ArcCw and so on.
+[[nodiscard]] inline const char* g_word(MotionMode m) {
+  constexpr const char* k_names[] = {"G0", "G1", "G2", "G3"};
+  return k_names[static_cast<int>(m)];
+}
+[[nodiscard]] inline bool is_arc(MotionMode m) {
+  return m == MotionMode::ArcCw || m == MotionMode::ArcCcw;
+}
+
+constexpr double k_mm_per_inch = 25.4;
+constexpr std::size_t k_max_header_comments = 1000;
+
+/// Words of one block, as parsed.
+struct Block {
+  int line = 0;
+  int n_number = -1;       ///< N word of the block, -1 if none
+  std::uint32_t mask = 0;  ///< letters present (bit = letter - 'A')
+  std::uint32_t incr = 0;  ///< letters given incrementally (Heidenhain IX, IC, ...)
+  std::array<double, 26> val{};
+  std::array<int, 26> col{};
+  struct Code {
+    int code10;  ///< code × 10 (G43.4 -> 434)
+    int col;
+  };
+  std::array<Code, 16> g{};
+  int ng = 0;
+  std::array<Code, 8> m{};
+  int nm = 0;
+  // Dialect keywords resolved by the parsers into flags.
+  bool tcp_on = false, tcp_off = false, tcp_vector = false;
+  bool rapid_once = false;        ///< Heidenhain FMAX
+  bool arc_block = false;         ///< Heidenhain C block (arc about CC)
+  std::optional<MotionMode> arc_dir;  ///< Heidenhain DR- (clockwise), DR+ (counter-clockwise)
+  bool radius_arc = false;        ///< Heidenhain CR block
+  bool set_centre = false;        ///< Heidenhain CC block
+  std::optional<double> dwell_s;  ///< Heidenhain cycle 9
+  bool end = false;               ///< END PGM
+  int tcp_col = 0;
+  int first_col = 1;  ///< column of the block's first word
+  /// Tool vector words: Siemens A3= B3= C3=, Heidenhain TX TY TZ (bit i = component i).
+  std::array<double, 3> vec{};
+  unsigned vec_mask = 0;
+  int vec_col = 0;        ///< column of the first vector word
+  bool ln_block = false;  ///< Heidenhain LN block
+
+  void clear(int ln) {
+    line = ln;
+    n_number = -1;
+    first_col = 1;
+    mask = incr = 0;
+    ng = nm = 0;
+    tcp_on = tcp_off = tcp_vector = rapid_once = arc_block = radius_arc = set_centre = end = false;
+    arc_dir.reset();
+    dwell_s.reset();
+    tcp_col = 0;
+    vec = {};
+    vec_mask = 0;
+    vec_col = 0;
+    ln_block = false;
+  }
+  [[nodiscard]] bool has(char c) const { return (mask >> (c - 'A')) & 1u; }
+  [[nodiscard]] double get(char c) const { return val[static_cast<std::size_t>(c - 'A')]; }
+  [[nodiscard]] int column(char c) const { return col[static_cast<std::size_t>(c - 'A')]; }
+};
+
+/// Fast decimal number: [+-] digits [. digits]; exact (correctly rounded) for up to 15
+/// significant digits, else std::from_chars. Returns the end, or nullptr if no number.
+inline const char* parse_num(const char* p, const char* end, double& out) {
+  const char* s = p;
+  bool neg = false;
+  if (p < end && (*p == '+' || *p == '-')) neg = *p++ == '-';
+  std::uint64_t mant = 0;
+  int digits = 0, frac = 0;
+  bool any = false;
+  while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
+    mant = mant * 10 + static_cast<unsigned>(*p - '0');
+    digits += mant != 0;
+    ++p;
+    any = true;
+  }
+  if (p < end && *p == '.') {
+    ++p;
+    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
+      mant = mant * 10 + static_cast<unsigned>(*p - '0');
+      digits += mant != 0;
+      ++frac;
+      ++p;
+      any = true;
+    }
+  }
+  if (!any) return nullptr;
+  if (digits <= 15 && frac <= 22) {
+    static constexpr double k_pow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                         1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                         1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    const double v = static_cast<double>(mant) / k_pow10[frac];
+    out = neg ? -v : v;
+    return p;
+  }
+  std::string tmp(neg ? s + 1 : s, p);
+  if (!tmp.empty() && tmp[0] == '+') tmp.erase(0, 1);
+  double v = 0.0;
+  const auto r = std::from_chars(tmp.data(), tmp.data() + tmp.size(), v);
+  if (r.ec != std::errc() || !std::isfinite(v)) return nullptr;  // out of range
+  out = neg ? -v : v;
+  return p;
+}
+
+/// Largest magnitude of a word value (mm, deg, mm/min, s): beyond it a value is a typo, and
+/// arithmetic on it (arc chords, durations) would overflow.
+constexpr double k_max_word_value = 1e9;
+
+/// A character for a message: printable as is, else as \xNN (binary data).
+inline std::string printable(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  if (u >= 0x20 && u < 0x7f) return std::string(1, c);
+  return fmt::format("\\x{:02X}", static_cast<unsigned>(u));
+}
+
+inline bool is_letter(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
+inline char up(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 32) : c; }
+
+/// "G43.4" for code10 434.
+[[nodiscard]] std::string g_name(int code10);
+
+/// The reader: lexes lines into Blocks and executes them on a modal machine state.
+class Reader {
+ public:
+  Reader(std::string_view text, std::string file, const ReadOptions& opt)
+      : text_(text), file_(std::move(file)), opt_(opt), m_(opt.machine) {}
+
+  Result<Program> run();
+
+ private:
+  // --- diagnostics
+  Unexpected error(int line, int col, std::string msg) const {
+    return fail(ErrorCode::Parse, std::move(msg), SourcePos{file_, line, col});
+  }
+  /// An unknown code: an error, or with `lenient` a warning (returns true = go on).
+  Result<void> unknown(int line, int col, std::string msg) {
+    if (!opt_.lenient) return error(line, col, std::move(msg) + " (use --lenient to ignore it)");
+    warn(line, col, std::move(msg) + ": ignored");
+    return {};
+  }
+  /// A code that would change the path but is not read: an error even under --lenient
+  /// (ignoring it would simulate another path than the program's).
+  Result<void> refuse(int line, int col, const std::string& what) {
+    return error(line, col,
+                 what + " is not read; it changes the path, so it is an error even with --lenient");
+  }
+  void mode(int line, int col, std::string code) {
+    prog_.modes.push_back(Diagnostic{SourcePos{file_, line, col}, std::move(code)});
+  }
+  void warn(int line, int col, std::string msg) {
+    prog_.warnings.push_back(Diagnostic{SourcePos{file_, line, col}, std::move(msg)});
+  }
+  void comment(std::string_view text) {
+    if (prog_.motion_blocks == 0 && prog_.header_comments.size() < k_max_header_comments) {
+      prog_.header_comments.emplace_back(text);
+    }
+  }
+
+  // --- lexers (lex_iso.cpp, lex_heidenhain.cpp)
+  Result<bool> parse_iso(std::string_view line, int ln, Block& b);
+  Result<bool> parse_heidenhain(std::string_view line, int ln, Block& b);
+  Result<void> add_word(Block& b, char letter, double v, int col, bool incremental = false);
+  Result<void> siemens_keyword(Block& b, std::string_view kw, int col);
+  /// A tool-vector component word (Siemens A3=, Heidenhain TX, ...); `component` 0..2.
+  Result<void> add_vector_word(Block& b, int component, double v, int col,
+                               const std::string& name);
+
+  // --- interpreter (interpreter.cpp)
+  Result<void> execute(const Block& b);
+  /// Tool center point control on (G43.4, TRAORI, M128, M428) and off.
+  void tcp_on();
+  void tcp_off();
+
+  // --- motion builder (motion.cpp)
+  Result<void> move(const Block& b, MotionMode motion, int motion_col);
+  Result<void> emit(const Block& b, const std::array<double, 5>& target, MotionMode motion,
+                    const std::optional<Vec3>& centre, double turns, int col);
+  void push_point(const Vec3& tip, const std::array<double, 2>& r, double feed_mm_s, Motion mo,
+                  int line);
+  [[nodiscard]] std::array<double, 5> programmed() const;
+  [[nodiscard]] double rotary_to_rad(int i, double deg) const {
+    return deg_to_rad(deg) * sign_[static_cast<std::size_t>(i)];
+  }
+  /// Plane axes (u, v) and normal w, right-handed: XY (X,Y,Z), ZX (Z,X,Y), YZ (Y,Z,X).
+  [[nodiscard]] std::array<int, 3> plane_axes() const {
+    return plane_ == Plane::XY ? std::array<int, 3>{0, 1, 2}
+           : plane_ == Plane::ZX ? std::array<int, 3>{2, 0, 1}
+                                 : std::array<int, 3>{1, 2, 0};
+  }
+
+  std::string_view text_;
+  std::string file_;
+  const ReadOptions& opt_;
+  const kinematics::Machine& m_;
+  Dialect d_ = Dialect::Fanuc;
+  Program prog_;
+  std::vector<PathPoint> pts_;
+  std::array<double, 2> sign_{1.0, 1.0};
+
+  // Modal state.
+  MotionMode motion_ = MotionMode::Rapid;
+  bool absolute_ = true;
+  bool arc_abs_ = false;  ///< LinuxCNC G90.1
+  bool inch_ = false;
+  bool inverse_time_ = false;
+  Plane plane_ = Plane::XY;
+  bool tcp_ = false;
+  bool tcp_vector_ = false;
+  bool exact_stop_mode_ = false;
+  double feed_mm_min_ = 0.0;  ///< in program units per min
+  // Position: tool tip (WCS), rotary angles, machine linear axes.
+  Vec3 tip_ = Vec3::Zero();
+  std::array<double, 2> rot_{0.0, 0.0};
+  Vec3 lin_ = Vec3::Zero();
+  bool started_ = false;
+  double pending_dwell_ = 0.0;
+  int block_n_ = -1;               ///< N number of the block being executed
+  bool hh_cycle_def_ = false;      ///< Heidenhain: inside a CYCL DEF (its Q parameter lines)
+  std::optional<Vec3> hh_centre_;  ///< Heidenhain CC (programmed coordinates, mm)
+  bool stopped_ = false;           ///< after M2/M30/END PGM
+  bool fatal_ = false;             ///< the last error ends reading (a size limit)
+  bool zero_time_warned_ = false;
+  // Orientation cache.
+  std::array<double, 2> orient_rot_{1e300, 1e300};
+  Vec3 orient_ = Vec3::UnitZ();
+};
+
+}  // namespace rotsync::nc::detail
