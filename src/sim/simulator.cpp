@@ -1,0 +1,478 @@
+#include "rotsync/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "rotsync/interp/feed_profile.hpp"
+#include "rotsync/interp/interpolator.hpp"
+#include "rotsync/interp/planner.hpp"
+#include "rotsync/kinematics/path_ik.hpp"
+#include "rotsync/kinematics/prepared.hpp"
+#include "rotsync/limits.hpp"
+#include "rotsync/servo/servo.hpp"
+#include "rotsync/smoothing/filter.hpp"
+
+namespace rotsync {
+namespace {
+
+using kinematics::Machine;
+
+Result<void> check_run_length(const SimConfig& cfg, double cycles) {
+  if (cycles <= cfg.max_cycles) return {};
+  const double dt = cfg.filter.cycle_s;
+  if (!std::isfinite(cycles)) {
+    return fail_field(ErrorCode::InvalidArgument, "max_cycles",
+                      fmt::format("the run needs unboundedly many cycles at a {:g} s cycle "
+                                  "(a feed or a servo gain too small to finish), more than "
+                                  "max_cycles {:.3g}",
+                                  dt, cfg.max_cycles));
+  }
+  return fail_field(ErrorCode::InvalidArgument, "max_cycles",
+                    fmt::format("the run needs {:.3g} cycles ({:.6g} s at a {:g} s cycle), more "
+                                "than max_cycles {:.3g}: check the feeds and dwells, or raise "
+                                "the limit",
+                                cycles, cycles * dt, dt, cfg.max_cycles));
+}
+
+/// The reference generator of a run: the plain interpolator (exact stop: the filters' span
+/// plus one cycle for arrivals between cycles), the feed profile before interpolation, or
+/// the planner. The run length is checked before any planning that is not cheap.
+Result<std::unique_ptr<interp::ReferenceGenerator>> make_reference(const Path& path,
+                                                                   const Machine& machine,
+                                                                   const SimConfig& cfg, double dt,
+                                                                   double settle, int span) {
+  if (cfg.scheme == smoothing::Scheme::Planned) {
+    if (cfg.before) {
+      return fail(ErrorCode::InvalidArgument,
+                  "acc/dec before interpolation does not apply to the planned scheme (its "
+                  "planner already limits every axis)");
+    }
+    // No filters follow the planner: settle for the servo and two cycles only.
+    auto pl = interp::Planner::plan(path, machine, cfg.planner, dt,
+                                    settle - (span * dt), cfg.ik);
+    if (!pl) return Unexpected{pl.error()};
+    ROTSYNC_TRY(check_run_length(cfg, static_cast<double>(pl->cycle_count())));
+    return std::unique_ptr<interp::ReferenceGenerator>(
+        std::make_unique<interp::Planner>(std::move(*pl)));
+  }
+  auto ip = std::make_unique<interp::Interpolator>(path, interp::InterpConfig{dt, settle, (span + 1) * dt});
+  ROTSYNC_TRY(check_run_length(cfg, ip->cycles()));
+  if (!cfg.before) return std::unique_ptr<interp::ReferenceGenerator>(std::move(ip));
+  auto fp = interp::FeedProfile::plan(path, machine, *cfg.before, dt, settle);
+  if (!fp) return Unexpected{fp.error()};
+  ROTSYNC_TRY(check_run_length(cfg, (fp->motion_time_s() + settle) / dt));
+  return std::unique_ptr<interp::ReferenceGenerator>(
+      std::make_unique<interp::FeedProfile>(std::move(*fp)));
+}
+
+/// An error of kinematics at a cycle, with where it happened.
+Unexpected at_cycle(Error e, std::string where) {
+  e.message = fmt::format("{}: {}", where, e.message);
+  return Unexpected{std::move(e)};
+}
+
+constexpr std::size_t k_block = 256;
+constexpr double k_search_margin_mm = 1.0;
+using Lane = std::array<double, k_block>;
+
+/// One block of cycles, each quantity in its own array (structure of arrays).
+struct Block {
+  std::array<interp::RefSample, k_block> r;
+  std::array<Lane, 5> ref;   ///< reference axes (programmed: the tip until stage 1 ends)
+  std::array<Lane, 5> cmd;   ///< commanded axes (WCS programmed: the tip until stage 3)
+  std::array<Lane, 3> tip;   ///< commanded tool tip
+  std::array<Lane, 4> trig;  ///< cos R1, sin R1, cos R2, sin R2 of `ref` or `cmd`
+  Lane s_cmd, s_rot;         ///< WCS: filtered path length (linear, rotary axes' chain)
+  Lane s_lo, s_hi;           ///< range of the closest-point search
+};
+
+smoothing::FilterChain<5>::Channels channels(std::array<Lane, 5>& a) {
+  return {a[0].data(), a[1].data(), a[2].data(), a[3].data(), a[4].data()};
+}
+kinematics::PointBlock xyz(std::array<Lane, 5>& a) {
+  return kinematics::PointBlock{a[0].data(), a[1].data(), a[2].data()};
+}
+void set_axes(std::array<Lane, 5>& lanes, std::size_t i, const Axes5& a) {
+  for (std::size_t k = 0; k < 5; ++k) lanes[k][i] = a[k];
+}
+Axes5 axes_at(const std::array<Lane, 5>& lanes, std::size_t i) {
+  Axes5 a;
+  for (std::size_t k = 0; k < 5; ++k) a.v[k] = lanes[k][i];
+  return a;
+}
+
+}  // namespace
+
+struct Simulator::Workspace {
+  Workspace(const Path& p, const Machine& m, SimConfig c, int span_cycles,
+            std::unique_ptr<interp::ReferenceGenerator> generator, const Axes5& start)
+      : path(p),
+        machine(m),
+        cfg(std::move(c)),
+        per_axis(has_axis_chains(cfg)),
+        with_servo(cfg.servo.has_value()),
+        span(span_cycles),
+        gen(std::move(generator)),
+        planner(dynamic_cast<const interp::Planner*>(gen.get())),
+        axis_filter(chain_of(cfg, 0)),
+        path_filter(chain_of(cfg, 0)),
+        pm(m),
+        block(std::make_unique<Block>()),
+        programmed(p.points.front().rotary.has_value()),
+        prev_ref(start),
+        prev_cmd(start),
+        prev_lin(start),
+        prev_rot(start),
+        s_hist(static_cast<std::size_t>(span_cycles) + 1, 0.0) {
+    wcs_deferred = programmed && (planner || (!per_axis && cfg.scheme == smoothing::Scheme::Wcs));
+    axis_filter.reset(start.v);
+    path_filter.reset({0.0});
+    // Per-axis chains (only when configured): one single-channel chain per axis in the MCS
+    // scheme; a second path-length chain for the orientation in the WCS scheme.
+    if (per_axis) {
+      for (std::size_t i = 0; i < 5; ++i) {
+        axis_chains.emplace_back(chain_of(cfg, i));
+        axis_chains.back().reset({start[i]});
+      }
+      rot_path_filter.emplace_back(chain_of(cfg, 3));
+      rot_path_filter.back().reset({0.0});
+    }
+    if (with_servo) {
+      servo_bank.emplace(*cfg.servo, cfg.filter.cycle_s);
+      servo_bank->reset(start);
+      act_lag_mm = 5.0 * servo::max_lag_s(*cfg.servo) * max_feed_mm_s(path);
+      st.max_abs_error_act_mm = 0.0;
+      st.max_abs_error_act_t_s = 0.0;
+    }
+    st.motion_time_s = gen->motion_time_s();
+    if (planner) {
+      st.plan = planner->stats();
+      // A blend's tip may be nearest anywhere in it.
+      for (double a : planner->blended().tip_width()) {
+        plan_margin_mm = std::max(plan_margin_mm, 2.0 * a + 1.0);
+      }
+    }
+  }
+
+  /// Stage 1: the next block of reference samples and poses; its size (0 at the end).
+  Result<std::size_t> reference() {
+    Block& b = *block;
+    std::size_t n = 0;
+    while (n < k_block && gen->next(b.r[n])) {
+      const interp::RefSample& r = b.r[n];
+      if (programmed) {
+        const PathPosition q = position_at(path, r.s_mm, hint_ref);
+        const Vec3 tip = tip_at(path, q);
+        const std::array<double, 2> rot = rotary_at(path, q);
+        set_axes(b.ref, n, Axes5{{tip.x(), tip.y(), tip.z(), rot[0], rot[1]}});
+      } else {
+        const PathSample ps = evaluate(path, r.s_mm, hint_ref);
+        auto ref = kinematics::axes_for(machine, ps, prev_ref, cfg.ik);
+        if (!ref) {
+          return at_cycle(std::move(ref).error(),
+                          fmt::format("t = {:.3f} s, s = {:.3f} mm (line {})", r.t_s, r.s_mm,
+                                      path.points[ps.segment].source_line));
+        }
+        prev_ref = *ref;
+        set_axes(b.ref, n, *ref);
+      }
+      ++n;
+    }
+    if (n > 0 && programmed) {
+      rotary_trig(b.ref, n);
+      pm.linear_for(xyz(b.ref), trig(), n);
+    }
+    return n;
+  }
+
+  /// Stage 2, MCS: the reference axes through the filters.
+  void command_mcs(std::size_t n) {
+    Block& b = *block;
+    for (std::size_t k = 0; k < 5; ++k) std::copy_n(b.ref[k].data(), n, b.cmd[k].data());
+    if (!per_axis) [[likely]] {
+      axis_filter.step_block(channels(b.cmd), n);
+    } else {
+      for (std::size_t k = 0; k < 5; ++k) axis_chains[k].step_block({b.cmd[k].data()}, n);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles
+      // ago (0 before the start, the standstill). It bounds the closest-point search.
+      const double s_ref = b.r[i].s_mm, s_old = s_hist[hist_pos];
+      s_hist[hist_pos] = s_ref;
+      if (++hist_pos == s_hist.size()) hist_pos = 0;
+      b.s_lo[i] = std::min(s_old, s_ref) - k_search_margin_mm;
+      b.s_hi[i] = s_ref + k_search_margin_mm;
+    }
+  }
+
+  /// Stage 2, planned: the pose of the planner's blended path at the planned s.
+  Result<void> command_planned(std::size_t n) {
+    Block& b = *block;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double s_cmd = b.r[i].s_mm;
+      const PathSample ps = planner->blended().at(s_cmd, hint_cmd);
+      if (programmed) {
+        set_axes(b.cmd, i,
+                 Axes5{{ps.tip.x(), ps.tip.y(), ps.tip.z(), (*ps.rotary)[0], (*ps.rotary)[1]}});
+      } else {
+        auto cmd = kinematics::axes_for(machine, ps, prev_cmd, cfg.ik);
+        if (!cmd) {
+          return at_cycle(std::move(cmd).error(),
+                          fmt::format("t = {:.3f} s, s = {:.3f} mm", b.r[i].t_s, s_cmd));
+        }
+        prev_cmd = *cmd;
+        set_axes(b.cmd, i, *cmd);
+      }
+      b.s_lo[i] = s_cmd - plan_margin_mm;
+      b.s_hi[i] = s_cmd + plan_margin_mm;
+    }
+    return {};
+  }
+
+  /// Stage 2, WCS: the path length through the filters, then the pose at s*.
+  Result<void> command_wcs(std::size_t n) {
+    Block& b = *block;
+    for (std::size_t i = 0; i < n; ++i) b.s_cmd[i] = b.s_rot[i] = b.r[i].s_mm;
+    path_filter.step_block({b.s_cmd.data()}, n);
+    if (per_axis) rot_path_filter[0].step_block({b.s_rot.data()}, n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const interp::RefSample& r = b.r[i];
+      const double s_cmd = b.s_cmd[i];
+      double s_min = s_cmd, s_max = s_cmd;
+      if (wcs_deferred) {
+        const PathPosition q = position_at(path, s_cmd, hint_cmd);
+        const Vec3 tip = tip_at(path, q);
+        const std::array<double, 2> rot = rotary_at(path, q);
+        set_axes(b.cmd, i, Axes5{{tip.x(), tip.y(), tip.z(), rot[0], rot[1]}});
+      } else {
+        auto cmd = kinematics::axes_for(machine, evaluate(path, s_cmd, hint_cmd),
+                                        per_axis ? prev_lin : prev_cmd, cfg.ik);
+        if (!cmd) {
+          return at_cycle(std::move(cmd).error(),
+                          fmt::format("t = {:.3f} s, s* = {:.3f} mm", r.t_s, s_cmd));
+        }
+        Axes5 a = *cmd;
+        if (per_axis) {
+          // The linear axes come from the pose at the linear chain's s* (computed for the
+          // rotary angles there); the rotary axes follow their own chain's s*. A mismatch
+          // turns the table (or head) away from where the linear axes expect it.
+          const double s_rot = b.s_rot[i];
+          auto rot = kinematics::axes_for(machine, evaluate(path, s_rot, hint_rot), prev_rot,
+                                          cfg.ik);
+          if (!rot) {
+            return at_cycle(std::move(rot).error(),
+                            fmt::format("t = {:.3f} s, s* = {:.3f} mm", r.t_s, s_rot));
+          }
+          prev_rot = *rot;
+          prev_lin = a;
+          a.v[3] = (*rot)[3];
+          a.v[4] = (*rot)[4];
+          s_min = std::min(s_min, s_rot);
+          s_max = std::max(s_max, s_rot);
+        }
+        prev_cmd = a;
+        set_axes(b.cmd, i, a);
+      }
+      b.s_lo[i] = s_min - k_search_margin_mm;
+      b.s_hi[i] = s_max + k_search_margin_mm;
+    }
+    return {};
+  }
+
+  /// Stage 3: linear commanded axes of programmed angles (deferred WCS), commanded tips.
+  void tips(std::size_t n) {
+    Block& b = *block;
+    rotary_trig(b.cmd, n);
+    if (wcs_deferred) pm.linear_for(xyz(b.cmd), trig(), n);
+    for (std::size_t k = 0; k < 3; ++k) std::copy_n(b.cmd[k].data(), n, b.tip[k].data());
+    pm.forward_tip(kinematics::PointBlock{b.tip[0].data(), b.tip[1].data(), b.tip[2].data()},
+                   trig(), n);
+  }
+
+  /// Stages 1 to 3 of the next block; false at the end of the run.
+  Result<bool> next_block() {
+    auto got = reference();
+    if (!got) return Unexpected{got.error()};
+    n_block = *got;
+    i_block = 0;
+    if (n_block == 0) return false;
+    if (cfg.scheme == smoothing::Scheme::Mcs) {
+      command_mcs(n_block);
+    } else if (planner) {
+      ROTSYNC_TRY(command_planned(n_block));
+    } else {
+      ROTSYNC_TRY(command_wcs(n_block));
+    }
+    tips(n_block);
+    return true;
+  }
+
+  /// Stage 4 for cycle i of the block: contour error and stats; with `out`, the whole
+  /// sample (and the servo, which runs only then: `full` is set whenever there is one).
+  Result<void> measure(std::size_t i, Sample* out) {
+    const Block& b = *block;
+    const interp::RefSample& r = b.r[i];
+    const Vec3 tip(b.tip[0][i], b.tip[1][i], b.tip[2][i]);
+    const ClosestPoint cp = closest_point(path, tip, b.s_lo[i], b.s_hi[i], hint_near);
+    const double error = cfg.error_dir ? (tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
+    // A non-finite tip makes its distance to the path non-finite.
+    if (!std::isfinite(error) || !std::isfinite(cp.distance_mm)) {
+      return fail(ErrorCode::NotFinite,
+                  fmt::format("t = {:.3f} s: the commanded tool tip is not finite", r.t_s));
+    }
+    if (std::abs(error) > st.max_abs_error_mm) {
+      st.max_abs_error_mm = std::abs(error);
+      st.max_abs_error_t_s = r.t_s;
+      st.max_abs_error_s_mm = cp.s_mm;
+      st.max_abs_error_line = path.points[cp.segment].source_line;
+      st.max_abs_error_block = path.points[cp.segment].block_number;
+    }
+    ++st.cycles;
+    if (out == nullptr) return {};
+    Sample& smp = *out;
+    smp.index = r.index;
+    smp.t_s = r.t_s;
+    smp.s_ref_mm = r.s_mm;
+    smp.ref = axes_at(b.ref, i);
+    smp.cmd = axes_at(b.cmd, i);
+    smp.tip = tip;
+    smp.s_near_mm = cp.s_mm;
+    smp.error_mm = error;
+    smp.distance_mm = cp.distance_mm;
+    smp.near_segment = cp.segment;
+    smp.line = path.points[cp.segment].source_line;
+    if (with_servo) {
+      smp.act = servo_bank->step(smp.cmd);
+      smp.tip_act =
+          pm.forward_tip(smp.act.linear(), kinematics::axis_trig(smp.act[3], smp.act[4]));
+      const ClosestPoint ca =
+          closest_point(path, smp.tip_act, b.s_lo[i] - act_lag_mm, b.s_hi[i], hint_act);
+      smp.distance_act_mm = ca.distance_mm;
+      smp.error_act_mm =
+          cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
+      if (!std::isfinite(smp.error_act_mm)) {
+        return fail(ErrorCode::NotFinite,
+                    fmt::format("t = {:.3f} s: the actual tool tip (servo) is not finite",
+                                smp.t_s));
+      }
+      if (std::abs(smp.error_act_mm) > *st.max_abs_error_act_mm) {
+        st.max_abs_error_act_mm = std::abs(smp.error_act_mm);
+        st.max_abs_error_act_t_s = smp.t_s;
+      }
+    }
+    return {};
+  }
+
+  void rotary_trig(const std::array<Lane, 5>& axes, std::size_t n) {
+    Block& b = *block;
+    kinematics::axis_trig(axes[3].data(), axes[4].data(), n, b.trig[0].data(), b.trig[1].data(),
+                          b.trig[2].data(), b.trig[3].data());
+  }
+  [[nodiscard]] kinematics::TrigBlock trig() const {
+    Block& b = *block;
+    return kinematics::TrigBlock{{b.trig[0].data(), b.trig[2].data()},
+                                 {b.trig[1].data(), b.trig[3].data()}};
+  }
+
+  const Path& path;
+  const Machine& machine;
+  const SimConfig cfg;  ///< resolved (constant-acceleration stages at the path's feed)
+  const bool per_axis;
+  const bool with_servo;
+  const int span;
+  std::unique_ptr<interp::ReferenceGenerator> gen;  ///< one code path for every generator
+  const interp::Planner* planner;  ///< the generator if the scheme is planned
+  smoothing::FilterChain<5> axis_filter;
+  smoothing::FilterChain<1> path_filter;
+  std::vector<smoothing::FilterChain<1>> axis_chains;
+  std::vector<smoothing::FilterChain<1>> rot_path_filter;
+  std::optional<servo::ServoBank> servo_bank;
+  double act_lag_mm = 0.0;
+  const kinematics::PreparedMachine pm;  // axes decided once for the whole run
+  std::unique_ptr<Block> block;
+  std::size_t n_block = 0, i_block = 0;  ///< cycles in the block, the next one to measure
+  const bool programmed;
+  bool wcs_deferred = false;
+  std::size_t hint_ref = 1, hint_cmd = 1, hint_rot = 1, hint_near = 1, hint_act = 1;
+  Axes5 prev_ref, prev_cmd, prev_lin, prev_rot;
+  std::vector<double> s_hist;
+  std::size_t hist_pos = 0;
+  double plan_margin_mm = k_search_margin_mm;
+  SimStats st;
+};
+
+Result<Simulator> Simulator::create(const Path& path, const Machine& machine,
+                                    const SimConfig& cfg_in) {
+  ROTSYNC_TRY(validate(cfg_in));
+  ROTSYNC_TRY(kinematics::validate(machine));
+  auto resolved = resolve_feed(cfg_in, max_feed_mm_s(path));
+  if (!resolved) return Unexpected{resolved.error()};
+  const SimConfig& cfg = *resolved;
+  const double dt = cfg.filter.cycle_s;
+  const int span = smoothing::span_cycles(longest_chain(cfg));
+  const double servo_settle = cfg.servo ? servo::settle_time_s(*cfg.servo) : 0.0;
+  const double settle = (span + 2) * dt + cfg.extra_settle_s + servo_settle;
+  auto generator = make_reference(path, machine, cfg, dt, settle, span);
+  if (!generator) return Unexpected{generator.error()};
+  // Start pose: standstill before the program.
+  std::size_t hint = 1;
+  const PathSample start = evaluate(path, 0.0, hint);
+  Axes5 seed;
+  if (start.rotary) seed.v[3] = (*start.rotary)[0], seed.v[4] = (*start.rotary)[1];
+  auto a0 = kinematics::axes_for(machine, start, seed, cfg.ik);
+  if (!a0) return at_cycle(std::move(a0).error(), "t = 0.000 s, s = 0.000 mm (start of the path)");
+  return Simulator(std::make_unique<Workspace>(path, machine, std::move(*resolved), span,
+                                               std::move(*generator), *a0));
+}
+
+Simulator::Simulator(std::unique_ptr<Workspace> w) : w_(std::move(w)) {}
+Simulator::Simulator(Simulator&&) noexcept = default;
+Simulator& Simulator::operator=(Simulator&&) noexcept = default;
+Simulator::~Simulator() = default;
+
+Result<bool> Simulator::step(Sample& out) {
+  Workspace& w = *w_;
+  if (w.i_block == w.n_block) {
+    auto more = w.next_block();
+    if (!more) return Unexpected{more.error()};
+    if (!*more) return false;
+  }
+  ROTSYNC_TRY(w.measure(w.i_block++, &out));
+  return true;
+}
+
+Result<SimStats> Simulator::run(const SampleSink& sink) {
+  Workspace& w = *w_;
+  Sample smp;  // what the sink sees, filled only when there is a sink or a servo
+  Sample* const full = sink || w.with_servo ? &smp : nullptr;
+  for (;;) {
+    if (w.i_block == w.n_block) {
+      auto more = w.next_block();
+      if (!more) return Unexpected{more.error()};
+      if (!*more) break;
+    }
+    for (; w.i_block < w.n_block; ++w.i_block) {
+      ROTSYNC_TRY(w.measure(w.i_block, full));
+      if (sink) sink(smp);
+    }
+  }
+  return w.st;
+}
+
+const SimStats& Simulator::stats() const noexcept { return w_->st; }
+
+std::size_t Simulator::cycle_count() const noexcept { return w_->gen->cycle_count(); }
+
+Result<SimStats> simulate(const Path& path, const Machine& machine, const SimConfig& cfg,
+                          const SampleSink& sink) {
+  auto sim = Simulator::create(path, machine, cfg);
+  if (!sim) return Unexpected{sim.error()};
+  return sim->run(sink);
+}
+
+}  // namespace rotsync
