@@ -1,6 +1,9 @@
 // simulation.hpp: simulate() with the per-cycle series returned as numpy arrays (no copies:
 // the vectors filled during the run are handed to numpy).
 #include "rotsync/sim/simulation.hpp"
+#include "rotsync/sim/simulator.hpp"
+
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -18,6 +21,13 @@ struct SimResult {
 };
 
 using AxisFilters = std::array<std::optional<smoothing::FilterConfig>, 5>;
+
+/// rotsync.Simulator: owns copies of the path and machine the workspace refers to.
+struct PySimulator {
+  std::unique_ptr<Path> path;
+  std::unique_ptr<kinematics::Machine> machine;
+  std::optional<Simulator> sim;
+};
 
 }  // namespace
 
@@ -155,6 +165,49 @@ void init_simulation(py::module_& m) {
        ". `sink`, if given, is called with every Sample (slow: one Python call per cycle). "
        "Raises rotsync.Error for a bad filter or a kinematic failure (naming time and path "
        "length).").c_str());
+
+  py::class_<PySimulator>(
+      m, "Simulator",
+      "The virtual control as a workspace driven cycle by cycle (C++ rotsync::Simulator): "
+      "step() returns the next Sample or None at the end; iterating yields every Sample; "
+      "run() the remaining cycles. simulate() is Simulator(...).run(); the path and machine "
+      "are copied.")
+      .def(py::init([](const Path& path, const kinematics::Machine& machine, const SimConfig& cfg) {
+             PySimulator s{std::make_unique<Path>(path),
+                           std::make_unique<kinematics::Machine>(machine), std::nullopt};
+             s.sim.emplace(unwrap(Simulator::create(*s.path, *s.machine, cfg)));
+             return s;
+           }),
+           py::arg("path"), py::arg("machine"), py::arg_v("cfg", SimConfig{}, "SimConfig()"))
+      .def(
+          "step",
+          [](PySimulator& s) -> std::optional<Sample> {
+            Sample out;
+            if (!unwrap(s.sim->step(out))) return std::nullopt;
+            return out;
+          },
+          "The next cycle's Sample, or None once the run has ended. Raises rotsync.Error "
+          "(naming time and path length) for a kinematic failure.")
+      .def("__iter__", [](PySimulator& s) -> PySimulator& { return s; })
+      .def("__next__",
+           [](PySimulator& s) {
+             Sample out;
+             if (!unwrap(s.sim->step(out))) throw py::stop_iteration();
+             return out;
+           })
+      .def(
+          "run",
+          [](PySimulator& s, const std::optional<std::function<void(const Sample&)>>& sink) {
+            return unwrap(s.sim->run(sink ? SampleSink(*sink) : SampleSink{}));
+          },
+          py::arg("sink") = py::none(),
+          "Every remaining cycle (each to `sink` if given), then the run's SimStats.")
+      .def_property_readonly(
+          "cycle_count", [](const PySimulator& s) { return s.sim->cycle_count(); },
+          "Cycles the whole run takes (known before the first).")
+      .def_property_readonly(
+          "stats", [](const PySimulator& s) { return s.sim->stats(); },
+          "SimStats of the cycles run so far.");
 }
 
 }  // namespace rotsync::python
