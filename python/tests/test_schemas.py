@@ -71,6 +71,37 @@ def test_singularity_summary_matches_its_schema(cli, tmp_path):
 
 
 @pytest.mark.parametrize("name", ["reversal-summary.schema.json",
-                                  "singularity-summary.schema.json"])
+                                  "singularity-summary.schema.json",
+                                  "simulate-summary.schema.json"])
 def test_schema_is_valid_json_schema(name):
     validator(name)
+
+
+def test_simulate_summary_matches_its_schema(cli, tmp_path):
+    v = validator("simulate-summary.schema.json")
+    # A plain program: the generic record.
+    plain = tmp_path / "plain.nc"
+    plain.write_text("G0 X0 Y0 Z0\nG1 X10 F600\nG1 Y10\n", encoding="utf-8")
+    doc = run(cli, tmp_path, "simulate", str(plain), "--series", "none")
+    v.validate(doc)
+    assert [r["scheme"] for r in doc] == ["mcs", "wcs"] and not doc[0]["reversal_test"]
+    broken = copy.deepcopy(doc)
+    del broken[0]["max_abs_contour_error_line"]
+    assert not v.is_valid(broken)
+    # A reversal test written by `generate`: the reversal record besides, npz series.
+    prog = tmp_path / "rev.nc"
+    subprocess.run([cli, "generate", "reversal", "--dialect", "fanuc", "-o", str(prog)],
+                   check=True, capture_output=True)
+    doc = run(cli, tmp_path, "simulate", str(prog), "--series", "npz")
+    v.validate(doc)
+    assert doc[0]["reversal_test"] and doc[0]["series_npz"].endswith(".npz")
+    broken = copy.deepcopy(doc)
+    del broken[0]["step_mm"]
+    assert not v.is_valid(broken)
+
+
+def test_reversal_without_series_matches_its_schema(cli, tmp_path):
+    v = validator("reversal-summary.schema.json")
+    doc = run(cli, tmp_path, "reversal", "--feed", "9180", "--series", "none")
+    v.validate(doc)
+    assert all("series_csv" not in r for r in doc)
