@@ -91,6 +91,9 @@ void init_linuxcnc(py::module_& m, py::module_& sub) {
       .def_readonly("joint_min", &LinuxcncConfig::joint_min, "[JOINT_n]MIN_LIMIT, mm / deg")
       .def_readonly("joint_max", &LinuxcncConfig::joint_max, "[JOINT_n]MAX_LIMIT, mm / deg")
       .def_readonly("kins", &LinuxcncConfig::kins, "LinuxcncKins of [KINS]KINEMATICS")
+      .def_readonly("switchable", &LinuxcncConfig::switchable,
+                    "xyzbc-trt-kins (switchkins): M428 sets type 1, M429 type 0 (the startup "
+                    "kinematics `kins`)")
       .def_readonly("rot_point", &LinuxcncConfig::rot_point, "[KINS] X/Y/Z_ROT_POINT, mm")
       .def_readonly("x_offset", &LinuxcncConfig::x_offset, "[KINS]X_OFFSET, mm")
       .def_readonly("z_offset", &LinuxcncConfig::z_offset, "[KINS]Z_OFFSET, mm")

@@ -204,6 +204,7 @@ Result<LinuxcncConfig> parse_linuxcnc_ini(std::string_view text, const std::stri
   if (kins.rfind("xyzbc-trt-kins", 0) == 0) {
     c.kins = kins.find("identityfirst") != std::string::npos ? LinuxcncKins::Identity
                                                               : LinuxcncKins::XyzbcTrt;
+    c.switchable = true;
     if (letters != "XYZBC") {
       return fail(ErrorCode::Unsupported,
                   fmt::format("xyzbc-trt-kins with [TRAJ]COORDINATES = {}: only XYZBC is "

@@ -71,6 +71,7 @@ Result<LinuxcncProgram> read_linuxcnc_program(std::string_view text, const std::
                                               const LinuxcncConfig& cfg,
                                               const std::array<double, 6>& start) {
   LinuxcncProgram prog;
+  prog.tcp = cfg.kins == LinuxcncKins::XyzbcTrt;  // the startup kinematics
   prog.file = file;
   prog.start = start;
   std::array<double, 6> world = start;  // planner position, tool offset included
@@ -140,7 +141,12 @@ Result<LinuxcncProgram> read_linuxcnc_program(std::string_view text, const std::
               if (!prog.moves.empty()) {
                 return unsupported(w, "switching kinematics after the first move");
               }
-              prog.tcp = c == 4290;
+              if (!cfg.switchable) {
+                return unsupported(w, "switching kinematics without xyzbc-trt-kins");
+              }
+              // The stock remaps: M428 sets switchkins type 1, M429 type 0 (the startup
+              // kinematics, identity with sparm=identityfirst).
+              prog.tcp = (c == 4280) == (cfg.kins == LinuxcncKins::Identity);
               break;
             default: return unsupported(w, "this M code");
           }

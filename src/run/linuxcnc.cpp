@@ -33,7 +33,8 @@ Result<nc::LinuxcncProgram> read_linuxcnc_program_file_at_home(
 std::string linuxcnc_kinematics_description(const nc::LinuxcncProgram& program,
                                             const nc::LinuxcncConfig& cfg,
                                             const std::optional<kinematics::Machine>& machine) {
-  if (!program.tcp || cfg.kins == nc::LinuxcncKins::Identity) return "identity (joints = world)";
+  (void)cfg;
+  if (!program.tcp) return "identity (joints = world)";
   return machine ? "machine " + machine->name : std::string("xyzbc-trt-kins of the INI");
 }
 

@@ -37,7 +37,7 @@ class Kinematics {
   static Result<Kinematics> create(const nc::LinuxcncConfig& cfg,
                                    const std::optional<kinematics::Machine>& machine, bool tcp) {
     Kinematics k;
-    k.identity_ = !tcp || cfg.kins == nc::LinuxcncKins::Identity;
+    k.identity_ = !tcp;  // the program's kinematics (LinuxcncProgram::tcp)
     k.machine_ = machine ? *machine : nc::linuxcnc_machine(cfg);
     auto idx = rotary_world_index(k.machine_, cfg);
     if (!idx) return Unexpected{idx.error()};

@@ -50,7 +50,12 @@ struct LinuxcncConfig {
   std::array<double, 5> joint_home{};  ///< X Y Z B C joints at home, mm / deg
   std::array<double, 5> joint_min{};   ///< joint travel, mm / deg
   std::array<double, 5> joint_max{};
+  /// The kinematics at startup (xyzbc-trt-kins: TCP, or identity with sparm=identityfirst).
   LinuxcncKins kins = LinuxcncKins::XyzbcTrt;
+  /// xyzbc-trt-kins switchable between its two types (switchkins): type 0 is the startup
+  /// kinematics, type 1 the other one; false for trivkins. LinuxCNC's stock remaps set type 1
+  /// with M428 and type 0 with M429, so M428 is TCP only with sparm=identityfirst.
+  bool switchable = false;
   std::array<double, 3> rot_point{};  ///< x/y/z-rot-point, mm
   double x_offset = 0.0;              ///< mm
   double z_offset = 0.0;              ///< mm

@@ -42,7 +42,9 @@ struct LinuxcncProgram {
   std::string file;  ///< as given, for messages
   std::vector<LinuxcncMove> moves;
   std::array<double, 6> start{};  ///< world position at the start (home), mm / deg
-  bool tcp = true;                ///< tool centre point kinematics (M429 / not M428)
+  /// Tool centre point kinematics: the configuration's startup kinematics, switched by
+  /// M428 (switchkins type 1) or M429 (type 0) before the first move.
+  bool tcp = true;
   std::size_t lines = 0;
   std::vector<Diagnostic> warnings;
 };

@@ -51,6 +51,7 @@ TEST(LinuxcncIni, KinematicsParametersAndIdentity) {
   auto i = parse_linuxcnc_ini(ident, "m.ini", ".");
   ASSERT_TRUE(i);
   EXPECT_EQ(i->kins, LinuxcncKins::Identity);
+  EXPECT_TRUE(i->switchable);
 }
 
 TEST(LinuxcncIni, ErrorsNameTheKeyAndLine) {
@@ -125,6 +126,35 @@ TEST(LinuxcncProgramReader, WhatIsNotModelledIsAnErrorNamingTheLine) {
   auto tcp = read_linuxcnc_program("M428\nG0 X1\nM2\n", "p.ngc", harness(), {});
   ASSERT_TRUE(tcp);
   EXPECT_FALSE(tcp->tcp);
+}
+
+// LinuxCNC's stock remap subs (428remap.ngc, 429remap.ngc of the sample configurations) set
+// switchkins type 1 with M428 and type 0 with M429; type 0 is the startup kinematics, the
+// identity with sparm=identityfirst (the stock xyzbc-trt.ini), else xyzbc-trt-kins.
+TEST(LinuxcncProgram, M428AndM429FollowTheSwitchkinsTypes) {
+  const LinuxcncConfig plain = harness();
+  ASSERT_TRUE(plain.switchable);
+  ASSERT_EQ(plain.kins, LinuxcncKins::XyzbcTrt);
+  auto read = [](const LinuxcncConfig& c, const char* text) {
+    auto p = read_linuxcnc_program(text, "p.ngc", c, {});
+    EXPECT_TRUE(p) << (p ? "" : p.error().to_string());
+    return p ? p->tcp : false;
+  };
+  EXPECT_TRUE(read(plain, "G0 X1\nM2\n"));
+  EXPECT_TRUE(read(plain, "M429\nG0 X1\nM2\n"));
+  EXPECT_FALSE(read(plain, "M428\nG0 X1\nM2\n"));
+  LinuxcncConfig first = plain;  // sparm=identityfirst
+  first.kins = LinuxcncKins::Identity;
+  EXPECT_FALSE(read(first, "G0 X1\nM2\n"));
+  EXPECT_TRUE(read(first, "M428\nG0 X1\nM2\n"));
+  EXPECT_FALSE(read(first, "M429\nG0 X1\nM2\n"));
+  LinuxcncConfig triv = plain;  // trivkins: nothing to switch
+  triv.kins = LinuxcncKins::Identity;
+  triv.switchable = false;
+  EXPECT_FALSE(read(triv, "G0 X1\nM2\n"));
+  auto bad = read_linuxcnc_program("M428\nG0 X1\nM2\n", "p.ngc", triv, {});
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("without xyzbc-trt-kins"), std::string::npos);
 }
 
 }  // namespace
