@@ -22,10 +22,12 @@ Result<Program> read(std::string_view text, std::size_t max_errors = 20,
 }
 
 // Line 2: G12.3 at column 7; line 4: X twice, the second X at column 10; line 6: '#' at
-// column 4. Lines 1, 3, 5 are good; each error is independent of the others.
+// column 4. Lines 1, 3, 5 are good; each error is independent of the others (the feed is
+// set on line 1: a block in error sets nothing, so an F there would leave the later moves
+// without a feed, errors that follow from the first).
 constexpr const char* k_three_errors =
-    "G0 X0 Y0\n"
-    "G1 X1 G12.3 F600\n"
+    "G0 X0 Y0 F600\n"
+    "G1 X1 G12.3\n"
     "G1 X2\n"
     "G1 X3 Y1 X4\n"
     "G1 X5\n"
@@ -88,9 +90,19 @@ TEST(NcReaderAllErrors, MaxErrorsIsRangeChecked) {
   }
 }
 
+TEST(NcReaderAllErrors, AnErrorThatLeavesStateUnsetCascadesAsInACompiler) {
+  // F600 is on the line in error, so the feed is never set and the next move lacks one.
+  auto r = read("G0 X0\nG1 X1 F600 Q\nG1 X2\n");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().where.line, 2);
+  ASSERT_EQ(r.error().more.size(), 1u) << r.error().to_string();
+  EXPECT_EQ(r.error().more[0].where.line, 3);
+  EXPECT_NE(r.error().more[0].message.find("without a feed"), std::string::npos);
+}
+
 TEST(NcReaderAllErrors, AGoodProgramAfterAnErrorStillFails) {
   // One bad word; everything else would read: the result is still the error, not a path.
-  auto r = read("G0 X0\nG1 X1 F600 Q\nG1 X2\n");
+  auto r = read("G0 X0 F600\nG1 X1 Q\nG1 X2\n");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().where.line, 2);
   EXPECT_TRUE(r.error().more.empty());
