@@ -1,6 +1,9 @@
 // rotsync identify: effective smoothing of a control from reversal tests at one or more feeds
 // (analysis/identify.hpp).
 #include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <utility>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -20,6 +23,7 @@ namespace {
 struct IdentifyOptions {
   std::string step, feed, omega, x0 = "121.286", before, after;
   std::string step_u = "0.005", plateau_u = "0.005", feed_u = "0", omega_u = "0";
+  std::string tilt_before, tilt_after, tilt_u;
   std::vector<std::string> summaries;
   std::string scheme = "mcs";
   std::string out;
@@ -41,7 +45,8 @@ Result<std::vector<double>> per_test(const std::string& opt, const std::string& 
 /// Observations from `rotsync reversal` summary.json files (runs of the chosen scheme with a
 /// step). Errors name file:line:col.
 Result<std::vector<analysis::ReversalObservation>> read_summary(const std::string& file,
-                                                                const std::string& scheme) {
+                                                                const std::string& scheme,
+                                                                double tilt_u) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return fail(ErrorCode::Io, fmt::format("--summary: cannot open '{}'", file));
   std::stringstream ss;
@@ -81,6 +86,17 @@ Result<std::vector<analysis::ReversalObservation>> read_summary(const std::strin
     o.step_mm = *step;
     o.plateau_before_mm = num("plateau_before_mm");
     o.plateau_after_mm = num("plateau_after_mm");
+    // Tilts with their fit's standard error, combined with --tilt-u and a model floor: 1e-4
+    // of the tilt (the continuous lag against a sampled kernel; measured 1e-5 for exp:0.02 at
+    // 1 ms) and 1e-12 mm/mm (simulated errors are exact to ~1e-12 mm over >= 1 mm).
+    const auto tb = num("plateau_before_tilt_mm_per_mm"), ta = num("plateau_after_tilt_mm_per_mm");
+    if (tb && ta) {
+      o.tilt_before = tb;
+      o.tilt_after = ta;
+      const double se = std::max(num("plateau_before_tilt_u_mm_per_mm").value_or(0.0),
+                                 num("plateau_after_tilt_u_mm_per_mm").value_or(0.0));
+      o.tilt_u = std::max(std::hypot(se, tilt_u, 1e-4 * std::max(std::abs(*tb), std::abs(*ta))), 1e-12);
+    }
     out.push_back(o);
   }
   if (out.empty()) {
@@ -106,6 +122,16 @@ int run(const IdentifyOptions& o) {
   if (!fu || !(*fu >= 0.0)) return report_error(fu ? Error{ErrorCode::InvalidArgument, "--feed-u must be >= 0"} : fu.error());
   auto wu = parse_number("--omega-u", o.omega_u, "a relative uncertainty >= 0");
   if (!wu || !(*wu >= 0.0)) return report_error(wu ? Error{ErrorCode::InvalidArgument, "--omega-u must be >= 0"} : wu.error());
+  double tu = 0.0;
+  if (!o.tilt_u.empty()) {
+    auto t = parse_number("--tilt-u", o.tilt_u, "a standard uncertainty in (0, 1] mm/mm");
+    if (!t) return report_error(t.error());
+    if (!(*t > 0.0 && *t <= 1.0)) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--tilt-u must be in (0, 1] mm/mm (got {})", o.tilt_u)});
+    }
+    tu = *t;
+  }
   if (!o.step.empty()) {
     auto steps = parse_number_list("--step", o.step, "steps in mm, comma-separated, one per test");
     if (!steps) return report_error(steps.error());
@@ -131,6 +157,22 @@ int run(const IdentifyOptions& o) {
       if (!a) return report_error(a.error());
       bef = *b, aft = *a;
     }
+    std::optional<std::vector<double>> tb, ta;
+    if (!o.tilt_before.empty() || !o.tilt_after.empty()) {
+      if (o.tilt_before.empty() || o.tilt_after.empty()) {
+        return report_error(Error{ErrorCode::InvalidArgument, "give both --tilt-before and --tilt-after"});
+      }
+      if (o.tilt_u.empty()) {
+        return report_error(Error{ErrorCode::InvalidArgument,
+                                  "--tilt-before/--tilt-after need --tilt-u (the standard "
+                                  "uncertainty of each tilt, mm/mm)"});
+      }
+      auto b = per_test("--tilt-before", o.tilt_before, n, "tilts in mm/mm");
+      if (!b) return report_error(b.error());
+      auto a = per_test("--tilt-after", o.tilt_after, n, "tilts in mm/mm");
+      if (!a) return report_error(a.error());
+      tb = *b, ta = *a;
+    }
     for (std::size_t i = 0; i < n; ++i) {
       if (!((*feeds)[i] > 0.0 && (*feeds)[i] <= 1e6)) {
         return report_error(Error{ErrorCode::InvalidArgument,
@@ -146,11 +188,12 @@ int run(const IdentifyOptions& o) {
       ob.offset_mm = (*x0)[i];
       ob.step_mm = (*steps)[i];
       if (bef) ob.plateau_before_mm = (*bef)[i], ob.plateau_after_mm = (*aft)[i];
+      if (tb) ob.tilt_before = (*tb)[i], ob.tilt_after = (*ta)[i], ob.tilt_u = tu;
       obs.push_back(ob);
     }
   }
   for (const std::string& f : o.summaries) {
-    auto r = read_summary(f, o.scheme);
+    auto r = read_summary(f, o.scheme, tu);
     if (!r) return report_error(r.error());
     obs.insert(obs.end(), r->begin(), r->end());
   }
@@ -165,7 +208,13 @@ int run(const IdentifyOptions& o) {
     ob.omega_u_rel = *wu;
   }
   auto id = analysis::identify(obs);
-  if (!id) return report_error(id.error());
+  if (!id) {  // the library names its fields; the options carry the CLI's names
+    Error e = id.error();
+    for (auto [field, flag] : {std::pair{"tilt_u", "--tilt-u"}, std::pair{"tilts ", "--tilt-before/--tilt-after "}}) {
+      if (const auto k = e.message.find(field); k != std::string::npos) e.message.replace(k, std::strlen(field), flag);
+    }
+    return report_error(e);
+  }
 
   std::string table = fmt::format("{:>9} {:>9} {:>8} {:>19} {:>17} {:>17} {:>19} {:>19}\n",
                                   "F mm/min", "w deg/min", "step mm", "sigma^2 ms^2",
@@ -201,6 +250,17 @@ int run(const IdentifyOptions& o) {
       j["variance_from_plateaus_s2"] = f.variance_plateau_s2->value;
       j["variance_from_plateaus_u_s2"] = f.variance_plateau_s2->u;
     }
+    auto est_json = [](const std::optional<analysis::Estimate>& e, nlohmann::json& into,
+                       const char* key, const char* ukey) {
+      into[key] = e ? nlohmann::json(e->value) : nlohmann::json(nullptr);
+      into[ukey] = e ? nlohmann::json(e->u) : nlohmann::json(nullptr);
+    };
+    j["tilt_before_mm_per_mm"] = ob.tilt_before ? nlohmann::json(*ob.tilt_before) : nlohmann::json(nullptr);
+    j["tilt_after_mm_per_mm"] = ob.tilt_after ? nlohmann::json(*ob.tilt_after) : nlohmann::json(nullptr);
+    j["tilt_u_mm_per_mm"] = ob.tilt_before ? nlohmann::json(ob.tilt_u) : nlohmann::json(nullptr);
+    est_json(f.tilt_lag, j, "tilt_lag_mm_per_mm", "tilt_lag_u_mm_per_mm");
+    est_json(f.tilt_common, j, "tilt_common_mm_per_mm", "tilt_common_u_mm_per_mm");
+    est_json(f.variance_symmetric_s2, j, "variance_symmetric_s2", "variance_symmetric_u_s2");
     j["consistency_z"] = f.consistency_z ? nlohmann::json(std::min(*f.consistency_z, 1e300)) : nlohmann::json(nullptr);
     j["warnings"] = f.warning.empty() ? nlohmann::json::array() : nlohmann::json::array({f.warning});
     if (!f.warning.empty()) warnings += fmt::format("F{:g}: {}\n", ob.feed_mm_s * 60.0, f.warning);
@@ -228,11 +288,54 @@ int run(const IdentifyOptions& o) {
     verdict = "feed scaling: needs tests at two or more different feeds\n";
     root["scaling"] = nullptr;
   }
+  std::string lag_text;
+  if (id->lag) {
+    const auto& L = *id->lag;
+    lag_text = fmt::format(
+        "lag term from the plateau tilts (tests: {}): tau^3 = {:.4g} ± {:.2g} s^3 (z = {:.2f}); "
+        "chi2 symmetric = {:.3g} ({} dof), with a lag = {:.3g} ({} dof)\nmodel: {} (evidence for a lag: {}). {}\n",
+        L.tests, L.tau3_s3.value, L.tau3_s3.u, L.z, L.chi2_symmetric, L.tests, L.chi2_lag,
+        L.tests - 1, L.model, L.strength, L.verdict);
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      const auto& f = id->fits[i];
+      if (!f.tilt_lag) continue;
+      lag_text += fmt::format("  F{:g}: lag tilt {:.4g} ± {:.2g} mm/mm, common tilt {:.4g} mm/mm{}\n",
+                              obs[i].feed_mm_s * 60.0, f.tilt_lag->value, f.tilt_lag->u,
+                              f.tilt_common->value,
+                              f.variance_symmetric_s2
+                                  ? fmt::format(", symmetric part sigma^2 - tau^2 = {}",
+                                                est(*f.variance_symmetric_s2, 1e6, "{:.4f} ± {:.4f} ms^2"))
+                                  : std::string());
+    }
+    root["lag"] = {{"tests", L.tests},
+                   {"tau3_s3", L.tau3_s3.value},
+                   {"tau3_u_s3", L.tau3_s3.u},
+                   {"tau_s", L.tau_s ? nlohmann::json(L.tau_s->value) : nlohmann::json(nullptr)},
+                   {"tau_u_s", L.tau_s ? nlohmann::json(L.tau_s->u) : nlohmann::json(nullptr)},
+                   {"tau_upper95_s", L.tau_upper95_s},
+                   {"z", L.z},
+                   {"chi2_symmetric", L.chi2_symmetric},
+                   {"dof_symmetric", L.tests},
+                   {"chi2_lag", L.chi2_lag},
+                   {"dof_lag", L.tests - 1},
+                   {"delta_chi2", L.delta_chi2},
+                   {"p_symmetric", L.p_symmetric},
+                   {"p_lag_fit", L.p_lag_fit},
+                   {"delta_aic", L.delta_aic},
+                   {"delta_bic", L.delta_bic},
+                   {"lag_supported", L.lag_supported},
+                   {"model", L.model},
+                   {"strength", L.strength},
+                   {"verdict", L.verdict}};
+  } else {
+    root["lag"] = nullptr;
+  }
   if (!o.out.empty()) {
     if (auto w = report::write_file_atomic(o.out, root.dump(2) + "\n"); !w) return report_error(w.error());
   }
   std::fputs(table.c_str(), stdout);
   std::fputs(verdict.c_str(), stdout);
+  std::fputs(lag_text.c_str(), stdout);
   std::fputs(warnings.c_str(), stdout);
   std::puts("uncertainties are standard (k = 1); sigma^2 assumes a kernel symmetric about its mean "
             "(docs/math/accdec-families.md)");
@@ -246,7 +349,7 @@ void add_identify_command(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "identify", "Estimate a control's smoothing (kernel variance, FIR equivalents, feed "
                   "scaling) from reversal-test steps");
-  sub->add_option("--step", o->step, "Measured steps, mm, comma-separated (one per test)");
+  sub->add_option("--step", o->step, "Measured steps (after - before), mm, comma-separated (one per test); the sign orients --tilt-* when no plateaus are given");
   sub->add_option("--feed", o->feed, "Feeds, mm/min (one, or one per test)");
   sub->add_option("--omega", o->omega, "Rotary rates, deg/min (one, or one per test)");
   sub->add_option("--x0", o->x0, "Offsets X0, mm (one, or one per test)")->capture_default_str();
@@ -256,6 +359,12 @@ void add_identify_command(CLI::App& app, Action& action) {
   sub->add_option("--plateau-u", o->plateau_u, "Standard uncertainty of each plateau, mm")->capture_default_str();
   sub->add_option("--feed-u", o->feed_u, "Relative standard uncertainty of the feeds")->capture_default_str();
   sub->add_option("--omega-u", o->omega_u, "Relative standard uncertainty of the rates")->capture_default_str();
+  sub->add_option("--tilt-before", o->tilt_before,
+                  "Optional slopes of the error along the line before the reversal, mm/mm");
+  sub->add_option("--tilt-after", o->tilt_after, "Optional slopes after the reversal, mm/mm");
+  sub->add_option("--tilt-u", o->tilt_u,
+                  "Standard uncertainty of each tilt, mm/mm (needed with --tilt-before; with "
+                  "--summary combined with the summary's fit uncertainty)");
   sub->add_option("--summary", o->summaries, "summary.json of 'rotsync reversal' (repeatable)");
   sub->add_option("--scheme", o->scheme, "Scheme of the summary runs to use")->capture_default_str();
   sub->add_option("--out", o->out, "Write the result as JSON to this file");

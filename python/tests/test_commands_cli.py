@@ -170,6 +170,11 @@ def identify_dict(obs, ident):
         if f.variance_plateau_s2 is not None:
             j["variance_from_plateaus_s2"] = f.variance_plateau_s2.value
             j["variance_from_plateaus_u_s2"] = f.variance_plateau_s2.u
+        # No tilts given here (the binding has no tilt fields yet): the lag keys are null.
+        for k in ("tilt_before_mm_per_mm", "tilt_after_mm_per_mm", "tilt_u_mm_per_mm",
+                  "tilt_lag_mm_per_mm", "tilt_lag_u_mm_per_mm", "tilt_common_mm_per_mm",
+                  "tilt_common_u_mm_per_mm", "variance_symmetric_s2", "variance_symmetric_u_s2"):
+            j[k] = None
         j["consistency_z"] = f.consistency_z
         j["warnings"] = [f.warning] if f.warning else []
         tests.append(j)
@@ -181,7 +186,7 @@ def identify_dict(obs, ident):
         "accel_mm_per_s2": None if s.accel_mm_s2 is None else s.accel_mm_s2.value,
         "accel_u_mm_per_s2": None if s.accel_mm_s2 is None else s.accel_mm_s2.u,
         "chi2": s.chi2, "dof": s.dof, "verdict": s.verdict}
-    return {"tests": tests, "scaling": scaling}
+    return {"tests": tests, "scaling": scaling, "lag": None}
 
 
 def test_identify_equals_the_cli_json(cli, tmp_path):

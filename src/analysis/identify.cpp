@@ -19,7 +19,141 @@ double bisect(const std::function<double(double)>& f, double lo, double hi) {
   return 0.5 * (lo + hi);
 }
 
+/// Q(dof/2, x/2): P(χ² with `dof` degrees of freedom >= x), by the recurrence
+/// Q(a + 1, y) = Q(a, y) + y^a e^{−y} / Γ(a + 1) from Q(1/2, y) = erfc(√y) or Q(1, y) = e^{−y}.
+double chi2_survival(double x, int dof) {
+  if (dof <= 0) return 1.0;
+  if (!(x > 0.0)) return 1.0;
+  const double y = 0.5 * x;
+  double a = dof % 2 == 1 ? 0.5 : 1.0;
+  double q = dof % 2 == 1 ? std::erfc(std::sqrt(y)) : std::exp(-y);
+  for (; a + 0.5 < 0.5 * dof; a += 1.0) q += std::exp(a * std::log(y) - y - std::lgamma(a + 1.0));
+  return std::clamp(q, 0.0, 1.0);
+}
+
+/// (sin x − x cos x), by its series where the difference would cancel.
+double sin_minus_xcos(double x) {
+  if (std::abs(x) < 1e-2) {
+    const double x2 = x * x;
+    return x * x2 * (1.0 / 3.0 - x2 / 30.0 + x2 * x2 / 840.0);
+  }
+  return std::sin(x) - x * std::cos(x);
+}
+
+/// Fit of the lag term to the observations with tilts (fits[i] already filled).
+Result<std::optional<LagFit>> fit_lag(const std::vector<ReversalObservation>& obs,
+                                      std::vector<ObservationFit>& fits) {
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (obs[i].tilt_before) idx.push_back(i);
+  }
+  if (idx.empty()) return std::optional<LagFit>{};
+  std::vector<double> y(idx.size()), u(idx.size()), w(idx.size()), v(idx.size());
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const ReversalObservation& o = obs[idx[k]];
+    // Orientation: a lag tilts each plateau away from the other (before: the sign of
+    // before − after), so the sign of after − before, from the plateaus or the signed step.
+    const double dir = o.plateau_before_mm && o.plateau_after_mm ? *o.plateau_after_mm - *o.plateau_before_mm
+                                                                 : o.step_mm;
+    const double sign = dir < 0.0 ? -1.0 : 1.0;
+    y[k] = -sign * 0.5 * (*o.tilt_before - *o.tilt_after);
+    u[k] = o.tilt_u / std::sqrt(2.0);  // half the difference of two independent tilts
+    w[k] = o.omega_rad_s;
+    v[k] = fits[idx[k]].variance_s2.value;
+    fits[idx[k]].tilt_lag = Estimate{y[k], u[k]};
+    fits[idx[k]].tilt_common = Estimate{0.5 * (*o.tilt_before + *o.tilt_after), u[k]};
+  }
+  // y = τ³ a(τ) with a → ω³/3 for small ωτ: linear least squares in τ³ with a(τ) updated
+  // from the previous τ (the correction is O((ωτ)²), so a few passes converge).
+  double k3 = 0.0, uk = 0.0, tau = 0.0;
+  std::vector<double> a(idx.size());
+  for (int pass = 0; pass < 8; ++pass) {
+    double S = 0.0, Sy = 0.0;
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      a[k] = tau > 0.0 ? lag_tilt(w[k], tau, std::max(v[k] - tau * tau, 0.0)) / (tau * tau * tau)
+                       : w[k] * w[k] * w[k] / 3.0;
+      S += a[k] * a[k] / (u[k] * u[k]);
+      Sy += a[k] * y[k] / (u[k] * u[k]);
+    }
+    k3 = Sy / S;
+    uk = 1.0 / std::sqrt(S);
+    tau = k3 > 0.0 ? std::cbrt(k3) : 0.0;
+  }
+  LagFit L;
+  L.tests = static_cast<int>(idx.size());
+  L.tau3_s3 = {k3, uk};
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    L.chi2_symmetric += y[k] * y[k] / (u[k] * u[k]);
+    L.chi2_lag += std::pow((y[k] - a[k] * k3) / u[k], 2);
+  }
+  L.z = k3 / uk;
+  L.delta_chi2 = std::max(0.0, L.chi2_symmetric - L.chi2_lag);
+  L.p_symmetric = chi2_survival(L.delta_chi2, 1);
+  L.p_lag_fit = chi2_survival(L.chi2_lag, L.tests - 1);
+  L.delta_aic = L.delta_chi2 - 2.0;
+  L.delta_bic = L.delta_chi2 - std::log(2.0 * L.tests);
+  L.tau_upper95_s = std::cbrt(std::max(k3, 0.0) + 1.645 * uk);
+  if (k3 > 2.0 * uk) L.tau_s = Estimate{tau, uk / (3.0 * tau * tau)};
+  for (double x : {k3, uk, L.chi2_symmetric, L.chi2_lag, L.z, L.tau_upper95_s}) {
+    if (!std::isfinite(x)) {
+      return fail(ErrorCode::NotFinite, "the lag fit is not finite for these tilts and "
+                                        "uncertainties (too far apart)");
+    }
+  }
+  const double z = std::sqrt(L.delta_chi2);
+  L.strength = z >= 5.0 ? "decisive" : z >= 3.0 ? "strong" : z >= 2.0 ? "weak" : "none";
+  L.lag_supported = k3 > 0.0 && z >= 3.0;
+  const std::string stats = fmt::format("Δχ² = {:.3g}, p = {:.2g}, ΔAIC = {:.3g}", L.delta_chi2,
+                                        L.p_symmetric, L.delta_aic);
+  if (L.lag_supported) {
+    L.model = "symmetric+lag";
+    L.verdict = fmt::format(
+        "the plateau tilts show a first-order lag ({} evidence, {}): tau = {:.4g} ± {:.2g} ms "
+        "(kappa3 = 2 tau^3)",
+        L.strength, stats, L.tau_s->value * 1e3, L.tau_s->u * 1e3);
+    if (L.p_lag_fit < 1e-3) {
+      L.verdict += fmt::format("; but one tau does not fit every test (chi2 = {:.3g}, {} dof, "
+                               "p = {:.2g}): another asymmetry",
+                               L.chi2_lag, L.tests - 1, L.p_lag_fit);
+    }
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      ObservationFit& f = fits[idx[k]];
+      const double vs = f.variance_s2.value - tau * tau;
+      const double us = std::hypot(f.variance_s2.u, 2.0 * tau * L.tau_s->u);
+      f.variance_symmetric_s2 = Estimate{vs, us};
+      if (vs < -3.0 * us) {
+        const std::string wl = fmt::format(
+            "the lag alone (tau^2 = {:.4g} ms^2) has more variance than the step shows "
+            "({:.4g} ± {:.2g} ms^2): tilts and step are not those of one lag plus a symmetric "
+            "kernel",
+            tau * tau * 1e6, f.variance_s2.value * 1e6, f.variance_s2.u * 1e6);
+        f.warning = f.warning.empty() ? wl : f.warning + "; " + wl;
+      }
+    }
+  } else if (k3 < 0.0 && z >= 3.0) {
+    L.model = "neither";
+    L.verdict = fmt::format(
+        "the plateaus tilt the opposite way to a lag ({}): neither a symmetric kernel nor a "
+        "lag; check the signs (a lag tilts each plateau away from the other: the tilt before "
+        "the reversal has the sign of before − after; without plateaus the step's sign, "
+        "after − before, orients them)",
+        stats);
+  } else {
+    L.model = "symmetric";
+    L.verdict = fmt::format(
+        "no {}evidence for a lag in the plateau tilts ({}): the symmetric model suffices; "
+        "tau < {:.3g} ms (95 %)",
+        L.strength == "weak" ? "conclusive " : "", stats, L.tau_upper95_s * 1e3);
+  }
+  return std::optional<LagFit>{L};
+}
+
 }  // namespace
+
+double lag_tilt(double w, double tau, double var_sym) {
+  const double x = w * tau;
+  return std::exp(-0.5 * var_sym * w * w) * sin_minus_xcos(x) / (1.0 + x * x);
+}
 
 double step_box(double F, double w, double T) {
   // φ = sin x / x, x = ωT/2; |φ'(ω)| = (T/2)(sin x − x cos x)/x².
@@ -63,6 +197,17 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
     }
     for (double u : {o.step_u_mm, o.plateau_u_mm, o.feed_u_rel, o.omega_u_rel}) {
       if (!(u >= 0.0 && u <= 1e3)) return bad(fmt::format("uncertainties must be in [0, 1e3] (got {})", u));
+    }
+    if (o.tilt_before.has_value() != o.tilt_after.has_value()) {
+      return bad("give both tilts (before and after the reversal) or neither");
+    }
+    if (o.tilt_before) {
+      for (double t : {*o.tilt_before, *o.tilt_after}) {
+        if (!(std::abs(t) <= 1.0)) return bad(fmt::format("tilts must be in [-1, 1] mm/mm (got {})", t));
+      }
+      if (!(o.tilt_u > 0.0 && o.tilt_u <= 1.0)) {
+        return bad(fmt::format("tilt_u must be in (0, 1] mm/mm with tilts (got {})", o.tilt_u));
+      }
     }
     for (const auto& p : {o.plateau_before_mm, o.plateau_after_mm}) {
       if (p && !(std::abs(*p) <= 1e3)) {
@@ -143,6 +288,9 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
     }
     out.fits.push_back(fit);
   }
+  auto lag = fit_lag(obs, out.fits);
+  if (!lag) return Unexpected{lag.error()};
+  out.lag = *lag;
   // Feed scaling: weighted least squares of σ² = σ0² + b F².
   std::vector<double> feeds;
   for (const auto& o : obs) feeds.push_back(o.feed_mm_s);

@@ -1,5 +1,6 @@
 #include "rotsync/analysis/reversal.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -146,6 +147,19 @@ void ReversalAccumulator::Window::add(double t, double e) {
   min = std::min(min, e);
   max = std::max(max, e);
   ++n;
+  const double dt = t - mt, de = e - me;
+  mt += dt / static_cast<double>(n);
+  me += de / static_cast<double>(n);
+  ctt += dt * (t - mt);
+  cte += dt * (e - me);
+  cee += de * (e - me);
+}
+
+std::optional<std::pair<double, double>> ReversalAccumulator::Window::slope() const {
+  if (n < 3 || !(ctt > 0.0)) return std::nullopt;
+  const double b = cte / ctt;
+  const double res = std::max(0.0, cee - b * cte) / static_cast<double>(n - 2);
+  return std::pair{b, std::sqrt(res / ctt)};
 }
 
 ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
@@ -194,6 +208,14 @@ ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {
     r.step_mm = *r.plateau_after_mm - *r.plateau_before_mm;
     r.plateau_before_spread_mm = before_.max - before_.min;
     r.plateau_after_spread_mm = after_.max - after_.min;
+    const double F = mm_per_min_to_mm_per_s(cfg_.feed_mm_min);
+    const auto sb = before_.slope(), sa = after_.slope();
+    if (sb && sa) {
+      r.plateau_before_tilt = sb->first / F;
+      r.plateau_after_tilt = sa->first / F;
+      r.plateau_before_tilt_u = sb->second / F;
+      r.plateau_after_tilt_u = sa->second / F;
+    }
   } else {
     r.plateau_note = fmt::format(
         "no steady part: each half lasts {:.4f} s, shorter than the filter span {:.4f} s",

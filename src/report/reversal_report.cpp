@@ -39,6 +39,10 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["step_mm"] = opt(s.step_mm);
     j["plateau_before_spread_mm"] = s.plateau_before_mm ? nlohmann::json(s.plateau_before_spread_mm) : nlohmann::json(nullptr);
     j["plateau_after_spread_mm"] = s.plateau_after_mm ? nlohmann::json(s.plateau_after_spread_mm) : nlohmann::json(nullptr);
+    j["plateau_before_tilt_mm_per_mm"] = opt(s.plateau_before_tilt);
+    j["plateau_after_tilt_mm_per_mm"] = opt(s.plateau_after_tilt);
+    j["plateau_before_tilt_u_mm_per_mm"] = s.plateau_before_tilt ? nlohmann::json(s.plateau_before_tilt_u) : nlohmann::json(nullptr);
+    j["plateau_after_tilt_u_mm_per_mm"] = s.plateau_after_tilt ? nlohmann::json(s.plateau_after_tilt_u) : nlohmann::json(nullptr);
     if (!s.plateau_note.empty()) j["plateau_note"] = s.plateau_note;
     if (!s.prediction_note.empty()) j["prediction_note"] = s.prediction_note;
     if (s.predicted) {
@@ -80,6 +84,7 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
                      {"step_mm", opt(s.step_act_mm)}};
     }
     j["machine"] = r.machine;
+    if (!r.filter_label.empty()) j["filter"] = r.filter_label;
     if (const auto key = series_key(r.series_file); !key.empty()) j[std::string(key)] = r.series_file;
     j["rotsync_version"] = std::string(k_version);
     if (r.loads) j["axis_loads"] = detail::axis_loads_json(*r.loads);

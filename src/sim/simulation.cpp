@@ -49,7 +49,7 @@ Result<void> validate_chains(const SimConfig& cfg) {
                 "orientation); give per-axis chains to 'linear' or 'rotary' as a group");
   }
   if (cfg.servo) ROTSYNC_TRY(servo::validate(*cfg.servo));
-  if (cfg.before) ROTSYNC_TRY(smoothing::validate(*cfg.before));
+  if (cfg.before) ROTSYNC_TRY(interp::validate(*cfg.before));
   return {};
 }
 

@@ -17,6 +17,18 @@
 /// §4.5 remark) contributes T²/12 = F²/(12 A²), so b = 1/(12 A²); fixed time constants give
 /// b = 0. A weighted least-squares fit gives σ0², b, their uncertainties and A = 1/√(12 b).
 ///
+/// A first-order lag (exponential acc/dec, a position loop without feedforward) is not
+/// symmetric: its third central moment κ3 = 2τ³ tilts the plateaus along the line, by
+/// ±φs(ω)·(sin x − x cos x)/(1 + x²) ≈ ±(ωτ)³/3 mm per mm of travel (x = ωτ, φs the
+/// symmetric part's characteristic function), opposite before and after the reversal
+/// (docs/math/reversal-closed-form.md). The antisymmetric part of the tilts, oriented by the
+/// sign of after − before, is fitted with one τ for all tests (weighted least squares in τ³); the
+/// common part (a set-up or straightness tilt) is reported and not used. Two models are
+/// compared: "symmetric" (no lag, tilt 0) and "symmetric + lag" (one parameter more). The
+/// likelihood-ratio statistic Δχ² = χ²(symmetric) − χ²(lag) = (τ̂³/u(τ̂³))² decides: the lag
+/// is chosen when the fitted τ³ is positive and Δχ² >= 9 (z >= 3); p, ΔAIC and ΔBIC are
+/// reported with it.
+///
 /// Uncertainties are standard (k = 1), propagated linearly from the inputs' uncertainties.
 
 #include <optional>
@@ -32,13 +44,20 @@ struct ReversalObservation {
   double feed_mm_s = 0.0;      ///< F, WCS tool-tip feed
   double omega_rad_s = 0.0;    ///< |ω| of the reversing axis
   double offset_mm = 0.0;      ///< X0
-  double step_mm = 0.0;        ///< step between the plateaus (sign ignored)
+  /// Step between the plateaus (after − before). Its sign orients the tilts when no
+  /// plateaus are given; σ² uses |step|.
+  double step_mm = 0.0;
   double step_u_mm = 0.0;      ///< its standard uncertainty
   std::optional<double> plateau_before_mm;  ///< optional: both plateaus
   std::optional<double> plateau_after_mm;
   double plateau_u_mm = 0.0;   ///< standard uncertainty of each plateau
   double feed_u_rel = 0.0;     ///< relative standard uncertainty of F
   double omega_u_rel = 0.0;    ///< relative standard uncertainty of ω
+  /// Optional: slopes of the contour error along the line in each plateau, mm per mm of
+  /// travel (both or neither), and the standard uncertainty of each.
+  std::optional<double> tilt_before;
+  std::optional<double> tilt_after;
+  double tilt_u = 0.0;
 };
 
 /// A value with its standard uncertainty.
@@ -59,7 +78,39 @@ struct ObservationFit {
   Estimate fir1_s;  ///< equivalent single moving average: T = √(12 σ²)
   Estimate fir2_s;  ///< equivalent two equal moving averages: T = √(6 σ²) each
   Estimate accel_if_const_acc_mm_s2;  ///< A = F / T if all of it were one const-acc stage
+  /// With tilts: −sign(after − before)·(tilt before − tilt after)/2, the lag's signature
+  /// (> 0 for a lag), mm/mm.
+  std::optional<Estimate> tilt_lag;
+  /// With tilts: (before + after)/2, a set-up or straightness tilt (no kernel gives it).
+  std::optional<Estimate> tilt_common;
+  /// With a lag chosen (LagFit::lag_supported): σ² − τ², the symmetric part's variance.
+  std::optional<Estimate> variance_symmetric_s2;
 };
+
+/// The lag term from the plateau tilts (tests with tilts; see the file comment).
+struct LagFit {
+  int tests = 0;                ///< observations with tilts
+  Estimate tau3_s3;             ///< fitted τ³ (may be negative: no lag then)
+  std::optional<Estimate> tau_s;  ///< τ when τ³ > 2 u(τ³)
+  double tau_upper95_s = 0.0;   ///< one-sided 95 % upper bound of τ (∛ of max(τ̂³, 0) + 1.645 u)
+  double z = 0.0;               ///< τ̂³ / u(τ̂³)
+  double chi2_symmetric = 0.0;  ///< Σ (tilt_lag / u)², dof = tests
+  double chi2_lag = 0.0;        ///< residual of the lag fit, dof = tests − 1
+  double delta_chi2 = 0.0;      ///< likelihood-ratio statistic, χ² with 1 dof under "symmetric"
+  double p_symmetric = 1.0;     ///< P(Δχ² this large | no lag)
+  double p_lag_fit = 1.0;       ///< goodness of fit of the lag model (P(χ² >= chi2_lag))
+  double delta_aic = 0.0;       ///< AIC(symmetric) − AIC(lag) = Δχ² − 2 (> 0 favours the lag)
+  double delta_bic = 0.0;       ///< Δχ² − ln(2·tests) (> 0 favours the lag)
+  bool lag_supported = false;   ///< τ̂³ > 0 and Δχ² >= 9
+  std::string model;            ///< "symmetric", "symmetric+lag" or "neither"
+  std::string strength;         ///< "none", "weak", "strong", "decisive"
+  std::string verdict;          ///< one sentence
+};
+
+/// Tilt of the plateaus, mm per mm of travel, that a lag τ adds before the reversal for a
+/// positive rate ω (after it: the negative), with a symmetric part of variance
+/// `variance_sym_s2` (its φ taken as e^{−σ²ω²/2}).
+[[nodiscard]] double lag_tilt(double omega_rad_s, double tau_s, double variance_sym_s2 = 0.0);
 
 /// What several feeds say together (≥ 2 distinct feeds).
 struct FeedScaling {
@@ -75,6 +126,7 @@ struct FeedScaling {
 struct Identification {
   std::vector<ObservationFit> fits;  ///< one per observation, same order
   std::optional<FeedScaling> scaling;
+  std::optional<LagFit> lag;  ///< with tilts in at least one observation
 };
 
 /// Exact step of one continuous moving average of T, and of a Gaussian kernel of variance

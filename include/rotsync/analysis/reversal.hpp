@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <vector>
+#include <utility>
 
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/sim/simulation.hpp"
@@ -77,6 +78,14 @@ struct ReversalSummary {
   std::optional<double> step_mm;            ///< after − before
   double plateau_before_spread_mm = 0.0;    ///< max − min within the window
   double plateau_after_spread_mm = 0.0;
+  /// Least-squares slope of the contour error along the path in each window, mm per mm of
+  /// travel (de/dt / F), and its standard error from the residual scatter. A kernel symmetric
+  /// about its mean gives 0; a first-order lag τ gives ±(ωτ)³/3 (identify.hpp). Set with the
+  /// plateaus (windows of at least 3 samples).
+  std::optional<double> plateau_before_tilt;
+  std::optional<double> plateau_after_tilt;
+  double plateau_before_tilt_u = 0.0;
+  double plateau_after_tilt_u = 0.0;
   std::string plateau_note;                 ///< why a plateau is missing, if it is
   std::optional<ReversalPrediction> predicted;
   std::string prediction_note;              ///< why `predicted` is missing, if it is
@@ -123,7 +132,11 @@ class ReversalAccumulator {
   struct Window {
     double lo, hi, sum = 0.0, min = 1e300, max = -1e300;
     std::size_t n = 0;
+    // Running means and centred sums of t and e (Welford) for the slope de/dt.
+    double mt = 0.0, me = 0.0, ctt = 0.0, cte = 0.0, cee = 0.0;
     void add(double t, double e);
+    /// de/dt and its standard error (n >= 3 and a time span), else nullopt.
+    [[nodiscard]] std::optional<std::pair<double, double>> slope() const;
   };
   testpiece::ReversalConfig cfg_;
   Window before_, after_;

@@ -27,6 +27,8 @@ struct ReversalRun {
   std::optional<analysis::AxisLoads> loads;       ///< axis loads of the commands, if measured
   std::optional<analysis::FeedLimit> feed_limit;  ///< WCS: feed within every axis limit
   std::vector<std::string> warnings;  ///< e.g. a peak clamped to the travel (--allow-travel)
+  /// The filter setting as given (a sweep's row label); when set, summary.json has "filter".
+  std::string filter_label;
 };
 
 /// summary.json: a JSON array, one object per run. Units are in the key names; absent

@@ -151,6 +151,64 @@ TEST(CliController, IdentifyRecoversTheVarianceOfTheStepItIsGiven) {
   EXPECT_TRUE(j["scaling"].is_null());
 }
 
+TEST(CliController, IdentifyFindsTheLagInTheTiltsOfASimulationWithOneAndNotWithout) {
+  // exp:0.02 + fir:0.05 at three feeds: the plateaus tilt by ±(ωτ)³/3; the reversal summary
+  // carries the tilts, identify fits τ from them. The paper's FIR chain has none.
+  const TempDir tmp("idlag");
+  const auto lag = run_cli("reversal --feed 3060,7120,9180 --accdec exp:0.02+fir:0.05 --scheme mcs "
+                           "--series none --out " + tmp.str("lag"));
+  ASSERT_EQ(lag.status, 0) << lag.err;
+  auto r = run_cli("identify --summary " + (tmp / "lag" / "summary.json").string() + " --out " +
+                   tmp.str("lag.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("model: symmetric+lag (evidence for a lag: decisive"), std::string::npos) << r.out;
+  auto j = nlohmann::json::parse(rotsync::test::slurp(tmp / "lag.json"));
+  ASSERT_TRUE(j["lag"].is_object());
+  EXPECT_EQ(j["lag"]["model"], "symmetric+lag");
+  const double tau = j["lag"]["tau_s"].get<double>(), u = j["lag"]["tau_u_s"].get<double>();
+  EXPECT_NEAR(tau, 0.02, 2 * u);
+  EXPECT_LT(u, 1e-5);
+  // The symmetric part: the 50-tap moving average and the exponential's hold (Δt²/6).
+  const double vs = (50.0 * 50 - 1) / 12 * 1e-6 + 1e-6 / 6;
+  for (const auto& t : j["tests"]) {
+    EXPECT_NEAR(t["variance_symmetric_s2"].get<double>(), vs,
+                2 * t["variance_symmetric_u_s2"].get<double>()) << t["feed_mm_per_min"];
+  }
+  const auto fir = run_cli("reversal --feed 3060,7120,9180 --scheme mcs --series none --out " +
+                           tmp.str("fir"));
+  ASSERT_EQ(fir.status, 0) << fir.err;
+  r = run_cli("identify --summary " + (tmp / "fir" / "summary.json").string() + " --out " +
+              tmp.str("fir.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  j = nlohmann::json::parse(rotsync::test::slurp(tmp / "fir.json"));
+  EXPECT_EQ(j["lag"]["model"], "symmetric");
+  EXPECT_FALSE(j["lag"]["lag_supported"].get<bool>());
+  EXPECT_TRUE(j["lag"]["tau_s"].is_null());
+  EXPECT_LT(j["lag"]["tau_upper95_s"].get<double>(), 1e-3);  // any lag is below 1 ms
+}
+
+TEST(CliController, IdentifyTiltsNeedBothSidesAndTheirUncertainty) {
+  const std::string base = "identify --step -0.16 --feed 9180 --omega 4500 ";  // after − before
+  auto r = run_cli(base + "--tilt-before 6e-6 --tilt-after -6e-6");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--tilt-u"), std::string::npos) << r.err;
+  r = run_cli(base + "--tilt-before 6e-6 --tilt-u 1e-6");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--tilt-after"), std::string::npos) << r.err;
+  r = run_cli(base + "--tilt-before 6e-6 --tilt-after -6e-6 --tilt-u 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--tilt-u must be in (0, 1]"), std::string::npos) << r.err;
+  r = run_cli(base + "--tilt-before 2 --tilt-after -6e-6 --tilt-u 1e-6");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--tilt-before/--tilt-after must be in [-1, 1]"), std::string::npos) << r.err;
+  // The signature of exp:0.02 at F9180, 5.98e-6 mm/mm, measured to 1e-6: a lag of
+  // 20 ms within its uncertainty (z = 8.5).
+  r = run_cli(base + "--tilt-before 5.98e-6 --tilt-after -5.98e-6 --tilt-u 1e-6");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("model: symmetric+lag (evidence for a lag: decisive"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tau = 20"), std::string::npos) << r.out;
+}
+
 TEST(CliController, IdentifyRejectsMismatchedListsAndBadJson) {
   auto r = run_cli("identify --step 0.1,0.2 --feed 9180,7120,3060 --omega 4500");
   EXPECT_EQ(r.status, 2) << r.err;
