@@ -6,15 +6,14 @@
 #include <memory>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "commands/commands.hpp"
 #include "commands/measure_common.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
+#include "rotsync/report/sweep_report.hpp"
 #include "rotsync/run/sweep.hpp"
-#include "rotsync/version.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -44,8 +43,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
   }
   return out;
 }
-
-std::string opt_csv(const std::optional<double>& v) { return v ? fmt::format("{:.9g}", *v) : ""; }
 
 int run(const SweepOptions& o) {
   auto feeds = o.rev.feeds();
@@ -86,9 +83,10 @@ int run(const SweepOptions& o) {
     }
   }
   std::vector<std::vector<testpiece::ReversalConfig>> tests(machines.size());
+  std::vector<std::vector<std::string>> warnings(machines.size());  // kept in the outputs
   for (std::size_t mi = 0; mi < machines.size(); ++mi) {
     for (double f : *feeds) {
-      auto t = o.rev.config(f, machines[mi]);
+      auto t = o.rev.config(f, machines[mi], warnings[mi].empty() ? &warnings[mi] : nullptr);
       if (!t) return report_error(t.error());
       tests[mi].push_back(*t);
     }
@@ -126,64 +124,33 @@ int run(const SweepOptions& o) {
   const std::vector<run::SweepRun>& jobs = *swept;
   const unsigned n_threads = run::thread_count(jobs.size(), spec.threads);
 
-  std::string csv = "machine,fir_s,scheme,feed_mm_per_min,omega_deg_per_min,max_abs_contour_error_mm,"
-                    "plateau_before_mm,plateau_after_mm,step_mm,predicted_step_mm\n";
-  nlohmann::json js = nlohmann::json::array();
-  for (const run::SweepRun& j : jobs) {
-    const auto& s = j.summary;
-    const std::string fir = fir_text[j.filter];
-    const auto sch = std::string(to_string((*schemes)[j.scheme]));
-    const double feed = (*feeds)[j.feed];
-    csv += fmt::format("{},\"{}\",{},{:g},{:.6f},{:.9g},{},{},{},{}\n", machines[j.machine].name, fir, sch,
-                       feed, rad_per_s_to_deg_per_min(s.omega_rad_s), s.max_abs_error_mm,
-                       opt_csv(s.plateau_before_mm), opt_csv(s.plateau_after_mm), opt_csv(s.step_mm),
-                       s.predicted ? fmt::format("{:.9g}", s.predicted->step_mm) : "");
-    auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
-    js.push_back({{"machine", machines[j.machine].name}, {"fir_s", fir}, {"cycle_s", o.cycle},
-                  {"scheme", sch}, {"feed_mm_per_min", feed},
-                  {"max_abs_contour_error_mm", s.max_abs_error_mm},
-                  {"plateau_before_mm", opt(s.plateau_before_mm)},
-                  {"plateau_after_mm", opt(s.plateau_after_mm)}, {"step_mm", opt(s.step_mm)},
-                  {"predicted", {{"step_mm", s.predicted ? nlohmann::json(s.predicted->step_mm) : nlohmann::json(nullptr)}}},
-                  {"axis", std::string(1, tests[j.machine][j.feed].axis)},
-                  {"x0_mm", tests[j.machine][j.feed].offset_mm},
-                  {"length_mm", tests[j.machine][j.feed].length_mm},
-                  {"peak_deg", tests[j.machine][j.feed].peak_deg},
-                  {"rotsync_version", std::string(k_version)}});
+  auto table = run::sweep_table(spec, jobs, fir_text, by_accdec, warnings);
+  if (!table) return report_error(table.error());
+  if (auto c = report::write_file_atomic(dir / "sweep.csv", report::sweep_csv(*table)); !c) {
+    return report_error(c.error());
   }
-  if (auto c = report::write_file_atomic(dir / "sweep.csv", csv); !c) return report_error(c.error());
-  if (auto c = report::write_file_atomic(dir / "summary.json", js.dump(2) + "\n"); !c) return report_error(c.error());
-
+  if (auto c = report::write_file_atomic(dir / "summary.json", report::sweep_summary_json(*table)); !c) {
+    return report_error(c.error());
+  }
   std::size_t maps = 0;
   if (!o.no_plots && report::plots_available()) {
-    for (std::size_t mi = 0; mi < machines.size(); ++mi) {
-      for (std::size_t s = 0; s < schemes->size(); ++s) {
-        for (int what = 0; what < 2; ++what) {
-          report::HeatMap h;
-          const auto sch = std::string(to_string((*schemes)[s]));
-          h.title = fmt::format("{} ({}, {})", what == 0 ? "max |contour error|" : "step at the reversal",
-                                sch, machines[mi].name);
-          h.x_label = "feed F (mm/min)";
-          h.y_label = "FIR time constants (s)";
-          h.z_label = what == 0 ? "max |e| (um)" : "step (um)";
-          for (double f : *feeds) h.x_ticks.push_back(fmt::format("{:g}", f));
-          h.y_ticks = fir_text;
-          h.z.assign(filters.size(), std::vector<double>(feeds->size(), std::nan("")));
-          for (const run::SweepRun& j : jobs) {
-            if (j.machine != mi || j.scheme != s) continue;
-            const auto& r = j.summary;
-            h.z[j.filter][j.feed] = what == 0 ? r.max_abs_error_mm * 1e3
-                                    : r.step_mm ? *r.step_mm * 1e3 : std::nan("");
-          }
-          const auto base = dir / fmt::format("heatmap_{}_{}_{}", what == 0 ? "max_error" : "step", sch, machines[mi].name);
-          if (auto w = report::write_heatmap(h, base); !w) return report_error(w.error());
-          ++maps;
-        }
-      }
+    for (const auto& h : report::sweep_heatmaps(*table)) {
+      if (auto w = report::write_heatmap(h.map, dir / h.file_base); !w) return report_error(w.error());
+      ++maps;
     }
   }
   if (!o.no_plots && !report::plots_available()) std::printf("built without PLplot: no heat maps\n");
   if (auto c = out_dir->commit(); !c) return report_error(c.error());
+  for (std::size_t mi = 0; mi < machines.size(); ++mi) {
+    for (const auto& w : warnings[mi]) {
+      std::fprintf(stderr, "rotsync: warning: %s: %s\n", machines[mi].name.c_str(), w.c_str());
+    }
+  }
+  std::size_t violations = 0;
+  for (const auto& c : table->cells) violations += c.run.loads ? c.run.loads->violations.size() : 0;
+  if (violations > 0) {
+    std::printf("%zu axis-limit violations (in summary.json and sweep.csv, column warnings)\n", violations);
+  }
   std::printf("%zu runs on %u threads; wrote %s, %s and %zu heat maps (PNG + SVG)\n", jobs.size(),
               n_threads, (target / "sweep.csv").c_str(), (target / "summary.json").c_str(), maps);
   return k_exit_ok;

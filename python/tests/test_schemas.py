@@ -70,7 +70,26 @@ def test_singularity_summary_matches_its_schema(cli, tmp_path):
     assert not v.is_valid(broken)
 
 
-@pytest.mark.parametrize("name", ["reversal-summary.schema.json",
+@pytest.mark.parametrize("name", ["reversal-summary.schema.json", "sweep-summary.schema.json",
                                   "singularity-summary.schema.json"])
 def test_schema_is_valid_json_schema(name):
     validator(name)
+
+
+def test_sweep_summary_matches_its_schema(cli, tmp_path):
+    # Two machines whose reversing axis turns opposite ways (signed steps of both signs).
+    v = validator("sweep-summary.schema.json")
+    doc = run(cli, tmp_path, "sweep", "--feed", "3060,9180", "--firs", "0.1,0.064;0.05",
+              "--scheme", "both", "--machine", "paper-bc,linuxcnc-xyzbc-trt", "--no-plots")
+    v.validate(doc)
+    assert len(doc) == 2 * 2 * 2 * 2
+    assert all(isinstance(r["cycle_s"], float) and isinstance(r["fir_s"], list) for r in doc)
+    broken = copy.deepcopy(doc)
+    broken[0]["cycle_s"] = "0.001"  # numbers as numbers
+    assert not v.is_valid(broken)
+    broken = copy.deepcopy(doc)
+    del broken[3]["warnings"]
+    assert not v.is_valid(broken)
+    broken = copy.deepcopy(doc)
+    broken[2]["series_csv"] = "x.csv"  # a sweep writes no time series
+    assert not v.is_valid(broken)

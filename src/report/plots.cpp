@@ -81,6 +81,27 @@ bool below_floor(const std::vector<double>& v_mm) {
   return std::all_of(v_mm.begin(), v_mm.end(), [](double v) { return std::abs(v) < k_error_floor_mm; });
 }
 
+HeatScale heatmap_scale(const HeatMap& m) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& row : m.z)
+    for (double v : row)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  HeatScale s;
+  const bool any = std::isfinite(lo);
+  const double largest = any ? std::max(std::abs(lo), std::abs(hi)) : 0.0;
+  double half = m.half_range && std::isfinite(*m.half_range) ? *m.half_range : largest;
+  if (!(half > 0.0)) half = 1.0;  // all zero (or none): any scale draws them white
+  s.half_range = half;
+  s.constant = !any || lo == hi;
+  s.bar_lo = m.signed_values || (any && lo < 0.0) ? -half : 0.0;
+  s.bar_hi = half;
+  return s;
+}
+
+double heatmap_colour(const HeatScale& s, double v) {
+  return std::clamp(0.5 + 0.5 * v / s.half_range, 0.0, 1.0);
+}
+
 std::vector<std::size_t> decimation_indices(const std::vector<double>& x,
                                             const std::vector<const std::vector<double>*>& ys,
                                             std::size_t buckets) {
@@ -251,20 +272,16 @@ Result<void> write_figure(const Figure& fig, const std::filesystem::path& base) 
 Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) {
   const std::size_t ny = m.z.size(), nx = ny ? m.z[0].size() : 0;
   if (nx == 0) return fail(ErrorCode::InvalidArgument, "empty heat map");
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const auto& row : m.z)
-    for (double v : row)
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
-  if (hi <= lo) hi = lo + 1.0;
-  return render(base, 200 + 110 * static_cast<int>(nx), 160 + 50 * static_cast<int>(ny), [&] {
+  const HeatScale scale = heatmap_scale(m);
+  return render(base, 320 + 110 * static_cast<int>(nx), 160 + 50 * static_cast<int>(ny), [&] {
     pladv(0);
-    plvpor(0.22, 0.95, 0.16, 0.86);
-    plwind(0.0, static_cast<double>(nx), 0.0, static_cast<double>(ny));
-    // cmap1: white -> blue -> red.
-    PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {1.0, 0.3, 0.85}, g[] = {1.0, 0.5, 0.1}, b[] = {1.0, 0.9, 0.1};
+    // Diverging colour map: blue (< 0), white (0), red (> 0).
+    PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {0.23, 1.0, 0.71}, g[] = {0.30, 1.0, 0.02},
+          b[] = {0.75, 1.0, 0.15};
     plscmap1l(1, 3, pos, r, g, b, nullptr);
     plschr(0.0, 0.8);
+    plvpor(0.20, 0.78, 0.16, 0.86);
+    plwind(0.0, static_cast<double>(nx), 0.0, static_cast<double>(ny));
     for (std::size_t j = 0; j < ny; ++j) {
       for (std::size_t i = 0; i < nx; ++i) {
         const double v = m.z[j][i];
@@ -272,7 +289,7 @@ Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) 
         PLFLT xs[] = {xi, xi + 1, xi + 1, xi};
         PLFLT ys[] = {yj, yj, yj + 1, yj + 1};
         if (std::isfinite(v)) {
-          plcol1((v - lo) / (hi - lo));
+          plcol1(heatmap_colour(scale, v));
           plfill(4, xs, ys);
         }
         plcol0(1);
@@ -291,6 +308,22 @@ Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) 
     plmtex("b", 3.0, 0.5, 0.5, m.x_label.c_str());
     plmtex("t", 2.5, 0.5, 0.5, m.title.c_str());
     plmtex("t", 1.0, 0.5, 0.5, (m.y_label + " (rows); cells: " + m.z_label).c_str());
+    // Colour bar: the scale with its units.
+    plvpor(0.84, 0.87, 0.16, 0.86);
+    plwind(0.0, 1.0, scale.bar_lo, scale.bar_hi);
+    const int steps = 64;
+    for (int k = 0; k < steps; ++k) {
+      const double v0 = scale.bar_lo + (scale.bar_hi - scale.bar_lo) * k / steps;
+      const double v1 = scale.bar_lo + (scale.bar_hi - scale.bar_lo) * (k + 1) / steps;
+      PLFLT xs[] = {0.0, 1.0, 1.0, 0.0};
+      PLFLT ys[] = {v0, v0, v1, v1};
+      plcol1(heatmap_colour(scale, 0.5 * (v0 + v1)));
+      plfill(4, xs, ys);
+    }
+    plcol0(1);
+    plbox("bc", 0.0, 0, "bcmstv", 0.0, 0);
+    plmtex("r", 5.5, 0.5, 0.5, m.z_label.c_str());
+    if (scale.constant) plmtex("b", 1.5, 0.5, 0.5, "constant");
   });
 }
 

@@ -16,7 +16,7 @@ Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec, const Progress& p
   for (std::size_t mi = 0; mi < spec.machines.size(); ++mi)
     for (std::size_t fi = 0; fi < spec.filters.size(); ++fi)
       for (std::size_t v = 0; v < spec.tests[mi].size(); ++v)
-        for (std::size_t s = 0; s < spec.schemes.size(); ++s) runs.push_back({mi, fi, v, s, {}});
+        for (std::size_t s = 0; s < spec.schemes.size(); ++s) runs.push_back({mi, fi, v, s, {}, {}});
   std::vector<std::optional<Error>> errors(runs.size());
   parallel_for(
       runs.size(), spec.threads,
@@ -25,9 +25,12 @@ Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec, const Progress& p
         SimConfig sim = spec.sims.empty() ? SimConfig{} : spec.sims[r.machine][r.filter];
         sim.scheme = spec.schemes[r.scheme];
         sim.filter = spec.filters[r.filter];
-        auto got = analysis::run_reversal(spec.tests[r.machine][r.feed], spec.machines[r.machine], sim);
+        analysis::AxisLoadAccumulator loads(spec.machines[r.machine], sim.filter.cycle_s);
+        auto got = analysis::run_reversal(spec.tests[r.machine][r.feed], spec.machines[r.machine],
+                                          sim, [&](const Sample& s) { loads.add(s); });
         if (got) {
           r.summary = *got;
+          r.loads = loads.finish();
         } else {
           errors[k] = got.error();
         }
@@ -44,6 +47,41 @@ Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec, const Progress& p
     return Unexpected{std::move(e)};
   }
   return runs;
+}
+
+Result<report::SweepTable> sweep_table(const SweepSpec& spec, const std::vector<SweepRun>& runs,
+                                       const std::vector<std::string>& labels, bool accdec,
+                                       const std::vector<std::vector<std::string>>& warnings) {
+  if (labels.size() != spec.filters.size()) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("sweep: {} filter settings but {} labels", spec.filters.size(), labels.size()));
+  }
+  report::SweepTable t;
+  for (const auto& m : spec.machines) t.machines.push_back(m.name);
+  t.filters = labels;
+  if (!spec.tests.empty()) {
+    for (const auto& test : spec.tests.front()) t.feeds_mm_min.push_back(test.feed_mm_min);
+  }
+  t.schemes = spec.schemes;
+  for (const SweepRun& r : runs) {
+    report::SweepTable::Cell c{r.machine, r.filter, r.feed, r.scheme, {}};
+    report::ReversalRun& rr = c.run;
+    rr.test = spec.tests[r.machine][r.feed];
+    rr.scheme = spec.schemes[r.scheme];
+    SimConfig sim = spec.sims.empty() ? SimConfig{} : spec.sims[r.machine][r.filter];
+    sim.filter = spec.filters[r.filter];
+    auto resolved = resolve_feed(sim, mm_per_min_to_mm_per_s(rr.test.feed_mm_min));
+    if (!resolved) return Unexpected{resolved.error()};
+    rr.filter = resolved->filter;
+    rr.machine = spec.machines[r.machine].name;
+    rr.summary = r.summary;
+    rr.loads = r.loads;
+    if (accdec) rr.accdec = labels[r.filter];
+    rr.filter_label = labels[r.filter];
+    if (r.machine < warnings.size()) rr.warnings = warnings[r.machine];
+    t.cells.push_back(std::move(c));
+  }
+  return t;
 }
 
 }  // namespace rotsync::run

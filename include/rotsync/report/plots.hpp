@@ -47,12 +47,31 @@ struct Figure {
   int height_px = 0;  ///< 0: 320 px per panel + margins
 };
 
-/// A heat map: z[j][i] at column label i, row label j.
+/// A heat map: z[j][i] at column label i, row label j (NaN: no value, drawn "-"). Colours
+/// are diverging and centred on 0 (blue < 0, white 0, red > 0), so a sign always has the same
+/// hue and 0 is white; a colour bar with `z_label` (units in it) shows the scale.
 struct HeatMap {
   std::string title, x_label, y_label, z_label;
   std::vector<std::string> x_ticks, y_ticks;
   std::vector<std::vector<double>> z;
+  /// The scale is [−half_range, +half_range]; empty: the largest |z| (so that several maps
+  /// can share one scale). A constant field is one colour.
+  std::optional<double> half_range;
+  /// A signed quantity: the colour bar spans ±half_range even where every value has one sign.
+  bool signed_values = false;
 };
+
+/// The colour scale of a heat map: values map to 0.5 + 0.5 v / half_range in the colour
+/// map (clamped), so 0 is its centre. The colour bar spans [bar_lo, bar_hi]: [−half, half]
+/// for signed values (HeatMap::signed_values, or any value < 0), else [0, half].
+struct HeatScale {
+  double half_range = 1.0;
+  double bar_lo = -1.0, bar_hi = 1.0;
+  bool constant = false;  ///< every finite value equal (or none): one colour
+};
+[[nodiscard]] HeatScale heatmap_scale(const HeatMap& map);
+/// Position in the colour map (0 = blue end, 0.5 = white, 1 = red end) of value v.
+[[nodiscard]] double heatmap_colour(const HeatScale& s, double v);
 
 /// True if this build draws figures (PLplot found at configure time).
 [[nodiscard]] bool plots_available() noexcept;

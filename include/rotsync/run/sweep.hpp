@@ -5,9 +5,11 @@
 #include <cstddef>
 #include <vector>
 
+#include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/error.hpp"
 #include "rotsync/kinematics/machine.hpp"
+#include "rotsync/report/sweep_report.hpp"
 #include "rotsync/run/parallel.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
@@ -32,6 +34,7 @@ struct SweepSpec {
 struct SweepRun {
   std::size_t machine = 0, filter = 0, feed = 0, scheme = 0;
   analysis::ReversalSummary summary;
+  analysis::AxisLoads loads;  ///< of the commands (violations become the run's warnings)
 };
 
 /// Every combination, in the order machine, filter, feed, scheme (the last varies fastest),
@@ -39,5 +42,15 @@ struct SweepRun {
 /// and feed) if any fails.
 [[nodiscard]] Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec,
                                                       const Progress& progress = {});
+
+/// The runs as the report layer's table (the writer of `rotsync reversal`'s summary.json):
+/// `labels[f]` names filter setting f as given; with `accdec` the labels are --accdec specs
+/// (each record then also has the resolved stages and the kernel's moments); `warnings[m]`
+/// (may be empty) are kept in every run of machine m.
+[[nodiscard]] Result<report::SweepTable> sweep_table(const SweepSpec& spec,
+                                                     const std::vector<SweepRun>& runs,
+                                                     const std::vector<std::string>& labels,
+                                                     bool accdec,
+                                                     const std::vector<std::vector<std::string>>& warnings);
 
 }  // namespace rotsync::run

@@ -1,9 +1,13 @@
 // rotsync sweep: every combination in the table, steps equal to the closed form, the same
 // table on one thread as on several, no progress output when stderr is not a terminal.
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -34,7 +38,7 @@ TEST(SweepCli, TableCoversTheGridAndStepsMatchTheClosedForm) {
   for (const auto& r : runs) {
     if (r["scheme"] != "mcs") continue;
     ++mcs;
-    const std::string fir = r["fir_s"];
+    const std::string fir = r["filter"];
     const auto filter = fir == "0.05" ? rotsync::smoothing::moving_average_chain({0.05}, 0.001)
                                       : rotsync::smoothing::moving_average_chain({0.1, 0.064}, 0.001);
     const double F = r["feed_mm_per_min"].get<double>() / 60.0;
@@ -43,6 +47,121 @@ TEST(SweepCli, TableCoversTheGridAndStepsMatchTheClosedForm) {
     EXPECT_NEAR(r["step_mm"].get<double>(), p.step_mm, 1e-6) << fir << " F" << F;
   }
   EXPECT_EQ(mcs, 4);
+}
+
+/// Fields of one CSV line (RFC 4180 quoting).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      out.back() += '"', ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+TEST(SweepCli, RecordsAreThoseOfReversalRunSeparatelyAndTheCsvSaysTheSame) {
+  // Two machines whose C turns opposite ways (steps of both signs), two filters, both schemes.
+  const TempDir d("sweep_vs_reversal");
+  const std::vector<std::string> machines{"paper-bc", "linuxcnc-xyzbc-trt"};
+  const std::vector<std::string> firs{"0.1,0.064", "0.05"};
+  const auto sw = run_cli("sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots "
+                          "--machine paper-bc,linuxcnc-xyzbc-trt --out " + d.str("s"));
+  ASSERT_EQ(sw.status, 0) << sw.err;
+  const auto runs = nlohmann::json::parse(slurp(d / "s" / "summary.json"));
+  ASSERT_EQ(runs.size(), 16u);
+  std::size_t k = 0;
+  int negative = 0, positive = 0;
+  for (const auto& m : machines) {
+    for (const auto& f : firs) {
+      const fs::path out = d / ("r_" + m + "_" + std::to_string(k));
+      const auto rv = run_cli("reversal --feed 3060,9180 --fir " + f + " --scheme both --series none "
+                              "--machine " + m + " --out " + out.string());
+      ASSERT_EQ(rv.status, 0) << rv.err;
+      const auto ref = nlohmann::json::parse(slurp(out / "summary.json"));
+      ASSERT_EQ(ref.size(), 4u);
+      for (const auto& want : ref) {
+        const auto& got = runs[k++];
+        EXPECT_EQ(got["filter"], f);
+        for (const auto& [key, value] : want.items()) {
+          ASSERT_TRUE(got.contains(key)) << key;
+          EXPECT_EQ(got[key], value) << m << " " << f << " " << key;
+        }
+        for (const auto& [key, value] : got.items()) {
+          EXPECT_TRUE(want.contains(key) || key == "filter") << "sweep only: " << key;
+        }
+        EXPECT_TRUE(got["cycle_s"].is_number());
+        EXPECT_TRUE(got["fir_s"].is_array() && got["fir_s"][0].is_number());
+        EXPECT_TRUE(got["warnings"].is_array());
+        if (got["scheme"] == "mcs") (got["step_mm"].get<double>() < 0 ? negative : positive)++;
+      }
+    }
+  }
+  EXPECT_EQ(negative, 4);
+  EXPECT_EQ(positive, 4);
+  // sweep.csv: the same numbers (9 significant digits), an axis column, empty where null.
+  std::istringstream csv(slurp(d / "s" / "sweep.csv"));
+  std::string line;
+  std::getline(csv, line);
+  const auto header = csv_fields(line);
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  std::size_t row = 0;
+  int with_warnings = 0;
+  while (std::getline(csv, line)) {
+    const auto f = csv_fields(line);
+    ASSERT_EQ(f.size(), header.size()) << line;
+    const auto& r = runs[row++];
+    EXPECT_EQ(f[col("machine")], r["machine"]);
+    EXPECT_EQ(f[col("axis")], r["axis"]);
+    EXPECT_EQ(f[col("filter")], r["filter"]);
+    EXPECT_EQ(f[col("scheme")], r["scheme"]);
+    for (const char* key : {"feed_mm_per_min", "omega_deg_per_min", "x0_mm", "max_abs_contour_error_mm",
+                            "plateau_before_mm", "plateau_after_mm", "step_mm", "plateau_before_spread_mm"}) {
+      const double v = r[key].get<double>();
+      EXPECT_NEAR(std::stod(f[col(key)]), v, 1e-8 * std::abs(v) + 1e-300) << key;
+    }
+    EXPECT_NEAR(std::stod(f[col("predicted_step_mm")]), r["predicted"]["step_mm"].get<double>(), 1e-9);
+    std::string w;  // the JSON's warnings (here the axis-limit violations of the loads)
+    for (const auto& x : r["warnings"]) w += (w.empty() ? "" : "; ") + x.get<std::string>();
+    EXPECT_EQ(f[col("warnings")], w);
+    with_warnings += w.empty() ? 0 : 1;
+  }
+  EXPECT_EQ(row, runs.size());
+  EXPECT_GT(with_warnings, 0);  // the 0.05 s filter at F9180 exceeds paper-bc's jerk limits
+}
+
+TEST(SweepCli, WarningsAreKeptInEveryOutput) {
+  // ac-table's A travels to 30 deg: the default 45 deg peak is clamped with --allow-travel.
+  const TempDir d("sweep_warn");
+  const auto sw = run_cli("sweep --machine ac-table --axis A --allow-travel --feed 9180 --firs 0.05 "
+                          "--scheme mcs --no-plots --out " + d.str("s"));
+  ASSERT_EQ(sw.status, 0) << sw.err;
+  EXPECT_NE(sw.err.find("clamped to 30 deg"), std::string::npos) << sw.err;
+  const auto runs = nlohmann::json::parse(slurp(d / "s" / "summary.json"));
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0]["axis"], "A");
+  EXPECT_NEAR(runs[0]["peak_deg"].get<double>(), 30.0, 1e-9);
+  ASSERT_FALSE(runs[0]["warnings"].empty());
+  EXPECT_NE(runs[0]["warnings"][0].get<std::string>().find("clamped to 30 deg"), std::string::npos);
+  EXPECT_NE(slurp(d / "s" / "sweep.csv").find("clamped to 30 deg"), std::string::npos);
+  EXPECT_TRUE(runs[0].contains("axis_loads"));
+  // Without --allow-travel the same sweep is refused before it runs.
+  const auto no = run_cli("sweep --machine ac-table --axis A --feed 9180 --firs 0.05 --scheme mcs "
+                          "--no-plots --out " + d.str("t"));
+  EXPECT_EQ(no.status, 2) << no.err;
+  EXPECT_FALSE(fs::exists(d / "t"));
 }
 
 TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
