@@ -26,6 +26,10 @@ void summary_keys(py::dict& j, const ReversalSummary& s) {
   j["step_mm"] = opt(s.step_mm);
   j["plateau_before_spread_mm"] = s.plateau_before_mm ? opt(s.plateau_before_spread_mm) : py::none();
   j["plateau_after_spread_mm"] = s.plateau_after_mm ? opt(s.plateau_after_spread_mm) : py::none();
+  j["plateau_before_tilt_mm_per_mm"] = opt(s.plateau_before_tilt);
+  j["plateau_after_tilt_mm_per_mm"] = opt(s.plateau_after_tilt);
+  j["plateau_before_tilt_u_mm_per_mm"] = s.plateau_before_tilt ? opt(s.plateau_before_tilt_u) : py::none();
+  j["plateau_after_tilt_u_mm_per_mm"] = s.plateau_after_tilt ? opt(s.plateau_after_tilt_u) : py::none();
   if (!s.plateau_note.empty()) j["plateau_note"] = s.plateau_note;
   py::dict p;
   p["plateau_before_mm"] = s.predicted ? opt(s.predicted->plateau_before_mm) : py::none();
@@ -139,7 +143,7 @@ void init_analysis(py::module_& m, py::module_& sub) {
                        std::optional<FeedLimit> feed_limit) {
              return report::ReversalRun{test, scheme, std::move(filter), std::move(machine),
                                         std::move(summary), std::move(series_file), std::move(accdec),
-                                        std::move(loads), std::move(feed_limit), {}};
+                                        std::move(loads), std::move(feed_limit), {}, {}};
            }),
            py::arg("test"), py::arg("scheme"), py::arg("filter"), py::arg("machine"), py::arg("summary"),
            py::arg("series_file") = "", py::arg("accdec") = "", py::arg("loads") = py::none(),

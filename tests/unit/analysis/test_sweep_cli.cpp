@@ -1,9 +1,12 @@
 // rotsync sweep: every combination in the table, steps equal to the closed form, the same
 // table on one thread as on several, no progress output when stderr is not a terminal.
 #include <algorithm>
+#include <array>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -15,6 +18,7 @@
 #include "cli_test.hpp"
 
 #include "rotsync/analysis/reversal.hpp"
+#include "rotsync/report/plots.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -162,6 +166,57 @@ TEST(SweepCli, WarningsAreKeptInEveryOutput) {
                           "--no-plots --out " + d.str("t"));
   EXPECT_EQ(no.status, 2) << no.err;
   EXPECT_FALSE(fs::exists(d / "t"));
+}
+
+/// The fill colours (0..1) of an SVG written by PLplot's cairo driver: "fill:rgb(R%,G%,B%)".
+std::vector<std::array<double, 3>> svg_fills(const std::string& svg) {
+  std::vector<std::array<double, 3>> out;
+  const std::string key = "fill:rgb(";
+  for (std::size_t k = svg.find(key); k != std::string::npos; k = svg.find(key, k + 1)) {
+    std::array<double, 3> c{};
+    if (std::sscanf(svg.c_str() + k + key.size(), "%lf%%,%lf%%,%lf%%", &c[0], &c[1], &c[2]) == 3) {
+      out.push_back({c[0] / 100, c[1] / 100, c[2] / 100});
+    }
+  }
+  return out;
+}
+
+TEST(SweepCli, HeatMapsColourOppositeStepsWithOppositeEndsOfOneScale) {
+  if (!rotsync::report::plots_available()) GTEST_SKIP() << "built without PLplot";
+  // One cell per map: the paper's step, -470 um on paper-bc, +470 um on linuxcnc-xyzbc-trt
+  // (its C turns the other way). Before: -470 was drawn white and +470 red.
+  const TempDir d("sweep_maps");
+  const auto sw = run_cli("sweep --feed 9180 --firs 0.1,0.064 --scheme both "
+                          "--machine paper-bc,linuxcnc-xyzbc-trt --out " + d.str("s"));
+  ASSERT_EQ(sw.status, 0) << sw.err;
+  // The two maps share one scale, so they differ only in the cell: the fills of one that the
+  // other lacks (multisets) are the cell's colour, the blue and the red end of the map.
+  auto minus = [](std::vector<std::array<double, 3>> x, std::vector<std::array<double, 3>> y) {
+    std::sort(x.begin(), x.end());
+    std::sort(y.begin(), y.end());
+    std::vector<std::array<double, 3>> out;
+    std::set_difference(x.begin(), x.end(), y.begin(), y.end(), std::back_inserter(out));
+    return out;
+  };
+  auto near = [](const std::array<double, 3>& c, const std::array<double, 3>& want) {
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(c[i] - want[i]) > 1.5 / 255) return false;
+    }
+    return true;
+  };
+  const std::array<double, 3> blue{0.23, 0.30, 0.75}, red{0.71, 0.02, 0.15};
+  const auto neg = svg_fills(slurp(d / "s" / "heatmap_step_mcs_paper-bc.svg"));
+  const auto pos = svg_fills(slurp(d / "s" / "heatmap_step_mcs_linuxcnc-xyzbc-trt.svg"));
+  const auto only_neg = minus(neg, pos), only_pos = minus(pos, neg);
+  ASSERT_EQ(only_neg.size(), 1u);
+  ASSERT_EQ(only_pos.size(), 1u);
+  EXPECT_TRUE(near(only_neg[0], blue)) << only_neg[0][0] << " " << only_neg[0][1] << " " << only_neg[0][2];
+  EXPECT_TRUE(near(only_pos[0], red)) << only_pos[0][0] << " " << only_pos[0][1] << " " << only_pos[0][2];
+  // WCS: no step (below 1 nm): the cell is the scale's centre, white.
+  const auto wcs = svg_fills(slurp(d / "s" / "heatmap_step_wcs_paper-bc.svg"));
+  const auto only_wcs = minus(wcs, pos);
+  ASSERT_EQ(only_wcs.size(), 1u);
+  EXPECT_TRUE(near(only_wcs[0], {1.0, 1.0, 1.0}));
 }
 
 TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
