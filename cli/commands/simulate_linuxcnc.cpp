@@ -35,9 +35,10 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
   prog = nc::read_linuxcnc_program_file(a.program, *cfg, *start);
   if (!prog) return report_error(prog.error());
 
-  const std::filesystem::path dir(a.out);
-  auto out_dir = report::OutputDir::create(dir, "--out");
+  const std::filesystem::path target(a.out);
+  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
+  const std::filesystem::path dir = out_dir->path();  // temporary until committed
   const std::string stem = std::filesystem::path(a.program).stem().string();
   const std::string csv = fmt::format("simulate_{}_linuxcnc.csv", stem);
   std::string text = report::linuxcnc_log_header();
@@ -72,12 +73,13 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
       !c) {
     return report_error(c.error());
   }
+  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   for (const auto& d : r->warnings) std::fprintf(stderr, "%s\n", d.to_string().c_str());
   std::printf("%s: LinuxCNC 2.9 model (%s), %zu lines, %zu segments, motion %.3f s (%zu cycles "
               "of %.3f ms), peak speed %.3f mm/s\n",
               a.program.c_str(), a.ini.c_str(), prog->lines, r->segments, r->motion_time_s,
               r->cycles, cfg->servo_period_s * 1e3, peak_vel);
-  std::printf("wrote %s and %s to %s\n", csv.c_str(), "summary.json", dir.c_str());
+  std::printf("wrote %s and %s to %s\n", csv.c_str(), "summary.json", target.c_str());
   return k_exit_ok;
 }
 

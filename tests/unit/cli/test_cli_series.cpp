@@ -86,7 +86,8 @@ TEST(CliSeries, NpzHoldsTheCsvNumbersAndNoneWritesNoSeries) {
   ASSERT_EQ(jz[0]["series_npz"], "reversal_C_F9180_mcs.npz");
   EXPECT_FALSE(jz[0].contains("series_csv"));
   EXPECT_FALSE(jn[0].contains("series_csv"));
-  EXPECT_EQ(files_of(n).size(), 1u);  // summary.json only
+  EXPECT_EQ(files_of(n).size(), 2u);  // summary.json and the output set's marker only
+  EXPECT_TRUE(fs::exists(n / ".rotsync-output"));
   // The summary does not depend on the series: every cycle counts.
   std::ifstream fc(c / "summary.json");
   const auto jc = nlohmann::json::parse(fc);

@@ -123,7 +123,7 @@ TEST_F(NcCli, SimulateRejectsBadOptions) {
   EXPECT_NE(r.err.find("--dialect must be auto, fanuc"), std::string::npos);
   r = run("simulate " + path("p.nc") + " --rapid-rate -5");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("--rapid-rate must be in [1, 1e+06] mm/min"), std::string::npos);
+  EXPECT_NE(r.err.find("--rapid-rate must be in [1, 1e6] mm/min"), std::string::npos);
   r = run("simulate " + path("missing.nc") + " --out " + path("o"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("cannot read"), std::string::npos);

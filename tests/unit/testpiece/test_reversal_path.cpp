@@ -60,8 +60,10 @@ TEST(ReversalPath, ValidateNamesTheOption) {
   c.peak_deg = 0.0;
   auto v = testpiece::validate(c, m);
   ASSERT_FALSE(v);
-  EXPECT_NE(v.error().message.find("--peak"), std::string::npos);
+  // The library names its own fields (Error::field); the CLI turns them into its flags.
+  EXPECT_EQ(v.error().field, "peak_deg");
+  EXPECT_NE(v.error().message.find("peak_deg"), std::string::npos);
   c = {};
   c.feed_mm_min = -1;
-  EXPECT_NE(testpiece::validate(c, m).error().message.find("--feed"), std::string::npos);
+  EXPECT_EQ(testpiece::validate(c, m).error().field, "feed_mm_min");
 }

@@ -64,7 +64,7 @@ TEST(Singularity, BadParametersNameTheOption) {
   c.transition_mm = 40.0;  // > length / 2
   auto v = validate(c);
   ASSERT_FALSE(v);
-  EXPECT_NE(v.error().message.find("--transition"), std::string::npos);
+  EXPECT_EQ(v.error().field, "transition_mm");  // the library's name; the CLI's is --transition
   c = SingularityConfig{};
   c.tilt_deg = 0.0;
   EXPECT_FALSE(validate(c));
