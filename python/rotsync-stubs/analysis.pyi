@@ -9,6 +9,7 @@ from rotsync import Estimate as Estimate
 from rotsync import FeedLimit as FeedLimit
 from rotsync import FeedScaling as FeedScaling
 from rotsync import Identification as Identification
+from rotsync import LagFit as LagFit
 from rotsync import Line2 as Line2
 from rotsync import Log as Log
 from rotsync import LogAnalysisConfig as LogAnalysisConfig
@@ -38,6 +39,7 @@ from rotsync import csv_preset as csv_preset
 from rotsync import feed_within_limits as feed_within_limits
 from rotsync import fit_line as fit_line
 from rotsync import identify as identify
+from rotsync import lag_tilt as lag_tilt
 from rotsync import linuxcnc_preset as linuxcnc_preset
 from rotsync import log_preset as log_preset
 from rotsync import motion_start_s as motion_start_s

@@ -170,11 +170,15 @@ def identify_dict(obs, ident):
         if f.variance_plateau_s2 is not None:
             j["variance_from_plateaus_s2"] = f.variance_plateau_s2.value
             j["variance_from_plateaus_u_s2"] = f.variance_plateau_s2.u
-        # No tilts given here (the binding has no tilt fields yet): the lag keys are null.
-        for k in ("tilt_before_mm_per_mm", "tilt_after_mm_per_mm", "tilt_u_mm_per_mm",
-                  "tilt_lag_mm_per_mm", "tilt_lag_u_mm_per_mm", "tilt_common_mm_per_mm",
-                  "tilt_common_u_mm_per_mm", "variance_symmetric_s2", "variance_symmetric_u_s2"):
-            j[k] = None
+        j["tilt_before_mm_per_mm"] = ob.tilt_before
+        j["tilt_after_mm_per_mm"] = ob.tilt_after
+        j["tilt_u_mm_per_mm"] = ob.tilt_u if ob.tilt_before is not None else None
+        for key, e in (("tilt_lag", f.tilt_lag), ("tilt_common", f.tilt_common)):
+            j[key + "_mm_per_mm"] = None if e is None else e.value
+            j[key + "_u_mm_per_mm"] = None if e is None else e.u
+        e = f.variance_symmetric_s2
+        j["variance_symmetric_s2"] = None if e is None else e.value
+        j["variance_symmetric_u_s2"] = None if e is None else e.u
         j["consistency_z"] = f.consistency_z
         j["warnings"] = [f.warning] if f.warning else []
         tests.append(j)
@@ -186,7 +190,17 @@ def identify_dict(obs, ident):
         "accel_mm_per_s2": None if s.accel_mm_s2 is None else s.accel_mm_s2.value,
         "accel_u_mm_per_s2": None if s.accel_mm_s2 is None else s.accel_mm_s2.u,
         "chi2": s.chi2, "dof": s.dof, "verdict": s.verdict}
-    return {"tests": tests, "scaling": scaling, "lag": None}
+    L = ident.lag
+    lag = None if L is None else {
+        "tests": L.tests, "tau3_s3": L.tau3_s3.value, "tau3_u_s3": L.tau3_s3.u,
+        "tau_s": None if L.tau_s is None else L.tau_s.value,
+        "tau_u_s": None if L.tau_s is None else L.tau_s.u, "tau_upper95_s": L.tau_upper95_s,
+        "z": L.z, "chi2_symmetric": L.chi2_symmetric, "dof_symmetric": L.tests,
+        "chi2_lag": L.chi2_lag, "dof_lag": L.tests - 1, "delta_chi2": L.delta_chi2,
+        "p_symmetric": L.p_symmetric, "p_lag_fit": L.p_lag_fit, "delta_aic": L.delta_aic,
+        "delta_bic": L.delta_bic, "lag_supported": L.lag_supported, "model": L.model,
+        "strength": L.strength, "verdict": L.verdict}
+    return {"tests": tests, "scaling": scaling, "lag": lag}
 
 
 def test_identify_equals_the_cli_json(cli, tmp_path):
@@ -217,6 +231,30 @@ def test_identify_equals_the_cli_json(cli, tmp_path):
     for f in got["tests"]:
         assert math.isclose(f["variance_s2"], var, rel_tol=0.02)
     assert got["scaling"]["scales_with_feed"] is False
+
+
+def test_identify_with_tilts_equals_the_cli_json(cli, tmp_path):
+    # The lag signature (exp:0.02 at F9180: 5.98e-6 mm/mm) at two feeds, with a
+    # set-up tilt of 1e-5 mm/mm on both plateaus.
+    out = tmp_path / "id.json"
+    feeds, omegas, steps = [7120.0, 9180.0], [3490.2, 4500.0], [-0.1, -0.16]
+    w = [rotsync.deg_to_rad(x) / 60.0 for x in omegas]
+    tb = [rotsync.lag_tilt(x, 0.02) + 1e-5 for x in w]
+    ta = [-rotsync.lag_tilt(x, 0.02) + 1e-5 for x in w]
+    text = lambda v: ",".join(repr(x) for x in v)
+    expected = run_json(cli, ["identify", "--step", text(steps), "--feed", text(feeds),
+                              "--omega", text(omegas), "--tilt-before", text(tb),
+                              "--tilt-after", text(ta), "--tilt-u", "1e-6", "--out", str(out)], out)
+    obs = [rotsync.ReversalObservation(feed_mm_s=f / 60.0, omega_rad_s=rotsync.deg_to_rad(o) / 60.0,
+                                       offset_mm=121.286, step_mm=s, step_u_mm=0.005,
+                                       plateau_u_mm=0.005, tilt_before=b, tilt_after=a, tilt_u=1e-6)
+           for f, o, s, b, a in zip(feeds, omegas, steps, tb, ta)]
+    got = identify_dict(obs, rotsync.identify(obs))
+    assert_same(got, expected)
+    assert got["lag"]["model"] == "symmetric+lag"
+    assert math.isclose(got["lag"]["tau_s"], 0.02, abs_tol=2 * got["lag"]["tau_u_s"])
+    for t in got["tests"]:
+        assert math.isclose(t["tilt_common_mm_per_mm"], 1e-5, rel_tol=1e-9)
 
 
 def test_analyze_linuxcnc_log_equals_the_cli_summary(cli, tmp_path):
