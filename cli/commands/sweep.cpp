@@ -91,6 +91,11 @@ int run(const SweepOptions& o) {
       tests[mi].push_back(*t);
     }
   }
+  for (std::size_t mi = 0; mi < machines.size(); ++mi) {
+    for (const auto& w : warnings[mi]) {
+      std::fprintf(stderr, "rotsync: warning: %s: %s\n", machines[mi].name.c_str(), w.c_str());
+    }
+  }
   auto th = parse_number("--threads", o.threads, "0 (all cores) or a count in [1, 256]");
   if (!th) return report_error(th.error());
   if (*th != std::floor(*th) || *th < 0 || *th > 256) {
@@ -141,11 +146,6 @@ int run(const SweepOptions& o) {
   }
   if (!o.no_plots && !report::plots_available()) std::printf("built without PLplot: no heat maps\n");
   if (auto c = out_dir->commit(); !c) return report_error(c.error());
-  for (std::size_t mi = 0; mi < machines.size(); ++mi) {
-    for (const auto& w : warnings[mi]) {
-      std::fprintf(stderr, "rotsync: warning: %s: %s\n", machines[mi].name.c_str(), w.c_str());
-    }
-  }
   std::size_t violations = 0;
   for (const auto& c : table->cells) violations += c.run.loads ? c.run.loads->violations.size() : 0;
   if (violations > 0) {
