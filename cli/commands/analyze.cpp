@@ -343,7 +343,9 @@ int run(const AnalyzeOptions& o) {
     measured.summary = acc->finish(*st);
     measured.series_file = series->file_name();
     runs.push_back(measured);
-    for (smoothing::Scheme sch : sim_schemes) {
+    const auto progress = o.run.progress("analyze", std::vector<double>(sim_schemes.size(), 1.0));
+    for (std::size_t si = 0; si < sim_schemes.size(); ++si) {
+      const smoothing::Scheme sch = sim_schemes[si];
       report::ReversalRun run = measured;
       run.scheme = sch;
       auto w = report::SeriesWriter::open(
@@ -353,12 +355,15 @@ int run(const AnalyzeOptions& o) {
       run.series_file = w->file_name();
       SimConfig sim = *base_sim;  // --fir/--accdec, per-axis chains, servo
       sim.scheme = sch;
+      sim.progress = progress->meter().for_run(si);
       auto s = analysis::run_reversal(*test, machine, sim, [&](const Sample& x) { w->add(x); });
       if (!s) return report_error(s.error());
+      progress->meter().run_done(si);
       run.summary = *s;
       runs.push_back(run);
       writers.push_back(std::move(*w));
     }
+    progress->meter().finish();
     summary = nlohmann::json::parse(report::reversal_summary_json(runs));
     for (std::size_t i = 0; i < summary.size(); ++i) {
       summary[i]["source"] = i == 0 ? "log" : "simulation";

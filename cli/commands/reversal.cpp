@@ -83,10 +83,15 @@ int run(const ReversalOptions& o) {
   for (const auto& t : tests) {
     for (smoothing::Scheme sch : *schemes) jobs.push_back(Job{&t, sch, {}, {}, {}});
   }
+  std::vector<double> weights;  // each run's share of the work: its motion time
+  for (const Job& job : jobs) {
+    weights.push_back(job.test->length_mm / mm_per_min_to_mm_per_s(job.test->feed_mm_min));
+  }
+  const auto progress = o.run.progress("reversal", std::move(weights));
   const bool controller_options = !o.smoothing.accdec.empty() ||
                                   !o.smoothing.axis_accdec.empty() ||
                                   !o.smoothing.servo.empty() || !o.smoothing.axis_servo.empty();
-  auto run_one = [&](Job& job) -> Result<void> {
+  auto run_one = [&](Job& job, std::size_t i) -> Result<void> {
     const testpiece::ReversalConfig& t = *job.test;
     const smoothing::Scheme sch = job.scheme;
     report::ReversalRun& run = job.run;
@@ -104,6 +109,7 @@ int run(const ReversalOptions& o) {
     run.series_file = w->file_name();
     SimConfig sim = *base_sim;
     sim.scheme = sch;
+    sim.progress = progress->meter().for_run(i);
     analysis::AxisLoadAccumulator loads(machine, base_sim->filter.cycle_s);
     auto summary = analysis::run_reversal(t, machine, sim, [&](const Sample& s) {
       w->add(s);
@@ -129,8 +135,10 @@ int run(const ReversalOptions& o) {
     return {};
   };
   run::parallel_for(jobs.size(), *threads, [&](std::size_t i) {
-    if (auto r = run_one(jobs[i]); !r) jobs[i].error = r.error();
+    if (auto r = run_one(jobs[i], i); !r) jobs[i].error = r.error();
+    progress->meter().run_done(i);
   });
+  progress->meter().finish();
   std::vector<report::ReversalRun> runs;
   for (Job& job : jobs) {  // the first failure in run order, whatever the thread count
     if (job.error) return report_error(*job.error);

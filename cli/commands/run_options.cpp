@@ -25,7 +25,10 @@ void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
                              "the output does not depend on it",
                              run::default_jobs()));
   }
-  app.add_flag("--quiet", quiet, "No progress lines on stderr");
+  auto* q = app.add_flag("--quiet", quiet,
+                         "No progress on stderr (shown by default for runs predicted to take "
+                         "over 2 s: docs/progress.md)");
+  app.add_flag("--progress", progress_always, "Show progress also for short runs")->excludes(q);
 }
 
 Result<report::SeriesOptions> RunOptions::series_options() const {
@@ -55,6 +58,16 @@ Result<unsigned> RunOptions::threads() const {
                 fmt::format("--jobs must be an integer in [1, 256] (got {})", jobs));
   }
   return static_cast<unsigned>(*n);
+}
+
+}  // namespace rotsync::cli
+
+namespace rotsync::cli {
+
+std::unique_ptr<CommandProgress> RunOptions::progress(const std::string& command,
+                                                      std::vector<double> weights) const {
+  return std::make_unique<CommandProgress>("rotsync " + command, std::move(weights), quiet,
+                                           progress_always);
 }
 
 }  // namespace rotsync::cli

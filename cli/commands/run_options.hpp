@@ -4,8 +4,12 @@
 //   --series-every N        keep every N-th cycle of the series
 //   --jobs N                runs in parallel (default: the machine's cores)
 //   --quiet                 no progress on stderr
+//   --progress              progress also for short runs (docs/progress.md)
+#include <memory>
 #include <string>
+#include <vector>
 
+#include "commands/progress.hpp"
 #include "options.hpp"
 #include "rotsync/report/series.hpp"
 
@@ -16,12 +20,17 @@ struct RunOptions {
   std::string series_every = "1";
   std::string jobs;  ///< empty: the machine's cores
   bool quiet = false;
+  bool progress_always = false;  ///< --progress
   /// `series`: add --series and --series-every (commands that write time series);
-  /// `jobs`: add --jobs (commands with several runs). --quiet always.
+  /// `jobs`: add --jobs (commands with several runs). --quiet and --progress always.
   void add_to(CLI::App& app, bool series = true, bool jobs = true);
   [[nodiscard]] Result<report::SeriesOptions> series_options() const;
   /// Threads for the runs, validated: 1 .. 256.
   [[nodiscard]] Result<unsigned> threads() const;
+  /// The progress display of the command's runs, run k weighing weights[k] (its predicted
+  /// duration, or 1 each).
+  [[nodiscard]] std::unique_ptr<CommandProgress> progress(const std::string& command,
+                                                          std::vector<double> weights) const;
 };
 
 }  // namespace rotsync::cli

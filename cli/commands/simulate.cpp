@@ -148,6 +148,7 @@ int run(const SimulateOptions& o) {
     std::optional<report::SeriesWriter> series;
   };
   std::vector<Job> jobs(schemes->size());
+  const auto progress = o.run.progress("simulate", std::vector<double>(jobs.size(), 1.0));
   run::parallel_for(jobs.size(), *threads, [&](std::size_t i) {
     const smoothing::Scheme sch = (*schemes)[i];
     auto w = report::SeriesWriter::open(dir, fmt::format("simulate_{}_{}", stem, to_string(sch)),
@@ -158,10 +159,13 @@ int run(const SimulateOptions& o) {
     }
     SimConfig sim = *base_sim;  // --fir/--accdec, per-axis chains, servo
     sim.scheme = sch;
+    sim.progress = progress->meter().for_run(i);
     jobs[i].result = run::simulate_program(
         *prog, machine, sim, [&](const Sample& s) { w->add(s); }, rev);
     jobs[i].series = std::move(*w);
+    progress->meter().run_done(i);
   });
+  progress->meter().finish();
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const smoothing::Scheme sch = (*schemes)[i];
     const auto& r = *jobs[i].result;

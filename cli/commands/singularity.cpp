@@ -66,13 +66,15 @@ int run(const SingularityOptions& o) {
   };
   std::vector<Job> jobs;
   for (smoothing::Scheme sch : *schemes) jobs.push_back(Job{sch, {}, {}, {}});
-  auto run_one = [&](Job& job) -> Result<void> {
+  const auto progress = o.run.progress("singularity", std::vector<double>(jobs.size(), 1.0));
+  auto run_one = [&](Job& job, std::size_t i) -> Result<void> {
     auto w = report::SeriesWriter::open(dir, fmt::format("singularity_{}", to_string(job.scheme)),
                                         machine, base_sim->servo.has_value(), *series_opts);
     if (!w) return Unexpected{w.error()};
     SimConfig sim = *base_sim;
     sim.scheme = job.scheme;
     sim.ik = rep.ik;
+    sim.progress = progress->meter().for_run(i);
     auto s = analysis::run_singularity(t, machine, sim, [&](const Sample& smp) { w->add(smp); },
                                        !o.no_feed_limit);
     if (!s) return Unexpected{s.error()};
@@ -81,8 +83,10 @@ int run(const SingularityOptions& o) {
     return {};
   };
   run::parallel_for(jobs.size(), *threads, [&](std::size_t i) {
-    if (auto r = run_one(jobs[i]); !r) jobs[i].error = r.error();
+    if (auto r = run_one(jobs[i], i); !r) jobs[i].error = r.error();
+    progress->meter().run_done(i);
   });
+  progress->meter().finish();
   std::size_t n_series = 0;
   for (Job& job : jobs) {  // the first failure in run order, whatever the thread count
     if (job.error) return report_error(*job.error);

@@ -10,6 +10,7 @@
 
 #include "commands/commands.hpp"
 #include "commands/measure_common.hpp"
+#include "commands/run_options.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
@@ -25,7 +26,8 @@ struct SweepOptions {
   std::string cycle = "0.001";
   std::string scheme = "both";
   std::string machines = "paper-bc";
-  std::string threads = "0";
+  std::string threads;  ///< --threads: the deprecated name of --jobs (0 = every core)
+  RunOptions run;       ///< --jobs, --quiet, --progress
   std::string out = "sweep";
   bool no_plots = false;
   /// The shared controller options: --accdec (filter settings to sweep instead of --firs,
@@ -93,11 +95,20 @@ int run(const SweepOptions& o) {
       tests[mi].push_back(*t);
     }
   }
-  auto th = parse_number("--threads", o.threads, "0 (all cores) or a count in [1, 256]");
-  if (!th) return report_error(th.error());
-  if (*th != std::floor(*th) || *th < 0 || *th > 256) {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--threads must be 0 (all cores) or an integer in [1, 256] (got {})", o.threads)});
+  unsigned n_jobs = 0;
+  if (!o.threads.empty()) {  // deprecated: --jobs
+    auto th = parse_number("--threads", o.threads, "0 (all cores) or a count in [1, 256]");
+    if (!th) return report_error(th.error());
+    if (*th != std::floor(*th) || *th < 0 || *th > 256) {
+      return report_error(Error{ErrorCode::InvalidArgument,
+                                fmt::format("--threads must be 0 (all cores) or an integer in [1, 256] (got {})", o.threads)});
+    }
+    std::fprintf(stderr, "rotsync: warning: --threads is deprecated; use --jobs\n");
+    n_jobs = *th == 0 ? run::default_jobs() : static_cast<unsigned>(*th);
+  } else {
+    auto j = o.run.threads();
+    if (!j) return report_error(j.error());
+    n_jobs = *j;
   }
   const std::filesystem::path target(o.out);
   auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
@@ -109,19 +120,11 @@ int run(const SweepOptions& o) {
   spec.filters = filters;
   spec.tests = tests;
   spec.schemes = *schemes;
-  spec.threads = static_cast<unsigned>(*th);
+  spec.threads = n_jobs;
   spec.sims = sims;
-  const bool bar = stderr_is_terminal();
-  auto progress = [&](std::size_t d, std::size_t n) {
-    if (!bar) return;
-    const int width = 40;
-    const int filled = static_cast<int>(width * d / n);
-    std::fprintf(stderr, "\r[%s%s] %zu/%zu", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), d, n);
-    if (d == n) std::fputc('\n', stderr);
-    std::fflush(stderr);
-  };
-  auto swept = run::run_sweep(spec, progress);
+  const auto progress = o.run.progress("sweep", run::sweep_weights(spec));
+  auto swept = run::run_sweep(spec, &progress->meter());
+  progress->meter().finish();
   if (!swept) return report_error(swept.error());
   const std::vector<run::SweepRun>& jobs = *swept;
   const unsigned n_threads = run::thread_count(jobs.size(), spec.threads);
@@ -206,8 +209,11 @@ void add_sweep_command(CLI::App& app, Action& action) {
   sub->add_option("--scheme", o->scheme, "mcs, wcs, planned, both (mcs, wcs) or all")
       ->capture_default_str();
   sub->add_option("--machine", o->machines, "Machines, comma-separated")->capture_default_str();
-  sub->add_option("--threads", o->threads, "Worker threads (0 = all cores)")->capture_default_str();
   sub->add_option("--out", o->out, "Output directory")->capture_default_str();
+  o->run.add_to(*sub, false, true);
+  sub->add_option("--threads", o->threads, "Deprecated name of --jobs (0 = every core)")
+      ->type_name("N")
+      ->excludes(sub->get_option("--jobs"));
   sub->add_flag("--no-plots", o->no_plots, "Skip the heat maps");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }

@@ -32,7 +32,7 @@ void init_simulation(py::module_& m) {
                        std::optional<servo::ServoConfig> servo,
                        std::optional<interp::FeedProfileConfig> before, double max_cycles) {
              return SimConfig{scheme, std::move(filter), ik, error_dir, extra_settle_s, std::move(axis_filter),
-                              servo, before, interp::PlannerConfig{}, max_cycles};
+                              servo, before, interp::PlannerConfig{}, max_cycles, {}};
            }),
            py::arg("scheme") = smoothing::Scheme::Mcs,
            py::arg_v("filter", smoothing::paper_filter(), "paper_filter()"),
@@ -70,7 +70,7 @@ void init_simulation(py::module_& m) {
                              t[3].cast<std::optional<Vec3>>(), t[4].cast<double>(), t[5].cast<AxisFilters>(),
                              t[6].cast<std::optional<servo::ServoConfig>>(),
                              t[7].cast<std::optional<interp::FeedProfileConfig>>(), interp::PlannerConfig{},
-                             t[8].cast<double>()};
+                             t[8].cast<double>(), {}};
           }))
       .def("__repr__", [](const SimConfig& c) {
         int chains = 0;

@@ -49,7 +49,7 @@ Result<void> validate_chains(const SimConfig& cfg) {
                 "orientation); give per-axis chains to 'linear' or 'rotary' as a group");
   }
   if (cfg.servo) ROTSYNC_TRY(servo::validate(*cfg.servo));
-  if (cfg.before) ROTSYNC_TRY(smoothing::validate(*cfg.before));
+  if (cfg.before) ROTSYNC_TRY(interp::validate(*cfg.before));
   return {};
 }
 
@@ -178,6 +178,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   auto generator = make_reference(path, machine, cfg, dt, settle, span);
   if (!generator) return Unexpected{generator.error()};
   interp::ReferenceGenerator& ref_gen = **generator;  // one code path for every generator
+  const std::size_t total_cycles = ref_gen.cycle_count();
   // The planned scheme commands the pose of its blended path at the planned S.
   const auto* planner = dynamic_cast<const interp::Planner*>(&ref_gen);
 
@@ -451,6 +452,7 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
       }
       if (sink) sink(smp);
     }
+    if (cfg.progress) cfg.progress(st.cycles, total_cycles);
   }
   return st;
 }

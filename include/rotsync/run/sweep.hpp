@@ -9,6 +9,7 @@
 #include "rotsync/error.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/run/parallel.hpp"
+#include "rotsync/run/progress.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 #include "rotsync/testpiece/reversal.hpp"
@@ -34,10 +35,15 @@ struct SweepRun {
   analysis::ReversalSummary summary;
 };
 
+/// The share of the work of every run, in the order of run_sweep: its motion time, s (the
+/// weights of a ProgressMeter for `run_sweep`).
+[[nodiscard]] std::vector<double> sweep_weights(const SweepSpec& spec);
+
 /// Every combination, in the order machine, filter, feed, scheme (the last varies fastest),
 /// whatever the number of threads. The first failing run's error (naming its machine, filter
-/// and feed) if any fails.
+/// and feed) if any fails. `progress`, if given, is told of every run's cycles (made with
+/// `sweep_weights(spec)`); the caller ends it (`finish`).
 [[nodiscard]] Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec,
-                                                      const Progress& progress = {});
+                                                      ProgressMeter* progress = nullptr);
 
 }  // namespace rotsync::run

@@ -20,6 +20,11 @@
 
 namespace rotsync {
 
+/// Observer of a run's progress: cycles done so far and the run's total (known before the
+/// run starts: the reference generator's cycle count). Called from the thread that runs the
+/// simulation, every block of 256 cycles and after the last; `done` never decreases.
+using CycleProgress = std::function<void(std::size_t done, std::size_t total)>;
+
 struct SimConfig {
   smoothing::Scheme scheme = smoothing::Scheme::Mcs;
   smoothing::FilterConfig filter = smoothing::paper_filter();
@@ -47,6 +52,8 @@ struct SimConfig {
   /// refused before it starts. 1e8 cycles are 27.8 h of motion at a 1 ms cycle: seconds of
   /// computation, but about 20 GB of time series CSV.
   double max_cycles = 1e8;
+  /// Not a setting but an observer (progress display, see run::ProgressMeter); empty: none.
+  CycleProgress progress;
 };
 
 /// Check the whole config: every chain (`smoothing::validate`, one cycle for all), the WCS

@@ -22,10 +22,10 @@ using rotsync::test::TempDir;
 TEST(SweepCli, TableCoversTheGridAndStepsMatchTheClosedForm) {
   const TempDir d("sweep");
   const std::string args = "sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots";
-  const auto one = run_cli(args + " --threads 1 --out " + d.str("a"));
+  const auto one = run_cli(args + " --jobs 1 --out " + d.str("a"));
   ASSERT_EQ(one.status, 0) << one.err;
-  EXPECT_EQ(one.err, "");  // no progress bar without a terminal
-  const auto three = run_cli(args + " --threads 3 --out " + d.str("b"));
+  EXPECT_EQ(one.err, "");  // a short run: no progress (docs/progress.md)
+  const auto three = run_cli(args + " --jobs 3 --out " + d.str("b"));
   ASSERT_EQ(three.status, 0) << three.err;
   EXPECT_EQ(slurp(d / "a" / "sweep.csv"), slurp(d / "b" / "sweep.csv"));
   const auto runs = nlohmann::json::parse(slurp(d / "a" / "summary.json"));
@@ -54,7 +54,7 @@ TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
     const fs::path d = tmp / "out";
     const int st = rotsync::test::run_shell(
         "timeout -s TERM " + std::to_string(delay_s) + " " + rotsync::test::cli() +
-        " sweep --feed 10,20 --length 1000 --firs '0.1;0.05' --scheme mcs --threads 2 --out " +
+        " sweep --feed 10,20 --length 1000 --firs '0.1;0.05' --scheme mcs --jobs 2 --out " +
         d.string() + " >/dev/null 2>&1");
     if (delay_s == 0.5) {
       ASSERT_EQ(st, 124) << "the sweep finished before the signal: make it longer";
