@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "paper_detail.hpp"
 #include "rotsync/report/plots.hpp"
 #include "rotsync/version.hpp"
 
@@ -142,7 +143,7 @@ constexpr const char* k_page_js = R"(
     for (var i = 0; i < c.labels.length; i++) {
       series.push({label: c.labels[i], stroke: colors[i % colors.length], width: 1.5,
                    scale: c.scales ? c.scales[i] : 'y',
-                   dash: c.dashes && c.dashes[i] ? [6, 6] : undefined});
+                   dash: c.dashes && c.dashes[i] ? [6, 6] : undefined, spanGaps: !!c.span_gaps});
     }
     var axes = [{label: c.x_label}, {label: c.y_label, scale: 'y'}];
     if (c.y2_label) axes.push({label: c.y2_label, scale: 'y2', side: 1, grid: {show: false}});
@@ -323,7 +324,10 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
       }
       if (!c["labels"].empty()) charts.push_back(c);
     }
+    detail::add_run_charts(r, *t, label, charts);  // path speed; singularity: the transition
   }
+  // The filters' kernels and step responses; a log overlaid on its simulations.
+  if (auto a = detail::add_result_charts(dir, *summary, *runs, charts); !a) return Unexpected{a.error()};
 
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n";

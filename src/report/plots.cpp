@@ -1,4 +1,6 @@
 #include "rotsync/report/plots.hpp"
+
+#include "paper_detail.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/npz.hpp"
 
@@ -373,6 +375,7 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
       ROTSYNC_TRY(write_figure(dyn_fig, dir / ("fig_velocity_" + stem)));
       written.push_back(dir / ("fig_velocity_" + stem));
     }
+    ROTSYNC_TRY(detail::write_run_figures(dir, r, *t, stem, label, written));  // speed, transition
     // Contour error along the WCS path: the tip coordinate along the feed direction.
     // Without a test (a polyline nominal path) the position is the path length.
     const bool has_axis = r.contains("axis");
@@ -397,6 +400,9 @@ Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesyste
       all.y_label = p.y_label;
       all.curves.push_back(Curve{label, *pos, um});
     }
+  }
+  if (!written.empty()) {  // the filters and the overlay, beside the runs' own figures
+    ROTSYNC_TRY(detail::write_result_figures(dir, runs, list, written));
   }
   for (const auto& [scheme, panel] : error_by_scheme) {
     if (scheme == "all" && error_by_scheme.size() <= 2) continue;  // same as the one scheme

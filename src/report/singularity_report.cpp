@@ -27,6 +27,17 @@ std::string singularity_summary_json(const SingularityReport& r) {
   j["machine"] = r.machine.name;
   j["cycle_s"] = r.filter.cycle_s;
   j["fir_s"] = smoothing::effective_time_constants(r.filter);
+  const auto t_eff = smoothing::effective_time_constants(r.filter);
+  for (std::size_t i = 0; i < r.filter.stages.size(); ++i) {  // kinds other than FIR: stages
+    if (r.filter.stages[i].kind == smoothing::StageKind::MovingAverage) continue;
+    nlohmann::json stages = nlohmann::json::array();
+    for (std::size_t k = 0; k < r.filter.stages.size(); ++k) {
+      stages.push_back({{"kind", smoothing::to_string(r.filter.stages[k].kind)},
+                        {"time_constant_s", t_eff[k]}});
+    }
+    j["accdec_stages"] = std::move(stages);
+    break;
+  }
   j["ik_branch"] = kinematics::to_string(r.ik.branch);
   j["pole_tolerance_deg"] = rad_to_deg(r.ik.pole_tol_rad);
   j["rotsync_version"] = std::string(k_version);

@@ -55,7 +55,7 @@ TEST(HtmlReport, OpensInHeadlessChromiumWithEveryChartDrawnAndTheSummaryNumbers)
       R"re(id="selftest"[^>]*data-charts="(\d+)" data-made="(\d+)" data-drawn="(\d+)" data-errors="(\d+)")re")))
       << dom.substr(0, 2000);
   const int charts = std::stoi(m[1]);
-  EXPECT_EQ(charts, 8);  // 4 runs x (contour error, axes)
+  EXPECT_EQ(charts, 13);  // 4 runs x (contour error, axes, path speed) + the filter
   EXPECT_EQ(std::stoi(m[2]), charts);
   EXPECT_EQ(std::stoi(m[3]), charts);
   EXPECT_EQ(std::stoi(m[4]), 0);
@@ -165,5 +165,11 @@ TEST(HtmlReport, EveryKindOfResultDirectoryInChromiumPlotsTheSummaryPeak) {
   expect_page_tells_the_summary(root / "sim", 4);
   ASSERT_EQ(run_shell(cli + " sweep --feed 3060 --firs 0.1,0.064 --no-plots --out " + (root / "sweep").string() + " >/dev/null"), 0);
   expect_page_tells_the_summary(root / "sweep", 0);  // a table, no series
+  // A log with its simulations (the log: a simulated run read back as a rotsync series):
+  // the overlay charts are drawn too.
+  ASSERT_EQ(run_shell(cli + " reversal --feed 5000 --length 60 --scheme mcs --out " + (root / "log").string() + " >/dev/null"), 0);
+  ASSERT_EQ(run_shell(cli + " analyze --preset csv --test reversal --feed 5000 --length 60 --simulate both --out " +
+                      (root / "an").string() + " " + (root / "log" / "reversal_C_F5000_mcs.csv").string() + " >/dev/null"), 0);
+  expect_page_tells_the_summary(root / "an", 6);
   fs::remove_all(root);
 }
