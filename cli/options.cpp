@@ -172,11 +172,13 @@ void SmoothingOptions::add_controller_to(CLI::App& app) {
       ->type_name("N")
       ->capture_default_str();
   app.add_option("--tolerance", tolerance_mm,
-                 "Planned scheme: tip blend tolerance at the path's corners, mm (0 = exact path)")
+                 "Planned scheme: tip blend tolerance at the path's corners, mm, in [0, 10] (0 = exact path)")
+      ->type_name("MM")
       ->capture_default_str();
   app.add_option("--rotary-tolerance", rotary_tolerance_deg,
                  "Planned scheme: rotary-axis (tool orientation) blend tolerance at rotary kinks, "
-                 "deg (0 = exact path)")
+                 "deg, in [0, 11.46] (0 = exact path)")
+      ->type_name("DEG")
       ->capture_default_str();
 }
 

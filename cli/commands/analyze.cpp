@@ -470,40 +470,60 @@ void add_analyze_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<AnalyzeOptions>();
   CLI::App* sub = app.add_subcommand(
       "analyze", "Convert a logged run to the WCS and compare it with the nominal path (Fig. 4)");
-  sub->add_option("LOG", o->log, "Log file (CSV or whitespace-separated)")->required();
-  sub->add_option("--test", o->test, "Nominal path: the reversal test (options as 'rotsync reversal')");
-  sub->add_option("--polyline", o->polyline, "Nominal path: WCS points 'x,y,z;x,y,z;...', mm");
-  sub->add_option("--error-dir", o->error_dir, "WCS direction of the signed contour error, x,y,z");
+  sub->add_option("LOG", o->log, "Log file (CSV or whitespace-separated)")
+      ->type_name("FILE")->required();
+  sub->add_option("--test", o->test, "Nominal path: the test 'reversal' (its options as in 'rotsync reversal')")
+      ->type_name("NAME");
+  sub->add_option("--polyline", o->polyline, "Nominal path: WCS points 'x,y,z;x,y,z;...', mm")
+      ->type_name("POINTS");
+  sub->add_option("--error-dir", o->error_dir, "WCS direction of the signed contour error, x,y,z")
+      ->type_name("X,Y,Z");
   sub->add_option("--program", o->program,
-                  "Nominal path from an NC program (any dialect `rotsync simulate` reads)");
+                  "Nominal path from an NC program (any dialect `rotsync simulate` reads)")
+      ->type_name("FILE");
   sub->add_option("--preset", o->preset, "Column preset: linuxcnc (t,X,Y,Z,B,C,line) or csv (rotsync series)")
+      ->type_name("NAME")
       ->capture_default_str();
   sub->add_option("--columns", o->columns,
-                  "Column mapping over the preset: KEY=[-]COLUMN[:UNIT][:scale=K][:offset=V],...");
-  sub->add_option("--period", o->period, "Fixed sampling period, s (instead of a time column)");
-  sub->add_option("--delimiter", o->delimiter, "auto, comma, semicolon or whitespace")->capture_default_str();
-  sub->add_option("--t0", o->t0, "Log time of the test's t = 0, s, or auto (motion start)")->capture_default_str();
-  sub->add_option("--lines", o->lines, "Keep only rows whose program line is in A-B (line column)");
+                  "Column mapping over the preset: KEY=[-]COLUMN[:UNIT][:scale=K][:offset=V],...")
+      ->type_name("LIST");
+  sub->add_option("--period", o->period, "Fixed sampling period, s, in (0, 10] (instead of a time column)")
+      ->type_name("S");
+  sub->add_option("--delimiter", o->delimiter, "auto, comma, semicolon or whitespace")
+      ->type_name("NAME")->capture_default_str();
+  sub->add_option("--t0", o->t0, "Log time of the test's t = 0, s, or auto (motion start)")
+      ->type_name("S|auto")->capture_default_str();
+  sub->add_option("--lines", o->lines, "Keep only rows whose program line is in A-B (line column)")
+      ->type_name("A-B");
   sub->add_option("--skip-rows", o->skip_rows,
                   "Lines to skip before the header, or auto (a preamble before the header is detected)")
+      ->type_name("N|auto")
       ->default_str("auto");
   sub->add_option("--constant", o->constant,
-                  "Axes that were not logged, at a fixed value: AXIS=VALUE,... (mm, deg), e.g. Z=0,B=0");
-  sub->add_option("--t-range", o->t_range, "Keep only rows with log time in T0:T1, s (either end may be empty)");
+                  "Axes that were not logged, at a fixed value: AXIS=VALUE,... (mm, deg), e.g. Z=0,B=0")
+      ->type_name("LIST");
+  sub->add_option("--t-range", o->t_range, "Keep only rows with log time in T0:T1, s (either end may be empty)")
+      ->type_name("T0:T1");
   sub->add_flag("--all-rows", o->all_rows,
                 "With --program: keep every row (default: only the rows of feed moves, from motion start)");
   sub->add_option("--tool-length", o->tool_length,
-                  "Tool length for the forward kinematics of the logged axes, mm (default: the machine's)");
-  sub->add_option("--simulate", o->simulate, "Also simulate the test: mcs, wcs or both");
-  sub->add_option("--out", o->out, "Output directory")->capture_default_str();
+                  "Tool length for the forward kinematics of the logged axes, mm, in [0, 1e4] (default: the machine's)")
+      ->type_name("MM");
+  sub->add_option("--simulate", o->simulate, "Also simulate the test: mcs, wcs or both")
+      ->type_name("SCHEME");
+  sub->add_option("--out", o->out, "Output directory")
+      ->type_name("DIR")->capture_default_str();
   sub->add_flag("--plots", o->plots, "Also draw the figures (PNG, SVG) into the output directory");
-  sub->add_option("--report", o->report_file, "Also write the HTML report to this file");
+  sub->add_option("--report", o->report_file, "Also write the HTML report to this file")
+      ->type_name("FILE");
   o->rev.add_to(*sub, "Feed of the logged run, mm/min");
   o->smoothing.add_to(*sub);
   o->machine.add_to(*sub);
   sub->add_option("--control", o->control,
-                  "Also predict the run with a control model: linuxcnc (needs --ini, --program)");
-  sub->add_option("--ini", o->ini, "LinuxCNC INI file of --control linuxcnc");
+                  "Also predict the run with a control model: linuxcnc (needs --ini, --program)")
+      ->type_name("NAME");
+  sub->add_option("--ini", o->ini, "LinuxCNC INI file of --control linuxcnc")
+      ->type_name("FILE");
   o->run.add_to(*sub, true, false);
   sub->callback([o, sub, &action] {
     o->machine_given = sub->get_option("--machine")->count() > 0;

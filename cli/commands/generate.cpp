@@ -42,13 +42,19 @@ struct NcOutputOptions {
 
   void add_to(CLI::App& sub) {
     sub.add_option("--dialect", dialect, "Control: fanuc, siemens, heidenhain, linuxcnc")
+        ->type_name("NAME")
         ->required();
-    sub.add_option("-o,--output", out, "Output file (default: standard output)");
+    sub.add_option("-o,--output", out, "Output file (default: standard output)")
+        ->type_name("FILE");
     sub.add_option("--work-offset", work_offset,
-                   "Work offset start-up line, e.g. G54 (Heidenhain: a preset number)");
-    sub.add_option("--tool", tool, "Tool number: tool change and length offset");
-    sub.add_option("--spindle", spindle, "Spindle speed, rpm (S word with M3)");
+                   "Work offset start-up line, e.g. G54 (Heidenhain: a preset number)")
+        ->type_name("CODE");
+    sub.add_option("--tool", tool, "Tool number, 0 .. 9999: tool change and length offset")
+        ->type_name("N");
+    sub.add_option("--spindle", spindle, "Spindle speed, rpm, in [0, 1e6] (S word with M3)")
+        ->type_name("RPM");
     sub.add_option("--decimals", decimals, "Decimals of mm and deg values, 3..9")
+        ->type_name("N")
         ->capture_default_str();
     sub.add_flag("--no-line-numbers", no_line_numbers, "No N words (ISO dialects)");
   }
@@ -274,13 +280,16 @@ void add_generate_command(CLI::App& app, Action& action) {
   s->add_option("--form", sing->form,
                 "vector: tool orientation as a WCS unit vector (G43.5 I J K, A3= B3= C3=, LN TX "
                 "TY TZ); angles: rotary axes from rotsync's IK")
+      ->type_name("NAME")
       ->capture_default_str();
   s->add_option("--cycle", sing->cycle,
-                "Interpolation cycle that sizes automatic transition blocks, s (as "
+                "Interpolation cycle that sizes automatic transition blocks, s, in [1e-6, 0.1] (as "
                 "'rotsync singularity --cycle')")
+      ->type_name("S")
       ->capture_default_str();
   s->add_option("--vector-decimals", sing->vector_decimals,
                 "Decimals of tool-vector components, 3..9")
+      ->type_name("N")
       ->capture_default_str();
   sing->nc.add_to(*s);
   sing->machine.add_to(*s);

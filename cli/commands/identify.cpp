@@ -246,19 +246,32 @@ void add_identify_command(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "identify", "Estimate a control's smoothing (kernel variance, FIR equivalents, feed "
                   "scaling) from reversal-test steps");
-  sub->add_option("--step", o->step, "Measured steps, mm, comma-separated (one per test)");
-  sub->add_option("--feed", o->feed, "Feeds, mm/min (one, or one per test)");
-  sub->add_option("--omega", o->omega, "Rotary rates, deg/min (one, or one per test)");
-  sub->add_option("--x0", o->x0, "Offsets X0, mm (one, or one per test)")->capture_default_str();
-  sub->add_option("--before", o->before, "Optional plateaus before the reversal, mm");
-  sub->add_option("--after", o->after, "Optional plateaus after the reversal, mm");
-  sub->add_option("--step-u", o->step_u, "Standard uncertainty of each step, mm")->capture_default_str();
-  sub->add_option("--plateau-u", o->plateau_u, "Standard uncertainty of each plateau, mm")->capture_default_str();
-  sub->add_option("--feed-u", o->feed_u, "Relative standard uncertainty of the feeds")->capture_default_str();
-  sub->add_option("--omega-u", o->omega_u, "Relative standard uncertainty of the rates")->capture_default_str();
-  sub->add_option("--summary", o->summaries, "summary.json of 'rotsync reversal' (repeatable)");
-  sub->add_option("--scheme", o->scheme, "Scheme of the summary runs to use")->capture_default_str();
-  sub->add_option("--out", o->out, "Write the result as JSON to this file");
+  sub->add_option("--step", o->step, "Measured steps, mm, comma-separated (one per test), each |step| in [1e-12, 1e3]")
+      ->type_name("LIST");
+  sub->add_option("--feed", o->feed, "Feeds, mm/min (one, or one per test)")
+      ->type_name("LIST");
+  sub->add_option("--omega", o->omega, "Rotary rates, deg/min (one, or one per test)")
+      ->type_name("LIST");
+  sub->add_option("--x0", o->x0, "Offsets X0, mm (one, or one per test)")
+      ->type_name("LIST")->capture_default_str();
+  sub->add_option("--before", o->before, "Optional plateaus before the reversal, mm, each in [-1e3, 1e3]")
+      ->type_name("LIST");
+  sub->add_option("--after", o->after, "Optional plateaus after the reversal, mm, each in [-1e3, 1e3]")
+      ->type_name("LIST");
+  sub->add_option("--step-u", o->step_u, "Standard uncertainty of each step, mm, in [0, 1e3]")
+      ->type_name("MM")->capture_default_str();
+  sub->add_option("--plateau-u", o->plateau_u, "Standard uncertainty of each plateau, mm, in [0, 1e3]")
+      ->type_name("MM")->capture_default_str();
+  sub->add_option("--feed-u", o->feed_u, "Relative standard uncertainty of the feeds, in [0, 1e3]")
+      ->type_name("X")->capture_default_str();
+  sub->add_option("--omega-u", o->omega_u, "Relative standard uncertainty of the rates, in [0, 1e3]")
+      ->type_name("X")->capture_default_str();
+  sub->add_option("--summary", o->summaries, "summary.json of 'rotsync reversal' (repeatable)")
+      ->type_name("FILE");
+  sub->add_option("--scheme", o->scheme, "Scheme of the summary runs to use")
+      ->type_name("SCHEME")->capture_default_str();
+  sub->add_option("--out", o->out, "Write the result as JSON to this file")
+      ->type_name("FILE");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }
 

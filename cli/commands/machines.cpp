@@ -57,9 +57,11 @@ void add_machines_command(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "machines", "List the built-in machines (name, type, axes, description)");
   sub->add_option("--show", opts->show,
-                  "Print the TOML description of a built-in NAME or a machine FILE.toml");
+                  "Print the TOML description of a built-in NAME or a machine FILE.toml")
+      ->type_name("NAME|FILE");
   sub->add_option("--write-toml", opts->write_dir,
-                  "Write every built-in machine as DIR/NAME.toml");
+                  "Write every built-in machine as DIR/NAME.toml")
+      ->type_name("DIR");
   sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
 }
 

@@ -46,10 +46,13 @@ void add_report_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<ReportOptions>();
   CLI::App* sub = app.add_subcommand(
       "report", "Self-contained HTML report (zoomable charts, summary, parameters, machine) of a results directory");
-  sub->add_option("DIR", o->dir, "Directory with summary.json and its time series (CSV or npz)")->required();
-  sub->add_option("-o,--output", o->out, "HTML file to write (default: DIR/report.html)");
+  sub->add_option("DIR", o->dir, "Directory with summary.json and its time series (CSV or npz)")
+      ->type_name("DIR")->required();
+  sub->add_option("-o,--output", o->out, "HTML file to write (default: DIR/report.html)")
+      ->type_name("FILE");
   auto* m = sub->add_option("--machine", o->machine.machine,
-                            "Machine of the runs (default: the one recorded in parameters.json)");
+                            "Machine of the runs (default: the one recorded in parameters.json)")
+      ->type_name("NAME|FILE");
   sub->callback([o, m, &action] {
     o->machine_given = m->count() > 0;
     action = [o] {

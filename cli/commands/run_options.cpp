@@ -13,17 +13,20 @@ void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
     app.add_option("--series", series,
                    "Time series of every run: csv, npz (numpy archive, one float64 array per "
                    "column) or none")
+        ->type_name("FORMAT")
         ->capture_default_str();
     app.add_option("--series-every", series_every,
                    "Keep every N-th cycle in the time series (1 .. 1e9); summaries use every "
                    "cycle")
+        ->type_name("N")
         ->capture_default_str();
   }
   if (with_jobs) {
     app.add_option("--jobs", jobs,
                  fmt::format("Runs in parallel, 1 .. 256 (default: the machine's {} cores); "
                              "the output does not depend on it",
-                             run::default_jobs()));
+                             run::default_jobs()))
+        ->type_name("N");
   }
   auto* q = app.add_flag("--quiet", quiet,
                          "No progress on stderr (shown by default for runs predicted to take "

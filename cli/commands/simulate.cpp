@@ -276,31 +276,40 @@ void add_simulate_command(CLI::App& app, Action& action) {
   auto opts = std::make_shared<SimulateOptions>();
   CLI::App* sub = app.add_subcommand(
       "simulate", "Simulate an NC program (Fanuc, Siemens, Heidenhain, LinuxCNC, ISO G-code)");
-  sub->add_option("program", opts->program, "NC program file")->required();
+  sub->add_option("program", opts->program, "NC program file")
+      ->type_name("FILE")->required();
   sub->add_option("--dialect", opts->dialect, "auto, fanuc, siemens, heidenhain or linuxcnc")
+      ->type_name("NAME")
       ->capture_default_str();
   opts->machine.add_to(*sub);
   opts->smoothing.add_to(*sub);
   opts->ik_choice.add_to(*sub);
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all")
+      ->type_name("SCHEME")
       ->capture_default_str();
-  sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  sub->add_option("--out", opts->out, "Output directory")
+      ->type_name("DIR")->capture_default_str();
   opts->run.add_to(*sub);
   sub->add_flag("--lenient", opts->lenient,
                 "Unknown codes that cannot change the path become warnings (listed in the summary); codes that move an axis stay errors");
-  sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min")
+  sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min, in [1, 1e6]")
+      ->type_name("MM/MIN")
       ->capture_default_str();
   sub->add_option("--chord-tol", opts->chord_tol,
-                  "Chord tolerance for arcs and machine-axis moves, mm")
+                  "Chord tolerance for arcs and machine-axis moves, mm, in [1e-6, 1]")
+      ->type_name("MM")
       ->capture_default_str();
   sub->add_option("--reversal-axis", opts->reversal_axis,
                   "Analyse the program as a reversal test of this axis (C, A, B); default: "
-                  "from its ROTSYNC REVERSAL header comment");
+                  "from its ROTSYNC REVERSAL header comment")
+      ->type_name("AXIS");
   sub->add_option("--control", opts->control,
-                  "Reproduce a real control's motion instead: linuxcnc (LinuxCNC 2.9, with --ini)");
+                  "Reproduce a real control's motion instead: linuxcnc (LinuxCNC 2.9, with --ini)")
+      ->type_name("NAME");
   sub->add_option("--ini", opts->ini,
                   "LinuxCNC INI file of --control linuxcnc (limits, servo period, kinematics, "
-                  "tool table); with --machine, the machine file gives the kinematics");
+                  "tool table); with --machine, the machine file gives the kinematics")
+      ->type_name("FILE");
   sub->callback([opts, sub, &action] {
     opts->machine_given = sub->get_option("--machine")->count() > 0;
     action = [opts] { return run(*opts); };

@@ -123,8 +123,10 @@ void add_singularity_command(CLI::App& app, Action& action) {
   opts->smoothing.add_to(*sub);
   opts->machine.add_to(*sub);
   sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all")
+      ->type_name("SCHEME")
       ->capture_default_str();
-  sub->add_option("--out", opts->out, "Output directory")->capture_default_str();
+  sub->add_option("--out", opts->out, "Output directory")
+      ->type_name("DIR")->capture_default_str();
   opts->run.add_to(*sub);
   sub->add_flag("--no-feed-limit", opts->no_feed_limit,
                 "WCS: skip the search of the feed that keeps every axis within its limits");

@@ -225,27 +225,41 @@ void add_surface_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<SurfaceOptions>();
   CLI::App* sub = app.add_subcommand(
       "surface", "Straightness and step height of scanned profiles of the test piece (Fig. 5-6)");
-  sub->add_option("SCAN", o->scan, "Scan file")->required();
+  sub->add_option("SCAN", o->scan, "Scan file")
+      ->type_name("FILE")->required();
   sub->add_option("--format", o->format,
                   "auto (from the first data line: 3 fields points, 2 xz, 1 column, more rows), points (rows "
                   "'x y z', a profile per y), xz (rows 'x z'), column (one z per row) or rows (a profile per line)")
+      ->type_name("NAME")
       ->capture_default_str();
-  sub->add_option("--z-unit", o->z_unit, "Unit of the heights: mm or um")->capture_default_str();
-  sub->add_option("--pitch,--dx", o->pitch, "x spacing of the column and rows layouts, mm (required for them)");
-  sub->add_option("--x0", o->x0, "First x of the column and rows layouts, mm")->capture_default_str();
-  sub->add_option("--skip-rows", o->skip_rows, "Header lines to skip (default: auto-detected)");
-  sub->add_option("--separator", o->separator, "auto, comma, semicolon, tab or whitespace")->capture_default_str();
+  sub->add_option("--z-unit", o->z_unit, "Unit of the heights: mm or um")
+      ->type_name("UNIT")->capture_default_str();
+  sub->add_option("--pitch,--dx", o->pitch, "x spacing of the column and rows layouts, mm, in (0, 1e4] (required for them)")
+      ->type_name("MM");
+  sub->add_option("--x0", o->x0, "First x of the column and rows layouts, mm")
+      ->type_name("MM")->capture_default_str();
+  sub->add_option("--skip-rows", o->skip_rows, "Header lines to skip, 0 .. 1e6 (default: auto-detected)")
+      ->type_name("N");
+  sub->add_option("--separator", o->separator, "auto, comma, semicolon, tab or whitespace")
+      ->type_name("NAME")->capture_default_str();
   sub->add_option("--decimal", o->decimal, "Decimal mark: auto (comma with a semicolon separator), point or comma")
+      ->type_name("NAME")
       ->capture_default_str();
   sub->add_option("--invalid", o->invalid,
                   "Raw values meaning no reading, comma-separated; 'default' (+-99999.9999, +-999999) or 'none'")
+      ->type_name("LIST")
       ->capture_default_str();
-  sub->add_option("--y-tol", o->y_tol, "Points layout: rows within this in y are one profile, mm")->capture_default_str();
+  sub->add_option("--y-tol", o->y_tol, "Points layout: rows within this in y are one profile, mm, in [0, 1e4]")
+      ->type_name("MM")->capture_default_str();
   sub->add_option("--outliers", o->outliers, "none or mad:K (reject |r - median| > K*1.4826*MAD, K in [1, 100])")
+      ->type_name("none|mad:K")
       ->capture_default_str();
-  sub->add_option("--reversal-x", o->reversal_x, "x of the reversal, mm (default: middle of each profile)");
-  sub->add_option("--transition", o->transition, "Width left out around the reversal, mm")->capture_default_str();
-  sub->add_option("--out", o->out, "Output directory")->capture_default_str();
+  sub->add_option("--reversal-x", o->reversal_x, "x of the reversal, mm (default: middle of each profile)")
+      ->type_name("MM");
+  sub->add_option("--transition", o->transition, "Width left out around the reversal, mm, in [0, 1e4]")
+      ->type_name("MM")->capture_default_str();
+  sub->add_option("--out", o->out, "Output directory")
+      ->type_name("DIR")->capture_default_str();
   sub->add_flag("--plots", o->plots, "Also draw fig_surface.png/.svg (like Fig. 6)");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }

@@ -201,15 +201,19 @@ void add_sweep_command(CLI::App& app, Action& action) {
   o->rev.add_to(*sub, "Feeds, mm/min, comma-separated");
   o->rev.feed = "1500,3060,5000,7120,9180";
   sub->add_option("--firs", o->firs, "Filter settings separated by ';', each FIR time constants in s, comma-separated")
+      ->type_name("LISTS")
       ->capture_default_str();
   sub->add_option("--cycle", o->cycle, "Interpolation cycle, s, in [1e-6, 0.1]")
       ->type_name("S")
       ->capture_default_str();
   o->ctl.add_controller_to(*sub);
   sub->add_option("--scheme", o->scheme, "mcs, wcs, planned, both (mcs, wcs) or all")
+      ->type_name("SCHEME")
       ->capture_default_str();
-  sub->add_option("--machine", o->machines, "Machines, comma-separated")->capture_default_str();
-  sub->add_option("--out", o->out, "Output directory")->capture_default_str();
+  sub->add_option("--machine", o->machines, "Machines, comma-separated")
+      ->type_name("LIST")->capture_default_str();
+  sub->add_option("--out", o->out, "Output directory")
+      ->type_name("DIR")->capture_default_str();
   o->run.add_to(*sub, false, true);
   sub->add_option("--threads", o->threads, "Deprecated name of --jobs (0 = every core)")
       ->type_name("N")

@@ -510,6 +510,17 @@ TEST_F(Hostile, HelpIsConventional) {
   EXPECT_NE(h.out.find("[1e-6, 0.1]"), std::string::npos) << h.out;
   const Outcome sw = run("sweep --help");
   EXPECT_EQ(sw.out.find("{false}"), std::string::npos) << sw.out;
+  // Every option of every command shows a typed metavar (MM, S, N, LIST, FILE, ...), never
+  // CLI11's TEXT/FLOAT/INT.
+  for (const char* c : {"reversal", "singularity", "machines", "generate reversal", "generate singularity",
+                        "simulate", "analyze", "surface", "plot", "report", "sweep", "identify"}) {
+    const Outcome ch = run(std::string(c) + " --help");
+    ASSERT_EQ(ch.status, 0) << c;
+    for (const char* generic : {" TEXT", " FLOAT", " INT", " UINT"}) {
+      EXPECT_EQ(ch.out.find(generic), std::string::npos) << c << ": " << generic << "\n" << ch.out;
+    }
+  }
+  EXPECT_NE(sw.out.find("--jobs N"), std::string::npos) << sw.out;
   const Outcome typo = run("reversal --feeed 9180");
   EXPECT_EQ(typo.status, 1);
   EXPECT_NE(typo.err.find("Did you mean '--feed'"), std::string::npos) << typo.err;
