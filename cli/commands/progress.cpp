@@ -10,7 +10,8 @@ namespace rotsync::cli {
 namespace {
 
 std::string duration_text(double s) {
-  if (s < 60.0) return fmt::format("{:.0f} s", std::max(0.0, s));
+  if (s < 10.0) return fmt::format("{:.1f} s", std::max(0.0, s));
+  if (s < 60.0) return fmt::format("{:.0f} s", s);
   const auto total = static_cast<long long>(std::lround(s));
   if (total < 3600) return fmt::format("{} min {:02} s", total / 60, total % 60);
   return fmt::format("{} h {:02} min", total / 3600, (total % 3600) / 60);
