@@ -84,14 +84,14 @@ TEST(PaperFigures, TipSpeedOfTheWcsSchemeIsTheFeedTimesTheStepResponse) {
   for (std::size_t i = 1; i + 1 < sp->t_s.size(); ++i) {
     const double ti = sp->t_s[i];
     if (ti > 0.05 && ti < motion_s - 0.01) {  // the filter (40 ms) has filled
-      EXPECT_NEAR(sp->tip_mm_min[i], feed, 1e-6 * feed) << "t = " << ti;
+      EXPECT_NEAR(sp->tip_mm_min[i], feed, 1e-6) << "t = " << ti;  // mm/min
       EXPECT_NEAR(sp->reference_mm_min[i], feed, 1e-6 * feed) << "t = " << ti;
       ++plateau;
     }
     if (ti >= 0.002 && ti < 0.038) {  // filling: dS*/dt = F step(t), central differences
       const std::size_t k = static_cast<std::size_t>(std::lround(ti / 0.001));
       const double expect = feed * 0.5 * (fr->step[k] + fr->step[k - 1]);
-      EXPECT_NEAR(sp->tip_mm_min[i], expect, 2e-3 * feed) << "t = " << ti;
+      EXPECT_NEAR(sp->tip_mm_min[i], expect, 1e-3) << "t = " << ti;  // mm/min
       ++ramp;
     }
   }
