@@ -33,6 +33,7 @@ struct SimulateOptions {
   std::string chord_tol = "0.001";
   std::string reversal_axis;
   bool lenient = false;
+  std::size_t max_errors = 20;  ///< located errors of the program reported before stopping
   SmoothingOptions smoothing;
   MachineOptions machine;
   IkChoiceOptions ik_choice;  ///< how tool vectors (G43.5 I J K, A3=, TX) are solved
@@ -101,6 +102,7 @@ int run(const SimulateOptions& o) {
   ro.dialect = *dialect;
   ro.machine = machine;
   ro.lenient = o.lenient;
+  ro.max_errors = o.max_errors;
   ro.rapid_rate_mm_min = *rapid;
   ro.chord_tol_mm = *tol;
   ro.ik = *ik;
@@ -205,6 +207,9 @@ int run(const SimulateOptions& o) {
       if (const auto key = report::series_key(csv); !key.empty()) j[std::string(key)] = csv;
       j["rotsync_version"] = std::string(k_version);
     }
+    if (r->stats.plan && !j.contains("planned")) {  // tolerances used, deviations
+      j["planned"] = nlohmann::json::parse(report::plan_stats_json(*r->stats.plan));
+    }
     j["max_abs_contour_error_s_mm"] = r->stats.max_abs_error_s_mm;
     // Where in the program: the line (and N number) of the block nearest to the tool there.
     j["max_abs_contour_error_line"] = r->stats.max_abs_error_line;
@@ -292,6 +297,11 @@ void add_simulate_command(CLI::App& app, Action& action) {
   opts->run.add_to(*sub);
   sub->add_flag("--lenient", opts->lenient,
                 "Unknown codes that cannot change the path become warnings (listed in the summary); codes that move an axis stay errors");
+  sub->add_option("--max-errors", opts->max_errors,
+                  "Errors of the program reported before reading stops, in [1, 1000] (every "
+                  "located error is reported, in order)")
+      ->type_name("N")
+      ->capture_default_str();
   sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min, in [1, 1e6]")
       ->type_name("MM/MIN")
       ->capture_default_str();

@@ -1,6 +1,9 @@
 // simulation.hpp: simulate() with the per-cycle series returned as numpy arrays (no copies:
 // the vectors filled during the run are handed to numpy).
 #include "rotsync/sim/simulation.hpp"
+#include "rotsync/sim/simulator.hpp"
+
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -19,6 +22,13 @@ struct SimResult {
 
 using AxisFilters = std::array<std::optional<smoothing::FilterConfig>, 5>;
 
+/// rotsync.Simulator: owns copies of the path and machine the workspace refers to.
+struct PySimulator {
+  std::unique_ptr<Path> path;
+  std::unique_ptr<kinematics::Machine> machine;
+  std::optional<Simulator> sim;
+};
+
 }  // namespace
 
 void init_simulation(py::module_& m) {
@@ -30,16 +40,18 @@ void init_simulation(py::module_& m) {
       .def(py::init([](smoothing::Scheme scheme, smoothing::FilterConfig filter, kinematics::IkOptions ik,
                        std::optional<Vec3> error_dir, double extra_settle_s, AxisFilters axis_filter,
                        std::optional<servo::ServoConfig> servo,
-                       std::optional<interp::FeedProfileConfig> before, double max_cycles) {
+                       std::optional<interp::FeedProfileConfig> before, double max_cycles,
+                       interp::PlannerConfig planner) {
              return SimConfig{scheme, std::move(filter), ik, error_dir, extra_settle_s, std::move(axis_filter),
-                              servo, before, interp::PlannerConfig{}, max_cycles, {}};
+                              servo, before, planner, max_cycles, {}};
            }),
            py::arg("scheme") = smoothing::Scheme::Mcs,
            py::arg_v("filter", smoothing::paper_filter(), "paper_filter()"),
            py::arg_v("ik", kinematics::IkOptions{}, "IkOptions()"), py::arg("error_dir") = py::none(),
            py::arg("extra_settle_s") = 0.0, py::arg_v("axis_filter", AxisFilters{}, "[None] * 5"),
            py::arg("servo") = py::none(), py::arg("before") = py::none(),
-           py::arg("max_cycles") = SimConfig{}.max_cycles)
+           py::arg("max_cycles") = SimConfig{}.max_cycles,
+           py::arg_v("planner", interp::PlannerConfig{}, "PlannerConfig()"))
       .def_readwrite("scheme", &SimConfig::scheme)
       .def_readwrite("filter", &SimConfig::filter, "FilterConfig (a copy: assign a new one to change)")
       .def_readwrite("ik", &SimConfig::ik)
@@ -53,6 +65,9 @@ void init_simulation(py::module_& m) {
       .def_readwrite("servo", &SimConfig::servo, "ServoConfig or None (actual axes = commands)")
       .def_readwrite("before", &SimConfig::before,
                      "FeedProfileConfig (S-curve acc/dec before interpolation) or None")
+      .def_readwrite("planner", &SimConfig::planner,
+                     "PlannerConfig of the planned scheme (Scheme.Planned): tolerances, grid "
+                     "(a copy: assign a new one to change)")
       .def_readwrite("max_cycles", &SimConfig::max_cycles,
                      "largest number of cycles a run may take (CLI --max-cycles), in [1, 1e12]; "
                      "a longer run raises rotsync.Error before it starts")
@@ -60,7 +75,7 @@ void init_simulation(py::module_& m) {
           [](const SimConfig& c) {
             return py::make_tuple(c.scheme, c.filter, py::make_tuple(c.ik.pole_tol_rad, c.ik.branch, c.ik.check_travel),
                                   c.error_dir, c.extra_settle_s, c.axis_filter, c.servo, c.before,
-                                  c.max_cycles);
+                                  c.max_cycles, c.planner);
           },
           [](const py::tuple& t) {
             auto ik = t[2].cast<py::tuple>();
@@ -69,7 +84,8 @@ void init_simulation(py::module_& m) {
                                                    ik[2].cast<bool>()},
                              t[3].cast<std::optional<Vec3>>(), t[4].cast<double>(), t[5].cast<AxisFilters>(),
                              t[6].cast<std::optional<servo::ServoConfig>>(),
-                             t[7].cast<std::optional<interp::FeedProfileConfig>>(), interp::PlannerConfig{},
+                             t[7].cast<std::optional<interp::FeedProfileConfig>>(),
+                             t.size() > 9 ? t[9].cast<interp::PlannerConfig>() : interp::PlannerConfig{},
                              t[8].cast<double>(), {}};
           }))
       .def("__repr__", [](const SimConfig& c) {
@@ -118,9 +134,20 @@ void init_simulation(py::module_& m) {
       .def_readonly("max_abs_error_mm", &SimStats::max_abs_error_mm)
       .def_readonly("max_abs_error_t_s", &SimStats::max_abs_error_t_s)
       .def_readonly("max_abs_error_s_mm", &SimStats::max_abs_error_s_mm)
+      .def_readonly("max_abs_error_line", &SimStats::max_abs_error_line,
+                    "program line of the path segment nearest to the tool tip where the largest "
+                    "error occurs (0 if the path is not from a program)")
+      .def_property_readonly(
+          "max_abs_error_block_number",
+          [](const SimStats& s) -> std::optional<int> {
+            if (s.max_abs_error_block < 0) return std::nullopt;
+            return s.max_abs_error_block;
+          },
+          "N number of that block, or None if it has none")
       .def_readonly("max_abs_error_act_mm", &SimStats::max_abs_error_act_mm,
                     "with a servo: max |error| of the actual axes, else None")
       .def_readonly("max_abs_error_act_t_s", &SimStats::max_abs_error_act_t_s)
+      .def_readonly("plan", &SimStats::plan, "PlanStats (planned scheme) or None")
       .def("__repr__", [](const SimStats& s) {
         return fmt::format("SimStats(cycles={}, motion_time_s={}, max_abs_error_mm={}, "
                            "max_abs_error_t_s={}, max_abs_error_s_mm={})",
@@ -155,6 +182,49 @@ void init_simulation(py::module_& m) {
        ". `sink`, if given, is called with every Sample (slow: one Python call per cycle). "
        "Raises rotsync.Error for a bad filter or a kinematic failure (naming time and path "
        "length).").c_str());
+
+  py::class_<PySimulator>(
+      m, "Simulator",
+      "The virtual control as a workspace driven cycle by cycle (C++ rotsync::Simulator): "
+      "step() returns the next Sample or None at the end; iterating yields every Sample; "
+      "run() the remaining cycles. simulate() is Simulator(...).run(); the path and machine "
+      "are copied.")
+      .def(py::init([](const Path& path, const kinematics::Machine& machine, const SimConfig& cfg) {
+             PySimulator s{std::make_unique<Path>(path),
+                           std::make_unique<kinematics::Machine>(machine), std::nullopt};
+             s.sim.emplace(unwrap(Simulator::create(*s.path, *s.machine, cfg)));
+             return s;
+           }),
+           py::arg("path"), py::arg("machine"), py::arg_v("cfg", SimConfig{}, "SimConfig()"))
+      .def(
+          "step",
+          [](PySimulator& s) -> std::optional<Sample> {
+            Sample out;
+            if (!unwrap(s.sim->step(out))) return std::nullopt;
+            return out;
+          },
+          "The next cycle's Sample, or None once the run has ended. Raises rotsync.Error "
+          "(naming time and path length) for a kinematic failure.")
+      .def("__iter__", [](PySimulator& s) -> PySimulator& { return s; })
+      .def("__next__",
+           [](PySimulator& s) {
+             Sample out;
+             if (!unwrap(s.sim->step(out))) throw py::stop_iteration();
+             return out;
+           })
+      .def(
+          "run",
+          [](PySimulator& s, const std::optional<std::function<void(const Sample&)>>& sink) {
+            return unwrap(s.sim->run(sink ? SampleSink(*sink) : SampleSink{}));
+          },
+          py::arg("sink") = py::none(),
+          "Every remaining cycle (each to `sink` if given), then the run's SimStats.")
+      .def_property_readonly(
+          "cycle_count", [](const PySimulator& s) { return s.sim->cycle_count(); },
+          "Cycles the whole run takes (known before the first).")
+      .def_property_readonly(
+          "stats", [](const PySimulator& s) { return s.sim->stats(); },
+          "SimStats of the cycles run so far.");
 }
 
 }  // namespace rotsync::python

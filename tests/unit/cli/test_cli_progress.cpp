@@ -93,6 +93,10 @@ TEST(CliProgress, EverySimulatingCommandReports) {
       run_cli("sweep --feed 5000,9180 --length 60 --firs '0.032,0.008' --no-plots --jobs 2 "
               "--progress --out " + d.str("sweep")),
       "sweep", 4);
+  expect_monotonic_and_bounded(
+      run_cli("tradeoff --feed 5000 --length 60 --fir-scales 0.5,1 --no-plots --jobs 2 --progress --out " +
+              d.str("trade")),
+      "tradeoff", 7);  // two MCS scales, WCS, the four default planned pairs
   d.write("l.csv", "t,X,Y,Z,B,C,line\n0,0,0,0,0,0,1\n0.001,0,0,0,0,0,1\n");
   expect_monotonic_and_bounded(
       run_cli("analyze --preset linuxcnc --test reversal --feed 5000 --length 60 --simulate both "

@@ -513,7 +513,7 @@ TEST_F(Hostile, HelpIsConventional) {
   // Every option of every command shows a typed metavar (MM, S, N, LIST, FILE, ...), never
   // CLI11's TEXT/FLOAT/INT.
   for (const char* c : {"reversal", "singularity", "machines", "generate reversal", "generate singularity",
-                        "simulate", "analyze", "surface", "plot", "report", "sweep", "identify"}) {
+                        "simulate", "analyze", "surface", "plot", "report", "sweep", "tradeoff", "identify"}) {
     const Outcome ch = run(std::string(c) + " --help");
     ASSERT_EQ(ch.status, 0) << c;
     for (const char* generic : {" TEXT", " FLOAT", " INT", " UINT"}) {
