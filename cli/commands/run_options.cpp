@@ -13,19 +13,25 @@ void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
     app.add_option("--series", series,
                    "Time series of every run: csv, npz (numpy archive, one float64 array per "
                    "column) or none")
+        ->type_name("FORMAT")
         ->capture_default_str();
     app.add_option("--series-every", series_every,
                    "Keep every N-th cycle in the time series (1 .. 1e9); summaries use every "
                    "cycle")
+        ->type_name("N")
         ->capture_default_str();
   }
   if (with_jobs) {
     app.add_option("--jobs", jobs,
                  fmt::format("Runs in parallel, 1 .. 256 (default: the machine's {} cores); "
                              "the output does not depend on it",
-                             run::default_jobs()));
+                             run::default_jobs()))
+        ->type_name("N");
   }
-  app.add_flag("--quiet", quiet, "No progress lines on stderr");
+  auto* q = app.add_flag("--quiet", quiet,
+                         "No progress on stderr (shown by default for runs predicted to take "
+                         "over 2 s: docs/progress.md)");
+  app.add_flag("--progress", progress_always, "Show progress also for short runs")->excludes(q);
 }
 
 Result<report::SeriesOptions> RunOptions::series_options() const {
@@ -55,6 +61,16 @@ Result<unsigned> RunOptions::threads() const {
                 fmt::format("--jobs must be an integer in [1, 256] (got {})", jobs));
   }
   return static_cast<unsigned>(*n);
+}
+
+}  // namespace rotsync::cli
+
+namespace rotsync::cli {
+
+std::unique_ptr<CommandProgress> RunOptions::progress(const std::string& command,
+                                                      std::vector<double> weights) const {
+  return std::make_unique<CommandProgress>("rotsync " + command, std::move(weights), quiet,
+                                           progress_always);
 }
 
 }  // namespace rotsync::cli

@@ -115,15 +115,10 @@ int run(const TradeoffOptions& o) {
   const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
   // 2. Run every point (in parallel), then write the set.
-  const bool bar = !o.run.quiet && stderr_is_terminal();
-  auto progress = [&](std::size_t d, std::size_t n) {
-    if (!bar) return;
-    std::fprintf(stderr, "\rtradeoff: %zu/%zu runs", d, n);
-    if (d == n) std::fputc('\n', stderr);
-    std::fflush(stderr);
-  };
-  auto points = prog ? run::run_tradeoff(*prog, machine, *base, spec, rev, progress)
-                     : run::run_tradeoff(*rev, machine, *base, spec, progress);
+  const auto progress = o.run.progress("tradeoff", std::vector<double>(run::tradeoff_runs(spec), 1.0));
+  auto points = prog ? run::run_tradeoff(*prog, machine, *base, spec, rev, &progress->meter())
+                     : run::run_tradeoff(*rev, machine, *base, spec, &progress->meter());
+  progress->meter().finish();
   if (!points) return report_error(points.error());
   rep.points = std::move(*points);
   if (auto c = report::write_file_atomic(dir / "tradeoff.json", report::tradeoff_json(rep)); !c) {
@@ -165,8 +160,10 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
       "Motion time against max contour error for one feed: MCS over a range of filter time "
       "constants, ideal WCS, planned over a range of tolerances; the Pareto front");
   sub->add_option("PROGRAM", o->program,
-                  "NC program to run instead of the reversal test (its programmed feeds)");
+                  "NC program to run instead of the reversal test (its programmed feeds)")
+      ->type_name("FILE");
   sub->add_option("--dialect", o->dialect, "PROGRAM's dialect: auto, fanuc, siemens, heidenhain, linuxcnc")
+      ->type_name("NAME")
       ->capture_default_str();
   o->test.add_to(*sub, "Tool-tip feed in the WCS, mm/min (one value)");
   o->smoothing.add_to(*sub);
@@ -192,7 +189,7 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_flag("--no-wcs", o->no_wcs, "Leave out the ideal WCS run");
   sub->add_flag("--no-plots", o->no_plots, "Skip the figure");
-  sub->add_option("--out", o->out, "Output directory")->capture_default_str();
+  sub->add_option("--out", o->out, "Output directory")->type_name("DIR")->capture_default_str();
   o->run.add_to(*sub, false, true);
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }

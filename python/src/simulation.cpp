@@ -43,7 +43,7 @@ void init_simulation(py::module_& m) {
                        std::optional<interp::FeedProfileConfig> before, double max_cycles,
                        interp::PlannerConfig planner) {
              return SimConfig{scheme, std::move(filter), ik, error_dir, extra_settle_s, std::move(axis_filter),
-                              servo, before, planner, max_cycles};
+                              servo, before, planner, max_cycles, {}};
            }),
            py::arg("scheme") = smoothing::Scheme::Mcs,
            py::arg_v("filter", smoothing::paper_filter(), "paper_filter()"),
@@ -86,7 +86,7 @@ void init_simulation(py::module_& m) {
                              t[6].cast<std::optional<servo::ServoConfig>>(),
                              t[7].cast<std::optional<interp::FeedProfileConfig>>(),
                              t.size() > 9 ? t[9].cast<interp::PlannerConfig>() : interp::PlannerConfig{},
-                             t[8].cast<double>()};
+                             t[8].cast<double>(), {}};
           }))
       .def("__repr__", [](const SimConfig& c) {
         int chains = 0;

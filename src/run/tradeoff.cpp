@@ -99,11 +99,16 @@ SimConfig scale_filters(SimConfig cfg, double scale) {
   return cfg;
 }
 
+std::size_t tradeoff_runs(const TradeoffSpec& spec) {
+  return spec.filter_scales.size() + (spec.wcs ? 1 : 0) +
+         std::max(spec.tolerances_mm.size(), spec.rotary_tolerances_rad.size());
+}
+
 Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const TradeoffSimulation& simulate,
                                                           const kinematics::Machine& machine,
                                                           const SimConfig& base,
                                                           const TradeoffSpec& spec,
-                                                          const Progress& progress) {
+                                                          ProgressMeter* progress) {
   ROTSYNC_TRY(validate(spec));
   std::vector<analysis::TradeoffPoint> points;
   std::vector<SimConfig> sims;
@@ -155,7 +160,8 @@ Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const TradeoffSimulati
       points.size(), spec.threads,
       [&](std::size_t i) {
         analysis::TradeoffPoint& p = points[i];
-        const SimConfig& sim = sims[i];
+        SimConfig sim = sims[i];
+        if (progress) sim.progress = progress->for_run(i);
         analysis::AxisLoadAccumulator loads(machine, sim.filter.cycle_s);
         SettleTracker settle;
         auto st = simulate(sim, [&](const Sample& s) {
@@ -178,8 +184,8 @@ Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const TradeoffSimulati
           // The chain as it ran (constant-acceleration stages at the path's highest feed).
           p.time_constants_s = smoothing::effective_time_constants(sim.filter);
         }
-      },
-      progress);
+        if (progress) progress->run_done(i);
+      });
   for (auto& e : errors) {
     if (e) return Unexpected{*e};
   }
@@ -191,7 +197,7 @@ Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const Path& path,
                                                           const kinematics::Machine& machine,
                                                           const SimConfig& base,
                                                           const TradeoffSpec& spec,
-                                                          const Progress& progress) {
+                                                          ProgressMeter* progress) {
   return run_tradeoff(
       [&](const SimConfig& sim, const SampleSink& sink) {
         return rotsync::simulate(path, machine, sim, sink);
@@ -203,7 +209,7 @@ Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const testpiece::Rever
                                                           const kinematics::Machine& machine,
                                                           const SimConfig& base,
                                                           const TradeoffSpec& spec,
-                                                          const Progress& progress) {
+                                                          ProgressMeter* progress) {
   ROTSYNC_TRY(testpiece::validate(test, machine));
   auto path = testpiece::reversal_path(test, machine);
   if (!path) return Unexpected{path.error()};
@@ -213,7 +219,7 @@ Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const testpiece::Rever
 Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
     const nc::Program& program, const kinematics::Machine& machine, const SimConfig& base,
     const TradeoffSpec& spec, const std::optional<testpiece::ReversalConfig>& reversal,
-    const Progress& progress) {
+    ProgressMeter* progress) {
   return run_tradeoff(
       [&](const SimConfig& sim, const SampleSink& sink) -> Result<SimStats> {
         auto r = simulate_program(program, machine, sim, sink, reversal);

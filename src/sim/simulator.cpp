@@ -460,6 +460,7 @@ Result<SimStats> Simulator::run(const SampleSink& sink) {
       ROTSYNC_TRY(w.measure(w.i_block, full));
       if (sink) sink(smp);
     }
+    if (w.cfg.progress) w.cfg.progress(w.st.cycles, w.gen->cycle_count());  // once a block
   }
   return w.st;
 }

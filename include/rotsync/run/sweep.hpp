@@ -11,6 +11,7 @@
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/report/sweep_report.hpp"
 #include "rotsync/run/parallel.hpp"
+#include "rotsync/run/progress.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 #include "rotsync/testpiece/reversal.hpp"
@@ -37,11 +38,16 @@ struct SweepRun {
   analysis::AxisLoads loads;  ///< of the commands (violations become the run's warnings)
 };
 
+/// The share of the work of every run, in the order of run_sweep: its motion time, s (the
+/// weights of a ProgressMeter for `run_sweep`).
+[[nodiscard]] std::vector<double> sweep_weights(const SweepSpec& spec);
+
 /// Every combination, in the order machine, filter, feed, scheme (the last varies fastest),
 /// whatever the number of threads. The first failing run's error (naming its machine, filter
-/// and feed) if any fails.
+/// and feed) if any fails. `progress`, if given, is told of every run's cycles (made with
+/// `sweep_weights(spec)`); the caller ends it (`finish`).
 [[nodiscard]] Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec,
-                                                      const Progress& progress = {});
+                                                      ProgressMeter* progress = nullptr);
 
 /// The runs as the report layer's table (the writer of `rotsync reversal`'s summary.json):
 /// `labels[f]` names filter setting f as given; with `accdec` the labels are --accdec specs

@@ -16,6 +16,7 @@
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/path.hpp"
 #include "rotsync/run/parallel.hpp"
+#include "rotsync/run/progress.hpp"
 #include "rotsync/sim/simulation.hpp"
 #include "rotsync/testpiece/reversal.hpp"
 
@@ -49,29 +50,34 @@ struct TradeoffSpec {
 /// returns its statistics, `max_abs_error_mm` being the contour error the trade-off uses.
 using TradeoffSimulation = std::function<Result<SimStats>(const SimConfig&, const SampleSink&)>;
 
+/// Runs of `spec`: MCS scales + WCS (if on) + planned pairs (the weights of a ProgressMeter
+/// for `run_tradeoff`, one each).
+[[nodiscard]] std::size_t tradeoff_runs(const TradeoffSpec& spec);
+
+/// `progress`, if given, is told of every run's cycles; the caller ends it (`finish`).
 /// Every run of `spec` (order: MCS by scale as given, WCS, planned by pair), whatever the number of threads, with the Pareto front marked. `base` gives
 /// the chains, servo, IK and error direction; its scheme and planner tolerances are set
 /// per run. The first failing run's error (naming the run) if any fails.
 [[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
     const TradeoffSimulation& simulate, const kinematics::Machine& machine, const SimConfig& base,
-    const TradeoffSpec& spec, const Progress& progress = {});
+    const TradeoffSpec& spec, ProgressMeter* progress = nullptr);
 
 /// The trade-off of a path (the core `simulate`).
 [[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
     const Path& path, const kinematics::Machine& machine, const SimConfig& base,
-    const TradeoffSpec& spec, const Progress& progress = {});
+    const TradeoffSpec& spec, ProgressMeter* progress = nullptr);
 
 /// The trade-off of a reversal test: its path, with the contour error signed along the
 /// test's error direction (as `analysis::run_reversal`).
 [[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
     const testpiece::ReversalConfig& test, const kinematics::Machine& machine,
-    const SimConfig& base, const TradeoffSpec& spec, const Progress& progress = {});
+    const SimConfig& base, const TradeoffSpec& spec, ProgressMeter* progress = nullptr);
 
 /// The trade-off of a program (`simulate_program`: contour error of the feed moves only;
 /// `reversal` as there).
 [[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
     const nc::Program& program, const kinematics::Machine& machine, const SimConfig& base,
     const TradeoffSpec& spec, const std::optional<testpiece::ReversalConfig>& reversal,
-    const Progress& progress = {});
+    ProgressMeter* progress = nullptr);
 
 }  // namespace rotsync::run
