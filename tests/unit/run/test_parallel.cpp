@@ -1,6 +1,9 @@
 // parallel_for: every job once, results in job order, progress monotonic, errors rethrown.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <atomic>
 #include <numeric>
 #include <stdexcept>
@@ -44,6 +47,10 @@ TEST(ParallelFor, AJobsExceptionIsRethrownAndStopsNewJobs) {
                             [&](std::size_t k) {
                               ++ran;
                               if (k == 3) throw std::runtime_error("job 3");
+                              // Not instantaneous: the other worker could otherwise run all
+                              // 10000 jobs while the one that threw waits to be scheduled
+                              // (seen on a loaded machine); 10000 x 0.2 ms is 2 s.
+                              std::this_thread::sleep_for(std::chrono::microseconds(200));
                             }),
                std::runtime_error);
   EXPECT_LT(ran.load(), 10000u);
