@@ -152,13 +152,8 @@ constexpr GCode k_g_codes[] = {
     {7100, Group::Units, GKind::Units, 0, k_siemens},
 };
 
-constexpr bool sorted_by_code(const GCode* first, const GCode* last) {
-  for (const GCode* p = first; p + 1 != last; ++p) {
-    if (!(p->code10 < (p + 1)->code10)) return false;
-  }
-  return true;
-}
-static_assert(sorted_by_code(std::begin(k_g_codes), std::end(k_g_codes)),
+static_assert(std::is_sorted(std::begin(k_g_codes), std::end(k_g_codes),
+                             [](const GCode& a, const GCode& b) { return a.code10 < b.code10; }),
               "k_g_codes must be sorted by code10 (binary search)");
 
 const GCode* find_g(int code10) {
@@ -200,13 +195,8 @@ constexpr MCode k_m_codes[] = {
     {429, MKind::TcpCancel, k_linuxcnc},
 };
 
-constexpr bool sorted_m(const MCode* first, const MCode* last) {
-  for (const MCode* p = first; p + 1 != last; ++p) {
-    if (!(p->code < (p + 1)->code)) return false;
-  }
-  return true;
-}
-static_assert(sorted_m(std::begin(k_m_codes), std::end(k_m_codes)),
+static_assert(std::is_sorted(std::begin(k_m_codes), std::end(k_m_codes),
+                             [](const MCode& a, const MCode& b) { return a.code < b.code; }),
               "k_m_codes must be sorted by code (binary search)");
 
 const MCode* find_m(int code) {
