@@ -123,11 +123,8 @@ Result<LogMapping> log_preset(const std::string& name, const kinematics::Machine
 Result<LogMapping> apply_column_spec(LogMapping map, const std::string& spec,
                                      const kinematics::Machine& m) {
   const auto names = m.axis_names();
-  std::size_t start = 0;
-  while (start <= spec.size()) {
-    const std::size_t comma = spec.find(',', start);
-    const std::string item = spec.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    start = comma == std::string::npos ? spec.size() + 1 : comma + 1;
+  for (const std::string_view piece : rotsync::split(spec, ',')) {
+    const std::string item(piece);
     if (item.empty()) continue;
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {
@@ -223,11 +220,8 @@ Result<LogMapping> apply_column_spec(LogMapping map, const std::string& spec,
 Result<LogMapping> apply_constant_spec(LogMapping map, const std::string& spec,
                                        const kinematics::Machine& m) {
   const auto names = m.axis_names();
-  std::size_t start = 0;
-  while (start <= spec.size()) {
-    const std::size_t comma = spec.find(',', start);
-    const std::string item = spec.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    start = comma == std::string::npos ? spec.size() + 1 : comma + 1;
+  for (const std::string_view piece : rotsync::split(spec, ',')) {
+    const std::string item(piece);
     if (item.empty()) continue;
     const std::size_t eq = item.find('=');
     std::size_t axis = 5;
