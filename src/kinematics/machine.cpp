@@ -143,12 +143,38 @@ Result<void> validate(const Machine& m) {
                 fmt::format("machine '{}': rotary axes {} and {} are parallel", m.name,
                             m.rotary[0].name, m.rotary[1].name));
   }
+  for (int k = 0; k < 2; ++k) {
+    const auto& r = m.reference[static_cast<std::size_t>(k)];
+    if (!r) continue;
+    const std::string v = travel_violation(m, *r);
+    if (!v.empty()) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("machine '{}': the {} puts axis {}", m.name,
+                              k == 0 ? "home position" : "second reference point", v));
+    }
+  }
   if (!(std::abs(m.tool_length_mm) <= k_max_machine_length_mm)) {
     return fail(ErrorCode::InvalidArgument,
                 fmt::format("machine '{}': tool length must be finite, within ±{:g} mm", m.name,
                             k_max_machine_length_mm));
   }
   return {};
+}
+
+Axes5 reference_point(const Machine& m, int which) {
+  const auto& own = m.reference[which == 0 ? 0 : 1];
+  if (own) return *own;
+  if (which != 0 && m.reference[0]) return *m.reference[0];
+  Axes5 a;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const LinearAxis& ax = m.linear[i];
+    const double want = i == 2 && std::isfinite(ax.max_mm) ? ax.max_mm : 0.0;
+    a[i] = std::clamp(want, ax.min_mm, ax.max_mm);
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    a[3 + i] = std::clamp(0.0, m.rotary[i].min_rad, m.rotary[i].max_rad);
+  }
+  return a;
 }
 
 Pose forward(const Machine& m, const Axes5& a) {

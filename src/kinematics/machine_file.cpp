@@ -216,9 +216,37 @@ Result<void> parse_rotary(const Ctx& c, const toml::table& t, const std::string&
   return {};
 }
 
+/// A reference point table ([home], [second_reference]): X_mm Y_mm Z_mm and the rotary
+/// axes by name (B_deg, C_deg); an axis left out takes the default (reference_point).
+Result<void> parse_reference(const Ctx& c, const toml::table& root, std::string_view key,
+                             int which, Machine& m) {
+  const toml::node* n = root.get(key);
+  if (!n) return {};
+  const std::string k(key);
+  const toml::table* t = n->as_table();
+  if (!t) return c.err(ErrorCode::Parse, *n, k, "must be a table (X_mm, Y_mm, Z_mm and the rotary axes' <name>_deg)");
+  const std::string r1 = fmt::format("{}_deg", m.rotary[0].name);
+  const std::string r2 = fmt::format("{}_deg", m.rotary[1].name);
+  ROTSYNC_TRY(only_keys(c, *t, k + ".", {"X_mm", "Y_mm", "Z_mm", r1, r2}));
+  Axes5 a = reference_point(m, which);
+  const std::string names[5] = {"X_mm", "Y_mm", "Z_mm", r1, r2};
+  for (std::size_t i = 0; i < 5; ++i) {
+    auto v = number(c, *t, k + ".", names[i]);
+    if (!v) return Unexpected{v.error()};
+    if (*v) a[i] = i < 3 ? **v : deg_to_rad(**v);
+  }
+  const std::string bad = travel_violation(m, a);
+  if (!bad.empty()) {
+    return c.err(ErrorCode::InvalidArgument, *n, k, fmt::format("puts axis {}", bad));
+  }
+  m.reference[static_cast<std::size_t>(which)] = a;
+  return {};
+}
+
 Result<Machine> parse_doc(const Ctx& c, const toml::table& root) {
   ROTSYNC_TRY(only_keys(c, root, "",
-                        {"name", "description", "type", "tool_length_mm", "linear", "rotary"}));
+                        {"name", "description", "type", "tool_length_mm", "linear", "rotary", "home",
+                         "second_reference"}));
   Machine m;
   auto name = string(c, root, "", "name", true, root);
   if (!name) return Unexpected{name.error()};
@@ -257,6 +285,8 @@ Result<Machine> parse_doc(const Ctx& c, const toml::table& root) {
     ROTSYNC_TRY(parse_rotary(c, *ra->get(i)->as_table(), fmt::format("rotary[{}].", i),
                              m.rotary[i]));
   }
+  ROTSYNC_TRY(parse_reference(c, root, "home", 0, m));
+  ROTSYNC_TRY(parse_reference(c, root, "second_reference", 1, m));
   const char* actual = to_string(kinematic_type(m));
   if (*type != "table-table" && *type != "head-head" && *type != "head-table") {
     return c.err(ErrorCode::InvalidArgument, *root.get("type"), "type",
@@ -374,6 +404,15 @@ std::string machine_to_toml(const Machine& m) {
     o += fmt::format(
         "max_velocity_deg_per_s = {}\nmax_accel_deg_per_s2 = {}\nmax_jerk_deg_per_s3 = {}\n\n",
         deg(ax.max_velocity_rad_s), deg(ax.max_accel_rad_s2), deg(ax.max_jerk_rad_s3));
+  }
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& r = m.reference[k];
+    if (!r) continue;
+    o += fmt::format("[{}]  # machine axes at the {} (G{})\n", k == 0 ? "home" : "second_reference",
+                     k == 0 ? "home position" : "second reference point", k == 0 ? 28 : 30);
+    o += fmt::format("X_mm = {}\nY_mm = {}\nZ_mm = {}\n{}_deg = {}\n{}_deg = {}\n\n", num((*r)[0]),
+                     num((*r)[1]), num((*r)[2]), m.rotary[0].name, deg((*r)[3]), m.rotary[1].name,
+                     deg((*r)[4]));
   }
   return o;
 }

@@ -21,6 +21,7 @@
 #include <array>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,10 @@ struct Machine {
   std::array<LinearAxis, 3> linear{LinearAxis{'X'}, LinearAxis{'Y'}, LinearAxis{'Z'}};
   std::array<RotaryAxis, 2> rotary{};  ///< [R1, R2] in chain order (see file comment)
   double tool_length_mm = 0.0;         ///< L: gauge point to tool tip along the tool vector
+  /// Reference points, machine axes (mm, rad): [0] home, the first reference point (Fanuc /
+  /// LinuxCNC G28); [1] the second reference point (G30). Unset: `reference_point` gives
+  /// the default.
+  std::array<std::optional<Axes5>, 2> reference{};
 
   /// Index (0 = R1, 1 = R2) of the rotary axis named `axis`, or -1.
   [[nodiscard]] int rotary_index(char axis) const noexcept;
@@ -90,6 +95,12 @@ struct Machine {
 /// The paper's machine (Fig. 2): B-C table-table, B about -Y carrying C about -Z, both
 /// through the WCS origin; tool length 0 mm (it only offsets Z on a table-table machine).
 [[nodiscard]] Machine paper_machine();
+
+/// Reference point `which` (0 home, 1 second reference) of a machine, machine axes (mm,
+/// rad): the machine's own, or the default: X and Y at 0 and Z at its upper travel limit
+/// (the spindle retracted; 0 if Z has no limit), each clamped into its travel; rotary axes
+/// at 0 clamped into their travel. The second reference point defaults to home.
+[[nodiscard]] Axes5 reference_point(const Machine& m, int which);
 
 /// Check a machine: unit, non-parallel rotary directions, finite values, min < max.
 [[nodiscard]] Result<void> validate(const Machine& m);

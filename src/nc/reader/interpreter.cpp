@@ -64,6 +64,11 @@ enum class GKind : std::uint8_t {
   TcpCancel,      ///< G49
   ExactStopMode,  ///< exact stop mode on in the dialects of `arg` (a dialect mask), else off
   Blending,       ///< G64, G641..G644: exact stop mode off, recorded as a mode
+  MachineCoords,  ///< G53: the block's axis words are machine positions (machine_moves.cpp)
+  RefReturn,      ///< G28 (arg 0), G30 (arg 1): reference point return (machine_moves.cpp)
+  TiltedPlane,    ///< G68.2 (frames.cpp)
+  ToolAxis,       ///< G53.1: rotary axes to the tilted plane's Z (frames.cpp)
+  PlaneCancel,    ///< G69
 };
 
 struct GCode {
@@ -93,8 +98,8 @@ constexpr GCode k_g_codes[] = {
     {190, Group::Plane, GKind::Plane, static_cast<unsigned>(Plane::YZ)},
     {200, Group::Units, GKind::Units, 1, k_all & ~k_siemens, "Siemens units are G70/G71"},
     {210, Group::Units, GKind::Units, 0, k_all & ~k_siemens, "Siemens units are G70/G71"},
-    {280, Group::None, GKind::Refuse, 0, k_all, "reference point return"},
-    {300, Group::None, GKind::Refuse, 0, k_all, "reference point return"},
+    {280, Group::None, GKind::RefReturn, 0},
+    {300, Group::None, GKind::RefReturn, 1},
     {400, Group::CutterComp, GKind::Ignore},  // cutter compensation off
     {410, Group::CutterComp, GKind::Refuse, 0, k_all, "cutter radius compensation"},
     {420, Group::CutterComp, GKind::Refuse, 0, k_all, "cutter radius compensation"},
@@ -105,7 +110,8 @@ constexpr GCode k_g_codes[] = {
     {510, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
     {511, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
     {520, Group::None, GKind::Refuse, 0, k_all, "coordinate system shift"},
-    {530, Group::None, GKind::Refuse, 0, k_all, "move in machine coordinates"},
+    {530, Group::None, GKind::MachineCoords},
+    {531, Group::None, GKind::ToolAxis},
     // Work offsets: program coordinates are taken as the WCS.
     {540, Group::WorkOffset, GKind::Ignore},
     {541, Group::WorkOffset, GKind::Ignore},
@@ -127,9 +133,9 @@ constexpr GCode k_g_codes[] = {
     {661, Group::None, GKind::Refuse, 0, k_all, "macro call"},
     {680, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
     {681, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
-    {682, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
+    {682, Group::None, GKind::TiltedPlane},
     {683, Group::None, GKind::Refuse, 0, k_all, "rotation, tilted plane or scaling"},
-    {690, Group::None, GKind::Ignore},  // tilted plane off
+    {690, Group::None, GKind::PlaneCancel},
     {700, Group::Units, GKind::Units, 1, k_siemens},
     {710, Group::Units, GKind::Units, 0, k_siemens},
     {800, Group::None, GKind::Ignore},  // canned cycle off
@@ -175,6 +181,7 @@ struct MCode {
   int code;
   MKind kind;
   unsigned dialects = k_all;
+  const char* what = "subprogram call or return";  ///< for Refuse
 };
 
 // Sorted by code.
@@ -183,7 +190,10 @@ constexpr MCode k_m_codes[] = {
     {3, MKind::Ignore},     {4, MKind::Ignore},  {5, MKind::Ignore},
     {6, MKind::Ignore},     {7, MKind::Ignore},  {8, MKind::Ignore},
     {9, MKind::Ignore},     {17, MKind::End, k_siemens},
-    {30, MKind::End},       {97, MKind::Refuse}, {98, MKind::Refuse},
+    {30, MKind::End},
+    {91, MKind::Refuse, k_heidenhain, "machine-coordinate block"},
+    {92, MKind::Refuse, k_heidenhain, "machine-coordinate block"},
+    {97, MKind::Refuse}, {98, MKind::Refuse},
     {99, MKind::Refuse},    {126, MKind::Ignore, k_heidenhain},  // rotary shortest path
     {127, MKind::Ignore, k_heidenhain},
     {128, MKind::Tcp, k_heidenhain},
@@ -212,6 +222,7 @@ constexpr std::uint32_t k_axis_letters = letter_bit('X') | letter_bit('Y') | let
 }  // namespace
 
 void Reader::tcp_on() {
+  if (frame_) frame_tcp_ = true;  // stays on after the tilted plane's reset
   if (started_ && !tcp_) {
     tip_ = kinematics::forward_tip(m_, Axes5{{lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]}});
   }
@@ -219,6 +230,10 @@ void Reader::tcp_on() {
 }
 
 void Reader::tcp_off() {
+  if (frame_) {  // in a tilted plane X Y Z stay the tool tip; off when the plane is reset
+    frame_tcp_ = false;
+    return;
+  }
   if (tcp_) lin_ = kinematics::linear_for(m_, tip_, rot_[0], rot_[1]);
   tcp_ = false;
 }
@@ -230,6 +245,8 @@ Result<void> Reader::execute(const Block& b) {
   std::optional<MotionMode> motion;
   int motion_col = b.first_col, motion_code = -1;
   bool dwell = false, one_shot_stop = false;
+  int machine_col = b.geo.supa_col, ref_col = 0, ref_which = 0;  // G53/SUPA, G28/G30
+  int plane_col = 0, tool_axis_col = 0;                           // G68.2, G53.1
   std::array<int, std::size(k_group_names)> group_code{};
   group_code.fill(-1);
   for (int k = 0; k < b.ng; ++k) {
@@ -291,6 +308,14 @@ Result<void> Reader::execute(const Block& b) {
         if (d_ != Dialect::Linuxcnc) tcp_off();  // LinuxCNC: world coordinates always
         tcp_vector_ = false;
         break;
+      case GKind::MachineCoords: machine_col = col; break;
+      case GKind::TiltedPlane: plane_col = col; break;
+      case GKind::ToolAxis: tool_axis_col = col; break;
+      case GKind::PlaneCancel: ROTSYNC_TRY(set_frame(b, std::nullopt, col)); break;
+      case GKind::RefReturn:
+        ref_col = col;
+        ref_which = static_cast<int>(code->arg);
+        break;
       case GKind::ExactStopMode: exact_stop_mode_ = (code->arg & bit(d_)) != 0; break;
       case GKind::Blending:
         exact_stop_mode_ = false;
@@ -321,7 +346,7 @@ Result<void> Reader::execute(const Block& b) {
       case MKind::Tcp: tcp_on(); break;
       case MKind::TcpCancel: tcp_off(); break;
       case MKind::Refuse:
-        ROTSYNC_TRY(refuse(ln, col, fmt::format("M{} (subprogram call or return)", code->code)));
+        ROTSYNC_TRY(refuse(ln, col, fmt::format("M{} ({})", code->code, code->what)));
         break;
     }
   }
@@ -370,7 +395,29 @@ Result<void> Reader::execute(const Block& b) {
              (b.vec_mask || (b.mask & k_axis_letters))) {
     motion = MotionMode::Linear;
   }
+  if (b.geo.cip_col) {  // Siemens CIP: modal, as G2/G3
+    if (motion) return error(ln, b.geo.cip_col, fmt::format("CIP and {} in one block: two motion codes", g_name(motion_code)));
+    motion = MotionMode::Cip;
+    motion_col = b.geo.cip_col;
+  }
   if (motion && d_ != Dialect::Heidenhain) motion_ = *motion;
+  if (plane_col || tool_axis_col || b.geo.plane_col) {  // tilted planes (frames.cpp)
+    if (b.geo.plane_col) {
+      ROTSYNC_TRY(plane(b));
+    } else {
+      if (plane_col) ROTSYNC_TRY(tilted_plane_g68_2(b, plane_col));
+      if (tool_axis_col) ROTSYNC_TRY(tool_axis_g53_1(b, tool_axis_col));
+    }
+    if (stop_after) stopped_ = true;
+    return {};
+  }
+  if (machine_col || ref_col) {  // G53/SUPA, G28/G30: moves of their own (machine_moves.cpp)
+    if (machine_col && ref_col) return error(ln, ref_col, "G53 and a reference point return in one block");
+    ROTSYNC_TRY(ref_col ? reference_return(b, ref_which, ref_col)
+                        : machine_coordinate_move(b, motion_, machine_col));
+    if (stop_after) stopped_ = true;
+    return {};
+  }
   if (b.set_centre) {
     Vec3 c = hh_centre_.value_or(Vec3::Zero());
     const auto p = programmed();
@@ -391,9 +438,11 @@ Result<void> Reader::execute(const Block& b) {
   const std::optional<MotionMode> mo = d_ == Dialect::Heidenhain ? motion : motion_;
   if (has_axes || (has_ijk && mo) || b.arc_block) {
     if (!mo) return error(ln, b.first_col, "axis words without a motion");
-    if (is_arc(*mo) && b.has('P') && b.get('P') != 1.0) {
-      // RS274NGC: P full turns of a helix (or circle) before the end point.
-      ROTSYNC_TRY(refuse(ln, b.column('P'), fmt::format("an arc of P{:g} turns", b.get('P'))));
+    if (is_arc(*mo) && b.has('P') && b.get('P') != 1.0 && d_ != Dialect::Linuxcnc) {
+      // RS274NGC: P turns of a helix (or circle), read in LinuxCNC (motion.cpp).
+      ROTSYNC_TRY(refuse(ln, b.column('P'),
+                         fmt::format("an arc of P{:g} turns (P turns are read in LinuxCNC only)",
+                                     b.get('P'))));
     }
     ROTSYNC_TRY(move(b, *mo, motion_col));
     if (one_shot_stop || exact_stop_mode_) pts_.back().exact_stop = true;

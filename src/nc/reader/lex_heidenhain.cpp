@@ -128,10 +128,11 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
     return false;
   }
   hh_cycle_def_ = false;
-  if (up_kw == "PLANE" && rest_upper().find("RESET") != std::string::npos) {
-    return false;  // no tilted plane can be active (PLANE SPATIAL & co. are refused)
+  if (up_kw == "PLANE") {  // PLANE SPATIAL / RESET (frames.cpp)
+    ROTSYNC_TRY(parse_plane(rest_upper(), kcol, b));
+    return true;
   }
-  if (up_kw == "CALL" || up_kw == "LBL" || up_kw == "PLANE" || up_kw == "FN" ||
+  if (up_kw == "CALL" || up_kw == "LBL" || up_kw == "FN" ||
       up_kw == "APPR" || up_kw == "DEP" || up_kw == "RND" || up_kw == "CHF" || up_kw == "CT" ||
       up_kw == "CP" || up_kw == "FL" || up_kw == "FLT" || up_kw == "FC" || up_kw == "FCT" ||
       up_kw == "FPOL" || up_kw == "TRANS" || up_kw == "DECLARE") {

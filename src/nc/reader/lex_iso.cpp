@@ -91,7 +91,11 @@ Result<void> Reader::siemens_keyword(Block& b, std::string_view kw, int col) {
     mode(b.line, col, std::string(kw));
     return {};
   }
-  if (kw == "SUPA" || kw == "CIP" || kw == "CR" || kw == "CT" || kw == "TRANS" ||
+  if (kw == "SUPA" || kw == "CIP") {  // machine coordinates (machine_moves.cpp), arcs.cpp
+    (kw == "SUPA" ? b.geo.supa_col : b.geo.cip_col) = col;
+    return {};
+  }
+  if (kw == "CR" || kw == "CT" || kw == "TRANS" ||
       kw == "ATRANS" || kw == "ROT" || kw == "AROT" || kw == "SCALE" || kw == "ASCALE" ||
       kw == "MIRROR" || kw == "AMIRROR" || kw == "CYCLE800" || kw == "TOROT" || kw == "TCARR" ||
       kw == "CALL" || kw == "PCALL" || kw == "MCALL" || kw == "REPEAT" || kw == "GOTOF" ||
@@ -142,6 +146,16 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
     const int col = colof(p);
     if (!any) b.first_col = col;
     ++p;
+    if (d_ == Dialect::Siemens) {  // CR=, I1= J1= K1= (arcs.cpp)
+      auto g = siemens_geometry_word(b, p - 1, e, col);
+      if (!g) return Unexpected{g.error()};
+      if (*g) {
+        p = *g;
+        any = true;
+        first_word = false;
+        continue;
+      }
+    }
     if (d_ == Dialect::Siemens && (L == 'A' || L == 'B' || L == 'C') && p + 1 < e &&
         (p[0] == '2' || p[0] == '3') && p[1] == '=') {
       // Orientation programming: A3= B3= C3= direction vector (A2= ... Euler/RPY angles).

@@ -11,7 +11,10 @@
 namespace rotsync::nc::detail {
 
 std::array<double, 5> Reader::programmed() const {
-  if (tcp_) return {tip_.x(), tip_.y(), tip_.z(), rot_[0], rot_[1]};
+  if (tcp_) {
+    const Vec3 q = from_wcs(tip_);  // in the tilted plane, if one is active
+    return {q.x(), q.y(), q.z(), rot_[0], rot_[1]};
+  }
   return {lin_.x(), lin_.y(), lin_.z(), rot_[0], rot_[1]};
 }
 
@@ -33,6 +36,17 @@ void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double 
   p.block_number = block_n_;
 }
 
+Result<int> Reader::rotary_word(const Block& b, char L) const {
+  const int idx = m_.rotary_index(L);
+  if (idx < 0) {
+    return error(b.line, b.column(L),
+                 fmt::format("word '{}': machine '{}' has no {} axis (its rotary axes are {} and "
+                             "{}; choose the machine with --machine)",
+                             L, m_.name, L, m_.rotary[0].name, m_.rotary[1].name));
+  }
+  return idx;
+}
+
 Result<void> Reader::move(const Block& b, MotionMode mo, int motion_col) {
   const int ln = b.line;
   const double unit = inch_ ? k_mm_per_inch : 1.0;
@@ -48,13 +62,9 @@ Result<void> Reader::move(const Block& b, MotionMode mo, int motion_col) {
   }
   for (char L : {'A', 'B', 'C'}) {
     if (!b.has(L)) continue;
-    const int idx = m_.rotary_index(L);
-    if (idx < 0) {
-      return error(ln, b.column(L),
-                   fmt::format("word '{}': machine '{}' has no {} axis (its rotary axes are {} and "
-                               "{}; choose the machine with --machine)",
-                               L, m_.name, L, m_.rotary[0].name, m_.rotary[1].name));
-    }
+    auto r = rotary_word(b, L);
+    if (!r) return Unexpected{r.error()};
+    const int idx = *r;
     const double v = rotary_to_rad(idx, b.get(L));
     const bool inc = !absolute_ || ((b.incr >> (L - 'A')) & 1u);
     p1[static_cast<std::size_t>(3 + idx)] = inc ? p0[static_cast<std::size_t>(3 + idx)] + v : v;
@@ -74,9 +84,10 @@ Result<void> Reader::move(const Block& b, MotionMode mo, int motion_col) {
     if (is_arc(mo)) return error(ln, b.vec_col, fmt::format("tool vector {} in a circle block is not supported", what));
   }
   if (fanuc_vec || b.vec_mask) {
-    const Vec3 v = b.vec_mask ? Vec3(b.vec[0], b.vec[1], b.vec[2])
-                              : Vec3(b.has('I') ? b.get('I') : 0.0, b.has('J') ? b.get('J') : 0.0,
-                                     b.has('K') ? b.get('K') : 0.0);
+    const Vec3 vp = b.vec_mask ? Vec3(b.vec[0], b.vec[1], b.vec[2])
+                               : Vec3(b.has('I') ? b.get('I') : 0.0, b.has('J') ? b.get('J') : 0.0,
+                                      b.has('K') ? b.get('K') : 0.0);
+    const Vec3 v = frame_ ? Vec3(frame_->rot * vp) : vp;  // in the tilted plane
     const int col = b.vec_mask     ? b.vec_col
                     : b.has('I') ? b.column('I')
                     : b.has('J') ? b.column('J')
@@ -97,8 +108,12 @@ Result<void> Reader::move(const Block& b, MotionMode mo, int motion_col) {
   }
   // Arc centre.
   std::optional<Vec3> centre;
-  double turns = 0.0;
-  if (is_arc(mo)) {
+  std::optional<ArcGeom> arc;
+  if (mo == MotionMode::Cip) {
+    auto g = cip_arc(b, Vec3(p0[0], p0[1], p0[2]), Vec3(p1[0], p1[1], p1[2]), motion_col);
+    if (!g) return Unexpected{g.error()};
+    arc = *g;
+  } else if (is_arc(mo)) {
     const std::array<int, 3> axes = plane_axes();
     const int u = axes[0], v = axes[1];
     static constexpr char k_off[3] = {'I', 'J', 'K'};
@@ -116,19 +131,24 @@ Result<void> Reader::move(const Block& b, MotionMode mo, int motion_col) {
         centre = c;
       }
     }
+    // Siemens CR= is the radius word (as R of the other dialects).
+    const bool by_radius = b.has('R') || b.geo.cr.has_value();
     if (!centre) {
-      if (b.has('R')) {
+      if (by_radius) {
         // Radius format: centre on the perpendicular bisector; R < 0 takes the long way.
-        const double r = b.get('R') * unit;
+        const double rword = b.geo.cr ? *b.geo.cr : b.get('R');
+        const int rcol = b.geo.cr ? b.geo.cr_col : b.column('R');
+        const char* rname = b.geo.cr ? "CR=" : "R";
+        const double r = rword * unit;
         const double du = p1[static_cast<std::size_t>(u)] - p0[static_cast<std::size_t>(u)];
         const double dv = p1[static_cast<std::size_t>(v)] - p0[static_cast<std::size_t>(v)];
         const double d = std::hypot(du, dv);
         if (d < 1e-12)
-          return error(ln, b.column('R'), "R arc with the end point equal to the start");
+          return error(ln, rcol, fmt::format("{} arc with the end point equal to the start", rname));
         if (std::abs(r) < d / 2 - 1e-6) {
-          return error(ln, b.column('R'),
-                       fmt::format("arc radius R{} is shorter than half the chord {:.6f} mm",
-                                   b.get('R'), d / 2));
+          return error(ln, rcol,
+                       fmt::format("arc radius {}{} is shorter than half the chord {:.6f} mm",
+                                   rname, rword, d / 2));
         }
         const double h = std::sqrt(std::max(0.0, r * r - d * d / 4));
         // Left of the chord for CCW short arcs.
@@ -148,9 +168,9 @@ Result<void> Reader::move(const Block& b, MotionMode mo, int motion_col) {
           }
         }
         if (!any) {
-          return error(
-              ln, motion_col,
-              fmt::format("arc {} needs the centre ({}, {}) or R", g_word(mo), k_off[u], k_off[v]));
+          return error(ln, motion_col,
+                       fmt::format("arc {} needs the centre ({}, {}) or {}", g_word(mo), k_off[u],
+                                   k_off[v], d_ == Dialect::Siemens ? "CR=" : "R"));
         }
       }
       centre = c;
@@ -170,20 +190,30 @@ Result<void> Reader::move(const Block& b, MotionMode mo, int motion_col) {
     const bool full =
         std::abs(p1[static_cast<std::size_t>(u)] - p0[static_cast<std::size_t>(u)]) < 1e-9 &&
         std::abs(p1[static_cast<std::size_t>(v)] - p0[static_cast<std::size_t>(v)]) < 1e-9;
-    turns = full ? 1.0 : 0.0;
-    // Plane indices stored in the centre's unused component are recomputed in emit.
+    // LinuxCNC P: the number of turns, P1 the plain arc, each more one full turn more.
+    int extra_turns = 0;
+    if (d_ == Dialect::Linuxcnc && b.has('P')) {
+      const double pw = b.get('P');
+      if (!(pw >= 1.0 && pw <= 1e6) || pw != std::floor(pw)) {
+        return error(ln, b.column('P'),
+                     fmt::format("arc turns P{:g}: must be a whole number in [1, 1000000]", pw));
+      }
+      extra_turns = static_cast<int>(pw) - 1;
+    }
+    arc = plane_arc(Vec3(p0[0], p0[1], p0[2]), Vec3(p1[0], p1[1], p1[2]), *centre, axes, mo, full,
+                    extra_turns);
   }
-  return emit(b, p1, mo, centre, turns, motion_col);
+  return emit(b, p1, mo, arc ? &*arc : nullptr, motion_col);
 }
 
 Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, MotionMode mo,
-                          const std::optional<Vec3>& centre, double turns, int col) {
+                          const ArcGeom* arc, int col) {
   const int ln = b.line;
   const std::array<double, 5> p0 = programmed();
   {
     // The block's end point must lie within the machine's travel (a control refuses it).
     Axes5 end_axes;
-    const Vec3 lin = tcp_ ? kinematics::linear_for(m_, Vec3(p1[0], p1[1], p1[2]), p1[3], p1[4])
+    const Vec3 lin = tcp_ ? kinematics::linear_for(m_, to_wcs(Vec3(p1[0], p1[1], p1[2])), p1[3], p1[4])
                           : Vec3(p1[0], p1[1], p1[2]);
     end_axes.v = {lin.x(), lin.y(), lin.z(), p1[3], p1[4]};
     const std::string v = kinematics::travel_violation(m_, end_axes);
@@ -212,7 +242,7 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, Motio
     }
     started_ = true;
     if (tcp_) {
-      tip_ = Vec3(p1[0], p1[1], p1[2]);
+      tip_ = to_wcs(Vec3(p1[0], p1[1], p1[2]));
       rot_ = {p1[3], p1[4]};
       lin_ = kinematics::linear_for(m_, tip_, rot_[0], rot_[1]);
     } else {
@@ -226,28 +256,19 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, Motio
     return {};
   }
   // Sub-points in programmed coordinates, with their programmed XYZ length.
-  const std::array<int, 3> axes = plane_axes();
-  const int u = axes[0], v = axes[1], w = axes[2];
   int n = 1;
-  double sweep = 0.0, radius = 0.0, lxyz = 0.0;
-  if (centre) {
-    const double a0 = std::atan2(p0[static_cast<std::size_t>(v)] - (*centre)[v],
-                                 p0[static_cast<std::size_t>(u)] - (*centre)[u]);
-    const double a1 = std::atan2(p1[static_cast<std::size_t>(v)] - (*centre)[v],
-                                 p1[static_cast<std::size_t>(u)] - (*centre)[u]);
-    radius = std::hypot(p0[static_cast<std::size_t>(u)] - (*centre)[u],
-                        p0[static_cast<std::size_t>(v)] - (*centre)[v]);
-    sweep = a1 - a0;
-    if (mo == MotionMode::ArcCcw) {  // CCW: positive sweep
-      while (sweep <= 1e-12) sweep += 2 * k_pi;
-      if (turns == 0.0 && sweep > 2 * k_pi - 1e-12) sweep -= 2 * k_pi;
-    } else {
-      while (sweep >= -1e-12) sweep -= 2 * k_pi;
-      if (turns == 0.0 && sweep < -2 * k_pi + 1e-12) sweep += 2 * k_pi;
-    }
+  double lxyz = 0.0;
+  if (arc) {
+    const double radius = arc->radius;
     const double tol = std::min(opt_.chord_tol_mm, 0.5 * radius);
     const double step = 2.0 * std::acos(1.0 - tol / radius);
-    const double want = std::ceil(std::abs(sweep) / step);
+    const double want = std::ceil(std::abs(arc->sweep) / step);
+    if (!(want <= 100000.0) && std::abs(arc->sweep) > 2 * k_pi + 1e-9) {
+      return error(ln, col,
+                   fmt::format("helix of {:.0f} turns at radius {:.3f} mm needs {:.3g} chords "
+                               "within the chord tolerance (at most 100000 per block)",
+                               std::abs(arc->sweep) / (2 * k_pi), radius, want));
+    }
     n = !(want <= 100000.0) ? 100000 : std::max(1, static_cast<int>(want));
     if (!(want <= 100000.0)) {
       warn(ln, col,
@@ -255,8 +276,7 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, Motio
                        "coarser than the chord tolerance",
                        radius));
     }
-    const double dw = p1[static_cast<std::size_t>(w)] - p0[static_cast<std::size_t>(w)];
-    lxyz = std::hypot(std::abs(sweep) * radius, dw);
+    lxyz = std::hypot(std::abs(arc->sweep) * radius, arc->rise);
   } else {
     lxyz = std::sqrt((p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]) +
                      (p1[2] - p0[2]) * (p1[2] - p0[2]));
@@ -271,7 +291,7 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, Motio
       n = !(want <= 100000.0) ? 100000 : std::max(1, static_cast<int>(want));
     }
   }
-  if (p1 == p0 && !centre) {
+  if (p1 == p0 && !arc) {
     --prog_.motion_blocks;  // no motion
     return {};
   }
@@ -310,7 +330,7 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, Motio
   // The constant tip feed of a TCP block (exact, no division round-off).
   // (Arc chords are shorter than the arc: their feed follows from the arc's duration.)
   const bool constant_tip_feed =
-      !inverse_time_ && lxyz > 1e-12 && !centre && (tcp_ || (p1[3] == p0[3] && p1[4] == p0[4]));
+      !inverse_time_ && lxyz > 1e-12 && !arc && (tcp_ || (p1[3] == p0[3] && p1[4] == p0[4]));
   const double tip_feed =
       mm_per_min_to_mm_per_s(rapid ? opt_.rapid_rate_mm_min : feed_mm_min_ * unit);
   for (int k = 1; k <= n; ++k) {
@@ -320,16 +340,16 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, Motio
       q = p1;
     } else {
       for (std::size_t i = 0; i < 5; ++i) q[i] = p0[i] + f * (p1[i] - p0[i]);
-      if (centre) {
-        const double a0 = std::atan2(p0[static_cast<std::size_t>(v)] - (*centre)[v],
-                                     p0[static_cast<std::size_t>(u)] - (*centre)[u]);
-        q[static_cast<std::size_t>(u)] = (*centre)[u] + radius * std::cos(a0 + f * sweep);
-        q[static_cast<std::size_t>(v)] = (*centre)[v] + radius * std::sin(a0 + f * sweep);
+      if (arc) {
+        const Vec3 x = arc->at(f);
+        q[0] = x.x();
+        q[1] = x.y();
+        q[2] = x.z();
       }
     }
     Vec3 tip;
     if (tcp_) {
-      tip = Vec3(q[0], q[1], q[2]);
+      tip = to_wcs(Vec3(q[0], q[1], q[2]));
     } else {
       tip = kinematics::forward_tip(m_, Axes5{{q[0], q[1], q[2], q[3], q[4]}});
     }
@@ -350,7 +370,7 @@ Result<void> Reader::emit(const Block& b, const std::array<double, 5>& p1, Motio
   // New state.
   rot_ = {p1[3], p1[4]};
   if (tcp_) {
-    tip_ = Vec3(p1[0], p1[1], p1[2]);
+    tip_ = to_wcs(Vec3(p1[0], p1[1], p1[2]));
   } else {
     lin_ = Vec3(p1[0], p1[1], p1[2]);
     tip_ = pts_.back().tip;

@@ -24,14 +24,14 @@
 
 namespace rotsync::nc::detail {
 
-/// The motion modes of group 1 (G0, G1, G2, G3), in that order.
-enum class MotionMode : std::uint8_t { Rapid, Linear, ArcCw, ArcCcw };
+/// The motion modes of group 1 (G0, G1, G2, G3, Siemens CIP), in that order.
+enum class MotionMode : std::uint8_t { Rapid, Linear, ArcCw, ArcCcw, Cip };
 /// The plane of arcs (G17, G18, G19): normal Z, Y, X.
 enum class Plane : std::uint8_t { XY, ZX, YZ };
 
 /// "G2" for ArcCw and so on.
 [[nodiscard]] inline const char* g_word(MotionMode m) {
-  constexpr const char* k_names[] = {"G0", "G1", "G2", "G3"};
+  constexpr const char* k_names[] = {"G0", "G1", "G2", "G3", "CIP"};
   return k_names[static_cast<int>(m)];
 }
 [[nodiscard]] inline bool is_arc(MotionMode m) {
@@ -73,6 +73,22 @@ struct Block {
   unsigned vec_mask = 0;
   int vec_col = 0;        ///< column of the first vector word
   bool ln_block = false;  ///< Heidenhain LN block
+  /// Path-changing geometry words (read by machine_moves.cpp, arcs.cpp, frames.cpp).
+  struct Geometry {
+    int supa_col = 0;           ///< Siemens SUPA (machine coordinates), its column
+    std::optional<double> cr;   ///< Siemens CR= (arc radius, < 0 the larger arc)
+    int cr_col = 0;
+    int cip_col = 0;            ///< Siemens CIP (circle through an intermediate point)
+    std::array<double, 3> ip{}; ///< Siemens I1= J1= K1= (bit i of ip_mask = component i)
+    unsigned ip_mask = 0;
+    int ip_col = 0;
+    int plane_col = 0;                 ///< Heidenhain PLANE SPATIAL / RESET
+    bool plane_reset = false;
+    std::array<double, 3> plane_deg{};  ///< SPA SPB SPC
+    char plane_how = 0;                 ///< 'M' MOVE, 'T' TURN, 'S' STAY
+    char plane_seq = 0;                 ///< '+' SEQ+, '-' SEQ-, 0 none
+    std::optional<double> plane_feed;   ///< F of the positioning (none: FMAX)
+  } geo;
 
   void clear(int ln) {
     line = ln;
@@ -88,6 +104,7 @@ struct Block {
     vec_mask = 0;
     vec_col = 0;
     ln_block = false;
+    geo = {};
   }
   [[nodiscard]] bool has(char c) const { return (mask >> (c - 'A')) & 1u; }
   [[nodiscard]] double get(char c) const { return val[static_cast<std::size_t>(c - 'A')]; }
@@ -151,6 +168,35 @@ inline std::string printable(char c) {
 inline bool is_letter(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
 inline char up(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 32) : c; }
 
+/// An arc (or helix) in programmed coordinates: centre C (at the start's height), unit e1
+/// from C towards the start, e2 = n × e1 in the circle's plane, n its normal; the point at
+/// fraction f is C + r (cos(f·sweep) e1 + sin(f·sweep) e2) + f·rise·n (sweep > 0 turns
+/// counter-clockwise about n). Plane arcs have n = the plane's normal axis.
+struct ArcGeom {
+  Vec3 centre = Vec3::Zero();
+  Vec3 e1 = Vec3::UnitX(), e2 = Vec3::UnitY(), n = Vec3::UnitZ();
+  double radius = 0.0;
+  double sweep = 0.0;  ///< rad, signed
+  double rise = 0.0;   ///< mm along n (helix)
+  [[nodiscard]] Vec3 at(double f) const {
+    const double a = f * sweep;
+    return centre + radius * (std::cos(a) * e1 + std::sin(a) * e2) + f * rise * n;
+  }
+};
+
+/// The arc of a G2/G3 block from `p0` to `p1` (programmed XYZ) about `centre` in the plane
+/// of `axes` (u, v, normal w): `full` when the end equals the start in the plane (a full
+/// circle), plus `extra_turns` full turns (LinuxCNC P).
+[[nodiscard]] ArcGeom plane_arc(const Vec3& p0, const Vec3& p1, const Vec3& centre,
+                                const std::array<int, 3>& axes, MotionMode mo, bool full,
+                                int extra_turns);
+
+/// A tilted working plane: programmed X Y Z are q in it, the WCS point origin + rot·q.
+struct Frame {
+  Mat3 rot = Mat3::Identity();
+  Vec3 origin = Vec3::Zero();
+};
+
 /// "G43.4" for code10 434.
 [[nodiscard]] std::string g_name(int code10);
 
@@ -206,10 +252,46 @@ class Reader {
   void tcp_on();
   void tcp_off();
 
+  // --- path-changing geometry codes (machine_moves.cpp: G53/SUPA, G28/G30; arcs.cpp: CR=,
+  // CIP, P turns)
+  /// Machine axes now (mm, rad), whatever the tool-centre-point mode.
+  [[nodiscard]] std::array<double, 5> machine_axes() const;
+  /// A move to `target` in machine axes (mm, rad), tool centre point control suspended for it.
+  Result<void> machine_axes_move(const Block& b, const std::array<double, 5>& target,
+                                 MotionMode motion, int col);
+  /// G53 (Fanuc, LinuxCNC, Siemens) or SUPA: the block's axis words in machine coordinates.
+  Result<void> machine_coordinate_move(const Block& b, MotionMode motion, int col);
+  /// G28 (`which` 0) or G30 (1): via the block's intermediate point to the reference point.
+  Result<void> reference_return(const Block& b, int which, int col);
+  /// Siemens CIP: the circle from `p0` through the block's intermediate point I1= J1= K1=
+  /// to `p1` (programmed XYZ).
+  Result<ArcGeom> cip_arc(const Block& b, const Vec3& p0, const Vec3& p1, int col) const;
+  /// Siemens CR=, I1= J1= K1= at `at` (a letter): the word read into `b.geo` and the end of
+  /// it, or nullptr when `at` starts no such word.
+  Result<const char*> siemens_geometry_word(Block& b, const char* at, const char* end, int col);
+
+  // --- tilted working planes (frames.cpp)
+  [[nodiscard]] Vec3 to_wcs(const Vec3& q) const;    ///< programmed XYZ -> WCS
+  [[nodiscard]] Vec3 from_wcs(const Vec3& p) const;  ///< WCS -> programmed XYZ
+  /// The words of a Heidenhain PLANE block after "PLANE" (upper case) into `b.geo`.
+  Result<void> parse_plane(std::string_view rest, int kcol, Block& b);
+  /// Activate (f) or cancel (nullopt) a tilted plane.
+  Result<void> set_frame(const Block& b, const std::optional<Frame>& f, int col);
+  /// Rotary axes to the tool axis `axis` (WCS): `how` 'M' tip kept (MOVE), 'T' rotary axes
+  /// only (TURN); `seq` '+'/'-' the sign of the tilting axis; at `feed` mm/min, else rapid.
+  Result<void> orient_rotary(const Block& b, const Vec3& axis, char how, char seq,
+                             std::optional<double> feed, int col);
+  Result<void> plane(const Block& b);                          ///< Heidenhain PLANE
+  Result<void> tilted_plane_g68_2(const Block& b, int col);    ///< Fanuc G68.2
+  Result<void> tool_axis_g53_1(const Block& b, int col);       ///< Fanuc G53.1
+
   // --- motion builder (motion.cpp)
+  /// The rotary axis (0 = R1, 1 = R2) of word `L` (A, B, C), or the located error that the
+  /// machine has none.
+  Result<int> rotary_word(const Block& b, char L) const;
   Result<void> move(const Block& b, MotionMode motion, int motion_col);
   Result<void> emit(const Block& b, const std::array<double, 5>& target, MotionMode motion,
-                    const std::optional<Vec3>& centre, double turns, int col);
+                    const ArcGeom* arc, int col);
   void push_point(const Vec3& tip, const std::array<double, 2>& r, double feed_mm_s, Motion mo,
                   int line);
   [[nodiscard]] std::array<double, 5> programmed() const;
@@ -255,6 +337,8 @@ class Reader {
   bool stopped_ = false;           ///< after M2/M30/END PGM
   bool fatal_ = false;             ///< the last error ends reading (a size limit)
   bool zero_time_warned_ = false;
+  std::optional<Frame> frame_;  ///< the active tilted plane
+  bool frame_tcp_ = false;      ///< TCP control before the plane (restored at its reset)
   // Orientation cache.
   std::array<double, 2> orient_rot_{1e300, 1e300};
   Vec3 orient_ = Vec3::UnitZ();

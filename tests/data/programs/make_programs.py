@@ -17,6 +17,13 @@ centre point control on, rapids, the cut, retract, end.
 - spiral: simultaneous five-axis spiral finishing of a boss: the tip on a helix of radius
   30 mm, 4 turns, pitch 1 mm (z 0 -> -4), in 2400 blocks, C following the helix angle and B
   swinging -20 +- 5 deg twice per turn.
+- geometry: a ring groove of radius 40 mm about the origin, 3 mm deep, with each control's
+  path-changing geometry codes (written per dialect, not from shared steps): retracts in
+  machine coordinates (Fanuc/LinuxCNC G53, Siemens SUPA) and to the reference point (G28),
+  the groove as helices (Fanuc three G3 full circles of 1 mm pitch; Siemens six half circles
+  by CR=40 of 0.5 mm; LinuxCNC one G3 ... P3 of three turns) and a flat finishing circle
+  (Siemens: two CIP halves); Heidenhain cuts it as three flat circles 1 mm apart in a working
+  plane tilted by PLANE SPATIAL SPB+20 (TURN), reset by PLANE RESET TURN.
 
 Only the Python standard library is used; the geometry is written from the formulas above.
 Run: cd tests/data/programs && python3 make_programs.py
@@ -255,6 +262,58 @@ def post_heidenhain(steps, name, title):
     return "\n".join(lines) + "\n"
 
 
+def post_geometry(dialect):
+    """The ring groove (GEOMETRY) with the dialect's geometry codes, block by block."""
+    if dialect == "fanuc":
+        head = ["%", "O1004(RING GROOVE R40, G28 G53 RETRACTS)",
+                "(POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS)",
+                "(MACHINE: PAPER-BC B-C TABLE-TABLE, TCP G43.4, HOME Z500)", "(T1 BALL D10 L0)"]
+        body = ["G21 G90 G17 G94 G40 G49 G80", "G91 G28 Z0", "G90 G54", "T1 M6", "S8000 M3",
+                "G5.1 Q1", "G43.4 H1", "G0 X40 Y0 B0 C0", "Z2", "G1 Z0 F300",
+                "G3 X40 Y0 Z-1 I-40 J0 F1500", "Z-2 I-40 J0", "Z-3 I-40 J0", "I-40 J0",
+                "G0 Z2", "M5", "G5.1 Q0", "G49", "G53 G0 Z450", "G91 G28 X0 Y0", "G90",
+                "M30"]
+        tail = ["%"]
+    elif dialect == "siemens":
+        head = ["; RING GROOVE R40, SUPA RETRACTS, CR= AND CIP ARCS",
+                "; POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS",
+                "; MACHINE: PAPER-BC B-C TABLE-TABLE, TRAORI", "; T1 BALL D10"]
+        body = ["G71 G90 G17 G94 G40", "SUPA G0 Z450", "G54", "T1 D1 M6", "S8000 M3",
+                "CYCLE832(0.01,_FINISH,1)", "TRAORI", "ORIAXES", "G64", "G0 X40 Y0 B0 C0",
+                "Z2", "G1 Z0 F300"]
+        for k in range(1, 7):  # half circles by radius, 0.5 mm down each
+            x = -40 if k % 2 else 40
+            words = f"X{x} Y0 Z{num(-0.5 * k, 4)} CR=40"
+            body.append(f"G3 {words} F1500" if k == 1 else words)
+        body += ["CIP X-40 Y0 I1=0 J1=40", "CIP X40 Y0 I1=0 J1=-40", "G0 Z2", "M5",
+                 "TRAFOOF", "SUPA G0 Z450", "M30"]
+        tail = []
+    else:
+        head = ["%", "(RING GROOVE R40, G28 G53, HELIX OF P3 TURNS)",
+                "(POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS)",
+                "(MACHINE: LINUXCNC XYZBC-TRT-KINS, TOOL CENTRE POINT, HOME Z500)",
+                "(T1 BALL D10)"]
+        body = ["G21 G90 G17 G94 G40 G49", "G28", "G54", "T1 M6 G43 H1", "S8000 M3",
+                "G64 P0.005", "G0 X40 Y0 B0 C0", "Z2", "G1 Z0 F300",
+                "G3 X40 Y0 Z-3 I-40 J0 P3 F1500", "G3 X40 Y0 I-40 J0", "G0 Z2", "M5",
+                "G53 G0 Z450", "G91 G28 Z0", "G90", "M2"]
+        tail = ["%"]
+    if dialect == "heidenhain":
+        body = ["BEGIN PGM GEOMETRY MM", "; RING GROOVE R40 IN A PLANE TILTED BY SPB+20",
+                "; POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS, MACHINE PAPER-BC",
+                "BLK FORM 0.1 Z X-200 Y-200 Z-50", "BLK FORM 0.2 X+200 Y+200 Z+0",
+                "TOOL CALL 1 Z S8000", "CYCL DEF 32.0 TOLERANCE", "CYCL DEF 32.1 T0.01",
+                "L Z+100 R0 FMAX M3", "PLANE SPATIAL SPA+0 SPB+20 SPC+0 TURN FMAX SEQ+",
+                "L X+40 Y+0 R0 FMAX", "L Z+2 R0 FMAX", "L Z+0 F300", "CC X+0 Y+0"]
+        for k in range(3):  # three levels 1 mm apart, a full circle each
+            body += ["L IZ-1 F300", "C X+40 Y+0 DR+ F1500"]
+        body += ["L Z+2 R0 FMAX", "PLANE RESET TURN FMAX", "M5", "M30", "END PGM GEOMETRY MM"]
+        return "\n".join(f"{i} {b}" for i, b in enumerate(body)) + "\n"
+    if dialect != "linuxcnc":
+        body = [f"N{10 * (i + 1)} {b}" for i, b in enumerate(body)]
+    return "\n".join(head + body + tail) + "\n"
+
+
 def main():
     ext = {"fanuc": "nc", "siemens": "mpf", "heidenhain": "h", "linuxcnc": "ngc"}
     for part, (make, title, number) in PARTS.items():
@@ -265,6 +324,8 @@ def main():
             else:
                 text = post_iso(steps, dialect, title, number)
             (HERE / f"{dialect}_{part}.{e}").write_text(text)
+    for dialect in ("fanuc", "siemens", "heidenhain", "linuxcnc"):
+        (HERE / f"{dialect}_geometry.{ext[dialect]}").write_text(post_geometry(dialect))
 
 
 if __name__ == "__main__":

@@ -81,11 +81,11 @@ TEST_F(NcCli, GenerateRejectsBadOptions) {
 }
 
 TEST_F(NcCli, ProgramErrorNamesFileLineColumnExitsTwoAndWritesNothing) {
-  std::ofstream(path("bad.nc")) << "G0 X0 Y0\nG1 X10 F100\nG1 X20 G68.2\n";
+  std::ofstream(path("bad.nc")) << "G0 X0 Y0\nG1 X10 F100\nG1 X20 G68\n";
   const CliRun r = run("simulate " + path("bad.nc") + " --out " + path("o"));
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err,
-            path("bad.nc") + ":3:8: error: G68.2 (rotation, tilted plane or scaling) is not read; it "
+            path("bad.nc") + ":3:8: error: G68 (rotation, tilted plane or scaling) is not read; it "
                              "changes the path, so it is an error even with --lenient\n");
   EXPECT_FALSE(fs::exists(path("o/summary.json")));
 }

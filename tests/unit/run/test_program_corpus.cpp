@@ -87,7 +87,7 @@ TEST(ProgramCorpus, HasThreePartsPerDialectWithALongOne) {
     const nc::Program p = read(e);
     EXPECT_EQ(std::string(nc::to_string(p.dialect)), e.dialect) << e.file;  // detected
     EXPECT_TRUE(p.warnings.empty()) << e.file << ": " << p.warnings.front().to_string();
-    if (e.part != "pocket") EXPECT_GE(p.motion_blocks, 2000u) << e.file;
+    if (e.part != "pocket" && e.part != "geometry") EXPECT_GE(p.motion_blocks, 2000u) << e.file;
     seen.insert(e.dialect + "_" + e.part);
   }
   for (const char* d : {"fanuc", "siemens", "heidenhain", "linuxcnc"}) {
@@ -171,7 +171,8 @@ TEST(ProgramCorpus, ArcFreeLinuxcncProgramsRunThroughTheLinuxcncModel) {
                                    "xyzbc-trt.ini");
   ASSERT_TRUE(cfg.has_value()) << cfg.error().to_string();
   for (const auto& e : corpus()) {
-    if (e.dialect != "linuxcnc" || e.part == "pocket") continue;  // the model refuses arcs
+    // The model refuses arcs (and G28/G53).
+    if (e.dialect != "linuxcnc" || e.part == "pocket" || e.part == "geometry") continue;
     auto prog = read_linuxcnc_program_file_at_home(e.file, *cfg);
     ASSERT_TRUE(prog.has_value()) << prog.error().to_string();
     sim::LinuxcncSample last;
