@@ -30,6 +30,13 @@ add_test(NAME repo.self_contained COMMAND Python3::Interpreter
          ${CMAKE_CURRENT_SOURCE_DIR}/repo/check_self_contained.py ${PROJECT_SOURCE_DIR})
 add_test(NAME repo.checks_fail_where_they_must COMMAND Python3::Interpreter
          ${CMAKE_CURRENT_SOURCE_DIR}/repo/test_checks.py)
+# The README's example outputs are what its commands print (they cannot drift).
+if(TARGET rotsync_cli)
+  add_test(NAME repo.readme_examples COMMAND Python3::Interpreter
+           ${CMAKE_CURRENT_SOURCE_DIR}/repo/check_readme_examples.py ${PROJECT_SOURCE_DIR}/README.md
+           $<TARGET_FILE:rotsync_cli>)
+  set_tests_properties(repo.readme_examples PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
 # Live comparison with LinuxCNC 2.9 (tests/linuxcnc/): skipped where it is not installed;
 # one LinuxCNC runs at a time on a machine.
 add_executable(test_linuxcnc_live ${CMAKE_CURRENT_SOURCE_DIR}/linuxcnc/test_live.cpp)

@@ -19,7 +19,7 @@ void add_plot_command(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "plot", "Figures (PNG, SVG) of a results directory: axes in the MCS, velocity and "
               "acceleration, contour error along the WCS path per scheme");
-  sub->add_option("DIR", *dir, "Directory with summary.json and time series CSVs")
+  sub->add_option("DIR", *dir, "Results directory: summary.json and its time series (CSV or npz), or a trade-off's tradeoff.json (its figure drawn again)")
       ->type_name("DIR")->required();
   sub->callback([dir, &action] { action = [dir] { return plot_dir(*dir); }; });
 }

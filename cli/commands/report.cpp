@@ -46,7 +46,7 @@ void add_report_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<ReportOptions>();
   CLI::App* sub = app.add_subcommand(
       "report", "Self-contained HTML report (zoomable charts, summary, parameters, machine) of a results directory");
-  sub->add_option("DIR", o->dir, "Directory with summary.json and its time series (CSV or npz)")
+  sub->add_option("DIR", o->dir, "Results directory: summary.json and its time series (CSV or npz), or a trade-off's tradeoff.json")
       ->type_name("DIR")->required();
   sub->add_option("-o,--output", o->out, "HTML file to write (default: DIR/report.html)")
       ->type_name("FILE");

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "paper_detail.hpp"
+#include "tradeoff_detail.hpp"
 #include "rotsync/report/plots.hpp"
 #include "rotsync/version.hpp"
 
@@ -104,6 +105,17 @@ std::string param_text(const nlohmann::json& v) {
   return v.dump();
 }
 
+/// A parameter as HTML: an object as a nested table of its keys (axis loads per axis,
+/// planner statistics), the rest as text.
+std::string param_html(const nlohmann::json& v, int depth = 0) {
+  if (!v.is_object() || v.empty() || depth > 3) return escape(param_text(v));
+  std::string h = "<table class=\"params\">";
+  for (const auto& [k, x] : v.items()) {
+    h += fmt::format("<tr><th>{}</th><td>{}</td></tr>", escape(k), param_html(x, depth + 1));
+  }
+  return h + "</table>";
+}
+
 std::string cell(const nlohmann::json& run, std::size_t i, const std::string& key) {
   const nlohmann::json* v = &run;
   std::string k = key;
@@ -143,7 +155,9 @@ constexpr const char* k_page_js = R"(
     for (var i = 0; i < c.labels.length; i++) {
       series.push({label: c.labels[i], stroke: colors[i % colors.length], width: 1.5,
                    scale: c.scales ? c.scales[i] : 'y',
-                   dash: c.dashes && c.dashes[i] ? [6, 6] : undefined, spanGaps: !!c.span_gaps});
+                   dash: c.dashes && c.dashes[i] ? [6, 6] : undefined, spanGaps: !!c.span_gaps,
+                   points: c.points_only ? {show: true, size: 9, fill: colors[i % colors.length]} : undefined,
+                   paths: c.points_only && c.points_only[i] ? function(){ return null; } : undefined});
     }
     var axes = [{label: c.x_label}, {label: c.y_label, scale: 'y'}];
     if (c.y2_label) axes.push({label: c.y2_label, scale: 'y2', side: 1, grid: {show: false}});
@@ -205,13 +219,23 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
               "this rotsync was built without the chart library: run 'npm ci' in web/ and "
               "reconfigure (cmake --preset release) to enable HTML reports");
 #else
-  auto summary = read_json(dir / "summary.json");
+  // A trade-off directory (rotsync tradeoff) has tradeoff.json and no summary.json.
+  const bool tradeoff =
+      !std::filesystem::exists(dir / "summary.json") && std::filesystem::exists(dir / "tradeoff.json");
+  const auto summary_file = dir / (tradeoff ? "tradeoff.json" : "summary.json");
+  auto summary = read_json(summary_file);
   if (!summary) return Unexpected{summary.error()};
+  std::optional<detail::TradeoffRows> tradeoff_rows;
+  if (tradeoff) {
+    auto rows = detail::tradeoff_rows(*summary, summary_file.string());
+    if (!rows) return Unexpected{rows.error()};
+    tradeoff_rows = std::move(*rows);
+  }
   auto runs = summary_runs(*summary);
   if (!runs) {
     return fail(ErrorCode::Parse,
                 fmt::format("{}: expected a JSON array of runs or an object with \"runs\"",
-                            (dir / "summary.json").string()));
+                            summary_file.string()));
   }
   for (auto& r : *runs) {  // a singularity run's feed is the test's
     if (r.is_object() && !r.contains("feed_mm_per_min")) {
@@ -327,7 +351,11 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
     detail::add_run_charts(r, *t, label, charts);  // path speed; singularity: the transition
   }
   // The filters' kernels and step responses; a log overlaid on its simulations.
-  if (auto a = detail::add_result_charts(dir, *summary, *runs, charts); !a) return Unexpected{a.error()};
+  if (tradeoff_rows) {
+    charts.push_back(detail::tradeoff_chart(*tradeoff_rows));
+  } else if (auto a = detail::add_result_charts(dir, *summary, *runs, charts); !a) {
+    return Unexpected{a.error()};
+  }
 
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n";
@@ -346,6 +374,25 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
     }
     h += "</table>\n";
   }
+  if (tradeoff_rows) {
+    h += "<h2>Trade-off</h2>\n<p class=\"note\">" + escape(tradeoff_rows->title) +
+         ". settled time: until every commanded axis is at rest at the end of the path; "
+         "load/limit: the largest axis velocity, acceleration or jerk over its limit; front: "
+         "the Pareto front of the feasible runs (errors below 1 nm count as 0).</p>\n"
+         "<table id=\"summary\"><tr><th>run</th><th>what</th><th>motion time s</th>"
+         "<th>settled time s</th><th>max |e| mm</th><th>feasible</th><th>load/limit</th>"
+         "<th>front</th></tr>\n";
+    for (std::size_t i = 0; i < tradeoff_rows->rows.size(); ++i) {
+      const auto& r = tradeoff_rows->rows[i];
+      h += fmt::format("<tr><td>{}</td><td>{}</td><td class=\"num\">{:.4f}</td>"
+                       "<td class=\"num\">{:.4f}</td><td class=\"num\" data-run=\"{}\" "
+                       "data-key=\"max_abs_contour_error_mm\">{:.6f}</td><td>{}</td>"
+                       "<td class=\"num\">{:.3g}</td><td>{}</td></tr>\n",
+                       i + 1, escape(r.label), r.motion_time_s, r.settled_time_s, i,
+                       r.max_abs_contour_error_mm, r.feasible ? "yes" : "no",
+                       r.worst_axis_load_ratio, r.pareto ? "*" : "");
+    }
+  } else {
   h += "<h2>Summary</h2>\n<table id=\"summary\"><tr><th>run</th><th>source</th><th>scheme</th>"
        "<th>axis</th><th>F mm/min</th><th>max |e| mm</th><th>plateau before mm</th>"
        "<th>plateau after mm</th><th>step mm</th><th>predicted step mm</th></tr>\n";
@@ -357,13 +404,13 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
          cell(r, i, "plateau_before_mm") + cell(r, i, "plateau_after_mm") + cell(r, i, "step_mm") +
          cell(r, i, "predicted.step_mm") + "</tr>\n";
   }
+  }
   h += "</table>\n<h2>Charts</h2>\n<div id=\"charts\"></div>\n<p id=\"selftest\" class=\"note\"></p>\n";
   h += "<h2>Parameters of every run</h2>\n";
   for (std::size_t i = 0; i < runs->size(); ++i) {
     h += fmt::format("<h3>run {}</h3><table class=\"params\">", i + 1);
     for (const auto& [k, v] : (*runs)[i].items()) {
-      h += fmt::format("<tr><th>{}</th><td>{}</td></tr>", escape(k),
-                       escape(param_text(v)));
+      h += fmt::format("<tr><th>{}</th><td>{}</td></tr>", escape(k), param_html(v));
     }
     h += "</table>\n";
   }

@@ -1,6 +1,7 @@
 #include "rotsync/report/plots.hpp"
 
 #include "paper_detail.hpp"
+#include "tradeoff_detail.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/npz.hpp"
 
@@ -360,6 +361,22 @@ Result<void> write_heatmap(const HeatMap&, const std::filesystem::path&) {
 #endif
 
 Result<std::vector<std::filesystem::path>> plot_results_dir(const std::filesystem::path& dir) {
+  if (!std::filesystem::exists(dir / "summary.json") && std::filesystem::exists(dir / "tradeoff.json")) {
+    // A trade-off (rotsync tradeoff): its one figure, drawn again from tradeoff.json.
+    const auto file = (dir / "tradeoff.json").string();
+    std::ifstream tin(file);
+    if (!tin) return fail(ErrorCode::Io, fmt::format("cannot read '{}'", file));
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(tin);
+    } catch (const std::exception& e) {
+      return fail(ErrorCode::Parse, fmt::format("{}: not valid JSON: {}", file, e.what()));
+    }
+    auto rows = detail::tradeoff_rows(j, file);
+    if (!rows) return Unexpected{rows.error()};
+    ROTSYNC_TRY(write_figure(detail::tradeoff_figure(*rows), dir / "tradeoff"));
+    return std::vector<std::filesystem::path>{dir / "tradeoff"};
+  }
   std::ifstream in(dir / "summary.json");
   if (!in) return fail(ErrorCode::Io, fmt::format("cannot read '{}'", (dir / "summary.json").string()));
   nlohmann::json runs;

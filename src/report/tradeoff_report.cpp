@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "axis_loads_json.hpp"
+#include "tradeoff_detail.hpp"
 #include "rotsync/report/plots.hpp"
 #include "rotsync/types.hpp"
 #include "rotsync/version.hpp"
@@ -119,53 +120,201 @@ std::string tradeoff_table(const TradeoffReport& r) {
 }
 
 Result<void> write_tradeoff_figure(const TradeoffReport& r, const std::filesystem::path& base) {
-  Curve mcs{"mcs (T x scale)", {}, {}, "○", true, {}};
-  Curve wcs{"wcs (ideal)", {}, {}, "△", false, {}};
-  Curve plan{"planned", {}, {}, "+", false, {}};
-  Curve bad{"infeasible", {}, {}, "×", false, {}};
-  std::vector<const analysis::TradeoffPoint*> front;
-  double lo = 1e300, hi = -1e300;
+  return write_figure(detail::tradeoff_figure(detail::tradeoff_rows(r)), base);
+}
+
+namespace detail {
+namespace {
+
+std::string point_label(const analysis::TradeoffPoint& p) {
+  switch (p.scheme) {
+    case smoothing::Scheme::Mcs: return fmt::format("x{:g}", p.filter_scale);
+    case smoothing::Scheme::Wcs: return "wcs";
+    default:
+      return fmt::format("{:g} mm/{:g}°", p.tolerance_mm, rad_to_deg(p.rotary_tolerance_rad));
+  }
+}
+
+/// The drawing groups, in drawing order: the front first (the HTML's first colour).
+enum class Group { Front, Mcs, Wcs, Planned, Infeasible };
+
+Group group_of(const TradeoffRow& r) {
+  if (!r.feasible) return Group::Infeasible;
+  if (r.scheme == "mcs") return Group::Mcs;
+  if (r.scheme == "wcs") return Group::Wcs;
+  return Group::Planned;
+}
+
+/// The error drawn, µm: below the numerical floor (1 nm) it is 0, as the front counts it.
+double drawn_um(const TradeoffRow& r) {
+  return r.max_abs_contour_error_mm < analysis::k_tradeoff_error_floor_mm ? 0.0
+                                                                          : r.max_abs_contour_error_mm * 1000.0;
+}
+
+/// The groups' curves (x settled time s, y max |e| µm); the front sorted by time.
+std::vector<Curve> tradeoff_curves(const TradeoffRows& t) {
+  std::vector<Curve> c{Curve{"Pareto front", {}, {}, "●", true, {}},
+                       Curve{"mcs (T x scale)", {}, {}, "○", true, {}},
+                       Curve{"wcs (ideal)", {}, {}, "△", false, {}},
+                       Curve{"planned", {}, {}, "+", false, {}},
+                       Curve{"infeasible", {}, {}, "×", false, {}}};
+  std::vector<const TradeoffRow*> front;
+  for (const auto& r : t.rows) {
+    Curve& g = c[static_cast<std::size_t>(group_of(r))];
+    g.x.push_back(r.settled_time_s);
+    g.y.push_back(drawn_um(r));
+    g.point_labels.push_back(r.point_label);
+    if (r.pareto) front.push_back(&r);
+  }
+  std::stable_sort(front.begin(), front.end(),
+                   [](const auto* a, const auto* b) { return a->settled_time_s < b->settled_time_s; });
+  for (const auto* r : front) {
+    c[0].x.push_back(r->settled_time_s);
+    c[0].y.push_back(drawn_um(*r));
+  }
+  std::erase_if(c, [](const Curve& g) { return g.x.empty(); });
+  return c;
+}
+
+/// The first field of a tradeoff.json run that is missing or of the wrong type, as
+/// "runs[i].key: expected …"; empty if the run has every field it is drawn from.
+std::string bad_field(const nlohmann::json& run, std::size_t i) {
+  if (!run.is_object()) return fmt::format("runs[{}]: expected an object", i);
+  const auto need = [&](const char* key, bool ok, const char* what) {
+    return ok ? std::string() : fmt::format("runs[{}].{}: expected {}", i, key, what);
+  };
+  const auto number = [&](const char* key) {
+    return need(key, run.contains(key) && run[key].is_number(), "a number");
+  };
+  const auto boolean = [&](const char* key) {
+    return need(key, run.contains(key) && run[key].is_boolean(), "true or false");
+  };
+  const std::string scheme = run.contains("scheme") && run["scheme"].is_string()
+                                 ? run["scheme"].get<std::string>() : std::string();
+  std::vector<std::string> e{
+      need("scheme", scheme == "mcs" || scheme == "wcs" || scheme == "planned", "mcs, wcs or planned"),
+      number("motion_time_s"), number("settled_time_s"), number("max_abs_contour_error_mm"),
+      number("worst_axis_load_ratio"), boolean("feasible"), boolean("pareto")};
+  if (scheme == "planned") {
+    e.push_back(number("tolerance_mm"));
+    e.push_back(number("rotary_tolerance_deg"));
+  } else {
+    e.push_back(number("filter_scale"));
+  }
+  for (auto& m : e) {
+    if (!m.empty()) return m;
+  }
+  return {};
+}
+
+}  // namespace
+
+TradeoffRows tradeoff_rows(const TradeoffReport& r) {
+  TradeoffRows t;
+  t.title = r.test ? fmt::format("reversal test of {} at F{:g} on {}", r.test->axis,
+                                 r.test->feed_mm_min, r.machine)
+                   : fmt::format("{} on {}", r.program, r.machine);
   for (const auto& p : r.points) {
-    Curve& c = !p.feasible ? bad : p.scheme == smoothing::Scheme::Mcs ? mcs
-               : p.scheme == smoothing::Scheme::Wcs                 ? wcs
-                                                                    : plan;
-    c.x.push_back(p.settled_time_s);
-    c.y.push_back(p.max_abs_error_mm * 1000.0);
-    c.point_labels.push_back(
-        p.scheme == smoothing::Scheme::Mcs   ? fmt::format("x{:g}", p.filter_scale)
-        : p.scheme == smoothing::Scheme::Wcs ? std::string("wcs")
-                                             : fmt::format("{:g} mm/{:g}°", p.tolerance_mm,
-                                                           rad_to_deg(p.rotary_tolerance_rad)));
-    lo = std::min(lo, p.settled_time_s);
-    hi = std::max(hi, p.settled_time_s);
-    if (p.pareto) front.push_back(&p);
+    t.rows.push_back(TradeoffRow{std::string(to_string(p.scheme)), label(p), point_label(p),
+                                 p.motion_time_s, p.settled_time_s, p.max_abs_error_mm,
+                                 worst_load_ratio(p), p.feasible, p.pareto});
   }
-  std::sort(front.begin(), front.end(), [](const auto* a, const auto* b) {
-    return a->settled_time_s < b->settled_time_s;
-  });
-  Curve pf{"Pareto front", {}, {}, "●", true, {}};
-  for (const auto* p : front) {
-    pf.x.push_back(p->settled_time_s);
-    pf.y.push_back(p->max_abs_error_mm * 1000.0);
+  return t;
+}
+
+Result<TradeoffRows> tradeoff_rows(const nlohmann::json& j, const std::string& file) {
+  if (!j.is_object() || j.value("kind", std::string()) != "tradeoff" || !j.contains("runs") ||
+      !j["runs"].is_array()) {
+    return fail(ErrorCode::Parse,
+                fmt::format("{}: expected a trade-off (an object with \"kind\": \"tradeoff\" and "
+                            "\"runs\")", file));
   }
+  TradeoffRows t;
+  const std::string machine = j.value("machine", std::string("?"));
+  if (j.contains("test") && j["test"].is_object()) {
+    const auto& test = j["test"];
+    t.title = fmt::format("reversal test of {} at F{:g} on {}", test.value("axis", std::string("C")),
+                          test.value("feed_mm_per_min", 0.0), machine);
+  } else {
+    t.title = fmt::format("{} on {}", j.value("program", std::string("program")), machine);
+  }
+  for (std::size_t i = 0; i < j["runs"].size(); ++i) {
+    const auto& run = j["runs"][i];
+    if (const std::string e = bad_field(run, i); !e.empty()) {
+      return fail(ErrorCode::Parse, fmt::format("{}: {}", file, e));
+    }
+    analysis::TradeoffPoint p;  // the labels from the run's own parameters
+    const std::string scheme = run["scheme"].get<std::string>();
+    p.scheme = scheme == "mcs" ? smoothing::Scheme::Mcs
+               : scheme == "wcs" ? smoothing::Scheme::Wcs
+                                 : smoothing::Scheme::Planned;
+    if (p.scheme == smoothing::Scheme::Planned) {
+      p.tolerance_mm = run["tolerance_mm"].get<double>();
+      p.rotary_tolerance_rad = deg_to_rad(run["rotary_tolerance_deg"].get<double>());
+    } else {
+      p.filter_scale = run["filter_scale"].get<double>();
+    }
+    t.rows.push_back(TradeoffRow{scheme, label(p), point_label(p), run["motion_time_s"].get<double>(),
+                                 run["settled_time_s"].get<double>(),
+                                 run["max_abs_contour_error_mm"].get<double>(),
+                                 run["worst_axis_load_ratio"].get<double>(),
+                                 run["feasible"].get<bool>(), run["pareto"].get<bool>()});
+  }
+  return t;
+}
+
+Figure tradeoff_figure(const TradeoffRows& t) {
   Panel panel;
-  panel.title = r.test ? fmt::format("reversal test of {} at F{:g} on {}", r.test->axis,
-                                     r.test->feed_mm_min, r.machine)
-                       : fmt::format("{} on {}", r.program, r.machine);
+  panel.title = t.title;
   panel.x_label = "settled time (s)";
   panel.y_label = "max |contour error| (µm)";
+  double lo = 1e300, hi = -1e300;
+  for (const auto& r : t.rows) {
+    lo = std::min(lo, r.settled_time_s);
+    hi = std::max(hi, r.settled_time_s);
+  }
   if (hi >= lo) {  // room for the points at the ends and their labels
     const double pad = std::max(0.08 * (hi - lo), 1e-3);
     panel.x_range = std::array<double, 2>{lo - pad, hi + 2.0 * pad};
   }
-  for (Curve* c : {&pf, &mcs, &wcs, &plan, &bad}) {
-    if (!c->x.empty()) panel.curves.push_back(*c);
-  }
+  panel.curves = tradeoff_curves(t);
   Figure fig;
   fig.panels.push_back(std::move(panel));
   fig.width_px = 1200;
   fig.height_px = 620;
-  return write_figure(fig, base);
+  return fig;
 }
+
+nlohmann::json tradeoff_chart(const TradeoffRows& t) {
+  const auto curves = tradeoff_curves(t);
+  std::vector<double> x;
+  for (const auto& c : curves) x.insert(x.end(), c.x.begin(), c.x.end());
+  std::sort(x.begin(), x.end());
+  x.erase(std::unique(x.begin(), x.end()), x.end());
+  nlohmann::json c;
+  c["kind"] = "tradeoff";
+  c["title"] = "Settled time against max contour error: " + t.title;
+  c["x_label"] = "settled time (s)";
+  c["y_label"] = "max |contour error| (um)";
+  c["x"] = x;
+  c["span_gaps"] = true;
+  c["labels"] = c["y"] = c["scales"] = c["points_only"] = nlohmann::json::array();
+  for (const auto& g : curves) {
+    // A group's points in time order; several at one time (equal settled times) cannot share
+    // an x in uPlot, so the largest error is kept there (the one a reader must see).
+    nlohmann::json y(x.size(), nullptr);
+    for (std::size_t k = 0; k < g.x.size(); ++k) {
+      const auto at = static_cast<std::size_t>(std::lower_bound(x.begin(), x.end(), g.x[k]) - x.begin());
+      if (y[at].is_null() || y[at].get<double>() < g.y[k]) y[at] = g.y[k];
+    }
+    c["labels"].push_back(g.label);
+    c["y"].push_back(std::move(y));
+    c["scales"].push_back("y");
+    c["points_only"].push_back(!g.line);
+  }
+  return c;
+}
+
+}  // namespace detail
 
 }  // namespace rotsync::report

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The repository checks fail where they must: an upward include and an outside path, planted
-in a scratch copy of a minimal tree, are each reported (exit 1); the clean tree passes."""
+in a scratch copy of a minimal tree, are each reported (exit 1); the clean tree passes; a README
+example that differs from its command's output is reported, one that matches passes."""
 import subprocess
 import sys
 import tempfile
@@ -39,6 +40,27 @@ def main() -> int:
             failures.append("layers: kinematics including analysis is not reported")
         if run("check_self_contained.py", bad) != 1:
             failures.append("self_contained: a path outside the repository is not reported")
+    # The README examples: a stand-in CLI that prints three lines, and examples of it.
+    with tempfile.TemporaryDirectory() as d:
+        cli = Path(d) / "fake-rotsync"
+        cli.write_text("#!/bin/sh\necho 'table row 1'\necho 'row 2 with a long tail'\necho 'wrote out'\n")
+        cli.chmod(0o755)
+        fence = "`" * 3
+        cases = {
+            "exact": ("table row 1\nrow 2 with a long tail\nwrote out\n", 0),
+            "elided": ("table row 1\n...\nwrote out\n", 0),
+            "prefix": ("table row 1\nrow 2 with ...\nwrote out\n", 0),
+            "drifted": ("table row 1\nrow 2 with a short tail\nwrote out\n", 1),
+            "missing line": ("table row 1\nwrote out\n", 1),
+            "extra line": ("table row 1\n...\nwrote out\nand more\n", 1),
+        }
+        for name, (out, want) in cases.items():
+            readme = Path(d) / f"{name}.md"
+            readme.write_text(f"{fence}\n$ ./build/release/rotsync reversal\n{out}{fence}\n")
+            got = subprocess.run([sys.executable, str(HERE / "check_readme_examples.py"), str(readme),
+                                  str(cli)], capture_output=True).returncode
+            if got != want:
+                failures.append(f"readme_examples: '{name}' example gives exit {got}, not {want}")
     for f in failures:
         print(f, file=sys.stderr)
     return 1 if failures else 0

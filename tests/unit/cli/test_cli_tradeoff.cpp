@@ -5,11 +5,15 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cli_test.hpp"
+#include "rotsync/report/html.hpp"
+#include "rotsync/report/plots.hpp"
 #include "unit/cli/limits_json.hpp"
 
 namespace fs = std::filesystem;
@@ -138,6 +142,97 @@ TEST(CliTradeoff, ProgramWithAReversalHeaderGivesTheSameRowsAsTheTest) {
     EXPECT_NEAR(ja[i]["max_abs_contour_error_mm"].get<double>(),
                 jb[i]["max_abs_contour_error_mm"].get<double>(), 1e-6) << i;
   }
+}
+
+/// The rows of tradeoff.csv (its own format, read here by splitting at commas).
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::string x;
+    std::istringstream ls(line);
+    while (std::getline(ls, x, ',')) f.push_back(x);
+    if (!line.empty() && line.back() == ',') f.emplace_back();
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+TEST(CliTradeoff, ReportAndPlotReadTheTradeoffDirectory) {
+  const TempDir d("tradeoff_report");
+  const CliRun r = run_cli("tradeoff --feed 9180 --fir-scales 0.25,1 --tolerances 0,0.1 "
+                           "--rotary-tolerances 0,1 --out " + d.str("t"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const fs::path t = d / "t";
+  if (rotsync::report::plots_available()) {  // the figure drawn again from tradeoff.json
+    fs::remove(t / "tradeoff.png");
+    fs::remove(t / "tradeoff.svg");
+    const CliRun p = run_cli("plot " + t.string());
+    ASSERT_EQ(p.status, 0) << p.err;
+    EXPECT_TRUE(fs::exists(t / "tradeoff.png"));
+    EXPECT_TRUE(fs::exists(t / "tradeoff.svg"));
+  }
+  if (!rotsync::report::html_report_available()) GTEST_SKIP() << "built without web/node_modules";
+  const CliRun h = run_cli("report " + t.string());
+  ASSERT_EQ(h.status, 0) << h.err;
+  const std::string page = slurp(t / "report.html");
+  const std::string open = "<script type=\"application/json\" id=\"rotsync-data\">";
+  const auto a = page.find(open), b = page.find("</script>", a);
+  ASSERT_NE(a, std::string::npos);
+  const auto charts = nlohmann::json::parse(page.substr(a + open.size(), b - a - open.size()))["charts"];
+  ASSERT_EQ(charts.size(), 1u);
+  const auto& c = charts[0];
+  EXPECT_EQ(c["kind"], "tradeoff");
+  // Every CSV row is a point of its group's series at (settled time, max |e| in um, 0 below
+  // 1 nm); the front's series holds exactly the rows marked pareto.
+  const auto rows = csv_rows(slurp(t / "tradeoff.csv"));
+  ASSERT_EQ(rows.size(), 2u + 1u + 2u);
+  auto series = [&](const std::string& label) -> const nlohmann::json* {
+    for (std::size_t k = 0; k < c["labels"].size(); ++k) {
+      if (c["labels"][k] == label) return &c["y"][k];
+    }
+    return nullptr;
+  };
+  auto at = [&](const nlohmann::json& y, double x) -> nlohmann::json {
+    for (std::size_t i = 0; i < c["x"].size(); ++i) {
+      if (std::abs(c["x"][i].get<double>() - x) < 5e-7) return y[i];
+    }
+    return nullptr;
+  };
+  std::size_t on_front = 0;
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), 11u);
+    const double settled = std::stod(row[6]), e_mm = std::stod(row[7]);
+    const double um = e_mm < 1e-9 ? 0.0 : e_mm * 1e3;
+    const bool feasible = row[8] == "1", pareto = row[9] == "1";
+    const std::string group = !feasible ? "infeasible" : row[0] == "mcs" ? "mcs (T x scale)"
+                              : row[0] == "wcs" ? "wcs (ideal)" : "planned";
+    const auto* y = series(group);
+    ASSERT_NE(y, nullptr) << group;
+    const auto v = at(*y, settled);
+    ASSERT_TRUE(v.is_number()) << group << " at " << settled;
+    EXPECT_NEAR(v.get<double>(), um, 1e-6 * std::max(1.0, um)) << group;
+    if (pareto) {
+      ++on_front;
+      const auto f = at(*series("Pareto front"), settled);
+      ASSERT_TRUE(f.is_number());
+      EXPECT_NEAR(f.get<double>(), um, 1e-6 * std::max(1.0, um));
+    }
+  }
+  std::size_t front_points = 0;
+  for (const auto& v : *series("Pareto front")) front_points += v.is_number() ? 1 : 0;
+  EXPECT_EQ(front_points, on_front);
+  EXPECT_GE(on_front, 1u);
+  // A broken tradeoff.json is refused with the file and the field named.
+  auto j = nlohmann::json::parse(slurp(t / "tradeoff.json"));
+  j["runs"][1]["settled_time_s"] = "soon";
+  std::ofstream(t / "tradeoff.json") << j.dump();
+  const CliRun bad = run_cli("report " + t.string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("tradeoff.json: runs[1].settled_time_s: expected a number"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -171,5 +171,13 @@ TEST(HtmlReport, EveryKindOfResultDirectoryInChromiumPlotsTheSummaryPeak) {
   ASSERT_EQ(run_shell(cli + " analyze --preset csv --test reversal --feed 5000 --length 60 --simulate both --out " +
                       (root / "an").string() + " " + (root / "log" / "reversal_C_F5000_mcs.csv").string() + " >/dev/null"), 0);
   expect_page_tells_the_summary(root / "an", 6);
+  // A trade-off: its one chart (settled time against max contour error) drawn.
+  ASSERT_EQ(run_shell(cli + " tradeoff --fir-scales 0.5,1 --tolerances 0.1 --rotary-tolerances 1 --no-plots --out " +
+                      (root / "trade").string() + " >/dev/null"), 0);
+  const Page trade = open_report(root / "trade");
+  EXPECT_EQ(trade.log.find(":CONSOLE"), std::string::npos) << trade.log;
+  EXPECT_EQ(trade.charts, 1) << trade.dom.substr(0, 2000);
+  EXPECT_EQ(trade.drawn, 1);
+  EXPECT_EQ(trade.errors, 0);
   fs::remove_all(root);
 }
