@@ -16,7 +16,7 @@ namespace {
 constexpr double k_deg = k_pi / 180.0;
 
 TEST(MachineHome, DefaultIsZAtItsUpperLimitEverythingElseAtZeroWithinTravel) {
-  const Machine p = paper_machine();  // Z travel [-200, 500]
+  const Machine p = builtin_machine("paper-bc").value();  // Z travel [-200, 500]
   const Axes5 h = reference_point(p, 0);
   EXPECT_EQ(h.v, (std::array<double, 5>{0, 0, 500, 0, 0}));
   EXPECT_EQ(reference_point(p, 1).v, h.v);  // the second reference defaults to home
@@ -29,7 +29,7 @@ TEST(MachineHome, DefaultIsZAtItsUpperLimitEverythingElseAtZeroWithinTravel) {
 }
 
 TEST(MachineHome, ReadFromTheFileAndWrittenBack) {
-  const std::string base = machine_to_toml(paper_machine());
+  const std::string base = machine_to_toml(builtin_machine("paper-bc").value());
   auto m = parse_machine_toml(base + "[home]\nX_mm = 100\nZ_mm = 400\nC_deg = -30\n"
                                      "[second_reference]\nY_mm = 20\n",
                               "h.toml");
@@ -48,7 +48,7 @@ TEST(MachineHome, ReadFromTheFileAndWrittenBack) {
 }
 
 TEST(MachineHome, OutOfTravelOrUnknownKeysAreLocatedErrors) {
-  const std::string base = machine_to_toml(paper_machine());
+  const std::string base = machine_to_toml(builtin_machine("paper-bc").value());
   const int lines = static_cast<int>(std::count(base.begin(), base.end(), '\n'));
   auto a = parse_machine_toml(base + "[home]\nZ_mm = 600\n", "h.toml");
   ASSERT_FALSE(a);
@@ -65,7 +65,7 @@ TEST(MachineHome, OutOfTravelOrUnknownKeysAreLocatedErrors) {
   ASSERT_FALSE(c);
   EXPECT_NE(c.error().message.find("B = 130.000 deg beyond its travel"), std::string::npos);
   // validate() checks a machine built in code as well.
-  Machine m = paper_machine();
+  Machine m = builtin_machine("paper-bc").value();
   Axes5 bad;
   bad.v = {0, 0, -300, 0, 0};
   m.reference[0] = bad;

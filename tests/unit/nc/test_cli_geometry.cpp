@@ -29,7 +29,7 @@ TEST_F(NcCliGeometry, HostileGeometryIsLocatedAndExitsTwo) {
       {"cip.mpf", "G0 X0 Y0 Z0\nCIP X10 Y0 I1=5 J1=0 F100\n", ":2:12: error: CIP: the start"},
       {"cr.mpf", "G0 X10 Y0 Z0\nG3 X0 Y10 CR=5 F600\n", ":2:11: error: arc radius CR=5"},
       {"p.ngc", "G0 X10 Y0 Z0\nG2 X10 Y0 I-10 J0 P2.5 F600\n", ":2:19: error: arc turns P2.5"},
-      {"g53.nc", "G0 X0 Y0 Z0\nG53 G0 Z900\n", ":2:9: error: the end point of this block"},
+      {"g53.ngc", "G0 X0 Y0 Z0\nG2 X10 Y0 I5 J0 F100\nG53 X5\n", ":3:1: error: G53 needs G0 or G1"},
       {"stay.h", "0 BEGIN PGM T MM\n1 L Z+100 R0 FMAX\n2 PLANE SPATIAL SPA+0 SPB+30 SPC+0 STAY\n",
        ":3:3: error: PLANE ... STAY"},
   };
