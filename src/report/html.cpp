@@ -320,6 +320,7 @@ Result<std::string> html_report(const std::filesystem::path& dir, const std::str
     }
     if (ts) {
       nlohmann::json c;
+      c["kind"] = "axes";
       c["title"] = "Machine axes (MCS), " + label;
       c["x_label"] = "time t (s)";
       c["y_label"] = "linear axes (mm)";

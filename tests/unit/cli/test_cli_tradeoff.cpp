@@ -185,7 +185,7 @@ TEST(CliTradeoff, ReportAndPlotReadTheTradeoffDirectory) {
   const auto charts = nlohmann::json::parse(page.substr(a + open.size(), b - a - open.size()))["charts"];
   ASSERT_EQ(charts.size(), 1u);
   const auto& c = charts[0];
-  EXPECT_EQ(c["kind"], "tradeoff");
+  ASSERT_EQ(c.value("kind", std::string()), "tradeoff");
   // Every CSV row is a point of its group's series at (settled time, max |e| in um, 0 below
   // 1 nm); the front's series holds exactly the rows marked pareto.
   const auto rows = csv_rows(slurp(t / "tradeoff.csv"));

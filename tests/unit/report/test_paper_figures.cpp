@@ -195,7 +195,7 @@ TEST(PaperFigures, EveryResultGetsSpeedFilterTransitionAndOverlayFigures) {
   ASSERT_EQ(count_kind(ov, "overlay"), 2) << ov.dump().substr(0, 2000);  // contour error, axes
   int overlays = 0;
   for (const auto& c : ov) {
-    if (c["kind"] != "overlay") continue;
+    if (c.value("kind", std::string()) != "overlay") continue;
     // One x for every line (the union of their times), each line null where it has none.
     for (const auto& y : c["y"]) EXPECT_EQ(y.size(), c["x"].size());
     EXPECT_TRUE(std::is_sorted(c["x"].begin(), c["x"].end()));
