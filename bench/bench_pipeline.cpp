@@ -45,7 +45,7 @@ void run_pipeline(benchmark::State& state, smoothing::Scheme scheme) {
 void BM_PipelineMcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Mcs); }
 
 // The same test cut into blocks of range(1) µm (CAM-like fine segmentation): cycles/s should
-// not depend on the block length (closest_point's hierarchy, monotone hints). Compare with
+// not depend on the block length (closest_point's monotone runs and hints). Compare with
 // BM_PipelineMcs/1000000/1 (one block per half) in the same run.
 void BM_PipelineBlocks(benchmark::State& state) {
   const double block_mm = static_cast<double>(state.range(1)) * 1e-3;
@@ -71,13 +71,17 @@ void BM_PipelineBlocks(benchmark::State& state) {
   state.counters["cycles_per_s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
   state.counters["blocks"] = static_cast<double>(path->size() - 1);
   // Memory the path holds per block: its point, its cumulative length, its share of the
-  // closest-point boxes.
+  // closest-point search data (boxes, run index, runs).
   std::size_t boxes = 0;
   for (const auto& level : path->boxes.levels) boxes += level.size();
+  const SegmentBoxes& bx = path->boxes;
   state.counters["path_bytes_per_block"] =
       static_cast<double>(path->size() * (sizeof(PathPoint) + sizeof(double)) +
-                          boxes * sizeof(SegmentBoxes::Box)) /
+                          boxes * sizeof(SegmentBoxes::Box) +
+                          bx.run_of.size() * sizeof(std::uint32_t) +
+                          bx.runs.size() * sizeof(SegmentBoxes::Run)) /
       static_cast<double>(path->size() - 1);
+  state.counters["runs"] = static_cast<double>(bx.runs.size());
   state.counters["peak_rss_MB"] = peak_rss_mb();
 }
 void BM_PipelineWcs(benchmark::State& s) { run_pipeline(s, smoothing::Scheme::Wcs); }

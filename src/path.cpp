@@ -163,6 +163,16 @@ struct Search {
     descend(e - 1, 2 * i);
     descend(e - 1, 2 * i + 1);
   }
+
+  /// Visit, as `descend`, the leaves a..b (inclusive) through the canonical nodes covering
+  /// them (at most two per exponent), from the bottom up: the nodes next to a and b first.
+  void range(std::size_t a, std::size_t b) {
+    std::size_t l = a, r = b + 1;  // half-open at exponent e
+    for (std::size_t e = 0; l < r && e <= path.boxes.levels.size(); ++e, l >>= 1, r >>= 1) {
+      if (l & 1U) descend(e, l++);
+      if (r & 1U) descend(e, --r);
+    }
+  }
 };
 
 }  // namespace
@@ -170,7 +180,36 @@ struct Search {
 void build_segment_boxes(Path& path) {
   SegmentBoxes& bx = path.boxes;
   bx.levels.clear();
+  bx.run_of.clear();
+  bx.runs.clear();
   const std::size_t m = path.points.size() < 2 ? 0 : path.points.size() - 1;
+  bx.segments = 0;
+  if (m < 1 || m >= std::numeric_limits<std::uint32_t>::max()) return;
+  // Monotone runs: a run starts at a segment of nonzero length (its direction is e) and
+  // takes the following segments while each advances along e by at least a quarter of its
+  // length (zero-length segments always join).
+  bx.run_of.resize(m);
+  for (std::size_t k = 1; k <= m;) {
+    SegmentBoxes::Run r;
+    r.first = k;
+    Vec3 e = Vec3::Zero();
+    for (; k <= m; ++k) {
+      const Vec3 d = path.points[k].tip - path.points[k - 1].tip;
+      const double len = d.norm();
+      if (len > 0.0) {
+        if (e.isZero()) {
+          e = d / len;
+        } else if (!(d.dot(e) >= 0.25 * len)) {
+          break;
+        }
+      }
+      bx.run_of[k - 1] = static_cast<std::uint32_t>(bx.runs.size());
+    }
+    r.last = k - 1;
+    if (e.isZero()) e = Vec3::UnitX();  // only zero-length segments: any direction
+    r.e = {e.x(), e.y(), e.z()};
+    bx.runs.push_back(r);
+  }
   bx.segments = m;
   if (m < 2) return;
   std::vector<Box> level((m + 1) / 2);
@@ -195,38 +234,39 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
                            std::size_t& hint) {
   const std::size_t m = path.points.size() - 1;
   Search sr{path, p, std::max(0.0, s_lo_mm), s_hi_mm, m};
-  // Start from the previous answer (moved into the range) and walk while the neighbours come
-  // closer.
+  // Start from the previous answer, moved into the range.
   std::size_t k = std::clamp<std::size_t>(hint, 1, m);
   while (k < m && path.s_mm[k] < sr.lo) ++k;
   while (k > 1 && path.s_mm[k - 1] > sr.hi) --k;
-  double d = sr.visit(k);
-  for (std::size_t j = k + 1; sr.in_range(j); ++j) {
-    const double dj = sr.visit(j);
-    if (!(dj < d)) break;
-    d = dj, k = j;
-  }
-  for (std::size_t j = k - 1; sr.in_range(j); --j) {
-    const double dj = sr.visit(j);
-    if (!(dj < d)) break;
-    d = dj;
-  }
-  if (path.boxes.segments == m) {
-    // Climb from the start leaf: at each exponent e the sibling run of 2^e leaves is visited
-    // unless its box is farther than the best; stop at the first node that covers the range.
-    const std::size_t j = k - 1;
-    for (std::size_t e = 0; e < 64; ++e) {
-      const std::size_t first = (j >> e) << e;
-      const std::size_t last = std::min(first + (std::size_t{1} << e) - 1, m - 1);
-      if ((first == 0 || path.s_mm[first] < sr.lo) &&
-          (last == m - 1 || path.s_mm[last + 1] > sr.hi)) {
-        break;
-      }
-      sr.descend(e, (j >> e) ^ 1U);
+  const SegmentBoxes& bx = path.boxes;
+  if (bx.segments == m && m >= 1) {
+    // 1. The run of the start segment: along it the tip's coordinate c = x·e is monotone, and
+    //    |p·e − c| bounds the distance from p, so only segments whose c-interval comes within
+    //    the best distance d of p·e can hold a nearer point: walk out from k until one lies
+    //    beyond, both ways (the margin covers the rounding of c and of the distances).
+    const SegmentBoxes::Run& run = bx.runs[bx.run_of[k - 1]];
+    const Vec3 e(run.e[0], run.e[1], run.e[2]);
+    const double pe = p.dot(e);
+    const double margin =
+        1e-10 * (1.0 + p.cwiseAbs().maxCoeff() + path.points[k].tip.cwiseAbs().maxCoeff());
+    const auto c = [&](std::size_t i) { return path.points[i].tip.dot(e); };
+    double band = std::sqrt(sr.visit(k)) + margin;
+    for (std::size_t j = k + 1; j <= run.last && sr.in_range(j) && c(j - 1) < pe + band; ++j) {
+      sr.visit(j);
+      band = std::sqrt(sr.best_d2) + margin;
     }
+    for (std::size_t j = k - 1; j >= run.first && sr.in_range(j) && c(j) > pe - band; --j) {
+      sr.visit(j);
+      band = std::sqrt(sr.best_d2) + margin;
+    }
+    // 2. Beyond the run, where the range reaches there: the box hierarchy over the segments
+    //    before run.first and after run.last (their canonical nodes, nearest first, each
+    //    entered only if its box is nearer than the best and it overlaps the range).
+    if (run.first > 1 && sr.in_range(run.first - 1)) sr.range(0, run.first - 2);
+    if (run.last < m && sr.in_range(run.last + 1)) sr.range(run.last, m - 1);
   } else {
     for (std::size_t q = 1; q <= m; ++q) {
-      if (sr.in_range(q)) sr.visit(q);  // no hierarchy: plain scan
+      if (sr.in_range(q)) sr.visit(q);  // no search data: plain scan
     }
   }
   hint = sr.best_k;

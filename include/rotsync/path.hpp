@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -34,16 +35,29 @@ struct PathPoint {
   bool exact_stop = false;
 };
 
-/// Axis-aligned bounding boxes of the tool tip over runs of consecutive segments: a complete
-/// binary hierarchy over segment indices, built by `make_path` and used by `closest_point`
-/// to skip whole runs that cannot hold the closest point. Level 0 holds pairs of segments,
-/// level L runs of 2^(L+1) segments; about 48 bytes per segment in all.
+/// Search data of `closest_point`, built by `make_path` (docs/fine-segments.md).
+/// - Runs: maximal runs of consecutive segments that all advance along one unit direction
+///   `e` (each segment's direction has a component >= 1/4 along it, zero-length segments
+///   join any run). Along a run the coordinate p·e of the tip is monotone, so a query only
+///   has to test the segments whose e-interval lies within the best distance so far of the
+///   query's: a few segments around the previous answer, whatever the segmentation.
+/// - Boxes: axis-aligned boxes of the tool tip over runs of consecutive segments, a complete
+///   binary hierarchy over segment indices (level 0 holds pairs of segments, level L runs of
+///   2^(L+1) segments), searched for the parts of the window outside the run.
+/// About 52 bytes per segment in all (48 of boxes, 4 of run index).
 struct SegmentBoxes {
   struct Box {
     std::array<double, 3> lo, hi;
   };
+  /// A monotone run: segments first..last (1-based, arriving point) advance along e.
+  struct Run {
+    std::size_t first = 1, last = 1;
+    std::array<double, 3> e{};
+  };
   std::vector<std::vector<Box>> levels;
-  std::size_t segments = 0;  ///< number of segments the hierarchy was built for
+  std::vector<std::uint32_t> run_of;  ///< run index of segment k at [k - 1]
+  std::vector<Run> runs;
+  std::size_t segments = 0;  ///< number of segments the data was built for
 };
 
 /// A validated path. Build it with `make_path`; the cumulative path length `s_mm[i]` of
@@ -105,11 +119,13 @@ struct PathPosition {
 [[nodiscard]] PathSample evaluate(const Path& path, double s_mm, std::size_t& hint);
 
 /// Closest point of the polyline to `p`, searched over segments overlapping [s_lo, s_hi].
-/// `hint` is the segment of a previous answer (updated): the search starts there, walks to
-/// the neighbour segments while they come closer, then climbs the path's `boxes` hierarchy
-/// and visits only the runs of segments whose box is nearer than the best so far. The answer
-/// is the exact minimum over the range; a path that keeps close to the previous answer costs
-/// a few segment tests and one box test per level of the hierarchy below the range's size.
+/// `hint` is the segment of a previous answer (updated): the search starts there and tests
+/// the neighbour segments of its monotone run (SegmentBoxes) whose coordinate along the run
+/// lies within the best distance so far; where the range reaches beyond that run, the
+/// `boxes` hierarchy is searched there, visiting only the runs of segments whose box is
+/// nearer than the best so far. The answer is the exact minimum over the range; a path that
+/// keeps close to the previous answer costs a few segment tests per call (O(1)), whatever
+/// the segmentation.
 struct ClosestPoint {
   Vec3 point = Vec3::Zero();
   double s_mm = 0.0;

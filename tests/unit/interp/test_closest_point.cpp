@@ -77,6 +77,108 @@ TEST(ClosestPoint, HierarchyEqualsBruteForceOnFoldedPaths) {
   }
 }
 
+/// A CAM-like fine polyline: blocks of 0.005-0.2 mm along arcs of random radius and sense,
+/// straight runs, steps back (a reversal along the same line), zero-length blocks and a
+/// slow rise in z, at coordinates far from the origin (as a large part's are).
+Path fine_path(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::vector<PathPoint> pts(static_cast<std::size_t>(n));
+  Vec3 pos(1500.0, -820.0, 40.0);
+  double heading = 0.0, curvature = 0.0;
+  for (int i = 0; i < n; ++i) {
+    pts[static_cast<std::size_t>(i)].tip = pos;
+    pts[static_cast<std::size_t>(i)].feed_mm_s = 50.0;
+    if (i % 200 == 0) {
+      // A new arc (radius 0.2-20 mm), a straight run, or a sharp corner.
+      const double r = u01(rng);
+      curvature = r < 0.3 ? 0.0 : (u01(rng) < 0.5 ? -1.0 : 1.0) / (0.2 + 20.0 * u01(rng));
+      if (r > 0.9) heading += 3.14159265358979323846 * (u01(rng) < 0.3 ? 1.0 : 0.5);
+    }
+    const double step = u01(rng) < 0.02 ? 0.0 : 0.005 + 0.195 * u01(rng);
+    heading += curvature * step;
+    pos += step * Vec3(std::cos(heading), std::sin(heading), 0.05 * std::sin(0.01 * i));
+  }
+  auto p = make_path(std::move(pts));
+  EXPECT_TRUE(p.has_value());
+  return *p;
+}
+
+TEST(ClosestPoint, EqualsBruteForceOnFinePolylines) {
+  // The simulation's use: a query near a point that advances along the path by about a
+  // block or a few per call, with an error up to a few blocks (now and then far off), over a window
+  // of a few mm behind and ahead; the hint carried from call to call.
+  std::mt19937 rng(20261216);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Path path = fine_path(rng, 3000 + 1000 * trial);
+    ASSERT_EQ(path.boxes.segments, path.size() - 1);
+    ASSERT_EQ(path.boxes.run_of.size(), path.size() - 1);
+    std::uniform_real_distribution<double> jitter(-1.0, 1.0), u01(0.0, 1.0);
+    std::size_t hint = 1;
+    double s = 0.0;
+    int queries = 0;
+    while (s < path.length_mm()) {
+      std::size_t h = 1;
+      const PathSample at = evaluate(path, s, h);
+      const double err = (queries % 50 == 0) ? 2.0 : (queries % 7 == 0 ? 0.3 : 0.01);
+      const Vec3 p = at.tip + err * Vec3(jitter(rng), jitter(rng), jitter(rng));
+      const double lo = s - 1.0 - 3.0 * u01(rng), hi = s + 1.0;
+      const ClosestPoint c = closest_point(path, p, lo, hi, hint);
+      const double ref = brute_force(path, p, std::max(0.0, lo), hi);
+      ASSERT_NEAR(c.distance_mm, ref, 1e-12) << "trial " << trial << " s " << s;
+      ASSERT_NEAR((c.point - p).norm(), c.distance_mm, 1e-12);
+      // On a segment that overlaps the range, at the reported s.
+      ASSERT_GE(path.s_mm[c.segment], std::max(0.0, lo));
+      ASSERT_LE(path.s_mm[c.segment - 1], hi);
+      ASSERT_GE(c.s_mm, path.s_mm[c.segment - 1] - 1e-9);
+      ASSERT_LE(c.s_mm, path.s_mm[c.segment] + 1e-9);
+      // Queries exactly on vertices (ties between two segments) too.
+      const std::size_t v = std::min(path.size() - 1, at.segment);
+      const ClosestPoint cv = closest_point(path, path.points[v].tip, lo, hi, hint);
+      ASSERT_NEAR(cv.distance_mm, brute_force(path, path.points[v].tip, std::max(0.0, lo), hi),
+                  1e-12);
+      s += 0.05 + 0.4 * u01(rng);
+      ++queries;
+    }
+    EXPECT_GT(queries, 500);
+  }
+}
+
+TEST(ClosestPoint, RunsAdvanceAlongTheirDirection) {
+  // The search data's invariant, checked on the points: every segment of a run advances
+  // along the run's direction by at least a quarter of its length; a straight line cut into
+  // many blocks is one run.
+  std::mt19937 rng(7);
+  const Path path = fine_path(rng, 20000);
+  const SegmentBoxes& bx = path.boxes;
+  ASSERT_FALSE(bx.runs.empty());
+  EXPECT_EQ(bx.runs.front().first, 1u);
+  EXPECT_EQ(bx.runs.back().last, path.size() - 1);
+  for (std::size_t r = 0; r < bx.runs.size(); ++r) {
+    const auto& run = bx.runs[r];
+    if (r > 0) EXPECT_EQ(run.first, bx.runs[r - 1].last + 1);
+    const Vec3 e(run.e[0], run.e[1], run.e[2]);
+    EXPECT_NEAR(e.norm(), 1.0, 1e-12);
+    for (std::size_t k = run.first; k <= run.last; ++k) {
+      ASSERT_EQ(bx.run_of[k - 1], r);
+      const Vec3 d = path.points[k].tip - path.points[k - 1].tip;
+      ASSERT_GE(d.dot(e), 0.25 * d.norm() - 1e-12);
+    }
+  }
+  std::vector<PathPoint> line;
+  for (int i = 0; i <= 20000; ++i) line.push_back({Vec3(-45000.0 + 0.1 * i, 3.0, 1.0)});
+  for (auto& p : line) p.feed_mm_s = 90.0;
+  const Path l = *make_path(std::move(line));
+  EXPECT_EQ(l.boxes.runs.size(), 1u);
+  // On it, a query 0.2 mm off the line at every block gives the exact distance.
+  std::size_t hint = 1;
+  for (std::size_t k = 1; k < l.size(); k += 37) {
+    const Vec3 p = l.points[k].tip + Vec3(0.05, 0.2, 0.0);
+    const ClosestPoint c = closest_point(l, p, l.s_mm[k] - 5.0, l.s_mm[k] + 1.0, hint);
+    ASSERT_NEAR(c.distance_mm, 0.2, 1e-9);
+    ASSERT_NEAR(c.point.x(), p.x(), 1e-9);
+  }
+}
+
 TEST(ClosestPoint, WithoutHierarchyScansTheRange) {
   std::mt19937 rng(99);
   Path path = folded_path(rng, 300, 0.2);
