@@ -258,6 +258,13 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
     stop.push_back(is_stop);
     hold.push_back(h);
   };
+  {
+    // The usual node count (grid spacing plus a few per vertex), reserved so that the
+    // arrays are not copied as they grow (more nodes only reallocate).
+    const double est = std::ceil(path.length_mm() / cfg.grid_mm) + 4.0 * static_cast<double>(nv);
+    const auto r = static_cast<std::size_t>(std::min(est, 1e9));
+    s.reserve(r), feed.reserve(r), kink.reserve(r), stop.reserve(r), hold.reserve(r);
+  }
   push(0.0, path.points[1].feed_mm_s, false, true, path.points[0].dwell_s);
   for (std::size_t i = 1; i < nv; ++i) {
     const double s0 = path.s_mm[i - 1], s1 = path.s_mm[i], f = path.points[i].feed_mm_s;
@@ -404,7 +411,7 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
   }
 
   std::vector<double> scale(n, 1.0);  // repairs: local factor on limits (x and acceleration)
-  std::vector<double> vlc(n), K(n);
+  std::vector<double> vlc(n), K(n), er;
   std::vector<double>& x = p.x_;
   std::vector<double>& t = p.t_;
   x.assign(n, 0.0);
@@ -443,7 +450,7 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
   for (;;) {
     // 4. Erode the limit curve by the jerk stage's reach T·σ̇ around each node.
     for (std::size_t k = 0; k < n; ++k) vlc[k] = vlc0[k] * scale[k] * scale[k];
-    std::vector<double> er = vlc;
+    er = vlc;  // (its storage kept across rounds)
     for (std::size_t mnode = 0; mnode < n; ++mnode) {
       // The window's reach (plus a few cycles); at a kink three times that, so that the
       // log-spaced nodes hold the plateau over the whole reach.
