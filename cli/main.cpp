@@ -123,6 +123,12 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::ValidationError& e) {  // a bad value: bad input, one line naming the flag
+    std::fprintf(stderr, "rotsync: error: %s\n", rotsync::cli::printable(e.what()).c_str());
+    return rotsync::cli::k_exit_input;
+  } catch (const CLI::ConversionError& e) {
+    std::fprintf(stderr, "rotsync: error: %s\n", rotsync::cli::printable(e.what()).c_str());
+    return rotsync::cli::k_exit_input;
   } catch (const CLI::ParseError& e) {
     std::string hint;
     if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {

@@ -8,7 +8,9 @@
 #include <cstdio>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include "rotsync/interp/planner.hpp"
 #include "rotsync/kinematics/catalog.hpp"
 #include "rotsync/kinematics/machine_file.hpp"
 #include "rotsync/parse.hpp"
@@ -20,10 +22,6 @@
 
 namespace rotsync::cli {
 
-namespace {
-
-/// The message with control characters and bytes that are not UTF-8 written as \xNN, so that
-/// binary input quoted in a message cannot garble the terminal.
 std::string printable(const std::string& s) {
   std::string out;
   out.reserve(s.size());
@@ -43,6 +41,8 @@ std::string printable(const std::string& s) {
   return out;
 }
 
+namespace {
+
 /// The CLI's flag for each field the library names in its errors (Error::field).
 constexpr std::pair<std::string_view, std::string_view> k_flag_of[] = {
     {"feed_mm_min", "--feed"},        {"offset_mm", "--x0"},
@@ -58,6 +58,9 @@ constexpr std::pair<std::string_view, std::string_view> k_flag_of[] = {
     {"servo", "--servo"},             {"decimals", "--decimals"},
     {"vector_decimals", "--vector-decimals"}, {"max_errors", "--max-errors"},
     {"filter_scales", "--fir-scales"},  {"tolerances_mm", "--tolerances"},
+    {"rotary_tolerances_rad", "--rotary-tolerances"},
+    {"dx_mm", "--pitch"},             {"y_tolerance_mm", "--y-tol"},
+    {"skip_rows", "--skip-rows"},     {"outlier_mad_k", "--outliers"},
 };
 
 bool is_word_char(char c) {
@@ -110,6 +113,66 @@ Error with_option(const std::string& option, Error e) {
   return e;
 }
 
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        auto v = parse_finite(text);
+        return v ? std::string() : v.error().message;
+      },
+      "", "finite number");
+}
+
+namespace {
+
+/// A bound as the help writes it: 1e9, 0.001, 256 (not 1e+09).
+std::string bound(double v) {
+  std::string s = fmt::format("{:g}", v);
+  if (const auto e = s.find("e+"); e != std::string::npos) s.erase(e + 1, 1);
+  if (const auto e = s.find("e0"); e != std::string::npos) s.erase(e + 1, 1);
+  if (const auto e = s.find("e-0"); e != std::string::npos) s.erase(e + 2, 1);
+  return s;
+}
+
+CLI::Validator whole(double lo, double hi, std::string range) {
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        auto v = parse_finite(text);
+        if (!v || *v != std::floor(*v) || !(*v >= lo && *v <= hi)) {
+          return fmt::format("must be a whole number{} (got '{}')", range, quote(text));
+        }
+        text = fmt::format("{:.0f}", *v);  // "1e3" -> "1000" for CLI11's integer conversion
+        return {};
+      },
+      "", "whole number" + range);
+}
+
+}  // namespace
+
+CLI::Validator number_in(double lo, double hi, const std::string& unit) {
+  const std::string range =
+      fmt::format("[{}, {}]{}", bound(lo), bound(hi), unit.empty() ? "" : " " + unit);
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        auto v = parse_finite(text);
+        if (!v) return v.error().message;
+        if (!(*v >= lo && *v <= hi)) return fmt::format("must be in {} (got {})", range, quote(text));
+        return {};
+      },
+      "", "number in " + range);
+}
+
+CLI::Validator whole_number(double lo, double hi) {
+  return whole(lo, hi, fmt::format(" in [{}, {}]", bound(lo), bound(hi)));
+}
+
+CLI::Validator whole_number() { return whole(-2e9, 2e9, ""); }
+
+CLI::Validator counting_number() { return whole(0, 1e15, " >= 0"); }
+
+CLI::Option* as_list(CLI::Option* o) { return o->delimiter(',')->allow_extra_args(false); }
+
+std::string join_numbers(const std::vector<double>& v) { return fmt::format("{}", fmt::join(v, ",")); }
+
 Result<double> parse_number(const std::string& option, const std::string& text,
                             const std::string& allowed) {
   auto v = parse_finite(text);
@@ -136,16 +199,18 @@ Result<std::vector<double>> parse_number_list(const std::string& option, const s
 }
 
 void SmoothingOptions::add_to(CLI::App& app) {
-  fir_opt = app.add_option("--fir", fir,
-                           "Moving-average (FIR) time constants, s, comma-separated, in series; "
-                           "each is rounded to a whole number of cycles (= --accdec fir:...); "
-                           "each in [cycle, 10] s")
+  fir_opt = as_list(app.add_option("--fir", fir,
+                                   "Moving-average (FIR) time constants, s, comma-separated, in "
+                                   "series; each is rounded to a whole number of cycles (= "
+                                   "--accdec fir:...); each in [cycle, 10] s"))
                 ->type_name("LIST")
-                ->capture_default_str();
+                ->check(finite_number())
+                ->default_str(join_numbers(fir));
   app.add_option("--cycle", cycle,
                  "Interpolation cycle, s, in [1e-6, 0.1] (<= every filter; at most 1e6 filter "
                  "taps)")
       ->type_name("S")
+      ->check(finite_number())
       ->capture_default_str();
   add_controller_to(app);
 }
@@ -176,15 +241,18 @@ void SmoothingOptions::add_controller_to(CLI::App& app) {
                  "Refuse a run longer than this many cycles (1 .. 1e12), e.g. from a tiny feed "
                  "or a long dwell")
       ->type_name("N")
-      ->capture_default_str();
+      ->check(finite_number())
+      ->default_str(fmt::format("{:g}", max_cycles));
   app.add_option("--tolerance", tolerance_mm,
                  "Planned scheme: tip blend tolerance at the path's corners, mm, in [0, 10] (0 = exact path)")
       ->type_name("MM")
+      ->check(finite_number())
       ->capture_default_str();
   app.add_option("--rotary-tolerance", rotary_tolerance_deg,
                  "Planned scheme: rotary-axis (tool orientation) blend tolerance at rotary kinks, "
                  "deg, in [0, 11.46] (0 = exact path)")
       ->type_name("DEG")
+      ->check(finite_number())
       ->capture_default_str();
 }
 
@@ -200,8 +268,6 @@ Error about(std::string_view option, Error e) {
 }  // namespace
 
 Result<smoothing::FilterConfig> SmoothingOptions::filter() const {
-  auto c = parse_number("--cycle", cycle, "a cycle in s");
-  if (!c) return Unexpected{c.error()};
   if (!accdec.empty()) {
     if (fir_opt != nullptr && fir_opt->count() > 0) {
       return fail(ErrorCode::InvalidArgument,
@@ -209,20 +275,14 @@ Result<smoothing::FilterConfig> SmoothingOptions::filter() const {
     }
     auto spec = smoothing::parse_accdec(accdec);
     if (!spec) return Unexpected{about("--accdec", spec.error())};
-    auto cfg = smoothing::accdec_filter(*spec, *c);
+    auto cfg = smoothing::accdec_filter(*spec, cycle);
     if (!cfg) {
       if (cfg.error().field == "cycle_s") return Unexpected{in_cli_terms(cfg.error())};
       return Unexpected{about("--accdec", cfg.error())};
     }
     return *cfg;
   }
-  auto t = parse_numbers(fir);
-  if (!t) {
-    Error e = about("--fir", t.error());
-    e.message += "; allowed: time constants in (0, 10] s, comma-separated";
-    return Unexpected{std::move(e)};
-  }
-  smoothing::FilterConfig cfg = smoothing::moving_average_chain(*t, *c);
+  smoothing::FilterConfig cfg = smoothing::moving_average_chain(fir, cycle);
   if (auto v = smoothing::validate(cfg); !v) {
     if (v.error().field == "cycle_s") return Unexpected{in_cli_terms(v.error())};
     return Unexpected{about("--fir", v.error())};
@@ -264,19 +324,18 @@ Result<SimConfig> SmoothingOptions::sim_config(const kinematics::Machine& m) con
   auto f = filter();
   if (!f) return Unexpected{f.error()};
   sim.filter = *f;
-  auto mc = parse_number("--max-cycles", max_cycles, "a number of cycles");
-  if (!mc) return Unexpected{mc.error()};
-  sim.max_cycles = *mc;
+  sim.max_cycles = max_cycles;
   sim.planner.tolerance_mm = tolerance_mm;
   sim.planner.rotary_tolerance_rad = deg_to_rad(rotary_tolerance_deg);
-  if (!(tolerance_mm >= 0.0 && tolerance_mm <= 10.0)) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--tolerance must be in [0, 10] mm (got {})", tolerance_mm));
-  }
-  if (!(rotary_tolerance_deg >= 0.0 && rotary_tolerance_deg <= 11.4)) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--rotary-tolerance must be in [0, 11.4] deg (got {})",
-                            rotary_tolerance_deg));
+  {  // the planner's own ranges, each tolerance checked alone to name its flag
+    interp::PlannerConfig tip;
+    tip.tolerance_mm = tolerance_mm;
+    if (auto v = interp::validate(tip); !v) return Unexpected{with_option("--tolerance", v.error())};
+    interp::PlannerConfig rotary;
+    rotary.rotary_tolerance_rad = sim.planner.rotary_tolerance_rad;
+    if (auto v = interp::validate(rotary); !v) {
+      return Unexpected{with_option("--rotary-tolerance", v.error())};
+    }
   }
   if (!accdec.empty()) sim.before = smoothing::parse_accdec(accdec)->before;  // parsed above
   for (const std::string& a : axis_accdec) {
@@ -321,7 +380,7 @@ Result<SimConfig> SmoothingOptions::sim_config(const kinematics::Machine& m) con
 }
 
 std::string SmoothingOptions::describe() const {
-  std::string d = accdec.empty() ? "fir:" + fir : accdec;
+  std::string d = accdec.empty() ? "fir:" + join_numbers(fir) : accdec;
   for (const auto& a : axis_accdec) d += "; " + a;
   if (!servo.empty()) d += "; servo " + servo;
   for (const auto& a : axis_servo) d += "; servo " + a;
@@ -333,24 +392,21 @@ void IkChoiceOptions::add_to(CLI::App& app) {
       ->type_name("NAME")
       ->capture_default_str();
   app.add_option("--pole-tol", pole_tol,
-                 "Tool within this angle of the primary axis counts as at the pole, deg, in "
-                 "(0, 10]")
+                 fmt::format("Tool within this angle of the primary axis counts as at the pole, "
+                             "deg, in [0, {:.4g}]",
+                             rad_to_deg(kinematics::k_max_pole_tol_rad)))
       ->type_name("DEG")
-      ->capture_default_str();
+      ->check(finite_number())
+      ->default_str(fmt::format("{:g}", pole_tol));
 }
 
 Result<kinematics::IkOptions> IkChoiceOptions::ik() const {
-  auto tol = parse_number("--pole-tol", pole_tol, "an angle in (0, 10] deg");
-  if (!tol) return Unexpected{tol.error()};
-  if (!(*tol > 0.0) || *tol > 10.0) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--pole-tol must be in (0, 10] deg (got {})", pole_tol));
-  }
   auto b = kinematics::parse_branch(branch);
   if (!b) return Unexpected{b.error()};
   kinematics::IkOptions ik;
   ik.branch = *b;
-  ik.pole_tol_rad = deg_to_rad(*tol);
+  ik.pole_tol_rad = deg_to_rad(pole_tol);
+  if (auto v = kinematics::validate(ik); !v) return Unexpected{in_cli_terms(v.error())};
   return ik;
 }
 

@@ -25,6 +25,10 @@ inline constexpr int k_exit_numerical = 3;
 /// becomes the flag that set it (--feed); fields the CLI does not know stay as they are.
 [[nodiscard]] Error in_cli_terms(Error e);
 
+/// The message with control characters and bytes that are not UTF-8 written as \xNN, so that
+/// binary input quoted in a message cannot garble the terminal.
+[[nodiscard]] std::string printable(const std::string& s);
+
 /// Print "rotsync: error: ..." (or "file:line:col: error: ...") in the CLI's terms and
 /// return its exit status.
 int report_error(const Error& e);
@@ -32,6 +36,27 @@ int report_error(const Error& e);
 /// `e` with the option that gave the value in front of its message ("--flag: message"): the
 /// library speaks in its own terms, the CLI says which of its options it was.
 [[nodiscard]] Error with_option(const std::string& option, Error e);
+
+/// CLI11 checks of option values, in the library's words. CLI11 puts "--flag: " in front of
+/// the message and main() turns a refused value into exit 2. They check what no library
+/// validate() checks (the form of a number, the range of a CLI-only setting); where a library
+/// range applies, the library checks it, or the bounds come from the library's constant.
+/// A finite number: 'abc', 'nan', '1e400' are refused with parse_finite's message.
+[[nodiscard]] CLI::Validator finite_number();
+/// A finite number in [lo, hi] (`unit` after the bounds in the message, e.g. "mm").
+[[nodiscard]] CLI::Validator number_in(double lo, double hi, const std::string& unit = "");
+/// A whole number in [lo, hi]; "1e3" is taken as 1000 (a transform: give it with
+/// ->transform() to int or size_t options, which CLI11 converts afterwards).
+[[nodiscard]] CLI::Validator whole_number(double lo, double hi);
+/// A whole number an int holds (the library checks the range).
+[[nodiscard]] CLI::Validator whole_number();
+/// A whole number >= 0 (for size_t options; the library checks the range).
+[[nodiscard]] CLI::Validator counting_number();
+/// A comma-separated list option (std::vector<T>): `--feed 3000,9180`; a repeated flag
+/// appends; one list per flag (the next word is not taken as a value).
+CLI::Option* as_list(CLI::Option* o);
+/// Numbers joined by ',' as the user would write them ("0.1,0.064").
+[[nodiscard]] std::string join_numbers(const std::vector<double>& v);
 
 /// Parse a comma-separated list of numbers; the error names the option and the range.
 [[nodiscard]] Result<std::vector<double>> parse_number_list(const std::string& option,
@@ -52,13 +77,13 @@ int report_error(const Error& e);
 ///   --servo LIST           servo of every axis: kv=1/s,ff=0..1[,aff=0..1,kp=1/s,ti=s,td=s]
 ///   --axis-servo AX=LIST   per-axis servo override (repeatable)
 struct SmoothingOptions {
-  std::string fir = "0.1,0.064";
-  std::string cycle = "0.001";
+  std::vector<double> fir = {0.1, 0.064};  ///< s
+  double cycle = 0.001;                     ///< s
   std::string accdec;
   std::vector<std::string> axis_accdec;
   std::string servo;
   std::vector<std::string> axis_servo;
-  std::string max_cycles = "1e8";
+  double max_cycles = 1e8;
   double tolerance_mm = 0.01;      ///< planned scheme: tip blend tolerance
   double rotary_tolerance_deg = 0.1;  ///< planned scheme: rotary/orientation tolerance
   CLI::Option* fir_opt = nullptr;
@@ -86,7 +111,7 @@ struct MachineOptions {
 /// control prefers, the pole tolerance).
 struct IkChoiceOptions {
   std::string branch = "continuity";
-  std::string pole_tol = "1e-7";
+  double pole_tol = 1e-7;  ///< deg
   void add_to(CLI::App& app);
   /// IK options from --branch and --pole-tol (travel checked), validated.
   [[nodiscard]] Result<kinematics::IkOptions> ik() const;

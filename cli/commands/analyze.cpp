@@ -5,6 +5,7 @@
 #include <limits>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -33,14 +34,14 @@ struct AnalyzeOptions {
   std::string error_dir;
   std::string preset = "linuxcnc";
   std::string columns;
-  std::string period;
+  std::optional<double> period;  ///< s
   std::string delimiter = "auto";
   std::string t0 = "auto";
   std::string lines;
   std::string skip_rows;
   std::string constant;
   std::string t_range;
-  std::string tool_length;
+  std::optional<double> tool_length;  ///< mm
   bool all_rows = false;
   std::string simulate;
   std::string out = "out";
@@ -116,9 +117,8 @@ int run(const AnalyzeOptions& o) {
   }
   auto machine_r = resolve_machine(o.machine);
   if (!machine_r) return report_error(machine_r.error());
-  if (!o.tool_length.empty()) {
-    auto l = parse_number("--tool-length", o.tool_length, "a tool length in [0, 10000] mm");
-    if (!l) return report_error(l.error());
+  if (o.tool_length) {
+    const double* l = &*o.tool_length;
     if (!(*l >= 0.0 && *l <= 10000.0)) {
       return report_error(Error{ErrorCode::InvalidArgument,
                                 fmt::format("--tool-length must be in [0, 10000] mm (got {})", *l)});
@@ -137,9 +137,8 @@ int run(const AnalyzeOptions& o) {
     mapping = analysis::apply_column_spec(*mapping, o.columns, machine);
     if (!mapping) return report_error(mapping.error());
   }
-  if (!o.period.empty()) {
-    auto p = parse_number("--period", o.period, "a sampling period in (0, 10] s");
-    if (!p) return report_error(p.error());
+  if (o.period) {
+    const double* p = &*o.period;
     if (!(*p > 0.0 && *p <= 10.0)) {
       return report_error(Error{ErrorCode::InvalidArgument,
                                 fmt::format("--period must be in (0, 10] s (got {})", *p)});
@@ -231,8 +230,7 @@ int run(const AnalyzeOptions& o) {
   analysis::LogAnalysisConfig acfg;
   double nominal_feed = 0.0;
   if (reversal) {
-    auto feeds = o.rev.feeds();
-    if (!feeds) return report_error(feeds.error());
+    const auto* feeds = &o.rev.feeds();
     if (feeds->size() != 1) {
       return report_error(Error{ErrorCode::InvalidArgument, "--feed: give the one feed of the logged run, mm/min"});
     }
@@ -260,8 +258,7 @@ int run(const AnalyzeOptions& o) {
     }
     nominal_feed = mm_per_s_to_mm_per_min(nominal.points.back().feed_mm_s);
   } else {
-    auto feeds = o.rev.feeds();
-    if (!feeds) return report_error(feeds.error());
+    const auto* feeds = &o.rev.feeds();
     nominal_feed = feeds->front();
     auto p = parse_polyline(o.polyline, feeds->front());
     if (!p) return report_error(p.error());
@@ -437,11 +434,12 @@ int run(const AnalyzeOptions& o) {
   if (auto c = report::write_file_atomic(dir / "summary.json", summary.dump(2) + "\n"); !c) {
     return report_error(c.error());
   }
+  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
   nlohmann::json params = {{"command", "analyze"}, {"log", o.log}, {"preset", o.preset},
-                           {"columns", o.columns}, {"period", o.period}, {"t0", o.t0},
+                           {"columns", o.columns}, {"period", opt(o.period)}, {"t0", o.t0},
                            {"lines", o.lines}, {"skip_rows", o.skip_rows}, {"constant", o.constant},
                            {"t_range", o.t_range}, {"all_rows", o.all_rows},
-                           {"tool_length", o.tool_length}, {"test", o.test}, {"polyline", o.polyline},
+                           {"tool_length", opt(o.tool_length)}, {"test", o.test}, {"polyline", o.polyline},
                            {"feed", o.rev.feed}, {"x0", o.rev.x0}, {"length", o.rev.length},
                            {"peak", o.rev.peak}, {"axis", o.rev.axis}, {"fir", o.smoothing.fir},
                            {"cycle", o.smoothing.cycle}, {"simulate", o.simulate},
@@ -488,7 +486,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
                   "Column mapping over the preset: KEY=[-]COLUMN[:UNIT][:scale=K][:offset=V],...")
       ->type_name("LIST");
   sub->add_option("--period", o->period, "Fixed sampling period, s, in (0, 10] (instead of a time column)")
-      ->type_name("S");
+      ->type_name("S")->check(finite_number());
   sub->add_option("--delimiter", o->delimiter, "auto, comma, semicolon or whitespace")
       ->type_name("NAME")->capture_default_str();
   sub->add_option("--t0", o->t0, "Log time of the test's t = 0, s, or auto (motion start)")
@@ -508,7 +506,7 @@ void add_analyze_command(CLI::App& app, Action& action) {
                 "With --program: keep every row (default: only the rows of feed moves, from motion start)");
   sub->add_option("--tool-length", o->tool_length,
                   "Tool length for the forward kinematics of the logged axes, mm, in [0, 1e4] (default: the machine's)")
-      ->type_name("MM");
+      ->type_name("MM")->check(finite_number());
   sub->add_option("--simulate", o->simulate, "Also simulate the test: mcs, wcs or both")
       ->type_name("SCHEME");
   sub->add_option("--out", o->out, "Output directory")

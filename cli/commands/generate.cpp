@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "commands/commands.hpp"
 #include "commands/measure_common.hpp"
@@ -19,25 +20,14 @@
 namespace rotsync::cli {
 namespace {
 
-Result<int> parse_int(const std::string& option, const std::string& text, double lo, double hi) {
-  auto v = parse_number(option, text, fmt::format("an integer in [{:g}, {:g}]", lo, hi));
-  if (!v) return Unexpected{v.error()};
-  if (*v != std::floor(*v) || *v < lo || *v > hi) {
-    return fail(
-        ErrorCode::InvalidArgument,
-        fmt::format("{} must be an integer in [{:g}, {:g}] (got {})", option, lo, hi, text));
-  }
-  return static_cast<int>(*v);
-}
-
 /// The options of every `generate` subcommand: the control and what surrounds the motion.
 struct NcOutputOptions {
   std::string dialect;
   std::string out;
   std::string work_offset;
-  std::string tool;
-  std::string spindle;
-  std::string decimals = "6";
+  std::optional<int> tool;
+  std::optional<double> spindle;  ///< rpm
+  int decimals = 6;
   bool no_line_numbers = false;
 
   void add_to(CLI::App& sub) {
@@ -50,11 +40,15 @@ struct NcOutputOptions {
                    "Work offset start-up line, e.g. G54 (Heidenhain: a preset number)")
         ->type_name("CODE");
     sub.add_option("--tool", tool, "Tool number, 0 .. 9999: tool change and length offset")
-        ->type_name("N");
+        ->type_name("N")
+        ->transform(whole_number());
+    // The writer takes any spindle speed: the range is the CLI's.
     sub.add_option("--spindle", spindle, "Spindle speed, rpm, in [0, 1e6] (S word with M3)")
-        ->type_name("RPM");
+        ->type_name("RPM")
+        ->check(number_in(0.0, 1e6, "rpm"));
     sub.add_option("--decimals", decimals, "Decimals of mm and deg values, 3..9")
         ->type_name("N")
+        ->transform(whole_number())
         ->capture_default_str();
     sub.add_flag("--no-line-numbers", no_line_numbers, "No N words (ISO dialects)");
   }
@@ -71,24 +65,10 @@ struct NcOutputOptions {
 
   /// Work offset, tool, spindle, decimals and line numbers into `w`.
   [[nodiscard]] Result<void> fill(nc::WriteOptions& w) const {
-    auto dec = parse_int("--decimals", decimals, 3, 9);
-    if (!dec) return Unexpected{dec.error()};
     if (!work_offset.empty()) w.work_offset = work_offset;
-    if (!tool.empty()) {
-      auto t = parse_int("--tool", tool, 0, 99999999);
-      if (!t) return Unexpected{t.error()};
-      w.tool = *t;
-    }
-    if (!spindle.empty()) {
-      auto s = parse_number("--spindle", spindle, "a speed in [0, 1e6] rpm");
-      if (!s) return Unexpected{s.error()};
-      if (*s < 0 || *s > 1e6) {
-        return fail(ErrorCode::InvalidArgument,
-                    fmt::format("--spindle must be in [0, 1e6] rpm (got {})", spindle));
-      }
-      w.spindle_rpm = *s;
-    }
-    w.decimals = *dec;
+    w.tool = tool;
+    w.spindle_rpm = spindle;
+    w.decimals = decimals;
     w.line_numbers = !no_line_numbers;
     return {};
   }
@@ -154,11 +134,13 @@ std::vector<std::string> reversal_header(const testpiece::ReversalConfig& t,
 int run_reversal(const ReversalGenerateOptions& o) {
   auto dialect = o.nc.parsed_dialect();
   if (!dialect) return report_error(dialect.error());
-  auto feed = parse_number("--feed", o.test.feed, "one feed in (0, 1e6] mm/min");
-  if (!feed) return report_error(feed.error());
+  if (o.test.feed.size() != 1) {
+    return report_error(Error{ErrorCode::InvalidArgument,
+                              fmt::format("--feed: give one feed (got {})", o.test.feed.size())});
+  }
   auto machine = o.machine.resolve();
   if (!machine) return report_error(machine.error());
-  auto t = o.test.config(*feed, *machine);
+  auto t = o.test.config(o.test.feed.front(), *machine);
   if (!t) return report_error(t.error());
   auto path = testpiece::reversal_path(*t, *machine);
   if (!path) return report_error(path.error());
@@ -178,8 +160,8 @@ struct SingularityGenerateOptions {
   NcOutputOptions nc;
   MachineOptions machine;
   std::string form = "vector";
-  std::string cycle = "0.001";
-  std::string vector_decimals = "7";
+  double cycle = 0.001;  ///< s
+  int vector_decimals = 7;
 };
 
 std::vector<std::string> singularity_header(const testpiece::SingularityConfig& t, int blocks,
@@ -216,22 +198,15 @@ std::vector<std::string> singularity_header(const testpiece::SingularityConfig& 
 int run_singularity(const SingularityGenerateOptions& o) {
   auto dialect = o.nc.parsed_dialect();
   if (!dialect) return report_error(dialect.error());
-  if (o.form != "vector" && o.form != "angles") {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--form must be vector or angles (got '{}')", o.form)});
-  }
   const bool vector = o.form == "vector";
   auto t = o.test.config();
   if (!t) return report_error(t.error());
   auto ik = o.test.ik();
   if (!ik) return report_error(ik.error());
-  auto cycle = parse_number("--cycle", o.cycle, "a cycle in s");
-  if (!cycle) return report_error(cycle.error());
+  const double* cycle = &o.cycle;
   if (auto p = testpiece::check_pole_tolerance(*t, ik->pole_tol_rad); !p) {
     return report_error(p.error());
   }
-  auto vdec = parse_int("--vector-decimals", o.vector_decimals, 3, 9);
-  if (!vdec) return report_error(vdec.error());
   auto machine = o.machine.resolve();
   if (!machine) return report_error(machine.error());
   auto path = testpiece::singularity_path(*t, *cycle);
@@ -252,7 +227,7 @@ int run_singularity(const SingularityGenerateOptions& o) {
   w.program_number = 1001;
   w.comments = singularity_header(*t, blocks, vector, *ik);
   w.tool_vector = vector;
-  w.vector_decimals = *vdec;
+  w.vector_decimals = o.vector_decimals;
   if (auto f = o.nc.fill(w); !f) return report_error(f.error());
   return o.nc.emit(vector ? *path : *solved, *dialect, w);
 }
@@ -281,15 +256,18 @@ void add_generate_command(CLI::App& app, Action& action) {
                 "vector: tool orientation as a WCS unit vector (G43.5 I J K, A3= B3= C3=, LN TX "
                 "TY TZ); angles: rotary axes from rotsync's IK")
       ->type_name("NAME")
+      ->check(CLI::IsMember({"vector", "angles"}))
       ->capture_default_str();
   s->add_option("--cycle", sing->cycle,
                 "Interpolation cycle that sizes automatic transition blocks, s, in [1e-6, 0.1] (as "
                 "'rotsync singularity --cycle')")
       ->type_name("S")
+      ->check(finite_number())
       ->capture_default_str();
   s->add_option("--vector-decimals", sing->vector_decimals,
                 "Decimals of tool-vector components, 3..9")
       ->type_name("N")
+      ->transform(whole_number())
       ->capture_default_str();
   sing->nc.add_to(*s);
   sing->machine.add_to(*s);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -21,23 +22,22 @@ namespace rotsync::cli {
 namespace {
 
 struct IdentifyOptions {
-  std::string step, feed, omega, x0 = "121.286", before, after;
-  std::string step_u = "0.005", plateau_u = "0.005", feed_u = "0", omega_u = "0";
-  std::string tilt_before, tilt_after, tilt_u;
+  std::vector<double> step, feed, omega, x0 = {121.286}, before, after;  ///< mm, mm/min, deg/min
+  double step_u = 0.005, plateau_u = 0.005, feed_u = 0, omega_u = 0;
+  std::vector<double> tilt_before, tilt_after;  ///< mm/mm
+  std::optional<double> tilt_u;                 ///< mm/mm
   std::vector<std::string> summaries;
   std::string scheme = "mcs";
   std::string out;
 };
 
 /// A list option that may give one value for all tests or one per test.
-Result<std::vector<double>> per_test(const std::string& opt, const std::string& text,
-                                     std::size_t n, const std::string& allowed) {
-  auto v = parse_number_list(opt, text, allowed);
-  if (!v) return Unexpected{v.error()};
-  if (v->size() == 1) return std::vector<double>(n, v->front());
-  if (v->size() != n) {
+Result<std::vector<double>> per_test(const std::string& opt, const std::vector<double>& v,
+                                     std::size_t n) {
+  if (v.size() == 1) return std::vector<double>(n, v.front());
+  if (v.size() != n) {
     return fail(ErrorCode::InvalidArgument,
-                fmt::format("{}: give 1 value or one per test ({}), got {}", opt, n, v->size()));
+                fmt::format("{}: give 1 value or one per test ({}), got {}", opt, n, v.size()));
   }
   return v;
 }
@@ -114,46 +114,29 @@ std::string est(const analysis::Estimate& e, double scale, const char* fmtspec) 
 
 int run(const IdentifyOptions& o) {
   std::vector<analysis::ReversalObservation> obs;
-  auto su = parse_number("--step-u", o.step_u, "an uncertainty >= 0 mm");
-  if (!su || !(*su >= 0.0)) return report_error(su ? Error{ErrorCode::InvalidArgument, "--step-u must be >= 0 mm"} : su.error());
-  auto pu = parse_number("--plateau-u", o.plateau_u, "an uncertainty >= 0 mm");
-  if (!pu || !(*pu >= 0.0)) return report_error(pu ? Error{ErrorCode::InvalidArgument, "--plateau-u must be >= 0 mm"} : pu.error());
-  auto fu = parse_number("--feed-u", o.feed_u, "a relative uncertainty >= 0");
-  if (!fu || !(*fu >= 0.0)) return report_error(fu ? Error{ErrorCode::InvalidArgument, "--feed-u must be >= 0"} : fu.error());
-  auto wu = parse_number("--omega-u", o.omega_u, "a relative uncertainty >= 0");
-  if (!wu || !(*wu >= 0.0)) return report_error(wu ? Error{ErrorCode::InvalidArgument, "--omega-u must be >= 0"} : wu.error());
-  double tu = 0.0;
-  if (!o.tilt_u.empty()) {
-    auto t = parse_number("--tilt-u", o.tilt_u, "a standard uncertainty in (0, 1] mm/mm");
-    if (!t) return report_error(t.error());
-    if (!(*t > 0.0 && *t <= 1.0)) {
-      return report_error(Error{ErrorCode::InvalidArgument,
-                                fmt::format("--tilt-u must be in (0, 1] mm/mm (got {})", o.tilt_u)});
-    }
-    tu = *t;
-  }
+  // Ranges are the library's (analysis::identify), checked there with its words.
+  const double tu = o.tilt_u.value_or(0.0);
   if (!o.step.empty()) {
-    auto steps = parse_number_list("--step", o.step, "steps in mm, comma-separated, one per test");
-    if (!steps) return report_error(steps.error());
+    const std::vector<double>* steps = &o.step;
     const std::size_t n = steps->size();
     if (o.feed.empty() || o.omega.empty()) {
       return report_error(Error{ErrorCode::InvalidArgument,
                                 "--step needs --feed (mm/min) and --omega (deg/min)"});
     }
-    auto feeds = per_test("--feed", o.feed, n, "feeds in (0, 1e6] mm/min");
+    auto feeds = per_test("--feed", o.feed, n);
     if (!feeds) return report_error(feeds.error());
-    auto omegas = per_test("--omega", o.omega, n, "rotary rates > 0 deg/min");
+    auto omegas = per_test("--omega", o.omega, n);
     if (!omegas) return report_error(omegas.error());
-    auto x0 = per_test("--x0", o.x0, n, "offsets in mm");
+    auto x0 = per_test("--x0", o.x0, n);
     if (!x0) return report_error(x0.error());
     std::optional<std::vector<double>> bef, aft;
     if (!o.before.empty() || !o.after.empty()) {
       if (o.before.empty() || o.after.empty()) {
         return report_error(Error{ErrorCode::InvalidArgument, "give both --before and --after"});
       }
-      auto b = per_test("--before", o.before, n, "plateaus in mm");
+      auto b = per_test("--before", o.before, n);
       if (!b) return report_error(b.error());
-      auto a = per_test("--after", o.after, n, "plateaus in mm");
+      auto a = per_test("--after", o.after, n);
       if (!a) return report_error(a.error());
       bef = *b, aft = *a;
     }
@@ -162,26 +145,18 @@ int run(const IdentifyOptions& o) {
       if (o.tilt_before.empty() || o.tilt_after.empty()) {
         return report_error(Error{ErrorCode::InvalidArgument, "give both --tilt-before and --tilt-after"});
       }
-      if (o.tilt_u.empty()) {
+      if (!o.tilt_u) {
         return report_error(Error{ErrorCode::InvalidArgument,
                                   "--tilt-before/--tilt-after need --tilt-u (the standard "
                                   "uncertainty of each tilt, mm/mm)"});
       }
-      auto b = per_test("--tilt-before", o.tilt_before, n, "tilts in mm/mm");
+      auto b = per_test("--tilt-before", o.tilt_before, n);
       if (!b) return report_error(b.error());
-      auto a = per_test("--tilt-after", o.tilt_after, n, "tilts in mm/mm");
+      auto a = per_test("--tilt-after", o.tilt_after, n);
       if (!a) return report_error(a.error());
       tb = *b, ta = *a;
     }
     for (std::size_t i = 0; i < n; ++i) {
-      if (!((*feeds)[i] > 0.0 && (*feeds)[i] <= 1e6)) {
-        return report_error(Error{ErrorCode::InvalidArgument,
-                                  fmt::format("--feed must be in (0, 1e6] mm/min (got {})", (*feeds)[i])});
-      }
-      if (!((*omegas)[i] > 0.0)) {
-        return report_error(Error{ErrorCode::InvalidArgument,
-                                  fmt::format("--omega must be > 0 deg/min (got {})", (*omegas)[i])});
-      }
       analysis::ReversalObservation ob;
       ob.feed_mm_s = mm_per_min_to_mm_per_s((*feeds)[i]);
       ob.omega_rad_s = deg_to_rad((*omegas)[i]) / 60.0;
@@ -202,10 +177,10 @@ int run(const IdentifyOptions& o) {
                               "give --step/--feed/--omega or --summary FILE"});
   }
   for (auto& ob : obs) {
-    ob.step_u_mm = *su;
-    ob.plateau_u_mm = *pu;
-    ob.feed_u_rel = *fu;
-    ob.omega_u_rel = *wu;
+    ob.step_u_mm = o.step_u;
+    ob.plateau_u_mm = o.plateau_u;
+    ob.feed_u_rel = o.feed_u;
+    ob.omega_u_rel = o.omega_u;
   }
   auto id = analysis::identify(obs);
   if (!id) {  // the library names its fields; the options carry the CLI's names
@@ -349,37 +324,35 @@ void add_identify_command(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "identify", "Estimate a control's smoothing (kernel variance, FIR equivalents, feed "
                   "scaling) from reversal-test steps");
-  sub->add_option("--step", o->step,
-                  "Measured steps (after - before), mm, comma-separated (one per test), each "
-                  "|step| in [1e-12, 1e3]; the sign orients --tilt-* when no plateaus are given")
-      ->type_name("LIST");
-  sub->add_option("--feed", o->feed, "Feeds, mm/min (one, or one per test)")
-      ->type_name("LIST");
-  sub->add_option("--omega", o->omega, "Rotary rates, deg/min (one, or one per test)")
-      ->type_name("LIST");
-  sub->add_option("--x0", o->x0, "Offsets X0, mm (one, or one per test)")
-      ->type_name("LIST")->capture_default_str();
-  sub->add_option("--before", o->before, "Optional plateaus before the reversal, mm, each in [-1e3, 1e3]")
-      ->type_name("LIST");
-  sub->add_option("--after", o->after, "Optional plateaus after the reversal, mm, each in [-1e3, 1e3]")
-      ->type_name("LIST");
+  // Ranges are checked by analysis::identify (its words); CLI11 checks the numbers' form.
+  auto list = [&](const char* name, std::vector<double>& v, const std::string& help) {
+    as_list(sub->add_option(name, v, help))->type_name("LIST")->check(finite_number());
+  };
+  list("--step", o->step,
+       "Measured steps (after - before), mm, comma-separated (one per test), each |step| in "
+       "[1e-12, 1e3]; the sign orients --tilt-* when no plateaus are given");
+  list("--feed", o->feed, "Feeds, mm/min (one, or one per test), each in [6e-4, 6e6]");
+  list("--omega", o->omega, "Rotary rates, deg/min (one, or one per test), each in [3.4e-6, 3.4e6]");
+  as_list(sub->add_option("--x0", o->x0, "Offsets X0, mm (one, or one per test), each in [-1e5, 1e5]"))
+      ->type_name("LIST")->check(finite_number())->default_str(join_numbers(o->x0));
+  list("--before", o->before, "Optional plateaus before the reversal, mm, each in [-1e3, 1e3]");
+  list("--after", o->after, "Optional plateaus after the reversal, mm, each in [-1e3, 1e3]");
   sub->add_option("--step-u", o->step_u, "Standard uncertainty of each step, mm, in [0, 1e3]")
-      ->type_name("MM")->capture_default_str();
+      ->type_name("MM")->check(finite_number())->capture_default_str();
   sub->add_option("--plateau-u", o->plateau_u, "Standard uncertainty of each plateau, mm, in [0, 1e3]")
-      ->type_name("MM")->capture_default_str();
+      ->type_name("MM")->check(finite_number())->capture_default_str();
   sub->add_option("--feed-u", o->feed_u, "Relative standard uncertainty of the feeds, in [0, 1e3]")
-      ->type_name("X")->capture_default_str();
+      ->type_name("X")->check(finite_number())->capture_default_str();
   sub->add_option("--omega-u", o->omega_u, "Relative standard uncertainty of the rates, in [0, 1e3]")
-      ->type_name("X")->capture_default_str();
-  sub->add_option("--tilt-before", o->tilt_before,
-                  "Optional slopes of the error along the line before the reversal, mm/mm")
-      ->type_name("LIST");
-  sub->add_option("--tilt-after", o->tilt_after, "Optional slopes after the reversal, mm/mm")
-      ->type_name("LIST");
+      ->type_name("X")->check(finite_number())->capture_default_str();
+  list("--tilt-before", o->tilt_before,
+       "Optional slopes of the error along the line before the reversal, mm/mm, each in [-1, 1]");
+  list("--tilt-after", o->tilt_after, "Optional slopes after the reversal, mm/mm, each in [-1, 1]");
   sub->add_option("--tilt-u", o->tilt_u,
-                  "Standard uncertainty of each tilt, mm/mm (needed with --tilt-before; with "
-                  "--summary combined with the summary's fit uncertainty)")
-      ->type_name("MM/MM");
+                  "Standard uncertainty of each tilt, mm/mm, in (0, 1] (needed with "
+                  "--tilt-before; with --summary combined with the summary's fit uncertainty)")
+      ->type_name("MM/MM")
+      ->check(finite_number());
   sub->add_option("--summary", o->summaries, "summary.json of 'rotsync reversal' (repeatable)")
       ->type_name("FILE");
   sub->add_option("--scheme", o->scheme, "Scheme of the summary runs to use")

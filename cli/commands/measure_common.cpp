@@ -14,21 +14,26 @@ Result<kinematics::Machine> resolve_machine(const MachineOptions& o) {
 }
 
 void ReversalTestOptions::add_to(CLI::App& app, const std::string& feed_help) {
-  app.add_option("--feed", feed, feed_help + ", each in [0.001, 1e6]")
+  as_list(app.add_option("--feed", feed, feed_help + ", each in [0.001, 1e6]"))
       ->type_name("MM/MIN")
-      ->capture_default_str();
+      ->check(finite_number())
+      ->default_str(join_numbers(feed));
   app.add_option("--x0", x0, "Offset X0 of the line from the rotary axis, mm, in [-1e4, 1e4]")
       ->type_name("MM")
+      ->check(finite_number())
       ->capture_default_str();
   app.add_option("--y-start", y_start,
                  "Start of the line along the feed direction, mm, in [-1e5, 1e5] (default: "
                  "-length/2)")
-      ->type_name("MM");
+      ->type_name("MM")
+      ->check(finite_number());
   app.add_option("--length", length, "Length of the line, mm, in [0.001, 1e5]")
       ->type_name("MM")
+      ->check(finite_number())
       ->capture_default_str();
   app.add_option("--peak", peak, "Rotary angle at the reversal, deg, 1e-6 <= |peak| <= 180")
       ->type_name("DEG")
+      ->check(finite_number())
       ->capture_default_str();
   app.add_option("--axis", axis, "Reversing rotary axis: C, A or B")
       ->type_name("AXIS")
@@ -36,45 +41,26 @@ void ReversalTestOptions::add_to(CLI::App& app, const std::string& feed_help) {
   app.add_option("--blocks", blocks,
                  "Straight blocks per half of the path, >= 1 (the path at most 1e6 points)")
       ->type_name("N")
+      ->transform(whole_number())
       ->capture_default_str();
   app.add_flag("--allow-travel", allow_travel,
                "Clamp a --peak beyond the reversing axis's travel to the travel's end (with a warning) "
                "instead of refusing it");
 }
 
-Result<std::vector<double>> ReversalTestOptions::feeds() const {
-  return parse_number_list("--feed", feed, "feeds in mm/min, comma-separated");
-}
-
 Result<testpiece::ReversalConfig> ReversalTestOptions::config(double feed_mm_min, const kinematics::Machine& m,
                                                               std::vector<std::string>* warnings) const {
   testpiece::ReversalConfig t;
-  auto x = parse_number("--x0", x0, "a distance in mm");
-  if (!x) return Unexpected{x.error()};
-  auto len = parse_number("--length", length, "a length in mm");
-  if (!len) return Unexpected{len.error()};
-  auto pk = parse_number("--peak", peak, "an angle in deg");
-  if (!pk) return Unexpected{pk.error()};
-  auto bl = parse_number("--blocks", blocks, "a whole number of blocks");
-  if (!bl) return Unexpected{bl.error()};
-  if (*bl != std::floor(*bl) || std::abs(*bl) > 2e9) {  // representable; the library checks the size
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--blocks must be a whole number (got {})", blocks));
-  }
   if (axis.size() != 1) {
     return fail(ErrorCode::InvalidArgument, fmt::format("--axis must be C, A or B (got '{}')", axis));
   }
   t.axis = axis[0];
   t.feed_mm_min = feed_mm_min;
-  t.offset_mm = *x;
-  t.length_mm = *len;
-  t.peak_deg = *pk;
-  t.blocks_per_half = static_cast<int>(*bl);
-  if (!y_start.empty()) {  // else centred, -length/2 (ReversalConfig's default)
-    auto y = parse_number("--y-start", y_start, "a position in mm");
-    if (!y) return Unexpected{y.error()};
-    t.y_start_mm = *y;
-  }
+  t.offset_mm = x0;
+  t.length_mm = length;
+  t.peak_deg = peak;
+  t.blocks_per_half = blocks;
+  if (y_start) t.y_start_mm = *y_start;  // else centred, -length/2 (ReversalConfig's default)
   if (allow_travel) {
     if (auto w = testpiece::clamp_peak_to_travel(t, m); w && warnings) warnings->push_back(*w);
   }

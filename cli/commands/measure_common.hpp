@@ -15,13 +15,13 @@ namespace rotsync::cli {
 
 /// The reversal test's geometry options (one feed), as in `rotsync reversal`.
 struct ReversalTestOptions {
-  std::string feed = "9180";
-  std::string x0 = "121.286";
-  std::string y_start;
-  std::string length = "183.6";
-  std::string peak = "45";
+  std::vector<double> feed = {9180.0};  ///< mm/min
+  double x0 = 121.286;                  ///< mm
+  std::optional<double> y_start;        ///< mm; none: -length/2
+  double length = 183.6;                ///< mm
+  double peak = 45.0;                   ///< deg
   std::string axis = "C";
-  std::string blocks = "1";
+  int blocks = 1;
   bool allow_travel = false;  ///< --allow-travel: clamp a peak beyond the axis's travel
   /// Add the options; `feed_help` describes --feed (one value or a list).
   void add_to(CLI::App& app, const std::string& feed_help);
@@ -31,7 +31,7 @@ struct ReversalTestOptions {
   [[nodiscard]] Result<testpiece::ReversalConfig> config(double feed_mm_min, const kinematics::Machine& m,
                                                          std::vector<std::string>* warnings = nullptr) const;
   /// The feeds of --feed.
-  [[nodiscard]] Result<std::vector<double>> feeds() const;
+  [[nodiscard]] const std::vector<double>& feeds() const { return feed; }
 };
 
 /// Parse "x,y,z" into a vector; the error names the option.

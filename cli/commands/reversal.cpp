@@ -22,7 +22,7 @@ namespace {
 struct ReversalOptions {
   ReversalTestOptions test = [] {
     ReversalTestOptions t;
-    t.feed = "3060,7120,9180";  // the paper's three feeds
+    t.feed = {3060, 7120, 9180};  // the paper's three feeds
     return t;
   }();
   std::string scheme = "both";
@@ -35,8 +35,7 @@ struct ReversalOptions {
 
 int run(const ReversalOptions& o) {
   // 1. Parse and validate everything before writing anything.
-  auto feeds = o.test.feeds();
-  if (!feeds) return report_error(feeds.error());
+  const std::vector<double>& feeds = o.test.feeds();
   auto schemes = parse_schemes(o.scheme);
   if (!schemes) return report_error(schemes.error());
   auto machine_r = o.machine.resolve();
@@ -47,7 +46,7 @@ int run(const ReversalOptions& o) {
 
   std::vector<testpiece::ReversalConfig> tests;
   std::vector<std::string> warnings;
-  for (double f : *feeds) {
+  for (double f : feeds) {
     auto tr = o.test.config(f, machine, warnings.empty() ? &warnings : nullptr);
     if (!tr) return report_error(tr.error());
     const testpiece::ReversalConfig& t = *tr;

@@ -8,6 +8,11 @@
 
 namespace rotsync::cli {
 
+namespace {
+constexpr double k_max_jobs = 256;              ///< CLI-only settings: no library range
+constexpr double k_max_series_every = 1e9;
+}  // namespace
+
 void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
   if (with_series) {
     app.add_option("--series", series,
@@ -19,6 +24,7 @@ void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
                    "Keep every N-th cycle in the time series (1 .. 1e9); summaries use every "
                    "cycle")
         ->type_name("N")
+        ->transform(whole_number(1, k_max_series_every))
         ->capture_default_str();
   }
   if (with_jobs) {
@@ -26,7 +32,8 @@ void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
                  fmt::format("Runs in parallel, 1 .. 256 (default: the machine's {} cores); "
                              "the output does not depend on it",
                              run::default_jobs()))
-        ->type_name("N");
+        ->type_name("N")
+        ->transform(whole_number(1, k_max_jobs));
   }
   auto* q = app.add_flag("--quiet", quiet,
                          "No progress on stderr (shown by default for runs predicted to take "
@@ -42,26 +49,11 @@ Result<report::SeriesOptions> RunOptions::series_options() const {
                 fmt::format("--series must be csv, npz or none (got '{}')", series));
   }
   o.format = *f;
-  auto n = parse_number("--series-every", series_every, "an integer in [1, 1e9]");
-  if (!n) return Unexpected{n.error()};
-  if (*n != std::floor(*n) || *n < 1 || *n > 1e9) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--series-every must be an integer in [1, 1e9] (got {})", series_every));
-  }
-  o.every = static_cast<std::size_t>(*n);
+  o.every = series_every;
   return o;
 }
 
-Result<unsigned> RunOptions::threads() const {
-  if (jobs.empty()) return run::default_jobs();
-  auto n = parse_number("--jobs", jobs, "an integer in [1, 256]");
-  if (!n) return Unexpected{n.error()};
-  if (*n != std::floor(*n) || *n < 1 || *n > 256) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--jobs must be an integer in [1, 256] (got {})", jobs));
-  }
-  return static_cast<unsigned>(*n);
-}
+Result<unsigned> RunOptions::threads() const { return jobs ? *jobs : run::default_jobs(); }
 
 }  // namespace rotsync::cli
 

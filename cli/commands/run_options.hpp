@@ -6,6 +6,7 @@
 //   --quiet                 no progress on stderr
 //   --progress              progress also for short runs (docs/progress.md)
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,8 @@ namespace rotsync::cli {
 
 struct RunOptions {
   std::string series = "csv";
-  std::string series_every = "1";
-  std::string jobs;  ///< empty: the machine's cores
+  std::size_t series_every = 1;
+  std::optional<unsigned> jobs;  ///< none: the machine's cores
   bool quiet = false;
   bool progress_always = false;  ///< --progress
   /// `series`: add --series and --series-every (commands that write time series);

@@ -8,18 +8,16 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <nlohmann/json.hpp>
 
 #include "commands/commands.hpp"
 #include "commands/simulate_linuxcnc.hpp"
 #include "commands/run_options.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/testpiece/markers.hpp"
-#include "rotsync/report/reversal_report.hpp"
+#include "rotsync/report/simulate_report.hpp"
 #include "rotsync/report/singularity_report.hpp"
 #include "rotsync/report/series.hpp"
 #include "rotsync/run/parallel.hpp"
-#include "rotsync/version.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -29,8 +27,8 @@ struct SimulateOptions {
   std::string dialect = "auto";
   std::string scheme = "both";
   std::string out = "out";
-  std::string rapid_rate = "24000";
-  std::string chord_tol = "0.001";
+  double rapid_rate = 24000;  ///< mm/min
+  double chord_tol = 0.001;   ///< mm
   std::string reversal_axis;
   bool lenient = false;
   std::size_t max_errors = 20;  ///< located errors of the program reported before stopping
@@ -45,9 +43,9 @@ struct SimulateOptions {
 
 /// --control linuxcnc --ini FILE [--machine M]: LinuxCNC 2.9's motion.
 int run_control(const SimulateOptions& o) {
-  if (o.control != "linuxcnc") {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--control must be linuxcnc (got '{}')", o.control)});
+  if (o.control.empty()) {
+    return report_error(
+        Error{ErrorCode::InvalidArgument, "--ini: give --control linuxcnc with it"});
   }
   if (o.ini.empty()) {
     return report_error(
@@ -84,20 +82,10 @@ int run(const SimulateOptions& o) {
   if (!ik) return report_error(ik.error());
   base_sim->ik = *ik;
   // Ranges are the reader's (nc::ReadOptions), named in its errors by field.
-  auto rapid = parse_number("--rapid-rate", o.rapid_rate, "a speed in mm/min");
-  if (!rapid) return report_error(rapid.error());
-  auto tol = parse_number("--chord-tol", o.chord_tol, "a tolerance in mm");
-  if (!tol) return report_error(tol.error());
+  const double* rapid = &o.rapid_rate;
+  const double* tol = &o.chord_tol;
   std::optional<char> rev_axis;
-  if (!o.reversal_axis.empty()) {
-    if (o.reversal_axis.size() != 1 ||
-        std::string("ABC").find(o.reversal_axis[0]) == std::string::npos) {
-      return report_error(
-          Error{ErrorCode::InvalidArgument,
-                fmt::format("--reversal-axis must be C, A or B (got '{}')", o.reversal_axis)});
-    }
-    rev_axis = o.reversal_axis[0];
-  }
+  if (!o.reversal_axis.empty()) rev_axis = o.reversal_axis[0];  // C, A or B (checked by CLI11)
   nc::ReadOptions ro;
   ro.dialect = *dialect;
   ro.machine = machine;
@@ -124,22 +112,29 @@ int run(const SimulateOptions& o) {
   const std::filesystem::path dir = out_dir->path();  // temporary until committed
 
   const std::string stem = std::filesystem::path(o.program).stem().string();
-  nlohmann::json warnings = nlohmann::json::array();
-  for (const auto& w : prog->warnings) warnings.push_back(w.to_string());
-  nlohmann::json modes = nlohmann::json::array();  // look-ahead / smoothing modes set
-  for (const auto& m : prog->modes) modes.push_back({{"line", m.where.line}, {"code", m.message}});
-  nlohmann::json arr = nlohmann::json::array();
-  report::SingularityReport sing;  // a near-singularity program: its runs, table as `singularity`
+  report::SimulateReport rep;
+  rep.program = o.program;
+  rep.dialect = std::string(nc::to_string(prog->dialect));
+  rep.lines = prog->lines;
+  rep.motion_blocks = prog->motion_blocks;
+  rep.path_points = prog->path.size();
+  rep.path_length_mm = prog->path.length_mm();
+  rep.rapid_rate_mm_min = o.rapid_rate;
+  for (const auto& w : prog->warnings) rep.warnings.push_back(w.to_string());
+  for (const auto& m : prog->modes) rep.modes.emplace_back(m.where.line, m.message);
+  rep.machine = machine.name;
+  rep.filter = *filter;
+  rep.run_filter = *run_filter;
+  rep.reversal_test = rev;
   const auto marked_singularity = testpiece::find_singularity_marker(prog->header_comments);
-  if (!rev && marked_singularity) {
+  if (!rev && marked_singularity) {  // a near-singularity program: its runs as `singularity`'s
+    report::SingularityReport sing;
     sing.test = *marked_singularity;
     sing.filter = *filter;
     sing.machine = machine;
     sing.ik = base_sim->ik;
+    rep.singularity_test = std::move(sing);
   }
-  std::string table = fmt::format("{:>6} {:>12} {:>10} {:>10} {:>10} {:>10} {:>8}\n", "scheme",
-                                  "max|e| mm", "at t s", "before mm", "after mm", "step mm",
-                                  "at line");
   auto series_opts = o.run.series_options();
   if (!series_opts) return report_error(series_opts.error());
   auto threads = o.run.threads();
@@ -169,94 +164,17 @@ int run(const SimulateOptions& o) {
   });
   progress->meter().finish();
   for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const smoothing::Scheme sch = (*schemes)[i];
     const auto& r = *jobs[i].result;
     if (!r) return report_error(r.error());
-    const std::string csv = jobs[i].series->file_name();
-    nlohmann::json j;
-    if (r->reversal) {
-      report::ReversalRun run;
-      run.test = *rev;
-      run.scheme = sch;
-      run.filter = *run_filter;
-      run.machine = machine.name;
-      run.summary = *r->reversal;
-      run.series_file = csv;
-      j = nlohmann::json::parse(report::reversal_summary_json({run}))[0];
-      j["reversal_test"] = true;
-    } else if (r->singularity) {
-      sing.runs.push_back({sch, *r->singularity, csv});
-      report::SingularityReport one = sing;  // this run only
-      one.runs = {sing.runs.back()};
-      const auto full = nlohmann::json::parse(report::singularity_summary_json(one));
-      j = full["runs"][0];
-      j["reversal_test"] = false;
-      j["singularity_test"] = full["test"];
-      j["cycle_s"] = full["cycle_s"];
-      j["fir_s"] = full["fir_s"];
-      j["machine"] = machine.name;
-      j["rotsync_version"] = std::string(k_version);
-    } else {
-      j["scheme"] = std::string(to_string(sch));
-      j["max_abs_contour_error_mm"] = r->stats.max_abs_error_mm;
-      j["max_abs_contour_error_time_s"] = r->stats.max_abs_error_t_s;
-      j["reversal_test"] = false;
-      j["cycle_s"] = filter->cycle_s;
-      j["fir_s"] = smoothing::effective_time_constants(*run_filter);
-      j["machine"] = machine.name;
-      if (const auto key = report::series_key(csv); !key.empty()) j[std::string(key)] = csv;
-      j["rotsync_version"] = std::string(k_version);
-    }
-    if (r->stats.plan && !j.contains("planned")) {  // tolerances used, deviations
-      j["planned"] = nlohmann::json::parse(report::plan_stats_json(*r->stats.plan));
-    }
-    j["max_abs_contour_error_s_mm"] = r->stats.max_abs_error_s_mm;
-    // Where in the program: the line (and N number) of the block nearest to the tool there.
-    j["max_abs_contour_error_line"] = r->stats.max_abs_error_line;
-    j["max_abs_contour_error_block_number"] =
-        r->stats.max_abs_error_block >= 0 ? nlohmann::json(r->stats.max_abs_error_block)
-                                          : nlohmann::json(nullptr);
-    if (r->stats.max_abs_error_act_mm) {  // with --servo: the actual (servo) positions too
-      j["max_abs_contour_error_actual_mm"] = *r->stats.max_abs_error_act_mm;
-      j["max_abs_contour_error_actual_time_s"] = r->stats.max_abs_error_act_t_s.value_or(0.0);
-    }
-    j["contour_error"] = r->reversal       ? "signed, along the test's error direction (Eq. 16)"
-                         : r->singularity ? "distance of the tool (ball centre) to the programmed "
-                                            "path; surface error: its component along the "
-                                            "surface normal"
-                                          : "distance of the tool tip to the programmed path";
-    j["program"] = o.program;
-    j["dialect"] = std::string(nc::to_string(prog->dialect));
-    j["lines"] = prog->lines;
-    j["motion_blocks"] = prog->motion_blocks;
-    j["path_points"] = prog->path.size();
-    j["path_length_mm"] = prog->path.length_mm();
-    j["motion_time_s"] = r->stats.motion_time_s;
-    j["cycles"] = r->stats.cycles;
-    j["rapid_cycles_excluded"] = r->rapid_cycles;
-    j["rapid_rate_mm_per_min"] = *rapid;
-    j["warnings"] = warnings;
-    j["program_modes"] = modes;
-    arr.push_back(std::move(j));
-    auto opt = [](const std::optional<double>& v) {
-      return v ? fmt::format("{:+.6f}", *v) : std::string("-");
-    };
-    const std::string at_line =
-        r->stats.max_abs_error_block >= 0
-            ? fmt::format("{} N{}", r->stats.max_abs_error_line, r->stats.max_abs_error_block)
-            : fmt::format("{}", r->stats.max_abs_error_line);
-    table += fmt::format("{:>6} {:>12.6f} {:>10.3f} {:>10} {:>10} {:>10} {:>8}\n", to_string(sch),
-                         r->stats.max_abs_error_mm, r->stats.max_abs_error_t_s,
-                         r->reversal ? opt(r->reversal->plateau_before_mm) : "-",
-                         r->reversal ? opt(r->reversal->plateau_after_mm) : "-",
-                         r->reversal ? opt(r->reversal->step_mm) : "-", at_line);
+    rep.runs.push_back({(*schemes)[i], r->stats, r->rapid_cycles, r->reversal, r->singularity,
+                        jobs[i].series->file_name()});
   }
   std::size_t n_series = 0;
   for (Job& job : jobs) {
     if (auto c = job.series->commit(); !c) return report_error(c.error());
     n_series += job.series->file_name().empty() ? 0 : 1;
   }
-  if (auto c = report::write_file_atomic(dir / "summary.json", arr.dump(2) + "\n"); !c) {
+  if (auto c = report::write_file_atomic(dir / "summary.json", report::simulate_summary_json(rep)); !c) {
     return report_error(c.error());
   }
   if (auto c = out_dir->commit(); !c) return report_error(c.error());
@@ -265,8 +183,8 @@ int run(const SimulateOptions& o) {
               std::string(nc::to_string(prog->dialect)).c_str(), prog->lines, prog->motion_blocks,
               prog->path.length_mm(),
               rev ? fmt::format(", reversal test of {}", rev->axis).c_str() : "");
-  std::fputs(table.c_str(), stdout);
-  if (!sing.runs.empty()) {
+  std::fputs(report::simulate_table(rep).c_str(), stdout);
+  if (const auto sing = report::simulate_singularity(rep); !sing.runs.empty()) {
     std::printf("near-singularity test (from the program's header):\n");
     std::fputs(report::singularity_table(sing).c_str(), stdout);
   }
@@ -301,21 +219,26 @@ void add_simulate_command(CLI::App& app, Action& action) {
                   "Errors of the program reported before reading stops, in [1, 1000] (every "
                   "located error is reported, in order)")
       ->type_name("N")
+      ->transform(counting_number())
       ->capture_default_str();
   sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min, in [1, 1e6]")
       ->type_name("MM/MIN")
+      ->check(finite_number())
       ->capture_default_str();
   sub->add_option("--chord-tol", opts->chord_tol,
                   "Chord tolerance for arcs and machine-axis moves, mm, in [1e-6, 1]")
       ->type_name("MM")
+      ->check(finite_number())
       ->capture_default_str();
   sub->add_option("--reversal-axis", opts->reversal_axis,
                   "Analyse the program as a reversal test of this axis (C, A, B); default: "
                   "from its ROTSYNC REVERSAL header comment")
-      ->type_name("AXIS");
+      ->type_name("AXIS")
+      ->check(CLI::IsMember({"C", "A", "B"}));
   sub->add_option("--control", opts->control,
                   "Reproduce a real control's motion instead: linuxcnc (LinuxCNC 2.9, with --ini)")
-      ->type_name("NAME");
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"linuxcnc"}));
   sub->add_option("--ini", opts->ini,
                   "LinuxCNC INI file of --control linuxcnc (limits, servo period, kinematics, "
                   "tool table); with --machine, the machine file gives the kinematics")

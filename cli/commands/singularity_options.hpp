@@ -12,13 +12,13 @@ namespace rotsync::cli {
 /// --feed --tilt --length --y --ball-radius --transition --transition-blocks (the test) and
 /// --branch --pole-tol (how its orientations are solved).
 struct SingularityTestOptions {
-  std::string feed = "1000";
-  std::string tilt = "0.1";
-  std::string length = "60";
-  std::string y = "2";
-  std::string ball_radius = "3";
-  std::string transition = "1";
-  std::string transition_blocks = "0";
+  double feed = 1000;          ///< mm/min
+  double tilt = 0.1;           ///< deg
+  double length = 60;          ///< mm
+  double y = 2;                ///< mm
+  double ball_radius = 3;      ///< mm
+  double transition = 1;       ///< mm
+  int transition_blocks = 0;
   IkChoiceOptions ik_choice;  ///< --branch --pole-tol
   void add_to(CLI::App& app);
   /// The test, validated.

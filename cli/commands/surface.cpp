@@ -21,16 +21,16 @@ struct SurfaceOptions {
   std::string scan;
   std::string format = "auto";
   std::string z_unit = "mm";
-  std::string pitch;
-  std::string x0 = "0";
-  std::string skip_rows;
+  std::optional<double> pitch;  ///< mm
+  double x0 = 0;                ///< mm
+  std::optional<int> skip_rows;
   std::string separator = "auto";
   std::string decimal = "auto";
   std::string invalid = "default";
-  std::string y_tol = "0.05";
+  double y_tol = 0.05;  ///< mm
   std::string outliers = "none";
-  std::string reversal_x;
-  std::string transition = "10";
+  std::optional<double> reversal_x;  ///< mm
+  double transition = 10;            ///< mm
   std::string out = "out";
   bool plots = false;
 };
@@ -64,56 +64,31 @@ int run(const SurfaceOptions& o) {
   else if (o.decimal != "auto") return report_error(bad(fmt::format("--decimal must be auto, point or comma (got '{}')", o.decimal)));
   if (o.z_unit == "um") so.z_unit_mm = 1e-3;
   else if (o.z_unit != "mm") return report_error(bad(fmt::format("--z-unit must be mm or um (got '{}')", o.z_unit)));
-  if (!o.pitch.empty()) {
-    auto dx = parse_number("--pitch", o.pitch, "a spacing in (0, 1e4] mm");
-    if (!dx) return report_error(dx.error());
-    if (!(*dx > 0 && *dx <= 1e4)) return report_error(bad(fmt::format("--pitch must be in (0, 1e4] mm (got {})", *dx)));
-    so.dx_mm = *dx;
-  }
-  auto x0 = parse_number("--x0", o.x0, "a position in mm");
-  if (!x0) return report_error(x0.error());
-  so.x0_mm = *x0;
-  if (!o.skip_rows.empty()) {
-    auto n = parse_number("--skip-rows", o.skip_rows, "a line count in [0, 1e6]");
-    if (!n) return report_error(n.error());
-    if (!(*n >= 0 && *n <= 1e6 && *n == std::floor(*n))) {
-      return report_error(bad(fmt::format("--skip-rows must be a whole number in [0, 1e6] (got {})", o.skip_rows)));
-    }
-    so.skip_rows = static_cast<int>(*n);
-  }
+  // Ranges are the scan reader's and the step analysis's (named by field in their errors).
+  if (o.pitch) so.dx_mm = *o.pitch;
+  so.x0_mm = o.x0;
+  so.skip_rows = o.skip_rows;
   if (o.invalid == "none") so.invalid.clear();
   else if (o.invalid != "default") {
     auto v = parse_number_list("--invalid", o.invalid, "numbers (raw values of no reading), 'default' or 'none'");
     if (!v) return report_error(v.error());
     so.invalid = *v;
   }
-  auto yt = parse_number("--y-tol", o.y_tol, "a tolerance in [0, 1e4] mm");
-  if (!yt) return report_error(yt.error());
-  if (!(*yt >= 0 && *yt <= 1e4)) return report_error(bad(fmt::format("--y-tol must be in [0, 1e4] mm (got {})", *yt)));
-  so.y_tolerance_mm = *yt;
+  so.y_tolerance_mm = o.y_tol;
   analysis::StepOptions st;
   if (o.outliers.rfind("mad:", 0) == 0) {
-    auto k = parse_number("--outliers", o.outliers.substr(4), "mad:K with K in [1, 100]");
+    auto k = parse_number("--outliers", o.outliers.substr(4), "mad:K, K a number");
     if (!k) return report_error(k.error());
-    if (!(*k >= 1 && *k <= 100)) return report_error(bad(fmt::format("--outliers mad:K needs K in [1, 100] (got {})", *k)));
     st.outlier_mad_k = *k;
   } else if (o.outliers != "none") {
     return report_error(bad(fmt::format("--outliers must be none or mad:K (got '{}')", o.outliers)));
   }
-  auto tr = parse_number("--transition", o.transition, "a width in [0, 1e4] mm");
-  if (!tr) return report_error(tr.error());
-  if (!(*tr >= 0 && *tr <= 1e4)) {
-    return report_error(bad(fmt::format("--transition must be in [0, 1e4] mm (got {})", *tr)));
-  }
-  st.transition_mm = *tr;
-  if (!o.reversal_x.empty()) {
-    auto xr = parse_number("--reversal-x", o.reversal_x, "a position in mm");
-    if (!xr) return report_error(xr.error());
-    st.reversal_x_mm = *xr;
-  }
+  st.transition_mm = o.transition;
+  st.reversal_x_mm = o.reversal_x;
+  if (auto v = analysis::validate(st); !v) return report_error(v.error());  // before reading
   auto scan = report::read_scan_data(o.scan, so);
   if (!scan) return report_error(scan.error());
-  if (o.pitch.empty() && (scan->format == report::ScanFormat::Column || scan->format == report::ScanFormat::Rows)) {
+  if (!o.pitch && (scan->format == report::ScanFormat::Column || scan->format == report::ScanFormat::Rows)) {
     return report_error(bad(fmt::format("{}: the scan has the {} layout (z values only); give their x spacing with "
                                         "--pitch MM (and --x0 for the first x)",
                                         o.scan, report::to_string(scan->format))));
@@ -235,11 +210,11 @@ void add_surface_command(CLI::App& app, Action& action) {
   sub->add_option("--z-unit", o->z_unit, "Unit of the heights: mm or um")
       ->type_name("UNIT")->capture_default_str();
   sub->add_option("--pitch,--dx", o->pitch, "x spacing of the column and rows layouts, mm, in (0, 1e4] (required for them)")
-      ->type_name("MM");
+      ->type_name("MM")->check(finite_number());
   sub->add_option("--x0", o->x0, "First x of the column and rows layouts, mm")
-      ->type_name("MM")->capture_default_str();
+      ->type_name("MM")->check(finite_number())->capture_default_str();
   sub->add_option("--skip-rows", o->skip_rows, "Header lines to skip, 0 .. 1e6 (default: auto-detected)")
-      ->type_name("N");
+      ->type_name("N")->transform(whole_number());
   sub->add_option("--separator", o->separator, "auto, comma, semicolon, tab or whitespace")
       ->type_name("NAME")->capture_default_str();
   sub->add_option("--decimal", o->decimal, "Decimal mark: auto (comma with a semicolon separator), point or comma")
@@ -250,14 +225,14 @@ void add_surface_command(CLI::App& app, Action& action) {
       ->type_name("LIST")
       ->capture_default_str();
   sub->add_option("--y-tol", o->y_tol, "Points layout: rows within this in y are one profile, mm, in [0, 1e4]")
-      ->type_name("MM")->capture_default_str();
+      ->type_name("MM")->check(finite_number())->capture_default_str();
   sub->add_option("--outliers", o->outliers, "none or mad:K (reject |r - median| > K*1.4826*MAD, K in [1, 100])")
       ->type_name("none|mad:K")
       ->capture_default_str();
   sub->add_option("--reversal-x", o->reversal_x, "x of the reversal, mm (default: middle of each profile)")
-      ->type_name("MM");
+      ->type_name("MM")->check(finite_number());
   sub->add_option("--transition", o->transition, "Width left out around the reversal, mm, in [0, 1e4]")
-      ->type_name("MM")->capture_default_str();
+      ->type_name("MM")->check(finite_number())->capture_default_str();
   sub->add_option("--out", o->out, "Output directory")
       ->type_name("DIR")->capture_default_str();
   sub->add_flag("--plots", o->plots, "Also draw fig_surface.png/.svg (like Fig. 6)");

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -11,6 +12,7 @@
 #include "commands/measure_common.hpp"
 #include "commands/run_options.hpp"
 #include "rotsync/analysis/reversal.hpp"
+#include "rotsync/parse.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
 #include "rotsync/report/sweep_report.hpp"
@@ -22,10 +24,10 @@ namespace {
 struct SweepOptions {
   ReversalTestOptions rev;
   std::string firs = "0.1,0.064;0.05,0.032;0.02,0.008";
-  std::string cycle = "0.001";
+  double cycle = 0.001;  ///< s
   std::string scheme = "both";
   std::string machines = "paper-bc";
-  std::string threads;  ///< --threads: the deprecated name of --jobs (0 = every core)
+  std::optional<unsigned> threads;  ///< --threads: the deprecated name of --jobs (0 = every core)
   RunOptions run;       ///< --jobs, --quiet, --progress
   std::string out = "sweep";
   bool no_plots = false;
@@ -47,21 +49,25 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 
 int run(const SweepOptions& o) {
-  auto feeds = o.rev.feeds();
-  if (!feeds) return report_error(feeds.error());
+  const auto* feeds = &o.rev.feeds();
   const bool by_accdec = !o.ctl.accdec.empty();
   std::vector<std::string> fir_text = split(by_accdec ? o.ctl.accdec : o.firs, ';');
-  auto options_for = [&](const std::string& f) {
+  std::vector<SmoothingOptions> settings;  // one per filter setting
+  for (const auto& f : fir_text) {
     SmoothingOptions so = o.ctl;
     so.fir_opt = nullptr;
     so.accdec = by_accdec ? f : std::string();
-    so.fir = by_accdec ? so.fir : f;
+    if (!by_accdec) {
+      auto t = parse_numbers(f);
+      if (!t) return report_error(with_option("--firs", t.error()));
+      so.fir = *t;
+    }
     so.cycle = o.cycle;
-    return so;
-  };
+    settings.push_back(std::move(so));
+  }
   std::vector<smoothing::FilterConfig> filters;
-  for (const auto& f : fir_text) {
-    auto cfg = options_for(f).filter();
+  for (const auto& so : settings) {
+    auto cfg = so.filter();
     if (!cfg) return report_error(cfg.error());
     filters.push_back(*cfg);
   }
@@ -78,8 +84,8 @@ int run(const SweepOptions& o) {
   // Every machine x filter setting: the whole controller model (chains, servos, limits).
   std::vector<std::vector<SimConfig>> sims(machines.size());
   for (std::size_t mi = 0; mi < machines.size(); ++mi) {
-    for (const auto& f : fir_text) {
-      auto sc = options_for(f).sim_config(machines[mi]);
+    for (const auto& so : settings) {
+      auto sc = so.sim_config(machines[mi]);
       if (!sc) return report_error(sc.error());
       sims[mi].push_back(*sc);
     }
@@ -99,15 +105,9 @@ int run(const SweepOptions& o) {
     }
   }
   unsigned n_jobs = 0;
-  if (!o.threads.empty()) {  // deprecated: --jobs
-    auto th = parse_number("--threads", o.threads, "0 (all cores) or a count in [1, 256]");
-    if (!th) return report_error(th.error());
-    if (*th != std::floor(*th) || *th < 0 || *th > 256) {
-      return report_error(Error{ErrorCode::InvalidArgument,
-                                fmt::format("--threads must be 0 (all cores) or an integer in [1, 256] (got {})", o.threads)});
-    }
+  if (o.threads) {  // deprecated: --jobs
     std::fprintf(stderr, "rotsync: warning: --threads is deprecated; use --jobs\n");
-    n_jobs = *th == 0 ? run::default_jobs() : static_cast<unsigned>(*th);
+    n_jobs = *o.threads == 0 ? run::default_jobs() : *o.threads;
   } else {
     auto j = o.run.threads();
     if (!j) return report_error(j.error());
@@ -165,13 +165,14 @@ void add_sweep_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<SweepOptions>();
   CLI::App* sub = app.add_subcommand(
       "sweep", "Reversal test over feed x filter settings x scheme (x machine) on all cores: CSV and heat maps");
+  o->rev.feed = {1500, 3060, 5000, 7120, 9180};
   o->rev.add_to(*sub, "Feeds, mm/min, comma-separated");
-  o->rev.feed = "1500,3060,5000,7120,9180";
   sub->add_option("--firs", o->firs, "Filter settings separated by ';', each FIR time constants in s, comma-separated")
       ->type_name("LISTS")
       ->capture_default_str();
   sub->add_option("--cycle", o->cycle, "Interpolation cycle, s, in [1e-6, 0.1]")
       ->type_name("S")
+      ->check(finite_number())
       ->capture_default_str();
   o->ctl.add_controller_to(*sub);
   sub->add_option("--scheme", o->scheme, "mcs, wcs, planned, both (mcs, wcs) or all")
@@ -182,8 +183,9 @@ void add_sweep_command(CLI::App& app, Action& action) {
   sub->add_option("--out", o->out, "Output directory")
       ->type_name("DIR")->capture_default_str();
   o->run.add_to(*sub, false, true);
-  sub->add_option("--threads", o->threads, "Deprecated name of --jobs (0 = every core)")
+  sub->add_option("--threads", o->threads, "Deprecated name of --jobs (0 = every core), 0 .. 256")
       ->type_name("N")
+      ->transform(whole_number(0, 256))
       ->excludes(sub->get_option("--jobs"));
   sub->add_flag("--no-plots", o->no_plots, "Skip the heat maps");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "commands/commands.hpp"
+#include "rotsync/parse.hpp"
 #include "commands/measure_common.hpp"
 #include "commands/run_options.hpp"
 #include "rotsync/nc/reader.hpp"
@@ -24,9 +25,10 @@ struct TradeoffOptions {
   std::string program;
   std::string dialect = "auto";
   ReversalTestOptions test;
-  std::string fir_scales = "0.125,0.25,0.5,1,2";
-  std::string tolerances = "0,0.001,0.01,0.1";
-  std::string rotary_tolerances = "0,0.01,0.1,1";  // paired with `tolerances`
+  std::vector<double> fir_scales = {0.125, 0.25, 0.5, 1, 2};
+  // Strings: '' is an empty list (no planned runs), which a CLI11 list cannot say.
+  std::string tolerances = "0,0.001,0.01,0.1";      ///< mm
+  std::string rotary_tolerances = "0,0.01,0.1,1";  ///< deg, paired with `tolerances`
   bool no_wcs = false;
   bool no_plots = false;
   std::string out = "out";
@@ -43,30 +45,18 @@ int run(const TradeoffOptions& o) {
   auto base = o.smoothing.sim_config(machine);
   if (!base) return report_error(base.error());
   run::TradeoffSpec spec;
-  auto scales = parse_number_list("--fir-scales", o.fir_scales, "factors in [0.01, 100]");
-  if (!scales) return report_error(scales.error());
-  spec.filter_scales = *scales;
+  // Ranges are run::validate's (named by field in its errors).
+  spec.filter_scales = o.fir_scales;
   spec.wcs = !o.no_wcs;
   auto tols = o.tolerances.empty() ? Result<std::vector<double>>{std::vector<double>{}}
-                                   : parse_number_list("--tolerances", o.tolerances,
-                                                       "tolerances in [0, 10] mm");
-  if (!tols) return report_error(tols.error());
+                                   : parse_numbers(o.tolerances);
+  if (!tols) return report_error(with_option("--tolerances", tols.error()));
   spec.tolerances_mm = *tols;
-  auto rtols = o.rotary_tolerances.empty()
-                   ? Result<std::vector<double>>{std::vector<double>{}}
-                   : parse_number_list("--rotary-tolerances", o.rotary_tolerances,
-                                       "tolerances in [0, 11.4] deg");
-  if (!rtols) return report_error(rtols.error());
+  auto rtols = o.rotary_tolerances.empty() ? Result<std::vector<double>>{std::vector<double>{}}
+                                           : parse_numbers(o.rotary_tolerances);
+  if (!rtols) return report_error(with_option("--rotary-tolerances", rtols.error()));
   spec.rotary_tolerances_rad.clear();
-  for (double d : *rtols) {
-    if (!(d >= 0.0 && d <= 11.4)) {
-      return report_error(Error{ErrorCode::InvalidArgument,
-                                fmt::format("--rotary-tolerances: each must be in [0, 11.4] deg "
-                                            "(got {})",
-                                            d)});
-    }
-    spec.rotary_tolerances_rad.push_back(deg_to_rad(d));
-  }
+  for (double d : *rtols) spec.rotary_tolerances_rad.push_back(deg_to_rad(d));
   auto threads = o.run.threads();
   if (!threads) return report_error(threads.error());
   spec.threads = *threads;
@@ -95,8 +85,7 @@ int run(const TradeoffOptions& o) {
     rep.program = o.program;
     rep.test = rev;
   } else {
-    auto feeds = o.test.feeds();
-    if (!feeds) return report_error(feeds.error());
+    const auto* feeds = &o.test.feeds();
     if (feeds->size() != 1) {
       return report_error(Error{ErrorCode::InvalidArgument,
                                 fmt::format("--feed: the trade-off is for one feed (got {})",
@@ -171,11 +160,12 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
   sub->remove_option(sub->get_option("--tolerance"));
   sub->remove_option(sub->get_option("--rotary-tolerance"));
   o->machine.add_to(*sub);
-  sub->add_option("--fir-scales", o->fir_scales,
-                  "MCS runs: factors on every time constant of the chain (--fir/--accdec), "
-                  "comma-separated, each in [0.01, 100]")
+  as_list(sub->add_option("--fir-scales", o->fir_scales,
+                          "MCS runs: factors on every time constant of the chain (--fir/--accdec), "
+                          "comma-separated, each in [0.01, 100]"))
       ->type_name("LIST")
-      ->capture_default_str();
+      ->check(finite_number())
+      ->default_str(join_numbers(o->fir_scales));
   sub->add_option("--tolerances", o->tolerances,
                   "Planned runs: tip tolerances, mm, comma-separated, each in [0, 10]; run i takes the i-th of "
                   "these and of --rotary-tolerances (one value pairs with all); '' with "
@@ -184,7 +174,7 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_option("--rotary-tolerances", o->rotary_tolerances,
                   "Planned runs: rotary (orientation) tolerances, deg, comma-separated, each in "
-                  "[0, 11.4]")
+                  "[0, 11.46]")
       ->type_name("LIST")
       ->capture_default_str();
   sub->add_flag("--no-wcs", o->no_wcs, "Leave out the ideal WCS run");

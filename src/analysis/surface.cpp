@@ -90,6 +90,20 @@ MinimumZone straightness_minimum_zone(const std::vector<double>& x, const std::v
   return best;
 }
 
+Result<void> validate(const StepOptions& opt) {
+  if (!(opt.transition_mm >= 0.0 && opt.transition_mm <= k_max_transition_mm)) {
+    return fail_field(ErrorCode::InvalidArgument, "transition_mm",
+                      fmt::format("transition_mm must be in [0, {:g}] mm (got {})",
+                                  k_max_transition_mm, opt.transition_mm));
+  }
+  if (opt.outlier_mad_k && !(*opt.outlier_mad_k >= k_min_mad_k && *opt.outlier_mad_k <= k_max_mad_k)) {
+    return fail_field(ErrorCode::InvalidArgument, "outlier_mad_k",
+                      fmt::format("outlier factor K of mad:K must be in [{:g}, {:g}] (got {})",
+                                  k_min_mad_k, k_max_mad_k, *opt.outlier_mad_k));
+  }
+  return {};
+}
+
 Result<ProfileResult> analyze_profile(const Profile& p, const StepOptions& opt) {
   if (p.x_mm.size() < 3) {
     return fail(ErrorCode::InvalidArgument,
@@ -103,13 +117,7 @@ Result<ProfileResult> analyze_profile(const Profile& p, const StepOptions& opt) 
                             "needs at least 2 distinct x",
                             p.source_line, p.x_mm.size(), p.x_mm.front()));
   }
-  if (!(opt.transition_mm >= 0.0) || !std::isfinite(opt.transition_mm)) {
-    return fail(ErrorCode::InvalidArgument, "--transition must be >= 0 mm");
-  }
-  if (opt.outlier_mad_k && !(*opt.outlier_mad_k > 0.0 && std::isfinite(*opt.outlier_mad_k))) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("outlier factor K of mad:K must be > 0 (got {})", *opt.outlier_mad_k));
-  }
+  ROTSYNC_TRY(validate(opt));
   ProfileResult r;
   r.y_mm = p.y_mm;
   r.invalid_points = p.invalid_points;

@@ -318,6 +318,16 @@ PoleState pole_state(const Machine& m, const Vec3& orientation, double tol_rad) 
   return {rs.pole, rs.free_axis};
 }
 
+Result<void> validate(const IkOptions& opt) {
+  if (!(opt.pole_tol_rad >= 0.0 && opt.pole_tol_rad <= k_max_pole_tol_rad)) {
+    return fail_field(ErrorCode::InvalidArgument, "pole_tol_rad",
+                      fmt::format("pole_tol_rad must be in [0, {:g}] rad = [0, {:.4g}] deg (got {} rad)",
+                                  k_max_pole_tol_rad, rad_to_deg(k_max_pole_tol_rad),
+                                  opt.pole_tol_rad));
+  }
+  return {};
+}
+
 Result<Axes5> inverse(const Machine& m, const Pose& pose, const Axes5& previous,
                       const IkOptions& opt) {
   if (!pose.tip.allFinite() || !pose.orientation.allFinite() ||
@@ -328,10 +338,7 @@ Result<Axes5> inverse(const Machine& m, const Pose& pose, const Axes5& previous,
     return fail_field(ErrorCode::InvalidArgument, "previous",
                       "inverse kinematics: previous axes must be finite");
   }
-  if (!(opt.pole_tol_rad >= 0.0 && opt.pole_tol_rad <= 0.2)) {
-    return fail_field(ErrorCode::InvalidArgument, "pole_tol_rad",
-                      fmt::format("pole_tol_rad must be in [0, 0.2] rad (got {})", opt.pole_tol_rad));
-  }
+  ROTSYNC_TRY(validate(opt));
   const IkBranches bs = inverse_branches(m, pose, previous, opt);
   if (bs.count == 0) {
     return fail(ErrorCode::NoSolution,

@@ -157,18 +157,22 @@ const char* to_string(ScanSeparator s) noexcept {
 }
 
 Result<ScanData> parse_scan_data(const std::string& text, const std::string& name, const ScanOptions& opt) {
-  if (!(opt.dx_mm > 0.0) || !std::isfinite(opt.dx_mm)) {
-    return fail(ErrorCode::InvalidArgument, fmt::format("scan pitch must be > 0 mm (got {})", opt.dx_mm));
+  if (!(opt.dx_mm > 0.0 && opt.dx_mm <= k_max_scan_mm)) {
+    return fail_field(ErrorCode::InvalidArgument, "dx_mm",
+                      fmt::format("scan pitch must be in (0, {:g}] mm (got {})", k_max_scan_mm, opt.dx_mm));
   }
   if (!std::isfinite(opt.x0_mm) || !std::isfinite(opt.z_unit_mm) || !(opt.z_unit_mm > 0.0)) {
     return fail(ErrorCode::InvalidArgument, "scan x0 must be finite and the z unit > 0");
   }
-  if (!(opt.y_tolerance_mm >= 0.0) || !std::isfinite(opt.y_tolerance_mm)) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("scan y tolerance must be >= 0 mm (got {})", opt.y_tolerance_mm));
+  if (!(opt.y_tolerance_mm >= 0.0 && opt.y_tolerance_mm <= k_max_scan_mm)) {
+    return fail_field(ErrorCode::InvalidArgument, "y_tolerance_mm",
+                      fmt::format("scan y tolerance must be in [0, {:g}] mm (got {})", k_max_scan_mm,
+                                  opt.y_tolerance_mm));
   }
-  if (opt.skip_rows && *opt.skip_rows < 0) {
-    return fail(ErrorCode::InvalidArgument, fmt::format("rows to skip must be >= 0 (got {})", *opt.skip_rows));
+  if (opt.skip_rows && (*opt.skip_rows < 0 || *opt.skip_rows > k_max_skip_rows)) {
+    return fail_field(ErrorCode::InvalidArgument, "skip_rows",
+                      fmt::format("rows to skip must be in [0, {}] (got {})", k_max_skip_rows,
+                                  *opt.skip_rows));
   }
   std::vector<Line> lines;
   for (std::size_t pos = 0; pos < text.size();) {

@@ -54,6 +54,12 @@ struct MinimumZone {
 [[nodiscard]] MinimumZone straightness_minimum_zone(const std::vector<double>& x,
                                                     const std::vector<double>& z);
 
+/// Ranges of StepOptions: transition in [0, k_max_transition_mm] mm, outlier factor K in
+/// [k_min_mad_k, k_max_mad_k]. Errors name the fields "transition_mm", "outlier_mad_k".
+inline constexpr double k_max_transition_mm = 1e4;
+inline constexpr double k_min_mad_k = 1.0;
+inline constexpr double k_max_mad_k = 100.0;
+
 /// Step settings: reversal position (default: middle of the profile's x range) and the width
 /// of the transition zone left out around it.
 struct StepOptions {
@@ -66,6 +72,9 @@ struct StepOptions {
   /// holds the surface's own shape.
   std::optional<double> outlier_mad_k;
 };
+
+/// The ranges above; errors name the field.
+[[nodiscard]] Result<void> validate(const StepOptions& opt);
 
 /// Results for one profile.
 struct ProfileResult {

@@ -154,6 +154,11 @@ struct IkOptions {
   bool check_travel = true;
 };
 
+/// Largest pole tolerance of IkOptions, rad (0.2 rad = 11.46 deg).
+inline constexpr double k_max_pole_tol_rad = 0.2;
+/// pole_tol_rad in [0, k_max_pole_tol_rad]; the error names the field "pole_tol_rad".
+[[nodiscard]] Result<void> validate(const IkOptions& opt);
+
 /// One IK branch: full axis position (rotary angles unwound next to `previous` and shifted
 /// by 2π into the travel where possible) and whether it lies within every travel limit.
 struct IkBranch {

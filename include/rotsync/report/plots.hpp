@@ -32,9 +32,9 @@ struct Curve {
   std::vector<double> x, y;
   /// A glyph (UTF-8, e.g. "+", "×", "○", "●") drawn at every point; empty: none. With
   /// `line` false only the glyphs are drawn (a scatter).
-  std::string symbol;
+  std::string symbol{};  // `{}`: designated initialisers may leave these out (no warning)
   bool line = true;
-  std::vector<std::string> point_labels;  ///< text beside each point (empty: none)
+  std::vector<std::string> point_labels{};  ///< text beside each point (empty: none)
 };
 
 /// One panel: axes with labels (units in the labels) and curves.
@@ -42,8 +42,8 @@ struct Panel {
   std::string title;
   std::string x_label, y_label;
   std::vector<Curve> curves;
-  std::optional<std::array<double, 2>> y_range;  ///< fixed y axis (else from the data)
-  std::optional<std::array<double, 2>> x_range;  ///< fixed x axis (else from the data)
+  std::optional<std::array<double, 2>> y_range{};  ///< fixed y axis (else from the data)
+  std::optional<std::array<double, 2>> x_range{};  ///< fixed x axis (else from the data)
 };
 
 /// A figure of panels stacked vertically.

@@ -44,16 +44,21 @@ enum class ScanSeparator { Auto, Comma, Semicolon, Tab, Whitespace };
 [[nodiscard]] std::vector<double> default_invalid_markers();
 
 /// Reading options.
+/// Largest pitch and y tolerance of ScanOptions, mm, and largest number of rows to skip.
+/// Errors name the fields "dx_mm", "y_tolerance_mm", "skip_rows".
+inline constexpr double k_max_scan_mm = 1e4;
+inline constexpr int k_max_skip_rows = 1000000;
+
 struct ScanOptions {
   ScanFormat format = ScanFormat::Auto;
   double z_unit_mm = 1.0;  ///< factor of the z values to mm (1e-3 for um)
-  double dx_mm = 1.0;      ///< pitch of the Rows and Column formats, mm
+  double dx_mm = 1.0;      ///< pitch of the Rows and Column formats, mm, in (0, k_max_scan_mm]
   double x0_mm = 0.0;      ///< first x of the Rows and Column formats, mm
-  std::optional<int> skip_rows;  ///< lines skipped before the data; unset: auto-detected
+  std::optional<int> skip_rows;  ///< lines skipped before the data, in [0, k_max_skip_rows]; unset: auto-detected
   ScanSeparator separator = ScanSeparator::Auto;
   std::optional<bool> decimal_comma;  ///< unset: auto (semicolon separator with commas)
   std::vector<double> invalid = default_invalid_markers();  ///< raw values of no reading
-  double y_tolerance_mm = 0.05;  ///< Points: rows within this of each other in y are one profile
+  double y_tolerance_mm = 0.05;  ///< Points: rows within this of each other in y are one profile, mm, in [0, k_max_scan_mm]
 };
 
 /// A scan as read, with what was left out.

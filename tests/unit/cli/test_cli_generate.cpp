@@ -50,7 +50,7 @@ void expect_rejected(const CliRun& r, const fs::path& out, const std::string& ne
 TEST(CliGenerateSingularity, UnknownFormIsRejected) {
   const fs::path out = scratch() / "bad_form.nc";
   expect_rejected(run_cli("generate singularity --dialect fanuc --form euler -o " + out.string()),
-                  out, "--form must be vector or angles (got 'euler')");
+                  out, "--form: euler not in {vector,angles}");
 }
 
 TEST(CliGenerateSingularity, VectorFormForLinuxcncPointsToTheAnglesForm) {
