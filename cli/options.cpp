@@ -117,21 +117,20 @@ CLI::Validator finite_number() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
         auto v = parse_finite(text);
-        return v ? std::string() : v.error().message;
+        return v ? std::string() : v.error().message + "; allowed: a finite number";
       },
       "", "finite number");
 }
 
-namespace {
-
-/// A bound as the help writes it: 1e9, 0.001, 256 (not 1e+09).
-std::string bound(double v) {
+std::string number_text(double v) {
   std::string s = fmt::format("{:g}", v);
   if (const auto e = s.find("e+"); e != std::string::npos) s.erase(e + 1, 1);
   if (const auto e = s.find("e0"); e != std::string::npos) s.erase(e + 1, 1);
   if (const auto e = s.find("e-0"); e != std::string::npos) s.erase(e + 2, 1);
   return s;
 }
+
+namespace {
 
 CLI::Validator whole(double lo, double hi, std::string range) {
   return CLI::Validator(
@@ -150,7 +149,7 @@ CLI::Validator whole(double lo, double hi, std::string range) {
 
 CLI::Validator number_in(double lo, double hi, const std::string& unit) {
   const std::string range =
-      fmt::format("[{}, {}]{}", bound(lo), bound(hi), unit.empty() ? "" : " " + unit);
+      fmt::format("[{}, {}]{}", number_text(lo), number_text(hi), unit.empty() ? "" : " " + unit);
   return CLI::Validator(
       [lo, hi, range](std::string& text) -> std::string {
         auto v = parse_finite(text);
@@ -162,7 +161,7 @@ CLI::Validator number_in(double lo, double hi, const std::string& unit) {
 }
 
 CLI::Validator whole_number(double lo, double hi) {
-  return whole(lo, hi, fmt::format(" in [{}, {}]", bound(lo), bound(hi)));
+  return whole(lo, hi, fmt::format(" in [{}, {}]", number_text(lo), number_text(hi)));
 }
 
 CLI::Validator whole_number() { return whole(-2e9, 2e9, ""); }
@@ -242,7 +241,7 @@ void SmoothingOptions::add_controller_to(CLI::App& app) {
                  "or a long dwell")
       ->type_name("N")
       ->check(finite_number())
-      ->default_str(fmt::format("{:g}", max_cycles));
+      ->default_str(number_text(max_cycles));
   app.add_option("--tolerance", tolerance_mm,
                  "Planned scheme: tip blend tolerance at the path's corners, mm, in [0, 10] (0 = exact path)")
       ->type_name("MM")
@@ -397,7 +396,7 @@ void IkChoiceOptions::add_to(CLI::App& app) {
                              rad_to_deg(kinematics::k_max_pole_tol_rad)))
       ->type_name("DEG")
       ->check(finite_number())
-      ->default_str(fmt::format("{:g}", pole_tol));
+      ->default_str(number_text(pole_tol));
 }
 
 Result<kinematics::IkOptions> IkChoiceOptions::ik() const {

@@ -41,7 +41,8 @@ int report_error(const Error& e);
 /// the message and main() turns a refused value into exit 2. They check what no library
 /// validate() checks (the form of a number, the range of a CLI-only setting); where a library
 /// range applies, the library checks it, or the bounds come from the library's constant.
-/// A finite number: 'abc', 'nan', '1e400' are refused with parse_finite's message.
+/// A finite number: 'abc', 'nan', '1e400' are refused with parse_finite's message (the
+/// range, if any, is the library's: it checks the value next).
 [[nodiscard]] CLI::Validator finite_number();
 /// A finite number in [lo, hi] (`unit` after the bounds in the message, e.g. "mm").
 [[nodiscard]] CLI::Validator number_in(double lo, double hi, const std::string& unit = "");
@@ -55,6 +56,8 @@ int report_error(const Error& e);
 /// A comma-separated list option (std::vector<T>): `--feed 3000,9180`; a repeated flag
 /// appends; one list per flag (the next word is not taken as a value).
 CLI::Option* as_list(CLI::Option* o);
+/// A number as the help writes it: 1e9, 1e-7, 0.001, 256 (not 1e+09, 1e-07).
+[[nodiscard]] std::string number_text(double v);
 /// Numbers joined by ',' as the user would write them ("0.1,0.064").
 [[nodiscard]] std::string join_numbers(const std::vector<double>& v);
 

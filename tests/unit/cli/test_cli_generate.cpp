@@ -175,7 +175,7 @@ TEST(CliSimulateBranch, UnknownBranchAndPoleToleranceOutOfRangeAreRejected) {
                   d / "o1", "--branch");
   expect_rejected(run_cli("simulate " + (d / "v.nc").string() + " --pole-tol 20 --out " +
                           (d / "o2").string()),
-                  d / "o2", "--pole-tol must be in (0, 10] deg");
+                  d / "o2", "--pole-tol must be in [0, 0.2] rad = [0, 11.46] deg");
 }
 
 }  // namespace

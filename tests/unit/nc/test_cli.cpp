@@ -150,7 +150,7 @@ TEST_F(NcCli, SimulateWithTheLinuxcncControlWritesALogLikeLinuxcncs) {
 
   const CliRun bad = run("simulate " + lc + "programs/g61_moves.ngc --control haas --ini x.ini");
   EXPECT_EQ(bad.status, 2);
-  EXPECT_EQ(bad.err, "rotsync: error: --control must be linuxcnc (got 'haas')\n");
+  EXPECT_EQ(bad.err, "rotsync: error: --control: haas not in {linuxcnc}\n");
   const CliRun no_ini = run("simulate " + lc + "programs/g61_moves.ngc --control linuxcnc");
   EXPECT_EQ(no_ini.status, 2);
   EXPECT_EQ(no_ini.err, "rotsync: error: --control linuxcnc needs --ini FILE.ini\n");
