@@ -50,7 +50,7 @@ void expect_rejected(const CliRun& r, const fs::path& out, const std::string& ne
 TEST(CliGenerateSingularity, UnknownFormIsRejected) {
   const fs::path out = scratch() / "bad_form.nc";
   expect_rejected(run_cli("generate singularity --dialect fanuc --form euler -o " + out.string()),
-                  out, "--form must be vector or angles (got 'euler')");
+                  out, "--form: euler not in {vector,angles}");
 }
 
 TEST(CliGenerateSingularity, VectorFormForLinuxcncPointsToTheAnglesForm) {
@@ -175,7 +175,7 @@ TEST(CliSimulateBranch, UnknownBranchAndPoleToleranceOutOfRangeAreRejected) {
                   d / "o1", "--branch");
   expect_rejected(run_cli("simulate " + (d / "v.nc").string() + " --pole-tol 20 --out " +
                           (d / "o2").string()),
-                  d / "o2", "--pole-tol must be in (0, 10] deg");
+                  d / "o2", "--pole-tol must be in [0, 0.2] rad = [0, 11.46] deg");
 }
 
 }  // namespace
