@@ -1,5 +1,6 @@
 #include "rotsync/nc/reader.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -58,30 +59,73 @@ Result<Program> Reader::run() {
     }
   }
 #endif
+  // The lines, for a program counter: subprograms and repeats jump.
+  {
+    const char* p = text_.data();
+    const char* const end = p + text_.size();
+    while (p < end) {
+      const char* nl =
+          static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+      const char* le = nl ? nl : end;
+      lines_.emplace_back(p, static_cast<std::size_t>(le - p));
+      p = nl ? nl + 1 : end;
+    }
+  }
   Block b;
   std::vector<Error> errors;
-  const char* p = text_.data();
-  const char* const end = p + text_.size();
-  int ln = 0;
-  while (p < end && !stopped_) {
-    const char* nl =
-        static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
-    const char* le = nl ? nl : end;
-    ++ln;
-    std::string_view line(p, static_cast<std::size_t>(le - p));
-    p = nl ? nl + 1 : end;
+  std::size_t pc = 0;
+  double executed = 0.0;
+  const double max_executed = static_cast<double>(lines_.size()) + k_max_repeated_blocks;
+  while (pc < lines_.size() && !stopped_) {
+    const int ln = static_cast<int>(pc) + 1;
     b.clear(ln);
-    Result<bool> got =
-        d_ == Dialect::Heidenhain ? parse_heidenhain(line, ln, b) : parse_iso(line, ln, b);
-    Result<void> done = got ? (*got ? execute(b) : Result<void>{}) : Unexpected{got.error()};
-    if (done) continue;
+    flow_ = Flow{};
+    assign_.clear();
+    Result<void> done;
+    if (++executed > max_executed) {
+      fatal_ = true;
+      done = error(ln, 0,
+                   fmt::format("the program executes more than {:.3g} blocks beyond its own {} "
+                               "lines through subprogram calls and repeats (the limit)",
+                               k_max_repeated_blocks, lines_.size()));
+    } else {
+      const std::string_view line = lines_[pc];
+      Result<bool> got =
+          d_ == Dialect::Heidenhain ? parse_heidenhain(line, ln, b) : parse_iso(line, ln, b);
+      if (got) apply_assignments();
+      done = got ? (*got ? execute(b) : Result<void>{}) : Unexpected{got.error()};
+      if (done && b.end && !stack_.empty()) {
+        done = error(stack_.back().call_line, 0,
+                     fmt::format("subprogram {} called here has no end (LBL 0) before END PGM "
+                                 "at line {}",
+                                 stack_.back().shown, ln));
+      }
+    }
+    if (done) {
+      if (flow_.kind == FlowKind::None) {
+        ++pc;
+        continue;
+      }
+      done = control(pc, b);
+      if (done) continue;
+    }
     // Every located error of the program, up to the limit; an unlocated one (an option) or
     // a size limit ends reading at once. A block in error changes the state no further
-    // than it got, so later errors may follow from an earlier one, as in a compiler.
-    errors.push_back(done.error());
+    // than it got, so later errors may follow from an earlier one, as in a compiler. A line
+    // run again (a subprogram) reports its error once.
+    ++pc;
+    Error e = done.error();
+    if (!stack_.empty() && e.where.line == ln) {
+      e.message += fmt::format(" (in {} called at line {})", stack_.back().shown,
+                               stack_.back().call_line);
+    }
+    const bool seen = std::any_of(errors.begin(), errors.end(), [&](const Error& x) {
+      return x.where.line == e.where.line && x.where.column == e.where.column;
+    });
+    if (!seen) errors.push_back(std::move(e));
     if (fatal_ || done.error().where.line == 0) break;
     if (errors.size() >= opt_.max_errors) {
-      if (p < end) {
+      if (pc < lines_.size()) {
         errors.push_back(Error{ErrorCode::Parse,
                                fmt::format("reading stopped after {} errors (the limit, "
                                            "max_errors)",
@@ -91,19 +135,26 @@ Result<Program> Reader::run() {
       break;
     }
   }
+  if (errors.empty() && !stopped_ && !stack_.empty()) {
+    const Frame& f = stack_.back();
+    errors.push_back(Error{ErrorCode::Parse,
+                           fmt::format("{} {} called here is not ended ({}) before the end of "
+                                       "the file",
+                                       f.kind == FlowKind::Repeat ? "repeat" : "subprogram",
+                                       f.shown,
+                                       d_ == Dialect::Fanuc      ? "M99"
+                                       : d_ == Dialect::Siemens  ? "M17 or RET"
+                                       : d_ == Dialect::Linuxcnc ? "endsub"
+                                                                 : "LBL 0"),
+                           SourcePos{file_, f.call_line, 0}});
+  }
   if (!errors.empty()) {
     Error first = std::move(errors.front());
     first.more.assign(std::make_move_iterator(errors.begin() + 1),
                       std::make_move_iterator(errors.end()));
     return Unexpected{std::move(first)};
   }
-  // Count the remaining lines (after M2/M30).
-  while (p < end) {
-    const char* nl =
-        static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
-    ++ln;
-    p = nl ? nl + 1 : end;
-  }
+  const int ln = static_cast<int>(lines_.size());
   prog_.lines = static_cast<std::size_t>(ln);
   if (pts_.size() < 2) {
     return fail(ErrorCode::Parse,

@@ -317,10 +317,26 @@ Result<void> Reader::execute(const Block& b) {
     }
     switch (code->kind) {
       case MKind::Ignore: break;
-      case MKind::End: stop_after = true; break;
+      case MKind::End:
+        if (d_ == Dialect::Siemens && code->code == 17) {  // end of a subprogram (flow.cpp)
+          flow_.kind = FlowKind::Return;
+          flow_.col = col;
+        } else {
+          stop_after = true;
+        }
+        break;
       case MKind::Tcp: tcp_on(); break;
       case MKind::TcpCancel: tcp_off(); break;
       case MKind::Refuse:
+        if (d_ == Dialect::Fanuc && (code->code == 98 || code->code == 99)) {  // flow.cpp
+          if (code->code == 99 && b.has('P')) {
+            ROTSYNC_TRY(refuse(ln, b.column('P'), "M99 P (return to a block number)"));
+          }
+          if (flow_.kind != FlowKind::None) return error(ln, col, "M98 and M99 in one block");
+          flow_.kind = code->code == 98 ? FlowKind::Call : FlowKind::Return;
+          flow_.col = col;
+          break;
+        }
         ROTSYNC_TRY(refuse(ln, col, fmt::format("M{} (subprogram call or return)", code->code)));
         break;
     }

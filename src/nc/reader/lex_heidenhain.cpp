@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "reader_impl.hpp"
+#include "rotsync/parse.hpp"
 
 namespace rotsync::nc::detail {
 
@@ -108,6 +109,7 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
     if (r.find("DEF 9.0") != std::string::npos || r.find("DEF 247") != std::string::npos)
       return false;
     if (r.find("DEF 32") != std::string::npos) {  // TOLERANCE: smoothing, program state
+      hh_cycle_def_ = false;                         // no Q parameters follow
       mode(ln, kcol, "CYCL" + r);
       return false;
     }
@@ -121,17 +123,65 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
     ROTSYNC_TRY(unknown(ln, kcol, "unknown cycle 'CYCL " + r + "'"));
     return false;
   }
-  if (up_kw.size() > 1 && up_kw[0] == 'Q' && std::isdigit(static_cast<unsigned char>(up_kw[1]))) {
+  // Q1 = expression, FN 0: Q1 = +5 (FN 0..7: assignment, + - * DIV, SQRT, SIN, COS): the
+  // whole block is the assignment, anything after it is an error.
+  const std::string_view block = line.substr(0, body_end);
+  auto assign_at = [&](std::size_t pos) -> Result<bool> {
+    const int qcol = static_cast<int>(pos) + 1;
+    if (pos >= block.size() || up(block[pos]) != 'Q') {
+      return error(ln, qcol, "expected a Q parameter to set");
+    }
+    ExprError pe;
+    const auto ref = parse_param(block, pos, ExprStyle::Heidenhain, pe);
+    if (!ref) return error(ln, static_cast<int>(pe.pos) + 1, pe.message);
+    ROTSYNC_TRY(assignment(block, pos, ln, qcol, *ref));
+    while (pos < block.size() && (block[pos] == ' ' || block[pos] == '\t' || block[pos] == '\r')) ++pos;
+    if (pos < block.size()) {
+      std::size_t e = pos;
+      while (e < block.size() && block[e] != ' ' && block[e] != '\t') ++e;
+      return error(ln, static_cast<int>(pos) + 1,
+                   fmt::format("unexpected '{}' after the assignment of {}",
+                               quote(block.substr(pos, std::min<std::size_t>(e - pos, 40))),
+                               ref->spelled(ExprStyle::Heidenhain)));
+    }
+    return false;
+  };
+  if (up_kw.size() > 1 && up_kw[0] == 'Q' &&
+      (std::isdigit(static_cast<unsigned char>(up_kw[1])) || is_letter(up_kw[1]))) {
     // Cycle parameter lines continue a CYCL DEF; elsewhere a Q line sets a parameter.
     if (hh_cycle_def_) return false;
-    ROTSYNC_TRY(refuse(ln, kcol, "Q parameter assignment '" + kw + "'"));
-    return false;
+    return assign_at(static_cast<std::size_t>(kcol) - 1);
   }
   hh_cycle_def_ = false;
+  if (up_kw.rfind("FN", 0) == 0) {
+    std::size_t pos = static_cast<std::size_t>(kcol) - 1 + 2;
+    while (pos < block.size() && block[pos] == ' ') ++pos;
+    int fn = -1;
+    const std::size_t d0 = pos;
+    while (pos < block.size() && std::isdigit(static_cast<unsigned char>(block[pos])) && pos - d0 < 3) {
+      fn = (fn < 0 ? 0 : fn * 10) + (block[pos++] - '0');
+    }
+    while (pos < block.size() && block[pos] == ' ') ++pos;
+    if (fn < 0 || pos >= block.size() || block[pos] != ':') {
+      return error(ln, kcol, "FN needs a function number and ':', as FN 0: Q1 = +5");
+    }
+    if (fn > 7) {
+      ROTSYNC_TRY(refuse(ln, kcol, fmt::format("FN {} (read: FN 0..7, assignment and arithmetic; "
+                                               "FN 9..12 are conditional jumps)",
+                                               fn)));
+      return false;
+    }
+    ++pos;
+    while (pos < block.size() && block[pos] == ' ') ++pos;
+    return assign_at(pos);
+  }
+  if (up_kw == "LBL" || up_kw == "CALL") {
+    return heidenhain_flow(line.substr(0, body_end), i, up_kw, ln, kcol);
+  }
   if (up_kw == "PLANE" && rest_upper().find("RESET") != std::string::npos) {
     return false;  // no tilted plane can be active (PLANE SPATIAL & co. are refused)
   }
-  if (up_kw == "CALL" || up_kw == "LBL" || up_kw == "PLANE" || up_kw == "FN" ||
+  if (up_kw == "PLANE" ||
       up_kw == "APPR" || up_kw == "DEP" || up_kw == "RND" || up_kw == "CHF" || up_kw == "CT" ||
       up_kw == "CP" || up_kw == "FL" || up_kw == "FLT" || up_kw == "FC" || up_kw == "FCT" ||
       up_kw == "FPOL" || up_kw == "TRANS" || up_kw == "DECLARE") {
@@ -190,10 +240,29 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
       }
       const char L = w[k];
       double v = 0.0;
-      const char* s = w.c_str() + k + 1;
-      const char* q = parse_num(s, w.c_str() + w.size(), v);
-      if (!q || q != w.c_str() + w.size()) {
-        return error(ln, col, fmt::format("word '{}' needs a number", w));
+      std::size_t at = k + 1;
+      const bool neg = at < w.size() && w[at] == '-';
+      if (at < w.size() && (w[at] == '+' || w[at] == '-')) ++at;
+      if (at < w.size() && w[at] == 'Q') {  // X+Q1, X-Q1, FQ2: a parameter's value
+        const std::size_t q0 = at;
+        ExprError pe;
+        const auto ref = parse_param(w, at, ExprStyle::Heidenhain, pe);
+        if (!ref) return error(ln, col + static_cast<int>(pe.pos), pe.message);
+        const double* pv = params_.find(*ref);
+        if (!pv) {
+          return error(ln, col + static_cast<int>(q0),
+                       fmt::format("parameter {} is not defined", ref->spelled(ExprStyle::Heidenhain)));
+        }
+        if (at != w.size()) {
+          return error(ln, col + static_cast<int>(at), fmt::format("word '{}' needs a number or +Qn", w));
+        }
+        v = neg ? -*pv : *pv;
+      } else {
+        const char* s = w.c_str() + k + 1;
+        const char* q = parse_num(s, w.c_str() + w.size(), v);
+        if (!q || q != w.c_str() + w.size()) {
+          return error(ln, col, fmt::format("word '{}' needs a number", w));
+        }
       }
       switch (L) {
         case 'X':

@@ -111,6 +111,9 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
     if (opt_.block_delete) return false;
     ++p;
   }
+  if (d_ == Dialect::Linuxcnc && p < e && (*p == 'o' || *p == 'O')) {
+    return parse_oword(line, static_cast<std::size_t>(p - base), ln, b);
+  }
   bool any = false;
   bool first_word = true;
   while (p < e) {
@@ -135,6 +138,17 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       if (any) return error(ln, colof(p), "'%' must stand alone on its line");
       break;
     }
+    if (c == '#' && d_ != Dialect::Siemens) {  // #100 = expression
+      std::size_t pos = static_cast<std::size_t>(p - base);
+      ExprError pe;
+      const auto ref = parse_param(line, pos, ExprStyle::Iso, pe);
+      if (!ref) return error(ln, static_cast<int>(pe.pos) + 1, pe.message);
+      ROTSYNC_TRY(assignment(line, pos, ln, colof(p), *ref));
+      p = base + pos;
+      any = true;
+      first_word = false;
+      continue;
+    }
     if (!is_letter(c)) {
       return error(ln, colof(p), fmt::format("unexpected character '{}'", printable(c)));
     }
@@ -142,6 +156,34 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
     const int col = colof(p);
     if (!any) b.first_col = col;
     ++p;
+    if (d_ == Dialect::Siemens && (L == 'R' || L == 'L') && p < e && std::isdigit(static_cast<unsigned char>(*p))) {
+      const char* q = p;
+      while (q < e && std::isdigit(static_cast<unsigned char>(*q))) ++q;
+      const char* r = q;
+      while (r < e && (*r == ' ' || *r == '\t')) ++r;
+      if (L == 'R' && r < e && *r == '=') {  // R1 = expression
+        std::size_t pos = static_cast<std::size_t>(p - 1 - base);
+        ExprError pe;
+        const auto ref = parse_param(line, pos, ExprStyle::Siemens, pe);
+        if (!ref) return error(ln, static_cast<int>(pe.pos) + 1, pe.message);
+        ROTSYNC_TRY(assignment(line, pos, ln, col, *ref));
+        p = base + pos;
+        any = true;
+        first_word = false;
+        continue;
+      }
+      if (L == 'L') {  // L100: call of subprogram L100 (P: the number of runs)
+        if (flow_.kind != FlowKind::None) return error(ln, col, "two subprogram calls in one block");
+        flow_.kind = FlowKind::Call;
+        flow_.label = flow_.shown = std::string(p - 1, q);
+        std::transform(flow_.label.begin(), flow_.label.end(), flow_.label.begin(), [](char ch) { return up(ch); });
+        flow_.col = col;
+        p = q;
+        any = true;
+        first_word = false;
+        continue;
+      }
+    }
     if (d_ == Dialect::Siemens && (L == 'A' || L == 'B' || L == 'C') && p + 1 < e &&
         (p[0] == '2' || p[0] == '3') && p[1] == '=') {
       // Orientation programming: A3= B3= C3= direction vector (A2= ... Euler/RPY angles).
@@ -175,6 +217,32 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
                                           L, quote(std::string_view(q + 1, static_cast<std::size_t>(p - q - 1)))));
       }
       if (d_ == Dialect::Siemens) {
+        if (kw == "PROC") {  // a subprogram's first block; the rest of it is its name
+          flow_ = Flow{};
+          flow_.kind = FlowKind::SubDef;
+          flow_.col = col;
+          return false;
+        }
+        if (kw == "RET") {
+          flow_.kind = FlowKind::Return;
+          flow_.col = col;
+          any = true;
+          first_word = false;
+          continue;
+        }
+        if (labels().count(kw)) {  // the name of a PROC of this file: its call
+          if (p < e && *p == '(') {
+            ROTSYNC_TRY(refuse(ln, col, fmt::format("the call of '{}' with arguments", kw)));
+          }
+          if (flow_.kind != FlowKind::None) return error(ln, col, "two subprogram calls in one block");
+          flow_.kind = FlowKind::Call;
+          flow_.label = kw;
+          flow_.shown = kw;
+          flow_.col = col;
+          any = true;
+          first_word = false;
+          continue;
+        }
         if (p < e && *p == '(') {  // TRAORI(1) and the like: skip the arguments
           const char* r =
               static_cast<const char*>(std::memchr(p, ')', static_cast<std::size_t>(e - p)));
@@ -191,12 +259,26 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
     while (p < e && (*p == ' ' || *p == '\t')) ++p;
     double v = 0.0;
     const char* const num_begin = p;
-    const char* q = parse_num(p, e, v);
+    const bool siemens_expr = d_ == Dialect::Siemens && p < e && *p == '=';  // X=R1+2
+    const bool iso_operand =
+        d_ != Dialect::Siemens && p < e &&
+        (*p == '#' || *p == '[' ||
+         ((*p == '-' || *p == '+') && p + 1 < e && (p[1] == '#' || p[1] == '[')));  // X-#1
+    const char* q = nullptr;
+    if (siemens_expr || iso_operand) {
+      std::size_t pos = static_cast<std::size_t>(p - base) + (siemens_expr ? 1 : 0);
+      auto x = value(line, pos, ln, iso_operand);
+      if (!x) return Unexpected{x.error()};
+      v = *x;
+      q = base + pos;
+    } else {
+      q = parse_num(p, e, v);
+    }
     if (!q) {
       return error(ln, col, fmt::format("word '{}' needs a number", L));
     }
     p = q;
-    if (p + 1 < e && (*p == 'e' || *p == 'E') &&
+    if (!siemens_expr && !iso_operand && p + 1 < e && (*p == 'e' || *p == 'E') &&
         (std::isdigit(static_cast<unsigned char>(p[1])) || p[1] == '+' || p[1] == '-')) {
       const char* x = p + 2;
       while (x < e && std::isdigit(static_cast<unsigned char>(*x))) ++x;
@@ -206,6 +288,11 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
                                L, std::string_view(num_begin, std::min<std::size_t>(static_cast<std::size_t>(x - num_begin), 40))));
     }
     if (L == 'O' && first_word && d_ != Dialect::Linuxcnc) {  // program number
+      if (!stack_.empty() && d_ == Dialect::Fanuc) {
+        return error(ln, col, fmt::format("subprogram {} called at line {} has no M99 before this "
+                                          "program number",
+                                          stack_.back().shown, stack_.back().call_line));
+      }
       any = true;
       first_word = false;
       continue;
@@ -235,6 +322,7 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       case 'P':
       case 'R':
       case 'Q':
+      case 'L':
         ROTSYNC_TRY(add_word(b, L, v, col));
         break;
       case 'U':

@@ -16,10 +16,12 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "expr.hpp"
 #include "rotsync/nc/reader.hpp"
 
 namespace rotsync::nc::detail {
@@ -154,6 +156,53 @@ inline char up(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 3
 /// "G43.4" for code10 434.
 [[nodiscard]] std::string g_name(int code10);
 
+/// What a block does to the flow of the program (flow.cpp), beyond the next line.
+enum class FlowKind : std::uint8_t {
+  None,
+  Call,       ///< Fanuc M98, Siemens L100 / a PROC name, LinuxCNC `o100 call`, CALL LBL
+  Return,     ///< Fanuc M99, Siemens M17 / RET, LinuxCNC endsub / return, Heidenhain LBL 0
+  SubDef,     ///< LinuxCNC `o100 sub` or Siemens PROC reached in the program's sequence
+  Repeat,     ///< LinuxCNC `o100 repeat [n]`
+  EndRepeat,  ///< LinuxCNC `o100 endrepeat`
+};
+
+/// The flow request of one block, set by the lexers and the interpreter.
+struct Flow {
+  FlowKind kind = FlowKind::None;
+  std::string label;   ///< the label's key in the label index
+  std::string shown;   ///< the label as a message shows it ("O1000", "LBL 1", "o100")
+  double count = 1.0;  ///< runs of the body (Fanuc L, Siemens P, LinuxCNC repeat); REP repeats
+  bool rep = false;    ///< Heidenhain REP given
+  int col = 0;
+  std::vector<double> args;  ///< LinuxCNC call arguments: #1, #2, ...
+};
+
+/// A subprogram call or a LinuxCNC repeat being executed.
+struct Frame {
+  FlowKind kind = FlowKind::Call;  ///< Call or Repeat
+  std::string label;
+  std::string shown;
+  std::size_t start = 0;   ///< index of the body's first line
+  std::size_t ret = 0;     ///< index of the line to go on with when done
+  double remaining = 0.0;  ///< further runs of the body
+  int call_line = 0;
+  bool locals = false;  ///< LinuxCNC: #1..#30 and local names saved below
+  std::vector<std::pair<int, std::optional<double>>> saved;
+  std::unordered_map<std::string, double> saved_names;
+};
+
+/// A label defined in the program: its line index (0-based), and a second definition.
+struct LabelDef {
+  std::size_t line = 0;
+  int duplicate_line = 0;  ///< 1-based line of a second definition, 0 if none
+  bool has_args = false;   ///< Siemens PROC with formal parameters
+};
+
+/// Nesting of subprogram calls and repeats: deeper is an error (recursion).
+constexpr std::size_t k_max_call_depth = 64;
+/// Blocks a program may execute beyond its own lines, through calls and repeats.
+constexpr double k_max_repeated_blocks = 1e7;
+
 /// The reader: lexes lines into Blocks and executes them on a modal machine state.
 class Reader {
  public:
@@ -200,6 +249,34 @@ class Reader {
   Result<void> add_vector_word(Block& b, int component, double v, int col,
                                const std::string& name);
 
+  // --- parameters and flow (params.cpp, flow.cpp)
+  [[nodiscard]] ExprStyle expr_style() const {
+    return d_ == Dialect::Siemens      ? ExprStyle::Siemens
+           : d_ == Dialect::Heidenhain ? ExprStyle::Heidenhain
+                                       : ExprStyle::Iso;
+  }
+  /// The expression (or, with `operand_only`, the one operand) at `pos` of `line`; a located
+  /// error (column from `pos`) when it is not defined or not finite.
+  Result<double> value(std::string_view line, std::size_t& pos, int ln, bool operand_only);
+  /// `ref = expression` at `pos` (after the reference): set at once, or (LinuxCNC) queued
+  /// and set after the line is read.
+  Result<void> assignment(std::string_view line, std::size_t& pos, int ln, int col,
+                          const ParamRef& ref);
+  /// The parameters the line set, in order (LinuxCNC: the values read on a line are those
+  /// before it).
+  void apply_assignments();
+  Result<bool> parse_oword(std::string_view line, std::size_t pos, int ln, Block& b);
+  Result<bool> heidenhain_flow(std::string_view line, std::size_t pos, const std::string& kw,
+                               int ln, int kcol);
+  /// The label index of the program, built at the first call.
+  const std::unordered_map<std::string, LabelDef>& labels();
+  Result<void> control(std::size_t& pc, const Block& b);
+  Result<void> call(std::size_t& pc, const Block& b);
+  Result<void> ret(std::size_t& pc);
+  /// LinuxCNC: index of the line `o<label> <kw>` after `from`, if any.
+  std::optional<std::size_t> find_oword(const std::string& label, std::string_view kw,
+                                        std::size_t from);
+
   // --- interpreter (interpreter.cpp)
   Result<void> execute(const Block& b);
   /// Tool center point control on (G43.4, TRAORI, M128, M428) and off.
@@ -231,6 +308,16 @@ class Reader {
   Program prog_;
   std::vector<PathPoint> pts_;
   std::array<double, 2> sign_{1.0, 1.0};
+  std::vector<std::string_view> lines_;  ///< the program's lines, for the program counter
+
+  // Parameters and flow.
+  Params params_;
+  std::vector<std::pair<ParamRef, double>> assign_;  ///< set by the line being read
+  Flow flow_;
+  std::vector<Frame> stack_;
+  std::optional<std::unordered_map<std::string, LabelDef>> labels_;
+  std::unordered_map<std::size_t, double> hh_repeats_;  ///< Heidenhain REP left, per CALL line
+  std::unordered_map<std::size_t, std::size_t> oword_match_;  ///< LinuxCNC sub/repeat -> end
 
   // Modal state.
   MotionMode motion_ = MotionMode::Rapid;

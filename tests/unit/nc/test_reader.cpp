@@ -399,7 +399,7 @@ TEST(NcReaderErrors, UnclosedComment) {
 }
 
 TEST(NcReaderErrors, UnexpectedCharacter) {
-  EXPECT_EQ(err("G0 X1 #1\n"), "t.nc:1:7: error: unexpected character '#'");
+  EXPECT_EQ(err("G0 X1 @1\n"), "t.nc:1:7: error: unexpected character '@'");
 }
 
 TEST(NcReaderErrors, PercentInsideABlock) {
@@ -472,7 +472,6 @@ TEST(NcReaderErrors, CodesThatMoveAnAxisAreErrorsEvenWhenLenient) {
   expect_refused("G0 X0 Y0 Z10\nG53 G0 Z0\n", Dialect::Fanuc, "G53");
   expect_refused("G0 X0\nG28 X0 Y0\n", Dialect::Fanuc, "G28");
   expect_refused("G0 X0\nG30 Z0\n", Dialect::Fanuc, "G30");
-  expect_refused("G0 X0\nM98 P1000 L3\n", Dialect::Fanuc, "M98");
   expect_refused("G0 X0\nG68.2 X0 Y0 Z0 I0 J45 K0\n", Dialect::Fanuc, "G68.2");
   expect_refused("G0 X0\nG41 D1 G1 X5 F100\n", Dialect::Fanuc, "G41");
   expect_refused("G0 X0\nG0 SUPA Z0\n", Dialect::Siemens, "SUPA");
@@ -480,8 +479,6 @@ TEST(NcReaderErrors, CodesThatMoveAnAxisAreErrorsEvenWhenLenient) {
   expect_refused("G0 X0 Y0 Z0\nG0 U5\n", Dialect::Fanuc, "axis word 'U'");
   expect_refused("G0 X0 Y0\nCIP X10 Y0 I1=5 J1=5 F100\n", Dialect::Siemens, "CIP");
   expect_refused("G0 X0\nCYCLE800(1,\"TC1\",0,57,0,0,0,0,45,0,0,0,0,1)\n", Dialect::Siemens, "CYCLE800");
-  expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 Q1 = 5 BLAH\n", Dialect::Heidenhain, "Q1");
-  expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 CALL LBL 1 REP 3\n", Dialect::Heidenhain, "CALL");
   expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 PLANE SPATIAL SPA+0 SPB+45 SPC+0 TURN MB MAX FMAX\n",
                  Dialect::Heidenhain, "PLANE");
   expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 CYCL DEF 7.0 DATUM SHIFT\n", Dialect::Heidenhain,
@@ -605,8 +602,8 @@ TEST(NcReaderErrors, KeywordsAreUnknownInIsoDialects) {
 }
 
 TEST(NcReaderErrors, HeidenhainUnknownBlockAndSpatialAngles) {
-  EXPECT_EQ(err("0 BEGIN PGM T MM\n1 LBL 1\n", Dialect::Heidenhain),
-            "t.nc:2:3: error: Heidenhain block 'LBL' is not read; it changes the path, so it is an "
+  EXPECT_EQ(err("0 BEGIN PGM T MM\n1 RND R5\n", Dialect::Heidenhain),
+            "t.nc:2:3: error: Heidenhain block 'RND' is not read; it changes the path, so it is an "
             "error even with --lenient");
   EXPECT_EQ(
       err("0 BEGIN PGM T MM\n1 FUNCTION TCPM F TCP AXIS SPAT PATHCTRL AXIS\n", Dialect::Heidenhain),

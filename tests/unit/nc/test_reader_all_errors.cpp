@@ -21,7 +21,7 @@ Result<Program> read(std::string_view text, std::size_t max_errors = 20,
   return read_program(text, "t.nc", o);
 }
 
-// Line 2: G12.3 at column 7; line 4: X twice, the second X at column 10; line 6: '#' at
+// Line 2: G12.3 at column 7; line 4: X twice, the second X at column 10; line 6: '@' at
 // column 4. Lines 1, 3, 5 are good; each error is independent of the others (the feed is
 // set on line 1: a block in error sets nothing, so an F there would leave the later moves
 // without a feed, errors that follow from the first).
@@ -31,7 +31,7 @@ constexpr const char* k_three_errors =
     "G1 X2\n"
     "G1 X3 Y1 X4\n"
     "G1 X5\n"
-    "G1 #1=5\n"
+    "G1 @1=5\n"
     "G1 X6\n";
 
 TEST(NcReaderAllErrors, EveryErrorInOrderWithItsLineAndColumn) {
