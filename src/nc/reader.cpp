@@ -79,8 +79,7 @@ Result<Program> Reader::run() {
   while (pc < lines_.size() && !stopped_) {
     const int ln = static_cast<int>(pc) + 1;
     b.clear(ln);
-    flow_ = Flow{};
-    assign_.clear();
+    if (flow_.kind != FlowKind::None || !flow_.label.empty()) flow_ = Flow{};
     Result<void> done;
     if (++executed > max_executed) {
       fatal_ = true;
@@ -92,7 +91,11 @@ Result<Program> Reader::run() {
       const std::string_view line = lines_[pc];
       Result<bool> got =
           d_ == Dialect::Heidenhain ? parse_heidenhain(line, ln, b) : parse_iso(line, ln, b);
-      if (got) apply_assignments();
+      if (got) {
+        apply_assignments();
+      } else {
+        assign_.clear();  // a line in error sets nothing
+      }
       done = got ? (*got ? execute(b) : Result<void>{}) : Unexpected{got.error()};
       if (done && b.end && !stack_.empty()) {
         done = error(stack_.back().call_line, 0,

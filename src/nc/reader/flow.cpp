@@ -138,7 +138,7 @@ std::optional<std::size_t> Reader::find_oword(const std::string& label, std::str
   if (const auto it = oword_match_.find(from); it != oword_match_.end()) return it->second;
   for (std::size_t n = from + 1; n < lines_.size(); ++n) {
     const auto o = oword_line(lines_[n]);
-    if (o && o->first == label && o->second == kw) {
+    if (o && "o" + o->first == label && o->second == kw) {
       oword_match_.emplace(from, n);
       return n;
     }
