@@ -255,6 +255,127 @@ def post_heidenhain(steps, name, title):
     return "\n".join(lines) + "\n"
 
 
+def pocket_pass_words():
+    """One pass of the pocket contour at the current depth, as (kind, words) after the plunge:
+    the same rounded rectangle as pocket(), from (0, -b) counter-clockwise back to it."""
+    p = POCKET
+    a, b, r = p["w"] / 2, p["h"] / 2, p["r"]
+    return [("feed", dict(X=a - r)),
+            ("arc_ccw", dict(X=a, Y=-b + r, I=0.0, J=r)),
+            ("feed", dict(Y=b - r)),
+            ("arc_ccw", dict(X=a - r, Y=b, I=-r, J=0.0)),
+            ("feed", dict(X=-a + r)),
+            ("arc_ccw", dict(X=-a, Y=b - r, I=0.0, J=-r)),
+            ("feed", dict(Y=-b + r)),
+            ("arc_ccw", dict(X=-a + r, Y=-b, I=r, J=0.0)),
+            ("feed", dict(X=0.0))]
+
+
+def post_pocket_sub(dialect):
+    """The pocket with its pass as a subprogram called once per level, the depth a parameter
+    lowered by the step in each call: the same path as pocket(), written the way a
+    post-processor with subprogram output writes it."""
+    p = POCKET
+    a, b = p["w"] / 2, p["h"] / 2
+    levels, step, feed, plunge = p["levels"], p["step"], p["feed"], p["plunge"]
+    title = "3+2 CONTOUR B-15 C30, 5 PASSES AS A SUBPROGRAM"
+    f = lambda v: num(v, 4)  # noqa: E731
+    fp = lambda v: num(v, 4, True)  # noqa: E731
+
+    def iso_pass(zplus2, zcut):
+        out = [f"G0 Z{zplus2}", f"G1 Z{zcut} F{num(plunge, 1)}"]
+        first = True
+        for kind, w in pocket_pass_words():
+            g = "G1" if kind == "feed" else "G3"
+            words = " ".join(f"{k}{f(v)}" for k, v in w.items() if k in "XY")
+            if kind == "arc_ccw":
+                words += f" I{f(w['I'])} J{f(w['J'])}"
+            out.append(f"{g} {words}" + (f" F{num(feed, 1)}" if first else ""))
+            first = False
+        out.append("G0 Z50")
+        return out
+
+    if dialect == "fanuc":
+        body = ["#100=#100-#101"] + iso_pass("[#100+2]", "#100") + ["M99"]
+        lines = ["%", f"O1004({title})", "(POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS)",
+                 "(MACHINE: PAPER-BC B-C TABLE-TABLE, TCP G43.4)", "(T1 BALL D10 L0)"]
+        main = ["G21 G90 G17 G94 G40 G49 G80", "G54", "T1 M6", "S8000 M3", "G5.1 Q1",
+                "G43.4 H1", "#100=0 (DEPTH)", f"#101={f(step)} (STEP)",
+                f"G0 X0 Y{f(-b)} Z50 B{f(p['b'])} C{f(p['c'])}",
+                f"M98 P{levels}1005 ({levels} PASSES OF O1005)", "M5", "G5.1 Q0", "G49", "M30"]
+        lines += [f"N{10 * (i + 1)} {t}" for i, t in enumerate(main)]
+        lines.append("O1005(ONE PASS)")
+        lines += [f"N{10 * (i + 1)} {t}" for i, t in enumerate(body)]
+        lines.append("%")
+    elif dialect == "siemens":
+        body = ["R1=R1-R2"] + [t.replace("Z[#100+2]", "Z=R1+2").replace("Z#100", "Z=R1")
+                               for t in iso_pass("[#100+2]", "#100")] + ["M17"]
+        lines = [f"; {title}", "; POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS",
+                 "; MACHINE: PAPER-BC B-C TABLE-TABLE, TRAORI", "; T1 BALL D10"]
+        main = ["G71 G90 G17 G94 G40", "G54", "T1 D1 M6", "S8000 M3", "CYCLE832(0.01,_FINISH,1)",
+                "TRAORI", "ORIAXES", "G64", f"R1=0 R2={f(step)} ; DEPTH, STEP",
+                f"G0 X0 Y{f(-b)} Z50 B{f(p['b'])} C{f(p['c'])}", f"POCKET_PASS P{levels}",
+                "M5", "TRAFOOF", "M30"]
+        lines += [f"N{10 * (i + 1)} {t}" for i, t in enumerate(main)]
+        lines.append("PROC POCKET_PASS")
+        lines += [f"N{10 * (i + 1)} {t}" for i, t in enumerate(body)]
+    elif dialect == "linuxcnc":
+        body = ["#<_depth> = [#<_depth> - #1]"] + [
+            t.replace("Z[#100+2]", "Z[#<_depth> + 2]").replace("Z#100", "Z#<_depth>")
+            for t in iso_pass("[#100+2]", "#100")]
+        lines = ["%", f"({title})", "(POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS)",
+                 "(MACHINE: LINUXCNC XYZBC-TRT-KINS, TOOL CENTRE POINT)", "(T1 BALL D10)",
+                 "o100 sub (ONE PASS, #1 THE STEP DOWN)"] + body + ["o100 endsub"]
+        lines += ["G21 G90 G17 G94 G40 G49", "G54", "T1 M6 G43 H1", "S8000 M3", "G64 P0.005",
+                  "#<_depth> = 0", f"G0 X0 Y{f(-b)} Z50 B{f(p['b'])} C{f(p['c'])}",
+                  f"o101 repeat [{levels}]", f"  o100 call [{f(step)}]", "o101 endrepeat",
+                  "M5", "M2", "%"]
+    else:  # heidenhain: a section repeat around a label subprogram
+        lines = []
+
+        def block(text):
+            lines.append(f"{len(lines)} {text}")
+
+        block("BEGIN PGM POCKET_SUB MM")
+        block(f"; {title}")
+        block("; POSTED BY MAKE_PROGRAMS.PY, ROTSYNC CORPUS, MACHINE PAPER-BC")
+        block("BLK FORM 0.1 Z X-200 Y-200 Z-50")
+        block("BLK FORM 0.2 X+200 Y+200 Z+0")
+        block("TOOL CALL 1 Z S8000")
+        block("CYCL DEF 32.0 TOLERANCE")
+        block("CYCL DEF 32.1 T0.01")
+        block("FUNCTION TCPM F TCP AXIS POS PATHCTRL AXIS")
+        block("Q1 = 0 ; DEPTH")
+        block(f"FN 0: Q2 = {fp(step)} ; STEP")
+        block(f"L X+0 Y{fp(-b)} Z+50 B{fp(p['b'])} C{fp(p['c'])} R0 FMAX M3")
+        block("LBL 1")
+        block("CALL LBL 2")
+        block(f"CALL LBL 1 REP {levels - 1}")
+        block("FUNCTION RESET TCPM")
+        block("M5")
+        block("M30")
+        block("LBL 2 ; ONE PASS")
+        block("FN 2: Q1 = +Q1 - +Q2")
+        block("Q3 = Q1 + 2")
+        block("L Z+Q3 R0 FMAX")
+        block(f"L Z+Q1 F{num(plunge, 0)}")
+        last = dict(X=0.0, Y=-b)
+        first = True
+        for kind, w in pocket_pass_words():
+            if kind == "arc_ccw":
+                block(f"CC X{fp(last['X'] + w['I'])} Y{fp(last['Y'] + w['J'])}")
+                block(f"C X{fp(w['X'])} Y{fp(w['Y'])} DR+")
+            else:
+                words = " ".join(f"{k}{fp(v)}" for k, v in w.items())
+                block(f"L {words}" + (f" F{num(feed, 0)}" if first else ""))
+            first = False
+            last.update({k: v for k, v in w.items() if k in "XY"})
+        block("L Z+50 R0 FMAX")
+        block("LBL 0")
+        block("END PGM POCKET_SUB MM")
+    return "\n".join(lines) + "\n"
+
+
 def main():
     ext = {"fanuc": "nc", "siemens": "mpf", "heidenhain": "h", "linuxcnc": "ngc"}
     for part, (make, title, number) in PARTS.items():
@@ -265,6 +386,8 @@ def main():
             else:
                 text = post_iso(steps, dialect, title, number)
             (HERE / f"{dialect}_{part}.{e}").write_text(text)
+    for dialect, e in ext.items():
+        (HERE / f"{dialect}_pocket_sub.{e}").write_text(post_pocket_sub(dialect))
 
 
 if __name__ == "__main__":

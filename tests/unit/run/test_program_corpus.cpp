@@ -8,6 +8,8 @@
 // - pocket: the feed length equals the rounded rectangle's closed form (passes x perimeter
 //   plus plunges), to the chord tolerance; it ends where the part says;
 // - spiral: the feed length equals the helix's closed form, the end point the helix's end;
+// - pocket_sub (the pocket's pass as a subprogram, the depth a parameter): the pocket's
+//   closed form, and the written-out pocket's path point for point;
 // - the arc-free LinuxCNC programs also run through the LinuxCNC 2.9 model: forward
 //   kinematics of its final joints is the programmed end point.
 #include <gtest/gtest.h>
@@ -87,11 +89,11 @@ TEST(ProgramCorpus, HasThreePartsPerDialectWithALongOne) {
     const nc::Program p = read(e);
     EXPECT_EQ(std::string(nc::to_string(p.dialect)), e.dialect) << e.file;  // detected
     EXPECT_TRUE(p.warnings.empty()) << e.file << ": " << p.warnings.front().to_string();
-    if (e.part != "pocket") EXPECT_GE(p.motion_blocks, 2000u) << e.file;
+    if (e.part.rfind("pocket", 0) != 0) EXPECT_GE(p.motion_blocks, 2000u) << e.file;
     seen.insert(e.dialect + "_" + e.part);
   }
   for (const char* d : {"fanuc", "siemens", "heidenhain", "linuxcnc"}) {
-    for (const char* part : {"c_reversal", "pocket", "spiral"}) {
+    for (const char* part : {"c_reversal", "pocket", "spiral", "pocket_sub"}) {
       EXPECT_TRUE(seen.count(std::string(d) + "_" + part)) << d << " " << part;
     }
   }
@@ -146,10 +148,31 @@ TEST(ProgramCorpus, PocketLengthIsTheRoundedRectangles) {
   const double perimeter = 2.0 * (w + h) - 8.0 * r + 2.0 * std::numbers::pi * r;
   const double expected = 5.0 * (perimeter + 2.0);
   for (const auto& e : corpus()) {
-    if (e.part != "pocket") continue;
+    if (e.part != "pocket" && e.part != "pocket_sub") continue;
     const nc::Program p = read(e);
     EXPECT_NEAR(feed_length(p.path), expected, 1e-4 * expected) << e.file;
     EXPECT_LT((last_feed_tip(p.path) - Vec3(0.0, -25.0, -5.0)).norm(), 1e-9) << e.file;
+  }
+}
+
+TEST(ProgramCorpus, PocketAsASubprogramIsThePocketWrittenOut) {
+  // pocket_sub: the pass a subprogram called once per level (M98 P51005, POCKET_PASS P5,
+  // o-word repeat + call, LBL section repeat + CALL LBL), the depth a parameter lowered in
+  // each call. Its path must be the written-out pocket's, point for point.
+  for (const auto& e : corpus()) {
+    if (e.part != "pocket_sub") continue;
+    Entry literal = e;
+    literal.part = "pocket";
+    literal.file = e.file.parent_path() / (e.dialect + "_pocket" + e.file.extension().string());
+    const nc::Program sub = read(e);
+    const nc::Program lit = read(literal);
+    ASSERT_EQ(sub.path.size(), lit.path.size()) << e.file;
+    for (std::size_t i = 0; i < sub.path.size(); ++i) {
+      EXPECT_LT((sub.path.points[i].tip - lit.path.points[i].tip).norm(), 1e-12) << e.file << " " << i;
+      EXPECT_EQ(sub.path.points[i].motion, lit.path.points[i].motion) << e.file << " " << i;
+      EXPECT_NEAR(sub.path.points[i].feed_mm_s, lit.path.points[i].feed_mm_s, 1e-12) << e.file;
+    }
+    EXPECT_LT(sub.lines * 2, lit.lines) << e.file;  // the pass is written once
   }
 }
 
@@ -171,7 +194,7 @@ TEST(ProgramCorpus, ArcFreeLinuxcncProgramsRunThroughTheLinuxcncModel) {
                                    "xyzbc-trt.ini");
   ASSERT_TRUE(cfg.has_value()) << cfg.error().to_string();
   for (const auto& e : corpus()) {
-    if (e.dialect != "linuxcnc" || e.part == "pocket") continue;  // the model refuses arcs
+    if (e.dialect != "linuxcnc" || e.part.rfind("pocket", 0) == 0) continue;  // refuses arcs
     auto prog = read_linuxcnc_program_file_at_home(e.file, *cfg);
     ASSERT_TRUE(prog.has_value()) << prog.error().to_string();
     sim::LinuxcncSample last;
