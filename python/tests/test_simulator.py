@@ -42,7 +42,7 @@ def test_step_then_run_finishes_the_same_run():
 
 
 def test_every_error_of_a_program_is_reported():
-    text = "G0 X0 Y0 F600\nG1 X1 G12.3\nG1 X2\nG1 X3 Y1 X4\nG1 #1=5\n"
+    text = "G0 X0 Y0 F600\nG1 X1 G12.3\nG1 X2\nG1 X3 Y1 X4\nG1 @1=5\n"
     with pytest.raises(rotsync.Error) as e:
         rotsync.read_program(text, "p.nc", rotsync.ReadOptions(dialect="fanuc"))
     got = [(d["line"], d["column"]) for d in e.value.errors]

@@ -84,7 +84,7 @@ const std::unordered_map<std::string, LabelDef>& Reader::labels() {
     if (i >= s.size()) continue;
     switch (d_) {
       case Dialect::Fanuc:
-        if (s[i] == 'O' || s[i] == 'o' || s[i] == ':') {
+        if (s[i] == 'O' || s[i] == 'o') {
           ++i;
           if (auto num = number_at(s, i)) define("O" + *num, n);
         }
