@@ -39,6 +39,11 @@ Result<Program> Reader::run() {
     return fail_field(ErrorCode::InvalidArgument, "max_errors",
                       fmt::format("max_errors must be in [1, 1000] (got {})", opt_.max_errors));
   }
+  if (!(opt_.max_repeated_blocks >= 1.0 && opt_.max_repeated_blocks <= 1e8)) {
+    return fail_field(ErrorCode::InvalidArgument, "max_repeated_blocks",
+                      fmt::format("max_repeated_blocks must be in [1, 1e8] (got {})",
+                                  opt_.max_repeated_blocks));
+  }
   ROTSYNC_TRY(kinematics::validate(m_));
   d_ = opt_.dialect == Dialect::Auto ? detect_dialect(text_, file_) : opt_.dialect;
   prog_.dialect = d_;
@@ -75,7 +80,7 @@ Result<Program> Reader::run() {
   std::vector<Error> errors;
   std::size_t pc = 0;
   double executed = 0.0;
-  const double max_executed = static_cast<double>(lines_.size()) + k_max_repeated_blocks;
+  const double max_executed = static_cast<double>(lines_.size()) + opt_.max_repeated_blocks;
   while (pc < lines_.size() && !stopped_) {
     const int ln = static_cast<int>(pc) + 1;
     b.clear(ln);
@@ -85,8 +90,9 @@ Result<Program> Reader::run() {
       fatal_ = true;
       done = error(ln, 0,
                    fmt::format("the program executes more than {:.3g} blocks beyond its own {} "
-                               "lines through subprogram calls and repeats (the limit)",
-                               k_max_repeated_blocks, lines_.size()));
+                               "lines through subprogram calls and repeats (the limit, "
+                               "max_repeated_blocks)",
+                               opt_.max_repeated_blocks, lines_.size()));
     } else {
       const std::string_view line = lines_[pc];
       Result<bool> got =

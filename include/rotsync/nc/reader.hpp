@@ -54,6 +54,9 @@ struct ReadOptions {
   /// Located errors reported before reading stops, in [1, 1000]: every error of a program
   /// is reported (`Error::more`), up to this many.
   std::size_t max_errors = 20;
+  /// Blocks a program may execute beyond its own lines through subprogram calls and
+  /// repeats, in [1, 1e8]: beyond, reading stops with an error (runaway repeats).
+  double max_repeated_blocks = 5e6;
 };
 
 /// A warning about a program (lenient unknown codes, approximations).

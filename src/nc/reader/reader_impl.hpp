@@ -200,9 +200,6 @@ struct LabelDef {
 
 /// Nesting of subprogram calls and repeats: deeper is an error (recursion).
 constexpr std::size_t k_max_call_depth = 64;
-/// Blocks a program may execute beyond its own lines, through calls and repeats: five times
-/// the path points a program may have (limits.hpp), about a second of reading.
-constexpr double k_max_repeated_blocks = 5e6;
 
 /// The reader: lexes lines into Blocks and executes them on a modal machine state.
 class Reader {

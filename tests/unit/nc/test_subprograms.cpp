@@ -196,13 +196,26 @@ TEST(NcSubprogramsErrors, MissingLabelsAndUnterminatedSubprograms) {
 }
 
 TEST(NcSubprogramsErrors, RunawayRepeatsStopAtTheBlockLimit) {
-  // 2000 x 2000 runs of an assignment and an endrepeat: beyond the limit of 5e6 blocks.
-  const std::string e = err(
-      "G0 X0\nG0 X1\no1 repeat [2000]\no2 repeat [2000]\n#1=1\no2 endrepeat\no1 endrepeat\nM2\n",
-      Dialect::Linuxcnc);
-  EXPECT_NE(e.find("error: the program executes more than 5e+06 blocks beyond its own 8 lines"),
+  // 300 x 300 runs of an assignment and an endrepeat: 180 300 blocks beyond the file's 8
+  // lines; a limit of 10^5 stops them, one of 2 x 10^5 does not (the default is 5 x 10^6).
+  const std::string text =
+      "G0 X0\nG0 X1\no1 repeat [300]\no2 repeat [300]\n#1=1\no2 endrepeat\no1 endrepeat\nM2\n";
+  ReadOptions o;
+  o.dialect = Dialect::Linuxcnc;
+  EXPECT_EQ(o.max_repeated_blocks, 5e6);
+  o.max_repeated_blocks = 1e5;
+  auto r = read_program(text, "t.nc", o);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().line_string().find("error: the program executes more than 1e+05 blocks "
+                                         "beyond its own 8 lines"),
             std::string::npos)
-      << e;
+      << r.error().line_string();
+  o.max_repeated_blocks = 2e5;
+  EXPECT_TRUE(read_program(text, "t.nc", o).has_value());
+  o.max_repeated_blocks = 0.5;
+  auto bad = read_program(text, "t.nc", o);
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_EQ(bad.error().message, "max_repeated_blocks must be in [1, 1e8] (got 0.5)");
 }
 
 TEST(NcSubprogramsErrors, CliExitsWithTwoAndTheLocation) {
