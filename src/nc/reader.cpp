@@ -145,7 +145,7 @@ Result<Program> Reader::run() {
     }
   }
   if (errors.empty() && !stopped_ && !stack_.empty()) {
-    const Frame& f = stack_.back();
+    const CallFrame& f = stack_.back();
     errors.push_back(Error{ErrorCode::Parse,
                            fmt::format("{} {} called here is not ended ({}) before the end of "
                                        "the file",

@@ -323,7 +323,7 @@ Result<void> Reader::control(std::size_t& pc, const Block& b) {
         return error(b.line, flow_.col,
                      fmt::format("calls and repeats nest deeper than {} levels", k_max_call_depth));
       }
-      Frame f;
+      CallFrame f;
       f.kind = FlowKind::Repeat;
       f.label = flow_.label;
       f.shown = flow_.shown;
@@ -340,7 +340,7 @@ Result<void> Reader::control(std::size_t& pc, const Block& b) {
           stack_.back().label != flow_.label) {
         return error(b.line, flow_.col, fmt::format("{} endrepeat without {} repeat", flow_.shown, flow_.shown));
       }
-      Frame& f = stack_.back();
+      CallFrame& f = stack_.back();
       if (f.remaining >= 1.0) {
         f.remaining -= 1.0;
         pc = f.start;
@@ -436,7 +436,7 @@ Result<void> Reader::call(std::size_t& pc, const Block& b) {
                  fmt::format("subprogram calls nest deeper than {} levels (does {} call itself?)",
                              k_max_call_depth, flow_.shown));
   }
-  Frame f;
+  CallFrame f;
   f.kind = FlowKind::Call;
   f.label = flow_.label;
   f.shown = flow_.shown;
@@ -477,7 +477,7 @@ Result<void> Reader::ret(std::size_t& pc) {
         return error(ln, flow_.col, fmt::format("{} endsub or return outside a call", flow_.shown));
     }
   }
-  Frame& f = stack_.back();
+  CallFrame& f = stack_.back();
   if (d_ == Dialect::Linuxcnc && f.label != flow_.label) {
     return error(ln, flow_.col,
                  fmt::format("{} ends the subprogram, but {} was called", flow_.shown, f.shown));

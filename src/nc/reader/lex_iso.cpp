@@ -91,7 +91,11 @@ Result<void> Reader::siemens_keyword(Block& b, std::string_view kw, int col) {
     mode(b.line, col, std::string(kw));
     return {};
   }
-  if (kw == "SUPA" || kw == "CIP" || kw == "CR" || kw == "CT" || kw == "TRANS" ||
+  if (kw == "SUPA" || kw == "CIP") {  // machine coordinates (machine_moves.cpp), arcs.cpp
+    (kw == "SUPA" ? b.geo.supa_col : b.geo.cip_col) = col;
+    return {};
+  }
+  if (kw == "CR" || kw == "CT" || kw == "TRANS" ||
       kw == "ATRANS" || kw == "ROT" || kw == "AROT" || kw == "SCALE" || kw == "ASCALE" ||
       kw == "MIRROR" || kw == "AMIRROR" || kw == "CYCLE800" || kw == "TOROT" || kw == "TCARR" ||
       kw == "CALL" || kw == "PCALL" || kw == "MCALL" || kw == "REPEAT" || kw == "GOTOF" ||
@@ -179,6 +183,16 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
         std::transform(flow_.label.begin(), flow_.label.end(), flow_.label.begin(), [](char ch) { return up(ch); });
         flow_.col = col;
         p = q;
+        any = true;
+        first_word = false;
+        continue;
+      }
+    }
+    if (d_ == Dialect::Siemens) {  // CR=, I1= J1= K1= (arcs.cpp)
+      auto g = siemens_geometry_word(b, p - 1, e, col);
+      if (!g) return Unexpected{g.error()};
+      if (*g) {
+        p = *g;
         any = true;
         first_word = false;
         continue;

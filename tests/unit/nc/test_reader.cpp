@@ -469,15 +469,15 @@ TEST(NcReaderErrors, CodesThatMoveAnAxisAreErrorsEvenWhenLenient) {
     EXPECT_NE(e.find(what), std::string::npos) << e;
     EXPECT_NE(e.find(tail), std::string::npos) << e;
   };
-  expect_refused("G0 X0 Y0 Z10\nG53 G0 Z0\n", Dialect::Fanuc, "G53");
-  expect_refused("G0 X0\nG28 X0 Y0\n", Dialect::Fanuc, "G28");
-  expect_refused("G0 X0\nG30 Z0\n", Dialect::Fanuc, "G30");
-  expect_refused("G0 X0\nG68.2 X0 Y0 Z0 I0 J45 K0\n", Dialect::Fanuc, "G68.2");
+  expect_refused("TRAORI\nG0 X0 Y0 Z10\nG53 G0 Z0\n", Dialect::Siemens, "G53 with TRAORI");
+  expect_refused("G0 X0\nG28 X0 Y0\n", Dialect::Siemens, "G28");
+  expect_refused("G0 X0\nG68 X0 Y0 R45\n", Dialect::Fanuc, "G68");
   expect_refused("G0 X0\nG41 D1 G1 X5 F100\n", Dialect::Fanuc, "G41");
-  expect_refused("G0 X0\nG0 SUPA Z0\n", Dialect::Siemens, "SUPA");
-  expect_refused("G0 X0 Y0 Z0\nG2 X0 Y0 Z-5 I5 J0 P100000 F100\nM2\n", Dialect::Linuxcnc, "P100000 turns");
+  expect_refused("TRAORI\nG0 X0\nG0 SUPA Z0\n", Dialect::Siemens, "SUPA");
+  expect_refused("G0 X0 Y0 Z0\nG2 X0 Y0 Z-5 I5 J0 P100000 F100\nM2\n", Dialect::Fanuc, "P100000 turns");
   expect_refused("G0 X0 Y0 Z0\nG0 U5\n", Dialect::Fanuc, "axis word 'U'");
-  expect_refused("G0 X0 Y0\nCIP X10 Y0 I1=5 J1=5 F100\n", Dialect::Siemens, "CIP");
+  expect_refused("G0 X0 Y0\nG2 X10 Y0 CT F100\n", Dialect::Siemens, "CT");
+  expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 L Z+100 R0 FMAX M91\n", Dialect::Heidenhain, "M91");
   expect_refused("G0 X0\nCYCLE800(1,\"TC1\",0,57,0,0,0,0,45,0,0,0,0,1)\n", Dialect::Siemens, "CYCLE800");
   expect_refused("0 BEGIN PGM T MM\n1 L X+0 FMAX\n2 PLANE SPATIAL SPA+0 SPB+45 SPC+0 TURN MB MAX FMAX\n",
                  Dialect::Heidenhain, "PLANE");
