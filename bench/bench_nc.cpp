@@ -16,14 +16,16 @@
 
 namespace {
 
-constexpr int k_blocks = 1'000'000;
+/// Just under 10⁶ blocks: the reader refuses a path of more than 10⁶ points, and the start
+/// point and the G0 take two of them.
+constexpr int k_blocks = 999'990;
 
 /// A CAM-like five-axis program: N words, G1 X Y Z B C with 4 decimals, a feed every 1000
 /// blocks. Valid for LinuxCNC (and any ISO reader).
 const std::string& program() {
   static const std::string text = [] {
     std::string s =
-        "%\n(rotsync bench: 10^6 five-axis blocks)\nG21 G90 G17 G94 G40 G49 G64 P0.001\n"
+        "%\n(rotsync bench: 999990 five-axis blocks)\nG21 G90 G17 G94 G40 G49 G64 P0.001\n"
         "G0 X50 Y0 Z0 B0 C0\n";
     s.reserve(static_cast<std::size_t>(k_blocks) * 64);
     auto it = std::back_inserter(s);
