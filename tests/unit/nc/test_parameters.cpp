@@ -6,28 +6,14 @@
 #include <string>
 
 #include "rotsync/nc/reader.hpp"
+#include "unit/nc/reader_helpers.hpp"
 
 namespace rotsync::nc {
 namespace {
 
-Result<Program> read(std::string_view text, Dialect d, bool lenient = false) {
-  ReadOptions o;
-  o.dialect = d;
-  o.lenient = lenient;
-  return read_program(text, "t.nc", o);
-}
-
-Program ok(std::string_view text, Dialect d) {
-  auto r = read(text, d);
-  EXPECT_TRUE(r.has_value()) << (r ? "" : r.error().to_string());
-  return r ? std::move(r).value() : Program{};
-}
-
-std::string err(std::string_view text, Dialect d, bool lenient = false) {
-  auto r = read(text, d, lenient);
-  EXPECT_FALSE(r.has_value()) << text;
-  return r ? std::string() : r.error().line_string();
-}
+using testing::err;
+using testing::ok;
+using testing::read;
 
 /// The tip of the last point of a program.
 Vec3 end_tip(const Program& p) {

@@ -12,6 +12,7 @@
 #include "rotsync/kinematics/catalog.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/nc/reader.hpp"
+#include "unit/nc/reader_helpers.hpp"
 
 namespace rotsync::nc {
 namespace {
@@ -61,21 +62,8 @@ std::string err(std::string_view text, Dialect d) {
   return r ? std::string() : r.error().to_string();
 }
 
-const PathPoint& last_of_line(const Program& p, int line) {
-  const PathPoint* found = nullptr;
-  for (const PathPoint& q : p.path.points) {
-    if (q.source_line == line) found = &q;
-  }
-  EXPECT_NE(found, nullptr) << "no point of line " << line;
-  static const PathPoint none{};
-  return found ? *found : none;
-}
-
-void expect_near(const Vec3& a, const Vec3& b, double tol) {
-  EXPECT_NEAR(a.x(), b.x(), tol);
-  EXPECT_NEAR(a.y(), b.y(), tol);
-  EXPECT_NEAR(a.z(), b.z(), tol);
-}
+using testing::expect_near;
+using testing::last_of_line;
 
 TEST(NcFrames, PlaneSpatialEqualsItsHandTransformedTwin) {
   // SPA, SPB, SPC: rotations about the workpiece's fixed X, Y, Z in that order, so

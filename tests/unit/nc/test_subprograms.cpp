@@ -9,27 +9,14 @@
 
 #include "cli_test.hpp"
 #include "rotsync/nc/reader.hpp"
+#include "unit/nc/reader_helpers.hpp"
 
 namespace rotsync::nc {
 namespace {
 
-Result<Program> read(std::string_view text, Dialect d) {
-  ReadOptions o;
-  o.dialect = d;
-  return read_program(text, "t.nc", o);
-}
-
-Program ok(std::string_view text, Dialect d) {
-  auto r = read(text, d);
-  EXPECT_TRUE(r.has_value()) << (r ? "" : r.error().to_string());
-  return r ? std::move(r).value() : Program{};
-}
-
-std::string err(std::string_view text, Dialect d) {
-  auto r = read(text, d);
-  EXPECT_FALSE(r.has_value()) << text;
-  return r ? std::string() : r.error().line_string();
-}
+using testing::err;
+using testing::ok;
+using testing::read;
 
 std::string repeat(const std::string& s, int n) {
   std::string out;
