@@ -241,19 +241,209 @@ double segment_cycle_bound(double len, double v, double a, double dt) {
   return t / dt + 4.0;
 }
 
+/// A parabolic blend's speeds (tpComputeBlendVelocity): the accelerations, the lengths the
+/// triangle speeds are taken over, the target speeds, the dot product of the end and start
+/// acceleration directions and G64 P's tolerance; {v_this, v_next, the net speed}.
+struct BlendSpeeds {
+  double v_this = 0.0, v_next = 0.0, v_net = 0.0;
+};
+BlendSpeeds blend_speeds(double acc_this, double acc_next, double len_this, double len_next,
+                         double tri_this, double tri_next, double vt_this, double vt_next,
+                         double dir_dot, double tolerance) {
+  const double reach_this = std::min(std::sqrt(acc_this * tri_this), vt_this);
+  const double reach_next = std::min(std::sqrt(acc_next * tri_next), vt_next);
+  const double t_reachable = std::min(len_this / reach_this, len_next / reach_next);
+  const double t_min_blend = std::max(reach_this / acc_this, reach_next / acc_next);
+  const double t_blend = std::min(t_reachable, t_min_blend);
+  BlendSpeeds b;
+  b.v_this = std::min(reach_this, t_blend * acc_this);
+  b.v_next = std::min(reach_next, t_blend * acc_next);
+  const double theta = std::acos(-std::clamp(dir_dot, -1.0, 1.0)) / 2.0;
+  const double cos_theta = std::cos(theta);
+  if (tolerance > 0.0 && cos_theta > std::cos(k_pi / 2.0 - k_min_arc_angle)) {
+    const double v_tol = 2.0 * std::sqrt(acc_this * tolerance / cos_theta);
+    b.v_this = std::min(b.v_this, v_tol);
+    b.v_next = std::min(b.v_next, v_tol);
+  }
+  b.v_net = std::sin(theta) * (b.v_this + b.v_next) / 2.0;
+  return b;
+}
+
+/// calculateInscribedDiameter: the limit (acceleration or speed) of the plane with unit
+/// normal `n` from the X Y Z axes' limits `b`.
+double inscribed_limit(const V3& n, const V3& b) {
+  double d = std::max({b[0], b[1], b[2]});
+  for (std::size_t k = 0; k < 3; ++k) {
+    V3 planar = mul(n, -n[k]);
+    planar[k] += 1.0;
+    for (double& c : planar) c = std::abs(c);
+    planar[k] = std::max(planar[k], k_pos_eps);
+    if (b[k] != 0.0) d = std::min(d, b[k] / mag(planar));
+  }
+  return d;
+}
+
+/// The blend arc LinuxCNC 2.9 makes between two lines (tpCreateLineLineBlend:
+/// blendInit3FromLineLine, blendComputeParameters, blendFindPoints3, blendCheckConsume,
+/// arcFromBlendPoints3); false where it makes none.
+struct LineBlend {
+  V3 start{}, end{}, center{};
+  double v_req = 0.0, v_plan = 0.0, a_max = 0.0;
+  bool consume = false;
+  double line_len = 0.0;
+};
+bool line_line_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
+                     const nc::LinuxcncConfig& cfg, double dt, LineBlend& out) {
+  const V3 u1 = prev.xyz_u, u2 = s.xyz_u, p = s.xyz0;
+  const double theta = std::acos(-std::clamp(dot(u1, u2), -1.0, 1.0)) / 2.0;
+  if (k_pi / 2.0 - theta < k_angle_eps || theta < k_angle_eps) return false;
+  const V3 binormal = unit(cross(u1, u2)), normal = unit(sub(u2, u1));
+  const double phi = k_pi - theta * 2.0;
+  const double l1 = std::min(prev.target, prev.nominal * 0.5), l2 = s.target * 0.5;
+  // tcFindBlendTolerance
+  const double t1 = prev.tolerance == 0.0 ? prev.nominal * 0.25 : prev.tolerance;
+  const double t2 = s.tolerance == 0.0 ? s.nominal * 0.25 : s.tolerance;
+  const double tolerance = std::min({std::min(t1, t2), prev.nominal * 0.25, s.nominal * 0.25});
+  // blendParamKinematics
+  const V3 acc_b{cfg.axis[0].max_acceleration, cfg.axis[1].max_acceleration,
+                 cfg.axis[2].max_acceleration};
+  const V3 vel_b{cfg.axis[0].max_velocity, cfg.axis[1].max_velocity, cfg.axis[2].max_velocity};
+  const double a_max = inscribed_limit(binormal, acc_b);
+  const double a_n_max = a_max * std::sqrt(1.0 - k_acc_ratio_tan * k_acc_ratio_tan);
+  const auto vmax_target = [](const LinuxcncPlanner::Segment& g, double scale) {
+    return std::min(g.reqvel * scale, g.maxvel);
+  };
+  out.v_req = std::max(vmax_target(prev, 1.0), vmax_target(s, 1.0));
+  double v_goal =
+      std::max(vmax_target(prev, cfg.max_feed_scale), vmax_target(s, cfg.max_feed_scale));
+  const double v_planar_max = inscribed_limit(binormal, vel_b);
+  const double phi_eff = std::min(phi, k_pi * 0.49);
+  const double v_max1 = std::min(prev.maxvel, s.maxvel / std::cos(phi_eff));
+  const double v_max2 = std::min(s.maxvel, prev.maxvel / std::cos(phi_eff));
+  const double v_area = v_max1 * v_max2 / 2.0 * std::sin(phi);
+  const double base = mag(sub(mul(u2, v_max2), mul(u1, v_max1)));
+  v_goal = std::min(v_goal, std::max(2.0 * v_area / base, v_planar_max));
+  // blendComputeParameters
+  const double h_tol = tolerance / (1.0 - std::sin(theta));
+  const double d_geom = std::min(std::min(l1, l2), std::cos(theta) * h_tol);
+  const double r_geom = std::tan(theta) * d_geom;
+  const double v_plan = std::min(std::sqrt(a_n_max * r_geom), v_goal);
+  const double a_par = a_max * 0.5;
+  const double t_blend = std::min(std::sqrt(2.0 * a_par * d_geom), v_plan) / a_par;
+  const double r_blend = std::min(t_blend * v_plan / phi, r_geom);
+  const double r_plan = std::max(v_plan * v_plan / a_n_max, r_blend);
+  const double d_plan = r_plan / std::tan(theta);
+  if (!(r_plan >= k_pos_eps) || !(r_plan * phi >= 1e-6)) return false;  // TP_MIN_ARC_LENGTH
+  // blendFindPoints3, blendCheckConsume
+  out.center = add(p, mul(normal, r_plan / std::sin(theta)));
+  out.start = sub(p, mul(u1, d_plan));
+  out.end = add(p, mul(u2, d_plan));
+  const double l_prev = prev.target - d_plan;
+  out.consume = l_prev / v_plan < cfg.arc_blend_gap_cycles * dt && !prev.blend_prev;
+  out.line_len = out.consume ? l_prev : 0.0;
+  out.v_plan = v_plan;
+  out.a_max = a_max;
+  return true;
+}
+
+/// arcInitFromPoints into the blend arc segment; false where LinuxCNC refuses the arc.
+bool init_blend_arc(LinuxcncPlanner::Segment& a, const LineBlend& b, const V3& u_tan) {
+  a.a_start = b.start;
+  a.a_center = b.center;
+  a.a_rstart = sub(b.start, b.center);
+  a.a_rend = sub(b.end, b.center);
+  const double r0 = mag(a.a_rstart), r1 = mag(a.a_rend);
+  if (r0 < 1e-12 || r1 < 1e-12) return false;  // ARC_MIN_RADIUS
+  a.a_radius = r0;
+  a.a_angle = std::acos(dot(mul(a.a_rstart, 1.0 / r0), mul(a.a_rend, 1.0 / r1)));
+  if (!(a.a_angle >= 1e-6)) return false;  // ARC_MIN_ANGLE
+  a.a_sangle = std::sin(a.a_angle);
+  a.a_utan = u_tan;
+  a.a_line_len = b.line_len;
+  return true;
+}
+
+/// arcPoint: the blend arc's point at `progress` (its line part first).
+V3 arc_point(const LinuxcncPlanner::Segment& a, double progress) {
+  const double net = progress - a.a_line_len;
+  if (net <= 0.0 && a.a_line_len > 0.0) return add(mul(a.a_utan, net), a.a_start);
+  const double angle = net / a.a_radius;
+  const V3 p = add(mul(a.a_rstart, std::sin(a.a_angle - angle) / a.a_sangle),
+                   mul(a.a_rend, std::sin(angle) / a.a_sangle));
+  return add(a.a_center, p);
+}
+
+/// A line's geometry from `from` to `to` (pmCartLineInit), as a blend arc trims it.
+void set_line(LinuxcncPlanner::Segment& s, const V3& from, const V3& to) {
+  const Line3 l = line3(from.data(), to.data());
+  s.xyz0 = from;
+  s.xyz1 = to;
+  s.xyz_u = l.u;
+  s.xyz_len = l.len;
+  s.target = l.len;
+  for (std::size_t k = 0; k < 3; ++k) s.per_progress[k] = s.xyz_u[k];
+}
+
 }  // namespace
 
+/// tpChooseBestBlend between `prev` (G64, or tangent after a first choice) and `s`: the
+/// parabolic blend's equivalent speed, the tangent kink speed or the arc blend's (`arc_perf`),
+/// the first of the highest; 0 parabolic, 1 tangent, 2 the arc blend.
+int LinuxcncPlanner::choose_best_blend(Segment& prev, Segment& s, double arc_perf) {
+  const double perf[3] = {parabolic_performance(prev, s) / 2.0, prev.kink_vel, arc_perf};
+  int best = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (perf[k] > perf[best]) best = k;
+  }
+  if (best == 1) {  // tangent: the kink's reductions stay
+    prev.tangent = true;
+    prev.blend = false;
+    s.blend_prev = false;
+    return best;
+  }
+  prev.kink_vel = -1.0;  // tcRemoveKinkProperties
+  prev.kink_reduce = 0.0;
+  s.kink_reduce_prev = 0.0;
+  if (best == 0) {  // parabolic
+    prev.blend = true;
+    prev.tangent = false;
+    s.blend_prev = true;
+  }
+  return best;
+}
+
+/// estimateParabolicBlendPerformance as the blend chooser calls it (neither segment
+/// finalized; `s` has the termination it is queued with).
+double LinuxcncPlanner::parabolic_performance(const Segment& prev, const Segment& s) const {
+  const auto acc = [](const Segment& g, bool parabolic) {
+    const double a = g.maxaccel * (1.0 - std::max(g.kink_reduce, g.kink_reduce_prev));
+    return ((g.blend_prev || parabolic) ? 0.5 * a : a) * (g.circle ? k_acc_ratio_tan : 1.0);
+  };
+  const auto vmax = [&](const Segment& g) {
+    double v = std::min(g.reqvel * max_feed_scale_, g.maxvel);
+    if (!g.xyz_zero && vlimit_ > 0.0) v = std::min(v, vlimit_);
+    return v;
+  };
+  return blend_speeds(acc(prev, prev.blend), acc(s, s.blend_queued), prev.target, s.target,
+                      0.5 * prev.target, 0.5 * s.target, vmax(prev), vmax(s),
+                      dot(prev.acc_end, s.acc_start), s.tolerance)
+      .v_net;
+}
+
 /// What LinuxCNC's planner makes of the junction of `prev` and `s` when `s` is queued
-/// (tpAddLine: handleModeChange, then with ARC_BLEND_ENABLE tpHandleBlendArc's tangent
-/// check and blend chooser), as far as rotsync models it; warns where it does not.
-void LinuxcncPlanner::choose_blend(Segment& prev, Segment& s, const nc::LinuxcncConfig& cfg) {
+/// (tpAddLine: handleModeChange, then with ARC_BLEND_ENABLE tpHandleBlendArc: the tangent
+/// check tpSetupTangent, the blend arc, the blend chooser). Returns the blend arc to insert
+/// between them (sph false: none).
+LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s,
+                                                       const nc::LinuxcncConfig& cfg) {
+  Segment arc;
   if (prev.rapid != s.rapid) {  // no blends between rapid and feed
     prev.blend = false;
     prev.stop_term = true;
   }
   const bool rotary = !prev.abc_zero || !s.abc_zero;
   if (!cfg.arc_blend_enable || rotary || prev.stop_term || cfg.arc_blend_optimization_depth < 2) {
-    return;  // parabolic (G64) or a stop, as the model runs them
+    return arc;  // parabolic (G64) or a stop
   }
   double sum2 = 0.0, acc_scale = 0.0;
   const double v_max = std::min(std::min(prev.reqvel * cfg.max_feed_scale, prev.maxvel),
@@ -269,58 +459,120 @@ void LinuxcncPlanner::choose_blend(Segment& prev, Segment& s, const nc::Linuxcnc
   if (sum2 < k_sharp) {                                                    // a reversal: exact stop
     prev.blend = false;
     prev.stop_term = true;
-    return;
+    return arc;
   }
-  if (acc_scale < cfg.arc_blend_kink_ratio) {
+  const double kink = cfg.arc_blend_kink_ratio;
+  const bool tangent = acc_scale < kink;
+  prev.kink_vel = tangent ? v_max : v_max * kink / acc_scale;
+  prev.kink_reduce = std::max(prev.kink_reduce, tangent ? acc_scale : kink);
+  s.kink_reduce_prev = std::max(s.kink_reduce_prev, tangent ? acc_scale : kink);
+  if (tangent) {  // TC_TERM_COND_TANGENT, in G61 as in G64
+    prev.tangent = true;
+    prev.blend = false;
+    s.blend_prev = false;
+    return arc;
+  }
+  if (!prev.blend) return arc;  // G61: the chooser keeps the stop, and the reduction
+  LineBlend b;
+  if (prev.circle || s.circle) {
     warn_.push_back(
         {SourcePos{"", s.line, 1},
-         fmt::format("lines {} and {} are tangent within ARC_BLEND_KINK_RATIO and have no rotary "
-                     "motion: LinuxCNC runs through them without stopping (tangent segments "
-                     "with look-ahead), which rotsync does not model; it {}",
-                     prev.line, s.line, prev.blend ? "blends parabolically" : "stops")});
-    return;
+         fmt::format("G64 between lines {} and {} (an arc) without rotary motion: LinuxCNC "
+                     "makes an arc blend there, which rotsync does not model for arcs; it "
+                     "blends parabolically",
+                     prev.line, s.line)});
+    choose_best_blend(prev, s, 0.0);
+    return arc;
   }
-  // Not tangent: tpSetupTangent leaves its kink properties, which reduce both segments'
-  // acceleration unless a blend replaces them.
-  if (!prev.blend) {  // G61: the chooser keeps the stop, and the reduction
-    prev.kink_reduce = std::max(prev.kink_reduce, cfg.arc_blend_kink_ratio);
-    s.kink_reduce_prev = std::max(s.kink_reduce_prev, cfg.arc_blend_kink_ratio);
-    return;
+  if (!line_line_blend(prev, s, cfg, dt_, b) || !init_blend_arc(arc, b, prev.xyz_u)) {
+    arc.sph = false;
+    choose_best_blend(prev, s, 0.0);
+    return arc;
   }
-  s.blend_prev = true;
-  warn_.push_back(
-      {SourcePos{"", s.line, 1},
-       fmt::format("G64 between lines {} and {} without rotary motion: LinuxCNC makes an arc "
-                   "blend there (and may join collinear moves under G64 Q), which rotsync does "
-                   "not model; it blends parabolically",
-                   prev.line, s.line)});
+  // tpInitBlendArcFromPrev: the arc's limits, finalized and tangent to the next line.
+  arc.sph = true;
+  arc.line = prev.line;
+  arc.rapid = prev.rapid;
+  arc.xyz0 = b.consume ? prev.xyz0 : b.start;
+  arc.xyz1 = b.end;
+  arc.abc0 = arc.abc1 = prev.abc1;
+  arc.xyz_zero = false;
+  arc.reqvel = b.v_req;
+  arc.maxaccel = b.a_max;
+  arc.target = arc.a_radius * arc.a_angle + arc.a_line_len;
+  arc.nominal = arc.target;
+  arc.maxvel = std::min(b.v_plan, arc.target / dt_);
+  arc.maxvel_final = arc.maxvel;
+  arc.tangent = true;
+  arc.finalized = true;
+  arc.tolerance = s.tolerance;
+  arc.tool_offset = prev.tool_offset;
+  arc.cycle_time = dt_;
+  if (choose_best_blend(prev, s, arc.maxvel) != 2) {  // a parabolic blend or tangency is faster
+    arc.sph = false;
+    choose_best_blend(prev, s, 0.0);
+    return arc;
+  }
+  // tcConnectBlendArc: the lines trimmed to the arc's ends (the previous consumed if short)
+  if (!b.consume) {
+    set_line(prev, prev.xyz0, b.start);
+    prev.tangent = true;
+    prev.blend = false;
+  }
+  set_line(s, b.end, s.xyz1);
+  s.blend_prev = false;
+  return arc;
 }
 
 void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncMove* prev_move,
                                   const nc::LinuxcncConfig& cfg) {
-  if (!segs_.empty() && !s.queue_start) {
-    Segment& prev = segs_.back();
-    choose_blend(prev, s, cfg);
-    const bool rotary = !prev.abc_zero || !s.abc_zero;
-    if (prev.blend && !rotary && !cfg.arc_blend_enable && prev_move && !prev.circle && !s.circle &&
-        prev_move->tolerance_mm > 0.0 && joinable(prev, s, prev_move->tolerance_mm)) {
-      warn_.push_back(
-          {SourcePos{"", s.line, 1},
-           fmt::format("G64 P between lines {} and {} without rotary motion: LinuxCNC may "
-                       "join collinear moves (naive CAM detector), which rotsync does not "
-                       "model",
-                       prev.line, s.line)});
+  s.nominal = s.target;
+  if (s.circle) {  // tcCircleStartAccelUnitVector: the tangent bent by the normal acceleration
+    const V3 r = sub(circle_point(s, 0.0), s.c_center);
+    const V3 t = mul(unit(cross(s.c_normal, r)), overall_accel(s));
+    const double vh = 0.5 * s.reqvel;
+    s.acc_start = unit(add(t, mul(unit(mul(r, -1.0)), vh * vh / s.c_radius)));
+  }
+  if (segs_.empty() || s.queue_start) {
+    s.arrive = 0;
+    segs_.push_back(s);
+    return;
+  }
+  s.arrive = segs_.back().arrive + 1;
+  Segment& prev = segs_.back();
+  Segment arc = choose_blend(prev, s, cfg);
+  const bool rotary = !prev.abc_zero || !s.abc_zero;
+  if (prev.blend && !rotary && !cfg.arc_blend_enable && prev_move && !prev.circle && !s.circle &&
+      prev_move->tolerance_mm > 0.0 && joinable(prev, s, prev_move->tolerance_mm)) {
+    warn_.push_back({SourcePos{"", s.line, 1},
+                     fmt::format("G64 P between lines {} and {} without rotary motion: LinuxCNC "
+                                 "may join collinear moves (naive CAM detector), which rotsync "
+                                 "does not model",
+                                 prev.line, s.line)});
+  }
+  if (prev.queue_start &&
+      ((prev.blend_queued && !prev.blend) || prev.kink_reduce > 0.0 || prev.tangent)) {
+    warn_.push_back(
+        {SourcePos{"", s.line, 1},
+         fmt::format("line {}, the first move queued after a stop, runs alone until line {} "
+                     "arrives and then changes its acceleration: LinuxCNC's task sends line {} "
+                     "1 cycle later on an idle machine, up to 31 cycles later under load "
+                     "(measured), which rotsync does not model; it assumes 1 cycle",
+                     prev.line, s.line, s.line)});
+  }
+  if (arc.sph && arc.a_line_len > 0.0) {  // the blend arc consumes the previous line
+    arc.queue_start = prev.queue_start;
+    arc.wait_cycles = prev.wait_cycles;
+    arc.arrive = prev.queue_start ? prev.arrive : s.arrive;
+    if (prev.queue_start) {
+      warn_.push_back({SourcePos{"", s.line, 1},
+                       fmt::format("LinuxCNC's blend arc to line {} replaces line {}, which has "
+                                   "started moving: rotsync does not model that",
+                                   s.line, prev.line)});
     }
-    if (prev.queue_start && ((prev.blend_queued && !prev.blend) || prev.kink_reduce > 0.0)) {
-      warn_.push_back(
-          {SourcePos{"", s.line, 1},
-           fmt::format("line {}, the first move queued after a stop, runs alone until line {} "
-                       "arrives and then changes its acceleration: LinuxCNC's task sends line {} "
-                       "1 cycle later on an idle machine, up to 31 cycles later under load "
-                       "(measured), which rotsync does not model; it assumes 1 cycle",
-                       prev.line, s.line, s.line)});
-    }
-    prev.finalized = true;
+    segs_.back() = arc;
+  } else {
+    prev.finalized = true;  // tcFinalizeLength
     prev.maxvel = std::min(prev.maxvel, prev.target / prev.cycle_time);
     prev.maxvel_final = prev.maxvel;
     if (prev.circle) {  // tcUpdateCircleAccRatio
@@ -328,15 +580,11 @@ void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncMove* prev_move,
           circle_max_vel(prev, prev.maxvel, overall_accel(prev));
       prev.maxvel_final = std::min(prev.maxvel_final, prev.target / prev.cycle_time);
     }
-    if (s.circle) {  // tcCircleStartAccelUnitVector: the tangent bent by the normal acceleration
-      const V3 r = sub(circle_point(s, 0.0), s.c_center);
-      const V3 t = mul(unit(cross(s.c_normal, r)), overall_accel(s));
-      const double vh = 0.5 * s.reqvel;
-      s.acc_start = unit(add(t, mul(unit(mul(r, -1.0)), vh * vh / s.c_radius)));
+    prev.blend_dot = dot(prev.acc_end, s.acc_start);  // the corner, for G64 P's blend speed
+    if (arc.sph) {
+      arc.arrive = s.arrive;
+      segs_.push_back(arc);
     }
-    // the corner's half angle, for G64 P's blend speed
-    const double d = dot(prev.acc_end, s.acc_start);
-    prev.blend_cos_theta = std::cos(std::acos(-std::clamp(d, -1.0, 1.0)) / 2.0);
   }
   segs_.push_back(s);
 }
@@ -349,6 +597,9 @@ Result<LinuxcncPlanner> LinuxcncPlanner::create(const nc::LinuxcncProgram& progr
   LinuxcncPlanner p;
   p.dt_ = cfg.servo_period_s;
   p.vlimit_ = cfg.max_linear_velocity;
+  p.max_feed_scale_ = cfg.max_feed_scale;
+  p.ramp_cutoff_s_ = 1.0 / std::max(cfg.arc_blend_ramp_freq, k_time_eps);
+  p.depth_ = cfg.arc_blend_optimization_depth;
   p.pos_ = program.start;
   std::array<double, 6> from = program.start;
   const nc::LinuxcncMove* prev_move = nullptr;
@@ -436,7 +687,7 @@ Result<LinuxcncPlanner> LinuxcncPlanner::create(const nc::LinuxcncProgram& progr
     Segment f = s;
     f.maxvel = std::min(s.maxvel, s.maxvel_final);
     const double a = s.maxaccel * (1.0 - std::max(s.kink_reduce, s.kink_reduce_prev)) *
-                     (s.circle ? k_acc_ratio_tan : 1.0);
+                     (s.circle || s.sph ? k_acc_ratio_tan : 1.0);
     p.cycle_bound_ += segment_cycle_bound(s.target, p.target_vel_of(f), a, p.dt_) +
                       static_cast<double>(s.wait_cycles);
   }
@@ -450,6 +701,11 @@ void LinuxcncPlanner::start_batch(std::size_t i) {
   idle_left_ = segs_[i].wait_cycles;
   batch_end_ = i + 1;
   while (batch_end_ < segs_.size() && !segs_[batch_end_].queue_start) ++batch_end_;
+  arrived_ = i;
+}
+
+bool LinuxcncPlanner::visible(std::size_t i) const noexcept {
+  return i < batch_end_ && segs_[i].arrive <= batch_cycle_;
 }
 
 bool LinuxcncPlanner::blend_now(std::size_t i) const noexcept {
@@ -457,11 +713,26 @@ bool LinuxcncPlanner::blend_now(std::size_t i) const noexcept {
   return visible(i + 1) ? s.blend : s.blend_queued;
 }
 
+bool LinuxcncPlanner::tangent_now(std::size_t i) const noexcept {
+  return segs_[i].tangent && visible(i + 1);
+}
+
+bool LinuxcncPlanner::finalized_now(std::size_t i) const noexcept {
+  return segs_[i].sph || visible(i + 1);
+}
+
+double LinuxcncPlanner::maxvel_now(std::size_t i) const noexcept {
+  const Segment& s = segs_[i];
+  return s.circle && visible(i + 1) ? s.maxvel_final : s.maxvel;
+}
+
 double LinuxcncPlanner::tangential_accel(std::size_t i) const {
   const Segment& s = segs_[i];
   const double kink = std::max(visible(i + 1) ? s.kink_reduce : 0.0, s.kink_reduce_prev);
   const double a = s.maxaccel * (1.0 - kink);
-  const double ratio = !s.circle ? 1.0 : (visible(i + 1) ? s.acc_ratio_final : k_acc_ratio_tan);
+  double ratio = 1.0;
+  if (s.circle) ratio = visible(i + 1) ? s.acc_ratio_final : k_acc_ratio_tan;
+  if (s.sph) ratio = k_acc_ratio_tan;
   return ((s.blend_prev || blend_now(i)) ? 0.5 * a : a) * ratio;
 }
 
@@ -475,9 +746,16 @@ double LinuxcncPlanner::target_vel_of(const Segment& s) const {
 double LinuxcncPlanner::target_vel(std::size_t i) const {
   const Segment& s = segs_[i];
   // A circle once finalized (its successor queued) has its normal acceleration's limit.
-  double v = std::min(s.reqvel, s.circle && visible(i + 1) ? s.maxvel_final : s.maxvel);
+  double v = std::min(s.reqvel, maxvel_now(i));
   if (!s.xyz_zero && vlimit_ > 0.0) v = std::min(v, vlimit_);
   return v;
+}
+
+/// tpGetRealFinalVel: a tangent segment's final speed, under its and the next one's targets.
+double LinuxcncPlanner::final_vel(std::size_t i, bool with_next) const {
+  if (!tangent_now(i)) return 0.0;
+  const double v_next = with_next ? target_vel(i + 1) : 0.0;
+  return std::min(segs_[i].finalvel, std::min(target_vel(i), v_next));
 }
 
 /// tcGetOverallMaxAccel as the segment stands once its successor is queued.
@@ -486,9 +764,63 @@ double LinuxcncPlanner::overall_accel(const Segment& s) const {
   return (s.blend_prev || s.blend) ? 0.5 * a : a;
 }
 
+/// tpRunOptimization after segment `last` is queued: the final speeds of the tangent
+/// segments before it, propagated backwards ARC_BLEND_OPTIMIZATION_DEPTH segments.
+void LinuxcncPlanner::optimize(std::size_t last) {
+  const std::size_t len = last + 1 - head_;
+  bool hit_non_tangent = false;
+  int hit_peaks = 0;
+  for (std::size_t x = 1; x < static_cast<std::size_t>(depth_) + 2; ++x) {
+    if (x + 1 > len) return;  // the queue's front reached
+    const std::size_t j = head_ + len - x;
+    Segment& tc = segs_[j];
+    Segment& prev = segs_[j - 1];
+    if (!tangent_now(j - 1)) {
+      if (hit_non_tangent) return;
+      hit_non_tangent = true;
+      continue;
+    }
+    if (prev.progress / prev.target >= 0.25) return;
+    if (prev.splitting || prev.blending_next) return;
+    if (!finalized_now(j)) {  // up to half of it may still go to a blend
+      const double tri = std::sqrt(tangential_accel(j) * tc.target);
+      double v_max = std::min(tc.reqvel * max_feed_scale_, maxvel_now(j));
+      if (!tc.xyz_zero && vlimit_ > 0.0) v_max = std::min(v_max, vlimit_);
+      prev.finalvel = std::min(maxvel_now(j - 1), std::min(tri, v_max));
+      if (prev.kink_vel >= 0.0) prev.finalvel = std::min(prev.finalvel, prev.kink_vel);
+      tc.finalvel = 0.0;
+    } else {  // tpComputeOptimalVelocity
+      double vs_back = std::sqrt(tc.finalvel * tc.finalvel + 2.0 * tangential_accel(j) * tc.target);
+      double vf_limit_prev = maxvel_now(j - 1);
+      if (prev.kink_vel >= 0.0) vf_limit_prev = std::min(vf_limit_prev, prev.kink_vel);
+      const double vf_limit = std::min(maxvel_now(j), vf_limit_prev);
+      if (vs_back >= vf_limit) {
+        vs_back = vf_limit;
+        prev.at_max = true;
+      }
+      prev.finalvel = vs_back;
+      const double sample_maxvel = tc.target / (dt_ * 1.02);  // TP_MIN_SEGMENT_CYCLES
+      tc.maxvel = std::min(tc.maxvel, sample_maxvel);
+      tc.maxvel_final = std::min(tc.maxvel_final, sample_maxvel);
+    }
+    if (tc.at_max) ++hit_peaks;
+    if (hit_peaks > 4) return;  // TP_OPTIMIZATION_CUTOFF
+  }
+}
+
 void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   Segment& s = segs_[i];
   const double d = s.progress - progress_before;
+  if (s.sph) {
+    if (d == 0.0) return;
+    const V3 a =
+        s.c_last_progress == progress_before ? s.c_last_point : arc_point(s, progress_before);
+    const V3 b = arc_point(s, s.progress);
+    s.c_last_progress = s.progress;
+    s.c_last_point = b;
+    for (std::size_t k = 0; k < 3; ++k) pos_[k] += b[k] - a[k];
+    return;
+  }
   for (std::size_t k = 0; k < 6; ++k) pos_[k] += s.per_progress[k] * d;
   if (s.circle && d != 0.0) {  // tcGetPos after minus before
     const V3 a = s.c_last_progress == progress_before
@@ -501,7 +833,7 @@ void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   }
 }
 
-void LinuxcncPlanner::check_end(std::size_t i) {
+void LinuxcncPlanner::check_end(std::size_t i, bool with_next) {
   Segment& s = segs_[i];
   s.cycle_time = dt_;
   const double dx = s.target - s.progress;
@@ -511,16 +843,16 @@ void LinuxcncPlanner::check_end(std::size_t i) {
     s.cycle_time = t;
     s.term_vel = vf;
   };
+  const bool goes_on = blend_now(i) || tangent_now(i);
   if (dx <= k_pos_eps) {
     s.progress = s.target;
     split(0.0, s.currentvel);
-    if (!blend_now(i)) s.remove = true;
+    if (!goes_on) s.remove = true;
     return;
   }
-  if (!blend_now(i)) return;
-  // Final velocity 0 (not tangent): time to the end at constant deceleration.
-  double v_f = 0.0;
-  const double v_avg = 0.5 * s.currentvel;
+  if (!goes_on) return;
+  double v_f = final_vel(i, with_next);
+  const double v_avg = 0.5 * (s.currentvel + v_f);
   double t = 0.5 * k_time_eps;
   if (v_avg > k_vel_eps) {
     t = std::max(t, dx / v_avg);
@@ -550,22 +882,36 @@ void LinuxcncPlanner::check_end(std::size_t i) {
   }
 }
 
-void LinuxcncPlanner::update_cycle(std::size_t i) {
+void LinuxcncPlanner::update_cycle(std::size_t i, bool with_next) {
   Segment& s = segs_[i];
   const double before = s.progress;
   if (!s.blending_next) s.vel_at_blend_start = s.currentvel;
-  // Trapezoidal velocity: the highest speed from which the segment can still stop at its
-  // end (final velocity 0: no tangent segments), clipped to its target speed.
-  const double v_target = target_vel(i);
   const double dx = s.target - s.progress;
   const double a_max = tangential_accel(i);
-  const double half_adt = a_max * s.cycle_time * 0.5;
-  const double term3 = half_adt * half_adt;
-  const double disc = a_max * (2.0 * dx - s.currentvel * s.cycle_time) + term3;
-  double max_new_vel = -half_adt;
-  if (disc > term3) max_new_vel += std::sqrt(disc);
-  const double new_vel = saturate(max_new_vel, v_target);
-  const double acc = saturate((new_vel - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+  double acc = 0.0, vel_desired = 0.0;
+  bool ramped = false;
+  if (s.ramp && tangent_now(i)) {  // tpCalculateRampAccel
+    const double v_f = final_vel(i, with_next);
+    if (v_f >= k_vel_eps) {
+      const double v_avg = 0.5 * (s.currentvel + v_f);
+      double t = 1e-16;
+      if (v_avg > k_vel_eps) t = std::max(dx / v_avg, 1e-16);
+      acc = saturate((v_f - s.currentvel) / t, a_max);
+      vel_desired = v_f;
+      ramped = true;
+    }
+  }
+  if (!ramped) {  // tpCalculateTrapezoidalAccel: the highest speed from which the segment
+    // still reaches its final speed at its end, clipped to its target speed
+    const double v_f = final_vel(i, with_next);
+    const double half_adt = a_max * s.cycle_time * 0.5;
+    const double term3 = half_adt * half_adt;
+    const double disc = v_f * v_f + a_max * (2.0 * dx - s.currentvel * s.cycle_time) + term3;
+    vel_desired = -half_adt;
+    if (disc > term3) vel_desired += std::sqrt(disc);
+    const double new_vel = saturate(vel_desired, target_vel(i));
+    acc = saturate((new_vel - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+  }
   // Progress by trapezoidal integration.
   double v_next = s.currentvel + acc * s.cycle_time;
   if (v_next < 0.0) {
@@ -576,58 +922,50 @@ void LinuxcncPlanner::update_cycle(std::size_t i) {
     s.progress = std::clamp(s.progress, 0.0, s.target);
   }
   s.currentvel = v_next;
-  s.on_final_decel = std::abs(max_new_vel - s.currentvel) < k_vel_eps && acc < 0.0;
-  check_end(i);
+  s.on_final_decel = std::abs(vel_desired - s.currentvel) < k_vel_eps && acc < 0.0;
+  check_end(i, with_next);
   advance(i, before);
 }
 
 void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
   Segment& s = segs_[i];
   const bool has_next = visible(next_i);
-  if (s.splitting) {
+  if (s.splitting) {  // tpHandleSplitCycle
     if (s.remove) return;
     const double before = s.progress;
     s.progress = s.target;
     advance(i, before);
     s.remove = true;
     if (!has_next) return;
-    update_cycle(next_i);
-    status_vel_ = segs_[next_i].currentvel;
-    status_line_ = segs_[next_i].line;
+    Segment& n = segs_[next_i];
+    if (tangent_now(i)) {  // the rest of the cycle on the next segment, at the end speed
+      n.cycle_time = dt_ - s.cycle_time;
+      n.currentvel = s.term_vel;
+    }
+    update_cycle(next_i, visible(next_i + 1));
+    const bool this_one = s.cycle_time > n.cycle_time && tangent_now(i);
+    status_vel_ = this_one ? s.currentvel : n.currentvel;
+    status_line_ = this_one ? s.line : n.line;
     return;
   }
   if (s.remove) return;
   s.cycle_time = dt_;
-  update_cycle(i);
-  // Parabolic blend speeds of this segment and the next.
-  double v_this = 0.0, v_next = 0.0;
-  if (has_next) {
+  update_cycle(i, has_next);
+  if (has_next && blend_now(i)) {  // parabolic blend speeds of this segment and the next
     const Segment& n = segs_[next_i];
-    const double acc_this = tangential_accel(i);
-    const double acc_next = tangential_accel(next_i);
-    const auto triangle = [&](const Segment& g, std::size_t k, double a) {
-      return std::sqrt(a * (visible(k + 1) ? g.target : 0.5 * g.target));  // finalized?
+    const auto tri = [&](const Segment& g, std::size_t k) {
+      return finalized_now(k) ? g.target : 0.5 * g.target;
     };
-    const double reach_this = std::min(triangle(s, i, acc_this), target_vel(i));
-    const double reach_next = std::min(triangle(n, next_i, acc_next), target_vel(next_i));
-    const double t_reachable = std::min(s.target / reach_this, n.target / reach_next);
-    const double t_min_blend = std::max(reach_this / acc_this, reach_next / acc_next);
-    const double t_blend = std::min(t_reachable, t_min_blend);
-    v_this = std::min(reach_this, t_blend * acc_this);
-    v_next = std::min(reach_next, t_blend * acc_next);
-    const double cos_theta = s.blend_cos_theta;
-    if (s.tolerance > 0.0 && cos_theta > std::cos(k_pi / 2.0 - k_min_arc_angle)) {
-      const double v_tol = 2.0 * std::sqrt(acc_this * s.tolerance / cos_theta);
-      v_this = std::min(v_this, v_tol);
-      v_next = std::min(v_next, v_tol);
-    }
-    segs_[next_i].blend_vel = v_next;
+    const BlendSpeeds b =
+        blend_speeds(tangential_accel(i), tangential_accel(next_i), s.target, n.target, tri(s, i),
+                     tri(n, next_i), target_vel(i), target_vel(next_i), s.blend_dot, s.tolerance);
+    s.blend_vel = b.v_this;
+    segs_[next_i].blend_vel = b.v_next;
   }
-  s.blend_vel = v_this;
   const bool starts = blend_now(i) && s.on_final_decel && s.currentvel < s.blend_vel;
   s.blending_next = s.blending_next || starts;
   if (has_next && s.blending_next) {
-    update_cycle(next_i);  // the next segment runs alongside (its own target speed)
+    update_cycle(next_i, false);  // the next segment runs alongside (its own target speed)
     const Segment& n = segs_[next_i];
     status_line_ = s.currentvel > n.currentvel ? s.line : n.line;
     status_vel_ = s.currentvel + n.currentvel;
@@ -638,6 +976,20 @@ void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
 }
 
 std::size_t LinuxcncPlanner::segment_count() const noexcept { return segs_.size(); }
+
+/// tpActivateSegment: a short tangent segment ramps its speed (ARC_BLEND_RAMP_FREQ).
+void LinuxcncPlanner::activate(std::size_t i) {
+  Segment& s = segs_[i];
+  s.active = true;
+  s.blending_next = false;
+  s.on_final_decel = false;
+  const double length = s.target - s.progress;
+  const double v_sum = s.currentvel + std::min(s.finalvel, target_vel(i));
+  if (v_sum > 0.0 && 2.0 * length / v_sum < ramp_cutoff_s_ && !s.rapid && tangent_now(i) &&
+      length != 0.0) {
+    s.ramp = true;
+  }
+}
 
 bool LinuxcncPlanner::step(LinuxcncCycle& out) {
   status_vel_ = 0.0;
@@ -653,12 +1005,13 @@ bool LinuxcncPlanner::step(LinuxcncCycle& out) {
     out.tool_offset_mm = status_tool_;
     return true;
   }
-  Segment& s = segs_[head_];
-  if (!s.active) {
-    s.active = true;
-    s.blending_next = false;
-    s.on_final_decel = false;
+  // The task queues this cycle's move (and the blend arc before it), then optimises.
+  if (arrived_ < batch_end_ && segs_[arrived_].arrive <= batch_cycle_) {
+    while (arrived_ < batch_end_ && segs_[arrived_].arrive <= batch_cycle_) ++arrived_;
+    optimize(arrived_ - 1);
   }
+  Segment& s = segs_[head_];
+  if (!s.active) activate(head_);
   status_tool_ = s.tool_offset;
   run_segment_cycle(head_, head_ + 1);
   ++batch_cycle_;

@@ -479,6 +479,12 @@ Result<LinuxcncConfig> parse_linuxcnc_ini(std::string_view text, const std::stri
   auto kink = ini.number("TRAJ", "ARC_BLEND_KINK_RATIO", 0.1, 0.0, 1e3, "");
   if (!kink) return Unexpected{kink.error()};
   c.arc_blend_kink_ratio = std::clamp(*kink, 0.001, 0.7071);  // as LinuxCNC's planner clamps it
+  auto gap = ini.number("TRAJ", "ARC_BLEND_GAP_CYCLES", 4.0, 0.0, 1e6, "");
+  if (!gap) return Unexpected{gap.error()};
+  c.arc_blend_gap_cycles = static_cast<int>(*gap);
+  auto ramp = ini.number("TRAJ", "ARC_BLEND_RAMP_FREQ", 100.0, 0.0, 1e9, "Hz");
+  if (!ramp) return Unexpected{ramp.error()};
+  c.arc_blend_ramp_freq = *ramp;
   auto feed_scale = ini.number("DISPLAY", "MAX_FEED_OVERRIDE", 1.0, 0.0, 1e3, "");
   if (!feed_scale) return Unexpected{feed_scale.error()};
   c.max_feed_scale = *feed_scale;

@@ -73,17 +73,23 @@ class LinuxcncPlanner {
  private:
   LinuxcncPlanner() = default;
   void run_segment_cycle(std::size_t i, std::size_t next);
-  void update_cycle(std::size_t i);
-  void check_end(std::size_t i);
+  void update_cycle(std::size_t i, bool with_next);
+  void check_end(std::size_t i, bool with_next);
   [[nodiscard]] double target_vel(std::size_t i) const;
   [[nodiscard]] double target_vel_of(const Segment& s) const;
-  [[nodiscard]] bool visible(std::size_t i) const noexcept {
-    return i < batch_end_ && i - batch_first_ <= batch_cycle_;
-  }
+  [[nodiscard]] double final_vel(std::size_t i, bool with_next) const;
+  [[nodiscard]] bool visible(std::size_t i) const noexcept;
   [[nodiscard]] bool blend_now(std::size_t i) const noexcept;
+  [[nodiscard]] bool tangent_now(std::size_t i) const noexcept;
+  [[nodiscard]] bool finalized_now(std::size_t i) const noexcept;
+  [[nodiscard]] double maxvel_now(std::size_t i) const noexcept;
   void start_batch(std::size_t i);
+  void activate(std::size_t i);
+  void optimize(std::size_t last);
   void add_segment(Segment s, const nc::LinuxcncMove* prev_move, const nc::LinuxcncConfig& cfg);
-  void choose_blend(Segment& prev, Segment& s, const nc::LinuxcncConfig& cfg);
+  Segment choose_blend(Segment& prev, Segment& s, const nc::LinuxcncConfig& cfg);
+  int choose_best_blend(Segment& prev, Segment& s, double arc_perf);
+  [[nodiscard]] double parabolic_performance(const Segment& prev, const Segment& s) const;
   [[nodiscard]] double tangential_accel(std::size_t i) const;
   void advance(std::size_t i, double progress_before);
   [[nodiscard]] double overall_accel(const Segment& s) const;
@@ -94,9 +100,13 @@ class LinuxcncPlanner {
   std::size_t batch_first_ = 0, batch_end_ = 0;  ///< the segments queued from empty
   std::size_t batch_cycle_ = 0;                  ///< cycles the batch has run
   std::size_t idle_left_ = 0;                    ///< idle cycles before the batch starts
+  std::size_t arrived_ = 0;                      ///< segments of the batch queued so far
+  double ramp_cutoff_s_ = 0.01;                  ///< 1 / ARC_BLEND_RAMP_FREQ
   double cycle_bound_ = 0.0;
   double dt_ = 0.001;
   double vlimit_ = 0.0;
+  double max_feed_scale_ = 1.0;
+  int depth_ = 50;  ///< ARC_BLEND_OPTIMIZATION_DEPTH
   std::array<double, 6> pos_{};
   double status_vel_ = 0.0;
   int status_line_ = 0;
@@ -111,7 +121,7 @@ struct LinuxcncPlanner::Segment {
   std::array<double, 3> xyz1{}, abc1{};
   double xyz_len = 0.0, abc_len = 0.0;
   std::array<double, 6> per_progress{};  ///< world motion per unit of progress
-  double blend_cos_theta = 1.0;          ///< cos of half the corner angle with the next
+  double blend_dot = -1.0;  ///< end . start acceleration directions with the next segment
   bool xyz_zero = true, abc_zero = true;
   double target = 0.0, reqvel = 0.0, maxvel = 0.0, maxaccel = 0.0;
   bool blend = false;         ///< TC_TERM_COND_PARABOLIC once the next segment is queued
@@ -123,6 +133,21 @@ struct LinuxcncPlanner::Segment {
   bool queue_start = false;     ///< queued from an empty queue (after a stop of the task)
   std::size_t wait_cycles = 0;  ///< idle cycles before it (queue_start only)
   bool blend_prev = false;      ///< LinuxCNC's blend_prev (halves this segment's acceleration)
+  /// TC_TERM_COND_TANGENT once the next segment is queued (a blend arc's neighbours, segments
+  /// tangent within ARC_BLEND_KINK_RATIO): it ends at `finalvel`, which the backward
+  /// optimisation (tpRunOptimization) sets when segments are queued.
+  bool tangent = false;
+  double finalvel = 0.0;
+  double kink_vel = -1.0;  ///< LinuxCNC's kink_vel (negative: none)
+  bool at_max = false;     ///< TC_OPTIM_AT_MAX
+  bool ramp = false;       ///< TC_ACCEL_RAMP (a short tangent segment, ARC_BLEND_RAMP_FREQ)
+  std::size_t arrive = 0;  ///< the cycle of its batch at which the task queues it
+  double nominal = 0.0;    ///< its length as programmed (before blend arcs trim it)
+  /// A blend arc (TC_SPHERICAL): LinuxCNC's SphericalArc, a line part of `a_line_len` along
+  /// `a_utan` (a consumed previous line) then the arc from a_rstart to a_rend about a_center.
+  bool sph = false;
+  std::array<double, 3> a_center{}, a_rstart{}, a_rend{}, a_start{}, a_utan{};
+  double a_radius = 0.0, a_angle = 0.0, a_sangle = 1.0, a_line_len = 0.0;
   bool finalized = false;
   double tolerance = 0.0;
   double tool_offset = 0.0;

@@ -51,6 +51,8 @@ struct LinuxcncConfig {
   bool arc_blend_enable = true;
   int arc_blend_optimization_depth = 50;  ///< [TRAJ]ARC_BLEND_OPTIMIZATION_DEPTH
   double arc_blend_kink_ratio = 0.1;      ///< [TRAJ]ARC_BLEND_KINK_RATIO
+  int arc_blend_gap_cycles = 4;           ///< [TRAJ]ARC_BLEND_GAP_CYCLES
+  double arc_blend_ramp_freq = 100.0;     ///< [TRAJ]ARC_BLEND_RAMP_FREQ, Hz
   double max_feed_scale = 1.0;            ///< [DISPLAY]MAX_FEED_OVERRIDE
   std::array<LinuxcncAxis, 6> axis{};     ///< X Y Z A B C
   std::array<double, 5> joint_home{};     ///< X Y Z B C joints at home, mm / deg

@@ -13,8 +13,8 @@ namespace rotsync::interp {
 namespace {
 
 nc::LinuxcncConfig harness() {
-  auto c = nc::read_linuxcnc_ini(std::filesystem::path(ROTSYNC_SOURCE_DIR) / "tests" /
-                                 "linuxcnc" / "xyzbc-trt.ini");
+  auto c = nc::read_linuxcnc_ini(std::filesystem::path(ROTSYNC_SOURCE_DIR) / "tests" / "linuxcnc" /
+                                 "xyzbc-trt.ini");
   EXPECT_TRUE(c);
   return *c;
 }
@@ -106,15 +106,44 @@ TEST(LinuxcncPlanner, ParabolicBlendHalvesTheAccelerationAndDoesNotStop) {
   EXPECT_NEAR(max_dv, 1000.0 * 0.001, 1e-9);
 }
 
-TEST(LinuxcncPlanner, WarnsWhereLinuxcncWouldMakeArcBlends) {
+TEST(LinuxcncPlanner, WarnsWhereLinuxcncWouldMakeArcBlendsNextToArcs) {
+  // A 90 degree corner from a line into an arc (G2 about (15, 0) starts along +Y).
   const nc::LinuxcncConfig cfg = harness();
-  auto p = nc::read_linuxcnc_program("G64\nG1 X10 F600\nG1 X10 Y10\nM2\n", "t.ngc", cfg, {});
+  auto p = nc::read_linuxcnc_program("G64\nG1 X10 F600\nG2 X20 Y0 I5 J0\nM2\n", "t.ngc", cfg, {});
   ASSERT_TRUE(p);
   auto planner = LinuxcncPlanner::create(*p, cfg);
   ASSERT_TRUE(planner);
   ASSERT_EQ(planner->warnings().size(), 1U);
   EXPECT_EQ(planner->warnings()[0].where.line, 3);
   EXPECT_NE(planner->warnings()[0].message.find("arc blend"), std::string::npos);
+}
+
+TEST(LinuxcncPlanner, ArcBlendKeepsTheCornerWithinG64PWithoutStopping) {
+  // ARC_BLEND_ENABLE = 1 (the harness INI): a blend arc replaces the corner at (30, 0); G64 P
+  // is the largest distance from the programmed path LinuxCNC allows.
+  const double tol = 0.05;
+  const auto cyc = run("G64 P0.05\nG1 X30 F3000\nG1 X30 Y20\nM2\n");
+  ASSERT_FALSE(cyc.empty());
+  double worst = 0.0, nearest = 1e9, v_at_corner = 0.0;
+  for (const LinuxcncCycle& c : cyc) {
+    const double x = c.world[0], y = c.world[1];
+    worst = std::max(worst, std::min(std::abs(y), std::abs(x - 30.0)));  // to the polyline
+    const double d = std::hypot(x - 30.0, y);
+    if (d < nearest) {
+      nearest = d;
+      v_at_corner = c.vel;
+    }
+  }
+  EXPECT_LE(worst, tol + 1e-9);
+  EXPECT_GT(worst, 0.1 * tol);  // the path does leave the corner
+  // No stop: the arc's speed is its normal acceleration's limit sqrt(a_n R), a_n = sqrt(3)/2
+  // of the XY plane's 800 mm/s² (Y's), R = the radius of a 90 degree arc whose middle lies P
+  // from the corner: R (sqrt(2) - 1) = P.
+  const double r = tol / (std::sqrt(2.0) - 1.0);
+  EXPECT_NEAR(v_at_corner, std::sqrt(800.0 * std::sqrt(3.0) / 2.0 * r), 0.02);
+  const LinuxcncCycle& end = cyc.back();
+  EXPECT_NEAR(end.world[0], 30.0, 1e-9);
+  EXPECT_NEAR(end.world[1], 20.0, 1e-9);
 }
 
 }  // namespace
