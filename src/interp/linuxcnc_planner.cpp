@@ -360,6 +360,7 @@ bool init_blend_arc(LinuxcncPlanner::Segment& a, const LineBlend& b, const V3& u
   a.a_sangle = std::sin(a.a_angle);
   a.a_utan = u_tan;
   a.a_line_len = b.line_len;
+  a.consumes = b.consume;
   return true;
 }
 
@@ -491,7 +492,7 @@ LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s
   }
   // tpInitBlendArcFromPrev: the arc's limits, finalized and tangent to the next line.
   arc.sph = true;
-  arc.line = prev.line;
+  arc.line = s.line;  // queued with the next line's id
   arc.rapid = prev.rapid;
   arc.xyz0 = b.consume ? prev.xyz0 : b.start;
   arc.xyz1 = b.end;
@@ -560,7 +561,7 @@ void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncMove* prev_move,
                      "(measured), which rotsync does not model; it assumes 1 cycle",
                      prev.line, s.line, s.line)});
   }
-  if (arc.sph && arc.a_line_len > 0.0) {  // the blend arc consumes the previous line
+  if (arc.sph && arc.consumes) {  // the blend arc consumes the previous line
     arc.queue_start = prev.queue_start;
     arc.wait_cycles = prev.wait_cycles;
     arc.arrive = prev.queue_start ? prev.arrive : s.arrive;

@@ -9,9 +9,14 @@ xyzbc-trt.ini): rapids, feed moves with B and C, rotary-only moves, the modes G6
 G64 and G64 P, feed changes, G2/G3 arcs (G17, G18, G19; I J K relative to the start, written
 in G91 so that they need no knowledge of the position; helices, P turns, with B and C), spindle and coolant words, dwells, work
 offsets (G10 L2, G54/G55, G92) and tool length offsets (T M6 G43 H, G49, with B at 0: a tilted
-tool change is tests/linuxcnc/programs/tool_length_tilted.ngc). Consecutive moves without
-rotary motion are kept apart by a stop, as their blends (LinuxCNC's arc blends and tangent
-segments) are not modelled: the model warns about them.
+tool change is tests/linuxcnc/programs/tool_length_tilted.ngc).
+
+Seeds below 300: consecutive moves without rotary motion are kept apart by a stop. From seed
+300 on, LinuxCNC's arc blends and tangent segments are exercised (the harness INI has
+ARC_BLEND_ENABLE = 1): moves without rotary motion follow each other without a stop, mostly
+under G64 / G64 P, with chains of 3-8 short moves (0.3-3 mm, in G91) turning by 0-25 degrees
+at each junction; an arc next to a move without rotary motion is still kept apart by a stop
+(the model warns about blends next to arcs).
 """
 import math
 import random
@@ -41,9 +46,23 @@ def arc(rng, uniform, pick, rotary_words):
     return " ".join(words + rotary_words)
 
 
+def chain(rng, uniform, feed):
+    """3-8 short G91 lines in the XY plane (0.3-3 mm), turning by up to 25 degrees each."""
+    heading = uniform(0.0, 2.0 * math.pi)
+    lines = []
+    for _ in range(3 + int(rng.random() * 6)):
+        heading += math.radians(uniform(-25.0, 25.0))
+        step = uniform(0.3, 3.0)
+        lines.append("G91 G1 X%.4f Y%.4f%s" % (step * math.cos(heading), step * math.sin(heading), feed))
+        feed = ""
+    return lines + ["G90"]
+
+
 def main():
     seed = int(sys.argv[1])
     rng = random.Random(seed)
+    blends = seed >= 300  # moves without rotary motion not kept apart: arc blends
+    prev_arc = False
 
     def uniform(lo, hi):
         return lo + (hi - lo) * rng.random()
@@ -79,7 +98,7 @@ def main():
             out.append(pick(["T1 M6 G43 H1", "G49", "T2 M6 G43"]))
             xyz_only_prev = False
         kind = rng.random()  # rotary only, XYZ only, or both
-        rotary = kind < 0.12 or kind >= 0.27
+        rotary = kind < 0.12 or kind >= (0.7 if blends else 0.27)
         rapid = rng.random() < 0.2
         words = []
         if kind >= 0.12:
@@ -93,17 +112,21 @@ def main():
                 words.append("B%.3f" % b)
             c = round(uniform(-60, 60), 3)
             words.append("C%.3f" % c)
-        if xyz_only_prev and not rotary:
-            out.append("G4 P0.01")  # a stop between moves without rotary motion
         feed = "" if rapid else " F%d" % (600 + int(uniform(0, 25)) * 100)
-        if not rapid and kind >= 0.12 and rng.random() < 0.35:
+        is_arc = not rapid and kind >= 0.12 and rng.random() < 0.35
+        if xyz_only_prev and not rotary and (not blends or is_arc or prev_arc):
+            out.append("G4 P0.01")  # a stop between moves without rotary motion
+        if is_arc:
             increments = ["%s%.3f" % (w[0], round(float(w[1:]) - (b_before if w[0] == "B" else c_before), 3))
                           for w in words if w[0] in "BC"]  # G91: B and C as increments
             out.append(arc(rng, uniform, pick, increments) + feed)
             out.append("G90 G17")
         else:
             out.append(("G0 " if rapid else "G1 ") + " ".join(words) + feed)
+            if blends and not rapid and not rotary and rng.random() < 0.4:
+                out += chain(rng, uniform, feed)
         xyz_only_prev = not rotary
+        prev_arc = is_arc
     if b != 0.0 or c != 0.0:
         out.append("G0 B0 C0")
     out.append("M5 M9")

@@ -146,6 +146,7 @@ struct LinuxcncPlanner::Segment {
   /// A blend arc (TC_SPHERICAL): LinuxCNC's SphericalArc, a line part of `a_line_len` along
   /// `a_utan` (a consumed previous line) then the arc from a_rstart to a_rend about a_center.
   bool sph = false;
+  bool consumes = false;  ///< it replaces the previous line (ARC_BLEND_GAP_CYCLES)
   std::array<double, 3> a_center{}, a_rstart{}, a_rend{}, a_start{}, a_utan{};
   double a_radius = 0.0, a_angle = 0.0, a_sangle = 1.0, a_line_len = 0.0;
   bool finalized = false;

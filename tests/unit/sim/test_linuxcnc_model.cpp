@@ -87,8 +87,11 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
         Case{"queue_busters", "xyzbc-trt.ini", true},
         Case{"tool_length_tilted", "xyzbc-trt.ini", true, 4},
         Case{"work_offsets", "xyzbc-trt.ini", true}, Case{"spindle_in_g64", "xyzbc-trt.ini", true},
-        Case{"arcs_g61", "xyzbc-trt.ini", false},
-        Case{"arcs_g64_rotary", "xyzbc-trt.ini", false}}) {
+        Case{"arcs_g61", "xyzbc-trt.ini", false}, Case{"arcs_g64_rotary", "xyzbc-trt.ini", false},
+        Case{"arc_blend_corners", "xyzbc-trt.ini", false},
+        Case{"arc_blend_g64p", "xyzbc-trt.ini", false},
+        Case{"arc_blend_chords", "xyzbc-trt.ini", false},
+        Case{"tangent_collinear", "xyzbc-trt.ini", false}}) {
     const std::string p = c.program;
     const auto log = test::read_log_joints(k_src / "tests/data/linuxcnc-harness" / (p + ".csv"));
     const auto model = test::model_joints(k_src / "tests/linuxcnc" / c.ini,
