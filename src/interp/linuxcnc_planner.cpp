@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <tuple>
 #include <utility>
 
@@ -159,6 +161,14 @@ V3 circle_tangent(const LinuxcncPlanner::Segment& s, double angle) {
   return unit(t);
 }
 
+/// tcGetStartAccelUnitVector: a line's direction; a circle's tangent bent by the normal
+/// acceleration at half its requested speed, against `overall` tangentially
+/// (tcCircleStartAccelUnitVector, with the segment's acceleration as it stands then).
+V3 start_acc(const LinuxcncPlanner::Segment& s, double overall) {
+  if (!s.circle) return s.acc_start;
+  return unit(add(mul(s.c_tan0, overall), mul(s.c_in0, s.c_acc_n)));
+}
+
 /// pmCircleInit (turn as tpAddCircle receives it) and findSpiralArcLengthFit; false if the
 /// fit fails as LinuxCNC's does (it then refuses the move).
 bool init_circle(LinuxcncPlanner::Segment& s, const V3& start, const V3& end, const V3& center,
@@ -215,22 +225,6 @@ std::pair<double, double> circle_max_vel(const LinuxcncPlanner::Segment& s, doub
   const double a_n = v_max * v_max / std::max(r_eff, k_double_fuzz);
   if (a_n > a_n_cut) return {std::sqrt(a_n_cut * r_eff), k_acc_ratio_tan};
   return {v_max, std::sqrt(1.0 - (a_n / a_max) * (a_n / a_max))};
-}
-
-/// LinuxCNC's naive CAM detector would join the two moves: the corner lies within the
-/// tolerance of the straight line from the first move's start to the second's end.
-bool joinable(const LinuxcncPlanner::Segment& a, const LinuxcncPlanner::Segment& b, double tol) {
-  double m[3], p[3], mm = 0.0, mp = 0.0;
-  for (std::size_t k = 0; k < 3; ++k) {
-    m[k] = b.xyz1[k] - a.xyz0[k];
-    p[k] = a.xyz1[k] - a.xyz0[k];
-    mm += m[k] * m[k];
-    mp += m[k] * p[k];
-  }
-  const double t = mm > 0.0 ? std::clamp(mp / mm, 0.0, 1.0) : 0.0;
-  double d2 = 0.0;
-  for (std::size_t k = 0; k < 3; ++k) d2 += (p[k] - t * m[k]) * (p[k] - t * m[k]);
-  return std::sqrt(d2) <= tol;
 }
 
 /// An upper bound of a segment's planner cycles: a trapezoid at half its acceleration up to
@@ -416,9 +410,13 @@ int LinuxcncPlanner::choose_best_blend(Segment& prev, Segment& s, double arc_per
 /// estimateParabolicBlendPerformance as the blend chooser calls it (neither segment
 /// finalized; `s` has the termination it is queued with).
 double LinuxcncPlanner::parabolic_performance(const Segment& prev, const Segment& s) const {
-  const auto acc = [](const Segment& g, bool parabolic) {
+  const auto acc_of = [](const Segment& g, bool parabolic) {  // tcGetOverallMaxAccel
     const double a = g.maxaccel * (1.0 - std::max(g.kink_reduce, g.kink_reduce_prev));
-    return ((g.blend_prev || parabolic) ? 0.5 * a : a) * (g.circle ? k_acc_ratio_tan : 1.0);
+    return (g.blend_prev || parabolic) ? 0.5 * a : a;
+  };
+  const auto overall = [&](const Segment& g) { return acc_of(g, g.blend_queued); };
+  const auto acc = [&](const Segment& g, bool parabolic) {
+    return acc_of(g, parabolic) * (g.circle ? k_acc_ratio_tan : 1.0);
   };
   const auto vmax = [&](const Segment& g) {
     double v = std::min(g.reqvel * max_feed_scale_, g.maxvel);
@@ -427,7 +425,7 @@ double LinuxcncPlanner::parabolic_performance(const Segment& prev, const Segment
   };
   return blend_speeds(acc(prev, prev.blend), acc(s, s.blend_queued), prev.target, s.target,
                       0.5 * prev.target, 0.5 * s.target, vmax(prev), vmax(s),
-                      dot(prev.acc_end, s.acc_start), s.tolerance)
+                      dot(prev.acc_end, start_acc(s, overall(s))), s.tolerance)
       .v_net;
 }
 
@@ -485,6 +483,15 @@ LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s
     choose_best_blend(prev, s, 0.0);
     return arc;
   }
+  if (std::getenv("LNC_DEBUG")) {
+    bool ok1 = line_line_blend(prev, s, cfg, dt_, b);
+    Segment t;
+    bool ok2 = ok1 && init_blend_arc(t, b, prev.xyz_u);
+    std::fprintf(stderr,
+                 "blend %d->%d ok %d %d vplan %g cons %d angle %.9g r %.9g prevtgt %.9g bprev %d\n",
+                 prev.line, s.line, ok1, ok2, b.v_plan, b.consume, t.a_angle, t.a_radius,
+                 prev.target, prev.blend_prev);
+  }
   if (!line_line_blend(prev, s, cfg, dt_, b) || !init_blend_arc(arc, b, prev.xyz_u)) {
     arc.sph = false;
     choose_best_blend(prev, s, 0.0);
@@ -525,14 +532,13 @@ LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s
   return arc;
 }
 
-void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncMove* prev_move,
-                                  const nc::LinuxcncConfig& cfg) {
+void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncConfig& cfg) {
   s.nominal = s.target;
-  if (s.circle) {  // tcCircleStartAccelUnitVector: the tangent bent by the normal acceleration
+  if (s.circle) {  // the start acceleration direction's parts (start_acc)
     const V3 r = sub(circle_point(s, 0.0), s.c_center);
-    const V3 t = mul(unit(cross(s.c_normal, r)), overall_accel(s));
-    const double vh = 0.5 * s.reqvel;
-    s.acc_start = unit(add(t, mul(unit(mul(r, -1.0)), vh * vh / s.c_radius)));
+    s.c_tan0 = unit(cross(s.c_normal, r));
+    s.c_in0 = unit(mul(r, -1.0));
+    s.c_acc_n = 0.25 * s.reqvel * s.reqvel / s.c_radius;
   }
   if (segs_.empty() || s.queue_start) {
     s.arrive = 0;
@@ -542,15 +548,6 @@ void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncMove* prev_move,
   s.arrive = segs_.back().arrive + 1;
   Segment& prev = segs_.back();
   Segment arc = choose_blend(prev, s, cfg);
-  const bool rotary = !prev.abc_zero || !s.abc_zero;
-  if (prev.blend && !rotary && !cfg.arc_blend_enable && prev_move && !prev.circle && !s.circle &&
-      prev_move->tolerance_mm > 0.0 && joinable(prev, s, prev_move->tolerance_mm)) {
-    warn_.push_back({SourcePos{"", s.line, 1},
-                     fmt::format("G64 P between lines {} and {} without rotary motion: LinuxCNC "
-                                 "may join collinear moves (naive CAM detector), which rotsync "
-                                 "does not model",
-                                 prev.line, s.line)});
-  }
   if (prev.queue_start &&
       ((prev.blend_queued && !prev.blend) || prev.kink_reduce > 0.0 || prev.tangent)) {
     warn_.push_back(
@@ -581,7 +578,6 @@ void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncMove* prev_move,
           circle_max_vel(prev, prev.maxvel, overall_accel(prev));
       prev.maxvel_final = std::min(prev.maxvel_final, prev.target / prev.cycle_time);
     }
-    prev.blend_dot = dot(prev.acc_end, s.acc_start);  // the corner, for G64 P's blend speed
     if (arc.sph) {
       arc.arrive = s.arrive;
       segs_.push_back(arc);
@@ -603,7 +599,6 @@ Result<LinuxcncPlanner> LinuxcncPlanner::create(const nc::LinuxcncProgram& progr
   p.depth_ = cfg.arc_blend_optimization_depth;
   p.pos_ = program.start;
   std::array<double, 6> from = program.start;
-  const nc::LinuxcncMove* prev_move = nullptr;
   bool pending_start = true;  // a queue start carried over dropped moves
   double pending_wait = 0.0;
   for (const nc::LinuxcncMove& mv : program.moves) {
@@ -681,8 +676,7 @@ Result<LinuxcncPlanner> LinuxcncPlanner::create(const nc::LinuxcncProgram& progr
     }
     pending_start = false;
     pending_wait = 0.0;
-    p.add_segment(s, prev_move, cfg);
-    prev_move = &mv;
+    p.add_segment(s, cfg);
   }
   for (const Segment& s : p.segs_) {  // a circle's tangential share is at least 1/2
     Segment f = s;
@@ -727,14 +721,21 @@ double LinuxcncPlanner::maxvel_now(std::size_t i) const noexcept {
   return s.circle && visible(i + 1) ? s.maxvel_final : s.maxvel;
 }
 
-double LinuxcncPlanner::tangential_accel(std::size_t i) const {
+/// tcGetOverallMaxAccel as the segment stands now.
+double LinuxcncPlanner::overall_accel_now(std::size_t i) const {
   const Segment& s = segs_[i];
   const double kink = std::max(visible(i + 1) ? s.kink_reduce : 0.0, s.kink_reduce_prev);
   const double a = s.maxaccel * (1.0 - kink);
+  return (s.blend_prev || blend_now(i)) ? 0.5 * a : a;
+}
+
+/// tcGetTangentialMaxAccel as the segment stands now.
+double LinuxcncPlanner::tangential_accel(std::size_t i) const {
+  const Segment& s = segs_[i];
   double ratio = 1.0;
   if (s.circle) ratio = visible(i + 1) ? s.acc_ratio_final : k_acc_ratio_tan;
   if (s.sph) ratio = k_acc_ratio_tan;
-  return ((s.blend_prev || blend_now(i)) ? 0.5 * a : a) * ratio;
+  return overall_accel_now(i) * ratio;
 }
 
 double LinuxcncPlanner::target_vel_of(const Segment& s) const {
@@ -959,7 +960,8 @@ void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
     };
     const BlendSpeeds b =
         blend_speeds(tangential_accel(i), tangential_accel(next_i), s.target, n.target, tri(s, i),
-                     tri(n, next_i), target_vel(i), target_vel(next_i), s.blend_dot, s.tolerance);
+                     tri(n, next_i), target_vel(i), target_vel(next_i),
+                     dot(s.acc_end, start_acc(n, overall_accel_now(next_i))), s.tolerance);
     s.blend_vel = b.v_this;
     segs_[next_i].blend_vel = b.v_next;
   }
@@ -981,6 +983,13 @@ std::size_t LinuxcncPlanner::segment_count() const noexcept { return segs_.size(
 /// tpActivateSegment: a short tangent segment ramps its speed (ARC_BLEND_RAMP_FREQ).
 void LinuxcncPlanner::activate(std::size_t i) {
   Segment& s = segs_[i];
+  if (std::getenv("LNC_DEBUG"))
+    std::fprintf(stderr,
+                 "act %zu cyc %zu line %d sph %d tgt %.9g max %.9g fv %.9g tan %d bl %d req %.9g "
+                 "cv %.9g kink %g/%g kv %g acc %g cons %d\n",
+                 i, batch_cycle_, s.line, s.sph, s.target, s.maxvel, s.finalvel, s.tangent, s.blend,
+                 s.reqvel, s.currentvel, s.kink_reduce, s.kink_reduce_prev, s.kink_vel, s.maxaccel,
+                 s.consumes);
   s.active = true;
   s.blending_next = false;
   s.on_final_decel = false;

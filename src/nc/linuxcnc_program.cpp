@@ -116,6 +116,7 @@ class Reader {
   Result<void> apply_g10(const Block& b);
   void apply_g92(const Block& b);
   Result<void> apply_move(const Block& b);
+  [[nodiscard]] bool joins(const std::array<double, 6>& end) const;
   Result<void> arc_of(const Block& b, LinuxcncMove& mv);
   void bust(int column, double wait_s, const std::string& why);
 
@@ -154,6 +155,10 @@ class Reader {
   LinuxcncTerm term_ = LinuxcncTerm::Blend;
   double tolerance_ = 0.0;
   double naivecam_ = 0.0;  ///< G64 Q (P where Q is not given)
+  /// The naive CAM detector's chain: the end points of the straight feed moves joined into
+  /// the last move, and where that move starts (empty: no chain open).
+  std::vector<std::array<double, 3>> chain_;
+  std::array<double, 3> chain_start_{};
   int prepared_tool_ = 0;
   int tool_in_spindle_ = 0;
   bool ended_ = false;
@@ -352,6 +357,7 @@ Result<void> Reader::parse_block(const std::vector<Word>& ws, Block& b) {
 
 void Reader::bust(int column, double wait_s, const std::string& why) {
   pending_break_ = true;
+  chain_.clear();
   pending_wait_s_ += wait_s;
   pending_warnings_.push_back({SourcePos{file_, line_no_, column}, why});
 }
@@ -418,6 +424,31 @@ void Reader::apply_g92(const Block& b) {
   }
 }
 
+/// emccanon's naive CAM detector (see_segment, linkable): under G64 with a Q (or P)
+/// tolerance a straight feed move joins the chain of those before it (no feed, mode or
+/// rotary change, no stop between them) when every point of the chain lies within the
+/// tolerance of the line from the chain's start to its end; LinuxCNC then sends one move.
+bool Reader::joins(const std::array<double, 6>& end) const {
+  if (chain_.empty() || chain_.size() > 100) return false;
+  if (end[3] != world_[3] || end[4] != world_[4] || end[5] != world_[5]) return false;
+  const std::array<double, 3>& b = chain_start_;
+  if (end[0] == b[0] && end[1] == b[1] && end[2] == b[2]) return false;
+  const std::array<double, 3> m{end[0] - b[0], end[1] - b[1], end[2] - b[2]};
+  const double mm = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
+  for (const auto& pt : chain_) {
+    double mp = 0.0;
+    for (std::size_t k = 0; k < 3; ++k) mp += m[k] * (pt[k] - b[k]);
+    const double t0 = std::clamp(mp / mm, 0.0, 1.0);
+    double d2 = 0.0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const double d = pt[k] - (b[k] + t0 * m[k]);
+      d2 += d * d;
+    }
+    if (std::sqrt(d2) > naivecam_) return false;
+  }
+  return true;
+}
+
 Result<void> Reader::apply_move(const Block& b) {
   bool moves = false;
   for (const auto& t : b.axis) moves = moves || t.has_value();
@@ -441,6 +472,20 @@ Result<void> Reader::apply_move(const Block& b) {
   }
   mv.end = end;
   if (arc) ROTSYNC_TRY(arc_of(b, mv));
+  const bool straight_feed = !arc && !rapid_mode_;
+  if (straight_feed && joins(end)) {  // the naive CAM detector extends the last move
+    prog_.moves.back().end = end;
+    prog_.moves.back().line = line_no_;
+    chain_.push_back({end[0], end[1], end[2]});
+    world_ = end;
+    return {};
+  }
+  chain_.clear();
+  const bool abc_changed = end[3] != world_[3] || end[4] != world_[4] || end[5] != world_[5];
+  if (straight_feed && !abc_changed && term_ == LinuxcncTerm::Blend && naivecam_ > 0.0) {
+    chain_start_ = {world_[0], world_[1], world_[2]};
+    chain_.push_back({end[0], end[1], end[2]});
+  }
   mv.feed = feed_;
   mv.term = term_;
   mv.tolerance_mm = tolerance_;
@@ -556,7 +601,10 @@ Result<void> Reader::arc_of(const Block& b, LinuxcncMove& mv) {
 /// G54.., G61/G64, G90/G91, G10/G92, motion, M0/M1, M2/M30.
 Result<void> Reader::apply(const Block& b) {
   const double io_ms = cfg_.io_cycle_s * 1e3;
-  if (b.feed) feed_ = *b.feed / 60.0;
+  if (b.feed) {
+    if (*b.feed / 60.0 != feed_) chain_.clear();  // SET_FEED_RATE flushes a changed feed
+    feed_ = *b.feed / 60.0;
+  }
   const double cycle = cfg_.servo_period_s;  // one motion command is read per servo cycle
   // The task sees motion stop at its next cycle: with a task cycle longer than the servo
   // period the rest varies by up to a task cycle (measured at 10 ms: 0-10 cycles more).
@@ -634,6 +682,7 @@ Result<void> Reader::apply(const Block& b) {
     origin_ = *b.origin;
     offsets(1, "a coordinate system (G54-G59.3)");
   }
+  if (b.term || b.g64) chain_.clear();  // SET_MOTION_CONTROL_MODE flushes
   if (b.term) term_ = *b.term;
   if (b.g64) {
     term_ = LinuxcncTerm::Blend;

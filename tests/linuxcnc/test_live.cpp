@@ -163,7 +163,7 @@ TEST(LinuxcncLive, RandomPrograms) {
     const std::string gen = "python3 '" + (k_dir / "random_program.py").string() + "' " +
                             std::to_string(seed) + " > '" + prog.string() + "'";
     ASSERT_EQ(std::system(gen.c_str()), 0) << gen;
-    run_in(dir, "xyzbc-trt.ini", prog, "seed " + std::to_string(seed), {true, 0});
+    run_in(dir, "xyzbc-trt.ini", prog, "seed " + std::to_string(seed), {true, 1});
     if (!HasFailure()) fs::remove_all(dir);
   }
 }

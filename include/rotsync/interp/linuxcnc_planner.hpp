@@ -86,11 +86,12 @@ class LinuxcncPlanner {
   void start_batch(std::size_t i);
   void activate(std::size_t i);
   void optimize(std::size_t last);
-  void add_segment(Segment s, const nc::LinuxcncMove* prev_move, const nc::LinuxcncConfig& cfg);
+  void add_segment(Segment s, const nc::LinuxcncConfig& cfg);
   Segment choose_blend(Segment& prev, Segment& s, const nc::LinuxcncConfig& cfg);
   int choose_best_blend(Segment& prev, Segment& s, double arc_perf);
   [[nodiscard]] double parabolic_performance(const Segment& prev, const Segment& s) const;
   [[nodiscard]] double tangential_accel(std::size_t i) const;
+  [[nodiscard]] double overall_accel_now(std::size_t i) const;
   void advance(std::size_t i, double progress_before);
   [[nodiscard]] double overall_accel(const Segment& s) const;
 
@@ -121,7 +122,6 @@ struct LinuxcncPlanner::Segment {
   std::array<double, 3> xyz1{}, abc1{};
   double xyz_len = 0.0, abc_len = 0.0;
   std::array<double, 6> per_progress{};  ///< world motion per unit of progress
-  double blend_dot = -1.0;  ///< end . start acceleration directions with the next segment
   bool xyz_zero = true, abc_zero = true;
   double target = 0.0, reqvel = 0.0, maxvel = 0.0, maxaccel = 0.0;
   bool blend = false;         ///< TC_TERM_COND_PARABOLIC once the next segment is queued
@@ -160,6 +160,8 @@ struct LinuxcncPlanner::Segment {
   double fit_b0 = 0.0, fit_b1 = 0.0, fit_len = 0.0;
   bool fit_in = false;
   std::array<double, 3> tan_start{}, tan_end{}, acc_start{}, acc_end{};
+  std::array<double, 3> c_tan0{}, c_in0{};  ///< a circle's start tangent and inward normal
+  double c_acc_n = 0.0;                     ///< its normal acceleration at half its speed
   /// tcFinalizeLength of a circle (once the next segment is queued): the speed limit of its
   /// normal acceleration and the share of the acceleration left tangential (0.5 before).
   double maxvel_final = 0.0, acc_ratio_final = 0.5;

@@ -389,5 +389,28 @@ TEST(LinuxcncProgramReader, WorkOffsetsAndG92) {
   }
 }
 
+// emccanon's naive CAM detector under G64 P (Q = P): straight feed moves whose corners lie
+// within the tolerance of the line from the chain's start to its end become one move, named
+// by the last line; a corner beyond it, a rotary move, a feed or mode change ends the chain.
+TEST(LinuxcncProgram, NaiveCamJoinsNearlyCollinearMovesWithinG64Q) {
+  // Corners 0.004 and 0.003 mm off the line (0,0)-(30,0): joined.
+  auto p = read_linuxcnc_program("G64 P0.005\nG1 X10 Y0.004 F600\nG1 X20 Y0.003\nG1 X30 Y0\nM2\n",
+                                 "p.ngc", harness(), {});
+  ASSERT_TRUE(p) << p.error().to_string();
+  ASSERT_EQ(p->moves.size(), 1U);
+  EXPECT_EQ(p->moves[0].line, 4);
+  EXPECT_DOUBLE_EQ(p->moves[0].end[0], 30.0);
+  // 0.006 mm off: beyond P0.005, two moves; a feed change or a G64 word ends the chain too.
+  for (const char* text : {"G64 P0.005\nG1 X10 Y0.006 F600\nG1 X20 Y0\nM2\n",
+                           "G64 P0.005\nG1 X10 Y0.001 F600\nG1 X20 Y0 F700\nM2\n",
+                           "G64 P0.005\nG1 X10 Y0.001 F600\nG64 P0.005\nG1 X20 Y0\nM2\n",
+                           "G64 P0.005\nG1 X10 Y0.001 F600\nG1 X20 Y0 C1\nM2\n",
+                           "G64\nG1 X10 Y0.001 F600\nG1 X20 Y0\nM2\n"}) {
+    auto q = read_linuxcnc_program(text, "p.ngc", harness(), {});
+    ASSERT_TRUE(q) << q.error().to_string();
+    EXPECT_EQ(q->moves.size(), 2U) << text;
+  }
+}
+
 }  // namespace
 }  // namespace rotsync::nc

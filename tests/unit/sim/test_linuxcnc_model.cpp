@@ -152,7 +152,7 @@ TEST(LinuxcncModel, MatchesLinuxcncOnRandomPrograms) {
     ASSERT_TRUE(r);
     const auto cmp =
         test::compare_pieces(test::read_log_joints(e.path()),
-                             test::model_joints(k_src / "tests/linuxcnc/xyzbc-trt.ini", prog));
+                             test::model_joints(k_src / "tests/linuxcnc/xyzbc-trt.ini", prog), 1);
     bool warned = false;  // what the model says it does not reproduce
     for (const auto& w : r->warnings)
       warned = warned || w.message.find("not model") != std::string::npos;
@@ -167,11 +167,13 @@ TEST(LinuxcncModel, MatchesLinuxcncOnRandomPrograms) {
     seeds += same ? 1 : 0;
     warned_seeds += warned ? 1 : 0;
   }
-  // 12 seeds kept: 10 agree to the log's rounding; 5 are warned (the second move of a queue
-  // changes the first's acceleration, and LinuxCNC's task decides when it arrives), 2 of them
-  // differ.
-  EXPECT_GE(seeds, 10U);
-  EXPECT_LE(warned_seeds, 5U);
+  // 18 seeds kept (1-12 without arcs, 102 104 108 with arcs, 302 308 317 with arc blends
+  // and chains of short moves): 15 agree to the log's rounding; 7 are warned (the second
+  // move of a queue changes the first's acceleration, and LinuxCNC's task decides when it
+  // arrives), 3 of them differ. The rest before a piece (a cycle more or less from run to
+  // run) is not compared: the cubic stage's joints there depend on its length.
+  EXPECT_GE(seeds, 15U);
+  EXPECT_LE(warned_seeds, 7U);
 }
 
 }  // namespace
