@@ -485,6 +485,16 @@ Result<LinuxcncConfig> parse_linuxcnc_ini(std::string_view text, const std::stri
   auto ramp = ini.number("TRAJ", "ARC_BLEND_RAMP_FREQ", 100.0, 0.0, 1e9, "Hz");
   if (!ramp) return Unexpected{ramp.error()};
   c.arc_blend_ramp_freq = *ramp;
+  // rs274ngc's limits: the default is also the largest value (inch units are not modelled;
+  // the _INCH key is checked as LinuxCNC checks it)
+  auto arc_tol_in = ini.number("RS274NGC", "CENTER_ARC_RADIUS_TOLERANCE_INCH", 0.002828, 0.00004,
+                               2.0 * 0.001 * 1.4142135623730951, "inch");
+  if (!arc_tol_in) return Unexpected{arc_tol_in.error()};
+  auto arc_tol =
+      ini.number("RS274NGC", "CENTER_ARC_RADIUS_TOLERANCE_MM", c.center_arc_radius_tolerance_mm,
+                 0.001, c.center_arc_radius_tolerance_mm, "mm");
+  if (!arc_tol) return Unexpected{arc_tol.error()};
+  c.center_arc_radius_tolerance_mm = *arc_tol;
   auto feed_scale = ini.number("DISPLAY", "MAX_FEED_OVERRIDE", 1.0, 0.0, 1e3, "");
   if (!feed_scale) return Unexpected{feed_scale.error()};
   c.max_feed_scale = *feed_scale;

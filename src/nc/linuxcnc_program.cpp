@@ -506,10 +506,10 @@ Result<void> Reader::apply_move(const Block& b) {
 /// rs274ngc's arc centre (arc_data_ijk / arc_data_r) and turn, in the program coordinates
 /// of the active plane, then the centre in world coordinates as emccanon's ARC_FEED passes it
 /// to the planner. Tolerances: LinuxCNC's defaults in mm (RADIUS_TOLERANCE_MM,
-/// CENTER_ARC_RADIUS_TOLERANCE_MM, SPIRAL_RELATIVE_TOLERANCE).
+/// [RS274NGC]CENTER_ARC_RADIUS_TOLERANCE_MM, SPIRAL_RELATIVE_TOLERANCE).
 Result<void> Reader::arc_of(const Block& b, LinuxcncMove& mv) {
   constexpr double k_radius_tol = 0.00005 * 25.4;
-  constexpr double k_spiral_abs_tol = 2.0 * 0.01 * 1.4142135623730951;
+  const double spiral_abs_tol = cfg_.center_arc_radius_tolerance_mm;
   constexpr double k_spiral_rel_tol = 0.001;
   constexpr std::array<std::array<std::size_t, 3>, 3> k_axes{{{0, 1, 2}, {2, 0, 1}, {1, 2, 0}}};
   const auto& ax = k_axes[static_cast<std::size_t>(plane_)];
@@ -562,8 +562,8 @@ Result<void> Reader::arc_of(const Block& b, LinuxcncMove& mv) {
     const double r1 = std::hypot(m1 - c1, m2 - c2), r2 = std::hypot(m1 - e1, m2 - e2);
     if (r1 < k_radius_tol || r2 < k_radius_tol) return bad(col, "a zero-radius arc");
     const double err = std::abs(r1 - r2);
-    if (err > 100.0 * k_spiral_abs_tol ||
-        (err / std::max(r1, r2) > k_spiral_rel_tol && err > k_spiral_abs_tol)) {
+    if (err > 100.0 * spiral_abs_tol ||
+        (err / std::max(r1, r2) > k_spiral_rel_tol && err > spiral_abs_tol)) {
       return bad(col, fmt::format("the radius to the arc's end ({:.4f}) differs from the radius "
                                   "to its start ({:.4f}) by more than LinuxCNC allows",
                                   r2, r1));

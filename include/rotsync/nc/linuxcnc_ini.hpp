@@ -53,10 +53,13 @@ struct LinuxcncConfig {
   double arc_blend_kink_ratio = 0.1;      ///< [TRAJ]ARC_BLEND_KINK_RATIO
   int arc_blend_gap_cycles = 4;           ///< [TRAJ]ARC_BLEND_GAP_CYCLES
   double arc_blend_ramp_freq = 100.0;     ///< [TRAJ]ARC_BLEND_RAMP_FREQ, Hz
-  double max_feed_scale = 1.0;            ///< [DISPLAY]MAX_FEED_OVERRIDE
-  std::array<LinuxcncAxis, 6> axis{};     ///< X Y Z A B C
-  std::array<double, 5> joint_home{};     ///< X Y Z B C joints at home, mm / deg
-  std::array<double, 5> joint_min{};      ///< joint travel, mm / deg
+  /// [RS274NGC]CENTER_ARC_RADIUS_TOLERANCE_MM: how far an I J K arc's end may be off its
+  /// radius (rs274ngc's default 2 * 0.01 * sqrt(2) mm, its largest value), mm.
+  double center_arc_radius_tolerance_mm = 2.0 * 0.01 * 1.4142135623730951;
+  double max_feed_scale = 1.0;         ///< [DISPLAY]MAX_FEED_OVERRIDE
+  std::array<LinuxcncAxis, 6> axis{};  ///< X Y Z A B C
+  std::array<double, 5> joint_home{};  ///< X Y Z B C joints at home, mm / deg
+  std::array<double, 5> joint_min{};   ///< joint travel, mm / deg
   std::array<double, 5> joint_max{};
   /// The kinematics at startup (xyzbc-trt-kins: TCP, or identity with sparm=identityfirst).
   LinuxcncKins kins = LinuxcncKins::XyzbcTrt;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -410,6 +411,27 @@ TEST(LinuxcncProgram, NaiveCamJoinsNearlyCollinearMovesWithinG64Q) {
     ASSERT_TRUE(q) << q.error().to_string();
     EXPECT_EQ(q->moves.size(), 2U) << text;
   }
+}
+
+// [RS274NGC]CENTER_ARC_RADIUS_TOLERANCE_MM: rs274ngc refuses an I J K arc whose end radius
+// differs from its start radius by more than it (and by more than 0.1 % of the radius).
+TEST(LinuxcncIni, CenterArcRadiusToleranceIsRead) {
+  // Start (0,0), centre (1,0): r1 = 1; end (2.002,0): r2 = 1.002, 0.002 mm (0.2 %) off.
+  const std::string prog = "G1 X0 Y0 F600\nG2 X2.002 Y0 I1 J0\nM2\n";
+  auto tight = parse_linuxcnc_ini(
+      minimal_ini() + "[RS274NGC]\nCENTER_ARC_RADIUS_TOLERANCE_MM = 0.001\n", "m.ini", ".");
+  ASSERT_TRUE(tight) << tight.error().to_string();
+  EXPECT_DOUBLE_EQ(tight->center_arc_radius_tolerance_mm, 0.001);
+  EXPECT_FALSE(read_linuxcnc_program(prog, "p.ngc", *tight, {}));
+  auto dflt = parse_linuxcnc_ini(minimal_ini(), "m.ini", ".");
+  ASSERT_TRUE(dflt);
+  EXPECT_NEAR(dflt->center_arc_radius_tolerance_mm, 0.02 * std::sqrt(2.0), 1e-12);
+  EXPECT_TRUE(read_linuxcnc_program(prog, "p.ngc", *dflt, {}));
+  // beyond rs274ngc's limits [0.001, 0.0283]: refused naming the key
+  auto bad = parse_linuxcnc_ini(
+      minimal_ini() + "[RS274NGC]\nCENTER_ARC_RADIUS_TOLERANCE_MM = 0.1\n", "m.ini", ".");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().to_string().find("CENTER_ARC_RADIUS_TOLERANCE_MM"), std::string::npos);
 }
 
 }  // namespace
