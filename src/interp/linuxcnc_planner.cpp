@@ -699,30 +699,30 @@ void LinuxcncPlanner::start_batch(std::size_t i) {
   arrived_ = i;
 }
 
-bool LinuxcncPlanner::visible(std::size_t i) const noexcept {
+inline bool LinuxcncPlanner::visible(std::size_t i) const noexcept {
   return i < batch_end_ && segs_[i].arrive <= batch_cycle_;
 }
 
-bool LinuxcncPlanner::blend_now(std::size_t i) const noexcept {
+inline bool LinuxcncPlanner::blend_now(std::size_t i) const noexcept {
   const Segment& s = segs_[i];
   return visible(i + 1) ? s.blend : s.blend_queued;
 }
 
-bool LinuxcncPlanner::tangent_now(std::size_t i) const noexcept {
+inline bool LinuxcncPlanner::tangent_now(std::size_t i) const noexcept {
   return segs_[i].tangent && visible(i + 1);
 }
 
-bool LinuxcncPlanner::finalized_now(std::size_t i) const noexcept {
+inline bool LinuxcncPlanner::finalized_now(std::size_t i) const noexcept {
   return segs_[i].sph || visible(i + 1);
 }
 
-double LinuxcncPlanner::maxvel_now(std::size_t i) const noexcept {
+inline double LinuxcncPlanner::maxvel_now(std::size_t i) const noexcept {
   const Segment& s = segs_[i];
   return s.circle && visible(i + 1) ? s.maxvel_final : s.maxvel;
 }
 
 /// tcGetOverallMaxAccel as the segment stands now.
-double LinuxcncPlanner::overall_accel_now(std::size_t i) const {
+inline double LinuxcncPlanner::overall_accel_now(std::size_t i) const {
   const Segment& s = segs_[i];
   const double kink = std::max(visible(i + 1) ? s.kink_reduce : 0.0, s.kink_reduce_prev);
   const double a = s.maxaccel * (1.0 - kink);
@@ -730,7 +730,7 @@ double LinuxcncPlanner::overall_accel_now(std::size_t i) const {
 }
 
 /// tcGetTangentialMaxAccel as the segment stands now.
-double LinuxcncPlanner::tangential_accel(std::size_t i) const {
+inline double LinuxcncPlanner::tangential_accel(std::size_t i) const {
   const Segment& s = segs_[i];
   double ratio = 1.0;
   if (s.circle) ratio = visible(i + 1) ? s.acc_ratio_final : k_acc_ratio_tan;
@@ -745,7 +745,7 @@ double LinuxcncPlanner::target_vel_of(const Segment& s) const {
   return v;
 }
 
-double LinuxcncPlanner::target_vel(std::size_t i) const {
+inline double LinuxcncPlanner::target_vel(std::size_t i) const {
   const Segment& s = segs_[i];
   // A circle once finalized (its successor queued) has its normal acceleration's limit.
   double v = std::min(s.reqvel, maxvel_now(i));
@@ -754,7 +754,7 @@ double LinuxcncPlanner::target_vel(std::size_t i) const {
 }
 
 /// tpGetRealFinalVel: a tangent segment's final speed, under its and the next one's targets.
-double LinuxcncPlanner::final_vel(std::size_t i, bool with_next) const {
+inline double LinuxcncPlanner::final_vel(std::size_t i, bool with_next) const {
   if (!tangent_now(i)) return 0.0;
   const double v_next = with_next ? target_vel(i + 1) : 0.0;
   return std::min(segs_[i].finalvel, std::min(target_vel(i), v_next));
@@ -953,7 +953,9 @@ void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
   if (s.remove) return;
   s.cycle_time = dt_;
   update_cycle(i, has_next);
-  if (has_next && blend_now(i)) {  // parabolic blend speeds of this segment and the next
+  // The parabolic blend speed (tpComputeBlendVelocity runs every cycle; its result only
+  // matters on the final deceleration, before the blend starts).
+  if (has_next && s.on_final_decel && !s.blending_next && blend_now(i)) {
     const Segment& n = segs_[next_i];
     const auto tri = [&](const Segment& g, std::size_t k) {
       return finalized_now(k) ? g.target : 0.5 * g.target;
@@ -963,7 +965,6 @@ void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
                      tri(n, next_i), target_vel(i), target_vel(next_i),
                      dot(s.acc_end, start_acc(n, overall_accel_now(next_i))), s.tolerance);
     s.blend_vel = b.v_this;
-    segs_[next_i].blend_vel = b.v_next;
   }
   const bool starts = blend_now(i) && s.on_final_decel && s.currentvel < s.blend_vel;
   s.blending_next = s.blending_next || starts;

@@ -607,10 +607,11 @@ Result<void> Reader::apply(const Block& b) {
   }
   const double cycle = cfg_.servo_period_s;  // one motion command is read per servo cycle
   // The task sees motion stop at its next cycle: with a task cycle longer than the servo
-  // period the rest varies by up to a task cycle (measured at 10 ms: 0-10 cycles more).
+  // period the rest is longer by up to 1.3 task cycles (measured at 10 ms: 0-10 cycles more;
+  // at 100 ms: 17-129 cycles more).
   const std::string task_note =
       cfg_.task_cycle_s > 1.5 * cycle
-          ? fmt::format(" (with [TASK]CYCLE_TIME {:g} ms, up to a task cycle more)",
+          ? fmt::format(" (with [TASK]CYCLE_TIME {:g} ms, up to 1.3 task cycles more)",
                         cfg_.task_cycle_s * 1e3)
           : std::string();
   if (b.spindle > 0) {
