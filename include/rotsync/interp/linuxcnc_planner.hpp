@@ -26,10 +26,14 @@
 /// - the blend chooser's tangent check between moves without rotary motion (ARC_BLEND_ENABLE
 ///   = 1, not after a stop): a reversal within 2 degrees stops; a corner not tangent within
 ///   ARC_BLEND_KINK_RATIO reduces both segments' acceleration by that ratio under G61.
-/// Not modelled (`warnings` names the lines): arc blends, tangent segments with look-ahead
-/// and naive-CAM joining of moves without rotary motion; the second move of a queue arriving
-/// later than one cycle (LinuxCNC's task under load) where that changes the first's
-/// acceleration.
+/// - ARC_BLEND_ENABLE = 1 between moves without rotary motion: tangent segments (the tangent
+///   check, the final speeds of tpRunOptimization run as each move is queued, the split
+///   cycle carrying the rest of a cycle into the next segment, ramped short segments), and
+///   the blend arcs LinuxCNC makes between two lines (tpCreateLineLineBlend, consuming a short
+///   previous line).
+/// Not modelled (`warnings` names the lines): arc blends next to an arc (line-arc, arc-line,
+/// arc-arc); the second move of a queue arriving later than one cycle (LinuxCNC's task under
+/// load) where that changes the first's acceleration.
 
 #include <array>
 #include <cstddef>
