@@ -169,6 +169,8 @@ V3 start_acc(const LinuxcncPlanner::Segment& s, double overall) {
   return unit(add(mul(s.c_tan0, overall), mul(s.c_in0, s.c_acc_n)));
 }
 
+bool fit_spiral(LinuxcncPlanner::Segment& s);
+
 /// pmCircleInit (turn as tpAddCircle receives it) and findSpiralArcLengthFit; false if the
 /// fit fails as LinuxCNC's does (it then refuses the move).
 bool init_circle(LinuxcncPlanner::Segment& s, const V3& start, const V3& end, const V3& center,
@@ -197,7 +199,11 @@ bool init_circle(LinuxcncPlanner::Segment& s, const V3& start, const V3& end, co
   if (mag(sub(p1, p2)) < k_fuzz) s.c_angle = 2.0 * k_pi;
   if (turn > 0) s.c_angle += turn * 2.0 * k_pi;
   if (s.c_angle == 0.0) s.c_angle += 1e-6 / 2.0;  // CIRCLE_FUZZ / 2
-  // The spiral arc-length fit.
+  return fit_spiral(s);
+}
+
+/// findSpiralArcLengthFit of the segment's circle; false where LinuxCNC's fails.
+bool fit_spiral(LinuxcncPlanner::Segment& s) {
   double coef = s.c_spiral / s.c_angle, r_min = s.c_radius;
   s.fit_in = s.c_spiral < 0.0;
   if (s.fit_in) {
@@ -277,66 +283,228 @@ double inscribed_limit(const V3& n, const V3& b) {
   return d;
 }
 
-/// The blend arc LinuxCNC 2.9 makes between two lines (tpCreateLineLineBlend:
-/// blendInit3FromLineLine, blendComputeParameters, blendFindPoints3, blendCheckConsume,
-/// arcFromBlendPoints3); false where it makes none.
+/// The blend arc LinuxCNC 2.9 makes at a junction under G64 (tp.c tpCreate*Blend, blendmath.c):
+/// the shared geometry (blendGeom3Init), parameters (blendParamKinematics,
+/// blendComputeParameters) and the arc's points; `consume`: it replaces the previous line.
 struct LineBlend {
+  V3 u_tan1{}, u_tan2{}, u1{}, u2{}, p{}, binormal{}, normal{};
+  double theta_tan = 0.0, theta = 0.0, phi = 0.0, l1 = 0.0, l2 = 0.0, tolerance = 0.0;
+  double a_max = 0.0, a_n_max = 0.0, v_req = 0.0, v_goal = 0.0, v_plan = 0.0;
+  double r_plan = 0.0, d_plan = 0.0;
   V3 start{}, end{}, center{};
-  double v_req = 0.0, v_plan = 0.0, a_max = 0.0;
   bool consume = false;
   double line_len = 0.0;
 };
-bool line_line_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
-                     const nc::LinuxcncConfig& cfg, double dt, LineBlend& out) {
-  const V3 u1 = prev.xyz_u, u2 = s.xyz_u, p = s.xyz0;
-  const double theta = std::acos(-std::clamp(dot(u1, u2), -1.0, 1.0)) / 2.0;
-  if (k_pi / 2.0 - theta < k_angle_eps || theta < k_angle_eps) return false;
-  const V3 binormal = unit(cross(u1, u2)), normal = unit(sub(u2, u1));
-  const double phi = k_pi - theta * 2.0;
-  const double l1 = std::min(prev.target, prev.nominal * 0.5), l2 = s.target * 0.5;
-  // tcFindBlendTolerance
+
+/// blendGeom3Init: false where the junction is too straight or too sharp for an arc.
+bool blend_geom(LineBlend& b, const V3& u_tan1, const V3& u_tan2, const V3& p) {
+  b.u_tan1 = b.u1 = u_tan1;
+  b.u_tan2 = b.u2 = u_tan2;
+  b.p = p;
+  b.theta_tan = std::acos(-std::clamp(dot(u_tan1, u_tan2), -1.0, 1.0)) / 2.0;
+  if (k_pi / 2.0 - b.theta_tan < k_angle_eps || b.theta_tan < k_angle_eps) return false;
+  b.binormal = unit(cross(u_tan1, u_tan2));
+  b.normal = unit(sub(u_tan2, u_tan1));
+  b.theta = b.theta_tan;
+  return true;
+}
+
+/// blendParamKinematics (with tcFindBlendTolerance): the tolerance, the plane's acceleration
+/// and speed, the blend's requested and worst-case speeds.
+void blend_kinematics(LineBlend& b, const LinuxcncPlanner::Segment& prev,
+                      const LinuxcncPlanner::Segment& s, const nc::LinuxcncConfig& cfg) {
+  b.phi = k_pi - b.theta * 2.0;
   const double t1 = prev.tolerance == 0.0 ? prev.nominal * 0.25 : prev.tolerance;
   const double t2 = s.tolerance == 0.0 ? s.nominal * 0.25 : s.tolerance;
-  const double tolerance = std::min({std::min(t1, t2), prev.nominal * 0.25, s.nominal * 0.25});
-  // blendParamKinematics
+  b.tolerance = std::min({std::min(t1, t2), prev.nominal * 0.25, s.nominal * 0.25});
   const V3 acc_b{cfg.axis[0].max_acceleration, cfg.axis[1].max_acceleration,
                  cfg.axis[2].max_acceleration};
   const V3 vel_b{cfg.axis[0].max_velocity, cfg.axis[1].max_velocity, cfg.axis[2].max_velocity};
-  const double a_max = inscribed_limit(binormal, acc_b);
-  const double a_n_max = a_max * std::sqrt(1.0 - k_acc_ratio_tan * k_acc_ratio_tan);
+  b.a_max = inscribed_limit(b.binormal, acc_b);
+  b.a_n_max = b.a_max * std::sqrt(1.0 - k_acc_ratio_tan * k_acc_ratio_tan);
   const auto vmax_target = [](const LinuxcncPlanner::Segment& g, double scale) {
     return std::min(g.reqvel * scale, g.maxvel);
   };
-  out.v_req = std::max(vmax_target(prev, 1.0), vmax_target(s, 1.0));
-  double v_goal =
-      std::max(vmax_target(prev, cfg.max_feed_scale), vmax_target(s, cfg.max_feed_scale));
-  const double v_planar_max = inscribed_limit(binormal, vel_b);
-  const double phi_eff = std::min(phi, k_pi * 0.49);
+  b.v_req = std::max(vmax_target(prev, 1.0), vmax_target(s, 1.0));
+  b.v_goal = std::max(vmax_target(prev, cfg.max_feed_scale), vmax_target(s, cfg.max_feed_scale));
+  const double v_planar_max = inscribed_limit(b.binormal, vel_b);
+  const double phi_eff = std::min(b.phi, k_pi * 0.49);
   const double v_max1 = std::min(prev.maxvel, s.maxvel / std::cos(phi_eff));
   const double v_max2 = std::min(s.maxvel, prev.maxvel / std::cos(phi_eff));
-  const double v_area = v_max1 * v_max2 / 2.0 * std::sin(phi);
-  const double base = mag(sub(mul(u2, v_max2), mul(u1, v_max1)));
-  v_goal = std::min(v_goal, std::max(2.0 * v_area / base, v_planar_max));
-  // blendComputeParameters
-  const double h_tol = tolerance / (1.0 - std::sin(theta));
-  const double d_geom = std::min(std::min(l1, l2), std::cos(theta) * h_tol);
-  const double r_geom = std::tan(theta) * d_geom;
-  const double v_plan = std::min(std::sqrt(a_n_max * r_geom), v_goal);
-  const double a_par = a_max * 0.5;
-  const double t_blend = std::min(std::sqrt(2.0 * a_par * d_geom), v_plan) / a_par;
-  const double r_blend = std::min(t_blend * v_plan / phi, r_geom);
-  const double r_plan = std::max(v_plan * v_plan / a_n_max, r_blend);
-  const double d_plan = r_plan / std::tan(theta);
-  if (!(r_plan >= k_pos_eps) || !(r_plan * phi >= 1e-6)) return false;  // TP_MIN_ARC_LENGTH
-  // blendFindPoints3, blendCheckConsume
-  out.center = add(p, mul(normal, r_plan / std::sin(theta)));
-  out.start = sub(p, mul(u1, d_plan));
-  out.end = add(p, mul(u2, d_plan));
-  const double l_prev = prev.target - d_plan;
-  out.consume = l_prev / v_plan < cfg.arc_blend_gap_cycles * dt && !prev.blend_prev;
-  out.line_len = out.consume ? l_prev : 0.0;
-  out.v_plan = v_plan;
-  out.a_max = a_max;
+  const double v_area = v_max1 * v_max2 / 2.0 * std::sin(b.phi);
+  const double base = mag(sub(mul(b.u2, v_max2), mul(b.u1, v_max1)));
+  const double v_max_alt = prev.circle || s.circle ? 0.0 : 2.0 * v_area / base;
+  b.v_goal = std::min(b.v_goal, std::max(v_max_alt, v_planar_max));
+}
+
+/// blendComputeParameters: the arc's radius and speed; false where it is too small.
+bool blend_parameters(LineBlend& b) {
+  const double h_tol = b.tolerance / (1.0 - std::sin(b.theta));
+  const double d_geom = std::min(std::min(b.l1, b.l2), std::cos(b.theta) * h_tol);
+  const double r_geom = std::tan(b.theta) * d_geom;
+  b.v_plan = std::min(std::sqrt(b.a_n_max * r_geom), b.v_goal);
+  const double a_par = b.a_max * 0.5;
+  const double t_blend = std::min(std::sqrt(2.0 * a_par * d_geom), b.v_plan) / a_par;
+  const double r_blend = std::min(t_blend * b.v_plan / b.phi, r_geom);
+  b.r_plan = std::max(b.v_plan * b.v_plan / b.a_n_max, r_blend);
+  b.d_plan = b.r_plan / std::tan(b.theta);
+  return b.r_plan >= k_pos_eps && b.r_plan * b.phi >= 1e-6;  // TP_MIN_ARC_LENGTH
+}
+
+/// blendCheckConsume: a previous line whose remainder takes less than ARC_BLEND_GAP_CYCLES
+/// cycles goes into the arc.
+void blend_consume(LineBlend& b, const LinuxcncPlanner::Segment& prev, double trim1,
+                   const nc::LinuxcncConfig& cfg, double dt) {
+  b.consume = false;
+  b.line_len = 0.0;
+  if (prev.circle) return;
+  const double l_prev = prev.target - trim1;
+  b.consume = l_prev / b.v_plan < cfg.arc_blend_gap_cycles * dt && !prev.blend_prev;
+  if (b.consume) b.line_len = l_prev;
+}
+
+/// The blend arc between two lines (tpCreateLineLineBlend: blendInit3FromLineLine,
+/// blendFindPoints3); false where LinuxCNC makes none.
+bool line_line_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
+                     const nc::LinuxcncConfig& cfg, double dt, LineBlend& b) {
+  if (!blend_geom(b, prev.xyz_u, s.xyz_u, s.xyz0)) return false;
+  b.l1 = std::min(prev.target, prev.nominal * 0.5);
+  b.l2 = s.target * 0.5;
+  blend_kinematics(b, prev, s, cfg);
+  if (!blend_parameters(b)) return false;
+  b.center = add(b.p, mul(b.normal, b.r_plan / std::sin(b.theta)));
+  b.start = sub(b.p, mul(b.u1, b.d_plan));
+  b.end = add(b.p, mul(b.u2, b.d_plan));
+  blend_consume(b, prev, b.d_plan, cfg, dt);
+  return true;
+}
+
+/// pmCircleStretch to `new_angle`: from its start, or (`from_end`) moving its start; false
+/// for a helix, which LinuxCNC does not stretch.
+bool stretch_circle(LinuxcncPlanner::Segment& c, double new_angle, bool from_end) {
+  if (new_angle <= k_double_fuzz || dot(c.c_rhelix, c.c_rhelix) > 1e-6) return false;
+  if (from_end) {
+    const V3 new_start = circle_point(c, c.c_angle - new_angle);
+    c.c_rtan = sub(new_start, c.c_center);
+    c.c_rperp = cross(c.c_normal, c.c_rtan);
+    c.c_radius = mag(c.c_rtan);
+  }
+  c.c_spiral *= new_angle / c.c_angle;
+  c.c_angle = new_angle;
+  return true;
+}
+
+/// tcSetCircleXYZ after a stretch: the arc-length fit, the length, and the ends' tangents
+/// and acceleration directions rotsync keeps.
+void refresh_circle(LinuxcncPlanner::Segment& c) {
+  (void)fit_spiral(c);  // as LinuxCNC, which ignores the result here
+  c.target = std::sqrt(c.fit_len * c.fit_len + dot(c.c_rhelix, c.c_rhelix));
+  c.xyz0 = circle_point(c, 0.0);
+  c.xyz1 = circle_point(c, c.c_angle);
+  c.tan_start = circle_tangent(c, 0.0);
+  c.tan_end = circle_tangent(c, c.c_angle);
+  c.acc_end = unit(cross(c.c_normal, sub(c.xyz1, c.c_center)));
+  const V3 r = sub(c.xyz0, c.c_center);
+  c.c_tan0 = unit(cross(c.c_normal, r));
+  c.c_in0 = unit(mul(r, -1.0));
+  c.c_acc_n = 0.25 * c.reqvel * c.reqvel / c.c_radius;
+}
+
+/// pmUnitCartsColinear: parallel or anti-parallel unit vectors (TP_ANGLE_EPSILON).
+bool colinear(const V3& a, const V3& b) {
+  const V3 d = sub(a, b), s = add(a, b);
+  return dot(d, d) < k_angle_eps * k_angle_eps || dot(s, s) < k_angle_eps * k_angle_eps;
+}
+
+/// The blend arc's centre from a line and a circle's spiral-approximated centre `c`, radius
+/// `rc` (blendLineArcPostProcess / blendArcLinePostProcess: `u` the line's direction away from
+/// the junction, `sign` -1 towards the circle's start): {distance along the line, ok}.
+std::pair<double, bool> post_process(LineBlend& b, const V3& u, double sign, const V3& c, double rc,
+                                     bool convex) {
+  const double d = (convex ? -b.r_plan : b.r_plan) + rc;
+  const V3 n = unit(cross(b.binormal, u));
+  const V3 r_pc_c = sub(c, b.p);
+  const double c_u = dot(r_pc_c, u), c_n = dot(r_pc_c, n);
+  const double bq = 2.0 * c_u, cq = c_u * c_u - d * d + (b.r_plan - c_n) * (b.r_plan - c_n);
+  const double disc = bq * bq - 4.0 * cq;
+  if (disc < 0.0) return {0.0, false};
+  const double t1 = std::sqrt(disc);
+  const double d_l = std::min(std::abs((-bq + t1) / 2.0), std::abs((-bq - t1) / 2.0));
+  const V3 r_pc = add(mul(u, sign * d_l), mul(n, b.r_plan));
+  b.center = add(b.p, r_pc);
+  return {d_l, !(mag(r_pc) - b.r_plan > b.tolerance)};
+}
+
+/// findTrimAngle: the circle's angle from the junction to the blend arc's end on it.
+double trim_angle(const V3& p, const V3& arc_center, const V3& center) {
+  const double d = dot(unit(sub(arc_center, center)), unit(sub(p, center)));
+  return std::acos(saturate(d, 1.0));
+}
+
+/// The blend arc from a line into a circle (tpCreateLineArcBlend, blendInit3FromLineArc);
+/// `prev2`, `s2` the segments trimmed to it.
+bool line_arc_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
+                    const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
+                    LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
+  if (!blend_geom(b, prev.xyz_u, s.tan_start, prev.xyz1)) return false;
+  const V3 center2 = add(s.c_center, mul(b.u_tan2, s.c_spiral / s.c_angle));
+  const double radius2 = mag(sub(b.p, center2));
+  const bool convex2 = !(dot(sub(b.p, center2), b.u_tan1) < 0.0);
+  const double phi2_max = std::min(s.c_angle / 3.0, convex2 ? b.theta_tan : k_pi / 2.0);
+  if (convex2) {
+    b.u2 = unit(sub(circle_point(s, phi2_max / 2.0), b.p));
+    b.theta = std::min(b.theta, b.theta_tan - phi2_max / 4.0);
+  }
+  b.l1 = std::min(prev.target, prev.nominal / 2.0);
+  b.l2 = convex2 ? std::sin(phi2_max / 4.0) * radius2 : phi2_max * radius2;
+  blend_kinematics(b, prev, s, cfg);
+  if (!colinear(b.binormal, s.c_normal)) return false;
+  const bool params_ok = blend_parameters(b);
+  const auto [trim1, post_ok] = post_process(b, b.u1, -1.0, center2, radius2, convex2);
+  if (!params_ok || !post_ok) return false;
+  const double trim2 = trim_angle(b.p, b.center, center2);
+  if (trim2 > phi2_max) return false;
+  blend_consume(b, prev, trim1, cfg, dt);
+  const double new_len1 = prev.xyz_len - trim1;
+  if (new_len1 <= k_double_fuzz || !stretch_circle(s2, s.c_angle - trim2, true)) return false;
+  prev2.xyz1 = add(prev.xyz0, mul(prev.xyz_u, new_len1));
+  prev2.xyz_len = prev2.target = new_len1;
+  refresh_circle(s2);
+  b.start = prev2.xyz1;
+  b.end = s2.xyz0;
+  return true;
+}
+
+/// The blend arc from a circle into a line (tpCreateArcLineBlend, blendInit3FromArcLine).
+bool arc_line_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
+                    const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
+                    LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
+  if (!blend_geom(b, prev.tan_end, s.xyz_u, s.xyz0)) return false;
+  const V3 center1 = add(prev.c_center, mul(b.u_tan1, prev.c_spiral / prev.c_angle));
+  const double radius1 = mag(sub(b.p, center1));
+  const bool convex1 = dot(sub(b.p, center1), b.u_tan2) < 0.0;
+  const double phi1_max = std::min(prev.c_angle * 2.0 / 3.0, convex1 ? b.theta_tan : k_pi / 2.0);
+  if (convex1) {
+    b.u1 = unit(sub(b.p, circle_point(prev, prev.c_angle - phi1_max / 2.0)));
+    b.theta = std::min(b.theta, b.theta_tan - phi1_max / 4.0);
+  }
+  b.l1 = convex1 ? std::sin(phi1_max / 4.0) * radius1 : phi1_max * radius1;
+  b.l2 = s.nominal / 2.0;
+  blend_kinematics(b, prev, s, cfg);
+  if (!colinear(b.binormal, prev.c_normal)) return false;
+  const bool params_ok = blend_parameters(b);
+  const auto [trim2, post_ok] = post_process(b, b.u2, 1.0, center1, radius1, convex1);
+  if (!params_ok || !post_ok) return false;
+  const double trim1 = trim_angle(b.p, b.center, center1);
+  blend_consume(b, prev, 0.0, cfg, dt);
+  if (trim1 > phi1_max || !stretch_circle(prev2, prev.c_angle - trim1, false)) return false;
+  const double new_len2 = s.target - trim2;
+  if (new_len2 <= k_double_fuzz) return false;
+  s2.xyz0 = sub(s.xyz1, mul(s.xyz_u, new_len2));
+  s2.xyz_len = s2.target = new_len2;
+  refresh_circle(prev2);
+  b.start = prev2.xyz1;
+  b.end = s2.xyz0;
   return true;
 }
 
@@ -366,6 +534,44 @@ V3 arc_point(const LinuxcncPlanner::Segment& a, double progress) {
   const V3 p = add(mul(a.a_rstart, std::sin(a.a_angle - angle) / a.a_sangle),
                    mul(a.a_rend, std::sin(angle) / a.a_sangle));
   return add(a.a_center, p);
+}
+
+/// checkTangentAngle: the blend arc's tangent where it meets the circle `c` (at the arc's end,
+/// or its start) within the kink a cycle at the arc's speed allows (findMaxTangentAngle).
+bool tangent_ok(const LinuxcncPlanner::Segment& c, const LinuxcncPlanner::Segment& a,
+                const LineBlend& b, double dt, bool at_end) {
+  const V3 r = at_end ? a.a_rend : a.a_rstart;
+  const double dr = (mag(a.a_rend) - mag(a.a_rstart)) / a.a_angle;  // the arc's spiral
+  const V3 t = unit(add(mul(unit(r), dr), cross(b.binormal, r)));
+  const V3 uc = circle_tangent(c, at_end ? 0.0 : c.c_angle);
+  const double angle = std::acos(saturate(dot(uc, t), 1.0));
+  const double angle_max =
+      std::sqrt(1.0 - k_acc_ratio_tan * k_acc_ratio_tan) * 0.25 * b.a_max / (b.v_plan / dt);
+  return !(angle > angle_max);
+}
+
+/// The geometry a blend arc trims (a line's end or start, a circle's angle and fit), from
+/// `src` into `dst`, whose limits and terminations stay.
+void copy_geometry(LinuxcncPlanner::Segment& dst, const LinuxcncPlanner::Segment& src) {
+  dst.xyz0 = src.xyz0;
+  dst.xyz1 = src.xyz1;
+  dst.xyz_len = src.xyz_len;
+  dst.target = src.target;
+  dst.c_rtan = src.c_rtan;
+  dst.c_rperp = src.c_rperp;
+  dst.c_radius = src.c_radius;
+  dst.c_spiral = src.c_spiral;
+  dst.c_angle = src.c_angle;
+  dst.fit_b0 = src.fit_b0;
+  dst.fit_b1 = src.fit_b1;
+  dst.fit_len = src.fit_len;
+  dst.fit_in = src.fit_in;
+  dst.tan_start = src.tan_start;
+  dst.tan_end = src.tan_end;
+  dst.acc_end = src.acc_end;
+  dst.c_tan0 = src.c_tan0;
+  dst.c_in0 = src.c_in0;
+  dst.c_acc_n = src.c_acc_n;
 }
 
 /// A line's geometry from `from` to `to` (pmCartLineInit), as a blend arc trims it.
@@ -425,7 +631,7 @@ double LinuxcncPlanner::parabolic_performance(const Segment& prev, const Segment
   };
   return blend_speeds(acc(prev, prev.blend), acc(s, s.blend_queued), prev.target, s.target,
                       0.5 * prev.target, 0.5 * s.target, vmax(prev), vmax(s),
-                      dot(prev.acc_end, start_acc(s, overall(s))), s.tolerance)
+                      dot(prev.acc_end, start_acc(s, overall(s))), prev.tolerance)
       .v_net;
 }
 
@@ -473,26 +679,31 @@ LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s
   }
   if (!prev.blend) return arc;  // G61: the chooser keeps the stop, and the reduction
   LineBlend b;
-  if (prev.circle || s.circle) {
+  Segment prev2 = prev, s2 = s;  // trimmed to the blend arc
+  bool ok = false;
+  if (!prev.circle && !s.circle) {
+    ok = line_line_blend(prev, s, cfg, dt_, b);
+  } else if (!prev.circle) {
+    ok = line_arc_blend(prev, s, cfg, dt_, b, prev2, s2);
+  } else if (!s.circle) {
+    ok = arc_line_blend(prev, s, cfg, dt_, b, prev2, s2);
+  } else {  // tpCreateArcArcBlend's first checks: arcs in different planes get no blend arc
+    LineBlend g;
+    if (!colinear(prev.c_normal, s.c_normal) || !blend_geom(g, prev.tan_end, s.tan_start, s.xyz0) ||
+        !colinear(g.binormal, prev.c_normal) || !colinear(g.binormal, s.c_normal)) {
+      choose_best_blend(prev, s, 0.0);
+      return arc;
+    }
     warn_.push_back(
         {SourcePos{"", s.line, 1},
-         fmt::format("G64 between lines {} and {} (an arc) without rotary motion: LinuxCNC "
-                     "makes an arc blend there, which rotsync does not model for arcs; it "
+         fmt::format("G64 between lines {} and {} (two arcs) without rotary motion: LinuxCNC "
+                     "makes an arc blend there, which rotsync does not model between arcs; it "
                      "blends parabolically",
                      prev.line, s.line)});
     choose_best_blend(prev, s, 0.0);
     return arc;
   }
-  if (std::getenv("LNC_DEBUG")) {
-    bool ok1 = line_line_blend(prev, s, cfg, dt_, b);
-    Segment t;
-    bool ok2 = ok1 && init_blend_arc(t, b, prev.xyz_u);
-    std::fprintf(stderr,
-                 "blend %d->%d ok %d %d vplan %g cons %d angle %.9g r %.9g prevtgt %.9g bprev %d\n",
-                 prev.line, s.line, ok1, ok2, b.v_plan, b.consume, t.a_angle, t.a_radius,
-                 prev.target, prev.blend_prev);
-  }
-  if (!line_line_blend(prev, s, cfg, dt_, b) || !init_blend_arc(arc, b, prev.xyz_u)) {
+  if (!ok || !init_blend_arc(arc, b, b.u_tan1)) {
     arc.sph = false;
     choose_best_blend(prev, s, 0.0);
     return arc;
@@ -516,18 +727,32 @@ LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s
   arc.tolerance = s.tolerance;
   arc.tool_offset = prev.tool_offset;
   arc.cycle_time = dt_;
+  const bool meets = !prev.circle && !s.circle ? true
+                     : prev.circle             ? tangent_ok(prev2, arc, b, dt_, false)
+                                               : tangent_ok(s2, arc, b, dt_, true);
+  if (!meets) {
+    arc.sph = false;
+    choose_best_blend(prev, s, 0.0);
+    return arc;
+  }
   if (choose_best_blend(prev, s, arc.maxvel) != 2) {  // a parabolic blend or tangency is faster
     arc.sph = false;
     choose_best_blend(prev, s, 0.0);
     return arc;
   }
-  // tcConnectBlendArc: the lines trimmed to the arc's ends (the previous consumed if short)
+  // The segments trimmed to the blend arc's ends (tcConnectBlendArc, tcSetLineXYZ,
+  // tcSetCircleXYZ); a previous line consumed if short, then the arc replaces it.
+  if (!prev.circle && !s.circle) {
+    if (!b.consume) set_line(prev, prev.xyz0, b.start);
+    set_line(s, b.end, s.xyz1);
+  } else {
+    if (!b.consume) copy_geometry(prev, prev2);
+    copy_geometry(s, s2);
+  }
   if (!b.consume) {
-    set_line(prev, prev.xyz0, b.start);
     prev.tangent = true;
     prev.blend = false;
   }
-  set_line(s, b.end, s.xyz1);
   s.blend_prev = false;
   return arc;
 }

@@ -134,6 +134,8 @@ TEST(LinuxcncLive, ArcBlendsBetweenLines) { run_and_compare("arc_blend_corners")
 TEST(LinuxcncLive, ArcBlendsWithinG64P) { run_and_compare("arc_blend_g64p"); }
 TEST(LinuxcncLive, ArcBlendsConsumingShortChords) { run_and_compare("arc_blend_chords"); }
 TEST(LinuxcncLive, TangentSegmentsOfCollinearLines) { run_and_compare("tangent_collinear"); }
+TEST(LinuxcncLive, ArcsAndLinesWithArcBlends) { run_and_compare("arcs_g64"); }
+TEST(LinuxcncLive, ArcBlendsBetweenLinesAndArcs) { run_and_compare("arc_blend_arcs"); }
 TEST(LinuxcncLive, TaskCycleTimeOf10ms) {
   run_and_compare("task_cycle_10ms", {{"CYCLE_TIME", "0.010"}}, {true, 0});
 }

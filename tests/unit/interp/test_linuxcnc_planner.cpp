@@ -106,16 +106,25 @@ TEST(LinuxcncPlanner, ParabolicBlendHalvesTheAccelerationAndDoesNotStop) {
   EXPECT_NEAR(max_dv, 1000.0 * 0.001, 1e-9);
 }
 
-TEST(LinuxcncPlanner, WarnsWhereLinuxcncWouldMakeArcBlendsNextToArcs) {
-  // A 90 degree corner from a line into an arc (G2 about (15, 0) starts along +Y).
+TEST(LinuxcncPlanner, WarnsWhereLinuxcncWouldMakeArcBlendsBetweenArcs) {
+  // A 90 degree corner between two XY arcs: G2 about (5, 0) ends along -Y, G3 about (10, 5)
+  // starts along +X. The same corner between arcs in different planes gets no blend arc
+  // from LinuxCNC either: no warning.
   const nc::LinuxcncConfig cfg = harness();
-  auto p = nc::read_linuxcnc_program("G64\nG1 X10 F600\nG2 X20 Y0 I5 J0\nM2\n", "t.ngc", cfg, {});
+  auto p = nc::read_linuxcnc_program("G64\nG2 X10 Y0 I5 J0 F600\nG3 X10 Y10 I0 J5\nM2\n", "t.ngc",
+                                     cfg, {});
   ASSERT_TRUE(p);
   auto planner = LinuxcncPlanner::create(*p, cfg);
   ASSERT_TRUE(planner);
   ASSERT_EQ(planner->warnings().size(), 1U);
   EXPECT_EQ(planner->warnings()[0].where.line, 3);
   EXPECT_NE(planner->warnings()[0].message.find("arc blend"), std::string::npos);
+  auto q = nc::read_linuxcnc_program("G64\nG2 X10 Y0 I5 J0 F600\nG18 G3 X20 Z-10 I10 K0\nM2\n",
+                                     "t.ngc", cfg, {});
+  ASSERT_TRUE(q);
+  auto other_plane = LinuxcncPlanner::create(*q, cfg);
+  ASSERT_TRUE(other_plane);
+  EXPECT_TRUE(other_plane->warnings().empty());
 }
 
 TEST(LinuxcncPlanner, ArcBlendKeepsTheCornerWithinG64PWithoutStopping) {
