@@ -441,15 +441,30 @@ double trim_angle(const V3& p, const V3& arc_center, const V3& center) {
   return std::acos(saturate(d, 1.0));
 }
 
+/// findSpiralApproximation and arcConvexTest of a circle at the junction: its centre moved
+/// along its tangent `u_tan` by the spiral, the radius from there to the junction, and
+/// whether the corner with the other segment's direction `u_other` is convex.
+struct CircleSide {
+  V3 center{};
+  double radius = 0.0;
+  bool convex = false;
+};
+CircleSide circle_side(const LinuxcncPlanner::Segment& c, const LineBlend& b, const V3& u_tan,
+                       const V3& u_other, bool reverse) {
+  CircleSide o;
+  o.center = add(c.c_center, mul(u_tan, c.c_spiral / c.c_angle));
+  o.radius = mag(sub(b.p, o.center));
+  o.convex = reverse != (dot(sub(b.p, o.center), u_other) < 0.0);
+  return o;
+}
+
 /// The blend arc from a line into a circle (tpCreateLineArcBlend, blendInit3FromLineArc);
 /// `prev2`, `s2` the segments trimmed to it.
 bool line_arc_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
                     const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
                     LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
   if (!blend_geom(b, prev.xyz_u, s.tan_start, prev.xyz1)) return false;
-  const V3 center2 = add(s.c_center, mul(b.u_tan2, s.c_spiral / s.c_angle));
-  const double radius2 = mag(sub(b.p, center2));
-  const bool convex2 = !(dot(sub(b.p, center2), b.u_tan1) < 0.0);
+  const auto [center2, radius2, convex2] = circle_side(s, b, b.u_tan2, b.u_tan1, true);
   const double phi2_max = std::min(s.c_angle / 3.0, convex2 ? b.theta_tan : k_pi / 2.0);
   if (convex2) {
     b.u2 = unit(sub(circle_point(s, phi2_max / 2.0), b.p));
@@ -480,9 +495,7 @@ bool arc_line_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner:
                     const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
                     LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
   if (!blend_geom(b, prev.tan_end, s.xyz_u, s.xyz0)) return false;
-  const V3 center1 = add(prev.c_center, mul(b.u_tan1, prev.c_spiral / prev.c_angle));
-  const double radius1 = mag(sub(b.p, center1));
-  const bool convex1 = dot(sub(b.p, center1), b.u_tan2) < 0.0;
+  const auto [center1, radius1, convex1] = circle_side(prev, b, b.u_tan1, b.u_tan2, false);
   const double phi1_max = std::min(prev.c_angle * 2.0 / 3.0, convex1 ? b.theta_tan : k_pi / 2.0);
   if (convex1) {
     b.u1 = unit(sub(b.p, circle_point(prev, prev.c_angle - phi1_max / 2.0)));
