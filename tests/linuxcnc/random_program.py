@@ -15,8 +15,8 @@ Seeds below 300: consecutive moves without rotary motion are kept apart by a sto
 300 on, LinuxCNC's arc blends and tangent segments are exercised (the harness INI has
 ARC_BLEND_ENABLE = 1): moves without rotary motion follow each other without a stop, mostly
 under G64 / G64 P, with chains of 3-8 short moves (0.3-3 mm, in G91) turning by 0-25 degrees
-at each junction; an arc next to a move without rotary motion is still kept apart by a stop
-(the model warns about blends next to arcs).
+at each junction; below seed 400 an arc next to a move without rotary motion is still kept
+apart by a stop, from 400 on it is not (line-arc, arc-line and arc-arc blends).
 """
 import math
 import random
@@ -114,7 +114,7 @@ def main():
             words.append("C%.3f" % c)
         feed = "" if rapid else " F%d" % (600 + int(uniform(0, 25)) * 100)
         is_arc = not rapid and kind >= 0.12 and rng.random() < 0.35
-        if xyz_only_prev and not rotary and (not blends or is_arc or prev_arc):
+        if xyz_only_prev and not rotary and (not blends or ((is_arc or prev_arc) and seed < 400)):
             out.append("G4 P0.01")  # a stop between moves without rotary motion
         if is_arc:
             increments = ["%s%.3f" % (w[0], round(float(w[1:]) - (b_before if w[0] == "B" else c_before), 3))

@@ -29,11 +29,11 @@
 /// - ARC_BLEND_ENABLE = 1 between moves without rotary motion: tangent segments (the tangent
 ///   check, the final speeds of tpRunOptimization run as each move is queued, the split
 ///   cycle carrying the rest of a cycle into the next segment, ramped short segments), and
-///   the blend arcs LinuxCNC makes between two lines (tpCreateLineLineBlend, consuming a short
-///   previous line).
-/// Not modelled (`warnings` names the lines): arc blends next to an arc (line-arc, arc-line,
-/// arc-arc); the second move of a queue arriving later than one cycle (LinuxCNC's task under
-/// load) where that changes the first's acceleration.
+///   the blend arcs LinuxCNC makes between lines and arcs (tpCreateLineLineBlend,
+///   tpCreateLineArcBlend, tpCreateArcLineBlend; a short previous line consumed).
+/// Not modelled (`warnings` names the lines): arc blends between two arcs in one plane; the
+/// second move of a queue arriving later than one cycle (LinuxCNC's task under load) where
+/// that changes the first's acceleration.
 
 #include <array>
 #include <cstddef>
