@@ -130,10 +130,9 @@ TEST(LinuxcncLive, ArcsAndLinesBlendedParabolically) {
   run_and_compare("arcs_g64", {{"ARC_BLEND_ENABLE", "0"}});
 }
 TEST(LinuxcncLive, ArcsTurningBAndCBlendedParabolically) { run_and_compare("arcs_g64_rotary"); }
-TEST(LinuxcncLive, ArcBlendsBetweenLines) { run_and_compare("arc_blend_corners"); }
-TEST(LinuxcncLive, ArcBlendsWithinG64P) { run_and_compare("arc_blend_g64p"); }
+// Arc blends and tangent segments (ARC_BLEND_ENABLE = 1); arc_blend_corners, arc_blend_g64p
+// and tangent_collinear are compared with their kept logs only (LinuxcncModel.*).
 TEST(LinuxcncLive, ArcBlendsConsumingShortChords) { run_and_compare("arc_blend_chords"); }
-TEST(LinuxcncLive, TangentSegmentsOfCollinearLines) { run_and_compare("tangent_collinear"); }
 TEST(LinuxcncLive, ArcsAndLinesWithArcBlends) { run_and_compare("arcs_g64"); }
 TEST(LinuxcncLive, ArcBlendsBetweenLinesAndArcs) { run_and_compare("arc_blend_arcs"); }
 TEST(LinuxcncLive, TaskCycleTimeOf10ms) {
