@@ -1,21 +1,22 @@
 #include "rotsync/report/series.hpp"
 
-#include "json_text.hpp"
+#include <fmt/format.h>
 
 #include <array>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <charconv>
 #include <cstring>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <system_error>
+#include <utility>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
+#include "json_text.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/npz.hpp"
+#include "row_file.hpp"
 
 namespace rotsync::report {
 
@@ -29,9 +30,12 @@ Result<SeriesFormat> parse_series_format(std::string_view text) {
 
 std::string_view to_string(SeriesFormat f) noexcept {
   switch (f) {
-    case SeriesFormat::Csv: return "csv";
-    case SeriesFormat::Npz: return "npz";
-    case SeriesFormat::None: return "none";
+    case SeriesFormat::Csv:
+      return "csv";
+    case SeriesFormat::Npz:
+      return "npz";
+    case SeriesFormat::None:
+      return "none";
   }
   return "none";
 }
@@ -95,58 +99,213 @@ std::size_t row_values(const Sample& s, bool actual, double* v) {
   return n;
 }
 
-constexpr std::size_t k_max_columns = 28;
-// A %.9f of the largest double has 309 integer digits: 330 characters bound any field.
-constexpr std::size_t k_max_field = 330;
-constexpr std::size_t k_max_row = k_max_columns * (k_max_field + 1) + 1;
+constexpr std::size_t k_max_columns = detail::k_max_row_columns;
+using detail::k_max_field;
+using detail::k_max_row;
 
-constexpr std::array<std::uint64_t, 10> k_pow10{1, 10, 100, 1000, 10000, 100000, 1000000,
-                                                10000000, 100000000, 1000000000};
+constexpr std::array<std::uint64_t, 20> k_pow10 = [] {
+  std::array<std::uint64_t, 20> p{};
+  p[0] = 1;
+  for (std::size_t i = 1; i < p.size(); ++i) p[i] = p[i - 1] * 10;
+  return p;
+}();
+
+constexpr std::array<char, 200> k_digit_pairs = [] {
+  std::array<char, 200> d{};
+  for (std::size_t i = 0; i < 100; ++i) {
+    d[2 * i] = static_cast<char>('0' + i / 10);
+    d[2 * i + 1] = static_cast<char>('0' + i % 10);
+  }
+  return d;
+}();
 
 // A 128-bit integer for exact rounding (a GCC/Clang extension; __extension__ keeps
 // -Wpedantic quiet).
 __extension__ typedef unsigned __int128 u128;
 
-/// printf's %.{precision}f of `x` (precision <= 9), correctly rounded (ties to even, as
-/// printf and fmt): exact integer arithmetic on the double's mantissa for |x| < 1e9, else
-/// std::to_chars. `p` has room for k_max_field characters; returns the end.
-char* put_fixed(char* p, double x, int precision) {
-  if (!(std::abs(x) < 1e9)) {
-    return std::to_chars(p, p + k_max_field, x, std::chars_format::fixed, precision).ptr;
+/// Exactly N decimal digits of v (< 10^N) at p, two at a time; more than 4 digits as two
+/// independent halves.
+template <int N>
+void put_digits(char* p, std::uint64_t v) {
+  if constexpr (N > 4) {
+    constexpr int lo = N / 2;
+    put_digits<N - lo>(p, v / k_pow10[lo]);
+    put_digits<lo>(p + (N - lo), v % k_pow10[lo]);
+  } else {
+    int i = N;
+    for (; i >= 2; i -= 2) {
+      std::memcpy(p + i - 2, &k_digit_pairs[2 * (v % 100)], 2);
+      v /= 100;
+    }
+    if (i == 1) p[0] = static_cast<char>('0' + v);
   }
+}
+
+/// The number of decimal digits of v (1 for 0).
+int decimal_digits(std::uint64_t v) {
+  int n = 1;
+  for (; n < 20 && v >= k_pow10[static_cast<std::size_t>(n)]; ++n) {
+  }
+  return n;
+}
+
+/// v in decimal without leading zeros at p; returns the end.
+char* put_uint(char* p, std::uint64_t v) {
+  const int n = decimal_digits(v);
+  char* const end = p + n;
+  char* b = end;
+  for (; v >= 100; v /= 100) {
+    b -= 2;
+    std::memcpy(b, &k_digit_pairs[2 * (v % 100)], 2);
+  }
+  if (v >= 10) {
+    std::memcpy(b - 2, &k_digit_pairs[2 * v], 2);
+  } else {
+    b[-1] = static_cast<char>('0' + v);
+  }
+  return end;
+}
+
+/// |x| = m * 2^e exactly, m < 2^53 (x finite).
+struct Binary {
+  std::uint64_t m;
+  int e;
+  bool normal;
+};
+Binary decompose(double x) {
   const auto bits = std::bit_cast<std::uint64_t>(x);
   const int biased = static_cast<int>((bits >> 52) & 0x7ff);
-  std::uint64_t m = bits & ((std::uint64_t{1} << 52) - 1);
-  int e = 0;
-  if (biased == 0) {
-    e = -1074;  // subnormal (or zero)
-  } else {
-    m |= std::uint64_t{1} << 52;
-    e = biased - 1075;
+  const std::uint64_t m = bits & ((std::uint64_t{1} << 52) - 1);
+  if (biased == 0) return {m, -1074, false};  // subnormal (or zero)
+  return {m | (std::uint64_t{1} << 52), biased - 1075, true};
+}
+
+/// round(n / 2^sh), ties to even (printf's and fmt's rounding of the exact value), sh < 128.
+std::uint64_t shift_round(u128 n, int sh) {
+  if (sh == 0) return static_cast<std::uint64_t>(n);
+  const auto q = static_cast<std::uint64_t>(n >> sh);
+  const u128 r = n & ((static_cast<u128>(1) << sh) - 1);
+  const u128 half = static_cast<u128>(1) << (sh - 1);
+  return q + ((r > half || (r == half && (q & 1) != 0)) ? 1 : 0);
+}
+
+/// printf's %.{P}f of `x` (P <= 9), correctly rounded: exact integer arithmetic on the
+/// double's mantissa for |x| < 1e9, else std::to_chars. `p` has room for k_max_field
+/// characters; returns the end.
+template <int P>
+char* put_fixed(char* p, double x) {
+  if (!(std::abs(x) < 1e9)) {
+    return std::to_chars(p, p + k_max_field, x, std::chars_format::fixed, P).ptr;
   }
-  // |x| = m * 2^e; the digits are round(m * 10^precision * 2^e).
-  const u128 n = static_cast<u128>(m) * k_pow10[static_cast<std::size_t>(precision)];
+  constexpr std::uint64_t scale = k_pow10[P];
+  const Binary b = decompose(x);
+  // |x| = m * 2^e; the digits are round(m * 10^P * 2^e) (< 1e18: |x| < 1e9).
+  const u128 n = static_cast<u128>(b.m) * scale;
   std::uint64_t q = 0;
-  if (e >= 0) {
-    q = static_cast<std::uint64_t>(n << e);  // < 1e18: |x| < 1e9
-  } else if (e > -100) {  // n < 2^83: for -e >= 100 the value rounds to 0
-    const int sh = -e;
-    q = static_cast<std::uint64_t>(n >> sh);
-    const u128 r = n & ((static_cast<u128>(1) << sh) - 1);
-    const u128 half = static_cast<u128>(1) << (sh - 1);
-    if (r > half || (r == half && (q & 1) != 0)) ++q;
+  if (b.e >= 0) {
+    q = static_cast<std::uint64_t>(n << b.e);
+  } else if (b.e > -100) {  // n < 2^83: for -e >= 100 the value rounds to 0
+    q = shift_round(n, -b.e);
   }
-  if (bits >> 63) *p++ = '-';
-  const std::uint64_t scale = k_pow10[static_cast<std::size_t>(precision)];
-  p = std::to_chars(p, p + 20, q / scale).ptr;
-  if (precision > 0) {
+  if (std::signbit(x)) *p++ = '-';
+  p = put_uint(p, q / scale);
+  if constexpr (P > 0) {
     *p++ = '.';
-    std::uint64_t frac = q % scale;
-    for (int i = precision - 1; i >= 0; --i) {
-      p[i] = static_cast<char>('0' + frac % 10);
-      frac /= 10;
+    put_digits<P>(p, q % scale);
+    p += P;
+  }
+  return p;
+}
+
+/// The D significant digits of |x| (x finite, not 0), correctly rounded: q in
+/// [10^(D-1), 10^D) and the decimal exponent X of the rounded value (|x| ~ q * 10^(X-D+1)).
+/// False where the exact arithmetic does not fit in 128 bits (|x| outside about
+/// [10^(D-20), 2^52], or subnormal): then std::to_chars formats it.
+template <int D>
+bool significant_digits(double x, std::uint64_t& q, int& X) {
+  const Binary b = decompose(x);
+  if (!b.normal || b.e >= 0) return false;
+  // 2^e2 <= |x| < 2^(e2+1): X is floor(e2 log10 2) or one more.
+  const int e2 = b.e + 52;
+  X = static_cast<int>(std::floor(e2 * 0.30102999566398120));
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const int k = D - 1 - X;
+    if (k < 0 || k > 19) return false;
+    // m < 2^53, 10^k < 2^64: n < 2^117; -e <= 86 for |x| >= 1e-10 (k <= 19).
+    const u128 n = static_cast<u128>(b.m) * k_pow10[static_cast<std::size_t>(k)];
+    if (-b.e >= 128) return false;
+    q = shift_round(n, -b.e);
+    if (q >= k_pow10[D]) {
+      ++X;
+    } else if (q < k_pow10[D - 1]) {
+      --X;
+    } else {
+      return true;
     }
-    p += precision;
+  }
+  return false;
+}
+
+/// "e+05", "e-10", "e+100": the exponent of %e (at least two digits).
+char* put_exponent(char* p, int X) {
+  *p++ = 'e';
+  *p++ = X < 0 ? '-' : '+';
+  const auto a = static_cast<std::uint64_t>(X < 0 ? -X : X);
+  if (a < 10) *p++ = '0';
+  return put_uint(p, a);
+}
+
+/// printf's %.{P}e of `x`, correctly rounded (std::to_chars where significant_digits cannot).
+template <int P>
+char* put_scientific(char* p, double x) {
+  std::uint64_t q = 0;
+  int X = 0;
+  if (x == 0.0 || !std::isfinite(x) || !significant_digits<P + 1>(x, q, X)) {
+    return std::to_chars(p, p + k_max_field, x, std::chars_format::scientific, P).ptr;
+  }
+  if (std::signbit(x)) *p++ = '-';
+  *p++ = static_cast<char>('0' + q / k_pow10[P]);
+  *p++ = '.';
+  put_digits<P>(p, q % k_pow10[P]);
+  return put_exponent(p + P, X);
+}
+
+/// printf's %.{P}g of `x`: P significant digits, fixed for -4 <= X < P, trailing zeros (and
+/// a bare point) removed.
+template <int P>
+char* put_general(char* p, double x) {
+  std::uint64_t q = 0;
+  int X = 0;
+  if (x == 0.0 || !std::isfinite(x) || !significant_digits<P>(x, q, X)) {
+    return std::to_chars(p, p + k_max_field, x, std::chars_format::general, P).ptr;
+  }
+  if (std::signbit(x)) *p++ = '-';
+  char d[P];
+  put_digits<P>(d, q);
+  int last = P - 1;  // the last digit kept: trailing zeros go (d[0] is not 0)
+  while (last > 0 && d[last] == '0') --last;
+  if (X < -4 || X >= P) {
+    *p++ = d[0];
+    if (last > 0) {
+      *p++ = '.';
+      std::memcpy(p, d + 1, static_cast<std::size_t>(last));
+      p += last;
+    }
+    return put_exponent(p, X);
+  }
+  if (X < 0) {  // 0.000ddd
+    *p++ = '0';
+    *p++ = '.';
+    for (int i = -1; i > X; --i) *p++ = '0';
+    std::memcpy(p, d, static_cast<std::size_t>(last + 1));
+    return p + last + 1;
+  }
+  std::memcpy(p, d, static_cast<std::size_t>(X + 1));  // the integer digits
+  p += X + 1;
+  if (last > X) {
+    *p++ = '.';
+    std::memcpy(p, d + X + 1, static_cast<std::size_t>(last - X));
+    p += last - X;
   }
   return p;
 }
@@ -156,18 +315,15 @@ char* format_row(char* p, const Sample& s, bool actual) {
   std::array<double, k_max_columns> v{};
   const std::size_t n = row_values(s, actual, v.data());
   // Columns 2-14 and 17-24 (axes, tips) %.9f; 15, 16, 25, 26 (errors, distances) %.9e.
-  auto put = [&p](double x, std::chars_format f, int precision) {
-    p = std::to_chars(p, p + k_max_field, x, f, precision).ptr;
-  };
-  p = put_fixed(p, v[0], 6);
+  p = put_fixed<6>(p, v[0]);
   *p++ = ',';
-  put(v[1], std::chars_format::general, 9);
+  p = put_general<9>(p, v[1]);
   for (std::size_t i = 2; i + 1 < n; ++i) {
     *p++ = ',';
     if (i == 15 || i == 16 || i == 25 || i == 26) {  // errors, distances
-      put(v[i], std::chars_format::scientific, 9);
+      p = put_scientific<9>(p, v[i]);
     } else {
-      p = put_fixed(p, v[i], 9);
+      p = put_fixed<9>(p, v[i]);
     }
   }
   *p++ = ',';  // the last column: the program line, an integer
@@ -176,9 +332,18 @@ char* format_row(char* p, const Sample& s, bool actual) {
   return p;
 }
 
+template <std::size_t... I>
+char* fixed_by_precision(char* p, double x, int precision, std::index_sequence<I...>) {
+  char* end = nullptr;
+  ((precision == static_cast<int>(I) ? (end = put_fixed<static_cast<int>(I)>(p, x), 0) : 0), ...);
+  return end;
+}
+
 }  // namespace
 
-char* format_fixed(char* p, double x, int precision) { return put_fixed(p, x, precision); }
+char* format_fixed(char* p, double x, int precision) {
+  return fixed_by_precision(p, x, precision, std::make_index_sequence<10>{});
+}
 
 void append_series_row(std::string& out, const Sample& s, bool actual) {
   std::array<char, k_max_row> buf;
@@ -186,21 +351,62 @@ void append_series_row(std::string& out, const Sample& s, bool actual) {
   out.append(buf.data(), static_cast<std::size_t>(end - buf.data()));
 }
 
-struct SeriesWriter::Impl {
-  std::string name;
-  bool actual = false;
-  std::size_t every = 1, count = 0;
-  // CSV
-  std::optional<AtomicFile> csv;
-  std::string buf;
-  std::size_t used = 0;
-  // NPZ
-  std::optional<NpzWriter> npz;
-};
+namespace detail {
 
-namespace {
-constexpr std::size_t k_flush = std::size_t{1} << 16;  // 64 KiB writes: cache-warm, no page faults
+Result<RowFile> RowFile::open_file(const std::filesystem::path& file, SeriesFormat format,
+                                   std::size_t every, const std::string& header,
+                                   std::vector<std::string> columns) {
+  if (every < 1) {
+    return fail(ErrorCode::InvalidArgument, "series decimation must keep every n >= 1 cycles");
+  }
+  RowFile w;
+  w.every_ = every;
+  if (format == SeriesFormat::Csv) {
+    auto f = AtomicFile::open(file);
+    if (!f) return Unexpected{f.error()};
+    w.csv_ = std::move(*f);
+    w.buf_.resize(k_flush + k_max_row + header.size());
+    header.copy(w.buf_.data(), header.size());
+    w.used_ = header.size();
+  } else if (format == SeriesFormat::Npz) {
+    auto f = NpzWriter::open(file, std::move(columns));
+    if (!f) return Unexpected{f.error()};
+    w.npz_ = std::move(*f);
+  } else {
+    return w;
+  }
+  w.name_ = file.filename().string();
+  return w;
 }
+
+Result<RowFile> RowFile::open(const std::filesystem::path& dir, std::string_view stem,
+                              const SeriesOptions& options, const std::string& header,
+                              std::vector<std::string> columns) {
+  const char* ext = options.format == SeriesFormat::Npz ? ".npz" : ".csv";
+  return open_file(dir / (std::string(stem) + ext), options.format, options.every, header,
+                   std::move(columns));
+}
+
+void RowFile::flush() {
+  csv_->write(std::string_view(buf_.data(), used_));
+  used_ = 0;
+}
+
+Result<void> RowFile::commit() {
+  if (csv_) {
+    flush();
+    return csv_->commit();
+  }
+  if (npz_) return npz_->commit();
+  return {};
+}
+
+}  // namespace detail
+
+struct SeriesWriter::Impl {
+  detail::RowFile rows;
+  bool actual = false;
+};
 
 SeriesWriter::SeriesWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 SeriesWriter::SeriesWriter(SeriesWriter&&) noexcept = default;
@@ -209,74 +415,29 @@ SeriesWriter::~SeriesWriter() = default;
 
 Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& file,
                                         const kinematics::Machine& m, bool actual) {
-  auto impl = std::make_unique<Impl>();
-  auto f = AtomicFile::open(file);
-  if (!f) return Unexpected{f.error()};
-  impl->csv = std::move(*f);
-  impl->name = file.filename().string();
-  impl->actual = actual;
-  const std::string h = series_header(m, actual);
-  impl->buf.resize(k_flush + k_max_row + h.size());
-  std::memcpy(impl->buf.data(), h.data(), h.size());
-  impl->used = h.size();
-  return SeriesWriter(std::move(impl));
+  auto rows = detail::RowFile::open_file(file, SeriesFormat::Csv, 1, series_header(m, actual), {});
+  if (!rows) return Unexpected{rows.error()};
+  return SeriesWriter(std::make_unique<Impl>(Impl{std::move(*rows), actual}));
 }
 
 Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& dir, std::string_view stem,
                                         const kinematics::Machine& m, bool actual,
                                         const SeriesOptions& options) {
-  if (options.every < 1) {
-    return fail(ErrorCode::InvalidArgument, "series decimation must keep every n >= 1 cycles");
-  }
-  switch (options.format) {
-    case SeriesFormat::Csv: {
-      auto w = open(dir / (std::string(stem) + ".csv"), m, actual);
-      if (w) w->impl_->every = options.every;
-      return w;
-    }
-    case SeriesFormat::Npz: {
-      auto impl = std::make_unique<Impl>();
-      impl->name = std::string(stem) + ".npz";
-      auto w = NpzWriter::open(dir / impl->name, series_columns(m, actual));
-      if (!w) return Unexpected{w.error()};
-      impl->npz = std::move(*w);
-      impl->actual = actual;
-      impl->every = options.every;
-      return SeriesWriter(std::move(impl));
-    }
-    case SeriesFormat::None: break;
-  }
-  return SeriesWriter(std::make_unique<Impl>());
+  auto rows = detail::RowFile::open(dir, stem, options, series_header(m, actual),
+                                    series_columns(m, actual));
+  if (!rows) return Unexpected{rows.error()};
+  return SeriesWriter(std::make_unique<Impl>(Impl{std::move(*rows), actual}));
 }
 
 void SeriesWriter::add(const Sample& s) {
-  Impl& w = *impl_;
-  if (w.count++ % w.every != 0) return;
-  if (w.csv) {
-    w.used = static_cast<std::size_t>(format_row(w.buf.data() + w.used, s, w.actual) - w.buf.data());
-    if (w.used >= k_flush) {
-      w.csv->write(std::string_view(w.buf.data(), w.used));
-      w.used = 0;
-    }
-  } else if (w.npz) {
-    std::array<double, k_max_columns> v{};
-    row_values(s, w.actual, v.data());
-    w.npz->add_row(v.data());
-  }
+  const bool actual = impl_->actual;
+  impl_->rows.add([&](char* p) { return format_row(p, s, actual); },
+                  [&](double* v) { row_values(s, actual, v); });
 }
 
-Result<void> SeriesWriter::commit() {
-  Impl& w = *impl_;
-  if (w.csv) {
-    w.csv->write(std::string_view(w.buf.data(), w.used));
-    w.used = 0;
-    return w.csv->commit();
-  }
-  if (w.npz) return w.npz->commit();
-  return {};
-}
+Result<void> SeriesWriter::commit() { return impl_->rows.commit(); }
 
-const std::string& SeriesWriter::file_name() const noexcept { return impl_->name; }
+const std::string& SeriesWriter::file_name() const noexcept { return impl_->rows.name(); }
 
 std::string output_stem(const std::filesystem::path& file) {
   // nlohmann's UTF-8 check (the JSON writer's): invalid bytes become U+FFFD, then '_'.

@@ -1,6 +1,7 @@
 // Time series writers: the CSV row equals printf-style formatting by fmt (the reference the
 // fast formatter replaced), byte for byte; .npz archives round-trip through the zip reader
 // across block boundaries; decimation keeps every n-th cycle.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,8 +11,6 @@
 #include <limits>
 #include <random>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "rotsync/kinematics/catalog.hpp"
 #include "rotsync/report/npz.hpp"
@@ -48,16 +47,31 @@ std::string reference_row(const Sample& s, bool actual) {
 Sample random_sample(std::mt19937_64& rng, std::size_t i) {
   // Magnitudes from 1e-12 to 1e9, both signs, exact zeros and negative zeros, halfway cases.
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::uniform_int_distribution<int> e(-12, 9), pick(0, 9);
+  std::uniform_int_distribution<int> e(-12, 9), pick(0, 11);
   auto v = [&]() -> double {
     switch (pick(rng)) {
-      case 0: return 0.0;
-      case 1: return -0.0;
-      case 2: return 0.0000005 * (1 + pick(rng));  // ties of %.6f in decimal, not in binary
-      case 3: return std::ldexp(1.0, e(rng) * 3);  // exact powers of two
-      case 4: return (2 * pick(rng) + 1) / 1024.0 * (pick(rng) < 5 ? 1 : -1);  // %.9f ties
-      case 5: return (2 * pick(rng) + 1) / 128.0;  // %.6f ties
-      default: return u(rng) * std::pow(10.0, e(rng));
+      case 0:
+        return 0.0;
+      case 1:
+        return -0.0;
+      case 2:
+        return 0.0000005 * (1 + pick(rng));  // ties of %.6f in decimal, not in binary
+      case 3:
+        return std::ldexp(1.0, e(rng) * 3);  // exact powers of two
+      case 4:
+        return (2 * pick(rng) + 1) / 1024.0 * (pick(rng) < 5 ? 1 : -1);  // %.9f ties
+      case 5:
+        return (2 * pick(rng) + 1) / 128.0;  // %.6f ties
+      case 6: {  // %.9e / %.9g carries: 9.9999999995e-7 rounds to 1.000000000e-06
+        const double c = (pick(rng) < 5 ? 9.9999999995 : 9.99999999949999) * std::pow(10.0, e(rng));
+        return pick(rng) < 3   ? std::nextafter(c, 0.0)
+               : pick(rng) < 5 ? c
+                               : std::nextafter(c, 1e300);
+      }
+      case 7:  // any magnitude: subnormals, 1e-300, 1e300 (the std::to_chars fallbacks)
+        return std::ldexp(u(rng), std::uniform_int_distribution<int>(-1074, 1023)(rng));
+      default:
+        return u(rng) * std::pow(10.0, e(rng));
     }
   };
   Sample s;
@@ -73,7 +87,8 @@ Sample random_sample(std::mt19937_64& rng, std::size_t i) {
 }
 
 fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rotsync_series_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("rotsync_series_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
