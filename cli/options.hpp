@@ -1,13 +1,13 @@
 #pragma once
 // Option helpers shared by the commands: number lists with clear messages, exit codes.
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "rotsync/error.hpp"
 #include "rotsync/kinematics/machine.hpp"
+#include "rotsync/run/controller.hpp"
 #include "rotsync/sim/simulation.hpp"
 
 namespace rotsync::cli {
@@ -61,16 +61,16 @@ int report_error(const Error& e);
 CLI::Option* as_list(CLI::Option* o);
 /// A number as the help writes it: 1e9, 1e-7, 0.001, 256 (not 1e+09, 1e-07).
 [[nodiscard]] std::string number_text(double v);
-/// deg -> rad for an option whose range the help states in degrees to 4 digits (0.2 rad as
-/// [0, 11.46] deg): the stated maximum is taken as the bound itself, so that it is accepted.
-[[nodiscard]] double deg_to_rad_stated(double deg, double max_rad);
+/// deg -> rad for an option whose range the help states in degrees to 4 digits (the
+/// library's, run/controller.hpp).
+using run::deg_to_rad_stated;
 /// Numbers joined by ',' as the user would write them ("0.1,0.064").
 [[nodiscard]] std::string join_numbers(const std::vector<double>& v);
 
 /// Parse a comma-separated list of numbers; the error names the option and the range.
 [[nodiscard]] Result<std::vector<double>> parse_number_list(const std::string& option,
-                                                           const std::string& text,
-                                                           const std::string& allowed);
+                                                            const std::string& text,
+                                                            const std::string& allowed);
 /// Parse one number.
 [[nodiscard]] Result<double> parse_number(const std::string& option, const std::string& text,
                                           const std::string& allowed);
@@ -87,13 +87,13 @@ CLI::Option* as_list(CLI::Option* o);
 ///   --axis-servo AX=LIST   per-axis servo override (repeatable)
 struct SmoothingOptions {
   std::vector<double> fir = {0.1, 0.064};  ///< s
-  double cycle = 0.001;                     ///< s
+  double cycle = 0.001;                    ///< s
   std::string accdec;
   std::vector<std::string> axis_accdec;
   std::string servo;
   std::vector<std::string> axis_servo;
   double max_cycles = 1e8;
-  double tolerance_mm = 0.01;      ///< planned scheme: tip blend tolerance
+  double tolerance_mm = 0.01;         ///< planned scheme: tip blend tolerance
   double rotary_tolerance_deg = 0.1;  ///< planned scheme: rotary/orientation tolerance
   CLI::Option* fir_opt = nullptr;
   void add_to(CLI::App& app);
@@ -106,6 +106,11 @@ struct SmoothingOptions {
   [[nodiscard]] Result<SimConfig> sim_config(const kinematics::Machine& m) const;
   /// One-line description for reports, e.g. "fir:0.1,0.064; C=exp:0.03; servo kv=30".
   [[nodiscard]] std::string describe() const;
+  /// The options as the library's request (run::resolve_sim_config resolves it).
+  [[nodiscard]] run::ControllerSpec spec() const;
+  /// An error of resolving spec() in the CLI's words: a setting's error led by its option
+  /// ("--axis-accdec C=exp:0: ..."), the others as in_cli_terms.
+  [[nodiscard]] Error in_cli_terms_of(Error e) const;
 };
 
 /// --machine NAME|FILE: a built-in name, or a path ending in .toml (or containing '/') to a
