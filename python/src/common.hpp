@@ -110,6 +110,7 @@ void init_simulation(py::module_& m);
 void init_nc(py::module_& m, py::module_& sub);
 void init_linuxcnc(py::module_& m, py::module_& sub);
 void init_compensate(py::module_& m);
+void init_simulate_file(py::module_& m);  // simulate_file.cpp
 /// Give every bound class a __new__ that never leaves an uninitialised value (seal.cpp).
 void seal_classes(py::module_& m);
 void init_axis_loads(py::module_& m, py::module_& sub);

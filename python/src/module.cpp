@@ -52,6 +52,7 @@ PYBIND11_MODULE(rotsync, m) {
   rp::init_nc(m, nc);
   rp::init_linuxcnc(m, nc);
   rp::init_compensate(m);
+  rp::init_simulate_file(m);
   rp::init_sweep(m);
   rp::seal_classes(m);
 }

@@ -91,8 +91,9 @@ def program_records(program_file, prog, machine, sims, rapid=24000.0):
     return records
 
 
-# The CAM-verification keys of `simulate` (issue 24 item 3) come from `run::simulate`, which
-# Python does not bind yet: the records built here from the module's parts leave them out.
+# The CAM-verification keys of `simulate` (issue 24 item 3) come from `run::simulate`
+# (rotsync.simulate_file, test_simulate_file.py): the records built here from the module's
+# parts leave them out.
 CLI_ONLY_SIMULATE_KEYS = ("axis_loads", "limit_violations", "worst_blocks")
 
 
