@@ -3,6 +3,7 @@
 #include "rotsync/analysis/log_import.hpp"
 #include "rotsync/analysis/surface.hpp"
 #include "rotsync/report/scan.hpp"
+#include "rotsync/run/analyze.hpp"
 
 #include <fmt/format.h>
 
@@ -173,7 +174,7 @@ void init_measured(py::module_& m, py::module_& sub) {
           "(a['program_line'] <= 5)) for the CLI's --lines 4-5")
       .def("arrays", [](const Log& l) { return log_arrays(l.records); }, "dict: t (N,) s, axes (N, 5) mm/rad, program_line (N,), file_line (N,)");
   m.def("read_log",
-        [](const std::string& f, const LogMapping& mp, Delimiter d) { return Log{unwrap(read_log(f, mp, d))}; },
+        [](const std::string& f, const LogMapping& mp, Delimiter d) { return Log{unwrap(run::read_log(f, mp, d))}; },
         py::arg("file"), py::arg("mapping"), py::arg("delimiter") = Delimiter::Auto,
         "Read a log file. Raises rotsync.Error: Parse at FILE:LINE:COLUMN (unknown column, missing or "
         "extra field, non-numeric value, time not increasing), Io if unreadable.");

@@ -7,10 +7,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
-#include "rotsync/io/read_file.hpp"
 #include "rotsync/parse.hpp"
 
 namespace rotsync::analysis {
@@ -538,13 +536,6 @@ Result<std::vector<LogRecord>> parse_log(const std::string& text_in, const std::
   return out;
 }
 
-Result<std::vector<LogRecord>> read_log(const std::filesystem::path& file, const LogMapping& map,
-                                        Delimiter delim) {
-  auto text = io::read_regular_file(file, io::k_max_input_bytes, "log ");
-  if (!text) return Unexpected{text.error()};
-  return parse_log(*text, file.string(), map, delim);
-}
-
 // --- layout detection (docs/traces.md) ---------------------------------------------------
 
 namespace {
@@ -920,19 +911,11 @@ Result<LogLayout> detect_log_layout(const std::string& text_in, const std::strin
   return out;
 }
 
-Result<LogLayout> detect_log_layout_file(const std::filesystem::path& file,
-                                         const kinematics::Machine& m,
-                                         const std::array<std::optional<double>, 5>& constant) {
-  auto text = io::read_regular_file(file, io::k_max_input_bytes, "log ");  // a FIFO: refused
-  if (!text) return Unexpected{text.error()};
-  return detect_log_layout(*text, file.string(), m, constant);
-}
-
-Result<LogLayout> log_layout(const std::string& preset, const std::filesystem::path& file,
-                             const kinematics::Machine& m,
+Result<LogLayout> log_layout(const std::string& preset, const std::string& text,
+                             const std::string& name, const kinematics::Machine& m,
                              const std::array<std::optional<double>, 5>& constant, bool mapped) {
   if (preset == "auto") {
-    auto l = detect_log_layout_file(file, m, constant);
+    auto l = detect_log_layout(text, name, m, constant);
     if (l || !mapped || l.error().code == ErrorCode::Io) return l;
     LogLayout out;
     out.format = "not recognised (the linuxcnc preset under the given mapping)";

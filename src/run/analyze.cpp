@@ -9,6 +9,7 @@
 
 #include "analyze_detail.hpp"
 #include "rotsync/analysis/reversal.hpp"
+#include "rotsync/io/read_file.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
@@ -24,14 +25,26 @@ Error about(Error e, const char* field) {
   return e;
 }
 
+/// The text of a log file (a FIFO, a directory, a file over the input limit: refused).
+Result<std::string> read_log_text(const std::filesystem::path& file) {
+  return io::read_regular_file(file, io::k_max_input_bytes, "log ");
+}
+
 /// The layout of the log and the mapping it is read with: the preset or the one
-/// recognised, then the request's columns, period, constant axes and skipped rows.
-Result<std::pair<analysis::LogLayout, analysis::LogMapping>> log_mapping(const AnalyzeRequest& q) {
+/// recognised (from `text`, which it reads: "auto" only), then the request's columns,
+/// period, constant axes and skipped rows.
+Result<std::pair<analysis::LogLayout, analysis::LogMapping>> log_mapping(
+    const AnalyzeRequest& q, std::optional<std::string>& text) {
   const LogLayoutRequest& l = q.layout;
   std::array<std::optional<double>, 5> constants{};
   if (auto c = analysis::apply_constant_spec({}, l.constant, q.machine)) constants = c->constant;
-  auto layout = analysis::log_layout(l.preset, q.log, q.machine, constants,
-                                     !l.columns.empty() || l.period_s.has_value());
+  if (l.preset == "auto") {
+    auto t = read_log_text(q.log);
+    if (!t) return Unexpected{t.error()};
+    text = std::move(*t);
+  }
+  auto layout = analysis::log_layout(l.preset, text.value_or(std::string()), q.log, q.machine,
+                                     constants, !l.columns.empty() || l.period_s.has_value());
   if (!layout) return Unexpected{layout.error()};  // an unknown preset: field "preset"
   analysis::LogMapping mapping = layout->mapping;
   if (!l.columns.empty()) {
@@ -175,8 +188,17 @@ Result<void> write_parameters(const AnalyzeRequest& q, const std::filesystem::pa
 
 }  // namespace
 
+Result<std::vector<analysis::LogRecord>> read_log(const std::filesystem::path& file,
+                                                  const analysis::LogMapping& mapping,
+                                                  analysis::Delimiter delimiter) {
+  auto text = read_log_text(file);
+  if (!text) return Unexpected{text.error()};
+  return analysis::parse_log(*text, file.string(), mapping, delimiter);
+}
+
 Result<report::AnalyzeReport> analyze(const AnalyzeRequest& q) {
-  auto mapping = log_mapping(q);
+  std::optional<std::string> text;  // the log's, once read
+  auto mapping = log_mapping(q, text);
   if (!mapping) return Unexpected{mapping.error()};
   auto nominal = nominal_path(q);
   if (!nominal) return Unexpected{nominal.error()};
@@ -184,7 +206,8 @@ Result<report::AnalyzeReport> analyze(const AnalyzeRequest& q) {
   if (nominal->test) acfg.error_dir = testpiece::reversal_geometry(nominal->test->axis)->error_dir;
   if (q.error_dir) acfg.error_dir = q.error_dir->normalized();
 
-  auto log = analysis::read_log(q.log, mapping->second, q.layout.delimiter);
+  auto log = text ? analysis::parse_log(*text, q.log, mapping->second, q.layout.delimiter)
+                  : read_log(q.log, mapping->second, q.layout.delimiter);
   if (!log) return Unexpected{log.error()};
   report::AnalyzeReport rep;
   rep.log_file = q.log;

@@ -51,9 +51,9 @@ IO_ALLOW = {
     "src/nc/reader.cpp": "read_program_file: NC programs",
     "src/nc/linuxcnc_ini.cpp": "read_linuxcnc_ini: LinuxCNC INI files",
     "src/nc/linuxcnc_program.cpp": "the LinuxCNC program and tool table of an INI",
-    "src/analysis/log_import.cpp": "read_log: measured traces (to move into run/ with analyze)",
 }
-FILE_IO = re.compile(r"<fstream>|\bfopen\s*\(|\bstd::[io]?fstream\b")
+# Opening a file: the standard library's ways and the library's own input primitive (io/).
+FILE_IO = re.compile(r"<fstream>|\bfopen\s*\(|\bstd::[io]?fstream\b|\bio::read_\w+\s*\(")
 
 
 def line_of(text: str, pos: int) -> int:

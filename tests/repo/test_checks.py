@@ -74,7 +74,9 @@ def main() -> int:
                 ("cli/json.cpp", "#include <nlohmann/json.hpp>\n", "JSON of its own in cli/"),
                 ("cli/gone.cpp", '#include "rotsync/no_such.hpp"\n', "a header that is not public"),
                 ("src/kinematics_io.cpp", 'void r() { auto* f = fopen("m", "r"); }\n', "fopen in core math"),
-                ("src/fs.cpp", "#include <fstream>\n", "<fstream> in core math")):
+                ("src/fs.cpp", "#include <fstream>\n", "<fstream> in core math"),
+                ("src/analysis_log.cpp", 'auto t = io::read_regular_file(f, n, "log ");\n',
+                 "io::read_regular_file in core math")):
             if planted(good, rel, text) != 1:
                 failures.append(f"layers: {what} is not reported")
         (good / "src/long.cpp").write_text("int g(int x) {\n" + "  x += 1;\n" * 150 + "  return x;\n}\n")

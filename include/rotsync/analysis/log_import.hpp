@@ -117,11 +117,6 @@ struct LogLayout {
     const std::string& text, const std::string& name, const kinematics::Machine& m,
     const std::array<std::optional<double>, 5>& constant = {});
 
-/// Same, reading the file (ErrorCode::Io when it cannot be read).
-[[nodiscard]] Result<LogLayout> detect_log_layout_file(
-    const std::filesystem::path& file, const kinematics::Machine& m,
-    const std::array<std::optional<double>, 5>& constant = {});
-
 /// One row of a log, converted to internal units.
 struct LogRecord {
   double t_s = 0.0;
@@ -130,26 +125,23 @@ struct LogRecord {
   int file_line = 0;     ///< 1-based line in the file
 };
 
-/// Read a whole log. Errors are ErrorCode::Parse located at FILE:LINE:COLUMN (the column is
+/// A whole log from its text (`name`, the file, is used in error positions; the file is read
+/// by `run::read_log`). Errors are ErrorCode::Parse located at NAME:LINE:COLUMN (the column is
 /// the 1-based character where the offending field starts, or the end of the line for a
 /// missing field): unknown column names, missing or extra fields, non-numeric values,
-/// non-increasing time; ErrorCode::Io when the file cannot be read.
-[[nodiscard]] Result<std::vector<LogRecord>> read_log(const std::filesystem::path& file,
-                                                      const LogMapping& mapping,
-                                                      Delimiter delimiter = Delimiter::Auto);
-
-/// Same, from text (`name` is used in error positions).
+/// non-increasing time.
 [[nodiscard]] Result<std::vector<LogRecord>> parse_log(const std::string& text,
                                                        const std::string& name,
                                                        const LogMapping& mapping,
                                                        Delimiter delimiter = Delimiter::Auto);
 
-/// The layout of a log by preset name: "auto" recognises it (`detect_log_layout_file`),
+/// The layout of a log by preset name: "auto" recognises it from its text (`detect_log_layout`
+/// of `text`, named `name`; the other presets do not look at it),
 /// falling back, when `mapped` (the caller maps columns or the period itself), to the
 /// "linuxcnc" preset where it is not recognised; "linuxcnc" and "csv" are `log_preset`'s.
 /// The error of an unknown preset has `field` "preset".
-[[nodiscard]] Result<LogLayout> log_layout(const std::string& preset,
-                                           const std::filesystem::path& file,
+[[nodiscard]] Result<LogLayout> log_layout(const std::string& preset, const std::string& text,
+                                           const std::string& name,
                                            const kinematics::Machine& m,
                                            const std::array<std::optional<double>, 5>& constant,
                                            bool mapped);

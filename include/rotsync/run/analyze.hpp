@@ -75,4 +75,11 @@ struct AnalyzeRequest {
 /// output's. Nothing is left in `out` on an error.
 [[nodiscard]] Result<report::AnalyzeReport> analyze(const AnalyzeRequest& request);
 
+/// Read a whole log file (`analysis::parse_log` of its text, located at FILE:LINE:COLUMN).
+/// \return ErrorCode::Io "cannot read log 'FILE': ..." when it is not a readable regular file
+///         within the input limit, else parse_log's errors.
+[[nodiscard]] Result<std::vector<analysis::LogRecord>> read_log(
+    const std::filesystem::path& file, const analysis::LogMapping& mapping,
+    analysis::Delimiter delimiter = analysis::Delimiter::Auto);
+
 }  // namespace rotsync::run

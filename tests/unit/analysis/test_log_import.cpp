@@ -11,6 +11,7 @@
 
 #include "rotsync/analysis/log_import.hpp"
 #include "rotsync/analysis/reversal.hpp"
+#include "rotsync/run/analyze.hpp"
 
 namespace rotsync::analysis {
 namespace {
@@ -140,10 +141,10 @@ TEST(LinuxCncLog, PlannedJointsMapToTheProgrammedLineWithinPrintedPrecision) {
   const auto m = linuxcnc_machine();
   auto map = apply_column_spec(linuxcnc_preset(m), "X=Xc,Y=Yc,Z=Zc,B=Bc,C=Cc", m);
   ASSERT_TRUE(map);
-  auto log = read_log(linuxcnc_log_path(), *map);
+  auto log = run::read_log(linuxcnc_log_path(), *map);
   ASSERT_TRUE(log) << log.error().to_string();
   auto world = apply_column_spec(linuxcnc_preset(m), "X=wx,Y=wy,Z=wz,B=wb,C=wc", m);
-  auto wlog = read_log(linuxcnc_log_path(), *world);
+  auto wlog = run::read_log(linuxcnc_log_path(), *world);
   ASSERT_TRUE(wlog);
   auto line = programmed_line();
   ASSERT_TRUE(line);
@@ -174,7 +175,7 @@ TEST(LinuxCncLog, CommandedJointsStayWithinTenMicronsOfTheLine) {
   // After LinuxCNC's per-joint cubic stage the tip leaves the line slightly (joint-space
   // interpolation of a rotating table); it must stay far below 10 um at F1200.
   const auto m = linuxcnc_machine();
-  auto log = read_log(linuxcnc_log_path(), linuxcnc_preset(m));
+  auto log = run::read_log(linuxcnc_log_path(), linuxcnc_preset(m));
   ASSERT_TRUE(log);
   std::vector<LogRecord> kept;
   for (const auto& r : *log) if (r.program_line == 4 || r.program_line == 5) kept.push_back(r);
