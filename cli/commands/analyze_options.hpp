@@ -5,6 +5,7 @@
 
 #include "commands/measure_common.hpp"
 #include "commands/run_options.hpp"
+#include "rotsync/report/analyze_parameters.hpp"
 #include "rotsync/run/analyze.hpp"
 
 namespace rotsync::cli {
@@ -42,6 +43,12 @@ struct AnalyzeOptions {
   void add_to(CLI::App& sub);
   /// The request the options describe (its run settings not set); errors name the option.
   [[nodiscard]] Result<run::AnalyzeRequest> request() const;
+  /// --skip-rows: auto (none) or a whole number (its range is the mapping's).
+  [[nodiscard]] Result<std::optional<int>> skip_rows_value() const;
+  /// --delimiter: auto, comma, semicolon or whitespace.
+  [[nodiscard]] Result<analysis::Delimiter> delimiter_value() const;
+  /// The options as given, for parameters.json.
+  [[nodiscard]] report::AnalyzeParameters parameters() const;
   /// A library error in the options' terms: the request's field as the option and its text.
   [[nodiscard]] Error in_option_terms(Error e) const;
 };

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <utility>
 
@@ -179,7 +180,7 @@ Result<void> simulate_schemes(const AnalyzeRequest& q, const testpiece::Reversal
 
 /// parameters.json: the front end's options and the machine.
 Result<void> write_parameters(const AnalyzeRequest& q, const std::filesystem::path& dir) {
-  nlohmann::json params = q.parameters.is_object() ? q.parameters : nlohmann::json::object();
+  nlohmann::json params = q.parameters ? report::to_json(*q.parameters) : nlohmann::json::object();
   params["machine"] = report::machine_parameters_json(q.machine);
   return report::write_file_atomic(
       dir / "parameters.json",

@@ -7,7 +7,6 @@
 /// summary.json, parameters.json and the figures, and return the report the CLI prints.
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
@@ -16,6 +15,7 @@
 #include "rotsync/analysis/log_import.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
+#include "rotsync/report/analyze_parameters.hpp"
 #include "rotsync/report/analyze_report.hpp"
 #include "rotsync/run/jobs.hpp"
 #include "rotsync/sim/simulation.hpp"
@@ -64,8 +64,9 @@ struct AnalyzeRequest {
   std::filesystem::path out = "out";
   std::string out_name = "out";
   bool plots = false;  ///< also draw the figures into it
-  /// The front end's options as given, written to parameters.json with the machine.
-  nlohmann::json parameters = nlohmann::json::object();
+  /// The front end's options as given, written to parameters.json with the machine (none:
+  /// the machine only).
+  std::optional<report::AnalyzeParameters> parameters;
   RunSettings run;
 };
 
