@@ -7,7 +7,6 @@
 /// summary.json, parameters.json and the figures, and return the report the CLI prints.
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
@@ -16,6 +15,7 @@
 #include "rotsync/analysis/log_import.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
+#include "rotsync/report/analyze_parameters.hpp"
 #include "rotsync/report/analyze_report.hpp"
 #include "rotsync/run/jobs.hpp"
 #include "rotsync/sim/simulation.hpp"
@@ -64,8 +64,9 @@ struct AnalyzeRequest {
   std::filesystem::path out = "out";
   std::string out_name = "out";
   bool plots = false;  ///< also draw the figures into it
-  /// The front end's options as given, written to parameters.json with the machine.
-  nlohmann::json parameters = nlohmann::json::object();
+  /// The front end's options as given, written to parameters.json with the machine (none:
+  /// the machine only).
+  std::optional<report::AnalyzeParameters> parameters;
   RunSettings run;
 };
 
@@ -74,5 +75,12 @@ struct AnalyzeRequest {
 /// rows left ("t_range", "lines"), "simulate" without a reversal test, the runs' and the
 /// output's. Nothing is left in `out` on an error.
 [[nodiscard]] Result<report::AnalyzeReport> analyze(const AnalyzeRequest& request);
+
+/// Read a whole log file (`analysis::parse_log` of its text, located at FILE:LINE:COLUMN).
+/// \return ErrorCode::Io "cannot read log 'FILE': ..." when it is not a readable regular file
+///         within the input limit, else parse_log's errors.
+[[nodiscard]] Result<std::vector<analysis::LogRecord>> read_log(
+    const std::filesystem::path& file, const analysis::LogMapping& mapping,
+    analysis::Delimiter delimiter = analysis::Delimiter::Auto);
 
 }  // namespace rotsync::run
