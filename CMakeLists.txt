@@ -64,18 +64,18 @@ target_link_libraries(rotsync PRIVATE PkgConfig::MINIZIP)
 
 # report/plplot: figures as PNG and SVG (optional; without PLplot the figure writers report
 # "not available" and the rest builds unchanged).
-option(ROTSYNC_WITH_PLPLOT "Draw figures with PLplot (Debian libplplot-dev, plplot-driver-cairo)" ON)
+option(ROTSYNC_WITH_PLPLOT "Draw figures with PLplot (Debian libplplot-dev, plplot-driver-cairo; libcairo2-dev, libpng-dev)" ON)
 if(ROTSYNC_WITH_PLPLOT)
   find_package(PkgConfig QUIET)
   if(PKG_CONFIG_FOUND)
-    pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot)
+    pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot cairo libpng)
   endif()
   if(PLPLOT_FOUND)
     # An imported target, so that the exported package names no path of this machine
     # (cmake/rotsync-config.cmake.in finds it again on the consumer's).
     target_link_libraries(rotsync PRIVATE PkgConfig::PLPLOT)
     target_compile_definitions(rotsync PRIVATE ROTSYNC_HAVE_PLPLOT=1)
-    message(STATUS "rotsync: figures with PLplot ${PLPLOT_VERSION}")
+    message(STATUS "rotsync: figures with PLplot ${PLPLOT_plplot_VERSION}")
   else()
     message(STATUS "rotsync: PLplot not found, figures disabled")
   endif()

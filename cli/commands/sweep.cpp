@@ -125,6 +125,8 @@ int run(const SweepOptions& o) {
   req.out = o.out;
   req.out_name = "--out";
   req.plots = !o.no_plots;
+  std::error_code ec;  // this binary draws shares of the heat maps (draw-heatmaps, below)
+  req.plot_helper = std::filesystem::read_symlink("/proc/self/exe", ec);
   const auto progress = o.run.progress("sweep", run::sweep_weights(req.spec));
   auto done = run::sweep(req, &progress->meter());
   if (!done) return report_error(done.error());
@@ -173,6 +175,19 @@ void add_sweep_command(CLI::App& app, Action& action) {
       ->excludes(sub->get_option("--jobs"));
   sub->add_flag("--no-plots", o->no_plots, "Skip the heat maps");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
+
+  // Hidden: what a sweep's helper processes run (run::draw_heatmaps).
+  auto file = std::make_shared<std::string>();
+  CLI::App* draw =
+      app.add_subcommand("draw-heatmaps", "Draw the heat maps of a sweep's helper file");
+  draw->group("");
+  draw->add_option("FILE", *file, "Heat maps as JSON (report::heatmaps_json)")->required();
+  draw->callback([file, &action] {
+    action = [file] {
+      auto n = run::draw_heatmap_file(*file);
+      return n ? k_exit_ok : report_error(n.error());
+    };
+  });
 }
 
 }  // namespace rotsync::cli

@@ -1,27 +1,31 @@
 #include "rotsync/report/plots.hpp"
 
-#include "paper_detail.hpp"
-#include "result_json.hpp"
-#include "tradeoff_detail.hpp"
-#include "rotsync/io/read_file.hpp"
-#include "rotsync/report/atomic_file.hpp"
-#include "rotsync/report/npz.hpp"
+#include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-#include <unistd.h>
+#include "paper_detail.hpp"
+#include "result_json.hpp"
+#include "rotsync/io/read_file.hpp"
+#include "rotsync/report/atomic_file.hpp"
+#include "rotsync/report/npz.hpp"
+#include "tradeoff_detail.hpp"
 
 #ifdef ROTSYNC_HAVE_PLPLOT
+#include <cairo.h>
 #include <plplot.h>
+#include <png.h>
 #endif
 
 namespace rotsync::report {
@@ -84,7 +88,8 @@ Result<Table> read_series(const std::filesystem::path& file) {
 }
 
 bool below_floor(const std::vector<double>& v_mm) {
-  return std::all_of(v_mm.begin(), v_mm.end(), [](double v) { return std::abs(v) < k_error_floor_mm; });
+  return std::all_of(v_mm.begin(), v_mm.end(),
+                     [](double v) { return std::abs(v) < k_error_floor_mm; });
 }
 
 HeatScale heatmap_scale(const HeatMap& m) {
@@ -170,13 +175,14 @@ void palette() {
   plscmap0n(16);
   plscol0(0, 255, 255, 255);  // background
   plscol0(1, 0, 0, 0);        // axes, text
-  const int c[][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {255, 127, 14},
+  const int c[][3] = {{31, 119, 180},  {214, 39, 40}, {44, 160, 44},   {255, 127, 14},
                       {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {127, 127, 127}};
   for (int i = 0; i < 8; ++i) plscol0(2 + i, c[i][0], c[i][1], c[i][2]);
 }
 
 struct Range {
-  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  double lo = std::numeric_limits<double>::infinity(),
+         hi = -std::numeric_limits<double>::infinity();
   void add(double v) {
     if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   }
@@ -227,11 +233,13 @@ PLINT emptiest_corner(const Panel& p, const std::array<double, 4>& w) {
     }
   }
   const PLINT pos[] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
-                       PL_POSITION_BOTTOM | PL_POSITION_RIGHT, PL_POSITION_BOTTOM | PL_POSITION_LEFT};
+                       PL_POSITION_BOTTOM | PL_POSITION_RIGHT,
+                       PL_POSITION_BOTTOM | PL_POSITION_LEFT};
   return pos[std::min_element(n.begin(), n.end()) - n.begin()];
 }
 
-void draw_point_labels(const Curve& c, const std::vector<double>& y, const std::array<double, 4>& w) {
+void draw_point_labels(const Curve& c, const std::vector<double>& y,
+                       const std::array<double, 4>& w) {
   plschr(0.0, 0.6);
   const double dx = 0.012 * (w[1] - w[0]), dy = 0.02 * (w[3] - w[2]);
   for (std::size_t k = 0; k < c.x.size(); ++k) {
@@ -244,7 +252,8 @@ void draw_point_labels(const Curve& c, const std::vector<double>& y, const std::
 
 /// The points of `c` as dots coloured by c.colour (cmap1: blue, yellow, red).
 void draw_coloured_points(const Curve& c) {
-  PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {0.12, 1.0, 0.84}, g[] = {0.47, 0.75, 0.15}, b[] = {0.71, 0.0, 0.16};
+  PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {0.12, 1.0, 0.84}, g[] = {0.47, 0.75, 0.15},
+        b[] = {0.71, 0.0, 0.16};
   plscmap1l(1, 3, pos, r, g, b, nullptr);
   double hi = 0.0;
   for (double v : c.colour) hi = std::max(hi, std::isfinite(v) ? v : 0.0);
@@ -286,12 +295,16 @@ void draw_panel(const Panel& p) {
     const int col = 2 + colour % 8;
     plcol0(col);
     plwidth(1.5);
-    if (!c.colour.empty()) draw_coloured_points(c);
-    else if (c.line) plline(static_cast<PLINT>(c.x.size()), c.x.data(), y.data());
-    if (!c.symbol.empty()) plstring(static_cast<PLINT>(c.x.size()), c.x.data(), y.data(), c.symbol.c_str());
+    if (!c.colour.empty())
+      draw_coloured_points(c);
+    else if (c.line)
+      plline(static_cast<PLINT>(c.x.size()), c.x.data(), y.data());
+    if (!c.symbol.empty())
+      plstring(static_cast<PLINT>(c.x.size()), c.x.data(), y.data(), c.symbol.c_str());
     if (c.point_labels.size() == c.x.size()) draw_point_labels(c, y, w);
     if (c.label.empty()) continue;  // not in the legend
-    const PLINT o = (c.line && c.colour.empty() ? PL_LEGEND_LINE : 0) | (c.symbol.empty() ? 0 : PL_LEGEND_SYMBOL);
+    const PLINT o = (c.line && c.colour.empty() ? PL_LEGEND_LINE : 0) |
+                    (c.symbol.empty() ? 0 : PL_LEGEND_SYMBOL);
     opts.push_back(o != 0 ? o : PL_LEGEND_NONE);
     cols.push_back(col);
     styles.push_back(1);
@@ -307,8 +320,8 @@ void draw_panel(const Panel& p) {
     std::vector<PLINT> tcol(texts.size(), 1);
     plschr(0.0, 0.75);
     pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             emptiest_corner(p, w) | PL_POSITION_INSIDE, 0.01, 0.01, 0.05, 0, 1, 1,
-             0, 0, static_cast<PLINT>(texts.size()), opts.data(), 0.6, 0.7, 1.8, 0.0, tcol.data(),
+             emptiest_corner(p, w) | PL_POSITION_INSIDE, 0.01, 0.01, 0.05, 0, 1, 1, 0, 0,
+             static_cast<PLINT>(texts.size()), opts.data(), 0.6, 0.7, 1.8, 0.0, tcol.data(),
              texts.data(), nullptr, nullptr, nullptr, nullptr, cols.data(), styles.data(),
              widths.data(), cols.data(), symbol_scales.data(), symbol_numbers.data(),
              symbols.data());
@@ -316,24 +329,96 @@ void draw_panel(const Panel& p) {
   }
 }
 
+/// A drawn page as PNG: PLplot's cairo driver draws on an image surface of ours (extcairo,
+/// the background painted as pngcairo paints it), which libpng writes with its fast setting
+/// (PNG_IMAGE_FLAG_FAST: no per-row filter search, a low zlib level). pngcairo leaves libpng
+/// at its defaults, which were most of a sweep's CPU (docs/scale.md); the pixels are the same.
+template <class Draw>
+Result<void> render_png(const std::filesystem::path& file, int w, int h, Draw draw) {
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  cairo_t* cr = cairo_create(surface);
+  plsdev("extcairo");
+  plsetopt("drvopt", "set_background=1");
+  plspage(0.0, 0.0, w, h, 0, 0);
+  palette();
+  plinit();
+  pl_cmd(PLESC_DEVINIT, cr);
+  draw();
+  plend();
+  cairo_destroy(cr);
+  cairo_surface_flush(surface);
+  const unsigned char* data = cairo_image_surface_get_data(surface);
+  const int stride = cairo_image_surface_get_stride(surface);
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      std::uint32_t px = 0;  // RGB24: one native 32-bit word per pixel, 0x00RRGGBB
+      std::memcpy(&px, data + static_cast<std::ptrdiff_t>(y) * stride + 4 * x, 4);
+      unsigned char* o =
+          rgb.data() + 3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                            static_cast<std::size_t>(x));
+      o[0] = static_cast<unsigned char>(px >> 16);
+      o[1] = static_cast<unsigned char>(px >> 8);
+      o[2] = static_cast<unsigned char>(px);
+    }
+  }
+  cairo_surface_destroy(surface);
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = static_cast<png_uint_32>(w);
+  image.height = static_cast<png_uint_32>(h);
+  image.format = PNG_FORMAT_RGB;
+  image.flags = PNG_IMAGE_FLAG_FAST;
+  const int ok = png_image_write_to_file(&image, file.c_str(), 0, rgb.data(), 3 * w, nullptr);
+  const std::string message = image.message;
+  png_image_free(&image);
+  if (!ok) return fail(ErrorCode::Io, fmt::format("cannot write '{}': {}", file.string(), message));
+  return {};
+}
+
+/// cairo names an SVG's page group after a counter of the surfaces the process has made
+/// (`<g id="surface164">`, referenced nowhere): set it to 1, so that a figure's SVG does not
+/// depend on what the process drew before (a sweep's heat maps are drawn by several
+/// processes, and are the same files on any number: docs/scale.md).
+Result<void> stable_svg_id(const std::filesystem::path& file) {
+  auto text = io::read_regular_file(file);
+  if (!text) return Unexpected{text.error()};
+  const std::string key = "<g id=\"surface";
+  const std::size_t at = text->find(key);
+  if (at == std::string::npos) return {};
+  const std::size_t digits = at + key.size();
+  std::size_t end = digits;
+  while (end < text->size() && (*text)[end] >= '0' && (*text)[end] <= '9') ++end;
+  text->replace(digits, end - digits, "1");
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out << *text;
+  out.close();
+  if (!out) return fail(ErrorCode::Io, fmt::format("cannot write '{}'", file.string()));
+  return {};
+}
+
 template <class Draw>
 Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) {
   std::lock_guard<std::mutex> lock(g_plplot);
-  for (const char* dev : {"pngcairo", "svgcairo"}) {
-    const std::string ext = std::string(dev) == "pngcairo" ? ".png" : ".svg";
+  for (const char* ext : {".png", ".svg"}) {
     std::filesystem::path target = base;
     target += ext;
     // The temporary comes from AtomicFile so that an interrupted run removes it too.
     auto file = AtomicFile::open(target);
     if (!file) return Unexpected{file.error()};
     const std::filesystem::path tmp = file->temporary();
-    plsdev(dev);
-    plsfnam(tmp.c_str());
-    plspage(0.0, 0.0, w, h, 0, 0);
-    palette();
-    plinit();
-    draw();
-    plend();
+    if (std::string(ext) == ".png") {
+      ROTSYNC_TRY(render_png(tmp, w, h, draw));
+    } else {
+      plsdev("svgcairo");
+      plsfnam(tmp.c_str());
+      plspage(0.0, 0.0, w, h, 0, 0);
+      palette();
+      plinit();
+      draw();
+      plend();
+      ROTSYNC_TRY(stable_svg_id(tmp));
+    }
     std::error_code ec;
     if (!std::filesystem::exists(tmp) || std::filesystem::file_size(tmp, ec) == 0) {
       return fail(ErrorCode::Io, fmt::format("PLplot could not write '{}'", target.string()));
@@ -387,10 +472,12 @@ Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) 
     plcol0(1);
     plbox("bc", 0.0, 0, "bc", 0.0, 0);
     for (std::size_t i = 0; i < nx && i < m.x_ticks.size(); ++i) {
-      plmtex("b", 1.2, (static_cast<double>(i) + 0.5) / static_cast<double>(nx), 0.5, m.x_ticks[i].c_str());
+      plmtex("b", 1.2, (static_cast<double>(i) + 0.5) / static_cast<double>(nx), 0.5,
+             m.x_ticks[i].c_str());
     }
     for (std::size_t j = 0; j < ny && j < m.y_ticks.size(); ++j) {
-      plmtex("lv", 0.8, (static_cast<double>(j) + 0.5) / static_cast<double>(ny), 1.0, m.y_ticks[j].c_str());
+      plmtex("lv", 0.8, (static_cast<double>(j) + 0.5) / static_cast<double>(ny), 1.0,
+             m.y_ticks[j].c_str());
     }
     plmtex("b", 3.0, 0.5, 0.5, m.x_label.c_str());
     plmtex("t", 2.5, 0.5, 0.5, m.title.c_str());
@@ -414,15 +501,35 @@ Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) 
   });
 }
 
+void warm_up_plots() {
+  std::lock_guard<std::mutex> lock(g_plplot);
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 16, 16);
+  cairo_t* cr = cairo_create(surface);
+  plsdev("extcairo");
+  plspage(0.0, 0.0, 16, 16, 0, 0);
+  plinit();
+  pl_cmd(PLESC_DEVINIT, cr);
+  pladv(0);
+  plvpor(0.0, 1.0, 0.0, 1.0);
+  plwind(0.0, 1.0, 0.0, 1.0);
+  plptex(0.5, 0.5, 1.0, 0.0, 0.5, "0");
+  plend();
+  cairo_destroy(cr);
+  cairo_surface_destroy(surface);
+}
+
 #else
 
+void warm_up_plots() {}
 bool plots_available() noexcept { return false; }
 
 Result<void> write_figure(const Figure&, const std::filesystem::path&) {
-  return fail(ErrorCode::Unsupported, "this rotsync was built without PLplot: figures are not available");
+  return fail(ErrorCode::Unsupported,
+              "this rotsync was built without PLplot: figures are not available");
 }
 Result<void> write_heatmap(const HeatMap&, const std::filesystem::path&) {
-  return fail(ErrorCode::Unsupported, "this rotsync was built without PLplot: figures are not available");
+  return fail(ErrorCode::Unsupported,
+              "this rotsync was built without PLplot: figures are not available");
 }
 
 #endif
@@ -432,7 +539,8 @@ namespace {
 /// A run's name in titles and legends: "log F5000", "simulation F3060 mcs", a program's
 /// "simulation mcs" (its feeds are its own).
 std::string run_label(const detail::RunRecord& r) {
-  const std::string feed = r.feed_mm_per_min ? fmt::format(" F{:g}", *r.feed_mm_per_min) : std::string();
+  const std::string feed =
+      r.feed_mm_per_min ? fmt::format(" F{:g}", *r.feed_mm_per_min) : std::string();
   const std::string scheme = r.scheme.empty() ? std::string("run") : r.scheme;
   return r.log() ? "log" + feed : fmt::format("simulation{} {}", feed, scheme);
 }
@@ -458,25 +566,33 @@ Result<void> write_axes_figures(const std::filesystem::path& dir, const detail::
     const bool lin = name.ends_with("_mm");
     const std::string an = name.substr(0, name.find('_'));
     const std::string unit = lin ? "mm" : "deg";
-    axes_fig.panels.push_back(Panel{fmt::format("{} axis (MCS), {}", an, label), "time t (s)",
-                                    fmt::format("{} ({})", an, unit), {Curve{an + " " + what, ts, v}}});
+    axes_fig.panels.push_back(Panel{fmt::format("{} axis (MCS), {}", an, label),
+                                    "time t (s)",
+                                    fmt::format("{} ({})", an, unit),
+                                    {Curve{an + " " + what, ts, v}}});
     if (const auto* ref = t.column(an + "_ref_" + unit); ref && *ref != v) {
       axes_fig.panels.back().curves.push_back(Curve{an + " reference", ts, *ref});
     }
     const auto vel = derivative(ts, v);
     const auto acc = derivative(ts, vel);
-    Panel pv{fmt::format("{} velocity, {}", an, label), "time t (s)", fmt::format("d{}/dt ({}/s)", an, unit),
+    Panel pv{fmt::format("{} velocity, {}", an, label),
+             "time t (s)",
+             fmt::format("d{}/dt ({}/s)", an, unit),
              {Curve{an, ts, vel}}};
-    Panel pa{fmt::format("{} acceleration, {}", an, label), "time t (s)",
-             fmt::format("d2{}/dt2 ({}/s2)", an, unit), {Curve{an, ts, acc}}};
+    Panel pa{fmt::format("{} acceleration, {}", an, label),
+             "time t (s)",
+             fmt::format("d2{}/dt2 ({}/s2)", an, unit),
+             {Curve{an, ts, acc}}};
     for (const auto& load : r.axis_loads) {
       if (load.axis != an) continue;
       if (load.velocity_limit > 0.0) {
-        pv.curves.push_back(limit_line(fmt::format("limit +/-{:g} {}/s", load.velocity_limit, unit), ts, load.velocity_limit));
+        pv.curves.push_back(limit_line(fmt::format("limit +/-{:g} {}/s", load.velocity_limit, unit),
+                                       ts, load.velocity_limit));
         pv.curves.push_back(limit_line("", ts, -load.velocity_limit));
       }
       if (load.accel_limit > 0.0) {
-        pa.curves.push_back(limit_line(fmt::format("limit +/-{:g} {}/s2", load.accel_limit, unit), ts, load.accel_limit));
+        pa.curves.push_back(limit_line(fmt::format("limit +/-{:g} {}/s2", load.accel_limit, unit),
+                                       ts, load.accel_limit));
         pa.curves.push_back(limit_line("", ts, -load.accel_limit));
       }
     }
@@ -492,8 +608,9 @@ Result<void> write_axes_figures(const std::filesystem::path& dir, const detail::
 }
 
 /// The tool tip in the WCS XY plane, each point coloured by |contour error| (fig_xy_STEM).
-Result<void> write_xy_figure(const std::filesystem::path& dir, const detail::RunRecord& r, const Table& t,
-                             const std::string& stem, std::vector<std::filesystem::path>& written) {
+Result<void> write_xy_figure(const std::filesystem::path& dir, const detail::RunRecord& r,
+                             const Table& t, const std::string& stem,
+                             std::vector<std::filesystem::path>& written) {
   const auto* x = t.column("tip_x_mm");
   const auto* y = t.column("tip_y_mm");
   const auto* e = t.column(r.singularity() ? "distance_mm" : "contour_error_mm");
@@ -505,8 +622,10 @@ Result<void> write_xy_figure(const std::filesystem::path& dir, const detail::Run
     hi = std::max(hi, c.colour.back());
   }
   c.label = fmt::format("|contour error|: blue 0, yellow {:.3g}, red {:.3g} um", 0.5 * hi, hi);
-  Panel p{"Tool tip in the WCS XY plane, coloured by |contour error|, " + run_label(r), "WCS x (mm)",
-          "WCS y (mm)", {std::move(c)}};
+  Panel p{"Tool tip in the WCS XY plane, coloured by |contour error|, " + run_label(r),
+          "WCS x (mm)",
+          "WCS y (mm)",
+          {std::move(c)}};
   p.equal_scales = true;
   Figure f{{std::move(p)}};
   f.height_px = 700;
@@ -517,7 +636,8 @@ Result<void> write_xy_figure(const std::filesystem::path& dir, const detail::Run
 
 /// The run's contour error along the WCS path (the tip coordinate along the feed direction;
 /// without a test, a polyline's path length) into its scheme's panel and the panel of all runs.
-void add_error_curves(const detail::RunRecord& r, const Table& t, std::map<std::string, Panel>& by_scheme) {
+void add_error_curves(const detail::RunRecord& r, const Table& t,
+                      std::map<std::string, Panel>& by_scheme) {
   const std::string along = !r.has_axis ? "s_ref_mm" : r.axis == "B" ? "tip_x_mm" : "tip_y_mm";
   const auto* pos = t.column(along);
   const auto* err = t.column("contour_error_mm");
@@ -557,7 +677,8 @@ Result<std::vector<std::filesystem::path>> plot_tradeoff_dir(const std::filesyst
 namespace {
 
 Result<std::vector<std::filesystem::path>> draw_results_dir(const std::filesystem::path& dir) {
-  if (!std::filesystem::exists(dir / "summary.json") && std::filesystem::exists(dir / "tradeoff.json")) {
+  if (!std::filesystem::exists(dir / "summary.json") &&
+      std::filesystem::exists(dir / "tradeoff.json")) {
     return plot_tradeoff_dir(dir);  // its one figure, drawn again from tradeoff.json
   }
   const auto summary_file = dir / "summary.json";
@@ -569,11 +690,13 @@ Result<std::vector<std::filesystem::path>> draw_results_dir(const std::filesyste
     if (r.series_file.empty()) continue;
     auto t = read_series(dir / r.series_file);
     if (!t) return Unexpected{t.error()};
-    if (!t->column("t_s")) return fail(ErrorCode::Parse, fmt::format("{}: no t_s column", r.series_file));
+    if (!t->column("t_s"))
+      return fail(ErrorCode::Parse, fmt::format("{}: no t_s column", r.series_file));
     const std::string stem = std::filesystem::path(r.series_file).stem().string();
     ROTSYNC_TRY(write_axes_figures(dir, r, *t, stem, written));
     ROTSYNC_TRY(write_xy_figure(dir, r, *t, stem, written));
-    ROTSYNC_TRY(detail::write_run_figures(dir, r, *t, stem, run_label(r), written));  // speed, transition
+    ROTSYNC_TRY(
+        detail::write_run_figures(dir, r, *t, stem, run_label(r), written));  // speed, transition
     add_error_curves(r, *t, error_by_scheme);
   }
   if (!written.empty()) {  // the filters and the overlay, beside the runs' own figures
@@ -585,8 +708,9 @@ Result<std::vector<std::filesystem::path>> draw_results_dir(const std::filesyste
     written.push_back(dir / ("fig_contour_error_" + scheme));
   }
   if (written.empty()) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("{}: no run with a time series (series_csv) to plot", summary_file.string()));
+    return fail(
+        ErrorCode::InvalidArgument,
+        fmt::format("{}: no run with a time series (series_csv) to plot", summary_file.string()));
   }
   return written;
 }

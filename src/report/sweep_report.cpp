@@ -1,10 +1,11 @@
 #include "rotsync/report/sweep_report.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 namespace rotsync::report {
 namespace {
@@ -41,18 +42,18 @@ std::string sweep_csv(const SweepTable& t) {
     const ReversalRun& r = c.run;
     const auto& s = r.summary;
     std::vector<std::string> warnings = r.warnings;
-    if (r.loads) warnings.insert(warnings.end(), r.loads->violations.begin(), r.loads->violations.end());
+    if (r.loads)
+      warnings.insert(warnings.end(), r.loads->violations.begin(), r.loads->violations.end());
     std::string w;
     for (const auto& x : warnings) w += (w.empty() ? "" : "; ") + x;
-    csv += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_text(r.machine),
-        std::string(1, r.test.axis), csv_text(r.filter_label), to_string(r.scheme),
-        num(r.test.feed_mm_min), num(rad_per_s_to_deg_per_min(s.omega_rad_s)),
-        num(r.test.offset_mm), num(r.test.peak_deg), num(s.max_abs_error_mm),
-        num(s.plateau_before_mm), num(s.plateau_after_mm), num(s.step_mm),
-        s.plateau_before_mm ? num(s.plateau_before_spread_mm) : std::string(),
-        s.plateau_after_mm ? num(s.plateau_after_spread_mm) : std::string(),
-        s.predicted ? num(s.predicted->step_mm) : std::string(), csv_text(w));
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_text(r.machine),
+                       std::string(1, r.test.axis), csv_text(r.filter_label), to_string(r.scheme),
+                       num(r.test.feed_mm_min), num(rad_per_s_to_deg_per_min(s.omega_rad_s)),
+                       num(r.test.offset_mm), num(r.test.peak_deg), num(s.max_abs_error_mm),
+                       num(s.plateau_before_mm), num(s.plateau_after_mm), num(s.step_mm),
+                       s.plateau_before_mm ? num(s.plateau_before_spread_mm) : std::string(),
+                       s.plateau_after_mm ? num(s.plateau_after_spread_mm) : std::string(),
+                       s.predicted ? num(s.predicted->step_mm) : std::string(), csv_text(w));
   }
   return csv;
 }
@@ -67,8 +68,9 @@ std::vector<SweepHeatMap> sweep_heatmaps(const SweepTable& t) {
       for (std::size_t si = 0; si < t.schemes.size(); ++si) {
         const std::string sch(to_string(t.schemes[si]));
         HeatMap h;
-        h.title = fmt::format("{} ({}, {})", what == 0 ? "max |contour error|" : "step at the reversal",
-                              sch, t.machines[mi]);
+        h.title =
+            fmt::format("{} ({}, {})", what == 0 ? "max |contour error|" : "step at the reversal",
+                        sch, t.machines[mi]);
         h.x_label = "feed F (mm/min)";
         h.y_label = "filter setting";
         h.z_label = what == 0 ? "max |e| (um)" : "step (um)";
@@ -85,15 +87,79 @@ std::vector<SweepHeatMap> sweep_heatmaps(const SweepTable& t) {
           h.z[c.filter][c.feed] = v;
           if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
         }
-        maps.push_back({fmt::format("heatmap_{}_{}_{}", what == 0 ? "max_error" : "step", sch,
-                                    t.machines[mi]),
-                        std::move(h)});
+        maps.push_back(
+            {fmt::format("heatmap_{}_{}_{}", what == 0 ? "max_error" : "step", sch, t.machines[mi]),
+             std::move(h)});
       }
     }
     // One scale for the quantity, centred on 0; below the numerical floor it is 1 nm wide
     // (every cell then the colour of 0).
     const double half = std::max(largest, k_error_floor_mm * 1e3);
     for (std::size_t k = first; k < maps.size(); ++k) maps[k].map.half_range = half;
+  }
+  return maps;
+}
+
+std::string heatmaps_json(const std::vector<SweepHeatMap>& maps) {
+  nlohmann::json all = nlohmann::json::array();
+  for (const auto& h : maps) {
+    const HeatMap& m = h.map;
+    nlohmann::json z = nlohmann::json::array();
+    for (const auto& row : m.z) {
+      nlohmann::json r = nlohmann::json::array();
+      for (double v : row) r.push_back(std::isfinite(v) ? nlohmann::json(v) : nlohmann::json());
+      z.push_back(std::move(r));
+    }
+    all.push_back({{"file_base", h.file_base},
+                   {"title", m.title},
+                   {"x_label", m.x_label},
+                   {"y_label", m.y_label},
+                   {"z_label", m.z_label},
+                   {"x_ticks", m.x_ticks},
+                   {"y_ticks", m.y_ticks},
+                   {"z", std::move(z)},
+                   {"half_range", m.half_range ? nlohmann::json(*m.half_range) : nlohmann::json()},
+                   {"signed_values", m.signed_values}});
+  }
+  return nlohmann::json{{"heatmaps", std::move(all)}}.dump() + "\n";
+}
+
+Result<std::vector<SweepHeatMap>> heatmaps_from_json(std::string_view text,
+                                                     const std::string& source) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  auto bad = [&](const std::string& what) {
+    return fail(ErrorCode::Parse, fmt::format("{}: not a heat-map file: {}", source, what));
+  };
+  if (j.is_discarded()) return bad("not JSON");
+  if (!j.is_object() || !j.contains("heatmaps") || !j["heatmaps"].is_array()) {
+    return bad("no \"heatmaps\" array");
+  }
+  std::vector<SweepHeatMap> maps;
+  for (const auto& e : j["heatmaps"]) {
+    SweepHeatMap h;
+    try {
+      h.file_base = e.at("file_base").get<std::string>();
+      HeatMap& m = h.map;
+      m.title = e.at("title").get<std::string>();
+      m.x_label = e.at("x_label").get<std::string>();
+      m.y_label = e.at("y_label").get<std::string>();
+      m.z_label = e.at("z_label").get<std::string>();
+      m.x_ticks = e.at("x_ticks").get<std::vector<std::string>>();
+      m.y_ticks = e.at("y_ticks").get<std::vector<std::string>>();
+      for (const auto& row : e.at("z")) {
+        std::vector<double> r;
+        for (const auto& v : row) {
+          r.push_back(v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>());
+        }
+        m.z.push_back(std::move(r));
+      }
+      const auto& half = e.at("half_range");
+      if (!half.is_null()) m.half_range = half.get<double>();
+      m.signed_values = e.at("signed_values").get<bool>();
+    } catch (const nlohmann::json::exception& x) {
+      return bad(fmt::format("heat map {}: {}", maps.size() + 1, x.what()));
+    }
+    maps.push_back(std::move(h));
   }
   return maps;
 }

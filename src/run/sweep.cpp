@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <optional>
+#include <thread>
 
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
@@ -135,7 +136,14 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
   if (!out_dir) return Unexpected{out_dir.error()};
   const std::filesystem::path dir = out_dir->path();  // temporary until committed
   const bool plots = request.plots && report::plots_available();
+  const std::size_t n_runs = sweep_jobs(request.spec).size();
+  auto helpers = HeatMapHelpers::start(plots ? thread_count(n_runs, request.spec.threads) : 1,
+                                       request.plot_helper);
+  // The fonts loaded here too while the runs go (PLplot is not used by the runs).
+  std::thread warm_up;
+  if (plots && helpers.helpers() > 0) warm_up = std::thread(report::warm_up_plots);
   auto runs = run_sweep(request.spec, progress);
+  if (warm_up.joinable()) warm_up.join();
   if (progress) progress->finish();
   if (!runs) return Unexpected{runs.error()};
   SweepOutcome o;
@@ -148,9 +156,7 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
   ROTSYNC_TRY(report::write_file_atomic(dir / "summary.json", report::sweep_summary_json(o.table)));
   if (plots) {
     const auto maps = report::sweep_heatmaps(o.table);
-    // Here, one after the other: drawn in forked children they took twice the wall time of
-    // this at the defaults (each child loads the fonts anew; docs/scale.md).
-    for (const auto& h : maps) ROTSYNC_TRY(report::write_heatmap(h.map, dir / h.file_base));
+    ROTSYNC_TRY(helpers.draw(maps, dir));
     o.heatmaps = maps.size();
   }
   ROTSYNC_TRY(out_dir->commit());

@@ -93,6 +93,9 @@ struct HeatScale {
 /// Write `base`.png and `base`.svg. \return Unsupported without PLplot, Io on failure.
 [[nodiscard]] Result<void> write_figure(const Figure& fig, const std::filesystem::path& base);
 /// Write `base`.png and `base`.svg of a heat map.
+/// Load what drawing needs (fonts) with a throwaway page, so that a process started ahead
+/// does it before its figures are due (run::HeatMapHelpers). Nothing without PLplot.
+void warm_up_plots();
 [[nodiscard]] Result<void> write_heatmap(const HeatMap& map, const std::filesystem::path& base);
 
 /// A time series file: .npz (report/npz.hpp) or CSV (read_table), by its extension.

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,9 @@ struct SweepRequest {
   std::filesystem::path out = "sweep";             ///< the output directory
   std::string out_name = "out";  ///< what errors about `out` call it (a front end: its flag)
   bool plots = true;             ///< heat maps, if this build has PLplot
+  /// A rotsync binary that draws shares of the heat maps in helper processes
+  /// (`draw_heatmaps`; the CLI gives its own); empty: every heat map drawn in this process.
+  std::filesystem::path plot_helper;
 };
 
 /// What `sweep` did.
@@ -92,10 +96,47 @@ struct SweepOutcome {
 };
 
 /// Run the sweep on `spec.threads` threads, then write its outputs into `out`: the tables
-/// and the heat maps (one after the other: PLplot draws one figure at a time per process),
+/// and the heat maps (on as many processes as threads, with `plot_helper`: HeatMapHelpers),
 /// the same files whatever the number of threads. Nothing is written if a run fails.
 /// `progress` as for `run_sweep` (ended here).
 [[nodiscard]] Result<SweepOutcome> sweep(const SweepRequest& request,
                                          ProgressMeter* progress = nullptr);
+
+/// Helper processes that draw shares of a sweep's heat maps (PLplot draws one figure at a
+/// time per process): each a fresh `helper draw-heatmaps -` (posix_spawn: no fork of a
+/// process that has threads), started before the runs so that it loads its fonts meanwhile,
+/// then sent its share (report::heatmaps_json) on its standard input.
+class HeatMapHelpers {
+ public:
+  /// `processes - 1` helpers running `helper`; none if `helper` is empty.
+  [[nodiscard]] static HeatMapHelpers start(unsigned processes,
+                                            const std::filesystem::path& helper);
+  HeatMapHelpers(HeatMapHelpers&& o) noexcept;
+  HeatMapHelpers(const HeatMapHelpers&) = delete;
+  HeatMapHelpers& operator=(const HeatMapHelpers&) = delete;
+  HeatMapHelpers& operator=(HeatMapHelpers&&) = delete;
+  ~HeatMapHelpers();  ///< ends helpers sent nothing (they draw nothing) and waits for them
+  [[nodiscard]] std::size_t helpers() const noexcept { return children_.size(); }
+  /// Draw `maps` into `dir` (file names: their `file_base`): map k by process k % n (0 = this
+  /// one), then wait for every helper. The first error (a helper's exit status, ...).
+  [[nodiscard]] Result<void> draw(const std::vector<report::SweepHeatMap>& maps,
+                                  const std::filesystem::path& dir);
+
+ private:
+  HeatMapHelpers() = default;
+  Result<void> finish();
+  struct Child {
+    int pid = -1;
+    int input = -1;  ///< the write end of its standard input
+  };
+  std::filesystem::path helper_;
+  std::vector<Child> children_;
+  std::optional<Error> start_error_;
+};
+
+/// What a helper does: draw the heat maps of FILE (report::heatmaps_json, each at its
+/// `file_base`); "-": of the standard input, after loading the fonts (report::warm_up_plots),
+/// nothing if it is empty. \return how many.
+[[nodiscard]] Result<std::size_t> draw_heatmap_file(const std::filesystem::path& file);
 
 }  // namespace rotsync::run

@@ -1,5 +1,5 @@
 // `rotsync sweep` writes the same files whatever --jobs: the runs on threads, the heat maps
-// drawn in child processes (each from the same state, so even their SVG ids agree).
+// drawn by helper processes (each SVG names its page group alike: report::render).
 #include <gtest/gtest.h>
 
 #include <string>

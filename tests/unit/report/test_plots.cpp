@@ -64,6 +64,34 @@ TEST(Plots, FigureWritesPngAndSvg) {
   fs::remove(base.string() + ".svg");
 }
 
+// cairo numbers an SVG's page group by the surfaces the process made before; a sweep's heat
+// maps are drawn by several processes, so the files must not depend on that.
+TEST(Plots, SvgOfAHeatMapDoesNotDependOnWhatTheProcessDrewBefore) {
+  if (!rotsync::report::plots_available()) GTEST_SKIP() << "built without PLplot";
+  const fs::path base = fs::temp_directory_path() / ("rotsync_svgid_" + std::to_string(::getpid()));
+  rotsync::report::HeatMap m;
+  m.title = "t";
+  m.z = {{1.0, -2.0}, {0.5, 3.0}};
+  auto svg = [&](const std::string& name) {
+    const fs::path b = base.string() + name;
+    EXPECT_TRUE(rotsync::report::write_heatmap(m, b));
+    std::ifstream in(b.string() + ".svg", std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    fs::remove(b.string() + ".png");
+    fs::remove(b.string() + ".svg");
+    return text;
+  };
+  const std::string first = svg("a");
+  rotsync::report::Figure f;  // other surfaces made in between
+  f.panels.push_back({"t", "time t (s)", "X (mm)", {{"X", {0, 1, 2}, {0, 1, 4}}}});
+  ASSERT_TRUE(rotsync::report::write_figure(f, base.string() + "f"));
+  fs::remove(base.string() + "f.png");
+  fs::remove(base.string() + "f.svg");
+  const std::string second = svg("b");
+  EXPECT_NE(first.find("<svg"), std::string::npos);
+  EXPECT_EQ(first, second);
+}
+
 TEST(Plots, ReadTableNamesLineAndColumnOfBadCell) {
   const fs::path p =
       fs::temp_directory_path() / ("rotsync_tab_" + std::to_string(::getpid()) + ".csv");
