@@ -16,6 +16,7 @@
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/parse.hpp"
 #include "rotsync/report/plots.hpp"
+#include "rotsync/run/dask.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -33,6 +34,8 @@ struct SweepOptions {
   /// The shared controller options: --accdec (filter settings to sweep instead of --firs,
   /// separated by ';'), --axis-accdec, --servo, --axis-servo, --max-cycles.
   SmoothingOptions ctl;
+  std::string scheduler;           ///< --scheduler: a Dask scheduler's address
+  std::optional<std::size_t> job;  ///< --job K (hidden): run job K only, print it as JSON
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -127,6 +130,28 @@ int run(const SweepOptions& o) {
   req.plots = !o.no_plots;
   std::error_code ec;  // this binary draws shares of the heat maps (draw-heatmaps, below)
   req.plot_helper = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (o.job) {  // a worker of --scheduler: one job, as JSON on stdout
+    const auto jobs = run::sweep_jobs(req.spec);
+    if (*o.job >= jobs.size()) {
+      return report_error(
+          Error{ErrorCode::InvalidArgument,
+                fmt::format("--job must be in [0, {}) (got {})", jobs.size(), *o.job)});
+    }
+    auto r = run::run_sweep_job(req.spec, jobs[*o.job]);
+    if (!r) return report_error(r.error());
+    std::fputs(run::sweep_run_json(*r).c_str(), stdout);
+    return k_exit_ok;
+  }
+  if (!o.scheduler.empty()) {
+    req.scheduler = o.scheduler;
+    // The workers run this command line, one job each (--job K), quietly.
+    const auto self = run::this_command_line({"--scheduler"});
+    req.worker_command = [self](std::size_t k) {
+      auto c = self;
+      c.insert(c.end(), {"--quiet", "--job", std::to_string(k)});
+      return c;
+    };
+  }
   const auto progress = o.run.progress("sweep", run::sweep_weights(req.spec));
   auto done = run::sweep(req, &progress->meter());
   if (!done) return report_error(done.error());
@@ -137,8 +162,10 @@ int run(const SweepOptions& o) {
                 done->violations);
   }
   const std::filesystem::path target(o.out);
-  std::printf("%zu runs on %u threads; wrote %s, %s and %zu heat maps (PNG + SVG)\n", done->runs,
-              done->threads, (target / "sweep.csv").c_str(), (target / "summary.json").c_str(),
+  const std::string where = o.scheduler.empty() ? fmt::format("on {} threads", done->threads)
+                                                : "on the Dask cluster at " + o.scheduler;
+  std::printf("%zu runs %s; wrote %s, %s and %zu heat maps (PNG + SVG)\n", done->runs,
+              where.c_str(), (target / "sweep.csv").c_str(), (target / "summary.json").c_str(),
               done->heatmaps);
   return k_exit_ok;
 }
@@ -174,6 +201,14 @@ void add_sweep_command(CLI::App& app, Action& action) {
       ->transform(whole_number(0, 256))
       ->excludes(sub->get_option("--jobs"));
   sub->add_flag("--no-plots", o->no_plots, "Skip the heat maps");
+  sub->add_option("--scheduler", o->scheduler,
+                  "Run the jobs on the Dask cluster of this scheduler (e.g. tcp://host:8786; "
+                  "python3-distributed, the same rotsync binary on every worker: docs/scale.md)")
+      ->type_name("ADDRESS");
+  sub->add_option("--job", o->job,
+                  "Run job K only and print it as JSON (what --scheduler's workers run)")
+      ->type_name("K")
+      ->group("");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 
   // Hidden: what a sweep's helper processes run (run::draw_heatmaps).

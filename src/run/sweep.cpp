@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
+#include "rotsync/report/wire_json.hpp"
+#include "rotsync/run/dask.hpp"
 
 namespace rotsync::run {
 
@@ -76,6 +79,66 @@ Result<SweepRun> run_sweep_job(const SweepSpec& spec, const SweepRun& job,
   return r;
 }
 
+std::string sweep_run_json(const SweepRun& run) {
+  const nlohmann::json j = {{"machine", run.machine},
+                            {"filter", run.filter},
+                            {"feed", run.feed},
+                            {"scheme", run.scheme},
+                            {"summary", report::wire_json(run.summary)},
+                            {"loads", report::wire_json(run.loads)}};
+  return j.dump() + "\n";
+}
+
+Result<SweepRun> sweep_run_from_json(std::string_view text) {
+  const auto j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    return fail(ErrorCode::Parse, "a sweep run as JSON: not a JSON object");
+  }
+  SweepRun r;
+  try {
+    r.machine = j.at("machine").get<std::size_t>();
+    r.filter = j.at("filter").get<std::size_t>();
+    r.feed = j.at("feed").get<std::size_t>();
+    r.scheme = j.at("scheme").get<std::size_t>();
+  } catch (const nlohmann::json::exception& e) {
+    return fail(ErrorCode::Parse, fmt::format("a sweep run as JSON: {}", e.what()));
+  }
+  auto summary = report::reversal_summary_from_wire(j.value("summary", nlohmann::json()));
+  if (!summary) return Unexpected{summary.error()};
+  auto loads = report::axis_loads_from_wire(j.value("loads", nlohmann::json()));
+  if (!loads) return Unexpected{loads.error()};
+  r.summary = std::move(*summary);
+  r.loads = std::move(*loads);
+  return r;
+}
+
+namespace {
+
+/// The jobs on a Dask cluster; each run's indices must be its job's.
+Result<std::vector<SweepRun>> run_sweep_on_dask(const SweepRequest& request) {
+  const std::vector<SweepRun> jobs = sweep_jobs(request.spec);
+  std::vector<std::vector<std::string>> commands;
+  for (std::size_t k = 0; k < jobs.size(); ++k) commands.push_back(request.worker_command(k));
+  std::error_code ec;
+  auto outs = run_on_dask(request.scheduler, commands, std::filesystem::current_path(ec));
+  if (!outs) return Unexpected{outs.error()};
+  std::vector<SweepRun> runs;
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    auto r = sweep_run_from_json((*outs)[k]);
+    if (!r) return Unexpected{r.error()};
+    const SweepRun& want = jobs[k];
+    if (r->machine != want.machine || r->filter != want.filter || r->feed != want.feed ||
+        r->scheme != want.scheme) {
+      return fail(ErrorCode::Io, fmt::format("Dask scheduler {}: job {} sent another job's run",
+                                             request.scheduler, k));
+    }
+    runs.push_back(std::move(*r));
+  }
+  return runs;
+}
+
+}  // namespace
+
 Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec, ProgressMeter* progress) {
   ROTSYNC_TRY(check_spec(spec));
   std::vector<SweepRun> runs = sweep_jobs(spec);
@@ -142,7 +205,8 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
   // The fonts loaded here too while the runs go (PLplot is not used by the runs).
   std::thread warm_up;
   if (plots && helpers.helpers() > 0) warm_up = std::thread(report::warm_up_plots);
-  auto runs = run_sweep(request.spec, progress);
+  auto runs =
+      request.scheduler.empty() ? run_sweep(request.spec, progress) : run_sweep_on_dask(request);
   if (warm_up.joinable()) warm_up.join();
   if (progress) progress->finish();
   if (!runs) return Unexpected{runs.error()};

@@ -3,15 +3,9 @@
 // runs of a rotsync binary (posix_spawn: an exec, not a fork of a process that has threads),
 // started before the runs so that they load their fonts meanwhile, each sent its share on
 // its standard input.
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
 #include <iostream>
 #include <iterator>
 #include <optional>
@@ -19,68 +13,22 @@
 #include "rotsync/io/read_file.hpp"
 #include "rotsync/report/plots.hpp"
 #include "rotsync/run/sweep.hpp"
-
-extern char** environ;
+#include "spawn_detail.hpp"
 
 namespace rotsync::run {
-
-namespace {
-
-Error io_error(const std::string& what) {
-  return Error{ErrorCode::Io, fmt::format("heat-map helper: {}: {}", what, std::strerror(errno))};
-}
-
-/// Write all of `text` to `fd`; EPIPE (the helper died) as an error, not a SIGPIPE.
-Result<void> write_all(int fd, const std::string& text) {
-  sigset_t pipe_set, old;
-  sigemptyset(&pipe_set);
-  sigaddset(&pipe_set, SIGPIPE);
-  pthread_sigmask(SIG_BLOCK, &pipe_set, &old);
-  std::size_t done = 0;
-  std::optional<Error> e;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      e = io_error("cannot send its heat maps");
-      break;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (e && errno == EPIPE) {
-    const timespec zero{0, 0};
-    sigtimedwait(&pipe_set, nullptr, &zero);  // the pending SIGPIPE, consumed
-  }
-  pthread_sigmask(SIG_SETMASK, &old, nullptr);
-  if (e) return Unexpected{std::move(*e)};
-  return {};
-}
-
-}  // namespace
 
 HeatMapHelpers HeatMapHelpers::start(unsigned processes, const std::filesystem::path& helper) {
   HeatMapHelpers h;
   h.helper_ = helper;
   if (helper.empty()) return h;
   for (unsigned p = 1; p < processes; ++p) {
-    int fds[2];
-    if (pipe2(fds, O_CLOEXEC) != 0) break;  // fewer helpers: this process draws the rest
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[0], 0);  // dup2 clears O_CLOEXEC on 0
-    std::string exe = helper.string(), verb = "draw-heatmaps", arg = "-";
-    char* argv[] = {exe.data(), verb.data(), arg.data(), nullptr};
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv, environ);
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(fds[0]);
-    if (rc != 0) {
-      ::close(fds[1]);
+    auto c = detail::spawn_with_pipes({helper.string(), "draw-heatmaps", "-"}, false);
+    if (!c) {
       h.start_error_ = Error{ErrorCode::Io, fmt::format("cannot start the heat-map helper '{}': {}",
-                                                        exe, std::strerror(rc))};
+                                                        helper.string(), c.error().message)};
       break;
     }
-    h.children_.push_back({pid, fds[1]});
+    h.children_.push_back({c->pid, c->input});
   }
   return h;
 }
@@ -99,19 +47,10 @@ Result<void> HeatMapHelpers::finish() {
   for (Child& c : children_) {  // every helper is waited for; one sent nothing draws nothing
     if (c.input >= 0) ::close(c.input);
     c.input = -1;
-    int status = 0;
-    while (waitpid(c.pid, &status, 0) < 0) {
-      if (errno != EINTR) {
-        if (!first) first = io_error(helper_.string());
-        break;
-      }
-    }
-    if (!first && !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-      first = Error{ErrorCode::Io, WIFEXITED(status)
-                                       ? fmt::format("heat-map helper '{}' failed (exit status {})",
-                                                     helper_.string(), WEXITSTATUS(status))
-                                       : fmt::format("heat-map helper '{}' killed by signal {}",
-                                                     helper_.string(), WTERMSIG(status))};
+    const int status = detail::wait_for(c.pid);
+    if (status != 0 && !first) {
+      first = Error{ErrorCode::Io, fmt::format("heat-map helper '{}' failed (exit status {})",
+                                               helper_.string(), status)};
     }
   }
   children_.clear();
@@ -133,7 +72,11 @@ Result<void> HeatMapHelpers::draw(const std::vector<report::SweepHeatMap>& maps,
   std::optional<Error> first;
   for (std::size_t p = 1; p < n && !first; ++p) {
     Child& c = children_[p - 1];
-    if (auto w = write_all(c.input, report::heatmaps_json(shares[p])); !w) first = w.error();
+    if (auto w = detail::write_all(c.input, report::heatmaps_json(shares[p])); !w) {
+      first =
+          Error{ErrorCode::Io, fmt::format("heat-map helper '{}': cannot send its heat maps: {}",
+                                           helper_.string(), w.error().message)};
+    }
     ::close(c.input);
     c.input = -1;
   }

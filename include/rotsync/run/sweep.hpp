@@ -4,8 +4,10 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rotsync/analysis/axis_loads.hpp"
@@ -55,6 +57,12 @@ struct SweepRun {
 [[nodiscard]] Result<SweepRun> run_sweep_job(const SweepSpec& spec, const SweepRun& job,
                                              const CycleProgress& cycles = {});
 
+/// A run as one line of exact JSON (report/wire_json.hpp), for sending it between processes:
+/// {"machine", "filter", "feed", "scheme" (indices), "summary", "loads"}; and back (an error
+/// naming what is wrong).
+[[nodiscard]] std::string sweep_run_json(const SweepRun& run);
+[[nodiscard]] Result<SweepRun> sweep_run_from_json(std::string_view text);
+
 /// Every combination, in the order machine, filter, feed, scheme (the last varies fastest),
 /// whatever the number of threads. The first failing run's error (naming its machine, filter
 /// and feed) if any fails. `progress`, if given, is told of every run's cycles (made with
@@ -84,6 +92,11 @@ struct SweepRequest {
   /// A rotsync binary that draws shares of the heat maps in helper processes
   /// (`draw_heatmaps`; the CLI gives its own); empty: every heat map drawn in this process.
   std::filesystem::path plot_helper;
+  /// Run the jobs on the Dask cluster of this scheduler (run_on_dask) instead of here: job k
+  /// is the command `worker_command(k)`, which must print `sweep_run_json` of
+  /// `run_sweep_job(spec, sweep_jobs(spec)[k])` (the CLI: its own command line). Empty: here.
+  std::string scheduler;
+  std::function<std::vector<std::string>(std::size_t)> worker_command;
 };
 
 /// What `sweep` did.

@@ -1,11 +1,16 @@
-// run::sweep's heat-map helper processes: a helper that fails fails the sweep, naming the
-// helper and its exit status, and leaves no output directory (the set is written or nothing).
+// run::sweep's other processes: a heat-map helper that fails fails the sweep, naming the
+// helper and its exit status, and leaves no output directory (the set is written or nothing);
+// a run sent as JSON (a Dask worker's) comes back whole: the summary.json rows it makes are
+// the original's, byte for byte.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "cli_test.hpp"
 #include "rotsync/report/plots.hpp"
+#include "rotsync/report/wire_json.hpp"
 #include "rotsync/run/sweep.hpp"
 
 namespace rotsync::run {
@@ -48,6 +53,48 @@ TEST(SweepHelpers, AHelperThatCannotStartIsAnErrorNamingIt) {
   ASSERT_FALSE(got);
   EXPECT_NE(got.error().message.find("no-such-binary"), std::string::npos) << got.error().message;
   EXPECT_FALSE(std::filesystem::exists(d / "out"));
+}
+
+TEST(SweepRunJson, ARunSentAsJsonMakesTheSameRecords) {
+  SweepRequest r = two_runs("unused");
+  r.spec.schemes = {smoothing::Scheme::Mcs, smoothing::Scheme::Planned};  // a plan block too
+  const auto jobs = sweep_jobs(r.spec);
+  ASSERT_EQ(jobs.size(), 4u);
+  std::vector<SweepRun> runs, back;
+  for (const auto& job : {jobs[2], jobs[3]}) {
+    auto got = run_sweep_job(r.spec, job);
+    ASSERT_TRUE(got) << got.error().message;
+    auto again = sweep_run_from_json(sweep_run_json(*got));
+    ASSERT_TRUE(again) << again.error().message;
+    EXPECT_EQ(again->feed, job.feed);
+    EXPECT_EQ(again->scheme, job.scheme);
+    EXPECT_EQ(again->summary.max_abs_error_mm, got->summary.max_abs_error_mm);
+    EXPECT_EQ(again->summary.step_mm, got->summary.step_mm);
+    EXPECT_EQ(again->loads.violations, got->loads.violations);
+    EXPECT_EQ(again->loads.exceedances.size(), got->loads.exceedances.size());
+    EXPECT_EQ(again->summary.plan.has_value(), job.scheme == 1);
+    runs.push_back(*got);
+    back.push_back(*again);
+  }
+  const auto a = sweep_table(r.spec, runs, r.labels, false, {});
+  const auto b = sweep_table(r.spec, back, r.labels, false, {});
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(report::sweep_summary_json(*b), report::sweep_summary_json(*a));
+  EXPECT_EQ(report::sweep_csv(*b), report::sweep_csv(*a));
+}
+
+TEST(SweepRunJson, NonFiniteNumbersAndBadTextAreHandled) {
+  SweepRun run;
+  run.summary.max_abs_error_t_s = std::nan("");
+  run.loads.axis[0].limit_velocity = std::numeric_limits<double>::infinity();
+  auto back = sweep_run_from_json(sweep_run_json(run));
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_TRUE(std::isnan(back->summary.max_abs_error_t_s));
+  EXPECT_EQ(back->loads.axis[0].limit_velocity, std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(sweep_run_from_json("{"));
+  const auto no_summary = sweep_run_from_json(R"({"machine":0,"filter":0,"feed":0,"scheme":0})");
+  ASSERT_FALSE(no_summary);
+  EXPECT_NE(no_summary.error().message.find("reversal summary"), std::string::npos);
 }
 
 }  // namespace
