@@ -1,22 +1,22 @@
 // rotsync tradeoff: motion time against contour error of MCS (filter time constants scaled),
 // ideal WCS and planned (tolerances) for one reversal test or one program.
+#include "rotsync/run/tradeoff.hpp"
+
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
 
-#include <fmt/format.h>
-
 #include "commands/commands.hpp"
-#include "rotsync/parse.hpp"
 #include "commands/measure_common.hpp"
 #include "commands/run_options.hpp"
 #include "rotsync/nc/reader.hpp"
-#include "rotsync/report/atomic_file.hpp"
-#include "rotsync/report/plots.hpp"
+#include "rotsync/parse.hpp"
 #include "rotsync/report/tradeoff_report.hpp"
-#include "rotsync/run/tradeoff.hpp"
-#include "rotsync/testpiece/markers.hpp"
+#include "rotsync/report/wire_json.hpp"
+#include "rotsync/run/dask.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -27,7 +27,7 @@ struct TradeoffOptions {
   ReversalTestOptions test;
   std::vector<double> fir_scales = {0.125, 0.25, 0.5, 1, 2};
   // Strings: '' is an empty list (no planned runs), which a CLI11 list cannot say.
-  std::string tolerances = "0,0.001,0.01,0.1";      ///< mm
+  std::string tolerances = "0,0.001,0.01,0.1";     ///< mm
   std::string rotary_tolerances = "0,0.01,0.1,1";  ///< deg, paired with `tolerances`
   bool no_wcs = false;
   bool no_plots = false;
@@ -35,40 +35,37 @@ struct TradeoffOptions {
   SmoothingOptions smoothing;
   MachineOptions machine;
   RunOptions run;
+  std::string scheduler;           ///< --scheduler: a Dask scheduler's address
+  std::optional<std::size_t> job;  ///< --job K (hidden): run job K only, print it as JSON
 };
 
 int run(const TradeoffOptions& o) {
-  // 1. Parse and validate everything before writing anything.
-  auto machine_r = o.machine.resolve();
-  if (!machine_r) return report_error(machine_r.error());
-  const kinematics::Machine& machine = *machine_r;
-  auto base = o.smoothing.sim_config(machine);
+  auto machine = o.machine.resolve();
+  if (!machine) return report_error(machine.error());
+  auto base = o.smoothing.sim_config(*machine);
   if (!base) return report_error(base.error());
-  run::TradeoffSpec spec;
+  run::TradeoffRequest q;
+  q.machine = *machine;
+  q.base = *base;
   // Ranges are run::validate's (named by field in its errors).
-  spec.filter_scales = o.fir_scales;
-  spec.wcs = !o.no_wcs;
+  q.spec.filter_scales = o.fir_scales;
+  q.spec.wcs = !o.no_wcs;
   auto tols = o.tolerances.empty() ? Result<std::vector<double>>{std::vector<double>{}}
                                    : parse_numbers(o.tolerances);
   if (!tols) return report_error(with_option("--tolerances", tols.error()));
-  spec.tolerances_mm = *tols;
+  q.spec.tolerances_mm = *tols;
   auto rtols = o.rotary_tolerances.empty() ? Result<std::vector<double>>{std::vector<double>{}}
                                            : parse_numbers(o.rotary_tolerances);
   if (!rtols) return report_error(with_option("--rotary-tolerances", rtols.error()));
-  spec.rotary_tolerances_rad.clear();
+  q.spec.rotary_tolerances_rad.clear();
   for (double d : *rtols) {
-    spec.rotary_tolerances_rad.push_back(deg_to_rad_stated(d, interp::k_max_rotary_tolerance_rad));
+    q.spec.rotary_tolerances_rad.push_back(
+        deg_to_rad_stated(d, interp::k_max_rotary_tolerance_rad));
   }
   auto threads = o.run.threads();
   if (!threads) return report_error(threads.error());
-  spec.threads = *threads;
-  if (auto v = run::validate(spec); !v) return report_error(v.error());
-
-  report::TradeoffReport rep;
-  rep.machine = machine.name;
-  rep.filter = base->filter;
-  std::optional<nc::Program> prog;
-  std::optional<testpiece::ReversalConfig> rev;
+  q.spec.threads = *threads;
+  if (auto v = run::validate(q.spec); !v) return report_error(v.error());
   if (!o.program.empty()) {
     auto dialect = nc::parse_dialect(o.dialect);
     if (!dialect) {
@@ -77,66 +74,60 @@ int run(const TradeoffOptions& o) {
                                             "or linuxcnc (got '{}')",
                                             o.dialect)});
     }
-    nc::ReadOptions ro;
-    ro.dialect = *dialect;
-    ro.machine = machine;
-    auto p = nc::read_program_file(o.program, ro);
-    if (!p) return report_error(p.error());
-    prog = std::move(*p);
-    rev = testpiece::find_reversal_marker(prog->header_comments);
-    rep.program = o.program;
-    rep.test = rev;
+    q.program = o.program;
+    q.dialect = *dialect;
   } else {
     const auto* feeds = &o.test.feeds();
     if (feeds->size() != 1) {
-      return report_error(Error{ErrorCode::InvalidArgument,
-                                fmt::format("--feed: the trade-off is for one feed (got {})",
-                                            feeds->size())});
+      return report_error(
+          Error{ErrorCode::InvalidArgument,
+                fmt::format("--feed: the trade-off is for one feed (got {})", feeds->size())});
     }
     std::vector<std::string> warnings;
-    auto t = o.test.config(feeds->front(), machine, &warnings);
+    auto t = o.test.config(feeds->front(), *machine, o.job ? nullptr : &warnings);
     if (!t) return report_error(t.error());
     for (const auto& w : warnings) std::fprintf(stderr, "rotsync: warning: %s\n", w.c_str());
-    rev = *t;
-    rep.test = rev;
+    q.test = *t;
   }
-  const std::filesystem::path target(o.out);
-  auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
-  if (!out_dir) return report_error(out_dir.error());
-  const std::filesystem::path dir = out_dir->path();  // temporary until committed
-
-  // 2. Run every point (in parallel), then write the set.
-  const auto progress = o.run.progress("tradeoff", std::vector<double>(run::tradeoff_runs(spec), 1.0));
-  auto points = prog ? run::run_tradeoff(*prog, machine, *base, spec, rev, &progress->meter())
-                     : run::run_tradeoff(*rev, machine, *base, spec, &progress->meter());
-  progress->meter().finish();
-  if (!points) return report_error(points.error());
-  rep.points = std::move(*points);
-  if (auto c = report::write_file_atomic(dir / "tradeoff.json", report::tradeoff_json(rep)); !c) {
-    return report_error(c.error());
+  if (o.job) {  // a worker of --scheduler: one job, as JSON on stdout
+    auto p = run::tradeoff_job(q, *o.job);
+    if (!p) return report_error(p.error());
+    std::printf("%s\n", report::wire_json(*p).dump().c_str());
+    return k_exit_ok;
   }
-  if (auto c = report::write_file_atomic(dir / "tradeoff.csv", report::tradeoff_csv(rep)); !c) {
-    return report_error(c.error());
+  q.out = o.out;
+  q.out_name = "--out";
+  q.plots = !o.no_plots;
+  if (!o.scheduler.empty()) {
+    q.scheduler = o.scheduler;
+    // The workers run this command line, one job each (--job K), quietly.
+    const auto self = run::this_command_line({"--scheduler"});
+    q.worker_command = [self](std::size_t k) {
+      auto c = self;
+      c.insert(c.end(), {"--quiet", "--job", std::to_string(k)});
+      return c;
+    };
   }
-  const bool plot = !o.no_plots && report::plots_available();
-  if (plot) {
-    if (auto c = report::write_tradeoff_figure(rep, dir / "tradeoff"); !c) return report_error(c.error());
-  }
-  if (auto c = out_dir->commit(); !c) return report_error(c.error());
-
+  const auto progress =
+      o.run.progress("tradeoff", std::vector<double>(run::tradeoff_runs(q.spec), 1.0));
+  auto done = run::tradeoff(q, &progress->meter());
+  if (!done) return report_error(done.error());
+  const report::TradeoffReport& rep = done->report;
+  const auto& rev = rep.test;
   if (rev) {
     std::printf("reversal test of %c at F%g on %s%s\n", rev->axis, rev->feed_mm_min,
-                machine.name.c_str(), o.program.empty() ? "" : (" (" + o.program + ")").c_str());
+                machine->name.c_str(), o.program.empty() ? "" : (" (" + o.program + ")").c_str());
   } else {
-    std::printf("%s on %s\n", o.program.c_str(), machine.name.c_str());
+    std::printf("%s on %s\n", o.program.c_str(), machine->name.c_str());
   }
   std::fputs(report::tradeoff_table(rep).c_str(), stdout);
   std::printf(
       "settled s: until every commanded axis is at rest at the end; load/lim: the largest axis "
       "velocity, acceleration or jerk over its limit; * = Pareto front of the feasible runs\n");
+  const std::filesystem::path target(o.out);
   std::printf("wrote %s, %s%s\n", (target / "tradeoff.json").c_str(),
               (target / "tradeoff.csv").c_str(),
-              plot ? (", " + (target / "tradeoff.png").string() + " (.svg)").c_str()
+              done->figure ? (", " + (target / "tradeoff.png").string() + " (.svg)").c_str()
               : o.no_plots ? ""
                            : " (built without PLplot: no figure)");
   return k_exit_ok;
@@ -153,7 +144,8 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
   sub->add_option("PROGRAM", o->program,
                   "NC program to run instead of the reversal test (its programmed feeds)")
       ->type_name("FILE");
-  sub->add_option("--dialect", o->dialect, "PROGRAM's dialect: auto, fanuc, siemens, heidenhain, linuxcnc")
+  sub->add_option("--dialect", o->dialect,
+                  "PROGRAM's dialect: auto, fanuc, siemens, heidenhain, linuxcnc")
       ->type_name("NAME")
       ->capture_default_str();
   o->test.add_to(*sub, "Tool-tip feed in the WCS, mm/min (one value)");
@@ -169,7 +161,8 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
       ->check(finite_number())
       ->default_str(join_numbers(o->fir_scales));
   sub->add_option("--tolerances", o->tolerances,
-                  "Planned runs: tip tolerances, mm, comma-separated, each in [0, 10]; run i takes the i-th of "
+                  "Planned runs: tip tolerances, mm, comma-separated, each in [0, 10]; run i takes "
+                  "the i-th of "
                   "these and of --rotary-tolerances (one value pairs with all); '' with "
                   "--rotary-tolerances '': no planned runs")
       ->type_name("LIST")
@@ -183,6 +176,14 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
   sub->add_flag("--no-plots", o->no_plots, "Skip the figure");
   sub->add_option("--out", o->out, "Output directory")->type_name("DIR")->capture_default_str();
   o->run.add_to(*sub, false, true);
+  sub->add_option("--scheduler", o->scheduler,
+                  "Run the points on the Dask cluster of this scheduler (e.g. tcp://host:8786; "
+                  "python3-distributed, the same rotsync binary on every worker: docs/scale.md)")
+      ->type_name("ADDRESS");
+  sub->add_option("--job", o->job,
+                  "Run point K only and print it as JSON (what --scheduler's workers run)")
+      ->type_name("K")
+      ->group("");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }
 

@@ -1,4 +1,4 @@
-"""`rotsync sweep --scheduler ADDRESS`: the CLI sends its jobs to a running Dask scheduler
+"""`rotsync sweep/tradeoff --scheduler ADDRESS`: the CLI sends its jobs to a running Dask scheduler
 (a LocalCluster of 2 worker processes here) and writes the tables the local run writes, row
 by row and byte for byte; an unreachable scheduler is a clear error (exit 2, the address)."""
 import os
@@ -54,3 +54,22 @@ def test_a_python_without_distributed_is_an_error_saying_so(cli, tmp_path):
                          capture_output=True, text=True, env=env)
     assert got.returncode == 2
     assert "a Python with Dask's python3-distributed is needed" in got.stderr
+
+
+def test_tradeoff_on_a_local_cluster_writes_the_local_tables(cli, tmp_path):
+    args = ["tradeoff", "--fir-scales", "0.5,1", "--tolerances", "0.1", "--rotary-tolerances", "1",
+            "--quiet", "--no-plots"]
+    local = subprocess.run([cli, *args, "--out", str(tmp_path / "local")], capture_output=True, text=True)
+    assert local.returncode == 0, local.stderr
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        got = subprocess.run([cli, *args, "--scheduler", cluster.scheduler_address, "--out", str(tmp_path / "dask")],
+                             capture_output=True, text=True, env=_env())
+    assert got.returncode == 0, got.stderr
+    assert got.stdout == local.stdout.replace(str(tmp_path / "local"), str(tmp_path / "dask"))
+    for name in ("tradeoff.csv", "tradeoff.json"):
+        a = (tmp_path / "local" / name).read_text().splitlines()
+        b = (tmp_path / "dask" / name).read_text().splitlines()
+        assert len(a) == len(b) > 4
+        for ra, rb in zip(a, b):
+            assert ra == rb

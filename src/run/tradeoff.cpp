@@ -1,10 +1,10 @@
 #include "rotsync/run/tradeoff.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/run/program.hpp"
@@ -21,8 +21,9 @@ Result<void> check_list(const std::vector<double>& v, const char* field, std::si
   }
   for (double x : v) {
     if (!(x >= lo && x <= hi)) {
-      return fail_field(ErrorCode::InvalidArgument, field,
-                        fmt::format("{} must be in [{:g}, {:g}]{} (got {})", field, lo, hi, unit, x));
+      return fail_field(
+          ErrorCode::InvalidArgument, field,
+          fmt::format("{} must be in [{:g}, {:g}]{} (got {})", field, lo, hi, unit, x));
     }
   }
   return {};
@@ -62,8 +63,10 @@ class SettleTracker {
 
 std::string run_name(const analysis::TradeoffPoint& p) {
   switch (p.scheme) {
-    case smoothing::Scheme::Mcs: return fmt::format("mcs with time constants x{:g}", p.filter_scale);
-    case smoothing::Scheme::Wcs: return "wcs";
+    case smoothing::Scheme::Mcs:
+      return fmt::format("mcs with time constants x{:g}", p.filter_scale);
+    case smoothing::Scheme::Wcs:
+      return "wcs";
     default:
       return fmt::format("planned with tolerance {:g} mm, rotary tolerance {:g} deg",
                          p.tolerance_mm, rad_to_deg(p.rotary_tolerance_rad));
@@ -104,90 +107,102 @@ std::size_t tradeoff_runs(const TradeoffSpec& spec) {
          std::max(spec.tolerances_mm.size(), spec.rotary_tolerances_rad.size());
 }
 
+Result<std::vector<TradeoffJob>> tradeoff_jobs(const SimConfig& base, const TradeoffSpec& spec) {
+  ROTSYNC_TRY(validate(spec));
+  std::vector<TradeoffJob> jobs;
+  for (double k : spec.filter_scales) {
+    TradeoffJob j;
+    j.point.scheme = smoothing::Scheme::Mcs;
+    j.point.filter_scale = k;
+    j.sim = scale_filters(base, k);
+    j.sim.scheme = smoothing::Scheme::Mcs;
+    jobs.push_back(std::move(j));
+  }
+  if (spec.wcs) {
+    TradeoffJob j;
+    j.point.scheme = smoothing::Scheme::Wcs;
+    j.sim = base;
+    j.sim.scheme = smoothing::Scheme::Wcs;
+    jobs.push_back(std::move(j));
+  }
+  const std::size_t n_planned =
+      std::max(spec.tolerances_mm.size(), spec.rotary_tolerances_rad.size());
+  for (std::size_t i = 0; i < n_planned; ++i) {
+    TradeoffJob j;
+    j.point.scheme = smoothing::Scheme::Planned;
+    j.point.filter_scale = 0.0;  // no filters
+    j.point.tolerance_mm = spec.tolerances_mm[spec.tolerances_mm.size() == 1 ? 0 : i];
+    j.point.rotary_tolerance_rad =
+        spec.rotary_tolerances_rad[spec.rotary_tolerances_rad.size() == 1 ? 0 : i];
+    j.sim = base;
+    j.sim.scheme = smoothing::Scheme::Planned;
+    j.sim.planner.tolerance_mm = j.point.tolerance_mm;
+    j.sim.planner.rotary_tolerance_rad = j.point.rotary_tolerance_rad;
+    jobs.push_back(std::move(j));
+  }
+  for (auto& j : jobs) {
+    if (auto v = rotsync::validate(j.sim); !v) {
+      Error e = v.error();
+      e.message = fmt::format("{}: {}", run_name(j.point), e.message);
+      // A chain valid as given and not at this scale: the scale is the value to change.
+      if (j.point.scheme == smoothing::Scheme::Mcs && rotsync::validate(base))
+        e.field = "filter_scales";
+      return Unexpected{std::move(e)};
+    }
+  }
+  return jobs;
+}
+
+Result<analysis::TradeoffPoint> run_tradeoff_job(const TradeoffSimulation& simulate,
+                                                 const kinematics::Machine& machine,
+                                                 const TradeoffJob& job,
+                                                 const CycleProgress& cycles) {
+  analysis::TradeoffPoint p = job.point;
+  SimConfig sim = job.sim;
+  if (cycles) sim.progress = cycles;
+  analysis::AxisLoadAccumulator loads(machine, sim.filter.cycle_s);
+  SettleTracker settle;
+  auto st = simulate(sim, [&](const Sample& s) {
+    loads.add(s);
+    settle.add(s);
+  });
+  if (!st) {
+    Error e = st.error();
+    e.message = fmt::format("{}: {}", run_name(p), e.message);
+    return Unexpected{std::move(e)};
+  }
+  p.motion_time_s = st->motion_time_s;
+  p.settled_time_s = settle.settled_s();
+  p.max_abs_error_mm = st->max_abs_error_mm;
+  p.loads = loads.finish();
+  p.feasible = !p.loads.dynamic_exceeded();
+  p.plan = st->plan;
+  if (p.scheme != smoothing::Scheme::Planned) {
+    // The chain as it ran (constant-acceleration stages at the path's highest feed).
+    p.time_constants_s = smoothing::effective_time_constants(sim.filter);
+  }
+  return p;
+}
+
 Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const TradeoffSimulation& simulate,
                                                           const kinematics::Machine& machine,
                                                           const SimConfig& base,
                                                           const TradeoffSpec& spec,
                                                           ProgressMeter* progress) {
-  ROTSYNC_TRY(validate(spec));
-  std::vector<analysis::TradeoffPoint> points;
-  std::vector<SimConfig> sims;
-  for (double k : spec.filter_scales) {
-    analysis::TradeoffPoint p;
-    p.scheme = smoothing::Scheme::Mcs;
-    p.filter_scale = k;
-    SimConfig s = scale_filters(base, k);
-    s.scheme = smoothing::Scheme::Mcs;
-    points.push_back(p);
-    sims.push_back(s);
-  }
-  if (spec.wcs) {
-    analysis::TradeoffPoint p;
-    p.scheme = smoothing::Scheme::Wcs;
-    SimConfig s = base;
-    s.scheme = smoothing::Scheme::Wcs;
-    points.push_back(p);
-    sims.push_back(s);
-  }
-  const std::size_t n_planned = std::max(spec.tolerances_mm.size(), spec.rotary_tolerances_rad.size());
-  for (std::size_t i = 0; i < n_planned; ++i) {
-    {
-      const double tol = spec.tolerances_mm[spec.tolerances_mm.size() == 1 ? 0 : i];
-      const double rtol =
-          spec.rotary_tolerances_rad[spec.rotary_tolerances_rad.size() == 1 ? 0 : i];
-      analysis::TradeoffPoint p;
-      p.scheme = smoothing::Scheme::Planned;
-      p.filter_scale = 0.0;  // no filters
-      p.tolerance_mm = tol;
-      p.rotary_tolerance_rad = rtol;
-      SimConfig s = base;
-      s.scheme = smoothing::Scheme::Planned;
-      s.planner.tolerance_mm = tol;
-      s.planner.rotary_tolerance_rad = rtol;
-      points.push_back(p);
-      sims.push_back(s);
-    }
-  }
-  for (std::size_t i = 0; i < sims.size(); ++i) {
-    if (auto v = rotsync::validate(sims[i]); !v) {
-      Error e = v.error();
-      e.message = fmt::format("{}: {}", run_name(points[i]), e.message);
-      // A chain valid as given and not at this scale: the scale is the value to change.
-      if (points[i].scheme == smoothing::Scheme::Mcs && rotsync::validate(base)) e.field = "filter_scales";
-      return Unexpected{std::move(e)};
-    }
-  }
+  auto jobs = tradeoff_jobs(base, spec);
+  if (!jobs) return Unexpected{jobs.error()};
+  std::vector<analysis::TradeoffPoint> points(jobs->size());
   std::vector<std::optional<Error>> errors(points.size());
-  parallel_for(
-      points.size(), spec.threads,
-      [&](std::size_t i) {
-        analysis::TradeoffPoint& p = points[i];
-        SimConfig sim = sims[i];
-        if (progress) sim.progress = progress->for_run(i);
-        analysis::AxisLoadAccumulator loads(machine, sim.filter.cycle_s);
-        SettleTracker settle;
-        auto st = simulate(sim, [&](const Sample& s) {
-          loads.add(s);
-          settle.add(s);
-        });
-        if (!st) {
-          Error e = st.error();
-          e.message = fmt::format("{}: {}", run_name(p), e.message);
-          errors[i] = std::move(e);
-          return;
-        }
-        p.motion_time_s = st->motion_time_s;
-        p.settled_time_s = settle.settled_s();
-        p.max_abs_error_mm = st->max_abs_error_mm;
-        p.loads = loads.finish();
-        p.feasible = !p.loads.dynamic_exceeded();
-        p.plan = st->plan;
-        if (p.scheme != smoothing::Scheme::Planned) {
-          // The chain as it ran (constant-acceleration stages at the path's highest feed).
-          p.time_constants_s = smoothing::effective_time_constants(sim.filter);
-        }
-        if (progress) progress->run_done(i);
-      });
+  parallel_for(points.size(), spec.threads, [&](std::size_t i) {
+    auto p = run_tradeoff_job(simulate, machine, (*jobs)[i],
+                              progress ? progress->for_run(i) : CycleProgress{});
+    if (p) {
+      points[i] = std::move(*p);
+    } else {
+      errors[i] = std::move(p.error());
+    }
+    if (progress) progress->run_done(i);
+  });
   for (auto& e : errors) {
     if (e) return Unexpected{*e};
   }

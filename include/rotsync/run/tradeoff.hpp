@@ -6,8 +6,10 @@
 /// threads) with its settled time, max contour error and axis loads; then the Pareto front
 /// of the feasible runs (analysis/tradeoff.hpp).
 
+#include <filesystem>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "rotsync/analysis/tradeoff.hpp"
@@ -15,6 +17,7 @@
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/path.hpp"
+#include "rotsync/report/tradeoff_report.hpp"
 #include "rotsync/run/parallel.hpp"
 #include "rotsync/run/progress.hpp"
 #include "rotsync/sim/simulation.hpp"
@@ -54,10 +57,30 @@ using TradeoffSimulation = std::function<Result<SimStats>(const SimConfig&, cons
 /// for `run_tradeoff`, one each).
 [[nodiscard]] std::size_t tradeoff_runs(const TradeoffSpec& spec);
 
+/// One run of the trade-off: its point (scheme, scale or tolerances; no results yet) and the
+/// controller model it runs with.
+struct TradeoffJob {
+  analysis::TradeoffPoint point;
+  SimConfig sim;
+};
+
+/// The runs of `spec` on `base`, in the order of `run_tradeoff`, each config validated (the
+/// error names the run; an MCS scale that makes the chain invalid: field "filter_scales").
+[[nodiscard]] Result<std::vector<TradeoffJob>> tradeoff_jobs(const SimConfig& base,
+                                                             const TradeoffSpec& spec);
+
+/// One job: its point with the settled time, max error, loads and feasibility (not the
+/// front: analysis::mark_pareto_front over every point). `cycles`, if set, is told of them.
+[[nodiscard]] Result<analysis::TradeoffPoint> run_tradeoff_job(const TradeoffSimulation& simulate,
+                                                               const kinematics::Machine& machine,
+                                                               const TradeoffJob& job,
+                                                               const CycleProgress& cycles = {});
+
 /// `progress`, if given, is told of every run's cycles; the caller ends it (`finish`).
-/// Every run of `spec` (order: MCS by scale as given, WCS, planned by pair), whatever the number of threads, with the Pareto front marked. `base` gives
-/// the chains, servo, IK and error direction; its scheme and planner tolerances are set
-/// per run. The first failing run's error (naming the run) if any fails.
+/// Every run of `spec` (order: MCS by scale as given, WCS, planned by pair), whatever the number of
+/// threads, with the Pareto front marked. `base` gives the chains, servo, IK and error direction;
+/// its scheme and planner tolerances are set per run. The first failing run's error (naming the
+/// run) if any fails.
 [[nodiscard]] Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
     const TradeoffSimulation& simulate, const kinematics::Machine& machine, const SimConfig& base,
     const TradeoffSpec& spec, ProgressMeter* progress = nullptr);
@@ -79,5 +102,43 @@ using TradeoffSimulation = std::function<Result<SimStats>(const SimConfig&, cons
     const nc::Program& program, const kinematics::Machine& machine, const SimConfig& base,
     const TradeoffSpec& spec, const std::optional<testpiece::ReversalConfig>& reversal,
     ProgressMeter* progress = nullptr);
+
+/// A whole `rotsync tradeoff`: the runs for a reversal test or an NC program, then the output
+/// directory (tradeoff.json, tradeoff.csv and the figure, written as one set).
+struct TradeoffRequest {
+  kinematics::Machine machine = kinematics::paper_machine();
+  SimConfig base;     ///< chains, servo, IK (scheme and planner tolerances set per run)
+  TradeoffSpec spec;  ///< its `threads` are the runs' threads
+  std::optional<testpiece::ReversalConfig> test;  ///< the reversal test, if no program
+  /// An NC program instead (read as `simulate` reads it, at its programmed feeds; a
+  /// reversal-test header makes it that test).
+  std::filesystem::path program;
+  nc::Dialect dialect = nc::Dialect::Auto;
+  std::filesystem::path out = "out";  ///< the output directory; empty: nothing written
+  std::string out_name = "out";       ///< what errors about `out` call it
+  bool plots = true;                  ///< the figure, if this build has PLplot
+  /// Run the jobs on the Dask cluster of this scheduler (run_on_dask): job k is the command
+  /// `worker_command(k)`, which must print `report::wire_json` of `tradeoff_job(request, k)`
+  /// on one line. Empty: here.
+  std::string scheduler;
+  std::function<std::vector<std::string>(std::size_t)> worker_command;
+};
+
+/// What `tradeoff` did: the report (its points with the front) and whether the figure was
+/// drawn.
+struct TradeoffOutcome {
+  report::TradeoffReport report;
+  bool figure = false;
+};
+
+/// Read the program (if any), run every point (on `spec.threads` threads or the cluster),
+/// mark the front, write the outputs. Nothing is written if a run fails. `progress` as for
+/// `run_tradeoff` (ended here).
+[[nodiscard]] Result<TradeoffOutcome> tradeoff(const TradeoffRequest& request,
+                                               ProgressMeter* progress = nullptr);
+
+/// Job k of the request (what a worker of a cluster runs): its point, not yet on a front.
+[[nodiscard]] Result<analysis::TradeoffPoint> tradeoff_job(const TradeoffRequest& request,
+                                                           std::size_t k);
 
 }  // namespace rotsync::run
