@@ -11,12 +11,12 @@
 #include <optional>
 
 #include "commands/commands.hpp"
+#include "commands/dask_worker.hpp"
 #include "commands/measure_common.hpp"
 #include "commands/run_options.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/parse.hpp"
 #include "rotsync/report/plots.hpp"
-#include "rotsync/run/dask.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -144,13 +144,7 @@ int run(const SweepOptions& o) {
   }
   if (!o.scheduler.empty()) {
     req.scheduler = o.scheduler;
-    // The workers run this command line, one job each (--job K), quietly.
-    const auto self = run::this_command_line({"--scheduler"});
-    req.worker_command = [self](std::size_t k) {
-      auto c = self;
-      c.insert(c.end(), {"--quiet", "--job", std::to_string(k)});
-      return c;
-    };
+    req.worker_command = dask_worker_command();
   }
   const auto progress = o.run.progress("sweep", run::sweep_weights(req.spec));
   auto done = run::sweep(req, &progress->meter());

@@ -10,13 +10,13 @@
 #include <optional>
 
 #include "commands/commands.hpp"
+#include "commands/dask_worker.hpp"
 #include "commands/measure_common.hpp"
 #include "commands/run_options.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/parse.hpp"
 #include "rotsync/report/tradeoff_report.hpp"
 #include "rotsync/report/wire_json.hpp"
-#include "rotsync/run/dask.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -100,13 +100,7 @@ int run(const TradeoffOptions& o) {
   q.plots = !o.no_plots;
   if (!o.scheduler.empty()) {
     q.scheduler = o.scheduler;
-    // The workers run this command line, one job each (--job K), quietly.
-    const auto self = run::this_command_line({"--scheduler"});
-    q.worker_command = [self](std::size_t k) {
-      auto c = self;
-      c.insert(c.end(), {"--quiet", "--job", std::to_string(k)});
-      return c;
-    };
+    q.worker_command = dask_worker_command();
   }
   const auto progress =
       o.run.progress("tradeoff", std::vector<double>(run::tradeoff_runs(q.spec), 1.0));

@@ -6,6 +6,7 @@
 
 namespace rotsync::python {
 void init_sweep(py::module_& m);  // sweep.cpp
+void init_tradeoff(py::module_& m);  // tradeoff.cpp
 }  // namespace rotsync::python
 
 PYBIND11_MODULE(rotsync, m) {
@@ -53,5 +54,6 @@ PYBIND11_MODULE(rotsync, m) {
   rp::init_linuxcnc(m, nc);
   rp::init_compensate(m);
   rp::init_sweep(m);
+  rp::init_tradeoff(m);
   rp::seal_classes(m);
 }

@@ -96,6 +96,20 @@ Result<analysis::TradeoffPoint> tradeoff_job(const TradeoffRequest& request, std
   return run_tradeoff_job(s->simulation(request.machine), request.machine, (*jobs)[k]);
 }
 
+Result<report::TradeoffReport> tradeoff_report(const TradeoffRequest& request,
+                                               std::vector<analysis::TradeoffPoint> points) {
+  if (points.size() != tradeoff_runs(request.spec)) {
+    return fail(
+        ErrorCode::InvalidArgument,
+        fmt::format("tradeoff: {} points for {} runs", points.size(), tradeoff_runs(request.spec)));
+  }
+  auto s = subject(request);
+  if (!s) return Unexpected{s.error()};
+  analysis::mark_pareto_front(points);
+  s->report.points = std::move(points);
+  return std::move(s->report);
+}
+
 Result<TradeoffOutcome> tradeoff(const TradeoffRequest& request, ProgressMeter* progress) {
   auto valid = validate(request.spec);
   auto s = valid ? subject(request) : Result<Subject>{Unexpected{valid.error()}};

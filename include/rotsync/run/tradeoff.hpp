@@ -141,4 +141,9 @@ struct TradeoffOutcome {
 [[nodiscard]] Result<analysis::TradeoffPoint> tradeoff_job(const TradeoffRequest& request,
                                                            std::size_t k);
 
+/// The report `tradeoff` makes from points of `tradeoff_job(request, k)` for every k, in
+/// order (e.g. from an executor's workers): the front marked, nothing written.
+[[nodiscard]] Result<report::TradeoffReport> tradeoff_report(
+    const TradeoffRequest& request, std::vector<analysis::TradeoffPoint> points);
+
 }  // namespace rotsync::run
