@@ -23,7 +23,7 @@
 #include "tradeoff_detail.hpp"
 
 #ifdef ROTSYNC_HAVE_PLPLOT
-#include <cairo.h>
+#include <cairo/cairo.h>  // Debian: /usr/include/cairo (pkg-config cairo)
 #include <plplot.h>
 #include <png.h>
 #endif
