@@ -5,7 +5,7 @@
 #include "rotsync/version.hpp"
 
 namespace rotsync::python {
-void init_sweep(py::module_& m);  // sweep.cpp
+void init_sweep(py::module_& m);     // sweep.cpp
 void init_tradeoff(py::module_& m);  // tradeoff.cpp
 }  // namespace rotsync::python
 
