@@ -5,7 +5,8 @@
 #include "rotsync/version.hpp"
 
 namespace rotsync::python {
-void init_sweep(py::module_& m);  // sweep.cpp
+void init_sweep(py::module_& m);     // sweep.cpp
+void init_tradeoff(py::module_& m);  // tradeoff.cpp
 }  // namespace rotsync::python
 
 PYBIND11_MODULE(rotsync, m) {
@@ -54,5 +55,6 @@ PYBIND11_MODULE(rotsync, m) {
   rp::init_compensate(m);
   rp::init_simulate_file(m);
   rp::init_sweep(m);
+  rp::init_tradeoff(m);
   rp::seal_classes(m);
 }
