@@ -114,6 +114,15 @@ void segment_nodes(Grid& g, const BlendedPath& bp, const PlannerConfig& cfg, con
     const double stop_mm = std::isfinite(acc) ? f * f / (2.0 * acc) : 0.0;
     fine = 2.0 * stop_mm + 3.0 * (T + 4.0 * dt) * f + cfg.grid_mm;
   }
+  // No speed change starts at a smooth vertex (no kink, no blend, the same feed on either
+  // side, no stop): the coarse middle reaches up to it.
+  auto smooth = [&](std::size_t v) {
+    if (v == 0 || v + 1 == path.size()) return false;
+    const PathPoint& p = path.points[v];
+    return !(p.dwell_s > 0.0) && !p.exact_stop && !bp.exact_kink(v) && bp.tip_width()[v] == 0.0 &&
+           bp.rotary_width()[v] == 0.0 && p.feed_mm_s == path.points[v + 1].feed_mm_s;
+  };
+  const double fine_lo = smooth(i - 1) ? 0.0 : fine, fine_hi = smooth(i) ? 0.0 : fine;
   const double wl = s0 + std::max(bp.tip_width()[i - 1], bp.rotary_width()[i - 1]);
   const double wr = s1 - std::max(bp.tip_width()[i], bp.rotary_width()[i]);
   for (std::size_t b = 0; b + 1 < br.size(); ++b) {
@@ -130,14 +139,23 @@ void segment_nodes(Grid& g, const BlendedPath& bp, const PlannerConfig& cfg, con
       return static_cast<std::size_t>(std::ceil(len / h - 1e-9));
     };
     const double h_coarse = static_cast<double>(coarse) * cfg.grid_mm;
-    if (!in_window && coarse > 1 && hi - lo > 2.0 * fine + 2.0 * h_coarse) {
-      // Fine at both ends, coarse in the middle.
-      const double p1 = lo + fine, p2 = hi - fine;
-      fill(lo, p1, intervals(fine, cfg.grid_mm));
-      g.push(p1, f, false, false, 0.0);
-      fill(p1, p2, intervals(p2 - p1, h_coarse));
-      g.push(p2, f, false, false, 0.0);
-      fill(p2, hi, intervals(fine, cfg.grid_mm));
+    // Fine next to an end of the stretch unless that end is a smooth vertex.
+    const double fa = b == 0 ? fine_lo : fine, fc = b + 2 == br.size() ? fine_hi : fine;
+    // (Between two smooth vertices any length: the segment is the middle of a longer line.)
+    const double middle = hi - lo - fa - fc;
+    if (!in_window && coarse > 1 &&
+        (middle > 2.0 * h_coarse || (fa == 0.0 && fc == 0.0 && middle > 0.0))) {
+      // Fine at the ends, coarse in the middle.
+      const double p1 = lo + fa, p2 = hi - fc;
+      if (fa > 0.0) {
+        fill(lo, p1, intervals(fa, cfg.grid_mm));
+        g.push(p1, f, false, false, 0.0);
+      }
+      fill(p1, p2, std::max<std::size_t>(2, intervals(p2 - p1, h_coarse)));
+      if (fc > 0.0) {
+        g.push(p2, f, false, false, 0.0);
+        fill(p2, hi, intervals(fc, cfg.grid_mm));
+      }
     } else {
       auto nsub = intervals(hi - lo, cfg.grid_mm);
       nsub = std::max<std::size_t>(nsub, in_window ? 8 : (br.size() == 2 ? 2 : 1));

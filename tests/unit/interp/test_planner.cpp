@@ -2,11 +2,11 @@
 // jerk-limited time of a straight line, the limit-derived feed at an exact rotary reversal,
 // finite differences of the commanded axes against the machine's limits, the blend's
 // deviations against its tolerances, and the WCS scheme when nothing limits the plan.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/analysis/reversal.hpp"
@@ -32,10 +32,11 @@ kinematics::Machine x_limited(double v, double a, double j) {
   return m;
 }
 
-Path line_x(double length, double feed) {
-  std::vector<PathPoint> pts(3);
-  for (std::size_t i = 0; i < 3; ++i) {
-    pts[i].tip = Vec3(0.5 * length * static_cast<double>(i), 10.0, 0.0);
+/// A line along X in `blocks` equal collinear blocks.
+Path line_x(double length, double feed, std::size_t blocks = 2) {
+  std::vector<PathPoint> pts(blocks + 1);
+  for (std::size_t i = 0; i <= blocks; ++i) {
+    pts[i].tip = Vec3(length * static_cast<double>(i) / static_cast<double>(blocks), 10.0, 0.0);
     pts[i].rotary = std::array<double, 2>{0.0, 0.0};
     pts[i].feed_mm_s = feed;
   }
@@ -57,33 +58,49 @@ TEST(Planner, StraightLineTakesTheClosedFormJerkLimitedTime) {
   EXPECT_TRUE(pl->stats().verified);
 }
 
-TEST(Planner, LongStraightLineOnTheCoarseGridTakesTheClosedFormTime) {
-  // The same profile over 4 m: programmed angles that do not turn, so the middle of each
-  // segment is planned at 64 grid spacings (the ends, where the speed changes, at the grid).
-  const double V = 100.0, A = 1000.0, J = 20000.0, L = 4000.0;
+constexpr double k_line_v = 100.0, k_line_a = 1000.0, k_line_j = 20000.0, k_line_l = 4000.0;
+
+/// The closed-form profile over a 4 m line in `blocks` blocks: programmed angles that do not
+/// turn, so the middle of each segment is planned at 64 grid spacings (the ends, where the
+/// speed changes, at the grid). Checks the time and the node count; returns the plan.
+interp::Planner plan_long_line(std::size_t blocks) {
+  const double V = k_line_v, A = k_line_a, J = k_line_j, L = k_line_l;
   const kinematics::Machine m = x_limited(V, A, J);
-  const Path p = line_x(L, 200.0);
+  const Path p = line_x(L, 200.0, blocks);
   const interp::PlannerConfig cfg;
-  auto pl = interp::Planner::plan(p, m, cfg, 0.001, 0.0);
-  ASSERT_TRUE(pl) << pl.error().message;
+  interp::Planner pl = interp::Planner::plan(p, m, cfg, 0.001, 0.0).value_or_throw();
   const double t_ref = L / V + V / A + A / J;
   // Allowances: the 0.1 % margin on each limit (L/V · 1e-3 = 40 ms here) and 3 ms as above.
-  EXPECT_NEAR(pl->motion_time_s(), t_ref, 1e-3 * t_ref + 3e-3);
-  EXPECT_GE(pl->motion_time_s(), t_ref - 3e-3);
-  EXPECT_TRUE(pl->stats().verified);
+  EXPECT_NEAR(pl.motion_time_s(), t_ref, 1e-3 * t_ref + 3e-3) << blocks << " blocks";
+  EXPECT_GE(pl.motion_time_s(), t_ref - 3e-3) << blocks << " blocks";
+  EXPECT_TRUE(pl.stats().verified);
   // Memory: far fewer nodes than the length over the grid (8 000).
-  EXPECT_LT(static_cast<double>(pl->stats().nodes), 0.2 * L / cfg.grid_mm);
+  EXPECT_LT(static_cast<double>(pl.stats().nodes), 0.2 * L / cfg.grid_mm) << blocks << " blocks";
+  return pl;
+}
+
+TEST(Planner, LongStraightLineOnTheCoarseGridTakesTheClosedFormTime) {
+  const interp::Planner pl = plan_long_line(2);
   // And the finite differences of the commanded X stay within the limits.
+  const kinematics::Machine m = x_limited(k_line_v, k_line_a, k_line_j);
+  const Path p = line_x(k_line_l, 200.0);
   SimConfig sim;
   sim.scheme = smoothing::Scheme::Planned;
   analysis::AxisLoadAccumulator loads(m, sim.filter.cycle_s);
   auto st = simulate(p, m, sim, [&](const Sample& s) { loads.add(s); });
   ASSERT_TRUE(st) << st.error().message;
   const analysis::AxisLoad x = loads.finish().axis[0];
-  EXPECT_LE(x.velocity.value, V * (1.0 + 1e-6));
-  EXPECT_LE(x.accel.value, A * (1.0 + 1e-6));
-  EXPECT_LE(x.jerk.value, J * (1.0 + 1e-6));
-  EXPECT_GT(x.velocity.value, 0.99 * V);  // it does reach the limit
+  EXPECT_LE(x.velocity.value, k_line_v * (1.0 + 1e-6));
+  EXPECT_LE(x.accel.value, k_line_a * (1.0 + 1e-6));
+  EXPECT_LE(x.jerk.value, k_line_j * (1.0 + 1e-6));
+  EXPECT_GT(x.velocity.value, 0.99 * k_line_v);  // it does reach the limit
+}
+
+TEST(Planner, LineInShortCollinearBlocksTakesTheClosedFormTimeOnACoarseGrid) {
+  // Regression (the 45 mm blocks of process_bench.py planned 180 001 nodes, 0.5 mm apart):
+  // no speed change starts at a vertex between collinear blocks of the same feed, so the
+  // coarse grid runs through it. 4 m in 400 blocks of 10 mm: as the unsplit line.
+  plan_long_line(400);
 }
 
 TEST(Planner, ExactReversalBelowHalfTheFeedBecomesAStandstill) {
@@ -126,9 +143,8 @@ TEST(Planner, ExactReversalBelowHalfTheFeedBecomesAStandstill) {
   ASSERT_LT(bound, 1.0);  // mm/s: the reversal nearly stops the motion
   const auto& s = pl->nodes_mm();
   const auto v = pl->node_speeds_mm_s();
-  const auto it = std::min_element(s.begin(), s.end(), [&](double a, double b) {
-    return std::abs(a - sm) < std::abs(b - sm);
-  });
+  const auto it = std::min_element(
+      s.begin(), s.end(), [&](double a, double b) { return std::abs(a - sm) < std::abs(b - sm); });
   ASSERT_LT(std::abs(*it - sm), 1e-9);
   const double v_rev = v[static_cast<std::size_t>(it - s.begin())];
   ASSERT_LT(bound, 0.5 * t.feed_mm_min / 60.0);
@@ -204,7 +220,8 @@ TEST(Planner, HugeLimitsAndZeroTolerancesEqualTheWcsScheme) {
   kinematics::Machine m = paper_bc();
   // A/J = 1 ms: the jerk stage is a single cycle.
   for (auto& l : m.linear) l.max_velocity_mm_s = l.max_accel_mm_s2 = 1e12, l.max_jerk_mm_s3 = 1e15;
-  for (auto& r : m.rotary) r.max_velocity_rad_s = r.max_accel_rad_s2 = 1e12, r.max_jerk_rad_s3 = 1e15;
+  for (auto& r : m.rotary)
+    r.max_velocity_rad_s = r.max_accel_rad_s2 = 1e12, r.max_jerk_rad_s3 = 1e15;
   testpiece::ReversalConfig t;
   const Path p = testpiece::reversal_path(t, m).value_or_throw();
   SimConfig sim;
@@ -216,10 +233,11 @@ TEST(Planner, HugeLimitsAndZeroTolerancesEqualTheWcsScheme) {
   sim.scheme = smoothing::Scheme::Planned;
   double max_cmd_minus_ref = 0.0;
   const auto pl = simulate(p, m, analysis::reversal_sim_config(t, sim), [&](const Sample& s) {
-    for (std::size_t j = 0; j < 5; ++j) {
-      max_cmd_minus_ref = std::max(max_cmd_minus_ref, std::abs(s.cmd[j] - s.ref[j]));
-    }
-  }).value_or_throw();
+                    for (std::size_t j = 0; j < 5; ++j) {
+                      max_cmd_minus_ref =
+                          std::max(max_cmd_minus_ref, std::abs(s.cmd[j] - s.ref[j]));
+                    }
+                  }).value_or_throw();
   EXPECT_NEAR(pl.max_abs_error_mm, wcs.max_abs_error_mm, 1e-9);
   EXPECT_LT(pl.max_abs_error_mm, 1e-9);
   EXPECT_LT(max_cmd_minus_ref, 1e-9);  // the commanded pose is the programmed one
