@@ -537,6 +537,42 @@ std::size_t best_window(const Grid& g, const Derivatives& d, const AxisLimits& l
   return best;
 }
 
+/// The vertices blended in orientation only (the tip goes straight on) crossed below half
+/// the feed whose exact kink would be a standstill (flags per vertex; left empty if there
+/// is none). At a tip corner (the 100 000-block spiral's plunge) the standstill was slower. Both
+/// pass the vertex slowly, but the blend holds its speed v over its width 2a and the jerk stage's
+/// reach either side (2a/v + 2(T + 4Δt) at least, section 3), the standstill only T + Δt. The
+/// blend's speed: the lowest of the limit curve in its window; the kink's: limit_curve's at the
+/// slope jumps of the axes across the window (the programmed segments' slopes next to it).
+void slow_blends(const Grid& g, const Derivatives& d, const AxisLimits& lim, double dt,
+                 const BlendedPath& bp, std::vector<char>& slow) {
+  const Path& path = bp.path();
+  const std::size_t n = g.s.size();
+  slow.clear();
+  for (std::size_t i = 1; i + 1 < path.size(); ++i) {
+    const double a = bp.rotary_width()[i];
+    if (!(a > 0.0) || bp.tip_width()[i] > 0.0) continue;
+    const double f = std::min(path.points[i].feed_mm_s, path.points[i + 1].feed_mm_s);
+    auto k0 = static_cast<std::size_t>(
+        std::lower_bound(g.s.begin(), g.s.end(), path.s_mm[i] - a - 1e-9) - g.s.begin());
+    std::size_t k1 = k0;
+    double x = std::numeric_limits<double>::infinity();
+    for (; k1 + 1 < n && g.s[k1] < path.s_mm[i] + a - 1e-9; ++k1) x = std::min(x, g.cap[k1]);
+    if (!(x < 0.25 * f * f) || k0 == 0 || k1 + 1 >= n) continue;
+    double v_kink = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < 5; ++j) {
+      const double jump = std::abs(d.sl[k1][j] - d.sl[k0 - 1][j]);
+      if (!(jump > k_eps)) continue;
+      if (lim.a[j] > 0.0) v_kink = std::min(v_kink, lim.a[j] * dt / jump);
+      if (lim.j[j] > 0.0) v_kink = std::min(v_kink, lim.j[j] * dt * dt / jump);
+    }
+    if (v_kink < 0.5 * f) {
+      if (slow.empty()) slow.assign(path.size(), 0);
+      slow[i] = 1;
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<double> Planner::node_speeds_mm_s() const {
@@ -703,8 +739,26 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
   }
   auto blend = BlendedPath::make(path, cfg.tolerance_mm, cfg.rotary_tolerance_rad);
   if (!blend) return Unexpected{blend.error()};
+  std::vector<char> slow;
+  auto p = plan_blended(std::move(*blend), m, cfg, dt, settle_s, ik, max_cycles, &slow);
+  if (slow.empty()) return p;
+  // Orientation blends on a straight tip crossed below half the feed where the exact kink would be
+  // a standstill (a rotary reversal within a small tolerance: the blend's curvature limits the
+  // axes' acceleration and jerk there, and the jerk stage holds that speed over its reach): planned
+  // with those kinks exact, where the plan comes to rest for its window only. The tolerances bound
+  // the deviation. (plan_blended returned before its passes.)
+  auto exact = BlendedPath::make(path, cfg.tolerance_mm, cfg.rotary_tolerance_rad, slow);
+  if (!exact) return Unexpected{exact.error()};
+  return plan_blended(std::move(*exact), m, cfg, dt, settle_s, ik, max_cycles, nullptr);
+}
+
+Result<Planner> Planner::plan_blended(BlendedPath blend, const kinematics::Machine& m,
+                                      const PlannerConfig& cfg, double dt, double settle_s,
+                                      const kinematics::IkOptions& ik, double max_cycles,
+                                      std::vector<char>* slow) {
+  const Path& path = blend.path();
   Planner p;
-  p.blend_ = std::move(*blend);
+  p.blend_ = std::move(blend);
   p.dt_ = dt;
   p.length_ = path.length_mm();
   const BlendedPath& bp = p.blend_;
@@ -730,6 +784,10 @@ Result<Planner> Planner::plan(const Path& path, const kinematics::Machine& m,
   Derivatives d{g.s, g.kink, g.aux, *slopes};
   d.cache_d3();
   limit_curve(g, d, lim, dt);
+  if (slow != nullptr) {
+    slow_blends(g, d, lim, dt, bp, *slow);
+    if (!slow->empty()) return p;  // to be planned with those vertices exact (plan)
+  }
   std::vector<double> scale, er, K;  // repairs' factors (empty: all 1), eroded curve, scratch
   p.taps_ = best_window(g, d, lim, dt, p.taps_, er, K, p.x_);
   const double T = static_cast<double>(p.taps_) * dt;

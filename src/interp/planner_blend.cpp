@@ -44,7 +44,8 @@ inline double blend_shape(double x, double a) {
 
 }  // namespace
 
-Result<BlendedPath> BlendedPath::make(const Path& path, double tol, double rtol) {
+Result<BlendedPath> BlendedPath::make(const Path& path, double tol, double rtol,
+                                      const std::vector<char>& exact) {
   if (path.size() < 2)
     return fail(ErrorCode::InvalidArgument, "the path needs at least two points");
   if (!(tol >= 0.0) || !(rtol >= 0.0)) {
@@ -92,7 +93,7 @@ Result<BlendedPath> BlendedPath::make(const Path& path, double tol, double rtol)
     // A standstill at the vertex (dwell, exact stop) or a zero-length neighbour: no blend.
     const bool stop = p.dwell_s > 0.0 || p.exact_stop;
     const double cap = 0.5 * std::min(len(i), len(i + 1));
-    const bool can = !stop && cap > 0.0;
+    const bool can = !stop && cap > 0.0 && (exact.empty() || exact[i] == 0);
     if (dt > k_eps && can && tol > 0.0) b.a_tip_[i] = std::min(cap, 6.0 * tol / dt);
     // Tool vectors: 10 % margin for the normalisation (the interpolated vector is shorter
     // than 1 near the vertex).

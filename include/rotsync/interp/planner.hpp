@@ -74,8 +74,11 @@ struct PlannerConfig {
 /// programmed path length σ.
 class BlendedPath {
  public:
+  /// `exact`: empty, or one flag per vertex; a vertex flagged non-zero is not blended (the
+  /// planner keeps the kinks exact where a blend would be crossed too slowly: Planner).
   [[nodiscard]] static Result<BlendedPath> make(const Path& path, double tolerance_mm,
-                                                double rotary_tolerance_rad);
+                                                double rotary_tolerance_rad,
+                                                const std::vector<char>& exact = {});
   /// Blended pose at σ (clamped to [0, length]); `hint` as for rotsync::evaluate.
   [[nodiscard]] PathSample at(double s_mm, std::size_t& hint) const;
   /// Programmed rotary angles only (`programmed()`): the blended tip and angles at n path
@@ -150,6 +153,14 @@ class Planner final : public ReferenceGenerator {
     std::size_t k = 0;  ///< interval
     double hold_until = -1.0;
   };
+  /// `plan` on a blended path. `slow` (if not null): one flag per vertex, set where the
+  /// blend is crossed below half the feed and the exact kink would be a standstill (empty
+  /// if none); if any is set, returns once the limit curve is known, unplanned.
+  [[nodiscard]] static Result<Planner> plan_blended(BlendedPath blend, const kinematics::Machine& m,
+                                                    const PlannerConfig& cfg, double cycle_s,
+                                                    double settle_s,
+                                                    const kinematics::IkOptions& ik,
+                                                    double max_cycles, std::vector<char>* slow);
   [[nodiscard]] double sigma_at(double t, std::size_t& k) const;
   void restart();
   /// Samples the plan at the cycle as the run will and appends the σ range (the jerk

@@ -360,6 +360,27 @@ TEST(PlannerOptimal, WithJerkLimitsWithinThreePercentOfAnIndependentFeasibleJerk
   }
 }
 
+TEST(PlannerOptimal, WithARotaryToleranceOfATenthOfADegreeWithinThreePercentToo) {
+  // Regression (issue 28): at 0.1° the reversal's blend (±0.61 mm) can be crossed at about
+  // 22 mm/s only (the jerk of C's curvature rate), which the jerk stage holds over its
+  // reach: the plan took 1.5356 s, 1.079 times the issue's optimum within that tolerance
+  // (1.423 s). The exact path lies within every tolerance, so the S-curve motion along it
+  // is a feasible motion within 0.1° too: the plan must come within 3 % of both.
+  const kinematics::Machine m = machine("paper-bc", true);
+  const Path p = exact_reversal(m, 9180.0);
+  interp::PlannerConfig cfg;
+  cfg.tolerance_mm = 0.0;
+  cfg.rotary_tolerance_rad = 0.1 * 3.14159265358979323846 / 180.0;
+  auto pl = interp::Planner::plan(p, m, cfg, 0.001, 0.0);
+  ASSERT_TRUE(pl) << pl.error().message;
+  const double t = pl->motion_time_s(), ref = jerk_limited_reference(p, m, 0.001);
+  EXPECT_LE(t, 1.03 * 1.423);
+  EXPECT_LE(t, 1.03 * ref) << "reference " << ref;
+  EXPECT_TRUE(pl->stats().verified);
+  EXPECT_LE(pl->stats().max_orientation_deviation_rad, cfg.rotary_tolerance_rad);
+  std::printf("paper-bc F9180, 0.1 deg: planned %.4f s, S-curve reference %.4f s\n", t, ref);
+}
+
 TEST(PlannerOptimal, FiniteDifferencesAtEveryCycleStayWithinTheLimitsOnEveryCase) {
   for (const Case& c : k_cases) {
     const kinematics::Machine m = machine(c.machine, true);
