@@ -55,6 +55,9 @@ set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Vectorised sin/cos through glibc's libmvec (src/kinematics/axis_trig.cpp only).
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/kinematics/axis_trig.cpp PROPERTIES
   COMPILE_OPTIONS "-O3;-ffast-math;-fopenmp-simd")
+# `omp simd` reductions (exact: min/max of the axis loads' blocks), no fast-math.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/analysis/axis_loads.cpp PROPERTIES
+  COMPILE_OPTIONS "-fopenmp-simd")
 target_link_libraries(rotsync PRIVATE mvec m)
 
 # report/npz: numpy archives of the time series (Debian libminizip-dev).

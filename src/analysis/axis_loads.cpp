@@ -86,7 +86,8 @@ void AxisLoadAccumulator::exceed(std::size_t axis, LimitExceedance::Quantity q, 
   events.push_back({axis, q, value, limit, t_s, line, rapid});
 }
 
-void AxisLoadAccumulator::add(double t_s, const Axes5& cmd, int line, bool rapid, int block_line) {
+void AxisLoadAccumulator::add_one(double t_s, const Axes5& cmd, int line, bool rapid,
+                                  int block_line) {
   if (block_line < 0) block_line = line;
   if (!std::isfinite(t_s) ||
       !std::all_of(cmd.v.begin(), cmd.v.end(), [](double x) { return std::isfinite(x); })) {
@@ -169,7 +170,126 @@ void AxisLoadAccumulator::add_steady(double t_s, const Axes5& cmd, int line, boo
   ++n_;
 }
 
+void AxisLoadAccumulator::flush() {
+  Pending& p = pending_;
+  if (!flush_block()) {
+    for (std::size_t k = 0; k < p.n; ++k) {
+      Axes5 cmd;
+      for (std::size_t i = 0; i < 5; ++i) cmd.v[i] = p.q[i][k];
+      add_one(p.t[k], cmd, p.line[k], p.rapid[k], p.block_line[k]);
+    }
+  }
+  p.n = 0;
+}
+
+bool AxisLoadAccumulator::flush_block() {
+  // add_steady over the block: the same differences as arrays, then per axis the block's
+  // extremes. With every value finite and no threshold crossed, add_steady changes only the
+  // peaks and the travel used, each at the first sample where the block's extreme is reached
+  // (its comparisons are strict), so these are set from the extremes directly.
+  const Pending& p = pending_;
+  const std::size_t n = p.n;
+  if (n_ < 3 || n == 0) return false;
+  double nonfinite = 0.0;  // x - x is 0 for a finite x, NaN otherwise: a sum of zeros
+#pragma omp simd reduction(+ : nonfinite)
+  for (std::size_t k = 0; k < n; ++k) {
+    nonfinite += (p.t[k] - p.t[k]) + (p.q[0][k] - p.q[0][k]) + (p.q[1][k] - p.q[1][k]) +
+                 (p.q[2][k] - p.q[2][k]) + (p.q[3][k] - p.q[3][k]) + (p.q[4][k] - p.q[4][k]);
+  }
+  if (nonfinite != 0.0) return false;
+  struct Extremes {
+    double lo, hi, v = 0.0, a = 0.0, j = 0.0;
+  };
+  using Lane = std::array<double, k_block>;
+  std::array<Lane, 5> V, A, J;
+  std::array<Extremes, 5> ext;
+  const double inv = inv_cycle_;
+  for (std::size_t i = 0; i < 5; ++i) {
+    const double* q = p.q[i].data();
+    double* v = V[i].data();
+    double* a = A[i].data();
+    double* j = J[i].data();
+    v[0] = (q[0] - q_[i]) * inv;
+    for (std::size_t k = 1; k < n; ++k) v[k] = (q[k] - q[k - 1]) * inv;
+    a[0] = (v[0] - v_[i]) * inv;
+    for (std::size_t k = 1; k < n; ++k) a[k] = (v[k] - v[k - 1]) * inv;
+    j[0] = (a[0] - a_[i]) * inv;
+    for (std::size_t k = 1; k < n; ++k) j[k] = (a[k] - a[k - 1]) * inv;
+    // From 0 for the magnitudes (a NaN difference, of an overflow, is never a peak).
+    double lo = q[0], hi = q[0], mv = 0.0, ma = 0.0, mj = 0.0;
+#pragma omp simd reduction(min : lo) reduction(max : hi, mv, ma, mj)
+    for (std::size_t k = 0; k < n; ++k) {
+      lo = q[k] < lo ? q[k] : lo;
+      hi = q[k] > hi ? q[k] : hi;
+      const double av = std::abs(v[k]), aa = std::abs(a[k]), aj = std::abs(j[k]);
+      mv = av > mv ? av : mv;
+      ma = aa > ma ? aa : ma;
+      mj = aj > mj ? aj : mj;
+    }
+    const Extremes e{lo, hi, mv, ma, mj};
+    const Thresholds& th = thresholds_[i];
+    if (e.lo < th.below || e.hi > th.above || e.v > th.velocity || e.a > th.accel ||
+        e.j > th.jerk) {
+      return false;  // an exceedance: one by one, in time order across the axes
+    }
+    ext[i] = e;
+  }
+  // The first sample of the block where x[k] (|x[k]|) equals the block's extreme: the least
+  // index of a match, as a vectorised reduction (indices as doubles, exact below 2^53).
+  static const Lane iota = [] {
+    Lane r{};
+    for (std::size_t k = 0; k < k_block; ++k) r[k] = static_cast<double>(k);
+    return r;
+  }();
+  const auto first = [n](const double* x, double value, bool magnitude) {
+    double at = static_cast<double>(n);
+    if (magnitude) {
+#pragma omp simd reduction(min : at)
+      for (std::size_t k = 0; k < n; ++k) {
+        const double c = std::abs(x[k]) == value ? iota[k] : at;
+        at = c < at ? c : at;
+      }
+    } else {
+#pragma omp simd reduction(min : at)
+      for (std::size_t k = 0; k < n; ++k) {
+        const double c = x[k] == value ? iota[k] : at;
+        at = c < at ? c : at;
+      }
+    }
+    return static_cast<std::size_t>(at);
+  };
+  const auto peak = [&](Peak& pk, const double* x, double value) {
+    if (!(value > pk.value)) return;
+    const std::size_t k = first(x, value, true);
+    pk = {value, p.t[k], p.line[k]};
+  };
+  for (std::size_t i = 0; i < 5; ++i) {
+    AxisLoad& L = loads_.axis[i];
+    const Extremes& e = ext[i];
+    const double* q = p.q[i].data();
+    if (e.lo < L.min_pos) {
+      const std::size_t k = first(q, e.lo, false);
+      L.min_pos = q[k], L.min_pos_line = p.line[k];
+    }
+    if (e.hi > L.max_pos) {
+      const std::size_t k = first(q, e.hi, false);
+      L.max_pos = q[k], L.max_pos_line = p.line[k];
+    }
+    peak(L.velocity, V[i].data(), e.v);
+    peak(L.accel, A[i].data(), e.a);
+    peak(L.jerk, J[i].data(), e.j);
+    q_[i] = q[n - 1], v_[i] = V[i][n - 1], a_[i] = A[i][n - 1];
+  }
+  n_ += n;
+  return true;
+}
+
 AxisLoads AxisLoadAccumulator::finish() const {
+  if (pending_.n > 0) {
+    AxisLoadAccumulator done = *this;
+    done.flush();
+    return done.finish();
+  }
   AxisLoads out = loads_;
   if (out.nonfinite_samples > 0) {
     out.violations.push_back(fmt::format(

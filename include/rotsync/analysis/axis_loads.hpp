@@ -8,9 +8,11 @@
 /// scale that keeps every axis within its dynamic limits and its cycle-time cost.
 
 #include <array>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rotsync/error.hpp"
@@ -71,14 +73,28 @@ struct AxisLoads {
 };
 
 /// Streaming accumulator (constant memory): feed it every Sample's commands, then `finish`.
+/// Samples are kept in blocks of `k_block` and processed a block at a time (the five axes'
+/// differences as array loops, the peaks from each block's extremes); the result is the
+/// same, bit for bit, as processing them one by one.
 class AxisLoadAccumulator {
  public:
   AxisLoadAccumulator(const kinematics::Machine& m, double cycle_s);
   /// The peaks name the line nearest to the tool (Sample::line), the exceedances the block
   /// being run (Sample::ref_line).
   void add(const Sample& s) { add(s.t_s, s.cmd, s.line, s.rapid, s.ref_line); }
-  void add(double t_s, const Axes5& cmd, int line = 0, bool rapid = false, int block_line = -1);
+  void add(double t_s, const Axes5& cmd, int line = 0, bool rapid = false, int block_line = -1) {
+    Pending& p = pending_;
+    const std::size_t k = p.n;
+    p.t[k] = t_s;
+    for (std::size_t i = 0; i < 5; ++i) p.q[i][k] = cmd[i];
+    p.line[k] = line;
+    p.block_line[k] = block_line < 0 ? line : block_line;
+    p.rapid[k] = rapid;
+    if (++p.n == k_block) flush();
+  }
   [[nodiscard]] AxisLoads finish() const;
+
+  static constexpr std::size_t k_block = 256;
 
  private:
   AxisLoads loads_;
@@ -97,9 +113,25 @@ class AxisLoadAccumulator {
   };
   std::array<Thresholds, 5> thresholds_{};
   double inv_cycle_ = 1000.0;
+  /// Samples added but not yet processed (structure of arrays).
+  struct Pending {
+    std::size_t n = 0;
+    std::array<double, k_block> t{};
+    std::array<std::array<double, k_block>, 5> q{};
+    std::array<int, k_block> line{}, block_line{};
+    std::array<bool, k_block> rapid{};
+  };
+  Pending pending_;
+  /// Process the pending samples: as a block where that is exact, else one by one.
+  void flush();
+  /// The pending block at once, when velocity, acceleration and jerk are all defined at its
+  /// start, every value is finite and no limit is exceeded in it; false (nothing changed)
+  /// otherwise.
+  bool flush_block();
+  void add_one(double t_s, const Axes5& cmd, int line, bool rapid, int block_line);
   void exceed(std::size_t axis, LimitExceedance::Quantity q, double value, double limit, double t_s,
               int line, bool rapid);
-  /// `add` once velocity, acceleration and jerk are all defined (the fourth sample on).
+  /// `add_one` once velocity, acceleration and jerk are all defined (the fourth sample on).
   void add_steady(double t_s, const Axes5& cmd, int line, bool rapid, int block_line);
 };
 

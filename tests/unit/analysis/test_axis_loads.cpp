@@ -1,8 +1,9 @@
 // Axis loads against closed forms: constant rotation, a ramp, a cubic, and the FIR chain's
 // velocity / acceleration / jerk plateaus F, F/T1, F/(T1 T2) on a straight line.
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
 
 #include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/kinematics/catalog.hpp"
@@ -90,6 +91,56 @@ TEST(AxisLoads, LimitsAreFlaggedOnlyWhenExceeded) {
   EXPECT_NE(l.violations[1].find("C travel"), std::string::npos) << l.violations[1];
 }
 
+// Samples are processed in blocks (AxisLoadAccumulator::k_block): a peak reached again and
+// again must still name its first sample, also across blocks, and a non-finite sample in a
+// block must be skipped as alone (the next difference spans it). Integer positions at a 1 s
+// cycle make every difference exact.
+TEST(AxisLoads, BlocksKeepTheFirstSampleOfAPeakAndSkipANonFiniteSample) {
+  const kinematics::Machine m = unlimited();
+  AxisLoadAccumulator acc(m, 1.0);
+  const int n = static_cast<int>(3 * AxisLoadAccumulator::k_block) + 17;
+  const int bad = static_cast<int>(AxisLoadAccumulator::k_block) + 40;
+  for (int k = 0; k < n; ++k) {
+    Axes5 a;
+    a[0] = k;  // v = 1 at every sample
+    a[1] = k == bad ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+    a[2] = k < 2 * static_cast<int>(AxisLoadAccumulator::k_block) ? -k : 0.0;  // one jump
+    a[3] = k < 600 ? 0.0 : k < 700 ? 5.0 * (k - 600) : 500.0;                  // v = 5 at 601..699
+    acc.add(k, a, 1000 + k);
+  }
+  const AxisLoads l = acc.finish();
+  EXPECT_EQ(l.nonfinite_samples, 1u);
+  // X: v = 1 from the second sample on, a = 1 once (there), then 0; the skipped sample
+  // makes one difference of 2 (bad + 1 follows bad - 1).
+  EXPECT_EQ(l.axis[0].velocity.value, 2.0);
+  EXPECT_EQ(l.axis[0].velocity.t_s, bad + 1);
+  EXPECT_EQ(l.axis[0].velocity.line, 1000 + bad + 1);
+  EXPECT_EQ(l.axis[0].max_pos, n - 1);
+  EXPECT_EQ(l.axis[0].max_pos_line, 1000 + n - 1);
+  // Z: v = -1 from the second sample, then +511 at the jump back to 0.
+  const int jump = 2 * static_cast<int>(AxisLoadAccumulator::k_block);
+  EXPECT_EQ(l.axis[2].velocity.value, jump - 1);
+  EXPECT_EQ(l.axis[2].velocity.t_s, jump);
+  EXPECT_EQ(l.axis[2].min_pos, -(jump - 1));
+  EXPECT_EQ(l.axis[2].min_pos_line, 1000 + jump - 1);
+  EXPECT_EQ(l.axis[0].accel.value, 1.0);  // +1 at bad + 1, -1 at bad + 2
+  EXPECT_EQ(l.axis[0].accel.t_s, bad + 1);
+  EXPECT_EQ(l.axis[0].jerk.value, 2.0);  // 1, -2, 1 from bad + 1 on
+  EXPECT_EQ(l.axis[0].jerk.t_s, bad + 2);
+  // R1, within one block with every value finite: the first of 99 equal peaks (v = 5 from
+  // 601 on; a = +5 at 601, -5 at 700).
+  EXPECT_EQ(l.axis[3].velocity.value, 5.0);
+  EXPECT_EQ(l.axis[3].velocity.t_s, 601.0);
+  EXPECT_EQ(l.axis[3].velocity.line, 1601);
+  EXPECT_EQ(l.axis[3].accel.value, 5.0);
+  EXPECT_EQ(l.axis[3].accel.t_s, 601.0);
+  EXPECT_EQ(l.axis[3].max_pos, 500.0);
+  EXPECT_EQ(l.axis[3].max_pos_line, 1700);
+  // Y never moves: the magnitude 0 is never a peak, so its sample stays at the default.
+  EXPECT_EQ(l.axis[1].velocity.value, 0.0);
+  EXPECT_EQ(l.axis[1].velocity.t_s, 0.0);
+}
+
 Result<Path> line(double feed_mm_s, double length_mm) {
   std::vector<PathPoint> pts(2);
   pts[1].tip = Vec3(length_mm, 0.0, 0.0);
@@ -130,8 +181,8 @@ TEST(AxisLoads, FeedSearchHalvesTheFeedWhenAccelerationIsTwiceTheLimit) {
   auto l = simulate_loads(*p, m, sim, &st);
   ASSERT_TRUE(l);
   ASSERT_TRUE(l->axis[0].accel_exceeded);
-  auto fl = feed_within_limits([&](double k) { return line(F * k, L); }, m, sim, *l,
-                               st.motion_time_s);
+  auto fl =
+      feed_within_limits([&](double k) { return line(F * k, L); }, m, sim, *l, st.motion_time_s);
   ASSERT_TRUE(fl) << fl.error().message;
   ASSERT_TRUE(fl->scale);
   EXPECT_NEAR(*fl->scale, 0.5, 0.5 * 0.006);
