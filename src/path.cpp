@@ -1,11 +1,11 @@
 #include "rotsync/path.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
-
-#include <fmt/format.h>
 
 namespace rotsync {
 namespace {
@@ -103,7 +103,8 @@ Result<Path> make_path(std::vector<PathPoint> points, std::vector<PathArc> arcs)
   double s = 0.0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     PathPoint& p = points[i];
-    if (!finite(p.tip)) return fail(ErrorCode::InvalidArgument, where(p, i) + ": tool tip is not finite");
+    if (!finite(p.tip))
+      return fail(ErrorCode::InvalidArgument, where(p, i) + ": tool tip is not finite");
     if (!finite(p.orientation) || std::abs(p.orientation.norm() - 1.0) > 1e-6) {
       return fail(ErrorCode::InvalidArgument,
                   where(p, i) + ": tool orientation must be a finite unit vector");
@@ -207,7 +208,8 @@ Box grown(Box x, double by) {
 
 Box merge(const Box& a, const Box& b) {
   Box x;
-  for (int i = 0; i < 3; ++i) x.lo[i] = std::min(a.lo[i], b.lo[i]), x.hi[i] = std::max(a.hi[i], b.hi[i]);
+  for (int i = 0; i < 3; ++i)
+    x.lo[i] = std::min(a.lo[i], b.lo[i]), x.hi[i] = std::max(a.hi[i], b.hi[i]);
   return x;
 }
 
@@ -461,21 +463,26 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
     //    |p·e − c| bounds the distance from p, so only segments whose c-interval comes within
     //    the best distance d of p·e can hold a nearer point: walk out from k until one lies
     //    beyond, both ways (the margin covers the rounding of c and of the distances).
+    //    The band is needed only where a neighbour in the run is in the range (on a straight
+    //    run inside one segment's range, usually neither is).
     const SegmentBoxes::Run& run = bx.runs[bx.run_of[k - 1]];
-    const Vec3 e(run.e[0], run.e[1], run.e[2]);
-    const double pe = p.dot(e);
-    const double margin =
-        1e-10 * (1.0 + p.cwiseAbs().maxCoeff() + path.points[k].tip.cwiseAbs().maxCoeff()) +
-        run.bulge;
-    const auto c = [&](std::size_t i) { return path.points[i].tip.dot(e); };
-    double band = std::sqrt(sr.visit(k)) + margin;
-    for (std::size_t j = k + 1; j <= run.last && sr.in_range(j) && c(j - 1) < pe + band; ++j) {
-      sr.visit(j);
-      band = std::sqrt(sr.best_d2) + margin;
-    }
-    for (std::size_t j = k - 1; j >= run.first && sr.in_range(j) && c(j) > pe - band; --j) {
-      sr.visit(j);
-      band = std::sqrt(sr.best_d2) + margin;
+    const double d2k = sr.visit(k);
+    if ((k + 1 <= run.last && sr.in_range(k + 1)) || (k - 1 >= run.first && sr.in_range(k - 1))) {
+      const Vec3 e(run.e[0], run.e[1], run.e[2]);
+      const double pe = p.dot(e);
+      const double margin =
+          1e-10 * (1.0 + p.cwiseAbs().maxCoeff() + path.points[k].tip.cwiseAbs().maxCoeff()) +
+          run.bulge;
+      const auto c = [&](std::size_t i) { return path.points[i].tip.dot(e); };
+      double band = std::sqrt(d2k) + margin;
+      for (std::size_t j = k + 1; j <= run.last && sr.in_range(j) && c(j - 1) < pe + band; ++j) {
+        sr.visit(j);
+        band = std::sqrt(sr.best_d2) + margin;
+      }
+      for (std::size_t j = k - 1; j >= run.first && sr.in_range(j) && c(j) > pe - band; --j) {
+        sr.visit(j);
+        band = std::sqrt(sr.best_d2) + margin;
+      }
     }
     // 2. Beyond the run, where the range reaches there: the box hierarchy over the segments
     //    before run.first and after run.last (their canonical nodes, nearest first, each
