@@ -1,10 +1,10 @@
 #include "rotsync/interp/interpolator.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "rotsync/limits.hpp"
 
@@ -33,9 +33,9 @@ Interpolator::Interpolator(const Path& path, const InterpConfig& cfg) : path_(&p
 
 Result<void> validate(const InterpConfig& c) {
   if (!(c.cycle_s >= k_min_cycle_s && c.cycle_s <= 0.1)) {
-    return fail_field(ErrorCode::InvalidArgument, "cycle_s",
-                      fmt::format("cycle_s must be in [{:g}, 0.1] s (got {})", k_min_cycle_s,
-                                  c.cycle_s));
+    return fail_field(
+        ErrorCode::InvalidArgument, "cycle_s",
+        fmt::format("cycle_s must be in [{:g}, 0.1] s (got {})", k_min_cycle_s, c.cycle_s));
   }
   if (!(c.settle_s >= 0.0 && c.settle_s <= 1e6)) {
     return fail_field(ErrorCode::InvalidArgument, "settle_s",
@@ -76,7 +76,15 @@ double Interpolator::time_at(double s_mm) const {
   return depart_t_[k - 1] + (s_mm - s[k - 1]) / path_->points[k].feed_mm_s;
 }
 
-bool Interpolator::next(RefSample& out) {
+bool Interpolator::next(RefSample& out) { return advance(out); }
+
+std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
+  std::size_t n = 0;
+  while (n < max && advance(out[n])) ++n;
+  return n;
+}
+
+inline bool Interpolator::advance(RefSample& out) {
   if (index_ >= count_) return false;
   const double t = static_cast<double>(index_) * cfg_.cycle_s;
   const std::size_t n = seg_t_.size();

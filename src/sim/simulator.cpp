@@ -1,12 +1,14 @@
 #include "rotsync/sim/simulator.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "rotsync/interp/feed_profile.hpp"
 #include "rotsync/interp/interpolator.hpp"
@@ -53,14 +55,15 @@ Result<std::unique_ptr<interp::ReferenceGenerator>> make_reference(const Path& p
                   "planner already limits every axis)");
     }
     // No filters follow the planner: settle for the servo and two cycles only.
-    auto pl = interp::Planner::plan(path, machine, cfg.planner, dt,
-                                    settle - (span * dt), cfg.ik, cfg.max_cycles);
+    auto pl = interp::Planner::plan(path, machine, cfg.planner, dt, settle - (span * dt), cfg.ik,
+                                    cfg.max_cycles);
     if (!pl) return Unexpected{pl.error()};
     ROTSYNC_TRY(check_run_length(cfg, static_cast<double>(pl->cycle_count())));
     return std::unique_ptr<interp::ReferenceGenerator>(
         std::make_unique<interp::Planner>(std::move(*pl)));
   }
-  auto ip = std::make_unique<interp::Interpolator>(path, interp::InterpConfig{dt, settle, (span + 1) * dt});
+  auto ip = std::make_unique<interp::Interpolator>(
+      path, interp::InterpConfig{dt, settle, (span + 1) * dt});
   ROTSYNC_TRY(check_run_length(cfg, ip->cycles()));
   if (!cfg.before) return std::unique_ptr<interp::ReferenceGenerator>(std::move(ip));
   auto fp = interp::FeedProfile::plan(path, machine, *cfg.before, dt, settle, (span + 1) * dt);
@@ -162,8 +165,9 @@ struct Simulator::Workspace {
   /// Stage 1: the next block of reference samples and poses; its size (0 at the end).
   Result<std::size_t> reference() {
     Block& b = *block;
+    const std::size_t count = gen->next_block(b.r.data(), k_block);
     std::size_t n = 0;
-    while (n < k_block && gen->next(b.r[n])) {
+    for (; n < count; ++n) {
       const interp::RefSample& r = b.r[n];
       if (programmed) {
         const PathPosition q = position_at(path, r.s_mm, hint_ref);
@@ -181,7 +185,6 @@ struct Simulator::Workspace {
         prev_ref = *ref;
         set_axes(b.ref, n, *ref);
       }
-      ++n;
     }
     if (n > 0 && programmed) {
       rotary_trig(b.ref, n);
@@ -221,9 +224,8 @@ struct Simulator::Workspace {
     if (programmed) {
       // The blended tip and angles of the block (the planner's verification computes the
       // same); the linear axes follow in stage 3.
-      planner->blended().tip_rotary(b.s_cmd.data(), n, hint_cmd, b.cmd[0].data(),
-                                    b.cmd[1].data(), b.cmd[2].data(), b.cmd[3].data(),
-                                    b.cmd[4].data());
+      planner->blended().tip_rotary(b.s_cmd.data(), n, hint_cmd, b.cmd[0].data(), b.cmd[1].data(),
+                                    b.cmd[2].data(), b.cmd[3].data(), b.cmd[4].data());
       return {};
     }
     for (std::size_t i = 0; i < n; ++i) {
@@ -268,8 +270,8 @@ struct Simulator::Workspace {
           // rotary angles there); the rotary axes follow their own chain's s*. A mismatch
           // turns the table (or head) away from where the linear axes expect it.
           const double s_rot = b.s_rot[i];
-          auto rot = kinematics::axes_for(machine, evaluate(path, s_rot, hint_rot), prev_rot,
-                                          cfg.ik);
+          auto rot =
+              kinematics::axes_for(machine, evaluate(path, s_rot, hint_rot), prev_rot, cfg.ik);
           if (!rot) {
             return at_cycle(std::move(rot).error(),
                             fmt::format("t = {:.3f} s, s* = {:.3f} mm", r.t_s, s_rot));
@@ -320,7 +322,8 @@ struct Simulator::Workspace {
 
   /// Stage 4 for cycle i of the block: contour error and stats; with `out`, the whole
   /// sample (and the servo, which runs only then: `full` is set whenever there is one).
-  Result<void> measure(std::size_t i, Sample* out) {
+  /// False with `failure` set on an error (no Result per cycle: its Error is not free).
+  [[nodiscard]] bool measure(std::size_t i, Sample* out) {
     const Block& b = *block;
     const interp::RefSample& r = b.r[i];
     const Vec3 tip(b.tip[0][i], b.tip[1][i], b.tip[2][i]);
@@ -328,12 +331,12 @@ struct Simulator::Workspace {
     const double error = cfg.error_dir ? (tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
     // A non-finite tip makes its distance to the path non-finite.
     if (!std::isfinite(error) || !std::isfinite(cp.distance_mm)) {
-      return fail(ErrorCode::NotFinite,
-                  fmt::format("t = {:.3f} s: the commanded tool tip is not finite", r.t_s));
+      return failed(ErrorCode::NotFinite,
+                    fmt::format("t = {:.3f} s: the commanded tool tip is not finite", r.t_s));
     }
     const std::size_t seg = segment_of(r);
-    const bool rapid = seg > 0 && path.points[seg].motion == Motion::Rapid &&
-                       r.t_s < st.motion_time_s - 1e-9;
+    const bool rapid =
+        seg > 0 && path.points[seg].motion == Motion::Rapid && r.t_s < st.motion_time_s - 1e-9;
     if (rapid) {
       ++st.rapid_cycles;
     } else if (std::abs(error) > st.max_abs_error_mm) {
@@ -344,7 +347,7 @@ struct Simulator::Workspace {
       st.max_abs_error_block = path.points[cp.segment].block_number;
     }
     ++st.cycles;
-    if (out == nullptr) return {};
+    if (out == nullptr) return true;
     Sample& smp = *out;
     smp.index = r.index;
     smp.t_s = r.t_s;
@@ -363,24 +366,28 @@ struct Simulator::Workspace {
     smp.rapid = rapid;
     if (with_servo) {
       smp.act = servo_bank->step(smp.cmd);
-      smp.tip_act =
-          pm.forward_tip(smp.act.linear(), kinematics::axis_trig(smp.act[3], smp.act[4]));
+      smp.tip_act = pm.forward_tip(smp.act.linear(), kinematics::axis_trig(smp.act[3], smp.act[4]));
       const ClosestPoint ca =
           closest_point(path, smp.tip_act, b.s_lo[i] - act_lag_mm, b.s_hi[i], hint_act);
       smp.distance_act_mm = ca.distance_mm;
       smp.error_act_mm =
           cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
       if (!std::isfinite(smp.error_act_mm)) {
-        return fail(ErrorCode::NotFinite,
-                    fmt::format("t = {:.3f} s: the actual tool tip (servo) is not finite",
-                                smp.t_s));
+        return failed(
+            ErrorCode::NotFinite,
+            fmt::format("t = {:.3f} s: the actual tool tip (servo) is not finite", smp.t_s));
       }
       if (!rapid && std::abs(smp.error_act_mm) > *st.max_abs_error_act_mm) {
         st.max_abs_error_act_mm = std::abs(smp.error_act_mm);
         st.max_abs_error_act_t_s = smp.t_s;
       }
     }
-    return {};
+    return true;
+  }
+
+  bool failed(ErrorCode code, std::string message) {
+    failure = Error{code, std::move(message), {}};
+    return false;
   }
 
   /// The reference's segment: the generator's, else the first segment ending at or after
@@ -413,7 +420,7 @@ struct Simulator::Workspace {
   const bool with_servo;
   const int span;
   std::unique_ptr<interp::ReferenceGenerator> gen;  ///< one code path for every generator
-  const interp::Planner* planner;  ///< the generator if the scheme is planned
+  const interp::Planner* planner;                   ///< the generator if the scheme is planned
   smoothing::FilterChain<5> axis_filter;
   smoothing::FilterChain<1> path_filter;
   std::vector<smoothing::FilterChain<1>> axis_chains;
@@ -432,6 +439,7 @@ struct Simulator::Workspace {
   std::size_t hist_pos = 0;
   double plan_margin_mm = k_search_margin_mm;
   SimStats st;
+  Error failure;  ///< why `measure` returned false
 };
 
 Result<Simulator> Simulator::create(const Path& path, const Machine& machine,
@@ -470,7 +478,7 @@ Result<bool> Simulator::step(Sample& out) {
     if (!more) return Unexpected{more.error()};
     if (!*more) return false;
   }
-  ROTSYNC_TRY(w.measure(w.i_block++, &out));
+  if (!w.measure(w.i_block++, &out)) return Unexpected{w.failure};
   return true;
 }
 
@@ -485,7 +493,7 @@ Result<SimStats> Simulator::run(const SampleSink& sink) {
       if (!*more) break;
     }
     for (; w.i_block < w.n_block; ++w.i_block) {
-      ROTSYNC_TRY(w.measure(w.i_block, full));
+      if (!w.measure(w.i_block, full)) return Unexpected{w.failure};
       if (sink) sink(smp);
     }
     if (w.cfg.progress) w.cfg.progress(w.st.cycles, w.gen->cycle_count());  // once a block

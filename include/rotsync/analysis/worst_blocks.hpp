@@ -5,7 +5,6 @@
 /// then the worst N lines.
 
 #include <cstddef>
-#include <map>
 #include <vector>
 
 #include "rotsync/path.hpp"
@@ -21,11 +20,12 @@ struct BlockError {
   double error_mm = 0.0;  ///< its magnitude, mm
 };
 
-/// Streaming accumulator: memory grows with the program's lines, not with the run.
+/// Streaming accumulator: memory grows with the program's lines (one entry per line up to
+/// the path's last, indexed by line: no search or allocation per sample), not with the run.
 class WorstBlocks {
  public:
   /// `path` (for the N numbers) must outlive the accumulator; `n` blocks are kept.
-  WorstBlocks(const Path& path, std::size_t n) : path_(&path), n_(n) {}
+  WorstBlocks(const Path& path, std::size_t n);
   void add(const Sample& s);
   /// The worst `n` lines, largest error first (ties: the earlier line first).
   [[nodiscard]] std::vector<BlockError> finish() const;
@@ -33,7 +33,7 @@ class WorstBlocks {
  private:
   const Path* path_;
   std::size_t n_;
-  std::map<int, BlockError> by_line_;
+  std::vector<BlockError> by_line_;  ///< by NC line; line 0: no sample of that line yet
 };
 
 }  // namespace rotsync::analysis

@@ -49,15 +49,17 @@ class Interpolator final : public ReferenceGenerator {
 
   /// Produce the next cycle; false when done.
   bool next(RefSample& out) override;
+  std::size_t next_block(RefSample* out, std::size_t max) override;
 
  private:
   const Path* path_;
   InterpConfig cfg_;
-  std::vector<double> seg_t_;  ///< time of arrival at each path point, s
+  std::vector<double> seg_t_;     ///< time of arrival at each path point, s
   std::vector<double> depart_t_;  ///< time of departure from each path point, s
   std::size_t count_ = 0;
   double cycles_ = 0.0;
   std::size_t index_ = 0;
+  bool advance(RefSample& out);
   std::size_t seg_ = 1;
 };
 

@@ -13,7 +13,7 @@ namespace rotsync::interp {
 struct RefSample {
   std::size_t index = 0;  ///< cycle number, t = index·Δt
   double t_s = 0.0;
-  double s_mm = 0.0;      ///< reference path length on the programmed path
+  double s_mm = 0.0;  ///< reference path length on the programmed path
   /// The path segment (its arriving point) the reference is on, or stands at the end of
   /// (dwell, exact stop) until it leaves; 0 while it stands at the first point. A generator
   /// that does not track segments leaves `k_segment_unknown` (the pipeline then takes the
@@ -34,6 +34,13 @@ class ReferenceGenerator {
 
   /// Produce the next cycle (0, 1, …); false when done.
   virtual bool next(RefSample& out) = 0;
+  /// Up to `max` next cycles into out[0..): their count (0 when done). The same cycles as
+  /// `next` called that often (one virtual call per block).
+  virtual std::size_t next_block(RefSample* out, std::size_t max) {
+    std::size_t n = 0;
+    while (n < max && next(out[n])) ++n;
+    return n;
+  }
   /// Duration of the motion (without the standstill appended for settling), s.
   [[nodiscard]] virtual double motion_time_s() const noexcept = 0;
   /// Number of cycles `next` yields in all (known before the run: the run-length bound).
