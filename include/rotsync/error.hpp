@@ -3,6 +3,7 @@
 /// Error codes, located errors and the Result<T> type every fallible function returns.
 
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -80,20 +81,50 @@ struct Unexpected {
   return Unexpected{Error{code, std::move(message), {}, std::move(field)}};
 }
 
-/// A value or an Error (a small stand-in for std::expected, which needs C++23).
+namespace detail {
+
+/// An Error held behind a pointer: empty (nothing allocated, nothing to destroy) on success,
+/// so that a successful Result builds no Error. Copies copy the Error; a moved-from box is
+/// empty.
+class ErrorBox {
+ public:
+  ErrorBox() noexcept = default;
+  explicit ErrorBox(Error e) : p_(std::make_unique<Error>(std::move(e))) {}
+  ErrorBox(const ErrorBox& o) : p_(o.p_ ? std::make_unique<Error>(*o.p_) : nullptr) {}
+  ErrorBox(ErrorBox&&) noexcept = default;
+  ErrorBox& operator=(const ErrorBox& o) {
+    if (this != &o) p_ = o.p_ ? std::make_unique<Error>(*o.p_) : nullptr;
+    return *this;
+  }
+  ErrorBox& operator=(ErrorBox&&) noexcept = default;
+  ~ErrorBox() = default;
+
+  [[nodiscard]] bool empty() const noexcept { return p_ == nullptr; }
+  [[nodiscard]] Error& get() const noexcept { return *p_; }
+
+ private:
+  std::unique_ptr<Error> p_;
+};
+
+}  // namespace detail
+
+/// A value or an Error (a small stand-in for std::expected, which needs C++23). The Error
+/// is held behind a pointer: a successful Result neither builds nor destroys one.
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
-  Result(Unexpected u) : v_(std::move(u.error)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value)
+      : v_(std::in_place_index<0>, std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(Unexpected u)
+      : v_(std::in_place_index<1>, std::move(u.error)) {}  // NOLINT(google-explicit-constructor)
 
   [[nodiscard]] bool has_value() const noexcept { return v_.index() == 0; }
   explicit operator bool() const noexcept { return has_value(); }
   [[nodiscard]] T& value() & { return std::get<0>(v_); }
   [[nodiscard]] const T& value() const& { return std::get<0>(v_); }
   [[nodiscard]] T&& value() && { return std::get<0>(std::move(v_)); }
-  [[nodiscard]] const Error& error() const& { return std::get<1>(v_); }
-  [[nodiscard]] Error&& error() && { return std::get<1>(std::move(v_)); }
+  [[nodiscard]] const Error& error() const& { return std::get<1>(v_).get(); }
+  [[nodiscard]] Error&& error() && { return std::move(std::get<1>(v_).get()); }
   T& operator*() & { return value(); }
   const T& operator*() const& { return value(); }
   T* operator->() { return &value(); }
@@ -101,38 +132,42 @@ class [[nodiscard]] Result {
 
   /// The value, or throws rotsync::Exception.
   T value_or_throw() && {
-    if (!has_value()) throw Exception(std::get<1>(std::move(v_)));
+    if (!has_value()) throw Exception(std::move(std::get<1>(v_).get()));
     return std::get<0>(std::move(v_));
   }
 
  private:
-  std::variant<T, Error> v_;
+  std::variant<T, detail::ErrorBox> v_;
 };
 
-/// Result without a value.
+/// Result without a value: on success only an empty pointer.
 template <>
 class [[nodiscard]] Result<void> {
  public:
-  Result() = default;
-  Result(Unexpected u) : err_(std::move(u.error)), ok_(false) {}  // NOLINT
-  [[nodiscard]] bool has_value() const noexcept { return ok_; }
-  explicit operator bool() const noexcept { return ok_; }
-  [[nodiscard]] const Error& error() const& { return err_; }
+  Result() noexcept = default;
+  Result(Unexpected u) : err_(std::move(u.error)) {}  // NOLINT
+  [[nodiscard]] bool has_value() const noexcept { return err_.empty(); }
+  explicit operator bool() const noexcept { return has_value(); }
+  /// The error; an empty Error for a successful result.
+  [[nodiscard]] const Error& error() const& { return err_.empty() ? no_error() : err_.get(); }
   void value_or_throw() const {
-    if (!ok_) throw Exception(err_);
+    if (!err_.empty()) throw Exception(err_.get());
   }
 
  private:
-  Error err_{};
-  bool ok_ = true;
+  static const Error& no_error() {
+    static const Error k_none{};
+    return k_none;
+  }
+  detail::ErrorBox err_;
 };
 
 }  // namespace rotsync
 
 /// Propagate a failed Result<U> from the enclosing function returning Result<T>.
-#define ROTSYNC_TRY(expr)                                               \
-  do {                                                                  \
-    auto&& rotsync_try_r_ = (expr);                                     \
+#define ROTSYNC_TRY(expr)                                                      \
+  do {                                                                         \
+    auto&& rotsync_try_r_ = (expr);                                            \
     if (!rotsync_try_r_) return ::rotsync::Unexpected{rotsync_try_r_.error()}; \
   } while (false)
 
@@ -140,12 +175,12 @@ class [[nodiscard]] Result<void> {
 #ifndef NDEBUG
 #include <cstdio>
 #include <cstdlib>
-#define ROTSYNC_ASSERT(cond)                                                        \
-  do {                                                                              \
-    if (!(cond)) {                                                                  \
+#define ROTSYNC_ASSERT(cond)                                                            \
+  do {                                                                                  \
+    if (!(cond)) {                                                                      \
       std::fprintf(stderr, "%s:%d: assertion failed: %s\n", __FILE__, __LINE__, #cond); \
-      std::abort();                                                                 \
-    }                                                                               \
+      std::abort();                                                                     \
+    }                                                                                   \
   } while (false)
 #else
 #define ROTSYNC_ASSERT(cond) ((void)0)
