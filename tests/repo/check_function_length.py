@@ -25,8 +25,6 @@ ALLOW = {
     "src/report/html*.cpp": "the HTML report is rewritten per report kind (issue 26 item 4)",
     "src/report/plots.cpp": "the figures are rewritten per report kind (issue 26 item 4)",
     "src/report/paper_*.cpp": "the paper figures are rewritten with the report kinds",
-    "src/nc/reader/*.cpp": "the NC reader's dialects are rewritten for CAM posts (issue 24 item 1)",
-    "src/nc/reader.cpp": "the NC reader's driver, rewritten with its dialects (issue 24 item 1)",
     "src/nc/linuxcnc_*.cpp": "the LinuxCNC model, rewritten by its owner this session",
 }
 SCOPE = re.compile(r"\b(namespace|class|struct|union|enum)\b[^()]*$|\bextern\s+\"C\"\s*$|=\s*$")

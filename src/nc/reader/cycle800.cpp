@@ -133,64 +133,56 @@ Result<void> Reader::retract_along_tool(const Block& b, double mm, std::optional
   return r;
 }
 
-Result<void> Reader::cycle800(const Block& b) {
+Result<long> Reader::c800_code(const Block& b, std::size_t k) const {
+  const Cycle800Args& a = c800_;
+  if (!a.given[k]) return 0L;
+  const double v = a.v[k];
+  if (v != std::round(v) || std::abs(v) > 1e6) {
+    return error(b.line, a.col[k],
+                 fmt::format("CYCLE800 {} must be a whole number (got {:g})", k_names[k], v));
+  }
+  return static_cast<long>(v);
+}
+
+Result<Reader::Cycle800Codes> Reader::c800_modes(const Block& b, long fr) const {
   const Cycle800Args& a = c800_;
   const int ln = b.line;
   const int col = b.geo.cycle800_col;
-  if (a.count == 0) return set_frame(b, std::nullopt, col);  // CYCLE800(): swivel frames off
   auto at = [&](std::size_t k) { return a.given[k] ? a.col[k] : col; };
-  // An integer code, 0 when left empty.
-  auto code = [&](std::size_t k) -> Result<long> {
-    if (!a.given[k]) return 0L;
-    const double v = a.v[k];
-    if (v != std::round(v) || std::abs(v) > 1e6) {
-      return error(ln, at(k),
-                   fmt::format("CYCLE800 {} must be a whole number (got {:g})", k_names[k], v));
-    }
-    return static_cast<long>(v);
-  };
-  auto fr = code(k_fr);
-  if (!fr) return Unexpected{fr.error()};
-  if (a.given[k_tc] && a.tc == "0") {  // the swivel data record deselected: frames off
-    if (*fr != 0) {
-      return refuse(ln, at(k_fr),
-                    fmt::format("CYCLE800 _FR {} with _TC \"0\" (retraction while the "
-                                "swivel data record is deselected)",
-                                *fr));
-    }
-    return set_frame(b, std::nullopt, col);
-  }
+  Cycle800Codes c;
+  c.fr = fr;
   // _FR: retraction before swivelling.
-  if (*fr == 4) {
-    return refuse(ln, at(k_fr),
-                  "CYCLE800 _FR 4 (maximum retraction in the tool direction, to the "
-                  "travel limit; read are _FR 0 none, 1 machine Z, 2 machine Z then "
-                  "X Y, 5 incremental in the tool direction by _FR_I)");
+  if (fr == 4) {
+    return refusal(ln, at(k_fr),
+                   "CYCLE800 _FR 4 (maximum retraction in the tool direction, to the "
+                   "travel limit; read are _FR 0 none, 1 machine Z, 2 machine Z then "
+                   "X Y, 5 incremental in the tool direction by _FR_I)");
   }
-  if (*fr != 0 && *fr != 1 && *fr != 2 && *fr != 5) {
+  if (fr != 0 && fr != 1 && fr != 2 && fr != 5) {
     return error(ln, at(k_fr),
                  fmt::format("CYCLE800 _FR {} is not a retraction mode (allowed: 0 none, "
                              "1 machine Z, 2 machine Z then X Y, 4 maximum and 5 "
                              "incremental in the tool direction)",
-                             *fr));
+                             fr));
   }
   // _ST: ones digit new (0) or additive (1) plane; hundred thousands digit the tool tip not
   // tracked (0, 1) or tracked (2) while swivelling.
-  auto st = code(k_st);
+  auto st = c800_code(b, k_st);
   if (!st) return Unexpected{st.error()};
-  const long st_plane = *st % 10, st_tool = *st / 100000, st_rest = (*st / 10) % 10000;
-  if (*st < 0 || st_plane > 1 || st_tool > 2) {
+  c.st_plane = *st % 10;
+  c.st_tool = *st / 100000;
+  if (*st < 0 || c.st_plane > 1 || c.st_tool > 2) {
     return error(ln, at(k_st),
                  fmt::format("CYCLE800 _ST {}: allowed ones digit 0 (new plane) or 1 "
                              "(additive), hundred thousands digit 0, 1 (tool tip not "
                              "tracked) or 2 (tracked)",
                              *st));
   }
-  if (st_rest != 0) {
-    return refuse(ln, at(k_st),
-                  fmt::format("CYCLE800 _ST {} (only its ones and hundred thousands "
-                              "digits are read; the others must be 0)",
-                              *st));
+  if ((*st / 10) % 10000 != 0) {
+    return refusal(ln, at(k_st),
+                   fmt::format("CYCLE800 _ST {} (only its ones and hundred thousands "
+                               "digits are read; the others must be 0)",
+                               *st));
   }
   // _MODE: bits 7-6 the swivel mode, bits 1-0, 3-2, 5-4 the axes of _A, _B, _C (1 X, 2 Y, 3 Z).
   if (!a.given[k_mode]) {
@@ -199,32 +191,34 @@ Result<void> Reader::cycle800(const Block& b) {
                              "modes {}",
                              k_axis_modes));
   }
-  auto mode = code(k_mode);
+  auto mode = c800_code(b, k_mode);
   if (!mode) return Unexpected{mode.error()};
   const long kind = *mode >> 6;
   if (*mode >= 64 && *mode < 192) {
-    return refuse(ln, at(k_mode),
-                  fmt::format("CYCLE800 _MODE {} (swivel mode {}; read are the "
-                              "axis-by-axis modes {} and 192, direct)",
-                              *mode, kind == 1 ? "solid angle" : "projection angle", k_axis_modes));
+    return refusal(
+        ln, at(k_mode),
+        fmt::format("CYCLE800 _MODE {} (swivel mode {}; read are the "
+                    "axis-by-axis modes {} and 192, direct)",
+                    *mode, kind == 1 ? "solid angle" : "projection angle", k_axis_modes));
   }
   if (*mode > 192 && *mode < 256) {
-    return refuse(ln, at(k_mode),
-                  fmt::format("CYCLE800 _MODE {} (swivel mode direct with bits 5-0 "
-                              "= {}; read is direct as 192, bits 5-0 zero)",
-                              *mode, *mode & 63));
+    return refusal(ln, at(k_mode),
+                   fmt::format("CYCLE800 _MODE {} (swivel mode direct with bits 5-0 "
+                               "= {}; read is direct as 192, bits 5-0 zero)",
+                               *mode, *mode & 63));
   }
-  const bool direct = *mode == 192;
-  const int ax[3] = {static_cast<int>(*mode & 3), static_cast<int>((*mode >> 2) & 3),
-                     static_cast<int>((*mode >> 4) & 3)};
-  if (!direct && (*mode < 0 || *mode >= 256 || ax[0] == 0 || ax[1] == 0 || ax[2] == 0 ||
-                  ax[0] == ax[1] || ax[1] == ax[2] || ax[0] == ax[2])) {
+  c.direct = *mode == 192;
+  c.ax = {static_cast<int>(*mode & 3), static_cast<int>((*mode >> 2) & 3),
+          static_cast<int>((*mode >> 4) & 3)};
+  const auto& ax = c.ax;
+  if (!c.direct && (*mode < 0 || *mode >= 256 || ax[0] == 0 || ax[1] == 0 || ax[2] == 0 ||
+                    ax[0] == ax[1] || ax[1] == ax[2] || ax[0] == ax[2])) {
     return error(ln, at(k_mode),
                  fmt::format("CYCLE800 _MODE {} is not an axis sequence; read are the "
                              "axis-by-axis modes {} and 192 (direct)",
                              *mode, k_axis_modes));
   }
-  auto dir = code(k_dir);
+  auto dir = c800_code(b, k_dir);
   if (!dir) return Unexpected{dir.error()};
   if (*dir < -1 || *dir > 1) {
     return error(ln, at(k_dir),
@@ -232,95 +226,131 @@ Result<void> Reader::cycle800(const Block& b) {
                              "swivelling: the frame only) or +1 (tilting axis >= 0)",
                              *dir));
   }
-  auto dmode = code(k_dmode);
+  c.dir = *dir;
+  auto dmode = c800_code(b, k_dmode);
   if (!dmode) return Unexpected{dmode.error()};
   if (*dmode < 0 || *dmode > 3) {
-    return refuse(ln, at(k_dmode),
-                  fmt::format("CYCLE800 _DMODE {} (read: 0 the plane kept, 1 G17, 2 "
-                              "G18, 3 G19)",
-                              *dmode));
+    return refusal(ln, at(k_dmode),
+                   fmt::format("CYCLE800 _DMODE {} (read: 0 the plane kept, 1 G17, 2 "
+                               "G18, 3 G19)",
+                               *dmode));
   }
-  auto amode = code(k_amode);
+  c.dmode = *dmode;
+  auto amode = c800_code(b, k_amode);
   if (!amode) return Unexpected{amode.error()};
   if (*amode != 0)
-    return refuse(ln, at(k_amode), fmt::format("CYCLE800 _AMODE {} (read: 0)", *amode));
+    return refusal(ln, at(k_amode), fmt::format("CYCLE800 _AMODE {} (read: 0)", *amode));
   const double unit = inch_ ? k_mm_per_inch : 1.0;
-  const double fr_i = a.v[k_fr_i] * unit;
-  if (*fr == 5 && !(fr_i > 0.0)) {
+  c.fr_i = a.v[k_fr_i] * unit;
+  if (fr == 5 && !(c.fr_i > 0.0)) {
     return error(ln, at(k_fr_i),
                  fmt::format("CYCLE800 _FR 5 needs _FR_I > 0 (the retraction in the "
                              "tool direction, mm; got {:g})",
                              a.v[k_fr_i]));
   }
+  return c;
+}
 
+Result<std::array<double, 2>> Reader::c800_direct_axes(const Block& b,
+                                                       const Cycle800Codes& c) const {
   // Direct (192): _A, _B the positions of rotary axes 1 and 2 (rotsync's reading), the
   // plane the spindle's frame at them (tool axis its Z, X and Y the machine's X and Y as
   // the workpiece sees them). _DIR does not apply.
+  const Cycle800Args& a = c800_;
+  const int ln = b.line;
+  auto at = [&](std::size_t k) { return a.given[k] ? a.col[k] : b.geo.cycle800_col; };
   std::array<double, 2> direct_axes{};
-  if (direct) {
-    if (a.v[k_c] != 0.0) {
-      return error(ln, at(k_c),
-                   fmt::format("CYCLE800 _C {:g} in the direct mode 192 (it takes the "
-                               "positions of rotary axes 1 and 2 in _A and _B; _C "
-                               "must be 0 or empty)",
-                               a.v[k_c]));
+  if (a.v[k_c] != 0.0) {
+    return error(ln, at(k_c),
+                 fmt::format("CYCLE800 _C {:g} in the direct mode 192 (it takes the "
+                             "positions of rotary axes 1 and 2 in _A and _B; _C "
+                             "must be 0 or empty)",
+                             a.v[k_c]));
+  }
+  if (c.st_plane == 1) {
+    return refusal(ln, at(k_st), "CYCLE800 _ST 1 (an additive plane) with the direct mode 192");
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    const std::size_t k = i == 0 ? k_a : k_b;
+    const kinematics::RotaryAxis& rx = m_.rotary[i];
+    direct_axes[i] = deg_to_rad(a.v[k]);
+    if (!(direct_axes[i] >= rx.min_rad && direct_axes[i] <= rx.max_rad)) {
+      return error(ln, at(k),
+                   fmt::format("CYCLE800 {} {:g}: the position of rotary axis {} ({}) "
+                               "is outside its travel [{:g}, {:g}] deg on machine '{}'",
+                               k_names[k], a.v[k], i + 1, rx.name, rad_to_deg(rx.min_rad),
+                               rad_to_deg(rx.max_rad), m_.name));
     }
-    if (st_plane == 1) {
-      return refuse(ln, at(k_st), "CYCLE800 _ST 1 (an additive plane) with the direct mode 192");
+  }
+  return direct_axes;
+}
+
+Result<void> Reader::cycle800(const Block& b) {
+  const Cycle800Args& a = c800_;
+  const int col = b.geo.cycle800_col;
+  if (a.count == 0) return set_frame(b, std::nullopt, col);  // CYCLE800(): swivel frames off
+  auto fr = c800_code(b, k_fr);
+  if (!fr) return Unexpected{fr.error()};
+  if (a.given[k_tc] && a.tc == "0") {  // the swivel data record deselected: frames off
+    if (*fr != 0) {
+      return refuse(b.line, a.given[k_fr] ? a.col[k_fr] : col,
+                    fmt::format("CYCLE800 _FR {} with _TC \"0\" (retraction while the "
+                                "swivel data record is deselected)",
+                                *fr));
     }
-    for (std::size_t i = 0; i < 2; ++i) {
-      const std::size_t k = i == 0 ? k_a : k_b;
-      const kinematics::RotaryAxis& rx = m_.rotary[i];
-      direct_axes[i] = deg_to_rad(a.v[k]);
-      if (!(direct_axes[i] >= rx.min_rad && direct_axes[i] <= rx.max_rad)) {
-        return error(ln, at(k),
-                     fmt::format("CYCLE800 {} {:g}: the position of rotary axis {} ({}) "
-                                 "is outside its travel [{:g}, {:g}] deg on machine '{}'",
-                                 k_names[k], a.v[k], i + 1, rx.name, rad_to_deg(rx.min_rad),
-                                 rad_to_deg(rx.max_rad), m_.name));
-      }
-    }
+    return set_frame(b, std::nullopt, col);
+  }
+  auto codes = c800_modes(b, *fr);
+  if (!codes) return Unexpected{codes.error()};
+  const Cycle800Codes& c = *codes;
+  std::array<double, 2> direct_axes{};
+  if (c.direct) {
+    auto axes = c800_direct_axes(b, c);
+    if (!axes) return Unexpected{axes.error()};
+    direct_axes = *axes;
   }
   // Axis by axis: rotations about X, Y or Z in the order of _MODE, each about the axis as
   // the ones before turned it: R = R1(_A) R2(_B) R3(_C). Origin X0 Y0 Z0 + R (X1, Y1, Z1).
-  const Mat3 r = direct ? kinematics::tool_frame(m_, direct_axes[0], direct_axes[1])
-                        : Mat3(rot(ax[0], a.v[k_a]) * rot(ax[1], a.v[k_b]) * rot(ax[2], a.v[k_c]));
+  const double unit = inch_ ? k_mm_per_inch : 1.0;
+  const Mat3 r =
+      c.direct ? kinematics::tool_frame(m_, direct_axes[0], direct_axes[1])
+               : Mat3(rot(c.ax[0], a.v[k_a]) * rot(c.ax[1], a.v[k_b]) * rot(c.ax[2], a.v[k_c]));
   const Vec3 p0 = Vec3(a.v[k_x0], a.v[k_y0], a.v[k_z0]) * unit;
   const Vec3 p1 = Vec3(a.v[k_x1], a.v[k_y1], a.v[k_z1]) * unit;
   Frame f;
   f.rot = r;
   f.origin = p0 + r * p1;
-  if (st_plane == 1 && frame_) {  // additive: onto the active plane
+  if (c.st_plane == 1 && frame_) {  // additive: onto the active plane
     f.rot = frame_->rot * r;
     f.origin = frame_->origin + frame_->rot * (p0 + r * p1);
   }
 
   // 1. Retraction (rapid), with the axes as they are.
-  if (*fr == 1 || *fr == 2) {
+  if (c.fr == 1 || c.fr == 2) {
     const Axes5 ref = kinematics::reference_point(m_, 0);
     std::array<double, 5> target = machine_axes();
     target[2] = ref[2];
     ROTSYNC_TRY(machine_axes_move(b, target, MotionMode::Rapid, col));
-    if (*fr == 2) {
+    if (c.fr == 2) {
       target[0] = ref[0];
       target[1] = ref[1];
       ROTSYNC_TRY(machine_axes_move(b, target, MotionMode::Rapid, col));
     }
-  } else if (*fr == 5) {
-    ROTSYNC_TRY(retract_along_tool(b, fr_i, std::nullopt, col));
+  } else if (c.fr == 5) {
+    ROTSYNC_TRY(retract_along_tool(b, c.fr_i, std::nullopt, col));
   }
   // 2. The frame, 3. the rotary axes to its Z (unless _DIR 0), 4. the plane of arcs.
   ROTSYNC_TRY(set_frame(b, f, col));
-  if (direct) {
-    ROTSYNC_TRY(swivel_rotary(b, direct_axes, st_tool == 2 ? 'M' : 'T', std::nullopt, col));
-  } else if (*dir != 0) {
-    ROTSYNC_TRY(orient_rotary(b, f.rot.col(2), st_tool == 2 ? 'M' : 'T', *dir > 0 ? '+' : '-',
-                              std::nullopt, col));
+  const char how = c.st_tool == 2 ? 'M' : 'T';
+  if (c.direct) {
+    ROTSYNC_TRY(swivel_rotary(b, direct_axes, how, std::nullopt, col));
+  } else if (c.dir != 0) {
+    ROTSYNC_TRY(orient_rotary(b, f.rot.col(2), how, c.dir > 0 ? '+' : '-', std::nullopt, col));
   }
-  if (*dmode != 0) plane_ = *dmode == 1 ? Plane::XY : *dmode == 2 ? Plane::ZX : Plane::YZ;
+  if (c.dmode != 0) plane_ = c.dmode == 1 ? Plane::XY : c.dmode == 2 ? Plane::ZX : Plane::YZ;
   // The swivel back to the basic position (a new plane of angles 0 and offsets 0, the form
   // posts write to leave a plane): the plane off once the axes are there, as CYCLE800().
-  if (st_plane == 0 && a.v[k_a] == 0.0 && a.v[k_b] == 0.0 && a.v[k_c] == 0.0 && p0.isZero(0.0) &&
+  if (c.st_plane == 0 && a.v[k_a] == 0.0 && a.v[k_b] == 0.0 && a.v[k_c] == 0.0 && p0.isZero(0.0) &&
       p1.isZero(0.0)) {
     return set_frame(b, std::nullopt, col);
   }

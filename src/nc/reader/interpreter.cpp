@@ -257,15 +257,9 @@ void Reader::tcp_off() {
   tcp_ = false;
 }
 
-Result<void> Reader::execute(const Block& b) {
+Result<void> Reader::g_codes(const Block& b, BlockCodes& c) {
   const int ln = b.line;
-  block_n_ = b.n_number;
-  // 1. G codes: modal groups, in RS274 order of execution.
-  std::optional<MotionMode> motion;
-  int motion_col = b.first_col, motion_code = -1;
-  bool dwell = false, one_shot_stop = false;
-  int machine_col = b.geo.supa_col, ref_col = 0, ref_which = 0;  // G53/SUPA, G28/G30
-  int plane_col = 0, tool_axis_col = 0;                          // G68.2, G53.1
+  // Modal groups, in RS274 order of execution.
   std::array<int, std::size(k_group_names)> group_code{};
   group_code.fill(-1);
   for (int k = 0; k < b.ng; ++k) {
@@ -297,21 +291,21 @@ Result<void> Reader::execute(const Block& b) {
     switch (code->kind) {
       case GKind::Motion: {
         const auto mo = static_cast<MotionMode>(code->arg);
-        if (motion && *motion != mo) {
+        if (c.motion && *c.motion != mo) {
           return error(ln, col,
                        fmt::format("{} and {} in one block: two motion codes", g_name(g),
-                                   g_name(motion_code)));
+                                   g_name(c.motion_code)));
         }
-        motion = mo;
-        motion_col = col;
-        motion_code = g;
+        c.motion = mo;
+        c.motion_col = col;
+        c.motion_code = g;
         break;
       }
       case GKind::Dwell:
-        dwell = true;
+        c.dwell = true;
         break;
       case GKind::ExactStopOnce:
-        one_shot_stop = true;
+        c.one_shot_stop = true;
         break;
       case GKind::Plane:
         plane_ = static_cast<Plane>(code->arg);
@@ -348,20 +342,20 @@ Result<void> Reader::execute(const Block& b) {
         tcp_vector_ = false;
         break;
       case GKind::MachineCoords:
-        machine_col = col;
+        c.machine_col = col;
         break;
       case GKind::TiltedPlane:
-        plane_col = col;
+        c.plane_col = col;
         break;
       case GKind::ToolAxis:
-        tool_axis_col = col;
+        c.tool_axis_col = col;
         break;
       case GKind::PlaneCancel:
         ROTSYNC_TRY(set_frame(b, std::nullopt, col));
         break;
       case GKind::RefReturn:
-        ref_col = col;
-        ref_which = static_cast<int>(code->arg);
+        c.ref_col = col;
+        c.ref_which = static_cast<int>(code->arg);
         break;
       case GKind::ExactStopMode:
         exact_stop_mode_ = (code->arg & bit(d_)) != 0;
@@ -376,12 +370,11 @@ Result<void> Reader::execute(const Block& b) {
         break;
     }
   }
-  if (b.tcp_on) tcp_on();
-  if (b.tcp_off) tcp_off();
-  // 2. M codes.
-  bool stop_after = false;
-  int datum_col = 0, datum_which = 0;  // Heidenhain M91 / M92
-  int retract_col = 0;                 // Heidenhain M140
+  return {};
+}
+
+Result<void> Reader::m_codes(const Block& b, BlockCodes& c) {
+  const int ln = b.line;
   for (int k = 0; k < b.nm; ++k) {
     const int mc = b.m[static_cast<std::size_t>(k)].code10;
     const int col = b.m[static_cast<std::size_t>(k)].col;
@@ -400,15 +393,15 @@ Result<void> Reader::execute(const Block& b) {
           flow_.kind = FlowKind::Return;
           flow_.col = col;
         } else {
-          stop_after = true;
+          c.stop_after = true;
         }
         break;
       case MKind::Retract:
-        retract_col = col;
+        c.retract_col = col;
         break;
       case MKind::MachineDatum:
-        datum_col = col;
-        datum_which = code->code - 91;
+        c.datum_col = col;
+        c.datum_which = code->code - 91;
         break;
       case MKind::Tcp:
       case MKind::TcpCancel:
@@ -437,62 +430,67 @@ Result<void> Reader::execute(const Block& b) {
         break;
     }
   }
-  if (b.has('T')) tool_note(ln, b.column('T'), fmt::format("T{:g}", b.get('T')));
-  // 3. Dwell.
-  if (dwell || b.dwell_s) {
-    double s = 0.0;
-    if (b.dwell_s) {
-      s = *b.dwell_s;
-    } else if (d_ == Dialect::Siemens) {
-      if (!b.has('F')) return error(ln, motion_col, "G4 needs F<seconds> in Siemens");
-      s = b.get('F');
-    } else if (d_ == Dialect::Linuxcnc) {
-      if (!b.has('P')) return error(ln, motion_col, "G4 needs P<seconds>");
-      s = b.get('P');
-    } else if (b.has('X')) {
-      s = b.get('X');
-    } else if (b.has('P')) {
-      s = b.get('P') / 1000.0;  // Fanuc: P in ms
-    } else {
-      return error(ln, motion_col, "G4 needs X<seconds> or P<milliseconds>");
-    }
-    if (!(s >= 0.0) || !std::isfinite(s)) return error(ln, motion_col, "G4: dwell must be >= 0 s");
-    if (pts_.empty()) {
-      pending_dwell_ += s;
-    } else {
-      pts_.back().dwell_s += s;
-      pts_.back().exact_stop = true;
-    }
-    if (motion) return error(ln, motion_col, "G4 and a motion code in one block");
-    if (stop_after) stopped_ = true;
-    return {};
+  return {};
+}
+
+Result<void> Reader::dwell(const Block& b, const BlockCodes& c) {
+  const int ln = b.line;
+  const int motion_col = c.motion_col;
+  double s = 0.0;
+  if (b.dwell_s) {
+    s = *b.dwell_s;
+  } else if (d_ == Dialect::Siemens) {
+    if (!b.has('F')) return error(ln, motion_col, "G4 needs F<seconds> in Siemens");
+    s = b.get('F');
+  } else if (d_ == Dialect::Linuxcnc) {
+    if (!b.has('P')) return error(ln, motion_col, "G4 needs P<seconds>");
+    s = b.get('P');
+  } else if (b.has('X')) {
+    s = b.get('X');
+  } else if (b.has('P')) {
+    s = b.get('P') / 1000.0;  // Fanuc: P in ms
+  } else {
+    return error(ln, motion_col, "G4 needs X<seconds> or P<milliseconds>");
   }
-  // 4. Feed (not in a Siemens G4 block: handled above).
-  if (b.has('F')) {
-    const double f = b.get('F');
-    if (!(f > 0.0)) return error(ln, b.column('F'), fmt::format("F must be > 0 (got {})", f));
-    feed_mm_min_ = f;
+  if (!(s >= 0.0) || !std::isfinite(s)) return error(ln, motion_col, "G4: dwell must be >= 0 s");
+  if (pts_.empty()) {
+    pending_dwell_ += s;
+  } else {
+    pts_.back().dwell_s += s;
+    pts_.back().exact_stop = true;
   }
-  // 5. Motion. Heidenhain blocks say their own motion (L, C, CR; FMAX); ISO motion is modal.
+  if (c.motion) return error(ln, motion_col, "G4 and a motion code in one block");
+  if (c.stop_after) stopped_ = true;
+  return {};
+}
+
+Result<void> Reader::block_motion(const Block& b, BlockCodes& c) {
+  const int ln = b.line;
+  // Heidenhain blocks say their own motion (L, C, CR; FMAX); ISO motion is modal.
   if (b.rapid_once) {
-    motion = MotionMode::Rapid;
+    c.motion = MotionMode::Rapid;
   } else if (b.arc_block || b.radius_arc) {
     if (!b.arc_dir && !is_arc(motion_))
       return error(ln, b.first_col, "circle block needs DR- or DR+");
-    motion = b.arc_dir ? *b.arc_dir : motion_;
+    c.motion = b.arc_dir ? *b.arc_dir : motion_;
   } else if (d_ == Dialect::Heidenhain && !b.set_centre &&
              (b.vec_mask || (b.mask & k_axis_letters))) {
-    motion = MotionMode::Linear;
+    c.motion = MotionMode::Linear;
   }
   if (b.geo.cip_col) {  // Siemens CIP: modal, as G2/G3
-    if (motion)
+    if (c.motion)
       return error(ln, b.geo.cip_col,
-                   fmt::format("CIP and {} in one block: two motion codes", g_name(motion_code)));
-    motion = MotionMode::Cip;
-    motion_col = b.geo.cip_col;
+                   fmt::format("CIP and {} in one block: two motion codes", g_name(c.motion_code)));
+    c.motion = MotionMode::Cip;
+    c.motion_col = b.geo.cip_col;
   }
-  if (motion && d_ != Dialect::Heidenhain) motion_ = *motion;
-  if (plane_col || tool_axis_col || b.geo.plane_col || b.geo.cycle800_col) {  // frames.cpp
+  if (c.motion && d_ != Dialect::Heidenhain) motion_ = *c.motion;
+  return {};
+}
+
+Result<bool> Reader::special_move(const Block& b, const BlockCodes& c) {
+  const int ln = b.line;
+  if (c.plane_col || c.tool_axis_col || b.geo.plane_col || b.geo.cycle800_col) {  // frames.cpp
     if (b.geo.cycle800_col) {
       if ((b.mask & k_axis_letters) || b.vec_mask) {
         return error(ln, b.geo.cycle800_col,
@@ -502,53 +500,82 @@ Result<void> Reader::execute(const Block& b) {
     } else if (b.geo.plane_col) {
       ROTSYNC_TRY(plane(b));
     } else {
-      if (plane_col) ROTSYNC_TRY(tilted_plane_g68_2(b, plane_col));
-      if (tool_axis_col) ROTSYNC_TRY(tool_axis_g53_1(b, tool_axis_col));
+      if (c.plane_col) ROTSYNC_TRY(tilted_plane_g68_2(b, c.plane_col));
+      if (c.tool_axis_col) ROTSYNC_TRY(tool_axis_g53_1(b, c.tool_axis_col));
     }
-    if (stop_after) stopped_ = true;
-    return {};
+    if (c.stop_after) stopped_ = true;
+    return true;
   }
-  if (retract_col) {  // Heidenhain M140 MB (modes.cpp)
-    if ((b.mask & k_axis_letters) || datum_col) {
-      return error(ln, retract_col,
+  if (c.retract_col) {  // Heidenhain M140 MB (modes.cpp)
+    if ((b.mask & k_axis_letters) || c.datum_col) {
+      return error(ln, c.retract_col,
                    "M140 must stand in a block of its own (no axis words, M91/M92)");
     }
-    ROTSYNC_TRY(heidenhain_m140(b, retract_col));
-    if (stop_after || b.end) stopped_ = true;
-    return {};
+    ROTSYNC_TRY(heidenhain_m140(b, c.retract_col));
+    if (c.stop_after || b.end) stopped_ = true;
+    return true;
   }
-  if (datum_col) {  // Heidenhain M91/M92 (machine_moves.cpp)
-    ROTSYNC_TRY(
-        heidenhain_datum_move(b, datum_which, motion.value_or(MotionMode::Linear), datum_col));
-    if (stop_after || b.end) stopped_ = true;
-    return {};
+  if (c.datum_col) {  // Heidenhain M91/M92 (machine_moves.cpp)
+    ROTSYNC_TRY(heidenhain_datum_move(b, c.datum_which, c.motion.value_or(MotionMode::Linear),
+                                      c.datum_col));
+    if (c.stop_after || b.end) stopped_ = true;
+    return true;
   }
-  if (machine_col || ref_col) {  // G53/SUPA, G28/G30: moves of their own (machine_moves.cpp)
-    if (machine_col && ref_col)
-      return error(ln, ref_col, "G53 and a reference point return in one block");
-    ROTSYNC_TRY(ref_col ? reference_return(b, ref_which, ref_col)
-                        : machine_coordinate_move(b, motion_, machine_col));
-    if (stop_after) stopped_ = true;
-    return {};
+  if (c.machine_col || c.ref_col) {  // G53/SUPA, G28/G30: moves of their own (machine_moves.cpp)
+    if (c.machine_col && c.ref_col)
+      return error(ln, c.ref_col, "G53 and a reference point return in one block");
+    ROTSYNC_TRY(c.ref_col ? reference_return(b, c.ref_which, c.ref_col)
+                          : machine_coordinate_move(b, motion_, c.machine_col));
+    if (c.stop_after) stopped_ = true;
+    return true;
   }
   if (b.set_centre) {
-    Vec3 c = hh_centre_.value_or(Vec3::Zero());
+    Vec3 centre = hh_centre_.value_or(Vec3::Zero());
     const auto p = programmed();
     for (int a = 0; a < 2; ++a) {
       const char L = a == 0 ? 'X' : 'Y';
       if (b.has(L)) {
         const double v = b.get(L) * (inch_ ? k_mm_per_inch : 1.0);
-        c[a] = (b.incr >> (L - 'A')) & 1u ? p[static_cast<std::size_t>(a)] + v : v;
+        centre[a] = (b.incr >> (L - 'A')) & 1u ? p[static_cast<std::size_t>(a)] + v : v;
       } else if (!hh_centre_) {
-        c[a] = p[static_cast<std::size_t>(a)];
+        centre[a] = p[static_cast<std::size_t>(a)];
       }
     }
-    hh_centre_ = c;
-    return {};
+    hh_centre_ = centre;
+    return true;
   }
+  return false;
+}
+
+Result<void> Reader::execute(const Block& b) {
+  const int ln = b.line;
+  block_n_ = b.n_number;
+  BlockCodes c;
+  c.motion_col = b.first_col;
+  c.machine_col = b.geo.supa_col;  // G53/SUPA
+  // 1. G codes, 2. M codes.
+  if (b.ng) ROTSYNC_TRY(g_codes(b, c));
+  if (b.tcp_on) tcp_on();
+  if (b.tcp_off) tcp_off();
+  if (b.nm) ROTSYNC_TRY(m_codes(b, c));
+  if (b.has('T')) tool_note(ln, b.column('T'), fmt::format("T{:g}", b.get('T')));
+  // 3. Dwell.
+  if (c.dwell || b.dwell_s) return dwell(b, c);
+  // 4. Feed (not in a Siemens G4 block: handled above).
+  if (b.has('F')) {
+    const double f = b.get('F');
+    if (!(f > 0.0)) return error(ln, b.column('F'), fmt::format("F must be > 0 (got {})", f));
+    feed_mm_min_ = f;
+  }
+  // 5. Motion: the moves of their own (planes, retractions, datum and machine moves, a
+  // Heidenhain CC), else a path move.
+  ROTSYNC_TRY(block_motion(b, c));
+  auto special = special_move(b, c);
+  if (!special) return Unexpected{std::move(special).error()};
+  if (*special) return {};
   const bool has_axes = (b.mask & k_axis_letters) != 0 || b.vec_mask != 0;
   const bool has_ijk = b.has('I') || b.has('J') || b.has('K');
-  const std::optional<MotionMode> mo = d_ == Dialect::Heidenhain ? motion : motion_;
+  const std::optional<MotionMode> mo = d_ == Dialect::Heidenhain ? c.motion : motion_;
   if (has_axes || (has_ijk && mo) || b.arc_block) {
     if (!mo) return error(ln, b.first_col, "axis words without a motion");
     if (is_arc(*mo) && b.has('P') && b.get('P') != 1.0 && d_ != Dialect::Linuxcnc) {
@@ -557,11 +584,11 @@ Result<void> Reader::execute(const Block& b) {
           ln, b.column('P'),
           fmt::format("an arc of P{:g} turns (P turns are read in LinuxCNC only)", b.get('P'))));
     }
-    ROTSYNC_TRY(move(b, *mo, motion_col));
-    if (one_shot_stop || exact_stop_mode_) pts_.back().exact_stop = true;
+    ROTSYNC_TRY(move(b, *mo, c.motion_col));
+    if (c.one_shot_stop || exact_stop_mode_) pts_.back().exact_stop = true;
     if (*mo != MotionMode::Rapid) note_feed_move(ln);
   }
-  if (stop_after || b.end) stopped_ = true;
+  if (c.stop_after || b.end) stopped_ = true;
   return {};
 }
 

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -42,6 +43,7 @@ enum class Plane : std::uint8_t { XY, ZX, YZ };
 }
 
 constexpr double k_mm_per_inch = 25.4;
+constexpr double k_nan = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t k_max_header_comments = 1000;
 
 /// Words of one block, as parsed.
@@ -270,15 +272,49 @@ struct LabelDef {
 /// Nesting of subprogram calls and repeats: deeper is an error (recursion).
 constexpr std::size_t k_max_call_depth = 64;
 
+/// A Heidenhain block being lexed: position `i` in `line`, its words before `end` (the
+/// block without its comment).
+struct HhCursor {
+  std::string_view line;
+  std::size_t i = 0;
+  std::size_t end = 0;
+  void skip();         ///< past blanks
+  std::string word();  ///< the next word, up to a blank or ';'
+};
+
 /// The reader: lexes lines into Blocks and executes them on a modal machine state.
 class Reader {
  public:
   Reader(std::string_view text, std::string file, const ReadOptions& opt)
-      : text_(text), file_(std::move(file)), opt_(opt), m_(opt.machine) {}
+      : text_(text), file_(std::move(file)), opt_(opt), m_(opt.machine) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      travel_lo_[i] = m_.linear[i].min_mm;
+      travel_hi_[i] = m_.linear[i].max_mm;
+    }
+    for (std::size_t i = 0; i < 2; ++i) {
+      travel_lo_[3 + i] = m_.rotary[i].min_rad;
+      travel_hi_[3 + i] = m_.rotary[i].max_rad;
+    }
+  }
 
   Result<Program> run();
 
  private:
+  // --- the driver (reader.cpp)
+  /// The options within their ranges and the machine valid.
+  [[nodiscard]] Result<void> check_options() const;
+  /// The program's lines into `lines_`.
+  void split_lines();
+  /// Storage for the path points, from the number of lines.
+  void reserve_points();
+  /// Every line in the program's order (calls, repeats): the located errors, in order.
+  std::vector<Error> read_lines();
+  /// Lex and execute the line at `pc` into `b`.
+  Result<void> read_line(std::size_t pc, Block& b);
+  /// `err` of the line before `pc` into `errors` (once per place, with the call it is in);
+  /// false when reading stops there.
+  bool record_error(std::vector<Error>& errors, const Error& err, std::size_t pc);
+
   // --- diagnostics
   Unexpected error(int line, int col, std::string msg) const {
     return fail(ErrorCode::Parse, std::move(msg), SourcePos{file_, line, col});
@@ -291,7 +327,10 @@ class Reader {
   }
   /// A code that would change the path but is not read: an error even under `lenient`
   /// (ignoring it would simulate another path than the program's).
-  Result<void> refuse(int line, int col, const std::string& what) {
+  Result<void> refuse(int line, int col, const std::string& what) const {
+    return refusal(line, col, what);
+  }
+  [[nodiscard]] Unexpected refusal(int line, int col, const std::string& what) const {
     return error(
         line, col,
         what + " is not read; it changes the path, so it is an error even with lenient reading");
@@ -310,7 +349,42 @@ class Reader {
 
   // --- lexers (lex_iso.cpp, lex_heidenhain.cpp)
   Result<bool> parse_iso(std::string_view line, int ln, Block& b);
+  /// What an ISO word was: a word of the block, the block number N (not a word: a block of
+  /// it alone does nothing), or Siemens PROC (the rest of the line is not read).
+  enum class WordKind : std::uint8_t { Word, Number, Stop };
+  /// A word read and the text after it (nullptr: not this kind of word).
+  struct IsoWord {
+    WordKind kind;
+    const char* end;
+  };
+  /// The ISO word of letter `L` whose text goes on at `p` (lex_iso.cpp): keywords, Siemens
+  /// forms, expressions (X=R1+2, X#1, X[...]) and numbers.
+  Result<IsoWord> iso_word(std::string_view line, const char* p, char L, int col, int ln, Block& b,
+                           bool first_word);
+  /// Word `L` with the value `v` (text [num_begin, num_end)) into the block: O (a program
+  /// number), N, or a word.
+  Result<WordKind> word_value(Block& b, char L, double v, int col, bool first_word,
+                              const char* num_begin, const char* num_end);
+  /// Siemens R1=, L100, CR=, I1= J1= K1=, A3= B3= C3= (end nullptr: none of them).
+  Result<IsoWord> siemens_word(std::string_view line, const char* p, char L, int col, int ln,
+                               Block& b);
+  /// A keyword (a letter followed by letters), its first letter before `p`.
+  Result<IsoWord> iso_keyword(std::string_view line, const char* p, int col, int ln, Block& b);
   Result<bool> parse_heidenhain(std::string_view line, int ln, Block& b);
+  /// A Heidenhain block other than L, LN, C, CC, CR: `kw` its first word (`up_kw` in upper
+  /// case), the cursor after it (lex_heidenhain.cpp).
+  Result<bool> hh_keyword_block(HhCursor& c, const std::string& kw, const std::string& up_kw,
+                                int ln, Block& b);
+  Result<bool> hh_function(const std::string& rest, int ln, Block& b);  ///< FUNCTION TCPM ...
+  Result<bool> hh_cycle(const std::string& rest, int ln, Block& b);     ///< CYCL DEF ...
+  /// `Q1 = expression` at `pos` of `block`, alone in the block.
+  Result<bool> hh_assignment(std::string_view block, std::size_t pos, int ln);
+  /// The words of an L, LN, C, CC or CR block.
+  Result<void> hh_path_words(HhCursor& c, int ln, Block& b);
+  /// One axis, feed, radius or M word `w` (upper case) of such a block.
+  Result<void> hh_axis_word(const std::string& w, int col, int ln, Block& b);
+  /// A block of M words, the first `kw` (M140 MB n|MAX [F]).
+  Result<void> hh_m_words(HhCursor& c, const std::string& kw, int ln, Block& b);
   Result<void> add_word(Block& b, char letter, double v, int col, bool incremental = false);
   /// A Siemens keyword without '=' (`args` the text inside its brackets, if any; modes.cpp).
   Result<void> siemens_keyword(Block& b, std::string_view kw, std::string_view args, int col);
@@ -375,6 +449,26 @@ class Reader {
 
   // --- interpreter (interpreter.cpp)
   Result<void> execute(const Block& b);
+  /// What a block's G and M codes ask for beyond the modal state they set.
+  struct BlockCodes {
+    std::optional<MotionMode> motion;  ///< a motion code of the block
+    int motion_col = 1, motion_code = -1;
+    bool dwell = false, one_shot_stop = false;        ///< G4, G9
+    int machine_col = 0, ref_col = 0, ref_which = 0;  ///< G53/SUPA, G28/G30
+    int plane_col = 0, tool_axis_col = 0;             ///< G68.2, G53.1
+    bool stop_after = false;                          ///< M2, M30
+    int datum_col = 0, datum_which = 0;               ///< Heidenhain M91 / M92
+    int retract_col = 0;                              ///< Heidenhain M140
+  };
+  Result<void> g_codes(const Block& b, BlockCodes& c);
+  Result<void> m_codes(const Block& b, BlockCodes& c);
+  /// G4 (Heidenhain cycle 9): the dwell on the last point.
+  Result<void> dwell(const Block& b, const BlockCodes& c);
+  /// The block's motion mode (Heidenhain: from its block type; CIP).
+  Result<void> block_motion(const Block& b, BlockCodes& c);
+  /// A move of its own (tilted planes, M140, M91/M92, G53, G28/G30) or a Heidenhain CC:
+  /// true when the block was one.
+  Result<bool> special_move(const Block& b, const BlockCodes& c);
   /// Tool center point control on (G43.4, TRAORI, M128, M428) and off.
   void tcp_on();
   void tcp_off();
@@ -419,6 +513,21 @@ class Reader {
   /// Siemens CYCLE800: the arguments after "CYCLE800" at `at` ('(') into c800_; the end.
   Result<const char*> parse_cycle800(std::string_view line, const char* at, int ln, int col);
   Result<void> cycle800(const Block& b);  ///< Siemens CYCLE800
+  /// CYCLE800's codes, checked (cycle800.cpp).
+  struct Cycle800Codes {
+    long fr = 0;                     ///< _FR: the retraction
+    long st_plane = 0, st_tool = 0;  ///< _ST: additive plane; tool tip tracked (2)
+    bool direct = false;             ///< _MODE 192
+    std::array<int, 3> ax{};         ///< _MODE: the axes of _A, _B, _C (1 X, 2 Y, 3 Z)
+    long dir = 0, dmode = 0;         ///< _DIR, _DMODE
+    double fr_i = 0.0;               ///< _FR_I, mm
+  };
+  /// CYCLE800 argument `k` as a whole number (0 when left empty).
+  Result<long> c800_code(const Block& b, std::size_t k) const;
+  /// _FR (given as `fr`), _ST, _MODE, _DIR, _DMODE, _AMODE and _FR_I, checked.
+  Result<Cycle800Codes> c800_modes(const Block& b, long fr) const;
+  /// The direct mode's rotary axis positions _A, _B (rad), within their travel.
+  Result<std::array<double, 2>> c800_direct_axes(const Block& b, const Cycle800Codes& c) const;
   /// Retraction along the tool axis by `mm` (> 0), rotary axes standing; at `feed` mm/min,
   /// else rapid.
   Result<void> retract_along_tool(const Block& b, double mm, std::optional<double> feed, int col);
@@ -431,8 +540,53 @@ class Reader {
   /// machine has none.
   Result<int> rotary_word(const Block& b, char L) const;
   Result<void> move(const Block& b, MotionMode motion, int motion_col);
+  /// The block's end point (programmed coordinates, rad) from `p0`: its axis words, or its
+  /// tool vector by inverse kinematics.
+  Result<std::array<double, 5>> end_point(const Block& b, MotionMode mo,
+                                          const std::array<double, 5>& p0) const;
+  /// The centre of a G2/G3 (Heidenhain C, CR) block: I J K, R / CR=, or Heidenhain CC.
+  Result<Vec3> arc_centre(const Block& b, MotionMode mo, int motion_col,
+                          const std::array<double, 5>& p0, const std::array<double, 5>& p1) const;
+  /// The arc of a circle block (G2, G3, CIP) from `p0` to `p1`.
+  Result<ArcGeom> block_arc(const Block& b, MotionMode mo, int motion_col,
+                            const std::array<double, 5>& p0, const std::array<double, 5>& p1) const;
   Result<void> emit(const Block& b, const std::array<double, 5>& target, MotionMode motion,
                     const ArcGeom* arc, int col);
+  /// The end point `p1` within the machine's travel, else the located error.
+  Result<void> check_travel(const Block& b, const std::array<double, 5>& p1, int col);
+  /// The first motion block: where the simulation starts (its end point).
+  Result<void> first_motion(const Block& b, const std::array<double, 5>& p1, MotionMode mo,
+                            int col);
+  /// The chords of an arc within the chord tolerance (at most 100000).
+  Result<int> arc_chords(const ArcGeom& arc, int ln, int col);
+  /// The steps of a TCP-off move with rotary motion (its tip path curved), else 1.
+  [[nodiscard]] int machine_move_steps(const std::array<double, 5>& p0,
+                                       const std::array<double, 5>& p1, double lxyz) const;
+  /// The block's duration, min: at the rapid rate, 1/F (G93) or at the feed.
+  Result<double> block_minutes(const Block& b, MotionMode mo, double lxyz, double lrot_deg,
+                               int col) const;
+  /// A move's path points, as `emit` prepared them.
+  struct Segment {
+    std::array<double, 5> p0, p1;  ///< start and end, programmed coordinates
+    int n = 1;                     ///< points (chords, steps)
+    double t_sub_s = 0.0;          ///< duration of each
+    Motion motion = Motion::Feed;
+    const ArcGeom* arc = nullptr;
+    std::optional<PathArc> exact;  ///< the WCS arc the points lie on, if they do
+    bool constant_tip_feed = false;
+    double tip_feed = 0.0;  ///< mm/s
+    int line = 0, col = 0;
+  };
+  void emit_points(const Segment& s);
+  /// cos and sin of the rotary angles `r`, kept for the last angles asked for (a block's
+  /// end point serves the travel check, the orientation and the next block).
+  const kinematics::AxisTrig& trig(const std::array<double, 2>& r) {
+    if (r != trig_rot_) {
+      trig_ = kinematics::axis_trig(r[0], r[1]);
+      trig_rot_ = r;
+    }
+    return trig_;
+  }
   void push_point(const Vec3& tip, const std::array<double, 2>& r, double feed_mm_s, Motion mo,
                   int line);
   /// The arc of this block as a Path arc in the WCS, if its tool-tip path is that arc (under
@@ -508,9 +662,14 @@ class Reader {
   std::optional<Frame> frame_;  ///< the active tilted plane
   Cycle800Args c800_;           ///< the CYCLE800 call of the block being read
   bool frame_tcp_ = false;      ///< TCP control before the plane (restored at its reset)
-  // Orientation cache.
+  // Orientation and trig caches.
   std::array<double, 2> orient_rot_{1e300, 1e300};
   Vec3 orient_ = Vec3::UnitZ();
+  std::array<double, 2> trig_rot_{k_nan, k_nan};  ///< NaN: none yet
+  kinematics::AxisTrig trig_{};
+  /// The machine's travel limits (mm, rad; X Y Z, R1 R2): a point within them needs no
+  /// further check.
+  std::array<double, 5> travel_lo_{}, travel_hi_{};
 };
 
 }  // namespace rotsync::nc::detail
