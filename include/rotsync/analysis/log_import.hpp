@@ -35,11 +35,11 @@ enum class LogUnit { S, Ms, Us, Mm, Um, Deg, Rad };
 
 /// One mapped column: where it is and how to convert it.
 struct ColumnMap {
-  std::string column;     ///< header name, or "#N" for the N-th field (1-based)
+  std::string column;  ///< header name, or "#N" for the N-th field (1-based)
   LogUnit unit = LogUnit::Mm;
-  double sign = 1.0;      ///< +1 or -1
-  double scale = 1.0;     ///< extra factor (encoder calibration)
-  double offset = 0.0;    ///< added after scaling, internal unit (mm, rad, s)
+  double sign = 1.0;    ///< +1 or -1
+  double scale = 1.0;   ///< extra factor (encoder calibration)
+  double offset = 0.0;  ///< added after scaling, internal unit (mm, rad, s)
 };
 
 /// Longest sampling period of a log without a time column, s.
@@ -50,11 +50,11 @@ inline constexpr int k_max_log_skip_rows = 1000000;
 /// Which columns are time, the five machine axes (Axes5 order) and, optionally, the program
 /// line; or a fixed sampling period instead of a time column.
 struct LogMapping {
-  std::optional<ColumnMap> time;      ///< time column; unset: use `period_s`
+  std::optional<ColumnMap> time;  ///< time column; unset: use `period_s`
   /// Sampling period when there is no time column, s, in (0, k_max_log_period_s].
   double period_s = 0.0;
-  std::array<ColumnMap, 5> axes{};    ///< X, Y, Z, R1, R2
-  std::optional<ColumnMap> line;      ///< program line column (optional)
+  std::array<ColumnMap, 5> axes{};  ///< X, Y, Z, R1, R2
+  std::optional<ColumnMap> line;    ///< program line column (optional)
   /// Axes that were not logged: their value on every row, internal unit (mm, rad). An axis
   /// given here needs no column (its mapping is ignored).
   std::array<std::optional<double>, 5> constant{};
@@ -141,8 +141,7 @@ struct LogRecord {
 /// "linuxcnc" preset where it is not recognised; "linuxcnc" and "csv" are `log_preset`'s.
 /// The error of an unknown preset has `field` "preset".
 [[nodiscard]] Result<LogLayout> log_layout(const std::string& preset, const std::string& text,
-                                           const std::string& name,
-                                           const kinematics::Machine& m,
+                                           const std::string& name, const kinematics::Machine& m,
                                            const std::array<std::optional<double>, 5>& constant,
                                            bool mapped);
 
@@ -159,9 +158,9 @@ struct LogRecord {
 
 /// Settings of `analyze_log`.
 struct LogAnalysisConfig {
-  std::optional<Vec3> error_dir;   ///< signed error along this WCS direction (else distance)
-  double t0_s = 0.0;               ///< subtracted from the log's times (see motion_start_s)
-  double search_margin_mm = 5.0;   ///< closest-point search window around the previous match
+  std::optional<Vec3> error_dir;  ///< signed error along this WCS direction (else distance)
+  double t0_s = 0.0;              ///< subtracted from the log's times (see motion_start_s)
+  double search_margin_mm = 5.0;  ///< closest-point search window around the previous match
   /// Keep only the rows of feed moves of the nominal path: with a program-line column, the
   /// rows whose line is a feed block of the path; without one, the rows from t0 on and from
   /// the arrival at the path's start (the row nearest to it in the first run of rows within

@@ -1,13 +1,13 @@
 // Logged axis data: column mapping, located parse errors, the real LinuxCNC log, round trip
 // of a simulated run through a log with other units, signs and column order.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <utility>
-
-#include <fmt/format.h>
-#include <gtest/gtest.h>
 
 #include "rotsync/analysis/log_import.hpp"
 #include "rotsync/analysis/reversal.hpp"
@@ -20,10 +20,10 @@ kinematics::Machine linuxcnc_machine() {
   // xyzbc-trt-kins, rotation points 0: J = Ry(B) Rz(C) P, i.e. B about +Y carrying C about +Z.
   kinematics::Machine m;
   m.name = "linuxcnc-xyzbc-trt-offsets";
-  m.rotary[0] = kinematics::RotaryAxis{.name = 'B', .mount = kinematics::Mount::Table,
-                                       .direction = Vec3::UnitY()};
-  m.rotary[1] = kinematics::RotaryAxis{.name = 'C', .mount = kinematics::Mount::Table,
-                                       .direction = Vec3::UnitZ()};
+  m.rotary[0] = kinematics::RotaryAxis{
+      .name = 'B', .mount = kinematics::Mount::Table, .direction = Vec3::UnitY()};
+  m.rotary[1] = kinematics::RotaryAxis{
+      .name = 'C', .mount = kinematics::Mount::Table, .direction = Vec3::UnitZ()};
   return m;
 }
 
@@ -33,9 +33,11 @@ std::string linuxcnc_log_path() {
 
 TEST(LogImport, ColumnSpecSetsUnitsSignScaleAndOffset) {
   const auto m = kinematics::paper_machine();
-  auto map = apply_column_spec(linuxcnc_preset(m), "t=time:ms,X=-xe:um:scale=2:offset=1,C=#7:rad", m);
+  auto map =
+      apply_column_spec(linuxcnc_preset(m), "t=time:ms,X=-xe:um:scale=2:offset=1,C=#7:rad", m);
   ASSERT_TRUE(map) << map.error().to_string();
-  auto log = parse_log("time xe Y Z B q7 c\n10 500 1 2 90 0 0.5\n20 250 1 2 90 0 0.25\n", "mem", *map);
+  auto log =
+      parse_log("time xe Y Z B q7 c\n10 500 1 2 90 0 0.5\n20 250 1 2 90 0 0.25\n", "mem", *map);
   // q7 is field 6; #7 is field c.
   ASSERT_TRUE(log) << log.error().to_string();
   ASSERT_EQ(log->size(), 2u);
@@ -88,9 +90,11 @@ TEST(LogImport, ErrorsNameFileLineAndColumn) {
 TEST(LogImport, BadColumnSpecNamesTheItemInTheLibrarysWords) {
   const auto m = kinematics::paper_machine();
   // The offending item (or its key), quoted; the CLI puts its --columns in front.
-  for (const auto& [spec, named] : {std::pair{"Q=x", "unknown key 'Q'"}, {"X", "'X' is not KEY=COLUMN"},
+  for (const auto& [spec, named] : {std::pair{"Q=x", "unknown key 'Q'"},
+                                    {"X", "'X' is not KEY=COLUMN"},
                                     {"X=x:deg", "'X=x:deg': unit 'deg' not allowed for X"},
-                                    {"C=c:mm", "'C=c:mm': unit 'mm'"}, {"t=t:kg", "'t=t:kg': unit 'kg'"},
+                                    {"C=c:mm", "'C=c:mm': unit 'mm'"},
+                                    {"t=t:kg", "'t=t:kg': unit 'kg'"},
                                     {"X=x:scale=0", "'X=x:scale=0': scale must be"},
                                     {"X=#0", "'X=#0': COLUMN must be"}}) {
     auto r = apply_column_spec(linuxcnc_preset(m), spec, m);
@@ -112,7 +116,8 @@ TEST(LogImport, ValidateBoundsThePeriodAndTheRowsToSkipByField) {
     const auto v = validate(map);
     ASSERT_FALSE(v) << bad;
     EXPECT_EQ(v.error().field, "period_s");
-    EXPECT_EQ(v.error().message.rfind("period_s must be in (0, 10] s without a time column (got ", 0), 0u)
+    EXPECT_EQ(
+        v.error().message.rfind("period_s must be in (0, 10] s without a time column (got ", 0), 0u)
         << v.error().message;
     const auto r = parse_log("0,0,0,0,0,0\n", "l.csv", map);  // checked before reading
     ASSERT_FALSE(r) << bad;
@@ -178,7 +183,8 @@ TEST(LinuxCncLog, CommandedJointsStayWithinTenMicronsOfTheLine) {
   auto log = run::read_log(linuxcnc_log_path(), linuxcnc_preset(m));
   ASSERT_TRUE(log);
   std::vector<LogRecord> kept;
-  for (const auto& r : *log) if (r.program_line == 4 || r.program_line == 5) kept.push_back(r);
+  for (const auto& r : *log)
+    if (r.program_line == 4 || r.program_line == 5) kept.push_back(r);
   auto line = programmed_line();
   LogAnalysisConfig cfg;
   cfg.error_dir = Vec3::UnitY();
