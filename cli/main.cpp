@@ -1,14 +1,13 @@
 // rotsync command-line tool: parses options, calls the library, writes files.
-#include <csignal>
-#include <cstdio>
+#include <fmt/format.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
+#include <csignal>
+#include <cstdio>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
 
 #include "commands/commands.hpp"
 #include "rotsync/report/atomic_file.hpp"
@@ -72,8 +71,7 @@ std::string did_you_mean(const CLI::App& app, const std::vector<std::string>& ex
 }
 
 std::string version_text() {
-  return fmt::format("rotsync {} (C++20, {} {}.{}, CLI11 {}, {} build{})",
-                     rotsync::k_version,
+  return fmt::format("rotsync {} (C++20, {} {}.{}, CLI11 {}, {} build{})", rotsync::k_version,
 #if defined(__clang__)
                      "clang", __clang_major__, __clang_minor__,
 #elif defined(__GNUC__)
@@ -97,9 +95,10 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);
 
-  CLI::App app{"rotsync: virtual test bench for the dynamic synchronisation error of rotary "
-               "and linear axes on five-axis machine tools",
-               "rotsync"};  // usage names the tool, not the path it was started by
+  CLI::App app{
+      "rotsync: virtual test bench for the dynamic synchronisation error of rotary "
+      "and linear axes on five-axis machine tools",
+      "rotsync"};  // usage names the tool, not the path it was started by
   app.set_version_flag("--version", version_text());
   app.require_subcommand(0, 1);
   rotsync::cli::Action action;
@@ -109,6 +108,7 @@ int main(int argc, char** argv) {
   rotsync::cli::add_singularity_command(app, action);
   rotsync::cli::add_analyze_command(app, action);
   rotsync::cli::add_sweep_command(app, action);
+  rotsync::cli::add_draw_heatmaps_command(app, action);
   rotsync::cli::add_tradeoff_command(app, action);
   rotsync::cli::add_report_command(app, action);
   rotsync::cli::add_surface_command(app, action);

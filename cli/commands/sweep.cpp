@@ -38,22 +38,12 @@ struct SweepOptions {
   std::optional<std::size_t> job;  ///< --job K (hidden): run job K only, print it as JSON
 };
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t k = s.find(sep, start);
-    out.push_back(s.substr(start, k == std::string::npos ? std::string::npos : k - start));
-    if (k == std::string::npos) break;
-    start = k + 1;
-  }
-  return out;
-}
-
 int run(const SweepOptions& o) {
   const auto* feeds = &o.rev.feeds();
   const bool by_accdec = !o.ctl.accdec.empty();
-  std::vector<std::string> fir_text = split(by_accdec ? o.ctl.accdec : o.firs, ';');
+  std::vector<std::string> fir_text;
+  for (std::string_view t : rotsync::split(by_accdec ? o.ctl.accdec : o.firs, ';'))
+    fir_text.emplace_back(t);
   std::vector<SmoothingOptions> settings;  // one per filter setting
   for (const auto& f : fir_text) {
     SmoothingOptions so = o.ctl;
@@ -76,9 +66,9 @@ int run(const SweepOptions& o) {
   auto schemes = parse_schemes(o.scheme);
   if (!schemes) return report_error(schemes.error());
   std::vector<kinematics::Machine> machines;
-  for (const auto& name : split(o.machines, ',')) {
+  for (std::string_view name : rotsync::split(o.machines, ',')) {
     MachineOptions mo;
-    mo.machine = name;
+    mo.machine = std::string(name);
     auto m = resolve_machine(mo);
     if (!m) return report_error(m.error());
     machines.push_back(*m);
@@ -195,28 +185,8 @@ void add_sweep_command(CLI::App& app, Action& action) {
       ->transform(whole_number(0, 256))
       ->excludes(sub->get_option("--jobs"));
   sub->add_flag("--no-plots", o->no_plots, "Skip the heat maps");
-  sub->add_option("--scheduler", o->scheduler,
-                  "Run the jobs on the Dask cluster of this scheduler (e.g. tcp://host:8786; "
-                  "python3-distributed, the same rotsync binary on every worker: docs/scale.md)")
-      ->type_name("ADDRESS");
-  sub->add_option("--job", o->job,
-                  "Run job K only and print it as JSON (what --scheduler's workers run)")
-      ->type_name("K")
-      ->group("");
+  add_scheduler_options(*sub, o->scheduler, o->job, "jobs", "job");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
-
-  // Hidden: what a sweep's helper processes run (run::draw_heatmaps).
-  auto file = std::make_shared<std::string>();
-  CLI::App* draw =
-      app.add_subcommand("draw-heatmaps", "Draw the heat maps of a sweep's helper file");
-  draw->group("");
-  draw->add_option("FILE", *file, "Heat maps as JSON (report::heatmaps_json)")->required();
-  draw->callback([file, &action] {
-    action = [file] {
-      auto n = run::draw_heatmap_file(*file);
-      return n ? k_exit_ok : report_error(n.error());
-    };
-  });
 }
 
 }  // namespace rotsync::cli

@@ -170,14 +170,7 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
   sub->add_flag("--no-plots", o->no_plots, "Skip the figure");
   sub->add_option("--out", o->out, "Output directory")->type_name("DIR")->capture_default_str();
   o->run.add_to(*sub, false, true);
-  sub->add_option("--scheduler", o->scheduler,
-                  "Run the points on the Dask cluster of this scheduler (e.g. tcp://host:8786; "
-                  "python3-distributed, the same rotsync binary on every worker: docs/scale.md)")
-      ->type_name("ADDRESS");
-  sub->add_option("--job", o->job,
-                  "Run point K only and print it as JSON (what --scheduler's workers run)")
-      ->type_name("K")
-      ->group("");
+  add_scheduler_options(*sub, o->scheduler, o->job, "points", "point");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }
 
