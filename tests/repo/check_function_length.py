@@ -18,15 +18,10 @@ from pathlib import Path
 LIMIT = 150
 DIRS = ("src", "cli")
 SUFFIXES = (".cpp", ".hpp", ".h")
-# Files other helpers rewrite in this session (issue 26 item 3), as fnmatch patterns, each
-# with the reason; a function over the limit there is listed but does not fail the check.
-ALLOW = {
-    "src/interp/planner*.cpp": "Planner::plan is split into its stages by the planner rework",
-    "src/report/html*.cpp": "the HTML report is rewritten per report kind (issue 26 item 4)",
-    "src/report/plots.cpp": "the figures are rewritten per report kind (issue 26 item 4)",
-    "src/report/paper_*.cpp": "the paper figures are rewritten with the report kinds",
-    "src/nc/linuxcnc_*.cpp": "the LinuxCNC model, rewritten by its owner this session",
-}
+# Files allowed over the limit, as fnmatch patterns, each with the reason (a function over the
+# limit there is listed but does not fail the check). None is: every function in src/ and cli/
+# is within the limit.
+ALLOW: dict[str, str] = {}
 SCOPE = re.compile(r"\b(namespace|class|struct|union|enum)\b[^()]*$|\bextern\s+\"C\"\s*$|=\s*$")
 FUNC_TAIL = re.compile(
     r"\)\s*(const|noexcept(\([^()]*\))?|override|final|mutable|&|&&|\s)*"
