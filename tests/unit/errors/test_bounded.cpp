@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "hostile_fixture.hpp"
+#include "rotsync/report/html.hpp"
 
 namespace fs = std::filesystem;
 
@@ -290,7 +291,13 @@ TEST_F(Hostile, NonUtf8FileNamesAreWrittenToJsonAsReplacementCharacters) {
   // The series are named after the program with '_' for such bytes: found again by report.
   EXPECT_TRUE(fs::exists(at("out/simulate_p___mcs.csv")));
   const Outcome rep = run("report out");
-  EXPECT_EQ(rep.status, 0) << rep.err;
+  if (rotsync::report::html_report_available()) {
+    EXPECT_EQ(rep.status, 0) << rep.err;
+  } else {
+    // Built without the chart library: refused as such, the file name never the cause.
+    EXPECT_EQ(rep.status, 2) << rep.err;
+    EXPECT_NE(rep.err.find("chart library"), std::string::npos) << rep.err;
+  }
 }
 
 // --- H1: replacing an earlier result tree ----------------------------------------------------
