@@ -275,13 +275,13 @@ Result<void> check_tradeoff_json(const nlohmann::json& doc, const std::string& f
   for (const char* k : {"machine", "program"}) {
     if (present(top, k)) ROTSYNC_READ(s, top[k].string());
   }
-  std::size_t n = 0;
+  [[maybe_unused]] std::size_t n = 0;  // read to check its type only
   ROTSYNC_READ(n, top["runs"].array_size());
   if (present(top, "test") && !top["test"].value().is_null()) {
     const JsonAt test = top["test"];
     ROTSYNC_TRY(test.object());
     if (present(test, "axis")) ROTSYNC_READ(s, test["axis"].string());
-    double f = 0.0;
+    [[maybe_unused]] double f = 0.0;  // read to check its type only
     if (present(test, "feed_mm_per_min")) ROTSYNC_READ(f, test["feed_mm_per_min"].number());
   }
   return {};
