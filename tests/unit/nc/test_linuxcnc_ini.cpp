@@ -1,5 +1,6 @@
 // LinuxCNC INI files and LinuxCNC programs as the control model reads them.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -86,9 +87,8 @@ TEST(LinuxcncIni, ErrorsNameTheKeyAndLine) {
 // the INI's folder, and goes on without a file it cannot read: so does rotsync, and a bad
 // value names the included file's line.
 TEST(LinuxcncIni, IncludeIsExpandedOneLevelFromTheIniFolder) {
-  const auto dir =
-      std::filesystem::temp_directory_path() /
-      ("rotsync-ini-include-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("rotsync-ini-include-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::string base = minimal_ini();
   const auto cut = base.find("[AXIS_X]");
