@@ -441,20 +441,37 @@ double trim_angle(const V3& p, const V3& arc_center, const V3& center) {
   return std::acos(saturate(d, 1.0));
 }
 
-/// findSpiralApproximation and arcConvexTest of a circle at the junction: its centre moved
-/// along its tangent `u_tan` by the spiral, the radius from there to the junction, and
-/// whether the corner with the other segment's direction `u_other` is convex.
+/// findSpiralApproximation and arcConvexTest of a circle at the junction, and what its side
+/// of the blend may take (blendInit3FromLineArc / ArcLine / ArcArc): its centre moved along its
+/// tangent by the spiral, the radius from there to the junction, whether the corner with the
+/// other segment is convex, the largest angle the blend may trim from it (`phi_max`) and the
+/// length the blend's kinematics take on it (`len`). A convex side replaces the blend's
+/// direction on that side by the secant to the circle's point at phi_max / 2 and lowers theta.
 struct CircleSide {
   V3 center{};
   double radius = 0.0;
   bool convex = false;
+  double phi_max = 0.0, len = 0.0;
 };
-CircleSide circle_side(const LinuxcncPlanner::Segment& c, const LineBlend& b, const V3& u_tan,
-                       const V3& u_other, bool reverse) {
+/// `next`: the circle starts at the junction (the blend's second segment), else it ends there.
+CircleSide circle_side(const LinuxcncPlanner::Segment& c, LineBlend& b, bool next) {
   CircleSide o;
+  const V3& u_tan = next ? b.u_tan2 : b.u_tan1;
   o.center = add(c.c_center, mul(u_tan, c.c_spiral / c.c_angle));
   o.radius = mag(sub(b.p, o.center));
-  o.convex = reverse != (dot(sub(b.p, o.center), u_other) < 0.0);
+  o.convex = next != (dot(sub(b.p, o.center), next ? b.u_tan1 : b.u_tan2) < 0.0);
+  const double share = next ? 1.0 / 3.0 : 2.0 / 3.0;
+  o.phi_max = std::min(c.c_angle * share, o.convex ? b.theta_tan : k_pi / 2.0);
+  o.len = o.phi_max * o.radius;
+  if (o.convex) {
+    if (next) {
+      b.u2 = unit(sub(circle_point(c, o.phi_max / 2.0), b.p));
+    } else {
+      b.u1 = unit(sub(b.p, circle_point(c, c.c_angle - o.phi_max / 2.0)));
+    }
+    b.theta = std::min(b.theta, b.theta_tan - o.phi_max / 4.0);
+    o.len = std::sin(o.phi_max / 4.0) * o.radius;  // half the chord
+  }
   return o;
 }
 
@@ -464,21 +481,16 @@ bool line_arc_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner:
                     const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
                     LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
   if (!blend_geom(b, prev.xyz_u, s.tan_start, prev.xyz1)) return false;
-  const auto [center2, radius2, convex2] = circle_side(s, b, b.u_tan2, b.u_tan1, true);
-  const double phi2_max = std::min(s.c_angle / 3.0, convex2 ? b.theta_tan : k_pi / 2.0);
-  if (convex2) {
-    b.u2 = unit(sub(circle_point(s, phi2_max / 2.0), b.p));
-    b.theta = std::min(b.theta, b.theta_tan - phi2_max / 4.0);
-  }
+  const CircleSide c2 = circle_side(s, b, true);
   b.l1 = std::min(prev.target, prev.nominal / 2.0);
-  b.l2 = convex2 ? std::sin(phi2_max / 4.0) * radius2 : phi2_max * radius2;
+  b.l2 = c2.len;
   blend_kinematics(b, prev, s, cfg);
   if (!colinear(b.binormal, s.c_normal)) return false;
   const bool params_ok = blend_parameters(b);
-  const auto [trim1, post_ok] = post_process(b, b.u1, -1.0, center2, radius2, convex2);
+  const auto [trim1, post_ok] = post_process(b, b.u1, -1.0, c2.center, c2.radius, c2.convex);
   if (!params_ok || !post_ok) return false;
-  const double trim2 = trim_angle(b.p, b.center, center2);
-  if (trim2 > phi2_max) return false;
+  const double trim2 = trim_angle(b.p, b.center, c2.center);
+  if (trim2 > c2.phi_max) return false;
   blend_consume(b, prev, trim1, cfg, dt);
   const double new_len1 = prev.xyz_len - trim1;
   if (new_len1 <= k_double_fuzz || !stretch_circle(s2, s.c_angle - trim2, true)) return false;
@@ -495,27 +507,83 @@ bool arc_line_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner:
                     const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
                     LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
   if (!blend_geom(b, prev.tan_end, s.xyz_u, s.xyz0)) return false;
-  const auto [center1, radius1, convex1] = circle_side(prev, b, b.u_tan1, b.u_tan2, false);
-  const double phi1_max = std::min(prev.c_angle * 2.0 / 3.0, convex1 ? b.theta_tan : k_pi / 2.0);
-  if (convex1) {
-    b.u1 = unit(sub(b.p, circle_point(prev, prev.c_angle - phi1_max / 2.0)));
-    b.theta = std::min(b.theta, b.theta_tan - phi1_max / 4.0);
-  }
-  b.l1 = convex1 ? std::sin(phi1_max / 4.0) * radius1 : phi1_max * radius1;
+  const CircleSide c1 = circle_side(prev, b, false);
+  b.l1 = c1.len;
   b.l2 = s.nominal / 2.0;
   blend_kinematics(b, prev, s, cfg);
   if (!colinear(b.binormal, prev.c_normal)) return false;
   const bool params_ok = blend_parameters(b);
-  const auto [trim2, post_ok] = post_process(b, b.u2, 1.0, center1, radius1, convex1);
+  const auto [trim2, post_ok] = post_process(b, b.u2, 1.0, c1.center, c1.radius, c1.convex);
   if (!params_ok || !post_ok) return false;
-  const double trim1 = trim_angle(b.p, b.center, center1);
+  const double trim1 = trim_angle(b.p, b.center, c1.center);
   blend_consume(b, prev, 0.0, cfg, dt);
-  if (trim1 > phi1_max || !stretch_circle(prev2, prev.c_angle - trim1, false)) return false;
+  if (trim1 > c1.phi_max || !stretch_circle(prev2, prev.c_angle - trim1, false)) return false;
   const double new_len2 = s.target - trim2;
   if (new_len2 <= k_double_fuzz) return false;
   s2.xyz0 = sub(s.xyz1, mul(s.xyz_u, new_len2));
   s2.xyz_len = s2.target = new_len2;
   refresh_circle(prev2);
+  b.start = prev2.xyz1;
+  b.end = s2.xyz0;
+  return true;
+}
+
+/// blendArcArcPostProcess: the blend arc's centre at distances d1, d2 from the two circles'
+/// spiral-approximated centres (the intersection of two circles, the solution nearer the
+/// junction); the trims of both circles. False where LinuxCNC's fails.
+bool arc_arc_post_process(LineBlend& b, const CircleSide& c1, const CircleSide& c2, double& trim1,
+                          double& trim2) {
+  const double d1 = (c1.convex ? -b.r_plan : b.r_plan) + c1.radius;
+  const double d2 = (c2.convex ? -b.r_plan : b.r_plan) + c2.radius;
+  const V3 r_c1c2 = sub(c2.center, c1.center);
+  const double c2x = mag(r_c1c2);
+  if (c2x == 0.0) return false;
+  const double cx = (-d1 * d1 + d2 * d2 - c2x * c2x) / (-2.0 * c2x);
+  const double cy_sq = d1 * d1 - cx * cx;
+  const double cy = cy_sq > 0.0 ? std::sqrt(cy_sq) : 0.0;  // pmSqrt
+  const V3 uc = mul(r_c1c2, 1.0 / c2x);
+  V3 nc = cross(b.binormal, uc);
+  if (dot(b.normal, nc) < 0.0) nc = mul(nc, -1.0);
+  if (mag(nc) == 0.0) return false;
+  nc = unit(nc);
+  const V3 c_x = mul(uc, cx);
+  V3 c_y = mul(nc, cy);
+  const V3 r_pc1 = sub(c1.center, b.p);
+  if (mag(sub(add(r_pc1, c_x), c_y)) < mag(add(add(r_pc1, c_x), c_y))) c_y = mul(c_y, -1.0);
+  b.center = add(c1.center, add(c_x, c_y));
+  if (mag(sub(b.center, b.p)) - b.r_plan > b.tolerance) return false;
+  trim1 = trim_angle(b.p, b.center, c1.center);
+  trim2 = trim_angle(b.p, b.center, c2.center);
+  return true;
+}
+
+/// The blend arc between two circles in one plane (tpCreateArcArcBlend,
+/// blendInit3FromArcArc); false where LinuxCNC makes none (circles in different planes, a
+/// junction whose theta is under 15 degrees, a helix).
+bool arc_arc_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
+                   const nc::LinuxcncConfig& cfg, LineBlend& b, LinuxcncPlanner::Segment& prev2,
+                   LinuxcncPlanner::Segment& s2) {
+  if (!colinear(prev.c_normal, s.c_normal)) return false;
+  if (!blend_geom(b, prev.tan_end, s.tan_start, s.xyz0)) return false;
+  const CircleSide c1 = circle_side(prev, b, false);
+  const CircleSide c2 = circle_side(s, b, true);
+  if (b.theta < k_pi / 12.0) return false;
+  b.l1 = c1.len;
+  b.l2 = c2.len;
+  blend_kinematics(b, prev, s, cfg);
+  if (!colinear(b.binormal, prev.c_normal) || !colinear(b.binormal, s.c_normal)) return false;
+  const bool params_ok = blend_parameters(b);
+  double trim1 = 0.0, trim2 = 0.0;
+  if (!arc_arc_post_process(b, c1, c2, trim1, trim2) || !params_ok) return false;
+  b.consume = false;  // blendCheckConsume: only a line is consumed
+  b.line_len = 0.0;
+  if (trim1 > c1.phi_max || trim2 > c2.phi_max) return false;
+  if (!stretch_circle(prev2, prev.c_angle - trim1, false) ||
+      !stretch_circle(s2, s.c_angle - trim2, true)) {
+    return false;
+  }
+  refresh_circle(prev2);
+  refresh_circle(s2);
   b.start = prev2.xyz1;
   b.end = s2.xyz0;
   return true;
@@ -700,21 +768,8 @@ LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s
     ok = line_arc_blend(prev, s, cfg, dt_, b, prev2, s2);
   } else if (!s.circle) {
     ok = arc_line_blend(prev, s, cfg, dt_, b, prev2, s2);
-  } else {  // tpCreateArcArcBlend's first checks: arcs in different planes get no blend arc
-    LineBlend g;
-    if (!colinear(prev.c_normal, s.c_normal) || !blend_geom(g, prev.tan_end, s.tan_start, s.xyz0) ||
-        !colinear(g.binormal, prev.c_normal) || !colinear(g.binormal, s.c_normal)) {
-      choose_best_blend(prev, s, 0.0);
-      return arc;
-    }
-    warn_.push_back(
-        {SourcePos{"", s.line, 1},
-         fmt::format("G64 between lines {} and {} (two arcs) without rotary motion: LinuxCNC "
-                     "makes an arc blend there, which rotsync does not model between arcs; it "
-                     "blends parabolically",
-                     prev.line, s.line)});
-    choose_best_blend(prev, s, 0.0);
-    return arc;
+  } else {
+    ok = arc_arc_blend(prev, s, cfg, b, prev2, s2);
   }
   if (!ok || !init_blend_arc(arc, b, b.u_tan1)) {
     arc.sph = false;
@@ -740,9 +795,8 @@ LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s
   arc.tolerance = s.tolerance;
   arc.tool_offset = prev.tool_offset;
   arc.cycle_time = dt_;
-  const bool meets = !prev.circle && !s.circle ? true
-                     : prev.circle             ? tangent_ok(prev2, arc, b, dt_, false)
-                                               : tangent_ok(s2, arc, b, dt_, true);
+  const bool meets = (!prev.circle || tangent_ok(prev2, arc, b, dt_, false)) &&
+                     (!s.circle || tangent_ok(s2, arc, b, dt_, true));
   if (!meets) {
     arc.sph = false;
     choose_best_blend(prev, s, 0.0);

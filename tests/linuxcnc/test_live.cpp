@@ -130,11 +130,15 @@ TEST(LinuxcncLive, ArcsAndLinesBlendedParabolically) {
   run_and_compare("arcs_g64", {{"ARC_BLEND_ENABLE", "0"}});
 }
 TEST(LinuxcncLive, ArcsTurningBAndCBlendedParabolically) { run_and_compare("arcs_g64_rotary"); }
-// Arc blends and tangent segments (ARC_BLEND_ENABLE = 1); arc_blend_corners, arc_blend_g64p
-// and tangent_collinear are compared with their kept logs only (LinuxcncModel.*).
+// Arc blends and tangent segments (ARC_BLEND_ENABLE = 1); arc_blend_corners, arc_blend_g64p,
+// tangent_collinear and arc_blend_arc_arc are compared with their kept logs only (LinuxcncModel.*).
 TEST(LinuxcncLive, ArcBlendsConsumingShortChords) { run_and_compare("arc_blend_chords"); }
 TEST(LinuxcncLive, ArcsAndLinesWithArcBlends) { run_and_compare("arcs_g64"); }
 TEST(LinuxcncLive, ArcBlendsBetweenLinesAndArcs) { run_and_compare("arc_blend_arcs"); }
+// Arc-arc junctions (arc_blend_arc_arc, 19 s of motion, is compared with its kept log only).
+TEST(LinuxcncLive, ArcArcJunctionsRefusedOrBlended) {
+  run_and_compare("arc_blend_arc_arc_refused");
+}
 TEST(LinuxcncLive, TaskCycleTimeOf10ms) {
   run_and_compare("task_cycle_10ms", {{"CYCLE_TIME", "0.010"}}, {true, 0});
 }

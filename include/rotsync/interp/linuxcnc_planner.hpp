@@ -30,9 +30,9 @@
 ///   check, the final speeds of tpRunOptimization run as each move is queued, the split
 ///   cycle carrying the rest of a cycle into the next segment, ramped short segments), and
 ///   the blend arcs LinuxCNC makes between lines and arcs (tpCreateLineLineBlend,
-///   tpCreateLineArcBlend, tpCreateArcLineBlend; a short previous line consumed).
-/// Not modelled (`warnings` names the lines): arc blends between two arcs in one plane; the
-/// second move of a queue arriving later than one cycle (LinuxCNC's task under load) where
+///   tpCreateLineArcBlend, tpCreateArcLineBlend, tpCreateArcArcBlend; a short previous line
+///   consumed).
+/// Not modelled (`warnings` names the lines): the second move of a queue arriving later than one cycle (LinuxCNC's task under load) where
 /// that changes the first's acceleration.
 
 #include <array>

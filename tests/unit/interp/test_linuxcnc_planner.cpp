@@ -3,6 +3,7 @@
 // acceleration of parabolic blends, exact stops.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <vector>
@@ -106,25 +107,58 @@ TEST(LinuxcncPlanner, ParabolicBlendHalvesTheAccelerationAndDoesNotStop) {
   EXPECT_NEAR(max_dv, 1000.0 * 0.001, 1e-9);
 }
 
-TEST(LinuxcncPlanner, WarnsWhereLinuxcncWouldMakeArcBlendsBetweenArcs) {
-  // A 90 degree corner between two XY arcs: G2 about (5, 0) ends along -Y, G3 about (10, 5)
-  // starts along +X. The same corner between arcs in different planes gets no blend arc
-  // from LinuxCNC either: no warning.
-  const nc::LinuxcncConfig cfg = harness();
-  auto p = nc::read_linuxcnc_program("G64\nG2 X10 Y0 I5 J0 F600\nG3 X10 Y10 I0 J5\nM2\n", "t.ngc",
-                                     cfg, {});
-  ASSERT_TRUE(p);
-  auto planner = LinuxcncPlanner::create(*p, cfg);
-  ASSERT_TRUE(planner);
-  ASSERT_EQ(planner->warnings().size(), 1U);
-  EXPECT_EQ(planner->warnings()[0].where.line, 3);
-  EXPECT_NE(planner->warnings()[0].message.find("arc blend"), std::string::npos);
-  auto q = nc::read_linuxcnc_program("G64\nG2 X10 Y0 I5 J0 F600\nG18 G3 X20 Z-10 I10 K0\nM2\n",
-                                     "t.ngc", cfg, {});
-  ASSERT_TRUE(q);
-  auto other_plane = LinuxcncPlanner::create(*q, cfg);
-  ASSERT_TRUE(other_plane);
-  EXPECT_TRUE(other_plane->warnings().empty());
+// The circle through three points (its centre and radius): for the blend arc's fit below.
+std::array<double, 3> circumcircle(const LinuxcncCycle& a, const LinuxcncCycle& b,
+                                   const LinuxcncCycle& c) {
+  const double ax = a.world[0], ay = a.world[1], bx = b.world[0], by = b.world[1];
+  const double cx = c.world[0], cy = c.world[1];
+  const double d = 2.0 * (ax * (by - cy) + bx * (cy - ay) + cx * (ay - by));
+  const double a2 = ax * ax + ay * ay, b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
+  const double ux = (a2 * (by - cy) + b2 * (cy - ay) + c2 * (ay - by)) / d;
+  const double uy = (a2 * (cx - bx) + b2 * (ax - cx) + c2 * (bx - ax)) / d;
+  return {ux, uy, std::hypot(ax - ux, ay - uy)};
+}
+
+TEST(LinuxcncPlanner, ArcArcBlendIsACircleTangentToBothArcsWithinG64P) {
+  // A 90 degree corner at (10, 0) between two XY arcs under G64 P0.05 (ARC_BLEND_ENABLE = 1):
+  // G2 about (5, 0), radius 5, ends along -Y; G3 about (10, 5), radius 5, starts along +X.
+  // LinuxCNC replaces the corner by a blend arc: the cycles off both programmed circles lie on
+  // one circle of radius R, tangent to both (its centre r_i + R or |r_i - R| from theirs),
+  // within P of the programmed path, run at the normal acceleration's speed sqrt(a_n R),
+  // a_n = sqrt(3)/2 of the XY plane's 800 mm/s² (Y's). The arcs in different planes
+  // (G18 after G17) get no blend arc: LinuxCNC blends them parabolically.
+  const double tol = 0.05, r1 = 5.0, r2 = 5.0;
+  const auto cyc = run("G64 P0.05\nG2 X10 Y0 I5 J0 F6000\nG3 X10 Y10 I0 J5\nM2\n");
+  ASSERT_FALSE(cyc.empty());
+  const auto off = [](const LinuxcncCycle& c, double x0, double y0, double r) {
+    return std::abs(std::hypot(c.world[0] - x0, c.world[1] - y0) - r);
+  };
+  std::vector<LinuxcncCycle> blend;
+  double worst = 0.0;
+  for (const LinuxcncCycle& c : cyc) {
+    const double o = std::min(off(c, 5.0, 0.0, r1), off(c, 10.0, 5.0, r2));
+    worst = std::max(worst, o);
+    if (o > 1e-7 && c.vel > 0.0) blend.push_back(c);
+  }
+  EXPECT_LE(worst, tol + 1e-9);
+  ASSERT_GE(blend.size(), 5U);
+  const auto [ux, uy, r] = circumcircle(blend.front(), blend[blend.size() / 2], blend.back());
+  for (const LinuxcncCycle& c : blend)
+    EXPECT_NEAR(std::hypot(c.world[0] - ux, c.world[1] - uy), r, 1e-9);
+  const auto tangent = [&](double x0, double y0, double ri) {
+    const double d = std::hypot(ux - x0, uy - y0);
+    return std::min(std::abs(d - (ri + r)), std::abs(d - std::abs(ri - r)));
+  };
+  EXPECT_LT(tangent(5.0, 0.0, r1), 1e-9);
+  EXPECT_LT(tangent(10.0, 5.0, r2), 1e-9);
+  EXPECT_NEAR(blend[blend.size() / 2].vel, std::sqrt(800.0 * std::sqrt(3.0) / 2.0 * r), 1e-6);
+
+  const auto other = run("G64 P0.05\nG2 X10 Y0 I5 J0 F6000\nG18 G3 X20 Z-10 I10 K0\nM2\n");
+  std::size_t both_planes = 0;  // a parabolic blend: both moves at once, off either plane
+  for (const LinuxcncCycle& c : other) {
+    if (std::abs(c.world[1]) > 1e-9 && std::abs(c.world[2]) > 1e-9) ++both_planes;
+  }
+  EXPECT_GT(both_planes, 0U);
 }
 
 TEST(LinuxcncPlanner, ArcBlendKeepsTheCornerWithinG64PWithoutStopping) {

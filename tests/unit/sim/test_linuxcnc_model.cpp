@@ -92,7 +92,9 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
         Case{"arc_blend_g64p", "xyzbc-trt.ini", false},
         Case{"arc_blend_chords", "xyzbc-trt.ini", false},
         Case{"tangent_collinear", "xyzbc-trt.ini", false}, Case{"arcs_g64", "xyzbc-trt.ini", false},
-        Case{"arc_blend_arcs", "xyzbc-trt.ini", false}}) {
+        Case{"arc_blend_arcs", "xyzbc-trt.ini", false},
+        Case{"arc_blend_arc_arc", "xyzbc-trt.ini", false},
+        Case{"arc_blend_arc_arc_refused", "xyzbc-trt.ini", false}}) {
     const std::string p = c.program;
     const auto log = test::read_log_joints(k_src / "tests/data/linuxcnc-harness" / (p + ".csv"));
     const auto model = test::model_joints(k_src / "tests/linuxcnc" / c.ini,
