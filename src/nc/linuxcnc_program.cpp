@@ -126,6 +126,11 @@ class Reader {
                             w.value, what),
                 {file_, line_no_, w.column});
   }
+  /// A G or M word's code in tenths (G61.1 = 611); beyond 10 000 it is refused at its column.
+  [[nodiscard]] Result<int> code_of(const Word& w, const char* what) const {
+    if (!(std::abs(w.value) < k_max_code)) return unsupported(w, what);
+    return static_cast<int>(std::lround(w.value * 10.0));
+  }
   [[nodiscard]] Unexpected bad(int column, const std::string& what) const {
     return fail(ErrorCode::InvalidArgument, what, {file_, line_no_, column});
   }
@@ -171,8 +176,9 @@ class Reader {
 };
 
 Result<void> Reader::parse_g(const Word& w, Block& b) {
-  if (!(std::abs(w.value) < k_max_code)) return unsupported(w, "this G code");
-  const int c = static_cast<int>(std::lround(w.value * 10.0));  // G61.1 = 611
+  const auto code = code_of(w, "this G code");
+  if (!code) return Unexpected{code.error()};
+  const int c = *code;
   switch (c) {
     case 0:
     case 10:
@@ -249,8 +255,9 @@ Result<void> Reader::parse_g(const Word& w, Block& b) {
 }
 
 Result<void> Reader::parse_m(const Word& w, Block& b) {
-  if (!(std::abs(w.value) < k_max_code)) return unsupported(w, "this M code");
-  const int c = static_cast<int>(std::lround(w.value * 10.0));
+  const auto code = code_of(w, "this M code");
+  if (!code) return Unexpected{code.error()};
+  const int c = *code;
   switch (c) {
     case 0:
     case 10:
