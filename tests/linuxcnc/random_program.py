@@ -16,16 +16,19 @@ Seeds below 300: consecutive moves without rotary motion are kept apart by a sto
 ARC_BLEND_ENABLE = 1): moves without rotary motion follow each other without a stop, mostly
 under G64 / G64 P, with chains of 3-8 short moves (0.3-3 mm, in G91) turning by 0-25 degrees
 at each junction; below seed 400 an arc next to a move without rotary motion is still kept
-apart by a stop, from 400 on it is not (line-arc, arc-line and arc-arc blends).
+apart by a stop, from 400 on it is not (line-arc, arc-line and arc-arc blends). From seed 500
+on, an arc without rotary motion is followed, more often than not, by 1-3 arcs in its plane
+starting along its end tangent turned by 0-60 degrees (arc-arc blends, tangent arcs, S curves).
 """
 import math
 import random
 import sys
 
 
-def arc(rng, uniform, pick, rotary_words):
+def arc(rng, uniform, pick, rotary_words, end=None):
     """A G2/G3 block in G91: radius 2-8 mm, from a random angle on the circle through the
-    start, sweeping 20-340 degrees (or full turns with P), sometimes a helix."""
+    start, sweeping 20-340 degrees (or full turns with P), sometimes a helix. `end` (a dict)
+    receives the plane, the end tangent's angle in it and whether it is a helix or has P."""
     plane = pick(["G17", "G17", "G17", "G18", "G19"])
     a1, a2, a3 = {"G17": ("X", "Y", "Z"), "G18": ("Z", "X", "Y"), "G19": ("Y", "Z", "X")}[plane]
     ijk = {"X": "I", "Y": "J", "Z": "K"}
@@ -39,11 +42,38 @@ def arc(rng, uniform, pick, rotary_words):
     words = [plane + " G91 " + ("G3" if ccw else "G2"),
              "%s%.3f" % (a1, e1), "%s%.3f" % (a2, e2),
              "%s%.3f" % (ijk[a1], round(c1, 3)), "%s%.3f" % (ijk[a2], round(c2, 3))]
-    if rng.random() < 0.3:
+    helix = rng.random() < 0.3
+    if helix:
         words.append("%s%.3f" % (a3, uniform(-3.0, 3.0)))  # a helix
-    if rng.random() < 0.15:
+    turns = rng.random() < 0.15
+    if turns:
         words.append("P2")
+    if end is not None:
+        end.update(plane=plane, tangent=phi0 + sweep + (math.pi / 2 if ccw else -math.pi / 2),
+                   plain=not helix and not turns)
     return " ".join(words + rotary_words)
+
+
+def arc_after(rng, uniform, plane, tangent):
+    """A G91 G2/G3 block in `plane` starting where an arc ended, its start tangent `tangent`
+    turned by 0 (a third of them: tangent arcs, S curves) to 60 degrees: radius 1.5-8 mm (a
+    fifth 20-40 mm), sweeping 20-200 degrees, a tenth of them helices; {block, end tangent}."""
+    a1, a2, a3 = {"G17": ("X", "Y", "Z"), "G18": ("Z", "X", "Y"), "G19": ("Y", "Z", "X")}[plane]
+    ijk = {"X": "I", "Y": "J", "Z": "K"}
+    kink = 0.0 if rng.random() < 0.33 else math.radians(uniform(-60.0, 60.0))
+    ccw = rng.random() < 0.5
+    r = uniform(20.0, 40.0) if rng.random() < 0.2 else uniform(1.5, 8.0)
+    start_tan = tangent + kink
+    phi0 = start_tan - (math.pi / 2 if ccw else -math.pi / 2)  # the start's angle on the circle
+    sweep = math.radians(uniform(20.0, 200.0)) * (1 if ccw else -1)
+    c1, c2 = -r * math.cos(phi0), -r * math.sin(phi0)
+    e1 = round(c1 + r * math.cos(phi0 + sweep), 3)
+    e2 = round(c2 + r * math.sin(phi0 + sweep), 3)
+    words = [plane + " G91 " + ("G3" if ccw else "G2"), "%s%.3f" % (a1, e1), "%s%.3f" % (a2, e2),
+             "%s%.3f" % (ijk[a1], round(c1, 3)), "%s%.3f" % (ijk[a2], round(c2, 3))]
+    if rng.random() < 0.1:
+        words.append("%s%.3f" % (a3, uniform(-2.0, 2.0)))
+    return " ".join(words), phi0 + sweep + (math.pi / 2 if ccw else -math.pi / 2)
 
 
 def chain(rng, uniform, feed):
@@ -119,7 +149,13 @@ def main():
         if is_arc:
             increments = ["%s%.3f" % (w[0], round(float(w[1:]) - (b_before if w[0] == "B" else c_before), 3))
                           for w in words if w[0] in "BC"]  # G91: B and C as increments
-            out.append(arc(rng, uniform, pick, increments) + feed)
+            end = {}
+            out.append(arc(rng, uniform, pick, increments, end) + feed)
+            if seed >= 500 and not rotary and end["plain"] and rng.random() < 0.6:
+                tangent = end["tangent"]  # 1-3 arcs more in the plane: arc-arc junctions
+                for _ in range(1 + int(rng.random() * 3)):
+                    block, tangent = arc_after(rng, uniform, end["plane"], tangent)
+                    out.append(block)
             out.append("G90 G17")
         else:
             out.append(("G0 " if rapid else "G1 ") + " ".join(words) + feed)

@@ -73,7 +73,9 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfTheHarness) {
 // task times these rests differently from run to run, so each piece of motion between them
 // is aligned at its start); a tool length changed while B is tilted moves the joints when
 // the next move starts; the stock configuration's kinematics parameters come from HAL pins;
-// G2/G3 arcs are the planner's circles (normal acceleration limit, tangential share).
+// G2/G3 arcs are the planner's circles (normal acceleration limit, tangential share); arc
+// blends between lines and arcs and between two arcs in one plane; long blended chains of
+// 28-1200 short segments (arc blends, tangent segments, parabolic blends turning C).
 TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
   struct Case {
     const char* program;
@@ -81,20 +83,26 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
     bool stops;            // queue busters: compared piece by piece
     std::size_t skip = 0;  // cycles of each piece's start not compared (a tilted tool change)
   };
-  for (const Case& c :
-       {Case{"first_move_g64", "xyzbc-trt.ini", false},
-        Case{"stock_offsets", "xyzbc-trt-stock.ini", false},
-        Case{"queue_busters", "xyzbc-trt.ini", true},
-        Case{"tool_length_tilted", "xyzbc-trt.ini", true, 4},
-        Case{"work_offsets", "xyzbc-trt.ini", true}, Case{"spindle_in_g64", "xyzbc-trt.ini", true},
-        Case{"arcs_g61", "xyzbc-trt.ini", false}, Case{"arcs_g64_rotary", "xyzbc-trt.ini", false},
-        Case{"arc_blend_corners", "xyzbc-trt.ini", false},
-        Case{"arc_blend_g64p", "xyzbc-trt.ini", false},
-        Case{"arc_blend_chords", "xyzbc-trt.ini", false},
-        Case{"tangent_collinear", "xyzbc-trt.ini", false}, Case{"arcs_g64", "xyzbc-trt.ini", false},
-        Case{"arc_blend_arcs", "xyzbc-trt.ini", false},
-        Case{"arc_blend_arc_arc", "xyzbc-trt.ini", false},
-        Case{"arc_blend_arc_arc_refused", "xyzbc-trt.ini", false}}) {
+  for (const Case& c : {Case{"first_move_g64", "xyzbc-trt.ini", false},
+                        Case{"stock_offsets", "xyzbc-trt-stock.ini", false},
+                        Case{"queue_busters", "xyzbc-trt.ini", true},
+                        Case{"tool_length_tilted", "xyzbc-trt.ini", true, 4},
+                        Case{"work_offsets", "xyzbc-trt.ini", true},
+                        Case{"spindle_in_g64", "xyzbc-trt.ini", true},
+                        Case{"arcs_g61", "xyzbc-trt.ini", false},
+                        Case{"arcs_g64_rotary", "xyzbc-trt.ini", false},
+                        Case{"arc_blend_corners", "xyzbc-trt.ini", false},
+                        Case{"arc_blend_g64p", "xyzbc-trt.ini", false},
+                        Case{"arc_blend_chords", "xyzbc-trt.ini", false},
+                        Case{"tangent_collinear", "xyzbc-trt.ini", false},
+                        Case{"arcs_g64", "xyzbc-trt.ini", false},
+                        Case{"arc_blend_arcs", "xyzbc-trt.ini", false},
+                        Case{"arc_blend_arc_arc", "xyzbc-trt.ini", false},
+                        Case{"arc_blend_arc_arc_refused", "xyzbc-trt.ini", false},
+                        Case{"chain_28", "xyzbc-trt.ini", false},
+                        Case{"chain_300_g64p", "xyzbc-trt.ini", false},
+                        Case{"chain_1200", "xyzbc-trt.ini", false},
+                        Case{"chain_300_rotary", "xyzbc-trt.ini", false}}) {
     const std::string p = c.program;
     const auto log = test::read_log_joints(k_src / "tests/data/linuxcnc-harness" / (p + ".csv"));
     const auto model = test::model_joints(k_src / "tests/linuxcnc" / c.ini,
