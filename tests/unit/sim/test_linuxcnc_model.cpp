@@ -102,7 +102,8 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
                         Case{"chain_28", "xyzbc-trt.ini", false},
                         Case{"chain_300_g64p", "xyzbc-trt.ini", false},
                         Case{"chain_1200", "xyzbc-trt.ini", false},
-                        Case{"chain_300_rotary", "xyzbc-trt.ini", false}}) {
+                        Case{"chain_300_rotary", "xyzbc-trt.ini", false},
+                        Case{"chain_2400_rotary", "xyzbc-trt.ini", false}}) {
     const std::string p = c.program;
     const auto log = test::read_log_joints(k_src / "tests/data/linuxcnc-harness" / (p + ".csv"));
     const auto model = test::model_joints(k_src / "tests/linuxcnc" / c.ini,
