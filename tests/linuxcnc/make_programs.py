@@ -44,6 +44,14 @@ def chains():
         lines.append("G1 X%.4f Y%.4f" % (r * math.cos(th), r * math.sin(th)))
     write("chain_1200", lines + ["G61", "G1 X0 Y0"])
 
+    lines = head(["A long blended chain: 3600 segments of 0.2 mm, a sine on a circle, G64 P0.005: arc blends",
+                  CREDIT]) + ["G64 P0.005", "G1 X30 Y0 F2400"]
+    for k in range(1, 3601):
+        th = k * 0.2 / 30.0
+        r = 30 + 1.5 * math.sin(th * 24)
+        lines.append("G1 X%.4f Y%.4f" % (r * math.cos(th), r * math.sin(th)))
+    write("chain_3600", lines + ["G61", "G1 X0 Y0"])
+
     for n, step, amp, wave, dc, mode, feed in ((300, 0.5, 2.0, 4.0, 0.3, "G64 P0.005", 1200),
                                                (2400, 0.15, 3.0, 6.0, 0.05, "G64", 1500)):
         lines = head(["A long blended chain: %d segments of %g mm turning C, %s: parabolic blends"

@@ -142,7 +142,9 @@ TEST(LinuxcncPlanner, ArcArcBlendIsACircleTangentToBothArcsWithinG64P) {
   }
   EXPECT_LE(worst, tol + 1e-9);
   ASSERT_GE(blend.size(), 5U);
-  const auto [ux, uy, r] = circumcircle(blend.front(), blend[blend.size() / 2], blend.back());
+  const std::array<double, 3> fit =
+      circumcircle(blend.front(), blend[blend.size() / 2], blend.back());
+  const double ux = fit[0], uy = fit[1], r = fit[2];
   for (const LinuxcncCycle& c : blend)
     EXPECT_NEAR(std::hypot(c.world[0] - ux, c.world[1] - uy), r, 1e-9);
   const auto tangent = [&](double x0, double y0, double ri) {
