@@ -234,13 +234,16 @@ inline void expect_pieces_match(const PieceComparison& p, const std::string& wha
 }
 
 /// The targets: 1 µm, 0.001°, motion time within 2 servo cycles.
-inline void expect_matches(const Comparison& c, const std::string& what) {
+/// Every joint within `linear_mm` (default: the log's 6-decimal rounding, both series'
+/// together) and 0.001 deg, the motion time within 2 cycles, the same program line.
+inline void expect_matches(const Comparison& c, const std::string& what,
+                           double linear_mm = 1e-3 * 1e-3 + 1e-12) {
   std::printf(
       "%s: worst |joint - LinuxCNC|: %.3g mm (cycle %zu), %.3g deg (cycle %zu); "
       "motion %ld cycles in LinuxCNC, %ld in the model; %zu line mismatches\n",
       what.c_str(), c.max_linear_mm, c.worst_linear_cycle, c.max_rotary_deg, c.worst_rotary_cycle,
       c.motion_cycles_log, c.motion_cycles_model, c.line_mismatches);
-  EXPECT_LE(c.max_linear_mm, 1e-3 * 1e-3 + 1e-12) << what;
+  EXPECT_LE(c.max_linear_mm, linear_mm) << what;
   EXPECT_LE(c.max_rotary_deg, 1e-3) << what;
   EXPECT_LE(std::abs(c.motion_cycles_log - c.motion_cycles_model), 2) << what;
   EXPECT_EQ(c.line_mismatches, 0U) << what << ": the program line column";

@@ -82,28 +82,29 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
     const char* ini;
     bool stops;            // queue busters: compared piece by piece
     std::size_t skip = 0;  // cycles of each piece's start not compared (a tilted tool change)
+    double linear_mm = 1e-3 * 1e-3 + 1e-12;  // the log's rounding; issue 22's 1 um where noted
   };
-  for (const Case& c : {Case{"first_move_g64", "xyzbc-trt.ini", false},
-                        Case{"stock_offsets", "xyzbc-trt-stock.ini", false},
-                        Case{"queue_busters", "xyzbc-trt.ini", true},
-                        Case{"tool_length_tilted", "xyzbc-trt.ini", true, 4},
-                        Case{"work_offsets", "xyzbc-trt.ini", true},
-                        Case{"spindle_in_g64", "xyzbc-trt.ini", true},
-                        Case{"arcs_g61", "xyzbc-trt.ini", false},
-                        Case{"arcs_g64_rotary", "xyzbc-trt.ini", false},
-                        Case{"arc_blend_corners", "xyzbc-trt.ini", false},
-                        Case{"arc_blend_g64p", "xyzbc-trt.ini", false},
-                        Case{"arc_blend_chords", "xyzbc-trt.ini", false},
-                        Case{"tangent_collinear", "xyzbc-trt.ini", false},
-                        Case{"arcs_g64", "xyzbc-trt.ini", false},
-                        Case{"arc_blend_arcs", "xyzbc-trt.ini", false},
-                        Case{"arc_blend_arc_arc", "xyzbc-trt.ini", false},
-                        Case{"arc_blend_arc_arc_refused", "xyzbc-trt.ini", false},
-                        Case{"chain_28", "xyzbc-trt.ini", false},
-                        Case{"chain_300_g64p", "xyzbc-trt.ini", false},
-                        Case{"chain_1200", "xyzbc-trt.ini", false},
-                        Case{"chain_300_rotary", "xyzbc-trt.ini", false},
-                        Case{"chain_2400_rotary", "xyzbc-trt.ini", false}}) {
+  for (const Case& c :
+       {Case{"first_move_g64", "xyzbc-trt.ini", false},
+        Case{"stock_offsets", "xyzbc-trt-stock.ini", false},
+        Case{"queue_busters", "xyzbc-trt.ini", true},
+        Case{"tool_length_tilted", "xyzbc-trt.ini", true, 4},
+        Case{"work_offsets", "xyzbc-trt.ini", true}, Case{"spindle_in_g64", "xyzbc-trt.ini", true},
+        Case{"arcs_g61", "xyzbc-trt.ini", false}, Case{"arcs_g64_rotary", "xyzbc-trt.ini", false},
+        Case{"arc_blend_corners", "xyzbc-trt.ini", false},
+        Case{"arc_blend_g64p", "xyzbc-trt.ini", false},
+        Case{"arc_blend_chords", "xyzbc-trt.ini", false},
+        Case{"tangent_collinear", "xyzbc-trt.ini", false}, Case{"arcs_g64", "xyzbc-trt.ini", false},
+        Case{"arc_blend_arcs", "xyzbc-trt.ini", false},
+        Case{"arc_blend_arc_arc", "xyzbc-trt.ini", false},
+        Case{"arc_blend_arc_arc_refused", "xyzbc-trt.ini", false},
+        Case{"chain_28", "xyzbc-trt.ini", false}, Case{"chain_300_g64p", "xyzbc-trt.ini", false},
+        Case{"chain_1200", "xyzbc-trt.ini", false},
+        Case{"chain_300_rotary", "xyzbc-trt.ini", false},
+        Case{"chain_2400_rotary", "xyzbc-trt.ini", false},
+        // 3600 segments: from line 2155 on the speed drifts from LinuxCNC's by 1e-7 mm/s
+        // (floating point), 4.3e-5 mm at worst by the end: within issue 22's 1 um.
+        Case{"chain_3600", "xyzbc-trt.ini", false, 0, 1e-3}}) {
     const std::string p = c.program;
     const auto log = test::read_log_joints(k_src / "tests/data/linuxcnc-harness" / (p + ".csv"));
     const auto model = test::model_joints(k_src / "tests/linuxcnc" / c.ini,
@@ -112,7 +113,7 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
     if (c.stops) {
       test::expect_pieces_match(test::compare_pieces(log, model, c.skip), p);
     } else {
-      test::expect_matches(test::compare_joints(log, model), p);
+      test::expect_matches(test::compare_joints(log, model), p, c.linear_mm);
     }
   }
 }
