@@ -180,14 +180,14 @@ TEST(LinuxcncModel, MatchesLinuxcncOnRandomPrograms) {
     seeds += same ? 1 : 0;
     warned_seeds += warned ? 1 : 0;
   }
-  // 19 seeds kept (1-12 without arcs, 102 104 108 with arcs, 302 308 317 with arc blends
-  // and chains of short moves, 401 with arcs among them): 16 agree to the log's rounding; 7
-  // are warned (the second
+  // 21 seeds kept (1-12 without arcs, 102 104 108 with arcs, 302 308 317 with arc blends
+  // and chains of short moves, 401 with arcs among them, 501 508 with arc-arc blend arcs):
+  // 18 agree to the log's rounding; 8 are warned (the second
   // move of a queue changes the first's acceleration, and LinuxCNC's task decides when it
   // arrives), 3 of them differ. The rest before a piece (a cycle more or less from run to
   // run) is not compared: the cubic stage's joints there depend on its length.
-  EXPECT_GE(seeds, 16U);
-  EXPECT_LE(warned_seeds, 7U);
+  EXPECT_GE(seeds, 18U);
+  EXPECT_LE(warned_seeds, 8U);
 }
 
 }  // namespace
