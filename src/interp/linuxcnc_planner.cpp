@@ -840,8 +840,7 @@ void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncConfig& cfg) {
   s.arrive = segs_.back().arrive + 1;
   Segment& prev = segs_.back();
   Segment arc = choose_blend(prev, s, cfg);
-  if (prev.queue_start &&
-      ((prev.blend_queued && !prev.blend) || prev.kink_reduce > 0.0 || prev.tangent)) {
+  const auto warn_late = [&] {
     warn_.push_back(
         {SourcePos{"", s.line, 1},
          fmt::format("line {}, the first move queued after a stop, runs alone until line {} "
@@ -849,6 +848,12 @@ void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncConfig& cfg) {
                      "1 cycle later on an idle machine, up to 31 cycles later under load "
                      "(measured), which rotsync does not model; it assumes 1 cycle",
                      prev.line, s.line, s.line)});
+  };
+  bool warned = false;
+  if (prev.queue_start &&
+      ((prev.blend_queued && !prev.blend) || prev.kink_reduce > 0.0 || prev.tangent)) {
+    warn_late();
+    warned = true;
   }
   if (arc.sph && arc.consumes) {  // the blend arc consumes the previous line
     arc.queue_start = prev.queue_start;
@@ -869,6 +874,12 @@ void LinuxcncPlanner::add_segment(Segment s, const nc::LinuxcncConfig& cfg) {
       std::tie(prev.maxvel_final, prev.acc_ratio_final) =
           circle_max_vel(prev, prev.maxvel, overall_accel(prev));
       prev.maxvel_final = std::min(prev.maxvel_final, prev.target / prev.cycle_time);
+      // A circle runs at half its acceleration tangentially until its successor arrives:
+      // the first of a queue changes then (random seed 438).
+      if (prev.queue_start && !warned &&
+          (prev.acc_ratio_final != k_acc_ratio_tan || prev.maxvel_final < prev.maxvel)) {
+        warn_late();
+      }
     }
     if (arc.sph) {
       arc.arrive = s.arrive;

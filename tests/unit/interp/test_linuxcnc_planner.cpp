@@ -163,6 +163,25 @@ TEST(LinuxcncPlanner, ArcArcBlendIsACircleTangentToBothArcsWithinG64P) {
   EXPECT_GT(both_planes, 0U);
 }
 
+TEST(LinuxcncPlanner, WarnsWhereTheFirstArcOfAQueueChangesItsAccelerationWhenItsSuccessorArrives) {
+  // Random seed 438: after a stop (G4) an arc is the first move of a queue; it runs at half
+  // its acceleration tangentially until the next move arrives and is then finalized (its
+  // share of the normal acceleration). LinuxCNC's task sent the next move 2 cycles late in
+  // that run (tests/data/linuxcnc-random/seed_438.csv, 0.023 mm off): warned, naming the arc.
+  // The arc turns C (as seed 438's does), so no corner check reduces its acceleration.
+  const nc::LinuxcncConfig cfg = harness();
+  auto p = nc::read_linuxcnc_program(
+      "G61\nG1 X1 F900\nG4 P0.05\nG2 X11 Y0 I5 J0 C10 F2800\nG1 X20\nM2\n", "t.ngc", cfg, {});
+  ASSERT_TRUE(p);
+  auto planner = LinuxcncPlanner::create(*p, cfg);
+  ASSERT_TRUE(planner);
+  bool arc_named = false;
+  for (const auto& w : planner->warnings()) {
+    arc_named = arc_named || w.message.find("line 4, the first move queued after a stop") == 0;
+  }
+  EXPECT_TRUE(arc_named);
+}
+
 TEST(LinuxcncPlanner, ArcBlendKeepsTheCornerWithinG64PWithoutStopping) {
   // ARC_BLEND_ENABLE = 1 (the harness INI): a blend arc replaces the corner at (30, 0); G64 P
   // is the largest distance from the programmed path LinuxCNC allows.
