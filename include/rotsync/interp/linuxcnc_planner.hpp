@@ -32,8 +32,9 @@
 ///   the blend arcs LinuxCNC makes between lines and arcs (tpCreateLineLineBlend,
 ///   tpCreateLineArcBlend, tpCreateArcLineBlend, tpCreateArcArcBlend; a short previous line
 ///   consumed).
-/// Not modelled (`warnings` names the lines): the second move of a queue arriving later than one cycle (LinuxCNC's task under load) where
-/// that changes the first's acceleration.
+/// Not modelled (`warnings` names the lines): the second move of a queue arriving later than
+/// one cycle (LinuxCNC's task under load) where that changes the first's acceleration (a
+/// blend that ends in a stop, a corner's reduction, an arc finalized).
 
 #include <array>
 #include <cstddef>
