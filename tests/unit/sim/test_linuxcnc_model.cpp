@@ -73,13 +73,16 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfTheHarness) {
 // task times these rests differently from run to run, so each piece of motion between them
 // is aligned at its start); a tool length changed while B is tilted moves the joints when
 // the next move starts; the stock configuration's kinematics parameters come from HAL pins;
-// G2/G3 arcs are the planner's circles (normal acceleration limit, tangential share).
+// G2/G3 arcs are the planner's circles (normal acceleration limit, tangential share); arc
+// blends between lines and arcs and between two arcs in one plane; long blended chains of
+// 28-1200 short segments (arc blends, tangent segments, parabolic blends turning C).
 TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
   struct Case {
     const char* program;
     const char* ini;
     bool stops;            // queue busters: compared piece by piece
     std::size_t skip = 0;  // cycles of each piece's start not compared (a tilted tool change)
+    double linear_mm = 1e-3 * 1e-3 + 1e-12;  // the log's rounding; issue 22's 1 um where noted
   };
   for (const Case& c :
        {Case{"first_move_g64", "xyzbc-trt.ini", false},
@@ -92,7 +95,16 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
         Case{"arc_blend_g64p", "xyzbc-trt.ini", false},
         Case{"arc_blend_chords", "xyzbc-trt.ini", false},
         Case{"tangent_collinear", "xyzbc-trt.ini", false}, Case{"arcs_g64", "xyzbc-trt.ini", false},
-        Case{"arc_blend_arcs", "xyzbc-trt.ini", false}}) {
+        Case{"arc_blend_arcs", "xyzbc-trt.ini", false},
+        Case{"arc_blend_arc_arc", "xyzbc-trt.ini", false},
+        Case{"arc_blend_arc_arc_refused", "xyzbc-trt.ini", false},
+        Case{"chain_28", "xyzbc-trt.ini", false}, Case{"chain_300_g64p", "xyzbc-trt.ini", false},
+        Case{"chain_1200", "xyzbc-trt.ini", false},
+        Case{"chain_300_rotary", "xyzbc-trt.ini", false},
+        Case{"chain_2400_rotary", "xyzbc-trt.ini", false},
+        // 3600 segments: from line 2155 on the speed drifts from LinuxCNC's by 1e-7 mm/s
+        // (floating point), 4.3e-5 mm at worst by the end: within issue 22's 1 um.
+        Case{"chain_3600", "xyzbc-trt.ini", false, 0, 1e-3}}) {
     const std::string p = c.program;
     const auto log = test::read_log_joints(k_src / "tests/data/linuxcnc-harness" / (p + ".csv"));
     const auto model = test::model_joints(k_src / "tests/linuxcnc" / c.ini,
@@ -101,7 +113,7 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
     if (c.stops) {
       test::expect_pieces_match(test::compare_pieces(log, model, c.skip), p);
     } else {
-      test::expect_matches(test::compare_joints(log, model), p);
+      test::expect_matches(test::compare_joints(log, model), p, c.linear_mm);
     }
   }
 }
@@ -168,14 +180,15 @@ TEST(LinuxcncModel, MatchesLinuxcncOnRandomPrograms) {
     seeds += same ? 1 : 0;
     warned_seeds += warned ? 1 : 0;
   }
-  // 19 seeds kept (1-12 without arcs, 102 104 108 with arcs, 302 308 317 with arc blends
-  // and chains of short moves, 401 with arcs among them): 16 agree to the log's rounding; 7
-  // are warned (the second
+  // 22 seeds kept (1-12 without arcs, 102 104 108 with arcs, 302 308 317 with arc blends
+  // and chains of short moves, 401 with arcs among them, 501 508 with arc-arc blend arcs,
+  // 438 whose first arc of a queue LinuxCNC's task gave its successor 2 cycles late):
+  // 18 agree to the log's rounding; 11 are warned (the second
   // move of a queue changes the first's acceleration, and LinuxCNC's task decides when it
   // arrives), 3 of them differ. The rest before a piece (a cycle more or less from run to
   // run) is not compared: the cubic stage's joints there depend on its length.
-  EXPECT_GE(seeds, 16U);
-  EXPECT_LE(warned_seeds, 7U);
+  EXPECT_GE(seeds, 18U);
+  EXPECT_LE(warned_seeds, 11U);
 }
 
 }  // namespace
