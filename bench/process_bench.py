@@ -2,25 +2,33 @@
 """Speed as a user sees it: the `rotsync` CLI as a fresh process on inputs written to disk first.
 
 Every case runs as its own process, interleaved with its reference case (A B A B ...), and its
-CPU time (user + system, from wait4) and wall time are taken; `--callgrind` adds the
-instruction count of one run of each case (valgrind's callgrind: independent of the load).
+CPU time (user + system, from wait4) and wall time are taken; where valgrind is installed,
+callgrind adds the instruction count of one run of each case (independent of the load).
 `--baseline BIN` interleaves a second binary on the same cases (before/after a change).
 
-    python3 bench/process_bench.py --rotsync build/release/rotsync --work build/bench-work \
-        [--baseline OLD_BIN] [--repeat 3] [--callgrind] [--cases REGEX] [--markdown OUT.md]
+    python3 bench/process_bench.py [--rotsync build/release/rotsync] [--work build/bench-work]
+        [--baseline OLD_BIN] [--repeat 3] [--no-callgrind] [--cases REGEX] [--markdown OUT.md]
+        [--update-doc docs/benchmarks.md] [--quick] [--dry-run]
 
-The inputs (docs/benchmarks.md, "Process-level figures"): reversal lines of 90 m at
+The cases (issue 25, docs/benchmarks.md "Process-level figures"): reversal lines of 90 m at
 5400 mm/min and 9 m at 540 mm/min (10^6 interpolation cycles of 1 ms each) on the paper's B-C
 machine with X and Y travel widened to ±100 m (`bench-bc.toml`, written here; otherwise the
-same machine), the same lines as 1 and 0.1 mm blocks (90 m) and 0.01 mm blocks (9 m), as
-paths and as NC programs in every dialect, the planned scheme on 45 mm blocks, every series
-format, the LinuxCNC control model; the NC reader's share from callgrind.
+same machine); the same lines as 1 and 0.1 mm blocks (90 m) and 0.01 mm blocks (9 m), as
+paths and as NC programs in every dialect; the planned scheme on 45 mm blocks against WCS;
+every series format on the 90 m line; `--control linuxcnc` on a 60 s program; `sweep` at its
+defaults on 1 and 2 jobs (wall time: the point of a second job); the NC reader on a ~55 MB
+five-axis program (MB/s). `--quick`: every case at a tenth of its size, one round, no
+callgrind (a smoke run); `--dry-run`: list the cases and their commands, run nothing.
 """
 
 import argparse
 import json
+import math
 import os
+import platform
 import re
+import shlex
+import shutil
 import statistics
 import subprocess
 import sys
@@ -34,12 +42,17 @@ DIALECTS = ("fanuc", "siemens", "heidenhain", "linuxcnc")
 # 0.01 mm block.
 LONG = (90000.0, 5400.0)
 SHORT = (9000.0, 540.0)
-# block length mm -> (line, blocks per half)
-BLOCKS = {"1": (LONG, 45000), "0.1": (LONG, 450000), "0.01": (SHORT, 450000)}
+# block length mm -> (which line, blocks per half)
+BLOCKS = {"1": ("long", 45000), "0.1": ("long", 450000), "0.01": ("short", 450000)}
+READER_BLOCKS = 999_990  # a path holds at most 10^6 points: the start and the G0 take two
+LCNC_SECONDS = 60.0  # the LinuxCNC program's motion time (the default 183.6 mm line)
+LCNC_LENGTH_MM = 183.6
+DOC_BEGIN = "<!-- process_bench.py: begin (generated; do not edit by hand) -->"
+DOC_END = "<!-- process_bench.py: end -->"
 
 
 def machine_file(repo: Path, work: Path) -> Path:
-    """paper-bc with X and Y travel widened, so that the 9 m line stays within the limits."""
+    """paper-bc with X and Y travel widened, so that the 90 m line stays within the limits."""
     text = (repo / "machines" / "paper-bc.toml").read_text()
     text = text.replace('name = "paper-bc"', 'name = "bench-bc"')
     text = re.sub(r"min_mm = -3[05]0\n", "min_mm = -100000\n", text)
@@ -49,77 +62,129 @@ def machine_file(repo: Path, work: Path) -> Path:
     return out
 
 
+def five_axis_program(path: Path, blocks: int) -> None:
+    """A CAM-like five-axis program (bench/bench_nc.cpp's): N words, G1 X Y Z B C with 4
+    decimals, a feed every 1000 blocks, steps of about 5 um. Valid for every ISO reader."""
+    out = ["%", f"(rotsync bench: {blocks} five-axis blocks)", "G21 G90 G17 G94 G40 G49",
+           "G0 X50 Y0 Z0 B0 C0"]
+    for i in range(1, blocks + 1):
+        u = i * 1e-4
+        r = 50.0 + 10.0 * math.sin(7.0 * u)
+        words = (f"X{r * math.cos(u):.4f} Y{r * math.sin(u):.4f} Z{5.0 * math.sin(3.0 * u):.4f} "
+                 f"B{30.0 * math.sin(u):.4f} C{u * 57.29577951308232:.4f}")
+        out.append(f"N{i} G1 {words} F{2000 + i % 7000}" if i % 1000 == 1 else f"N{i} {words}")
+    out += ["M2", "%", ""]
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text("\n".join(out))
+    tmp.rename(path)
+
+
+def generated(path: Path, argv: list[str]):
+    """An input made by a rotsync command (once: kept in the work directory)."""
+    def make():
+        if not path.exists():
+            subprocess.run(argv + ["-o", str(path)], check=True, stdout=subprocess.DEVNULL)
+    return make
+
+
+class Sizes:
+    """The lines, blocks and programs of one set of cases: `feed` times every feed (the same
+    inputs in 1/feed of the cycles: callgrind), `div` divides every length and block count
+    (--quick)."""
+
+    def __init__(self, feed: int = 1, div: int = 1):
+        self.feed, self.div = feed, div
+        self.lines = {k: (ln[0] / div, ln[1] * feed) for k, ln in (("long", LONG), ("short", SHORT))}
+        self.cycles = CYCLES // (feed * div)
+
+    def tag(self) -> str:
+        return f"f{self.feed}d{self.div}"
+
+
 def line_args(m: Path, line: tuple[float, float], *extra: str) -> list[str]:
     return ["reversal", "--length", f"{line[0]:g}", "--feed", f"{line[1]:g}", "--machine", str(m),
             "--jobs", "1", "--quiet", *extra]
 
 
-def line_name(line: tuple[float, float]) -> str:
-    return f"line {line[0] / 1000:g} m"
+def line_name(line_key: str) -> str:
+    return f"line {LONG[0] / 1000:g} m" if line_key == "long" else f"line {SHORT[0] / 1000:g} m"
 
 
-def build_cases(repo: Path, work: Path, rs: str, scale: int = 1) -> list[dict]:
-    """Every case: name, argv (without the binary), its reference case's name, cycles.
-    `scale` > 1: every feed times `scale` (the same paths and programs in 1/scale of the
-    cycles, for callgrind)."""
-    m = machine_file(repo, work)
-    LONG = (globals()["LONG"][0], globals()["LONG"][1] * scale)
-    SHORT = (globals()["SHORT"][0], globals()["SHORT"][1] * scale)
-    BLOCKS = {k: (LONG if ln == globals()["LONG"] else SHORT, n)
-              for k, (ln, n) in globals()["BLOCKS"].items()}
-    CYCLES = globals()["CYCLES"] // scale
-    cases = [dict(name=line_name(ln), args=line_args(m, ln, "--scheme", "mcs", "--series", "none"),
-                  ref=line_name(ln), cycles=CYCLES) for ln in (LONG, SHORT)]
-    for size, (ln, n) in BLOCKS.items():
+def block_cases(m: Path, work: Path, rs: str, z: Sizes) -> list[dict]:
+    cases = []
+    for size, (key, n) in BLOCKS.items():
+        ln, n = z.lines[key], n // z.div
         cases.append(dict(name=f"blocks {size} mm (path)",
                           args=line_args(m, ln, "--scheme", "mcs", "--series", "none", "--blocks",
                                          str(n)),
-                          ref=line_name(ln), cycles=CYCLES))
+                          ref=line_name(key), cycles=z.cycles))
         for d in DIALECTS:
-            prog = work / f"rev_{size}mm_x{scale}.{d}.nc"
-            if not prog.exists():
-                gen = [rs, "generate", "reversal", "--dialect", d, "--length", f"{ln[0]:g}",
-                       "--feed", f"{ln[1]:g}", "--blocks", str(n), "--machine", str(m), "-o",
-                       str(prog)]
-                subprocess.run(gen, check=True, stdout=subprocess.DEVNULL)
+            prog = work / f"rev_{size}mm_{z.tag()}.{d}.nc"
+            gen = [rs, "generate", "reversal", "--dialect", d, "--length", f"{ln[0]:g}", "--feed",
+                   f"{ln[1]:g}", "--blocks", str(n), "--machine", str(m)]
             cases.append(dict(name=f"blocks {size} mm (NC, {d})",
                               args=["simulate", str(prog), "--machine", str(m), "--scheme", "mcs",
                                     "--series", "none", "--jobs", "1", "--quiet"],
-                              ref=line_name(ln), cycles=CYCLES, program=prog, blocks=n))
-    planned = dict(name="planned, 45 mm blocks",
-                   args=line_args(m, LONG, "--scheme", "planned", "--series", "none", "--blocks",
-                                 "1000"),
-                   ref="wcs, 45 mm blocks", cycles=CYCLES)
-    wcs = dict(name="wcs, 45 mm blocks",
-               args=line_args(m, LONG, "--scheme", "wcs", "--series", "none", "--blocks", "1000"),
-               ref="wcs, 45 mm blocks", cycles=CYCLES)
-    cases += [wcs, planned]
+                              ref=line_name(key), cycles=z.cycles, program=prog, blocks=2 * n + 1,
+                              make=generated(prog, gen), gen=gen[1:] + ["-o", str(prog)]))
+    return cases
+
+
+def build_cases(repo: Path, work: Path, rs: str, z: Sizes) -> list[dict]:
+    """Every case: name, argv (without the binary), its reference case's name, cycles (None:
+    from its summary.json), and how its input is made (`make`, run before the first run)."""
+    m = machine_file(repo, work)
+    long, short = z.lines["long"], z.lines["short"]
+    cases = [dict(name=line_name(k), args=line_args(m, z.lines[k], "--scheme", "mcs", "--series",
+                                                    "none"), ref=line_name(k), cycles=z.cycles)
+             for k in ("long", "short")]
+    cases += block_cases(m, work, rs, z)
+    nb = str(1000 // z.div)  # 45 mm blocks
+    for scheme in ("wcs", "planned"):
+        cases.append(dict(name=f"{scheme}, 45 mm blocks",
+                          args=line_args(m, long, "--scheme", scheme, "--series", "none",
+                                         "--blocks", nb),
+                          ref="wcs, 45 mm blocks", cycles=z.cycles))
     for fmt in ("csv", "npz"):
-        cases.append(dict(name=f"{line_name(LONG)}, --series {fmt}",
-                          args=line_args(m, LONG, "--scheme", "mcs", "--series", fmt),
-                          ref=line_name(LONG), cycles=CYCLES))
-    # The LinuxCNC control model: the reversal program for LinuxCNC's xyzbc-trt machine at
-    # 11.016 mm/min (1000 s: 10^6 servo cycles of 1 ms), against the same program in mcs.
-    lprog = work / f"lcnc_reversal_x{scale}.ngc"
-    if not lprog.exists():
-        subprocess.run([rs, "generate", "reversal", "--dialect", "linuxcnc", "--feed", f"{11.016 * scale:g}",
-                        "--machine", "linuxcnc-xyzbc-trt", "-o", str(lprog)], check=True,
-                       stdout=subprocess.DEVNULL)
+        cases.append(dict(name=f"{line_name('long')}, --series {fmt}",
+                          args=line_args(m, long, "--scheme", "mcs", "--series", fmt),
+                          ref=line_name("long"), cycles=z.cycles))
+    # The LinuxCNC control model: the reversal program for LinuxCNC's xyzbc-trt machine, 60 s
+    # of motion (6*10^4 servo cycles of 1 ms), against the same program in mcs.
+    lfeed = LCNC_LENGTH_MM / LCNC_SECONDS * 60.0 * z.feed * z.div
+    lprog = work / f"lcnc_reversal_{z.tag()}.ngc"
+    lgen = ["generate", "reversal", "--dialect", "linuxcnc", "--feed", f"{lfeed:g}", "--machine",
+            "linuxcnc-xyzbc-trt"]
+    lmake = generated(lprog, [rs, *lgen])
+    lgen += ["-o", str(lprog)]
     ini = repo / "tests" / "linuxcnc" / "xyzbc-trt.ini"
     for fmt in ("none", "csv"):
         cases.append(dict(name=f"--control linuxcnc, --series {fmt}",
                           args=["simulate", str(lprog), "--control", "linuxcnc", "--ini", str(ini),
                                 "--series", fmt, "--jobs", "1", "--quiet"],
-                          ref="mcs, LinuxCNC program", cycles=None))
+                          ref="mcs, LinuxCNC program", cycles=None, make=lmake, gen=lgen))
     cases.append(dict(name="mcs, LinuxCNC program",
                       args=["simulate", str(lprog), "--machine", "linuxcnc-xyzbc-trt", "--scheme",
                             "mcs", "--series", "none", "--jobs", "1", "--quiet"],
-                      ref="mcs, LinuxCNC program", cycles=None))
+                      ref="mcs, LinuxCNC program", cycles=None, make=lmake, gen=lgen))
+    # sweep at its defaults (30 runs, 4 heat maps as PNG and SVG): what a second job gains in
+    # wall time; callgrind follows the heat-map helper process too.
+    for jobs in (1, 2):
+        cases.append(dict(name=f"sweep --jobs {jobs}", args=["sweep", "--jobs", str(jobs),
+                                                             "--quiet"],
+                          ref="sweep --jobs 1", cycles=None, wall=True, children=True))
+    rprog = work / f"reader_5axis_{READER_BLOCKS // z.div}.ngc"
+    cases.append(dict(name="reader, five-axis program", ref="reader, five-axis program",
+                      args=["simulate", str(rprog), "--machine", str(m), "--scheme", "mcs",
+                            "--series", "none", "--jobs", "1", "--quiet", "--worst", "0"],
+                      cycles=None, program=rprog, blocks=READER_BLOCKS // z.div,
+                      make=lambda: rprog.exists() or five_axis_program(rprog,
+                                                                       READER_BLOCKS // z.div)))
     return cases
 
 
 def run_once(argv: list[str], out: Path) -> tuple[float, float]:
-    """CPU seconds (user + system) and wall seconds of one fresh process."""
+    """CPU seconds (user + system, of the process and its children) and wall seconds."""
     t0 = time.perf_counter()
     p = subprocess.Popen(argv + ["--out", str(out)], stdout=subprocess.DEVNULL,
                          stderr=subprocess.PIPE)
@@ -128,24 +193,33 @@ def run_once(argv: list[str], out: Path) -> tuple[float, float]:
     err = p.stderr.read().decode() if p.stderr else ""
     p.stderr.close()
     if os.waitstatus_to_exitcode(status) != 0:
-        sys.exit(f"failed ({os.waitstatus_to_exitcode(status)}): {' '.join(argv)}\n{err}")
+        sys.exit(f"failed ({os.waitstatus_to_exitcode(status)}): {shlex.join(argv)}\n{err}")
+    # A sweep's heat-map helpers are its children; wait4 counts them only once reaped, which
+    # the sweep does before it exits.
     return ru.ru_utime + ru.ru_stime, wall
 
 
-def instructions(argv: list[str], out: Path, work: Path) -> tuple[int, int | None]:
-    """callgrind's total instruction count of one run, and those under nc::read_program."""
-    cg = work / "callgrind.out"
-    subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", *argv, "--out",
-                    str(out)], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    ann = subprocess.run(["callgrind_annotate", "--inclusive=yes", str(cg)], check=True,
-                         capture_output=True, text=True).stdout
-    total = int(re.search(r"([\d,]+) \(100\.0%\)\s+PROGRAM TOTALS", ann).group(1).replace(",", ""))
-    reader = None
-    for line in ann.splitlines():
-        if "rotsync::nc::read_program(" in line:
-            reader = int(line.split()[0].replace(",", ""))
-            break
-    cg.unlink()
+def instructions(argv: list[str], out: Path, work: Path, children: bool) -> tuple[int, int | None]:
+    """callgrind's instruction count of one run (over every process with `children`), and
+    those under nc::read_program."""
+    cg_dir = work / "callgrind"
+    shutil.rmtree(cg_dir, ignore_errors=True)
+    cg_dir.mkdir()
+    trace = ["--trace-children=yes"] if children else []
+    subprocess.run(["valgrind", "--tool=callgrind", *trace,
+                    f"--callgrind-out-file={cg_dir}/callgrind.out.%p", *argv, "--out", str(out)],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    total, reader = 0, None
+    for cg in sorted(cg_dir.iterdir()):
+        ann = subprocess.run(["callgrind_annotate", "--inclusive=yes", str(cg)], check=True,
+                             capture_output=True, text=True).stdout
+        total += int(re.search(r"([\d,]+) \(100\.0%\)\s+PROGRAM TOTALS", ann).group(1)
+                     .replace(",", ""))
+        for line in ann.splitlines():
+            if "rotsync::nc::read_program(" in line:
+                reader = int(line.split()[0].replace(",", ""))
+                break
+    shutil.rmtree(cg_dir, ignore_errors=True)
     return total, reader
 
 
@@ -161,31 +235,43 @@ def summary_cycles(out: Path) -> int | None:
     return None
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--rotsync", default="build/release/rotsync")
-    ap.add_argument("--baseline", help="a second binary, interleaved (before/after)")
-    ap.add_argument("--work", default="build/bench-work")
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--callgrind", action="store_true")
-    ap.add_argument("--callgrind-scale", type=int, default=1,
-                    help="callgrind on the cases with every feed times this (1/N of the cycles)")
-    ap.add_argument("--cases", default=".", help="regular expression on the case names")
-    ap.add_argument("--markdown", help="write the table here")
-    a = ap.parse_args()
-    repo = Path(__file__).resolve().parent.parent
-    work = Path(a.work)
-    work.mkdir(parents=True, exist_ok=True)
-    rs = str(Path(a.rotsync).resolve())
-    bins = {"new": rs}
-    if a.baseline:
-        bins["old"] = str(Path(a.baseline).resolve())
-    cases = build_cases(repo, work, rs)
-    cg_cases = {c["name"]: c for c in build_cases(repo, work, rs, a.callgrind_scale)}
-    by_name = {c["name"]: c for c in cases}
-    chosen = [c for c in cases if re.search(a.cases, c["name"])]
+def machine_text() -> str:
+    cpu = platform.processor() or "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{os.cpu_count()} cores ({cpu})"
+
+
+def command_text(case: dict, work: Path, repo: Path) -> str:
+    """The case's command as a user would type it (the work directory as $WORK), after the
+    command that made its input."""
+    def text(args):
+        words = []
+        for a in args:
+            a = a.replace(str(work.resolve()), "$WORK").replace(str(work), "$WORK")
+            words.append(a.replace(str(repo) + "/", ""))
+        return "rotsync " + " ".join(words)
+    run = text(case["args"]) + " --out $WORK/out"
+    if "gen" in case:
+        return f"{text(case['gen'])} && {run}"
+    if "program" in case:
+        return f"{run} (the program written by process_bench.py's five_axis_program)"
+    return run
+
+
+def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: dict, work: Path) -> list:
     needed = {c["name"] for c in chosen} | {c["ref"] for c in chosen}
-    load = os.getloadavg()
+    for n in needed:
+        if "make" in by_name[n]:
+            by_name[n]["make"]()
+    for c in cg_cases.values():
+        if a.callgrind and c["name"] in needed and "make" in c:
+            c["make"]()
     cpu = {(b, n): [] for b in bins for n in needed}
     wall = {(b, n): [] for b in bins for n in needed}
     cycles = {}
@@ -203,61 +289,137 @@ def main() -> None:
                     cycles.setdefault(name, by_name[name]["cycles"] or summary_cycles(out))
     rows = []
     for c in chosen:
-        row = dict(name=c["name"], ref=c["ref"], cycles=cycles.get(c["name"]))
+        row = dict(name=c["name"], ref=c["ref"], cycles=cycles.get(c["name"]),
+                   wall=bool(c.get("wall")))
         for b in bins:
             t = statistics.median(cpu[(b, c["name"])])
-            r = statistics.median(cpu[(b, c["ref"])])
-            row[b] = dict(cpu_s=t, wall_s=statistics.median(wall[(b, c["name"])]), ratio=t / r)
+            w = statistics.median(wall[(b, c["name"])])
+            key = wall if c.get("wall") else cpu
+            r = statistics.median(key[(b, c["ref"])])
+            row[b] = dict(cpu_s=t, wall_s=w, ratio=(w if c.get("wall") else t) / r)
             if row["cycles"]:
                 row[b]["mcycles_s"] = row["cycles"] / t / 1e6
             if "program" in c:
                 row[b]["mb_s"] = c["program"].stat().st_size / 1e6 / t
             if a.callgrind:
-                cg = cg_cases[c["name"]]
-                ins, reader = instructions([bins[b], *cg["args"]], work / "out", work)
-                row[b]["instructions"] = ins
-                cg_cycles = cg["cycles"] or summary_cycles(work / "out")
-                sim = ins - (reader or 0) if "program" in c else ins
-                if cg_cycles:
-                    row[b]["instr_per_cycle"] = sim / cg_cycles  # the reader's apart
-                if reader and "program" in c:
-                    # The reader reads the same program at every scale; the rest scales with
-                    # the cycles: the reader's share of the full-size run's CPU time.
-                    share = reader / (reader + sim * a.callgrind_scale)
-                    row[b]["reader_instr_per_block"] = reader / (cg["blocks"] * 2 + 1)
-                    row[b]["reader_mb_s"] = c["program"].stat().st_size / 1e6 / (t * share)
+                add_instructions(row[b], c, cg_cases[c["name"]], bins[b], work, a.callgrind_scale)
         rows.append(row)
+    return rows
+
+
+def add_instructions(x: dict, c: dict, cg: dict, exe: str, work: Path, scale: int) -> None:
+    ins, reader = instructions([exe, *cg["args"]], work / "out", work, bool(c.get("children")))
+    x["instructions"] = ins
+    cg_cycles = cg["cycles"] or summary_cycles(work / "out")
+    sim = ins - (reader or 0) if "program" in c else ins
+    if cg_cycles and not c.get("children"):
+        x["instr_per_cycle"] = sim / cg_cycles  # the reader's apart
+    if reader and "program" in c:
+        # The reader reads the same program at every scale; the rest scales with the
+        # cycles: the reader's share of the full-size run's CPU time.
+        share = reader / (reader + sim * scale)
+        x["reader_instr_per_block"] = reader / cg["blocks"]
+        x["reader_mb_s"] = c["program"].stat().st_size / 1e6 / (x["cpu_s"] * share)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rotsync", default="build/release/rotsync")
+    ap.add_argument("--baseline", help="a second binary, interleaved (before/after)")
+    ap.add_argument("--work", default="build/bench-work")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--no-callgrind", dest="callgrind", action="store_false",
+                    help="no instruction counts (default: callgrind where valgrind is installed)")
+    ap.add_argument("--callgrind", action="store_true", help=argparse.SUPPRESS)  # the default
+    ap.add_argument("--callgrind-scale", type=int, default=10,
+                    help="callgrind on the cases with every feed times this (1/N of the cycles)")
+    ap.add_argument("--cases", default=".", help="regular expression on the case names")
+    ap.add_argument("--markdown", help="write the table here")
+    ap.add_argument("--update-doc", help="replace the generated table in this file "
+                    "(docs/benchmarks.md, between its process_bench.py markers)")
+    ap.add_argument("--quick", action="store_true",
+                    help="a smoke run: every case at 1/10 of its size, one round, no callgrind")
+    ap.add_argument("--dry-run", action="store_true", help="list the cases, run nothing")
+    a = ap.parse_args()
+    a.callgrind = a.callgrind and shutil.which("valgrind") is not None and not a.quick
+    if a.quick:
+        a.repeat = 1
+    repo = Path(__file__).resolve().parent.parent
+    work = Path(a.work)
+    work.mkdir(parents=True, exist_ok=True)
+    rs = str(Path(a.rotsync).resolve())
+    bins = {"new": rs}
+    if a.baseline:
+        bins["old"] = str(Path(a.baseline).resolve())
+    div = 10 if a.quick else 1
+    cases = build_cases(repo, work, rs, Sizes(1, div))
+    chosen = [c for c in cases if re.search(a.cases, c["name"])]
+    if not chosen:
+        sys.exit(f"no case matches --cases {a.cases!r}")
+    if a.dry_run:
+        for c in chosen:
+            print(f"{c['name']}  [vs {c['ref']}]\n    {command_text(c, work, repo)}")
+        return
+    cg_cases = {c["name"]: c for c in build_cases(repo, work, rs, Sizes(a.callgrind_scale, div))}
+    by_name = {c["name"]: c for c in cases}
+    load = os.getloadavg()
+    rows = measure(a, bins, chosen, by_name, cg_cases, work)
     commit = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
-    head = (f"commit {commit}, {os.cpu_count()} cores, load before {load[0]:.1f}, after "
-            f"{os.getloadavg()[0]:.1f}; median of {a.repeat} interleaved runs"
-            + (f"; callgrind at feeds x{a.callgrind_scale}" if a.callgrind else ""))
+    head = (f"{time.strftime('%Y-%m-%d')}, commit {commit}, {machine_text()}, load (1 min) "
+            f"{load[0]:.1f} before and {os.getloadavg()[0]:.1f} after; median of {a.repeat} "
+            f"interleaved round(s)"
+            + (f"; callgrind at feeds ×{a.callgrind_scale}" if a.callgrind else "; no callgrind")
+            + ("; --quick (every case at 1/10 of its size)" if a.quick else ""))
     print(json.dumps(dict(header=head, rows=rows), indent=1))
+    text = markdown(head, rows, list(bins), a.callgrind, [by_name[r["name"]] for r in rows],
+                    work, repo)
     if a.markdown:
-        Path(a.markdown).write_text(markdown(head, rows, list(bins), a.callgrind))
+        Path(a.markdown).write_text(text)
+    if a.update_doc:
+        update_doc(Path(a.update_doc), text)
 
 
-def markdown(head: str, rows: list[dict], bins: list[str], cg: bool) -> str:
+def update_doc(doc: Path, text: str) -> None:
+    old = doc.read_text()
+    if DOC_BEGIN not in old or DOC_END not in old:
+        sys.exit(f"{doc}: no '{DOC_BEGIN}' ... '{DOC_END}' markers")
+    before, rest = old.split(DOC_BEGIN, 1)
+    after = rest.split(DOC_END, 1)[1]
+    tmp = doc.with_suffix(doc.suffix + ".tmp")
+    tmp.write_text(before + DOC_BEGIN + "\n" + text + DOC_END + after)
+    tmp.rename(doc)
+
+
+def cells(x: dict, cg: bool) -> list[str]:
+    out = [f"{x['cpu_s']:.3f}", f"{x['wall_s']:.3f}",
+           f"{x['mcycles_s']:.2f}" if "mcycles_s" in x else "", f"{x['ratio']:.2f}×"]
+    if cg:
+        out.append(f"{x['instr_per_cycle']:.0f}" if "instr_per_cycle" in x else
+                   f"{x.get('instructions', 0) / 1e6:.0f} M in all")
+    out.append(f"{x['reader_mb_s']:.0f} ({x['reader_instr_per_block']:.0f} instr/block)"
+               if "reader_mb_s" in x else f"≥ {x['mb_s']:.0f} (whole process)" if
+               "mb_s" in x else "")
+    return out
+
+
+def markdown(head: str, rows: list[dict], bins: list[str], cg: bool, cases: list[dict],
+             work: Path, repo: Path) -> str:
     out = [head, ""]
     cols = ["case", "vs"]
     for b in bins:
-        cols += [f"{b} CPU s", f"{b} M cycles/s", f"{b} ratio"]
-        if cg:
-            cols += [f"{b} instr/cycle (without the reader)", f"{b} reader MB/s"]
+        p = f"{b} " if len(bins) > 1 else ""
+        cols += [f"{p}CPU s", f"{p}wall s", f"{p}M cycles/s", f"{p}÷ reference"]
+        cols += [f"{p}instr/cycle (without the reader)"] if cg else []
+        cols += [f"{p}reader MB/s"]
     out.append("| " + " | ".join(cols) + " |")
     out.append("|" + " --- |" * len(cols))
     for r in rows:
-        cells = [r["name"], r["ref"]]
-        for b in bins:
-            x = r[b]
-            cells += [f"{x['cpu_s']:.3f}", f"{x['mcycles_s']:.2f}" if "mcycles_s" in x else "",
-                      f"{x['ratio']:.2f}×"]
-            if cg:
-                cells.append(f"{x['instr_per_cycle']:.0f}" if "instr_per_cycle" in x else
-                             f"{x.get('instructions', 0) / 1e6:.0f} M total")
-                cells.append(f"{x['reader_mb_s']:.0f} ({x['reader_instr_per_block']:.0f} instr/block)"
-                             if "reader_mb_s" in x else "")
-        out.append("| " + " | ".join(cells) + " |")
+        name = r["name"] + (" (wall)" if r["wall"] else "")
+        out.append("| " + " | ".join([name, r["ref"]] + sum((cells(r[b], cg) for b in bins), []))
+                   + " |")
+    out += ["", "The commands (`$WORK`: the work directory, where the inputs are written):", ""]
+    out += [f"- {c['name']}: `{command_text(c, work, repo)}`" for c in cases]
     return "\n".join(out) + "\n"
 
 

@@ -68,7 +68,12 @@ endif()
 if(TARGET rotsync_cli)
   add_test(NAME bench.process CONFIGURATIONS Bench COMMAND Python3::Interpreter
            ${PROJECT_SOURCE_DIR}/bench/process_bench.py --rotsync $<TARGET_FILE:rotsync_cli>
-           --work ${CMAKE_BINARY_DIR}/bench-work --callgrind
+           --work ${CMAKE_BINARY_DIR}/bench-work
            --markdown ${CMAKE_BINARY_DIR}/bench-work/table.md)
   set_tests_properties(bench.process PROPERTIES LABELS bench TIMEOUT 7200 RUN_SERIAL TRUE)
+  # ... and a smoke run of it in the default run (its --dry-run and two cases, --quick).
+  add_test(NAME repo.process_bench COMMAND Python3::Interpreter
+           ${CMAKE_CURRENT_SOURCE_DIR}/repo/test_process_bench.py $<TARGET_FILE:rotsync_cli>
+           ${CMAKE_BINARY_DIR}/bench-smoke)
+  set_tests_properties(repo.process_bench PROPERTIES TIMEOUT 600)
 endif()
