@@ -216,12 +216,28 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
   auto table = sweep_table(request.spec, *runs, request.labels, request.accdec, request.warnings);
   if (!table) return Unexpected{table.error()};
   o.table = std::move(*table);
-  ROTSYNC_TRY(report::write_file_atomic(dir / "sweep.csv", report::sweep_csv(o.table)));
-  ROTSYNC_TRY(report::write_file_atomic(dir / "summary.json", report::sweep_summary_json(o.table)));
-  if (plots) {
+  const auto write_tables = [&dir, &table = o.table]() -> Result<void> {
+    ROTSYNC_TRY(report::write_file_atomic(dir / "sweep.csv", report::sweep_csv(table)));
+    return report::write_file_atomic(dir / "summary.json", report::sweep_summary_json(table));
+  };
+  if (plots && helpers.helpers() > 0) {
+    // The helpers get their heat maps first; the tables (summary.json: about 8 % of a default
+    // sweep's instructions) are written on a thread of their own while this one draws.
     const auto maps = report::sweep_heatmaps(o.table);
-    ROTSYNC_TRY(helpers.draw(maps, dir));
+    Result<void> tables;
+    std::thread writer([&] { tables = write_tables(); });
+    auto drawn = helpers.draw(maps, dir);
+    writer.join();
+    ROTSYNC_TRY(tables);
+    ROTSYNC_TRY(drawn);
     o.heatmaps = maps.size();
+  } else {
+    ROTSYNC_TRY(write_tables());
+    if (plots) {
+      const auto maps = report::sweep_heatmaps(o.table);
+      ROTSYNC_TRY(helpers.draw(maps, dir));
+      o.heatmaps = maps.size();
+    }
   }
   ROTSYNC_TRY(out_dir->commit());
   for (const auto& c : o.table.cells)
