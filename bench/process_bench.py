@@ -47,6 +47,7 @@ BLOCKS = {"1": ("long", 45000), "0.1": ("long", 450000), "0.01": ("short", 45000
 READER_BLOCKS = 999_990  # a path holds at most 10^6 points: the start and the G0 take two
 LCNC_SECONDS = 60.0  # the LinuxCNC program's motion time (the default 183.6 mm line)
 LCNC_LENGTH_MM = 183.6
+CALLGRIND_CASES = r"^(?!blocks .* \(NC, (siemens|heidenhain|linuxcnc)\))"
 DOC_BEGIN = "<!-- process_bench.py: begin (generated; do not edit by hand) -->"
 DOC_END = "<!-- process_bench.py: end -->"
 
@@ -177,7 +178,7 @@ def build_cases(repo: Path, work: Path, rs: str, z: Sizes) -> list[dict]:
     cases.append(dict(name="reader, five-axis program", ref="reader, five-axis program",
                       args=["simulate", str(rprog), "--machine", str(m), "--scheme", "mcs",
                             "--series", "none", "--jobs", "1", "--quiet", "--worst", "0"],
-                      cycles=None, program=rprog, blocks=READER_BLOCKS // z.div,
+                      cycles=None, program=rprog, blocks=READER_BLOCKS // z.div, unscaled=True,
                       make=lambda: rprog.exists() or five_axis_program(rprog,
                                                                        READER_BLOCKS // z.div)))
     return cases
@@ -270,7 +271,8 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: dict, wo
         if "make" in by_name[n]:
             by_name[n]["make"]()
     for c in cg_cases.values():
-        if a.callgrind and c["name"] in needed and "make" in c:
+        if a.callgrind and c["name"] in needed and re.search(a.callgrind_cases, c["name"]) \
+                and "make" in c:
             c["make"]()
     cpu = {(b, n): [] for b in bins for n in needed}
     wall = {(b, n): [] for b in bins for n in needed}
@@ -301,7 +303,7 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: dict, wo
                 row[b]["mcycles_s"] = row["cycles"] / t / 1e6
             if "program" in c:
                 row[b]["mb_s"] = c["program"].stat().st_size / 1e6 / t
-            if a.callgrind:
+            if a.callgrind and re.search(a.callgrind_cases, c["name"]):
                 add_instructions(row[b], c, cg_cases[c["name"]], bins[b], work, a.callgrind_scale)
         rows.append(row)
     return rows
@@ -317,7 +319,7 @@ def add_instructions(x: dict, c: dict, cg: dict, exe: str, work: Path, scale: in
     if reader and "program" in c:
         # The reader reads the same program at every scale; the rest scales with the
         # cycles: the reader's share of the full-size run's CPU time.
-        share = reader / (reader + sim * scale)
+        share = reader / (reader + sim * (1 if c.get("unscaled") else scale))
         x["reader_instr_per_block"] = reader / cg["blocks"]
         x["reader_mb_s"] = c["program"].stat().st_size / 1e6 / (x["cpu_s"] * share)
 
@@ -334,6 +336,10 @@ def main() -> None:
     ap.add_argument("--callgrind-scale", type=int, default=10,
                     help="callgrind on the cases with every feed times this (1/N of the cycles)")
     ap.add_argument("--cases", default=".", help="regular expression on the case names")
+    ap.add_argument("--callgrind-cases", default=CALLGRIND_CASES,
+                    help="callgrind on these cases only (a regular expression; default: all "
+                    "but the NC programs in the dialects other than Fanuc, whose reader's "
+                    "count is the same within a few per cent, to keep the run short)")
     ap.add_argument("--markdown", help="write the table here")
     ap.add_argument("--update-doc", help="replace the generated table in this file "
                     "(docs/benchmarks.md, between its process_bench.py markers)")
@@ -370,6 +376,8 @@ def main() -> None:
             f"{load[0]:.1f} before and {os.getloadavg()[0]:.1f} after; median of {a.repeat} "
             f"interleaved round(s)"
             + (f"; callgrind at feeds ×{a.callgrind_scale}" if a.callgrind else "; no callgrind")
+            + (" (not on the NC programs in dialects other than Fanuc)" if a.callgrind and
+               a.callgrind_cases == CALLGRIND_CASES else "")
             + ("; --quick (every case at 1/10 of its size)" if a.quick else ""))
     print(json.dumps(dict(header=head, rows=rows), indent=1))
     text = markdown(head, rows, list(bins), a.callgrind, [by_name[r["name"]] for r in rows],
@@ -396,7 +404,7 @@ def cells(x: dict, cg: bool) -> list[str]:
            f"{x['mcycles_s']:.2f}" if "mcycles_s" in x else "", f"{x['ratio']:.2f}×"]
     if cg:
         out.append(f"{x['instr_per_cycle']:.0f}" if "instr_per_cycle" in x else
-                   f"{x.get('instructions', 0) / 1e6:.0f} M in all")
+                   f"{x['instructions'] / 1e6:.0f} M in all" if "instructions" in x else "")
     out.append(f"{x['reader_mb_s']:.0f} ({x['reader_instr_per_block']:.0f} instr/block)"
                if "reader_mb_s" in x else f"≥ {x['mb_s']:.0f} (whole process)" if
                "mb_s" in x else "")
