@@ -265,12 +265,13 @@ def command_text(case: dict, work: Path, repo: Path) -> str:
     return run
 
 
-def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: dict, work: Path) -> list:
+def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: list[dict],
+            work: Path) -> list:
     needed = {c["name"] for c in chosen} | {c["ref"] for c in chosen}
     for n in needed:
         if "make" in by_name[n]:
             by_name[n]["make"]()
-    for c in cg_cases.values():
+    for c in (c for g in cg_cases for c in g.values()):
         if a.callgrind and c["name"] in needed and re.search(a.callgrind_cases, c["name"]) \
                 and "make" in c:
             c["make"]()
@@ -304,24 +305,42 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: dict, wo
             if "program" in c:
                 row[b]["mb_s"] = c["program"].stat().st_size / 1e6 / t
             if a.callgrind and re.search(a.callgrind_cases, c["name"]):
-                add_instructions(row[b], c, cg_cases[c["name"]], bins[b], work, a.callgrind_scale)
+                add_instructions(row[b], c, [g[c["name"]] for g in cg_cases], bins[b], work,
+                                 row["cycles"])
         rows.append(row)
     return rows
 
 
-def add_instructions(x: dict, c: dict, cg: dict, exe: str, work: Path, scale: int) -> None:
-    ins, reader = instructions([exe, *cg["args"]], work / "out", work, bool(c.get("children")))
-    x["instructions"] = ins
-    cg_cycles = cg["cycles"] or summary_cycles(work / "out")
-    sim = ins - (reader or 0) if "program" in c else ins
-    if cg_cycles and not c.get("children"):
-        x["instr_per_cycle"] = sim / cg_cycles  # the reader's apart
+def add_instructions(x: dict, c: dict, cgs: list[dict], exe: str, work: Path,
+                     full_cycles: int | None) -> None:
+    """Instructions of the full-size run: measured (a sweep, the reader's program), or, to keep
+    callgrind short, extrapolated from the same case at 1/s and 1/2s of its length and blocks
+    (`cgs`, the same feeds): its cost per cycle (and its blocks') from their difference, its
+    fixed part (the process's start) from the first, linear in the cycles."""
+    if c.get("children") or c.get("unscaled"):
+        x["instructions"], reader = instructions([exe, *c["args"]], work / "out", work,
+                                                 bool(c.get("children")))
+        if c.get("children"):
+            return
+    else:
+        runs = []
+        for g in cgs:
+            ins, rd = instructions([exe, *g["args"]], work / "out", work, False)
+            runs.append((ins, rd, g["cycles"] or summary_cycles(work / "out")))
+        (i1, r1, c1), (i2, r2, c2) = runs
+        if not (c1 and c2 and c1 != c2 and full_cycles):
+            return
+        x["instructions"] = i1 + (i1 - i2) / (c1 - c2) * (full_cycles - c1)
+        reader = r1 + (r1 - r2) / (c1 - c2) * (full_cycles - c1) if r1 and r2 else None
+    sim = x["instructions"] - (reader or 0)
+    if full_cycles:
+        x["instr_per_cycle"] = sim / full_cycles  # the reader's apart
     if reader and "program" in c:
-        # The reader reads the same program at every scale; the rest scales with the
-        # cycles: the reader's share of the full-size run's CPU time.
-        share = reader / (reader + sim * (1 if c.get("unscaled") else scale))
-        x["reader_instr_per_block"] = reader / cg["blocks"]
-        x["reader_mb_s"] = c["program"].stat().st_size / 1e6 / (x["cpu_s"] * share)
+        # The reader's share of the full-size run's instructions, taken as its share of the
+        # process's CPU time.
+        x["reader_instr_per_block"] = reader / c["blocks"]
+        x["reader_mb_s"] = c["program"].stat().st_size / 1e6 / (
+            x["cpu_s"] * reader / x["instructions"])
 
 
 def main() -> None:
@@ -334,7 +353,8 @@ def main() -> None:
                     help="no instruction counts (default: callgrind where valgrind is installed)")
     ap.add_argument("--callgrind", action="store_true", help=argparse.SUPPRESS)  # the default
     ap.add_argument("--callgrind-scale", type=int, default=10,
-                    help="callgrind on the cases with every feed times this (1/N of the cycles)")
+                    help="callgrind on the cases at 1/N and 1/2N of their length and blocks, the "
+                    "full run's count extrapolated from the two")
     ap.add_argument("--cases", default=".", help="regular expression on the case names")
     ap.add_argument("--callgrind-cases", default=CALLGRIND_CASES,
                     help="callgrind on these cases only (a regular expression; default: all "
@@ -366,7 +386,11 @@ def main() -> None:
         for c in chosen:
             print(f"{c['name']}  [vs {c['ref']}]\n    {command_text(c, work, repo)}")
         return
-    cg_cases = {c["name"]: c for c in build_cases(repo, work, rs, Sizes(a.callgrind_scale, div))}
+    # callgrind on shorter lines at the same feeds (a search window or a block's cost per
+    # cycle depends on the feed, not on the length): 1/N and 1/2N of every length and block
+    # count.
+    cg_cases = [{c["name"]: c for c in build_cases(repo, work, rs, Sizes(1, f * div))}
+                for f in (a.callgrind_scale, 2 * a.callgrind_scale)]
     by_name = {c["name"]: c for c in cases}
     load = os.getloadavg()
     rows = measure(a, bins, chosen, by_name, cg_cases, work)
@@ -375,7 +399,10 @@ def main() -> None:
     head = (f"{time.strftime('%Y-%m-%d')}, commit {commit}, {machine_text()}, load (1 min) "
             f"{load[0]:.1f} before and {os.getloadavg()[0]:.1f} after; median of {a.repeat} "
             f"interleaved round(s)"
-            + (f"; callgrind at feeds ×{a.callgrind_scale}" if a.callgrind else "; no callgrind")
+            + (f"; instructions (callgrind) of the full-size runs, extrapolated from 1/"
+               f"{a.callgrind_scale} and 1/{2 * a.callgrind_scale} of their length and blocks "
+               f"(sweep and reader: measured)"
+               if a.callgrind else "; no callgrind")
             + (" (not on the NC programs in dialects other than Fanuc)" if a.callgrind and
                a.callgrind_cases == CALLGRIND_CASES else "")
             + ("; --quick (every case at 1/10 of its size)" if a.quick else ""))
