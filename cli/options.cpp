@@ -76,6 +76,15 @@ std::string join_numbers(const std::vector<double>& v) {
   return fmt::format("{}", fmt::join(v, ","));
 }
 
+std::string one_of(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += i + 1 == names.size() ? " or " : ", ";
+    out += names[i];
+  }
+  return out;
+}
+
 Result<double> parse_number(const std::string& option, const std::string& text,
                             const std::string& allowed) {
   auto v = parse_finite(text);
@@ -109,12 +118,9 @@ void SmoothingOptions::add_to(CLI::App& app) {
                 ->type_name("LIST")
                 ->check(finite_number())
                 ->default_str(join_numbers(fir));
-  app.add_option("--cycle", cycle,
-                 "Interpolation cycle, s, in [1e-6, 0.1] (<= every filter; at most 1e6 filter "
-                 "taps)")
-      ->type_name("S")
-      ->check(finite_number())
-      ->capture_default_str();
+  add_number(app, "--cycle", cycle,
+             "Interpolation cycle, s, in [1e-6, 0.1] (<= every filter; at most 1e6 filter taps)",
+             "S");
   add_controller_to(app);
 }
 
@@ -146,18 +152,14 @@ void SmoothingOptions::add_controller_to(CLI::App& app) {
       ->type_name("N")
       ->check(finite_number())
       ->default_str(number_text(max_cycles));
-  app.add_option("--tolerance", tolerance_mm,
-                 "Planned scheme: tip blend tolerance at the path's corners, mm, in [0, 10] (0 = "
-                 "exact path)")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  app.add_option("--rotary-tolerance", rotary_tolerance_deg,
-                 "Planned scheme: rotary-axis (tool orientation) blend tolerance at rotary kinks, "
-                 "deg, in [0, 11.46] (0 = exact path)")
-      ->type_name("DEG")
-      ->check(finite_number())
-      ->capture_default_str();
+  add_number(app, "--tolerance", tolerance_mm,
+             "Planned scheme: tip blend tolerance at the path's corners, mm, in [0, 10] (0 = "
+             "exact path)",
+             "MM");
+  add_number(app, "--rotary-tolerance", rotary_tolerance_deg,
+             "Planned scheme: rotary-axis (tool orientation) blend tolerance at rotary kinks, "
+             "deg, in [0, 11.46] (0 = exact path)",
+             "DEG");
 }
 
 run::ControllerSpec SmoothingOptions::spec() const {
@@ -216,9 +218,7 @@ Result<SimConfig> SmoothingOptions::sim_config(const kinematics::Machine& m) con
 std::string SmoothingOptions::describe() const { return run::describe(spec()); }
 
 void IkChoiceOptions::add_to(CLI::App& app) {
-  app.add_option("--branch", branch, "IK branch: continuity, sym+, sym-, shortest")
-      ->type_name("NAME")
-      ->capture_default_str();
+  add_text(app, "--branch", branch, "IK branch: continuity, sym+, sym-, shortest", "NAME");
   app.add_option("--pole-tol", pole_tol,
                  fmt::format("Tool within this angle of the primary axis counts as at the pole, "
                              "deg, in [0, {:.4g}]",
@@ -235,11 +235,10 @@ Result<kinematics::IkOptions> IkChoiceOptions::ik() const {
 }
 
 void MachineOptions::add_to(CLI::App& app) {
-  app.add_option("--machine", machine,
-                 "Machine: a built-in name (see 'rotsync machines') or a machine file "
-                 "FILE.toml (docs/machines.md)")
-      ->type_name("NAME|FILE")
-      ->capture_default_str();
+  add_text(app, "--machine", machine,
+           "Machine: a built-in name (see 'rotsync machines') or a machine file FILE.toml "
+           "(docs/machines.md)",
+           "NAME|FILE");
 }
 
 Result<kinematics::Machine> MachineOptions::resolve() const {

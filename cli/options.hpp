@@ -2,7 +2,9 @@
 // Option helpers shared by the commands: number lists with clear messages, exit codes.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <initializer_list>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "rotsync/error.hpp"
@@ -56,6 +58,36 @@ int report_error(const Error& e);
 [[nodiscard]] CLI::Validator whole_number();
 /// A whole number >= 0 (for size_t options; the library checks the range).
 [[nodiscard]] CLI::Validator counting_number();
+/// `--name TYPE` holding a finite number (finite_number()), its default shown in the help;
+/// a std::optional<double> has none to show (not giving it is its default).
+template <class T>
+CLI::Option* add_number(CLI::App& app, const std::string& name, T& value, const std::string& help,
+                        const std::string& type) {
+  CLI::Option* o = app.add_option(name, value, help)->type_name(type)->check(finite_number());
+  if constexpr (std::is_floating_point_v<T>) o->capture_default_str();
+  return o;
+}
+/// `--name TYPE` holding a whole number (whole_number() for an int, counting_number() for an
+/// unsigned one), its default shown in the help.
+template <class T>
+CLI::Option* add_whole(CLI::App& app, const std::string& name, T& value, const std::string& help,
+                       const std::string& type) {
+  static_assert(std::is_integral_v<T>, "add_whole takes an integer option");
+  return app.add_option(name, value, help)
+      ->type_name(type)
+      ->transform(std::is_signed_v<T> ? whole_number() : counting_number())
+      ->capture_default_str();
+}
+/// `--name TYPE` holding a word or a path (its value checked by the library), its default
+/// shown in the help.
+inline CLI::Option* add_text(CLI::App& app, const std::string& name, std::string& value,
+                             const std::string& help, const std::string& type) {
+  return app.add_option(name, value, help)->type_name(type)->capture_default_str();
+}
+/// --out DIR: the output directory, its default shown.
+inline CLI::Option* add_output_dir(CLI::App& app, std::string& out) {
+  return add_text(app, "--out", out, "Output directory", "DIR");
+}
 /// A comma-separated list option (std::vector<T>): `--feed 3000,9180`; a repeated flag
 /// appends; one list per flag (the next word is not taken as a value).
 CLI::Option* as_list(CLI::Option* o);
@@ -74,6 +106,22 @@ using run::deg_to_rad_stated;
 /// Parse one number.
 [[nodiscard]] Result<double> parse_number(const std::string& option, const std::string& text,
                                           const std::string& allowed);
+
+/// "a, b or c": the names a choice may take, as its error lists them.
+[[nodiscard]] std::string one_of(const std::vector<std::string>& names);
+/// The one of `choices` whose to_string is `text`; else the error "OPTION must be a, b or c
+/// (got 'text')".
+template <class E>
+[[nodiscard]] Result<E> parse_choice(const std::string& option, const std::string& text,
+                                     std::initializer_list<E> choices) {
+  std::vector<std::string> names;
+  for (E c : choices) {
+    if (text == to_string(c)) return c;
+    names.emplace_back(to_string(c));
+  }
+  return Unexpected{Error{ErrorCode::InvalidArgument,
+                          option + " must be " + one_of(names) + " (got '" + text + "')"}};
+}
 
 /// Controller-model options common to every simulating command:
 ///   --fir T1,T2,...        moving averages (shorthand for --accdec fir:T1,T2,...)

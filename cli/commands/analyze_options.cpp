@@ -25,24 +25,17 @@ void AnalyzeOptions::add_to(CLI::App& sub) {
   sub.add_option("--program", program,
                  "Nominal path from an NC program (any dialect `rotsync simulate` reads)")
       ->type_name("FILE");
-  sub.add_option("--preset", preset,
-                 "Column preset: auto (the layout recognised from the header, docs/traces.md), "
-                 "linuxcnc (t,X,Y,Z,B,C,line) or csv (rotsync series)")
-      ->type_name("NAME")
-      ->capture_default_str();
+  add_text(sub, "--preset", preset,
+           "Column preset: auto (the layout recognised from the header, docs/traces.md), "
+           "linuxcnc (t,X,Y,Z,B,C,line) or csv (rotsync series)",
+           "NAME");
   sub.add_option("--columns", columns,
                  "Column mapping over the preset: KEY=[-]COLUMN[:UNIT][:scale=K][:offset=V],...")
       ->type_name("LIST");
-  sub.add_option("--period", period,
-                 "Fixed sampling period, s, in (0, 10] (instead of a time column)")
-      ->type_name("S")
-      ->check(finite_number());
-  sub.add_option("--delimiter", delimiter, "auto, comma, semicolon or whitespace")
-      ->type_name("NAME")
-      ->capture_default_str();
-  sub.add_option("--t0", t0, "Log time of the test's t = 0, s, or auto (motion start)")
-      ->type_name("S|auto")
-      ->capture_default_str();
+  add_number(sub, "--period", period,
+             "Fixed sampling period, s, in (0, 10] (instead of a time column)", "S");
+  add_text(sub, "--delimiter", delimiter, "auto, comma, semicolon or whitespace", "NAME");
+  add_text(sub, "--t0", t0, "Log time of the test's t = 0, s, or auto (motion start)", "S|auto");
   sub.add_option("--lines", lines, "Keep only rows whose program line is in A-B (line column)")
       ->type_name("A-B");
   sub.add_option(
@@ -60,14 +53,13 @@ void AnalyzeOptions::add_to(CLI::App& sub) {
   sub.add_flag(
       "--all-rows", all_rows,
       "With --program: keep every row (default: only the rows of feed moves, from motion start)");
-  sub.add_option("--tool-length", tool_length,
-                 "Tool length for the forward kinematics of the logged axes, mm, within ±1e5 "
-                 "(default: the machine's)")
-      ->type_name("MM")
-      ->check(finite_number());
+  add_number(sub, "--tool-length", tool_length,
+             "Tool length for the forward kinematics of the logged axes, mm, within ±1e5 "
+             "(default: the machine's)",
+             "MM");
   sub.add_option("--simulate", simulate, "Also simulate the test: mcs, wcs or both")
       ->type_name("SCHEME");
-  sub.add_option("--out", out, "Output directory")->type_name("DIR")->capture_default_str();
+  add_output_dir(sub, out);
   sub.add_flag("--plots", plots, "Also draw the figures (PNG, SVG) into the output directory");
   sub.add_option("--report", report_file, "Also write the HTML report to this file")
       ->type_name("FILE");

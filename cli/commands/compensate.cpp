@@ -2,8 +2,6 @@
 // synchronisation error.
 #include "rotsync/run/compensate.hpp"
 
-#include <fmt/format.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -11,6 +9,7 @@
 #include <utility>
 
 #include "commands/commands.hpp"
+#include "commands/program_options.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/report/atomic_file.hpp"
 
@@ -18,12 +17,9 @@ namespace rotsync::cli {
 namespace {
 
 struct CompensateOptions {
-  std::string program;
-  std::string dialect = "auto";
+  ProgramReadOptions read;
   std::string out = "out";
   std::string target = "wcs";
-  double rapid_rate = 24000;  ///< mm/min
-  double chord_tol = 0.001;   ///< mm
   double block_ms = 4.0;
   std::optional<double> block_mm;
   int decimals = 4;
@@ -31,7 +27,6 @@ struct CompensateOptions {
   bool robust = false;
   int iterations = 8;
   double regularisation = 1e-4;
-  bool lenient = false;
   SmoothingOptions smoothing;
   MachineOptions machine;
   IkChoiceOptions ik_choice;
@@ -48,13 +43,8 @@ Result<double> parse_uncertainty(const std::string& text) {
 }
 
 int run(const CompensateOptions& o) {
-  auto dialect = nc::parse_dialect(o.dialect);
-  if (!dialect) {
-    return report_error(Error{ErrorCode::InvalidArgument,
-                              fmt::format("--dialect must be auto, fanuc, siemens, heidenhain or "
-                                          "linuxcnc (got '{}')",
-                                          o.dialect)});
-  }
+  auto dialect = parse_read_dialect(o.read.dialect);
+  if (!dialect) return report_error(dialect.error());
   auto machine = o.machine.resolve();
   if (!machine) return report_error(machine.error());
   auto sim = o.smoothing.sim_config(*machine);
@@ -65,15 +55,10 @@ int run(const CompensateOptions& o) {
   auto u = parse_uncertainty(o.uncertainty);
   if (!u) return report_error(u.error());
   run::CompensateRequest req;
-  req.read.dialect = *dialect;
-  req.read.machine = *machine;
-  req.read.lenient = o.lenient;
-  req.read.rapid_rate_mm_min = o.rapid_rate;
-  req.read.chord_tol_mm = o.chord_tol;
-  req.read.ik = *ik;
-  auto prog = nc::read_program_file(o.program, req.read);
+  req.read = o.read.read_options(*dialect, *machine, *ik);
+  auto prog = nc::read_program_file(o.read.program, req.read);
   if (!prog) return report_error(prog.error());
-  const std::filesystem::path in(o.program);
+  const std::filesystem::path in(o.read.program);
   req.program = std::move(*prog);
   req.program_name = in.stem().string() + "_compensated" + in.extension().string();
   req.machine = *machine;
@@ -107,7 +92,8 @@ int run(const CompensateOptions& o) {
 
   auto out_dir = report::OutputDir::create(o.out, "--out");
   if (!out_dir) return report_error(out_dir.error());
-  run::CompensateOutput what{o.program, req.program_name, machine->name, o.smoothing.describe()};
+  run::CompensateOutput what{o.read.program, req.program_name, machine->name,
+                             o.smoothing.describe()};
   auto written = run::write_compensate_output(out_dir->path(), what, req, *rep);
   if (!written) return report_error(written.error());
   if (auto c = out_dir->commit(); !c) return report_error(c.error());
@@ -126,10 +112,7 @@ void add_compensate_command(CLI::App& app, Action& action) {
       app.add_subcommand("compensate",
                          "Rewrite an NC program so that the control's per-axis smoothing leaves no "
                          "synchronisation error");
-  sub->add_option("program", opts->program, "NC program file")->type_name("FILE")->required();
-  sub->add_option("--dialect", opts->dialect, "auto, fanuc, siemens, heidenhain or linuxcnc")
-      ->type_name("NAME")
-      ->capture_default_str();
+  opts->read.add_program_to(*sub);
   opts->machine.add_to(*sub);
   opts->smoothing.add_to(*sub);
   opts->ik_choice.add_to(*sub);
@@ -139,45 +122,23 @@ void add_compensate_command(CLI::App& app, Action& action) {
       ->type_name("NAME")
       ->check(CLI::IsMember({"wcs", "planned"}))
       ->capture_default_str();
-  sub->add_option("--block-ms", opts->block_ms, "Block duration of the written cuts, ms")
-      ->type_name("MS")
-      ->check(finite_number())
-      ->capture_default_str();
-  sub->add_option("--block-mm", opts->block_mm,
-                  "Block length of the written cuts instead, mm, in [0.001, 1000]")
-      ->type_name("MM")
-      ->check(finite_number());
-  sub->add_option("--decimals", opts->decimals, "Decimals of mm and deg values written, 3..9")
-      ->type_name("N")
-      ->transform(whole_number())
-      ->capture_default_str();
+  add_number(*sub, "--block-ms", opts->block_ms, "Block duration of the written cuts, ms", "MS");
+  add_number(*sub, "--block-mm", opts->block_mm,
+             "Block length of the written cuts instead, mm, in [0.001, 1000]", "MM");
+  add_whole(*sub, "--decimals", opts->decimals, "Decimals of mm and deg values written, 3..9", "N");
   sub->add_option("--model-uncertainty", opts->uncertainty,
                   "Relative uncertainty of the time constants (e.g. 3%): report the worst "
                   "contour error over the perturbed models")
       ->type_name("U");
   sub->add_flag("--robust", opts->robust,
                 "Solve for all perturbed models at once (with --model-uncertainty)");
-  sub->add_option("--iterations", opts->iterations, "Full-model corrections at most, 0..100")
-      ->type_name("N")
-      ->transform(whole_number())
-      ->capture_default_str();
-  sub->add_option("--regularisation", opts->regularisation,
-                  "Weight of the block points' second differences, relative, in [0, 1]")
-      ->type_name("W")
-      ->check(finite_number())
-      ->capture_default_str();
-  sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min, in [1, 1e6]")
-      ->type_name("MM/MIN")
-      ->check(finite_number())
-      ->capture_default_str();
-  sub->add_option("--chord-tol", opts->chord_tol,
-                  "Chord tolerance for arcs and machine-axis moves, mm, in [1e-6, 1]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  sub->add_flag("--lenient", opts->lenient,
+  add_whole(*sub, "--iterations", opts->iterations, "Full-model corrections at most, 0..100", "N");
+  add_number(*sub, "--regularisation", opts->regularisation,
+             "Weight of the block points' second differences, relative, in [0, 1]", "W");
+  opts->read.add_geometry_to(*sub);
+  sub->add_flag("--lenient", opts->read.lenient,
                 "Unknown codes that cannot change the path become warnings");
-  sub->add_option("--out", opts->out, "Output directory")->type_name("DIR")->capture_default_str();
+  add_output_dir(*sub, opts->out);
   sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
 }
 

@@ -42,10 +42,7 @@ struct NcOutputOptions {
     sub.add_option("--spindle", spindle, "Spindle speed, rpm, in [0, 1e6] (S word with M3)")
         ->type_name("RPM")
         ->check(number_in(0.0, 1e6, "rpm"));
-    sub.add_option("--decimals", decimals, "Decimals of mm and deg values, 3..9")
-        ->type_name("N")
-        ->transform(whole_number())
-        ->capture_default_str();
+    add_whole(sub, "--decimals", decimals, "Decimals of mm and deg values, 3..9", "N");
     sub.add_flag("--no-line-numbers", no_line_numbers, "No N words (ISO dialects)");
   }
 
@@ -173,17 +170,12 @@ void add_generate_command(CLI::App& app, Action& action) {
       ->type_name("NAME")
       ->check(CLI::IsMember({"vector", "angles"}))
       ->capture_default_str();
-  s->add_option("--cycle", sing->cycle,
-                "Interpolation cycle that sizes automatic transition blocks, s, in [1e-6, 0.1] (as "
-                "'rotsync singularity --cycle')")
-      ->type_name("S")
-      ->check(finite_number())
-      ->capture_default_str();
-  s->add_option("--vector-decimals", sing->vector_decimals,
-                "Decimals of tool-vector components, 3..9")
-      ->type_name("N")
-      ->transform(whole_number())
-      ->capture_default_str();
+  add_number(*s, "--cycle", sing->cycle,
+             "Interpolation cycle that sizes automatic transition blocks, s, in [1e-6, 0.1] (as "
+             "'rotsync singularity --cycle')",
+             "S");
+  add_whole(*s, "--vector-decimals", sing->vector_decimals,
+            "Decimals of tool-vector components, 3..9", "N");
   sing->nc.add_to(*s);
   sing->machine.add_to(*s);
   s->callback([sing, &action] { action = [sing] { return run_singularity(*sing); }; });

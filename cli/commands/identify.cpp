@@ -156,37 +156,24 @@ void add_identify_command(CLI::App& app, Action& action) {
       ->default_str(join_numbers(o->x0));
   list("--before", o->before, "Optional plateaus before the reversal, mm, each in [-1e3, 1e3]");
   list("--after", o->after, "Optional plateaus after the reversal, mm, each in [-1e3, 1e3]");
-  sub->add_option("--step-u", o->step_u, "Standard uncertainty of each step, mm, in [0, 1e3]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  sub->add_option("--plateau-u", o->plateau_u,
-                  "Standard uncertainty of each plateau, mm, in [0, 1e3]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  sub->add_option("--feed-u", o->feed_u, "Relative standard uncertainty of the feeds, in [0, 1e3]")
-      ->type_name("X")
-      ->check(finite_number())
-      ->capture_default_str();
-  sub->add_option("--omega-u", o->omega_u,
-                  "Relative standard uncertainty of the rates, in [0, 1e3]")
-      ->type_name("X")
-      ->check(finite_number())
-      ->capture_default_str();
+  add_number(*sub, "--step-u", o->step_u, "Standard uncertainty of each step, mm, in [0, 1e3]",
+             "MM");
+  add_number(*sub, "--plateau-u", o->plateau_u,
+             "Standard uncertainty of each plateau, mm, in [0, 1e3]", "MM");
+  add_number(*sub, "--feed-u", o->feed_u, "Relative standard uncertainty of the feeds, in [0, 1e3]",
+             "X");
+  add_number(*sub, "--omega-u", o->omega_u,
+             "Relative standard uncertainty of the rates, in [0, 1e3]", "X");
   list("--tilt-before", o->tilt_before,
        "Optional slopes of the error along the line before the reversal, mm/mm, each in [-1, 1]");
   list("--tilt-after", o->tilt_after, "Optional slopes after the reversal, mm/mm, each in [-1, 1]");
-  sub->add_option("--tilt-u", o->tilt_u,
-                  "Standard uncertainty of each tilt, mm/mm, in (0, 1] (needed with "
-                  "--tilt-before; with --summary combined with the summary's fit uncertainty)")
-      ->type_name("MM/MM")
-      ->check(finite_number());
+  add_number(*sub, "--tilt-u", o->tilt_u,
+             "Standard uncertainty of each tilt, mm/mm, in (0, 1] (needed with --tilt-before; "
+             "with --summary combined with the summary's fit uncertainty)",
+             "MM/MM");
   sub->add_option("--summary", o->summaries, "summary.json of 'rotsync reversal' (repeatable)")
       ->type_name("FILE");
-  sub->add_option("--scheme", o->scheme, "Scheme of the summary runs to use")
-      ->type_name("SCHEME")
-      ->capture_default_str();
+  add_text(*sub, "--scheme", o->scheme, "Scheme of the summary runs to use", "SCHEME");
   sub->add_option("--out", o->out, "Write the result as JSON to this file")->type_name("FILE");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }

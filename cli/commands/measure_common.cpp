@@ -1,58 +1,45 @@
 #include "commands/measure_common.hpp"
 
-#include <cmath>
+#include <fmt/format.h>
 #include <unistd.h>
 
-#include <fmt/format.h>
+#include <cmath>
 
 #include "rotsync/kinematics/catalog.hpp"
 
 namespace rotsync::cli {
 
-Result<kinematics::Machine> resolve_machine(const MachineOptions& o) {
-  return o.resolve();
-}
+Result<kinematics::Machine> resolve_machine(const MachineOptions& o) { return o.resolve(); }
 
 void ReversalTestOptions::add_to(CLI::App& app, const std::string& feed_help) {
   as_list(app.add_option("--feed", feed, feed_help + ", each in [0.001, 1e6]"))
       ->type_name("MM/MIN")
       ->check(finite_number())
       ->default_str(join_numbers(feed));
-  app.add_option("--x0", x0, "Offset X0 of the line from the rotary axis, mm, in [-1e4, 1e4]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  app.add_option("--y-start", y_start,
-                 "Start of the line along the feed direction, mm, in [-1e5, 1e5] (default: "
-                 "-length/2)")
-      ->type_name("MM")
-      ->check(finite_number());
-  app.add_option("--length", length, "Length of the line, mm, in [0.001, 1e5]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  app.add_option("--peak", peak, "Rotary angle at the reversal, deg, 1e-6 <= |peak| <= 180")
-      ->type_name("DEG")
-      ->check(finite_number())
-      ->capture_default_str();
-  app.add_option("--axis", axis, "Reversing rotary axis: C, A or B")
-      ->type_name("AXIS")
-      ->capture_default_str();
-  app.add_option("--blocks", blocks,
-                 "Straight blocks per half of the path, >= 1 (the path at most 1e6 points)")
-      ->type_name("N")
-      ->transform(whole_number())
-      ->capture_default_str();
-  app.add_flag("--allow-travel", allow_travel,
-               "Clamp a --peak beyond the reversing axis's travel to the travel's end (with a warning) "
-               "instead of refusing it");
+  add_number(app, "--x0", x0, "Offset X0 of the line from the rotary axis, mm, in [-1e4, 1e4]",
+             "MM");
+  add_number(app, "--y-start", y_start,
+             "Start of the line along the feed direction, mm, in [-1e5, 1e5] (default: "
+             "-length/2)",
+             "MM");
+  add_number(app, "--length", length, "Length of the line, mm, in [0.001, 1e5]", "MM");
+  add_number(app, "--peak", peak, "Rotary angle at the reversal, deg, 1e-6 <= |peak| <= 180",
+             "DEG");
+  add_text(app, "--axis", axis, "Reversing rotary axis: C, A or B", "AXIS");
+  add_whole(app, "--blocks", blocks,
+            "Straight blocks per half of the path, >= 1 (the path at most 1e6 points)", "N");
+  app.add_flag(
+      "--allow-travel", allow_travel,
+      "Clamp a --peak beyond the reversing axis's travel to the travel's end (with a warning) "
+      "instead of refusing it");
 }
 
-Result<testpiece::ReversalConfig> ReversalTestOptions::config(double feed_mm_min, const kinematics::Machine& m,
-                                                              std::vector<std::string>* warnings) const {
+Result<testpiece::ReversalConfig> ReversalTestOptions::config(
+    double feed_mm_min, const kinematics::Machine& m, std::vector<std::string>* warnings) const {
   testpiece::ReversalConfig t;
   if (axis.size() != 1) {
-    return fail(ErrorCode::InvalidArgument, fmt::format("--axis must be C, A or B (got '{}')", axis));
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("--axis must be C, A or B (got '{}')", axis));
   }
   t.axis = axis[0];
   t.feed_mm_min = feed_mm_min;

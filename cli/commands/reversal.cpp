@@ -22,24 +22,20 @@ struct ReversalOptions {
     t.feed = {3060, 7120, 9180};  // the paper's three feeds
     return t;
   }();
-  std::string scheme = "both";
-  std::string out = "out";
   bool feed_limit = false;
-  SmoothingOptions smoothing;
-  MachineOptions machine;
-  RunOptions run;
+  SimulatingOptions sim;
 };
 
 /// The request the options describe (the tests validated against the machine).
 Result<run::ReversalRequest> request(const ReversalOptions& o) {
   run::ReversalRequest q;
-  auto schemes = parse_schemes(o.scheme);
+  auto schemes = parse_schemes(o.sim.scheme);
   if (!schemes) return Unexpected{schemes.error()};
   q.schemes = *schemes;
-  auto machine = o.machine.resolve();
+  auto machine = o.sim.machine.resolve();
   if (!machine) return Unexpected{machine.error()};
   q.machine = std::move(*machine);
-  auto sim = o.smoothing.sim_config(q.machine);
+  auto sim = o.sim.smoothing.sim_config(q.machine);
   if (!sim) return Unexpected{sim.error()};
   q.sim = *sim;
   for (double f : o.test.feeds()) {
@@ -47,12 +43,12 @@ Result<run::ReversalRequest> request(const ReversalOptions& o) {
     if (!t) return Unexpected{t.error()};
     q.tests.push_back(*t);
   }
-  const SmoothingOptions& s = o.smoothing;
+  const SmoothingOptions& s = o.sim.smoothing;
   if (!s.accdec.empty() || !s.axis_accdec.empty() || !s.servo.empty() || !s.axis_servo.empty()) {
     q.accdec = s.describe();
   }
   q.feed_limit = o.feed_limit;
-  q.out = o.out;
+  q.out = o.sim.out;
   q.out_name = "--out";
   return q;
 }
@@ -60,8 +56,8 @@ Result<run::ReversalRequest> request(const ReversalOptions& o) {
 int run(const ReversalOptions& o) {
   auto q = request(o);
   if (!q) return report_error(q.error());
-  const auto printer = o.run.printer("reversal");
-  auto settings = o.run.settings(printer.get());
+  const auto printer = o.sim.run.printer("reversal");
+  auto settings = o.sim.run.settings(printer.get());
   if (!settings) return report_error(settings.error());
   q->run = *settings;
   for (const auto& w : q->warnings) std::fprintf(stderr, "rotsync: warning: %s\n", w.c_str());
@@ -71,7 +67,7 @@ int run(const ReversalOptions& o) {
   std::fputs(report::reversal_notes(*runs).c_str(), stdout);
   std::size_t n_series = 0;
   for (const auto& r : *runs) n_series += r.series_file.empty() ? 0 : 1;
-  const std::filesystem::path target(o.out);
+  const std::filesystem::path target(o.sim.out);
   std::printf(
       "contour error along %s of the WCS (Eq. 16), mm; 'pred' = closed form "
       "(docs/math/reversal-closed-form.md)\nwrote %s and %zu time series to %s\n",
@@ -86,14 +82,9 @@ void add_reversal_command(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "reversal", "Simulate the reversal test (paper §2, §4) under MCS and/or WCS smoothing");
   opts->test.add_to(*sub, "Tool-tip feeds in the WCS, mm/min, comma-separated");
-  opts->smoothing.add_to(*sub);
-  opts->machine.add_to(*sub);
-  sub->add_option("--scheme", opts->scheme,
-                  "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all")
-      ->type_name("SCHEME")
-      ->capture_default_str();
-  sub->add_option("--out", opts->out, "Output directory")->type_name("DIR")->capture_default_str();
-  opts->run.add_to(*sub);
+  opts->sim.smoothing.add_to(*sub);
+  opts->sim.machine.add_to(*sub);
+  opts->sim.add_outputs_to(*sub);
   sub->add_flag("--feed-limit", opts->feed_limit,
                 "WCS runs: also search the feed that keeps every axis within the machine's "
                 "limits (simulates the test again at lower feeds)");

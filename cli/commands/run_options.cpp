@@ -1,8 +1,8 @@
 #include "commands/run_options.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 #include "commands/measure_common.hpp"
 #include "rotsync/run/parallel.hpp"
@@ -10,17 +10,16 @@
 namespace rotsync::cli {
 
 namespace {
-constexpr double k_max_jobs = 256;              ///< CLI-only settings: no library range
+constexpr double k_max_jobs = 256;  ///< CLI-only settings: no library range
 constexpr double k_max_series_every = 1e9;
 }  // namespace
 
 void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
   if (with_series) {
-    app.add_option("--series", series,
-                   "Time series of every run: csv, npz (numpy archive, one float64 array per "
-                   "column) or none")
-        ->type_name("FORMAT")
-        ->capture_default_str();
+    add_text(app, "--series", series,
+             "Time series of every run: csv, npz (numpy archive, one float64 array per column) "
+             "or none",
+             "FORMAT");
     app.add_option("--series-every", series_every,
                    "Keep every N-th cycle in the time series (1 .. 1e9); summaries use every "
                    "cycle")
@@ -30,9 +29,9 @@ void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
   }
   if (with_jobs) {
     app.add_option("--jobs", jobs,
-                 fmt::format("Runs in parallel, 1 .. 256 (default: the machine's {} cores); "
-                             "the output does not depend on it",
-                             run::default_jobs()))
+                   fmt::format("Runs in parallel, 1 .. 256 (default: the machine's {} cores); "
+                               "the output does not depend on it",
+                               run::default_jobs()))
         ->type_name("N")
         ->transform(whole_number(1, k_max_jobs));
   }
@@ -40,6 +39,13 @@ void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
                          "No progress on stderr (shown by default for runs predicted to take "
                          "over 2 s: docs/progress.md)");
   app.add_flag("--progress", progress_always, "Show progress also for short runs")->excludes(q);
+}
+
+void SimulatingOptions::add_outputs_to(CLI::App& app) {
+  add_text(app, "--scheme", scheme, "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all",
+           "SCHEME");
+  add_output_dir(app, out);
+  run.add_to(app);
 }
 
 Result<report::SeriesOptions> RunOptions::series_options() const {

@@ -39,4 +39,18 @@ struct RunOptions {
   [[nodiscard]] Result<run::RunSettings> settings(run::ProgressObserver* observer) const;
 };
 
+/// The options of a command that simulates under a set of schemes into a results directory
+/// (reversal, singularity, simulate): the controller, the machine, --scheme, --out and the
+/// RunOptions.
+struct SimulatingOptions {
+  SmoothingOptions smoothing;
+  MachineOptions machine;
+  std::string scheme = "both";
+  std::string out = "out";
+  RunOptions run;
+  /// --scheme, --out and the RunOptions (the command adds smoothing and machine where its
+  /// help lists them).
+  void add_outputs_to(CLI::App& app);
+};
+
 }  // namespace rotsync::cli

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "commands/commands.hpp"
+#include "commands/program_options.hpp"
 #include "commands/run_options.hpp"
 #include "commands/simulate_linuxcnc.hpp"
 #include "rotsync/report/simulate_report.hpp"
@@ -18,24 +19,16 @@ namespace rotsync::cli {
 namespace {
 
 struct SimulateOptions {
-  std::string program;
-  std::string dialect = "auto";
-  std::string scheme = "both";
-  std::string out = "out";
-  double rapid_rate = 24000;  ///< mm/min
-  double chord_tol = 0.001;   ///< mm
+  ProgramReadOptions read;
   std::string reversal_axis;
-  bool lenient = false;
   std::size_t max_errors = 20;  ///< located errors of the program reported before stopping
   std::size_t worst = 5;        ///< blocks listed by contour error
-  SmoothingOptions smoothing;
-  MachineOptions machine;
+  SimulatingOptions sim;
   IkChoiceOptions ik_choice;  ///< how tool vectors (G43.5 I J K, A3=, TX) are solved
   std::string control;        ///< "" (rotsync's smoothing models) or "linuxcnc"
   std::string ini;            ///< --ini: the LinuxCNC configuration of --control linuxcnc
   bool machine_given = false;
   bool tolerance_given = false, rotary_tolerance_given = false;  ///< else the program's own
-  RunOptions run;
 };
 
 /// --control linuxcnc --ini FILE [--machine M]: LinuxCNC 2.9's motion.
@@ -48,9 +41,10 @@ int run_control(const SimulateOptions& o) {
     return report_error(
         Error{ErrorCode::InvalidArgument, "--control linuxcnc needs --ini FILE.ini"});
   }
-  LinuxcncSimulateArgs a{o.program, o.ini, o.out, std::nullopt, o.run, o.smoothing.max_cycles};
+  LinuxcncSimulateArgs a{o.read.program, o.ini,     o.sim.out,
+                         std::nullopt,   o.sim.run, o.sim.smoothing.max_cycles};
   if (o.machine_given) {
-    auto m = o.machine.resolve();
+    auto m = o.sim.machine.resolve();
     if (!m) return report_error(m.error());
     a.machine = *m;
   }
@@ -60,38 +54,28 @@ int run_control(const SimulateOptions& o) {
 /// The request the options describe (the settings' ranges are the library's).
 Result<run::SimulateRequest> request(const SimulateOptions& o) {
   run::SimulateRequest q;
-  q.program = o.program;
-  auto dialect = nc::parse_dialect(o.dialect);
-  if (!dialect) {
-    return fail(ErrorCode::InvalidArgument,
-                fmt::format("--dialect must be auto, fanuc, siemens, heidenhain or linuxcnc "
-                            "(got '{}')",
-                            o.dialect));
-  }
-  auto schemes = parse_schemes(o.scheme);
+  q.program = o.read.program;
+  auto dialect = parse_read_dialect(o.read.dialect);
+  if (!dialect) return Unexpected{dialect.error()};
+  auto schemes = parse_schemes(o.sim.scheme);
   if (!schemes) return Unexpected{schemes.error()};
   q.schemes = *schemes;
-  auto filter = o.smoothing.filter();
+  auto filter = o.sim.smoothing.filter();
   if (!filter) return Unexpected{filter.error()};
-  auto machine = o.machine.resolve();
+  auto machine = o.sim.machine.resolve();
   if (!machine) return Unexpected{machine.error()};
-  auto sim = o.smoothing.sim_config(*machine);
+  auto sim = o.sim.smoothing.sim_config(*machine);
   if (!sim) return Unexpected{sim.error()};
   q.sim = *sim;
   auto ik = o.ik_choice.ik();
   if (!ik) return Unexpected{ik.error()};
-  q.read.dialect = *dialect;
-  q.read.machine = *machine;
-  q.read.lenient = o.lenient;
+  q.read = o.read.read_options(*dialect, *machine, *ik);
   q.read.max_errors = o.max_errors;
-  q.read.rapid_rate_mm_min = o.rapid_rate;
-  q.read.chord_tol_mm = o.chord_tol;
-  q.read.ik = *ik;
   if (!o.reversal_axis.empty()) q.reversal_axis = o.reversal_axis[0];  // C, A or B (CLI11)
   q.worst_blocks = o.worst;
   q.tolerance_given = o.tolerance_given;
   q.rotary_tolerance_given = o.rotary_tolerance_given;
-  q.out = o.out;
+  q.out = o.sim.out;
   q.out_name = "--out";
   return q;
 }
@@ -110,7 +94,7 @@ void print(const SimulateOptions& o, const report::SimulateReport& rep) {
   }
   std::size_t n_series = 0;
   for (const auto& r : rep.runs) n_series += r.series_file.empty() ? 0 : 1;
-  const std::filesystem::path target(o.out);
+  const std::filesystem::path target(o.sim.out);
   std::printf("wrote %s and %zu time series to %s\n", (target / "summary.json").c_str(), n_series,
               target.c_str());
 }
@@ -119,8 +103,8 @@ int run(const SimulateOptions& o) {
   if (!o.control.empty() || !o.ini.empty()) return run_control(o);
   auto q = request(o);
   if (!q) return report_error(q.error());
-  const auto printer = o.run.printer("simulate");
-  auto settings = o.run.settings(printer.get());
+  const auto printer = o.sim.run.printer("simulate");
+  auto settings = o.sim.run.settings(printer.get());
   if (!settings) return report_error(settings.error());
   q->run = *settings;
   auto rep = run::simulate(*q);
@@ -135,42 +119,21 @@ void add_simulate_command(CLI::App& app, Action& action) {
   auto opts = std::make_shared<SimulateOptions>();
   CLI::App* sub = app.add_subcommand(
       "simulate", "Simulate an NC program (Fanuc, Siemens, Heidenhain, LinuxCNC, ISO G-code)");
-  sub->add_option("program", opts->program, "NC program file")->type_name("FILE")->required();
-  sub->add_option("--dialect", opts->dialect, "auto, fanuc, siemens, heidenhain or linuxcnc")
-      ->type_name("NAME")
-      ->capture_default_str();
-  opts->machine.add_to(*sub);
-  opts->smoothing.add_to(*sub);
+  opts->read.add_program_to(*sub);
+  opts->sim.machine.add_to(*sub);
+  opts->sim.smoothing.add_to(*sub);
   opts->ik_choice.add_to(*sub);
-  sub->add_option("--scheme", opts->scheme,
-                  "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all")
-      ->type_name("SCHEME")
-      ->capture_default_str();
-  sub->add_option("--out", opts->out, "Output directory")->type_name("DIR")->capture_default_str();
-  opts->run.add_to(*sub);
-  sub->add_flag("--lenient", opts->lenient,
+  opts->sim.add_outputs_to(*sub);
+  sub->add_flag("--lenient", opts->read.lenient,
                 "Unknown codes that cannot change the path become warnings (listed in the "
                 "summary); codes that move an axis stay errors");
-  sub->add_option("--max-errors", opts->max_errors,
-                  "Errors of the program reported before reading stops, in [1, 1000] (every "
-                  "located error is reported, in order)")
-      ->type_name("N")
-      ->transform(counting_number())
-      ->capture_default_str();
-  sub->add_option("--worst", opts->worst,
-                  "Blocks listed by contour error (largest first), in [0, 1000]")
-      ->type_name("N")
-      ->transform(counting_number())
-      ->capture_default_str();
-  sub->add_option("--rapid-rate", opts->rapid_rate, "Rapid (G0) speed, mm/min, in [1, 1e6]")
-      ->type_name("MM/MIN")
-      ->check(finite_number())
-      ->capture_default_str();
-  sub->add_option("--chord-tol", opts->chord_tol,
-                  "Chord tolerance for arcs and machine-axis moves, mm, in [1e-6, 1]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
+  add_whole(*sub, "--max-errors", opts->max_errors,
+            "Errors of the program reported before reading stops, in [1, 1000] (every located "
+            "error is reported, in order)",
+            "N");
+  add_whole(*sub, "--worst", opts->worst,
+            "Blocks listed by contour error (largest first), in [0, 1000]", "N");
+  opts->read.add_geometry_to(*sub);
   sub->add_option("--reversal-axis", opts->reversal_axis,
                   "Analyse the program as a reversal test of this axis (C, A, B); default: "
                   "from its ROTSYNC REVERSAL header comment")

@@ -1,16 +1,17 @@
 // rotsync singularity: the near-singularity test (paper §5, Fig. 15-17) under MCS and/or
 // WCS smoothing, with axis loads and, for WCS, the feed that keeps every axis within limits.
+#include "rotsync/analysis/singularity.hpp"
+
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
 
-#include <fmt/format.h>
-
 #include "commands/commands.hpp"
 #include "commands/run_options.hpp"
 #include "commands/singularity_options.hpp"
-#include "rotsync/analysis/singularity.hpp"
 #include "rotsync/report/series.hpp"
 #include "rotsync/report/singularity_report.hpp"
 #include "rotsync/run/parallel.hpp"
@@ -20,12 +21,8 @@ namespace {
 
 struct SingularityOptions {
   SingularityTestOptions test;
-  std::string scheme = "both";
-  std::string out = "out";
   bool no_feed_limit = false;
-  SmoothingOptions smoothing;
-  MachineOptions machine;
-  RunOptions run;
+  SimulatingOptions sim;
 };
 
 int run(const SingularityOptions& o) {
@@ -34,16 +31,16 @@ int run(const SingularityOptions& o) {
   const testpiece::SingularityConfig& t = *tr;
   auto ik = o.test.ik();
   if (!ik) return report_error(ik.error());
-  auto schemes = parse_schemes(o.scheme);
+  auto schemes = parse_schemes(o.sim.scheme);
   if (!schemes) return report_error(schemes.error());
-  auto filter = o.smoothing.filter();
+  auto filter = o.sim.smoothing.filter();
   if (!filter) return report_error(filter.error());
-  auto machine_r = o.machine.resolve();
+  auto machine_r = o.sim.machine.resolve();
   if (!machine_r) return report_error(machine_r.error());
   const kinematics::Machine& machine = *machine_r;
-  auto base_sim = o.smoothing.sim_config(machine);  // --accdec/--axis-accdec/--servo
+  auto base_sim = o.sim.smoothing.sim_config(machine);  // --accdec/--axis-accdec/--servo
   if (!base_sim) return report_error(base_sim.error());
-  const std::filesystem::path target(o.out);
+  const std::filesystem::path target(o.sim.out);
   auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
   const std::filesystem::path dir = out_dir->path();  // temporary until committed
@@ -53,9 +50,9 @@ int run(const SingularityOptions& o) {
   rep.filter = *filter;
   rep.machine = machine;
   rep.ik = *ik;
-  auto series_opts = o.run.series_options();
+  auto series_opts = o.sim.run.series_options();
   if (!series_opts) return report_error(series_opts.error());
-  auto threads = o.run.threads();
+  auto threads = o.sim.run.threads();
   if (!threads) return report_error(threads.error());
   // One job per scheme, in parallel; each fills its own slot.
   struct Job {
@@ -66,7 +63,7 @@ int run(const SingularityOptions& o) {
   };
   std::vector<Job> jobs;
   for (smoothing::Scheme sch : *schemes) jobs.push_back(Job{sch, {}, {}, {}});
-  const auto progress = o.run.progress("singularity", std::vector<double>(jobs.size(), 1.0));
+  const auto progress = o.sim.run.progress("singularity", std::vector<double>(jobs.size(), 1.0));
   auto run_one = [&](Job& job, std::size_t i) -> Result<void> {
     auto w = report::SeriesWriter::open(dir, fmt::format("singularity_{}", to_string(job.scheme)),
                                         machine, base_sim->servo.has_value(), *series_opts);
@@ -75,8 +72,8 @@ int run(const SingularityOptions& o) {
     sim.scheme = job.scheme;
     sim.ik = rep.ik;
     sim.progress = progress->meter().for_run(i);
-    auto s = analysis::run_singularity(t, machine, sim, [&](const Sample& smp) { w->add(smp); },
-                                       !o.no_feed_limit);
+    auto s = analysis::run_singularity(
+        t, machine, sim, [&](const Sample& smp) { w->add(smp); }, !o.no_feed_limit);
     if (!s) return Unexpected{s.error()};
     job.run = report::SingularityRun{job.scheme, *s, w->file_name()};
     job.series = std::move(*w);
@@ -96,7 +93,9 @@ int run(const SingularityOptions& o) {
     if (auto c = job.series->commit(); !c) return report_error(c.error());
     n_series += job.series->file_name().empty() ? 0 : 1;
   }
-  if (auto c = report::write_file_atomic(dir / "summary.json", report::singularity_summary_json(rep)); !c) {
+  if (auto c =
+          report::write_file_atomic(dir / "summary.json", report::singularity_summary_json(rep));
+      !c) {
     return report_error(c.error());
   }
   if (auto c = out_dir->commit(); !c) return report_error(c.error());
@@ -106,9 +105,10 @@ int run(const SingularityOptions& o) {
       std::printf("%s: %s\n", std::string(to_string(run.scheme)).c_str(), v.c_str());
     }
   }
-  std::printf("contour error = distance of the tool (ball centre) to the path; surface = its "
-              "component along the surface normal\nwrote %s and %zu time series to %s\n",
-              (target / "summary.json").c_str(), n_series, target.c_str());
+  std::printf(
+      "contour error = distance of the tool (ball centre) to the path; surface = its "
+      "component along the surface normal\nwrote %s and %zu time series to %s\n",
+      (target / "summary.json").c_str(), n_series, target.c_str());
   return k_exit_ok;
 }
 
@@ -120,14 +120,9 @@ void add_singularity_command(CLI::App& app, Action& action) {
       "singularity",
       "Simulate the near-singularity test (paper §5, Fig. 15-17) under MCS and/or WCS smoothing");
   opts->test.add_to(*sub);
-  opts->smoothing.add_to(*sub);
-  opts->machine.add_to(*sub);
-  sub->add_option("--scheme", opts->scheme, "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all")
-      ->type_name("SCHEME")
-      ->capture_default_str();
-  sub->add_option("--out", opts->out, "Output directory")
-      ->type_name("DIR")->capture_default_str();
-  opts->run.add_to(*sub);
+  opts->sim.smoothing.add_to(*sub);
+  opts->sim.machine.add_to(*sub);
+  opts->sim.add_outputs_to(*sub);
   sub->add_flag("--no-feed-limit", opts->no_feed_limit,
                 "WCS: skip the search of the feed that keeps every axis within its limits");
   sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });

@@ -3,30 +3,17 @@
 namespace rotsync::cli {
 
 void SingularityTestOptions::add_to(CLI::App& app) {
-  app.add_option("--feed", feed, "Tool feed in the WCS, mm/min, in [0.001, 1e5]")
-      ->type_name("MM/MIN")->check(finite_number())->capture_default_str();
-  app.add_option("--tilt", tilt, "Tool tilt from Z in both halves, deg, in [1e-6, 10]")
-      ->type_name("DEG")->check(finite_number())->capture_default_str();
-  app.add_option("--length", length, "Path length along X (centred on X = 0), mm, in [0.001, 1e4]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  app.add_option("--y", y, "WCS Y of the path (its distance from the C axis), mm, in [-1e4, 1e4]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  app.add_option("--ball-radius", ball_radius, "Ball end mill radius, mm, in [0, 100]")
-      ->type_name("MM")->check(finite_number())->capture_default_str();
-  app.add_option("--transition", transition,
-                 "Length of the orientation transition centred on X = 0, mm, in (0, length/2]")
-      ->type_name("MM")
-      ->check(finite_number())
-      ->capture_default_str();
-  app.add_option("--transition-blocks", transition_blocks,
-                 "Blocks of the transition, 0 .. 1e6 (0 = a quarter of the feed per cycle each)")
-      ->type_name("N")
-      ->transform(whole_number())
-      ->capture_default_str();
+  add_number(app, "--feed", feed, "Tool feed in the WCS, mm/min, in [0.001, 1e5]", "MM/MIN");
+  add_number(app, "--tilt", tilt, "Tool tilt from Z in both halves, deg, in [1e-6, 10]", "DEG");
+  add_number(app, "--length", length, "Path length along X (centred on X = 0), mm, in [0.001, 1e4]",
+             "MM");
+  add_number(app, "--y", y, "WCS Y of the path (its distance from the C axis), mm, in [-1e4, 1e4]",
+             "MM");
+  add_number(app, "--ball-radius", ball_radius, "Ball end mill radius, mm, in [0, 100]", "MM");
+  add_number(app, "--transition", transition,
+             "Length of the orientation transition centred on X = 0, mm, in (0, length/2]", "MM");
+  add_whole(app, "--transition-blocks", transition_blocks,
+            "Blocks of the transition, 0 .. 1e6 (0 = a quarter of the feed per cycle each)", "N");
   ik_choice.add_to(app);
 }
 

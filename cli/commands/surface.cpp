@@ -1,13 +1,15 @@
 // rotsync surface SCAN: straightness and step height of scanned profiles (Fig. 5-6).
+#include "rotsync/analysis/surface.hpp"
+
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-
-#include <fmt/format.h>
+#include <utility>
 
 #include "commands/commands.hpp"
-#include "rotsync/analysis/surface.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
 #include "rotsync/report/scan.hpp"
@@ -39,37 +41,35 @@ Error bad(std::string msg) { return Error{ErrorCode::InvalidArgument, std::move(
 /// The reader's options (their ranges are the reader's, named by field in its errors).
 Result<report::ScanOptions> scan_options(const SurfaceOptions& o) {
   report::ScanOptions so;
-  bool found = false;
-  for (auto f : {report::ScanFormat::Auto, report::ScanFormat::Points, report::ScanFormat::Xz,
-                 report::ScanFormat::Column, report::ScanFormat::Rows}) {
-    if (o.format == report::to_string(f)) {
-      so.format = f;
-      found = true;
-    }
+  using report::ScanFormat, report::ScanSeparator;
+  auto format = parse_choice(
+      "--format", o.format,
+      {ScanFormat::Auto, ScanFormat::Points, ScanFormat::Xz, ScanFormat::Column, ScanFormat::Rows});
+  if (!format) return Unexpected{format.error()};
+  so.format = *format;
+  auto separator =
+      parse_choice("--separator", o.separator,
+                   {ScanSeparator::Auto, ScanSeparator::Comma, ScanSeparator::Semicolon,
+                    ScanSeparator::Tab, ScanSeparator::Whitespace});
+  if (!separator) return Unexpected{separator.error()};
+  so.separator = *separator;
+  if (o.decimal != "auto" && o.decimal != "point" && o.decimal != "comma") {
+    return Unexpected{
+        bad(fmt::format("--decimal must be auto, point or comma (got '{}')", o.decimal))};
   }
-  if (!found) return Unexpected{bad(fmt::format("--format must be auto, points, xz, column or rows (got '{}')", o.format))};
-  found = false;
-  for (auto f : {report::ScanSeparator::Auto, report::ScanSeparator::Comma, report::ScanSeparator::Semicolon,
-                 report::ScanSeparator::Tab, report::ScanSeparator::Whitespace}) {
-    if (o.separator == report::to_string(f)) {
-      so.separator = f;
-      found = true;
-    }
-  }
-  if (!found) {
-    return Unexpected{bad(fmt::format("--separator must be auto, comma, semicolon, tab or whitespace (got '{}')", o.separator))};
-  }
-  if (o.decimal == "point") so.decimal_comma = false;
-  else if (o.decimal == "comma") so.decimal_comma = true;
-  else if (o.decimal != "auto") return Unexpected{bad(fmt::format("--decimal must be auto, point or comma (got '{}')", o.decimal))};
-  if (o.z_unit == "um") so.z_unit_mm = 1e-3;
-  else if (o.z_unit != "mm") return Unexpected{bad(fmt::format("--z-unit must be mm or um (got '{}')", o.z_unit))};
+  if (o.decimal != "auto") so.decimal_comma = o.decimal == "comma";
+  if (o.z_unit == "um")
+    so.z_unit_mm = 1e-3;
+  else if (o.z_unit != "mm")
+    return Unexpected{bad(fmt::format("--z-unit must be mm or um (got '{}')", o.z_unit))};
   if (o.pitch) so.dx_mm = *o.pitch;
   so.x0_mm = o.x0;
   so.skip_rows = o.skip_rows;
-  if (o.invalid == "none") so.invalid.clear();
+  if (o.invalid == "none")
+    so.invalid.clear();
   else if (o.invalid != "default") {
-    auto v = parse_number_list("--invalid", o.invalid, "numbers (raw values of no reading), 'default' or 'none'");
+    auto v = parse_number_list("--invalid", o.invalid,
+                               "numbers (raw values of no reading), 'default' or 'none'");
     if (!v) return Unexpected{v.error()};
     so.invalid = *v;
   }
@@ -100,10 +100,12 @@ int run(const SurfaceOptions& o) {
   if (!st) return report_error(st.error());
   auto scan = report::read_scan_data(o.scan, *so);
   if (!scan) return report_error(scan.error());
-  if (!o.pitch && (scan->format == report::ScanFormat::Column || scan->format == report::ScanFormat::Rows)) {
-    return report_error(bad(fmt::format("{}: the scan has the {} layout (z values only); give their x spacing with "
-                                        "--pitch MM (and --x0 for the first x)",
-                                        o.scan, report::to_string(scan->format))));
+  if (!o.pitch &&
+      (scan->format == report::ScanFormat::Column || scan->format == report::ScanFormat::Rows)) {
+    return report_error(
+        bad(fmt::format("{}: the scan has the {} layout (z values only); give their x spacing with "
+                        "--pitch MM (and --x0 for the first x)",
+                        o.scan, report::to_string(scan->format))));
   }
   report::SurfaceReport rep{o.scan, std::move(*scan), {}, o.outliers, st->transition_mm};
   for (const auto& p : rep.scan.profiles) {
@@ -118,24 +120,27 @@ int run(const SurfaceOptions& o) {
   std::size_t rejected = 0;
   for (const auto& r : rep.results) rejected += r.outlier_x_mm.size();
   const report::ScanData& sd = rep.scan;
-  std::printf("read %s: layout %s%s, separator %s%s, %d header line%s, %zu data rows, %zu points kept; "
-              "dropped %zu invalid-marker and %zu NaN/blank values\n",
-              o.scan.c_str(), report::to_string(sd.format), so->format == report::ScanFormat::Auto ? " (auto)" : "",
-              report::to_string(sd.separator), sd.decimal_comma ? ", decimal comma" : "", sd.header_lines,
-              sd.header_lines == 1 ? "" : "s", sd.rows, sd.points, sd.invalid_points, sd.blank_points);
+  std::printf(
+      "read %s: layout %s%s, separator %s%s, %d header line%s, %zu data rows, %zu points kept; "
+      "dropped %zu invalid-marker and %zu NaN/blank values\n",
+      o.scan.c_str(), report::to_string(sd.format),
+      so->format == report::ScanFormat::Auto ? " (auto)" : "", report::to_string(sd.separator),
+      sd.decimal_comma ? ", decimal comma" : "", sd.header_lines, sd.header_lines == 1 ? "" : "s",
+      sd.rows, sd.points, sd.invalid_points, sd.blank_points);
   std::printf("outliers: %s%s\n", o.outliers.c_str(),
-              st->outlier_mad_k ? fmt::format(", {} point{} rejected", rejected, rejected == 1 ? "" : "s").c_str() : "");
+              st->outlier_mad_k
+                  ? fmt::format(", {} point{} rejected", rejected, rejected == 1 ? "" : "s").c_str()
+                  : "");
   const std::filesystem::path target(o.out);
   auto out_dir = report::OutputDir::create(target, "--out");  // one set: see docs/errors.md
   if (!out_dir) return report_error(out_dir.error());
   const std::filesystem::path dir = out_dir->path();  // temporary until committed
   std::fputs(report::surface_table(rep).c_str(), stdout);
-  if (auto c = report::write_file_atomic(dir / "surface.csv", report::surface_csv(rep)); !c) {
-    return report_error(c.error());
-  }
-  if (auto c = report::write_file_atomic(dir / "surface_summary.json", report::surface_summary_json(rep));
-      !c) {
-    return report_error(c.error());
+  const std::pair<const char*, std::string> files[] = {
+      {"surface.csv", report::surface_csv(rep)},
+      {"surface_summary.json", report::surface_summary_json(rep)}};
+  for (const auto& [name, text] : files) {
+    if (auto c = report::write_file_atomic(dir / name, text); !c) return report_error(c.error());
   }
   if (o.plots) {
     if (auto w = report::write_figure(report::surface_figure(rep), dir / "fig_surface"); !w) {
@@ -144,9 +149,10 @@ int run(const SurfaceOptions& o) {
   }
   if (auto c = out_dir->commit(); !c) return report_error(c.error());
   if (o.plots) std::printf("wrote %s.png and .svg\n", (target / "fig_surface").c_str());
-  std::printf("heights along z; LS = least-squares straightness, MZ = minimum zone; "
-              "step = right line - left line at x = reversal\nwrote %s and %s\n",
-              (target / "surface.csv").c_str(), (target / "surface_summary.json").c_str());
+  std::printf(
+      "heights along z; LS = least-squares straightness, MZ = minimum zone; "
+      "step = right line - left line at x = reversal\nwrote %s and %s\n",
+      (target / "surface.csv").c_str(), (target / "surface_summary.json").c_str());
   return k_exit_ok;
 }
 
@@ -156,41 +162,36 @@ void add_surface_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<SurfaceOptions>();
   CLI::App* sub = app.add_subcommand(
       "surface", "Straightness and step height of scanned profiles of the test piece (Fig. 5-6)");
-  sub->add_option("SCAN", o->scan, "Scan file")
-      ->type_name("FILE")->required();
-  sub->add_option("--format", o->format,
-                  "auto (from the first data line: 3 fields points, 2 xz, 1 column, more rows), points (rows "
-                  "'x y z', a profile per y), xz (rows 'x z'), column (one z per row) or rows (a profile per line)")
-      ->type_name("NAME")
-      ->capture_default_str();
-  sub->add_option("--z-unit", o->z_unit, "Unit of the heights: mm or um")
-      ->type_name("UNIT")->capture_default_str();
-  sub->add_option("--pitch,--dx", o->pitch, "x spacing of the column and rows layouts, mm, in (0, 1e4] (required for them)")
-      ->type_name("MM")->check(finite_number());
-  sub->add_option("--x0", o->x0, "First x of the column and rows layouts, mm")
-      ->type_name("MM")->check(finite_number())->capture_default_str();
-  sub->add_option("--skip-rows", o->skip_rows, "Header lines to skip, 0 .. 1e6 (default: auto-detected)")
-      ->type_name("N")->transform(whole_number());
-  sub->add_option("--separator", o->separator, "auto, comma, semicolon, tab or whitespace")
-      ->type_name("NAME")->capture_default_str();
-  sub->add_option("--decimal", o->decimal, "Decimal mark: auto (comma with a semicolon separator), point or comma")
-      ->type_name("NAME")
-      ->capture_default_str();
-  sub->add_option("--invalid", o->invalid,
-                  "Raw values meaning no reading, comma-separated; 'default' (+-99999.9999, +-999999) or 'none'")
-      ->type_name("LIST")
-      ->capture_default_str();
-  sub->add_option("--y-tol", o->y_tol, "Points layout: rows within this in y are one profile, mm, in [0, 1e4]")
-      ->type_name("MM")->check(finite_number())->capture_default_str();
-  sub->add_option("--outliers", o->outliers, "none or mad:K (reject |r - median| > K*1.4826*MAD, K in [1, 100])")
-      ->type_name("none|mad:K")
-      ->capture_default_str();
-  sub->add_option("--reversal-x", o->reversal_x, "x of the reversal, mm (default: middle of each profile)")
-      ->type_name("MM")->check(finite_number());
-  sub->add_option("--transition", o->transition, "Width left out around the reversal, mm, in [0, 1e4]")
-      ->type_name("MM")->check(finite_number())->capture_default_str();
-  sub->add_option("--out", o->out, "Output directory")
-      ->type_name("DIR")->capture_default_str();
+  sub->add_option("SCAN", o->scan, "Scan file")->type_name("FILE")->required();
+  add_text(*sub, "--format", o->format,
+           "auto (from the first data line: 3 fields points, 2 xz, 1 column, more rows), points "
+           "(rows 'x y z', a profile per y), xz (rows 'x z'), column (one z per row) or rows (a "
+           "profile per line)",
+           "NAME");
+  add_text(*sub, "--z-unit", o->z_unit, "Unit of the heights: mm or um", "UNIT");
+  add_number(*sub, "--pitch,--dx", o->pitch,
+             "x spacing of the column and rows layouts, mm, in (0, 1e4] (required for them)", "MM");
+  add_number(*sub, "--x0", o->x0, "First x of the column and rows layouts, mm", "MM");
+  sub->add_option("--skip-rows", o->skip_rows,
+                  "Header lines to skip, 0 .. 1e6 (default: auto-detected)")
+      ->type_name("N")
+      ->transform(whole_number());
+  add_text(*sub, "--separator", o->separator, "auto, comma, semicolon, tab or whitespace", "NAME");
+  add_text(*sub, "--decimal", o->decimal,
+           "Decimal mark: auto (comma with a semicolon separator), point or comma", "NAME");
+  add_text(*sub, "--invalid", o->invalid,
+           "Raw values meaning no reading, comma-separated; 'default' (+-99999.9999, +-999999) or "
+           "'none'",
+           "LIST");
+  add_number(*sub, "--y-tol", o->y_tol,
+             "Points layout: rows within this in y are one profile, mm, in [0, 1e4]", "MM");
+  add_text(*sub, "--outliers", o->outliers,
+           "none or mad:K (reject |r - median| > K*1.4826*MAD, K in [1, 100])", "none|mad:K");
+  add_number(*sub, "--reversal-x", o->reversal_x,
+             "x of the reversal, mm (default: middle of each profile)", "MM");
+  add_number(*sub, "--transition", o->transition,
+             "Width left out around the reversal, mm, in [0, 1e4]", "MM");
+  add_text(*sub, "--out", o->out, "Output directory", "DIR");
   sub->add_flag("--plots", o->plots, "Also draw fig_surface.png/.svg (like Fig. 6)");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
 }

@@ -12,6 +12,7 @@
 #include "commands/commands.hpp"
 #include "commands/dask_worker.hpp"
 #include "commands/measure_common.hpp"
+#include "commands/program_options.hpp"
 #include "commands/run_options.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/parse.hpp"
@@ -67,13 +68,8 @@ int run(const TradeoffOptions& o) {
   q.spec.threads = *threads;
   if (auto v = run::validate(q.spec); !v) return report_error(v.error());
   if (!o.program.empty()) {
-    auto dialect = nc::parse_dialect(o.dialect);
-    if (!dialect) {
-      return report_error(Error{ErrorCode::InvalidArgument,
-                                fmt::format("--dialect must be auto, fanuc, siemens, heidenhain "
-                                            "or linuxcnc (got '{}')",
-                                            o.dialect)});
-    }
+    auto dialect = parse_read_dialect(o.dialect);
+    if (!dialect) return report_error(dialect.error());
     q.program = o.program;
     q.dialect = *dialect;
   } else {
@@ -138,10 +134,8 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
   sub->add_option("PROGRAM", o->program,
                   "NC program to run instead of the reversal test (its programmed feeds)")
       ->type_name("FILE");
-  sub->add_option("--dialect", o->dialect,
-                  "PROGRAM's dialect: auto, fanuc, siemens, heidenhain, linuxcnc")
-      ->type_name("NAME")
-      ->capture_default_str();
+  add_text(*sub, "--dialect", o->dialect,
+           "PROGRAM's dialect: auto, fanuc, siemens, heidenhain, linuxcnc", "NAME");
   o->test.add_to(*sub, "Tool-tip feed in the WCS, mm/min (one value)");
   o->smoothing.add_to(*sub);
   // The planned runs take their tolerances from the lists below.
@@ -154,21 +148,18 @@ void add_tradeoff_command(CLI::App& app, Action& action) {
       ->type_name("LIST")
       ->check(finite_number())
       ->default_str(join_numbers(o->fir_scales));
-  sub->add_option("--tolerances", o->tolerances,
-                  "Planned runs: tip tolerances, mm, comma-separated, each in [0, 10]; run i takes "
-                  "the i-th of "
-                  "these and of --rotary-tolerances (one value pairs with all); '' with "
-                  "--rotary-tolerances '': no planned runs")
-      ->type_name("LIST")
-      ->capture_default_str();
-  sub->add_option("--rotary-tolerances", o->rotary_tolerances,
-                  "Planned runs: rotary (orientation) tolerances, deg, comma-separated, each in "
-                  "[0, 11.46]")
-      ->type_name("LIST")
-      ->capture_default_str();
+  add_text(*sub, "--tolerances", o->tolerances,
+           "Planned runs: tip tolerances, mm, comma-separated, each in [0, 10]; run i takes the "
+           "i-th of these and of --rotary-tolerances (one value pairs with all); '' with "
+           "--rotary-tolerances '': no planned runs",
+           "LIST");
+  add_text(*sub, "--rotary-tolerances", o->rotary_tolerances,
+           "Planned runs: rotary (orientation) tolerances, deg, comma-separated, each in "
+           "[0, 11.46]",
+           "LIST");
   sub->add_flag("--no-wcs", o->no_wcs, "Leave out the ideal WCS run");
   sub->add_flag("--no-plots", o->no_plots, "Skip the figure");
-  sub->add_option("--out", o->out, "Output directory")->type_name("DIR")->capture_default_str();
+  add_output_dir(*sub, o->out);
   o->run.add_to(*sub, false, true);
   add_scheduler_options(*sub, o->scheduler, o->job, "points", "point");
   sub->callback([o, &action] { action = [o] { return run(*o); }; });
