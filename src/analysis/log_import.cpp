@@ -153,12 +153,21 @@ Result<void> validate(const LogMapping& map) {
   return {};
 }
 
+namespace {
+/// The non-empty items of a comma-separated spec ("X=2,,Y=3": "X=2", "Y=3").
+std::vector<std::string> spec_items(const std::string& spec) {
+  std::vector<std::string> items;
+  for (const std::string_view piece : rotsync::split(spec, ',')) {
+    if (!piece.empty()) items.emplace_back(piece);
+  }
+  return items;
+}
+}  // namespace
+
 Result<LogMapping> apply_column_spec(LogMapping map, const std::string& spec,
                                      const kinematics::Machine& m) {
   const auto names = m.axis_names();
-  for (const std::string_view piece : rotsync::split(spec, ',')) {
-    const std::string item(piece);
-    if (item.empty()) continue;
+  for (const std::string& item : spec_items(spec)) {
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {
       return fail(ErrorCode::InvalidArgument,
@@ -252,9 +261,7 @@ Result<LogMapping> apply_column_spec(LogMapping map, const std::string& spec,
 Result<LogMapping> apply_constant_spec(LogMapping map, const std::string& spec,
                                        const kinematics::Machine& m) {
   const auto names = m.axis_names();
-  for (const std::string_view piece : rotsync::split(spec, ',')) {
-    const std::string item(piece);
-    if (item.empty()) continue;
+  for (const std::string& item : spec_items(spec)) {
     const std::size_t eq = item.find('=');
     std::size_t axis = 5;
     if (eq != std::string::npos) {

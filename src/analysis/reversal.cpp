@@ -165,16 +165,7 @@ std::optional<std::pair<double, double>> ReversalAccumulator::Window::slope() co
 ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
                                          const smoothing::FilterConfig& filter,
                                          double act_settle_s)
-    : cfg_(cfg) {
-  const ReversalWindows w = reversal_windows(cfg, filter);
-  before_ = Window{w.before_lo_s, w.before_hi_s};
-  after_ = Window{w.after_lo_s, w.after_hi_s};
-  if (act_settle_s >= 0.0) {
-    with_act_ = true;
-    before_act_ = Window{w.before_lo_s + act_settle_s, w.before_hi_s};
-    after_act_ = Window{w.after_lo_s + act_settle_s, w.after_hi_s};
-  }
-}
+    : ReversalAccumulator(cfg, reversal_windows(cfg, filter), act_settle_s) {}
 
 ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
                                          const ReversalWindows& w, double act_settle_s)

@@ -15,16 +15,21 @@ void put_max_error(nlohmann::json& j, const SimStats& st) {
   j["max_abs_contour_error_s_mm"] = st.max_abs_error_s_mm;
 }
 
+/// Where the log's record came from: the log file, its rows, its time of t = 0.
+void put_log_origin(nlohmann::json& j, const AnalyzeReport& r) {
+  j["source"] = "log";
+  j["scheme"] = "log";
+  j["log_file"] = r.log_file;
+  j["log_rows"] = r.rows;
+  j["t0_s"] = r.t0_s;
+}
+
 /// The log against a nominal path that is not a reversal test.
 nlohmann::json log_record(const AnalyzeReport& r) {
   const SimStats& st = r.log_stats;
   nlohmann::json j;
-  j["source"] = "log";
-  j["scheme"] = "log";
+  put_log_origin(j, r);
   j["feed_mm_per_min"] = r.nominal_feed_mm_min;
-  j["log_file"] = r.log_file;
-  j["log_rows"] = r.rows;
-  j["t0_s"] = r.t0_s;
   put_max_error(j, st);
   j["max_abs_contour_error_line"] = st.max_abs_error_line;
   j["max_abs_contour_error_block_number"] = st.max_abs_error_block >= 0
@@ -47,12 +52,11 @@ nlohmann::json log_record(const AnalyzeReport& r) {
 nlohmann::json reversal_records(const AnalyzeReport& r) {
   nlohmann::json runs = nlohmann::json::parse(reversal_summary_json(r.reversal));
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    runs[i]["source"] = i == 0 ? "log" : "simulation";
-    if (i > 0) continue;
-    runs[i]["scheme"] = "log";
-    runs[i]["log_file"] = r.log_file;
-    runs[i]["log_rows"] = r.rows;
-    runs[i]["t0_s"] = r.t0_s;
+    if (i > 0) {
+      runs[i]["source"] = "simulation";
+      continue;
+    }
+    put_log_origin(runs[i], r);
     runs[i]["predicted"] = {
         {"plateau_before_mm", nullptr}, {"plateau_after_mm", nullptr}, {"step_mm", nullptr}};
   }

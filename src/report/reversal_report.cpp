@@ -17,6 +17,17 @@ nlohmann::json opt(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
+/// One plateau's fields (`side` before or after the reversal): its level, its spread, its
+/// tilt and the tilt's uncertainty; null where the level or the tilt is not known.
+void put_plateau(nlohmann::json& j, const std::string& side, const std::optional<double>& level,
+                 double spread, const std::optional<double>& tilt, double tilt_u) {
+  const std::string key = "plateau_" + side;
+  j[key + "_mm"] = opt(level);
+  j[key + "_spread_mm"] = level ? nlohmann::json(spread) : nlohmann::json(nullptr);
+  j[key + "_tilt_mm_per_mm"] = opt(tilt);
+  j[key + "_tilt_u_mm_per_mm"] = tilt ? nlohmann::json(tilt_u) : nlohmann::json(nullptr);
+}
+
 std::string opt_str(const std::optional<double>& v) {
   return v ? fmt::format("{:+.4f}", *v) : std::string("    -  ");
 }
@@ -36,19 +47,11 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["max_abs_contour_error_time_s"] = s.max_abs_error_t_s;
     j["motion_time_s"] = s.motion_time_s;
     if (s.plan) j["planned"] = plan_stats_json(*s.plan);
-    j["plateau_before_mm"] = opt(s.plateau_before_mm);
-    j["plateau_after_mm"] = opt(s.plateau_after_mm);
+    put_plateau(j, "before", s.plateau_before_mm, s.plateau_before_spread_mm, s.plateau_before_tilt,
+                s.plateau_before_tilt_u);
+    put_plateau(j, "after", s.plateau_after_mm, s.plateau_after_spread_mm, s.plateau_after_tilt,
+                s.plateau_after_tilt_u);
     j["step_mm"] = opt(s.step_mm);
-    j["plateau_before_spread_mm"] =
-        s.plateau_before_mm ? nlohmann::json(s.plateau_before_spread_mm) : nlohmann::json(nullptr);
-    j["plateau_after_spread_mm"] =
-        s.plateau_after_mm ? nlohmann::json(s.plateau_after_spread_mm) : nlohmann::json(nullptr);
-    j["plateau_before_tilt_mm_per_mm"] = opt(s.plateau_before_tilt);
-    j["plateau_after_tilt_mm_per_mm"] = opt(s.plateau_after_tilt);
-    j["plateau_before_tilt_u_mm_per_mm"] =
-        s.plateau_before_tilt ? nlohmann::json(s.plateau_before_tilt_u) : nlohmann::json(nullptr);
-    j["plateau_after_tilt_u_mm_per_mm"] =
-        s.plateau_after_tilt ? nlohmann::json(s.plateau_after_tilt_u) : nlohmann::json(nullptr);
     if (!s.plateau_note.empty()) j["plateau_note"] = s.plateau_note;
     if (!s.prediction_note.empty()) j["prediction_note"] = s.prediction_note;
     if (s.predicted) {

@@ -164,6 +164,13 @@ std::string simulate_summary_json(const SimulateReport& r) {
   for (const auto& w : r.warnings) warnings.push_back(w);
   nlohmann::json modes = nlohmann::json::array();
   for (const auto& [line, code] : r.modes) modes.push_back({{"line", line}, {"code", code}});
+  // The program's fields, the same in every run's record.
+  const nlohmann::json program = {
+      {"program", r.program},         {"dialect", r.dialect},
+      {"lines", r.lines},             {"motion_blocks", r.motion_blocks},
+      {"path_points", r.path_points}, {"path_length_mm", r.path_length_mm},
+      {"warnings", warnings},         {"rapid_rate_mm_per_min", r.rapid_rate_mm_min},
+      {"program_modes", modes}};
   nlohmann::json arr = nlohmann::json::array();
   for (const SimulateRun& run : r.runs) {
     nlohmann::json j = run_record(r, run);
@@ -185,18 +192,10 @@ std::string simulate_summary_json(const SimulateReport& r) {
                                              "path; surface error: its component along the "
                                              "surface normal"
                                            : "distance of the tool tip to the programmed path";
-    j["program"] = r.program;
-    j["dialect"] = r.dialect;
-    j["lines"] = r.lines;
-    j["motion_blocks"] = r.motion_blocks;
-    j["path_points"] = r.path_points;
-    j["path_length_mm"] = r.path_length_mm;
+    j.update(program);
     j["motion_time_s"] = st.motion_time_s;
     j["cycles"] = st.cycles;
     j["rapid_cycles_excluded"] = st.rapid_cycles;
-    j["rapid_rate_mm_per_min"] = r.rapid_rate_mm_min;
-    j["warnings"] = warnings;
-    j["program_modes"] = modes;
     j["axis_loads"] = axis_loads_json(run.loads);
     j["limit_violations"] = limit_violations_json(run.loads);
     j["worst_blocks"] = worst_blocks_json(run.worst_blocks);
