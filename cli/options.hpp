@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <initializer_list>
+#include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -16,6 +18,19 @@ namespace rotsync::cli {
 
 /// What a chosen subcommand does once options are parsed; returns the exit status.
 using Action = std::function<int()>;
+
+/// Subcommand `name` of `parent`: `declare(sub, options)` gives its description and declares
+/// its options; once it is chosen and parsed, its action is `run(options)` (the options
+/// shared by the two, filled by parsing).
+template <class O>
+CLI::App* add_command(CLI::App& parent, Action& action, const std::string& name,
+                      int (*run)(const O&), void (*declare)(CLI::App&, O&)) {
+  auto o = std::make_shared<O>();
+  CLI::App* sub = parent.add_subcommand(name);
+  declare(*sub, *o);
+  sub->callback([o, run, &action] { action = [o, run] { return run(*o); }; });
+  return sub;
+}
 
 /// Exit statuses: 0 ok, 1 usage, 2 bad input, 3 numerical failure.
 inline constexpr int k_exit_ok = 0;
@@ -68,15 +83,18 @@ CLI::Option* add_number(CLI::App& app, const std::string& name, T& value, const 
   return o;
 }
 /// `--name TYPE` holding a whole number (whole_number() for an int, counting_number() for an
-/// unsigned one), its default shown in the help.
+/// unsigned one), its default shown in the help; a std::optional<int> has none to show.
 template <class T>
 CLI::Option* add_whole(CLI::App& app, const std::string& name, T& value, const std::string& help,
                        const std::string& type) {
-  static_assert(std::is_integral_v<T>, "add_whole takes an integer option");
-  return app.add_option(name, value, help)
-      ->type_name(type)
-      ->transform(std::is_signed_v<T> ? whole_number() : counting_number())
-      ->capture_default_str();
+  CLI::Option* o = app.add_option(name, value, help)->type_name(type);
+  if constexpr (std::is_integral_v<T>) {
+    return o->transform(std::is_signed_v<T> ? whole_number() : counting_number())
+        ->capture_default_str();
+  } else {
+    static_assert(std::is_same_v<T, std::optional<int>>, "add_whole takes an integer option");
+    return o->transform(whole_number());
+  }
 }
 /// `--name TYPE` holding a word or a path (its value checked by the library), its default
 /// shown in the help.

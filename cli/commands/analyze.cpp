@@ -35,17 +35,15 @@ int run(const AnalyzeOptions& o) {
   return k_exit_ok;
 }
 
+void declare(CLI::App& sub, AnalyzeOptions& o) {
+  sub.description("Convert a logged run to the WCS and compare it with the nominal path (Fig. 4)");
+  o.add_to(sub);
+}
+
 }  // namespace
 
 void add_analyze_command(CLI::App& app, Action& action) {
-  auto o = std::make_shared<AnalyzeOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "analyze", "Convert a logged run to the WCS and compare it with the nominal path (Fig. 4)");
-  o->add_to(*sub);
-  sub->callback([o, sub, &action] {
-    o->machine_given = sub->get_option("--machine")->count() > 0;
-    action = [o] { return run(*o); };
-  });
+  add_command(app, action, "analyze", run, declare);
 }
 
 }  // namespace rotsync::cli

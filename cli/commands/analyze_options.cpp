@@ -66,6 +66,7 @@ void AnalyzeOptions::add_to(CLI::App& sub) {
   rev.add_to(sub, "Feed of the logged run, mm/min");
   smoothing.add_to(sub);
   machine.add_to(sub);
+  machine_opt = sub.get_option("--machine");
   sub.add_option("--control", control,
                  "Also predict the run with a control model: linuxcnc (needs --ini, --program)")
       ->type_name("NAME");

@@ -36,7 +36,7 @@ struct AnalyzeOptions {
   MachineOptions machine;
   std::string control;  ///< "linuxcnc": also the LinuxCNC model of --program (--ini)
   std::string ini;
-  bool machine_given = false;
+  const CLI::Option* machine_opt = nullptr;  ///< whether --machine was given
   RunOptions run;
 
   /// Declare the options on the subcommand.

@@ -139,7 +139,7 @@ Result<run::AnalyzeRequest> AnalyzeOptions::request() const {
   auto m = resolve_machine(machine);
   if (!m) return Unexpected{m.error()};
   q.machine = std::move(*m);
-  q.machine_given = machine_given;
+  q.machine_given = machine_opt->count() > 0;
   if (tool_length) {  // the range is the machine's (kinematics::validate)
     q.machine.tool_length_mm = *tool_length;
     if (auto v = kinematics::validate(q.machine); !v)

@@ -103,43 +103,44 @@ int run(const CompensateOptions& o) {
   return k_exit_ok;
 }
 
-}  // namespace
-
-void add_compensate_command(CLI::App& app, Action& action) {
-  auto opts = std::make_shared<CompensateOptions>();
-  opts->smoothing.rotary_tolerance_deg = 5.0;  // the blend of a rotary reversal takes degrees
-  CLI::App* sub =
-      app.add_subcommand("compensate",
-                         "Rewrite an NC program so that the control's per-axis smoothing leaves no "
-                         "synchronisation error");
-  opts->read.add_program_to(*sub);
-  opts->machine.add_to(*sub);
-  opts->smoothing.add_to(*sub);
-  opts->ik_choice.add_to(*sub);
-  sub->add_option("--target", opts->target,
-                  "The motion to produce: wcs (the path smoothed along its length, rotary "
-                  "reversals blended within --rotary-tolerance) or planned")
+void declare(CLI::App& sub, CompensateOptions& o) {
+  sub.description(
+      "Rewrite an NC program so that the control's per-axis smoothing leaves no "
+      "synchronisation error");
+  o.smoothing.rotary_tolerance_deg = 5.0;  // the blend of a rotary reversal takes degrees
+  o.read.add_program_to(sub);
+  o.machine.add_to(sub);
+  o.smoothing.add_to(sub);
+  o.ik_choice.add_to(sub);
+  sub.add_option("--target", o.target,
+                 "The motion to produce: wcs (the path smoothed along its length, rotary "
+                 "reversals blended within --rotary-tolerance) or planned")
       ->type_name("NAME")
       ->check(CLI::IsMember({"wcs", "planned"}))
       ->capture_default_str();
-  add_number(*sub, "--block-ms", opts->block_ms, "Block duration of the written cuts, ms", "MS");
-  add_number(*sub, "--block-mm", opts->block_mm,
+  add_number(sub, "--block-ms", o.block_ms, "Block duration of the written cuts, ms", "MS");
+  add_number(sub, "--block-mm", o.block_mm,
              "Block length of the written cuts instead, mm, in [0.001, 1000]", "MM");
-  add_whole(*sub, "--decimals", opts->decimals, "Decimals of mm and deg values written, 3..9", "N");
-  sub->add_option("--model-uncertainty", opts->uncertainty,
-                  "Relative uncertainty of the time constants (e.g. 3%): report the worst "
-                  "contour error over the perturbed models")
+  add_whole(sub, "--decimals", o.decimals, "Decimals of mm and deg values written, 3..9", "N");
+  sub.add_option("--model-uncertainty", o.uncertainty,
+                 "Relative uncertainty of the time constants (e.g. 3%): report the worst "
+                 "contour error over the perturbed models")
       ->type_name("U");
-  sub->add_flag("--robust", opts->robust,
-                "Solve for all perturbed models at once (with --model-uncertainty)");
-  add_whole(*sub, "--iterations", opts->iterations, "Full-model corrections at most, 0..100", "N");
-  add_number(*sub, "--regularisation", opts->regularisation,
+  sub.add_flag("--robust", o.robust,
+               "Solve for all perturbed models at once (with --model-uncertainty)");
+  add_whole(sub, "--iterations", o.iterations, "Full-model corrections at most, 0..100", "N");
+  add_number(sub, "--regularisation", o.regularisation,
              "Weight of the block points' second differences, relative, in [0, 1]", "W");
-  opts->read.add_geometry_to(*sub);
-  sub->add_flag("--lenient", opts->read.lenient,
-                "Unknown codes that cannot change the path become warnings");
-  add_output_dir(*sub, opts->out);
-  sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
+  o.read.add_geometry_to(sub);
+  sub.add_flag("--lenient", o.read.lenient,
+               "Unknown codes that cannot change the path become warnings");
+  add_output_dir(sub, o.out);
+}
+
+}  // namespace
+
+void add_compensate_command(CLI::App& app, Action& action) {
+  add_command(app, action, "compensate", run, declare);
 }
 
 }  // namespace rotsync::cli

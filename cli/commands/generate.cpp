@@ -35,9 +35,7 @@ struct NcOutputOptions {
     sub.add_option("--work-offset", work_offset,
                    "Work offset start-up line, e.g. G54 (Heidenhain: a preset number)")
         ->type_name("CODE");
-    sub.add_option("--tool", tool, "Tool number, 0 .. 9999: tool change and length offset")
-        ->type_name("N")
-        ->transform(whole_number());
+    add_whole(sub, "--tool", tool, "Tool number, 0 .. 9999: tool change and length offset", "N");
     // The writer takes any spindle speed: the range is the CLI's.
     sub.add_option("--spindle", spindle, "Spindle speed, rpm, in [0, 1e6] (S word with M3)")
         ->type_name("RPM")
@@ -144,41 +142,41 @@ int run_singularity(const SingularityGenerateOptions& o) {
   return o.nc.emit(p, *dialect);
 }
 
+void declare_reversal(CLI::App& sub, ReversalGenerateOptions& o) {
+  sub.description("The reversal test (paper §2) as an NC program with tool center point control");
+  o.test.add_to(sub, "Tool-tip feed, mm/min (one feed)");
+  o.nc.add_to(sub);
+  o.machine.add_to(sub);
+}
+
+void declare_singularity(CLI::App& sub, SingularityGenerateOptions& o) {
+  sub.description(
+      "The near-singularity test (paper §5) as an NC program: tool vectors (the control's "
+      "IK) or rotary angles");
+  o.test.add_to(sub);
+  sub.add_option("--form", o.form,
+                 "vector: tool orientation as a WCS unit vector (G43.5 I J K, A3= B3= C3=, LN TX "
+                 "TY TZ); angles: rotary axes from rotsync's IK")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"vector", "angles"}))
+      ->capture_default_str();
+  add_number(sub, "--cycle", o.cycle,
+             "Interpolation cycle that sizes automatic transition blocks, s, in [1e-6, 0.1] (as "
+             "'rotsync singularity --cycle')",
+             "S");
+  add_whole(sub, "--vector-decimals", o.vector_decimals, "Decimals of tool-vector components, 3..9",
+            "N");
+  o.nc.add_to(sub);
+  o.machine.add_to(sub);
+}
+
 }  // namespace
 
 void add_generate_command(CLI::App& app, Action& action) {
   CLI::App* gen = app.add_subcommand("generate", "Write a test as an NC program for a control");
   gen->require_subcommand(1);
-
-  auto rev = std::make_shared<ReversalGenerateOptions>();
-  CLI::App* sub = gen->add_subcommand(
-      "reversal", "The reversal test (paper §2) as an NC program with tool center point control");
-  rev->test.add_to(*sub, "Tool-tip feed, mm/min (one feed)");
-  rev->nc.add_to(*sub);
-  rev->machine.add_to(*sub);
-  sub->callback([rev, &action] { action = [rev] { return run_reversal(*rev); }; });
-
-  auto sing = std::make_shared<SingularityGenerateOptions>();
-  CLI::App* s = gen->add_subcommand(
-      "singularity",
-      "The near-singularity test (paper §5) as an NC program: tool vectors (the control's IK) "
-      "or rotary angles");
-  sing->test.add_to(*s);
-  s->add_option("--form", sing->form,
-                "vector: tool orientation as a WCS unit vector (G43.5 I J K, A3= B3= C3=, LN TX "
-                "TY TZ); angles: rotary axes from rotsync's IK")
-      ->type_name("NAME")
-      ->check(CLI::IsMember({"vector", "angles"}))
-      ->capture_default_str();
-  add_number(*s, "--cycle", sing->cycle,
-             "Interpolation cycle that sizes automatic transition blocks, s, in [1e-6, 0.1] (as "
-             "'rotsync singularity --cycle')",
-             "S");
-  add_whole(*s, "--vector-decimals", sing->vector_decimals,
-            "Decimals of tool-vector components, 3..9", "N");
-  sing->nc.add_to(*s);
-  sing->machine.add_to(*s);
-  s->callback([sing, &action] { action = [sing] { return run_singularity(*sing); }; });
+  add_command(*gen, action, "reversal", run_reversal, declare_reversal);
+  add_command(*gen, action, "singularity", run_singularity, declare_singularity);
 }
 
 }  // namespace rotsync::cli

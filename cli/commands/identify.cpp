@@ -131,51 +131,50 @@ int run(const IdentifyOptions& o) {
   return k_exit_ok;
 }
 
-}  // namespace
-
-void add_identify_command(CLI::App& app, Action& action) {
-  auto o = std::make_shared<IdentifyOptions>();
-  CLI::App* sub =
-      app.add_subcommand("identify",
-                         "Estimate a control's smoothing (kernel variance, FIR equivalents, feed "
-                         "scaling) from reversal-test steps");
+void declare(CLI::App& sub, IdentifyOptions& o) {
+  sub.description(
+      "Estimate a control's smoothing (kernel variance, FIR equivalents, feed "
+      "scaling) from reversal-test steps");
   // Ranges are checked by analysis::identify (its words); CLI11 checks the numbers' form.
   auto list = [&](const char* name, std::vector<double>& v, const std::string& help) {
-    as_list(sub->add_option(name, v, help))->type_name("LIST")->check(finite_number());
+    as_list(sub.add_option(name, v, help))->type_name("LIST")->check(finite_number());
   };
-  list("--step", o->step,
+  list("--step", o.step,
        "Measured steps (after - before), mm, comma-separated (one per test), each |step| in "
        "[1e-12, 1e3]; the sign orients --tilt-* when no plateaus are given");
-  list("--feed", o->feed, "Feeds, mm/min (one, or one per test), each in [6e-4, 6e6]");
-  list("--omega", o->omega,
-       "Rotary rates, deg/min (one, or one per test), each in [3.5e-6, 3.4e6]");
+  list("--feed", o.feed, "Feeds, mm/min (one, or one per test), each in [6e-4, 6e6]");
+  list("--omega", o.omega, "Rotary rates, deg/min (one, or one per test), each in [3.5e-6, 3.4e6]");
   as_list(
-      sub->add_option("--x0", o->x0, "Offsets X0, mm (one, or one per test), each in [-1e5, 1e5]"))
+      sub.add_option("--x0", o.x0, "Offsets X0, mm (one, or one per test), each in [-1e5, 1e5]"))
       ->type_name("LIST")
       ->check(finite_number())
-      ->default_str(join_numbers(o->x0));
-  list("--before", o->before, "Optional plateaus before the reversal, mm, each in [-1e3, 1e3]");
-  list("--after", o->after, "Optional plateaus after the reversal, mm, each in [-1e3, 1e3]");
-  add_number(*sub, "--step-u", o->step_u, "Standard uncertainty of each step, mm, in [0, 1e3]",
-             "MM");
-  add_number(*sub, "--plateau-u", o->plateau_u,
+      ->default_str(join_numbers(o.x0));
+  list("--before", o.before, "Optional plateaus before the reversal, mm, each in [-1e3, 1e3]");
+  list("--after", o.after, "Optional plateaus after the reversal, mm, each in [-1e3, 1e3]");
+  add_number(sub, "--step-u", o.step_u, "Standard uncertainty of each step, mm, in [0, 1e3]", "MM");
+  add_number(sub, "--plateau-u", o.plateau_u,
              "Standard uncertainty of each plateau, mm, in [0, 1e3]", "MM");
-  add_number(*sub, "--feed-u", o->feed_u, "Relative standard uncertainty of the feeds, in [0, 1e3]",
+  add_number(sub, "--feed-u", o.feed_u, "Relative standard uncertainty of the feeds, in [0, 1e3]",
              "X");
-  add_number(*sub, "--omega-u", o->omega_u,
-             "Relative standard uncertainty of the rates, in [0, 1e3]", "X");
-  list("--tilt-before", o->tilt_before,
+  add_number(sub, "--omega-u", o.omega_u, "Relative standard uncertainty of the rates, in [0, 1e3]",
+             "X");
+  list("--tilt-before", o.tilt_before,
        "Optional slopes of the error along the line before the reversal, mm/mm, each in [-1, 1]");
-  list("--tilt-after", o->tilt_after, "Optional slopes after the reversal, mm/mm, each in [-1, 1]");
-  add_number(*sub, "--tilt-u", o->tilt_u,
+  list("--tilt-after", o.tilt_after, "Optional slopes after the reversal, mm/mm, each in [-1, 1]");
+  add_number(sub, "--tilt-u", o.tilt_u,
              "Standard uncertainty of each tilt, mm/mm, in (0, 1] (needed with --tilt-before; "
              "with --summary combined with the summary's fit uncertainty)",
              "MM/MM");
-  sub->add_option("--summary", o->summaries, "summary.json of 'rotsync reversal' (repeatable)")
+  sub.add_option("--summary", o.summaries, "summary.json of 'rotsync reversal' (repeatable)")
       ->type_name("FILE");
-  add_text(*sub, "--scheme", o->scheme, "Scheme of the summary runs to use", "SCHEME");
-  sub->add_option("--out", o->out, "Write the result as JSON to this file")->type_name("FILE");
-  sub->callback([o, &action] { action = [o] { return run(*o); }; });
+  add_text(sub, "--scheme", o.scheme, "Scheme of the summary runs to use", "SCHEME");
+  sub.add_option("--out", o.out, "Write the result as JSON to this file")->type_name("FILE");
+}
+
+}  // namespace
+
+void add_identify_command(CLI::App& app, Action& action) {
+  add_command(app, action, "identify", run, declare);
 }
 
 }  // namespace rotsync::cli

@@ -1,9 +1,9 @@
 // rotsync machines: list the built-in machines, show one, or write them as TOML files.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "commands/commands.hpp"
 #include "rotsync/kinematics/catalog.hpp"
@@ -30,10 +30,13 @@ int run(const MachinesOptions& o) {
   const auto all = kinematics::builtin_machines();
   if (!o.write_dir.empty()) {
     const std::filesystem::path dir(o.write_dir);
-    if (auto w = report::ensure_writable_dir(dir, "--write-toml"); !w) return report_error(w.error());
+    if (auto w = report::ensure_writable_dir(dir, "--write-toml"); !w)
+      return report_error(w.error());
     report::OutputSet set;  // all the files or none
     for (const auto& m : all) {
-      if (auto w = report::write_file_atomic(dir / (m.name + ".toml"), kinematics::machine_to_toml(m)); !w) {
+      if (auto w =
+              report::write_file_atomic(dir / (m.name + ".toml"), kinematics::machine_to_toml(m));
+          !w) {
         return report_error(w.error());
       }
     }
@@ -52,19 +55,19 @@ int run(const MachinesOptions& o) {
   return k_exit_ok;
 }
 
+void declare(CLI::App& sub, MachinesOptions& o) {
+  sub.description("List the built-in machines (name, type, axes, description)");
+  sub.add_option("--show", o.show,
+                 "Print the TOML description of a built-in NAME or a machine FILE.toml")
+      ->type_name("NAME|FILE");
+  sub.add_option("--write-toml", o.write_dir, "Write every built-in machine as DIR/NAME.toml")
+      ->type_name("DIR");
+}
+
 }  // namespace
 
 void add_machines_command(CLI::App& app, Action& action) {
-  auto opts = std::make_shared<MachinesOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "machines", "List the built-in machines (name, type, axes, description)");
-  sub->add_option("--show", opts->show,
-                  "Print the TOML description of a built-in NAME or a machine FILE.toml")
-      ->type_name("NAME|FILE");
-  sub->add_option("--write-toml", opts->write_dir,
-                  "Write every built-in machine as DIR/NAME.toml")
-      ->type_name("DIR");
-  sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
+  add_command(app, action, "machines", run, declare);
 }
 
 }  // namespace rotsync::cli

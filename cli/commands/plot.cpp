@@ -14,14 +14,21 @@ int plot_dir(const std::string& dir) {
   return k_exit_ok;
 }
 
+namespace {
+void declare(CLI::App& sub, std::string& dir) {
+  sub.description(
+      "Figures (PNG, SVG) of a results directory: axes in the MCS, velocity and "
+      "acceleration, contour error along the WCS path per scheme");
+  sub.add_option("DIR", dir,
+                 "Results directory: summary.json and its time series (CSV or npz), or a "
+                 "trade-off's tradeoff.json (its figure drawn again)")
+      ->type_name("DIR")
+      ->required();
+}
+}  // namespace
+
 void add_plot_command(CLI::App& app, Action& action) {
-  auto dir = std::make_shared<std::string>();
-  CLI::App* sub = app.add_subcommand(
-      "plot", "Figures (PNG, SVG) of a results directory: axes in the MCS, velocity and "
-              "acceleration, contour error along the WCS path per scheme");
-  sub->add_option("DIR", *dir, "Results directory: summary.json and its time series (CSV or npz), or a trade-off's tradeoff.json (its figure drawn again)")
-      ->type_name("DIR")->required();
-  sub->callback([dir, &action] { action = [dir] { return plot_dir(*dir); }; });
+  add_command(app, action, "plot", plot_dir, declare);
 }
 
 }  // namespace rotsync::cli

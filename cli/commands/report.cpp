@@ -35,39 +35,41 @@ std::filesystem::path report_dir(const std::string& dir) {
 struct ReportOptions {
   std::string dir, out;  ///< empty: DIR/report.html
   MachineOptions machine;
-  bool machine_given = false;
+  const CLI::Option* machine_opt = nullptr;  ///< whether --machine was given
 };
+
+int run(const ReportOptions& o) {
+  std::string mj;
+  if (o.machine_opt->count() > 0) {
+    auto mm = resolve_machine(o.machine);
+    if (!mm) return report_error(mm.error());
+    mj = machine_description_json(*mm);
+  }
+  const std::string out = o.out.empty() ? (report_dir(o.dir) / "report.html").string() : o.out;
+  return write_report(o.dir, out, mj);
+}
+
+void declare(CLI::App& sub, ReportOptions& o) {
+  sub.description(
+      "Self-contained HTML report (zoomable charts, summary, parameters, machine) of a "
+      "results directory");
+  sub.add_option("DIR", o.dir,
+                 "Result: a directory with summary.json and its time series (CSV or npz), "
+                 "tradeoff.json, surface_summary.json or identify.json, or such a file")
+      ->type_name("DIR")
+      ->required();
+  sub.add_option("-o,--output", o.out, "HTML file to write (default: DIR/report.html)")
+      ->type_name("FILE");
+  o.machine_opt = sub.add_option("--machine", o.machine.machine,
+                                 "Machine of the runs (default: the one recorded in "
+                                 "parameters.json)")
+                      ->type_name("NAME|FILE");
+}
+
 }  // namespace
 
 void add_report_command(CLI::App& app, Action& action) {
-  auto o = std::make_shared<ReportOptions>();
-  CLI::App* sub = app.add_subcommand("report",
-                                     "Self-contained HTML report (zoomable charts, summary, "
-                                     "parameters, machine) of a results directory");
-  sub->add_option("DIR", o->dir,
-                  "Result: a directory with summary.json and its time series (CSV or npz), "
-                  "tradeoff.json, surface_summary.json or identify.json, or such a file")
-      ->type_name("DIR")
-      ->required();
-  sub->add_option("-o,--output", o->out, "HTML file to write (default: DIR/report.html)")
-      ->type_name("FILE");
-  auto* m = sub->add_option("--machine", o->machine.machine,
-                            "Machine of the runs (default: the one recorded in parameters.json)")
-                ->type_name("NAME|FILE");
-  sub->callback([o, m, &action] {
-    o->machine_given = m->count() > 0;
-    action = [o] {
-      std::string mj;
-      if (o->machine_given) {
-        auto mm = resolve_machine(o->machine);
-        if (!mm) return report_error(mm.error());
-        mj = machine_description_json(*mm);
-      }
-      const std::string out =
-          o->out.empty() ? (report_dir(o->dir) / "report.html").string() : o->out;
-      return write_report(o->dir, out, mj);
-    };
-  });
+  add_command(app, action, "report", run, declare);
 }
 
 }  // namespace rotsync::cli

@@ -75,20 +75,19 @@ int run(const ReversalOptions& o) {
   return k_exit_ok;
 }
 
+void declare(CLI::App& sub, ReversalOptions& o) {
+  sub.description("Simulate the reversal test (paper §2, §4) under MCS and/or WCS smoothing");
+  o.test.add_to(sub, "Tool-tip feeds in the WCS, mm/min, comma-separated");
+  o.sim.add_to(sub);
+  sub.add_flag("--feed-limit", o.feed_limit,
+               "WCS runs: also search the feed that keeps every axis within the machine's "
+               "limits (simulates the test again at lower feeds)");
+}
+
 }  // namespace
 
 void add_reversal_command(CLI::App& app, Action& action) {
-  auto opts = std::make_shared<ReversalOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "reversal", "Simulate the reversal test (paper §2, §4) under MCS and/or WCS smoothing");
-  opts->test.add_to(*sub, "Tool-tip feeds in the WCS, mm/min, comma-separated");
-  opts->sim.smoothing.add_to(*sub);
-  opts->sim.machine.add_to(*sub);
-  opts->sim.add_outputs_to(*sub);
-  sub->add_flag("--feed-limit", opts->feed_limit,
-                "WCS runs: also search the feed that keeps every axis within the machine's "
-                "limits (simulates the test again at lower feeds)");
-  sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
+  add_command(app, action, "reversal", run, declare);
 }
 
 }  // namespace rotsync::cli

@@ -41,6 +41,12 @@ void RunOptions::add_to(CLI::App& app, bool with_series, bool with_jobs) {
   app.add_flag("--progress", progress_always, "Show progress also for short runs")->excludes(q);
 }
 
+void SimulatingOptions::add_to(CLI::App& app) {
+  smoothing.add_to(app);
+  machine.add_to(app);
+  add_outputs_to(app);
+}
+
 void SimulatingOptions::add_outputs_to(CLI::App& app) {
   add_text(app, "--scheme", scheme, "Smoothing scheme: mcs, wcs, planned, both (mcs, wcs) or all",
            "SCHEME");

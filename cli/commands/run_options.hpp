@@ -48,8 +48,9 @@ struct SimulatingOptions {
   std::string scheme = "both";
   std::string out = "out";
   RunOptions run;
-  /// --scheme, --out and the RunOptions (the command adds smoothing and machine where its
-  /// help lists them).
+  /// The controller, the machine, then add_outputs_to.
+  void add_to(CLI::App& app);
+  /// --scheme, --out and the RunOptions.
   void add_outputs_to(CLI::App& app);
 };
 

@@ -27,8 +27,10 @@ struct SimulateOptions {
   IkChoiceOptions ik_choice;  ///< how tool vectors (G43.5 I J K, A3=, TX) are solved
   std::string control;        ///< "" (rotsync's smoothing models) or "linuxcnc"
   std::string ini;            ///< --ini: the LinuxCNC configuration of --control linuxcnc
-  bool machine_given = false;
-  bool tolerance_given = false, rotary_tolerance_given = false;  ///< else the program's own
+  /// Whether --machine, --tolerance, --rotary-tolerance were given (else the program's own).
+  const CLI::Option* machine_opt = nullptr;
+  const CLI::Option* tolerance_opt = nullptr;
+  const CLI::Option* rotary_tolerance_opt = nullptr;
 };
 
 /// --control linuxcnc --ini FILE [--machine M]: LinuxCNC 2.9's motion.
@@ -43,7 +45,7 @@ int run_control(const SimulateOptions& o) {
   }
   LinuxcncSimulateArgs a{o.read.program, o.ini,     o.sim.out,
                          std::nullopt,   o.sim.run, o.sim.smoothing.max_cycles};
-  if (o.machine_given) {
+  if (o.machine_opt->count() > 0) {
     auto m = o.sim.machine.resolve();
     if (!m) return report_error(m.error());
     a.machine = *m;
@@ -73,8 +75,8 @@ Result<run::SimulateRequest> request(const SimulateOptions& o) {
   q.read.max_errors = o.max_errors;
   if (!o.reversal_axis.empty()) q.reversal_axis = o.reversal_axis[0];  // C, A or B (CLI11)
   q.worst_blocks = o.worst;
-  q.tolerance_given = o.tolerance_given;
-  q.rotary_tolerance_given = o.rotary_tolerance_given;
+  q.tolerance_given = o.tolerance_opt->count() > 0;
+  q.rotary_tolerance_given = o.rotary_tolerance_opt->count() > 0;
   q.out = o.sim.out;
   q.out_name = "--out";
   return q;
@@ -113,46 +115,45 @@ int run(const SimulateOptions& o) {
   return k_exit_ok;
 }
 
-}  // namespace
-
-void add_simulate_command(CLI::App& app, Action& action) {
-  auto opts = std::make_shared<SimulateOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "simulate", "Simulate an NC program (Fanuc, Siemens, Heidenhain, LinuxCNC, ISO G-code)");
-  opts->read.add_program_to(*sub);
-  opts->sim.machine.add_to(*sub);
-  opts->sim.smoothing.add_to(*sub);
-  opts->ik_choice.add_to(*sub);
-  opts->sim.add_outputs_to(*sub);
-  sub->add_flag("--lenient", opts->read.lenient,
-                "Unknown codes that cannot change the path become warnings (listed in the "
-                "summary); codes that move an axis stay errors");
-  add_whole(*sub, "--max-errors", opts->max_errors,
+void declare(CLI::App& sub, SimulateOptions& o) {
+  sub.description("Simulate an NC program (Fanuc, Siemens, Heidenhain, LinuxCNC, ISO G-code)");
+  o.read.add_program_to(sub);
+  o.sim.machine.add_to(sub);
+  o.sim.smoothing.add_to(sub);
+  o.ik_choice.add_to(sub);
+  o.sim.add_outputs_to(sub);
+  sub.add_flag("--lenient", o.read.lenient,
+               "Unknown codes that cannot change the path become warnings (listed in the "
+               "summary); codes that move an axis stay errors");
+  add_whole(sub, "--max-errors", o.max_errors,
             "Errors of the program reported before reading stops, in [1, 1000] (every located "
             "error is reported, in order)",
             "N");
-  add_whole(*sub, "--worst", opts->worst,
-            "Blocks listed by contour error (largest first), in [0, 1000]", "N");
-  opts->read.add_geometry_to(*sub);
-  sub->add_option("--reversal-axis", opts->reversal_axis,
-                  "Analyse the program as a reversal test of this axis (C, A, B); default: "
-                  "from its ROTSYNC REVERSAL header comment")
+  add_whole(sub, "--worst", o.worst, "Blocks listed by contour error (largest first), in [0, 1000]",
+            "N");
+  o.read.add_geometry_to(sub);
+  sub.add_option("--reversal-axis", o.reversal_axis,
+                 "Analyse the program as a reversal test of this axis (C, A, B); default: "
+                 "from its ROTSYNC REVERSAL header comment")
       ->type_name("AXIS")
       ->check(CLI::IsMember({"C", "A", "B"}));
-  sub->add_option("--control", opts->control,
-                  "Reproduce a real control's motion instead: linuxcnc (LinuxCNC 2.9, with --ini)")
+  sub.add_option("--control", o.control,
+                 "Reproduce a real control's motion instead: linuxcnc (LinuxCNC 2.9, with --ini)")
       ->type_name("NAME")
       ->check(CLI::IsMember({"linuxcnc"}));
-  sub->add_option("--ini", opts->ini,
-                  "LinuxCNC INI file of --control linuxcnc (limits, servo period, kinematics, "
-                  "tool table); with --machine, the machine file gives the kinematics")
+  sub.add_option("--ini", o.ini,
+                 "LinuxCNC INI file of --control linuxcnc (limits, servo period, kinematics, "
+                 "tool table); with --machine, the machine file gives the kinematics")
       ->type_name("FILE");
-  sub->callback([opts, sub, &action] {
-    opts->machine_given = sub->get_option("--machine")->count() > 0;
-    opts->tolerance_given = sub->get_option("--tolerance")->count() > 0;
-    opts->rotary_tolerance_given = sub->get_option("--rotary-tolerance")->count() > 0;
-    action = [opts] { return run(*opts); };
-  });
+  o.machine_opt = sub.get_option("--machine");
+  o.tolerance_opt = sub.get_option("--tolerance");
+  o.rotary_tolerance_opt = sub.get_option("--rotary-tolerance");
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app, Action& action) {
+  add_command(app, action, "simulate", run, declare);
 }
 
 }  // namespace rotsync::cli

@@ -112,20 +112,19 @@ int run(const SingularityOptions& o) {
   return k_exit_ok;
 }
 
+void declare(CLI::App& sub, SingularityOptions& o) {
+  sub.description(
+      "Simulate the near-singularity test (paper §5, Fig. 15-17) under MCS and/or WCS smoothing");
+  o.test.add_to(sub);
+  o.sim.add_to(sub);
+  sub.add_flag("--no-feed-limit", o.no_feed_limit,
+               "WCS: skip the search of the feed that keeps every axis within its limits");
+}
+
 }  // namespace
 
 void add_singularity_command(CLI::App& app, Action& action) {
-  auto opts = std::make_shared<SingularityOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "singularity",
-      "Simulate the near-singularity test (paper §5, Fig. 15-17) under MCS and/or WCS smoothing");
-  opts->test.add_to(*sub);
-  opts->sim.smoothing.add_to(*sub);
-  opts->sim.machine.add_to(*sub);
-  opts->sim.add_outputs_to(*sub);
-  sub->add_flag("--no-feed-limit", opts->no_feed_limit,
-                "WCS: skip the search of the feed that keeps every axis within its limits");
-  sub->callback([opts, &action] { action = [opts] { return run(*opts); }; });
+  add_command(app, action, "singularity", run, declare);
 }
 
 }  // namespace rotsync::cli

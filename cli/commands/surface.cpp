@@ -156,44 +156,43 @@ int run(const SurfaceOptions& o) {
   return k_exit_ok;
 }
 
-}  // namespace
-
-void add_surface_command(CLI::App& app, Action& action) {
-  auto o = std::make_shared<SurfaceOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "surface", "Straightness and step height of scanned profiles of the test piece (Fig. 5-6)");
-  sub->add_option("SCAN", o->scan, "Scan file")->type_name("FILE")->required();
-  add_text(*sub, "--format", o->format,
+void declare(CLI::App& sub, SurfaceOptions& o) {
+  sub.description("Straightness and step height of scanned profiles of the test piece (Fig. 5-6)");
+  sub.add_option("SCAN", o.scan, "Scan file")->type_name("FILE")->required();
+  add_text(sub, "--format", o.format,
            "auto (from the first data line: 3 fields points, 2 xz, 1 column, more rows), points "
            "(rows 'x y z', a profile per y), xz (rows 'x z'), column (one z per row) or rows (a "
            "profile per line)",
            "NAME");
-  add_text(*sub, "--z-unit", o->z_unit, "Unit of the heights: mm or um", "UNIT");
-  add_number(*sub, "--pitch,--dx", o->pitch,
+  add_text(sub, "--z-unit", o.z_unit, "Unit of the heights: mm or um", "UNIT");
+  add_number(sub, "--pitch,--dx", o.pitch,
              "x spacing of the column and rows layouts, mm, in (0, 1e4] (required for them)", "MM");
-  add_number(*sub, "--x0", o->x0, "First x of the column and rows layouts, mm", "MM");
-  sub->add_option("--skip-rows", o->skip_rows,
-                  "Header lines to skip, 0 .. 1e6 (default: auto-detected)")
-      ->type_name("N")
-      ->transform(whole_number());
-  add_text(*sub, "--separator", o->separator, "auto, comma, semicolon, tab or whitespace", "NAME");
-  add_text(*sub, "--decimal", o->decimal,
+  add_number(sub, "--x0", o.x0, "First x of the column and rows layouts, mm", "MM");
+  add_whole(sub, "--skip-rows", o.skip_rows,
+            "Header lines to skip, 0 .. 1e6 (default: auto-detected)", "N");
+  add_text(sub, "--separator", o.separator, "auto, comma, semicolon, tab or whitespace", "NAME");
+  add_text(sub, "--decimal", o.decimal,
            "Decimal mark: auto (comma with a semicolon separator), point or comma", "NAME");
-  add_text(*sub, "--invalid", o->invalid,
+  add_text(sub, "--invalid", o.invalid,
            "Raw values meaning no reading, comma-separated; 'default' (+-99999.9999, +-999999) or "
            "'none'",
            "LIST");
-  add_number(*sub, "--y-tol", o->y_tol,
+  add_number(sub, "--y-tol", o.y_tol,
              "Points layout: rows within this in y are one profile, mm, in [0, 1e4]", "MM");
-  add_text(*sub, "--outliers", o->outliers,
+  add_text(sub, "--outliers", o.outliers,
            "none or mad:K (reject |r - median| > K*1.4826*MAD, K in [1, 100])", "none|mad:K");
-  add_number(*sub, "--reversal-x", o->reversal_x,
+  add_number(sub, "--reversal-x", o.reversal_x,
              "x of the reversal, mm (default: middle of each profile)", "MM");
-  add_number(*sub, "--transition", o->transition,
+  add_number(sub, "--transition", o.transition,
              "Width left out around the reversal, mm, in [0, 1e4]", "MM");
-  add_text(*sub, "--out", o->out, "Output directory", "DIR");
-  sub->add_flag("--plots", o->plots, "Also draw fig_surface.png/.svg (like Fig. 6)");
-  sub->callback([o, &action] { action = [o] { return run(*o); }; });
+  add_text(sub, "--out", o.out, "Output directory", "DIR");
+  sub.add_flag("--plots", o.plots, "Also draw fig_surface.png/.svg (like Fig. 6)");
+}
+
+}  // namespace
+
+void add_surface_command(CLI::App& app, Action& action) {
+  add_command(app, action, "surface", run, declare);
 }
 
 }  // namespace rotsync::cli

@@ -123,46 +123,47 @@ int run(const TradeoffOptions& o) {
   return k_exit_ok;
 }
 
-}  // namespace
-
-void add_tradeoff_command(CLI::App& app, Action& action) {
-  auto o = std::make_shared<TradeoffOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "tradeoff",
+void declare(CLI::App& sub, TradeoffOptions& o) {
+  sub.description(
       "Motion time against max contour error for one feed: MCS over a range of filter time "
       "constants, ideal WCS, planned over a range of tolerances; the Pareto front");
-  sub->add_option("PROGRAM", o->program,
-                  "NC program to run instead of the reversal test (its programmed feeds)")
+  sub.add_option("PROGRAM", o.program,
+                 "NC program to run instead of the reversal test (its programmed feeds)")
       ->type_name("FILE");
-  add_text(*sub, "--dialect", o->dialect,
+  add_text(sub, "--dialect", o.dialect,
            "PROGRAM's dialect: auto, fanuc, siemens, heidenhain, linuxcnc", "NAME");
-  o->test.add_to(*sub, "Tool-tip feed in the WCS, mm/min (one value)");
-  o->smoothing.add_to(*sub);
+  o.test.add_to(sub, "Tool-tip feed in the WCS, mm/min (one value)");
+  o.smoothing.add_to(sub);
   // The planned runs take their tolerances from the lists below.
-  sub->remove_option(sub->get_option("--tolerance"));
-  sub->remove_option(sub->get_option("--rotary-tolerance"));
-  o->machine.add_to(*sub);
-  as_list(sub->add_option("--fir-scales", o->fir_scales,
-                          "MCS runs: factors on every time constant of the chain (--fir/--accdec), "
-                          "comma-separated, each in [0.01, 100]"))
+  sub.remove_option(sub.get_option("--tolerance"));
+  sub.remove_option(sub.get_option("--rotary-tolerance"));
+  o.machine.add_to(sub);
+  as_list(sub.add_option("--fir-scales", o.fir_scales,
+                         "MCS runs: factors on every time constant of the chain (--fir/--accdec), "
+                         "comma-separated, each in [0.01, 100]"))
       ->type_name("LIST")
       ->check(finite_number())
-      ->default_str(join_numbers(o->fir_scales));
-  add_text(*sub, "--tolerances", o->tolerances,
+      ->default_str(join_numbers(o.fir_scales));
+  add_text(sub, "--tolerances", o.tolerances,
            "Planned runs: tip tolerances, mm, comma-separated, each in [0, 10]; run i takes the "
            "i-th of these and of --rotary-tolerances (one value pairs with all); '' with "
            "--rotary-tolerances '': no planned runs",
            "LIST");
-  add_text(*sub, "--rotary-tolerances", o->rotary_tolerances,
+  add_text(sub, "--rotary-tolerances", o.rotary_tolerances,
            "Planned runs: rotary (orientation) tolerances, deg, comma-separated, each in "
            "[0, 11.46]",
            "LIST");
-  sub->add_flag("--no-wcs", o->no_wcs, "Leave out the ideal WCS run");
-  sub->add_flag("--no-plots", o->no_plots, "Skip the figure");
-  add_output_dir(*sub, o->out);
-  o->run.add_to(*sub, false, true);
-  add_scheduler_options(*sub, o->scheduler, o->job, "points", "point");
-  sub->callback([o, &action] { action = [o] { return run(*o); }; });
+  sub.add_flag("--no-wcs", o.no_wcs, "Leave out the ideal WCS run");
+  sub.add_flag("--no-plots", o.no_plots, "Skip the figure");
+  add_output_dir(sub, o.out);
+  o.run.add_to(sub, false, true);
+  add_scheduler_options(sub, o.scheduler, o.job, "points", "point");
+}
+
+}  // namespace
+
+void add_tradeoff_command(CLI::App& app, Action& action) {
+  add_command(app, action, "tradeoff", run, declare);
 }
 
 }  // namespace rotsync::cli
