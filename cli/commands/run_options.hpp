@@ -39,4 +39,19 @@ struct RunOptions {
   [[nodiscard]] Result<run::RunSettings> settings(run::ProgressObserver* observer) const;
 };
 
+/// The options of a command that simulates under a set of schemes into a results directory
+/// (reversal, singularity, simulate): the controller, the machine, --scheme, --out and the
+/// RunOptions.
+struct SimulatingOptions {
+  SmoothingOptions smoothing;
+  MachineOptions machine;
+  std::string scheme = "both";
+  std::string out = "out";
+  RunOptions run;
+  /// The controller, the machine, then add_outputs_to.
+  void add_to(CLI::App& app);
+  /// --scheme, --out and the RunOptions.
+  void add_outputs_to(CLI::App& app);
+};
+
 }  // namespace rotsync::cli
