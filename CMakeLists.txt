@@ -60,10 +60,13 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/src/analysis/axis_loads.cpp PR
   COMPILE_OPTIONS "-fopenmp-simd")
 target_link_libraries(rotsync PRIVATE mvec m)
 
-# report/npz: numpy archives of the time series (Debian libminizip-dev).
+# report/npz: numpy archives of the time series: read with minizip (Debian libminizip-dev),
+# written with the CRC-32 of libdeflate (libdeflate-dev) and zlib (zlib1g-dev).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)
-target_link_libraries(rotsync PRIVATE PkgConfig::MINIZIP)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
+target_link_libraries(rotsync PRIVATE PkgConfig::MINIZIP PkgConfig::LIBDEFLATE PkgConfig::ZLIB)
 
 # report/plplot: figures as PNG and SVG (optional; without PLplot the figure writers report
 # "not available" and the rest builds unchanged).

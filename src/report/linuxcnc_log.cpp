@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 
 #include "row_file.hpp"
 
@@ -27,17 +26,15 @@ std::array<double, k_columns> row_values(const sim::LinuxcncSample& s) {
   return v;
 }
 
-char* format_row(char* p, const sim::LinuxcncSample& s) {
-  const auto v = row_values(s);
-  p = format_fixed(p, v[0], 6);
-  for (std::size_t i = 1; i + 1 < k_columns; ++i) {
-    *p++ = ',';
-    p = format_fixed(p, v[i], 9);
-  }
-  *p++ = ',';
-  p = std::to_chars(p, p + 20, s.line).ptr;
-  *p++ = '\n';
-  return p;
+/// t %.6f, the positions and the velocity %.9f, the line an integer.
+const std::vector<detail::ColumnFormat>& formats() {
+  static const std::vector<detail::ColumnFormat> f = [] {
+    std::vector<detail::ColumnFormat> v(k_columns, detail::ColumnFormat::Fixed9);
+    v.front() = detail::ColumnFormat::Fixed6;
+    v.back() = detail::ColumnFormat::Integer;
+    return v;
+  }();
+  return f;
 }
 
 }  // namespace
@@ -56,8 +53,10 @@ std::string linuxcnc_log_header() {
 }
 
 void append_linuxcnc_log_row(std::string& out, const sim::LinuxcncSample& s) {
-  std::array<char, detail::k_max_row> buf;
-  char* end = format_row(buf.data(), s);
+  const auto v = row_values(s);
+  std::array<char, detail::k_max_row + detail::FieldCache::k_text> buf;
+  detail::FieldCache cache;
+  char* end = detail::format_values(buf.data(), v.data(), formats().data(), k_columns, cache);
   out.append(buf.data(), static_cast<std::size_t>(end - buf.data()));
 }
 
@@ -73,18 +72,17 @@ LinuxcncLogWriter::~LinuxcncLogWriter() = default;
 Result<LinuxcncLogWriter> LinuxcncLogWriter::open(const std::filesystem::path& dir,
                                                   std::string_view stem,
                                                   const SeriesOptions& options) {
-  auto rows =
-      detail::RowFile::open(dir, stem, options, linuxcnc_log_header(), linuxcnc_log_columns());
+  auto rows = detail::RowFile::open(dir, stem, options, linuxcnc_log_header(),
+                                    linuxcnc_log_columns(), formats());
   if (!rows) return Unexpected{rows.error()};
   return LinuxcncLogWriter(std::make_unique<Impl>(Impl{std::move(*rows)}));
 }
 
 void LinuxcncLogWriter::add(const sim::LinuxcncSample& s) {
-  impl_->rows.add([&](char* p) { return format_row(p, s); },
-                  [&](double* v) {
-                    const auto r = row_values(s);
-                    std::copy(r.begin(), r.end(), v);
-                  });
+  impl_->rows.add([&](double* v) {
+    const auto r = row_values(s);
+    std::copy(r.begin(), r.end(), v);
+  });
 }
 
 Result<void> LinuxcncLogWriter::commit() { return impl_->rows.commit(); }

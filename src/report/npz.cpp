@@ -11,32 +11,13 @@
 
 #include <fmt/format.h>
 #include <minizip/unzip.h>
-#include <minizip/zip.h>
 
 #include "rotsync/io/read_file.hpp"
 #include "rotsync/parse.hpp"
 
 namespace rotsync::report {
 
-static_assert(std::endian::native == std::endian::little,
-              "the .npy writer stores the machine's doubles as '<f8'");
-
 namespace {
-
-/// The .npy (format 1.0) header of a 1-D float64 array of `n` values: magic, version,
-/// header length, then the dict padded with spaces so the data starts at a multiple of 64.
-std::string npy_header(std::size_t n) {
-  std::string dict = fmt::format("{{'descr': '<f8', 'fortran_order': False, 'shape': ({},), }}", n);
-  const std::size_t total = (10 + dict.size() + 1 + 63) / 64 * 64;
-  dict.append(total - 10 - dict.size() - 1, ' ');
-  dict += '\n';
-  std::string h = "\x93NUMPY";
-  h += '\x01';
-  h += '\x00';
-  h += static_cast<char>(dict.size() & 0xff);
-  h += static_cast<char>((dict.size() >> 8) & 0xff);
-  return h + dict;
-}
 
 std::string errno_text() { return std::strerror(errno); }
 
@@ -45,112 +26,6 @@ std::string errno_text() { return std::strerror(errno); }
 constexpr std::size_t k_max_npy_values = std::size_t{1} << 40;
 
 }  // namespace
-
-Result<NpzWriter> NpzWriter::open(const std::filesystem::path& file,
-                                  std::vector<std::string> columns) {
-  if (columns.empty()) return fail(ErrorCode::InvalidArgument, "an .npz needs at least one column");
-  auto f = AtomicFile::open(file);
-  if (!f) return Unexpected{f.error()};
-  NpzWriter w;
-  w.file_ = std::move(*f);
-  // The spill file sits beside the target (same file system, not RAM) and is unlinked at
-  // once, so nothing is left behind whatever happens to the process.
-  std::filesystem::path spill = w.file_.temporary();
-  spill += ".rows";
-  w.spill_ = std::fopen(spill.c_str(), "w+b");
-  if (w.spill_ == nullptr) {
-    return fail(ErrorCode::Io, fmt::format("{}: cannot write: {}", spill.string(), errno_text()));
-  }
-  ::unlink(spill.c_str());
-  w.names_ = std::move(columns);
-  w.block_.assign(w.names_.size() * k_block, 0.0);
-  return w;
-}
-
-NpzWriter::NpzWriter(NpzWriter&& o) noexcept
-    : file_(std::move(o.file_)),
-      names_(std::move(o.names_)),
-      block_(std::move(o.block_)),
-      in_block_(o.in_block_),
-      full_blocks_(o.full_blocks_),
-      rows_(o.rows_),
-      spill_(std::exchange(o.spill_, nullptr)),
-      failed_(o.failed_) {}
-
-NpzWriter& NpzWriter::operator=(NpzWriter&& o) noexcept {
-  if (this != &o) {
-    if (spill_ != nullptr) std::fclose(spill_);
-    file_ = std::move(o.file_);
-    names_ = std::move(o.names_);
-    block_ = std::move(o.block_);
-    in_block_ = o.in_block_;
-    full_blocks_ = o.full_blocks_;
-    rows_ = o.rows_;
-    spill_ = std::exchange(o.spill_, nullptr);
-    failed_ = o.failed_;
-  }
-  return *this;
-}
-
-NpzWriter::~NpzWriter() {
-  if (spill_ != nullptr) std::fclose(spill_);
-}
-
-void NpzWriter::add_row(const double* values) {
-  const std::size_t nc = names_.size();
-  for (std::size_t c = 0; c < nc; ++c) block_[c * k_block + in_block_] = values[c];
-  ++rows_;
-  if (++in_block_ == k_block) spill();
-}
-
-void NpzWriter::spill() {
-  if (!failed_ && std::fwrite(block_.data(), sizeof(double), block_.size(), spill_) != block_.size()) {
-    failed_ = true;
-  }
-  ++full_blocks_;
-  in_block_ = 0;
-}
-
-Result<void> NpzWriter::commit() {
-  const std::string target = file_.target().string();
-  if (spill_ == nullptr) return fail(ErrorCode::Io, target + ": file is not open");
-  if (failed_ || std::fflush(spill_) != 0) {
-    return fail(ErrorCode::Io, fmt::format("{}: write failed (disk full?)", target));
-  }
-  zipFile zf = zipOpen64(file_.temporary().c_str(), APPEND_STATUS_CREATE);
-  if (zf == nullptr) return fail(ErrorCode::Io, fmt::format("{}: cannot write", target));
-  zip_fileinfo info{};
-  info.tmz_date.tm_year = 1980;  // a fixed date: the same run gives the same bytes
-  info.tmz_date.tm_mday = 1;
-  const std::size_t nc = names_.size();
-  const std::size_t block_bytes = k_block * sizeof(double);
-  std::vector<double> chunk(k_block);
-  bool ok = true;
-  for (std::size_t c = 0; c < nc && ok; ++c) {
-    const std::string header = npy_header(rows_);
-    const std::uint64_t size = header.size() + rows_ * sizeof(double);
-    const std::string entry = names_[c] + ".npy";
-    ok = zipOpenNewFileInZip64(zf, entry.c_str(), &info, nullptr, 0, nullptr, 0, nullptr,
-                               0 /* stored */, 0, size >= 0xffffffffULL ? 1 : 0) == ZIP_OK;
-    ok = ok && zipWriteInFileInZip(zf, header.data(), static_cast<unsigned>(header.size())) == ZIP_OK;
-    for (std::size_t b = 0; b < full_blocks_ && ok; ++b) {
-      const auto off = static_cast<off_t>((b * nc + c) * block_bytes);
-      ok = ::fseeko(spill_, off, SEEK_SET) == 0 &&
-           std::fread(chunk.data(), sizeof(double), k_block, spill_) == k_block &&
-           zipWriteInFileInZip(zf, chunk.data(), static_cast<unsigned>(block_bytes)) == ZIP_OK;
-    }
-    if (ok && in_block_ > 0) {
-      ok = zipWriteInFileInZip(zf, block_.data() + c * k_block,
-                               static_cast<unsigned>(in_block_ * sizeof(double))) == ZIP_OK;
-    }
-    ok = zipCloseFileInZip(zf) == ZIP_OK && ok;
-  }
-  ok = zipClose(zf, nullptr) == ZIP_OK && ok;
-  std::fclose(spill_);
-  spill_ = nullptr;
-  if (!ok) return fail(ErrorCode::Io, fmt::format("{}: write failed (disk full?)", target));
-  return file_.commit();
-}
 
 Result<Table> read_npz(const std::filesystem::path& file) {
   const std::string name = file.string();

@@ -100,6 +100,8 @@ std::size_t row_values(const Sample& s, bool actual, double* v) {
 }
 
 constexpr std::size_t k_max_columns = detail::k_max_row_columns;
+using detail::ColumnFormat;
+using detail::FieldCache;
 using detail::k_max_field;
 using detail::k_max_row;
 
@@ -310,27 +312,61 @@ char* put_general(char* p, double x) {
   return p;
 }
 
-/// Format one row into `p` (room for k_max_row characters); returns the end.
-char* format_row(char* p, const Sample& s, bool actual) {
-  std::array<double, k_max_columns> v{};
-  const std::size_t n = row_values(s, actual, v.data());
-  // Columns 2-14 and 17-24 (axes, tips) %.9f; 15, 16, 25, 26 (errors, distances) %.9e.
-  p = put_fixed<6>(p, v[0]);
-  *p++ = ',';
-  p = put_general<9>(p, v[1]);
-  for (std::size_t i = 2; i + 1 < n; ++i) {
-    *p++ = ',';
-    if (i == 15 || i == 16 || i == 25 || i == 26) {  // errors, distances
-      p = put_scientific<9>(p, v[i]);
-    } else {
-      p = put_fixed<9>(p, v[i]);
-    }
+/// The CSV formats of the series columns (series_columns): t_s %.6f, s_ref_mm %.9g, axes and
+/// tips %.9f, errors and distances %.9e, the line an integer.
+std::vector<ColumnFormat> series_formats(bool actual) {
+  std::vector<ColumnFormat> f{ColumnFormat::Fixed6, ColumnFormat::General9};
+  f.insert(f.end(), 13, ColumnFormat::Fixed9);  // 5 reference, 5 commanded axes, 3 tips
+  f.insert(f.end(), 2, ColumnFormat::Scientific9);
+  if (actual) {
+    f.insert(f.end(), 8, ColumnFormat::Fixed9);  // 5 actual axes, 3 tips
+    f.insert(f.end(), 2, ColumnFormat::Scientific9);
   }
-  *p++ = ',';  // the last column: the program line, an integer
-  p = std::to_chars(p, p + 20, s.line).ptr;
-  *p++ = '\n';
+  f.push_back(ColumnFormat::Integer);
+  return f;
+}
+
+}  // namespace
+
+char* detail::format_values(char* p, const double* v, const ColumnFormat* formats,
+                            std::size_t n, FieldCache& cache) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto bits = std::bit_cast<std::uint64_t>(v[i]);
+    FieldCache::Field& f = cache.field[i];
+    if (f.size != 0 && f.bits == bits) {  // the last row's text
+      std::memcpy(p, f.text, FieldCache::k_text);
+      p += f.size;
+    } else {
+      char* const start = p;
+      switch (formats[i]) {
+        case ColumnFormat::Fixed6:
+          p = put_fixed<6>(p, v[i]);
+          break;
+        case ColumnFormat::Fixed9:
+          p = put_fixed<9>(p, v[i]);
+          break;
+        case ColumnFormat::General9:
+          p = put_general<9>(p, v[i]);
+          break;
+        case ColumnFormat::Scientific9:
+          p = put_scientific<9>(p, v[i]);
+          break;
+        case ColumnFormat::Integer:
+          p = std::to_chars(p, p + 20, static_cast<long long>(v[i])).ptr;
+          break;
+      }
+      const auto size = static_cast<std::size_t>(p - start);
+      f.size = size <= FieldCache::k_text ? static_cast<std::uint8_t>(size) : 0;
+      if (f.size != 0) std::memcpy(f.text, start, size);
+      f.bits = bits;
+    }
+    *p++ = ',';
+  }
+  p[-1] = '\n';
   return p;
 }
+
+namespace {
 
 template <std::size_t... I>
 char* fixed_by_precision(char* p, double x, int precision, std::index_sequence<I...>) {
@@ -346,62 +382,14 @@ char* format_fixed(char* p, double x, int precision) {
 }
 
 void append_series_row(std::string& out, const Sample& s, bool actual) {
-  std::array<char, k_max_row> buf;
-  char* end = format_row(buf.data(), s, actual);
+  std::array<double, k_max_columns> v{};
+  const std::size_t n = row_values(s, actual, v.data());
+  const std::vector<ColumnFormat> formats = series_formats(actual);
+  std::array<char, k_max_row + detail::FieldCache::k_text> buf;
+  detail::FieldCache cache;
+  char* end = detail::format_values(buf.data(), v.data(), formats.data(), n, cache);
   out.append(buf.data(), static_cast<std::size_t>(end - buf.data()));
 }
-
-namespace detail {
-
-Result<RowFile> RowFile::open_file(const std::filesystem::path& file, SeriesFormat format,
-                                   std::size_t every, const std::string& header,
-                                   std::vector<std::string> columns) {
-  if (every < 1) {
-    return fail(ErrorCode::InvalidArgument, "series decimation must keep every n >= 1 cycles");
-  }
-  RowFile w;
-  w.every_ = every;
-  if (format == SeriesFormat::Csv) {
-    auto f = AtomicFile::open(file);
-    if (!f) return Unexpected{f.error()};
-    w.csv_ = std::move(*f);
-    w.buf_.resize(k_flush + k_max_row + header.size());
-    header.copy(w.buf_.data(), header.size());
-    w.used_ = header.size();
-  } else if (format == SeriesFormat::Npz) {
-    auto f = NpzWriter::open(file, std::move(columns));
-    if (!f) return Unexpected{f.error()};
-    w.npz_ = std::move(*f);
-  } else {
-    return w;
-  }
-  w.name_ = file.filename().string();
-  return w;
-}
-
-Result<RowFile> RowFile::open(const std::filesystem::path& dir, std::string_view stem,
-                              const SeriesOptions& options, const std::string& header,
-                              std::vector<std::string> columns) {
-  const char* ext = options.format == SeriesFormat::Npz ? ".npz" : ".csv";
-  return open_file(dir / (std::string(stem) + ext), options.format, options.every, header,
-                   std::move(columns));
-}
-
-void RowFile::flush() {
-  csv_->write(std::string_view(buf_.data(), used_));
-  used_ = 0;
-}
-
-Result<void> RowFile::commit() {
-  if (csv_) {
-    flush();
-    return csv_->commit();
-  }
-  if (npz_) return npz_->commit();
-  return {};
-}
-
-}  // namespace detail
 
 struct SeriesWriter::Impl {
   detail::RowFile rows;
@@ -415,7 +403,8 @@ SeriesWriter::~SeriesWriter() = default;
 
 Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& file,
                                         const kinematics::Machine& m, bool actual) {
-  auto rows = detail::RowFile::open_file(file, SeriesFormat::Csv, 1, series_header(m, actual), {});
+  auto rows = detail::RowFile::open_file(file, SeriesFormat::Csv, 1, series_header(m, actual),
+                                         series_columns(m, actual), series_formats(actual));
   if (!rows) return Unexpected{rows.error()};
   return SeriesWriter(std::make_unique<Impl>(Impl{std::move(*rows), actual}));
 }
@@ -424,15 +413,19 @@ Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& dir, std::s
                                         const kinematics::Machine& m, bool actual,
                                         const SeriesOptions& options) {
   auto rows = detail::RowFile::open(dir, stem, options, series_header(m, actual),
-                                    series_columns(m, actual));
+                                    series_columns(m, actual), series_formats(actual));
   if (!rows) return Unexpected{rows.error()};
   return SeriesWriter(std::make_unique<Impl>(Impl{std::move(*rows), actual}));
 }
 
 void SeriesWriter::add(const Sample& s) {
   const bool actual = impl_->actual;
-  impl_->rows.add([&](char* p) { return format_row(p, s, actual); },
-                  [&](double* v) { row_values(s, actual, v); });
+  impl_->rows.add([&](double* v) { row_values(s, actual, v); });
+}
+
+void SeriesWriter::add_block(std::span<const Sample> samples) {
+  const bool actual = impl_->actual;
+  for (const Sample& s : samples) impl_->rows.add([&](double* v) { row_values(s, actual, v); });
 }
 
 Result<void> SeriesWriter::commit() { return impl_->rows.commit(); }

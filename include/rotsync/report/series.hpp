@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -86,6 +87,8 @@ class SeriesWriter {
   ~SeriesWriter();
 
   void add(const Sample& s);
+  /// The same for each sample of a block, in order (the simulator's block sink).
+  void add_block(std::span<const Sample> samples);
   /// Finish the file and rename it into place. \return Io naming the file.
   [[nodiscard]] Result<void> commit();
   /// The file's name relative to its directory; "" when nothing is written.
