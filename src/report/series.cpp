@@ -125,11 +125,27 @@ constexpr std::array<char, 200> k_digit_pairs = [] {
 // -Wpedantic quiet).
 __extension__ typedef unsigned __int128 u128;
 
+/// Exactly 9 decimal digits of v (< 10^9) at p: v / 10^8 as a 57-bit binary fraction
+/// (rounded up), then each next two digits from the fraction times 100. Exact: the rounding
+/// adds less than 1e9 * 0.25 / 2^57 * 10^8 < 0.17 of a unit of the last pair, and the
+/// fraction times 100 stays below 2^64.
+void put_digits9(char* p, std::uint64_t v) {
+  constexpr std::uint64_t mask = (std::uint64_t{1} << 57) - 1;
+  std::uint64_t y = v * 1441151881ULL;  // ceil(2^57 / 10^8)
+  *p = static_cast<char>('0' + (y >> 57));
+  for (int i = 0; i < 4; ++i) {
+    y = (y & mask) * 100;
+    std::memcpy(p + 1 + 2 * i, &k_digit_pairs[2 * (y >> 57)], 2);
+  }
+}
+
 /// Exactly N decimal digits of v (< 10^N) at p, two at a time; more than 4 digits as two
 /// independent halves.
 template <int N>
 void put_digits(char* p, std::uint64_t v) {
-  if constexpr (N > 4) {
+  if constexpr (N == 9) {
+    put_digits9(p, v);
+  } else if constexpr (N > 4) {
     constexpr int lo = N / 2;
     put_digits<N - lo>(p, v / k_pow10[lo]);
     put_digits<lo>(p + (N - lo), v % k_pow10[lo]);
@@ -145,7 +161,10 @@ void put_digits(char* p, std::uint64_t v) {
 
 /// The number of decimal digits of v (1 for 0).
 int decimal_digits(std::uint64_t v) {
-  int n = 1;
+  if (v < 10) return 1;
+  if (v < 100) return 2;
+  if (v < 1000) return 3;
+  int n = 4;
   for (; n < 20 && v >= k_pow10[static_cast<std::size_t>(n)]; ++n) {
   }
   return n;
@@ -153,6 +172,14 @@ int decimal_digits(std::uint64_t v) {
 
 /// v in decimal without leading zeros at p; returns the end.
 char* put_uint(char* p, std::uint64_t v) {
+  if (v < 10) {
+    *p = static_cast<char>('0' + v);
+    return p + 1;
+  }
+  if (v < 100) {
+    std::memcpy(p, &k_digit_pairs[2 * v], 2);
+    return p + 2;
+  }
   const int n = decimal_digits(v);
   char* const end = p + n;
   char* b = end;
@@ -328,12 +355,17 @@ std::vector<ColumnFormat> series_formats(bool actual) {
 
 }  // namespace
 
-char* detail::format_values(char* p, const double* v, const ColumnFormat* formats,
-                            std::size_t n, FieldCache& cache) {
+char* detail::format_values(char* p, const double* v, const ColumnFormat* formats, std::size_t n,
+                            FieldCache& cache) {
   for (std::size_t i = 0; i < n; ++i) {
     const auto bits = std::bit_cast<std::uint64_t>(v[i]);
     FieldCache::Field& f = cache.field[i];
-    if (f.size != 0 && f.bits == bits) {  // the last row's text
+    if (f.bits == bits && f.size != 0) {  // the last row's text (the buffer has room)
+      std::memcpy(p, f.text, FieldCache::k_text);
+      p += f.size;
+    } else if (i > 0 && bits == std::bit_cast<std::uint64_t>(v[i - 1]) &&
+               formats[i] == formats[i - 1] && cache.field[i - 1].size != 0) {
+      f = cache.field[i - 1];  // the column before's (a contour error equal to the distance)
       std::memcpy(p, f.text, FieldCache::k_text);
       p += f.size;
     } else {
@@ -356,8 +388,8 @@ char* detail::format_values(char* p, const double* v, const ColumnFormat* format
           break;
       }
       const auto size = static_cast<std::size_t>(p - start);
+      std::memcpy(f.text, start, FieldCache::k_text);  // the buffer has room past the field
       f.size = size <= FieldCache::k_text ? static_cast<std::uint8_t>(size) : 0;
-      if (f.size != 0) std::memcpy(f.text, start, size);
       f.bits = bits;
     }
     *p++ = ',';
