@@ -24,6 +24,8 @@ foreach(mod IN LISTS ROTSYNC_TEST_MODULES)
   endif()
   gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# minizip writes the archives NpzWriter's must equal (tests/unit/report/test_npz_writer.cpp).
+target_link_libraries(test_report PRIVATE PkgConfig::MINIZIP)
 
 # The house rules of the repository (tests/repo/): no module includes a higher one, no file
 # names a path outside the repository, and no library string names a CLI flag.

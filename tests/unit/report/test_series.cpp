@@ -10,6 +10,7 @@
 #include <iterator>
 #include <limits>
 #include <random>
+#include <span>
 #include <sstream>
 
 #include "rotsync/kinematics/catalog.hpp"
@@ -136,6 +137,55 @@ TEST(Series, WriterFileIsHeaderPlusRowsAndDecimates) {
     EXPECT_FALSE(fs::exists(d / w->file_name()));  // appears only at commit
     ASSERT_TRUE(w->commit());
     EXPECT_EQ(slurp(d / w->file_name()), expected);
+  }
+  fs::remove_all(d);
+}
+
+TEST(Series, RepeatedValuesAreCopiedAsFmtFormatsThem) {
+  // A column whose value repeats, or equals the column before, has its text copied: +0 and -0,
+  // fields longer than the copied text (1e30 in %.9f) and NaN must still print as fmt prints
+  // them. Rows through add_block in spans of several sizes and through add.
+  const auto m = kinematics::builtin_machine("paper-bc");
+  ASSERT_TRUE(m);
+  const fs::path d = fresh("repeat");
+  std::mt19937_64 rng(11);
+  const double values[] = {0.0,     -0.0,    1e30,
+                           -1e30,   0.5,     1.25e-7,
+                           121.286, 121.286, std::numeric_limits<double>::quiet_NaN()};
+  std::uniform_int_distribution<std::size_t> pick(0, std::size(values) - 1), keep(0, 3);
+  std::vector<Sample> samples;
+  Sample s = random_sample(rng, 0);
+  for (std::size_t i = 0; i < 9000; ++i) {  // several blocks of the writer's thread
+    auto next = [&](double& v) {
+      if (keep(rng) != 0) v = values[pick(rng)];  // else the last row's value again
+    };
+    s.index = i;
+    next(s.t_s), next(s.s_ref_mm);
+    for (std::size_t k = 0; k < 5; ++k) next(s.ref[k]), next(s.cmd[k]), next(s.act[k]);
+    for (std::size_t k = 0; k < 3; ++k) next(s.tip[k]), next(s.tip_act[k]);
+    next(s.error_mm), next(s.distance_mm), next(s.error_act_mm), next(s.distance_act_mm);
+    if (keep(rng) == 0) s.distance_mm = s.error_mm;  // the column before's value
+    s.line = keep(rng) == 0 ? static_cast<int>(i) : s.line;
+    samples.push_back(s);
+  }
+  for (bool actual : {false, true}) {
+    report::SeriesOptions o;
+    auto w = report::SeriesWriter::open(d, actual ? "act" : "cmd", *m, actual, o);
+    ASSERT_TRUE(w);
+    std::string expected = report::series_header(*m, actual);
+    for (const Sample& x : samples) expected += reference_row(x, actual);
+    std::span<const Sample> rest(samples);
+    for (std::size_t n = 1; !rest.empty(); n = n * 7 % 3001 + 1) {
+      const std::size_t take = std::min(n, rest.size());
+      if (take == 1) {
+        w->add(rest.front());
+      } else {
+        w->add_block(rest.first(take));
+      }
+      rest = rest.subspan(take);
+    }
+    ASSERT_TRUE(w->commit());
+    EXPECT_EQ(slurp(d / w->file_name()), expected) << (actual ? "with" : "without") << " servo";
   }
   fs::remove_all(d);
 }
