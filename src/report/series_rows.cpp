@@ -162,6 +162,7 @@ void RowFile::hand_over() {
 
 Result<void> RowFile::commit() {
   if (!sink_) return {};
+  if (row_ == nullptr) return fail(ErrorCode::Io, name_ + ": file is not open");  // committed
   Sink& s = *sink_;
   const double* begin = s.blocks[s.filling].data();
   const auto rows = static_cast<std::size_t>(row_ - begin) / columns_;
