@@ -209,9 +209,17 @@ Binary decompose(double x) {
   return {m | (std::uint64_t{1} << 52), biased - 1075, true};
 }
 
-/// round(n / 2^sh), ties to even (printf's and fmt's rounding of the exact value), sh < 128.
+/// round(n / 2^sh), ties to even (printf's and fmt's rounding of the exact value), sh < 128,
+/// the quotient below 2^64. Shifts below 64 (|x| above about 2^-11 in %.9f) in 64-bit halves.
 std::uint64_t shift_round(u128 n, int sh) {
   if (sh == 0) return static_cast<std::uint64_t>(n);
+  if (sh < 64) {
+    const auto lo = static_cast<std::uint64_t>(n), hi = static_cast<std::uint64_t>(n >> 64);
+    const std::uint64_t q = (lo >> sh) | (hi << (64 - sh));
+    const std::uint64_t r = lo << (64 - sh);  // the bits shifted out, at the top
+    constexpr std::uint64_t half = std::uint64_t{1} << 63;
+    return q + ((r > half || (r == half && (q & 1) != 0)) ? 1 : 0);
+  }
   const auto q = static_cast<std::uint64_t>(n >> sh);
   const u128 r = n & ((static_cast<u128>(1) << sh) - 1);
   const u128 half = static_cast<u128>(1) << (sh - 1);
