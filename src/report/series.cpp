@@ -100,6 +100,8 @@ std::size_t row_values(const Sample& s, bool actual, double* v) {
 }
 
 constexpr std::size_t k_max_columns = detail::k_max_row_columns;
+using detail::ColumnFormat;
+using detail::FieldCache;
 using detail::k_max_field;
 using detail::k_max_row;
 
@@ -123,11 +125,27 @@ constexpr std::array<char, 200> k_digit_pairs = [] {
 // -Wpedantic quiet).
 __extension__ typedef unsigned __int128 u128;
 
+/// Exactly 9 decimal digits of v (< 10^9) at p: v / 10^8 as a 57-bit binary fraction
+/// (rounded up), then each next two digits from the fraction times 100. Exact: the rounding
+/// adds less than 1e9 * 0.25 / 2^57 * 10^8 < 0.17 of a unit of the last pair, and the
+/// fraction times 100 stays below 2^64.
+void put_digits9(char* p, std::uint64_t v) {
+  constexpr std::uint64_t mask = (std::uint64_t{1} << 57) - 1;
+  std::uint64_t y = v * 1441151881ULL;  // ceil(2^57 / 10^8)
+  *p = static_cast<char>('0' + (y >> 57));
+  for (int i = 0; i < 4; ++i) {
+    y = (y & mask) * 100;
+    std::memcpy(p + 1 + 2 * i, &k_digit_pairs[2 * (y >> 57)], 2);
+  }
+}
+
 /// Exactly N decimal digits of v (< 10^N) at p, two at a time; more than 4 digits as two
 /// independent halves.
 template <int N>
 void put_digits(char* p, std::uint64_t v) {
-  if constexpr (N > 4) {
+  if constexpr (N == 9) {
+    put_digits9(p, v);
+  } else if constexpr (N > 4) {
     constexpr int lo = N / 2;
     put_digits<N - lo>(p, v / k_pow10[lo]);
     put_digits<lo>(p + (N - lo), v % k_pow10[lo]);
@@ -143,7 +161,10 @@ void put_digits(char* p, std::uint64_t v) {
 
 /// The number of decimal digits of v (1 for 0).
 int decimal_digits(std::uint64_t v) {
-  int n = 1;
+  if (v < 10) return 1;
+  if (v < 100) return 2;
+  if (v < 1000) return 3;
+  int n = 4;
   for (; n < 20 && v >= k_pow10[static_cast<std::size_t>(n)]; ++n) {
   }
   return n;
@@ -151,6 +172,14 @@ int decimal_digits(std::uint64_t v) {
 
 /// v in decimal without leading zeros at p; returns the end.
 char* put_uint(char* p, std::uint64_t v) {
+  if (v < 10) {
+    *p = static_cast<char>('0' + v);
+    return p + 1;
+  }
+  if (v < 100) {
+    std::memcpy(p, &k_digit_pairs[2 * v], 2);
+    return p + 2;
+  }
   const int n = decimal_digits(v);
   char* const end = p + n;
   char* b = end;
@@ -180,9 +209,17 @@ Binary decompose(double x) {
   return {m | (std::uint64_t{1} << 52), biased - 1075, true};
 }
 
-/// round(n / 2^sh), ties to even (printf's and fmt's rounding of the exact value), sh < 128.
+/// round(n / 2^sh), ties to even (printf's and fmt's rounding of the exact value), sh < 128,
+/// the quotient below 2^64. Shifts below 64 (|x| above about 2^-11 in %.9f) in 64-bit halves.
 std::uint64_t shift_round(u128 n, int sh) {
   if (sh == 0) return static_cast<std::uint64_t>(n);
+  if (sh < 64) {
+    const auto lo = static_cast<std::uint64_t>(n), hi = static_cast<std::uint64_t>(n >> 64);
+    const std::uint64_t q = (lo >> sh) | (hi << (64 - sh));
+    const std::uint64_t r = lo << (64 - sh);  // the bits shifted out, at the top
+    constexpr std::uint64_t half = std::uint64_t{1} << 63;
+    return q + ((r > half || (r == half && (q & 1) != 0)) ? 1 : 0);
+  }
   const auto q = static_cast<std::uint64_t>(n >> sh);
   const u128 r = n & ((static_cast<u128>(1) << sh) - 1);
   const u128 half = static_cast<u128>(1) << (sh - 1);
@@ -310,27 +347,66 @@ char* put_general(char* p, double x) {
   return p;
 }
 
-/// Format one row into `p` (room for k_max_row characters); returns the end.
-char* format_row(char* p, const Sample& s, bool actual) {
-  std::array<double, k_max_columns> v{};
-  const std::size_t n = row_values(s, actual, v.data());
-  // Columns 2-14 and 17-24 (axes, tips) %.9f; 15, 16, 25, 26 (errors, distances) %.9e.
-  p = put_fixed<6>(p, v[0]);
-  *p++ = ',';
-  p = put_general<9>(p, v[1]);
-  for (std::size_t i = 2; i + 1 < n; ++i) {
-    *p++ = ',';
-    if (i == 15 || i == 16 || i == 25 || i == 26) {  // errors, distances
-      p = put_scientific<9>(p, v[i]);
-    } else {
-      p = put_fixed<9>(p, v[i]);
-    }
+/// The CSV formats of the series columns (series_columns): t_s %.6f, s_ref_mm %.9g, axes and
+/// tips %.9f, errors and distances %.9e, the line an integer.
+std::vector<ColumnFormat> series_formats(bool actual) {
+  std::vector<ColumnFormat> f{ColumnFormat::Fixed6, ColumnFormat::General9};
+  f.insert(f.end(), 13, ColumnFormat::Fixed9);  // 5 reference, 5 commanded axes, 3 tips
+  f.insert(f.end(), 2, ColumnFormat::Scientific9);
+  if (actual) {
+    f.insert(f.end(), 8, ColumnFormat::Fixed9);  // 5 actual axes, 3 tips
+    f.insert(f.end(), 2, ColumnFormat::Scientific9);
   }
-  *p++ = ',';  // the last column: the program line, an integer
-  p = std::to_chars(p, p + 20, s.line).ptr;
-  *p++ = '\n';
+  f.push_back(ColumnFormat::Integer);
+  return f;
+}
+
+}  // namespace
+
+char* detail::format_values(char* p, const double* v, const ColumnFormat* formats, std::size_t n,
+                            FieldCache& cache) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto bits = std::bit_cast<std::uint64_t>(v[i]);
+    FieldCache::Field& f = cache.field[i];
+    if (f.bits == bits && f.size != 0) {  // the last row's text (the buffer has room)
+      std::memcpy(p, f.text, FieldCache::k_text);
+      p += f.size;
+    } else if (i > 0 && bits == std::bit_cast<std::uint64_t>(v[i - 1]) &&
+               formats[i] == formats[i - 1] && cache.field[i - 1].size != 0) {
+      f = cache.field[i - 1];  // the column before's (a contour error equal to the distance)
+      std::memcpy(p, f.text, FieldCache::k_text);
+      p += f.size;
+    } else {
+      char* const start = p;
+      switch (formats[i]) {
+        case ColumnFormat::Fixed6:
+          p = put_fixed<6>(p, v[i]);
+          break;
+        case ColumnFormat::Fixed9:
+          p = put_fixed<9>(p, v[i]);
+          break;
+        case ColumnFormat::General9:
+          p = put_general<9>(p, v[i]);
+          break;
+        case ColumnFormat::Scientific9:
+          p = put_scientific<9>(p, v[i]);
+          break;
+        case ColumnFormat::Integer:
+          p = std::to_chars(p, p + 20, static_cast<long long>(v[i])).ptr;
+          break;
+      }
+      const auto size = static_cast<std::size_t>(p - start);
+      std::memcpy(f.text, start, FieldCache::k_text);  // the buffer has room past the field
+      f.size = size <= FieldCache::k_text ? static_cast<std::uint8_t>(size) : 0;
+      f.bits = bits;
+    }
+    *p++ = ',';
+  }
+  p[-1] = '\n';
   return p;
 }
+
+namespace {
 
 template <std::size_t... I>
 char* fixed_by_precision(char* p, double x, int precision, std::index_sequence<I...>) {
@@ -346,62 +422,14 @@ char* format_fixed(char* p, double x, int precision) {
 }
 
 void append_series_row(std::string& out, const Sample& s, bool actual) {
-  std::array<char, k_max_row> buf;
-  char* end = format_row(buf.data(), s, actual);
+  std::array<double, k_max_columns> v{};
+  const std::size_t n = row_values(s, actual, v.data());
+  const std::vector<ColumnFormat> formats = series_formats(actual);
+  std::array<char, k_max_row + detail::FieldCache::k_text> buf;
+  detail::FieldCache cache;
+  char* end = detail::format_values(buf.data(), v.data(), formats.data(), n, cache);
   out.append(buf.data(), static_cast<std::size_t>(end - buf.data()));
 }
-
-namespace detail {
-
-Result<RowFile> RowFile::open_file(const std::filesystem::path& file, SeriesFormat format,
-                                   std::size_t every, const std::string& header,
-                                   std::vector<std::string> columns) {
-  if (every < 1) {
-    return fail(ErrorCode::InvalidArgument, "series decimation must keep every n >= 1 cycles");
-  }
-  RowFile w;
-  w.every_ = every;
-  if (format == SeriesFormat::Csv) {
-    auto f = AtomicFile::open(file);
-    if (!f) return Unexpected{f.error()};
-    w.csv_ = std::move(*f);
-    w.buf_.resize(k_flush + k_max_row + header.size());
-    header.copy(w.buf_.data(), header.size());
-    w.used_ = header.size();
-  } else if (format == SeriesFormat::Npz) {
-    auto f = NpzWriter::open(file, std::move(columns));
-    if (!f) return Unexpected{f.error()};
-    w.npz_ = std::move(*f);
-  } else {
-    return w;
-  }
-  w.name_ = file.filename().string();
-  return w;
-}
-
-Result<RowFile> RowFile::open(const std::filesystem::path& dir, std::string_view stem,
-                              const SeriesOptions& options, const std::string& header,
-                              std::vector<std::string> columns) {
-  const char* ext = options.format == SeriesFormat::Npz ? ".npz" : ".csv";
-  return open_file(dir / (std::string(stem) + ext), options.format, options.every, header,
-                   std::move(columns));
-}
-
-void RowFile::flush() {
-  csv_->write(std::string_view(buf_.data(), used_));
-  used_ = 0;
-}
-
-Result<void> RowFile::commit() {
-  if (csv_) {
-    flush();
-    return csv_->commit();
-  }
-  if (npz_) return npz_->commit();
-  return {};
-}
-
-}  // namespace detail
 
 struct SeriesWriter::Impl {
   detail::RowFile rows;
@@ -415,7 +443,8 @@ SeriesWriter::~SeriesWriter() = default;
 
 Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& file,
                                         const kinematics::Machine& m, bool actual) {
-  auto rows = detail::RowFile::open_file(file, SeriesFormat::Csv, 1, series_header(m, actual), {});
+  auto rows = detail::RowFile::open_file(file, SeriesFormat::Csv, 1, series_header(m, actual),
+                                         series_columns(m, actual), series_formats(actual));
   if (!rows) return Unexpected{rows.error()};
   return SeriesWriter(std::make_unique<Impl>(Impl{std::move(*rows), actual}));
 }
@@ -424,15 +453,19 @@ Result<SeriesWriter> SeriesWriter::open(const std::filesystem::path& dir, std::s
                                         const kinematics::Machine& m, bool actual,
                                         const SeriesOptions& options) {
   auto rows = detail::RowFile::open(dir, stem, options, series_header(m, actual),
-                                    series_columns(m, actual));
+                                    series_columns(m, actual), series_formats(actual));
   if (!rows) return Unexpected{rows.error()};
   return SeriesWriter(std::make_unique<Impl>(Impl{std::move(*rows), actual}));
 }
 
 void SeriesWriter::add(const Sample& s) {
   const bool actual = impl_->actual;
-  impl_->rows.add([&](char* p) { return format_row(p, s, actual); },
-                  [&](double* v) { row_values(s, actual, v); });
+  impl_->rows.add([&](double* v) { row_values(s, actual, v); });
+}
+
+void SeriesWriter::add_block(std::span<const Sample> samples) {
+  const bool actual = impl_->actual;
+  for (const Sample& s : samples) impl_->rows.add([&](double* v) { row_values(s, actual, v); });
 }
 
 Result<void> SeriesWriter::commit() { return impl_->rows.commit(); }
