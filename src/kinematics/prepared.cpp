@@ -45,8 +45,7 @@ void PreparedAxis::rotate(const double* c, const double* s, double sense, const 
                           std::size_t n) const {
   if (general_) {
     for (std::size_t k = 0; k < n; ++k) {
-      const Vec3 p(v[0][k], v[1][k], v[2][k]);
-      const Vec3 r = p * c[k] + d_.cross(p) * (sense * s[k]) + d_ * (d_.dot(p) * (1.0 - c[k]));
+      const Vec3 r = rodrigues(Vec3(v[0][k], v[1][k], v[2][k]), c[k], sense * s[k]);
       v[0][k] = r.x(), v[1][k] = r.y(), v[2][k] = r.z();
     }
     return;
@@ -71,6 +70,23 @@ void PreparedAxis::move(const double* c, const double* s, double sense, const Po
   for (std::size_t a = 0; a < 3; ++a) {
     for (std::size_t k = 0; k < n; ++k) x[a][k] += centre_[static_cast<Eigen::Index>(a)];
   }
+}
+
+void PreparedAxis::rotate(double c, double s, double sense, Vec3& v) const {
+  if (general_) {
+    v = rodrigues(v, c, sense * s);
+    return;
+  }
+  const double ss = sense_ * sense * s, a = v[i_], b = v[j_];
+  v[i_] = c * a - ss * b;
+  v[j_] = ss * a + c * b;
+}
+
+void PreparedAxis::move(double c, double s, double sense, Vec3& x) const {
+  if (at_origin_) return rotate(c, s, sense, x);
+  x -= centre_;
+  rotate(c, s, sense, x);
+  x += centre_;
 }
 
 PreparedMachine::PreparedMachine(const Machine& m) : tool_(0.0, 0.0, -m.tool_length_mm) {
@@ -130,13 +146,31 @@ void PreparedMachine::orientation(const PointBlock& v, const TrigBlock& t, std::
   }
 }
 
+void PreparedMachine::add_head_tip(Vec3& p, const AxisTrig& t, double sign) const {
+  if (!any_head_) {
+    for (Eigen::Index a = 0; a < 3; ++a) p[a] += sign * tool_[a];
+    return;
+  }
+  Vec3 h = tool_;
+  for (std::size_t k = 2; k-- > 0;) {
+    if (!table_[k]) axis_[k].move(t.c[k], t.s[k], 1.0, h);
+  }
+  for (Eigen::Index a = 0; a < 3; ++a) p[a] += sign * h[a];
+}
+
 Vec3 PreparedMachine::forward_tip(Vec3 linear, const AxisTrig& t) const {
-  forward_tip(point(linear), trig(t), 1);
+  add_head_tip(linear, t, 1.0);
+  for (std::size_t k = 0; k < 2; ++k) {
+    if (table_[k]) axis_[k].move(t.c[k], t.s[k], -1.0, linear);
+  }
   return linear;
 }
 
 Vec3 PreparedMachine::linear_for(Vec3 tip, const AxisTrig& t) const {
-  linear_for(point(tip), trig(t), 1);
+  for (std::size_t k = 2; k-- > 0;) {
+    if (table_[k]) axis_[k].move(t.c[k], t.s[k], 1.0, tip);
+  }
+  add_head_tip(tip, t, -1.0);
   return tip;
 }
 

@@ -40,8 +40,17 @@ class PreparedAxis {
   /// x_k = centre + Rot(d, θ_k)(x_k - centre) for points.
   void move(const double* c, const double* s, double sense, const PointBlock& x,
             std::size_t n) const;
+  /// One vector: `rotate` with n = 1, without the block's loops (the same arithmetic).
+  void rotate(double c, double s, double sense, Vec3& v) const;
+  /// One point: `move` with n = 1 (the same arithmetic).
+  void move(double c, double s, double sense, Vec3& x) const;
 
  private:
+  /// Rodrigues' formula for a direction not along a coordinate axis; ss = sense · sin θ.
+  [[nodiscard]] Vec3 rodrigues(const Vec3& p, double c, double ss) const {
+    return p * c + d_.cross(p) * ss + d_ * (d_.dot(p) * (1.0 - c));
+  }
+
   Vec3 d_ = -Vec3::UnitZ();
   Vec3 centre_ = Vec3::Zero();
   bool general_ = false;   ///< direction not along a coordinate axis: Rodrigues
@@ -74,6 +83,8 @@ class PreparedMachine {
   /// p_k += sign · (tool tip relative to the gauge point, MCS) for n cycles: (0, 0, -L)
   /// turned by the head axes, innermost (R2) first.
   void add_head_tip(const PointBlock& p, const TrigBlock& t, std::size_t n, double sign) const;
+  /// One pose: `add_head_tip` with n = 1 (the same arithmetic).
+  void add_head_tip(Vec3& p, const AxisTrig& t, double sign) const;
 
   std::array<PreparedAxis, 2> axis_{};
   std::array<bool, 2> table_{true, true};  ///< mount of R1, R2
