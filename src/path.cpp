@@ -458,7 +458,11 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
   while (k < m && path.s_mm[k] < sr.lo) ++k;
   while (k > 1 && path.s_mm[k - 1] > sr.hi) --k;
   const SegmentBoxes& bx = path.boxes;
-  if (bx.segments == m && m >= 1) {
+  if (path.s_mm[k - 1] < sr.lo && sr.hi < path.s_mm[k]) {
+    // The range lies inside segment k: no other segment is in it (the search below would
+    // visit k alone).
+    sr.visit(k);
+  } else if (bx.segments == m && m >= 1) {
     // 1. The run of the start segment: along it the tip's coordinate c = x·e is monotone, and
     //    |p·e − c| bounds the distance from p, so only segments whose c-interval comes within
     //    the best distance d of p·e can hold a nearer point: walk out from k until one lies

@@ -19,6 +19,48 @@ bool exceeds(double peak, double limit) {
 
 double ratio(double peak, double limit) { return limit > 0.0 ? peak / limit : 0.0; }
 
+/// The extremes of one axis over a block: travel (lo, hi) and the largest |v|, |a|, |j|.
+struct Extremes {
+  double lo, hi, v = 0.0, a = 0.0, j = 0.0;
+};
+
+/// Backward differences of one axis' n positions q (q0, v0, a0: the values before the block)
+/// into v, a, j, and their extremes. Inlined into a baseline and an AVX2 variant: the same
+/// arithmetic element by element (subtractions, products, exact min/max), twice as wide.
+[[gnu::always_inline]] inline Extremes differences_body(const double* q, std::size_t n, double q0,
+                                                        double v0, double a0, double inv, double* v,
+                                                        double* a, double* j) {
+  v[0] = (q[0] - q0) * inv;
+  for (std::size_t k = 1; k < n; ++k) v[k] = (q[k] - q[k - 1]) * inv;
+  a[0] = (v[0] - v0) * inv;
+  for (std::size_t k = 1; k < n; ++k) a[k] = (v[k] - v[k - 1]) * inv;
+  j[0] = (a[0] - a0) * inv;
+  for (std::size_t k = 1; k < n; ++k) j[k] = (a[k] - a[k - 1]) * inv;
+  // From 0 for the magnitudes (a NaN difference, of an overflow, is never a peak).
+  double lo = q[0], hi = q[0], mv = 0.0, ma = 0.0, mj = 0.0;
+#pragma omp simd reduction(min : lo) reduction(max : hi, mv, ma, mj)
+  for (std::size_t k = 0; k < n; ++k) {
+    lo = q[k] < lo ? q[k] : lo;
+    hi = q[k] > hi ? q[k] : hi;
+    const double av = std::abs(v[k]), aa = std::abs(a[k]), aj = std::abs(j[k]);
+    mv = av > mv ? av : mv;
+    ma = aa > ma ? aa : ma;
+    mj = aj > mj ? aj : mj;
+  }
+  return Extremes{lo, hi, mv, ma, mj};
+}
+
+Extremes differences(const double* q, std::size_t n, double q0, double v0, double a0, double inv,
+                     double* v, double* a, double* j) {
+  return differences_body(q, n, q0, v0, a0, inv, v, a, j);
+}
+
+__attribute__((target("avx2"))) Extremes differences_avx2(const double* q, std::size_t n, double q0,
+                                                          double v0, double a0, double inv,
+                                                          double* v, double* a, double* j) {
+  return differences_body(q, n, q0, v0, a0, inv, v, a, j);
+}
+
 }  // namespace
 
 double AxisLoad::worst_ratio() const {
@@ -197,36 +239,13 @@ bool AxisLoadAccumulator::flush_block() {
                  (p.q[2][k] - p.q[2][k]) + (p.q[3][k] - p.q[3][k]) + (p.q[4][k] - p.q[4][k]);
   }
   if (nonfinite != 0.0) return false;
-  struct Extremes {
-    double lo, hi, v = 0.0, a = 0.0, j = 0.0;
-  };
   using Lane = std::array<double, k_block>;
   std::array<Lane, 5> V, A, J;
   std::array<Extremes, 5> ext;
-  const double inv = inv_cycle_;
+  static const bool avx2 = __builtin_cpu_supports("avx2");
   for (std::size_t i = 0; i < 5; ++i) {
-    const double* q = p.q[i].data();
-    double* v = V[i].data();
-    double* a = A[i].data();
-    double* j = J[i].data();
-    v[0] = (q[0] - q_[i]) * inv;
-    for (std::size_t k = 1; k < n; ++k) v[k] = (q[k] - q[k - 1]) * inv;
-    a[0] = (v[0] - v_[i]) * inv;
-    for (std::size_t k = 1; k < n; ++k) a[k] = (v[k] - v[k - 1]) * inv;
-    j[0] = (a[0] - a_[i]) * inv;
-    for (std::size_t k = 1; k < n; ++k) j[k] = (a[k] - a[k - 1]) * inv;
-    // From 0 for the magnitudes (a NaN difference, of an overflow, is never a peak).
-    double lo = q[0], hi = q[0], mv = 0.0, ma = 0.0, mj = 0.0;
-#pragma omp simd reduction(min : lo) reduction(max : hi, mv, ma, mj)
-    for (std::size_t k = 0; k < n; ++k) {
-      lo = q[k] < lo ? q[k] : lo;
-      hi = q[k] > hi ? q[k] : hi;
-      const double av = std::abs(v[k]), aa = std::abs(a[k]), aj = std::abs(j[k]);
-      mv = av > mv ? av : mv;
-      ma = aa > ma ? aa : ma;
-      mj = aj > mj ? aj : mj;
-    }
-    const Extremes e{lo, hi, mv, ma, mj};
+    const Extremes e = (avx2 ? differences_avx2 : differences)(
+        p.q[i].data(), n, q_[i], v_[i], a_[i], inv_cycle_, V[i].data(), A[i].data(), J[i].data());
     const Thresholds& th = thresholds_[i];
     if (e.lo < th.below || e.hi > th.above || e.v > th.velocity || e.a > th.accel ||
         e.j > th.jerk) {

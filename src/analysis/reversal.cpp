@@ -1,9 +1,9 @@
 #include "rotsync/analysis/reversal.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace rotsync::analysis {
 namespace {
@@ -76,28 +76,37 @@ ReversalPrediction predict_reversal_moments(double F, double w, double X0, doubl
 }
 
 double paper_eq14(double F, double w, double X0, double T1, double T2, double t) {
-  auto g1 = [&](double T) { const double x = 0.5 * w * T; return std::sin(x) / x; };
-  auto g2 = [&](double T) { const double x = w * T; return std::sin(x) / x; };
+  auto g1 = [&](double T) {
+    const double x = 0.5 * w * T;
+    return std::sin(x) / x;
+  };
+  auto g2 = [&](double T) {
+    const double x = w * T;
+    return std::sin(x) / x;
+  };
   return (1.0 - g1(T1) * g1(T2)) * X0 +
          g2(T1) * g2(T2) * F * (t - T1 - T2) * std::sin(0.5 * w * (T1 + T2));
 }
 
-std::string reversal_geometry_note(const testpiece::ReversalConfig& cfg, const kinematics::Machine& m) {
+std::string reversal_geometry_note(const testpiece::ReversalConfig& cfg,
+                                   const kinematics::Machine& m) {
   const int ri = m.rotary_index(cfg.axis);
   auto g = testpiece::reversal_geometry(cfg.axis);
   if (ri < 0 || !g) return fmt::format("machine '{}' has no {} axis", m.name, cfg.axis);
   const kinematics::RotaryAxis& ax = m.rotary[static_cast<std::size_t>(ri)];
   if (ax.mount != kinematics::Mount::Table) {
-    return fmt::format("the {} axis of machine '{}' is in the head: smoothing its pivot offset gives an "
-                       "error along the tool that changes with the angle, not the closed form's table "
-                       "plateaus",
-                       cfg.axis, m.name);
+    return fmt::format(
+        "the {} axis of machine '{}' is in the head: smoothing its pivot offset gives an "
+        "error along the tool that changes with the angle, not the closed form's table "
+        "plateaus",
+        cfg.axis, m.name);
   }
   const Vec3 a = g->error_dir.cross(g->feed_dir);  // normal of the path plane
   if (std::abs(std::abs(ax.direction.dot(a)) - 1.0) > 1e-12) {
-    return fmt::format("the {} axis of machine '{}' is not normal to the test's plane (direction "
-                       "{:g},{:g},{:g})",
-                       cfg.axis, m.name, ax.direction.x(), ax.direction.y(), ax.direction.z());
+    return fmt::format(
+        "the {} axis of machine '{}' is not normal to the test's plane (direction "
+        "{:g},{:g},{:g})",
+        cfg.axis, m.name, ax.direction.x(), ax.direction.y(), ax.direction.z());
   }
   return {};
 }
@@ -125,9 +134,9 @@ ReversalWindows reversal_windows(const testpiece::ReversalConfig& cfg,
 }
 
 std::optional<ReversalWindows> reversal_windows_before(const testpiece::ReversalConfig& cfg,
-                                                      const smoothing::FilterConfig& filter,
-                                                      const interp::FeedProfileConfig& b,
-                                                      double dt) {
+                                                       const smoothing::FilterConfig& filter,
+                                                       const interp::FeedProfileConfig& b,
+                                                       double dt) {
   const double F = mm_per_min_to_mm_per_s(cfg.feed_mm_min);
   const double ta = F / b.accel_mm_s2;
   if (0.5 * F * ta > 0.5 * cfg.length_mm) return std::nullopt;  // feed not reached
@@ -163,8 +172,7 @@ std::optional<std::pair<double, double>> ReversalAccumulator::Window::slope() co
 }
 
 ReversalAccumulator::ReversalAccumulator(const testpiece::ReversalConfig& cfg,
-                                         const smoothing::FilterConfig& filter,
-                                         double act_settle_s)
+                                         const smoothing::FilterConfig& filter, double act_settle_s)
     : cfg_(cfg) {
   const ReversalWindows w = reversal_windows(cfg, filter);
   before_ = Window{w.before_lo_s, w.before_hi_s};
@@ -195,6 +203,10 @@ void ReversalAccumulator::add(const Sample& s) {
     before_act_.add(s.t_s, s.error_act_mm);
     after_act_.add(s.t_s, s.error_act_mm);
   }
+}
+
+void ReversalAccumulator::add(std::span<const Sample> block) {
+  for (const Sample& s : block) add(s);
 }
 
 ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {
@@ -259,10 +271,11 @@ Result<ReversalMeasure> reversal_measure(const testpiece::ReversalConfig& cfg,
   }
   auto w = reversal_windows_before(cfg, longest_chain(sim), *sim.before, sim.filter.cycle_s);
   if (vmin < F * (1.0 - 1e-9)) {
-    m.before_note = fmt::format("the axes' limits cut the feed to {:.1f} mm/min (or at the "
-                                "reversal): the plateaus "
-                                "are not those of F {:g} (no closed form)",
-                                vmin * 60.0, cfg.feed_mm_min);
+    m.before_note = fmt::format(
+        "the axes' limits cut the feed to {:.1f} mm/min (or at the "
+        "reversal): the plateaus "
+        "are not those of F {:g} (no closed form)",
+        vmin * 60.0, cfg.feed_mm_min);
   } else if (!w) {
     m.before_note = "the feed is not reached within each half (acc too low): no steady part";
   } else {
@@ -289,15 +302,17 @@ ReversalSummary finish_reversal(const ReversalAccumulator& acc, const SimStats& 
   } else if (sim.scheme == smoothing::Scheme::Wcs && !has_axis_chains(sim)) {
     r.predicted = ReversalPrediction{};  // smoothing along the path: no contour error
   } else if (has_axis_chains(sim)) {
-    r.prediction_note = "no closed form: the axes have different acc/dec chains (the closed form "
-                        "needs one chain for every axis)";
+    r.prediction_note =
+        "no closed form: the axes have different acc/dec chains (the closed form "
+        "needs one chain for every axis)";
   } else if (!smoothing::is_symmetric(chain_of(sim, 0))) {
-    r.prediction_note = "no closed form: the acc/dec kernel is not symmetric about its mean delay "
-                        "(an exp: stage is a first-order lag); the closed form holds for moving "
-                        "averages, bell and resolved const-acc stages";
+    r.prediction_note =
+        "no closed form: the acc/dec kernel is not symmetric about its mean delay "
+        "(an exp: stage is a first-order lag); the closed form holds for moving "
+        "averages, bell and resolved const-acc stages";
   } else if (auto sense = reversal_sense(cfg, machine)) {
-    r.predicted = predict_reversal(mm_per_min_to_mm_per_s(cfg.feed_mm_min),
-                                   *sense * r.omega_rad_s, cfg.offset_mm, chain_of(sim, 0));
+    r.predicted = predict_reversal(mm_per_min_to_mm_per_s(cfg.feed_mm_min), *sense * r.omega_rad_s,
+                                   cfg.offset_mm, chain_of(sim, 0));
   } else {
     r.prediction_note = "no closed form: " + reversal_geometry_note(cfg, machine);
   }
@@ -307,19 +322,28 @@ ReversalSummary finish_reversal(const ReversalAccumulator& acc, const SimStats& 
 Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
                                      const kinematics::Machine& machine, const SimConfig& sim_in,
                                      const SampleSink& sink) {
+  if (!sink) return run_reversal_blocks(cfg, machine, sim_in, {});
+  return run_reversal_blocks(cfg, machine, sim_in, [&sink](std::span<const Sample> block) {
+    for (const Sample& s : block) sink(s);
+  });
+}
+
+Result<ReversalSummary> run_reversal_blocks(const testpiece::ReversalConfig& cfg,
+                                            const kinematics::Machine& machine,
+                                            const SimConfig& sim_in, const SampleBlockSink& sink) {
   auto path = testpiece::reversal_path(cfg, machine);
   if (!path) return Unexpected{path.error()};
   // Constant-acceleration stages take their time constants from this run's feed.
-  auto resolved = resolve_feed(reversal_sim_config(cfg, sim_in),
-                               mm_per_min_to_mm_per_s(cfg.feed_mm_min));
+  auto resolved =
+      resolve_feed(reversal_sim_config(cfg, sim_in), mm_per_min_to_mm_per_s(cfg.feed_mm_min));
   if (!resolved) return Unexpected{resolved.error()};
   const SimConfig& sim = *resolved;
   auto m = reversal_measure(cfg, machine, sim, *path);
   if (!m) return Unexpected{m.error()};
   ReversalAccumulator acc(cfg, m->windows, m->act_settle_s);
-  auto st = simulate(*path, machine, sim, [&](const Sample& s) {
-    acc.add(s);
-    if (sink) sink(s);
+  auto st = simulate_blocks(*path, machine, sim, [&](std::span<const Sample> block) {
+    acc.add(block);
+    if (sink) sink(block);
   });
   if (!st) return Unexpected{st.error()};
   return finish_reversal(acc, *st, cfg, machine, sim, *m);

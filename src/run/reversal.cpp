@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <optional>
+#include <span>
 #include <utility>
 
 #include "rotsync/analysis/axis_loads.hpp"
@@ -59,9 +60,9 @@ Result<void> run_slot(const ReversalRequest& q, const std::filesystem::path& dir
   sim.scheme = slot.scheme;
   sim.progress = cycles;
   analysis::AxisLoadAccumulator loads(q.machine, q.sim.filter.cycle_s);
-  auto summary = analysis::run_reversal(t, q.machine, sim, [&](const Sample& s) {
-    w->add(s);
-    loads.add(s);
+  auto summary = analysis::run_reversal_blocks(t, q.machine, sim, [&](std::span<const Sample> b) {
+    for (const Sample& s : b) w->add(s);
+    loads.add(b);
   });
   if (!summary) return Unexpected{summary.error()};
   run.summary = *summary;

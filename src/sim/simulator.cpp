@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -483,19 +484,31 @@ Result<bool> Simulator::step(Sample& out) {
 }
 
 Result<SimStats> Simulator::run(const SampleSink& sink) {
+  if (!sink) return run_blocks({});
+  return run_blocks([&sink](std::span<const Sample> block) {
+    for (const Sample& s : block) sink(s);
+  });
+}
+
+Result<SimStats> Simulator::run_blocks(const SampleBlockSink& sink) {
   Workspace& w = *w_;
-  Sample smp;  // what the sink sees, filled only when there is a sink or a servo
-  Sample* const full = sink || w.with_servo ? &smp : nullptr;
+  // What the sink sees, filled only when there is a sink or a servo (which runs in measure).
+  std::unique_ptr<Sample[]> samples;
+  if (sink || w.with_servo) samples = std::make_unique<Sample[]>(k_block);
   for (;;) {
     if (w.i_block == w.n_block) {
       auto more = w.next_block();
       if (!more) return Unexpected{more.error()};
       if (!*more) break;
     }
+    const std::size_t first = w.i_block;
     for (; w.i_block < w.n_block; ++w.i_block) {
-      if (!w.measure(w.i_block, full)) return Unexpected{w.failure};
-      if (sink) sink(smp);
+      if (!w.measure(w.i_block, samples ? &samples[w.i_block] : nullptr)) {
+        if (sink && w.i_block > first) sink({&samples[first], w.i_block - first});
+        return Unexpected{w.failure};
+      }
     }
+    if (sink) sink({&samples[first], w.n_block - first});
     if (w.cfg.progress) w.cfg.progress(w.st.cycles, w.gen->cycle_count());  // once a block
   }
   return w.st;
@@ -512,6 +525,13 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   auto sim = Simulator::create(path, machine, cfg);
   if (!sim) return Unexpected{sim.error()};
   return sim->run(sink);
+}
+
+Result<SimStats> simulate_blocks(const Path& path, const Machine& machine, const SimConfig& cfg,
+                                 const SampleBlockSink& sink) {
+  auto sim = Simulator::create(path, machine, cfg);
+  if (!sim) return Unexpected{sim.error()};
+  return sim->run_blocks(sink);
 }
 
 }  // namespace rotsync

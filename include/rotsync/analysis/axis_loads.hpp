@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -82,6 +83,10 @@ class AxisLoadAccumulator {
   /// The peaks name the line nearest to the tool (Sample::line), the exceedances the block
   /// being run (Sample::ref_line).
   void add(const Sample& s) { add(s.t_s, s.cmd, s.line, s.rapid, s.ref_line); }
+  /// `add` of each sample of a block.
+  void add(std::span<const Sample> block) {
+    for (const Sample& s : block) add(s);
+  }
   void add(double t_s, const Axes5& cmd, int line = 0, bool rapid = false, int block_line = -1) {
     Pending& p = pending_;
     const std::size_t k = p.n;

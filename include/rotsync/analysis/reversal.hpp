@@ -14,9 +14,10 @@
 /// the kernel variance (Σ T_i²/12 for continuous moving averages).
 
 #include <optional>
+#include <span>
 #include <string>
-#include <vector>
 #include <utility>
+#include <vector>
 
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/sim/simulation.hpp"
@@ -53,8 +54,8 @@ struct ReversalPrediction {
 
 /// The paper's Eq. 14 at time t (s), for T1, T2: (1 − G11 G21) X0 + G12 G22 F (t − T1 − T2)
 /// sin(ω(T1 + T2)/2). Kept to document where it goes wrong; not used for predictions.
-[[nodiscard]] double paper_eq14(double feed_mm_s, double omega_rad_s, double offset_mm,
-                                double t1_s, double t2_s, double t_s);
+[[nodiscard]] double paper_eq14(double feed_mm_s, double omega_rad_s, double offset_mm, double t1_s,
+                                double t2_s, double t_s);
 
 /// +1 or −1: the sign that turns the test's |ω| into the `omega_rad_s` of the prediction,
 /// for a table-mounted reversing axis normal to the path plane, wherever it lies (the test's
@@ -70,13 +71,13 @@ struct ReversalPrediction {
 
 /// Measured summary of one reversal run.
 struct ReversalSummary {
-  double omega_rad_s = 0.0;        ///< |ω| of the reversing axis
+  double omega_rad_s = 0.0;  ///< |ω| of the reversing axis
   double max_abs_error_mm = 0.0;
   double max_abs_error_t_s = 0.0;
   std::optional<double> plateau_before_mm;  ///< mean over the steady window before the reversal
   std::optional<double> plateau_after_mm;
-  std::optional<double> step_mm;            ///< after − before
-  double plateau_before_spread_mm = 0.0;    ///< max − min within the window
+  std::optional<double> step_mm;          ///< after − before
+  double plateau_before_spread_mm = 0.0;  ///< max − min within the window
   double plateau_after_spread_mm = 0.0;
   /// Least-squares slope of the contour error along the path in each window, mm per mm of
   /// travel (de/dt / F), and its standard error from the residual scatter. A kernel symmetric
@@ -86,9 +87,9 @@ struct ReversalSummary {
   std::optional<double> plateau_after_tilt;
   double plateau_before_tilt_u = 0.0;
   double plateau_after_tilt_u = 0.0;
-  std::string plateau_note;                 ///< why a plateau is missing, if it is
+  std::string plateau_note;  ///< why a plateau is missing, if it is
   std::optional<ReversalPrediction> predicted;
-  std::string prediction_note;              ///< why `predicted` is missing, if it is
+  std::string prediction_note;  ///< why `predicted` is missing, if it is
   // With a servo (SimConfig::servo): the same for the actual axes' contour error. The
   // steady windows of the actual positions start half of `servo::settle_time_s` later
   // (transients decayed to e^{-7} ≈ 1e-3).
@@ -96,7 +97,7 @@ struct ReversalSummary {
   std::optional<double> plateau_before_act_mm;
   std::optional<double> plateau_after_act_mm;
   std::optional<double> step_act_mm;
-  double motion_time_s = 0.0;  ///< duration of the reference motion (SimStats)
+  double motion_time_s = 0.0;             ///< duration of the reference motion (SimStats)
   std::optional<interp::PlanStats> plan;  ///< planned scheme: tolerances and deviations
 };
 
@@ -126,6 +127,8 @@ class ReversalAccumulator {
   ReversalAccumulator(const testpiece::ReversalConfig& cfg, const ReversalWindows& windows,
                       double act_settle_s = -1.0);
   void add(const Sample& s);
+  /// `add` of each sample of a block.
+  void add(std::span<const Sample> block);
   [[nodiscard]] ReversalSummary finish(const SimStats& stats) const;
 
  private:
@@ -154,6 +157,11 @@ namespace rotsync::analysis {
                                                    const kinematics::Machine& machine,
                                                    const SimConfig& sim,
                                                    const SampleSink& sink = {});
+/// `run_reversal` with the samples handed to `sink` a block at a time (Simulator::run_blocks).
+[[nodiscard]] Result<ReversalSummary> run_reversal_blocks(const testpiece::ReversalConfig& cfg,
+                                                          const kinematics::Machine& machine,
+                                                          const SimConfig& sim,
+                                                          const SampleBlockSink& sink);
 
 /// How a reversal run is measured: its steady windows (shifted by acc/dec before
 /// interpolation), the servo's settle before the actual-position windows (< 0: no servo),
@@ -171,8 +179,7 @@ struct ReversalMeasure {
 /// The summary of a reversal run measured with `acc` (made from `m`): plateaus, motion time,
 /// plan and, where the closed form applies (one symmetric chain for every axis, the MCS
 /// scheme; 0 along the path for WCS and planned), its prediction, else the reason.
-[[nodiscard]] ReversalSummary finish_reversal(const ReversalAccumulator& acc,
-                                              const SimStats& stats,
+[[nodiscard]] ReversalSummary finish_reversal(const ReversalAccumulator& acc, const SimStats& stats,
                                               const testpiece::ReversalConfig& cfg,
                                               const kinematics::Machine& machine,
                                               const SimConfig& sim, const ReversalMeasure& m);

@@ -8,13 +8,14 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <span>
 
 #include "rotsync/error.hpp"
+#include "rotsync/interp/feed_profile.hpp"
+#include "rotsync/interp/planner.hpp"
 #include "rotsync/kinematics/machine.hpp"
 #include "rotsync/path.hpp"
 #include "rotsync/servo/servo.hpp"
-#include "rotsync/interp/feed_profile.hpp"
-#include "rotsync/interp/planner.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/smoothing/scheme.hpp"
 
@@ -79,31 +80,34 @@ struct SimConfig {
 struct Sample {
   std::size_t index = 0;
   double t_s = 0.0;
-  double s_ref_mm = 0.0;   ///< reference path length
-  Axes5 ref;               ///< reference axes: IK of the unfiltered pose
-  Axes5 cmd;               ///< filtered (commanded) axes
-  Vec3 tip = Vec3::Zero(); ///< WCS tool tip: FK of `cmd`
-  double s_near_mm = 0.0;  ///< path length of the path point nearest to `tip`
-  double error_mm = 0.0;   ///< signed contour error along `error_dir` (else = distance)
-  double distance_mm = 0.0;///< distance of `tip` to the nominal path
+  double s_ref_mm = 0.0;         ///< reference path length
+  Axes5 ref;                     ///< reference axes: IK of the unfiltered pose
+  Axes5 cmd;                     ///< filtered (commanded) axes
+  Vec3 tip = Vec3::Zero();       ///< WCS tool tip: FK of `cmd`
+  double s_near_mm = 0.0;        ///< path length of the path point nearest to `tip`
+  double error_mm = 0.0;         ///< signed contour error along `error_dir` (else = distance)
+  double distance_mm = 0.0;      ///< distance of `tip` to the nominal path
   std::size_t near_segment = 1;  ///< path segment (its arriving point) holding `s_near_mm`
-  int line = 0;            ///< NC line of that segment (PathPoint::source_line), 0 if none
+  int line = 0;                  ///< NC line of that segment (PathPoint::source_line), 0 if none
   /// The reference's own segment (RefSample::segment: its arriving point; 0 while standing
-  /// at the first point), its NC line, its programmed feed (mm/s, 0 at the first point) and whether it is
-  /// a rapid move: from leaving the rapid's start point to leaving its end point after the
+  /// at the first point), its NC line, its programmed feed (mm/s, 0 at the first point) and whether
+  /// it is a rapid move: from leaving the rapid's start point to leaving its end point after the
   /// exact stop there (the cycles left out of the contour error statistics).
   std::size_t ref_segment = 0;
   int ref_line = 0;  ///< NC line of that segment (the block being run), 0 if none
   double feed_mm_s = 0.0;
   bool rapid = false;
   // With a servo configured (SimConfig::servo) only; otherwise left at their defaults.
-  Axes5 act;                    ///< actual axes (servo output)
-  Vec3 tip_act = Vec3::Zero();  ///< WCS tool tip: FK of `act`
-  double error_act_mm = 0.0;    ///< signed contour error of `tip_act` (as `error_mm`)
-  double distance_act_mm = 0.0; ///< distance of `tip_act` to the nominal path
+  Axes5 act;                     ///< actual axes (servo output)
+  Vec3 tip_act = Vec3::Zero();   ///< WCS tool tip: FK of `act`
+  double error_act_mm = 0.0;     ///< signed contour error of `tip_act` (as `error_mm`)
+  double distance_act_mm = 0.0;  ///< distance of `tip_act` to the nominal path
 };
 
 using SampleSink = std::function<void(const Sample&)>;
+/// Consecutive samples of a run, in time order, handed over once per block of at most 256
+/// cycles (one call instead of one per sample); the span is valid during the call only.
+using SampleBlockSink = std::function<void(std::span<const Sample>)>;
 
 /// What every simulation reports.
 struct SimStats {
@@ -132,5 +136,8 @@ struct SimStats {
 /// NoSolution/NotFinite from kinematics, naming the time and path length.
 [[nodiscard]] Result<SimStats> simulate(const Path& path, const kinematics::Machine& machine,
                                         const SimConfig& cfg, const SampleSink& sink = {});
+/// `simulate` with the samples handed over a block at a time (the same samples, in order).
+[[nodiscard]] Result<SimStats> simulate_blocks(const Path& path, const kinematics::Machine& machine,
+                                               const SimConfig& cfg, const SampleBlockSink& sink);
 
 }  // namespace rotsync

@@ -43,6 +43,9 @@ class Simulator {
 
   /// Every remaining cycle, each handed to `sink` (may be empty), then the run's stats.
   [[nodiscard]] Result<SimStats> run(const SampleSink& sink = {});
+  /// `run` with the samples handed to `sink` a block (of at most 256 cycles) at a time; on
+  /// an error, the samples before the failing cycle are handed over first.
+  [[nodiscard]] Result<SimStats> run_blocks(const SampleBlockSink& sink);
 
   /// The stats of the cycles run so far.
   [[nodiscard]] const SimStats& stats() const noexcept;

@@ -1,10 +1,13 @@
 // Simulator: the cycle-by-cycle `step` yields the very samples the offline `run` (and so
 // `simulate`, checked against an independent pipeline in test_pipeline.cpp) hands to its
-// sink, for every scheme and with a servo; the cycle count is known before the first cycle.
+// sink, for every scheme and with a servo, and `run_blocks` hands over the same samples in
+// blocks of at most 256 (the progress observer after each); the cycle count is known before
+// the first cycle.
+#include <gtest/gtest.h>
+
+#include <span>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/kinematics/catalog.hpp"
@@ -58,12 +61,33 @@ void expect_step_equals_run(SimConfig sim, const std::string& what) {
   ASSERT_TRUE(again);
   EXPECT_FALSE(*again);
 
+  // The block sink: consecutive blocks of 1..256 samples, each reported to the progress
+  // observer after it is handed over.
+  std::vector<Sample> blocked;
+  std::size_t blocks = 0;
+  SimConfig bsim = sim;
+  bsim.progress = [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(done, blocked.size());
+    EXPECT_EQ(total, predicted);
+  };
+  auto by_block = simulate_blocks(path, m, bsim, [&](std::span<const Sample> b) {
+    EXPECT_GE(b.size(), 1u);
+    EXPECT_LE(b.size(), 256u);
+    ++blocks;
+    blocked.insert(blocked.end(), b.begin(), b.end());
+  });
+  ASSERT_TRUE(by_block) << by_block.error().message;
+  EXPECT_EQ(by_block->cycles, sunk.size());
+  EXPECT_GE(blocks, (sunk.size() + 255) / 256);
+
   ASSERT_EQ(stepped.size(), sunk.size());
+  ASSERT_EQ(blocked.size(), sunk.size());
   EXPECT_EQ(predicted, sunk.size());
   EXPECT_EQ(offline->cycles, sunk.size());
   const bool servo = sim.servo.has_value();
   for (std::size_t i = 0; i < sunk.size(); ++i) {
     expect_same(stepped[i], sunk[i], servo);
+    expect_same(blocked[i], sunk[i], servo);
     if (::testing::Test::HasFailure()) {
       ADD_FAILURE() << "first difference at cycle " << i;
       return;
