@@ -149,7 +149,7 @@ std::optional<ReversalWindows> reversal_windows_before(const testpiece::Reversal
   return ReversalWindows{ta + span_j + span, t_rev, t_rev + span, t_dec};
 }
 
-void ReversalAccumulator::Window::add(double t, double e) {
+inline void ReversalAccumulator::Window::add(double t, double e) {
   // Half a cycle of slack for the sampling of the window edges.
   if (t < lo - 1e-9 || t > hi + 1e-9) return;
   sum += e;

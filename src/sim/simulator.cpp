@@ -95,6 +95,18 @@ struct Block {
   Lane s_lo, s_hi;           ///< range of the closest-point search
 };
 
+/// The axes' chain over a block, and its AVX2 variant: the same arithmetic element by
+/// element (no FMA), the compiler free to use wider registers.
+void filter_axes(smoothing::FilterChain<5>& f, const smoothing::FilterChain<5>::Channels& x,
+                 std::size_t n) {
+  f.step_block(x, n);
+}
+__attribute__((target("avx2"))) void filter_axes_avx2(smoothing::FilterChain<5>& f,
+                                                      const smoothing::FilterChain<5>::Channels& x,
+                                                      std::size_t n) {
+  f.step_block(x, n);
+}
+
 smoothing::FilterChain<5>::Channels channels(std::array<Lane, 5>& a) {
   return {a[0].data(), a[1].data(), a[2].data(), a[3].data(), a[4].data()};
 }
@@ -199,7 +211,8 @@ struct Simulator::Workspace {
     Block& b = *block;
     for (std::size_t k = 0; k < 5; ++k) std::copy_n(b.ref[k].data(), n, b.cmd[k].data());
     if (!per_axis) [[likely]] {
-      axis_filter.step_block(channels(b.cmd), n);
+      static const bool avx2 = __builtin_cpu_supports("avx2");
+      (avx2 ? filter_axes_avx2 : filter_axes)(axis_filter, channels(b.cmd), n);
     } else {
       for (std::size_t k = 0; k < 5; ++k) axis_chains[k].step_block({b.cmd[k].data()}, n);
     }
