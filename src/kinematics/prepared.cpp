@@ -11,6 +11,24 @@ PointBlock point(Vec3& p) { return {p.data(), p.data() + 1, p.data() + 2}; }
 
 TrigBlock trig(const AxisTrig& t) { return {{&t.c[0], &t.c[1]}, {&t.s[0], &t.s[1]}}; }
 
+/// (vi, vj) -> (c vi - sg s vj, sg s vi + c vj) for n cycles: inlined into a baseline and an
+/// AVX2 variant, the same arithmetic element by element (no FMA), twice as wide.
+[[gnu::always_inline]] inline void turn_body(const double* c, const double* s, double sg,
+                                             double* vi, double* vj, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const double ss = sg * s[k], a = vi[k], b = vj[k];
+    vi[k] = c[k] * a - ss * b;
+    vj[k] = ss * a + c[k] * b;
+  }
+}
+void turn(const double* c, const double* s, double sg, double* vi, double* vj, std::size_t n) {
+  turn_body(c, s, sg, vi, vj, n);
+}
+__attribute__((target("avx2"))) void turn_avx2(const double* c, const double* s, double sg,
+                                               double* vi, double* vj, std::size_t n) {
+  turn_body(c, s, sg, vi, vj, n);
+}
+
 /// `t` from cycle `b` on.
 TrigBlock offset(const TrigBlock& t, std::size_t b) {
   return {{t.c[0] + b, t.c[1] + b}, {t.s[0] + b, t.s[1] + b}};
@@ -50,14 +68,9 @@ void PreparedAxis::rotate(const double* c, const double* s, double sense, const 
     }
     return;
   }
-  double* vi = v[static_cast<std::size_t>(i_)];
-  double* vj = v[static_cast<std::size_t>(j_)];
-  const double sg = sense_ * sense;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double ss = sg * s[k], a = vi[k], b = vj[k];
-    vi[k] = c[k] * a - ss * b;
-    vj[k] = ss * a + c[k] * b;
-  }
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  (avx2 ? turn_avx2 : turn)(c, s, sense_ * sense, v[static_cast<std::size_t>(i_)],
+                            v[static_cast<std::size_t>(j_)], n);
 }
 
 void PreparedAxis::move(const double* c, const double* s, double sense, const PointBlock& x,
