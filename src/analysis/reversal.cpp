@@ -205,7 +205,7 @@ void ReversalAccumulator::add(const Sample& s) {
   }
 }
 
-void ReversalAccumulator::add(std::span<const Sample> block) {
+void ReversalAccumulator::add_block(std::span<const Sample> block) {
   for (const Sample& s : block) add(s);
 }
 
@@ -342,7 +342,7 @@ Result<ReversalSummary> run_reversal_blocks(const testpiece::ReversalConfig& cfg
   if (!m) return Unexpected{m.error()};
   ReversalAccumulator acc(cfg, m->windows, m->act_settle_s);
   auto st = simulate_blocks(*path, machine, sim, [&](std::span<const Sample> block) {
-    acc.add(block);
+    acc.add_block(block);
     if (sink) sink(block);
   });
   if (!st) return Unexpected{st.error()};

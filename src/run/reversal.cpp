@@ -62,7 +62,7 @@ Result<void> run_slot(const ReversalRequest& q, const std::filesystem::path& dir
   analysis::AxisLoadAccumulator loads(q.machine, q.sim.filter.cycle_s);
   auto summary = analysis::run_reversal_blocks(t, q.machine, sim, [&](std::span<const Sample> b) {
     for (const Sample& s : b) w->add(s);
-    loads.add(b);
+    loads.add_block(b);
   });
   if (!summary) return Unexpected{summary.error()};
   run.summary = *summary;

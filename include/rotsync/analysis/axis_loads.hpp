@@ -84,7 +84,7 @@ class AxisLoadAccumulator {
   /// being run (Sample::ref_line).
   void add(const Sample& s) { add(s.t_s, s.cmd, s.line, s.rapid, s.ref_line); }
   /// `add` of each sample of a block.
-  void add(std::span<const Sample> block) {
+  void add_block(std::span<const Sample> block) {
     for (const Sample& s : block) add(s);
   }
   void add(double t_s, const Axes5& cmd, int line = 0, bool rapid = false, int block_line = -1) {

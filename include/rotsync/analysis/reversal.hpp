@@ -128,7 +128,7 @@ class ReversalAccumulator {
                       double act_settle_s = -1.0);
   void add(const Sample& s);
   /// `add` of each sample of a block.
-  void add(std::span<const Sample> block);
+  void add_block(std::span<const Sample> block);
   [[nodiscard]] ReversalSummary finish(const SimStats& stats) const;
 
  private:
