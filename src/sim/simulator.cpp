@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -93,6 +94,18 @@ struct Block {
   Lane s_cmd, s_rot;         ///< WCS: filtered path length (linear, rotary axes' chain)
   Lane s_lo, s_hi;           ///< range of the closest-point search
 };
+
+/// The axes' chain over a block, and its AVX2 variant: the same arithmetic element by
+/// element (no FMA), the compiler free to use wider registers.
+void filter_axes(smoothing::FilterChain<5>& f, const smoothing::FilterChain<5>::Channels& x,
+                 std::size_t n) {
+  f.step_block(x, n);
+}
+__attribute__((target("avx2"))) void filter_axes_avx2(smoothing::FilterChain<5>& f,
+                                                      const smoothing::FilterChain<5>::Channels& x,
+                                                      std::size_t n) {
+  f.step_block(x, n);
+}
 
 smoothing::FilterChain<5>::Channels channels(std::array<Lane, 5>& a) {
   return {a[0].data(), a[1].data(), a[2].data(), a[3].data(), a[4].data()};
@@ -198,7 +211,8 @@ struct Simulator::Workspace {
     Block& b = *block;
     for (std::size_t k = 0; k < 5; ++k) std::copy_n(b.ref[k].data(), n, b.cmd[k].data());
     if (!per_axis) [[likely]] {
-      axis_filter.step_block(channels(b.cmd), n);
+      static const bool avx2 = __builtin_cpu_supports("avx2");
+      (avx2 ? filter_axes_avx2 : filter_axes)(axis_filter, channels(b.cmd), n);
     } else {
       for (std::size_t k = 0; k < 5; ++k) axis_chains[k].step_block({b.cmd[k].data()}, n);
     }
@@ -483,19 +497,31 @@ Result<bool> Simulator::step(Sample& out) {
 }
 
 Result<SimStats> Simulator::run(const SampleSink& sink) {
+  if (!sink) return run_blocks({});
+  return run_blocks([&sink](std::span<const Sample> block) {
+    for (const Sample& s : block) sink(s);
+  });
+}
+
+Result<SimStats> Simulator::run_blocks(const SampleBlockSink& sink) {
   Workspace& w = *w_;
-  Sample smp;  // what the sink sees, filled only when there is a sink or a servo
-  Sample* const full = sink || w.with_servo ? &smp : nullptr;
+  // What the sink sees, filled only when there is a sink or a servo (which runs in measure).
+  std::unique_ptr<Sample[]> samples;
+  if (sink || w.with_servo) samples = std::make_unique<Sample[]>(k_block);
   for (;;) {
     if (w.i_block == w.n_block) {
       auto more = w.next_block();
       if (!more) return Unexpected{more.error()};
       if (!*more) break;
     }
+    const std::size_t first = w.i_block;
     for (; w.i_block < w.n_block; ++w.i_block) {
-      if (!w.measure(w.i_block, full)) return Unexpected{w.failure};
-      if (sink) sink(smp);
+      if (!w.measure(w.i_block, samples ? &samples[w.i_block] : nullptr)) {
+        if (sink && w.i_block > first) sink({&samples[first], w.i_block - first});
+        return Unexpected{w.failure};
+      }
     }
+    if (sink) sink({&samples[first], w.n_block - first});
     if (w.cfg.progress) w.cfg.progress(w.st.cycles, w.gen->cycle_count());  // once a block
   }
   return w.st;
@@ -512,6 +538,13 @@ Result<SimStats> simulate(const Path& path, const Machine& machine, const SimCon
   auto sim = Simulator::create(path, machine, cfg);
   if (!sim) return Unexpected{sim.error()};
   return sim->run(sink);
+}
+
+Result<SimStats> simulate_blocks(const Path& path, const Machine& machine, const SimConfig& cfg,
+                                 const SampleBlockSink& sink) {
+  auto sim = Simulator::create(path, machine, cfg);
+  if (!sim) return Unexpected{sim.error()};
+  return sim->run_blocks(sink);
 }
 
 }  // namespace rotsync
