@@ -57,6 +57,9 @@ Result<std::string> read_regular_file(const std::filesystem::path& file, std::ui
         fmt::format("is {}, more than the limit of {}", bytes_text(size), bytes_text(cap)));
   }
   std::string text;
+  // Room for the growth check below too: reading a file of the size fstat gave then ends
+  // without moving the text (a copy of all of it, and as many fresh pages again).
+  text.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(cap + 1, size + 4096)));
   text.resize(static_cast<std::size_t>(size));
   std::size_t got = 0;
   constexpr std::size_t k_chunk = std::size_t{1} << 20;

@@ -50,11 +50,34 @@ Result<void> Reader::check_options() const {
   return kinematics::validate(m_);
 }
 
+namespace {
+
+/// Ask for transparent huge pages for the `bytes` at `data` (fewer page faults when a large
+/// vector is first written). Only a hint.
+void advise_huge_pages([[maybe_unused]] const void* data, [[maybe_unused]] std::size_t bytes) {
+#ifdef __linux__
+  constexpr std::size_t k_huge = std::size_t{2} << 20;
+  if (bytes < 4 * k_huge) return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t lo = (begin + k_huge - 1) & ~(k_huge - 1);
+  const std::uintptr_t hi = (begin + bytes) & ~(k_huge - 1);
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#endif
+}
+
+}  // namespace
+
 void Reader::split_lines() {
   // A line ends at LF, CR LF or a lone CR (old Mac and some DNC tools write CR only).
   const char* p = text_.data();
   const char* const end = p + text_.size();
   const bool any_cr = std::memchr(p, '\r', text_.size()) != nullptr;
+  // At most a line per LF and CR, and the last: room for all at once (no copies as the
+  // vector grows).
+  const auto breaks = static_cast<std::size_t>(std::count(p, end, '\n')) +
+                      (any_cr ? static_cast<std::size_t>(std::count(p, end, '\r')) : 0);
+  lines_.reserve(breaks + 1);
+  advise_huge_pages(lines_.data(), lines_.capacity() * sizeof(std::string_view));
   while (p < end) {
     const char* nl =
         static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
@@ -77,18 +100,8 @@ void Reader::reserve_points() {
   // A point per line for a program of straight moves (arcs and subprograms add more: the
   // vector grows then), at most the points a path may have.
   pts_.reserve(std::min(lines_.size(), static_cast<std::size_t>(k_max_path_points)) + 16);
-#ifdef __linux__
-  // Large programs: ask for transparent huge pages for the points (fewer page faults, a
-  // quarter of the reading time at 10^6 blocks). Only a hint.
-  const std::size_t bytes = pts_.capacity() * sizeof(PathPoint);
-  constexpr std::size_t k_huge = std::size_t{2} << 20;
-  if (bytes >= 4 * k_huge) {
-    const auto begin = reinterpret_cast<std::uintptr_t>(pts_.data());
-    const std::uintptr_t lo = (begin + k_huge - 1) & ~(k_huge - 1);
-    const std::uintptr_t hi = (begin + bytes) & ~(k_huge - 1);
-    if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
-  }
-#endif
+  // Large programs: huge pages for the points (a quarter of the reading time at 10^6 blocks).
+  advise_huge_pages(pts_.data(), pts_.capacity() * sizeof(PathPoint));
 }
 
 Result<void> Reader::read_line(std::size_t pc, Block& b) {

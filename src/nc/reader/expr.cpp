@@ -3,12 +3,12 @@
 
 #include "expr.hpp"
 
+#include <fmt/format.h>
+
 #include <cctype>
 #include <cmath>
 #include <iterator>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "reader_impl.hpp"
 
@@ -17,9 +17,12 @@ namespace rotsync::nc::detail {
 std::string ParamRef::spelled(ExprStyle s) const {
   if (index < 0) return fmt::format("#<{}>", name);
   switch (s) {
-    case ExprStyle::Iso: return fmt::format("#{}", index);
-    case ExprStyle::Siemens: return fmt::format("R{}", index);
-    case ExprStyle::Heidenhain: return fmt::format("Q{}", index);
+    case ExprStyle::Iso:
+      return fmt::format("#{}", index);
+    case ExprStyle::Siemens:
+      return fmt::format("R{}", index);
+    case ExprStyle::Heidenhain:
+      return fmt::format("Q{}", index);
   }
   return {};
 }
@@ -176,8 +179,10 @@ class Evaluator {
       const char* q = parse_num(b, t_.data() + t_.size(), v);
       if (!q) return fail(at, "expected a number");
       pos_ += static_cast<std::size_t>(q - b);
-      if ((peek() == 'e' || peek() == 'E') && (is_digit(peek(1)) || peek(1) == '+' || peek(1) == '-')) {
-        return fail(at, "exponent notation is not allowed in NC programs; write the number in full");
+      if ((peek() == 'e' || peek() == 'E') &&
+          (is_digit(peek(1)) || peek(1) == '+' || peek(1) == '-')) {
+        return fail(at,
+                    "exponent notation is not allowed in NC programs; write the number in full");
       }
       return v;
     }
@@ -201,14 +206,22 @@ class Evaluator {
     while (e < t_.size() && is_letter(t_[e])) name += up(t_[e++]);
     enum class F { Sin, Cos, Tan, Asin, Acos, Atan, Sqrt, Abs };
     F f;
-    if (name == "SIN") f = F::Sin;
-    else if (name == "COS") f = F::Cos;
-    else if (name == "TAN") f = F::Tan;
-    else if (name == "ASIN") f = F::Asin;
-    else if (name == "ACOS") f = F::Acos;
-    else if (name == "ATAN") f = F::Atan;
-    else if (name == "SQRT") f = F::Sqrt;
-    else if (name == "ABS") f = F::Abs;
+    if (name == "SIN")
+      f = F::Sin;
+    else if (name == "COS")
+      f = F::Cos;
+    else if (name == "TAN")
+      f = F::Tan;
+    else if (name == "ASIN")
+      f = F::Asin;
+    else if (name == "ACOS")
+      f = F::Acos;
+    else if (name == "ATAN")
+      f = F::Atan;
+    else if (name == "SQRT")
+      f = F::Sqrt;
+    else if (name == "ABS")
+      f = F::Abs;
     else {
       return fail(at, fmt::format("unknown function or operand '{}' (read: SIN COS TAN ASIN ACOS "
                                   "ATAN SQRT ABS)",
@@ -225,9 +238,12 @@ class Evaluator {
     --depth_;
     if (!x) return std::nullopt;
     switch (f) {
-      case F::Sin: return check(std::sin(*x * k_rad_per_deg), at);
-      case F::Cos: return check(std::cos(*x * k_rad_per_deg), at);
-      case F::Tan: return check(std::tan(*x * k_rad_per_deg), at);
+      case F::Sin:
+        return check(std::sin(*x * k_rad_per_deg), at);
+      case F::Cos:
+        return check(std::cos(*x * k_rad_per_deg), at);
+      case F::Tan:
+        return check(std::tan(*x * k_rad_per_deg), at);
       case F::Asin:
       case F::Acos:
         if (!(*x >= -1.0 && *x <= 1.0)) {
@@ -253,7 +269,8 @@ class Evaluator {
       case F::Sqrt:
         if (!(*x >= 0.0)) return fail(at, fmt::format("SQRT of {:g}, a negative number", *x));
         return std::sqrt(*x);
-      case F::Abs: return std::abs(*x);
+      case F::Abs:
+        return std::abs(*x);
     }
     return std::nullopt;
   }
@@ -304,7 +321,8 @@ std::optional<ParamRef> parse_param(std::string_view t, std::size_t& pos, ExprSt
         return std::nullopt;
       }
       for (std::size_t i = p + 1; i < close; ++i) {
-        if (!is_space(t[i])) ref.name += static_cast<char>(std::tolower(static_cast<unsigned char>(t[i])));
+        if (!is_space(t[i]))
+          ref.name += static_cast<char>(std::tolower(static_cast<unsigned char>(t[i])));
       }
       if (ref.name.empty()) {
         err = {p, "named parameter '#<>' has no name"};
@@ -340,20 +358,27 @@ std::optional<ParamRef> parse_param(std::string_view t, std::size_t& pos, ExprSt
   return ref;
 }
 
-std::optional<double> eval_expr(std::string_view text, std::size_t& pos, ExprStyle style,
-                                const Params& params, ExprError& err) {
+namespace {
+
+/// An expression (or, with `operand_only`, one operand) at `pos`; `pos` past it if read.
+std::optional<double> evaluate(std::string_view text, std::size_t& pos, ExprStyle style,
+                               const Params& params, ExprError& err, bool operand_only) {
   Evaluator ev(text, pos, style, params, err);
-  auto v = ev.expr();
+  auto v = operand_only ? ev.operand() : ev.expr();
   if (v) pos = ev.pos();
   return v;
 }
 
+}  // namespace
+
+std::optional<double> eval_expr(std::string_view text, std::size_t& pos, ExprStyle style,
+                                const Params& params, ExprError& err) {
+  return evaluate(text, pos, style, params, err, false);
+}
+
 std::optional<double> eval_operand(std::string_view text, std::size_t& pos, ExprStyle style,
                                    const Params& params, ExprError& err) {
-  Evaluator ev(text, pos, style, params, err);
-  auto v = ev.operand();
-  if (v) pos = ev.pos();
-  return v;
+  return evaluate(text, pos, style, params, err, true);
 }
 
 }  // namespace rotsync::nc::detail

@@ -278,13 +278,11 @@ Result<const char*> Reader::cycle832(std::string_view line, const char* open, in
   if (k == 0 || type == 0 || tol == 0.0) {  // CYCLE832(), _OFF or a zero tolerance: deselection
     ctol_.reset();
     otol_.reset();
-    siemens_blend_ = 640;
-    exact_stop_mode_ = false;
-    update_blend();
-    mode(ln, col,
-         fmt::format("CYCLE832{}: deselected; rotsync assumes G64 (continuous path, "
-                     "the machine data's tolerance: the planned scheme's own default tolerance)",
-                     shown));
+    cycle832_blend(640, ln, col,
+                   fmt::format("CYCLE832{}: deselected; rotsync assumes G64 (continuous path, "
+                               "the machine data's tolerance: the planned scheme's own default "
+                               "tolerance)",
+                               shown));
     return close;
   }
   if (!(tol > 0.0 && tol <= k_max_tolerance_mm)) {
@@ -303,15 +301,20 @@ Result<const char*> Reader::cycle832(std::string_view line, const char* open, in
   } else {
     otol_.reset();
   }
-  siemens_blend_ = 6420;
+  cycle832_blend(
+      6420, ln, col,
+      fmt::format("CYCLE832{}: continuous path G642 within {:g} mm{}, compressor on: "
+                  "the planned scheme's default tolerance{}",
+                  shown, tol, otol_ ? fmt::format(", orientation {:g} deg", *num[2]) : "",
+                  otol_ ? "s" : ""));
+  return close;
+}
+
+void Reader::cycle832_blend(int g, int ln, int col, std::string note) {
+  siemens_blend_ = g;
   exact_stop_mode_ = false;
   update_blend();
-  mode(ln, col,
-       fmt::format("CYCLE832{}: continuous path G642 within {:g} mm{}, compressor on: "
-                   "the planned scheme's default tolerance{}",
-                   shown, tol, otol_ ? fmt::format(", orientation {:g} deg", *num[2]) : "",
-                   otol_ ? "s" : ""));
-  return close;
+  mode(ln, col, std::move(note));
 }
 
 void Reader::update_blend() {

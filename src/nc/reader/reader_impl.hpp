@@ -408,6 +408,9 @@ class Reader {
   void heidenhain_tolerance(const std::string& r, int ln, int kcol);
   /// The Siemens tolerance of the G64x in force (ADIS for G641, CTOL/OTOL for G642..G645).
   void update_blend();
+  /// CYCLE832's continuous-path mode: the Siemens G64x `g` (code10) in force, exact stop
+  /// off, recorded in the modes as `note`.
+  void cycle832_blend(int g, int ln, int col, std::string note);
   /// A tool selected (`shown` as written): named in the modes.
   void tool_note(int line, int col, const std::string& shown) {
     mode(line, col, shown + ": tool change (rotsync uses the machine file's tool)");
