@@ -4,11 +4,41 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
+#include "rotsync/path_storage.hpp"
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
 namespace rotsync {
+
+void advise_huge_pages([[maybe_unused]] const void* data, [[maybe_unused]] std::size_t bytes) {
+#ifdef __linux__
+  constexpr std::size_t k_huge = std::size_t{2} << 20;
+  if (bytes < 4 * k_huge) return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t lo = (begin + k_huge - 1) & ~(k_huge - 1);
+  const std::uintptr_t hi = (begin + bytes) & ~(k_huge - 1);
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#endif
+}
+
 namespace {
+
+/// `SegmentBoxes::levels[0]` holds boxes over 2^k_first_exponent segments: below them a
+/// search tests the segments (6 bytes of boxes per segment in all, not 48 as from pairs).
+constexpr std::size_t k_first_exponent = 3;
+
+/// `v` with room for n elements (at least), huge pages asked for.
+template <class T>
+void reserve_huge(std::vector<T>& v, std::size_t n) {
+  v.reserve(n);
+  advise_huge_pages(v.data(), v.capacity() * sizeof(T));
+}
 
 std::string where(const PathPoint& p, std::size_t i) {
   if (p.source_line > 0) return fmt::format("path point {} (line {})", i, p.source_line);
@@ -89,6 +119,8 @@ Result<void> check_on_arc(std::vector<PathPoint>& points, std::vector<PathArc>& 
 
 }  // namespace
 
+void reserve_points(std::vector<PathPoint>& points, std::size_t n) { reserve_huge(points, n); }
+
 Result<Path> make_path(std::vector<PathPoint> points, std::vector<PathArc> arcs) {
   if (points.size() < 2) {
     return fail(ErrorCode::InvalidArgument, "a path needs at least 2 points");
@@ -99,7 +131,7 @@ Result<Path> make_path(std::vector<PathPoint> points, std::vector<PathArc> arcs)
   }
   const bool with_rotary = points.front().rotary.has_value();
   Path path;
-  path.s_mm.reserve(points.size());
+  reserve_huge(path.s_mm, points.size());
   double s = 0.0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     PathPoint& p = points[i];
@@ -336,6 +368,7 @@ Near nearest_on_helix(const ArcPiece& g, const Vec3& p) {
 /// leaf j spans path lengths [s_mm[j], s_mm[j + 1]]. The range is tested by path length, so
 /// no search for its first and last segment is needed.
 struct Search {
+  static constexpr std::size_t k_first = k_first_exponent;
   const Path& path;
   const Vec3& p;
   double lo, hi;  ///< path-length range: leaves with s_mm[j + 1] >= lo and s_mm[j] <= hi
@@ -375,7 +408,7 @@ struct Search {
       visit(i + 1);
       return;
     }
-    if (!(dist2(path.boxes.levels[e - 1][i], p) < best_d2)) return;
+    if (e >= k_first && !(dist2(path.boxes.levels[e - k_first][i], p) < best_d2)) return;
     descend(e - 1, 2 * i);
     descend(e - 1, 2 * i + 1);
   }
@@ -384,7 +417,8 @@ struct Search {
   /// them (at most two per exponent), from the bottom up: the nodes next to a and b first.
   void range(std::size_t a, std::size_t b) {
     std::size_t l = a, r = b + 1;  // half-open at exponent e
-    for (std::size_t e = 0; l < r && e <= path.boxes.levels.size(); ++e, l >>= 1, r >>= 1) {
+    const std::size_t top = path.boxes.levels.size() + k_first - 1;
+    for (std::size_t e = 0; l < r && e <= top; ++e, l >>= 1, r >>= 1) {
       if (l & 1U) descend(e, l++);
       if (r & 1U) descend(e, --r);
     }
@@ -404,6 +438,7 @@ void build_segment_boxes(Path& path) {
   // Monotone runs: a run starts at a segment of nonzero length (its direction is e) and
   // takes the following segments while each advances along e by at least a quarter of its
   // length (zero-length segments always join).
+  reserve_huge(bx.run_of, m);
   bx.run_of.resize(m);
   for (std::size_t k = 1; k <= m;) {
     SegmentBoxes::Run r;
@@ -429,12 +464,14 @@ void build_segment_boxes(Path& path) {
   }
   bx.segments = m;
   if (m < 2) return;
-  std::vector<Box> level((m + 1) / 2);
+  // The first level: a box over each 8 segments (the last over the rest).
+  constexpr std::size_t k_span = std::size_t{1} << k_first_exponent;
+  std::vector<Box> level((m + k_span - 1) / k_span);
   for (std::size_t i = 0; i < level.size(); ++i) {
-    const std::size_t a = 2 * i, b = std::min(2 * i + 2, m);
+    const std::size_t a = k_span * i, b = std::min(a + k_span, m);
     Box x = grown(box_of(path.points[a].tip, path.points[a + 1].tip), arc_bulge(path, a + 1));
-    if (b > a + 1) {
-      x = merge(x, grown(box_of(path.points[a + 1].tip, path.points[b].tip), arc_bulge(path, b)));
+    for (std::size_t k = a + 2; k <= b; ++k) {
+      x = merge(x, grown(box_of(path.points[k - 1].tip, path.points[k].tip), arc_bulge(path, k)));
     }
     level[i] = x;
   }

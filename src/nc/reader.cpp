@@ -1,5 +1,7 @@
 #include "rotsync/nc/reader.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
@@ -8,16 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "rotsync/io/read_file.hpp"
-
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
-
-#include <fmt/format.h>
-
 #include "reader/reader_impl.hpp"
+#include "rotsync/io/read_file.hpp"
 #include "rotsync/limits.hpp"
+#include "rotsync/path_storage.hpp"
 
 namespace rotsync::nc {
 
@@ -49,23 +45,6 @@ Result<void> Reader::check_options() const {
   }
   return kinematics::validate(m_);
 }
-
-namespace {
-
-/// Ask for transparent huge pages for the `bytes` at `data` (fewer page faults when a large
-/// vector is first written). Only a hint.
-void advise_huge_pages([[maybe_unused]] const void* data, [[maybe_unused]] std::size_t bytes) {
-#ifdef __linux__
-  constexpr std::size_t k_huge = std::size_t{2} << 20;
-  if (bytes < 4 * k_huge) return;
-  const auto begin = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t lo = (begin + k_huge - 1) & ~(k_huge - 1);
-  const std::uintptr_t hi = (begin + bytes) & ~(k_huge - 1);
-  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
-#endif
-}
-
-}  // namespace
 
 void Reader::split_lines() {
   // A line ends at LF, CR LF or a lone CR (old Mac and some DNC tools write CR only).
@@ -99,9 +78,9 @@ void Reader::split_lines() {
 void Reader::reserve_points() {
   // A point per line for a program of straight moves (arcs and subprograms add more: the
   // vector grows then), at most the points a path may have.
-  pts_.reserve(std::min(lines_.size(), static_cast<std::size_t>(k_max_path_points)) + 16);
-  // Large programs: huge pages for the points (a quarter of the reading time at 10^6 blocks).
-  advise_huge_pages(pts_.data(), pts_.capacity() * sizeof(PathPoint));
+  // (Huge pages for a large program's: a quarter of the reading time at 10^6 blocks.)
+  rotsync::reserve_points(
+      pts_, std::min(lines_.size(), static_cast<std::size_t>(k_max_path_points)) + 16);
 }
 
 Result<void> Reader::read_line(std::size_t pc, Block& b) {

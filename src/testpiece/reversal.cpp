@@ -7,6 +7,7 @@
 
 #include "rotsync/kinematics/prepared.hpp"
 #include "rotsync/limits.hpp"
+#include "rotsync/path_storage.hpp"
 
 namespace rotsync::testpiece {
 
@@ -118,7 +119,7 @@ Result<Path> reversal_path(const ReversalConfig& c, const kinematics::Machine& m
   const int nb = c.blocks_per_half;
   const kinematics::PreparedMachine pm(m);  // once, not per point
   std::vector<PathPoint> pts;
-  pts.reserve(static_cast<std::size_t>(2 * nb + 1));
+  reserve_points(pts, static_cast<std::size_t>(2 * nb + 1));
   for (int i = 0; i <= 2 * nb; ++i) {
     const double frac = static_cast<double>(i) / (2.0 * nb);  // 0..1 along the line
     const double u = c.length_mm * frac;

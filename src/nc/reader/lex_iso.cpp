@@ -70,6 +70,35 @@ Result<void> Reader::add_word(Block& b, char letter, double v, int col, bool inc
   return {};
 }
 
+namespace {
+
+constexpr std::uint32_t letter_bits(std::string_view letters) {
+  std::uint32_t m = 0;
+  for (char c : letters) m |= 1u << (c - 'A');
+  return m;
+}
+
+}  // namespace
+
+bool Reader::plain_word(Block& b, char L, double v, int col, WordKind& kind) {
+  // The letters of words with a value (word_value's, but G and M: codes), the N word.
+  constexpr std::uint32_t k_plain = letter_bits("XYZABCIJKFSTHDPRQL");
+  const std::uint32_t bit = 1u << (L - 'A');
+  if (L == 'N') {
+    if (!(v >= 0.0 && v <= k_max_block_number)) return false;  // word_value's error
+    b.n_number = static_cast<int>(v);
+    kind = WordKind::Number;  // block number
+    return true;
+  }
+  // Out of range, twice in the block: word_value's errors.
+  if (!(k_plain & bit) || (b.mask & bit) || !(std::abs(v) <= k_max_word_value)) return false;
+  b.mask |= bit;
+  b.val[static_cast<std::size_t>(L - 'A')] = v;
+  b.col[static_cast<std::size_t>(L - 'A')] = col;
+  kind = WordKind::Word;
+  return true;
+}
+
 Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
   const char* p = line.data();
   const char* const e = p + line.size();
@@ -105,9 +134,13 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
         double v = 0.0;
         const char* q = parse_num(p, e, v);
         if (q && (q == e || (*q != '=' && *q != 'e' && *q != 'E'))) {
-          auto kind = word_value(b, L, v, col, first_word, p, q);
-          if (!kind) return Unexpected{std::move(kind).error()};
-          w = IsoWord{*kind, q};
+          if (WordKind plain; plain_word(b, L, v, col, plain)) {
+            w = IsoWord{plain, q};
+          } else {
+            auto kind = word_value(b, L, v, col, first_word, p, q);
+            if (!kind) return Unexpected{std::move(kind).error()};
+            w = IsoWord{*kind, q};
+          }
         }
       }
       if (!w.end) {

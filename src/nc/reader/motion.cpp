@@ -36,7 +36,7 @@ void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double 
 }
 
 Result<int> Reader::rotary_word(const Block& b, char L) const {
-  const int idx = m_.rotary_index(L);
+  const int idx = rotary_of_[static_cast<std::size_t>(L - 'A')];
   if (idx < 0) {
     return error(b.line, b.column(L),
                  fmt::format("word '{}': machine '{}' has no {} axis (its rotary axes are {} and "
@@ -248,13 +248,23 @@ std::optional<PathArc> Reader::wcs_arc(const ArcGeom& g, const std::array<double
 
 Result<void> Reader::check_travel(const Block& b, const std::array<double, 5>& p1, int col) {
   // The block's end point must lie within the machine's travel (a control refuses it).
+  const bool rotary_inside = p1[3] >= travel_lo_[3] && p1[3] <= travel_hi_[3] &&
+                             p1[4] >= travel_lo_[4] && p1[4] <= travel_hi_[4];
+  Vec3 tip;
+  if (tcp_) {
+    // Rotations keep lengths: |linear axes| <= |tip| + reach, within the travel's inner
+    // radius needs no inverse kinematics (nearly every block of a part program).
+    tip = to_wcs(Vec3(p1[0], p1[1], p1[2]));
+    if (rotary_inside && (tip.norm() + lin_reach_) * (1.0 + 1e-9) + 1e-9 < travel_radius_) {
+      return {};
+    }
+  }
   const kinematics::AxisTrig& t = trig({p1[3], p1[4]});
-  const Vec3 lin =
-      tcp_ ? pm_.linear_for(to_wcs(Vec3(p1[0], p1[1], p1[2])), t) : Vec3(p1[0], p1[1], p1[2]);
+  const Vec3 lin = tcp_ ? pm_.linear_for(tip, t) : Vec3(p1[0], p1[1], p1[2]);
   const Axes5 end_axes{{lin.x(), lin.y(), lin.z(), p1[3], p1[4]}};
   // Within the limits themselves: no violation (the check allows a little more).
-  bool inside = true;
-  for (std::size_t i = 0; i < 5; ++i) {
+  bool inside = rotary_inside;
+  for (std::size_t i = 0; i < 3; ++i) {
     inside = inside && end_axes[i] >= travel_lo_[i] && end_axes[i] <= travel_hi_[i];
   }
   if (inside) return {};

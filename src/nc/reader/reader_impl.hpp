@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -127,27 +128,32 @@ inline const char* parse_num(const char* p, const char* end, double& out) {
   const char* s = p;
   bool neg = false;
   if (p < end && (*p == '+' || *p == '-')) neg = *p++ == '-';
-  std::uint64_t mant = 0;
-  int digits = 0, frac = 0;
-  bool any = false;
-  while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
-    mant = mant * 10 + static_cast<unsigned>(*p - '0');
-    digits += mant != 0;
-    ++p;
-    any = true;
-  }
+  const auto digit = [](char c) { return static_cast<unsigned>(c - '0') < 10u; };
+  std::uint64_t mant = 0;  // wraps beyond 19 digits: then from_chars (more than 15 count)
+  const char* const int_begin = p;
+  while (p < end && digit(*p)) mant = mant * 10 + static_cast<unsigned>(*p++ - '0');
+  const char* const int_end = p;
+  const char* frac_begin = p;
   if (p < end && *p == '.') {
-    ++p;
-    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
-      mant = mant * 10 + static_cast<unsigned>(*p - '0');
-      digits += mant != 0;
-      ++frac;
-      ++p;
-      any = true;
+    frac_begin = ++p;
+    while (p < end && digit(*p)) mant = mant * 10 + static_cast<unsigned>(*p++ - '0');
+  }
+  const auto frac = static_cast<std::size_t>(p - frac_begin);
+  const auto n_digits = static_cast<std::size_t>(int_end - int_begin) + frac;
+  if (n_digits == 0) return nullptr;
+  // Significant digits: from the first nonzero one (counted only when there may be more
+  // than 15).
+  std::size_t significant = n_digits;
+  if (n_digits > 15) {
+    significant = 0;
+    bool seen = false;
+    for (const char* q = int_begin; q < p; ++q) {
+      if (*q == '.') continue;
+      seen = seen || *q != '0';
+      significant += seen;
     }
   }
-  if (!any) return nullptr;
-  if (digits <= 15 && frac <= 22) {
+  if (significant <= 15 && frac <= 22) {
     static constexpr double k_pow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                          1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                          1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
@@ -294,6 +300,15 @@ class Reader {
     for (std::size_t i = 0; i < 2; ++i) {
       travel_lo_[3 + i] = m_.rotary[i].min_rad;
       travel_hi_[3 + i] = m_.rotary[i].max_rad;
+      lin_reach_ += 2.0 * m_.rotary[i].centre.norm();
+    }
+    lin_reach_ += std::abs(m_.tool_length_mm);
+    travel_radius_ = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < 3; ++i) {
+      travel_radius_ = std::min({travel_radius_, -travel_lo_[i], travel_hi_[i]});
+    }
+    for (char L : {'A', 'B', 'C'}) {
+      rotary_of_[static_cast<std::size_t>(L - 'A')] = m_.rotary_index(L);
     }
   }
 
@@ -361,6 +376,10 @@ class Reader {
   /// forms, expressions (X=R1+2, X#1, X[...]) and numbers.
   Result<IsoWord> iso_word(std::string_view line, const char* p, char L, int col, int ln, Block& b,
                            bool first_word);
+  /// The common case of `word_value` without building a Result: N, or a word of a letter and
+  /// a number within range, not yet in the block, into it (true, `kind` what it was); else
+  /// false, nothing done.
+  bool plain_word(Block& b, char L, double v, int col, WordKind& kind);
   /// Word `L` with the value `v` (text [num_begin, num_end)) into the block: O (a program
   /// number), N, or a word.
   Result<WordKind> word_value(Block& b, char L, double v, int col, bool first_word,
@@ -673,6 +692,13 @@ class Reader {
   /// The machine's travel limits (mm, rad; X Y Z, R1 R2): a point within them needs no
   /// further check.
   std::array<double, 5> travel_lo_{}, travel_hi_{};
+  /// The least distance from the origin to a linear axis' travel limit (mm; <= 0 where the
+  /// travel leaves out 0), and how far the linear axes may lie from the tool tip beyond its
+  /// own distance from the origin (twice each rotary axis' centre, the tool length): a tip
+  /// within the difference has its linear axes within the travel at any rotary angles.
+  double travel_radius_ = 0.0, lin_reach_ = 0.0;
+  /// The rotary axis (0, 1) of the words A, B, C (-1: none), at [letter - 'A'].
+  std::array<int, 3> rotary_of_{-1, -1, -1};
 };
 
 }  // namespace rotsync::nc::detail
