@@ -19,7 +19,7 @@ namespace rotsync {
 void advise_huge_pages([[maybe_unused]] const void* data, [[maybe_unused]] std::size_t bytes) {
 #ifdef __linux__
   constexpr std::size_t k_huge = std::size_t{2} << 20;
-  if (bytes < 4 * k_huge) return;
+  if (bytes < 2 * k_huge) return;
   const auto begin = reinterpret_cast<std::uintptr_t>(data);
   const std::uintptr_t lo = (begin + k_huge - 1) & ~(k_huge - 1);
   const std::uintptr_t hi = (begin + bytes) & ~(k_huge - 1);

@@ -16,7 +16,7 @@ namespace rotsync {
 void reserve_points(std::vector<PathPoint>& points, std::size_t n);
 
 /// Ask the system for transparent huge pages for the `bytes` at `data` (storage about to be
-/// written first). Only a hint: nothing for less than 8 MB, or where the system has none.
+/// written first). Only a hint: nothing for less than 4 MB, or where the system has none.
 void advise_huge_pages(const void* data, std::size_t bytes);
 
 }  // namespace rotsync

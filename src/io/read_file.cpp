@@ -9,6 +9,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "rotsync/path_storage.hpp"
+
 namespace rotsync::io {
 namespace {
 
@@ -40,8 +42,31 @@ std::string not_regular_reason(unsigned mode) {
   return "is not a regular file";
 }
 
-Result<std::string> read_regular_file(const std::filesystem::path& file, std::uint64_t cap,
-                                      std::string_view what) {
+namespace {
+
+/// Storage of a `FileBytes` as the reading loop grows it (uncleared, preserving the bytes).
+struct BytesBuffer {
+  FileBytes& out;
+  std::size_t capacity = 0;
+  void resize(std::size_t n) {
+    if (n > capacity) {
+      std::unique_ptr<char[]> grown(new char[n]);
+      if (out.size > 0) std::memcpy(grown.get(), out.data.get(), out.size);
+      out.data = std::move(grown);
+      capacity = n;
+      advise_huge_pages(out.data.get(), capacity);
+    }
+    out.size = n;
+  }
+  [[nodiscard]] std::size_t size() const { return out.size; }
+  [[nodiscard]] char* data() const { return out.data.get(); }
+};
+
+/// Read the regular file `file` (at most `cap` bytes) into `text` (a std::string or a
+/// BytesBuffer: `resize` keeping its bytes, `size`, `data`).
+template <class Text>
+Result<void> read_into(const std::filesystem::path& file, std::uint64_t cap, std::string_view what,
+                       Text& text) {
   auto refuse = [&](const std::string& why) {
     return fail(ErrorCode::Io, fmt::format("cannot read {}'{}': {}", what, file.string(), why));
   };
@@ -56,10 +81,9 @@ Result<std::string> read_regular_file(const std::filesystem::path& file, std::ui
     return refuse(
         fmt::format("is {}, more than the limit of {}", bytes_text(size), bytes_text(cap)));
   }
-  std::string text;
   // Room for the growth check below too: reading a file of the size fstat gave then ends
   // without moving the text (a copy of all of it, and as many fresh pages again).
-  text.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(cap + 1, size + 4096)));
+  text.resize(static_cast<std::size_t>(std::min<std::uint64_t>(cap + 1, size + 4096)));
   text.resize(static_cast<std::size_t>(size));
   std::size_t got = 0;
   constexpr std::size_t k_chunk = std::size_t{1} << 20;
@@ -82,7 +106,24 @@ Result<std::string> read_regular_file(const std::filesystem::path& file, std::ui
     got += static_cast<std::size_t>(n);
   }
   text.resize(got);
+  return {};
+}
+
+}  // namespace
+
+Result<std::string> read_regular_file(const std::filesystem::path& file, std::uint64_t cap,
+                                      std::string_view what) {
+  std::string text;
+  ROTSYNC_TRY(read_into(file, cap, what, text));
   return text;
+}
+
+Result<FileBytes> read_regular_file_bytes(const std::filesystem::path& file, std::uint64_t cap,
+                                          std::string_view what) {
+  FileBytes out;
+  BytesBuffer buf{out};
+  ROTSYNC_TRY(read_into(file, cap, what, buf));
+  return out;
 }
 
 }  // namespace rotsync::io

@@ -225,9 +225,9 @@ Result<Program> read_program(std::string_view text, const std::string& file_name
 }
 
 Result<Program> read_program_file(const std::filesystem::path& file, const ReadOptions& opt) {
-  auto text = io::read_regular_file(file);
+  auto text = io::read_regular_file_bytes(file);
   if (!text) return Unexpected{text.error()};
-  return read_program(*text, file.string(), opt);
+  return read_program(text->view(), file.string(), opt);
 }
 
 }  // namespace rotsync::nc

@@ -5,8 +5,10 @@
 /// device, a FIFO or a socket is refused with the reason, and so is a file larger than the
 /// cap (a 2 GB sparse file, /dev/zero), or one that grows beyond it while being read.
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -26,6 +28,20 @@ inline constexpr std::uint64_t k_max_config_bytes = std::uint64_t{64} << 20;
 [[nodiscard]] Result<std::string> read_regular_file(const std::filesystem::path& file,
                                                     std::uint64_t cap = k_max_input_bytes,
                                                     std::string_view what = {});
+
+/// A file's bytes in storage that was not cleared first (`read_regular_file_bytes`).
+struct FileBytes {
+  std::unique_ptr<char[]> data;
+  std::size_t size = 0;
+  [[nodiscard]] std::string_view view() const { return {data.get(), size}; }
+};
+
+/// `read_regular_file` for a large input read once (an NC program): the same checks and
+/// errors, the bytes read straight into fresh storage (no clearing of it first, no copy,
+/// huge pages asked for: a fresh process pays for every page it first writes).
+[[nodiscard]] Result<FileBytes> read_regular_file_bytes(const std::filesystem::path& file,
+                                                        std::uint64_t cap = k_max_input_bytes,
+                                                        std::string_view what = {});
 
 /// Why `mode` (an st_mode) is not a regular file ("is a directory", ...); empty if it is.
 [[nodiscard]] std::string not_regular_reason(unsigned mode);

@@ -1,0 +1,155 @@
+// What the reader's fast paths must not change: a program read from its file equals the same
+// text read from memory (the file's bytes are read into uncleared storage), a file the reader
+// refuses is refused as io::read_regular_file refuses it, and the travel check of a TCP block
+// (which skips the inverse kinematics where the tip lies well inside the travel) still finds
+// every end point beyond it.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "rotsync/io/read_file.hpp"
+#include "rotsync/kinematics/catalog.hpp"
+#include "rotsync/nc/reader.hpp"
+
+namespace rotsync::nc {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A fresh directory for this test's files, removed at the end.
+struct TempDir {
+  fs::path dir;
+  explicit TempDir(const std::string& name)
+      : dir(fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()))) {
+    fs::create_directories(dir);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  [[nodiscard]] fs::path write(const std::string& file, const std::string& text) const {
+    const fs::path p = dir / file;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+};
+
+void expect_same_points(const Program& a, const Program& b) {
+  ASSERT_EQ(a.path.size(), b.path.size());
+  for (std::size_t i = 0; i < a.path.size(); ++i) {
+    const PathPoint& p = a.path.points[i];
+    const PathPoint& q = b.path.points[i];
+    EXPECT_EQ(p.tip, q.tip) << i;
+    EXPECT_EQ(p.orientation, q.orientation) << i;
+    EXPECT_EQ(p.rotary, q.rotary) << i;
+    EXPECT_EQ(p.feed_mm_s, q.feed_mm_s) << i;
+    EXPECT_EQ(p.source_line, q.source_line) << i;
+    EXPECT_EQ(p.block_number, q.block_number) << i;
+  }
+  EXPECT_EQ(a.header_comments, b.header_comments);
+  EXPECT_EQ(a.lines, b.lines);
+}
+
+TEST(ReaderStorage, ProgramFromItsFileEqualsTheText) {
+  TempDir t("rotsync-reader-storage");
+  // Line ends of every kind, no line end at the end, a comment (copied out of the text).
+  const std::string text =
+      "%\r\n(HEADER)\r\nN10 G21 G90 G94\nN20 G0 X0 Y0 Z0 B0 C0\rN30 G1 X1.5 Y-2 F600\r\n"
+      "N40 X2.25 Y-2.5 B1.5 C-3\nN50 X3 M30";
+  ReadOptions o;
+  o.dialect = Dialect::Fanuc;
+  auto from_file = read_program_file(t.write("p.nc", text), o);
+  auto from_text = read_program(text, (t.dir / "p.nc").string(), o);
+  ASSERT_TRUE(from_file.has_value()) << from_file.error().to_string();
+  ASSERT_TRUE(from_text.has_value()) << from_text.error().to_string();
+  EXPECT_EQ(from_file->path.size(), 5u);
+  expect_same_points(*from_file, *from_text);
+}
+
+TEST(ReaderStorage, BytesOfAFileAreItsText) {
+  TempDir t("rotsync-reader-bytes");
+  std::string big;
+  for (int i = 0; i < 300000; ++i)
+    big += "N" + std::to_string(i) + " X" + std::to_string(i % 97) + "\n";
+  for (const std::string& text : {std::string(), std::string("G0 X1"), big}) {
+    const fs::path p = t.write("b.nc", text);
+    auto bytes = io::read_regular_file_bytes(p);
+    ASSERT_TRUE(bytes.has_value()) << bytes.error().to_string();
+    EXPECT_EQ(bytes->view(), text);
+  }
+}
+
+TEST(ReaderStorage, RefusedAsReadRegularFileRefuses) {
+  TempDir t("rotsync-reader-refused");
+  const fs::path big = t.write("big.nc", std::string(5000, 'X'));
+  const fs::path cases[] = {t.dir, t.dir / "missing.nc"};
+  for (const fs::path& p : cases) {
+    const auto want = io::read_regular_file(p);
+    ASSERT_FALSE(want.has_value());
+    const auto got = read_program_file(p, ReadOptions{});
+    ASSERT_FALSE(got.has_value());
+    EXPECT_EQ(got.error().to_string(), want.error().to_string());
+    EXPECT_EQ(io::read_regular_file_bytes(p).error().to_string(), want.error().to_string());
+  }
+  // Over the cap: the same message as the string reader's.
+  EXPECT_EQ(io::read_regular_file_bytes(big, 4096).error().to_string(),
+            io::read_regular_file(big, 4096).error().to_string());
+}
+
+/// The paper's machine with Z travel [zlo, zhi].
+kinematics::Machine with_z_travel(double zlo, double zhi) {
+  kinematics::Machine m = kinematics::builtin_machine("paper-bc").value();
+  m.linear[2].min_mm = zlo;
+  m.linear[2].max_mm = zhi;
+  return m;
+}
+
+Result<Program> read_tcp(const std::string& moves, const kinematics::Machine& m) {
+  ReadOptions o;
+  o.dialect = Dialect::Fanuc;
+  o.machine = m;
+  return read_program("G21 G90 G94\nG43.4 H0\nG0 X0 Y0 Z-50 B0 C0\n" + moves, "t.nc", o);
+}
+
+TEST(ReaderStorage, TravelOfTcpBlocksStillChecked) {
+  // Z travel [-300, -10] leaves out 0: no tip lies within its inner radius.
+  const kinematics::Machine low = with_z_travel(-300.0, -10.0);
+  EXPECT_TRUE(read_tcp("G1 X5 Y5 Z-20 F600\n", low).has_value());
+  auto above = read_tcp("G1 X5 Y5 Z0 F600\n", low);
+  ASSERT_FALSE(above.has_value());
+  EXPECT_EQ(above.error().where.line, 4);
+  EXPECT_NE(above.error().message.find("beyond its travel"), std::string::npos)
+      << above.error().message;
+  // Z travel [-200, 500]: the block 450 mm up stays inside at B 0, leaves it tilted by 90°
+  // (the table turns the tip's height into X on paper-bc, whose X travel is ±300 mm; B ±120°).
+  const kinematics::Machine paper = with_z_travel(-200.0, 500.0);
+  EXPECT_TRUE(read_tcp("G1 Z450 F600\n", paper).has_value());
+  auto tilted = read_tcp("G1 Z450 B90 F600\n", paper);
+  ASSERT_FALSE(tilted.has_value());
+  EXPECT_EQ(tilted.error().where.line, 4);
+  EXPECT_NE(tilted.error().message.find("beyond its travel"), std::string::npos)
+      << tilted.error().message;
+}
+
+TEST(ReaderStorage, TravelBoundCountsTheRotaryCentres) {
+  // The C table axis 250 mm off the origin along X (travel X ±300 mm): the tip at the origin
+  // reads inside at C 0 (the axes at the tip); at C 180° the table puts X at 2 × 250 mm, beyond.
+  kinematics::Machine m = with_z_travel(-200.0, 500.0);
+  const int c = m.rotary_index('C');
+  ASSERT_GE(c, 0);
+  m.rotary[static_cast<std::size_t>(c)].centre = Vec3(250.0, 0.0, 0.0);
+  m.linear[0].min_mm = -300.0;
+  m.linear[0].max_mm = 300.0;
+  EXPECT_TRUE(read_tcp("G1 X1 Y1 F600\n", m).has_value());
+  auto turned = read_tcp("G1 C180 F600\n", m);
+  ASSERT_FALSE(turned.has_value());
+  EXPECT_EQ(turned.error().where.line, 4);
+  EXPECT_NE(turned.error().message.find("X = 500.000 mm beyond its travel"), std::string::npos)
+      << turned.error().message;
+}
+
+}  // namespace
+}  // namespace rotsync::nc
