@@ -114,24 +114,23 @@ Result<Program> read_tcp(const std::string& moves, const kinematics::Machine& m)
   return read_program("G21 G90 G94\nG43.4 H0\nG0 X0 Y0 Z-50 B0 C0\n" + moves, "t.nc", o);
 }
 
+/// The program fails at line 4 with `what` ("beyond its travel") in the message.
+void expect_refused(const Result<Program>& r, const std::string& what) {
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().where.line, 4);
+  EXPECT_NE(r.error().message.find(what), std::string::npos) << r.error().message;
+}
+
 TEST(ReaderStorage, TravelOfTcpBlocksStillChecked) {
   // Z travel [-300, -10] leaves out 0: no tip lies within its inner radius.
   const kinematics::Machine low = with_z_travel(-300.0, -10.0);
   EXPECT_TRUE(read_tcp("G1 X5 Y5 Z-20 F600\n", low).has_value());
-  auto above = read_tcp("G1 X5 Y5 Z0 F600\n", low);
-  ASSERT_FALSE(above.has_value());
-  EXPECT_EQ(above.error().where.line, 4);
-  EXPECT_NE(above.error().message.find("beyond its travel"), std::string::npos)
-      << above.error().message;
+  expect_refused(read_tcp("G1 X5 Y5 Z0 F600\n", low), "beyond its travel");
   // Z travel [-200, 500]: the block 450 mm up stays inside at B 0, leaves it tilted by 90°
   // (the table turns the tip's height into X on paper-bc, whose X travel is ±300 mm; B ±120°).
   const kinematics::Machine paper = with_z_travel(-200.0, 500.0);
   EXPECT_TRUE(read_tcp("G1 Z450 F600\n", paper).has_value());
-  auto tilted = read_tcp("G1 Z450 B90 F600\n", paper);
-  ASSERT_FALSE(tilted.has_value());
-  EXPECT_EQ(tilted.error().where.line, 4);
-  EXPECT_NE(tilted.error().message.find("beyond its travel"), std::string::npos)
-      << tilted.error().message;
+  expect_refused(read_tcp("G1 Z450 B90 F600\n", paper), "beyond its travel");
 }
 
 TEST(ReaderStorage, TravelBoundCountsTheRotaryCentres) {
@@ -144,11 +143,7 @@ TEST(ReaderStorage, TravelBoundCountsTheRotaryCentres) {
   m.linear[0].min_mm = -300.0;
   m.linear[0].max_mm = 300.0;
   EXPECT_TRUE(read_tcp("G1 X1 Y1 F600\n", m).has_value());
-  auto turned = read_tcp("G1 C180 F600\n", m);
-  ASSERT_FALSE(turned.has_value());
-  EXPECT_EQ(turned.error().where.line, 4);
-  EXPECT_NE(turned.error().message.find("X = 500.000 mm beyond its travel"), std::string::npos)
-      << turned.error().message;
+  expect_refused(read_tcp("G1 C180 F600\n", m), "X = 500.000 mm beyond its travel");
 }
 
 }  // namespace
