@@ -1,5 +1,7 @@
 #include "rotsync/nc/reader.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
@@ -8,16 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "rotsync/io/read_file.hpp"
-
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
-
-#include <fmt/format.h>
-
 #include "reader/reader_impl.hpp"
+#include "rotsync/io/read_file.hpp"
 #include "rotsync/limits.hpp"
+#include "rotsync/path_storage.hpp"
 
 namespace rotsync::nc {
 
@@ -55,6 +51,12 @@ void Reader::split_lines() {
   const char* p = text_.data();
   const char* const end = p + text_.size();
   const bool any_cr = std::memchr(p, '\r', text_.size()) != nullptr;
+  // At most a line per LF and CR, and the last: room for all at once (no copies as the
+  // vector grows).
+  const auto breaks = static_cast<std::size_t>(std::count(p, end, '\n')) +
+                      (any_cr ? static_cast<std::size_t>(std::count(p, end, '\r')) : 0);
+  lines_.reserve(breaks + 1);
+  advise_huge_pages(lines_.data(), lines_.capacity() * sizeof(std::string_view));
   while (p < end) {
     const char* nl =
         static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
@@ -76,19 +78,9 @@ void Reader::split_lines() {
 void Reader::reserve_points() {
   // A point per line for a program of straight moves (arcs and subprograms add more: the
   // vector grows then), at most the points a path may have.
-  pts_.reserve(std::min(lines_.size(), static_cast<std::size_t>(k_max_path_points)) + 16);
-#ifdef __linux__
-  // Large programs: ask for transparent huge pages for the points (fewer page faults, a
-  // quarter of the reading time at 10^6 blocks). Only a hint.
-  const std::size_t bytes = pts_.capacity() * sizeof(PathPoint);
-  constexpr std::size_t k_huge = std::size_t{2} << 20;
-  if (bytes >= 4 * k_huge) {
-    const auto begin = reinterpret_cast<std::uintptr_t>(pts_.data());
-    const std::uintptr_t lo = (begin + k_huge - 1) & ~(k_huge - 1);
-    const std::uintptr_t hi = (begin + bytes) & ~(k_huge - 1);
-    if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
-  }
-#endif
+  // (Huge pages for a large program's: a quarter of the reading time at 10^6 blocks.)
+  rotsync::reserve_points(
+      pts_, std::min(lines_.size(), static_cast<std::size_t>(k_max_path_points)) + 16);
 }
 
 Result<void> Reader::read_line(std::size_t pc, Block& b) {
@@ -233,9 +225,9 @@ Result<Program> read_program(std::string_view text, const std::string& file_name
 }
 
 Result<Program> read_program_file(const std::filesystem::path& file, const ReadOptions& opt) {
-  auto text = io::read_regular_file(file);
+  auto text = io::read_regular_file_bytes(file);
   if (!text) return Unexpected{text.error()};
-  return read_program(*text, file.string(), opt);
+  return read_program(text->view(), file.string(), opt);
 }
 
 }  // namespace rotsync::nc
