@@ -48,13 +48,13 @@ struct PathArc {
 /// One vertex of a Path. The fields `feed_mm_s`, `motion` and `source_line` describe the
 /// straight segment that arrives at this point (they are ignored on the first point).
 struct PathPoint {
-  Vec3 tip = Vec3::Zero();                       ///< tool tip, WCS, mm
-  Vec3 orientation = Vec3::UnitZ();              ///< unit tool vector, tip -> spindle, WCS
-  std::optional<std::array<double, 2>> rotary;   ///< programmed [R1, R2], rad, if given
-  double feed_mm_s = 0.0;                        ///< tool-tip feed on the arriving segment
+  Vec3 tip = Vec3::Zero();                      ///< tool tip, WCS, mm
+  Vec3 orientation = Vec3::UnitZ();             ///< unit tool vector, tip -> spindle, WCS
+  std::optional<std::array<double, 2>> rotary;  ///< programmed [R1, R2], rad, if given
+  double feed_mm_s = 0.0;                       ///< tool-tip feed on the arriving segment
   Motion motion = Motion::Feed;
-  int source_line = 0;                           ///< NC line (1-based), 0 if not from a file
-  int block_number = -1;                         ///< N number of that NC block, -1 if none
+  int source_line = 0;    ///< NC line (1-based), 0 if not from a file
+  int block_number = -1;  ///< N number of that NC block, -1 if none
   /// Standstill at this point after arriving, s (NC dwell G4). 0 = none.
   double dwell_s = 0.0;
   /// After arriving (and any dwell), stand still until the smoothed axes have settled (the
@@ -75,11 +75,12 @@ struct PathPoint {
 ///   has to test the segments whose e-interval lies within the best distance so far of the
 ///   query's: a few segments around the previous answer, whatever the segmentation.
 /// - Boxes: axis-aligned boxes of the tool tip over runs of consecutive segments, a complete
-///   binary hierarchy over segment indices (level 0 holds pairs of segments, level L runs of
-///   2^(L+1) segments), searched for the parts of the window outside the run.
+///   binary hierarchy over segment indices (level 0 holds runs of 8 segments, level L runs
+///   of 2^(L+3) segments; below level 0 the search tests the segments themselves), searched
+///   for the parts of the window outside the run.
 /// Arc segments count by their chords, their boxes grown by how far the arc leaves the
 /// chord (its bulge), and the run's band by the largest bulge in it.
-/// About 52 bytes per segment in all (48 of boxes, 4 of run index).
+/// About 16 bytes per segment in all (12 of boxes over every level, 4 of run index).
 struct SegmentBoxes {
   struct Box {
     std::array<double, 3> lo, hi;
@@ -101,8 +102,8 @@ struct SegmentBoxes {
 struct Path {
   std::vector<PathPoint> points;
   std::vector<PathArc> arcs;  ///< the arcs that segments lie on (PathPoint::arc)
-  std::vector<double> s_mm;  ///< cumulative tool-tip path length at each point, mm
-  SegmentBoxes boxes;        ///< search hierarchy of `closest_point` (rebuilt by make_path)
+  std::vector<double> s_mm;   ///< cumulative tool-tip path length at each point, mm
+  SegmentBoxes boxes;         ///< search hierarchy of `closest_point` (rebuilt by make_path)
 
   [[nodiscard]] double length_mm() const noexcept { return s_mm.empty() ? 0.0 : s_mm.back(); }
   [[nodiscard]] std::size_t size() const noexcept { return points.size(); }
@@ -115,8 +116,7 @@ struct Path {
 /// or 0.01 mm: `end_offset`), and compute cumulative lengths (an arc segment's is its part
 /// of the arc's length).
 /// \return ErrorCode::InvalidArgument naming the point index (or NC line) on failure.
-[[nodiscard]] Result<Path> make_path(std::vector<PathPoint> points,
-                                     std::vector<PathArc> arcs = {});
+[[nodiscard]] Result<Path> make_path(std::vector<PathPoint> points, std::vector<PathArc> arcs = {});
 
 /// (Re)build `path.boxes` from the points; make_path does it. Call it after changing the
 /// tips of a path's points, or closest_point falls back to scanning the range.
@@ -152,7 +152,8 @@ struct PathPosition {
 
 /// Tool tip at a position: linear along a straight segment, on the arc along an arc segment.
 [[nodiscard]] inline Vec3 tip_at(const Path& path, const PathPosition& q) {
-  if (path.points[q.segment].arc >= 0) [[unlikely]] return arc_tip_at(path, q);
+  if (path.points[q.segment].arc >= 0) [[unlikely]]
+    return arc_tip_at(path, q);
   const Vec3& a = path.points[q.segment - 1].tip;
   return a + q.u * (path.points[q.segment].tip - a);
 }
@@ -166,9 +167,9 @@ struct PathPosition {
 }
 
 /// Evaluate the path at s (clamped to [0, length]). Position (on an arc segment: the arc)
-/// and rotary angles are linear in s within a segment; the orientation is interpolated component-wise (I, J, K as in §4.4 of
-/// the paper) and normalised. `hint` is a segment index from a previous call (searching
-/// starts there, so monotone sweeps are O(1) amortised); it is updated.
+/// and rotary angles are linear in s within a segment; the orientation is interpolated
+/// component-wise (I, J, K as in §4.4 of the paper) and normalised. `hint` is a segment index from
+/// a previous call (searching starts there, so monotone sweeps are O(1) amortised); it is updated.
 [[nodiscard]] PathSample evaluate(const Path& path, double s_mm, std::size_t& hint);
 
 /// Closest point of the path to `p`, searched over segments overlapping [s_lo, s_hi] (on an
