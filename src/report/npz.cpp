@@ -1,5 +1,7 @@
 #include "rotsync/report/npz.hpp"
 
+#include <fmt/format.h>
+#include <minizip/unzip.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -8,9 +10,6 @@
 #include <cstdint>
 #include <cstring>
 #include <utility>
-
-#include <fmt/format.h>
-#include <minizip/unzip.h>
 
 #include "rotsync/io/read_file.hpp"
 #include "rotsync/parse.hpp"
@@ -41,7 +40,8 @@ Result<Table> read_npz(const std::filesystem::path& file) {
   const auto archive_bytes = static_cast<std::uint64_t>(st.st_size);
   std::uint64_t total = 0;  // bytes of all entries read so far
   unzFile uf = unzOpen64(file.c_str());
-  if (uf == nullptr) return fail(ErrorCode::Io, fmt::format("cannot read '{}' as a zip archive", name));
+  if (uf == nullptr)
+    return fail(ErrorCode::Io, fmt::format("cannot read '{}' as a zip archive", name));
   struct Closer {
     unzFile f;
     ~Closer() { unzClose(f); }
@@ -65,9 +65,10 @@ Result<Table> read_npz(const std::filesystem::path& file) {
     const std::uint64_t claimed = info.uncompressed_size;
     const std::uint64_t holds = info.compression_method == 0 ? archive_bytes : archive_bytes * 1032;
     if (claimed > holds) {
-      return bad(fmt::format("its zip header claims {} bytes, more than an archive of {} bytes "
-                             "can hold",
-                             claimed, archive_bytes));
+      return bad(
+          fmt::format("its zip header claims {} bytes, more than an archive of {} bytes "
+                      "can hold",
+                      claimed, archive_bytes));
     }
     if (claimed > io::k_max_input_bytes - total) {
       return bad(fmt::format("the arrays need {} bytes, more than the limit of {} bytes",
@@ -94,11 +95,13 @@ Result<Table> read_npz(const std::filesystem::path& file) {
     if (data.size() < 10 || data.compare(0, 6, "\x93NUMPY") != 0) return bad("not an .npy array");
     std::size_t hlen = 0, hstart = 0;
     if (data[6] == 1) {
-      hlen = static_cast<unsigned char>(data[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(data[9])) << 8);
+      hlen = static_cast<unsigned char>(data[8]) |
+             (static_cast<std::size_t>(static_cast<unsigned char>(data[9])) << 8);
       hstart = 10;
     } else if ((data[6] == 2 || data[6] == 3) && data.size() >= 12) {
       hlen = 0;
-      for (int i = 3; i >= 0; --i) hlen = (hlen << 8) | static_cast<unsigned char>(data[8 + static_cast<std::size_t>(i)]);
+      for (int i = 3; i >= 0; --i)
+        hlen = (hlen << 8) | static_cast<unsigned char>(data[8 + static_cast<std::size_t>(i)]);
       hstart = 12;
     } else {
       return bad("unknown .npy version");
@@ -121,11 +124,15 @@ Result<Table> read_npz(const std::filesystem::path& file) {
       while (e < dict.size() && dict[e] != ',' && dict[e] != '}') ++e;
       return dict.substr(v, e - v);
     };
-    const std::string descr = field("descr"), order = field("fortran_order"), shape = field("shape");
+    const std::string descr = field("descr"), order = field("fortran_order"),
+                      shape = field("shape");
     std::size_t width = 0;
-    if (descr == "'<f8'" || descr == "'<i8'") width = 8;
-    else if (descr == "'<f4'" || descr == "'<i4'") width = 4;
-    else return bad(fmt::format("dtype {} is not a little-endian float or int", descr));
+    if (descr == "'<f8'" || descr == "'<i8'")
+      width = 8;
+    else if (descr == "'<f4'" || descr == "'<i4'")
+      width = 4;
+    else
+      return bad(fmt::format("dtype {} is not a little-endian float or int", descr));
     if (shape.size() < 3 || shape.front() != '(') return bad("no shape");
     std::size_t n = 0;
     std::size_t dims = 0;
@@ -148,10 +155,21 @@ Result<Table> read_npz(const std::filesystem::path& file) {
     std::vector<double> col(n);
     for (std::size_t i = 0; i < n; ++i) {
       const char* p = data.data() + body + i * width;
-      if (descr == "'<f8'") std::memcpy(&col[i], p, 8);
-      else if (descr == "'<f4'") { float f; std::memcpy(&f, p, 4); col[i] = f; }
-      else if (descr == "'<i8'") { std::int64_t v; std::memcpy(&v, p, 8); col[i] = static_cast<double>(v); }
-      else { std::int32_t v; std::memcpy(&v, p, 4); col[i] = v; }
+      if (descr == "'<f8'")
+        std::memcpy(&col[i], p, 8);
+      else if (descr == "'<f4'") {
+        float f;
+        std::memcpy(&f, p, 4);
+        col[i] = f;
+      } else if (descr == "'<i8'") {
+        std::int64_t v;
+        std::memcpy(&v, p, 8);
+        col[i] = static_cast<double>(v);
+      } else {
+        std::int32_t v;
+        std::memcpy(&v, p, 4);
+        col[i] = v;
+      }
     }
     if (!t.columns.empty() && col.size() != t.rows()) {
       return bad(fmt::format("{} values, the other columns have {}", col.size(), t.rows()));

@@ -1,9 +1,10 @@
 #include "rotsync/report/simulate_report.hpp"
-#include "json_text.hpp"
 
 #include <fmt/format.h>
+
 #include <nlohmann/json.hpp>
 
+#include "json_text.hpp"
 #include "rotsync/report/axis_loads_json.hpp"
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/report/series.hpp"
@@ -16,10 +17,14 @@ namespace {
 std::string_view quantity_name(analysis::LimitExceedance::Quantity q) {
   using Q = analysis::LimitExceedance::Quantity;
   switch (q) {
-    case Q::Velocity: return "velocity";
-    case Q::Accel: return "accel";
-    case Q::Jerk: return "jerk";
-    case Q::Travel: return "travel";
+    case Q::Velocity:
+      return "velocity";
+    case Q::Accel:
+      return "accel";
+    case Q::Jerk:
+      return "jerk";
+    case Q::Travel:
+      return "travel";
   }
   return "velocity";
 }
@@ -27,10 +32,14 @@ std::string_view quantity_name(analysis::LimitExceedance::Quantity q) {
 std::string_view limit_unit(analysis::LimitExceedance::Quantity q, bool rotary) {
   using Q = analysis::LimitExceedance::Quantity;
   switch (q) {
-    case Q::Velocity: return rotary ? "deg/s" : "mm/s";
-    case Q::Accel: return rotary ? "deg/s^2" : "mm/s^2";
-    case Q::Jerk: return rotary ? "deg/s^3" : "mm/s^3";
-    case Q::Travel: return rotary ? "deg" : "mm";
+    case Q::Velocity:
+      return rotary ? "deg/s" : "mm/s";
+    case Q::Accel:
+      return rotary ? "deg/s^2" : "mm/s^2";
+    case Q::Jerk:
+      return rotary ? "deg/s^3" : "mm/s^3";
+    case Q::Travel:
+      return rotary ? "deg" : "mm";
   }
   return "";
 }
@@ -67,7 +76,8 @@ nlohmann::json run_record(const SimulateReport& r, const SimulateRun& run) {
     j["cycle_s"] = r.filter.cycle_s;
     j["fir_s"] = smoothing::effective_time_constants(r.run_filter);
     j["machine"] = r.machine;
-    if (const auto key = series_key(run.series_file); !key.empty()) j[std::string(key)] = run.series_file;
+    if (const auto key = series_key(run.series_file); !key.empty())
+      j[std::string(key)] = run.series_file;
     j["rotsync_version"] = std::string(k_version);
   }
   return j;
@@ -96,8 +106,8 @@ nlohmann::json worst_blocks_json(const std::vector<analysis::BlockError>& blocks
   nlohmann::json out = nlohmann::json::array();
   for (const analysis::BlockError& b : blocks) {
     out.push_back({{"line", b.line},
-                   {"block_number", b.block_number >= 0 ? nlohmann::json(b.block_number)
-                                                        : nlohmann::json(nullptr)},
+                   {"block_number",
+                    b.block_number >= 0 ? nlohmann::json(b.block_number) : nlohmann::json(nullptr)},
                    {"time_s", b.t_s},
                    {"error_mm", b.error_mm}});
   }
@@ -125,18 +135,17 @@ std::string run_details(const SimulateRun& run) {
     out += fmt::format("axis limits ({}): within\n", scheme);
     return out;
   }
-  out += fmt::format("axis limits ({}): {} exceeded\n{:>6} {:>9} {:>12} {:>12} {:<8} {:>10} "
-                     "{:>7} {}\n",
-                     scheme, ex.size(), "axis", "quantity", "value", "limit", "unit", "at t s",
-                     "line", "move");
+  out += fmt::format(
+      "axis limits ({}): {} exceeded\n{:>6} {:>9} {:>12} {:>12} {:<8} {:>10} "
+      "{:>7} {}\n",
+      scheme, ex.size(), "axis", "quantity", "value", "limit", "unit", "at t s", "line", "move");
   for (std::size_t i = 0; i < ex.size() && i < k_printed_violations; ++i) {
     const analysis::LimitExceedance& e = ex[i];
     const analysis::AxisLoad& a = run.loads.axis[e.axis];
     const double k = a.rotary ? rad_to_deg(1.0) : 1.0;
     out += fmt::format("{:>6} {:>9} {:>12.6g} {:>12.6g} {:<8} {:>10.3f} {:>7} {}\n", a.name,
                        quantity_name(e.quantity), e.value * k, e.limit * k,
-                       limit_unit(e.quantity, a.rotary), e.t_s, e.line,
-                       e.rapid ? "rapid" : "feed");
+                       limit_unit(e.quantity, a.rotary), e.t_s, e.line, e.rapid ? "rapid" : "feed");
   }
   if (ex.size() > k_printed_violations) {
     out += fmt::format("{:>6} ... and {} more (summary.json: limit_violations)\n", "",
@@ -165,12 +174,15 @@ std::string simulate_summary_json(const SimulateReport& r) {
   nlohmann::json modes = nlohmann::json::array();
   for (const auto& [line, code] : r.modes) modes.push_back({{"line", line}, {"code", code}});
   // The program's fields, the same in every run's record.
-  const nlohmann::json program = {
-      {"program", r.program},         {"dialect", r.dialect},
-      {"lines", r.lines},             {"motion_blocks", r.motion_blocks},
-      {"path_points", r.path_points}, {"path_length_mm", r.path_length_mm},
-      {"warnings", warnings},         {"rapid_rate_mm_per_min", r.rapid_rate_mm_min},
-      {"program_modes", modes}};
+  const nlohmann::json program = {{"program", r.program},
+                                  {"dialect", r.dialect},
+                                  {"lines", r.lines},
+                                  {"motion_blocks", r.motion_blocks},
+                                  {"path_points", r.path_points},
+                                  {"path_length_mm", r.path_length_mm},
+                                  {"warnings", warnings},
+                                  {"rapid_rate_mm_per_min", r.rapid_rate_mm_min},
+                                  {"program_modes", modes}};
   nlohmann::json arr = nlohmann::json::array();
   for (const SimulateRun& run : r.runs) {
     nlohmann::json j = run_record(r, run);
@@ -181,13 +193,14 @@ std::string simulate_summary_json(const SimulateReport& r) {
     j["max_abs_contour_error_s_mm"] = st.max_abs_error_s_mm;
     // Where in the program: the line (and N number) of the block nearest to the tool there.
     j["max_abs_contour_error_line"] = st.max_abs_error_line;
-    j["max_abs_contour_error_block_number"] =
-        st.max_abs_error_block >= 0 ? nlohmann::json(st.max_abs_error_block) : nlohmann::json(nullptr);
+    j["max_abs_contour_error_block_number"] = st.max_abs_error_block >= 0
+                                                  ? nlohmann::json(st.max_abs_error_block)
+                                                  : nlohmann::json(nullptr);
     if (st.max_abs_error_act_mm) {  // with a servo: the actual (servo) positions too
       j["max_abs_contour_error_actual_mm"] = *st.max_abs_error_act_mm;
       j["max_abs_contour_error_actual_time_s"] = st.max_abs_error_act_t_s.value_or(0.0);
     }
-    j["contour_error"] = run.reversal       ? "signed, along the test's error direction (Eq. 16)"
+    j["contour_error"] = run.reversal      ? "signed, along the test's error direction (Eq. 16)"
                          : run.singularity ? "distance of the tool (ball centre) to the programmed "
                                              "path; surface error: its component along the "
                                              "surface normal"
@@ -205,9 +218,9 @@ std::string simulate_summary_json(const SimulateReport& r) {
 }
 
 std::string simulate_table(const SimulateReport& r) {
-  std::string table = fmt::format("{:>6} {:>12} {:>10} {:>10} {:>10} {:>10} {:>8} {:>10}\n",
-                                  "scheme", "max|e| mm", "at t s", "before mm", "after mm",
-                                  "step mm", "at line", "motion s");
+  std::string table =
+      fmt::format("{:>6} {:>12} {:>10} {:>10} {:>10} {:>10} {:>8} {:>10}\n", "scheme", "max|e| mm",
+                  "at t s", "before mm", "after mm", "step mm", "at line", "motion s");
   auto opt = [](const std::optional<double>& v) {
     return v ? fmt::format("{:+.6f}", *v) : std::string("-");
   };
@@ -218,8 +231,7 @@ std::string simulate_table(const SimulateReport& r) {
                          run.reversal ? opt(run.reversal->plateau_before_mm) : "-",
                          run.reversal ? opt(run.reversal->plateau_after_mm) : "-",
                          run.reversal ? opt(run.reversal->step_mm) : "-",
-                         at_line(st.max_abs_error_line, st.max_abs_error_block),
-                         st.motion_time_s);
+                         at_line(st.max_abs_error_line, st.max_abs_error_block), st.motion_time_s);
   }
   for (const SimulateRun& run : r.runs) table += run_details(run);
   return table;

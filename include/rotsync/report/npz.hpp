@@ -48,8 +48,8 @@ class NpzWriter {
   void spill();
   AtomicFile file_;
   std::vector<std::string> names_;
-  std::vector<double> block_;        ///< column-major: block_[c * k_block + i]
-  std::vector<std::uint32_t> crc_;   ///< CRC-32 of each column's spilled values
+  std::vector<double> block_;       ///< column-major: block_[c * k_block + i]
+  std::vector<std::uint32_t> crc_;  ///< CRC-32 of each column's spilled values
   std::size_t in_block_ = 0, full_blocks_ = 0, rows_ = 0;
   int spill_ = -1;  ///< the spill file's descriptor
   bool failed_ = false;

@@ -75,8 +75,7 @@ class SeriesWriter {
   /// A CSV writer for `file` (every cycle). `actual`: write the actual-axis columns too (set
   /// it when SimConfig::servo is set).
   [[nodiscard]] static Result<SeriesWriter> open(const std::filesystem::path& file,
-                                                 const kinematics::Machine& m,
-                                                 bool actual = false);
+                                                 const kinematics::Machine& m, bool actual = false);
   /// A writer of `dir`/`stem`.csv or .npz (or nothing, for SeriesFormat::None).
   [[nodiscard]] static Result<SeriesWriter> open(const std::filesystem::path& dir,
                                                  std::string_view stem,
