@@ -24,6 +24,25 @@ std::string errno_text() { return std::strerror(errno); }
 /// before the number could overflow).
 constexpr std::size_t k_max_npy_values = std::size_t{1} << 40;
 
+/// The text of `key`'s value in an .npy header dict ('...' or (...) whole, else up to the
+/// next ',' or '}'); empty if absent or unterminated.
+std::string npy_field(const std::string& dict, const std::string& key) {
+  const std::size_t k = dict.find("'" + key + "'");
+  if (k == std::string::npos) return {};
+  std::size_t v = dict.find(':', k);
+  if (v == std::string::npos) return {};
+  ++v;
+  while (v < dict.size() && dict[v] == ' ') ++v;
+  std::size_t e = v;
+  if (e < dict.size() && (dict[e] == '\'' || dict[e] == '(')) {
+    const char close = dict[e] == '\'' ? '\'' : ')';
+    e = dict.find(close, e + 1);
+    return e == std::string::npos ? std::string{} : dict.substr(v, e + 1 - v);
+  }
+  while (e < dict.size() && dict[e] != ',' && dict[e] != '}') ++e;
+  return dict.substr(v, e - v);
+}
+
 }  // namespace
 
 Result<Table> read_npz(const std::filesystem::path& file) {
@@ -108,24 +127,8 @@ Result<Table> read_npz(const std::filesystem::path& file) {
     }
     if (hstart + hlen > data.size()) return bad("truncated header");
     const std::string dict = data.substr(hstart, hlen);
-    auto field = [&](const std::string& key) -> std::string {
-      const std::size_t k = dict.find("'" + key + "'");
-      if (k == std::string::npos) return {};
-      std::size_t v = dict.find(':', k);
-      if (v == std::string::npos) return {};
-      ++v;
-      while (v < dict.size() && dict[v] == ' ') ++v;
-      std::size_t e = v;
-      if (e < dict.size() && (dict[e] == '\'' || dict[e] == '(')) {
-        const char close = dict[e] == '\'' ? '\'' : ')';
-        e = dict.find(close, e + 1);
-        return e == std::string::npos ? std::string{} : dict.substr(v, e + 1 - v);
-      }
-      while (e < dict.size() && dict[e] != ',' && dict[e] != '}') ++e;
-      return dict.substr(v, e - v);
-    };
-    const std::string descr = field("descr"), order = field("fortran_order"),
-                      shape = field("shape");
+    const std::string descr = npy_field(dict, "descr"), order = npy_field(dict, "fortran_order"),
+                      shape = npy_field(dict, "shape");
     std::size_t width = 0;
     if (descr == "'<f8'" || descr == "'<i8'")
       width = 8;
