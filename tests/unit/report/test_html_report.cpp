@@ -33,6 +33,36 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+/// A page as headless Chromium leaves it (`dom`) and what it logged (`log`).
+struct Dump {
+  std::string dom, log;
+};
+
+/// `d`/report.html opened in headless Chromium, its DOM dumped to `d`/dom.html. The page's
+/// self-check runs on its first animation frame. On a loaded machine headless Chromium has
+/// been seen (CI, stop 30) to dump the DOM before that frame, with the self-check's
+/// attributes absent and nothing else wrong: such a dump is taken again, up to three times.
+/// A page whose check ran and found something wrong is never retried.
+Dump dump_report(const fs::path& d) {
+  const fs::path profile = d / "chromium-profile";
+  const std::string cmd =
+      "timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--user-data-dir=" +
+      profile.string() +
+      " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
+      (d / "report.html").string() + " >" + (d / "dom.html").string() + " 2>" +
+      (d / "log.txt").string();
+  Dump r;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    fs::remove_all(profile);
+    EXPECT_EQ(run_shell(cmd), 0) << slurp(d / "log.txt");
+    r = {slurp(d / "dom.html"), slurp(d / "log.txt")};
+    if (std::regex_search(r.dom, std::regex(R"re(id="selftest"[^>]*data-charts=")re"))) break;
+  }
+  return r;
+}
+
 TEST(HtmlReport, OpensInHeadlessChromiumWithEveryChartDrawnAndTheSummaryNumbers) {
   if (!rotsync::report::html_report_available()) GTEST_SKIP() << "built without web/node_modules";
   if (run_shell("command -v chromium >/dev/null 2>&1") != 0)
@@ -44,28 +74,12 @@ TEST(HtmlReport, OpensInHeadlessChromiumWithEveryChartDrawnAndTheSummaryNumbers)
   ASSERT_EQ(run_shell(cli + " report " + d.string() + " -o " + (d / "report.html").string() +
                       " >/dev/null"),
             0);
-  const fs::path profile = d / "chromium-profile";
-  const std::string cmd =
-      "timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
-      "--disable-component-update --disable-sync --no-first-run --user-data-dir=" +
-      profile.string() +
-      " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
-      (d / "report.html").string() + " >" + (d / "dom.html").string() + " 2>" +
-      (d / "log.txt").string();
-  // Dumped again (up to three times) only when the page's self-check had not yet run: see
-  // open_report below.
-  const std::regex selftest(
-      R"re(id="selftest"[^>]*data-charts="(\d+)" data-made="(\d+)" data-drawn="(\d+)" data-errors="(\d+)")re");
-  std::string dom, log;
+  const auto [dom, log] = dump_report(d);
   std::smatch m;
-  bool found = false;
-  for (int attempt = 0; attempt < 3 && !found; ++attempt) {
-    fs::remove_all(profile);
-    ASSERT_EQ(run_shell(cmd), 0) << slurp(d / "log.txt");
-    dom = slurp(d / "dom.html");
-    log = slurp(d / "log.txt");
-    found = std::regex_search(dom, m, selftest);
-  }
+  const bool found = std::regex_search(
+      dom, m,
+      std::regex(
+          R"re(id="selftest"[^>]*data-charts="(\d+)" data-made="(\d+)" data-drawn="(\d+)" data-errors="(\d+)")re"));
   EXPECT_EQ(log.find(":CONSOLE"), std::string::npos) << log;
   ASSERT_TRUE(found) << dom.substr(0, 2000);
   const int charts = std::stoi(m[1]);
@@ -111,30 +125,14 @@ Page open_report(const fs::path& d) {
   const std::string cli = ROTSYNC_CLI_PATH;
   EXPECT_EQ(run_shell(cli + " report " + d.string() + " >/dev/null"), 0);
   EXPECT_TRUE(fs::exists(d / "report.html"));
-  const fs::path profile = d / "chromium-profile";
-  const std::string cmd =
-      "timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-      "--disable-background-networking --disable-component-update --disable-sync "
-      "--user-data-dir=" +
-      profile.string() +
-      " --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
-      (d / "report.html").string() + " >" + (d / "dom.html").string() + " 2>" +
-      (d / "log.txt").string();
-  // The page's self-check runs on its first animation frame. On a loaded machine headless
-  // Chromium has been seen (CI, stop 30) to dump the DOM before that frame, with the self-check's
-  // attributes absent and nothing else wrong: such a dump is taken again, up to three times.
-  // A page whose check ran and found something wrong is never retried.
-  const std::regex selftest(
-      R"re(id="selftest"[^>]*data-charts="(\d+)" data-made="(\d+)" data-drawn="(\d+)" data-errors="(\d+)" data-peaks="([^"]*)")re");
+  const Dump dump = dump_report(d);
+  p.dom = dump.dom;
+  p.log = dump.log;
   std::smatch m;
-  bool found = false;
-  for (int attempt = 0; attempt < 3 && !found; ++attempt) {
-    fs::remove_all(profile);
-    EXPECT_EQ(run_shell(cmd), 0);
-    p.dom = slurp(d / "dom.html");
-    p.log = slurp(d / "log.txt");
-    found = std::regex_search(p.dom, m, selftest);
-  }
+  const bool found = std::regex_search(
+      p.dom, m,
+      std::regex(
+          R"re(id="selftest"[^>]*data-charts="(\d+)" data-made="(\d+)" data-drawn="(\d+)" data-errors="(\d+)" data-peaks="([^"]*)")re"));
   if (found) {
     p.charts = std::stoi(m[1]), p.made = std::stoi(m[2]), p.drawn = std::stoi(m[3]);
     p.errors = std::stoi(m[4]);
