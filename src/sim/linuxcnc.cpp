@@ -1,7 +1,9 @@
 #include "rotsync/sim/linuxcnc.hpp"
 
 #include <fmt/format.h>
+#include <math.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -33,7 +35,9 @@ Result<std::array<std::size_t, 2>> rotary_world_index(const kinematics::Machine&
   return out;
 }
 
-/// Joints of a world position: X Y Z, then the machine's rotary axes (mm, deg).
+/// Joints of world positions: X Y Z, then the machine's rotary axes (mm, deg), a block of
+/// cycles at a time (the block kinematics of kinematics/prepared.hpp, the same arithmetic as
+/// one point at a time).
 class Kinematics {
  public:
   static Result<Kinematics> create(const nc::LinuxcncConfig& cfg,
@@ -52,17 +56,33 @@ class Kinematics {
     if (prepared_ && offset_mm == tool_) return;
     tool_ = offset_mm;
     machine_.tool_length_mm = offset_mm;
-    prepared_ = std::make_shared<kinematics::PreparedMachine>(machine_);
+    prepared_.emplace(machine_);
   }
+  [[nodiscard]] double tool() const noexcept { return tool_; }
 
-  [[nodiscard]] std::array<double, 5> inverse(const std::array<double, 6>& w) const {
-    const double r1 = w[rot_[0]], r2 = w[rot_[1]];
-    if (identity_) return {w[0], w[1], w[2], r1, r2};
-    // The planner's point includes the tool length offset in Z; the machine's tip does not.
-    const Vec3 tip(w[0], w[1], w[2] - tool_);
-    const Vec3 j =
-        prepared_->linear_for(tip, kinematics::axis_trig(deg_to_rad(r1), deg_to_rad(r2)));
-    return {j.x(), j.y(), j.z(), r1, r2};
+  /// Joints of the world points w[0..n): `x`, `y`, `z` and `r` (the rotary joints) out.
+  void inverse(const std::array<double, 6>* w, std::size_t n, double* x, double* y, double* z,
+               std::array<double*, 2> r) {
+    for (std::size_t i = 0; i < n; ++i) {
+      // The planner's point includes the tool length offset in Z; the machine's tip does not.
+      x[i] = w[i][0], y[i] = w[i][1], z[i] = identity_ ? w[i][2] : w[i][2] - tool_;
+      for (std::size_t k = 0; k < 2; ++k) r[k][i] = w[i][rot_[k]];
+    }
+    if (identity_) return;
+    for (std::size_t k = 0; k < 2; ++k) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double a = r[k][i];
+        if (a != last_deg_[k]) {  // kinematics::axis_trig of one point, once per angle
+          last_deg_[k] = a;
+          const double rad = deg_to_rad(a);
+          last_c_[k] = 1.0, last_s_[k] = 0.0;
+          if (rad != 0.0) ::sincos(rad, &last_s_[k], &last_c_[k]);
+        }
+        c_[k][i] = last_c_[k], s_[k][i] = last_s_[k];
+      }
+    }
+    prepared_->linear_for({x, y, z}, {{c_[0].data(), c_[1].data()}, {s_[0].data(), s_[1].data()}},
+                          n);
   }
 
   [[nodiscard]] std::array<double, 6> forward(const std::array<double, 5>& j) const {
@@ -79,13 +99,31 @@ class Kinematics {
     return w;
   }
 
+  static constexpr std::size_t k_block = 256;
+
  private:
   bool identity_ = false;
   kinematics::Machine machine_;
   std::array<std::size_t, 2> rot_{};
   double tool_ = 0.0;
-  std::shared_ptr<kinematics::PreparedMachine> prepared_;
+  std::optional<kinematics::PreparedMachine> prepared_;
+  std::array<double, 2> last_deg_{0.0, 0.0}, last_c_{1.0, 1.0}, last_s_{0.0, 0.0};
+  std::array<std::array<double, k_block>, 2> c_{}, s_{};
 };
+
+/// The number of leading cycles of a block whose five joints are all finite.
+std::size_t finite_prefix(const std::array<double*, 5>& q, std::size_t n) {
+  double zero = 0.0;  // x - x is 0 for a finite x, NaN otherwise: a loop GCC vectorises
+  for (std::size_t j = 0; j < 5; ++j) {
+    for (std::size_t i = 0; i < n; ++i) zero += q[j][i] - q[j][i];
+  }
+  if (zero == 0.0) return n;
+  std::size_t i = 0;
+  while (i < n &&
+         std::all_of(q.begin(), q.end(), [&](const auto& r) { return std::isfinite(r[i]); }))
+    ++i;
+  return i;
+}
 
 }  // namespace
 
@@ -130,7 +168,11 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
   std::array<smoothing::LinuxcncCubic, 5> cubic;
   LinuxcncSample s;
   s.world = program.start;
-  s.coarse = kin->inverse(s.world);
+  {
+    double j[5];
+    kin->inverse(&s.world, 1, &j[0], &j[1], &j[2], {&j[3], &j[4]});
+    for (std::size_t k = 0; k < 5; ++k) s.coarse[k] = j[k];
+  }
   s.joint = s.coarse;
   for (std::size_t j = 0; j < 5; ++j) cubic[j].reset(s.coarse[j]);
   std::array<double, 5> last = s.joint;
@@ -150,33 +192,88 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
     ++res.cycles;
   };
   emit(0);
+  // The planner runs a block of cycles (one tool offset), then the kinematics and the cubic
+  // stage run over the block, joint by joint.
+  constexpr std::size_t k_block = Kinematics::k_block;
+  std::array<std::array<double, 6>, k_block> world;
+  std::array<double, k_block> vel;
+  std::array<int, k_block> lines;
+  // Per joint: three slots for the cubic stage's queue, then the block's coarse positions.
+  std::array<std::array<double, k_block + 3>, 5> queue;
+  std::array<double*, 5> coarse{};
+  for (std::size_t j = 0; j < 5; ++j) coarse[j] = queue[j].data() + 3;
+  std::array<std::array<double, k_block>, 5> joint;
   std::size_t cycle = 0;
+  double cycle_d = 0.0;
   std::size_t rest = 0;
   interp::LinuxcncCycle c;
-  int line = 0;                       // motion.program-line shows the segment of the previous cycle
-  while (rest < settle_cycles + 3) {  // the cubic stage settles 3 cycles after the planner
-    if (static_cast<double>(cycle) > bound) {
+  bool pending = false;  // `c` is a planned cycle for the next block (another tool offset)
+  int line = 0;          // motion.program-line shows the segment of the previous cycle
+  while (rest < settle_cycles + 3 || pending) {  // the cubic stage settles 3 cycles after
+    std::size_t n = 0;                           // the planner
+    bool overrun = false;
+    while (n < k_block && (pending || rest < settle_cycles + 3)) {
+      if (!pending) {
+        if (static_cast<double>(cycle + n) > bound) {
+          overrun = true;
+          break;
+        }
+        if (!planner->step(c)) ++rest;
+      }
+      const double tool = cfg.kins_tool_offset ? c.tool_offset_mm : 0.0;
+      if (n == 0) {
+        kin->set_tool(tool);
+      } else if (tool != kin->tool()) {
+        pending = true;
+        break;
+      }
+      pending = false;
+      world[n] = c.world;
+      vel[n] = c.vel;
+      lines[n] = line;
+      line = c.line;
+      ++n;
+    }
+    kin->inverse(world.data(), n, coarse[0], coarse[1], coarse[2], {coarse[3], coarse[4]});
+    const std::size_t good = finite_prefix(coarse, n);
+    for (std::size_t j = 0; j < 5; ++j) cubic[j].push(queue[j].data(), joint[j].data(), good);
+    for (std::size_t j = 0; j < 5; ++j) {  // the first and the last cycle a joint changes in
+      std::size_t a = 0, b = good;
+      while (a < good && joint[j][a] == (a == 0 ? last[j] : joint[j][a - 1])) ++a;
+      if (a == good) continue;
+      while (joint[j][b - 1] == (b == 1 ? last[j] : joint[j][b - 2])) --b;
+      if (!first_change || cycle + 1 + a < *first_change) first_change = cycle + 1 + a;
+      last_change = std::max(last_change, cycle + b);
+    }
+    for (std::size_t j = 0; j < 5; ++j) {
+      if (good > 0) last[j] = joint[j][good - 1];
+    }
+    for (std::size_t i = 0; i < good; ++i) {
+      ++cycle;
+      cycle_d += 1.0;  // exact: cycles stay below 2^53 (max_cycles)
+      if (sink) {
+        s.cycle = cycle;
+        s.t_s = cycle_d * cfg.servo_period_s;
+        for (std::size_t j = 0; j < 5; ++j) s.coarse[j] = coarse[j][i], s.joint[j] = joint[j][i];
+        s.world = world[i];
+        s.vel = vel[i];
+        s.line = lines[i];
+        sink(s);
+      }
+    }
+    res.cycles += good;
+    if (good < n) {
+      std::size_t j = 0;
+      while (std::isfinite(coarse[j][good])) ++j;
+      return fail(
+          ErrorCode::NotFinite,
+          fmt::format("inverse kinematics gave a non-finite joint {} at cycle {}", j, cycle + 1));
+    }
+    if (overrun) {
       return fail(
           ErrorCode::NotFinite,
           fmt::format("the planner ran past its bound of {:.3g} cycles (a rotsync bug)", bound));
     }
-    const bool moving = planner->step(c);
-    if (!moving) ++rest;
-    kin->set_tool(cfg.kins_tool_offset ? c.tool_offset_mm : 0.0);
-    s.world = c.world;
-    s.coarse = kin->inverse(c.world);
-    for (std::size_t j = 0; j < 5; ++j) {
-      if (!std::isfinite(s.coarse[j])) {
-        return fail(
-            ErrorCode::NotFinite,
-            fmt::format("inverse kinematics gave a non-finite joint {} at cycle {}", j, cycle + 1));
-      }
-      s.joint[j] = cubic[j].push(s.coarse[j]);
-    }
-    s.vel = c.vel;
-    s.line = line;
-    line = c.line;
-    emit(++cycle);
   }
   if (first_change) {
     res.motion_time_s = static_cast<double>(last_change - *first_change + 1) * cfg.servo_period_s;
