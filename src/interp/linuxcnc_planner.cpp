@@ -1002,9 +1002,11 @@ void LinuxcncPlanner::start_batch(std::size_t i) {
   arrived_ = i;
 }
 
-inline bool LinuxcncPlanner::visible(std::size_t i) const noexcept {
-  return i < batch_end_ && segs_[i].arrive <= batch_cycle_;
-}
+/// Queued by now (i < batch_end_ && arrive <= batch_cycle_): the segments of a batch arrive
+/// in order (`arrive` never decreases within a batch), and `step` has moved `arrived_` past
+/// every one that has arrived, so this holds for the segments from the batch's first on,
+/// the only ones asked about.
+inline bool LinuxcncPlanner::visible(std::size_t i) const noexcept { return i < arrived_; }
 
 inline bool LinuxcncPlanner::blend_now(std::size_t i) const noexcept {
   const Segment& s = segs_[i];
@@ -1113,7 +1115,7 @@ void LinuxcncPlanner::optimize(std::size_t last) {
   }
 }
 
-void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
+inline void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   Segment& s = segs_[i];
   const double d = s.progress - progress_before;
   if (s.sph) {
@@ -1138,7 +1140,7 @@ void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   }
 }
 
-void LinuxcncPlanner::check_end(std::size_t i, bool with_next) {
+inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) {
   Segment& s = segs_[i];
   s.cycle_time = dt_;
   const double dx = s.target - s.progress;
@@ -1156,7 +1158,6 @@ void LinuxcncPlanner::check_end(std::size_t i, bool with_next) {
     return;
   }
   if (!goes_on) return;
-  double v_f = final_vel(i, with_next);
   const double v_avg = 0.5 * (s.currentvel + v_f);
   double t = 0.5 * k_time_eps;
   if (v_avg > k_vel_eps) {
@@ -1165,7 +1166,6 @@ void LinuxcncPlanner::check_end(std::size_t i, bool with_next) {
     return;
   }
   double a = (v_f - s.currentvel) / t;
-  const double a_max = tangential_accel(i);
   if (a > a_max || a < -a_max) {
     a = saturate(a, a_max);
     const double disc = (s.currentvel / a) * (s.currentvel / a) + 2.0 / a * dx;
@@ -1187,16 +1187,16 @@ void LinuxcncPlanner::check_end(std::size_t i, bool with_next) {
   }
 }
 
-void LinuxcncPlanner::update_cycle(std::size_t i, bool with_next) {
+inline void LinuxcncPlanner::update_cycle(std::size_t i, bool with_next) {
   Segment& s = segs_[i];
   const double before = s.progress;
   if (!s.blending_next) s.vel_at_blend_start = s.currentvel;
   const double dx = s.target - s.progress;
   const double a_max = tangential_accel(i);
+  const double v_f = final_vel(i, with_next);  // (the state it depends on stays as it is)
   double acc = 0.0, vel_desired = 0.0;
   bool ramped = false;
   if (s.ramp && tangent_now(i)) {  // tpCalculateRampAccel
-    const double v_f = final_vel(i, with_next);
     if (v_f >= k_vel_eps) {
       const double v_avg = 0.5 * (s.currentvel + v_f);
       double t = 1e-16;
@@ -1208,7 +1208,6 @@ void LinuxcncPlanner::update_cycle(std::size_t i, bool with_next) {
   }
   if (!ramped) {  // tpCalculateTrapezoidalAccel: the highest speed from which the segment
     // still reaches its final speed at its end, clipped to its target speed
-    const double v_f = final_vel(i, with_next);
     const double half_adt = a_max * s.cycle_time * 0.5;
     const double term3 = half_adt * half_adt;
     const double disc = v_f * v_f + a_max * (2.0 * dx - s.currentvel * s.cycle_time) + term3;
@@ -1228,7 +1227,7 @@ void LinuxcncPlanner::update_cycle(std::size_t i, bool with_next) {
   }
   s.currentvel = v_next;
   s.on_final_decel = std::abs(vel_desired - s.currentvel) < k_vel_eps && acc < 0.0;
-  check_end(i, with_next);
+  check_end(i, v_f, a_max);
   advance(i, before);
 }
 
@@ -1307,16 +1306,13 @@ void LinuxcncPlanner::activate(std::size_t i) {
 
 bool LinuxcncPlanner::step(LinuxcncCycle& out) {
   status_vel_ = 0.0;
-  out.world = pos_;
-  out.vel = 0.0;
-  out.line = 0;
-  if (head_ >= segs_.size()) {
+  if (head_ >= segs_.size() || idle_left_ > 0) {
+    out.world = pos_;
+    out.vel = 0.0;
+    out.line = 0;
     out.tool_offset_mm = status_tool_;
-    return false;
-  }
-  if (idle_left_ > 0) {  // the task has not queued the batch yet
-    --idle_left_;
-    out.tool_offset_mm = status_tool_;
+    if (head_ >= segs_.size()) return false;
+    --idle_left_;  // the task has not queued the batch yet
     return true;
   }
   // The task queues this cycle's move (and the blend arc before it), then optimises.

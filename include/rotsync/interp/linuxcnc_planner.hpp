@@ -79,7 +79,7 @@ class LinuxcncPlanner {
   LinuxcncPlanner() = default;
   void run_segment_cycle(std::size_t i, std::size_t next);
   void update_cycle(std::size_t i, bool with_next);
-  void check_end(std::size_t i, bool with_next);
+  void check_end(std::size_t i, double v_f, double a_max);
   [[nodiscard]] double target_vel(std::size_t i) const;
   [[nodiscard]] double target_vel_of(const Segment& s) const;
   [[nodiscard]] double final_vel(std::size_t i, bool with_next) const;
