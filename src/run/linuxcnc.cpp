@@ -1,9 +1,10 @@
 #include "rotsync/run/linuxcnc.hpp"
-#include "rotsync/io/read_file.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+
+#include "rotsync/io/read_file.hpp"
 
 namespace rotsync::run {
 
@@ -47,15 +48,10 @@ Result<LinuxcncProgramRun> simulate_linuxcnc_program(
   }
   if (machine) ROTSYNC_TRY(kinematics::validate(*machine));
   LinuxcncProgramRun out;
-  auto r = sim::simulate_linuxcnc(
-      program, cfg, machine,
-      [&](const sim::LinuxcncSample& s) {
-        out.peak_path_speed = std::max(out.peak_path_speed, s.vel);
-        if (sink) sink(s);
-      },
-      settle_cycles, max_cycles);
+  auto r = sim::simulate_linuxcnc(program, cfg, machine, sink, settle_cycles, max_cycles);
   if (!r) return Unexpected{r.error()};
   out.run = std::move(*r);
+  out.peak_path_speed = out.run.peak_vel;
   out.kinematics = linuxcnc_kinematics_description(program, cfg, machine);
   return out;
 }

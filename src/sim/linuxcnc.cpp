@@ -178,20 +178,10 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
   std::array<double, 5> last = s.joint;
   std::optional<std::size_t> first_change;
   std::size_t last_change = 0;
-  const auto emit = [&](std::size_t cycle) {
-    s.cycle = cycle;
-    s.t_s = static_cast<double>(cycle) * cfg.servo_period_s;
-    for (std::size_t j = 0; j < 5; ++j) {
-      if (s.joint[j] != last[j]) {
-        if (!first_change) first_change = cycle;
-        last_change = cycle;
-      }
-    }
-    last = s.joint;
-    if (sink) sink(s);
-    ++res.cycles;
-  };
-  emit(0);
+  s.cycle = 0;  // at rest
+  s.t_s = 0.0;
+  if (sink) sink(s);
+  res.cycles = 1;
   // The planner runs a block of cycles (one tool offset), then the kinematics and the cubic
   // stage run over the block, joint by joint.
   constexpr std::size_t k_block = Kinematics::k_block;
@@ -261,6 +251,7 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
         sink(s);
       }
     }
+    for (std::size_t i = 0; i < good; ++i) res.peak_vel = std::max(res.peak_vel, vel[i]);
     res.cycles += good;
     if (good < n) {
       std::size_t j = 0;

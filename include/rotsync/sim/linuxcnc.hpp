@@ -35,9 +35,10 @@ struct LinuxcncSample {
 };
 
 struct LinuxcncRunResult {
-  std::size_t cycles = 0;      ///< samples produced
-  std::size_t segments = 0;    ///< segments planned
-  double motion_time_s = 0.0;  ///< first to last cycle in which a joint command changes
+  std::size_t cycles = 0;                ///< samples produced
+  std::size_t segments = 0;              ///< segments planned
+  double motion_time_s = 0.0;            ///< first to last cycle in which a joint command changes
+  double peak_vel = 0.0;                 ///< largest planner speed of any cycle, mm/s (deg/s)
   std::vector<nc::Diagnostic> warnings;  ///< what the model does not reproduce
 };
 
