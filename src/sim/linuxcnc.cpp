@@ -1,7 +1,6 @@
 #include "rotsync/sim/linuxcnc.hpp"
 
 #include <fmt/format.h>
-#include <math.h>
 
 #include <algorithm>
 #include <cmath>
@@ -69,16 +68,23 @@ class Kinematics {
       for (std::size_t k = 0; k < 2; ++k) r[k][i] = w[i][rot_[k]];
     }
     if (identity_) return;
+    std::array<std::array<double, k_block>, 2> rad;
+    for (std::size_t k = 0; k < 2; ++k) {
+      for (std::size_t i = 0; i < n; ++i) rad[k][i] = deg_to_rad(r[k][i]);
+    }
+    // Vectorised (libmvec, within 4 ulp of sincos: joints within 1e-13 mm of it)...
+    kinematics::axis_trig(rad[0].data(), rad[1].data(), n, c_[0].data(), s_[0].data(), c_[1].data(),
+                          s_[1].data());
+    // ... and an angle held from the cycle before keeps that cycle's cos and sin: SIMD lanes
+    // and the scalar tail may round one angle differently, and a held axis must give joints
+    // that do not change (the motion time counts the cycles in which they do).
     for (std::size_t k = 0; k < 2; ++k) {
       for (std::size_t i = 0; i < n; ++i) {
-        const double a = r[k][i];
-        if (a != last_deg_[k]) {  // kinematics::axis_trig of one point, once per angle
-          last_deg_[k] = a;
-          const double rad = deg_to_rad(a);
-          last_c_[k] = 1.0, last_s_[k] = 0.0;
-          if (rad != 0.0) ::sincos(rad, &last_s_[k], &last_c_[k]);
+        if (r[k][i] == last_deg_[k]) {
+          c_[k][i] = last_c_[k], s_[k][i] = last_s_[k];
+        } else {
+          last_deg_[k] = r[k][i], last_c_[k] = c_[k][i], last_s_[k] = s_[k][i];
         }
-        c_[k][i] = last_c_[k], s_[k][i] = last_s_[k];
       }
     }
     prepared_->linear_for({x, y, z}, {{c_[0].data(), c_[1].data()}, {s_[0].data(), s_[1].data()}},
@@ -107,7 +113,8 @@ class Kinematics {
   std::array<std::size_t, 2> rot_{};
   double tool_ = 0.0;
   std::optional<kinematics::PreparedMachine> prepared_;
-  std::array<double, 2> last_deg_{0.0, 0.0}, last_c_{1.0, 1.0}, last_s_{0.0, 0.0};
+  /// The last angle seen per rotary axis (none yet: NaN) and its cos and sin.
+  std::array<double, 2> last_deg_{std::nan(""), std::nan("")}, last_c_{1.0, 1.0}, last_s_{};
   std::array<std::array<double, k_block>, 2> c_{}, s_{};
 };
 
