@@ -475,54 +475,50 @@ CircleSide circle_side(const LinuxcncPlanner::Segment& c, LineBlend& b, bool nex
   return o;
 }
 
-/// The blend arc from a line into a circle (tpCreateLineArcBlend, blendInit3FromLineArc);
-/// `prev2`, `s2` the segments trimmed to it.
-bool line_arc_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
-                    const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
-                    LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
-  if (!blend_geom(b, prev.xyz_u, s.tan_start, prev.xyz1)) return false;
-  const CircleSide c2 = circle_side(s, b, true);
-  b.l1 = std::min(prev.target, prev.nominal / 2.0);
-  b.l2 = c2.len;
+/// The blend arc between a line and a circle: from the line into the circle
+/// (`circle_next`; tpCreateLineArcBlend, blendInit3FromLineArc) or from the circle into the
+/// line (tpCreateArcLineBlend, blendInit3FromArcLine). The blend's geometry at the junction,
+/// the circle's side, the sides' lengths, kinematics and parameters, the post-processing;
+/// then `prev2`, `s2` the segments trimmed to it. False where LinuxCNC's fails.
+bool line_circle_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
+                       bool circle_next, const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
+                       LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
+  const LinuxcncPlanner::Segment& c = circle_next ? s : prev;
+  if (!blend_geom(b, circle_next ? prev.xyz_u : prev.tan_end, circle_next ? s.tan_start : s.xyz_u,
+                  circle_next ? prev.xyz1 : s.xyz0)) {
+    return false;
+  }
+  const CircleSide cs = circle_side(c, b, circle_next);
+  b.l1 = circle_next ? std::min(prev.target, prev.nominal / 2.0) : cs.len;
+  b.l2 = circle_next ? cs.len : s.nominal / 2.0;
   blend_kinematics(b, prev, s, cfg);
-  if (!colinear(b.binormal, s.c_normal)) return false;
+  if (!colinear(b.binormal, c.c_normal)) return false;
   const bool params_ok = blend_parameters(b);
-  const auto [trim1, post_ok] = post_process(b, b.u1, -1.0, c2.center, c2.radius, c2.convex);
+  const auto [trim_line, post_ok] = post_process(
+      b, circle_next ? b.u1 : b.u2, circle_next ? -1.0 : 1.0, cs.center, cs.radius, cs.convex);
   if (!params_ok || !post_ok) return false;
-  const double trim2 = trim_angle(b.p, b.center, c2.center);
-  if (trim2 > c2.phi_max) return false;
-  blend_consume(b, prev, trim1, cfg, dt);
-  const double new_len1 = prev.xyz_len - trim1;
-  if (new_len1 <= k_double_fuzz || !stretch_circle(s2, s.c_angle - trim2, true)) return false;
-  prev2.xyz1 = add(prev.xyz0, mul(prev.xyz_u, new_len1));
-  prev2.xyz_len = prev2.target = new_len1;
-  refresh_circle(s2);
-  b.start = prev2.xyz1;
-  b.end = s2.xyz0;
-  return true;
-}
-
-/// The blend arc from a circle into a line (tpCreateArcLineBlend, blendInit3FromArcLine).
-bool arc_line_blend(const LinuxcncPlanner::Segment& prev, const LinuxcncPlanner::Segment& s,
-                    const nc::LinuxcncConfig& cfg, double dt, LineBlend& b,
-                    LinuxcncPlanner::Segment& prev2, LinuxcncPlanner::Segment& s2) {
-  if (!blend_geom(b, prev.tan_end, s.xyz_u, s.xyz0)) return false;
-  const CircleSide c1 = circle_side(prev, b, false);
-  b.l1 = c1.len;
-  b.l2 = s.nominal / 2.0;
-  blend_kinematics(b, prev, s, cfg);
-  if (!colinear(b.binormal, prev.c_normal)) return false;
-  const bool params_ok = blend_parameters(b);
-  const auto [trim2, post_ok] = post_process(b, b.u2, 1.0, c1.center, c1.radius, c1.convex);
-  if (!params_ok || !post_ok) return false;
-  const double trim1 = trim_angle(b.p, b.center, c1.center);
-  blend_consume(b, prev, 0.0, cfg, dt);
-  if (trim1 > c1.phi_max || !stretch_circle(prev2, prev.c_angle - trim1, false)) return false;
-  const double new_len2 = s.target - trim2;
-  if (new_len2 <= k_double_fuzz) return false;
-  s2.xyz0 = sub(s.xyz1, mul(s.xyz_u, new_len2));
-  s2.xyz_len = s2.target = new_len2;
-  refresh_circle(prev2);
+  const double trim_circle = trim_angle(b.p, b.center, cs.center);
+  if (circle_next) {
+    if (trim_circle > cs.phi_max) return false;
+    blend_consume(b, prev, trim_line, cfg, dt);
+    const double new_len1 = prev.xyz_len - trim_line;
+    if (new_len1 <= k_double_fuzz || !stretch_circle(s2, s.c_angle - trim_circle, true)) {
+      return false;
+    }
+    prev2.xyz1 = add(prev.xyz0, mul(prev.xyz_u, new_len1));
+    prev2.xyz_len = prev2.target = new_len1;
+    refresh_circle(s2);
+  } else {
+    blend_consume(b, prev, 0.0, cfg, dt);
+    if (trim_circle > cs.phi_max || !stretch_circle(prev2, prev.c_angle - trim_circle, false)) {
+      return false;
+    }
+    const double new_len2 = s.target - trim_line;
+    if (new_len2 <= k_double_fuzz) return false;
+    s2.xyz0 = sub(s.xyz1, mul(s.xyz_u, new_len2));
+    s2.xyz_len = s2.target = new_len2;
+    refresh_circle(prev2);
+  }
   b.start = prev2.xyz1;
   b.end = s2.xyz0;
   return true;
@@ -765,9 +761,9 @@ LinuxcncPlanner::Segment LinuxcncPlanner::choose_blend(Segment& prev, Segment& s
   if (!prev.circle && !s.circle) {
     ok = line_line_blend(prev, s, cfg, dt_, b);
   } else if (!prev.circle) {
-    ok = line_arc_blend(prev, s, cfg, dt_, b, prev2, s2);
+    ok = line_circle_blend(prev, s, true, cfg, dt_, b, prev2, s2);
   } else if (!s.circle) {
-    ok = arc_line_blend(prev, s, cfg, dt_, b, prev2, s2);
+    ok = line_circle_blend(prev, s, false, cfg, dt_, b, prev2, s2);
   } else {
     ok = arc_arc_blend(prev, s, cfg, b, prev2, s2);
   }
