@@ -1183,7 +1183,7 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
   }
 }
 
-inline void LinuxcncPlanner::update_cycle(std::size_t i, bool with_next) {
+[[gnu::always_inline]] inline void LinuxcncPlanner::update_cycle(std::size_t i, bool with_next) {
   Segment& s = segs_[i];
   const double before = s.progress;
   if (!s.blending_next) s.vel_at_blend_start = s.currentvel;
@@ -1227,7 +1227,8 @@ inline void LinuxcncPlanner::update_cycle(std::size_t i, bool with_next) {
   advance(i, before);
 }
 
-void LinuxcncPlanner::run_segment_cycle(std::size_t i, std::size_t next_i) {
+[[gnu::always_inline]] inline void LinuxcncPlanner::run_segment_cycle(std::size_t i,
+                                                                      std::size_t next_i) {
   Segment& s = segs_[i];
   const bool has_next = visible(next_i);
   if (s.splitting) {  // tpHandleSplitCycle
