@@ -164,6 +164,9 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
                     "and dwells, or raise the limit",
                     bound, bound * cfg.servo_period_s, cfg.servo_period_s, max_cycles));
   }
+  // The last cycle the planner may start: cycle > bound for an integer cycle and a bound in
+  // [0, 1e12].
+  const auto last_cycle = static_cast<std::size_t>(bound);
   LinuxcncRunResult res;
   res.segments = planner->segment_count();
   res.warnings = cfg.warnings;
@@ -211,7 +214,7 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
     bool overrun = false;
     while (n < k_block && (pending || rest < settle_cycles + 3)) {
       if (!pending) {
-        if (static_cast<double>(cycle + n) > bound) {
+        if (cycle + n > last_cycle) {
           overrun = true;
           break;
         }
@@ -245,19 +248,17 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
     for (std::size_t j = 0; j < 5; ++j) {
       if (good > 0) last[j] = joint[j][good - 1];
     }
-    for (std::size_t i = 0; i < good; ++i) {
-      ++cycle;
-      cycle_d += 1.0;  // exact: cycles stay below 2^53 (max_cycles)
-      if (sink) {
-        s.cycle = cycle;
-        s.t_s = cycle_d * cfg.servo_period_s;
-        for (std::size_t j = 0; j < 5; ++j) s.coarse[j] = coarse[j][i], s.joint[j] = joint[j][i];
-        s.world = world[i];
-        s.vel = vel[i];
-        s.line = lines[i];
-        sink(s);
-      }
+    for (std::size_t i = 0; sink && i < good; ++i) {
+      s.cycle = cycle + 1 + i;
+      s.t_s = (cycle_d + static_cast<double>(i + 1)) * cfg.servo_period_s;
+      for (std::size_t j = 0; j < 5; ++j) s.coarse[j] = coarse[j][i], s.joint[j] = joint[j][i];
+      s.world = world[i];
+      s.vel = vel[i];
+      s.line = lines[i];
+      sink(s);
     }
+    cycle += good;
+    cycle_d += static_cast<double>(good);  // exact: cycles stay below 2^53 (max_cycles)
     for (std::size_t i = 0; i < good; ++i) res.peak_vel = std::max(res.peak_vel, vel[i]);
     res.cycles += good;
     if (good < n) {
