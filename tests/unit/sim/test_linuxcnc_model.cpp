@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "linuxcnc/compare.hpp"
 #include "rotsync/sim/linuxcnc.hpp"
@@ -50,6 +52,45 @@ TEST(LinuxcncModel, InverseKinematicsIsXyzbcTrtKinsWithToolOffset) {
   });
   ASSERT_TRUE(r);
   EXPECT_GT(checked, 1000U);
+}
+
+// A pose held while tilted (a dwell, then the rest after the end) gives joint commands that do
+// not change from one cycle to the next, across the model's blocks of cycles: the rotary
+// axes' cos and sin are vectorised, and one angle must not round two ways.
+TEST(LinuxcncModel, AHeldTiltGivesJointsThatDoNotChange) {
+  auto cfg = nc::read_linuxcnc_ini(k_src / "tests/linuxcnc/xyzbc-trt.ini");
+  ASSERT_TRUE(cfg);
+  cfg->rot_point = {10.0, 20.0, 30.0};
+  cfg->x_offset = 40.0;
+  cfg->z_offset = 60.0;
+  auto home = linuxcnc_home_world(*cfg, std::nullopt, true);
+  ASSERT_TRUE(home);
+  const std::string text =
+      "G21 G90 G94 G17 G40 G49 G61\nG1 X12.3 Y-45.6 Z7.8 B-31.7 C123.4 F3000\nG4 P0.7\n"
+      "G1 X-20.1 B17.9 C-77.7\nM2\n";
+  auto prog = nc::read_linuxcnc_program(text, "held.ngc", *cfg, *home);
+  ASSERT_TRUE(prog) << prog.error().to_string();
+  for (const std::size_t rest : {900, 901, 902, 903}) {  // the last block's length mod 4 varies
+    std::vector<LinuxcncSample> v;
+    auto r = simulate_linuxcnc(
+        *prog, *cfg, std::nullopt, [&](const LinuxcncSample& s) { v.push_back(s); }, rest);
+    ASSERT_TRUE(r) << r.error().to_string();
+    std::size_t held = 0;
+    for (std::size_t i = 4; i < v.size(); ++i) {
+      bool same = true;  // the planned point held for five cycles: the cubic stage on it
+      for (std::size_t k = i - 4; k < i; ++k) same = same && v[k].world == v[i].world;
+      if (!same) continue;
+      ++held;
+      for (std::size_t j = 0; j < 5; ++j) {
+        ASSERT_EQ(v[i].coarse[j], v[i - 1].coarse[j]) << rest << ": cycle " << i << " joint " << j;
+        ASSERT_EQ(v[i].joint[j], v[i - 1].joint[j]) << rest << ": cycle " << i << " joint " << j;
+      }
+    }
+    EXPECT_GT(held, 1400U);  // the dwell's 700 cycles and the rest, less the settling
+    EXPECT_NE(v.back().world[4], 0.0);
+    // The motion ends where the joints last change: before the rest, not at its end.
+    EXPECT_LT(r->motion_time_s, static_cast<double>(v.size() - rest) * cfg->servo_period_s);
+  }
 }
 
 TEST(LinuxcncModel, MatchesLinuxcncLogsOfTheHarness) {
