@@ -18,12 +18,20 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path k_src = fs::path(ROTSYNC_SOURCE_DIR);
 
-TEST(LinuxcncModel, InverseKinematicsIsXyzbcTrtKinsWithToolOffset) {
+/// The test INI with rotation point (10, 20, 30), x-offset 40 and z-offset 60.
+Result<nc::LinuxcncConfig> offset_config() {
   auto cfg = nc::read_linuxcnc_ini(k_src / "tests/linuxcnc/xyzbc-trt.ini");
+  if (cfg) {
+    cfg->rot_point = {10.0, 20.0, 30.0};
+    cfg->x_offset = 40.0;
+    cfg->z_offset = 60.0;
+  }
+  return cfg;
+}
+
+TEST(LinuxcncModel, InverseKinematicsIsXyzbcTrtKinsWithToolOffset) {
+  auto cfg = offset_config();
   ASSERT_TRUE(cfg);
-  cfg->rot_point = {10.0, 20.0, 30.0};
-  cfg->x_offset = 40.0;
-  cfg->z_offset = 60.0;
   auto home = linuxcnc_home_world(*cfg, std::nullopt, true);
   ASSERT_TRUE(home);
   // Joints at home are 0: the world point is the FK of 0, here the home of the formula.
@@ -58,11 +66,8 @@ TEST(LinuxcncModel, InverseKinematicsIsXyzbcTrtKinsWithToolOffset) {
 // not change from one cycle to the next, across the model's blocks of cycles: the rotary
 // axes' cos and sin are vectorised, and one angle must not round two ways.
 TEST(LinuxcncModel, AHeldTiltGivesJointsThatDoNotChange) {
-  auto cfg = nc::read_linuxcnc_ini(k_src / "tests/linuxcnc/xyzbc-trt.ini");
+  auto cfg = offset_config();
   ASSERT_TRUE(cfg);
-  cfg->rot_point = {10.0, 20.0, 30.0};
-  cfg->x_offset = 40.0;
-  cfg->z_offset = 60.0;
   auto home = linuxcnc_home_world(*cfg, std::nullopt, true);
   ASSERT_TRUE(home);
   const std::string text =
