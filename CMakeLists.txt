@@ -77,9 +77,21 @@ if(ROTSYNC_WITH_PLPLOT)
     pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot cairo libpng)
   endif()
   if(PLPLOT_FOUND)
-    # An imported target, so that the exported package names no path of this machine
-    # (cmake/rotsync-config.cmake.in finds it again on the consumer's).
-    target_link_libraries(rotsync PRIVATE PkgConfig::PLPLOT)
+    # Compiled against the headers, not linked: src/report/plplot_api.cpp dlopens the
+    # libraries by soname at the first figure, so that a process that draws nothing loads
+    # none of PLplot's, cairo's and their ~25 dependencies (docs/architecture.md, "Figures").
+    include(${PROJECT_SOURCE_DIR}/cmake/soname.cmake)
+    foreach(_lib IN ITEMS plplot:PLPLOT cairo:CAIRO png16:PNG)
+      string(REPLACE ":" ";" _lib "${_lib}")
+      list(GET _lib 0 _name)
+      list(GET _lib 1 _var)
+      rotsync_soname(_soname "${_name}" "${PLPLOT_LINK_LIBRARIES}")
+      set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/report/plplot_api.cpp APPEND PROPERTY
+                   COMPILE_DEFINITIONS ROTSYNC_${_var}_SONAME="${_soname}")
+    endforeach()
+    target_include_directories(rotsync SYSTEM PRIVATE ${PLPLOT_INCLUDE_DIRS})
+    target_compile_options(rotsync PRIVATE ${PLPLOT_CFLAGS_OTHER})
+    target_link_libraries(rotsync PRIVATE ${CMAKE_DL_LIBS})
     target_compile_definitions(rotsync PRIVATE ROTSYNC_HAVE_PLPLOT=1)
     message(STATUS "rotsync: figures with PLplot ${PLPLOT_plplot_VERSION}")
   else()

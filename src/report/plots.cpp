@@ -23,9 +23,7 @@
 #include "tradeoff_detail.hpp"
 
 #ifdef ROTSYNC_HAVE_PLPLOT
-#include <cairo/cairo.h>  // Debian: /usr/include/cairo (pkg-config cairo)
-#include <plplot.h>
-#include <png.h>
+#include "plplot_api.hpp"
 #endif
 
 namespace rotsync::report {
@@ -171,13 +169,25 @@ namespace {
 
 std::mutex g_plplot;  // PLplot keeps global state
 
+/// PLplot's, cairo's and libpng's functions, loaded by the first figure (under g_plplot).
+const detail::PlplotApi* pl = nullptr;
+
+/// Load the libraries if not yet; the caller holds g_plplot.
+Result<void> load_plplot() {
+  if (pl) return {};
+  auto api = detail::plplot_api();
+  if (!api) return Unexpected{api.error()};
+  pl = *api;
+  return {};
+}
+
 void palette() {
-  plscmap0n(16);
-  plscol0(0, 255, 255, 255);  // background
-  plscol0(1, 0, 0, 0);        // axes, text
+  pl->plscmap0n(16);
+  pl->plscol0(0, 255, 255, 255);  // background
+  pl->plscol0(1, 0, 0, 0);        // axes, text
   const int c[][3] = {{31, 119, 180},  {214, 39, 40}, {44, 160, 44},   {255, 127, 14},
                       {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {127, 127, 127}};
-  for (int i = 0; i < 8; ++i) plscol0(2 + i, c[i][0], c[i][1], c[i][2]);
+  for (int i = 0; i < 8; ++i) pl->plscol0(2 + i, c[i][0], c[i][1], c[i][2]);
 }
 
 struct Range {
@@ -240,50 +250,50 @@ PLINT emptiest_corner(const Panel& p, const std::array<double, 4>& w) {
 
 void draw_point_labels(const Curve& c, const std::vector<double>& y,
                        const std::array<double, 4>& w) {
-  plschr(0.0, 0.6);
+  pl->plschr(0.0, 0.6);
   const double dx = 0.012 * (w[1] - w[0]), dy = 0.02 * (w[3] - w[2]);
   for (std::size_t k = 0; k < c.x.size(); ++k) {
     // Alternately above and below, so that labels of close points do not overlap.
     const double yy = y[k] + (k % 2 == 0 ? dy : -1.8 * dy);
-    plptex(c.x[k] + dx, yy, 1.0, 0.0, 0.0, c.point_labels[k].c_str());
+    pl->plptex(c.x[k] + dx, yy, 1.0, 0.0, 0.0, c.point_labels[k].c_str());
   }
-  plschr(0.0, 0.9);
+  pl->plschr(0.0, 0.9);
 }
 
 /// The points of `c` as dots coloured by c.colour (cmap1: blue, yellow, red).
 void draw_coloured_points(const Curve& c) {
   PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {0.12, 1.0, 0.84}, g[] = {0.47, 0.75, 0.15},
         b[] = {0.71, 0.0, 0.16};
-  plscmap1l(1, 3, pos, r, g, b, nullptr);
+  pl->plscmap1l(1, 3, pos, r, g, b, nullptr);
   double hi = 0.0;
   for (double v : c.colour) hi = std::max(hi, std::isfinite(v) ? v : 0.0);
   for (std::size_t i = 0; i < c.x.size() && i < c.colour.size(); ++i) {
-    plcol1(hi > 0.0 ? std::clamp(c.colour[i] / hi, 0.0, 1.0) : 0.0);
+    pl->plcol1(hi > 0.0 ? std::clamp(c.colour[i] / hi, 0.0, 1.0) : 0.0);
     PLFLT x = c.x[i], y = c.y[i];
-    plpoin(1, &x, &y, 1);
+    pl->plpoin(1, &x, &y, 1);
   }
 }
 
 void draw_panel(const Panel& p) {
-  pladv(0);
-  plvpor(0.1, 0.95, 0.14, 0.88);
+  pl->pladv(0);
+  pl->plvpor(0.1, 0.95, 0.14, 0.88);
   auto w = panel_window(p);
   if (p.equal_scales) {  // the same mm per pixel on both axes: widen the shorter range
     PLFLT xmin = 0, xmax = 0, ymin = 0, ymax = 0;
-    plgvpd(&xmin, &xmax, &ymin, &ymax);  // the viewport in normalised device units
+    pl->plgvpd(&xmin, &xmax, &ymin, &ymax);  // the viewport in normalised device units
     PLFLT pw = 0, ph = 0, xp = 0, yp = 0;
     PLINT xl = 0, yl = 0, xo = 0, yo = 0;
-    plgpage(&xp, &yp, &xl, &yl, &xo, &yo);
+    pl->plgpage(&xp, &yp, &xl, &yl, &xo, &yo);
     pw = (xmax - xmin) * xl, ph = (ymax - ymin) * yl;
     const double sx = (w[1] - w[0]) / pw, sy = (w[3] - w[2]) / ph, s = std::max(sx, sy);
     const double cx = 0.5 * (w[0] + w[1]), cy = 0.5 * (w[2] + w[3]);
     w = {cx - 0.5 * s * pw, cx + 0.5 * s * pw, cy - 0.5 * s * ph, cy + 0.5 * s * ph};
   }
-  plwind(w[0], w[1], w[2], w[3]);
-  plcol0(1);
-  plschr(0.0, 0.9);
-  plbox("bcgnst", 0.0, 0, p.log_y ? "bcgnstvl" : "bcgnstv", 0.0, 0);
-  pllab(p.x_label.c_str(), p.y_label.c_str(), p.title.c_str());
+  pl->plwind(w[0], w[1], w[2], w[3]);
+  pl->plcol0(1);
+  pl->plschr(0.0, 0.9);
+  pl->plbox("bcgnst", 0.0, 0, p.log_y ? "bcgnstvl" : "bcgnstv", 0.0, 0);
+  pl->pllab(p.x_label.c_str(), p.y_label.c_str(), p.title.c_str());
   std::vector<PLINT> opts, cols, styles;
   std::vector<PLFLT> widths;
   std::vector<const char*> texts, symbols;
@@ -293,14 +303,14 @@ void draw_panel(const Panel& p) {
     const auto y = drawn_y(p, c.y);
     if (!c.label.empty() || colour < 0) ++colour;  // an unlabelled curve: the previous one's colour
     const int col = 2 + colour % 8;
-    plcol0(col);
-    plwidth(1.5);
+    pl->plcol0(col);
+    pl->plwidth(1.5);
     if (!c.colour.empty())
       draw_coloured_points(c);
     else if (c.line)
-      plline(static_cast<PLINT>(c.x.size()), c.x.data(), y.data());
+      pl->plline(static_cast<PLINT>(c.x.size()), c.x.data(), y.data());
     if (!c.symbol.empty())
-      plstring(static_cast<PLINT>(c.x.size()), c.x.data(), y.data(), c.symbol.c_str());
+      pl->plstring(static_cast<PLINT>(c.x.size()), c.x.data(), y.data(), c.symbol.c_str());
     if (c.point_labels.size() == c.x.size()) draw_point_labels(c, y, w);
     if (c.label.empty()) continue;  // not in the legend
     const PLINT o = (c.line && c.colour.empty() ? PL_LEGEND_LINE : 0) |
@@ -314,18 +324,18 @@ void draw_panel(const Panel& p) {
   }
   std::vector<PLFLT> symbol_scales(texts.size(), 1.0);
   std::vector<PLINT> symbol_numbers(texts.size(), 1);
-  plwidth(1.0);
+  pl->plwidth(1.0);
   if (!texts.empty()) {  // inside the frame, in its emptiest corner
     PLFLT lw = 0, lh = 0;
     std::vector<PLINT> tcol(texts.size(), 1);
-    plschr(0.0, 0.75);
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             emptiest_corner(p, w) | PL_POSITION_INSIDE, 0.01, 0.01, 0.05, 0, 1, 1, 0, 0,
-             static_cast<PLINT>(texts.size()), opts.data(), 0.6, 0.7, 1.8, 0.0, tcol.data(),
-             texts.data(), nullptr, nullptr, nullptr, nullptr, cols.data(), styles.data(),
-             widths.data(), cols.data(), symbol_scales.data(), symbol_numbers.data(),
-             symbols.data());
-    plschr(0.0, 0.9);
+    pl->plschr(0.0, 0.75);
+    pl->pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+                 emptiest_corner(p, w) | PL_POSITION_INSIDE, 0.01, 0.01, 0.05, 0, 1, 1, 0, 0,
+                 static_cast<PLINT>(texts.size()), opts.data(), 0.6, 0.7, 1.8, 0.0, tcol.data(),
+                 texts.data(), nullptr, nullptr, nullptr, nullptr, cols.data(), styles.data(),
+                 widths.data(), cols.data(), symbol_scales.data(), symbol_numbers.data(),
+                 symbols.data());
+    pl->plschr(0.0, 0.9);
   }
 }
 
@@ -335,20 +345,20 @@ void draw_panel(const Panel& p) {
 /// at its defaults, which were most of a sweep's CPU (docs/scale.md); the pixels are the same.
 template <class Draw>
 Result<void> render_png(const std::filesystem::path& file, int w, int h, Draw draw) {
-  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
-  cairo_t* cr = cairo_create(surface);
-  plsdev("extcairo");
-  plsetopt("drvopt", "set_background=1");
-  plspage(0.0, 0.0, w, h, 0, 0);
+  cairo_surface_t* surface = pl->cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  cairo_t* cr = pl->cairo_create(surface);
+  pl->plsdev("extcairo");
+  pl->plsetopt("drvopt", "set_background=1");
+  pl->plspage(0.0, 0.0, w, h, 0, 0);
   palette();
-  plinit();
-  pl_cmd(PLESC_DEVINIT, cr);
+  pl->plinit();
+  pl->pl_cmd(PLESC_DEVINIT, cr);
   draw();
-  plend();
-  cairo_destroy(cr);
-  cairo_surface_flush(surface);
-  const unsigned char* data = cairo_image_surface_get_data(surface);
-  const int stride = cairo_image_surface_get_stride(surface);
+  pl->plend();
+  pl->cairo_destroy(cr);
+  pl->cairo_surface_flush(surface);
+  const unsigned char* data = pl->cairo_image_surface_get_data(surface);
+  const int stride = pl->cairo_image_surface_get_stride(surface);
   std::vector<unsigned char> rgb(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
@@ -362,16 +372,16 @@ Result<void> render_png(const std::filesystem::path& file, int w, int h, Draw dr
       o[2] = static_cast<unsigned char>(px);
     }
   }
-  cairo_surface_destroy(surface);
+  pl->cairo_surface_destroy(surface);
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
   image.width = static_cast<png_uint_32>(w);
   image.height = static_cast<png_uint_32>(h);
   image.format = PNG_FORMAT_RGB;
   image.flags = PNG_IMAGE_FLAG_FAST;
-  const int ok = png_image_write_to_file(&image, file.c_str(), 0, rgb.data(), 3 * w, nullptr);
+  const int ok = pl->png_image_write_to_file(&image, file.c_str(), 0, rgb.data(), 3 * w, nullptr);
   const std::string message = image.message;
-  png_image_free(&image);
+  pl->png_image_free(&image);
   if (!ok) return fail(ErrorCode::Io, fmt::format("cannot write '{}': {}", file.string(), message));
   return {};
 }
@@ -400,6 +410,7 @@ Result<void> stable_svg_id(const std::filesystem::path& file) {
 template <class Draw>
 Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) {
   std::lock_guard<std::mutex> lock(g_plplot);
+  ROTSYNC_TRY(load_plplot());
   for (const char* ext : {".png", ".svg"}) {
     std::filesystem::path target = base;
     target += ext;
@@ -410,13 +421,13 @@ Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) 
     if (std::string(ext) == ".png") {
       ROTSYNC_TRY(render_png(tmp, w, h, draw));
     } else {
-      plsdev("svgcairo");
-      plsfnam(tmp.c_str());
-      plspage(0.0, 0.0, w, h, 0, 0);
+      pl->plsdev("svgcairo");
+      pl->plsfnam(tmp.c_str());
+      pl->plspage(0.0, 0.0, w, h, 0, 0);
       palette();
-      plinit();
+      pl->plinit();
       draw();
-      plend();
+      pl->plend();
       ROTSYNC_TRY(stable_svg_id(tmp));
     }
     std::error_code ec;
@@ -436,7 +447,7 @@ Result<void> write_figure(const Figure& fig, const std::filesystem::path& base) 
   const int n = std::max<int>(1, static_cast<int>(fig.panels.size()));
   const int h = fig.height_px > 0 ? fig.height_px : 60 + 320 * n;
   return render(base, fig.width_px, h, [&] {
-    plssub(1, n);
+    pl->plssub(1, n);
     for (const Panel& p : fig.panels) draw_panel(p);
   });
 }
@@ -446,14 +457,14 @@ Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) 
   if (nx == 0) return fail(ErrorCode::InvalidArgument, "empty heat map");
   const HeatScale scale = heatmap_scale(m);
   return render(base, 320 + 110 * static_cast<int>(nx), 160 + 50 * static_cast<int>(ny), [&] {
-    pladv(0);
+    pl->pladv(0);
     // Diverging colour map: blue (< 0), white (0), red (> 0).
     PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {0.23, 1.0, 0.71}, g[] = {0.30, 1.0, 0.02},
           b[] = {0.75, 1.0, 0.15};
-    plscmap1l(1, 3, pos, r, g, b, nullptr);
-    plschr(0.0, 0.8);
-    plvpor(0.20, 0.78, 0.16, 0.86);
-    plwind(0.0, static_cast<double>(nx), 0.0, static_cast<double>(ny));
+    pl->plscmap1l(1, 3, pos, r, g, b, nullptr);
+    pl->plschr(0.0, 0.8);
+    pl->plvpor(0.20, 0.78, 0.16, 0.86);
+    pl->plwind(0.0, static_cast<double>(nx), 0.0, static_cast<double>(ny));
     for (std::size_t j = 0; j < ny; ++j) {
       for (std::size_t i = 0; i < nx; ++i) {
         const double v = m.z[j][i];
@@ -461,61 +472,62 @@ Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) 
         PLFLT xs[] = {xi, xi + 1, xi + 1, xi};
         PLFLT ys[] = {yj, yj, yj + 1, yj + 1};
         if (std::isfinite(v)) {
-          plcol1(heatmap_colour(scale, v));
-          plfill(4, xs, ys);
+          pl->plcol1(heatmap_colour(scale, v));
+          pl->plfill(4, xs, ys);
         }
-        plcol0(1);
+        pl->plcol0(1);
         const std::string txt = std::isfinite(v) ? fmt::format("{:.2f}", v) : "-";
-        plptex(xi + 0.5, yj + 0.4, 1.0, 0.0, 0.5, txt.c_str());
+        pl->plptex(xi + 0.5, yj + 0.4, 1.0, 0.0, 0.5, txt.c_str());
       }
     }
-    plcol0(1);
-    plbox("bc", 0.0, 0, "bc", 0.0, 0);
+    pl->plcol0(1);
+    pl->plbox("bc", 0.0, 0, "bc", 0.0, 0);
     for (std::size_t i = 0; i < nx && i < m.x_ticks.size(); ++i) {
-      plmtex("b", 1.2, (static_cast<double>(i) + 0.5) / static_cast<double>(nx), 0.5,
-             m.x_ticks[i].c_str());
+      pl->plmtex("b", 1.2, (static_cast<double>(i) + 0.5) / static_cast<double>(nx), 0.5,
+                 m.x_ticks[i].c_str());
     }
     for (std::size_t j = 0; j < ny && j < m.y_ticks.size(); ++j) {
-      plmtex("lv", 0.8, (static_cast<double>(j) + 0.5) / static_cast<double>(ny), 1.0,
-             m.y_ticks[j].c_str());
+      pl->plmtex("lv", 0.8, (static_cast<double>(j) + 0.5) / static_cast<double>(ny), 1.0,
+                 m.y_ticks[j].c_str());
     }
-    plmtex("b", 3.0, 0.5, 0.5, m.x_label.c_str());
-    plmtex("t", 2.5, 0.5, 0.5, m.title.c_str());
-    plmtex("t", 1.0, 0.5, 0.5, (m.y_label + " (rows); cells: " + m.z_label).c_str());
+    pl->plmtex("b", 3.0, 0.5, 0.5, m.x_label.c_str());
+    pl->plmtex("t", 2.5, 0.5, 0.5, m.title.c_str());
+    pl->plmtex("t", 1.0, 0.5, 0.5, (m.y_label + " (rows); cells: " + m.z_label).c_str());
     // Colour bar: the scale with its units.
-    plvpor(0.84, 0.87, 0.16, 0.86);
-    plwind(0.0, 1.0, scale.bar_lo, scale.bar_hi);
+    pl->plvpor(0.84, 0.87, 0.16, 0.86);
+    pl->plwind(0.0, 1.0, scale.bar_lo, scale.bar_hi);
     const int steps = 64;
     for (int k = 0; k < steps; ++k) {
       const double v0 = scale.bar_lo + (scale.bar_hi - scale.bar_lo) * k / steps;
       const double v1 = scale.bar_lo + (scale.bar_hi - scale.bar_lo) * (k + 1) / steps;
       PLFLT xs[] = {0.0, 1.0, 1.0, 0.0};
       PLFLT ys[] = {v0, v0, v1, v1};
-      plcol1(heatmap_colour(scale, 0.5 * (v0 + v1)));
-      plfill(4, xs, ys);
+      pl->plcol1(heatmap_colour(scale, 0.5 * (v0 + v1)));
+      pl->plfill(4, xs, ys);
     }
-    plcol0(1);
-    plbox("bc", 0.0, 0, "bcmstv", 0.0, 0);
-    plmtex("r", 5.5, 0.5, 0.5, m.z_label.c_str());
-    if (scale.constant) plmtex("b", 1.5, 0.5, 0.5, "constant");
+    pl->plcol0(1);
+    pl->plbox("bc", 0.0, 0, "bcmstv", 0.0, 0);
+    pl->plmtex("r", 5.5, 0.5, 0.5, m.z_label.c_str());
+    if (scale.constant) pl->plmtex("b", 1.5, 0.5, 0.5, "constant");
   });
 }
 
 void warm_up_plots() {
   std::lock_guard<std::mutex> lock(g_plplot);
-  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 16, 16);
-  cairo_t* cr = cairo_create(surface);
-  plsdev("extcairo");
-  plspage(0.0, 0.0, 16, 16, 0, 0);
-  plinit();
-  pl_cmd(PLESC_DEVINIT, cr);
-  pladv(0);
-  plvpor(0.0, 1.0, 0.0, 1.0);
-  plwind(0.0, 1.0, 0.0, 1.0);
-  plptex(0.5, 0.5, 1.0, 0.0, 0.5, "0");
-  plend();
-  cairo_destroy(cr);
-  cairo_surface_destroy(surface);
+  if (!load_plplot()) return;  // the first figure reports it
+  cairo_surface_t* surface = pl->cairo_image_surface_create(CAIRO_FORMAT_RGB24, 16, 16);
+  cairo_t* cr = pl->cairo_create(surface);
+  pl->plsdev("extcairo");
+  pl->plspage(0.0, 0.0, 16, 16, 0, 0);
+  pl->plinit();
+  pl->pl_cmd(PLESC_DEVINIT, cr);
+  pl->pladv(0);
+  pl->plvpor(0.0, 1.0, 0.0, 1.0);
+  pl->plwind(0.0, 1.0, 0.0, 1.0);
+  pl->plptex(0.5, 0.5, 1.0, 0.0, 0.5, "0");
+  pl->plend();
+  pl->cairo_destroy(cr);
+  pl->cairo_surface_destroy(surface);
 }
 
 #else
