@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,37 @@ std::string version_text() {
                      rotsync::report::plots_available() ? ", PLplot figures" : ", no PLplot");
 }
 
+/// The commands by name. Declaring a command's options is most of a start's cost
+/// (docs/benchmarks.md), so only the command the line names is declared.
+struct Command {
+  const char* name;
+  void (*add)(CLI::App&, rotsync::cli::Action&);
+};
+constexpr Command k_commands[] = {{"reversal", rotsync::cli::add_reversal_command},
+                                  {"identify", rotsync::cli::add_identify_command},
+                                  {"machines", rotsync::cli::add_machines_command},
+                                  {"singularity", rotsync::cli::add_singularity_command},
+                                  {"analyze", rotsync::cli::add_analyze_command},
+                                  {"sweep", rotsync::cli::add_sweep_command},
+                                  {"draw-heatmaps", rotsync::cli::add_draw_heatmaps_command},
+                                  {"tradeoff", rotsync::cli::add_tradeoff_command},
+                                  {"report", rotsync::cli::add_report_command},
+                                  {"surface", rotsync::cli::add_surface_command},
+                                  {"plot", rotsync::cli::add_plot_command},
+                                  {"generate", rotsync::cli::add_generate_command},
+                                  {"simulate", rotsync::cli::add_simulate_command},
+                                  {"compensate", rotsync::cli::add_compensate_command}};
+
+/// Whether `c` is declared for this command line: the one command it starts with; none for
+/// `--version` alone; every one otherwise (the tool's help, its usage, "did you mean").
+bool declared(const Command& c, int argc, char** argv) {
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (argc == 2 && first == "--version") return false;
+  const bool named = std::any_of(std::begin(k_commands), std::end(k_commands),
+                                 [&](const Command& k) { return first == k.name; });
+  return !named || first == c.name;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,20 +134,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", version_text());
   app.require_subcommand(0, 1);
   rotsync::cli::Action action;
-  rotsync::cli::add_reversal_command(app, action);
-  rotsync::cli::add_identify_command(app, action);
-  rotsync::cli::add_machines_command(app, action);
-  rotsync::cli::add_singularity_command(app, action);
-  rotsync::cli::add_analyze_command(app, action);
-  rotsync::cli::add_sweep_command(app, action);
-  rotsync::cli::add_draw_heatmaps_command(app, action);
-  rotsync::cli::add_tradeoff_command(app, action);
-  rotsync::cli::add_report_command(app, action);
-  rotsync::cli::add_surface_command(app, action);
-  rotsync::cli::add_plot_command(app, action);
-  rotsync::cli::add_generate_command(app, action);
-  rotsync::cli::add_simulate_command(app, action);
-  rotsync::cli::add_compensate_command(app, action);
+  for (const Command& c : k_commands) {
+    if (declared(c, argc, argv)) c.add(app, action);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
