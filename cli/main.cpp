@@ -101,7 +101,6 @@ constexpr Command k_commands[] = {{"reversal", rotsync::cli::add_reversal_comman
                                   {"singularity", rotsync::cli::add_singularity_command},
                                   {"analyze", rotsync::cli::add_analyze_command},
                                   {"sweep", rotsync::cli::add_sweep_command},
-                                  {"draw-heatmaps", rotsync::cli::add_draw_heatmaps_command},
                                   {"tradeoff", rotsync::cli::add_tradeoff_command},
                                   {"report", rotsync::cli::add_report_command},
                                   {"surface", rotsync::cli::add_surface_command},

@@ -10,7 +10,6 @@ void add_machines_command(CLI::App& app, Action& action);
 void add_singularity_command(CLI::App& app, Action& action);
 void add_analyze_command(CLI::App& app, Action& action);
 void add_sweep_command(CLI::App& app, Action& action);
-void add_draw_heatmaps_command(CLI::App& app, Action& action);  // hidden: sweep helpers
 void add_tradeoff_command(CLI::App& app, Action& action);
 void add_report_command(CLI::App& app, Action& action);
 int write_report(const std::string& dir, const std::string& file, const std::string& machine_json);

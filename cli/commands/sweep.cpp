@@ -118,9 +118,8 @@ int run(const SweepOptions& o) {
   req.out = o.out;
   req.out_name = "--out";
   req.plots = !o.no_plots;
-  std::error_code ec;  // this binary draws shares of the heat maps (draw-heatmaps, below)
-  req.plot_helper = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (o.job) {  // a worker of --scheduler: one job, as JSON on stdout
+  req.plot_processes = true;  // copies of this process draw shares of the heat maps
+  if (o.job) {                // a worker of --scheduler: one job, as JSON on stdout
     const auto jobs = run::sweep_jobs(req.spec);
     if (*o.job >= jobs.size()) {
       return report_error(

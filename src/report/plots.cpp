@@ -512,9 +512,9 @@ Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) 
   });
 }
 
-void warm_up_plots() {
+Result<void> warm_up_plots() {
   std::lock_guard<std::mutex> lock(g_plplot);
-  if (!load_plplot()) return;  // the first figure reports it
+  ROTSYNC_TRY(load_plplot());
   cairo_surface_t* surface = pl->cairo_image_surface_create(CAIRO_FORMAT_RGB24, 16, 16);
   cairo_t* cr = pl->cairo_create(surface);
   pl->plsdev("extcairo");
@@ -528,11 +528,12 @@ void warm_up_plots() {
   pl->plend();
   pl->cairo_destroy(cr);
   pl->cairo_surface_destroy(surface);
+  return {};
 }
 
 #else
 
-void warm_up_plots() {}
+Result<void> warm_up_plots() { return {}; }
 bool plots_available() noexcept { return false; }
 
 Result<void> write_figure(const Figure&, const std::filesystem::path&) {

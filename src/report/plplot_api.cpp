@@ -63,7 +63,7 @@ Result<PlplotApi> load_all() {
 // already loaded.
 #define ROTSYNC_PLPLOT_LOAD(SONAME, FUNCTIONS)     \
   soname = SONAME;                                 \
-  lib = ::dlopen(soname, RTLD_NOW | RTLD_GLOBAL);  \
+  lib = ::dlopen(soname, RTLD_LAZY | RTLD_GLOBAL);  \
   if (!lib) return Unexpected{not_loaded(soname)}; \
   FUNCTIONS(ROTSYNC_PLPLOT_RESOLVE)
   ROTSYNC_PLPLOT_LOAD(ROTSYNC_PNG_SONAME, ROTSYNC_PNG_FUNCTIONS)

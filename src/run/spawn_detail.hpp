@@ -1,6 +1,6 @@
 #pragma once
 // Child processes started with posix_spawn (an exec, never a fork of a process that has
-// threads), their standard input and output on pipes: run::HeatMapHelpers, run::run_on_dask.
+// threads), their standard input and output on pipes: run::run_on_dask.
 #include <sys/types.h>
 
 #include <string>

@@ -199,17 +199,21 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
   if (!out_dir) return Unexpected{out_dir.error()};
   const std::filesystem::path dir = out_dir->path();  // temporary until committed
   const bool plots = request.plots && report::plots_available();
-  const std::size_t n_runs = sweep_jobs(request.spec).size();
-  auto helpers = HeatMapHelpers::start(plots ? thread_count(n_runs, request.spec.threads) : 1,
-                                       request.plot_helper);
-  // The fonts loaded here too while the runs go (PLplot is not used by the runs).
+  const unsigned processes =
+      plots && request.plot_processes
+          ? thread_count(sweep_jobs(request.spec).size(), request.spec.threads)
+          : 1;
+  // PLplot and its fonts loaded while the runs go (the runs do not use it), so that the
+  // processes that draw the heat maps are copies of this one that have them (draw_heatmaps).
+  Result<void> warmed;
   std::thread warm_up;
-  if (plots && helpers.helpers() > 0) warm_up = std::thread(report::warm_up_plots);
+  if (processes > 1) warm_up = std::thread([&warmed] { warmed = report::warm_up_plots(); });
   auto runs =
       request.scheduler.empty() ? run_sweep(request.spec, progress) : run_sweep_on_dask(request);
   if (warm_up.joinable()) warm_up.join();
   if (progress) progress->finish();
   if (!runs) return Unexpected{runs.error()};
+  ROTSYNC_TRY(warmed);
   SweepOutcome o;
   o.runs = runs->size();
   o.threads = thread_count(runs->size(), request.spec.threads);
@@ -220,24 +224,14 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
     ROTSYNC_TRY(report::write_file_atomic(dir / "sweep.csv", report::sweep_csv(table)));
     return report::write_file_atomic(dir / "summary.json", report::sweep_summary_json(table));
   };
-  if (plots && helpers.helpers() > 0) {
-    // The helpers get their heat maps first; the tables (summary.json: about 8 % of a default
-    // sweep's instructions) are written on a thread of their own while this one draws.
+  if (plots) {
+    // The tables (summary.json: about 8 % of a default sweep's instructions) are written on a
+    // thread of their own while the heat maps are drawn.
     const auto maps = report::sweep_heatmaps(o.table);
-    Result<void> tables;
-    std::thread writer([&] { tables = write_tables(); });
-    auto drawn = helpers.draw(maps, dir);
-    writer.join();
-    ROTSYNC_TRY(tables);
-    ROTSYNC_TRY(drawn);
+    ROTSYNC_TRY(draw_heatmaps(maps, dir, processes, write_tables));
     o.heatmaps = maps.size();
   } else {
     ROTSYNC_TRY(write_tables());
-    if (plots) {
-      const auto maps = report::sweep_heatmaps(o.table);
-      ROTSYNC_TRY(helpers.draw(maps, dir));
-      o.heatmaps = maps.size();
-    }
   }
   ROTSYNC_TRY(out_dir->commit());
   for (const auto& c : o.table.cells)

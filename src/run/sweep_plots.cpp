@@ -1,110 +1,147 @@
 // The heat maps of a sweep drawn by several processes at once: PLplot draws one figure at a
-// time per process (global state, not thread-safe), so shares go to helper processes, fresh
-// runs of a rotsync binary (posix_spawn: an exec, not a fork of a process that has threads),
-// started before the runs so that they load their fonts meanwhile, each sent its share on
-// its standard input.
+// time per process (global state, not thread-safe), so shares go to copies of this process
+// (fork, no exec) made after the runs, once PLplot and its fonts are loaded
+// (report::warm_up_plots, while the runs go): a copy starts drawing at once, with none of a
+// fresh process's start (loading PLplot's ~40 libraries and fontconfig's configuration was
+// most of what a helper process used to cost: docs/scale.md), and ends with _exit, its first
+// error sent back on a pipe.
 #include <fmt/format.h>
+#include <sys/types.h>
 #include <unistd.h>
 
-#include <iostream>
-#include <iterator>
+#include <cerrno>
+#include <charconv>
+#include <chrono>
+#include <cstring>
 #include <optional>
+#include <thread>
 
-#include "rotsync/io/read_file.hpp"
 #include "rotsync/report/plots.hpp"
 #include "rotsync/run/sweep.hpp"
 #include "spawn_detail.hpp"
 
 namespace rotsync::run {
+namespace {
 
-HeatMapHelpers HeatMapHelpers::start(unsigned processes, const std::filesystem::path& helper) {
-  HeatMapHelpers h;
-  h.helper_ = helper;
-  if (helper.empty()) return h;
-  for (unsigned p = 1; p < processes; ++p) {
-    auto c = detail::spawn_with_pipes({helper.string(), "draw-heatmaps", "-"}, false);
-    if (!c) {
-      h.start_error_ = Error{ErrorCode::Io, fmt::format("cannot start the heat-map helper '{}': {}",
-                                                        helper.string(), c.error().message)};
-      break;
-    }
-    h.children_.push_back({c->pid, c->input});
+/// This process's threads (Linux: the entries of /proc/self/task); 0 if unknown.
+std::size_t threads_now() {
+  std::error_code ec;
+  std::size_t n = 0;
+  for (std::filesystem::directory_iterator it("/proc/self/task", ec), end; !ec && it != end;
+       it.increment(ec)) {
+    ++n;
   }
-  return h;
+  return ec ? 0 : n;
 }
 
-HeatMapHelpers::HeatMapHelpers(HeatMapHelpers&& o) noexcept
-    : helper_(std::move(o.helper_)),
-      children_(std::move(o.children_)),
-      start_error_(std::move(o.start_error_)) {
-  o.children_.clear();
+/// Whether this process has one thread, waiting up to 0.2 s for threads that are ending (pango's
+/// "[pango] FcInit", which the warm-up starts, may still be exiting after its work is done).
+bool single_threaded() {
+  for (int i = 0; i < 200; ++i) {
+    const std::size_t n = threads_now();
+    if (n == 1) return true;
+    if (n == 0) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
 }
 
-HeatMapHelpers::~HeatMapHelpers() { (void)finish(); }
-
-Result<void> HeatMapHelpers::finish() {
-  std::optional<Error> first;
-  for (Child& c : children_) {  // every helper is waited for; one sent nothing draws nothing
-    if (c.input >= 0) ::close(c.input);
-    c.input = -1;
-    const int status = detail::wait_for(c.pid);
-    if (status != 0 && !first) {
-      first = Error{ErrorCode::Io, fmt::format("heat-map helper '{}' failed (exit status {})",
-                                               helper_.string(), status)};
-    }
+/// Maps p, p + n, p + 2n, ... (process p's share of n); the first error.
+Result<void> draw_share(const std::vector<report::SweepHeatMap>& maps,
+                        const std::filesystem::path& dir, std::size_t p, std::size_t n) {
+  for (std::size_t k = p; k < maps.size(); k += n) {
+    ROTSYNC_TRY(report::write_heatmap(maps[k].map, dir / maps[k].file_base));
   }
-  children_.clear();
-  if (first) return Unexpected{std::move(*first)};
   return {};
 }
 
-Result<void> HeatMapHelpers::draw(const std::vector<report::SweepHeatMap>& maps,
-                                  const std::filesystem::path& dir) {
-  if (start_error_) return Unexpected{*start_error_};
-  // Map k to process k % n; process 0 is this one.
-  const std::size_t n = std::min(children_.size() + 1, std::max<std::size_t>(1, maps.size()));
-  std::vector<std::vector<report::SweepHeatMap>> shares(n);
-  for (std::size_t k = 0; k < maps.size(); ++k) {
-    report::SweepHeatMap h = maps[k];
-    h.file_base = (dir / h.file_base).string();
-    shares[k % n].push_back(std::move(h));
+struct Copy {
+  pid_t pid = -1;
+  int errors = -1;  ///< the read end of the pipe it sends its error on
+};
+
+/// A copy of this process that draws share p of n, sends its first error ("CODE MESSAGE") and
+/// ends. Only from a process with one thread: the copy has only the calling thread, and a lock
+/// another thread held would stay held in it.
+Result<Copy> fork_share(const std::vector<report::SweepHeatMap>& maps,
+                        const std::filesystem::path& dir, std::size_t p, std::size_t n) {
+  int fds[2];
+  if (::pipe(fds) != 0) {
+    return fail(ErrorCode::Io,
+                fmt::format("cannot make a pipe for a heat-map process: {}", std::strerror(errno)));
   }
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int e = errno;
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return fail(ErrorCode::Io,
+                fmt::format("cannot start a heat-map process (fork): {}", std::strerror(e)));
+  }
+  if (pid == 0) {  // the copy: no destructors, no atexit (the parent's objects are the parent's)
+    ::close(fds[0]);
+    const auto drawn = draw_share(maps, dir, p, n);
+    if (!drawn) {
+      const Error& e = drawn.error();
+      (void)detail::write_all(fds[1], fmt::format("{} {}", static_cast<int>(e.code), e.message));
+    }
+    ::_exit(drawn ? 0 : 1);
+  }
+  ::close(fds[1]);
+  return Copy{pid, fds[0]};
+}
+
+/// Wait for a copy: the error it sent, or one naming its exit status if it ended otherwise.
+std::optional<Error> finish(const Copy& c) {
+  const std::string sent = detail::read_all(c.errors);
+  ::close(c.errors);
+  const int status = detail::wait_for(c.pid);
+  int code = 0;
+  const auto [rest, ec] = std::from_chars(sent.data(), sent.data() + sent.size(), code);
+  if (!sent.empty() && ec == std::errc() && rest < sent.data() + sent.size()) {
+    return Error{static_cast<ErrorCode>(code), std::string(rest + 1, sent.data() + sent.size())};
+  }
+  if (status != 0) {
+    return Error{ErrorCode::Io,
+                 fmt::format("a heat-map process failed (exit status {}{})", status,
+                             status > 128 ? fmt::format(": signal {}", status - 128) : "")};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Result<void> draw_heatmaps(const std::vector<report::SweepHeatMap>& maps,
+                           const std::filesystem::path& dir, unsigned processes,
+                           const std::function<Result<void>()>& alongside) {
+  std::size_t n =
+      std::min<std::size_t>(std::max(1u, processes), std::max<std::size_t>(1, maps.size()));
+  if (n > 1 && !single_threaded()) n = 1;  // not forked: another thread may hold a lock
+  if (n == 1) {
+    ROTSYNC_TRY(alongside());
+    return draw_share(maps, dir, 0, 1);
+  }
+  std::vector<Copy> copies;
   std::optional<Error> first;
   for (std::size_t p = 1; p < n && !first; ++p) {
-    Child& c = children_[p - 1];
-    if (auto w = detail::write_all(c.input, report::heatmaps_json(shares[p])); !w) {
-      first =
-          Error{ErrorCode::Io, fmt::format("heat-map helper '{}': cannot send its heat maps: {}",
-                                           helper_.string(), w.error().message)};
-    }
-    ::close(c.input);
-    c.input = -1;
+    auto c = fork_share(maps, dir, p, n);
+    if (c)
+      copies.push_back(*c);
+    else
+      first = c.error();
   }
-  for (std::size_t k = 0; k < shares[0].size() && !first; ++k) {
-    if (auto w = report::write_heatmap(shares[0][k].map, shares[0][k].file_base); !w)
-      first = w.error();
+  Result<void> side;
+  std::thread beside([&] { side = alongside(); });  // after the forks: they copy one thread
+  Result<void> own = first ? Result<void>{} : draw_share(maps, dir, 0, n);
+  beside.join();
+  for (const Copy& c : copies) {  // every copy is waited for
+    auto e = finish(c);
+    if (e && !first) first = std::move(e);
   }
-  // A helper's exit status says more than the broken pipe it left.
-  if (auto done = finish(); !done) return done;
+  ROTSYNC_TRY(side);
+  ROTSYNC_TRY(own);
   if (first) return Unexpected{std::move(*first)};
   return {};
-}
-
-Result<std::size_t> draw_heatmap_file(const std::filesystem::path& file) {
-  std::string text;
-  if (file == "-") {
-    report::warm_up_plots();  // the fonts, while the sweep that started us runs
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-    if (text.empty()) return std::size_t{0};  // the sweep failed: nothing to draw
-  } else {
-    auto t = io::read_regular_file(file);
-    if (!t) return Unexpected{t.error()};
-    text = std::move(*t);
-  }
-  auto maps = report::heatmaps_from_json(text, file == "-" ? "standard input" : file.string());
-  if (!maps) return Unexpected{maps.error()};
-  for (const auto& h : *maps) ROTSYNC_TRY(report::write_heatmap(h.map, h.file_base));
-  return maps->size();
 }
 
 }  // namespace rotsync::run

@@ -87,16 +87,19 @@ struct HeatScale {
 /// Position in the colour map (0 = blue end, 0.5 = white, 1 = red end) of value v.
 [[nodiscard]] double heatmap_colour(const HeatScale& s, double v);
 
-/// True if this build draws figures (PLplot found at configure time).
+/// True if this build draws figures (PLplot found at configure time). Its libraries
+/// (PLplot, cairo, libpng) are loaded at the first figure: a figure writer then reports
+/// Unsupported, naming the library and its Debian package, if one is missing.
 [[nodiscard]] bool plots_available() noexcept;
 
 /// Write `base`.png and `base`.svg. \return Unsupported without PLplot, Io on failure.
 [[nodiscard]] Result<void> write_figure(const Figure& fig, const std::filesystem::path& base);
 /// Write `base`.png and `base`.svg of a heat map.
-/// Load what drawing needs (fonts) with a throwaway page, so that a process started ahead
-/// does it before its figures are due (run::HeatMapHelpers). Nothing without PLplot.
-void warm_up_plots();
 [[nodiscard]] Result<void> write_heatmap(const HeatMap& map, const std::filesystem::path& base);
+/// Load what drawing needs (the libraries, the fonts) with a throwaway page, so that it is
+/// done before the figures are due (and inherited by run::draw_heatmaps' copies of this
+/// process). Nothing without PLplot; the error of a missing library.
+[[nodiscard]] Result<void> warm_up_plots();
 
 /// A time series file: .npz (report/npz.hpp) or CSV (read_table), by its extension.
 [[nodiscard]] Result<Table> read_series(const std::filesystem::path& file);

@@ -89,9 +89,10 @@ struct SweepRequest {
   std::filesystem::path out = "sweep";             ///< the output directory
   std::string out_name = "out";  ///< what errors about `out` call it (a front end: its flag)
   bool plots = true;             ///< heat maps, if this build has PLplot
-  /// A rotsync binary that draws shares of the heat maps in helper processes
-  /// (`draw_heatmaps`; the CLI gives its own); empty: every heat map drawn in this process.
-  std::filesystem::path plot_helper;
+  /// Draw shares of the heat maps in copies of this process (fork: draw_heatmaps), as many as
+  /// `spec.threads`; for a program whose other threads hold no locks at the end of the runs
+  /// (the CLI). False: every heat map drawn in this process.
+  bool plot_processes = false;
   /// Run the jobs on the Dask cluster of this scheduler (run_on_dask) instead of here: job k
   /// is the command `worker_command(k)`, which must print `sweep_run_json` of
   /// `run_sweep_job(spec, sweep_jobs(spec)[k])` (the CLI: its own command line). Empty: here.
@@ -109,47 +110,20 @@ struct SweepOutcome {
 };
 
 /// Run the sweep on `spec.threads` threads, then write its outputs into `out`: the tables
-/// and the heat maps (on as many processes as threads, with `plot_helper`: HeatMapHelpers),
+/// and the heat maps (on as many processes as threads with `plot_processes`: draw_heatmaps),
 /// the same files whatever the number of threads. Nothing is written if a run fails.
 /// `progress` as for `run_sweep` (ended here).
 [[nodiscard]] Result<SweepOutcome> sweep(const SweepRequest& request,
                                          ProgressMeter* progress = nullptr);
 
-/// Helper processes that draw shares of a sweep's heat maps (PLplot draws one figure at a
-/// time per process): each a fresh `helper draw-heatmaps -` (posix_spawn: no fork of a
-/// process that has threads), started before the runs so that it loads its fonts meanwhile,
-/// then sent its share (report::heatmaps_json) on its standard input.
-class HeatMapHelpers {
- public:
-  /// `processes - 1` helpers running `helper`; none if `helper` is empty.
-  [[nodiscard]] static HeatMapHelpers start(unsigned processes,
-                                            const std::filesystem::path& helper);
-  HeatMapHelpers(HeatMapHelpers&& o) noexcept;
-  HeatMapHelpers(const HeatMapHelpers&) = delete;
-  HeatMapHelpers& operator=(const HeatMapHelpers&) = delete;
-  HeatMapHelpers& operator=(HeatMapHelpers&&) = delete;
-  ~HeatMapHelpers();  ///< ends helpers sent nothing (they draw nothing) and waits for them
-  [[nodiscard]] std::size_t helpers() const noexcept { return children_.size(); }
-  /// Draw `maps` into `dir` (file names: their `file_base`): map k by process k % n (0 = this
-  /// one), then wait for every helper. The first error (a helper's exit status, ...).
-  [[nodiscard]] Result<void> draw(const std::vector<report::SweepHeatMap>& maps,
-                                  const std::filesystem::path& dir);
-
- private:
-  HeatMapHelpers() = default;
-  Result<void> finish();
-  struct Child {
-    int pid = -1;
-    int input = -1;  ///< the write end of its standard input
-  };
-  std::filesystem::path helper_;
-  std::vector<Child> children_;
-  std::optional<Error> start_error_;
-};
-
-/// What a helper does: draw the heat maps of FILE (report::heatmaps_json, each at its
-/// `file_base`); "-": of the standard input, after loading the fonts (report::warm_up_plots),
-/// nothing if it is empty. \return how many.
-[[nodiscard]] Result<std::size_t> draw_heatmap_file(const std::filesystem::path& file);
+/// Draw `maps` into `dir` (file names: their `file_base`) on `processes` processes (PLplot
+/// draws one figure at a time per process): map k by process k % n, 0 this one, the others
+/// copies of it (fork, no exec: they start with what this one has loaded, report::warm_up_plots)
+/// that draw their share and end, sending back their first error. `alongside` runs on a thread
+/// of this process meanwhile (started after the forks), or first with one process. Forks only
+/// while this process has one thread (else draws every map here). The first error.
+[[nodiscard]] Result<void> draw_heatmaps(const std::vector<report::SweepHeatMap>& maps,
+                                         const std::filesystem::path& dir, unsigned processes,
+                                         const std::function<Result<void>()>& alongside);
 
 }  // namespace rotsync::run

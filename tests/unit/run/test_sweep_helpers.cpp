@@ -1,7 +1,7 @@
-// run::sweep's other processes: a heat-map helper that fails fails the sweep, naming the
-// helper and its exit status, and leaves no output directory (the set is written or nothing);
-// a run sent as JSON (a Dask worker's) comes back whole: the summary.json rows it makes are
-// the original's, byte for byte.
+// run::sweep's other processes: the heat maps drawn by forked copies of the process are the
+// files one process draws, and a copy that fails gives the error one process would; a run sent as
+// JSON (a Dask worker's) comes back whole: the summary.json rows it makes are the original's, byte
+// for byte.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,28 +31,52 @@ SweepRequest two_runs(const std::filesystem::path& out) {
   return r;
 }
 
-TEST(SweepHelpers, AFailingHelperFailsTheSweepAndWritesNothing) {
-  if (!report::plots_available()) GTEST_SKIP() << "built without PLplot";
-  const test::TempDir d("sweep_helper_fails");
-  SweepRequest r = two_runs(d / "out");
-  r.plot_helper = "/bin/false";  // exits 1 whatever it is given
-  const auto got = sweep(r);
-  ASSERT_FALSE(got);
-  EXPECT_NE(got.error().message.find("heat-map helper '/bin/false' failed (exit status 1)"),
-            std::string::npos)
-      << got.error().message;
-  EXPECT_FALSE(std::filesystem::exists(d / "out"));
+/// Three small heat maps, each at `file_base` k.
+std::vector<report::SweepHeatMap> three_maps() {
+  std::vector<report::SweepHeatMap> maps;
+  for (int k = 0; k < 3; ++k) {
+    report::HeatMap m;
+    m.title = "map " + std::to_string(k);
+    m.x_label = "feed", m.y_label = "filter", m.z_label = "error (um)";
+    m.x_ticks = {"F1", "F2"}, m.y_ticks = {"a"};
+    m.z = {{1.0 * k, -2.0}};
+    maps.push_back({"map" + std::to_string(k), m});
+  }
+  return maps;
 }
 
-TEST(SweepHelpers, AHelperThatCannotStartIsAnErrorNamingIt) {
+TEST(SweepHelpers, HeatMapsDrawnByCopiesOfTheProcessAreTheFilesOfOneProcess) {
   if (!report::plots_available()) GTEST_SKIP() << "built without PLplot";
-  const test::TempDir d("sweep_helper_missing");
-  SweepRequest r = two_runs(d / "out");
-  r.plot_helper = d / "no-such-binary";
-  const auto got = sweep(r);
-  ASSERT_FALSE(got);
-  EXPECT_NE(got.error().message.find("no-such-binary"), std::string::npos) << got.error().message;
-  EXPECT_FALSE(std::filesystem::exists(d / "out"));
+  const test::TempDir d("sweep_forked_maps");
+  std::filesystem::create_directories(d / "one");
+  std::filesystem::create_directories(d / "three");
+  int beside = 0;
+  const auto count = [&beside]() -> Result<void> { return ++beside, Result<void>{}; };
+  ASSERT_TRUE(report::warm_up_plots());  // what run::sweep does before the copies are made
+  ASSERT_TRUE(draw_heatmaps(three_maps(), d / "one", 1, count));
+  const auto got = draw_heatmaps(three_maps(), d / "three", 3, count);
+  ASSERT_TRUE(got) << got.error().message;
+  EXPECT_EQ(beside, 2);  // `alongside` once per call, in this process
+  for (const char* f : {"map0.png", "map0.svg", "map1.png", "map1.svg", "map2.png", "map2.svg"}) {
+    ASSERT_TRUE(std::filesystem::exists(d / "three" / f)) << f;
+    EXPECT_EQ(test::slurp(d / "three" / f), test::slurp(d / "one" / f)) << f;
+  }
+}
+
+TEST(SweepHelpers, ACopyThatFailsFailsTheDrawingWithTheErrorOneProcessGives) {
+  if (!report::plots_available()) GTEST_SKIP() << "built without PLplot";
+  const test::TempDir d("sweep_forked_fails");
+  auto maps = three_maps();
+  maps[1].file_base = "no-such-dir/map1";  // map 1: the first copy's (k % 2 == 1)
+  const auto nothing = []() -> Result<void> { return {}; };
+  const auto serial = draw_heatmaps(maps, d.path(), 1, nothing);
+  ASSERT_FALSE(serial);
+  EXPECT_NE(serial.error().message.find("no-such-dir"), std::string::npos)
+      << serial.error().message;
+  const auto forked = draw_heatmaps(maps, d.path(), 2, nothing);
+  ASSERT_FALSE(forked);
+  EXPECT_EQ(forked.error().message, serial.error().message);
+  EXPECT_EQ(forked.error().code, serial.error().code);
 }
 
 TEST(SweepRunJson, ARunSentAsJsonMakesTheSameRecords) {
