@@ -14,10 +14,13 @@ apart: `--trace-children=yes --separate-threads=yes`): the total of `--jobs 1`, 
     chain = serial + max(P1 / 2, longest thread of phase 1) + max(P2 / 2, longest of phase 2)
 
 serial: the main thread outside the heat maps it draws and the tables it writes (its start,
-the spec, the table, the commit); phase 1, while the runs go: the run threads, the main
-process's font warm-up (and pango's font-config thread), the helper process's start and
-fonts; phase 2, after the runs: the heat maps this process draws, the helper's, the tables
-(summary.json, sweep.csv) where a thread of their own writes them.
+the spec, the table, the commit); phase 1, while the runs go: the run threads and the font
+warm-up's thread (PLplot, cairo and fontconfig loaded; pango's FcInit thread); phase 2, after
+the runs: the heat maps this process draws, those of its copies (fork()ed after the runs:
+callgrind gives a copy the parent's counts so far, so a copy counts only its own drawing, and
+its other threads' files, the parent's, are skipped), the tables (summary.json, sweep.csv)
+where a thread of their own writes them. (An older build's helper, a fresh `draw-heatmaps`
+process: its start and fonts in phase 1, its drawing in phase 2.)
 """
 
 import argparse
@@ -32,6 +35,8 @@ import time
 from pathlib import Path
 
 DRAW = "rotsync::report::write_heatmap(rotsync::report::HeatMap const&"
+COPY = "rotsync::run::(anonymous namespace)::fork_share("
+SWEEP = "rotsync::run::sweep(rotsync::run::SweepRequest const&"
 TABLES = ("rotsync::report::sweep_summary_json", "rotsync::report::sweep_csv")
 
 
@@ -67,22 +72,32 @@ def threads(exe: str, jobs: int, extra: list[str], work: Path) -> list[dict]:
         text = f.read_text(errors="replace")
         if not re.search(r"^(summary|totals):", text, re.M):
             continue  # a process's file without costs (its threads have their own)
-        cmd = re.search(r"^cmd: (.*)$", text, re.M)
         ann = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(f)],
                              check=True, capture_output=True, text=True).stdout
         m = re.search(r"([\d,]+) \(100\.0%\)\s+PROGRAM TOTALS", ann)
         pid, _, thread = f.name[3:].partition("-")
         out.append(dict(pid=pid, thread=int(thread or 1), total=int(m.group(1).replace(",", "")) if m else 0,
-                        helper="draw-heatmaps" in (cmd.group(1) if cmd else ""),
+                        # a copy draws inside fork_share (the parent only forks there)
+                        copy=inclusive(ann, COPY) > inclusive(ann, DRAW) / 2 > 0,
+                        sweep=inclusive(ann, SWEEP) > 0,
                         draw=inclusive(ann, DRAW), tables=sum(inclusive(ann, t) for t in TABLES)))
     shutil.rmtree(cg, ignore_errors=True)
+    copies = {t["pid"] for t in out if t["copy"]}  # a copy's every file, by its main thread's
+    sweeps = {t["pid"] for t in out if t["sweep"]} - copies
+    for t in out:
+        t["copy"] = t["pid"] in copies
+        # a process that neither runs the sweep nor is a copy: an older build's exec'd helper
+        t["helper"] = t["pid"] not in copies and t["pid"] not in sweeps
     return out
 
 
 def chain(ts: list[dict]) -> dict:
     """The model of the module's docstring over one `--jobs 2` sweep's threads."""
-    main = [t for t in ts if not t["helper"]]
+    main = [t for t in ts if not t["copy"] and not t["helper"]]
     helper = [t for t in ts if t["helper"]]
+    # A copy's own work: what its main thread drew after the fork (its other files repeat
+    # the parent's threads).
+    copies = [t for t in ts if t["copy"] and t["thread"] == 1]
     t1 = next(t for t in main if t["thread"] == 1)
     # The tables' own thread; callgrind numbers a thread by its slot, which the font warm-up's
     # thread (phase 1, joined before the runs end) may have left to it: only its tables are
@@ -91,11 +106,13 @@ def chain(ts: list[dict]) -> dict:
     serial = t1["total"] - t1["draw"] - t1["tables"]
     p1 = [t["total"] - t["tables"] for t in main if t is not t1]
     p1 += [t["total"] - t["draw"] for t in helper]
-    p2 = [t1["draw"] + t1["tables"]] + [t["draw"] for t in helper] + [t["tables"] for t in writer]
+    p2 = [t1["draw"] + t1["tables"]] + [t["draw"] for t in copies + helper]
+    p2 += [t["tables"] for t in writer]
     phase1 = max(sum(p1) / 2, max(p1, default=0))
     phase2 = max(sum(p2) / 2, max(p2, default=0))
     return dict(serial=serial, phase1_work=sum(p1), phase1=phase1, phase2_work=sum(p2),
-                phase2=phase2, chain=serial + phase1 + phase2, total=sum(t["total"] for t in ts))
+                phase2=phase2, chain=serial + phase1 + phase2,
+                total=sum(t["total"] for t in main + helper) + sum(t["draw"] for t in copies))
 
 
 def main() -> None:

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cli_test.hpp"
 #include "rotsync/report/plots.hpp"
 
 // PLplot's cairo driver loads fonts (fontconfig) and drivers (libltdl) once per process and
@@ -45,6 +46,34 @@ TEST(Plots, DecimateKeepsEndsAndBound) {
   // A one-sample spike survives (dropping samples would have lost it), and so does the minimum.
   EXPECT_EQ(*std::max_element(d.y.begin(), d.y.end()), 50.0);
   EXPECT_EQ(*std::min_element(d.y.begin(), d.y.end()), -1.0);
+}
+
+// PLplot is opened at the first figure (dlopen, by the soname found at configure time): a copy
+// of the CLI whose soname names a library that does not exist is a machine without it.
+TEST(Plots, AMissingPlplotLibraryIsAClearErrorNamingItAndItsDebianPackage) {
+  if (!rotsync::report::plots_available()) GTEST_SKIP() << "built without PLplot";
+  const rotsync::test::TempDir d("plots_missing_library");
+  std::string exe = rotsync::test::slurp(ROTSYNC_CLI_PATH);
+  const std::string soname = "libplplot.so.";
+  const std::size_t at = exe.find(soname);
+  ASSERT_NE(at, std::string::npos) << "no PLplot soname in " << ROTSYNC_CLI_PATH;
+  exe.replace(at, 9, "libnoplot");  // same length: "libnoplot.so.N"
+  const std::string version =
+      exe.substr(at + soname.size(), exe.find('\0', at) - at - soname.size());
+  {
+    std::ofstream out(d / "rotsync", std::ios::binary);
+    out << exe;
+  }
+  fs::permissions(d / "rotsync", fs::perms::owner_all);
+  const std::string cmd = rotsync::test::shell_quote((d / "rotsync").string()) +
+                          " sweep --feed 9180 --quiet --out " + d.str("out") + " 2>" + d.str("err");
+  EXPECT_EQ(rotsync::test::run_shell(cmd), 2);
+  const std::string err = rotsync::test::slurp(d / "err");
+  EXPECT_NE(err.find("figures are not available: cannot load libnoplot.so." + version),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("Debian package libnoplot" + version), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d / "out"));  // nothing written (the set or nothing)
 }
 
 TEST(Plots, FigureWritesPngAndSvg) {
