@@ -12,9 +12,10 @@
 
 // The sonames of the libraries this build was compiled against (CMakeLists.txt reads them
 // from the pkg-config libraries' SONAME).
-#if !defined(ROTSYNC_PLPLOT_SONAME) || !defined(ROTSYNC_CAIRO_SONAME) || \
-    !defined(ROTSYNC_PNG_SONAME)
-#error "ROTSYNC_PLPLOT_SONAME, ROTSYNC_CAIRO_SONAME and ROTSYNC_PNG_SONAME come from CMakeLists.txt"
+#ifndef ROTSYNC_PLPLOT_SONAME  // compiled outside CMake (a syntax check): Debian 12's
+#define ROTSYNC_PLPLOT_SONAME "libplplot.so.17"
+#define ROTSYNC_CAIRO_SONAME "libcairo.so.2"
+#define ROTSYNC_PNG_SONAME "libpng16.so.16"
 #endif
 
 namespace rotsync::report::detail {
@@ -63,7 +64,7 @@ Result<PlplotApi> load_all() {
 // already loaded.
 #define ROTSYNC_PLPLOT_LOAD(SONAME, FUNCTIONS)     \
   soname = SONAME;                                 \
-  lib = ::dlopen(soname, RTLD_LAZY | RTLD_GLOBAL);  \
+  lib = ::dlopen(soname, RTLD_LAZY | RTLD_GLOBAL); \
   if (!lib) return Unexpected{not_loaded(soname)}; \
   FUNCTIONS(ROTSYNC_PLPLOT_RESOLVE)
   ROTSYNC_PLPLOT_LOAD(ROTSYNC_PNG_SONAME, ROTSYNC_PNG_FUNCTIONS)
