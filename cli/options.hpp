@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "rotsync/error.hpp"
@@ -101,6 +102,12 @@ CLI::Option* add_whole(CLI::App& app, const std::string& name, T& value, const s
 inline CLI::Option* add_text(CLI::App& app, const std::string& name, std::string& value,
                              const std::string& help, const std::string& type) {
   return app.add_option(name, value, help)->type_name(type)->capture_default_str();
+}
+/// `--name TYPE` holding one of `words` (CLI11 refuses any other), its default shown.
+inline CLI::Option* add_choice(CLI::App& app, const std::string& name, std::string& value,
+                               const std::string& help, const std::string& type,
+                               std::vector<std::string> words) {
+  return add_text(app, name, value, help, type)->check(CLI::IsMember(std::move(words)));
 }
 /// --out DIR: the output directory, its default shown.
 inline CLI::Option* add_output_dir(CLI::App& app, std::string& out) {

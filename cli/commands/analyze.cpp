@@ -17,11 +17,7 @@ namespace {
 int run(const AnalyzeOptions& o) {
   auto q = o.request();
   if (!q) return report_error(q.error());
-  const auto printer = o.run.printer("analyze");
-  auto settings = o.run.settings(printer.get());
-  if (!settings) return report_error(settings.error());
-  q->run = *settings;
-  auto rep = run::analyze(*q);
+  auto rep = o.run.call("analyze", *q, [](const auto& r) { return run::analyze(r); });
   if (!rep) return report_error(o.in_option_terms(rep.error()));
   for (const std::string& w : rep->log_warnings)
     std::fprintf(stderr, "rotsync: warning: %s\n", w.c_str());

@@ -112,12 +112,10 @@ void declare(CLI::App& sub, CompensateOptions& o) {
   o.machine.add_to(sub);
   o.smoothing.add_to(sub);
   o.ik_choice.add_to(sub);
-  sub.add_option("--target", o.target,
-                 "The motion to produce: wcs (the path smoothed along its length, rotary "
-                 "reversals blended within --rotary-tolerance) or planned")
-      ->type_name("NAME")
-      ->check(CLI::IsMember({"wcs", "planned"}))
-      ->capture_default_str();
+  add_choice(sub, "--target", o.target,
+             "The motion to produce: wcs (the path smoothed along its length, rotary reversals "
+             "blended within --rotary-tolerance) or planned",
+             "NAME", {"wcs", "planned"});
   add_number(sub, "--block-ms", o.block_ms, "Block duration of the written cuts, ms", "MS");
   add_number(sub, "--block-mm", o.block_mm,
              "Block length of the written cuts instead, mm, in [0.001, 1000]", "MM");

@@ -154,12 +154,10 @@ void declare_singularity(CLI::App& sub, SingularityGenerateOptions& o) {
       "The near-singularity test (paper §5) as an NC program: tool vectors (the control's "
       "IK) or rotary angles");
   o.test.add_to(sub);
-  sub.add_option("--form", o.form,
-                 "vector: tool orientation as a WCS unit vector (G43.5 I J K, A3= B3= C3=, LN TX "
-                 "TY TZ); angles: rotary axes from rotsync's IK")
-      ->type_name("NAME")
-      ->check(CLI::IsMember({"vector", "angles"}))
-      ->capture_default_str();
+  add_choice(sub, "--form", o.form,
+             "vector: tool orientation as a WCS unit vector (G43.5 I J K, A3= B3= C3=, LN TX TY "
+             "TZ); angles: rotary axes from rotsync's IK",
+             "NAME", {"vector", "angles"});
   add_number(sub, "--cycle", o.cycle,
              "Interpolation cycle that sizes automatic transition blocks, s, in [1e-6, 0.1] (as "
              "'rotsync singularity --cycle')",

@@ -28,14 +28,12 @@ void ProgramReadOptions::add_geometry_to(CLI::App& app) {
 
 nc::ReadOptions ProgramReadOptions::read_options(nc::Dialect d, const kinematics::Machine& m,
                                                  const kinematics::IkOptions& ik) const {
-  nc::ReadOptions r;
-  r.dialect = d;
-  r.machine = m;
-  r.lenient = lenient;
-  r.rapid_rate_mm_min = rapid_rate;
-  r.chord_tol_mm = chord_tol;
-  r.ik = ik;
-  return r;
+  return nc::ReadOptions{.dialect = d,
+                         .machine = m,
+                         .lenient = lenient,
+                         .rapid_rate_mm_min = rapid_rate,
+                         .chord_tol_mm = chord_tol,
+                         .ik = ik};
 }
 
 }  // namespace rotsync::cli

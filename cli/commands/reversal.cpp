@@ -56,12 +56,10 @@ Result<run::ReversalRequest> request(const ReversalOptions& o) {
 int run(const ReversalOptions& o) {
   auto q = request(o);
   if (!q) return report_error(q.error());
-  const auto printer = o.sim.run.printer("reversal");
-  auto settings = o.sim.run.settings(printer.get());
-  if (!settings) return report_error(settings.error());
-  q->run = *settings;
-  for (const auto& w : q->warnings) std::fprintf(stderr, "rotsync: warning: %s\n", w.c_str());
-  auto runs = run::reversal(*q);
+  auto runs = o.sim.run.call("reversal", *q, [](const auto& r) {
+    for (const auto& w : r.warnings) std::fprintf(stderr, "rotsync: warning: %s\n", w.c_str());
+    return run::reversal(r);
+  });
   if (!runs) return report_error(runs.error());
   std::fputs(report::reversal_table(*runs).c_str(), stdout);
   std::fputs(report::reversal_notes(*runs).c_str(), stdout);

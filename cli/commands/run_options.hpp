@@ -37,6 +37,16 @@ struct RunOptions {
   [[nodiscard]] std::unique_ptr<TerminalProgress> printer(const std::string& command) const;
   /// The library's run settings, `observer` (from `printer`, may be null) told the progress.
   [[nodiscard]] Result<run::RunSettings> settings(run::ProgressObserver* observer) const;
+  /// `command(q)`, a library call, with q.run = settings() and the progress of `name` printed
+  /// while it runs (a settings error is returned without calling it).
+  template <class Request, class Command>
+  auto call(const std::string& name, Request& q, Command&& command) const -> decltype(command(q)) {
+    const auto p = printer(name);
+    auto s = settings(p.get());
+    if (!s) return Unexpected{s.error()};
+    q.run = *s;
+    return command(q);
+  }
 };
 
 /// The options of a command that simulates under a set of schemes into a results directory

@@ -105,11 +105,7 @@ int run(const SimulateOptions& o) {
   if (!o.control.empty() || !o.ini.empty()) return run_control(o);
   auto q = request(o);
   if (!q) return report_error(q.error());
-  const auto printer = o.sim.run.printer("simulate");
-  auto settings = o.sim.run.settings(printer.get());
-  if (!settings) return report_error(settings.error());
-  q->run = *settings;
-  auto rep = run::simulate(*q);
+  auto rep = o.sim.run.call("simulate", *q, [](const auto& r) { return run::simulate(r); });
   if (!rep) return report_error(rep.error());
   print(o, *rep);
   return k_exit_ok;

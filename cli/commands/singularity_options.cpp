@@ -18,14 +18,13 @@ void SingularityTestOptions::add_to(CLI::App& app) {
 }
 
 Result<testpiece::SingularityConfig> SingularityTestOptions::config() const {
-  testpiece::SingularityConfig t;
-  t.feed_mm_min = feed;
-  t.tilt_deg = tilt;
-  t.length_mm = length;
-  t.y_mm = y;
-  t.ball_radius_mm = ball_radius;
-  t.transition_mm = transition;
-  t.transition_blocks = transition_blocks;
+  const testpiece::SingularityConfig t{.feed_mm_min = feed,
+                                       .tilt_deg = tilt,
+                                       .length_mm = length,
+                                       .y_mm = y,
+                                       .ball_radius_mm = ball_radius,
+                                       .transition_mm = transition,
+                                       .transition_blocks = transition_blocks};
   ROTSYNC_TRY(testpiece::validate(t));
   return t;
 }
