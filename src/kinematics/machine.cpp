@@ -10,6 +10,7 @@
 #include "rotsync/kinematics/prepared.hpp"
 #include "rotsync/kinematics/tool_frame.hpp"
 #include "rotsync/limits.hpp"
+#include "rotsync/named.hpp"
 
 namespace rotsync::kinematics {
 namespace {
@@ -48,17 +49,11 @@ KinematicType kinematic_type(const Machine& m) noexcept {
   return KinematicType::HeadTable;
 }
 
-const char* to_string(KinematicType t) noexcept {
-  switch (t) {
-    case KinematicType::TableTable:
-      return "table-table";
-    case KinematicType::HeadHead:
-      return "head-head";
-    case KinematicType::HeadTable:
-      return "head-table";
-  }
-  return "?";
-}
+constexpr Named<KinematicType> k_kinematic_types[] = {{KinematicType::TableTable, "table-table"},
+                                                      {KinematicType::HeadHead, "head-head"},
+                                                      {KinematicType::HeadTable, "head-table"}};
+
+const char* to_string(KinematicType t) noexcept { return name_of(k_kinematic_types, t).data(); }
 
 int tilt_axis(const Machine& m) noexcept {
   const double z0 = std::abs(m.rotary[0].direction.z());
@@ -66,24 +61,15 @@ int tilt_axis(const Machine& m) noexcept {
   return z0 <= z1 ? 0 : 1;
 }
 
-const char* to_string(Branch b) noexcept {
-  switch (b) {
-    case Branch::Continuity:
-      return "continuity";
-    case Branch::SymPlus:
-      return "sym+";
-    case Branch::SymMinus:
-      return "sym-";
-    case Branch::Shortest:
-      return "shortest";
-  }
-  return "?";
-}
+constexpr Named<Branch> k_branches[] = {{Branch::Continuity, "continuity"},
+                                        {Branch::SymPlus, "sym+"},
+                                        {Branch::SymMinus, "sym-"},
+                                        {Branch::Shortest, "shortest"}};
+
+const char* to_string(Branch b) noexcept { return name_of(k_branches, b).data(); }
 
 Result<Branch> parse_branch(const std::string& text) {
-  for (Branch b : {Branch::Continuity, Branch::SymPlus, Branch::SymMinus, Branch::Shortest}) {
-    if (text == to_string(b)) return b;
-  }
+  if (const auto b = parse_named(k_branches, text)) return *b;
   return fail_field(
       ErrorCode::InvalidArgument, "branch",
       fmt::format("branch must be continuity, sym+, sym- or shortest (got '{}')", text));

@@ -4,30 +4,24 @@
 #include <cctype>
 #include <string>
 
+#include "rotsync/named.hpp"
+
 namespace rotsync::nc {
 
-std::string_view to_string(Dialect d) noexcept {
-  switch (d) {
-    case Dialect::Auto:
-      return "auto";
-    case Dialect::Fanuc:
-      return "fanuc";
-    case Dialect::Siemens:
-      return "siemens";
-    case Dialect::Heidenhain:
-      return "heidenhain";
-    case Dialect::Linuxcnc:
-      return "linuxcnc";
-  }
-  return "auto";
-}
+namespace {
+
+constexpr Named<Dialect> k_dialects[] = {{Dialect::Auto, "auto"},
+                                         {Dialect::Fanuc, "fanuc"},
+                                         {Dialect::Siemens, "siemens"},
+                                         {Dialect::Heidenhain, "heidenhain"},
+                                         {Dialect::Linuxcnc, "linuxcnc"}};
+
+}  // namespace
+
+std::string_view to_string(Dialect d) noexcept { return name_of(k_dialects, d, "auto"); }
 
 std::optional<Dialect> parse_dialect(std::string_view s) noexcept {
-  for (Dialect d :
-       {Dialect::Auto, Dialect::Fanuc, Dialect::Siemens, Dialect::Heidenhain, Dialect::Linuxcnc}) {
-    if (s == to_string(d)) return d;
-  }
-  return std::nullopt;
+  return parse_named(k_dialects, s);
 }
 
 namespace {

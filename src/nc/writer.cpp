@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rotsync/named.hpp"
 #include "rotsync/parse.hpp"
 #include "rotsync/version.hpp"
 
@@ -97,16 +98,10 @@ class Emitter {
 
 /// The work offset codes a dialect has, for messages.
 std::string work_offset_words(Dialect d) {
-  switch (d) {
-    case Dialect::Fanuc:
-      return "G54 .. G59, or G54.1 P1 .. G54.1 P300";
-    case Dialect::Siemens:
-      return "G54 .. G57, G505 .. G599, or G500";
-    case Dialect::Linuxcnc:
-      return "G54 .. G59, G59.1, G59.2, G59.3";
-    default:
-      return "G54 .. G59";
-  }
+  constexpr Named<Dialect> k_words[] = {{Dialect::Fanuc, "G54 .. G59, or G54.1 P1 .. G54.1 P300"},
+                                        {Dialect::Siemens, "G54 .. G57, G505 .. G599, or G500"},
+                                        {Dialect::Linuxcnc, "G54 .. G59, G59.1, G59.2, G59.3"}};
+  return std::string(name_of(k_words, d, "G54 .. G59"));
 }
 
 /// True if `w` is one of the work offset codes of `d` (its words, as the reader reads them).

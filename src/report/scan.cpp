@@ -13,6 +13,7 @@
 
 #include "rotsync/io/read_file.hpp"
 #include "rotsync/limits.hpp"
+#include "rotsync/named.hpp"
 
 namespace rotsync::report {
 namespace {
@@ -146,37 +147,24 @@ std::vector<double> default_invalid_markers() {
   return {-99999.9999, 99999.9999, -999999.0, 999999.0};
 }
 
-const char* to_string(ScanFormat f) noexcept {
-  switch (f) {
-    case ScanFormat::Points:
-      return "points";
-    case ScanFormat::Rows:
-      return "rows";
-    case ScanFormat::Xz:
-      return "xz";
-    case ScanFormat::Column:
-      return "column";
-    case ScanFormat::Auto:
-      return "auto";
-  }
-  return "?";
-}
+namespace {
 
-const char* to_string(ScanSeparator s) noexcept {
-  switch (s) {
-    case ScanSeparator::Auto:
-      return "auto";
-    case ScanSeparator::Comma:
-      return "comma";
-    case ScanSeparator::Semicolon:
-      return "semicolon";
-    case ScanSeparator::Tab:
-      return "tab";
-    case ScanSeparator::Whitespace:
-      return "whitespace";
-  }
-  return "?";
-}
+constexpr Named<ScanFormat> k_formats[] = {{ScanFormat::Points, "points"},
+                                           {ScanFormat::Rows, "rows"},
+                                           {ScanFormat::Xz, "xz"},
+                                           {ScanFormat::Column, "column"},
+                                           {ScanFormat::Auto, "auto"}};
+constexpr Named<ScanSeparator> k_separators[] = {{ScanSeparator::Auto, "auto"},
+                                                 {ScanSeparator::Comma, "comma"},
+                                                 {ScanSeparator::Semicolon, "semicolon"},
+                                                 {ScanSeparator::Tab, "tab"},
+                                                 {ScanSeparator::Whitespace, "whitespace"}};
+
+}  // namespace
+
+const char* to_string(ScanFormat f) noexcept { return name_of(k_formats, f).data(); }
+
+const char* to_string(ScanSeparator s) noexcept { return name_of(k_separators, s).data(); }
 
 namespace {
 

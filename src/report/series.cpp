@@ -14,31 +14,27 @@
 #include <utility>
 
 #include "json_text.hpp"
+#include "rotsync/named.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/npz.hpp"
 #include "row_file.hpp"
 
 namespace rotsync::report {
 
+namespace {
+
+constexpr Named<SeriesFormat> k_series_formats[] = {
+    {SeriesFormat::Csv, "csv"}, {SeriesFormat::Npz, "npz"}, {SeriesFormat::None, "none"}};
+
+}  // namespace
+
 Result<SeriesFormat> parse_series_format(std::string_view text) {
-  if (text == "csv") return SeriesFormat::Csv;
-  if (text == "npz") return SeriesFormat::Npz;
-  if (text == "none") return SeriesFormat::None;
+  if (const auto f = parse_named(k_series_formats, text)) return *f;
   return fail(ErrorCode::InvalidArgument,
               fmt::format("series format must be csv, npz or none (got '{}')", text));
 }
 
-std::string_view to_string(SeriesFormat f) noexcept {
-  switch (f) {
-    case SeriesFormat::Csv:
-      return "csv";
-    case SeriesFormat::Npz:
-      return "npz";
-    case SeriesFormat::None:
-      return "none";
-  }
-  return "none";
-}
+std::string_view to_string(SeriesFormat f) noexcept { return name_of(k_series_formats, f, "none"); }
 
 std::string_view series_key(std::string_view file_name) noexcept {
   if (file_name.empty()) return "";

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "json_text.hpp"
+#include "rotsync/named.hpp"
 #include "rotsync/report/axis_loads_json.hpp"
 #include "rotsync/report/reversal_report.hpp"
 #include "rotsync/report/series.hpp"
@@ -14,20 +15,13 @@ namespace rotsync::report {
 
 namespace {
 
-std::string_view quantity_name(analysis::LimitExceedance::Quantity q) {
-  using Q = analysis::LimitExceedance::Quantity;
-  switch (q) {
-    case Q::Velocity:
-      return "velocity";
-    case Q::Accel:
-      return "accel";
-    case Q::Jerk:
-      return "jerk";
-    case Q::Travel:
-      return "travel";
-  }
-  return "velocity";
-}
+using Quantity = analysis::LimitExceedance::Quantity;
+constexpr Named<Quantity> k_quantities[] = {{Quantity::Velocity, "velocity"},
+                                            {Quantity::Accel, "accel"},
+                                            {Quantity::Jerk, "jerk"},
+                                            {Quantity::Travel, "travel"}};
+
+std::string_view quantity_name(Quantity q) { return name_of(k_quantities, q, "velocity"); }
 
 std::string_view limit_unit(analysis::LimitExceedance::Quantity q, bool rotary) {
   using Q = analysis::LimitExceedance::Quantity;
