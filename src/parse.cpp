@@ -1,9 +1,9 @@
 #include "rotsync/parse.hpp"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace rotsync {
 
@@ -23,6 +23,20 @@ std::vector<std::string_view> split(std::string_view s, char sep) {
     start = p + 1;
   }
   return out;
+}
+
+std::optional<std::pair<std::string_view, std::string_view>> split_once(std::string_view text,
+                                                                        char sep) {
+  const std::size_t p = text.find(sep);
+  if (p == std::string_view::npos) return std::nullopt;
+  return std::pair{text.substr(0, p), text.substr(p + 1)};
+}
+
+Result<std::pair<std::string_view, std::string_view>> split_key_value(std::string_view item,
+                                                                      std::string_view allowed) {
+  if (auto pair = split_once(item, '=')) return *pair;
+  return fail(ErrorCode::InvalidArgument,
+              fmt::format("'{}' is not key=value; allowed: {}", quote(item), allowed));
 }
 
 Result<double> parse_finite(std::string_view text) {

@@ -14,7 +14,7 @@
 #include "commands/singularity_options.hpp"
 #include "rotsync/report/series.hpp"
 #include "rotsync/report/singularity_report.hpp"
-#include "rotsync/run/parallel.hpp"
+#include "rotsync/run/jobs.hpp"
 
 namespace rotsync::cli {
 namespace {
@@ -50,10 +50,9 @@ int run(const SingularityOptions& o) {
   rep.filter = *filter;
   rep.machine = machine;
   rep.ik = *ik;
-  auto series_opts = o.sim.run.series_options();
-  if (!series_opts) return report_error(series_opts.error());
-  auto threads = o.sim.run.threads();
-  if (!threads) return report_error(threads.error());
+  const auto printer = o.sim.run.printer("singularity");
+  auto settings = o.sim.run.settings(printer.get());
+  if (!settings) return report_error(settings.error());
   // One job per scheme, in parallel; each fills its own slot.
   struct Job {
     smoothing::Scheme scheme;
@@ -63,15 +62,14 @@ int run(const SingularityOptions& o) {
   };
   std::vector<Job> jobs;
   for (smoothing::Scheme sch : *schemes) jobs.push_back(Job{sch, {}, {}, {}});
-  const auto progress = o.sim.run.progress("singularity", std::vector<double>(jobs.size(), 1.0));
-  auto run_one = [&](Job& job, std::size_t i) -> Result<void> {
+  auto run_one = [&](Job& job, const CycleProgress& cycles) -> Result<void> {
     auto w = report::SeriesWriter::open(dir, fmt::format("singularity_{}", to_string(job.scheme)),
-                                        machine, base_sim->servo.has_value(), *series_opts);
+                                        machine, base_sim->servo.has_value(), settings->series);
     if (!w) return Unexpected{w.error()};
     SimConfig sim = *base_sim;
     sim.scheme = job.scheme;
     sim.ik = rep.ik;
-    sim.progress = progress->meter().for_run(i);
+    sim.progress = cycles;
     auto s = analysis::run_singularity(
         t, machine, sim, [&](const Sample& smp) { w->add(smp); }, !o.no_feed_limit);
     if (!s) return Unexpected{s.error()};
@@ -79,26 +77,18 @@ int run(const SingularityOptions& o) {
     job.series = std::move(*w);
     return {};
   };
-  run::parallel_for(jobs.size(), *threads, [&](std::size_t i) {
-    if (auto r = run_one(jobs[i], i); !r) jobs[i].error = r.error();
-    progress->meter().run_done(i);
+  run::run_jobs(jobs.size(), *settings, {}, [&](std::size_t i, const CycleProgress& cycles) {
+    if (auto r = run_one(jobs[i], cycles); !r) jobs[i].error = r.error();
   });
-  progress->meter().finish();
   std::size_t n_series = 0;
   for (Job& job : jobs) {  // the first failure in run order, whatever the thread count
     if (job.error) return report_error(*job.error);
     rep.runs.push_back(std::move(*job.run));
   }
-  for (Job& job : jobs) {
-    if (auto c = job.series->commit(); !c) return report_error(c.error());
-    n_series += job.series->file_name().empty() ? 0 : 1;
-  }
-  if (auto c =
-          report::write_file_atomic(dir / "summary.json", report::singularity_summary_json(rep));
-      !c) {
+  for (Job& job : jobs) n_series += job.series->file_name().empty() ? 0 : 1;
+  if (auto c = report::commit_outputs(*out_dir, jobs, report::singularity_summary_json(rep)); !c) {
     return report_error(c.error());
   }
-  if (auto c = out_dir->commit(); !c) return report_error(c.error());
   std::fputs(report::singularity_table(rep).c_str(), stdout);
   for (const auto& run : rep.runs) {
     for (const auto& v : run.summary.loads.violations) {

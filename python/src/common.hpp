@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -124,6 +125,63 @@ void init_report(py::module_& m, py::module_& sub);
 /// Make `name` of module `m` also reachable as `sub.name` (C++ namespace mirror).
 inline void mirror(py::module_& m, py::module_& sub, std::initializer_list<const char*> names) {
   for (const char* n : names) sub.attr(n) = m.attr(n);
+}
+
+/// Fields of a record bound as attributes, in one call per run of them: `readwrite(cls, "a",
+/// &T::a, "b", &T::b, "b's docstring", ...)`: each name and member, then optionally its
+/// docstring, as `cls.def_readwrite(name, member[, doc])` each (`readonly`: def_readonly).
+/// Returns `cls` (a handle of the same Python type) to chain on.
+template <bool Write, class Cls, class M, class... Doc>
+void bind_field(Cls& cls, const char* name, M member, const Doc&... doc) {
+  static_assert(std::is_member_object_pointer_v<M>, "a field's name is followed by its member");
+  if constexpr (Write) {
+    cls.def_readwrite(name, member, doc...);
+  } else {
+    cls.def_readonly(name, member, doc...);
+  }
+}
+template <class... T>
+struct first_is_member : std::false_type {};
+template <class T, class... U>
+struct first_is_member<T, U...> : std::is_member_object_pointer<T> {};
+template <bool Write, class Cls>
+void bind_fields(Cls&) {}
+template <bool Write, class Cls, class M, class Next, class... Rest>
+void bind_fields(Cls& cls, const char* name, M member, const Next& next, const Rest&... rest);
+template <bool Write, class Cls, class M>
+void bind_fields(Cls& cls, const char* name, M member) {
+  bind_field<Write>(cls, name, member);
+}
+/// `next` is the following field's name if a member follows it, else the docstring of `name`.
+template <bool Write, class Cls, class M, class Next, class... Rest>
+void bind_fields(Cls& cls, const char* name, M member, const Next& next, const Rest&... rest) {
+  if constexpr (first_is_member<Rest...>::value) {
+    bind_field<Write>(cls, name, member);
+    bind_fields<Write>(cls, next, rest...);
+  } else {
+    bind_field<Write>(cls, name, member, static_cast<const char*>(next));
+    bind_fields<Write>(cls, rest...);
+  }
+}
+template <class Cls, class... Fields>
+Cls readwrite(Cls cls, const Fields&... fields) {
+  bind_fields<true>(cls, fields...);
+  return cls;
+}
+template <class Cls, class... Fields>
+Cls readonly(Cls cls, const Fields&... fields) {
+  bind_fields<false>(cls, fields...);
+  return cls;
+}
+
+/// `f(config)` after validate(config) (rotsync.Error for an invalid one), to bind:
+/// m.def("taps", validated<FilterConfig>(taps), ...).
+template <class Config, class F>
+auto validated(F f) {
+  return [f](const Config& c) {
+    unwrap(validate(c));
+    return f(c);
+  };
 }
 
 }  // namespace rotsync::python

@@ -28,47 +28,41 @@ CompensateTarget target_of(const std::string& t) {
 }  // namespace
 
 void init_compensate(py::module_& m) {
-  py::class_<CompensateReport>(
-      m, "CompensateReport",
-      "What compensate() wrote and measured: contour errors of the tool tip to the ORIGINAL "
-      "path (mm), nominal and worst over the perturbed models, axis loads, motion times, "
-      "blocks, the largest change, and the figure's curves (the paper's Fig. 14b with the "
-      "compensated curve) as numpy arrays.")
-      .def_readonly("text", &CompensateReport::text, "the compensated program")
-      .def_readonly("dialect", &CompensateReport::dialect)
-      .def_property_readonly(
-          "target", [](const CompensateReport& r) { return std::string(to_string(r.target)); },
-          "'wcs' or 'planned'")
-      .def_readonly("error_before_mm", &CompensateReport::error_before_mm,
-                    "the original, nominal model")
-      .def_readonly("error_after_mm", &CompensateReport::error_after_mm,
-                    "the compensated program, nominal model")
-      .def_readonly("worst_before_mm", &CompensateReport::worst_before_mm,
-                    "over the perturbed models (with model_uncertainty > 0), else None")
-      .def_readonly("worst_after_mm", &CompensateReport::worst_after_mm)
-      .def_readonly("models", &CompensateReport::models, "models evaluated (nominal + perturbed)")
-      .def_readonly("error_after_t_s", &CompensateReport::error_after_t_s)
-      .def_readonly("error_after_s_mm", &CompensateReport::error_after_s_mm)
-      .def_readonly("target_error_mm", &CompensateReport::target_error_mm)
-      .def_readonly("loads_before", &CompensateReport::loads_before)
-      .def_readonly("loads_target", &CompensateReport::loads_target)
-      .def_readonly("loads_after", &CompensateReport::loads_after)
-      .def_readonly("cut_load_ratio", &CompensateReport::cut_load_ratio,
-                    "largest peak / limit of any axis's velocity, acceleration, jerk over the cuts")
-      .def_readonly("motion_time_before_s", &CompensateReport::motion_time_before_s)
-      .def_readonly("motion_time_after_s", &CompensateReport::motion_time_after_s)
-      .def_readonly("filter_length_s", &CompensateReport::filter_length_s)
-      .def_readonly("sections", &CompensateReport::sections)
-      .def_readonly("blocks_before", &CompensateReport::blocks_before)
-      .def_readonly("blocks_after", &CompensateReport::blocks_after)
-      .def_readonly("block_s", &CompensateReport::block_s)
-      .def_readonly("block_rate_hz", &CompensateReport::block_rate_hz)
-      .def_readonly("blend_mm", &CompensateReport::blend_mm)
-      .def_readonly("rotary_change_rad", &CompensateReport::rotary_change_rad)
-      .def_readonly("target_stretch", &CompensateReport::target_stretch)
-      .def_readonly("max_change_mm", &CompensateReport::max_change_mm)
-      .def_readonly("max_change_line", &CompensateReport::max_change_line)
-      .def_readonly("max_rotary_change_rad", &CompensateReport::max_rotary_change_rad)
+  readonly(
+      readonly(
+          py::class_<CompensateReport>(
+              m, "CompensateReport",
+              "What compensate() wrote and measured: contour errors of the tool tip to the "
+              "ORIGINAL "
+              "path (mm), nominal and worst over the perturbed models, axis loads, motion times, "
+              "blocks, the largest change, and the figure's curves (the paper's Fig. 14b with the "
+              "compensated curve) as numpy arrays."),
+          "text", &CompensateReport::text, "the compensated program", "dialect",
+          &CompensateReport::dialect)
+          .def_property_readonly(
+              "target", [](const CompensateReport& r) { return std::string(to_string(r.target)); },
+              "'wcs' or 'planned'"),
+      "error_before_mm", &CompensateReport::error_before_mm, "the original, nominal model",
+      "error_after_mm", &CompensateReport::error_after_mm, "the compensated program, nominal model",
+      "worst_before_mm", &CompensateReport::worst_before_mm,
+      "over the perturbed models (with model_uncertainty > 0), else None", "worst_after_mm",
+      &CompensateReport::worst_after_mm, "models", &CompensateReport::models,
+      "models evaluated (nominal + perturbed)", "error_after_t_s",
+      &CompensateReport::error_after_t_s, "error_after_s_mm", &CompensateReport::error_after_s_mm,
+      "target_error_mm", &CompensateReport::target_error_mm, "loads_before",
+      &CompensateReport::loads_before, "loads_target", &CompensateReport::loads_target,
+      "loads_after", &CompensateReport::loads_after, "cut_load_ratio",
+      &CompensateReport::cut_load_ratio,
+      "largest peak / limit of any axis's velocity, acceleration, jerk over the cuts",
+      "motion_time_before_s", &CompensateReport::motion_time_before_s, "motion_time_after_s",
+      &CompensateReport::motion_time_after_s, "filter_length_s", &CompensateReport::filter_length_s,
+      "sections", &CompensateReport::sections, "blocks_before", &CompensateReport::blocks_before,
+      "blocks_after", &CompensateReport::blocks_after, "block_s", &CompensateReport::block_s,
+      "block_rate_hz", &CompensateReport::block_rate_hz, "blend_mm", &CompensateReport::blend_mm,
+      "rotary_change_rad", &CompensateReport::rotary_change_rad, "target_stretch",
+      &CompensateReport::target_stretch, "max_change_mm", &CompensateReport::max_change_mm,
+      "max_change_line", &CompensateReport::max_change_line, "max_rotary_change_rad",
+      &CompensateReport::max_rotary_change_rad)
       .def_property_readonly(
           "iterations",
           [](const CompensateReport& r) {

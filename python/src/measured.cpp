@@ -82,29 +82,25 @@ void init_measured(py::module_& m, py::module_& sub) {
       .value("Deg", LogUnit::Deg)
       .value("Rad", LogUnit::Rad);
   m.def("unit_factor", &unit_factor, py::arg("unit"), "Factor from the unit to s, mm or rad.");
-  py::class_<ColumnMap>(m, "ColumnMap",
-                        "One mapped column: value = sign * scale * raw * unit + offset.")
-      .def(py::init([](std::string c, LogUnit u, double sign, double scale, double offset) {
-             return ColumnMap{std::move(c), u, sign, scale, offset};
-           }),
-           py::arg("column"), py::arg("unit") = LogUnit::Mm, py::arg("sign") = 1.0,
-           py::arg("scale") = 1.0, py::arg("offset") = 0.0)
-      .def_readwrite("column", &ColumnMap::column,
-                     "header name, or '#N' for the N-th field (1-based)")
-      .def_readwrite("unit", &ColumnMap::unit)
-      .def_readwrite("sign", &ColumnMap::sign)
-      .def_readwrite("scale", &ColumnMap::scale)
-      .def_readwrite("offset", &ColumnMap::offset,
-                     "added after scaling, internal unit (mm, rad, s)");
-  py::class_<LogMapping>(m, "LogMapping",
-                         "Which columns are time, the five axes and the program line.")
-      .def(py::init<>())
-      .def_readwrite("time", &LogMapping::time, "ColumnMap or None (then period_s)")
-      .def_readwrite("period_s", &LogMapping::period_s,
-                     "sampling period without a time column, s, in (0, 10] (CLI --period)")
-      .def_readwrite("axes", &LogMapping::axes,
-                     "5 ColumnMap [X Y Z R1 R2] (a copy: assign a new list)")
-      .def_readwrite("line", &LogMapping::line, "ColumnMap or None")
+  readwrite(
+      py::class_<ColumnMap>(m, "ColumnMap",
+                            "One mapped column: value = sign * scale * raw * unit + offset.")
+          .def(py::init([](std::string c, LogUnit u, double sign, double scale, double offset) {
+                 return ColumnMap{std::move(c), u, sign, scale, offset};
+               }),
+               py::arg("column"), py::arg("unit") = LogUnit::Mm, py::arg("sign") = 1.0,
+               py::arg("scale") = 1.0, py::arg("offset") = 0.0),
+      "column", &ColumnMap::column, "header name, or '#N' for the N-th field (1-based)", "unit",
+      &ColumnMap::unit, "sign", &ColumnMap::sign, "scale", &ColumnMap::scale, "offset",
+      &ColumnMap::offset, "added after scaling, internal unit (mm, rad, s)");
+  readwrite(py::class_<LogMapping>(m, "LogMapping",
+                                   "Which columns are time, the five axes and the program line.")
+                .def(py::init<>()),
+            "time", &LogMapping::time, "ColumnMap or None (then period_s)", "period_s",
+            &LogMapping::period_s,
+            "sampling period without a time column, s, in (0, 10] (CLI --period)", "axes",
+            &LogMapping::axes, "5 ColumnMap [X Y Z R1 R2] (a copy: assign a new list)", "line",
+            &LogMapping::line, "ColumnMap or None")
       .def_property(
           "constant", [](const LogMapping& mp) { return mp.constant; },
           [](LogMapping& mp, const std::array<std::optional<double>, 5>& c) {
@@ -160,11 +156,10 @@ void init_measured(py::module_& m, py::module_& sub) {
       .value("Comma", Delimiter::Comma)
       .value("Semicolon", Delimiter::Semicolon)
       .value("Whitespace", Delimiter::Whitespace);
-  py::class_<LogRecord>(m, "LogRecord", "One row of a log, in internal units.")
-      .def_readonly("t_s", &LogRecord::t_s)
-      .def_property_readonly("axes", [](const LogRecord& r) { return from_axes(r.axes); })
-      .def_readonly("program_line", &LogRecord::program_line)
-      .def_readonly("file_line", &LogRecord::file_line);
+  readonly(py::class_<LogRecord>(m, "LogRecord", "One row of a log, in internal units.")
+               .def_readonly("t_s", &LogRecord::t_s)
+               .def_property_readonly("axes", [](const LogRecord& r) { return from_axes(r.axes); }),
+           "program_line", &LogRecord::program_line, "file_line", &LogRecord::file_line);
   py::class_<Log>(m, "Log",
                   "A log read by read_log/parse_log: len(), log[i] (LogRecord), "
                   "arrays() (numpy t, axes, program_line, file_line).")
@@ -218,21 +213,20 @@ void init_measured(py::module_& m, py::module_& sub) {
       "motion_start_s", [](const Log& l, double tol) { return motion_start_s(l.records, tol); },
       py::arg("log"), py::arg("tol") = 1e-9,
       "Time of the last record before the axes start moving (the simulation's t = 0).");
-  py::class_<LogAnalysisConfig>(m, "LogAnalysisConfig", "Settings of analyze_log.")
-      .def(py::init([](std::optional<Vec3> dir, double t0, double margin, bool feed_only) {
-             return LogAnalysisConfig{dir, t0, margin, feed_only};
-           }),
-           py::arg("error_dir") = py::none(), py::arg("t0_s") = 0.0,
-           py::arg("search_margin_mm") = 5.0, py::arg("feed_moves_only") = false)
-      .def_readwrite(
-          "feed_moves_only", &LogAnalysisConfig::feed_moves_only,
-          "keep only the rows of the nominal path's feed moves (by program line if the log "
-          "has one, else from the arrival at the path's start); `rotsync analyze --program` "
-          "does this unless --all-rows")
-      .def_readwrite("error_dir", &LogAnalysisConfig::error_dir,
-                     "signed error along this WCS direction, or None")
-      .def_readwrite("t0_s", &LogAnalysisConfig::t0_s, "subtracted from the log's times")
-      .def_readwrite("search_margin_mm", &LogAnalysisConfig::search_margin_mm);
+  readwrite(
+      py::class_<LogAnalysisConfig>(m, "LogAnalysisConfig", "Settings of analyze_log.")
+          .def(py::init([](std::optional<Vec3> dir, double t0, double margin, bool feed_only) {
+                 return LogAnalysisConfig{dir, t0, margin, feed_only};
+               }),
+               py::arg("error_dir") = py::none(), py::arg("t0_s") = 0.0,
+               py::arg("search_margin_mm") = 5.0, py::arg("feed_moves_only") = false),
+      "feed_moves_only", &LogAnalysisConfig::feed_moves_only,
+      "keep only the rows of the nominal path's feed moves (by program line if the log "
+      "has one, else from the arrival at the path's start); `rotsync analyze --program` "
+      "does this unless --all-rows",
+      "error_dir", &LogAnalysisConfig::error_dir, "signed error along this WCS direction, or None",
+      "t0_s", &LogAnalysisConfig::t0_s, "subtracted from the log's times", "search_margin_mm",
+      &LogAnalysisConfig::search_margin_mm);
   m.def(
       "analyze_log",
       [](const Log& log, const Path& nominal, const kinematics::Machine& mc,
@@ -254,29 +248,30 @@ void init_measured(py::module_& m, py::module_& sub) {
           .c_str());
 
   // analysis/surface.hpp
-  py::class_<Profile>(m, "Profile", "One scanned profile: heights z (mm) at positions x (mm).")
-      .def(py::init([](const py::handle& x, const py::handle& z, double y, int line) {
-             auto [xs, zs] = xz(x, z);
-             Profile p;
-             p.x_mm = std::move(xs);
-             p.z_mm = std::move(zs);
-             p.y_mm = y;
-             p.source_line = line;
-             return p;
-           }),
-           py::arg("x_mm"), py::arg("z_mm"), py::arg("y_mm") = 0.0, py::arg("source_line") = 0)
-      .def_readonly("invalid_points", &Profile::invalid_points,
-                    "points dropped by the reader: invalid marker")
-      .def_readonly("blank_points", &Profile::blank_points,
-                    "points dropped by the reader: NaN or blank")
-      .def_property_readonly(
-          "x_mm", [](py::object self) { return view(self, self.cast<Profile&>().x_mm); },
-          "positions, (N,) mm: a view of the profile's memory (no copy)")
-      .def_property_readonly(
-          "z_mm", [](py::object self) { return view(self, self.cast<Profile&>().z_mm); },
-          "heights, (N,) mm: a view of the profile's memory (no copy)")
-      .def_readwrite("y_mm", &Profile::y_mm)
-      .def_readwrite("source_line", &Profile::source_line);
+  readwrite(
+      readonly(py::class_<Profile>(m, "Profile",
+                                   "One scanned profile: heights z (mm) at positions x (mm).")
+                   .def(py::init([](const py::handle& x, const py::handle& z, double y, int line) {
+                          auto [xs, zs] = xz(x, z);
+                          Profile p;
+                          p.x_mm = std::move(xs);
+                          p.z_mm = std::move(zs);
+                          p.y_mm = y;
+                          p.source_line = line;
+                          return p;
+                        }),
+                        py::arg("x_mm"), py::arg("z_mm"), py::arg("y_mm") = 0.0,
+                        py::arg("source_line") = 0),
+               "invalid_points", &Profile::invalid_points,
+               "points dropped by the reader: invalid marker", "blank_points",
+               &Profile::blank_points, "points dropped by the reader: NaN or blank")
+          .def_property_readonly(
+              "x_mm", [](py::object self) { return view(self, self.cast<Profile&>().x_mm); },
+              "positions, (N,) mm: a view of the profile's memory (no copy)")
+          .def_property_readonly(
+              "z_mm", [](py::object self) { return view(self, self.cast<Profile&>().z_mm); },
+              "heights, (N,) mm: a view of the profile's memory (no copy)"),
+      "y_mm", &Profile::y_mm, "source_line", &Profile::source_line);
   py::enum_<ScanFormat>(m, "ScanFormat", "Layout of a scan file.")
       .value("Points", ScanFormat::Points, "rows 'x y z' (mm); profiles are the groups of y")
       .value("Rows", ScanFormat::Rows, "one profile per line: z at x = x0 + i dx")
@@ -290,31 +285,25 @@ void init_measured(py::module_& m, py::module_& sub) {
       .value("Semicolon", ScanSeparator::Semicolon)
       .value("Tab", ScanSeparator::Tab)
       .value("Whitespace", ScanSeparator::Whitespace);
-  py::class_<ScanOptions>(m, "ScanOptions", "Reading options of a scan.")
-      .def(py::init([](ScanFormat f, double zu, double dx, double x0) {
-             ScanOptions o;
-             o.format = f;
-             o.z_unit_mm = zu;
-             o.dx_mm = dx;
-             o.x0_mm = x0;
-             return o;
-           }),
-           py::arg("format") = ScanFormat::Auto, py::arg("z_unit_mm") = 1.0, py::arg("dx_mm") = 1.0,
-           py::arg("x0_mm") = 0.0)
-      .def_readwrite("format", &ScanOptions::format)
-      .def_readwrite("z_unit_mm", &ScanOptions::z_unit_mm,
-                     "factor of the z values to mm (1e-3 for um)")
-      .def_readwrite("dx_mm", &ScanOptions::dx_mm, "pitch of the Column and Rows layouts, mm")
-      .def_readwrite("x0_mm", &ScanOptions::x0_mm)
-      .def_readwrite("skip_rows", &ScanOptions::skip_rows,
-                     "header lines to skip; None: auto-detected")
-      .def_readwrite("separator", &ScanOptions::separator)
-      .def_readwrite("decimal_comma", &ScanOptions::decimal_comma,
-                     "None: auto (semicolon separator with commas)")
-      .def_readwrite("invalid", &ScanOptions::invalid,
-                     "raw values meaning no reading (dropped and counted)")
-      .def_readwrite("y_tolerance_mm", &ScanOptions::y_tolerance_mm,
-                     "Points: rows within this in y are one profile");
+  readwrite(py::class_<ScanOptions>(m, "ScanOptions", "Reading options of a scan.")
+                .def(py::init([](ScanFormat f, double zu, double dx, double x0) {
+                       ScanOptions o;
+                       o.format = f;
+                       o.z_unit_mm = zu;
+                       o.dx_mm = dx;
+                       o.x0_mm = x0;
+                       return o;
+                     }),
+                     py::arg("format") = ScanFormat::Auto, py::arg("z_unit_mm") = 1.0,
+                     py::arg("dx_mm") = 1.0, py::arg("x0_mm") = 0.0),
+            "format", &ScanOptions::format, "z_unit_mm", &ScanOptions::z_unit_mm,
+            "factor of the z values to mm (1e-3 for um)", "dx_mm", &ScanOptions::dx_mm,
+            "pitch of the Column and Rows layouts, mm", "x0_mm", &ScanOptions::x0_mm, "skip_rows",
+            &ScanOptions::skip_rows, "header lines to skip; None: auto-detected", "separator",
+            &ScanOptions::separator, "decimal_comma", &ScanOptions::decimal_comma,
+            "None: auto (semicolon separator with commas)", "invalid", &ScanOptions::invalid,
+            "raw values meaning no reading (dropped and counted)", "y_tolerance_mm",
+            &ScanOptions::y_tolerance_mm, "Points: rows within this in y are one profile");
   m.def(
       "parse_scan",
       [](const std::string& text, const std::string& name, const ScanOptions& o) {
@@ -328,9 +317,8 @@ void init_measured(py::module_& m, py::module_& sub) {
       [](const std::string& f, const ScanOptions& o) { return unwrap(read_scan(f, o)); },
       py::arg("file"), py::arg_v("opt", ScanOptions{}, "ScanOptions()"),
       "Profiles of a scan file.");
-  py::class_<Line2>(m, "Line2", "A straight line z = slope x + intercept.")
-      .def_readonly("slope", &Line2::slope)
-      .def_readonly("intercept", &Line2::intercept)
+  readonly(py::class_<Line2>(m, "Line2", "A straight line z = slope x + intercept."), "slope",
+           &Line2::slope, "intercept", &Line2::intercept)
       .def("at", &Line2::at, py::arg("x"));
   m.def(
       "fit_line",
@@ -347,10 +335,9 @@ void init_measured(py::module_& m, py::module_& sub) {
         return straightness_least_squares(a, b);
       },
       py::arg("x"), py::arg("z"), "max - min of the residuals to the least-squares line, mm.");
-  py::class_<MinimumZone>(m, "MinimumZone",
-                          "Minimum-zone straightness along z and the zone's slope.")
-      .def_readonly("width_mm", &MinimumZone::width_mm)
-      .def_readonly("slope", &MinimumZone::slope);
+  readonly(py::class_<MinimumZone>(m, "MinimumZone",
+                                   "Minimum-zone straightness along z and the zone's slope."),
+           "width_mm", &MinimumZone::width_mm, "slope", &MinimumZone::slope);
   m.def(
       "straightness_minimum_zone",
       [](const py::handle& x, const py::handle& z) {
@@ -358,31 +345,25 @@ void init_measured(py::module_& m, py::module_& sub) {
         return straightness_minimum_zone(a, b);
       },
       py::arg("x"), py::arg("z"), "Minimum-zone straightness (exact, from the convex hull).");
-  py::class_<StepOptions>(m, "StepOptions",
-                          "Reversal position (None: middle of the x range) and transition width.")
-      .def(py::init([](std::optional<double> x, double w, std::optional<double> k) {
-             return StepOptions{x, w, k};
-           }),
-           py::arg("reversal_x_mm") = py::none(), py::arg("transition_mm") = 10.0,
-           py::arg("outlier_mad_k") = py::none())
-      .def_readwrite("outlier_mad_k", &StepOptions::outlier_mad_k,
-                     "K of mad:K outlier rejection; None: none")
-      .def_readwrite("reversal_x_mm", &StepOptions::reversal_x_mm)
-      .def_readwrite("transition_mm", &StepOptions::transition_mm);
-  py::class_<ProfileResult>(m, "ProfileResult", "Results for one profile.")
-      .def_readonly("points", &ProfileResult::points)
-      .def_readonly("y_mm", &ProfileResult::y_mm)
-      .def_readonly("straightness_ls_mm", &ProfileResult::straightness_ls_mm)
-      .def_readonly("straightness_mz_mm", &ProfileResult::straightness_mz_mm)
-      .def_readonly("reversal_x_mm", &ProfileResult::reversal_x_mm)
-      .def_readonly("step_mm", &ProfileResult::step_mm, "None if a side has fewer than 2 points")
-      .def_readonly("left", &ProfileResult::left)
-      .def_readonly("right", &ProfileResult::right)
-      .def_readonly("note", &ProfileResult::note)
-      .def_readonly("invalid_points", &ProfileResult::invalid_points)
-      .def_readonly("blank_points", &ProfileResult::blank_points)
-      .def_readonly("outlier_x_mm", &ProfileResult::outlier_x_mm,
-                    "x of the points rejected as outliers");
+  readwrite(
+      py::class_<StepOptions>(
+          m, "StepOptions", "Reversal position (None: middle of the x range) and transition width.")
+          .def(py::init([](std::optional<double> x, double w, std::optional<double> k) {
+                 return StepOptions{x, w, k};
+               }),
+               py::arg("reversal_x_mm") = py::none(), py::arg("transition_mm") = 10.0,
+               py::arg("outlier_mad_k") = py::none()),
+      "outlier_mad_k", &StepOptions::outlier_mad_k, "K of mad:K outlier rejection; None: none",
+      "reversal_x_mm", &StepOptions::reversal_x_mm, "transition_mm", &StepOptions::transition_mm);
+  readonly(py::class_<ProfileResult>(m, "ProfileResult", "Results for one profile."), "points",
+           &ProfileResult::points, "y_mm", &ProfileResult::y_mm, "straightness_ls_mm",
+           &ProfileResult::straightness_ls_mm, "straightness_mz_mm",
+           &ProfileResult::straightness_mz_mm, "reversal_x_mm", &ProfileResult::reversal_x_mm,
+           "step_mm", &ProfileResult::step_mm, "None if a side has fewer than 2 points", "left",
+           &ProfileResult::left, "right", &ProfileResult::right, "note", &ProfileResult::note,
+           "invalid_points", &ProfileResult::invalid_points, "blank_points",
+           &ProfileResult::blank_points, "outlier_x_mm", &ProfileResult::outlier_x_mm,
+           "x of the points rejected as outliers");
   m.def(
       "analyze_profile",
       [](const Profile& p, const StepOptions& o) { return unwrap(analyze_profile(p, o)); },

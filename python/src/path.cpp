@@ -1,9 +1,9 @@
 // path.hpp and interp/interpolator.hpp: Path, PathPoint, make_path (also from numpy arrays),
 // evaluate, closest_point, Interpolator.
-#include "rotsync/interp/interpolator.hpp"
 #include "rotsync/path.hpp"
 
 #include "common.hpp"
+#include "rotsync/interp/interpolator.hpp"
 
 namespace rotsync::python {
 namespace {
@@ -64,38 +64,42 @@ void init_path(py::module_& m) {
       .value("Feed", Motion::Feed)
       .value("Rapid", Motion::Rapid);
 
-  py::class_<PathPoint>(m, "PathPoint",
-                        "One vertex of a Path. feed_mm_s, motion and source_line describe the "
-                        "straight segment that arrives at this point (ignored on the first).")
-      .def(py::init<>())
-      .def(py::init([](const Vec3& tip, const Vec3& orientation,
-                       std::optional<std::array<double, 2>> rotary, double feed_mm_s, Motion motion,
-                       int source_line) {
-             return PathPoint{tip, orientation, rotary, feed_mm_s, motion, source_line};
-           }),
-           py::arg("tip"), py::arg("orientation") = Vec3(Vec3::UnitZ()),
-           py::arg("rotary") = py::none(), py::arg("feed_mm_s") = 0.0,
-           py::arg("motion") = Motion::Feed, py::arg("source_line") = 0)
-      .def_readwrite("tip", &PathPoint::tip, "tool tip, WCS, mm")
-      .def_readwrite("orientation", &PathPoint::orientation, "unit tool vector, tip -> spindle, WCS")
-      .def_readwrite("rotary", &PathPoint::rotary, "programmed [R1, R2], rad, or None")
-      .def_readwrite("feed_mm_s", &PathPoint::feed_mm_s, "tool-tip feed on the arriving segment, mm/s")
-      .def_readwrite("motion", &PathPoint::motion)
-      .def_readwrite("source_line", &PathPoint::source_line, "NC line (1-based), 0 if not from a file")
-      .def_readwrite("dwell_s", &PathPoint::dwell_s, "standstill at this point (G4), s")
-      .def_readwrite("exact_stop", &PathPoint::exact_stop, "exact stop at this point (G9, G61, rapids)");
+  readwrite(
+      py::class_<PathPoint>(m, "PathPoint",
+                            "One vertex of a Path. feed_mm_s, motion and source_line describe the "
+                            "straight segment that arrives at this point (ignored on the first).")
+          .def(py::init<>())
+          .def(py::init([](const Vec3& tip, const Vec3& orientation,
+                           std::optional<std::array<double, 2>> rotary, double feed_mm_s,
+                           Motion motion, int source_line) {
+                 return PathPoint{tip, orientation, rotary, feed_mm_s, motion, source_line};
+               }),
+               py::arg("tip"), py::arg("orientation") = Vec3(Vec3::UnitZ()),
+               py::arg("rotary") = py::none(), py::arg("feed_mm_s") = 0.0,
+               py::arg("motion") = Motion::Feed, py::arg("source_line") = 0),
+      "tip", &PathPoint::tip, "tool tip, WCS, mm", "orientation", &PathPoint::orientation,
+      "unit tool vector, tip -> spindle, WCS", "rotary", &PathPoint::rotary,
+      "programmed [R1, R2], rad, or None", "feed_mm_s", &PathPoint::feed_mm_s,
+      "tool-tip feed on the arriving segment, mm/s", "motion", &PathPoint::motion, "source_line",
+      &PathPoint::source_line, "NC line (1-based), 0 if not from a file", "dwell_s",
+      &PathPoint::dwell_s, "standstill at this point (G4), s", "exact_stop", &PathPoint::exact_stop,
+      "exact stop at this point (G9, G61, rapids)");
 
   py::class_<Path>(m, "Path",
                    "A validated path (build it with make_path): a polyline of WCS tool-tip "
                    "positions with orientations, optional rotary angles and a feed per segment.")
       .def_readonly("points", &Path::points, "the vertices (a copy, list of PathPoint)")
       .def_property_readonly(
-          "s_mm", [](const Path& p) { return to_numpy(std::vector<double>(p.s_mm), {static_cast<py::ssize_t>(p.s_mm.size())}); },
+          "s_mm",
+          [](const Path& p) {
+            return to_numpy(std::vector<double>(p.s_mm), {static_cast<py::ssize_t>(p.s_mm.size())});
+          },
           "cumulative tool-tip path length at each point, mm (Eq. 15)")
-      .def_property_readonly("tips", [](const Path& p) { return rows3(p, true); },
-                             "tool tips, (N, 3) mm")
-      .def_property_readonly("orientations", [](const Path& p) { return rows3(p, false); },
-                             "tool orientations, (N, 3)")
+      .def_property_readonly(
+          "tips", [](const Path& p) { return rows3(p, true); }, "tool tips, (N, 3) mm")
+      .def_property_readonly(
+          "orientations", [](const Path& p) { return rows3(p, false); },
+          "tool orientations, (N, 3)")
       .def_property_readonly(
           "rotary",
           [](const Path& p) -> py::object {
@@ -117,22 +121,21 @@ void init_path(py::module_& m) {
       .def("size", &Path::size, "number of points")
       .def("__len__", &Path::size);
 
-  m.def("make_path", [](std::vector<PathPoint> pts) { return unwrap(make_path(std::move(pts))); },
-        py::arg("points"),
-        "Validate points (finite, unit orientations within 1e-6, feed > 0 on every segment, "
-        "rotary on all points or none) and compute cumulative lengths. Raises rotsync.Error "
-        "naming the point index.");
+  m.def(
+      "make_path", [](std::vector<PathPoint> pts) { return unwrap(make_path(std::move(pts))); },
+      py::arg("points"),
+      "Validate points (finite, unit orientations within 1e-6, feed > 0 on every segment, "
+      "rotary on all points or none) and compute cumulative lengths. Raises rotsync.Error "
+      "naming the point index.");
   m.def("make_path", &make_path_arrays, py::arg("tips"), py::arg("orientations"),
         py::arg("rotary") = py::none(), py::arg("feed_mm_s"),
         "make_path from numpy arrays: tips (N, 3) mm, orientations (N, 3) unit vectors, "
         "rotary (N, 2) rad or None, feed_mm_s a number or (N,) mm/s (entry 0 is ignored).");
 
-  py::class_<PathSample>(m, "PathSample", "A pose on the path at a path length.")
-      .def_readonly("tip", &PathSample::tip)
-      .def_readonly("orientation", &PathSample::orientation)
-      .def_readonly("rotary", &PathSample::rotary)
-      .def_readonly("segment", &PathSample::segment,
-                    "index of the arriving point of the segment holding s (>= 1)");
+  readonly(py::class_<PathSample>(m, "PathSample", "A pose on the path at a path length."), "tip",
+           &PathSample::tip, "orientation", &PathSample::orientation, "rotary", &PathSample::rotary,
+           "segment", &PathSample::segment,
+           "index of the arriving point of the segment holding s (>= 1)");
 
   m.def(
       "evaluate",
@@ -172,10 +175,9 @@ void init_path(py::module_& m) {
       "Vectorised evaluate: s_mm an array (N,); returns a dict with tip (N, 3), "
       "orientation (N, 3), rotary (N, 2) or None, segment (N,).");
 
-  py::class_<ClosestPoint>(m, "ClosestPoint", "Closest point of the polyline to a point.")
-      .def_readonly("point", &ClosestPoint::point)
-      .def_readonly("s_mm", &ClosestPoint::s_mm)
-      .def_readonly("distance_mm", &ClosestPoint::distance_mm);
+  readonly(py::class_<ClosestPoint>(m, "ClosestPoint", "Closest point of the polyline to a point."),
+           "point", &ClosestPoint::point, "s_mm", &ClosestPoint::s_mm, "distance_mm",
+           &ClosestPoint::distance_mm);
   m.def(
       "closest_point",
       [](const Path& p, const Vec3& x, double lo, double hi, std::size_t hint) {
@@ -188,20 +190,18 @@ void init_path(py::module_& m) {
         "mm/s: the feed at which ConstAccel stages are resolved.");
 
   // interp/interpolator.hpp
-  py::class_<interp::InterpConfig>(m, "InterpConfig", "Interpolation settings.")
-      .def(py::init([](double cycle_s, double settle_s) {
-             interp::InterpConfig c{cycle_s, settle_s};
-             unwrap(interp::validate(c));
-             return c;
-           }),
-           py::arg("cycle_s") = 0.001, py::arg("settle_s") = 0.0)
-      .def_readwrite("cycle_s", &interp::InterpConfig::cycle_s, "interpolation cycle, s")
-      .def_readwrite("settle_s", &interp::InterpConfig::settle_s,
-                     "standstill appended after the end of motion, s");
-  py::class_<interp::RefSample>(m, "RefSample", "One interpolation cycle.")
-      .def_readonly("index", &interp::RefSample::index)
-      .def_readonly("t_s", &interp::RefSample::t_s)
-      .def_readonly("s_mm", &interp::RefSample::s_mm, "reference path length");
+  readwrite(py::class_<interp::InterpConfig>(m, "InterpConfig", "Interpolation settings.")
+                .def(py::init([](double cycle_s, double settle_s) {
+                       interp::InterpConfig c{cycle_s, settle_s};
+                       unwrap(interp::validate(c));
+                       return c;
+                     }),
+                     py::arg("cycle_s") = 0.001, py::arg("settle_s") = 0.0),
+            "cycle_s", &interp::InterpConfig::cycle_s, "interpolation cycle, s", "settle_s",
+            &interp::InterpConfig::settle_s, "standstill appended after the end of motion, s");
+  readonly(py::class_<interp::RefSample>(m, "RefSample", "One interpolation cycle."), "index",
+           &interp::RefSample::index, "t_s", &interp::RefSample::t_s, "s_mm",
+           &interp::RefSample::s_mm, "reference path length");
   py::class_<interp::Interpolator>(
       m, "Interpolator",
       "Streaming interpolator: s(t) at each segment's feed, then standstill. Iterate it "
@@ -214,13 +214,14 @@ void init_path(py::module_& m) {
            "time at which the reference reaches s_mm, s")
       .def("motion_time_s", &interp::Interpolator::motion_time_s)
       .def("cycle_count", &interp::Interpolator::cycle_count)
-      .def("next",
-           [](interp::Interpolator& it) -> py::object {
-             interp::RefSample s;
-             if (!it.next(s)) return py::none();
-             return py::cast(s);
-           },
-           "the next cycle, or None when done")
+      .def(
+          "next",
+          [](interp::Interpolator& it) -> py::object {
+            interp::RefSample s;
+            if (!it.next(s)) return py::none();
+            return py::cast(s);
+          },
+          "the next cycle, or None when done")
       .def("__iter__", [](py::object self) { return self; })
       .def("__next__", [](interp::Interpolator& it) {
         interp::RefSample s;

@@ -18,14 +18,15 @@ std::string repr(const AxisServo& a) {
     loop = fmt::format("VelocityLoop(kp_per_s={}, ti_s={}, drive_s={})", a.velocity_loop->kp_per_s,
                        a.velocity_loop->ti_s, a.velocity_loop->drive_s);
   }
-  return fmt::format("AxisServo(kv_per_s={}, velocity_ff={}, accel_ff={}, velocity_loop={})", a.kv_per_s,
-                     a.velocity_ff, a.accel_ff, loop);
+  return fmt::format("AxisServo(kv_per_s={}, velocity_ff={}, accel_ff={}, velocity_loop={})",
+                     a.kv_per_s, a.velocity_ff, a.accel_ff, loop);
 }
 
 py::tuple axis_state(const AxisServo& a) {
   py::object loop = py::none();
   if (a.velocity_loop) {
-    loop = py::make_tuple(a.velocity_loop->kp_per_s, a.velocity_loop->ti_s, a.velocity_loop->drive_s);
+    loop =
+        py::make_tuple(a.velocity_loop->kp_per_s, a.velocity_loop->ti_s, a.velocity_loop->drive_s);
   }
   return py::make_tuple(a.kv_per_s, a.velocity_ff, a.accel_ff, loop);
 }
@@ -42,26 +43,31 @@ AxisServo axis_from(const py::tuple& t) {
 }  // namespace
 
 void init_servo(py::module_& m, py::module_& sub) {
-  py::class_<VelocityLoop>(m, "VelocityLoop", "PI velocity loop with a first-order drive.")
-      .def(py::init([](double kp, double ti, double td) { return VelocityLoop{kp, ti, td}; }),
-           py::arg("kp_per_s") = 600.0, py::arg("ti_s") = 0.01, py::arg("drive_s") = 0.0005)
-      .def_readwrite("kp_per_s", &VelocityLoop::kp_per_s, "proportional gain Kp, 1/s (CLI kp)")
-      .def_readwrite("ti_s", &VelocityLoop::ti_s, "integral time Ti, s (CLI ti)")
-      .def_readwrite("drive_s", &VelocityLoop::drive_s, "drive time constant Td, s (CLI td)");
+  readwrite(
+      py::class_<VelocityLoop>(m, "VelocityLoop", "PI velocity loop with a first-order drive.")
+          .def(py::init([](double kp, double ti, double td) {
+                 return VelocityLoop{kp, ti, td};
+               }),
+               py::arg("kp_per_s") = 600.0, py::arg("ti_s") = 0.01, py::arg("drive_s") = 0.0005),
+      "kp_per_s", &VelocityLoop::kp_per_s, "proportional gain Kp, 1/s (CLI kp)", "ti_s",
+      &VelocityLoop::ti_s, "integral time Ti, s (CLI ti)", "drive_s", &VelocityLoop::drive_s,
+      "drive time constant Td, s (CLI td)");
 
-  py::class_<AxisServo>(m, "AxisServo",
-                        "Servo of one axis (CLI --servo kv=,ff=[,aff=,kp=,ti=,td=]): position loop "
-                        "gain Kv, velocity and acceleration feedforward, optional velocity loop.")
-      .def(py::init([](double kv, double ff, double aff, std::optional<VelocityLoop> loop) {
-             return AxisServo{kv, ff, aff, loop};
-           }),
-           py::arg("kv_per_s") = 30.0, py::arg("velocity_ff") = 0.0, py::arg("accel_ff") = 0.0,
-           py::arg("velocity_loop") = py::none())
-      .def_readwrite("kv_per_s", &AxisServo::kv_per_s, "position loop gain Kv, 1/s")
-      .def_readwrite("velocity_ff", &AxisServo::velocity_ff, "velocity feedforward in [0, 1]")
-      .def_readwrite("accel_ff", &AxisServo::accel_ff, "acceleration feedforward in [0, 1] (needs a velocity loop)")
-      .def_readwrite("velocity_loop", &AxisServo::velocity_loop,
-                     "VelocityLoop or None (ideal velocity loop); a copy: assign to change")
+  readwrite(
+      py::class_<AxisServo>(
+          m, "AxisServo",
+          "Servo of one axis (CLI --servo kv=,ff=[,aff=,kp=,ti=,td=]): position loop "
+          "gain Kv, velocity and acceleration feedforward, optional velocity loop.")
+          .def(py::init([](double kv, double ff, double aff, std::optional<VelocityLoop> loop) {
+                 return AxisServo{kv, ff, aff, loop};
+               }),
+               py::arg("kv_per_s") = 30.0, py::arg("velocity_ff") = 0.0, py::arg("accel_ff") = 0.0,
+               py::arg("velocity_loop") = py::none()),
+      "kv_per_s", &AxisServo::kv_per_s, "position loop gain Kv, 1/s", "velocity_ff",
+      &AxisServo::velocity_ff, "velocity feedforward in [0, 1]", "accel_ff", &AxisServo::accel_ff,
+      "acceleration feedforward in [0, 1] (needs a velocity loop)", "velocity_loop",
+      &AxisServo::velocity_loop,
+      "VelocityLoop or None (ideal velocity loop); a copy: assign to change")
       .def(py::pickle([](const AxisServo& a) { return axis_state(a); },
                       [](const py::tuple& t) { return axis_from(t); }))
       .def("__repr__", &repr);
@@ -74,8 +80,10 @@ void init_servo(py::module_& m, py::module_& sub) {
              return c;
            }),
            py::arg("all"), "every axis with the same servo")
-      .def(py::init([](const std::array<AxisServo, 5>& axes) { return ServoConfig{axes}; }), py::arg("axes"))
-      .def_readwrite("axes", &ServoConfig::axes, "list of 5 AxisServo (a copy: assign a new list to change)")
+      .def(py::init([](const std::array<AxisServo, 5>& axes) { return ServoConfig{axes}; }),
+           py::arg("axes"))
+      .def_readwrite("axes", &ServoConfig::axes,
+                     "list of 5 AxisServo (a copy: assign a new list to change)")
       .def(py::pickle(
           [](const ServoConfig& c) {
             py::list l;
@@ -93,10 +101,12 @@ void init_servo(py::module_& m, py::module_& sub) {
         for (std::size_t i = 0; i < 5; ++i) s += (i ? ", " : "") + repr(c.axes[i]);
         return s + "])";
       });
-  m.def("validate", [](const ServoConfig& c) { unwrap(validate(c)); }, py::arg("servo"),
-        "Check Kv in [0.01, 1e4] 1/s, feedforwards in [0, 1] (acceleration feedforward only with a "
-        "velocity loop), Kp in [0.01, 1e5] 1/s, Ti in [1e-5, 10] s, Td in [1e-6, 1] s; raises rotsync.Error "
-        "naming the axis and the value.");
+  m.def(
+      "validate", [](const ServoConfig& c) { unwrap(validate(c)); }, py::arg("servo"),
+      "Check Kv in [0.01, 1e4] 1/s, feedforwards in [0, 1] (acceleration feedforward only with a "
+      "velocity loop), Kp in [0.01, 1e5] 1/s, Ti in [1e-5, 10] s, Td in [1e-6, 1] s; raises "
+      "rotsync.Error "
+      "naming the axis and the value.");
   m.def(
       "parse_servo",
       [](const std::string& text, const AxisServo& base) {
@@ -110,12 +120,11 @@ void init_servo(py::module_& m, py::module_& sub) {
       py::arg("spec"), py::arg("base") = AxisServo{},
       "Parse a servo spec as the CLI's --servo takes it (e.g. 'kv=30,ff=0.9,kp=600'), applied "
       "onto `base`; validated, raises rotsync.Error.");
-  m.def("settle_time_s", [](const ServoConfig& c) { unwrap(validate(c)); return settle_time_s(c); },
-        py::arg("servo"),
+  m.def("settle_time_s", validated<ServoConfig>(settle_time_s), py::arg("servo"),
         "Time after which the loops' transients have decayed: 14/Kv of the slowest axis (+14 Ti).");
-  m.def("max_lag_s", [](const ServoConfig& c) { unwrap(validate(c)); return max_lag_s(c); },
-        py::arg("servo"),
-        "Delay of the actual position behind the command on a ramp, (1 - f_v)/Kv of the slowest axis, s.");
+  m.def("max_lag_s", validated<ServoConfig>(max_lag_s), py::arg("servo"),
+        "Delay of the actual position behind the command on a ramp, (1 - f_v)/Kv of the slowest "
+        "axis, s.");
 
   py::class_<AxisLoop>(m, "AxisLoop", "Streaming servo of one axis at a fixed cycle.")
       .def(py::init([](const AxisServo& a, double cycle_s) {
@@ -131,18 +140,22 @@ void init_servo(py::module_& m, py::module_& sub) {
            "one cycle: the command at the end of the cycle; returns the actual position")
       .def(
           "run",
-          [](AxisLoop& loop, const py::array_t<double, py::array::c_style | py::array::forcecast>& c) {
-            if (c.ndim() != 1 || c.shape(0) < 1) throw_invalid("command: expected an array of shape (N,) with N >= 1");
+          [](AxisLoop& loop,
+             const py::array_t<double, py::array::c_style | py::array::forcecast>& c) {
+            if (c.ndim() != 1 || c.shape(0) < 1)
+              throw_invalid("command: expected an array of shape (N,) with N >= 1");
             const py::ssize_t n = c.shape(0);
             std::vector<double> out(static_cast<std::size_t>(n));
             loop.reset(c.at(0));
-            for (py::ssize_t i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = loop.step(c.at(i));
+            for (py::ssize_t i = 0; i < n; ++i)
+              out[static_cast<std::size_t>(i)] = loop.step(c.at(i));
             return to_numpy(std::move(out), {n});
           },
           py::arg("command"), "reset to command[0], then step every sample; (N,) in, (N,) out");
 
-  mirror(m, sub, {"VelocityLoop", "AxisServo", "ServoConfig", "validate", "settle_time_s", "max_lag_s",
-                  "AxisLoop"});
+  mirror(m, sub,
+         {"VelocityLoop", "AxisServo", "ServoConfig", "validate", "settle_time_s", "max_lag_s",
+          "AxisLoop"});
 }
 
 }  // namespace rotsync::python

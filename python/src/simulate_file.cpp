@@ -48,35 +48,32 @@ Result<report::SimulateReport> simulate_file(
 }
 
 void init_controller(py::module_& m) {
-  py::class_<run::ControllerSpec>(
-      m, "ControllerSpec",
-      "The controller model as the CLI's options write it (--fir, --cycle, --accdec, "
-      "--axis-accdec, --servo, --axis-servo, --max-cycles, --tolerance, --rotary-tolerance); "
-      "resolve_sim_config turns it into a SimConfig.")
-      .def(py::init([](std::vector<double> fir_s, double cycle_s, std::string accdec,
-                       std::vector<std::string> axis_accdec, std::string servo,
-                       std::vector<std::string> axis_servo, double max_cycles, double tolerance_mm,
-                       double rotary_tolerance_deg) {
-             return run::ControllerSpec{std::move(fir_s),    cycle_s,
-                                        std::move(accdec),   std::move(axis_accdec),
-                                        std::move(servo),    std::move(axis_servo),
-                                        max_cycles,          tolerance_mm,
-                                        rotary_tolerance_deg};
-           }),
-           py::arg_v("fir_s", run::ControllerSpec{}.fir_s, "[0.1, 0.064]"),
-           py::arg("cycle_s") = 0.001, py::arg("accdec") = "",
-           py::arg("axis_accdec") = std::vector<std::string>{}, py::arg("servo") = "",
-           py::arg("axis_servo") = std::vector<std::string>{}, py::arg("max_cycles") = 1e8,
-           py::arg("tolerance_mm") = 0.01, py::arg("rotary_tolerance_deg") = 0.1)
-      .def_readwrite("fir_s", &run::ControllerSpec::fir_s)
-      .def_readwrite("cycle_s", &run::ControllerSpec::cycle_s)
-      .def_readwrite("accdec", &run::ControllerSpec::accdec)
-      .def_readwrite("axis_accdec", &run::ControllerSpec::axis_accdec)
-      .def_readwrite("servo", &run::ControllerSpec::servo)
-      .def_readwrite("axis_servo", &run::ControllerSpec::axis_servo)
-      .def_readwrite("max_cycles", &run::ControllerSpec::max_cycles)
-      .def_readwrite("tolerance_mm", &run::ControllerSpec::tolerance_mm)
-      .def_readwrite("rotary_tolerance_deg", &run::ControllerSpec::rotary_tolerance_deg)
+  readwrite(
+      py::class_<run::ControllerSpec>(
+          m, "ControllerSpec",
+          "The controller model as the CLI's options write it (--fir, --cycle, --accdec, "
+          "--axis-accdec, --servo, --axis-servo, --max-cycles, --tolerance, --rotary-tolerance); "
+          "resolve_sim_config turns it into a SimConfig.")
+          .def(py::init([](std::vector<double> fir_s, double cycle_s, std::string accdec,
+                           std::vector<std::string> axis_accdec, std::string servo,
+                           std::vector<std::string> axis_servo, double max_cycles,
+                           double tolerance_mm, double rotary_tolerance_deg) {
+                 return run::ControllerSpec{std::move(fir_s),    cycle_s,
+                                            std::move(accdec),   std::move(axis_accdec),
+                                            std::move(servo),    std::move(axis_servo),
+                                            max_cycles,          tolerance_mm,
+                                            rotary_tolerance_deg};
+               }),
+               py::arg_v("fir_s", run::ControllerSpec{}.fir_s, "[0.1, 0.064]"),
+               py::arg("cycle_s") = 0.001, py::arg("accdec") = "",
+               py::arg("axis_accdec") = std::vector<std::string>{}, py::arg("servo") = "",
+               py::arg("axis_servo") = std::vector<std::string>{}, py::arg("max_cycles") = 1e8,
+               py::arg("tolerance_mm") = 0.01, py::arg("rotary_tolerance_deg") = 0.1),
+      "fir_s", &run::ControllerSpec::fir_s, "cycle_s", &run::ControllerSpec::cycle_s, "accdec",
+      &run::ControllerSpec::accdec, "axis_accdec", &run::ControllerSpec::axis_accdec, "servo",
+      &run::ControllerSpec::servo, "axis_servo", &run::ControllerSpec::axis_servo, "max_cycles",
+      &run::ControllerSpec::max_cycles, "tolerance_mm", &run::ControllerSpec::tolerance_mm,
+      "rotary_tolerance_deg", &run::ControllerSpec::rotary_tolerance_deg)
       .def(
           "describe", [](const run::ControllerSpec& s) { return run::describe(s); },
           "One line, as the reports write it (e.g. 'fir:0.1,0.064; C=exp:0.03').");
@@ -95,33 +92,29 @@ void init_controller(py::module_& m) {
 
 void init_simulate_file(py::module_& m) {
   init_controller(m);
-  py::class_<report::SimulateRun>(m, "SimulateRun", "One scheme's run of a program.")
-      .def_readonly("scheme", &report::SimulateRun::scheme)
-      .def_readonly("stats", &report::SimulateRun::stats,
-                    "SimStats: max_abs_error_* over feed moves only")
-      .def_readonly("reversal", &report::SimulateRun::reversal,
-                    "ReversalSummary of a reversal-test program, else None")
-      .def_readonly("singularity", &report::SimulateRun::singularity,
-                    "SingularitySummary of a near-singularity program, else None")
-      .def_readonly("series_file", &report::SimulateRun::series_file,
-                    "its time series file in `out` ('' if none)")
-      .def_readonly("loads", &report::SimulateRun::loads,
-                    "AxisLoads of the commands (limit violations: loads.exceedances)")
+  readonly(py::class_<report::SimulateRun>(m, "SimulateRun", "One scheme's run of a program."),
+           "scheme", &report::SimulateRun::scheme, "stats", &report::SimulateRun::stats,
+           "SimStats: max_abs_error_* over feed moves only", "reversal",
+           &report::SimulateRun::reversal, "ReversalSummary of a reversal-test program, else None",
+           "singularity", &report::SimulateRun::singularity,
+           "SingularitySummary of a near-singularity program, else None", "series_file",
+           &report::SimulateRun::series_file, "its time series file in `out` ('' if none)", "loads",
+           &report::SimulateRun::loads,
+           "AxisLoads of the commands (limit violations: loads.exceedances)")
       .def_property_readonly(
           "worst_block_count", [](const report::SimulateRun& r) { return r.worst_blocks.size(); },
           "blocks listed by contour error (their records: to_dict()'s 'worst_blocks')");
-  py::class_<report::SimulateReport>(m, "SimulateReport",
-                                     "What `rotsync simulate PROGRAM` reports (its summary.json "
-                                     "and table).")
-      .def_readonly("program", &report::SimulateReport::program)
-      .def_readonly("dialect", &report::SimulateReport::dialect)
-      .def_readonly("lines", &report::SimulateReport::lines)
-      .def_readonly("motion_blocks", &report::SimulateReport::motion_blocks)
-      .def_readonly("path_points", &report::SimulateReport::path_points)
-      .def_readonly("path_length_mm", &report::SimulateReport::path_length_mm)
-      .def_readonly("warnings", &report::SimulateReport::warnings)
-      .def_readonly("machine", &report::SimulateReport::machine)
-      .def_readonly("runs", &report::SimulateReport::runs, "SimulateRun per scheme")
+  readonly(py::class_<report::SimulateReport>(
+               m, "SimulateReport",
+               "What `rotsync simulate PROGRAM` reports (its summary.json "
+               "and table)."),
+           "program", &report::SimulateReport::program, "dialect", &report::SimulateReport::dialect,
+           "lines", &report::SimulateReport::lines, "motion_blocks",
+           &report::SimulateReport::motion_blocks, "path_points",
+           &report::SimulateReport::path_points, "path_length_mm",
+           &report::SimulateReport::path_length_mm, "warnings", &report::SimulateReport::warnings,
+           "machine", &report::SimulateReport::machine, "runs", &report::SimulateReport::runs,
+           "SimulateRun per scheme")
       .def(
           "to_dict",
           [](const report::SimulateReport& r) {

@@ -1,16 +1,15 @@
 // smoothing/filter.hpp and smoothing/scheme.hpp: FIR chains, kernels, moments, schemes.
-#include <variant>
-
-#include "rotsync/interp/feed_profile.hpp"
-#include "rotsync/interp/planner.hpp"
-#include "rotsync/smoothing/filter.hpp"
-#include "rotsync/smoothing/scheme.hpp"
-
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <pybind11/operators.h>
 
+#include <variant>
+
 #include "common.hpp"
+#include "rotsync/interp/feed_profile.hpp"
+#include "rotsync/interp/planner.hpp"
+#include "rotsync/smoothing/filter.hpp"
+#include "rotsync/smoothing/scheme.hpp"
 #include "rotsync/smoothing/spec.hpp"
 
 namespace rotsync::python {
@@ -43,10 +42,12 @@ class PyFilterChain {
   py::array_t<double> step(const py::handle& v) {
     const std::vector<double> x = row(v);
     std::vector<double> out;
-    std::visit([&](auto& c) {
-      const auto y = c.step(to_arr<decltype(c)>(x.data()));
-      out.assign(y.begin(), y.end());
-    }, chain_);
+    std::visit(
+        [&](auto& c) {
+          const auto y = c.step(to_arr<decltype(c)>(x.data()));
+          out.assign(y.begin(), y.end());
+        },
+        chain_);
     return to_numpy(std::move(out), {static_cast<py::ssize_t>(channels())});
   }
   /// Reset to x[0], then step every row; (N,) or (N, channels) in, same shape out.
@@ -61,14 +62,16 @@ class PyFilterChain {
     const py::ssize_t n = a.shape(0);
     const double* p = a.data();
     std::vector<double> out(static_cast<std::size_t>(n * ch));
-    std::visit([&](auto& c) {
-      using C = std::decay_t<decltype(c)>;
-      c.reset(to_arr<C>(p));
-      for (py::ssize_t i = 0; i < n; ++i) {
-        const auto y = c.step(to_arr<C>(p + i * ch));
-        std::copy(y.begin(), y.end(), out.begin() + i * ch);
-      }
-    }, chain_);
+    std::visit(
+        [&](auto& c) {
+          using C = std::decay_t<decltype(c)>;
+          c.reset(to_arr<C>(p));
+          for (py::ssize_t i = 0; i < n; ++i) {
+            const auto y = c.step(to_arr<C>(p + i * ch));
+            std::copy(y.begin(), y.end(), out.begin() + i * ch);
+          }
+        },
+        chain_);
     return flat ? to_numpy(std::move(out), {n}) : to_numpy(std::move(out), {n, ch});
   }
 
@@ -101,34 +104,42 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       .value("Exponential", StageKind::Exponential)
       .value("Bell", StageKind::Bell)
       .value("ConstAccel", StageKind::ConstAccel);
-  m.def("stage_kind_name", [](StageKind k) { return std::string(to_string(k)); }, py::arg("kind"),
-        "The CLI's name of a stage kind: fir, exp, bell, const-acc (C++ to_string(StageKind)).");
-  py::class_<Stage>(m, "Stage", "One stage of a filter chain.")
-      .def(py::init([](StageKind k, double t, double a) { return Stage{k, t, a}; }),
-           py::arg("kind") = StageKind::MovingAverage, py::arg("time_constant_s") = 0.1,
-           py::arg("accel_mm_s2") = 0.0)
-      .def_readwrite("kind", &Stage::kind)
-      .def_readwrite("time_constant_s", &Stage::time_constant_s, "T, s (ConstAccel: set by resolve_feed)")
-      .def_readwrite("accel_mm_s2", &Stage::accel_mm_s2, "ConstAccel only: steady acceleration A, mm/s^2")
+  m.def(
+      "stage_kind_name", [](StageKind k) { return std::string(to_string(k)); }, py::arg("kind"),
+      "The CLI's name of a stage kind: fir, exp, bell, const-acc (C++ to_string(StageKind)).");
+  readwrite(py::class_<Stage>(m, "Stage", "One stage of a filter chain.")
+                .def(py::init([](StageKind k, double t, double a) {
+                       return Stage{k, t, a};
+                     }),
+                     py::arg("kind") = StageKind::MovingAverage, py::arg("time_constant_s") = 0.1,
+                     py::arg("accel_mm_s2") = 0.0),
+            "kind", &Stage::kind, "time_constant_s", &Stage::time_constant_s,
+            "T, s (ConstAccel: set by resolve_feed)", "accel_mm_s2", &Stage::accel_mm_s2,
+            "ConstAccel only: steady acceleration A, mm/s^2")
       .def(py::self == py::self)
-      .def(py::pickle([](const Stage& s) { return py::make_tuple(s.kind, s.time_constant_s, s.accel_mm_s2); },
-                      [](const py::tuple& t) {
-                        return Stage{t[0].cast<StageKind>(), t[1].cast<double>(), t[2].cast<double>()};
-                      }))
+      .def(py::pickle(
+          [](const Stage& s) { return py::make_tuple(s.kind, s.time_constant_s, s.accel_mm_s2); },
+          [](const py::tuple& t) {
+            return Stage{t[0].cast<StageKind>(), t[1].cast<double>(), t[2].cast<double>()};
+          }))
       .def("__repr__", [](const Stage& s) {
         return s.kind == StageKind::ConstAccel
-                   ? fmt::format("Stage(ConstAccel, accel_mm_s2={}, time_constant_s={})", s.accel_mm_s2,
-                                 s.time_constant_s)
-                   : fmt::format("Stage({}, time_constant_s={})", to_string(s.kind), s.time_constant_s);
+                   ? fmt::format("Stage(ConstAccel, accel_mm_s2={}, time_constant_s={})",
+                                 s.accel_mm_s2, s.time_constant_s)
+                   : fmt::format("Stage({}, time_constant_s={})", to_string(s.kind),
+                                 s.time_constant_s);
       });
-  py::class_<FilterConfig>(m, "FilterConfig",
-                           "A chain of stages at a fixed cycle. Default: the paper's two moving "
-                           "averages T1 = 0.1 s, T2 = 0.064 s, 1 ms cycle.")
-      .def(py::init<>())
-      .def(py::init([](std::vector<Stage> st, double c) { return FilterConfig{std::move(st), c}; }),
-           py::arg("stages"), py::arg("cycle_s") = 0.001)
-      .def_readwrite("stages", &FilterConfig::stages, "list of Stage (assign a new list to change)")
-      .def_readwrite("cycle_s", &FilterConfig::cycle_s, "s")
+  readwrite(py::class_<FilterConfig>(
+                m, "FilterConfig",
+                "A chain of stages at a fixed cycle. Default: the paper's two moving "
+                "averages T1 = 0.1 s, T2 = 0.064 s, 1 ms cycle.")
+                .def(py::init<>())
+                .def(py::init([](std::vector<Stage> st, double c) {
+                       return FilterConfig{std::move(st), c};
+                     }),
+                     py::arg("stages"), py::arg("cycle_s") = 0.001),
+            "stages", &FilterConfig::stages, "list of Stage (assign a new list to change)",
+            "cycle_s", &FilterConfig::cycle_s, "s")
       .def(py::self == py::self)
       .def(py::pickle([](const FilterConfig& c) { return py::make_tuple(c.stages, c.cycle_s); },
                       [](const py::tuple& t) {
@@ -137,75 +148,82 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       .def("__repr__", [](const FilterConfig& c) {
         std::vector<std::string> t;
         for (const Stage& s : c.stages) {
-          t.push_back(s.kind == StageKind::ConstAccel ? fmt::format("const-acc:{}", s.accel_mm_s2)
-                                                      : fmt::format("{}:{}", to_string(s.kind), s.time_constant_s));
+          t.push_back(s.kind == StageKind::ConstAccel
+                          ? fmt::format("const-acc:{}", s.accel_mm_s2)
+                          : fmt::format("{}:{}", to_string(s.kind), s.time_constant_s));
         }
         return fmt::format("FilterConfig([{}], cycle_s={})", fmt::join(t, ", "), c.cycle_s);
       });
-  m.def("paper_filter", &paper_filter, "Two moving averages, T1 = 0.1 s, T2 = 0.064 s, 1 ms cycle (§4.5).");
+  m.def("paper_filter", &paper_filter,
+        "Two moving averages, T1 = 0.1 s, T2 = 0.064 s, 1 ms cycle (§4.5).");
   m.def("moving_average_chain", &moving_average_chain, py::arg("t_s"), py::arg("cycle_s") = 0.001,
         "A moving-average chain from time constants (s).");
-  m.def("validate", [](const FilterConfig& c) { unwrap(validate(c)); }, py::arg("filter"),
-        "Check a filter (1 to 16 stages, cycle in (0, 0.1] s, each T in [cycle, 10] s); raises "
-        "rotsync.Error naming the value and its range.");
-  m.def("taps", [](const FilterConfig& c) { unwrap(validate(c)); return taps(c); }, py::arg("filter"),
+  m.def(
+      "validate", [](const FilterConfig& c) { unwrap(validate(c)); }, py::arg("filter"),
+      "Check a filter (1 to 16 stages, cycle in (0, 0.1] s, each T in [cycle, 10] s); raises "
+      "rotsync.Error naming the value and its range.");
+  m.def("taps", validated<FilterConfig>(taps), py::arg("filter"),
         "Taps n = round(T / cycle) of each stage.");
-  m.def("effective_time_constants",
-        [](const FilterConfig& c) { unwrap(validate(c)); return effective_time_constants(c); },
+  m.def("effective_time_constants", validated<FilterConfig>(effective_time_constants),
         py::arg("filter"), "Time constants actually used, n * cycle (s).");
-  m.def("span_cycles", [](const FilterConfig& c) { unwrap(validate(c)); return span_cycles(c); },
-        py::arg("filter"), "Cycles from the first input sample to the last that affects the output.");
-  m.def("kernel",
-        [](const FilterConfig& c) {
-          unwrap(validate(c));
-          std::vector<double> k = kernel(c);
-          const auto n = static_cast<py::ssize_t>(k.size());
-          return to_numpy(std::move(k), {n});
-        },
-        py::arg("filter"), "Impulse response of the chain, one weight per cycle of delay (sums to 1).");
-  py::class_<KernelMoments>(m, "KernelMoments", "Moments of a kernel (delays in s).")
-      .def_readonly("mean_delay_s", &KernelMoments::mean_delay_s)
-      .def_readonly("variance_s2", &KernelMoments::variance_s2)
+  m.def("span_cycles", validated<FilterConfig>(span_cycles), py::arg("filter"),
+        "Cycles from the first input sample to the last that affects the output.");
+  m.def(
+      "kernel",
+      [](const FilterConfig& c) {
+        unwrap(validate(c));
+        std::vector<double> k = kernel(c);
+        const auto n = static_cast<py::ssize_t>(k.size());
+        return to_numpy(std::move(k), {n});
+      },
+      py::arg("filter"),
+      "Impulse response of the chain, one weight per cycle of delay (sums to 1).");
+  readonly(py::class_<KernelMoments>(m, "KernelMoments", "Moments of a kernel (delays in s)."),
+           "mean_delay_s", &KernelMoments::mean_delay_s, "variance_s2", &KernelMoments::variance_s2)
       .def("__repr__", [](const KernelMoments& k) {
-        return fmt::format("KernelMoments(mean_delay_s={}, variance_s2={})", k.mean_delay_s, k.variance_s2);
+        return fmt::format("KernelMoments(mean_delay_s={}, variance_s2={})", k.mean_delay_s,
+                           k.variance_s2);
       });
-  m.def("moments",
-        [](const std::vector<double>& h, double cycle_s) {
-          require_cycle(cycle_s);
-          for (double w : h) require_finite(w, "kernel weight");
-          return moments(h, cycle_s);
-        },
-        py::arg("kernel"), py::arg("cycle_s"),
-        "Mean delay and variance of a kernel (weights per cycle).");
-  m.def("stage_moments",
-        [](const Stage& st, double cycle_s) {
-          FilterConfig c;
-          c.cycle_s = cycle_s;
-          c.stages = {st};
-          if (st.kind == StageKind::ConstAccel) c.stages[0].kind = StageKind::MovingAverage;
-          unwrap(validate(c));  // the stage at its current time constant
-          return stage_moments(st, cycle_s);
-        },
-        py::arg("stage"), py::arg("cycle_s"),
-        "Closed-form moments of one stage at a cycle (ConstAccel: its current time constant).");
-  m.def("chain_moments", [](const FilterConfig& c) { unwrap(validate(c)); return chain_moments(c); },
-        py::arg("filter"), "Sum of stage_moments over the chain.");
+  m.def(
+      "moments",
+      [](const std::vector<double>& h, double cycle_s) {
+        require_cycle(cycle_s);
+        for (double w : h) require_finite(w, "kernel weight");
+        return moments(h, cycle_s);
+      },
+      py::arg("kernel"), py::arg("cycle_s"),
+      "Mean delay and variance of a kernel (weights per cycle).");
+  m.def(
+      "stage_moments",
+      [](const Stage& st, double cycle_s) {
+        FilterConfig c;
+        c.cycle_s = cycle_s;
+        c.stages = {st};
+        if (st.kind == StageKind::ConstAccel) c.stages[0].kind = StageKind::MovingAverage;
+        unwrap(validate(c));  // the stage at its current time constant
+        return stage_moments(st, cycle_s);
+      },
+      py::arg("stage"), py::arg("cycle_s"),
+      "Closed-form moments of one stage at a cycle (ConstAccel: its current time constant).");
+  m.def("chain_moments", validated<FilterConfig>(chain_moments), py::arg("filter"),
+        "Sum of stage_moments over the chain.");
   m.def("depends_on_feed", &depends_on_feed, py::arg("filter"),
         "True if the chain has ConstAccel stages (time constants depend on the feed).");
-  m.def("resolve_feed",
-        [](const FilterConfig& c, double f) { return unwrap(resolve_feed(c, f)); },
-        py::arg("filter"), py::arg("feed_mm_s"),
-        "The chain for a run at programmed feed F (mm/s): ConstAccel stages get T = F / A. Raises "
-        "rotsync.Error naming feed and acceleration if a T leaves [cycle, 10] s.");
+  m.def(
+      "resolve_feed", [](const FilterConfig& c, double f) { return unwrap(resolve_feed(c, f)); },
+      py::arg("filter"), py::arg("feed_mm_s"),
+      "The chain for a run at programmed feed F (mm/s): ConstAccel stages get T = F / A. Raises "
+      "rotsync.Error naming feed and acceleration if a T leaves [cycle, 10] s.");
   m.def("is_symmetric", &is_symmetric, py::arg("filter"),
         "True if every stage kernel is symmetric about its mean (no Exponential stage).");
-  m.def("exponential_length",
-        [](double t, double cycle_s) {
-          unwrap(validate(FilterConfig{{Stage{StageKind::Exponential, t}}, cycle_s}));
-          return exponential_length(t, cycle_s);
-        },
-        py::arg("time_constant_s"), py::arg("cycle_s"),
-        "Truncated kernel length of an Exponential stage, ceil(ln(1e9) T / cycle) + 1.");
+  m.def(
+      "exponential_length",
+      [](double t, double cycle_s) {
+        unwrap(validate(FilterConfig{{Stage{StageKind::Exponential, t}}, cycle_s}));
+        return exponential_length(t, cycle_s);
+      },
+      py::arg("time_constant_s"), py::arg("cycle_s"),
+      "Truncated kernel length of an Exponential stage, ceil(ln(1e9) T / cycle) + 1.");
 
   // smoothing/spec.hpp: the CLI's --accdec language
   m.def(
@@ -221,48 +239,55 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       "None), validated; raises rotsync.Error.");
 
   // interp/feed_profile.hpp
-  py::class_<FeedProfileConfig>(m, "FeedProfileConfig",
-                                "Acc/dec before interpolation: S-curve feed profile along the path "
-                                "(CLI --accdec before:acc=A,jerk=J[,axis-limits=0|1]).")
-      .def(py::init([](double a, double j, bool lim) { return FeedProfileConfig{a, j, lim}; }),
-           py::arg("accel_mm_s2") = 2000.0, py::arg("jerk_mm_s3") = 50000.0, py::arg("axis_limits") = true)
-      .def_readwrite("accel_mm_s2", &FeedProfileConfig::accel_mm_s2, "A: path acceleration limit, mm/s^2")
-      .def_readwrite("jerk_mm_s3", &FeedProfileConfig::jerk_mm_s3, "J: path jerk limit, mm/s^3")
-      .def_readwrite("axis_limits", &FeedProfileConfig::axis_limits,
-                     "also respect the machine's axis velocity/acceleration limits")
+  readwrite(py::class_<FeedProfileConfig>(
+                m, "FeedProfileConfig",
+                "Acc/dec before interpolation: S-curve feed profile along the path "
+                "(CLI --accdec before:acc=A,jerk=J[,axis-limits=0|1]).")
+                .def(py::init([](double a, double j, bool lim) {
+                       return FeedProfileConfig{a, j, lim};
+                     }),
+                     py::arg("accel_mm_s2") = 2000.0, py::arg("jerk_mm_s3") = 50000.0,
+                     py::arg("axis_limits") = true),
+            "accel_mm_s2", &FeedProfileConfig::accel_mm_s2, "A: path acceleration limit, mm/s^2",
+            "jerk_mm_s3", &FeedProfileConfig::jerk_mm_s3, "J: path jerk limit, mm/s^3",
+            "axis_limits", &FeedProfileConfig::axis_limits,
+            "also respect the machine's axis velocity/acceleration limits")
       .def(py::pickle(
-          [](const FeedProfileConfig& c) { return py::make_tuple(c.accel_mm_s2, c.jerk_mm_s3, c.axis_limits); },
+          [](const FeedProfileConfig& c) {
+            return py::make_tuple(c.accel_mm_s2, c.jerk_mm_s3, c.axis_limits);
+          },
           [](const py::tuple& t) {
             return FeedProfileConfig{t[0].cast<double>(), t[1].cast<double>(), t[2].cast<bool>()};
           }))
       .def("__repr__", [](const FeedProfileConfig& c) {
-        return fmt::format("FeedProfileConfig(accel_mm_s2={}, jerk_mm_s3={}, axis_limits={})", c.accel_mm_s2,
-                           c.jerk_mm_s3, c.axis_limits ? "True" : "False");
+        return fmt::format("FeedProfileConfig(accel_mm_s2={}, jerk_mm_s3={}, axis_limits={})",
+                           c.accel_mm_s2, c.jerk_mm_s3, c.axis_limits ? "True" : "False");
       });
-  m.def("validate", [](const FeedProfileConfig& c) { unwrap(validate(c)); }, py::arg("profile"),
-        "Check A in (0, 1e8] mm/s^2, J in (0, 1e12] mm/s^3, A/J <= 10 s; raises rotsync.Error.");
+  m.def(
+      "validate", [](const FeedProfileConfig& c) { unwrap(validate(c)); }, py::arg("profile"),
+      "Check A in (0, 1e8] mm/s^2, J in (0, 1e12] mm/s^3, A/J <= 10 s; raises rotsync.Error.");
   // interp/planner.hpp
-  py::class_<interp::PlannerConfig>(
-      m, "PlannerConfig",
-      "Settings of the planned scheme (docs/math/planner.md): blend tolerances at the path's "
-      "kinks (CLI --tolerance MM, --rotary-tolerance DEG; here in mm and rad), the planning "
-      "grid and the verification rounds.")
-      .def(py::init([](double tol, double rtol, double grid, int repairs) {
-             return interp::PlannerConfig{tol, rtol, grid, repairs};
-           }),
-           py::arg("tolerance_mm") = interp::PlannerConfig{}.tolerance_mm,
-           py::arg("rotary_tolerance_rad") = interp::PlannerConfig{}.rotary_tolerance_rad,
-           py::arg("grid_mm") = interp::PlannerConfig{}.grid_mm,
-           py::arg("max_repairs") = interp::PlannerConfig{}.max_repairs)
-      .def_readwrite("tolerance_mm", &interp::PlannerConfig::tolerance_mm,
-                     "tip blend tolerance, mm, [0, 10] (0 = exact path)")
-      .def_readwrite("rotary_tolerance_rad", &interp::PlannerConfig::rotary_tolerance_rad,
-                     "orientation (rotary) blend tolerance, rad, [0, 0.2] (0 = exact path)")
-      .def_readwrite("grid_mm", &interp::PlannerConfig::grid_mm,
-                     "grid spacing along the path, mm, (0, 100] (programmed angles: up to 64 "
-                     "times that in the middle of slowly turning segments)")
-      .def_readwrite("max_repairs", &interp::PlannerConfig::max_repairs,
-                     "verification rounds, [0, 1000]")
+  readwrite(
+      py::class_<interp::PlannerConfig>(
+          m, "PlannerConfig",
+          "Settings of the planned scheme (docs/math/planner.md): blend tolerances at the path's "
+          "kinks (CLI --tolerance MM, --rotary-tolerance DEG; here in mm and rad), the planning "
+          "grid and the verification rounds.")
+          .def(py::init([](double tol, double rtol, double grid, int repairs) {
+                 return interp::PlannerConfig{tol, rtol, grid, repairs};
+               }),
+               py::arg("tolerance_mm") = interp::PlannerConfig{}.tolerance_mm,
+               py::arg("rotary_tolerance_rad") = interp::PlannerConfig{}.rotary_tolerance_rad,
+               py::arg("grid_mm") = interp::PlannerConfig{}.grid_mm,
+               py::arg("max_repairs") = interp::PlannerConfig{}.max_repairs),
+      "tolerance_mm", &interp::PlannerConfig::tolerance_mm,
+      "tip blend tolerance, mm, [0, 10] (0 = exact path)", "rotary_tolerance_rad",
+      &interp::PlannerConfig::rotary_tolerance_rad,
+      "orientation (rotary) blend tolerance, rad, [0, 0.2] (0 = exact path)", "grid_mm",
+      &interp::PlannerConfig::grid_mm,
+      "grid spacing along the path, mm, (0, 100] (programmed angles: up to 64 "
+      "times that in the middle of slowly turning segments)",
+      "max_repairs", &interp::PlannerConfig::max_repairs, "verification rounds, [0, 1000]")
       .def(py::pickle(
           [](const interp::PlannerConfig& c) {
             return py::make_tuple(c.tolerance_mm, c.rotary_tolerance_rad, c.grid_mm, c.max_repairs);
@@ -272,45 +297,51 @@ void init_smoothing(py::module_& m, py::module_& sub) {
                                          t[2].cast<double>(), t[3].cast<int>()};
           }))
       .def("__repr__", [](const interp::PlannerConfig& c) {
-        return fmt::format("PlannerConfig(tolerance_mm={}, rotary_tolerance_rad={}, grid_mm={}, "
-                           "max_repairs={})",
-                           c.tolerance_mm, c.rotary_tolerance_rad, c.grid_mm, c.max_repairs);
+        return fmt::format(
+            "PlannerConfig(tolerance_mm={}, rotary_tolerance_rad={}, grid_mm={}, "
+            "max_repairs={})",
+            c.tolerance_mm, c.rotary_tolerance_rad, c.grid_mm, c.max_repairs);
       });
-  m.def("validate", [](const interp::PlannerConfig& c) { unwrap(validate(c)); }, py::arg("planner"),
-        "Check the PlannerConfig ranges; raises rotsync.Error.");
-  py::class_<interp::PlanStats>(m, "PlanStats",
-                                "What the planned scheme reports: tolerances used, largest tip "
-                                "and orientation deviations of the blended path, jerk window, "
-                                "grid nodes, repairs, verified.")
-      .def_readonly("tolerance_mm", &interp::PlanStats::tolerance_mm)
-      .def_readonly("rotary_tolerance_rad", &interp::PlanStats::rotary_tolerance_rad)
-      .def_readonly("max_tip_deviation_mm", &interp::PlanStats::max_tip_deviation_mm)
-      .def_readonly("max_orientation_deviation_rad", &interp::PlanStats::max_orientation_deviation_rad)
-      .def_readonly("jerk_window_s", &interp::PlanStats::jerk_window_s)
-      .def_readonly("nodes", &interp::PlanStats::nodes)
-      .def_readonly("repairs", &interp::PlanStats::repairs)
-      .def_readonly("verified", &interp::PlanStats::verified,
-                    "the last verification found every axis within its limits")
+  m.def(
+      "validate", [](const interp::PlannerConfig& c) { unwrap(validate(c)); }, py::arg("planner"),
+      "Check the PlannerConfig ranges; raises rotsync.Error.");
+  readonly(
+      py::class_<interp::PlanStats>(m, "PlanStats",
+                                    "What the planned scheme reports: tolerances used, largest tip "
+                                    "and orientation deviations of the blended path, jerk window, "
+                                    "grid nodes, repairs, verified."),
+      "tolerance_mm", &interp::PlanStats::tolerance_mm, "rotary_tolerance_rad",
+      &interp::PlanStats::rotary_tolerance_rad, "max_tip_deviation_mm",
+      &interp::PlanStats::max_tip_deviation_mm, "max_orientation_deviation_rad",
+      &interp::PlanStats::max_orientation_deviation_rad, "jerk_window_s",
+      &interp::PlanStats::jerk_window_s, "nodes", &interp::PlanStats::nodes, "repairs",
+      &interp::PlanStats::repairs, "verified", &interp::PlanStats::verified,
+      "the last verification found every axis within its limits")
       .def("__repr__", [](const interp::PlanStats& p) {
-        return fmt::format("PlanStats(tolerance_mm={}, rotary_tolerance_rad={}, "
-                           "max_tip_deviation_mm={}, max_orientation_deviation_rad={}, verified={})",
-                           p.tolerance_mm, p.rotary_tolerance_rad, p.max_tip_deviation_mm,
-                           p.max_orientation_deviation_rad, p.verified ? "True" : "False");
+        return fmt::format(
+            "PlanStats(tolerance_mm={}, rotary_tolerance_rad={}, "
+            "max_tip_deviation_mm={}, max_orientation_deviation_rad={}, verified={})",
+            p.tolerance_mm, p.rotary_tolerance_rad, p.max_tip_deviation_mm,
+            p.max_orientation_deviation_rad, p.verified ? "True" : "False");
       });
   py::class_<FeedProfile>(m, "FeedProfile", "The planned S-curve profile, sampled at the cycle.")
       .def_static(
           "plan",
-          [](const Path& p, const kinematics::Machine& mc, const FeedProfileConfig& c, double cycle_s,
+          [](const Path& p, const kinematics::Machine& mc, const FeedProfileConfig& c,
+             double cycle_s,
              double settle_s) { return unwrap(FeedProfile::plan(p, mc, c, cycle_s, settle_s)); },
           py::arg("path"), py::arg("machine"), py::arg("cfg"), py::arg("cycle_s") = 0.001,
           py::arg("settle_s") = 0.0, "Plan for a path on a machine; raises rotsync.Error.")
-      .def("motion_time_s", &FeedProfile::motion_time_s, "planned motion plus the jerk filter's span, s")
-      .def_property_readonly("speed_limits",
-                             [](const FeedProfile& f) { return std::vector<double>(f.speed_limits()); },
-                             "speed limit of each segment (index of its arriving point), mm/s")
-      .def_property_readonly("junction_speeds",
-                             [](const FeedProfile& f) { return std::vector<double>(f.junction_speeds()); },
-                             "planned speed at each path point, mm/s")
+      .def("motion_time_s", &FeedProfile::motion_time_s,
+           "planned motion plus the jerk filter's span, s")
+      .def_property_readonly(
+          "speed_limits",
+          [](const FeedProfile& f) { return std::vector<double>(f.speed_limits()); },
+          "speed limit of each segment (index of its arriving point), mm/s")
+      .def_property_readonly(
+          "junction_speeds",
+          [](const FeedProfile& f) { return std::vector<double>(f.junction_speeds()); },
+          "planned speed at each path point, mm/s")
       .def(
           "run",
           [](FeedProfile& f) {
@@ -343,17 +374,21 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       .value("Mcs", Scheme::Mcs)
       .value("Wcs", Scheme::Wcs)
       .value("Planned", Scheme::Planned);
-  m.def("to_string", [](Scheme s) { return std::string(to_string(s)); }, py::arg("scheme"),
-        "'mcs' or 'wcs'");
-  m.def("parse_scheme", [](const std::string& s) { return parse_scheme(s); }, py::arg("text"),
-        "Scheme from 'mcs' / 'wcs', or None");
+  m.def(
+      "to_string", [](Scheme s) { return std::string(to_string(s)); }, py::arg("scheme"),
+      "'mcs' or 'wcs'");
+  m.def(
+      "parse_scheme", [](const std::string& s) { return parse_scheme(s); }, py::arg("text"),
+      "Scheme from 'mcs' / 'wcs', or None");
 
-  mirror(m, sub, {"stage_kind_name", "stage_moments", "chain_moments", "depends_on_feed", "resolve_feed",
-                  "is_symmetric", "exponential_length", "FeedProfileConfig", "FeedProfile",
-                  "PlannerConfig", "PlanStats"});
-  mirror(m, sub, {"StageKind", "Stage", "FilterConfig", "paper_filter", "moving_average_chain",
-                  "validate", "taps", "effective_time_constants", "span_cycles", "kernel",
-                  "KernelMoments", "moments", "FilterChain", "Scheme", "to_string", "parse_scheme"});
+  mirror(m, sub,
+         {"stage_kind_name", "stage_moments", "chain_moments", "depends_on_feed", "resolve_feed",
+          "is_symmetric", "exponential_length", "FeedProfileConfig", "FeedProfile", "PlannerConfig",
+          "PlanStats"});
+  mirror(m, sub,
+         {"StageKind", "Stage", "FilterConfig", "paper_filter", "moving_average_chain", "validate",
+          "taps", "effective_time_constants", "span_cycles", "kernel", "KernelMoments", "moments",
+          "FilterChain", "Scheme", "to_string", "parse_scheme"});
 }
 
 }  // namespace rotsync::python

@@ -93,31 +93,29 @@ py::list sweep(const run::SweepSpec& spec, const Labels& labels, bool accdec,
 }  // namespace
 
 void init_sweep(py::module_& m) {
-  py::class_<run::SweepSpec>(m, "SweepSpec",
-                             "What rotsync.sweep runs: every machine x filter x feed x scheme "
-                             "(the CLI's `sweep`). tests[m][f] is the test at feed f on machine "
-                             "m; sims (optional) the controller model per machine x filter.")
-      .def(py::init([](std::vector<kinematics::Machine> machines,
-                       std::vector<smoothing::FilterConfig> filters,
-                       std::vector<std::vector<testpiece::ReversalConfig>> tests,
-                       std::vector<smoothing::Scheme> schemes,
-                       std::vector<std::vector<SimConfig>> sims, unsigned threads) {
-             return run::SweepSpec{std::move(machines),
-                                   std::move(filters),
-                                   std::move(tests),
-                                   std::move(schemes),
-                                   threads,
-                                   std::move(sims)};
-           }),
-           py::arg("machines"), py::arg("filters"), py::arg("tests"), py::arg("schemes"),
-           py::arg("sims") = std::vector<std::vector<SimConfig>>{}, py::arg("threads") = 0u)
-      .def_readwrite("machines", &run::SweepSpec::machines)
-      .def_readwrite("filters", &run::SweepSpec::filters)
-      .def_readwrite("tests", &run::SweepSpec::tests)
-      .def_readwrite("schemes", &run::SweepSpec::schemes)
-      .def_readwrite("sims", &run::SweepSpec::sims)
-      .def_readwrite("threads", &run::SweepSpec::threads,
-                     "threads of a local sweep, 0 = every core")
+  readwrite(
+      py::class_<run::SweepSpec>(
+          m, "SweepSpec",
+          "What rotsync.sweep runs: every machine x filter x feed x scheme "
+          "(the CLI's `sweep`). tests[m][f] is the test at feed f on machine "
+          "m; sims (optional) the controller model per machine x filter.")
+          .def(py::init([](std::vector<kinematics::Machine> machines,
+                           std::vector<smoothing::FilterConfig> filters,
+                           std::vector<std::vector<testpiece::ReversalConfig>> tests,
+                           std::vector<smoothing::Scheme> schemes,
+                           std::vector<std::vector<SimConfig>> sims, unsigned threads) {
+                 return run::SweepSpec{std::move(machines),
+                                       std::move(filters),
+                                       std::move(tests),
+                                       std::move(schemes),
+                                       threads,
+                                       std::move(sims)};
+               }),
+               py::arg("machines"), py::arg("filters"), py::arg("tests"), py::arg("schemes"),
+               py::arg("sims") = std::vector<std::vector<SimConfig>>{}, py::arg("threads") = 0u),
+      "machines", &run::SweepSpec::machines, "filters", &run::SweepSpec::filters, "tests",
+      &run::SweepSpec::tests, "schemes", &run::SweepSpec::schemes, "sims", &run::SweepSpec::sims,
+      "threads", &run::SweepSpec::threads, "threads of a local sweep, 0 = every core")
       .def(
           "jobs", [](const run::SweepSpec& s) { return run::sweep_jobs(s).size(); },
           "Number of runs (jobs): machines x filters x feeds x schemes.")

@@ -67,31 +67,31 @@ py::object tradeoff(const testpiece::ReversalConfig& test, const kinematics::Mac
 }  // namespace
 
 void init_tradeoff(py::module_& m) {
-  py::class_<run::TradeoffSpec>(m, "TradeoffSpec",
-                                "What rotsync.tradeoff runs (the CLI's `tradeoff`): MCS with the "
-                                "chains' time constants scaled, the ideal WCS scheme, planned "
-                                "runs over pairs of tolerances (mm, rad).")
-      .def(py::init([](std::vector<double> filter_scales, bool wcs,
-                       std::vector<double> tolerances_mm, std::vector<double> rotary_tolerances_rad,
-                       unsigned threads) {
-             run::TradeoffSpec s;
-             s.filter_scales = std::move(filter_scales);
-             s.wcs = wcs;
-             s.tolerances_mm = std::move(tolerances_mm);
-             s.rotary_tolerances_rad = std::move(rotary_tolerances_rad);
-             s.threads = threads;
-             return s;
-           }),
-           py::arg("filter_scales") = run::TradeoffSpec{}.filter_scales, py::arg("wcs") = true,
-           py::arg("tolerances_mm") = run::TradeoffSpec{}.tolerances_mm,
-           py::arg("rotary_tolerances_rad") = run::TradeoffSpec{}.rotary_tolerances_rad,
-           py::arg("threads") = 0u)
-      .def_readwrite("filter_scales", &run::TradeoffSpec::filter_scales)
-      .def_readwrite("wcs", &run::TradeoffSpec::wcs)
-      .def_readwrite("tolerances_mm", &run::TradeoffSpec::tolerances_mm)
-      .def_readwrite("rotary_tolerances_rad", &run::TradeoffSpec::rotary_tolerances_rad)
-      .def_readwrite("threads", &run::TradeoffSpec::threads,
-                     "threads of a local run, 0 = every core")
+  readwrite(
+      py::class_<run::TradeoffSpec>(
+          m, "TradeoffSpec",
+          "What rotsync.tradeoff runs (the CLI's `tradeoff`): MCS with the "
+          "chains' time constants scaled, the ideal WCS scheme, planned "
+          "runs over pairs of tolerances (mm, rad).")
+          .def(py::init([](std::vector<double> filter_scales, bool wcs,
+                           std::vector<double> tolerances_mm,
+                           std::vector<double> rotary_tolerances_rad, unsigned threads) {
+                 run::TradeoffSpec s;
+                 s.filter_scales = std::move(filter_scales);
+                 s.wcs = wcs;
+                 s.tolerances_mm = std::move(tolerances_mm);
+                 s.rotary_tolerances_rad = std::move(rotary_tolerances_rad);
+                 s.threads = threads;
+                 return s;
+               }),
+               py::arg("filter_scales") = run::TradeoffSpec{}.filter_scales, py::arg("wcs") = true,
+               py::arg("tolerances_mm") = run::TradeoffSpec{}.tolerances_mm,
+               py::arg("rotary_tolerances_rad") = run::TradeoffSpec{}.rotary_tolerances_rad,
+               py::arg("threads") = 0u),
+      "filter_scales", &run::TradeoffSpec::filter_scales, "wcs", &run::TradeoffSpec::wcs,
+      "tolerances_mm", &run::TradeoffSpec::tolerances_mm, "rotary_tolerances_rad",
+      &run::TradeoffSpec::rotary_tolerances_rad, "threads", &run::TradeoffSpec::threads,
+      "threads of a local run, 0 = every core")
       .def(
           "jobs", [](const run::TradeoffSpec& s) { return run::tradeoff_runs(s); },
           "Number of runs: scales + WCS + planned pairs.")

@@ -11,17 +11,19 @@ void init_types(py::module_& m) {
   m.def("mm_per_min_to_mm_per_s", &mm_per_min_to_mm_per_s, py::arg("f"),
         "mm/min (NC feed) to mm/s.");
   m.def("mm_per_s_to_mm_per_min", &mm_per_s_to_mm_per_min, py::arg("v"), "mm/s to mm/min.");
-  m.def("rad_per_s_to_deg_per_min", &rad_per_s_to_deg_per_min, py::arg("w"),
-        "rad/s to deg/min.");
+  m.def("rad_per_s_to_deg_per_min", &rad_per_s_to_deg_per_min, py::arg("w"), "rad/s to deg/min.");
 
-  py::class_<Pose>(m, "Pose",
-                   "A tool pose in the WCS: tool-tip position (mm) and tool orientation (unit "
-                   "vector from the tip towards the spindle).")
-      .def(py::init<>())
-      .def(py::init([](const Vec3& tip, const Vec3& orientation) { return Pose{tip, orientation}; }),
-           py::arg("tip"), py::arg("orientation"))
-      .def_readwrite("tip", &Pose::tip, "tool tip, WCS, mm (array of 3)")
-      .def_readwrite("orientation", &Pose::orientation, "unit tool vector, tip -> spindle, WCS")
+  readwrite(
+      py::class_<Pose>(m, "Pose",
+                       "A tool pose in the WCS: tool-tip position (mm) and tool orientation (unit "
+                       "vector from the tip towards the spindle).")
+          .def(py::init<>())
+          .def(py::init([](const Vec3& tip, const Vec3& orientation) {
+                 return Pose{tip, orientation};
+               }),
+               py::arg("tip"), py::arg("orientation")),
+      "tip", &Pose::tip, "tool tip, WCS, mm (array of 3)", "orientation", &Pose::orientation,
+      "unit tool vector, tip -> spindle, WCS")
       .def("__repr__", [](const Pose& p) {
         return "Pose(tip=[" + std::to_string(p.tip.x()) + ", " + std::to_string(p.tip.y()) + ", " +
                std::to_string(p.tip.z()) + "], orientation=[" + std::to_string(p.orientation.x()) +

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <string_view>
 
 namespace rotsync::analysis {
 namespace {
@@ -282,31 +283,28 @@ Result<Identification> identify(const std::vector<ReversalObservation>& obs) {
     const ReversalObservation& o = obs[i];
     const std::string which = fmt::format("test {} (F {:g} mm/min)", i + 1, o.feed_mm_s * 60.0);
     ROTSYNC_TRY(check_observation(o, which));
-    auto bad = [&](const std::string& what) {
-      return fail(ErrorCode::InvalidArgument, which + ": " + what);
-    };
     const double step = std::abs(o.step_mm);
     const double F = o.feed_mm_s, w = o.omega_rad_s;
+    // The kernel parameter p in [0, hi] whose step_of(F, w, p) is `step` (the step increases
+    // with p up to hi), or an error if even hi gives less ("a step ... larger than any `kernel`").
+    auto invert = [&](auto step_of, double hi, std::string_view kernel) -> Result<double> {
+      if (step >= step_of(F, w, hi)) {
+        return fail(ErrorCode::InvalidArgument,
+                    fmt::format("{}: a step of {:g} mm is larger than any {} (max {:g} mm)", which,
+                                step, kernel, step_of(F, w, hi)));
+      }
+      return bisect([&](double p) { return step_of(F, w, p) - step; }, 0.0, hi);
+    };
     // Box: step_box increases with T up to x = ωT/2 ≈ 2.08 (max of (sin x − x cos x)/x).
-    const double t_hi = 2.0 * 2.0815 / w;
-    if (step >= step_box(F, w, t_hi)) {
-      return bad(
-          fmt::format("a step of {:g} mm is larger than any moving average can give at "
-                      "this feed and rate (max {:g} mm)",
-                      step, step_box(F, w, t_hi)));
-    }
-    const double t_box = bisect([&](double T) { return step_box(F, w, T) - step; }, 0.0, t_hi);
+    const auto t_box =
+        invert(step_box, 2.0 * 2.0815 / w, "moving average can give at this feed and rate");
+    if (!t_box) return Unexpected{t_box.error()};
     // Gaussian: increasing in σ² up to σ²ω² = 1.
-    const double v_hi = 1.0 / (w * w);
-    if (step >= step_gauss(F, w, v_hi)) {
-      return bad(
-          fmt::format("a step of {:g} mm is larger than any Gaussian kernel can give "
-                      "(max {:g} mm)",
-                      step, step_gauss(F, w, v_hi)));
-    }
-    const double v_gauss = bisect([&](double v) { return step_gauss(F, w, v) - step; }, 0.0, v_hi);
+    const auto v_gauss_r = invert(step_gauss, 1.0 / (w * w), "Gaussian kernel can give");
+    if (!v_gauss_r) return Unexpected{v_gauss_r.error()};
+    const double v_gauss = *v_gauss_r;
     ObservationFit fit;
-    fit.variance_box_s2 = t_box * t_box / 12.0;
+    fit.variance_box_s2 = *t_box * *t_box / 12.0;
     fit.variance_gauss_s2 = v_gauss;
     const double v = 0.5 * (fit.variance_box_s2 + v_gauss);
     // σ² ∝ step / (F ω) to first order.

@@ -155,24 +155,20 @@ Result<PlanBounds> plan_bounds(const BlendedPath& bp, const kinematics::Machine&
   // holds for it (its jerk window, at most `taps`, adds to the time, not counted here).
   Bound b;
   b.offer(t_vel, vel.why);
-  for (std::size_t j = 0; j < 5; ++j) {
-    for (double q : {lo[j], hi[j]}) {
-      const double d1 = std::abs(q - q0[j]), d2 = std::abs(qn[j] - q);
-      if (lim.a[j] > 0.0) {
-        b.offer(std::sqrt(2.0 * d1 / lim.a[j]) + std::sqrt(2.0 * d2 / lim.a[j]),
-                limit_text(m, j, "accel", lim.a[j]));
+  // Each axis from q0 to its extreme q and on to qn, rest to rest under one limit x:
+  // `rest_to_rest(d, x)` for each leg (the accel bounds first, then the jerk bounds).
+  auto offer_legs = [&](const std::array<double, 5>& x, const char* kind, auto rest_to_rest) {
+    for (std::size_t j = 0; j < 5; ++j) {
+      for (double q : {lo[j], hi[j]}) {
+        const double d1 = std::abs(q - q0[j]), d2 = std::abs(qn[j] - q);
+        if (x[j] > 0.0) {
+          b.offer(rest_to_rest(d1, x[j]) + rest_to_rest(d2, x[j]), limit_text(m, j, kind, x[j]));
+        }
       }
     }
-  }
-  for (std::size_t j = 0; j < 5; ++j) {
-    for (double q : {lo[j], hi[j]}) {
-      const double d1 = std::abs(q - q0[j]), d2 = std::abs(qn[j] - q);
-      if (lim.j[j] > 0.0) {
-        b.offer(std::cbrt(6.0 * d1 / lim.j[j]) + std::cbrt(6.0 * d2 / lim.j[j]),
-                limit_text(m, j, "jerk", lim.j[j]));
-      }
-    }
-  }
+  };
+  offer_legs(lim.a, "accel", [](double d, double a) { return std::sqrt(2.0 * d / a); });
+  offer_legs(lim.j, "jerk", [](double d, double jm) { return std::cbrt(6.0 * d / jm); });
   const double cycles = (b.t + settle_s) / dt + 1.0;
   if (!(cycles <= max_cycles)) {
     return fail_field(ErrorCode::InvalidArgument, "max_cycles",

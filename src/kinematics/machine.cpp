@@ -87,6 +87,28 @@ Machine paper_machine() {
   return m;
 }
 
+namespace {
+
+/// Travel min < max, and the dynamic limits (velocity, acceleration, jerk) finite and >= 0.
+Result<void> validate_limits(const Machine& m, char axis, double min, double max,
+                             const std::array<double, 3>& dynamic) {
+  if (!(min < max)) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("machine '{}': axis {} travel needs min < max", m.name, axis));
+  }
+  for (double lim : dynamic) {
+    if (!(lim >= 0.0) || !std::isfinite(lim)) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("machine '{}': axis {} dynamic limits must be finite and >= 0 "
+                              "(0 = not limited)",
+                              m.name, axis));
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
 Result<void> validate(const Machine& m) {
   for (const RotaryAxis& ax : m.rotary) {
     if (!ax.direction.allFinite() || std::abs(ax.direction.norm() - 1.0) > 1e-9) {
@@ -100,32 +122,12 @@ Result<void> validate(const Machine& m) {
                               "within ±{:g} mm",
                               m.name, ax.name, k_max_machine_length_mm));
     }
-    if (!(ax.min_rad < ax.max_rad)) {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("machine '{}': axis {} travel needs min < max", m.name, ax.name));
-    }
-    for (double lim : {ax.max_velocity_rad_s, ax.max_accel_rad_s2, ax.max_jerk_rad_s3}) {
-      if (!(lim >= 0.0) || !std::isfinite(lim)) {
-        return fail(ErrorCode::InvalidArgument,
-                    fmt::format("machine '{}': axis {} dynamic limits must be finite and >= 0 "
-                                "(0 = not limited)",
-                                m.name, ax.name));
-      }
-    }
+    ROTSYNC_TRY(validate_limits(m, ax.name, ax.min_rad, ax.max_rad,
+                                {ax.max_velocity_rad_s, ax.max_accel_rad_s2, ax.max_jerk_rad_s3}));
   }
   for (const LinearAxis& ax : m.linear) {
-    if (!(ax.min_mm < ax.max_mm)) {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("machine '{}': axis {} travel needs min < max", m.name, ax.name));
-    }
-    for (double lim : {ax.max_velocity_mm_s, ax.max_accel_mm_s2, ax.max_jerk_mm_s3}) {
-      if (!(lim >= 0.0) || !std::isfinite(lim)) {
-        return fail(ErrorCode::InvalidArgument,
-                    fmt::format("machine '{}': axis {} dynamic limits must be finite and >= 0 "
-                                "(0 = not limited)",
-                                m.name, ax.name));
-      }
-    }
+    ROTSYNC_TRY(validate_limits(m, ax.name, ax.min_mm, ax.max_mm,
+                                {ax.max_velocity_mm_s, ax.max_accel_mm_s2, ax.max_jerk_mm_s3}));
   }
   if (m.rotary[0].name == m.rotary[1].name) {
     return fail(ErrorCode::InvalidArgument,

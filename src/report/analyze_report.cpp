@@ -57,8 +57,7 @@ nlohmann::json reversal_records(const AnalyzeReport& r) {
       continue;
     }
     put_log_origin(runs[i], r);
-    runs[i]["predicted"] = {
-        {"plateau_before_mm", nullptr}, {"plateau_after_mm", nullptr}, {"step_mm", nullptr}};
+    runs[i]["predicted"] = predicted_record(std::nullopt);
   }
   return runs;
 }

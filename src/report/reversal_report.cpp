@@ -54,14 +54,7 @@ std::string reversal_summary_json(const std::vector<ReversalRun>& runs) {
     j["step_mm"] = opt(s.step_mm);
     if (!s.plateau_note.empty()) j["plateau_note"] = s.plateau_note;
     if (!s.prediction_note.empty()) j["prediction_note"] = s.prediction_note;
-    if (s.predicted) {
-      j["predicted"] = {{"plateau_before_mm", s.predicted->plateau_before_mm},
-                        {"plateau_after_mm", s.predicted->plateau_after_mm},
-                        {"step_mm", s.predicted->step_mm}};
-    } else {
-      j["predicted"] = {
-          {"plateau_before_mm", nullptr}, {"plateau_after_mm", nullptr}, {"step_mm", nullptr}};
-    }
+    j["predicted"] = predicted_record(s.predicted);
     j["x0_mm"] = r.test.offset_mm;
     j["y_start_mm"] = r.test.y_start();
     j["length_mm"] = r.test.length_mm;
@@ -160,6 +153,15 @@ std::string reversal_notes(const std::vector<ReversalRun>& runs) {
     }
   }
   return out;
+}
+
+nlohmann::json predicted_record(const std::optional<analysis::ReversalPrediction>& predicted) {
+  if (!predicted) {
+    return {{"plateau_before_mm", nullptr}, {"plateau_after_mm", nullptr}, {"step_mm", nullptr}};
+  }
+  return {{"plateau_before_mm", predicted->plateau_before_mm},
+          {"plateau_after_mm", predicted->plateau_after_mm},
+          {"step_mm", predicted->step_mm}};
 }
 
 }  // namespace rotsync::report

@@ -29,15 +29,7 @@ std::string fir_text(const std::vector<double>& t) {
 
 /// What a point is, in a few words ("mcs x0.5", "wcs", "planned 0.01 mm/0.1 deg").
 std::string label(const analysis::TradeoffPoint& p) {
-  switch (p.scheme) {
-    case smoothing::Scheme::Mcs:
-      return fmt::format("mcs x{:g}", p.filter_scale);
-    case smoothing::Scheme::Wcs:
-      return "wcs";
-    default:
-      return fmt::format("planned {:g} mm/{:g} deg", p.tolerance_mm,
-                         rad_to_deg(p.rotary_tolerance_rad));
-  }
+  return point_words(p, "mcs x{:g}", "planned {:g} mm/{:g} deg");
 }
 
 }  // namespace
@@ -122,6 +114,18 @@ std::string tradeoff_table(const TradeoffReport& r) {
   return s;
 }
 
+std::string point_words(const analysis::TradeoffPoint& p, std::string_view mcs,
+                        std::string_view planned) {
+  switch (p.scheme) {
+    case smoothing::Scheme::Mcs:
+      return fmt::format(fmt::runtime(mcs), p.filter_scale);
+    case smoothing::Scheme::Wcs:
+      return "wcs";
+    default:
+      return fmt::format(fmt::runtime(planned), p.tolerance_mm, rad_to_deg(p.rotary_tolerance_rad));
+  }
+}
+
 Result<void> write_tradeoff_figure(const TradeoffReport& r, const std::filesystem::path& base) {
   return write_figure(detail::tradeoff_figure(detail::tradeoff_rows(r)), base);
 }
@@ -130,14 +134,7 @@ namespace detail {
 namespace {
 
 std::string point_label(const analysis::TradeoffPoint& p) {
-  switch (p.scheme) {
-    case smoothing::Scheme::Mcs:
-      return fmt::format("x{:g}", p.filter_scale);
-    case smoothing::Scheme::Wcs:
-      return "wcs";
-    default:
-      return fmt::format("{:g} mm/{:g}°", p.tolerance_mm, rad_to_deg(p.rotary_tolerance_rad));
-  }
+  return point_words(p, "x{:g}", "{:g} mm/{:g}°");
 }
 
 /// The drawing groups, in drawing order: the front first (the HTML's first colour).

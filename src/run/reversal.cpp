@@ -108,10 +108,7 @@ Result<std::vector<report::ReversalRun>> reversal(const ReversalRequest& q) {
     if (s.error) return Unexpected{*s.error};
     runs.push_back(std::move(s.run));
   }
-  for (Slot& s : slots) ROTSYNC_TRY(s.series->commit());
-  ROTSYNC_TRY(report::write_file_atomic(out_dir->path() / "summary.json",
-                                        report::reversal_summary_json(runs)));
-  ROTSYNC_TRY(out_dir->commit());
+  ROTSYNC_TRY(report::commit_outputs(*out_dir, slots, report::reversal_summary_json(runs)));
   return runs;
 }
 

@@ -112,10 +112,7 @@ Result<report::SimulateReport> simulate(const SimulateRequest& q) {
                         file, std::move(r->loads), std::move(r->worst_blocks)});
   }
   if (!out_dir) return rep;
-  for (Slot& s : slots) ROTSYNC_TRY(s.series->commit());
-  ROTSYNC_TRY(report::write_file_atomic(out_dir->path() / "summary.json",
-                                        report::simulate_summary_json(rep)));
-  ROTSYNC_TRY(out_dir->commit());
+  ROTSYNC_TRY(report::commit_outputs(*out_dir, slots, report::simulate_summary_json(rep)));
   return rep;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "rotsync/analysis/reversal.hpp"
+#include "rotsync/run/jobs.hpp"
 #include "rotsync/run/program.hpp"
 #include "rotsync/types.hpp"
 
@@ -62,15 +63,8 @@ class SettleTracker {
 };
 
 std::string run_name(const analysis::TradeoffPoint& p) {
-  switch (p.scheme) {
-    case smoothing::Scheme::Mcs:
-      return fmt::format("mcs with time constants x{:g}", p.filter_scale);
-    case smoothing::Scheme::Wcs:
-      return "wcs";
-    default:
-      return fmt::format("planned with tolerance {:g} mm, rotary tolerance {:g} deg",
-                         p.tolerance_mm, rad_to_deg(p.rotary_tolerance_rad));
-  }
+  return report::point_words(p, "mcs with time constants x{:g}",
+                             "planned with tolerance {:g} mm, rotary tolerance {:g} deg");
 }
 
 }  // namespace
@@ -192,20 +186,10 @@ Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const TradeoffSimulati
   auto jobs = tradeoff_jobs(base, spec);
   if (!jobs) return Unexpected{jobs.error()};
   std::vector<analysis::TradeoffPoint> points(jobs->size());
-  std::vector<std::optional<Error>> errors(points.size());
-  parallel_for(points.size(), spec.threads, [&](std::size_t i) {
-    auto p = run_tradeoff_job(simulate, machine, (*jobs)[i],
-                              progress ? progress->for_run(i) : CycleProgress{});
-    if (p) {
-      points[i] = std::move(*p);
-    } else {
-      errors[i] = std::move(p.error());
-    }
-    if (progress) progress->run_done(i);
-  });
-  for (auto& e : errors) {
-    if (e) return Unexpected{*e};
-  }
+  ROTSYNC_TRY(
+      run_into(points, spec.threads, progress, [&](std::size_t i, const CycleProgress& cycles) {
+        return run_tradeoff_job(simulate, machine, (*jobs)[i], cycles);
+      }));
   analysis::mark_pareto_front(points);
   return points;
 }

@@ -2,6 +2,7 @@
 /// \file reversal_report.hpp
 /// summary.json and the printed table of `rotsync reversal`.
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,6 +37,10 @@ struct ReversalRun {
 /// its loads included). Optional keys
 /// "axis_loads" and "feed_limit" appear when the run has them.
 [[nodiscard]] std::string reversal_summary_json(const std::vector<ReversalRun>& runs);
+/// The "predicted" object of a run's record in summary.json: the closed form's plateaus and
+/// step, each null without one (a measured run has none).
+[[nodiscard]] nlohmann::json predicted_record(
+    const std::optional<analysis::ReversalPrediction>& predicted);
 
 /// A readable fixed-width table of the runs.
 [[nodiscard]] std::string reversal_table(const std::vector<ReversalRun>& runs);

@@ -100,4 +100,14 @@ class SeriesWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+/// A command's output set completed: the series of each job (`job.series`, a
+/// std::optional<SeriesWriter> that is set) committed in job order, `summary` written as
+/// summary.json, then `dir` committed.
+template <class Jobs>
+[[nodiscard]] Result<void> commit_outputs(OutputDir& dir, Jobs& jobs, const std::string& summary) {
+  for (auto& job : jobs) ROTSYNC_TRY(job.series->commit());
+  ROTSYNC_TRY(write_file_atomic(dir.path() / "summary.json", summary));
+  return dir.commit();
+}
+
 }  // namespace rotsync::report

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rotsync/analysis/tradeoff.hpp"
@@ -47,5 +48,11 @@ struct TradeoffReport {
 
 /// The largest peak/limit ratio of a point's axis loads (0 if nothing is limited).
 [[nodiscard]] double worst_load_ratio(const analysis::TradeoffPoint& p);
+
+/// What a point is, in words: the format `mcs` given its filter scale, "wcs", or the format
+/// `planned` given its tolerance (mm) and rotary tolerance (deg), e.g. "mcs x{:g}",
+/// "planned {:g} mm/{:g} deg".
+[[nodiscard]] std::string point_words(const analysis::TradeoffPoint& p, std::string_view mcs,
+                                      std::string_view planned);
 
 }  // namespace rotsync::report

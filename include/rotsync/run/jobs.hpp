@@ -6,9 +6,13 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
+#include <utility>
 #include <vector>
 
+#include "rotsync/error.hpp"
 #include "rotsync/report/series.hpp"
+#include "rotsync/run/parallel.hpp"
 #include "rotsync/run/progress.hpp"
 
 namespace rotsync::run {
@@ -28,5 +32,27 @@ using Job = std::function<void(std::size_t job, const CycleProgress& cycles)>;
 /// progress display is ended when every job has (also when one throws).
 void run_jobs(std::size_t n, const RunSettings& settings, const std::vector<double>& weights,
               const Job& job);
+
+/// out[k] = *job(k, cycles) for k = 0 … out.size()-1 on `threads` threads (`parallel_for`),
+/// `progress` (may be null) told each job's cycles and its end; a job returns Result<T>. The
+/// first error in job order, if a job failed.
+template <class T, class JobFn>
+Result<void> run_into(std::vector<T>& out, unsigned threads, ProgressMeter* progress,
+                      const JobFn& job) {
+  std::vector<std::optional<Error>> errors(out.size());
+  parallel_for(out.size(), threads, [&](std::size_t k) {
+    auto got = job(k, progress ? progress->for_run(k) : CycleProgress{});
+    if (got) {
+      out[k] = std::move(*got);
+    } else {
+      errors[k] = std::move(got.error());
+    }
+    if (progress) progress->run_done(k);
+  });
+  for (auto& e : errors) {
+    if (e) return Unexpected{std::move(*e)};
+  }
+  return {};
+}
 
 }  // namespace rotsync::run

@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "reader_impl.hpp"
+#include "rotsync/named.hpp"
 
 namespace rotsync::nc::detail {
 
@@ -205,28 +206,16 @@ class Evaluator {
     std::string name;
     while (e < t_.size() && is_letter(t_[e])) name += up(t_[e++]);
     enum class F { Sin, Cos, Tan, Asin, Acos, Atan, Sqrt, Abs };
-    F f;
-    if (name == "SIN")
-      f = F::Sin;
-    else if (name == "COS")
-      f = F::Cos;
-    else if (name == "TAN")
-      f = F::Tan;
-    else if (name == "ASIN")
-      f = F::Asin;
-    else if (name == "ACOS")
-      f = F::Acos;
-    else if (name == "ATAN")
-      f = F::Atan;
-    else if (name == "SQRT")
-      f = F::Sqrt;
-    else if (name == "ABS")
-      f = F::Abs;
-    else {
+    constexpr Named<F> k_functions[] = {{F::Sin, "SIN"},   {F::Cos, "COS"},   {F::Tan, "TAN"},
+                                        {F::Asin, "ASIN"}, {F::Acos, "ACOS"}, {F::Atan, "ATAN"},
+                                        {F::Sqrt, "SQRT"}, {F::Abs, "ABS"}};
+    const std::optional<F> named = parse_named(k_functions, name);
+    if (!named) {
       return fail(at, fmt::format("unknown function or operand '{}' (read: SIN COS TAN ASIN ACOS "
                                   "ATAN SQRT ABS)",
                                   name.substr(0, 40)));
     }
+    const F f = *named;
     pos_ = e;
     skip();
     const char open = s_ == ExprStyle::Iso ? '[' : '(';
