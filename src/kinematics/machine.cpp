@@ -10,6 +10,7 @@
 #include "rotsync/kinematics/prepared.hpp"
 #include "rotsync/kinematics/tool_frame.hpp"
 #include "rotsync/limits.hpp"
+#include "rotsync/named.hpp"
 
 namespace rotsync::kinematics {
 namespace {
@@ -48,17 +49,11 @@ KinematicType kinematic_type(const Machine& m) noexcept {
   return KinematicType::HeadTable;
 }
 
-const char* to_string(KinematicType t) noexcept {
-  switch (t) {
-    case KinematicType::TableTable:
-      return "table-table";
-    case KinematicType::HeadHead:
-      return "head-head";
-    case KinematicType::HeadTable:
-      return "head-table";
-  }
-  return "?";
-}
+constexpr Named<KinematicType> k_kinematic_types[] = {{KinematicType::TableTable, "table-table"},
+                                                      {KinematicType::HeadHead, "head-head"},
+                                                      {KinematicType::HeadTable, "head-table"}};
+
+const char* to_string(KinematicType t) noexcept { return name_of(k_kinematic_types, t).data(); }
 
 int tilt_axis(const Machine& m) noexcept {
   const double z0 = std::abs(m.rotary[0].direction.z());
@@ -66,24 +61,15 @@ int tilt_axis(const Machine& m) noexcept {
   return z0 <= z1 ? 0 : 1;
 }
 
-const char* to_string(Branch b) noexcept {
-  switch (b) {
-    case Branch::Continuity:
-      return "continuity";
-    case Branch::SymPlus:
-      return "sym+";
-    case Branch::SymMinus:
-      return "sym-";
-    case Branch::Shortest:
-      return "shortest";
-  }
-  return "?";
-}
+constexpr Named<Branch> k_branches[] = {{Branch::Continuity, "continuity"},
+                                        {Branch::SymPlus, "sym+"},
+                                        {Branch::SymMinus, "sym-"},
+                                        {Branch::Shortest, "shortest"}};
+
+const char* to_string(Branch b) noexcept { return name_of(k_branches, b).data(); }
 
 Result<Branch> parse_branch(const std::string& text) {
-  for (Branch b : {Branch::Continuity, Branch::SymPlus, Branch::SymMinus, Branch::Shortest}) {
-    if (text == to_string(b)) return b;
-  }
+  if (const auto b = parse_named(k_branches, text)) return *b;
   return fail_field(
       ErrorCode::InvalidArgument, "branch",
       fmt::format("branch must be continuity, sym+, sym- or shortest (got '{}')", text));
@@ -101,6 +87,28 @@ Machine paper_machine() {
   return m;
 }
 
+namespace {
+
+/// Travel min < max, and the dynamic limits (velocity, acceleration, jerk) finite and >= 0.
+Result<void> validate_limits(const Machine& m, char axis, double min, double max,
+                             const std::array<double, 3>& dynamic) {
+  if (!(min < max)) {
+    return fail(ErrorCode::InvalidArgument,
+                fmt::format("machine '{}': axis {} travel needs min < max", m.name, axis));
+  }
+  for (double lim : dynamic) {
+    if (!(lim >= 0.0) || !std::isfinite(lim)) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("machine '{}': axis {} dynamic limits must be finite and >= 0 "
+                              "(0 = not limited)",
+                              m.name, axis));
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
 Result<void> validate(const Machine& m) {
   for (const RotaryAxis& ax : m.rotary) {
     if (!ax.direction.allFinite() || std::abs(ax.direction.norm() - 1.0) > 1e-9) {
@@ -114,32 +122,12 @@ Result<void> validate(const Machine& m) {
                               "within ±{:g} mm",
                               m.name, ax.name, k_max_machine_length_mm));
     }
-    if (!(ax.min_rad < ax.max_rad)) {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("machine '{}': axis {} travel needs min < max", m.name, ax.name));
-    }
-    for (double lim : {ax.max_velocity_rad_s, ax.max_accel_rad_s2, ax.max_jerk_rad_s3}) {
-      if (!(lim >= 0.0) || !std::isfinite(lim)) {
-        return fail(ErrorCode::InvalidArgument,
-                    fmt::format("machine '{}': axis {} dynamic limits must be finite and >= 0 "
-                                "(0 = not limited)",
-                                m.name, ax.name));
-      }
-    }
+    ROTSYNC_TRY(validate_limits(m, ax.name, ax.min_rad, ax.max_rad,
+                                {ax.max_velocity_rad_s, ax.max_accel_rad_s2, ax.max_jerk_rad_s3}));
   }
   for (const LinearAxis& ax : m.linear) {
-    if (!(ax.min_mm < ax.max_mm)) {
-      return fail(ErrorCode::InvalidArgument,
-                  fmt::format("machine '{}': axis {} travel needs min < max", m.name, ax.name));
-    }
-    for (double lim : {ax.max_velocity_mm_s, ax.max_accel_mm_s2, ax.max_jerk_mm_s3}) {
-      if (!(lim >= 0.0) || !std::isfinite(lim)) {
-        return fail(ErrorCode::InvalidArgument,
-                    fmt::format("machine '{}': axis {} dynamic limits must be finite and >= 0 "
-                                "(0 = not limited)",
-                                m.name, ax.name));
-      }
-    }
+    ROTSYNC_TRY(validate_limits(m, ax.name, ax.min_mm, ax.max_mm,
+                                {ax.max_velocity_mm_s, ax.max_accel_mm_s2, ax.max_jerk_mm_s3}));
   }
   if (m.rotary[0].name == m.rotary[1].name) {
     return fail(ErrorCode::InvalidArgument,
