@@ -10,6 +10,7 @@
 #include "rotsync/report/plots.hpp"
 #include "rotsync/report/wire_json.hpp"
 #include "rotsync/run/dask.hpp"
+#include "rotsync/run/jobs.hpp"
 
 namespace rotsync::run {
 
@@ -142,19 +143,10 @@ Result<std::vector<SweepRun>> run_sweep_on_dask(const SweepRequest& request) {
 Result<std::vector<SweepRun>> run_sweep(const SweepSpec& spec, ProgressMeter* progress) {
   ROTSYNC_TRY(check_spec(spec));
   std::vector<SweepRun> runs = sweep_jobs(spec);
-  std::vector<std::optional<Error>> errors(runs.size());
-  parallel_for(runs.size(), spec.threads, [&](std::size_t k) {
-    auto got = run_sweep_job(spec, runs[k], progress ? progress->for_run(k) : CycleProgress{});
-    if (got) {
-      runs[k] = std::move(*got);
-    } else {
-      errors[k] = std::move(got.error());
-    }
-    if (progress) progress->run_done(k);
-  });
-  for (auto& e : errors) {
-    if (e) return Unexpected{std::move(*e)};
-  }
+  // Job k reads its own row (the settings) before its result replaces it.
+  ROTSYNC_TRY(run_into(runs, spec.threads, progress, [&](std::size_t k, const CycleProgress& cp) {
+    return run_sweep_job(spec, runs[k], cp);
+  }));
   return runs;
 }
 
