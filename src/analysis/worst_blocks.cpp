@@ -1,40 +1,49 @@
 #include "rotsync/analysis/worst_blocks.hpp"
 
-#include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace rotsync::analysis {
 
-WorstBlocks::WorstBlocks(const Path& path, std::size_t n) : path_(&path), n_(n) {
-  int last = 0;
-  for (const PathPoint& p : path.points) last = std::max(last, p.source_line);
-  if (n_ > 0) by_line_.resize(static_cast<std::size_t>(last) + 1);
+WorstBlocks::WorstBlocks(const Path& path, std::size_t n) : path_(&path), n_(n) {}
+
+void WorstBlocks::Kept::offer(const BlockError& b, std::size_t n) {
+  if (const auto it = error_of.find(b.line); it != error_of.end()) {
+    // The line is kept: its largest error so far is the kept one (the first to reach it).
+    if (!(b.error_mm > it->second)) return;
+    order.erase(BlockError{b.line, -1, 0.0, it->second});
+    order.insert(b);
+    it->second = b.error_mm;
+    return;
+  }
+  // Not kept: it was never among the worst n, or was dropped from them when n worse ones
+  // were kept. Either way an earlier run of this line was worse than every kept entry and
+  // so cannot count; this run counts if it is worse than the least of them.
+  if (order.size() == n) {
+    const auto least = std::prev(order.end());
+    if (!Worse{}(b, *least)) return;
+    error_of.erase(least->line);
+    order.erase(least);
+  }
+  order.insert(b);
+  error_of.emplace(b.line, b.error_mm);
 }
 
 void WorstBlocks::add(const Sample& s) {
   if (s.rapid || s.line <= 0 || n_ == 0) return;
   const double e = std::abs(s.error_mm);
-  const auto line = static_cast<std::size_t>(s.line);
-  if (line >= by_line_.size()) [[unlikely]]
-    by_line_.resize(line + 1);
-  BlockError& b = by_line_[line];
-  if (b.line == 0 || e > b.error_mm) {
-    b = {s.line, path_->points[s.near_segment].block_number, s.t_s, e};
+  if (s.line != run_.line) {
+    if (run_.line > 0) kept_.offer(run_, n_);
+    run_ = {s.line, path_->points[s.near_segment].block_number, s.t_s, e};
+  } else if (e > run_.error_mm) {
+    run_ = {s.line, path_->points[s.near_segment].block_number, s.t_s, e};
   }
 }
 
 std::vector<BlockError> WorstBlocks::finish() const {
-  std::vector<BlockError> all;  // in the order of the lines
-  for (const BlockError& b : by_line_) {
-    if (b.line > 0) all.push_back(b);
-  }
-  const auto worse = [](const BlockError& a, const BlockError& b) {
-    return a.error_mm != b.error_mm ? a.error_mm > b.error_mm : a.line < b.line;
-  };
-  const auto k = static_cast<std::ptrdiff_t>(std::min(n_, all.size()));
-  std::partial_sort(all.begin(), all.begin() + k, all.end(), worse);
-  all.resize(static_cast<std::size_t>(k));
-  return all;
+  Kept all = kept_;
+  if (run_.line > 0) all.offer(run_, n_);
+  return {all.order.begin(), all.order.end()};
 }
 
 }  // namespace rotsync::analysis

@@ -5,6 +5,8 @@
 /// then the worst N lines.
 
 #include <cstddef>
+#include <set>
+#include <unordered_map>
 #include <vector>
 
 #include "rotsync/path.hpp"
@@ -20,8 +22,11 @@ struct BlockError {
   double error_mm = 0.0;  ///< its magnitude, mm
 };
 
-/// Streaming accumulator: memory grows with the program's lines (one entry per line up to
-/// the path's last, indexed by line: no search or allocation per sample), not with the run.
+/// Streaming accumulator: memory grows with `n`, not with the program or the run. Samples
+/// come in runs of one NC line (a block's cycles); at the end of a run its largest error is
+/// offered to the worst `n` kept so far (a line met again later, as in a loop, merges with
+/// its kept entry; one that was dropped could only come back with a larger error, which is
+/// then its largest).
 class WorstBlocks {
  public:
   /// `path` (for the N numbers) must outlive the accumulator; `n` blocks are kept.
@@ -31,9 +36,22 @@ class WorstBlocks {
   [[nodiscard]] std::vector<BlockError> finish() const;
 
  private:
+  /// Worse first: the larger error, then the earlier line.
+  struct Worse {
+    bool operator()(const BlockError& a, const BlockError& b) const {
+      return a.error_mm != b.error_mm ? a.error_mm > b.error_mm : a.line < b.line;
+    }
+  };
+  struct Kept {
+    std::set<BlockError, Worse> order;         ///< at most n, worst first
+    std::unordered_map<int, double> error_of;  ///< line -> its entry's error_mm in `order`
+    void offer(const BlockError& b, std::size_t n);
+  };
+
   const Path* path_;
   std::size_t n_;
-  std::vector<BlockError> by_line_;  ///< by NC line; line 0: no sample of that line yet
+  BlockError run_;  ///< the largest error of the current run of one line (line 0: none)
+  Kept kept_;
 };
 
 }  // namespace rotsync::analysis
