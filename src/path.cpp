@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -438,8 +439,7 @@ void build_segment_boxes(Path& path) {
   // Monotone runs: a run starts at a segment of nonzero length (its direction is e) and
   // takes the following segments while each advances along e by at least a quarter of its
   // length (zero-length segments always join).
-  reserve_huge(bx.run_of, m);
-  bx.run_of.resize(m);
+  reserve_huge(bx.run_of, m);  // appended in order of k, once each (no clearing first)
   for (std::size_t k = 1; k <= m;) {
     SegmentBoxes::Run r;
     r.first = k;
@@ -454,7 +454,7 @@ void build_segment_boxes(Path& path) {
           break;
         }
       }
-      bx.run_of[k - 1] = static_cast<std::uint32_t>(bx.runs.size());
+      bx.run_of.push_back(static_cast<std::uint32_t>(bx.runs.size()));
       r.bulge = std::max(r.bulge, arc_bulge(path, k));
     }
     r.last = k - 1;
@@ -466,21 +466,26 @@ void build_segment_boxes(Path& path) {
   if (m < 2) return;
   // The first level: a box over each 8 segments (the last over the rest).
   constexpr std::size_t k_span = std::size_t{1} << k_first_exponent;
-  std::vector<Box> level((m + k_span - 1) / k_span);
-  for (std::size_t i = 0; i < level.size(); ++i) {
+  // Each level written once as it is appended (no clearing first), huge pages asked for.
+  const std::size_t boxes = (m + k_span - 1) / k_span;
+  std::vector<Box> level;
+  reserve_huge(level, boxes);
+  for (std::size_t i = 0; i < boxes; ++i) {
     const std::size_t a = k_span * i, b = std::min(a + k_span, m);
     Box x = grown(box_of(path.points[a].tip, path.points[a + 1].tip), arc_bulge(path, a + 1));
     for (std::size_t k = a + 2; k <= b; ++k) {
       x = merge(x, grown(box_of(path.points[k - 1].tip, path.points[k].tip), arc_bulge(path, k)));
     }
-    level[i] = x;
+    level.push_back(x);
   }
+  bx.levels.reserve(std::bit_width(boxes) + 1);  // one level per halving, and the first
   bx.levels.push_back(std::move(level));
   while (bx.levels.back().size() > 1) {
     const std::vector<Box>& below = bx.levels.back();
-    std::vector<Box> up((below.size() + 1) / 2);
-    for (std::size_t i = 0; i < up.size(); ++i) {
-      up[i] = 2 * i + 1 < below.size() ? merge(below[2 * i], below[2 * i + 1]) : below[2 * i];
+    std::vector<Box> up;
+    reserve_huge(up, (below.size() + 1) / 2);
+    for (std::size_t i = 0; 2 * i < below.size(); ++i) {
+      up.push_back(2 * i + 1 < below.size() ? merge(below[2 * i], below[2 * i + 1]) : below[2 * i]);
     }
     bx.levels.push_back(std::move(up));
   }

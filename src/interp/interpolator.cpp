@@ -7,22 +7,26 @@
 #include <limits>
 
 #include "rotsync/limits.hpp"
+#include "rotsync/path_storage.hpp"
 
 namespace rotsync::interp {
 
 Interpolator::Interpolator(const Path& path, const InterpConfig& cfg) : path_(&path), cfg_(cfg) {
-  seg_t_.resize(path.size());
-  depart_t_.resize(path.size());
+  // Written once, first touch: huge pages asked for, no clearing before (resize would).
+  for (std::vector<double>* v : {&seg_t_, &depart_t_}) {
+    v->reserve(path.size());
+    advise_huge_pages(v->data(), v->capacity() * sizeof(double));
+  }
   auto hold = [&](std::size_t i) {
     const PathPoint& p = path.points[i];
     return p.dwell_s + (p.exact_stop ? cfg_.exact_stop_s : 0.0);
   };
-  seg_t_[0] = 0.0;
-  depart_t_[0] = hold(0);
+  seg_t_.push_back(0.0);
+  depart_t_.push_back(hold(0));
   for (std::size_t i = 1; i < path.size(); ++i) {
     const double len = path.s_mm[i] - path.s_mm[i - 1];
-    seg_t_[i] = depart_t_[i - 1] + len / path.points[i].feed_mm_s;
-    depart_t_[i] = seg_t_[i] + hold(i);
+    seg_t_.push_back(depart_t_[i - 1] + len / path.points[i].feed_mm_s);
+    depart_t_.push_back(seg_t_[i] + hold(i));
   }
   const double total = depart_t_.back() + cfg_.settle_s;
   cycles_ = std::ceil(total / cfg_.cycle_s - 1e-9) + 1.0;
