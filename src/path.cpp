@@ -436,16 +436,25 @@ void build_segment_boxes(Path& path) {
   const std::size_t m = path.points.size() < 2 ? 0 : path.points.size() - 1;
   bx.segments = 0;
   if (m < 1 || m >= std::numeric_limits<std::uint32_t>::max()) return;
-  // Monotone runs: a run starts at a segment of nonzero length (its direction is e) and
-  // takes the following segments while each advances along e by at least a quarter of its
-  // length (zero-length segments always join).
-  reserve_huge(bx.run_of, m);  // appended in order of k, once each (no clearing first)
+  // One pass over the points for both: monotone runs, and the first level of boxes, a box
+  // over each 8 segments (the last over the rest), each written once as it is appended (no
+  // clearing first), huge pages asked for.
+  // Runs: a run starts at a segment of nonzero length (its direction is e) and takes the
+  // following segments while each advances along e by at least a quarter of its length
+  // (zero-length segments always join).
+  constexpr std::size_t k_span = std::size_t{1} << k_first_exponent;
+  const std::size_t boxes = (m + k_span - 1) / k_span;
+  std::vector<Box> level;
+  reserve_huge(level, boxes);
+  reserve_huge(bx.run_of, m);  // appended in order of k, once each
   for (std::size_t k = 1; k <= m;) {
     SegmentBoxes::Run r;
     r.first = k;
     Vec3 e = Vec3::Zero();
     for (; k <= m; ++k) {
-      const Vec3 d = path.points[k].tip - path.points[k - 1].tip;
+      const Vec3& a = path.points[k - 1].tip;
+      const Vec3& b = path.points[k].tip;
+      const Vec3 d = b - a;
       const double len = d.norm();
       if (len > 0.0) {
         if (e.isZero()) {
@@ -455,7 +464,14 @@ void build_segment_boxes(Path& path) {
         }
       }
       bx.run_of.push_back(static_cast<std::uint32_t>(bx.runs.size()));
-      r.bulge = std::max(r.bulge, arc_bulge(path, k));
+      const double bulge = arc_bulge(path, k);
+      r.bulge = std::max(r.bulge, bulge);
+      const Box x = grown(box_of(a, b), bulge);
+      if ((k - 1) % k_span == 0) {
+        level.push_back(x);
+      } else {
+        level.back() = merge(level.back(), x);
+      }
     }
     r.last = k - 1;
     if (e.isZero()) e = Vec3::UnitX();  // only zero-length segments: any direction
@@ -464,20 +480,6 @@ void build_segment_boxes(Path& path) {
   }
   bx.segments = m;
   if (m < 2) return;
-  // The first level: a box over each 8 segments (the last over the rest).
-  constexpr std::size_t k_span = std::size_t{1} << k_first_exponent;
-  // Each level written once as it is appended (no clearing first), huge pages asked for.
-  const std::size_t boxes = (m + k_span - 1) / k_span;
-  std::vector<Box> level;
-  reserve_huge(level, boxes);
-  for (std::size_t i = 0; i < boxes; ++i) {
-    const std::size_t a = k_span * i, b = std::min(a + k_span, m);
-    Box x = grown(box_of(path.points[a].tip, path.points[a + 1].tip), arc_bulge(path, a + 1));
-    for (std::size_t k = a + 2; k <= b; ++k) {
-      x = merge(x, grown(box_of(path.points[k - 1].tip, path.points[k].tip), arc_bulge(path, k)));
-    }
-    level.push_back(x);
-  }
   bx.levels.reserve(std::bit_width(boxes) + 1);  // one level per halving, and the first
   bx.levels.push_back(std::move(level));
   while (bx.levels.back().size() > 1) {
