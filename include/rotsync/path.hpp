@@ -7,6 +7,7 @@
 /// arc's tessellation for consumers that need a polyline (docs/arcs.md).
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -19,7 +20,58 @@
 namespace rotsync {
 
 /// How the segment that ends at a point is travelled.
-enum class Motion { Feed, Rapid };
+enum class Motion : std::uint8_t { Feed, Rapid };
+
+/// Programmed rotary angles [R1, R2], rad, or none: the interface of
+/// `std::optional<std::array<double, 2>>` (to and from which it converts) in 16 bytes instead
+/// of 24. None is held as a signalling NaN of its own payload in R1, told by its bits: no
+/// arithmetic yields it (operations on NaNs give quiet ones), so every value, a NaN
+/// included, is held as given.
+class OptionalRotary {
+ public:
+  using value_type = std::array<double, 2>;
+
+  constexpr OptionalRotary() noexcept = default;
+  constexpr OptionalRotary(std::nullopt_t) noexcept {}               // NOLINT: as std::optional
+  constexpr OptionalRotary(const value_type& v) noexcept : v_(v) {}  // NOLINT
+  constexpr OptionalRotary(const std::optional<value_type>& o) noexcept {  // NOLINT
+    if (o) v_ = *o;
+  }
+  constexpr operator std::optional<value_type>() const {  // NOLINT: as std::optional
+    if (!has_value()) return std::nullopt;
+    return v_;
+  }
+
+  [[nodiscard]] constexpr bool has_value() const noexcept {
+    return std::bit_cast<std::uint64_t>(v_[0]) != k_none_bits;
+  }
+  constexpr explicit operator bool() const noexcept { return has_value(); }
+  constexpr const value_type& operator*() const noexcept { return v_; }
+  constexpr value_type& operator*() noexcept { return v_; }
+  constexpr const value_type* operator->() const noexcept { return &v_; }
+  constexpr value_type* operator->() noexcept { return &v_; }
+  [[nodiscard]] const value_type& value() const {
+    if (!has_value()) throw std::bad_optional_access();
+    return v_;
+  }
+  [[nodiscard]] constexpr value_type value_or(const value_type& d) const {
+    return has_value() ? v_ : d;
+  }
+  constexpr value_type& emplace(const value_type& v) noexcept { return v_ = v; }
+  constexpr void reset() noexcept { v_ = none(); }
+
+  friend constexpr bool operator==(const OptionalRotary& a, const OptionalRotary& b) {
+    return a.has_value() == b.has_value() && (!a.has_value() || a.v_ == b.v_);
+  }
+  friend constexpr bool operator==(const OptionalRotary& a, std::nullopt_t) {
+    return !a.has_value();
+  }
+
+ private:
+  static constexpr std::uint64_t k_none_bits = 0x7FF4'0000'0052'0752ULL;  // signalling NaN
+  static constexpr value_type none() { return {std::bit_cast<double>(k_none_bits), 0.0}; }
+  value_type v_ = none();
+};
 
 /// A circular or helical arc of the tool tip (one NC arc block), WCS. The point at fraction
 /// f in [0, 1] is centre + radius (cos(f sweep) e1 + sin(f sweep) e2) + f rise n, with the
@@ -47,25 +99,27 @@ struct PathArc {
 
 /// One vertex of a Path. The fields `feed_mm_s`, `motion` and `source_line` describe the
 /// straight segment that arrives at this point (they are ignored on the first point).
+/// 104 bytes (a path of 10^6 points is read and written several times as it is built: its
+/// size is much of the time), the 8-byte fields first.
 struct PathPoint {
-  Vec3 tip = Vec3::Zero();                      ///< tool tip, WCS, mm
-  Vec3 orientation = Vec3::UnitZ();             ///< unit tool vector, tip -> spindle, WCS
-  std::optional<std::array<double, 2>> rotary;  ///< programmed [R1, R2], rad, if given
-  double feed_mm_s = 0.0;                       ///< tool-tip feed on the arriving segment
-  Motion motion = Motion::Feed;
-  int source_line = 0;    ///< NC line (1-based), 0 if not from a file
-  int block_number = -1;  ///< N number of that NC block, -1 if none
+  Vec3 tip = Vec3::Zero();           ///< tool tip, WCS, mm
+  Vec3 orientation = Vec3::UnitZ();  ///< unit tool vector, tip -> spindle, WCS
+  OptionalRotary rotary;             ///< programmed [R1, R2], rad, if given
+  double feed_mm_s = 0.0;            ///< tool-tip feed on the arriving segment
   /// Standstill at this point after arriving, s (NC dwell G4). 0 = none.
   double dwell_s = 0.0;
+  /// The fraction of `Path::arcs[arc]` at this point, in [0, 1] (see `arc`).
+  double arc_f = 1.0;
+  int source_line = 0;    ///< NC line (1-based), 0 if not from a file
+  int block_number = -1;  ///< N number of that NC block, -1 if none
+  /// The arriving segment lies on `Path::arcs[arc]` (-1: straight), from the previous
+  /// point's `arc_f` (0 if that point is not on the same arc) to `arc_f` here.
+  std::int32_t arc = -1;
+  Motion motion = Motion::Feed;
   /// After arriving (and any dwell), stand still until the smoothed axes have settled (the
   /// interpolator's `exact_stop_s`, the filters' span in `simulate`) before the next
   /// segment, as controls do at the end of a rapid move.
   bool exact_stop = false;
-  /// The arriving segment lies on `Path::arcs[arc]` (-1: straight), from the previous
-  /// point's `arc_f` (0 if that point is not on the same arc) to `arc_f` here: the fraction
-  /// of the arc at this point, in [0, 1].
-  std::int32_t arc = -1;
-  double arc_f = 1.0;
 };
 
 /// Search data of `closest_point`, built by `make_path` (docs/fine-segments.md).

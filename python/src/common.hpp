@@ -13,7 +13,15 @@
 #include <vector>
 
 #include "rotsync/error.hpp"
+#include "rotsync/path.hpp"
 #include "rotsync/types.hpp"
+
+
+namespace pybind11::detail {
+/// PathPoint::rotary: None or a pair of floats, as std::optional<std::array<double, 2>>.
+template <>
+struct type_caster<rotsync::OptionalRotary> : optional_caster<rotsync::OptionalRotary> {};
+}  // namespace pybind11::detail
 
 namespace rotsync::python {
 

@@ -71,7 +71,10 @@ void init_path(py::module_& m) {
       .def(py::init([](const Vec3& tip, const Vec3& orientation,
                        std::optional<std::array<double, 2>> rotary, double feed_mm_s, Motion motion,
                        int source_line) {
-             return PathPoint{tip, orientation, rotary, feed_mm_s, motion, source_line};
+             PathPoint p;
+             p.tip = tip, p.orientation = orientation, p.rotary = rotary;
+             p.feed_mm_s = feed_mm_s, p.motion = motion, p.source_line = source_line;
+             return p;
            }),
            py::arg("tip"), py::arg("orientation") = Vec3(Vec3::UnitZ()),
            py::arg("rotary") = py::none(), py::arg("feed_mm_s") = 0.0,

@@ -129,7 +129,10 @@ Result<Path> reversal_path(const ReversalConfig& c, const kinematics::Machine& m
     rot[static_cast<std::size_t>(ri)] = deg_to_rad(c.peak_deg) * ramp;
     PathPoint p;
     p.tip = origin + c.offset_mm * g.error_dir + (c.y_start() + u) * g.feed_dir;
-    p.orientation = pm.orientation(kinematics::axis_trig(rot[0], rot[1]));
+    // The way back has the way out's angles (the same ramp value, 2 nb - i of nb): its
+    // orientations too, computed once.
+    p.orientation = i <= nb ? pm.orientation(kinematics::axis_trig(rot[0], rot[1]))
+                            : pts[static_cast<std::size_t>(2 * nb - i)].orientation;
     p.rotary = rot;
     p.feed_mm_s = feed;
     pts.push_back(p);
