@@ -58,6 +58,10 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/src/kinematics/axis_trig.cpp P
 # `omp simd` reductions (exact: min/max of the axis loads' blocks), no fast-math.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/analysis/axis_loads.cpp PROPERTIES
   COMPILE_OPTIONS "-fopenmp-simd")
+# The simulator's block loops with comparisons (clamps) vectorised: no FP traps assumed
+# (the values are those of the scalar code, which never traps either).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/sim/simulator.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-trapping-math")
 target_link_libraries(rotsync PRIVATE mvec m)
 
 # report/npz: numpy archives of the time series: read with minizip (Debian libminizip-dev),

@@ -197,7 +197,20 @@ void ReversalAccumulator::add(const Sample& s) {
 }
 
 void ReversalAccumulator::add_block(std::span<const Sample> block) {
-  for (const Sample& s : block) add(s);
+  // Window by window (each sees the same samples in the same order as through `add`); a
+  // block of samples in time order that ends before a window or starts after it adds nothing.
+  if (block.empty()) return;
+  const double first = block.front().t_s, last = block.back().t_s;
+  const auto feed = [&](Window& w, double Sample::*e) {
+    if (last < w.lo - 1e-9 || first > w.hi + 1e-9) return;
+    for (const Sample& s : block) w.add(s.t_s, s.*e);
+  };
+  feed(before_, &Sample::error_mm);
+  feed(after_, &Sample::error_mm);
+  if (with_act_) {
+    feed(before_act_, &Sample::error_act_mm);
+    feed(after_act_, &Sample::error_act_mm);
+  }
 }
 
 ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {

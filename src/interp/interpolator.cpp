@@ -79,8 +79,31 @@ double Interpolator::time_at(double s_mm) const {
 bool Interpolator::next(RefSample& out) { return advance(out); }
 
 std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
+  // `advance` cycle by cycle, with the segment's data read once per run of cycles on it.
   std::size_t n = 0;
-  while (n < max && advance(out[n])) ++n;
+  const std::size_t segs = seg_t_.size();
+  const double t_end = seg_t_.back(), length = path_->length_mm();
+  while (n < max && index_ < count_) {
+    const double t0 = static_cast<double>(index_) * cfg_.cycle_s;
+    while (seg_ + 1 < segs && t0 >= depart_t_[seg_]) ++seg_;
+    // The cycles before the reference leaves this segment (advance's loop would move on).
+    const double leave =
+        seg_ + 1 < segs ? depart_t_[seg_] : std::numeric_limits<double>::infinity();
+    const double d0 = depart_t_[seg_ - 1], s0 = path_->s_mm[seg_ - 1];
+    const double s1 = path_->s_mm[seg_], feed = path_->points[seg_].feed_mm_s;
+    const std::size_t stop = std::min(count_, index_ + (max - n));
+    std::size_t i = index_;
+    for (; i < stop; ++i, ++n) {
+      const double t = static_cast<double>(i) * cfg_.cycle_s;
+      if (t >= leave) break;
+      RefSample& o = out[n];
+      o.index = i;
+      o.t_s = t;
+      o.s_mm = t >= t_end ? length : std::min(s0 + std::max(0.0, t - d0) * feed, s1);
+      o.segment = t > d0 ? seg_ : seg_ - 1;
+    }
+    index_ = i;
+  }
   return n;
 }
 

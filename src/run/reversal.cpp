@@ -60,8 +60,9 @@ Result<void> run_slot(const ReversalRequest& q, const std::filesystem::path& dir
   sim.scheme = slot.scheme;
   sim.progress = cycles;
   analysis::AxisLoadAccumulator loads(q.machine, q.sim.filter.cycle_s);
+  const bool with_series = q.run.series.format != report::SeriesFormat::None;
   auto summary = analysis::run_reversal_blocks(t, q.machine, sim, [&](std::span<const Sample> b) {
-    w->add_block(b);
+    if (with_series) w->add_block(b);  // --series none: no writer call at all
     loads.add_block(b);
   });
   if (!summary) return Unexpected{summary.error()};

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -93,6 +94,11 @@ struct Block {
   std::array<Lane, 4> trig;  ///< cos R1, sin R1, cos R2, sin R2 of `ref` or `cmd`
   Lane s_cmd, s_rot;         ///< WCS: filtered path length (linear, rotary axes' chain)
   Lane s_lo, s_hi;           ///< range of the closest-point search
+  /// Stage 3b: the closest points of the whole block when every range lies inside the
+  /// hinted straight segment (`near_all`), else each is searched in stage 4.
+  bool near_all = false;
+  std::array<Lane, 3> near;  ///< the closest point
+  Lane near_s, near_d2;      ///< its path length and squared distance
 };
 
 /// The axes' chain over a block, and its AVX2 variant: the same arithmetic element by
@@ -183,7 +189,7 @@ struct Simulator::Workspace {
     for (; n < count; ++n) {
       const interp::RefSample& r = b.r[n];
       if (programmed) {
-        const PathPosition q = position_at(path, r.s_mm, hint_ref);
+        const PathPosition q = position(r.s_mm, hint_ref);
         const Vec3 tip = tip_at(path, q);
         const std::array<double, 2> rot = rotary_at(path, q);
         set_axes(b.ref, n, Axes5{{tip.x(), tip.y(), tip.z(), rot[0], rot[1]}});
@@ -267,7 +273,7 @@ struct Simulator::Workspace {
       const double s_cmd = b.s_cmd[i];
       double s_min = s_cmd, s_max = s_cmd;
       if (wcs_deferred) {
-        const PathPosition q = position_at(path, s_cmd, hint_cmd);
+        const PathPosition q = position(s_cmd, hint_cmd);
         const Vec3 tip = tip_at(path, q);
         const std::array<double, 2> rot = rotary_at(path, q);
         set_axes(b.cmd, i, Axes5{{tip.x(), tip.y(), tip.z(), rot[0], rot[1]}});
@@ -316,6 +322,57 @@ struct Simulator::Workspace {
                    trig(), n);
   }
 
+  /// Stage 3b: `nearest` of every tip of the block in one loop where each range lies inside
+  /// the hinted straight segment k (nearest's fast case, the same arithmetic element by
+  /// element: the closest point of segment k, the hint left at k); else near_all is false.
+  void near_block(std::size_t n) {
+    Block& b = *block;
+    b.near_all = false;
+    const std::size_t k = hint_near;
+    const auto& s = path.s_mm;
+    if (k < 1 || k >= s.size() || path.points[k].arc >= 0) return;
+    const double s0 = s[k - 1], s1 = s[k];
+    bool inside = true;
+    for (std::size_t i = 0; i < n; ++i) {
+      inside &= (s0 < std::max(0.0, b.s_lo[i])) & (b.s_hi[i] < s1);
+    }
+    if (!inside) return;
+    const Vec3& a = path.points[k - 1].tip;
+    const Vec3 ab = path.points[k].tip - a;
+    const double len = s1 - s0;  // > 0: the range lies inside
+    const double len2 = len * len;
+    const double ax = a.x(), ay = a.y(), az = a.z(), bx = ab.x(), by = ab.y(), bz = ab.z();
+    const double *px = b.tip[0].data(), *py = b.tip[1].data(), *pz = b.tip[2].data();
+    double *nx = b.near[0].data(), *ny = b.near[1].data(), *nz = b.near[2].data();
+    double *ns = b.near_s.data(), *nd = b.near_d2.data();
+#pragma GCC ivdep
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dot = (px[i] - ax) * bx + (py[i] - ay) * by + (pz[i] - az) * bz;
+      const double q = dot / len2;
+      const double u = std::min(std::max(q, 0.0), 1.0);  // std::clamp(q, 0.0, 1.0)
+      const double cx = ax + u * bx, cy = ay + u * by, cz = az + u * bz;
+      const double ex = px[i] - cx, ey = py[i] - cy, ez = pz[i] - cz;
+      const double d2 = ex * ex + ey * ey + ez * ez;
+      nx[i] = cx, ny[i] = cy, nz[i] = cz;
+      ns[i] = s0 + u * len;
+      nd[i] = d2;  // its root in near_of (a root here would keep the loop scalar: errno)
+    }
+    // A non-finite tip gives a non-finite distance here as there: measure fails on it.
+    b.near_all = true;
+  }
+
+  /// The closest point of cycle i's tip: stage 3b's, else `nearest`.
+  [[nodiscard]] ClosestPoint near_of(std::size_t i, const Vec3& tip) {
+    const Block& b = *block;
+    if (!b.near_all) return nearest(tip, b.s_lo[i], b.s_hi[i], hint_near);
+    ClosestPoint cp;
+    cp.point = Vec3(b.near[0][i], b.near[1][i], b.near[2][i]);
+    cp.s_mm = b.near_s[i];
+    cp.distance_mm = std::sqrt(b.near_d2[i]);
+    cp.segment = hint_near;
+    return cp;
+  }
+
   /// Stages 1 to 3 of the next block; false at the end of the run.
   Result<bool> next_block() {
     auto got = reference();
@@ -331,17 +388,18 @@ struct Simulator::Workspace {
       ROTSYNC_TRY(command_wcs(n_block));
     }
     tips(n_block);
+    near_block(n_block);
     return true;
   }
 
   /// Stage 4 for cycle i of the block: contour error and stats; with `out`, the whole
   /// sample (and the servo, which runs only then: `full` is set whenever there is one).
   /// False with `failure` set on an error (no Result per cycle: its Error is not free).
-  [[nodiscard]] bool measure(std::size_t i, Sample* out) {
+  [[nodiscard]] [[gnu::always_inline]] bool measure(std::size_t i, Sample* out) {
     const Block& b = *block;
     const interp::RefSample& r = b.r[i];
     const Vec3 tip(b.tip[0][i], b.tip[1][i], b.tip[2][i]);
-    const ClosestPoint cp = closest_point(path, tip, b.s_lo[i], b.s_hi[i], hint_near);
+    const ClosestPoint cp = near_of(i, tip);
     const double error = cfg.error_dir ? (tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
     // A non-finite tip makes its distance to the path non-finite.
     if (!std::isfinite(error) || !std::isfinite(cp.distance_mm)) {
@@ -381,8 +439,7 @@ struct Simulator::Workspace {
     if (with_servo) {
       smp.act = servo_bank->step(smp.cmd);
       smp.tip_act = pm.forward_tip(smp.act.linear(), kinematics::axis_trig(smp.act[3], smp.act[4]));
-      const ClosestPoint ca =
-          closest_point(path, smp.tip_act, b.s_lo[i] - act_lag_mm, b.s_hi[i], hint_act);
+      const ClosestPoint ca = nearest(smp.tip_act, b.s_lo[i] - act_lag_mm, b.s_hi[i], hint_act);
       smp.distance_act_mm = ca.distance_mm;
       smp.error_act_mm =
           cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
@@ -397,6 +454,44 @@ struct Simulator::Workspace {
       }
     }
     return true;
+  }
+
+  /// `position_at`, without the call where s lies on the hinted segment (the same
+  /// arithmetic: the search would stay there).
+  [[nodiscard]] PathPosition position(double s_mm, std::size_t& hint) const {
+    const std::size_t k = hint;
+    const auto& s = path.s_mm;
+    const double sc = std::clamp(s_mm, 0.0, path.length_mm());
+    if (k >= 1 && k < s.size() && s[k - 1] <= sc && sc <= s[k]) [[likely]] {
+      const double s0 = s[k - 1], len = s[k] - s0;
+      return {k, len > 0.0 ? std::clamp((sc - s0) / len, 0.0, 1.0) : 1.0};
+    }
+    return position_at(path, s_mm, hint);
+  }
+
+  /// `closest_point`, without the call where the range lies inside the hinted straight
+  /// segment: closest_point then visits that segment alone, with this arithmetic.
+  [[nodiscard]] ClosestPoint nearest(const Vec3& p, double s_lo_mm, double s_hi_mm,
+                                     std::size_t& hint) const {
+    const std::size_t k = hint;
+    const auto& s = path.s_mm;
+    if (k >= 1 && k < s.size() && s[k - 1] < std::max(0.0, s_lo_mm) && s_hi_mm < s[k] &&
+        path.points[k].arc < 0) [[likely]] {
+      const Vec3& a = path.points[k - 1].tip;
+      const Vec3 ab = path.points[k].tip - a;
+      const double len = s[k] - s[k - 1];
+      const double u = len > 0.0 ? std::clamp((p - a).dot(ab) / (len * len), 0.0, 1.0) : 0.0;
+      const double d2 = (p - (a + u * ab)).squaredNorm();
+      if (d2 < std::numeric_limits<double>::infinity()) [[likely]] {
+        ClosestPoint best;
+        best.point = a + u * (path.points[k].tip - a);
+        best.s_mm = s[k - 1] + u * len;
+        best.distance_mm = std::sqrt(d2);
+        best.segment = k;
+        return best;
+      }
+    }
+    return closest_point(path, p, s_lo_mm, s_hi_mm, hint);
   }
 
   bool failed(ErrorCode code, std::string message) {

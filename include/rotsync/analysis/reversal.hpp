@@ -127,7 +127,7 @@ class ReversalAccumulator {
   ReversalAccumulator(const testpiece::ReversalConfig& cfg, const ReversalWindows& windows,
                       double act_settle_s = -1.0);
   void add(const Sample& s);
-  /// `add` of each sample of a block.
+  /// `add` of each sample of a block (in time order, as a SampleBlockSink's).
   void add_block(std::span<const Sample> block);
   [[nodiscard]] ReversalSummary finish(const SimStats& stats) const;
 
