@@ -185,7 +185,7 @@ struct Simulator::Workspace {
   Result<std::size_t> reference() {
     Block& b = *block;
     const std::size_t count = gen->next_block(b.r.data(), k_block);
-    std::size_t n = 0;
+    std::size_t n = programmed && programmed_block(count) ? count : 0;
     for (; n < count; ++n) {
       const interp::RefSample& r = b.r[n];
       if (programmed) {
@@ -210,6 +210,40 @@ struct Simulator::Workspace {
       pm.linear_for(xyz(b.ref), trig(), n);
     }
     return n;
+  }
+
+  /// Stage 1 of programmed angles in one loop where every s of the block lies on the hinted
+  /// straight segment k (`position`'s fast case, then tip_at and rotary_at: the same
+  /// arithmetic element by element, the hint left at k). False (nothing done) otherwise.
+  bool programmed_block(std::size_t n) {
+    Block& b = *block;
+    const std::size_t k = hint_ref;
+    const auto& s = path.s_mm;
+    if (k < 1 || k >= s.size() || path.points[k].arc >= 0) return false;
+    const double s0 = s[k - 1], s1 = s[k], len = s1 - s0, length = path.length_mm();
+    if (!(len > 0.0)) return false;
+    Lane& u = b.s_lo;  // scratch until stage 2 sets it
+    bool inside = true;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double sc = std::clamp(b.r[i].s_mm, 0.0, length);
+      inside &= (s0 <= sc) & (sc <= s1);
+      u[i] = sc;
+    }
+    if (!inside) return false;
+    const PathPoint &pa = path.points[k - 1], &pb = path.points[k];
+    const double ax = pa.tip.x(), ay = pa.tip.y(), az = pa.tip.z();
+    const double dx = pb.tip.x() - ax, dy = pb.tip.y() - ay, dz = pb.tip.z() - az;
+    const double r0 = (*pa.rotary)[0], r1 = (*pa.rotary)[1];
+    const double d0 = (*pb.rotary)[0] - r0, d1 = (*pb.rotary)[1] - r1;
+    double *x = b.ref[0].data(), *y = b.ref[1].data(), *z = b.ref[2].data();
+    double *c0 = b.ref[3].data(), *c1 = b.ref[4].data(), *up = u.data();
+#pragma GCC ivdep
+    for (std::size_t i = 0; i < n; ++i) {
+      const double f = std::min(std::max((up[i] - s0) / len, 0.0), 1.0);  // std::clamp
+      x[i] = ax + f * dx, y[i] = ay + f * dy, z[i] = az + f * dz;
+      c0[i] = r0 + f * d0, c1[i] = r1 + f * d1;
+    }
+    return true;
   }
 
   /// Stage 2, MCS: the reference axes through the filters.
