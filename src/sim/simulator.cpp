@@ -93,6 +93,7 @@ struct Block {
   std::array<Lane, 3> tip;   ///< commanded tool tip
   std::array<Lane, 4> trig;  ///< cos R1, sin R1, cos R2, sin R2 of `ref` or `cmd`
   Lane s_cmd, s_rot;         ///< WCS: filtered path length (linear, rotary axes' chain)
+  Lane s_ref;                ///< the reference's path length (r[i].s_mm as one array)
   Lane s_lo, s_hi;           ///< range of the closest-point search
   /// Stage 3b: the closest points of the whole block when every range lies inside the
   /// hinted straight segment (`near_all`), else each is searched in stage 4.
@@ -185,6 +186,7 @@ struct Simulator::Workspace {
   Result<std::size_t> reference() {
     Block& b = *block;
     const std::size_t count = gen->next_block(b.r.data(), k_block);
+    for (std::size_t i = 0; i < count; ++i) b.s_ref[i] = b.r[i].s_mm;
     std::size_t n = programmed && programmed_block(count) ? count : 0;
     for (; n < count; ++n) {
       const interp::RefSample& r = b.r[n];
@@ -223,13 +225,13 @@ struct Simulator::Workspace {
     const double s0 = s[k - 1], s1 = s[k], len = s1 - s0, length = path.length_mm();
     if (!(len > 0.0)) return false;
     Lane& u = b.s_lo;  // scratch until stage 2 sets it
-    bool inside = true;
+    long outside = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const double sc = std::clamp(b.r[i].s_mm, 0.0, length);
-      inside &= (s0 <= sc) & (sc <= s1);
+      const double sc = std::clamp(b.s_ref[i], 0.0, length);
+      outside += static_cast<long>(!((s0 <= sc) & (sc <= s1)));
       u[i] = sc;
     }
-    if (!inside) return false;
+    if (outside != 0) return false;
     const PathPoint &pa = path.points[k - 1], &pb = path.points[k];
     const double ax = pa.tip.x(), ay = pa.tip.y(), az = pa.tip.z();
     const double dx = pb.tip.x() - ax, dy = pb.tip.y() - ay, dz = pb.tip.z() - az;
@@ -239,7 +241,9 @@ struct Simulator::Workspace {
     double *c0 = b.ref[3].data(), *c1 = b.ref[4].data(), *up = u.data();
 #pragma GCC ivdep
     for (std::size_t i = 0; i < n; ++i) {
-      const double f = std::min(std::max((up[i] - s0) / len, 0.0), 1.0);  // std::clamp
+      // position_at's std::clamp(f, 0, 1) is a no-op here: s0 <= s <= s1, and rounding
+      // is monotone, so 0 <= s - s0 <= len and 0 <= f <= 1.
+      const double f = (up[i] - s0) / len;
       x[i] = ax + f * dx, y[i] = ay + f * dy, z[i] = az + f * dz;
       c0[i] = r0 + f * d0, c1[i] = r1 + f * d1;
     }
@@ -256,14 +260,21 @@ struct Simulator::Workspace {
     } else {
       for (std::size_t k = 0; k < 5; ++k) axis_chains[k].step_block({b.cmd[k].data()}, n);
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles
-      // ago (0 before the start, the standstill). It bounds the closest-point search.
-      const double s_ref = b.r[i].s_mm, s_old = s_hist[hist_pos];
-      s_hist[hist_pos] = s_ref;
-      if (++hist_pos == s_hist.size()) hist_pos = 0;
-      b.s_lo[i] = std::min(s_old, s_ref) - k_search_margin_mm;
-      b.s_hi[i] = s_ref + k_search_margin_mm;
+    // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles ago
+    // (0 before the start, the standstill). It bounds the closest-point search. By runs of
+    // slots up to the ring's end (no wrap inside a run).
+    for (std::size_t i = 0; i < n;) {
+      const std::size_t run = std::min(n - i, s_hist.size() - hist_pos);
+      double* h = s_hist.data() + hist_pos;
+      for (std::size_t j = 0; j < run; ++j) {
+        const double s_ref = b.s_ref[i + j], s_old = h[j];
+        h[j] = s_ref;
+        b.s_lo[i + j] = std::min(s_old, s_ref) - k_search_margin_mm;
+        b.s_hi[i + j] = s_ref + k_search_margin_mm;
+      }
+      i += run;
+      hist_pos += run;
+      if (hist_pos == s_hist.size()) hist_pos = 0;
     }
   }
 
@@ -366,11 +377,11 @@ struct Simulator::Workspace {
     const auto& s = path.s_mm;
     if (k < 1 || k >= s.size() || path.points[k].arc >= 0) return;
     const double s0 = s[k - 1], s1 = s[k];
-    bool inside = true;
+    long outside = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      inside &= (s0 < std::max(0.0, b.s_lo[i])) & (b.s_hi[i] < s1);
+      outside += static_cast<long>(!((s0 < std::max(0.0, b.s_lo[i])) & (b.s_hi[i] < s1)));
     }
-    if (!inside) return;
+    if (outside != 0) return;
     const Vec3& a = path.points[k - 1].tip;
     const Vec3 ab = path.points[k].tip - a;
     const double len = s1 - s0;  // > 0: the range lies inside
@@ -383,7 +394,11 @@ struct Simulator::Workspace {
     for (std::size_t i = 0; i < n; ++i) {
       const double dot = (px[i] - ax) * bx + (py[i] - ay) * by + (pz[i] - az) * bz;
       const double q = dot / len2;
-      const double u = std::min(std::max(q, 0.0), 1.0);  // std::clamp(q, 0.0, 1.0)
+      ns[i] = std::min(std::max(q, 0.0), 1.0);  // std::clamp(q, 0.0, 1.0), kept here
+    }
+#pragma GCC ivdep
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = ns[i];
       const double cx = ax + u * bx, cy = ay + u * by, cz = az + u * bz;
       const double ex = px[i] - cx, ey = py[i] - cy, ez = pz[i] - cz;
       const double d2 = ex * ex + ey * ey + ez * ez;

@@ -1,0 +1,150 @@
+// The simulator's and the interpolator's block fast paths (issue 25): on a straight run the
+// closest point of each cycle is taken in one loop over the block instead of a search, the
+// reference pose of programmed angles likewise, and the interpolator fills a block segment
+// by segment. Checked against what does not share their code: the projection onto the line
+// (a closed form), the interpolator's cycle-by-cycle `next`, and the reversal accumulator
+// fed sample by sample.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <span>
+#include <vector>
+
+#include "rotsync/analysis/reversal.hpp"
+#include "rotsync/interp/interpolator.hpp"
+#include "rotsync/kinematics/catalog.hpp"
+#include "rotsync/sim/simulator.hpp"
+#include "rotsync/testpiece/reversal.hpp"
+
+namespace rotsync {
+namespace {
+
+/// One straight segment along +X, with programmed angles (C turns) or without.
+Path straight_line(bool programmed) {
+  std::vector<PathPoint> pts(2);
+  pts[0].tip = Vec3(-40, 5, 0);
+  pts[1].tip = Vec3(60, 5, 0);
+  pts[1].feed_mm_s = 50.0;  // 2 s
+  if (programmed) {
+    pts[0].rotary = std::array<double, 2>{0.0, 0.0};
+    pts[1].rotary = std::array<double, 2>{0.0, 0.3};
+  }
+  return make_path(pts).value_or_throw();
+}
+
+// Every cycle's nearest point of a single straight segment is the tip's projection onto it:
+// distance |(p − a) × e|, path length (p − a)·e (within the segment: the filters only lag).
+void expect_projection(bool programmed, smoothing::Scheme scheme) {
+  SCOPED_TRACE(::testing::Message()
+               << "programmed " << programmed << " scheme " << static_cast<int>(scheme));
+  const kinematics::Machine m = kinematics::paper_machine();
+  const Path path = straight_line(programmed);
+  SimConfig sim;
+  sim.scheme = scheme;
+  const Vec3 a = path.points[0].tip;
+  const Vec3 e = (path.points[1].tip - a).normalized();
+  std::size_t n = 0;
+  double worst_d = 0.0, worst_s = 0.0;
+  auto st = simulate_blocks(path, m, sim, [&](std::span<const Sample> block) {
+    for (const Sample& s : block) {
+      const Vec3 d = s.tip - a;
+      const double along = d.dot(e);
+      worst_d = std::max(worst_d, std::abs(s.distance_mm - d.cross(e).norm()));
+      worst_s = std::max(worst_s, std::abs(s.s_near_mm - std::clamp(along, 0.0, 100.0)));
+      EXPECT_EQ(s.near_segment, 1u);
+      ++n;
+    }
+  });
+  ASSERT_TRUE(st) << st.error().message;
+  EXPECT_EQ(n, st->cycles);
+  EXPECT_GT(n, 2000u);
+  EXPECT_LT(worst_d, 1e-9);
+  EXPECT_LT(worst_s, 1e-9);
+}
+
+TEST(BlockFastPaths, ClosestPointOnAStraightSegmentIsTheProjection) {
+  for (bool programmed : {false, true}) {
+    for (auto scheme : {smoothing::Scheme::Mcs, smoothing::Scheme::Wcs}) {
+      expect_projection(programmed, scheme);
+    }
+  }
+}
+
+// The programmed angles' reference on the segment is linear in s (rotary_at's closed form).
+TEST(BlockFastPaths, ProgrammedReferenceAnglesAreLinearInPathLength) {
+  const kinematics::Machine m = kinematics::paper_machine();
+  const Path path = straight_line(true);
+  std::size_t n = 0;
+  auto st = simulate_blocks(path, m, SimConfig{}, [&](std::span<const Sample> block) {
+    for (const Sample& s : block) {
+      const double f = std::clamp(s.s_ref_mm / 100.0, 0.0, 1.0);
+      ASSERT_NEAR(s.ref[4], 0.3 * f, 1e-12) << s.t_s;
+      ASSERT_NEAR(s.ref[3], 0.0, 1e-15) << s.t_s;
+      ++n;
+    }
+  });
+  ASSERT_TRUE(st) << st.error().message;
+  EXPECT_EQ(n, st->cycles);
+}
+
+// next_block's segment runs give next's samples, bit for bit, across dwells, exact stops and
+// zero-length segments, whatever the block size.
+TEST(BlockFastPaths, InterpolatorBlocksEqualItsCycleByCycleSamples) {
+  std::vector<PathPoint> pts(6);
+  pts[1].tip = Vec3(10, 0, 0), pts[1].feed_mm_s = 10.0, pts[1].dwell_s = 0.0125;
+  pts[2].tip = Vec3(10, 0, 0), pts[2].feed_mm_s = 5.0;  // zero length
+  pts[3].tip = Vec3(10, 7.3, 0), pts[3].feed_mm_s = 40.0, pts[3].exact_stop = true;
+  pts[3].motion = Motion::Rapid;
+  pts[4].tip = Vec3(0, 7.3, 1), pts[4].feed_mm_s = 33.3;
+  pts[5].tip = Vec3(0, 0, 1), pts[5].feed_mm_s = 12.5, pts[5].dwell_s = 0.1;
+  const Path p = make_path(pts).value_or_throw();
+  const interp::InterpConfig cfg{0.001, 0.05, 0.02};
+  interp::Interpolator one(p, cfg);
+  std::vector<interp::RefSample> want;
+  for (interp::RefSample r; one.next(r);) want.push_back(r);
+  ASSERT_EQ(want.size(), one.cycle_count());
+  for (std::size_t size : {1u, 7u, 256u}) {
+    SCOPED_TRACE(size);
+    interp::Interpolator blocks(p, cfg);
+    std::vector<interp::RefSample> got(want.size() + size);
+    std::size_t n = 0;
+    while (const std::size_t k = blocks.next_block(got.data() + n, size)) n += k;
+    ASSERT_EQ(n, want.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(got[i].index, want[i].index) << i;
+      ASSERT_EQ(got[i].t_s, want[i].t_s) << i;
+      ASSERT_EQ(got[i].s_mm, want[i].s_mm) << i;
+      ASSERT_EQ(got[i].segment, want[i].segment) << i;
+    }
+  }
+}
+
+// The accumulator fed a block at a time (window by window) sums what it sums fed sample by
+// sample: the same plateaus, spreads and tilts, bit for bit.
+TEST(BlockFastPaths, ReversalWindowsByBlockEqualThemSampleBySample) {
+  const kinematics::Machine m = kinematics::paper_machine();
+  testpiece::ReversalConfig t;
+  SimConfig sim = analysis::reversal_sim_config(t, SimConfig{});
+  const Path path = testpiece::reversal_path(t, m).value_or_throw();
+  analysis::ReversalAccumulator by_block(t, sim.filter, 0.0), by_sample(t, sim.filter, 0.0);
+  sim.servo = servo::ServoConfig{};
+  auto st = simulate_blocks(path, m, sim, [&](std::span<const Sample> block) {
+    by_block.add_block(block);
+    for (const Sample& s : block) by_sample.add(s);
+  });
+  ASSERT_TRUE(st) << st.error().message;
+  const analysis::ReversalSummary a = by_block.finish(*st), b = by_sample.finish(*st);
+  ASSERT_TRUE(a.plateau_before_mm && b.plateau_before_mm);
+  EXPECT_EQ(*a.plateau_before_mm, *b.plateau_before_mm);
+  EXPECT_EQ(*a.plateau_after_mm, *b.plateau_after_mm);
+  EXPECT_EQ(a.plateau_before_spread_mm, b.plateau_before_spread_mm);
+  EXPECT_EQ(a.plateau_after_spread_mm, b.plateau_after_spread_mm);
+  EXPECT_EQ(a.plateau_before_tilt, b.plateau_before_tilt);
+  EXPECT_EQ(a.plateau_after_tilt_u, b.plateau_after_tilt_u);
+  ASSERT_TRUE(a.plateau_before_act_mm && b.plateau_before_act_mm);
+  EXPECT_EQ(*a.plateau_before_act_mm, *b.plateau_before_act_mm);
+  EXPECT_EQ(*a.plateau_after_act_mm, *b.plateau_after_act_mm);
+}
+
+}  // namespace
+}  // namespace rotsync
