@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -57,12 +58,17 @@ Result<ProgramSimResult> simulate_job(const nc::Program& program, const ProgramT
     loads.emplace(machine, dt);
   }
   analysis::WorstBlocks worst(path, worst_blocks);
-  auto st = simulator->run([&](const Sample& s) {
-    worst.add(s);
-    if (acc) acc->add(s);
-    if (sacc) sacc->add(s);
-    if (loads) loads->add(s);
-    if (sink) sink(s);
+  // A block at a time (the accumulators are independent: each sees every sample in order).
+  auto st = simulator->run_blocks([&](std::span<const Sample> block) {
+    for (const Sample& s : block) worst.add(s);
+    if (acc) acc->add_block(block);
+    if (sacc) {
+      for (const Sample& s : block) sacc->add(s);
+    }
+    if (loads) loads->add_block(block);
+    if (sink) {
+      for (const Sample& s : block) sink(s);
+    }
   });
   if (!st) return Unexpected{st.error()};
   ProgramSimResult out;

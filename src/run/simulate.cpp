@@ -96,12 +96,12 @@ Result<report::SimulateReport> simulate(const SimulateRequest& q) {
     sim.ik = q.read.ik;
     sim.progress = cycles;
     report::SeriesWriter* w = slots[i].series ? &*slots[i].series : nullptr;
-    slots[i].result = simulate_job(
-        *prog, *test, machine, sim,
-        [w](const Sample& s) {
-          if (w) w->add(s);
-        },
-        q.worst_blocks);
+    // --series none (or no output directory): no sink at all.
+    SampleSink sink;
+    if (w && q.run.series.format != report::SeriesFormat::None) {
+      sink = [w](const Sample& s) { w->add(s); };
+    }
+    slots[i].result = simulate_job(*prog, *test, machine, sim, sink, q.worst_blocks);
   });
   for (std::size_t i = 0; i < slots.size(); ++i) {
     auto& r = *slots[i].result;
