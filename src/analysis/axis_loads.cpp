@@ -212,6 +212,24 @@ void AxisLoadAccumulator::add_steady(double t_s, const Axes5& cmd, int line, boo
   ++n_;
 }
 
+void AxisLoadAccumulator::add_columns(const SampleColumns& c) {
+  Pending& p = pending_;
+  for (std::size_t i = 0; i < c.n;) {
+    const std::size_t k = p.n, m = std::min(c.n - i, k_block - k);
+    std::copy_n(c.t_s + i, m, p.t.data() + k);
+    for (std::size_t a = 0; a < 5; ++a) std::copy_n(c.cmd[a] + i, m, p.q[a].data() + k);
+    std::copy_n(c.line + i, m, p.line.data() + k);
+    for (std::size_t j = 0; j < m; ++j) {
+      const int b = c.ref_line[i + j];
+      p.block_line[k + j] = b < 0 ? c.line[i + j] : b;
+    }
+    std::copy_n(c.rapid + i, m, p.rapid.data() + k);
+    i += m;
+    p.n += m;
+    if (p.n == k_block) flush();
+  }
+}
+
 void AxisLoadAccumulator::flush() {
   Pending& p = pending_;
   if (!flush_block()) {

@@ -213,6 +213,22 @@ void ReversalAccumulator::add_block(std::span<const Sample> block) {
   }
 }
 
+void ReversalAccumulator::add_columns(const SampleColumns& c) {
+  // As add_block (a Sample without a servo has error_act_mm 0).
+  if (c.n == 0) return;
+  const double first = c.t_s[0], last = c.t_s[c.n - 1];
+  const auto feed = [&](Window& w, const double* e) {
+    if (last < w.lo - 1e-9 || first > w.hi + 1e-9) return;
+    for (std::size_t i = 0; i < c.n; ++i) w.add(c.t_s[i], e != nullptr ? e[i] : 0.0);
+  };
+  feed(before_, c.error_mm);
+  feed(after_, c.error_mm);
+  if (with_act_) {
+    feed(before_act_, c.error_act_mm);
+    feed(after_act_, c.error_act_mm);
+  }
+}
+
 ReversalSummary ReversalAccumulator::finish(const SimStats& st) const {
   ReversalSummary r;
   r.omega_rad_s = testpiece::reversal_omega(cfg_);
@@ -335,6 +351,14 @@ Result<ReversalSummary> run_reversal(const testpiece::ReversalConfig& cfg,
 Result<ReversalSummary> run_reversal_blocks(const testpiece::ReversalConfig& cfg,
                                             const kinematics::Machine& machine,
                                             const SimConfig& sim_in, const SampleBlockSink& sink) {
+  return run_reversal_columns(cfg, machine, sim_in, {}, sink);
+}
+
+Result<ReversalSummary> run_reversal_columns(const testpiece::ReversalConfig& cfg,
+                                             const kinematics::Machine& machine,
+                                             const SimConfig& sim_in,
+                                             const SampleColumnsSink& columns,
+                                             const SampleBlockSink& samples) {
   auto path = testpiece::reversal_path(cfg, machine);
   if (!path) return Unexpected{path.error()};
   // Constant-acceleration stages take their time constants from this run's feed.
@@ -345,10 +369,13 @@ Result<ReversalSummary> run_reversal_blocks(const testpiece::ReversalConfig& cfg
   auto m = reversal_measure(cfg, machine, sim, *path);
   if (!m) return Unexpected{m.error()};
   ReversalAccumulator acc(cfg, m->windows, m->act_settle_s);
-  auto st = simulate_blocks(*path, machine, sim, [&](std::span<const Sample> block) {
-    acc.add_block(block);
-    if (sink) sink(block);
-  });
+  auto st = simulate_columns(
+      *path, machine, sim,
+      [&](const SampleColumns& c) {
+        acc.add_columns(c);
+        if (columns) columns(c);
+      },
+      samples);
   if (!st) return Unexpected{st.error()};
   return finish_reversal(acc, *st, cfg, machine, sim, *m);
 }

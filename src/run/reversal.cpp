@@ -60,11 +60,12 @@ Result<void> run_slot(const ReversalRequest& q, const std::filesystem::path& dir
   sim.scheme = slot.scheme;
   sim.progress = cycles;
   analysis::AxisLoadAccumulator loads(q.machine, q.sim.filter.cycle_s);
-  const bool with_series = q.run.series.format != report::SeriesFormat::None;
-  auto summary = analysis::run_reversal_blocks(t, q.machine, sim, [&](std::span<const Sample> b) {
-    if (with_series) w->add_block(b);  // --series none: no writer call at all
-    loads.add_block(b);
-  });
+  // --series none: no writer call at all, and no Sample built (the loads read columns).
+  auto summary = analysis::run_reversal_columns(
+      t, q.machine, sim, [&](const SampleColumns& c) { loads.add_columns(c); },
+      q.run.series.format == report::SeriesFormat::None
+          ? SampleBlockSink{}
+          : SampleBlockSink([&](std::span<const Sample> b) { w->add_block(b); }));
   if (!summary) return Unexpected{summary.error()};
   run.summary = *summary;
   run.loads = loads.finish();

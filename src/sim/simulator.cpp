@@ -94,12 +94,17 @@ struct Block {
   std::array<Lane, 4> trig;  ///< cos R1, sin R1, cos R2, sin R2 of `ref` or `cmd`
   Lane s_cmd, s_rot;         ///< WCS: filtered path length (linear, rotary axes' chain)
   Lane s_ref;                ///< the reference's path length (r[i].s_mm as one array)
+  Lane t;                    ///< the cycle's time (r[i].t_s)
   Lane s_lo, s_hi;           ///< range of the closest-point search
   /// Stage 3b: the closest points of the whole block when every range lies inside the
   /// hinted straight segment (`near_all`), else each is searched in stage 4.
   bool near_all = false;
   std::array<Lane, 3> near;  ///< the closest point
   Lane near_s, near_d2;      ///< its path length and squared distance
+  /// Stage 4's results as columns (SampleColumns; the commanded axes are `cmd`).
+  Lane err, err_act;
+  std::array<int, k_block> line, ref_line;
+  std::array<bool, k_block> rapid;
 };
 
 /// The axes' chain over a block, and its AVX2 variant: the same arithmetic element by
@@ -186,7 +191,7 @@ struct Simulator::Workspace {
   Result<std::size_t> reference() {
     Block& b = *block;
     const std::size_t count = gen->next_block(b.r.data(), k_block);
-    for (std::size_t i = 0; i < count; ++i) b.s_ref[i] = b.r[i].s_mm;
+    for (std::size_t i = 0; i < count; ++i) b.s_ref[i] = b.r[i].s_mm, b.t[i] = b.r[i].t_s;
     std::size_t n = programmed && programmed_block(count) ? count : 0;
     for (; n < count; ++n) {
       const interp::RefSample& r = b.r[n];
@@ -239,7 +244,6 @@ struct Simulator::Workspace {
     const double d0 = (*pb.rotary)[0] - r0, d1 = (*pb.rotary)[1] - r1;
     double *x = b.ref[0].data(), *y = b.ref[1].data(), *z = b.ref[2].data();
     double *c0 = b.ref[3].data(), *c1 = b.ref[4].data(), *up = u.data();
-#pragma GCC ivdep
     for (std::size_t i = 0; i < n; ++i) {
       // position_at's std::clamp(f, 0, 1) is a no-op here: s0 <= s <= s1, and rounding
       // is monotone, so 0 <= s - s0 <= len and 0 <= f <= 1.
@@ -390,13 +394,11 @@ struct Simulator::Workspace {
     const double *px = b.tip[0].data(), *py = b.tip[1].data(), *pz = b.tip[2].data();
     double *nx = b.near[0].data(), *ny = b.near[1].data(), *nz = b.near[2].data();
     double *ns = b.near_s.data(), *nd = b.near_d2.data();
-#pragma GCC ivdep
     for (std::size_t i = 0; i < n; ++i) {
       const double dot = (px[i] - ax) * bx + (py[i] - ay) * by + (pz[i] - az) * bz;
       const double q = dot / len2;
       ns[i] = std::min(std::max(q, 0.0), 1.0);  // std::clamp(q, 0.0, 1.0), kept here
     }
-#pragma GCC ivdep
     for (std::size_t i = 0; i < n; ++i) {
       const double u = ns[i];
       const double cx = ax + u * bx, cy = ay + u * by, cz = az + u * bz;
@@ -445,7 +447,7 @@ struct Simulator::Workspace {
   /// sample (and the servo, which runs only then: `full` is set whenever there is one).
   /// False with `failure` set on an error (no Result per cycle: its Error is not free).
   [[nodiscard]] [[gnu::always_inline]] bool measure(std::size_t i, Sample* out) {
-    const Block& b = *block;
+    Block& b = *block;
     const interp::RefSample& r = b.r[i];
     const Vec3 tip(b.tip[0][i], b.tip[1][i], b.tip[2][i]);
     const ClosestPoint cp = near_of(i, tip);
@@ -468,6 +470,12 @@ struct Simulator::Workspace {
       st.max_abs_error_block = path.points[cp.segment].block_number;
     }
     ++st.cycles;
+    const int line = path.points[cp.segment].source_line;
+    const int ref_line = path.points[seg].source_line;
+    b.err[i] = error;
+    b.line[i] = line;
+    b.ref_line[i] = ref_line;
+    b.rapid[i] = rapid;
     if (out == nullptr) return true;
     Sample& smp = *out;
     smp.index = r.index;
@@ -480,9 +488,9 @@ struct Simulator::Workspace {
     smp.error_mm = error;
     smp.distance_mm = cp.distance_mm;
     smp.near_segment = cp.segment;
-    smp.line = path.points[cp.segment].source_line;
+    smp.line = line;
     smp.ref_segment = seg;
-    smp.ref_line = path.points[seg].source_line;
+    smp.ref_line = ref_line;
     smp.feed_mm_s = seg > 0 ? path.points[seg].feed_mm_s : 0.0;
     smp.rapid = rapid;
     if (with_servo) {
@@ -492,6 +500,7 @@ struct Simulator::Workspace {
       smp.distance_act_mm = ca.distance_mm;
       smp.error_act_mm =
           cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
+      b.err_act[i] = smp.error_act_mm;
       if (!std::isfinite(smp.error_act_mm)) {
         return failed(
             ErrorCode::NotFinite,
@@ -541,6 +550,21 @@ struct Simulator::Workspace {
       }
     }
     return closest_point(path, p, s_lo_mm, s_hi_mm, hint);
+  }
+
+  /// Cycles first.. first + n - 1 of the block as columns.
+  [[nodiscard]] SampleColumns columns(std::size_t first, std::size_t n) const {
+    const Block& b = *block;
+    SampleColumns c;
+    c.n = n;
+    c.t_s = b.t.data() + first;
+    c.error_mm = b.err.data() + first;
+    c.error_act_mm = with_servo ? b.err_act.data() + first : nullptr;
+    for (std::size_t k = 0; k < 5; ++k) c.cmd[k] = b.cmd[k].data() + first;
+    c.line = b.line.data() + first;
+    c.ref_line = b.ref_line.data() + first;
+    c.rapid = b.rapid.data() + first;
+    return c;
   }
 
   bool failed(ErrorCode code, std::string message) {
@@ -648,10 +672,20 @@ Result<SimStats> Simulator::run(const SampleSink& sink) {
 }
 
 Result<SimStats> Simulator::run_blocks(const SampleBlockSink& sink) {
+  return run_columns({}, sink);
+}
+
+Result<SimStats> Simulator::run_columns(const SampleColumnsSink& columns,
+                                        const SampleBlockSink& sink) {
   Workspace& w = *w_;
   // What the sink sees, filled only when there is a sink or a servo (which runs in measure).
   std::unique_ptr<Sample[]> samples;
   if (sink || w.with_servo) samples = std::make_unique<Sample[]>(k_block);
+  // Cycles first..last of the block to the sinks.
+  const auto hand_over = [&](std::size_t first, std::size_t last) {
+    if (columns) columns(w.columns(first, last - first));
+    if (sink) sink({&samples[first], last - first});
+  };
   for (;;) {
     if (w.i_block == w.n_block) {
       auto more = w.next_block();
@@ -661,11 +695,11 @@ Result<SimStats> Simulator::run_blocks(const SampleBlockSink& sink) {
     const std::size_t first = w.i_block;
     for (; w.i_block < w.n_block; ++w.i_block) {
       if (!w.measure(w.i_block, samples ? &samples[w.i_block] : nullptr)) {
-        if (sink && w.i_block > first) sink({&samples[first], w.i_block - first});
+        if (w.i_block > first) hand_over(first, w.i_block);
         return Unexpected{w.failure};
       }
     }
-    if (sink) sink({&samples[first], w.n_block - first});
+    hand_over(first, w.n_block);
     if (w.cfg.progress) w.cfg.progress(w.st.cycles, w.gen->cycle_count());  // once a block
   }
   return w.st;
@@ -689,6 +723,14 @@ Result<SimStats> simulate_blocks(const Path& path, const Machine& machine, const
   auto sim = Simulator::create(path, machine, cfg);
   if (!sim) return Unexpected{sim.error()};
   return sim->run_blocks(sink);
+}
+
+Result<SimStats> simulate_columns(const Path& path, const Machine& machine, const SimConfig& cfg,
+                                  const SampleColumnsSink& columns,
+                                  const SampleBlockSink& samples) {
+  auto sim = Simulator::create(path, machine, cfg);
+  if (!sim) return Unexpected{sim.error()};
+  return sim->run_columns(columns, samples);
 }
 
 }  // namespace rotsync

@@ -87,6 +87,8 @@ class AxisLoadAccumulator {
   void add_block(std::span<const Sample> block) {
     for (const Sample& s : block) add(s);
   }
+  /// `add` of each cycle of a block of columns (copied as arrays into the pending block).
+  void add_columns(const SampleColumns& c);
   void add(double t_s, const Axes5& cmd, int line = 0, bool rapid = false, int block_line = -1) {
     Pending& p = pending_;
     const std::size_t k = p.n;

@@ -129,6 +129,8 @@ class ReversalAccumulator {
   void add(const Sample& s);
   /// `add` of each sample of a block (in time order, as a SampleBlockSink's).
   void add_block(std::span<const Sample> block);
+  /// `add_block` of a block of columns.
+  void add_columns(const SampleColumns& c);
   [[nodiscard]] ReversalSummary finish(const SimStats& stats) const;
 
  private:
@@ -162,6 +164,14 @@ namespace rotsync::analysis {
                                                           const kinematics::Machine& machine,
                                                           const SimConfig& sim,
                                                           const SampleBlockSink& sink);
+
+/// `run_reversal` with each block handed to `columns` (SampleColumns), then to `samples`
+/// if given (without it no Sample is built unless a servo runs).
+[[nodiscard]] Result<ReversalSummary> run_reversal_columns(const testpiece::ReversalConfig& cfg,
+                                                           const kinematics::Machine& machine,
+                                                           const SimConfig& sim,
+                                                           const SampleColumnsSink& columns,
+                                                           const SampleBlockSink& samples = {});
 
 /// How a reversal run is measured: its steady windows (shifted by acc/dec before
 /// interpolation), the servo's settle before the actual-position windows (< 0: no servo),

@@ -109,6 +109,21 @@ using SampleSink = std::function<void(const Sample&)>;
 /// cycles (one call instead of one per sample); the span is valid during the call only.
 using SampleBlockSink = std::function<void(std::span<const Sample>)>;
 
+/// A block of consecutive cycles as columns (structure of arrays), valid during the call
+/// only: the quantities the analysis accumulators read, without building a Sample per cycle.
+/// Element k of each column is the field of the block's k-th Sample.
+struct SampleColumns {
+  std::size_t n = 0;
+  const double* t_s = nullptr;
+  const double* error_mm = nullptr;
+  const double* error_act_mm = nullptr;  ///< with a servo only, else null
+  std::array<const double*, 5> cmd{};    ///< the commanded axes
+  const int* line = nullptr;             ///< Sample::line
+  const int* ref_line = nullptr;         ///< Sample::ref_line
+  const bool* rapid = nullptr;           ///< Sample::rapid
+};
+using SampleColumnsSink = std::function<void(const SampleColumns&)>;
+
 /// What every simulation reports.
 struct SimStats {
   std::size_t cycles = 0;
@@ -139,5 +154,12 @@ struct SimStats {
 /// `simulate` with the samples handed over a block at a time (the same samples, in order).
 [[nodiscard]] Result<SimStats> simulate_blocks(const Path& path, const kinematics::Machine& machine,
                                                const SimConfig& cfg, const SampleBlockSink& sink);
+/// `simulate` with each block handed to `columns` and then, if given, to `samples` (the same
+/// cycles as Samples; without it none are built unless a servo runs).
+[[nodiscard]] Result<SimStats> simulate_columns(const Path& path,
+                                                const kinematics::Machine& machine,
+                                                const SimConfig& cfg,
+                                                const SampleColumnsSink& columns,
+                                                const SampleBlockSink& samples = {});
 
 }  // namespace rotsync

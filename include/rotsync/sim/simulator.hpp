@@ -46,6 +46,10 @@ class Simulator {
   /// `run` with the samples handed to `sink` a block (of at most 256 cycles) at a time; on
   /// an error, the samples before the failing cycle are handed over first.
   [[nodiscard]] Result<SimStats> run_blocks(const SampleBlockSink& sink);
+  /// `run_blocks` with each block handed to `columns` first (SampleColumns), then to
+  /// `samples` if given; without `samples` (and a servo) no Sample is built at all.
+  [[nodiscard]] Result<SimStats> run_columns(const SampleColumnsSink& columns,
+                                             const SampleBlockSink& samples = {});
 
   /// The stats of the cycles run so far.
   [[nodiscard]] const SimStats& stats() const noexcept;

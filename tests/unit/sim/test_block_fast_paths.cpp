@@ -3,13 +3,14 @@
 // reference pose of programmed angles likewise, and the interpolator fills a block segment
 // by segment. Checked against what does not share their code: the projection onto the line
 // (a closed form), the interpolator's cycle-by-cycle `next`, and the reversal accumulator
-// fed sample by sample.
+// fed sample by sample; the columns a block sink reads are the Samples' fields.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <span>
 #include <vector>
 
+#include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/interp/interpolator.hpp"
 #include "rotsync/kinematics/catalog.hpp"
@@ -144,6 +145,65 @@ TEST(BlockFastPaths, ReversalWindowsByBlockEqualThemSampleBySample) {
   ASSERT_TRUE(a.plateau_before_act_mm && b.plateau_before_act_mm);
   EXPECT_EQ(*a.plateau_before_act_mm, *b.plateau_before_act_mm);
   EXPECT_EQ(*a.plateau_after_act_mm, *b.plateau_after_act_mm);
+}
+
+// run_columns hands over, per block, the columns of the very samples run_blocks builds (with
+// a servo: the actual error too), and the axis loads read from them equal those from Samples.
+TEST(BlockFastPaths, ColumnsAreTheSamplesFields) {
+  const kinematics::Machine m = kinematics::paper_machine();
+  testpiece::ReversalConfig t;
+  t.blocks_per_half = 3;
+  SimConfig sim = analysis::reversal_sim_config(t, SimConfig{});
+  sim.servo = servo::ServoConfig{};
+  const Path path = testpiece::reversal_path(t, m).value_or_throw();
+  auto run = Simulator::create(path, m, sim);
+  ASSERT_TRUE(run) << run.error().message;
+  analysis::AxisLoadAccumulator from_columns(m, sim.filter.cycle_s),
+      from_samples(m, sim.filter.cycle_s);
+  std::vector<double> t_s, err, err_act;
+  std::vector<int> line, ref_line;
+  std::vector<bool> rapid;
+  std::array<std::vector<double>, 5> cmd;
+  std::vector<Sample> samples;
+  auto st = run->run_columns(
+      [&](const SampleColumns& c) {
+        ASSERT_NE(c.error_act_mm, nullptr);
+        for (std::size_t k = 0; k < c.n; ++k) {
+          t_s.push_back(c.t_s[k]), err.push_back(c.error_mm[k]);
+          err_act.push_back(c.error_act_mm[k]), line.push_back(c.line[k]);
+          ref_line.push_back(c.ref_line[k]), rapid.push_back(c.rapid[k]);
+          for (std::size_t a = 0; a < 5; ++a) cmd[a].push_back(c.cmd[a][k]);
+        }
+        from_columns.add_columns(c);
+      },
+      [&](std::span<const Sample> b) {
+        samples.insert(samples.end(), b.begin(), b.end());
+        from_samples.add_block(b);
+      });
+  ASSERT_TRUE(st) << st.error().message;
+  ASSERT_EQ(samples.size(), st->cycles);
+  ASSERT_EQ(t_s.size(), samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Sample& s = samples[i];
+    ASSERT_EQ(t_s[i], s.t_s) << i;
+    ASSERT_EQ(err[i], s.error_mm) << i;
+    ASSERT_EQ(err_act[i], s.error_act_mm) << i;
+    ASSERT_EQ(line[i], s.line) << i;
+    ASSERT_EQ(ref_line[i], s.ref_line) << i;
+    ASSERT_EQ(rapid[i], s.rapid) << i;
+    for (std::size_t a = 0; a < 5; ++a) ASSERT_EQ(cmd[a][i], s.cmd[a]) << i;
+  }
+  const analysis::AxisLoads a = from_columns.finish(), b = from_samples.finish();
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(a.axis[i].velocity.value, b.axis[i].velocity.value);
+    EXPECT_EQ(a.axis[i].velocity.t_s, b.axis[i].velocity.t_s);
+    EXPECT_EQ(a.axis[i].accel.value, b.axis[i].accel.value);
+    EXPECT_EQ(a.axis[i].jerk.value, b.axis[i].jerk.value);
+    EXPECT_EQ(a.axis[i].min_pos, b.axis[i].min_pos);
+    EXPECT_EQ(a.axis[i].max_pos, b.axis[i].max_pos);
+  }
+  EXPECT_EQ(a.exceedances.size(), b.exceedances.size());
+  EXPECT_GT(a.axis[4].velocity.value, 0.0);  // C turns
 }
 
 }  // namespace
