@@ -383,7 +383,8 @@ struct Simulator::Workspace {
     const double s0 = s[k - 1], s1 = s[k];
     long outside = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      outside += static_cast<long>(!((s0 < std::max(0.0, b.s_lo[i])) & (b.s_hi[i] < s1)));
+      const double lo = std::max(0.0, b.s_lo[i]);
+      outside += static_cast<long>(!((s0 < lo) & (b.s_hi[i] < s1)));
     }
     if (outside != 0) return;
     const Vec3& a = path.points[k - 1].tip;
