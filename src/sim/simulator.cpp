@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -92,7 +93,18 @@ struct Block {
   std::array<Lane, 3> tip;   ///< commanded tool tip
   std::array<Lane, 4> trig;  ///< cos R1, sin R1, cos R2, sin R2 of `ref` or `cmd`
   Lane s_cmd, s_rot;         ///< WCS: filtered path length (linear, rotary axes' chain)
+  Lane s_ref;                ///< the reference's path length (r[i].s_mm as one array)
+  Lane t;                    ///< the cycle's time (r[i].t_s)
   Lane s_lo, s_hi;           ///< range of the closest-point search
+  /// Stage 3b: the closest points of the whole block when every range lies inside the
+  /// hinted straight segment (`near_all`), else each is searched in stage 4.
+  bool near_all = false;
+  std::array<Lane, 3> near;  ///< the closest point
+  Lane near_s, near_d2;      ///< its path length and squared distance
+  /// Stage 4's results as columns (SampleColumns; the commanded axes are `cmd`).
+  Lane err, err_act;
+  std::array<int, k_block> line, ref_line;
+  std::array<bool, k_block> rapid;
 };
 
 /// The axes' chain over a block, and its AVX2 variant: the same arithmetic element by
@@ -179,11 +191,12 @@ struct Simulator::Workspace {
   Result<std::size_t> reference() {
     Block& b = *block;
     const std::size_t count = gen->next_block(b.r.data(), k_block);
-    std::size_t n = 0;
+    for (std::size_t i = 0; i < count; ++i) b.s_ref[i] = b.r[i].s_mm, b.t[i] = b.r[i].t_s;
+    std::size_t n = programmed && programmed_block(count) ? count : 0;
     for (; n < count; ++n) {
       const interp::RefSample& r = b.r[n];
       if (programmed) {
-        const PathPosition q = position_at(path, r.s_mm, hint_ref);
+        const PathPosition q = position(r.s_mm, hint_ref);
         const Vec3 tip = tip_at(path, q);
         const std::array<double, 2> rot = rotary_at(path, q);
         set_axes(b.ref, n, Axes5{{tip.x(), tip.y(), tip.z(), rot[0], rot[1]}});
@@ -206,6 +219,41 @@ struct Simulator::Workspace {
     return n;
   }
 
+  /// Stage 1 of programmed angles in one loop where every s of the block lies on the hinted
+  /// straight segment k (`position`'s fast case, then tip_at and rotary_at: the same
+  /// arithmetic element by element, the hint left at k). False (nothing done) otherwise.
+  bool programmed_block(std::size_t n) {
+    Block& b = *block;
+    const std::size_t k = hint_ref;
+    const auto& s = path.s_mm;
+    if (k < 1 || k >= s.size() || path.points[k].arc >= 0) return false;
+    const double s0 = s[k - 1], s1 = s[k], len = s1 - s0, length = path.length_mm();
+    if (!(len > 0.0)) return false;
+    Lane& u = b.s_lo;  // scratch until stage 2 sets it
+    long outside = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double sc = std::clamp(b.s_ref[i], 0.0, length);
+      outside += static_cast<long>(!((s0 <= sc) & (sc <= s1)));
+      u[i] = sc;
+    }
+    if (outside != 0) return false;
+    const PathPoint &pa = path.points[k - 1], &pb = path.points[k];
+    const double ax = pa.tip.x(), ay = pa.tip.y(), az = pa.tip.z();
+    const double dx = pb.tip.x() - ax, dy = pb.tip.y() - ay, dz = pb.tip.z() - az;
+    const double r0 = (*pa.rotary)[0], r1 = (*pa.rotary)[1];
+    const double d0 = (*pb.rotary)[0] - r0, d1 = (*pb.rotary)[1] - r1;
+    double *x = b.ref[0].data(), *y = b.ref[1].data(), *z = b.ref[2].data();
+    double *c0 = b.ref[3].data(), *c1 = b.ref[4].data(), *up = u.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      // position_at's std::clamp(f, 0, 1) is a no-op here: s0 <= s <= s1, and rounding
+      // is monotone, so 0 <= s - s0 <= len and 0 <= f <= 1.
+      const double f = (up[i] - s0) / len;
+      x[i] = ax + f * dx, y[i] = ay + f * dy, z[i] = az + f * dz;
+      c0[i] = r0 + f * d0, c1[i] = r1 + f * d1;
+    }
+    return true;
+  }
+
   /// Stage 2, MCS: the reference axes through the filters.
   void command_mcs(std::size_t n) {
     Block& b = *block;
@@ -216,14 +264,21 @@ struct Simulator::Workspace {
     } else {
       for (std::size_t k = 0; k < 5; ++k) axis_chains[k].step_block({b.cmd[k].data()}, n);
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles
-      // ago (0 before the start, the standstill). It bounds the closest-point search.
-      const double s_ref = b.r[i].s_mm, s_old = s_hist[hist_pos];
-      s_hist[hist_pos] = s_ref;
-      if (++hist_pos == s_hist.size()) hist_pos = 0;
-      b.s_lo[i] = std::min(s_old, s_ref) - k_search_margin_mm;
-      b.s_hi[i] = s_ref + k_search_margin_mm;
+    // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles ago
+    // (0 before the start, the standstill). It bounds the closest-point search. By runs of
+    // slots up to the ring's end (no wrap inside a run).
+    for (std::size_t i = 0; i < n;) {
+      const std::size_t run = std::min(n - i, s_hist.size() - hist_pos);
+      double* h = s_hist.data() + hist_pos;
+      for (std::size_t j = 0; j < run; ++j) {
+        const double s_ref = b.s_ref[i + j], s_old = h[j];
+        h[j] = s_ref;
+        b.s_lo[i + j] = std::min(s_old, s_ref) - k_search_margin_mm;
+        b.s_hi[i + j] = s_ref + k_search_margin_mm;
+      }
+      i += run;
+      hist_pos += run;
+      if (hist_pos == s_hist.size()) hist_pos = 0;
     }
   }
 
@@ -267,7 +322,7 @@ struct Simulator::Workspace {
       const double s_cmd = b.s_cmd[i];
       double s_min = s_cmd, s_max = s_cmd;
       if (wcs_deferred) {
-        const PathPosition q = position_at(path, s_cmd, hint_cmd);
+        const PathPosition q = position(s_cmd, hint_cmd);
         const Vec3 tip = tip_at(path, q);
         const std::array<double, 2> rot = rotary_at(path, q);
         set_axes(b.cmd, i, Axes5{{tip.x(), tip.y(), tip.z(), rot[0], rot[1]}});
@@ -316,6 +371,60 @@ struct Simulator::Workspace {
                    trig(), n);
   }
 
+  /// Stage 3b: `nearest` of every tip of the block in one loop where each range lies inside
+  /// the hinted straight segment k (nearest's fast case, the same arithmetic element by
+  /// element: the closest point of segment k, the hint left at k); else near_all is false.
+  void near_block(std::size_t n) {
+    Block& b = *block;
+    b.near_all = false;
+    const std::size_t k = hint_near;
+    const auto& s = path.s_mm;
+    if (k < 1 || k >= s.size() || path.points[k].arc >= 0) return;
+    const double s0 = s[k - 1], s1 = s[k];
+    long outside = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double lo = std::max(0.0, b.s_lo[i]);
+      outside += static_cast<long>(!((s0 < lo) & (b.s_hi[i] < s1)));
+    }
+    if (outside != 0) return;
+    const Vec3& a = path.points[k - 1].tip;
+    const Vec3 ab = path.points[k].tip - a;
+    const double len = s1 - s0;  // > 0: the range lies inside
+    const double len2 = len * len;
+    const double ax = a.x(), ay = a.y(), az = a.z(), bx = ab.x(), by = ab.y(), bz = ab.z();
+    const double *px = b.tip[0].data(), *py = b.tip[1].data(), *pz = b.tip[2].data();
+    double *nx = b.near[0].data(), *ny = b.near[1].data(), *nz = b.near[2].data();
+    double *ns = b.near_s.data(), *nd = b.near_d2.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dot = (px[i] - ax) * bx + (py[i] - ay) * by + (pz[i] - az) * bz;
+      const double q = dot / len2;
+      ns[i] = std::min(std::max(q, 0.0), 1.0);  // std::clamp(q, 0.0, 1.0), kept here
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = ns[i];
+      const double cx = ax + u * bx, cy = ay + u * by, cz = az + u * bz;
+      const double ex = px[i] - cx, ey = py[i] - cy, ez = pz[i] - cz;
+      const double d2 = ex * ex + ey * ey + ez * ez;
+      nx[i] = cx, ny[i] = cy, nz[i] = cz;
+      ns[i] = s0 + u * len;
+      nd[i] = d2;  // its root in near_of (a root here would keep the loop scalar: errno)
+    }
+    // A non-finite tip gives a non-finite distance here as there: measure fails on it.
+    b.near_all = true;
+  }
+
+  /// The closest point of cycle i's tip: stage 3b's, else `nearest`.
+  [[nodiscard]] ClosestPoint near_of(std::size_t i, const Vec3& tip) {
+    const Block& b = *block;
+    if (!b.near_all) return nearest(tip, b.s_lo[i], b.s_hi[i], hint_near);
+    ClosestPoint cp;
+    cp.point = Vec3(b.near[0][i], b.near[1][i], b.near[2][i]);
+    cp.s_mm = b.near_s[i];
+    cp.distance_mm = std::sqrt(b.near_d2[i]);
+    cp.segment = hint_near;
+    return cp;
+  }
+
   /// Stages 1 to 3 of the next block; false at the end of the run.
   Result<bool> next_block() {
     auto got = reference();
@@ -331,17 +440,18 @@ struct Simulator::Workspace {
       ROTSYNC_TRY(command_wcs(n_block));
     }
     tips(n_block);
+    near_block(n_block);
     return true;
   }
 
   /// Stage 4 for cycle i of the block: contour error and stats; with `out`, the whole
   /// sample (and the servo, which runs only then: `full` is set whenever there is one).
   /// False with `failure` set on an error (no Result per cycle: its Error is not free).
-  [[nodiscard]] bool measure(std::size_t i, Sample* out) {
-    const Block& b = *block;
+  [[nodiscard]] [[gnu::always_inline]] bool measure(std::size_t i, Sample* out) {
+    Block& b = *block;
     const interp::RefSample& r = b.r[i];
     const Vec3 tip(b.tip[0][i], b.tip[1][i], b.tip[2][i]);
-    const ClosestPoint cp = closest_point(path, tip, b.s_lo[i], b.s_hi[i], hint_near);
+    const ClosestPoint cp = near_of(i, tip);
     const double error = cfg.error_dir ? (tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
     // A non-finite tip makes its distance to the path non-finite.
     if (!std::isfinite(error) || !std::isfinite(cp.distance_mm)) {
@@ -361,6 +471,12 @@ struct Simulator::Workspace {
       st.max_abs_error_block = path.points[cp.segment].block_number;
     }
     ++st.cycles;
+    const int line = path.points[cp.segment].source_line;
+    const int ref_line = path.points[seg].source_line;
+    b.err[i] = error;
+    b.line[i] = line;
+    b.ref_line[i] = ref_line;
+    b.rapid[i] = rapid;
     if (out == nullptr) return true;
     Sample& smp = *out;
     smp.index = r.index;
@@ -373,19 +489,19 @@ struct Simulator::Workspace {
     smp.error_mm = error;
     smp.distance_mm = cp.distance_mm;
     smp.near_segment = cp.segment;
-    smp.line = path.points[cp.segment].source_line;
+    smp.line = line;
     smp.ref_segment = seg;
-    smp.ref_line = path.points[seg].source_line;
+    smp.ref_line = ref_line;
     smp.feed_mm_s = seg > 0 ? path.points[seg].feed_mm_s : 0.0;
     smp.rapid = rapid;
     if (with_servo) {
       smp.act = servo_bank->step(smp.cmd);
       smp.tip_act = pm.forward_tip(smp.act.linear(), kinematics::axis_trig(smp.act[3], smp.act[4]));
-      const ClosestPoint ca =
-          closest_point(path, smp.tip_act, b.s_lo[i] - act_lag_mm, b.s_hi[i], hint_act);
+      const ClosestPoint ca = nearest(smp.tip_act, b.s_lo[i] - act_lag_mm, b.s_hi[i], hint_act);
       smp.distance_act_mm = ca.distance_mm;
       smp.error_act_mm =
           cfg.error_dir ? (smp.tip_act - ca.point).dot(*cfg.error_dir) : ca.distance_mm;
+      b.err_act[i] = smp.error_act_mm;
       if (!std::isfinite(smp.error_act_mm)) {
         return failed(
             ErrorCode::NotFinite,
@@ -397,6 +513,59 @@ struct Simulator::Workspace {
       }
     }
     return true;
+  }
+
+  /// `position_at`, without the call where s lies on the hinted segment (the same
+  /// arithmetic: the search would stay there).
+  [[nodiscard]] PathPosition position(double s_mm, std::size_t& hint) const {
+    const std::size_t k = hint;
+    const auto& s = path.s_mm;
+    const double sc = std::clamp(s_mm, 0.0, path.length_mm());
+    if (k >= 1 && k < s.size() && s[k - 1] <= sc && sc <= s[k]) [[likely]] {
+      const double s0 = s[k - 1], len = s[k] - s0;
+      return {k, len > 0.0 ? std::clamp((sc - s0) / len, 0.0, 1.0) : 1.0};
+    }
+    return position_at(path, s_mm, hint);
+  }
+
+  /// `closest_point`, without the call where the range lies inside the hinted straight
+  /// segment: closest_point then visits that segment alone, with this arithmetic.
+  [[nodiscard]] ClosestPoint nearest(const Vec3& p, double s_lo_mm, double s_hi_mm,
+                                     std::size_t& hint) const {
+    const std::size_t k = hint;
+    const auto& s = path.s_mm;
+    if (k >= 1 && k < s.size() && s[k - 1] < std::max(0.0, s_lo_mm) && s_hi_mm < s[k] &&
+        path.points[k].arc < 0) [[likely]] {
+      const Vec3& a = path.points[k - 1].tip;
+      const Vec3 ab = path.points[k].tip - a;
+      const double len = s[k] - s[k - 1];
+      const double u = len > 0.0 ? std::clamp((p - a).dot(ab) / (len * len), 0.0, 1.0) : 0.0;
+      const double d2 = (p - (a + u * ab)).squaredNorm();
+      if (d2 < std::numeric_limits<double>::infinity()) [[likely]] {
+        ClosestPoint best;
+        best.point = a + u * (path.points[k].tip - a);
+        best.s_mm = s[k - 1] + u * len;
+        best.distance_mm = std::sqrt(d2);
+        best.segment = k;
+        return best;
+      }
+    }
+    return closest_point(path, p, s_lo_mm, s_hi_mm, hint);
+  }
+
+  /// Cycles first.. first + n - 1 of the block as columns.
+  [[nodiscard]] SampleColumns columns(std::size_t first, std::size_t n) const {
+    const Block& b = *block;
+    SampleColumns c;
+    c.n = n;
+    c.t_s = b.t.data() + first;
+    c.error_mm = b.err.data() + first;
+    c.error_act_mm = with_servo ? b.err_act.data() + first : nullptr;
+    for (std::size_t k = 0; k < 5; ++k) c.cmd[k] = b.cmd[k].data() + first;
+    c.line = b.line.data() + first;
+    c.ref_line = b.ref_line.data() + first;
+    c.rapid = b.rapid.data() + first;
+    return c;
   }
 
   bool failed(ErrorCode code, std::string message) {
@@ -504,10 +673,20 @@ Result<SimStats> Simulator::run(const SampleSink& sink) {
 }
 
 Result<SimStats> Simulator::run_blocks(const SampleBlockSink& sink) {
+  return run_columns({}, sink);
+}
+
+Result<SimStats> Simulator::run_columns(const SampleColumnsSink& columns,
+                                        const SampleBlockSink& sink) {
   Workspace& w = *w_;
   // What the sink sees, filled only when there is a sink or a servo (which runs in measure).
   std::unique_ptr<Sample[]> samples;
   if (sink || w.with_servo) samples = std::make_unique<Sample[]>(k_block);
+  // Cycles first..last of the block to the sinks.
+  const auto hand_over = [&](std::size_t first, std::size_t last) {
+    if (columns) columns(w.columns(first, last - first));
+    if (sink) sink({&samples[first], last - first});
+  };
   for (;;) {
     if (w.i_block == w.n_block) {
       auto more = w.next_block();
@@ -517,11 +696,11 @@ Result<SimStats> Simulator::run_blocks(const SampleBlockSink& sink) {
     const std::size_t first = w.i_block;
     for (; w.i_block < w.n_block; ++w.i_block) {
       if (!w.measure(w.i_block, samples ? &samples[w.i_block] : nullptr)) {
-        if (sink && w.i_block > first) sink({&samples[first], w.i_block - first});
+        if (w.i_block > first) hand_over(first, w.i_block);
         return Unexpected{w.failure};
       }
     }
-    if (sink) sink({&samples[first], w.n_block - first});
+    hand_over(first, w.n_block);
     if (w.cfg.progress) w.cfg.progress(w.st.cycles, w.gen->cycle_count());  // once a block
   }
   return w.st;
@@ -545,6 +724,14 @@ Result<SimStats> simulate_blocks(const Path& path, const Machine& machine, const
   auto sim = Simulator::create(path, machine, cfg);
   if (!sim) return Unexpected{sim.error()};
   return sim->run_blocks(sink);
+}
+
+Result<SimStats> simulate_columns(const Path& path, const Machine& machine, const SimConfig& cfg,
+                                  const SampleColumnsSink& columns,
+                                  const SampleBlockSink& samples) {
+  auto sim = Simulator::create(path, machine, cfg);
+  if (!sim) return Unexpected{sim.error()};
+  return sim->run_columns(columns, samples);
 }
 
 }  // namespace rotsync
