@@ -38,8 +38,8 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
   auto series_opts = a.run.series_options();
   if (!series_opts) return report_error(series_opts.error());
   const std::string stem = report::output_stem(a.program);
-  auto series = report::LinuxcncLogWriter::open(dir, fmt::format("simulate_{}_linuxcnc", stem),
-                                                *series_opts);
+  auto series =
+      report::LinuxcncLogWriter::open(dir, fmt::format("simulate_{}_linuxcnc", stem), *series_opts);
   if (!series) return report_error(series.error());
   std::function<void(const sim::LinuxcncSample&)> sink;  // none without a series file
   if (!series->file_name().empty()) sink = [&](const sim::LinuxcncSample& s) { series->add(s); };
@@ -64,16 +64,20 @@ int run_simulate_linuxcnc(const LinuxcncSimulateArgs& a) {
   if (!csv.empty()) j[std::string(report::series_key(csv))] = csv;
   j["warnings"] = warnings;
   j["rotsync_version"] = std::string(k_version);
-  if (auto c = report::write_file_atomic(dir / "summary.json", nlohmann::json::array({j}).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (auto c = report::write_file_atomic(
+          dir / "summary.json",
+          nlohmann::json::array({j}).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) +
+              "\n");
       !c) {
     return report_error(c.error());
   }
   if (auto c = out_dir->commit(); !c) return report_error(c.error());
   for (const auto& d : r->run.warnings) std::fprintf(stderr, "%s\n", d.to_string().c_str());
-  std::printf("%s: LinuxCNC 2.9 model (%s), %zu lines, %zu segments, motion %.3f s (%zu cycles "
-              "of %.3f ms), peak speed %.3f mm/s\n",
-              a.program.c_str(), a.ini.c_str(), prog->lines, r->run.segments, r->run.motion_time_s,
-              r->run.cycles, cfg->servo_period_s * 1e3, r->peak_path_speed);
+  std::printf(
+      "%s: LinuxCNC 2.9 model (%s), %zu lines, %zu segments, motion %.3f s (%zu cycles "
+      "of %.3f ms), peak speed %.3f mm/s\n",
+      a.program.c_str(), a.ini.c_str(), prog->lines, r->run.segments, r->run.motion_time_s,
+      r->run.cycles, cfg->servo_period_s * 1e3, r->peak_path_speed);
   if (csv.empty()) {
     std::printf("wrote summary.json to %s\n", target.c_str());
   } else {

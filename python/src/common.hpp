@@ -17,7 +17,6 @@
 #include "rotsync/path.hpp"
 #include "rotsync/types.hpp"
 
-
 namespace pybind11::detail {
 /// PathPoint::rotary: None or a pair of floats, as std::optional<std::array<double, 2>>.
 template <>
