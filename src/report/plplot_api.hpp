@@ -13,18 +13,19 @@ namespace rotsync::report::detail {
 
 // Every function the figures call, by library (PLplot's are its c_ names: plplot.h defines
 // `plsdev` as `c_plsdev`, so `api.plsdev(...)` calls the member c_plsdev).
-#define ROTSYNC_PLPLOT_FUNCTIONS(X)                                                              \
-  X(c_pladv)                                                                                     \
-  X(c_plbox)                                                                                     \
-  X(c_plcol0) X(c_plcol1) X(c_plend) X(c_plfill) X(c_plgpage) X(c_plgvpd) X(c_plinit) X(c_pllab) \
-      X(c_pllegend) X(c_plline) X(c_plmtex) X(c_plpoin) X(c_plptex) X(c_plschr) X(c_plscmap0n)   \
-          X(c_plscmap1l) X(c_plscol0) X(c_plsdev) X(c_plsetopt) X(c_plsfnam) X(c_plspage)        \
-              X(c_plssub) X(c_plstring) X(c_plvpor) X(c_plwidth) X(c_plwind) X(pl_cmd)
-#define ROTSYNC_CAIRO_FUNCTIONS(X)                                                                \
-  X(cairo_create)                                                                                 \
-  X(cairo_destroy)                                                                                \
-  X(cairo_image_surface_create) X(cairo_image_surface_get_data) X(cairo_image_surface_get_stride) \
-      X(cairo_surface_destroy) X(cairo_surface_flush)
+// (clang-format lays these lists out differently on each pass: kept as written)
+// clang-format off
+#define ROTSYNC_PLPLOT_FUNCTIONS(X)                                                          \
+  X(c_pladv) X(c_plbox) X(c_plcol0) X(c_plcol1) X(c_plend) X(c_plfill) X(c_plgpage)          \
+  X(c_plgvpd) X(c_plinit) X(c_pllab) X(c_pllegend) X(c_plline) X(c_plmtex) X(c_plpoin)       \
+  X(c_plptex) X(c_plschr) X(c_plscmap0n) X(c_plscmap1l) X(c_plscol0) X(c_plsdev)             \
+  X(c_plsetopt) X(c_plsfnam) X(c_plspage) X(c_plssub) X(c_plstring) X(c_plvpor)              \
+  X(c_plwidth) X(c_plwind) X(pl_cmd)
+#define ROTSYNC_CAIRO_FUNCTIONS(X)                                                           \
+  X(cairo_create) X(cairo_destroy) X(cairo_image_surface_create)                             \
+  X(cairo_image_surface_get_data) X(cairo_image_surface_get_stride) X(cairo_surface_destroy) \
+  X(cairo_surface_flush)
+// clang-format on
 #define ROTSYNC_PNG_FUNCTIONS(X) X(png_image_free) X(png_image_write_to_file)
 
 /// The loaded functions, each a pointer of the header's type.
