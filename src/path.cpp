@@ -377,6 +377,8 @@ struct Search {
   double best_d2 = std::numeric_limits<double>::infinity();
   std::size_t best_k = 0;
   double best_u = 0.0;
+  std::size_t group = std::numeric_limits<std::size_t>::max();  ///< group_farther's last
+  bool group_skip = false;
 
   /// Squared distance of p to segment k; keeps it if it is the best so far.
   double visit(std::size_t k) {
@@ -393,6 +395,22 @@ struct Search {
     const double d2 = (p - (a + u * ab)).squaredNorm();
     if (d2 < best_d2) best_d2 = d2, best_k = k, best_u = u;
     return d2;
+  }
+
+  /// Whether no segment of k's level-0 group (2^k_first segments, their box) can be nearer
+  /// than the best so far: the box, grown by 1e-10 of its coordinates' size (more than the
+  /// rounding of a segment's computed distance, so that every skipped visit would have kept
+  /// nothing), is no nearer. Decided as a walk enters the group (the best only shrinks).
+  bool group_farther(std::size_t k) {
+    const std::size_t g = (k - 1) >> k_first;
+    if (g != group) {
+      const Box& x = path.boxes.levels[0][g];
+      double size = p.cwiseAbs().maxCoeff();
+      for (int i = 0; i < 3; ++i) size = std::max({size, std::abs(x.lo[i]), std::abs(x.hi[i])});
+      group = g;
+      group_skip = !(dist2(grown(x, 1e-10 * (1.0 + size)), p) < best_d2);
+    }
+    return group_skip;
   }
 
   [[nodiscard]] bool in_range(std::size_t k) const {
@@ -523,11 +541,15 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
           run.bulge;
       const auto c = [&](std::size_t i) { return path.points[i].tip.dot(e); };
       double band = std::sqrt(d2k) + margin;
+      // A segment whose group of 8 has a box no nearer than the best is not visited (it
+      // would keep nothing, nor change the band); the walk's ends stay where they were.
       for (std::size_t j = k + 1; j <= run.last && sr.in_range(j) && c(j - 1) < pe + band; ++j) {
+        if (sr.group_farther(j)) continue;
         sr.visit(j);
         band = std::sqrt(sr.best_d2) + margin;
       }
       for (std::size_t j = k - 1; j >= run.first && sr.in_range(j) && c(j) > pe - band; --j) {
+        if (sr.group_farther(j)) continue;
         sr.visit(j);
         band = std::sqrt(sr.best_d2) + margin;
       }

@@ -165,15 +165,25 @@ constexpr GCode k_g_codes[] = {
     {7100, Group::Units, GKind::Units, 0, k_siemens},
 };
 
-static_assert(std::is_sorted(std::begin(k_g_codes), std::end(k_g_codes),
-                             [](const GCode& a, const GCode& b) { return a.code10 < b.code10; }),
+/// Whether a code table is sorted by its member Key (find_in's binary search).
+template <auto Key, class T, std::size_t N>
+constexpr bool sorted_by(const T (&table)[N]) {
+  return std::is_sorted(std::begin(table), std::end(table),
+                        [](const T& a, const T& b) { return a.*Key < b.*Key; });
+}
+
+/// The entry of a table sorted by Key whose Key is `key`, or nullptr.
+template <auto Key, class T, std::size_t N>
+const T* find_in(const T (&table)[N], int key) {
+  const T* it = std::lower_bound(std::begin(table), std::end(table), key,
+                                 [](const T& x, int c) { return x.*Key < c; });
+  return it != std::end(table) && (*it).*Key == key ? it : nullptr;
+}
+
+static_assert(sorted_by<&GCode::code10>(k_g_codes),
               "k_g_codes must be sorted by code10 (binary search)");
 
-const GCode* find_g(int code10) {
-  const auto* it = std::lower_bound(std::begin(k_g_codes), std::end(k_g_codes), code10,
-                                    [](const GCode& g, int c) { return g.code10 < c; });
-  return it != std::end(k_g_codes) && it->code10 == code10 ? it : nullptr;
-}
+const GCode* find_g(int code10) { return find_in<&GCode::code10>(k_g_codes, code10); }
 
 /// What an M code does.
 enum class MKind : std::uint8_t {
@@ -224,15 +234,10 @@ constexpr MCode k_m_codes[] = {
     {429, MKind::TcpCancel, k_linuxcnc},
 };
 
-static_assert(std::is_sorted(std::begin(k_m_codes), std::end(k_m_codes),
-                             [](const MCode& a, const MCode& b) { return a.code < b.code; }),
+static_assert(sorted_by<&MCode::code>(k_m_codes),
               "k_m_codes must be sorted by code (binary search)");
 
-const MCode* find_m(int code) {
-  const auto* it = std::lower_bound(std::begin(k_m_codes), std::end(k_m_codes), code,
-                                    [](const MCode& m, int c) { return m.code < c; });
-  return it != std::end(k_m_codes) && it->code == code ? it : nullptr;
-}
+const MCode* find_m(int code) { return find_in<&MCode::code>(k_m_codes, code); }
 
 constexpr std::uint32_t letter_bit(char c) { return 1u << (c - 'A'); }
 constexpr std::uint32_t k_axis_letters = letter_bit('X') | letter_bit('Y') | letter_bit('Z') |
@@ -302,26 +307,25 @@ Result<void> Reader::g_codes(const Block& b, BlockCodes& c) {
         break;
       }
       case GKind::Dwell:
-        c.dwell = true;
+      case GKind::ExactStopOnce: {  // the block's one-shot flags, in GKind order
+        static constexpr bool BlockCodes::*k_once[] = {&BlockCodes::dwell,
+                                                       &BlockCodes::one_shot_stop};
+        c.*k_once[static_cast<int>(code->kind) - static_cast<int>(GKind::Dwell)] = true;
         break;
-      case GKind::ExactStopOnce:
-        c.one_shot_stop = true;
-        break;
+      }
       case GKind::Plane:
         plane_ = static_cast<Plane>(code->arg);
         break;
       case GKind::Units:
-        inch_ = code->arg != 0;
-        break;
       case GKind::Distance:
-        absolute_ = code->arg != 0;
-        break;
       case GKind::ArcDistance:
-        arc_abs_ = code->arg != 0;
+      case GKind::FeedMode: {  // the modal switches (arg 1: on), in GKind order
+        static constexpr bool Reader::*k_modal[] = {&Reader::inch_, &Reader::absolute_,
+                                                    &Reader::arc_abs_, &Reader::inverse_time_};
+        this->*k_modal[static_cast<int>(code->kind) - static_cast<int>(GKind::Units)] =
+            code->arg != 0;
         break;
-      case GKind::FeedMode:
-        inverse_time_ = code->arg != 0;
-        break;
+      }
       case GKind::Ignore:
         break;
       case GKind::Refuse:
@@ -342,13 +346,11 @@ Result<void> Reader::g_codes(const Block& b, BlockCodes& c) {
         tcp_vector_ = false;
         break;
       case GKind::MachineCoords:
-        c.machine_col = col;
-        break;
       case GKind::TiltedPlane:
-        c.plane_col = col;
-        break;
-      case GKind::ToolAxis:
-        c.tool_axis_col = col;
+      case GKind::ToolAxis:  // done by special_move: its column
+        c.*(code->kind == GKind::MachineCoords ? &BlockCodes::machine_col
+            : code->kind == GKind::TiltedPlane ? &BlockCodes::plane_col
+                                               : &BlockCodes::tool_axis_col) = col;
         break;
       case GKind::PlaneCancel:
         ROTSYNC_TRY(set_frame(b, std::nullopt, col));
