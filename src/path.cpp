@@ -541,15 +541,25 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
           run.bulge;
       const auto c = [&](std::size_t i) { return path.points[i].tip.dot(e); };
       double band = std::sqrt(d2k) + margin;
-      // A segment whose group of 8 has a box no nearer than the best is not visited (it
-      // would keep nothing, nor change the band); the walk's ends stay where they were.
+      // A group of 8 segments whose box is no nearer than the best is stepped over whole:
+      // none of it would keep anything (nor change the band), and where the walk would have
+      // stopped inside it, every segment after that point is beyond the band, farther than
+      // the best (the band's proof): visiting them keeps nothing either. The answer and the
+      // segments that improve it are the same.
+      constexpr std::size_t k_group = std::size_t{1} << k_first_exponent;
       for (std::size_t j = k + 1; j <= run.last && sr.in_range(j) && c(j - 1) < pe + band; ++j) {
-        if (sr.group_farther(j)) continue;
+        if (sr.group_farther(j)) {
+          j = std::min(((j - 1) | (k_group - 1)) + 1, run.last);  // the group's last
+          continue;
+        }
         sr.visit(j);
         band = std::sqrt(sr.best_d2) + margin;
       }
       for (std::size_t j = k - 1; j >= run.first && sr.in_range(j) && c(j) > pe - band; --j) {
-        if (sr.group_farther(j)) continue;
+        if (sr.group_farther(j)) {
+          j = std::max(((j - 1) & ~(k_group - 1)) + 1, run.first);  // the group's first
+          continue;
+        }
         sr.visit(j);
         band = std::sqrt(sr.best_d2) + margin;
       }

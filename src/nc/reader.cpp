@@ -53,8 +53,17 @@ void Reader::split_lines() {
   const bool any_cr = std::memchr(p, '\r', text_.size()) != nullptr;
   // At most a line per LF and CR, and the last: room for all at once (no copies as the
   // vector grows).
-  const auto breaks = static_cast<std::size_t>(std::count(p, end, '\n')) +
-                      (any_cr ? static_cast<std::size_t>(std::count(p, end, '\r')) : 0);
+  const auto count = [&](char c) {  // memchr's steps: a line at a time, not a byte
+    std::size_t n = 0;
+    for (const char* q = p;
+         (q = static_cast<const char*>(std::memchr(q, c, static_cast<std::size_t>(end - q)))) !=
+         nullptr;
+         ++q) {
+      ++n;
+    }
+    return n;
+  };
+  const std::size_t breaks = count('\n') + (any_cr ? count('\r') : 0);
   lines_.reserve(breaks + 1);
   advise_huge_pages(lines_.data(), lines_.capacity() * sizeof(std::string_view));
   while (p < end) {

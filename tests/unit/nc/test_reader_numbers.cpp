@@ -1,0 +1,78 @@
+// Reader: the numbers of words, against std::from_chars of the same text: every count of
+// integer and fraction digits up to 29 (the reader's own conversion up to 15 significant
+// digits, from_chars beyond), signs, mid-line and at the end of the line.
+#include <gtest/gtest.h>
+
+#include <charconv>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "reader_helpers.hpp"
+
+namespace rotsync::nc {
+namespace {
+
+/// A decimal number of `int_digits` and `frac_digits` digits (none: no point), sign and
+/// leading zeros as the generator draws them.
+std::string number(std::mt19937& g, int int_digits, int frac_digits) {
+  std::uniform_int_distribution<int> digit(0, 9), coin(0, 3);
+  std::string s;
+  if (const int sign = coin(g); sign < 2) s += sign == 0 ? '-' : '+';
+  for (int i = 0; i < int_digits; ++i) s += static_cast<char>('0' + digit(g));
+  if (frac_digits > 0 || coin(g) == 2) s += '.';
+  for (int i = 0; i < frac_digits; ++i) s += static_cast<char>('0' + digit(g));
+  return s;
+}
+
+double from_chars(const std::string& s) {
+  std::string t = s[0] == '+' ? s.substr(1) : s;
+  double v = 0.0;
+  std::from_chars(t.data(), t.data() + t.size(), v);
+  return v;
+}
+
+ReadOptions unbounded() {  // no travel limits: every word value up to 1e9 reads
+  ReadOptions o;
+  o.dialect = Dialect::Fanuc;
+  for (auto& a : o.machine.linear) {
+    a.min_mm = -std::numeric_limits<double>::infinity();
+    a.max_mm = std::numeric_limits<double>::infinity();
+  }
+  return o;
+}
+
+TEST(NcReaderNumbers, EveryDigitCountReadsAsFromChars) {
+  std::mt19937 g(20261224);
+  struct Case {
+    std::string x, z;
+  };
+  std::vector<Case> cases;
+  std::string text = "G0 X0 Y0 Z0\n";
+  for (int id = 0; id <= 9; ++id) {
+    for (int fd = 0; fd <= 20; ++fd) {
+      if (id + fd == 0) continue;
+      for (int rep = 0; rep < 3; ++rep) {
+        // X mid-line (8 or more characters follow it), Z last on the line (fewer follow).
+        Case c{number(g, id, fd), number(g, id, fd)};
+        text += "G1 X" + c.x + " Y1 Z" + c.z + " F100\n";
+        text += "G1 X1 Y2 Z" + c.z + "\n";
+        cases.push_back(c);
+      }
+    }
+  }
+  const auto r = read_program(text, "t.nc", unbounded());
+  ASSERT_TRUE(r.has_value()) << r.error().to_string();
+  ASSERT_EQ(r->path.size(), 1 + 2 * cases.size());
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const PathPoint& a = r->path.points[1 + 2 * i];
+    const PathPoint& b = r->path.points[2 + 2 * i];
+    EXPECT_EQ(a.tip.x(), from_chars(cases[i].x)) << cases[i].x;
+    EXPECT_EQ(a.tip.z(), from_chars(cases[i].z)) << cases[i].z;
+    EXPECT_EQ(b.tip.z(), from_chars(cases[i].z)) << cases[i].z;
+  }
+}
+
+}  // namespace
+}  // namespace rotsync::nc
