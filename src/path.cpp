@@ -401,7 +401,7 @@ struct Search {
   /// than the best so far: the box, grown by 1e-10 of its coordinates' size (more than the
   /// rounding of a segment's computed distance, so that every skipped visit would have kept
   /// nothing), is no nearer. Decided as a walk enters the group (the best only shrinks).
-  bool group_farther(std::size_t k) {
+  [[gnu::noinline]] bool group_farther(std::size_t k) {  // (off the walk's hot path)
     const std::size_t g = (k - 1) >> k_first;
     if (g != group) {
       const Box& x = path.boxes.levels[0][g];
@@ -547,8 +547,9 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
       // the best (the band's proof): visiting them keeps nothing either. The answer and the
       // segments that improve it are the same.
       constexpr std::size_t k_group = std::size_t{1} << k_first_exponent;
+      // (Only on long walks, past the first group: on a short one the test costs more.)
       for (std::size_t j = k + 1; j <= run.last && sr.in_range(j) && c(j - 1) < pe + band; ++j) {
-        if (sr.group_farther(j)) {
+        if (j > k + k_group && sr.group_farther(j)) {
           j = std::min(((j - 1) | (k_group - 1)) + 1, run.last);  // the group's last
           continue;
         }
@@ -556,7 +557,7 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
         band = std::sqrt(sr.best_d2) + margin;
       }
       for (std::size_t j = k - 1; j >= run.first && sr.in_range(j) && c(j) > pe - band; --j) {
-        if (sr.group_farther(j)) {
+        if (j + k_group < k && sr.group_farther(j)) {
           j = std::max(((j - 1) & ~(k_group - 1)) + 1, run.first);  // the group's first
           continue;
         }

@@ -80,7 +80,7 @@ constexpr std::uint32_t letter_bits(std::string_view letters) {
 
 }  // namespace
 
-bool Reader::plain_word(Block& b, char L, double v, int col, WordKind& kind) {
+inline bool Reader::plain_word(Block& b, char L, double v, int col, WordKind& kind) {
   // The letters of words with a value (word_value's, but G and M: codes), the N word.
   constexpr std::uint32_t k_plain = letter_bits("XYZABCIJKFSTHDPRQL");
   const std::uint32_t bit = 1u << (L - 'A');

@@ -35,15 +35,11 @@ void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double 
   p.block_number = block_n_;
 }
 
-Result<int> Reader::rotary_word(const Block& b, char L) const {
-  const int idx = rotary_of_[static_cast<std::size_t>(L - 'A')];
-  if (idx < 0) {
-    return error(b.line, b.column(L),
-                 fmt::format("word '{}': machine '{}' has no {} axis (its rotary axes are {} and "
-                             "{}; the reader's machine must be the program's)",
-                             L, m_.name, L, m_.rotary[0].name, m_.rotary[1].name));
-  }
-  return idx;
+Unexpected Reader::no_rotary_axis(const Block& b, char L) const {
+  return error(b.line, b.column(L),
+               fmt::format("word '{}': machine '{}' has no {} axis (its rotary axes are {} and "
+                           "{}; the reader's machine must be the program's)",
+                           L, m_.name, L, m_.rotary[0].name, m_.rotary[1].name));
 }
 
 Result<std::array<double, 5>> Reader::end_point(const Block& b, MotionMode mo,

@@ -560,7 +560,13 @@ class Reader {
   // --- motion builder (motion.cpp)
   /// The rotary axis (0 = R1, 1 = R2) of word `L` (A, B, C), or the located error that the
   /// machine has none.
-  Result<int> rotary_word(const Block& b, char L) const;
+  Result<int> rotary_word(const Block& b, char L) const {
+    const int idx = rotary_of_[static_cast<std::size_t>(L - 'A')];
+    if (idx < 0) [[unlikely]]
+      return no_rotary_axis(b, L);
+    return idx;
+  }
+  [[nodiscard]] Unexpected no_rotary_axis(const Block& b, char L) const;
   Result<void> move(const Block& b, MotionMode motion, int motion_col);
   /// The block's end point (programmed coordinates, rad) from `p0`: its axis words, or its
   /// tool vector by inverse kinematics.
