@@ -207,6 +207,7 @@ Result<Program> Reader::run() {
   }
   const int ln = static_cast<int>(lines_.size());
   prog_.lines = static_cast<std::size_t>(ln);
+  orient_points();
   if (pts_.size() < 2) {
     return fail(ErrorCode::Parse,
                 fmt::format("the program has {}: a simulation needs at least two positions",

@@ -21,18 +21,40 @@ std::array<double, 5> Reader::programmed() const {
 
 void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double feed_mm_s,
                         Motion mo, int line) {
+  PendingOrientations& q = pending_;
   if (r != orient_rot_) {
-    orient_ = pm_.orientation(trig(r));
+    const kinematics::AxisTrig& t = trig(r);
+    q.c1[q.n] = t.c[0], q.s1[q.n] = t.s[0], q.c2[q.n] = t.c[1], q.s2[q.n] = t.s[1];
+    q.at[q.n++] = pts_.size();
     orient_rot_ = r;
   }
   PathPoint& p = pts_.emplace_back();
   p.tip = tip;
-  p.orientation = orient_;
   p.rotary = r;
   p.feed_mm_s = feed_mm_s;
   p.motion = mo;
   p.source_line = line;
   p.block_number = block_n_;
+  // (Filled while the points are still in the cache.)
+  if (q.n == q.k_block || pts_.size() - oriented_ >= 4 * q.k_block) orient_points();
+}
+
+void Reader::orient_points() {
+  PendingOrientations& q = pending_;
+  std::array<double, PendingOrientations::k_block> x, y, z;
+  pm_.orientation(kinematics::PointBlock{x.data(), y.data(), z.data()},
+                  kinematics::TrigBlock{{q.c1.data(), q.c2.data()}, {q.s1.data(), q.s2.data()}},
+                  q.n);
+  std::size_t j = 0;
+  for (std::size_t i = oriented_; i < pts_.size(); ++i) {
+    if (j < q.n && q.at[j] == i) {
+      orient_ = Vec3(x[j], y[j], z[j]);
+      ++j;
+    }
+    pts_[i].orientation = orient_;
+  }
+  oriented_ = pts_.size();
+  q.n = 0;
 }
 
 Unexpected Reader::no_rotary_axis(const Block& b, char L) const {

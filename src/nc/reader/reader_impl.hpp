@@ -617,6 +617,8 @@ class Reader {
   }
   void push_point(const Vec3& tip, const std::array<double, 2>& r, double feed_mm_s, Motion mo,
                   int line);
+  /// The orientations of the points push_point left without (before the path is made).
+  void orient_points();
   /// The arc of this block as a Path arc in the WCS, if its tool-tip path is that arc (under
   /// TCP, or with the rotary axes standing): the points of the block then lie on it.
   [[nodiscard]] std::optional<PathArc> wcs_arc(const ArcGeom& g, const std::array<double, 5>& p0,
@@ -690,9 +692,19 @@ class Reader {
   std::optional<Frame> frame_;  ///< the active tilted plane
   Cycle800Args c800_;           ///< the CYCLE800 call of the block being read
   bool frame_tcp_ = false;      ///< TCP control before the plane (restored at its reset)
-  // Orientation and trig caches.
+  // Orientation and trig caches. The points' orientations are made in blocks (the
+  // machine's batch orientation, the same arithmetic as one at a time): push_point keeps the
+  // trig of each point whose angles differ from the point before, orient_points fills in
+  // pts_[oriented_, end) (each point the orientation of the last such point up to it).
   std::array<double, 2> orient_rot_{1e300, 1e300};
   Vec3 orient_ = Vec3::UnitZ();
+  struct PendingOrientations {
+    static constexpr std::size_t k_block = 256;
+    std::array<double, k_block> c1, s1, c2, s2;
+    std::array<std::size_t, k_block> at;  ///< the point's index in pts_
+    std::size_t n = 0;
+  } pending_;
+  std::size_t oriented_ = 0;
   std::array<double, 2> trig_rot_{k_nan, k_nan};  ///< NaN: none yet
   kinematics::AxisTrig trig_{};
   /// The machine's travel limits (mm, rad; X Y Z, R1 R2): a point within them needs no
