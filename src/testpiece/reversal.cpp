@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "rotsync/kinematics/prepared.hpp"
@@ -120,6 +121,19 @@ Result<Path> reversal_path(const ReversalConfig& c, const kinematics::Machine& m
   const kinematics::PreparedMachine pm(m);  // once, not per point
   std::vector<PathPoint> pts;
   reserve_points(pts, static_cast<std::size_t>(2 * nb + 1));
+  // The way out's orientations in blocks (the machine's batch orientation, the same
+  // arithmetic as one at a time) as its points are made; the way back has the way out's
+  // angles (the same ramp value, 2 nb - i of nb): its orientations too, computed once.
+  constexpr std::size_t k_block = 256;
+  std::array<double, k_block> c1, s1, c2, s2, x, y, z;
+  std::size_t pending = 0;
+  const auto orient = [&] {
+    pm.orientation(kinematics::PointBlock{x.data(), y.data(), z.data()},
+                   kinematics::TrigBlock{{c1.data(), c2.data()}, {s1.data(), s2.data()}}, pending);
+    const std::size_t first = pts.size() - pending;
+    for (std::size_t j = 0; j < pending; ++j) pts[first + j].orientation = Vec3(x[j], y[j], z[j]);
+    pending = 0;
+  };
   for (int i = 0; i <= 2 * nb; ++i) {
     const double frac = static_cast<double>(i) / (2.0 * nb);  // 0..1 along the line
     const double u = c.length_mm * frac;
@@ -129,13 +143,15 @@ Result<Path> reversal_path(const ReversalConfig& c, const kinematics::Machine& m
     rot[static_cast<std::size_t>(ri)] = deg_to_rad(c.peak_deg) * ramp;
     PathPoint p;
     p.tip = origin + c.offset_mm * g.error_dir + (c.y_start() + u) * g.feed_dir;
-    // The way back has the way out's angles (the same ramp value, 2 nb - i of nb): its
-    // orientations too, computed once.
-    p.orientation = i <= nb ? pm.orientation(kinematics::axis_trig(rot[0], rot[1]))
-                            : pts[static_cast<std::size_t>(2 * nb - i)].orientation;
+    if (i > nb) p.orientation = pts[static_cast<std::size_t>(2 * nb - i)].orientation;
     p.rotary = rot;
     p.feed_mm_s = feed;
     pts.push_back(p);
+    if (i <= nb) {
+      const kinematics::AxisTrig t = kinematics::axis_trig(rot[0], rot[1]);
+      c1[pending] = t.c[0], s1[pending] = t.s[0], c2[pending] = t.c[1], s2[pending] = t.s[1];
+      if (++pending == k_block || i == nb) orient();
+    }
   }
   return make_path(std::move(pts));
 }
