@@ -143,6 +143,40 @@ TEST(ClosestPoint, EqualsBruteForceOnFinePolylines) {
   }
 }
 
+TEST(ClosestPoint, EqualsBruteForceFarOffVeryFineArcs) {
+  // A CAM program's fine blocks (5 um) on an arc of 50 mm radius, queries 0.02-0.5 mm off it
+  // (a contour error of tens to a hundred blocks' lengths): the walk along the run steps
+  // over groups of segments that cannot be nearer; the answer must stay the exact minimum.
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const int n = 20000;
+  std::vector<PathPoint> pts(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double t = 1e-4 * i;
+    pts[static_cast<std::size_t>(i)].tip =
+        Vec3(250.0 + 50.0 * std::cos(t), -40.0 + 50.0 * std::sin(t), 5.0 * std::sin(3.0 * t));
+    pts[static_cast<std::size_t>(i)].feed_mm_s = 30.0;
+  }
+  auto made = make_path(std::move(pts));
+  ASSERT_TRUE(made.has_value());
+  const Path& path = *made;
+  std::size_t hint = 1;
+  int queries = 0;
+  for (double s = 0.0; s < path.length_mm(); s += 0.03 + 0.1 * u01(rng), ++queries) {
+    std::size_t h = 1;
+    const PathSample at = evaluate(path, s, h);
+    const double off = 0.02 + 0.48 * u01(rng);
+    const Vec3 radial = (at.tip - Vec3(250.0, -40.0, at.tip.z())).normalized();
+    const Vec3 p = at.tip + off * (u01(rng) < 0.5 ? 1.0 : -1.0) * radial +
+                   0.3 * off * (u01(rng) - 0.5) * Vec3::UnitZ();
+    const double lo = s - 2.0 * u01(rng) - 0.5, hi = s + 0.5 + u01(rng);
+    const ClosestPoint c = closest_point(path, p, lo, hi, hint);
+    ASSERT_NEAR(c.distance_mm, brute_force(path, p, std::max(0.0, lo), hi), 1e-12) << "s " << s;
+    ASSERT_NEAR((c.point - p).norm(), c.distance_mm, 1e-12);
+  }
+  EXPECT_GT(queries, 1000);
+}
+
 TEST(ClosestPoint, RunsAdvanceAlongTheirDirection) {
   // The search data's invariant, checked on the points: every segment of a run advances
   // along the run's direction by at least a quarter of its length; a straight line cut into
