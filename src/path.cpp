@@ -377,6 +377,8 @@ struct Search {
   double best_d2 = std::numeric_limits<double>::infinity();
   std::size_t best_k = 0;
   double best_u = 0.0;
+  std::size_t group = std::numeric_limits<std::size_t>::max();  ///< group_farther's last
+  bool group_skip = false;
 
   /// Squared distance of p to segment k; keeps it if it is the best so far.
   double visit(std::size_t k) {
@@ -393,6 +395,22 @@ struct Search {
     const double d2 = (p - (a + u * ab)).squaredNorm();
     if (d2 < best_d2) best_d2 = d2, best_k = k, best_u = u;
     return d2;
+  }
+
+  /// Whether no segment of k's level-0 group (2^k_first segments, their box) can be nearer
+  /// than the best so far: the box, grown by 1e-10 of its coordinates' size (more than the
+  /// rounding of a segment's computed distance, so that every skipped visit would have kept
+  /// nothing), is no nearer. Decided as a walk enters the group (the best only shrinks).
+  [[gnu::noinline]] bool group_farther(std::size_t k) {  // (off the walk's hot path)
+    const std::size_t g = (k - 1) >> k_first;
+    if (g != group) {
+      const Box& x = path.boxes.levels[0][g];
+      double size = p.cwiseAbs().maxCoeff();
+      for (int i = 0; i < 3; ++i) size = std::max({size, std::abs(x.lo[i]), std::abs(x.hi[i])});
+      group = g;
+      group_skip = !(dist2(grown(x, 1e-10 * (1.0 + size)), p) < best_d2);
+    }
+    return group_skip;
   }
 
   [[nodiscard]] bool in_range(std::size_t k) const {
@@ -523,11 +541,26 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
           run.bulge;
       const auto c = [&](std::size_t i) { return path.points[i].tip.dot(e); };
       double band = std::sqrt(d2k) + margin;
+      // A group of 8 segments whose box is no nearer than the best is stepped over whole:
+      // none of it would keep anything (nor change the band), and where the walk would have
+      // stopped inside it, every segment after that point is beyond the band, farther than
+      // the best (the band's proof): visiting them keeps nothing either. The answer and the
+      // segments that improve it are the same.
+      constexpr std::size_t k_group = std::size_t{1} << k_first_exponent;
+      // (Only on long walks, past the first group: on a short one the test costs more.)
       for (std::size_t j = k + 1; j <= run.last && sr.in_range(j) && c(j - 1) < pe + band; ++j) {
+        if (j > k + k_group && sr.group_farther(j)) {
+          j = std::min(((j - 1) | (k_group - 1)) + 1, run.last);  // the group's last
+          continue;
+        }
         sr.visit(j);
         band = std::sqrt(sr.best_d2) + margin;
       }
       for (std::size_t j = k - 1; j >= run.first && sr.in_range(j) && c(j) > pe - band; --j) {
+        if (j + k_group < k && sr.group_farther(j)) {
+          j = std::max(((j - 1) & ~(k_group - 1)) + 1, run.first);  // the group's first
+          continue;
+        }
         sr.visit(j);
         band = std::sqrt(sr.best_d2) + margin;
       }

@@ -21,29 +21,47 @@ std::array<double, 5> Reader::programmed() const {
 
 void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double feed_mm_s,
                         Motion mo, int line) {
+  PendingOrientations& q = pending_;
   if (r != orient_rot_) {
-    orient_ = pm_.orientation(trig(r));
+    const kinematics::AxisTrig& t = trig(r);
+    q.c1[q.n] = t.c[0], q.s1[q.n] = t.s[0], q.c2[q.n] = t.c[1], q.s2[q.n] = t.s[1];
+    q.at[q.n++] = pts_.size();
     orient_rot_ = r;
   }
   PathPoint& p = pts_.emplace_back();
   p.tip = tip;
-  p.orientation = orient_;
   p.rotary = r;
   p.feed_mm_s = feed_mm_s;
   p.motion = mo;
   p.source_line = line;
   p.block_number = block_n_;
+  // (Filled while the points are still in the cache.)
+  if (q.n == q.k_block || pts_.size() - oriented_ >= 4 * q.k_block) orient_points();
 }
 
-Result<int> Reader::rotary_word(const Block& b, char L) const {
-  const int idx = rotary_of_[static_cast<std::size_t>(L - 'A')];
-  if (idx < 0) {
-    return error(b.line, b.column(L),
-                 fmt::format("word '{}': machine '{}' has no {} axis (its rotary axes are {} and "
-                             "{}; the reader's machine must be the program's)",
-                             L, m_.name, L, m_.rotary[0].name, m_.rotary[1].name));
+void Reader::orient_points() {
+  PendingOrientations& q = pending_;
+  std::array<double, PendingOrientations::k_block> x, y, z;
+  pm_.orientation(kinematics::PointBlock{x.data(), y.data(), z.data()},
+                  kinematics::TrigBlock{{q.c1.data(), q.c2.data()}, {q.s1.data(), q.s2.data()}},
+                  q.n);
+  std::size_t j = 0;
+  for (std::size_t i = oriented_; i < pts_.size(); ++i) {
+    if (j < q.n && q.at[j] == i) {
+      orient_ = Vec3(x[j], y[j], z[j]);
+      ++j;
+    }
+    pts_[i].orientation = orient_;
   }
-  return idx;
+  oriented_ = pts_.size();
+  q.n = 0;
+}
+
+Unexpected Reader::no_rotary_axis(const Block& b, char L) const {
+  return error(b.line, b.column(L),
+               fmt::format("word '{}': machine '{}' has no {} axis (its rotary axes are {} and "
+                           "{}; the reader's machine must be the program's)",
+                           L, m_.name, L, m_.rotary[0].name, m_.rotary[1].name));
 }
 
 Result<std::array<double, 5>> Reader::end_point(const Block& b, MotionMode mo,
