@@ -1070,6 +1070,7 @@ double LinuxcncPlanner::overall_accel(const Segment& s) const {
 /// tpRunOptimization after segment `last` is queued: the final speeds of the tangent
 /// segments before it, propagated backwards ARC_BLEND_OPTIMIZATION_DEPTH segments.
 void LinuxcncPlanner::optimize(std::size_t last) {
+  ++gen_;
   const std::size_t len = last + 1 - head_;
   bool hit_non_tangent = false;
   int hit_peaks = 0;
@@ -1136,8 +1137,26 @@ inline void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   }
 }
 
-inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) {
+inline const LinuxcncPlanner::CycleLimits& LinuxcncPlanner::cycle_limits(std::size_t i,
+                                                                         bool with_next) {
+  CycleLimits& l = limits_;
+  if (l.i == i && l.with_next == with_next && l.arrived == arrived_ && l.gen == gen_) return l;
+  l.i = i;
+  l.with_next = with_next;
+  l.arrived = arrived_;
+  l.gen = gen_;
+  l.tangent = tangent_now(i);
+  l.goes_on = blend_now(i) || l.tangent;
+  l.a_max = tangential_accel(i);
+  l.v_f = final_vel(i, with_next);
+  l.v_target = target_vel(i);
+  return l;
+}
+
+inline void LinuxcncPlanner::check_end(std::size_t i, const CycleLimits& lim) {
   Segment& s = segs_[i];
+  double v_f = lim.v_f;
+  const double a_max = lim.a_max;
   s.cycle_time = dt_;
   const double dx = s.target - s.progress;
   const auto split = [&](double t, double vf) {
@@ -1146,7 +1165,7 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
     s.cycle_time = t;
     s.term_vel = vf;
   };
-  const bool goes_on = blend_now(i) || tangent_now(i);
+  const bool goes_on = lim.goes_on;
   if (dx <= k_pos_eps) {
     s.progress = s.target;
     split(0.0, s.currentvel);
@@ -1188,11 +1207,12 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
   const double before = s.progress;
   if (!s.blending_next) s.vel_at_blend_start = s.currentvel;
   const double dx = s.target - s.progress;
-  const double a_max = tangential_accel(i);
-  const double v_f = final_vel(i, with_next);  // (the state it depends on stays as it is)
+  const CycleLimits& lim = cycle_limits(i, with_next);
+  const double a_max = lim.a_max;
+  const double v_f = lim.v_f;  // (the state it depends on stays as it is)
   double acc = 0.0, vel_desired = 0.0;
   bool ramped = false;
-  if (s.ramp && tangent_now(i)) {  // tpCalculateRampAccel
+  if (s.ramp && lim.tangent) {  // tpCalculateRampAccel
     if (v_f >= k_vel_eps) {
       const double v_avg = 0.5 * (s.currentvel + v_f);
       double t = 1e-16;
@@ -1209,7 +1229,7 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
     const double disc = v_f * v_f + a_max * (2.0 * dx - s.currentvel * s.cycle_time) + term3;
     vel_desired = -half_adt;
     if (disc > term3) vel_desired += std::sqrt(disc);
-    const double new_vel = saturate(vel_desired, target_vel(i));
+    const double new_vel = saturate(vel_desired, lim.v_target);
     acc = saturate((new_vel - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
   }
   // Progress by trapezoidal integration.
@@ -1223,7 +1243,7 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
   }
   s.currentvel = v_next;
   s.on_final_decel = std::abs(vel_desired - s.currentvel) < k_vel_eps && acc < 0.0;
-  check_end(i, v_f, a_max);
+  check_end(i, lim);
   advance(i, before);
 }
 
@@ -1282,6 +1302,7 @@ std::size_t LinuxcncPlanner::segment_count() const noexcept { return segs_.size(
 
 /// tpActivateSegment: a short tangent segment ramps its speed (ARC_BLEND_RAMP_FREQ).
 void LinuxcncPlanner::activate(std::size_t i) {
+  ++gen_;
   Segment& s = segs_[i];
   if (std::getenv("LNC_DEBUG"))
     std::fprintf(stderr,

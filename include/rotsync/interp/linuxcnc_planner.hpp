@@ -77,9 +77,23 @@ class LinuxcncPlanner {
 
  private:
   LinuxcncPlanner() = default;
+  /// The per-cycle limits of a segment that change only when a segment arrives or one is
+  /// activated: computed once and reused while (segment, with_next, arrived_, gen_) stay.
+  struct CycleLimits {
+    std::size_t i = static_cast<std::size_t>(-1);
+    std::size_t arrived = 0;
+    std::size_t gen = 0;
+    bool with_next = false;
+    bool tangent = false;   ///< tangent_now(i)
+    bool goes_on = false;   ///< blend_now(i) || tangent_now(i)
+    double a_max = 0.0;     ///< tangential_accel(i)
+    double v_f = 0.0;       ///< final_vel(i, with_next)
+    double v_target = 0.0;  ///< target_vel(i)
+  };
+  const CycleLimits& cycle_limits(std::size_t i, bool with_next);
   void run_segment_cycle(std::size_t i, std::size_t next);
   void update_cycle(std::size_t i, bool with_next);
-  void check_end(std::size_t i, double v_f, double a_max);
+  void check_end(std::size_t i, const CycleLimits& lim);
   [[nodiscard]] double target_vel(std::size_t i) const;
   [[nodiscard]] double target_vel_of(const Segment& s) const;
   [[nodiscard]] double final_vel(std::size_t i, bool with_next) const;
@@ -114,6 +128,8 @@ class LinuxcncPlanner {
   double max_feed_scale_ = 1.0;
   int depth_ = 50;  ///< ARC_BLEND_OPTIMIZATION_DEPTH
   std::array<double, 6> pos_{};
+  CycleLimits limits_;
+  std::size_t gen_ = 0;  ///< bumped whenever optimize or activate may change a segment's limits
   double status_vel_ = 0.0;
   int status_line_ = 0;
   double status_tool_ = 0.0;
