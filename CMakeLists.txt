@@ -19,6 +19,14 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+# fmt and toml++ compiled into rotsync (their header-only forms), not loaded as shared
+# libraries: each shared library a process loads costs it page faults and symbol relocations
+# at start (docs/linuxcnc.md, "Speed"). Debian's toml++ target forces the shared library, so
+# its headers are taken from it and TOML_HEADER_ONLY set here.
+add_library(rotsync_toml INTERFACE)
+get_target_property(_toml_include tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(rotsync_toml SYSTEM INTERFACE ${_toml_include})
+target_compile_definitions(rotsync_toml INTERFACE TOML_HEADER_ONLY=1)
 
 add_library(rotsync_warnings INTERFACE)
 target_compile_options(rotsync_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -49,7 +57,7 @@ target_include_directories(rotsync PUBLIC
 # Public headers use Eigen only; fmt, JSON and TOML are implementation details (link-only for
 # consumers of the static library). The warning flags are for rotsync's own code.
 target_link_libraries(rotsync PUBLIC Eigen3::Eigen
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
+  PRIVATE fmt::fmt-header-only nlohmann_json::nlohmann_json $<BUILD_INTERFACE:rotsync_toml>
           $<BUILD_INTERFACE:rotsync_warnings>)
 set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Vectorised sin/cos through glibc's libmvec (src/kinematics/axis_trig.cpp only).
@@ -129,7 +137,12 @@ if(ROTSYNC_BUILD_CLI)
   add_executable(rotsync_cli ${ROTSYNC_CLI_SOURCES})
   set_target_properties(rotsync_cli PROPERTIES OUTPUT_NAME rotsync)
   target_include_directories(rotsync_cli PRIVATE ${PROJECT_SOURCE_DIR}/cli)
-  target_link_libraries(rotsync_cli PRIVATE rotsync CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json rotsync_warnings)
+  target_link_libraries(rotsync_cli PRIVATE rotsync CLI11::CLI11 fmt::fmt-header-only nlohmann_json::nlohmann_json rotsync_warnings)
+  # The C++ runtime linked into the executable: no libstdc++.so and libgcc_s.so to map and
+  # relocate at each start. Not under the sanitizers (their runtimes replace operator new).
+  if(NOT ROTSYNC_SANITIZE)
+    target_link_options(rotsync_cli PRIVATE -static-libstdc++ -static-libgcc)
+  endif()
 endif()
 
 if(ROTSYNC_BUILD_TESTS)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <tuple>
 #include <utility>
 
@@ -1112,7 +1113,7 @@ void LinuxcncPlanner::optimize(std::size_t last) {
   }
 }
 
-inline void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
+[[gnu::always_inline]] inline void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   Segment& s = segs_[i];
   const double d = s.progress - progress_before;
   if (s.sph) {
@@ -1137,10 +1138,15 @@ inline void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   }
 }
 
-inline const LinuxcncPlanner::CycleLimits& LinuxcncPlanner::cycle_limits(std::size_t i,
-                                                                         bool with_next) {
-  CycleLimits& l = limits_;
+[[gnu::always_inline]] inline const LinuxcncPlanner::CycleLimits& LinuxcncPlanner::cycle_limits(
+    std::size_t i, bool with_next) {
+  const CycleLimits& l = limits_;
   if (l.i == i && l.with_next == with_next && l.arrived == arrived_ && l.gen == gen_) return l;
+  return refresh_limits(i, with_next);
+}
+
+const LinuxcncPlanner::CycleLimits& LinuxcncPlanner::refresh_limits(std::size_t i, bool with_next) {
+  CycleLimits& l = limits_;
   l.i = i;
   l.with_next = with_next;
   l.arrived = arrived_;
@@ -1150,10 +1156,17 @@ inline const LinuxcncPlanner::CycleLimits& LinuxcncPlanner::cycle_limits(std::si
   l.a_max = tangential_accel(i);
   l.v_f = final_vel(i, with_next);
   l.v_target = target_vel(i);
+  // sqrt(disc) - h >= v_target holds, in floating point too, once disc >= (v_target + h)^2
+  // by a relative margin (1e-9) far above the few roundings of disc, the square root and the
+  // difference (each within 2^-53 relative).
+  const double h = l.a_max * dt_ * 0.5;
+  l.cruise_disc = l.v_target > 0.0 && h >= 0.0 ? (l.v_target + h) * (l.v_target + h) * (1.0 + 1e-9)
+                                               : std::numeric_limits<double>::infinity();
   return l;
 }
 
-inline void LinuxcncPlanner::check_end(std::size_t i, const CycleLimits& lim) {
+[[gnu::always_inline]] inline void LinuxcncPlanner::check_end(std::size_t i,
+                                                              const CycleLimits& lim) {
   Segment& s = segs_[i];
   double v_f = lim.v_f;
   const double a_max = lim.a_max;
@@ -1227,10 +1240,22 @@ inline void LinuxcncPlanner::check_end(std::size_t i, const CycleLimits& lim) {
     const double half_adt = a_max * s.cycle_time * 0.5;
     const double term3 = half_adt * half_adt;
     const double disc = v_f * v_f + a_max * (2.0 * dx - s.currentvel * s.cycle_time) + term3;
-    vel_desired = -half_adt;
-    if (disc > term3) vel_desired += std::sqrt(disc);
-    const double new_vel = saturate(vel_desired, lim.v_target);
-    acc = saturate((new_vel - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+    if (disc >= lim.cruise_disc && s.currentvel <= lim.v_target && s.cycle_time == dt_) {
+      // Cruising (or still accelerating to it): the clipped speed is v_target, acc >= 0, so
+      // the final deceleration (which needs acc < 0, whatever vel_desired) does not start.
+      // The values below without the square root, and at v_target without the division
+      // (+0 / cycle_time is +0).
+      vel_desired = lim.v_target;
+      acc =
+          s.currentvel == lim.v_target
+              ? 0.0
+              : saturate((lim.v_target - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+    } else {
+      vel_desired = -half_adt;
+      if (disc > term3) vel_desired += std::sqrt(disc);
+      const double new_vel = saturate(vel_desired, lim.v_target);
+      acc = saturate((new_vel - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+    }
   }
   // Progress by trapezoidal integration.
   double v_next = s.currentvel + acc * s.cycle_time;

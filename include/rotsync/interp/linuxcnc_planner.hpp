@@ -89,8 +89,12 @@ class LinuxcncPlanner {
     double a_max = 0.0;     ///< tangential_accel(i)
     double v_f = 0.0;       ///< final_vel(i, with_next)
     double v_target = 0.0;  ///< target_vel(i)
+    /// Cruise: a full cycle (cycle_time = dt) at v_target whose trapezoid's discriminant is
+    /// at least this keeps v_target exactly (see update_cycle); +inf when v_target is 0.
+    double cruise_disc = 0.0;
   };
   const CycleLimits& cycle_limits(std::size_t i, bool with_next);
+  [[gnu::noinline]] const CycleLimits& refresh_limits(std::size_t i, bool with_next);
   void run_segment_cycle(std::size_t i, std::size_t next);
   void update_cycle(std::size_t i, bool with_next);
   void check_end(std::size_t i, const CycleLimits& lim);
