@@ -138,10 +138,20 @@ if(ROTSYNC_BUILD_CLI)
   set_target_properties(rotsync_cli PROPERTIES OUTPUT_NAME rotsync)
   target_include_directories(rotsync_cli PRIVATE ${PROJECT_SOURCE_DIR}/cli)
   target_link_libraries(rotsync_cli PRIVATE rotsync CLI11::CLI11 fmt::fmt-header-only nlohmann_json::nlohmann_json rotsync_warnings)
-  # The C++ runtime linked into the executable: no libstdc++.so and libgcc_s.so to map and
-  # relocate at each start. Not under the sanitizers (their runtimes replace operator new).
+  # Fewer pages to map and write at each start (docs/linuxcnc.md, "Speed"): the C++ runtime
+  # and the npz libraries' archives (Debian's -dev packages ship them) linked into the
+  # executable, their shared libraries dropped (--as-needed), and no PIE, so that no
+  # relocation writes the vtables' pages. Not under the sanitizers (their runtimes replace
+  # operator new and expect a PIE).
   if(NOT ROTSYNC_SANITIZE)
-    target_link_options(rotsync_cli PRIVATE -static-libstdc++ -static-libgcc)
+    target_link_options(rotsync_cli PRIVATE -static-libstdc++ -static-libgcc -no-pie
+                        LINKER:--as-needed)
+    foreach(_lib IN ITEMS minizip deflate z)
+      find_library(ROTSYNC_${_lib}_ARCHIVE NAMES lib${_lib}.a)
+      if(ROTSYNC_${_lib}_ARCHIVE)
+        target_link_libraries(rotsync_cli PRIVATE ${ROTSYNC_${_lib}_ARCHIVE})
+      endif()
+    endforeach()
   endif()
 endif()
 

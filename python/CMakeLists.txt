@@ -21,7 +21,10 @@ pybind11_add_module(rotsync_python MODULE NO_EXTRAS ${ROTSYNC_PYTHON_SOURCES})
 set_target_properties(rotsync_python PROPERTIES
   OUTPUT_NAME rotsync
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(rotsync_python PRIVATE rotsync rotsync_warnings nlohmann_json::nlohmann_json)
+# Its sources include fmt's headers (Debian's shared libfmt, linked only; rotsync has fmt
+# compiled in, its header-only form).
+target_link_libraries(rotsync_python PRIVATE rotsync rotsync_warnings nlohmann_json::nlohmann_json
+                      $<TARGET_LINKER_FILE:fmt::fmt>)
 # pybind11's Eigen caster trips GCC 12's -Wmaybe-uninitialized (a false positive in its headers).
 target_compile_options(rotsync_python PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 

@@ -14,7 +14,10 @@ foreach(mod IN LISTS ROTSYNC_TEST_MODULES)
     list(APPEND srcs ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
   endif()
   add_executable(test_${mod} ${srcs})
-  target_link_libraries(test_${mod} PRIVATE rotsync GTest::gtest nlohmann_json::nlohmann_json)
+  # Some tests include fmt's headers (compiled against Debian's shared libfmt; rotsync itself
+  # has fmt compiled in, its header-only form): linked only, no usage requirements.
+  target_link_libraries(test_${mod} PRIVATE rotsync GTest::gtest nlohmann_json::nlohmann_json
+                        $<TARGET_LINKER_FILE:fmt::fmt>)
   target_include_directories(test_${mod} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${mod} PRIVATE
     ROTSYNC_CLI_PATH="$<$<TARGET_EXISTS:rotsync_cli>:$<TARGET_FILE:rotsync_cli>>"

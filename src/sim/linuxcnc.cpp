@@ -132,6 +132,20 @@ std::size_t finite_prefix(const std::array<double*, 5>& q, std::size_t n) {
   return i;
 }
 
+/// The first i in [0, n) at which x[i] differs from the value before it (x[-1] = `prev`), or n:
+/// eight at a time, then one at a time in the eight that hold it.
+std::size_t first_difference(const double* x, double prev, std::size_t n) {
+  if (n == 0 || x[0] != prev) return 0;
+  std::size_t a = 1;
+  for (; a + 8 <= n; a += 8) {
+    bool any = false;
+    for (std::size_t k = 0; k < 8; ++k) any |= x[a + k] != x[a + k - 1];
+    if (any) break;
+  }
+  while (a < n && x[a] == x[a - 1]) ++a;
+  return a;
+}
+
 }  // namespace
 
 Result<std::array<double, 6>> linuxcnc_home_world(const nc::LinuxcncConfig& cfg,
@@ -238,9 +252,9 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
     const std::size_t good = finite_prefix(coarse, n);
     for (std::size_t j = 0; j < 5; ++j) cubic[j].push(queue[j].data(), joint[j].data(), good);
     for (std::size_t j = 0; j < 5; ++j) {  // the first and the last cycle a joint changes in
-      std::size_t a = 0, b = good;
-      while (a < good && joint[j][a] == (a == 0 ? last[j] : joint[j][a - 1])) ++a;
+      const std::size_t a = first_difference(joint[j].data(), last[j], good);
       if (a == good) continue;
+      std::size_t b = good;
       while (joint[j][b - 1] == (b == 1 ? last[j] : joint[j][b - 2])) --b;
       if (!first_change || cycle + 1 + a < *first_change) first_change = cycle + 1 + a;
       last_change = std::max(last_change, cycle + b);
