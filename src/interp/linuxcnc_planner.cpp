@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <tuple>
 #include <utility>
 
@@ -1070,6 +1071,7 @@ double LinuxcncPlanner::overall_accel(const Segment& s) const {
 /// tpRunOptimization after segment `last` is queued: the final speeds of the tangent
 /// segments before it, propagated backwards ARC_BLEND_OPTIMIZATION_DEPTH segments.
 void LinuxcncPlanner::optimize(std::size_t last) {
+  ++gen_;
   const std::size_t len = last + 1 - head_;
   bool hit_non_tangent = false;
   int hit_peaks = 0;
@@ -1111,7 +1113,7 @@ void LinuxcncPlanner::optimize(std::size_t last) {
   }
 }
 
-inline void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
+[[gnu::always_inline]] inline void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   Segment& s = segs_[i];
   const double d = s.progress - progress_before;
   if (s.sph) {
@@ -1136,8 +1138,38 @@ inline void LinuxcncPlanner::advance(std::size_t i, double progress_before) {
   }
 }
 
-inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) {
+[[gnu::always_inline]] inline const LinuxcncPlanner::CycleLimits& LinuxcncPlanner::cycle_limits(
+    std::size_t i, bool with_next) {
+  const CycleLimits& l = limits_;
+  if (l.i == i && l.with_next == with_next && l.arrived == arrived_ && l.gen == gen_) return l;
+  return refresh_limits(i, with_next);
+}
+
+const LinuxcncPlanner::CycleLimits& LinuxcncPlanner::refresh_limits(std::size_t i, bool with_next) {
+  CycleLimits& l = limits_;
+  l.i = i;
+  l.with_next = with_next;
+  l.arrived = arrived_;
+  l.gen = gen_;
+  l.tangent = tangent_now(i);
+  l.goes_on = blend_now(i) || l.tangent;
+  l.a_max = tangential_accel(i);
+  l.v_f = final_vel(i, with_next);
+  l.v_target = target_vel(i);
+  // sqrt(disc) - h >= v_target holds, in floating point too, once disc >= (v_target + h)^2
+  // by a relative margin (1e-9) far above the few roundings of disc, the square root and the
+  // difference (each within 2^-53 relative).
+  const double h = l.a_max * dt_ * 0.5;
+  l.cruise_disc = l.v_target > 0.0 && h >= 0.0 ? (l.v_target + h) * (l.v_target + h) * (1.0 + 1e-9)
+                                               : std::numeric_limits<double>::infinity();
+  return l;
+}
+
+[[gnu::always_inline]] inline void LinuxcncPlanner::check_end(std::size_t i,
+                                                              const CycleLimits& lim) {
   Segment& s = segs_[i];
+  double v_f = lim.v_f;
+  const double a_max = lim.a_max;
   s.cycle_time = dt_;
   const double dx = s.target - s.progress;
   const auto split = [&](double t, double vf) {
@@ -1146,7 +1178,7 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
     s.cycle_time = t;
     s.term_vel = vf;
   };
-  const bool goes_on = blend_now(i) || tangent_now(i);
+  const bool goes_on = lim.goes_on;
   if (dx <= k_pos_eps) {
     s.progress = s.target;
     split(0.0, s.currentvel);
@@ -1188,11 +1220,12 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
   const double before = s.progress;
   if (!s.blending_next) s.vel_at_blend_start = s.currentvel;
   const double dx = s.target - s.progress;
-  const double a_max = tangential_accel(i);
-  const double v_f = final_vel(i, with_next);  // (the state it depends on stays as it is)
+  const CycleLimits& lim = cycle_limits(i, with_next);
+  const double a_max = lim.a_max;
+  const double v_f = lim.v_f;  // (the state it depends on stays as it is)
   double acc = 0.0, vel_desired = 0.0;
   bool ramped = false;
-  if (s.ramp && tangent_now(i)) {  // tpCalculateRampAccel
+  if (s.ramp && lim.tangent) {  // tpCalculateRampAccel
     if (v_f >= k_vel_eps) {
       const double v_avg = 0.5 * (s.currentvel + v_f);
       double t = 1e-16;
@@ -1207,10 +1240,22 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
     const double half_adt = a_max * s.cycle_time * 0.5;
     const double term3 = half_adt * half_adt;
     const double disc = v_f * v_f + a_max * (2.0 * dx - s.currentvel * s.cycle_time) + term3;
-    vel_desired = -half_adt;
-    if (disc > term3) vel_desired += std::sqrt(disc);
-    const double new_vel = saturate(vel_desired, target_vel(i));
-    acc = saturate((new_vel - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+    if (disc >= lim.cruise_disc && s.currentvel <= lim.v_target && s.cycle_time == dt_) {
+      // Cruising (or still accelerating to it): the clipped speed is v_target, acc >= 0, so
+      // the final deceleration (which needs acc < 0, whatever vel_desired) does not start.
+      // The values below without the square root, and at v_target without the division
+      // (+0 / cycle_time is +0).
+      vel_desired = lim.v_target;
+      acc =
+          s.currentvel == lim.v_target
+              ? 0.0
+              : saturate((lim.v_target - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+    } else {
+      vel_desired = -half_adt;
+      if (disc > term3) vel_desired += std::sqrt(disc);
+      const double new_vel = saturate(vel_desired, lim.v_target);
+      acc = saturate((new_vel - s.currentvel) / std::max(s.cycle_time, k_time_eps), a_max);
+    }
   }
   // Progress by trapezoidal integration.
   double v_next = s.currentvel + acc * s.cycle_time;
@@ -1223,7 +1268,7 @@ inline void LinuxcncPlanner::check_end(std::size_t i, double v_f, double a_max) 
   }
   s.currentvel = v_next;
   s.on_final_decel = std::abs(vel_desired - s.currentvel) < k_vel_eps && acc < 0.0;
-  check_end(i, v_f, a_max);
+  check_end(i, lim);
   advance(i, before);
 }
 
@@ -1282,6 +1327,7 @@ std::size_t LinuxcncPlanner::segment_count() const noexcept { return segs_.size(
 
 /// tpActivateSegment: a short tangent segment ramps its speed (ARC_BLEND_RAMP_FREQ).
 void LinuxcncPlanner::activate(std::size_t i) {
+  ++gen_;
   Segment& s = segs_[i];
   if (std::getenv("LNC_DEBUG"))
     std::fprintf(stderr,
