@@ -1,8 +1,9 @@
 #include "rotsync/error.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
+#include <utility>
 
 #include "rotsync/limits.hpp"
 
@@ -34,10 +35,17 @@ int exit_status(ErrorCode code) noexcept {
 Result<void> check_size(const std::string& field, const std::string& what, double needed,
                         double limit, const std::string& unit) {
   if (needed <= limit) return {};
-  const std::string amount = std::isfinite(needed) ? fmt::format("{:.3g}", needed) : "unboundedly many";
-  return fail_field(ErrorCode::InvalidArgument, field,
-                    fmt::format("{} needs {} {}, more than the limit {:.3g}", what, amount, unit,
-                                limit));
+  const std::string amount =
+      std::isfinite(needed) ? fmt::format("{:.3g}", needed) : "unboundedly many";
+  return fail_field(
+      ErrorCode::InvalidArgument, field,
+      fmt::format("{} needs {} {}, more than the limit {:.3g}", what, amount, unit, limit));
+}
+
+Result<void> check_range(const std::string& field, double v, double lo, double hi,
+                         std::string message) {
+  if (v >= lo && v <= hi) return {};
+  return fail_field(ErrorCode::InvalidArgument, field, std::move(message));
 }
 
 }  // namespace rotsync

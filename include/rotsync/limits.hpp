@@ -32,4 +32,9 @@ inline constexpr double k_max_scan_profiles = 1e5;
 [[nodiscard]] Result<void> check_size(const std::string& field, const std::string& what,
                                       double needed, double limit, const std::string& unit);
 
+/// Fails with InvalidArgument about `field`, saying `message`, unless `v` is in [lo, hi]
+/// (NaN is not): `ROTSYNC_TRY(check_range("decimals", d, 3, 9, fmt::format(...)))`.
+[[nodiscard]] Result<void> check_range(const std::string& field, double v, double lo, double hi,
+                                       std::string message);
+
 }  // namespace rotsync

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "rotsync/limits.hpp"
 #include "rotsync/parse.hpp"
 
 namespace rotsync::analysis {
@@ -145,12 +146,10 @@ Result<void> validate(const LogMapping& map) {
         fmt::format("period_s must be in (0, {:g}] s without a time column (got {:g})",
                     k_max_log_period_s, map.period_s));
   }
-  if (map.skip_rows && (*map.skip_rows < 0 || *map.skip_rows > k_max_log_skip_rows)) {
-    return fail_field(
-        ErrorCode::InvalidArgument, "skip_rows",
-        fmt::format("skip_rows must be in [0, {}] (got {})", k_max_log_skip_rows, *map.skip_rows));
-  }
-  return {};
+  if (!map.skip_rows) return {};
+  return check_range(
+      "skip_rows", *map.skip_rows, 0, k_max_log_skip_rows,
+      fmt::format("skip_rows must be in [0, {}] (got {})", k_max_log_skip_rows, *map.skip_rows));
 }
 
 namespace {

@@ -8,15 +8,11 @@
 
 namespace rotsync::nc {
 
-namespace {
-
 constexpr Named<Dialect> k_dialects[] = {{Dialect::Auto, "auto"},
                                          {Dialect::Fanuc, "fanuc"},
                                          {Dialect::Siemens, "siemens"},
                                          {Dialect::Heidenhain, "heidenhain"},
                                          {Dialect::Linuxcnc, "linuxcnc"}};
-
-}  // namespace
 
 std::string_view to_string(Dialect d) noexcept { return name_of(k_dialects, d, "auto"); }
 

@@ -110,8 +110,9 @@ class Reader {
 
  private:
   Result<void> parse_block(const std::vector<Word>& ws, Block& b);
-  Result<void> parse_g(const Word& w, Block& b);
-  Result<void> parse_m(const Word& w, Block& b);
+  /// A G or M word `w` of code `c` (in tenths) into `b`.
+  Result<void> parse_g(int c, const Word& w, Block& b);
+  Result<void> parse_m(int c, const Word& w, Block& b);
   Result<void> apply(const Block& b);
   Result<void> apply_g10(const Block& b);
   void apply_g92(const Block& b);
@@ -175,10 +176,7 @@ class Reader {
   std::vector<Diagnostic> pending_warnings_;
 };
 
-Result<void> Reader::parse_g(const Word& w, Block& b) {
-  const auto code = code_of(w, "this G code");
-  if (!code) return Unexpected{code.error()};
-  const int c = *code;
+Result<void> Reader::parse_g(int c, const Word& w, Block& b) {
   switch (c) {
     case 0:
     case 10:
@@ -254,10 +252,7 @@ Result<void> Reader::parse_g(const Word& w, Block& b) {
   return {};
 }
 
-Result<void> Reader::parse_m(const Word& w, Block& b) {
-  const auto code = code_of(w, "this M code");
-  if (!code) return Unexpected{code.error()};
-  const int c = *code;
+Result<void> Reader::parse_m(int c, const Word& w, Block& b) {
   switch (c) {
     case 0:
     case 10:
@@ -308,11 +303,13 @@ Result<void> Reader::parse_block(const std::vector<Word>& ws, Block& b) {
       case 'N':
         break;
       case 'G':
-        ROTSYNC_TRY(parse_g(w, b));
+      case 'M': {
+        const bool g = w.letter == 'G';
+        const auto code = code_of(w, g ? "this G code" : "this M code");
+        if (!code) return Unexpected{code.error()};
+        ROTSYNC_TRY(g ? parse_g(*code, w, b) : parse_m(*code, w, b));
         break;
-      case 'M':
-        ROTSYNC_TRY(parse_m(w, b));
-        break;
+      }
       case 'F':
         b.feed = w.value;
         break;

@@ -1,10 +1,69 @@
 // The typed readers (from_json) of result_json.hpp: one per record kind.
 #include <fmt/format.h>
 
+#include <optional>
+#include <string>
+#include <type_traits>
+
 #include "result_json.hpp"
 
 namespace rotsync::report::detail {
 namespace {
+
+/// Each element of the array `list`, an object, read by `read(element, record)` into `out`.
+template <class R, class Read>
+Result<void> read_objects(const JsonAt& list, std::vector<R>& out, Read read) {
+  std::size_t n = 0;
+  ROTSYNC_READ(n, list.array_size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const JsonAt v = list.at(i);
+    ROTSYNC_TRY(v.object());
+    R r;
+    ROTSYNC_TRY(read(v, r));
+    out.push_back(std::move(r));
+  }
+  return {};
+}
+
+/// A member of type M read from `j`: a finite number, an integer, a flag or a text (an
+/// optional number: none where absent or null; an optional text is read as a text).
+template <class M>
+auto read_as(const JsonAt& j) {
+  if constexpr (std::is_same_v<M, double>) {
+    return j.number();
+  } else if constexpr (std::is_same_v<M, std::optional<double>>) {
+    return j.opt_number();
+  } else if constexpr (std::is_same_v<M, long long>) {
+    return j.integer();
+  } else if constexpr (std::is_same_v<M, std::optional<long long>>) {
+    return j.opt_integer();
+  } else if constexpr (std::is_same_v<M, bool>) {
+    return j.boolean();
+  } else {
+    static_assert(std::is_same_v<M, std::string> || std::is_same_v<M, std::optional<std::string>>,
+                  "read_as: no reader for this member type");
+    return j.string();
+  }
+}
+
+/// Each `key, &R::member` of `fields` read from the object `o` into `r` (read_as), in order.
+template <class R, class M, class... Fields>
+Result<void> read_fields(const JsonAt& o, R& r, const char* key, M R::*member, Fields... fields) {
+  ROTSYNC_READ(r.*member, read_as<M>(o[key]));
+  if constexpr (sizeof...(Fields) == 0) {
+    return {};
+  } else {
+    return read_fields(o, r, fields...);
+  }
+}
+
+/// The object `key` of `o`, if there, read into `r` (read_fields).
+template <class R, class... Fields>
+Result<void> read_object_if(const JsonAt& o, const char* key, R& r, Fields... fields) {
+  if (!o.has(key)) return {};
+  ROTSYNC_TRY(o[key].object());
+  return read_fields(o[key], r, fields...);
+}
 
 Result<AxisLoadRecord> axis_load_from_json(const JsonAt& a, const std::string& name) {
   ROTSYNC_TRY(a.object());
@@ -47,33 +106,32 @@ Result<void> axis_loads_from_json(const JsonAt& j, RunRecord& run) {
   return {};
 }
 
+Result<void> violation_from_json(const JsonAt& v, LimitViolationRecord& r) {
+  using V = LimitViolationRecord;
+  return read_fields(v, r, "axis", &V::axis, "value", &V::value, "limit", &V::limit, "unit",
+                     &V::unit, "time_s", &V::time_s, "line", &V::line, "rapid", &V::rapid);
+}
+
+Result<void> worst_block_from_json(const JsonAt& v, WorstBlockRecord& r) {
+  using W = WorstBlockRecord;
+  return read_fields(v, r, "line", &W::line, "block_number", &W::block_number, "time_s", &W::time_s,
+                     "error_mm", &W::error_mm);
+}
+
 Result<void> violations_from_json(const JsonAt& j, RunRecord& run) {
-  std::size_t n = 0;
-  ROTSYNC_READ(n, j["limit_violations"].array_size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const JsonAt v = j["limit_violations"].at(i);
-    ROTSYNC_TRY(v.object());
-    LimitViolationRecord r;
-    ROTSYNC_READ(r.axis, v["axis"].string());
-    ROTSYNC_READ(r.value, v["value"].number());
-    ROTSYNC_READ(r.limit, v["limit"].number());
-    ROTSYNC_READ(r.unit, v["unit"].string());
-    ROTSYNC_READ(r.time_s, v["time_s"].number());
-    ROTSYNC_READ(r.line, v["line"].integer());
-    ROTSYNC_READ(r.rapid, v["rapid"].boolean());
-    run.limit_violations.push_back(std::move(r));
-  }
-  ROTSYNC_READ(n, j["worst_blocks"].array_size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const JsonAt v = j["worst_blocks"].at(i);
-    ROTSYNC_TRY(v.object());
-    WorstBlockRecord r;
-    ROTSYNC_READ(r.line, v["line"].integer());
-    ROTSYNC_READ(r.block_number, v["block_number"].opt_integer());
-    ROTSYNC_READ(r.time_s, v["time_s"].number());
-    ROTSYNC_READ(r.error_mm, v["error_mm"].number());
-    run.worst_blocks.push_back(r);
-  }
+  ROTSYNC_TRY(read_objects(j["limit_violations"], run.limit_violations, violation_from_json));
+  return read_objects(j["worst_blocks"], run.worst_blocks, worst_block_from_json);
+}
+
+/// One stage of "accdec_stages": a const-acc stage ran as a moving average of its resolved
+/// time constant.
+Result<void> stage_from_json(const JsonAt& s, smoothing::Stage& stage) {
+  std::string kind;
+  ROTSYNC_READ(kind, s["kind"].string_or("fir"));
+  ROTSYNC_READ(stage.time_constant_s, s["time_constant_s"].number());
+  stage.kind = kind == "exp"    ? smoothing::StageKind::Exponential
+               : kind == "bell" ? smoothing::StageKind::Bell
+                                : smoothing::StageKind::MovingAverage;
   return {};
 }
 
@@ -84,22 +142,8 @@ Result<void> filter_from_json(const JsonAt& j, RunRecord& run) {
   smoothing::FilterConfig f;
   f.cycle_s = *run.cycle_s;
   f.stages.clear();
-  std::size_t n = 0;
-  ROTSYNC_READ(n, j["accdec_stages"].array_size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const JsonAt s = j["accdec_stages"].at(i);
-    ROTSYNC_TRY(s.object());
-    std::string kind;
-    smoothing::Stage stage;
-    ROTSYNC_READ(kind, s["kind"].string_or("fir"));
-    ROTSYNC_READ(stage.time_constant_s, s["time_constant_s"].number());
-    // A const-acc stage ran as a moving average of its resolved time constant.
-    stage.kind = kind == "exp"    ? smoothing::StageKind::Exponential
-                 : kind == "bell" ? smoothing::StageKind::Bell
-                                  : smoothing::StageKind::MovingAverage;
-    f.stages.push_back(stage);
-  }
-  if (n == 0) {
+  ROTSYNC_TRY(read_objects(j["accdec_stages"], f.stages, stage_from_json));
+  if (f.stages.empty()) {
     for (double t : run.fir_s) f.stages.push_back({smoothing::StageKind::MovingAverage, t});
   }
   if (!f.stages.empty() && smoothing::validate(f)) run.filter = f;
@@ -165,6 +209,30 @@ Result<RunRecord> run_from_json(const JsonAt& j, const JsonAt& top) {
   return r;
 }
 
+Result<void> profile_from_json(const JsonAt& p, SurfaceProfileRecord& r) {
+  using P = SurfaceProfileRecord;
+  ROTSYNC_TRY(read_fields(p, r, "profile", &P::profile, "points", &P::points, "invalid_points",
+                          &P::invalid_points, "blank_points", &P::blank_points, "outliers_rejected",
+                          &P::outliers_rejected, "y_mm", &P::y_mm, "straightness_ls_mm",
+                          &P::straightness_ls_mm, "straightness_mz_mm", &P::straightness_mz_mm,
+                          "reversal_x_mm", &P::reversal_x_mm, "transition_mm", &P::transition_mm,
+                          "step_mm", &P::step_mm));
+  ROTSYNC_READ(r.note, p["note"].string_or(""));
+  ROTSYNC_READ(r.scan_file, p["scan_file"].string_or(""));
+  ROTSYNC_READ(r.outliers, p["outliers"].string_or(""));
+  return {};
+}
+
+Result<void> identify_test_from_json(const JsonAt& t, IdentifyTestRecord& r) {
+  using T = IdentifyTestRecord;
+  return read_fields(t, r, "feed_mm_per_min", &T::feed_mm_per_min, "omega_deg_per_min",
+                     &T::omega_deg_per_min, "step_mm", &T::step_mm, "variance_s2", &T::variance_s2,
+                     "variance_u_s2", &T::variance_u_s2, "fir1_s", &T::fir1_s, "fir1_u_s",
+                     &T::fir1_u_s, "fir2_each_s", &T::fir2_each_s, "fir2_each_u_s",
+                     &T::fir2_each_u_s, "accel_if_one_const_acc_mm_per_s2", &T::accel_mm_per_s2,
+                     "accel_if_one_const_acc_u_mm_per_s2", &T::accel_u_mm_per_s2);
+}
+
 }  // namespace
 
 Result<RunsRecord> runs_from_json(nlohmann::json doc, const std::string& file) {
@@ -201,26 +269,7 @@ Result<std::vector<SurfaceProfileRecord>> surface_from_json(const nlohmann::json
   const JsonAt top(doc, file);
   if (!doc.is_array()) return top.wrong("an array of profiles");
   std::vector<SurfaceProfileRecord> out;
-  for (std::size_t i = 0; i < doc.size(); ++i) {
-    const JsonAt p = top.at(i);
-    ROTSYNC_TRY(p.object());
-    SurfaceProfileRecord r;
-    ROTSYNC_READ(r.profile, p["profile"].integer());
-    ROTSYNC_READ(r.points, p["points"].integer());
-    ROTSYNC_READ(r.invalid_points, p["invalid_points"].integer());
-    ROTSYNC_READ(r.blank_points, p["blank_points"].integer());
-    ROTSYNC_READ(r.outliers_rejected, p["outliers_rejected"].integer());
-    ROTSYNC_READ(r.y_mm, p["y_mm"].number());
-    ROTSYNC_READ(r.straightness_ls_mm, p["straightness_ls_mm"].number());
-    ROTSYNC_READ(r.straightness_mz_mm, p["straightness_mz_mm"].number());
-    ROTSYNC_READ(r.reversal_x_mm, p["reversal_x_mm"].number());
-    ROTSYNC_READ(r.transition_mm, p["transition_mm"].number());
-    ROTSYNC_READ(r.step_mm, p["step_mm"].opt_number());
-    ROTSYNC_READ(r.note, p["note"].string_or(""));
-    ROTSYNC_READ(r.scan_file, p["scan_file"].string_or(""));
-    ROTSYNC_READ(r.outliers, p["outliers"].string_or(""));
-    out.push_back(std::move(r));
-  }
+  ROTSYNC_TRY(read_objects(top, out, profile_from_json));
   return out;
 }
 
@@ -228,40 +277,13 @@ Result<IdentifyRecord> identify_from_json(const nlohmann::json& doc, const std::
   const JsonAt top(doc, file);
   ROTSYNC_TRY(top.object());
   IdentifyRecord out;
-  std::size_t n = 0;
-  ROTSYNC_READ(n, top["tests"].array_size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const JsonAt t = top["tests"].at(i);
-    ROTSYNC_TRY(t.object());
-    IdentifyTestRecord r;
-    ROTSYNC_READ(r.feed_mm_per_min, t["feed_mm_per_min"].number());
-    ROTSYNC_READ(r.omega_deg_per_min, t["omega_deg_per_min"].number());
-    ROTSYNC_READ(r.step_mm, t["step_mm"].number());
-    ROTSYNC_READ(r.variance_s2, t["variance_s2"].opt_number());
-    ROTSYNC_READ(r.variance_u_s2, t["variance_u_s2"].opt_number());
-    ROTSYNC_READ(r.fir1_s, t["fir1_s"].opt_number());
-    ROTSYNC_READ(r.fir1_u_s, t["fir1_u_s"].opt_number());
-    ROTSYNC_READ(r.fir2_each_s, t["fir2_each_s"].opt_number());
-    ROTSYNC_READ(r.fir2_each_u_s, t["fir2_each_u_s"].opt_number());
-    ROTSYNC_READ(r.accel_mm_per_s2, t["accel_if_one_const_acc_mm_per_s2"].opt_number());
-    ROTSYNC_READ(r.accel_u_mm_per_s2, t["accel_if_one_const_acc_u_mm_per_s2"].opt_number());
-    out.tests.push_back(r);
-  }
-  if (top.has("scaling")) {
-    const JsonAt s = top["scaling"];
-    ROTSYNC_TRY(s.object());
-    ROTSYNC_READ(out.scaling_verdict, s["verdict"].string());
-    ROTSYNC_READ(out.scaling_accel_mm_per_s2, s["accel_mm_per_s2"].opt_number());
-    ROTSYNC_READ(out.scaling_accel_u_mm_per_s2, s["accel_u_mm_per_s2"].opt_number());
-  }
-  if (top.has("lag")) {
-    const JsonAt l = top["lag"];
-    ROTSYNC_TRY(l.object());
-    ROTSYNC_READ(out.lag_model, l["model"].string());
-    ROTSYNC_READ(out.lag_verdict, l["verdict"].string());
-    ROTSYNC_READ(out.tau_s, l["tau_s"].opt_number());
-    ROTSYNC_READ(out.tau_upper95_s, l["tau_upper95_s"].opt_number());
-  }
+  ROTSYNC_TRY(read_objects(top["tests"], out.tests, identify_test_from_json));
+  using I = IdentifyRecord;
+  ROTSYNC_TRY(read_object_if(top, "scaling", out, "verdict", &I::scaling_verdict, "accel_mm_per_s2",
+                             &I::scaling_accel_mm_per_s2, "accel_u_mm_per_s2",
+                             &I::scaling_accel_u_mm_per_s2));
+  ROTSYNC_TRY(read_object_if(top, "lag", out, "model", &I::lag_model, "verdict", &I::lag_verdict,
+                             "tau_s", &I::tau_s, "tau_upper95_s", &I::tau_upper95_s));
   return out;
 }
 

@@ -177,17 +177,13 @@ Result<void> validate(const ScanOptions& opt) {
   if (!std::isfinite(opt.x0_mm) || !std::isfinite(opt.z_unit_mm) || !(opt.z_unit_mm > 0.0)) {
     return fail(ErrorCode::InvalidArgument, "scan x0 must be finite and the z unit > 0");
   }
-  if (!(opt.y_tolerance_mm >= 0.0 && opt.y_tolerance_mm <= k_max_scan_mm)) {
-    return fail_field(ErrorCode::InvalidArgument, "y_tolerance_mm",
-                      fmt::format("scan y tolerance must be in [0, {:g}] mm (got {})",
-                                  k_max_scan_mm, opt.y_tolerance_mm));
-  }
-  if (opt.skip_rows && (*opt.skip_rows < 0 || *opt.skip_rows > k_max_skip_rows)) {
-    return fail_field(
-        ErrorCode::InvalidArgument, "skip_rows",
-        fmt::format("rows to skip must be in [0, {}] (got {})", k_max_skip_rows, *opt.skip_rows));
-  }
-  return {};
+  ROTSYNC_TRY(check_range("y_tolerance_mm", opt.y_tolerance_mm, 0.0, k_max_scan_mm,
+                          fmt::format("scan y tolerance must be in [0, {:g}] mm (got {})",
+                                      k_max_scan_mm, opt.y_tolerance_mm)));
+  if (!opt.skip_rows) return {};
+  return check_range(
+      "skip_rows", *opt.skip_rows, 0, k_max_skip_rows,
+      fmt::format("rows to skip must be in [0, {}] (got {})", k_max_skip_rows, *opt.skip_rows));
 }
 
 /// The text's lines (without their '\r\n'), numbered from 1.

@@ -357,6 +357,23 @@ std::vector<ColumnFormat> series_formats(bool actual) {
   return f;
 }
 
+/// `x` in `format` at `p`; returns the end.
+char* put_value(char* p, ColumnFormat format, double x) {
+  switch (format) {
+    case ColumnFormat::Fixed6:
+      return put_fixed<6>(p, x);
+    case ColumnFormat::Fixed9:
+      return put_fixed<9>(p, x);
+    case ColumnFormat::General9:
+      return put_general<9>(p, x);
+    case ColumnFormat::Scientific9:
+      return put_scientific<9>(p, x);
+    case ColumnFormat::Integer:
+      return std::to_chars(p, p + 20, static_cast<long long>(x)).ptr;
+  }
+  return p;
+}
+
 }  // namespace
 
 char* detail::format_values(char* p, const double* v, const ColumnFormat* formats, std::size_t n,
@@ -374,23 +391,7 @@ char* detail::format_values(char* p, const double* v, const ColumnFormat* format
       p += f.size;
     } else {
       char* const start = p;
-      switch (formats[i]) {
-        case ColumnFormat::Fixed6:
-          p = put_fixed<6>(p, v[i]);
-          break;
-        case ColumnFormat::Fixed9:
-          p = put_fixed<9>(p, v[i]);
-          break;
-        case ColumnFormat::General9:
-          p = put_general<9>(p, v[i]);
-          break;
-        case ColumnFormat::Scientific9:
-          p = put_scientific<9>(p, v[i]);
-          break;
-        case ColumnFormat::Integer:
-          p = std::to_chars(p, p + 20, static_cast<long long>(v[i])).ptr;
-          break;
-      }
+      p = put_value(p, formats[i], v[i]);
       const auto size = static_cast<std::size_t>(p - start);
       std::memcpy(f.text, start, FieldCache::k_text);  // the buffer has room past the field
       f.size = size <= FieldCache::k_text ? static_cast<std::uint8_t>(size) : 0;

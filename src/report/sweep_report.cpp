@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 namespace rotsync::report {
 namespace {
@@ -100,6 +101,16 @@ std::vector<SweepHeatMap> sweep_heatmaps(const SweepTable& t) {
   return maps;
 }
 
+/// The texts and the tick labels of a heat map, by their keys in heatmaps.json (written and
+/// read in this order).
+constexpr std::pair<const char*, std::string HeatMap::*> k_heatmap_texts[] = {
+    {"title", &HeatMap::title},
+    {"x_label", &HeatMap::x_label},
+    {"y_label", &HeatMap::y_label},
+    {"z_label", &HeatMap::z_label}};
+constexpr std::pair<const char*, std::vector<std::string> HeatMap::*> k_heatmap_ticks[] = {
+    {"x_ticks", &HeatMap::x_ticks}, {"y_ticks", &HeatMap::y_ticks}};
+
 std::string heatmaps_json(const std::vector<SweepHeatMap>& maps) {
   nlohmann::json all = nlohmann::json::array();
   for (const auto& h : maps) {
@@ -110,16 +121,14 @@ std::string heatmaps_json(const std::vector<SweepHeatMap>& maps) {
       for (double v : row) r.push_back(std::isfinite(v) ? nlohmann::json(v) : nlohmann::json());
       z.push_back(std::move(r));
     }
-    all.push_back({{"file_base", h.file_base},
-                   {"title", m.title},
-                   {"x_label", m.x_label},
-                   {"y_label", m.y_label},
-                   {"z_label", m.z_label},
-                   {"x_ticks", m.x_ticks},
-                   {"y_ticks", m.y_ticks},
-                   {"z", std::move(z)},
-                   {"half_range", m.half_range ? nlohmann::json(*m.half_range) : nlohmann::json()},
-                   {"signed_values", m.signed_values}});
+    nlohmann::json e = {
+        {"file_base", h.file_base},
+        {"z", std::move(z)},
+        {"half_range", m.half_range ? nlohmann::json(*m.half_range) : nlohmann::json()},
+        {"signed_values", m.signed_values}};
+    for (const auto& [key, member] : k_heatmap_texts) e[key] = m.*member;
+    for (const auto& [key, member] : k_heatmap_ticks) e[key] = m.*member;
+    all.push_back(std::move(e));
   }
   return nlohmann::json{{"heatmaps", std::move(all)}}.dump() + "\n";
 }
@@ -140,12 +149,10 @@ Result<std::vector<SweepHeatMap>> heatmaps_from_json(std::string_view text,
     try {
       h.file_base = e.at("file_base").get<std::string>();
       HeatMap& m = h.map;
-      m.title = e.at("title").get<std::string>();
-      m.x_label = e.at("x_label").get<std::string>();
-      m.y_label = e.at("y_label").get<std::string>();
-      m.z_label = e.at("z_label").get<std::string>();
-      m.x_ticks = e.at("x_ticks").get<std::vector<std::string>>();
-      m.y_ticks = e.at("y_ticks").get<std::vector<std::string>>();
+      for (const auto& [key, member] : k_heatmap_texts) m.*member = e.at(key).get<std::string>();
+      for (const auto& [key, member] : k_heatmap_ticks) {
+        m.*member = e.at(key).get<std::vector<std::string>>();
+      }
       for (const auto& row : e.at("z")) {
         std::vector<double> r;
         for (const auto& v : row) {

@@ -12,6 +12,7 @@
 
 #include "compensate_internal.hpp"
 #include "rotsync/interp/interpolator.hpp"
+#include "rotsync/limits.hpp"
 #include "rotsync/nc/writer.hpp"
 #include "rotsync/servo/servo.hpp"
 #include "rotsync/testpiece/markers.hpp"
@@ -52,41 +53,31 @@ Result<void> validate_request(const CompensateRequest& r) {
                       "the control to compensate must smooth per axis (the MCS scheme)");
   }
   const double dt = r.sim.filter.cycle_s;
-  if (!(r.block_s >= dt && r.block_s <= 1.0)) {
-    return fail_field(
-        ErrorCode::InvalidArgument, "block_s",
-        fmt::format("block_s must be in [{:g}, 1] s (the cycle to 1 s; got {:g})", dt, r.block_s));
+  ROTSYNC_TRY(check_range(
+      "block_s", r.block_s, dt, 1.0,
+      fmt::format("block_s must be in [{:g}, 1] s (the cycle to 1 s; got {:g})", dt, r.block_s)));
+  if (r.block_mm) {
+    ROTSYNC_TRY(
+        check_range("block_mm", *r.block_mm, 1e-3, 1e3,
+                    fmt::format("block_mm must be in [0.001, 1000] mm (got {:g})", *r.block_mm)));
   }
-  if (r.block_mm && !(*r.block_mm >= 1e-3 && *r.block_mm <= 1e3)) {
-    return fail_field(ErrorCode::InvalidArgument, "block_mm",
-                      fmt::format("block_mm must be in [0.001, 1000] mm (got {:g})", *r.block_mm));
-  }
-  if (!(r.rotary_tolerance_rad >= 0.0 && r.rotary_tolerance_rad <= k_pi)) {
-    return fail_field(ErrorCode::InvalidArgument, "rotary_tolerance_rad",
-                      "rotary_tolerance_rad must be in [0, pi] rad (0 to 180 deg)");
-  }
-  if (r.decimals < 3 || r.decimals > 9) {
-    return fail_field(ErrorCode::InvalidArgument, "decimals",
-                      fmt::format("decimals must be an integer in [3, 9] (got {})", r.decimals));
-  }
-  if (!(r.model_uncertainty >= 0.0 && r.model_uncertainty <= 0.5)) {
-    return fail_field(ErrorCode::InvalidArgument, "model_uncertainty",
-                      fmt::format("model_uncertainty must be in [0, 0.5] (0 to 50 %; got {:g})",
-                                  r.model_uncertainty));
-  }
+  ROTSYNC_TRY(check_range("rotary_tolerance_rad", r.rotary_tolerance_rad, 0.0, k_pi,
+                          "rotary_tolerance_rad must be in [0, pi] rad (0 to 180 deg)"));
+  ROTSYNC_TRY(
+      check_range("decimals", r.decimals, 3, 9,
+                  fmt::format("decimals must be an integer in [3, 9] (got {})", r.decimals)));
+  ROTSYNC_TRY(check_range("model_uncertainty", r.model_uncertainty, 0.0, 0.5,
+                          fmt::format("model_uncertainty must be in [0, 0.5] (0 to 50 %; got {:g})",
+                                      r.model_uncertainty)));
   if (r.robust && r.model_uncertainty <= 0.0) {
     return fail_field(ErrorCode::InvalidArgument, "robust",
                       "a robust solve needs a model_uncertainty > 0");
   }
-  if (r.max_iterations < 0 || r.max_iterations > 100) {
-    return fail_field(ErrorCode::InvalidArgument, "max_iterations",
-                      fmt::format("max_iterations must be in [0, 100] (got {})", r.max_iterations));
-  }
-  if (!(r.regularisation >= 0.0 && r.regularisation <= 1.0)) {
-    return fail_field(ErrorCode::InvalidArgument, "regularisation",
-                      fmt::format("regularisation must be in [0, 1] (got {:g})", r.regularisation));
-  }
-  return {};
+  ROTSYNC_TRY(
+      check_range("max_iterations", r.max_iterations, 0, 100,
+                  fmt::format("max_iterations must be in [0, 100] (got {})", r.max_iterations)));
+  return check_range("regularisation", r.regularisation, 0.0, 1.0,
+                     fmt::format("regularisation must be in [0, 1] (got {:g})", r.regularisation));
 }
 
 SourcePos where(const CompensateRequest& r, const Path& path, std::size_t i) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/axis_loads_json.hpp"
@@ -30,6 +31,15 @@ nlohmann::json opt(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
+/// A quantity of the original program ("before") and of the compensated one ("after"), with
+/// `more` keys of it.
+nlohmann::json before_after(nlohmann::json before, nlohmann::json after,
+                            nlohmann::json more = nlohmann::json::object()) {
+  more["before"] = std::move(before);
+  more["after"] = std::move(after);
+  return more;
+}
+
 }  // namespace
 
 std::string compensate_summary_json(const CompensateOutput& what, const CompensateRequest& req,
@@ -50,22 +60,18 @@ std::string compensate_summary_json(const CompensateOutput& what, const Compensa
                    {"robust", req.robust},
                    {"max_iterations", req.max_iterations},
                    {"regularisation", req.regularisation}};
-  j["contour_error_mm"] = {{"before", rep.error_before_mm},
-                           {"after", rep.error_after_mm},
-                           {"worst_before", opt(rep.worst_before_mm)},
-                           {"worst_after", opt(rep.worst_after_mm)},
-                           {"models", rep.models},
-                           {"after_t_s", rep.error_after_t_s},
-                           {"after_s_mm", rep.error_after_s_mm},
-                           {"target", rep.target_error_mm}};
-  j["motion_time_s"] = {{"before", rep.motion_time_before_s},
-                        {"after", rep.motion_time_after_s},
-                        {"filter_length", rep.filter_length_s}};
-  j["blocks"] = {{"before", rep.blocks_before},
-                 {"after", rep.blocks_after},
-                 {"sections", rep.sections},
-                 {"block_s", rep.block_s},
-                 {"block_rate_hz", rep.block_rate_hz}};
+  j["contour_error_mm"] = before_after(rep.error_before_mm, rep.error_after_mm,
+                                       {{"worst_before", opt(rep.worst_before_mm)},
+                                        {"worst_after", opt(rep.worst_after_mm)},
+                                        {"models", rep.models},
+                                        {"after_t_s", rep.error_after_t_s},
+                                        {"after_s_mm", rep.error_after_s_mm},
+                                        {"target", rep.target_error_mm}});
+  j["motion_time_s"] = before_after(rep.motion_time_before_s, rep.motion_time_after_s,
+                                    {{"filter_length", rep.filter_length_s}});
+  j["blocks"] = before_after(
+      rep.blocks_before, rep.blocks_after,
+      {{"sections", rep.sections}, {"block_s", rep.block_s}, {"block_rate_hz", rep.block_rate_hz}});
   j["changes"] = {{"max_tip_change_mm", rep.max_change_mm},
                   {"max_tip_change_line", rep.max_change_line},
                   {"max_rotary_change_deg", rad_to_deg(rep.max_rotary_change_rad)},
@@ -73,17 +79,18 @@ std::string compensate_summary_json(const CompensateOutput& what, const Compensa
                   {"rotary_blend_change_deg", rad_to_deg(rep.rotary_change_rad)}};
   j["cut_load_ratio"] = rep.cut_load_ratio;
   j["target_stretch"] = rep.target_stretch;
-  j["axis_loads"] = {{"before", report::axis_loads_json(rep.loads_before)},
-                     {"target", report::axis_loads_json(rep.loads_target)},
-                     {"after", report::axis_loads_json(rep.loads_after)}};
+  j["axis_loads"] = before_after(report::axis_loads_json(rep.loads_before),
+                                 report::axis_loads_json(rep.loads_after),
+                                 {{"target", report::axis_loads_json(rep.loads_target)}});
   nlohmann::json its = nlohmann::json::array();
   for (const CompensateIteration& it : rep.iterations) {
     its.push_back({{"error_mm", it.error_mm}, {"joint_residual", it.joint_residual}});
   }
   j["iterations"] = its;
-  j["curves"] = {{"before", curve_json(rep.curve.s_before_mm, rep.curve.before_mm)},
-                 {"after", curve_json(rep.curve.s_after_mm, rep.curve.after_mm)},
-                 {"worst_after", curve_json(rep.curve.s_worst_mm, rep.curve.worst_mm)}};
+  j["curves"] =
+      before_after(curve_json(rep.curve.s_before_mm, rep.curve.before_mm),
+                   curve_json(rep.curve.s_after_mm, rep.curve.after_mm),
+                   {{"worst_after", curve_json(rep.curve.s_worst_mm, rep.curve.worst_mm)}});
   return j.dump(2) + "\n";
 }
 

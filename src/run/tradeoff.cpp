@@ -12,6 +12,10 @@
 #include "rotsync/types.hpp"
 
 namespace rotsync::run {
+
+/// What every run_tradeoff returns: the points, or the first failing run's error.
+using TradeoffPoints = Result<std::vector<analysis::TradeoffPoint>>;
+
 namespace {
 
 Result<void> check_list(const std::vector<double>& v, const char* field, std::size_t min_n,
@@ -178,11 +182,9 @@ Result<analysis::TradeoffPoint> run_tradeoff_job(const TradeoffSimulation& simul
   return p;
 }
 
-Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const TradeoffSimulation& simulate,
-                                                          const kinematics::Machine& machine,
-                                                          const SimConfig& base,
-                                                          const TradeoffSpec& spec,
-                                                          ProgressMeter* progress) {
+TradeoffPoints run_tradeoff(const TradeoffSimulation& simulate, const kinematics::Machine& machine,
+                            const SimConfig& base, const TradeoffSpec& spec,
+                            ProgressMeter* progress) {
   auto jobs = tradeoff_jobs(base, spec);
   if (!jobs) return Unexpected{jobs.error()};
   std::vector<analysis::TradeoffPoint> points(jobs->size());
@@ -194,11 +196,9 @@ Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const TradeoffSimulati
   return points;
 }
 
-Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const Path& path,
-                                                          const kinematics::Machine& machine,
-                                                          const SimConfig& base,
-                                                          const TradeoffSpec& spec,
-                                                          ProgressMeter* progress) {
+TradeoffPoints run_tradeoff(const Path& path, const kinematics::Machine& machine,
+                            const SimConfig& base, const TradeoffSpec& spec,
+                            ProgressMeter* progress) {
   return run_tradeoff(
       [&](const SimConfig& sim, const SampleSink& sink) {
         return rotsync::simulate(path, machine, sim, sink);
@@ -206,21 +206,19 @@ Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const Path& path,
       machine, base, spec, progress);
 }
 
-Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(const testpiece::ReversalConfig& test,
-                                                          const kinematics::Machine& machine,
-                                                          const SimConfig& base,
-                                                          const TradeoffSpec& spec,
-                                                          ProgressMeter* progress) {
+TradeoffPoints run_tradeoff(const testpiece::ReversalConfig& test,
+                            const kinematics::Machine& machine, const SimConfig& base,
+                            const TradeoffSpec& spec, ProgressMeter* progress) {
   ROTSYNC_TRY(testpiece::validate(test, machine));
   auto path = testpiece::reversal_path(test, machine);
   if (!path) return Unexpected{path.error()};
   return run_tradeoff(*path, machine, analysis::reversal_sim_config(test, base), spec, progress);
 }
 
-Result<std::vector<analysis::TradeoffPoint>> run_tradeoff(
-    const nc::Program& program, const kinematics::Machine& machine, const SimConfig& base,
-    const TradeoffSpec& spec, const std::optional<testpiece::ReversalConfig>& reversal,
-    ProgressMeter* progress) {
+TradeoffPoints run_tradeoff(const nc::Program& program, const kinematics::Machine& machine,
+                            const SimConfig& base, const TradeoffSpec& spec,
+                            const std::optional<testpiece::ReversalConfig>& reversal,
+                            ProgressMeter* progress) {
   return run_tradeoff(
       [&](const SimConfig& sim, const SampleSink& sink) -> Result<SimStats> {
         auto r = simulate_program(program, machine, sim, sink, reversal);

@@ -218,28 +218,32 @@ Result<Reader::Cycle800Codes> Reader::c800_modes(const Block& b, long fr) const 
                              "axis-by-axis modes {} and 192 (direct)",
                              *mode, k_axis_modes));
   }
-  auto dir = c800_code(b, k_dir);
-  if (!dir) return Unexpected{dir.error()};
-  if (*dir < -1 || *dir > 1) {
-    return error(ln, at(k_dir),
-                 fmt::format("CYCLE800 _DIR {}: allowed -1 (tilting axis <= 0), 0 (no "
-                             "swivelling: the frame only) or +1 (tilting axis >= 0)",
-                             *dir));
+  // _DIR, _DMODE, _AMODE: each in its range, else an error (_DIR) or a refusal (a mode that
+  // is not read), the message with the code for {}.
+  struct RangedCode {
+    std::size_t k;
+    long lo, hi;
+    bool refused;
+    const char* what;
+    long Cycle800Codes::*field;  // null: only checked
+  };
+  const RangedCode ranged[] = {
+      {k_dir, -1, 1, false,
+       "CYCLE800 _DIR {}: allowed -1 (tilting axis <= 0), 0 (no swivelling: the frame only) or "
+       "+1 (tilting axis >= 0)",
+       &Cycle800Codes::dir},
+      {k_dmode, 0, 3, true, "CYCLE800 _DMODE {} (read: 0 the plane kept, 1 G17, 2 G18, 3 G19)",
+       &Cycle800Codes::dmode},
+      {k_amode, 0, 0, true, "CYCLE800 _AMODE {} (read: 0)", nullptr}};
+  for (const RangedCode& r : ranged) {
+    auto v = c800_code(b, r.k);
+    if (!v) return Unexpected{v.error()};
+    if (*v < r.lo || *v > r.hi) {
+      const std::string what = fmt::format(fmt::runtime(r.what), *v);
+      return r.refused ? refusal(ln, at(r.k), what) : error(ln, at(r.k), what);
+    }
+    if (r.field) c.*r.field = *v;
   }
-  c.dir = *dir;
-  auto dmode = c800_code(b, k_dmode);
-  if (!dmode) return Unexpected{dmode.error()};
-  if (*dmode < 0 || *dmode > 3) {
-    return refusal(ln, at(k_dmode),
-                   fmt::format("CYCLE800 _DMODE {} (read: 0 the plane kept, 1 G17, 2 "
-                               "G18, 3 G19)",
-                               *dmode));
-  }
-  c.dmode = *dmode;
-  auto amode = c800_code(b, k_amode);
-  if (!amode) return Unexpected{amode.error()};
-  if (*amode != 0)
-    return refusal(ln, at(k_amode), fmt::format("CYCLE800 _AMODE {} (read: 0)", *amode));
   const double unit = inch_ ? k_mm_per_inch : 1.0;
   c.fr_i = a.v[k_fr_i] * unit;
   if (fr == 5 && !(c.fr_i > 0.0)) {
