@@ -184,10 +184,9 @@ void init_analysis(py::module_& m, py::module_& sub) {
             return py::object(json_text_to_py(report::reversal_summary_json({r}))[py::int_(0)]);
           },
           "The run's record of summary.json (same keys, None for null).");
-  m.def("reversal_summary_json", &report::reversal_summary_json, py::arg("runs"),
-        "summary.json text for a list of ReversalRun.");
-  m.def("reversal_table", &report::reversal_table, py::arg("runs"),
-        "The table `rotsync reversal` prints.");
+  def_report_texts(m, "runs", "reversal_summary_json", &report::reversal_summary_json,
+                   "summary.json text for a list of ReversalRun.", "reversal_table",
+                   &report::reversal_table, "The table `rotsync reversal` prints.");
 
   mirror(m, sub,
          {"ReversalPrediction", "predict_reversal", "predict_reversal_continuous",

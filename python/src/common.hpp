@@ -129,6 +129,52 @@ void init_measured(py::module_& m, py::module_& sub);
 void init_analysis(py::module_& m, py::module_& sub);
 void init_report(py::module_& m, py::module_& sub);
 
+/// The C++ `to_string` of an enum value as a Python str, e.g. bound as `to_string(dialect)`.
+template <class E>
+std::string enum_name(E value) {
+  return std::string(to_string(value));
+}
+
+/// An enum's names both ways: `to_string(value)` (argument `arg`; `names` lists them) and
+/// `parse_name(text)` calling `parse`.
+template <class E, class Parse>
+void def_names(py::module_& m, const char* arg, const char* names, const char* parse_name,
+               Parse parse, const char* parse_doc) {
+  m.def("to_string", &enum_name<E>, py::arg(arg), names);
+  m.def(parse_name, parse, py::arg("text"), parse_doc);
+}
+
+/// Pickling of a record as the tuple of `members`, in this order; unpickling sets each on a
+/// default record: `cls.def(pickle_members(&T::a, &T::b))`.
+template <class T, class... M>
+auto pickle_members(M T::*... members) {
+  return py::pickle([members...](const T& v) { return py::make_tuple(v.*members...); },
+                    [members...](const py::tuple& t) {
+                      T v;
+                      std::size_t i = 0;
+                      ((v.*members = t[i++].template cast<M>()), ...);
+                      return v;
+                    });
+}
+
+/// `f(args...)` with its Result unwrapped (rotsync.Error on failure), bound with the
+/// parameter types Args: m.def("resolve_feed", unwrapped<const FilterConfig&,
+/// double>(resolve_feed), ...).
+template <class... Args, class F>
+auto unwrapped(F f) {
+  return [f](Args... args) { return unwrap(f(std::forward<Args>(args)...)); };
+}
+
+/// A report's texts as its CLI command writes them, both of `arg`: `json_name` its summary.json,
+/// `table_name` the table it prints.
+template <class Json, class Table>
+void def_report_texts(py::module_& m, const char* arg, const char* json_name, Json json,
+                      const char* json_doc, const char* table_name, Table table,
+                      const char* table_doc) {
+  m.def(json_name, json, py::arg(arg), json_doc);
+  m.def(table_name, table, py::arg(arg), table_doc);
+}
+
 /// Make `name` of module `m` also reachable as `sub.name` (C++ namespace mirror).
 inline void mirror(py::module_& m, py::module_& sub, std::initializer_list<const char*> names) {
   for (const char* n : names) sub.attr(n) = m.attr(n);

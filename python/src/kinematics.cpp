@@ -1,6 +1,9 @@
 // kinematics/machine.hpp and kinematics/catalog.hpp: machines, FK, IK, rotary solutions.
 #include <fmt/format.h>
 
+#include <tuple>
+#include <type_traits>
+
 #include "common.hpp"
 #include "rotsync/analysis/poles.hpp"
 #include "rotsync/io/read_file.hpp"
@@ -44,6 +47,37 @@ Axes5 row_axes(const py::array_t<double, py::array::c_style | py::array::forceca
       throw_invalid("axes: every axis value must be finite (row " + std::to_string(i) + ")");
   }
   return x;
+}
+
+/// The pickled members of an axis after its name, in order.
+constexpr auto k_linear_state =
+    std::make_tuple(&LinearAxis::min_mm, &LinearAxis::max_mm, &LinearAxis::max_velocity_mm_s,
+                    &LinearAxis::max_accel_mm_s2, &LinearAxis::max_jerk_mm_s3);
+constexpr auto k_rotary_state =
+    std::make_tuple(&RotaryAxis::mount, &RotaryAxis::direction, &RotaryAxis::centre,
+                    &RotaryAxis::min_rad, &RotaryAxis::max_rad, &RotaryAxis::max_velocity_rad_s,
+                    &RotaryAxis::max_accel_rad_s2, &RotaryAxis::max_jerk_rad_s3);
+
+/// An axis's pickled state: its name as a str, then `members` (k_linear_state, k_rotary_state).
+template <class Axis, class Members>
+py::tuple axis_state(const Axis& a, const Members& members) {
+  return std::apply([&](auto... m) { return py::make_tuple(std::string(1, a.name), a.*m...); },
+                    members);
+}
+
+/// An axis from its pickled state (axis_state).
+template <class Axis, class Members>
+Axis axis_from_state(const py::handle& state, const Members& members) {
+  auto t = state.cast<py::tuple>();
+  Axis a;
+  a.name = axis_char(t[0].cast<std::string>(), "name");
+  std::apply(
+      [&](auto... m) {
+        std::size_t i = 1;
+        ((a.*m = t[i++].template cast<std::remove_reference_t<decltype(a.*m)>>()), ...);
+      },
+      members);
+  return a;
 }
 
 }  // namespace
@@ -107,15 +141,8 @@ void init_kinematics(py::module_& m, py::module_& sub) {
       .def(py::pickle(
           [](const Machine& mc) {
             py::list lin, rot;
-            for (const LinearAxis& a : mc.linear) {
-              lin.append(py::make_tuple(std::string(1, a.name), a.min_mm, a.max_mm,
-                                        a.max_velocity_mm_s, a.max_accel_mm_s2, a.max_jerk_mm_s3));
-            }
-            for (const RotaryAxis& a : mc.rotary) {
-              rot.append(py::make_tuple(std::string(1, a.name), a.mount, a.direction, a.centre,
-                                        a.min_rad, a.max_rad, a.max_velocity_rad_s,
-                                        a.max_accel_rad_s2, a.max_jerk_rad_s3));
-            }
+            for (const LinearAxis& a : mc.linear) lin.append(axis_state(a, k_linear_state));
+            for (const RotaryAxis& a : mc.rotary) rot.append(axis_state(a, k_rotary_state));
             return py::make_tuple(mc.name, mc.description, lin, rot, mc.tool_length_mm);
           },
           [](const py::tuple& t) {
@@ -125,25 +152,10 @@ void init_kinematics(py::module_& m, py::module_& sub) {
             auto lin = t[2].cast<py::list>();
             auto rot = t[3].cast<py::list>();
             for (std::size_t i = 0; i < 3; ++i) {
-              auto a = lin[i].cast<py::tuple>();
-              mc.linear[i] = LinearAxis{axis_char(a[0].cast<std::string>(), "name"),
-                                        a[1].cast<double>(),
-                                        a[2].cast<double>(),
-                                        a[3].cast<double>(),
-                                        a[4].cast<double>(),
-                                        a[5].cast<double>()};
+              mc.linear[i] = axis_from_state<LinearAxis>(lin[i], k_linear_state);
             }
             for (std::size_t i = 0; i < 2; ++i) {
-              auto a = rot[i].cast<py::tuple>();
-              mc.rotary[i] = RotaryAxis{axis_char(a[0].cast<std::string>(), "name"),
-                                        a[1].cast<Mount>(),
-                                        a[2].cast<Vec3>(),
-                                        a[3].cast<Vec3>(),
-                                        a[4].cast<double>(),
-                                        a[5].cast<double>(),
-                                        a[6].cast<double>(),
-                                        a[7].cast<double>(),
-                                        a[8].cast<double>()};
+              mc.rotary[i] = axis_from_state<RotaryAxis>(rot[i], k_rotary_state);
             }
             mc.tool_length_mm = t[4].cast<double>();
             return mc;
@@ -156,9 +168,8 @@ void init_kinematics(py::module_& m, py::module_& sub) {
       .value("HeadHead", KinematicType::HeadHead)
       .value("HeadTable", KinematicType::HeadTable);
   m.def("kinematic_type", &kinematic_type, py::arg("machine"), "Kinematic type of a machine.");
-  m.def(
-      "to_string", [](KinematicType t) { return std::string(to_string(t)); }, py::arg("type"),
-      "'table-table', 'head-head' or 'head-table' (the `type` key of machine files)");
+  m.def("to_string", &enum_name<KinematicType>, py::arg("type"),
+        "'table-table', 'head-head' or 'head-table' (the `type` key of machine files)");
   m.def("tilt_axis", &tilt_axis, py::arg("machine"),
         "Index (0 = R1, 1 = R2) of the tilting axis (the other one is the primary axis).");
 
@@ -255,11 +266,9 @@ void init_kinematics(py::module_& m, py::module_& sub) {
       .value("SymPlus", Branch::SymPlus, "Heidenhain SYM+: tilting axis >= 0, then continuity")
       .value("SymMinus", Branch::SymMinus, "Heidenhain SYM-: tilting axis <= 0, then continuity")
       .value("Shortest", Branch::Shortest, "Fanuc-style shortest rotation, then continuity");
-  m.def(
-      "to_string", [](Branch b) { return std::string(to_string(b)); }, py::arg("branch"),
-      "'continuity', 'sym+', 'sym-' or 'shortest'");
-  m.def(
-      "parse_branch", [](const std::string& t) { return unwrap(parse_branch(t)); }, py::arg("text"),
+  def_names<Branch>(
+      m, "branch", "'continuity', 'sym+', 'sym-' or 'shortest'", "parse_branch",
+      [](const std::string& t) { return unwrap(parse_branch(t)); },
       "Branch from its name; rotsync.Error lists the names.");
   readwrite(py::class_<IkOptions>(m, "IkOptions", "Inverse-kinematics options.")
                 .def(py::init([](double tol, Branch b, bool travel) {
@@ -271,13 +280,7 @@ void init_kinematics(py::module_& m, py::module_& sub) {
             "orientation within this angle of the pole counts as the pole, rad", "branch",
             &IkOptions::branch, "branch preference", "check_travel", &IkOptions::check_travel,
             "reject branches outside the machine's travel (LimitExceeded when none is left)")
-      .def(py::pickle(
-          [](const IkOptions& o) {
-            return py::make_tuple(o.pole_tol_rad, o.branch, o.check_travel);
-          },
-          [](const py::tuple& t) {
-            return IkOptions{t[0].cast<double>(), t[1].cast<Branch>(), t[2].cast<bool>()};
-          }));
+      .def(pickle_members(&IkOptions::pole_tol_rad, &IkOptions::branch, &IkOptions::check_travel));
   readonly(
       py::class_<IkBranch>(m, "IkBranch", "One IK branch: axes, whether within every travel limit.")
           .def_property_readonly("axes", [](const IkBranch& b) { return from_axes(b.axes); }),

@@ -69,6 +69,15 @@ std::pair<std::vector<double>, std::vector<double>> xz(const py::handle& x, cons
   return {std::move(xs), std::move(zs)};
 }
 
+/// `f(x, z)` of the samples x and z as arrays of the same length (xz), to bind.
+template <class F>
+auto on_xz(F f) {
+  return [f](const py::handle& x, const py::handle& z) {
+    auto [a, b] = xz(x, z);
+    return f(a, b);
+  };
+}
+
 }  // namespace
 
 void init_measured(py::module_& m, py::module_& sub) {
@@ -304,14 +313,11 @@ void init_measured(py::module_& m, py::module_& sub) {
             "None: auto (semicolon separator with commas)", "invalid", &ScanOptions::invalid,
             "raw values meaning no reading (dropped and counted)", "y_tolerance_mm",
             &ScanOptions::y_tolerance_mm, "Points: rows within this in y are one profile");
-  m.def(
-      "parse_scan",
-      [](const std::string& text, const std::string& name, const ScanOptions& o) {
-        return unwrap(parse_scan(text, name, o));
-      },
-      py::arg("text"), py::arg("name") = "<string>",
-      py::arg_v("opt", ScanOptions{}, "ScanOptions()"),
-      "Profiles of a scan from text; rotsync.Error (Parse) at NAME:LINE:COLUMN.");
+  m.def("parse_scan",
+        unwrapped<const std::string&, const std::string&, const ScanOptions&>(parse_scan),
+        py::arg("text"), py::arg("name") = "<string>",
+        py::arg_v("opt", ScanOptions{}, "ScanOptions()"),
+        "Profiles of a scan from text; rotsync.Error (Parse) at NAME:LINE:COLUMN.");
   m.def(
       "read_scan",
       [](const std::string& f, const ScanOptions& o) { return unwrap(read_scan(f, o)); },
@@ -320,31 +326,15 @@ void init_measured(py::module_& m, py::module_& sub) {
   readonly(py::class_<Line2>(m, "Line2", "A straight line z = slope x + intercept."), "slope",
            &Line2::slope, "intercept", &Line2::intercept)
       .def("at", &Line2::at, py::arg("x"));
-  m.def(
-      "fit_line",
-      [](const py::handle& x, const py::handle& z) {
-        auto [a, b] = xz(x, z);
-        return fit_line(a, b);
-      },
-      py::arg("x"), py::arg("z"),
-      "Least-squares line of z over x, or None (fewer than 2 distinct x).");
-  m.def(
-      "straightness_least_squares",
-      [](const py::handle& x, const py::handle& z) {
-        auto [a, b] = xz(x, z);
-        return straightness_least_squares(a, b);
-      },
-      py::arg("x"), py::arg("z"), "max - min of the residuals to the least-squares line, mm.");
+  m.def("fit_line", on_xz(fit_line), py::arg("x"), py::arg("z"),
+        "Least-squares line of z over x, or None (fewer than 2 distinct x).");
+  m.def("straightness_least_squares", on_xz(straightness_least_squares), py::arg("x"), py::arg("z"),
+        "max - min of the residuals to the least-squares line, mm.");
   readonly(py::class_<MinimumZone>(m, "MinimumZone",
                                    "Minimum-zone straightness along z and the zone's slope."),
            "width_mm", &MinimumZone::width_mm, "slope", &MinimumZone::slope);
-  m.def(
-      "straightness_minimum_zone",
-      [](const py::handle& x, const py::handle& z) {
-        auto [a, b] = xz(x, z);
-        return straightness_minimum_zone(a, b);
-      },
-      py::arg("x"), py::arg("z"), "Minimum-zone straightness (exact, from the convex hull).");
+  m.def("straightness_minimum_zone", on_xz(straightness_minimum_zone), py::arg("x"), py::arg("z"),
+        "Minimum-zone straightness (exact, from the convex hull).");
   readwrite(
       py::class_<StepOptions>(
           m, "StepOptions", "Reversal position (None: middle of the x range) and transition width.")

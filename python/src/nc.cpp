@@ -42,12 +42,8 @@ void init_nc(py::module_& m, py::module_& sub) {
       .value("Siemens", Dialect::Siemens, "Siemens 840D sl, TRAORI")
       .value("Heidenhain", Dialect::Heidenhain, "Heidenhain TNC 640 Klartext, FUNCTION TCPM")
       .value("Linuxcnc", Dialect::Linuxcnc, "LinuxCNC 2.9, xyzbc-trt-kins");
-  m.def(
-      "to_string", [](Dialect d) { return std::string(to_string(d)); }, py::arg("dialect"),
-      "'auto', 'fanuc', 'siemens', 'heidenhain' or 'linuxcnc'");
-  m.def(
-      "parse_dialect", [](const std::string& s) { return parse_dialect(s); }, py::arg("text"),
-      "Dialect from its name, or None");
+  def_names<Dialect>(m, "dialect", "'auto', 'fanuc', 'siemens', 'heidenhain' or 'linuxcnc'",
+                     "parse_dialect", &parse_dialect, "Dialect from its name, or None");
   m.def(
       "detect_dialect",
       [](const std::string& text, const std::optional<std::string>& file_name) {
@@ -125,16 +121,13 @@ void init_nc(py::module_& m, py::module_& sub) {
             "Program(dialect={}, lines={}, motion_blocks={}, points={}, length_mm={})",
             to_string(p.dialect), p.lines, p.motion_blocks, p.path.size(), p.path.length_mm());
       });
-  m.def(
-      "read_program",
-      [](const std::string& text, const std::string& file_name, const ReadOptions& opt) {
-        return unwrap(read_program(text, file_name, opt));
-      },
-      py::arg("text"), py::arg("file_name") = "<string>",
-      py::arg_v("opt", ReadOptions{}, "ReadOptions()"),
-      "Read a program from text (file_name is used in messages). Raises rotsync.Error: Parse "
-      "located at file:line:col naming the word, InvalidArgument for bad options, NoSolution for "
-      "tool vectors the machine cannot reach.");
+  m.def("read_program",
+        unwrapped<const std::string&, const std::string&, const ReadOptions&>(read_program),
+        py::arg("text"), py::arg("file_name") = "<string>",
+        py::arg_v("opt", ReadOptions{}, "ReadOptions()"),
+        "Read a program from text (file_name is used in messages). Raises rotsync.Error: Parse "
+        "located at file:line:col naming the word, InvalidArgument for bad options, NoSolution for "
+        "tool vectors the machine cannot reach.");
   m.def(
       "read_program_file",
       [](const std::string& file, const ReadOptions& opt) {

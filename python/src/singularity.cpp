@@ -32,16 +32,10 @@ void init_singularity(py::module_& m, py::module_& tp, py::module_& an, py::modu
       "ball_radius_mm", &SingularityConfig::ball_radius_mm, "transition_mm",
       &SingularityConfig::transition_mm, "length of the orientation transition",
       "transition_blocks", &SingularityConfig::transition_blocks, "0 = automatic")
-      .def(py::pickle(
-          [](const SingularityConfig& c) {
-            return py::make_tuple(c.feed_mm_min, c.tilt_deg, c.length_mm, c.y_mm, c.ball_radius_mm,
-                                  c.transition_mm, c.transition_blocks);
-          },
-          [](const py::tuple& t) {
-            return SingularityConfig{t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
-                                     t[3].cast<double>(), t[4].cast<double>(), t[5].cast<double>(),
-                                     t[6].cast<int>()};
-          }))
+      .def(pickle_members(&SingularityConfig::feed_mm_min, &SingularityConfig::tilt_deg,
+                          &SingularityConfig::length_mm, &SingularityConfig::y_mm,
+                          &SingularityConfig::ball_radius_mm, &SingularityConfig::transition_mm,
+                          &SingularityConfig::transition_blocks))
       .def("__repr__", [](const SingularityConfig& c) {
         return fmt::format(
             "SingularityConfig(feed_mm_min={}, tilt_deg={}, length_mm={}, y_mm={}, "
@@ -147,10 +141,9 @@ void init_singularity(py::module_& m, py::module_& tp, py::module_& an, py::modu
             return json_text_to_py(report::singularity_summary_json(r));
           },
           "summary.json of `rotsync singularity` as a dict.");
-  m.def("singularity_summary_json", &report::singularity_summary_json, py::arg("report"),
-        "summary.json text of a SingularityReport.");
-  m.def("singularity_table", &report::singularity_table, py::arg("report"),
-        "The table `rotsync singularity` prints.");
+  def_report_texts(m, "report", "singularity_summary_json", &report::singularity_summary_json,
+                   "summary.json text of a SingularityReport.", "singularity_table",
+                   &report::singularity_table, "The table `rotsync singularity` prints.");
   mirror(m, rep,
          {"SingularityRun", "SingularityReport", "singularity_summary_json", "singularity_table"});
 }

@@ -104,9 +104,8 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       .value("Exponential", StageKind::Exponential)
       .value("Bell", StageKind::Bell)
       .value("ConstAccel", StageKind::ConstAccel);
-  m.def(
-      "stage_kind_name", [](StageKind k) { return std::string(to_string(k)); }, py::arg("kind"),
-      "The CLI's name of a stage kind: fir, exp, bell, const-acc (C++ to_string(StageKind)).");
+  m.def("stage_kind_name", &enum_name<StageKind>, py::arg("kind"),
+        "The CLI's name of a stage kind: fir, exp, bell, const-acc (C++ to_string(StageKind)).");
   readwrite(py::class_<Stage>(m, "Stage", "One stage of a filter chain.")
                 .def(py::init([](StageKind k, double t, double a) {
                        return Stage{k, t, a};
@@ -117,11 +116,7 @@ void init_smoothing(py::module_& m, py::module_& sub) {
             "T, s (ConstAccel: set by resolve_feed)", "accel_mm_s2", &Stage::accel_mm_s2,
             "ConstAccel only: steady acceleration A, mm/s^2")
       .def(py::self == py::self)
-      .def(py::pickle(
-          [](const Stage& s) { return py::make_tuple(s.kind, s.time_constant_s, s.accel_mm_s2); },
-          [](const py::tuple& t) {
-            return Stage{t[0].cast<StageKind>(), t[1].cast<double>(), t[2].cast<double>()};
-          }))
+      .def(pickle_members(&Stage::kind, &Stage::time_constant_s, &Stage::accel_mm_s2))
       .def("__repr__", [](const Stage& s) {
         return s.kind == StageKind::ConstAccel
                    ? fmt::format("Stage(ConstAccel, accel_mm_s2={}, time_constant_s={})",
@@ -141,10 +136,7 @@ void init_smoothing(py::module_& m, py::module_& sub) {
             "stages", &FilterConfig::stages, "list of Stage (assign a new list to change)",
             "cycle_s", &FilterConfig::cycle_s, "s")
       .def(py::self == py::self)
-      .def(py::pickle([](const FilterConfig& c) { return py::make_tuple(c.stages, c.cycle_s); },
-                      [](const py::tuple& t) {
-                        return FilterConfig{t[0].cast<std::vector<Stage>>(), t[1].cast<double>()};
-                      }))
+      .def(pickle_members(&FilterConfig::stages, &FilterConfig::cycle_s))
       .def("__repr__", [](const FilterConfig& c) {
         std::vector<std::string> t;
         for (const Stage& s : c.stages) {
@@ -209,11 +201,10 @@ void init_smoothing(py::module_& m, py::module_& sub) {
         "Sum of stage_moments over the chain.");
   m.def("depends_on_feed", &depends_on_feed, py::arg("filter"),
         "True if the chain has ConstAccel stages (time constants depend on the feed).");
-  m.def(
-      "resolve_feed", [](const FilterConfig& c, double f) { return unwrap(resolve_feed(c, f)); },
-      py::arg("filter"), py::arg("feed_mm_s"),
-      "The chain for a run at programmed feed F (mm/s): ConstAccel stages get T = F / A. Raises "
-      "rotsync.Error naming feed and acceleration if a T leaves [cycle, 10] s.");
+  m.def("resolve_feed", unwrapped<const FilterConfig&, double>(resolve_feed), py::arg("filter"),
+        py::arg("feed_mm_s"),
+        "The chain for a run at programmed feed F (mm/s): ConstAccel stages get T = F / A. Raises "
+        "rotsync.Error naming feed and acceleration if a T leaves [cycle, 10] s.");
   m.def("is_symmetric", &is_symmetric, py::arg("filter"),
         "True if every stage kernel is symmetric about its mean (no Exponential stage).");
   m.def(
@@ -252,13 +243,8 @@ void init_smoothing(py::module_& m, py::module_& sub) {
             "jerk_mm_s3", &FeedProfileConfig::jerk_mm_s3, "J: path jerk limit, mm/s^3",
             "axis_limits", &FeedProfileConfig::axis_limits,
             "also respect the machine's axis velocity/acceleration limits")
-      .def(py::pickle(
-          [](const FeedProfileConfig& c) {
-            return py::make_tuple(c.accel_mm_s2, c.jerk_mm_s3, c.axis_limits);
-          },
-          [](const py::tuple& t) {
-            return FeedProfileConfig{t[0].cast<double>(), t[1].cast<double>(), t[2].cast<bool>()};
-          }))
+      .def(pickle_members(&FeedProfileConfig::accel_mm_s2, &FeedProfileConfig::jerk_mm_s3,
+                          &FeedProfileConfig::axis_limits))
       .def("__repr__", [](const FeedProfileConfig& c) {
         return fmt::format("FeedProfileConfig(accel_mm_s2={}, jerk_mm_s3={}, axis_limits={})",
                            c.accel_mm_s2, c.jerk_mm_s3, c.axis_limits ? "True" : "False");
@@ -288,14 +274,9 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       "grid spacing along the path, mm, (0, 100] (programmed angles: up to 64 "
       "times that in the middle of slowly turning segments)",
       "max_repairs", &interp::PlannerConfig::max_repairs, "verification rounds, [0, 1000]")
-      .def(py::pickle(
-          [](const interp::PlannerConfig& c) {
-            return py::make_tuple(c.tolerance_mm, c.rotary_tolerance_rad, c.grid_mm, c.max_repairs);
-          },
-          [](const py::tuple& t) {
-            return interp::PlannerConfig{t[0].cast<double>(), t[1].cast<double>(),
-                                         t[2].cast<double>(), t[3].cast<int>()};
-          }))
+      .def(pickle_members(&interp::PlannerConfig::tolerance_mm,
+                          &interp::PlannerConfig::rotary_tolerance_rad,
+                          &interp::PlannerConfig::grid_mm, &interp::PlannerConfig::max_repairs))
       .def("__repr__", [](const interp::PlannerConfig& c) {
         return fmt::format(
             "PlannerConfig(tolerance_mm={}, rotary_tolerance_rad={}, grid_mm={}, "
@@ -374,12 +355,8 @@ void init_smoothing(py::module_& m, py::module_& sub) {
       .value("Mcs", Scheme::Mcs)
       .value("Wcs", Scheme::Wcs)
       .value("Planned", Scheme::Planned);
-  m.def(
-      "to_string", [](Scheme s) { return std::string(to_string(s)); }, py::arg("scheme"),
-      "'mcs' or 'wcs'");
-  m.def(
-      "parse_scheme", [](const std::string& s) { return parse_scheme(s); }, py::arg("text"),
-      "Scheme from 'mcs' / 'wcs', or None");
+  def_names<Scheme>(m, "scheme", "'mcs' or 'wcs'", "parse_scheme", &parse_scheme,
+                    "Scheme from 'mcs' / 'wcs', or None");
 
   mirror(m, sub,
          {"stage_kind_name", "stage_moments", "chain_moments", "depends_on_feed", "resolve_feed",

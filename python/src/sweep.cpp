@@ -119,18 +119,9 @@ void init_sweep(py::module_& m) {
       .def(
           "jobs", [](const run::SweepSpec& s) { return run::sweep_jobs(s).size(); },
           "Number of runs (jobs): machines x filters x feeds x schemes.")
-      .def(py::pickle(
-          [](const run::SweepSpec& s) {
-            return py::make_tuple(s.machines, s.filters, s.tests, s.schemes, s.sims, s.threads);
-          },
-          [](const py::tuple& t) {
-            return run::SweepSpec{t[0].cast<std::vector<kinematics::Machine>>(),
-                                  t[1].cast<std::vector<smoothing::FilterConfig>>(),
-                                  t[2].cast<std::vector<std::vector<testpiece::ReversalConfig>>>(),
-                                  t[3].cast<std::vector<smoothing::Scheme>>(),
-                                  t[5].cast<unsigned>(),
-                                  t[4].cast<std::vector<std::vector<SimConfig>>>()};
-          }));
+      .def(pickle_members(&run::SweepSpec::machines, &run::SweepSpec::filters,
+                          &run::SweepSpec::tests, &run::SweepSpec::schemes, &run::SweepSpec::sims,
+                          &run::SweepSpec::threads));
   m.def("_sweep_job", &sweep_job, py::arg("spec"), py::arg("job"), py::arg("labels") = py::none(),
         py::arg("accdec") = false, py::arg("warnings") = py::none());
   // A Python function, so that pickle (and Dask's cloudpickle) send it by name: a bound C++

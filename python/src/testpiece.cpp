@@ -82,12 +82,9 @@ void init_testpiece(py::module_& m, py::module_& sub) {
       py::arg("cfg"), py::arg("machine"),
       "Check test parameters (messages name the fields, e.g. feed_mm_min, and the error's "
       "field attribute is that name) and that the machine has the axis; raises rotsync.Error.");
-  m.def(
-      "clamp_peak_to_travel",
-      [](ReversalConfig& c, const kinematics::Machine& mc) { return clamp_peak_to_travel(c, mc); },
-      py::arg("cfg"), py::arg("machine"),
-      "Clamp cfg.peak_deg (in place) into the reversing axis's travel; the warning when it was "
-      "clamped, else None (CLI --allow-travel).");
+  m.def("clamp_peak_to_travel", &clamp_peak_to_travel, py::arg("cfg"), py::arg("machine"),
+        "Clamp cfg.peak_deg (in place) into the reversing axis's travel; the warning when it was "
+        "clamped, else None (CLI --allow-travel).");
   m.def("reversal_omega", &reversal_omega, py::arg("cfg"),
         "Angular velocity of the reversing axis, |peak| / (half length / F), rad/s.");
   m.def(

@@ -95,20 +95,9 @@ void init_tradeoff(py::module_& m) {
       .def(
           "jobs", [](const run::TradeoffSpec& s) { return run::tradeoff_runs(s); },
           "Number of runs: scales + WCS + planned pairs.")
-      .def(py::pickle(
-          [](const run::TradeoffSpec& s) {
-            return py::make_tuple(s.filter_scales, s.wcs, s.tolerances_mm, s.rotary_tolerances_rad,
-                                  s.threads);
-          },
-          [](const py::tuple& t) {
-            run::TradeoffSpec s;
-            s.filter_scales = t[0].cast<std::vector<double>>();
-            s.wcs = t[1].cast<bool>();
-            s.tolerances_mm = t[2].cast<std::vector<double>>();
-            s.rotary_tolerances_rad = t[3].cast<std::vector<double>>();
-            s.threads = t[4].cast<unsigned>();
-            return s;
-          }));
+      .def(pickle_members(&run::TradeoffSpec::filter_scales, &run::TradeoffSpec::wcs,
+                          &run::TradeoffSpec::tolerances_mm,
+                          &run::TradeoffSpec::rotary_tolerances_rad, &run::TradeoffSpec::threads));
   m.def("_tradeoff_job", &tradeoff_job, py::arg("test"), py::arg("machine"), py::arg("base"),
         py::arg("spec"), py::arg("job"));
   // A Python function, so that pickle (and Dask's cloudpickle) send it by name.
