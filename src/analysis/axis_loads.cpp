@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <tuple>
 
@@ -59,6 +61,14 @@ __attribute__((target("avx2"))) Extremes differences_avx2(const double* q, std::
                                                           double v0, double a0, double inv,
                                                           double* v, double* a, double* j) {
   return differences_body(q, n, q0, v0, a0, inv, v, a, j);
+}
+
+/// True if all n values of q have the bits of q0 (a finite q0: the caller checked finiteness).
+bool holds(const double* q, std::size_t n, double q0) {
+  const std::uint64_t b0 = std::bit_cast<std::uint64_t>(q0);
+  std::uint64_t diff = 0;
+  for (std::size_t k = 0; k < n; ++k) diff |= std::bit_cast<std::uint64_t>(q[k]) ^ b0;
+  return diff == 0;
 }
 
 }  // namespace
@@ -260,10 +270,16 @@ bool AxisLoadAccumulator::flush_block() {
   using Lane = std::array<double, k_block>;
   std::array<Lane, 5> V, A, J;
   std::array<Extremes, 5> ext;
+  std::array<bool, 5> held{};
   static const bool avx2 = __builtin_cpu_supports("avx2");
   for (std::size_t i = 0; i < 5; ++i) {
-    const Extremes e = (avx2 ? differences_avx2 : differences)(
-        p.q[i].data(), n, q_[i], v_[i], a_[i], inv_cycle_, V[i].data(), A[i].data(), J[i].data());
+    // An axis at rest that holds its position throughout (the same bits): every difference
+    // is +0, so the extremes are its position and zeros, and no peak changes.
+    held[i] = v_[i] == 0.0 && a_[i] == 0.0 && holds(p.q[i].data(), n, q_[i]);
+    const Extremes e = held[i] ? Extremes{q_[i], q_[i]}
+                               : (avx2 ? differences_avx2 : differences)(
+                                     p.q[i].data(), n, q_[i], v_[i], a_[i], inv_cycle_, V[i].data(),
+                                     A[i].data(), J[i].data());
     const Thresholds& th = thresholds_[i];
     if (e.lo < th.below || e.hi > th.above || e.v > th.velocity || e.a > th.accel ||
         e.j > th.jerk) {
@@ -304,6 +320,10 @@ bool AxisLoadAccumulator::flush_block() {
     AxisLoad& L = loads_.axis[i];
     const Extremes& e = ext[i];
     const double* q = p.q[i].data();
+    if (held[i]) {
+      q_[i] = q[n - 1], v_[i] = 0.0, a_[i] = 0.0;
+      continue;
+    }
     if (e.lo < L.min_pos) {
       const std::size_t k = first(q, e.lo, false);
       L.min_pos = q[k], L.min_pos_line = p.line[k];

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -19,6 +21,7 @@
 #include "rotsync/kinematics/prepared.hpp"
 #include "rotsync/limits.hpp"
 #include "rotsync/servo/servo.hpp"
+#include "rotsync/smoothing/box_chain.hpp"
 #include "rotsync/smoothing/filter.hpp"
 
 namespace rotsync {
@@ -159,6 +162,10 @@ struct Simulator::Workspace {
         s_hist(static_cast<std::size_t>(span_cycles) + 1, 0.0) {
     wcs_deferred = programmed && (planner || (!per_axis && cfg.scheme == smoothing::Scheme::Wcs));
     axis_filter.reset(start.v);
+    if (!per_axis && smoothing::BoxChain::applies(chain_of(cfg, 0))) {
+      axis_box.emplace(chain_of(cfg, 0), 5);
+      axis_box->reset(start.v.data());
+    }
     path_filter.reset({0.0});
     // Per-axis chains (only when configured): one single-channel chain per axis in the MCS
     // scheme; a second path-length chain for the orientation in the WCS scheme.
@@ -258,7 +265,11 @@ struct Simulator::Workspace {
   void command_mcs(std::size_t n) {
     Block& b = *block;
     for (std::size_t k = 0; k < 5; ++k) std::copy_n(b.ref[k].data(), n, b.cmd[k].data());
-    if (!per_axis) [[likely]] {
+    if (axis_box) [[likely]] {
+      double* const x[5] = {b.cmd[0].data(), b.cmd[1].data(), b.cmd[2].data(), b.cmd[3].data(),
+                            b.cmd[4].data()};
+      axis_box->step_block(x, n);
+    } else if (!per_axis) {
       static const bool avx2 = __builtin_cpu_supports("avx2");
       (avx2 ? filter_axes_avx2 : filter_axes)(axis_filter, channels(b.cmd), n);
     } else {
@@ -515,6 +526,77 @@ struct Simulator::Workspace {
     return true;
   }
 
+  /// Stage 4 without a sample or a servo for cycles first.. n - 1 of a block whose closest
+  /// points stage 3b found (near_all): `measure`'s arithmetic element by element, its stats
+  /// from the block's extremes (the first cycle that reaches the block's largest |error|, as
+  /// measure's strict comparison keeps). False, with nothing changed, where a value is not
+  /// finite (measure then reports the cycle).
+  [[nodiscard]] bool measure_block(std::size_t first, std::size_t n) {
+    Block& b = *block;
+    const double *tx = b.tip[0].data(), *ty = b.tip[1].data(), *tz = b.tip[2].data();
+    const double *nx = b.near[0].data(), *ny = b.near[1].data(), *nz = b.near[2].data();
+    const double* d2 = b.near_d2.data();
+    double* err = b.err.data();
+    if (cfg.error_dir) {
+      // Eigen's Vec3 dot as it evaluates: (x·ux + y·uy) + z·uz.
+      const double ux = cfg.error_dir->x(), uy = cfg.error_dir->y(), uz = cfg.error_dir->z();
+      for (std::size_t i = first; i < n; ++i) {
+        err[i] = ((tx[i] - nx[i]) * ux + (ty[i] - ny[i]) * uy) + (tz[i] - nz[i]) * uz;
+      }
+    } else {
+      for (std::size_t i = first; i < n; ++i) err[i] = std::sqrt(d2[i]);
+    }
+    // Not finite: all exponent bits set (the distance's root is finite where d2 is).
+    constexpr std::uint64_t k_exp = 0x7FF0'0000'0000'0000ULL;
+    std::uint64_t bad = 0;
+    for (std::size_t i = first; i < n; ++i) {
+      bad |= static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(err[i]) & k_exp) == k_exp) |
+             static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(d2[i]) & k_exp) == k_exp);
+    }
+    if (bad != 0) return false;
+    const int line = path.points[hint_near].source_line;
+    const double t_rapid = st.motion_time_s - 1e-9;
+    double worst = -1.0;
+    std::size_t rapid_count = 0;
+    // The common case: every reference of the block on one known feed segment.
+    const std::size_t seg0 = b.r[first].segment;
+    bool one_feed = seg0 != interp::RefSample::k_segment_unknown &&
+                    !(seg0 > 0 && path.points[seg0].motion == Motion::Rapid);
+    for (std::size_t i = first; i < n; ++i) one_feed &= b.r[i].segment == seg0;
+    if (one_feed) {
+      std::fill(b.line.begin() + first, b.line.begin() + n, line);
+      std::fill(b.ref_line.begin() + first, b.ref_line.begin() + n, path.points[seg0].source_line);
+      std::fill(b.rapid.begin() + first, b.rapid.begin() + n, false);
+      for (std::size_t i = first; i < n; ++i) {
+        const double e = std::abs(err[i]);
+        worst = e > worst ? e : worst;
+      }
+    }
+    for (std::size_t i = one_feed ? n : first; i < n; ++i) {
+      const std::size_t seg = segment_of(b.r[i]);
+      const PathPoint& pt = path.points[seg];
+      const bool rapid = seg > 0 && pt.motion == Motion::Rapid && b.r[i].t_s < t_rapid;
+      rapid_count += rapid;
+      b.line[i] = line;
+      b.ref_line[i] = pt.source_line;
+      b.rapid[i] = rapid;
+      const double e = rapid ? -1.0 : std::abs(err[i]);
+      worst = e > worst ? e : worst;
+    }
+    st.rapid_cycles += rapid_count;
+    st.cycles += n - first;
+    if (worst > st.max_abs_error_mm) {
+      std::size_t i = first;
+      while (b.rapid[i] || std::abs(err[i]) != worst) ++i;
+      st.max_abs_error_mm = worst;
+      st.max_abs_error_t_s = b.r[i].t_s;
+      st.max_abs_error_s_mm = b.near_s[i];
+      st.max_abs_error_line = line;
+      st.max_abs_error_block = path.points[hint_near].block_number;
+    }
+    return true;
+  }
+
   /// `position_at`, without the call where s lies on the hinted segment (the same
   /// arithmetic: the search would stay there).
   [[nodiscard]] PathPosition position(double s_mm, std::size_t& hint) const {
@@ -605,6 +687,7 @@ struct Simulator::Workspace {
   std::unique_ptr<interp::ReferenceGenerator> gen;  ///< one code path for every generator
   const interp::Planner* planner;                   ///< the generator if the scheme is planned
   smoothing::FilterChain<5> axis_filter;
+  std::optional<smoothing::BoxChain> axis_box;  ///< the axes' chain if all moving averages
   smoothing::FilterChain<1> path_filter;
   std::vector<smoothing::FilterChain<1>> axis_chains;
   std::vector<smoothing::FilterChain<1>> rot_path_filter;
@@ -694,6 +777,9 @@ Result<SimStats> Simulator::run_columns(const SampleColumnsSink& columns,
       if (!*more) break;
     }
     const std::size_t first = w.i_block;
+    if (!samples && !w.with_servo && w.block->near_all && w.measure_block(first, w.n_block)) {
+      w.i_block = w.n_block;
+    }
     for (; w.i_block < w.n_block; ++w.i_block) {
       if (!w.measure(w.i_block, samples ? &samples[w.i_block] : nullptr)) {
         if (w.i_block > first) hand_over(first, w.i_block);

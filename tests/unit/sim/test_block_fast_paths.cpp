@@ -206,5 +206,62 @@ TEST(BlockFastPaths, ColumnsAreTheSamplesFields) {
   EXPECT_GT(a.axis[4].velocity.value, 0.0);  // C turns
 }
 
+// Without samples or a servo, stage 4 takes a block whose closest points are known at once
+// (Simulator::measure_block); the reference is the same run handing Samples over, which
+// measures cycle by cycle: equal stats and columns, on a path with a rapid move (left out of
+// the largest error), straight feed moves in two directions, blocks that span two segments,
+// with and without an error direction.
+TEST(BlockFastPaths, StageFourOfABlockEqualsTheCycleByCycleRun) {
+  const kinematics::Machine m = kinematics::paper_machine();
+  std::vector<PathPoint> pts(4);
+  pts[0].tip = Vec3(-40, 5, 0);
+  pts[1].tip = Vec3(-10, 5, 0), pts[1].motion = Motion::Rapid, pts[1].feed_mm_s = 200.0;
+  pts[1].exact_stop = true, pts[1].source_line = 2;
+  pts[2].tip = Vec3(50, 5, 0), pts[2].feed_mm_s = 40.0, pts[2].source_line = 3;
+  pts[3].tip = Vec3(50, 65, 0), pts[3].feed_mm_s = 60.0, pts[3].source_line = 4;
+  pts[3].block_number = 40;
+  const Path path = make_path(pts).value_or_throw();
+  for (const bool with_dir : {false, true}) {
+    SCOPED_TRACE(with_dir);
+    SimConfig sim;
+    sim.scheme = smoothing::Scheme::Wcs;
+    if (with_dir) sim.error_dir = Vec3(0.6, 0.8, 0.0);
+    std::vector<Sample> samples;
+    auto a = Simulator::create(path, m, sim);
+    ASSERT_TRUE(a) << a.error().message;
+    auto sa = a->run_blocks(
+        [&](std::span<const Sample> b) { samples.insert(samples.end(), b.begin(), b.end()); });
+    ASSERT_TRUE(sa) << sa.error().message;
+    std::vector<double> err;
+    std::vector<int> line, ref_line;
+    std::vector<bool> rapid;
+    auto b = Simulator::create(path, m, sim);
+    ASSERT_TRUE(b) << b.error().message;
+    auto sb = b->run_columns([&](const SampleColumns& c) {
+      for (std::size_t k = 0; k < c.n; ++k) {
+        err.push_back(c.error_mm[k]), line.push_back(c.line[k]);
+        ref_line.push_back(c.ref_line[k]), rapid.push_back(c.rapid[k]);
+      }
+    });
+    ASSERT_TRUE(sb) << sb.error().message;
+    EXPECT_EQ(sb->cycles, sa->cycles);
+    EXPECT_EQ(sb->rapid_cycles, sa->rapid_cycles);
+    EXPECT_GT(sa->rapid_cycles, 0u);
+    EXPECT_EQ(sb->max_abs_error_mm, sa->max_abs_error_mm);
+    EXPECT_GT(sa->max_abs_error_mm, 0.0);
+    EXPECT_EQ(sb->max_abs_error_t_s, sa->max_abs_error_t_s);
+    EXPECT_EQ(sb->max_abs_error_s_mm, sa->max_abs_error_s_mm);
+    EXPECT_EQ(sb->max_abs_error_line, sa->max_abs_error_line);
+    EXPECT_EQ(sb->max_abs_error_block, sa->max_abs_error_block);
+    ASSERT_EQ(err.size(), samples.size());
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      ASSERT_EQ(err[i], samples[i].error_mm) << i;
+      ASSERT_EQ(line[i], samples[i].line) << i;
+      ASSERT_EQ(ref_line[i], samples[i].ref_line) << i;
+      ASSERT_EQ(rapid[i], samples[i].rapid) << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rotsync

@@ -1,9 +1,15 @@
-// FIR chain: against a direct convolution, and one moving average on Eq. 7 against Eq. 8.
+// FIR chain: against a direct convolution and a running sum cycle by cycle (BoxChain, the
+// block form), and one moving average on Eq. 7 against Eq. 8.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <random>
+#include <vector>
 
+#include "rotsync/smoothing/box_chain.hpp"
 #include "rotsync/smoothing/filter.hpp"
 #include "rotsync/types.hpp"
 
@@ -51,7 +57,8 @@ TEST(Fir, ChainEqualsDirectConvolutionOnRandomInput) {
   }
   for (std::size_t c = 0; c < 5; ++c) {
     const auto ref = direct_convolution(x[c], taps(cfg));
-    for (std::size_t k = 0; k < 3000; ++k) ASSERT_NEAR(y[c][k], ref[k], 1e-10) << "ch " << c << " k " << k;
+    for (std::size_t k = 0; k < 3000; ++k)
+      ASSERT_NEAR(y[c][k], ref[k], 1e-10) << "ch " << c << " k " << k;
   }
 }
 
@@ -145,4 +152,72 @@ TEST(Fir, MovingAverageOnEq7MatchesEq8) {
     for (int c = 0; c < 4; ++c) ASSERT_NEAR(y[c], e[c], tol[c] * 1.01) << "c " << c << " k " << k;
   }
   // The paper's rC* = ω(t − T1/2): a ramp is delayed by the mean.
+}
+
+namespace {
+
+/// A moving average of n taps as the header specifies it, one cycle at a time: the running
+/// sum += x - (the value n cycles ago), recomputed from the n values in ring order each time
+/// the ring wraps, output sum / n as sum · (1/n).
+struct RunningSum {
+  std::vector<double> ring;
+  double sum;
+  std::size_t pos = 0;
+  RunningSum(std::size_t n, double v) : ring(n, v), sum(v * static_cast<double>(n)) {}
+  double step(double x) {
+    sum += x - ring[pos];
+    ring[pos] = x;
+    if (++pos == ring.size()) {
+      pos = 0;
+      sum = 0.0;
+      for (double r : ring) sum += r;
+    }
+    return sum * (1.0 / static_cast<double>(ring.size()));
+  }
+};
+
+}  // namespace
+
+// BoxChain (the differences, then the running sum; a channel holding one value filled)
+// equals the cycle-by-cycle running sum, and so FilterChain, bit for bit: channels that move, hold
+// 0, hold -0 (the sum's sign turns at the first cycle), hold a value whose n-fold sum does not
+// divide back to it, or hold and then move inside a block; blocks of 1, 17 and 256 cycles, several
+// wraps of the 7-tap stage inside a block.
+TEST(Fir, BoxChainEqualsTheRunningSumCycleByCycle) {
+  const FilterConfig cfg = moving_average_chain({0.1, 0.007}, 0.001);
+  ASSERT_TRUE(BoxChain::applies(cfg));
+  const std::array<double, 4> start{1.25, 0.0, -0.0, 0.1};
+  BoxChain chain(cfg, 4);
+  chain.reset(start.data());
+  FilterChain<4> reference(cfg);
+  reference.reset(start);
+  std::vector<RunningSum> first, second;
+  for (double v : start) first.emplace_back(100, v), second.emplace_back(7, v);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::size_t cycle = 0;
+  for (const std::size_t n : {256, 1, 17, 256, 256, 100, 256, 256, 256, 5, 256}) {
+    std::array<std::vector<double>, 4> x;
+    for (std::size_t c = 0; c < 4; ++c) x[c].resize(n);
+    for (std::size_t i = 0; i < n; ++i, ++cycle) {
+      x[0][i] = u(rng);                                     // moves
+      x[1][i] = 0.0;                                        // holds 0
+      x[2][i] = cycle < 1500 ? -0.0 : 0.3;                  // holds -0, then moves on
+      x[3][i] = cycle < 700 || cycle > 900 ? 0.1 : u(rng);  // holds, moves, holds
+    }
+    std::array<std::array<double, 4>, 256> want{}, chain_out{};
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t c = 0; c < 4; ++c) want[i][c] = second[c].step(first[c].step(x[c][i]));
+      chain_out[i] = reference.step({x[0][i], x[1][i], x[2][i], x[3][i]});
+    }
+    double* const xs[4] = {x[0].data(), x[1].data(), x[2].data(), x[3].data()};
+    chain.step_block(xs, n);
+    const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t c = 0; c < 4; ++c) {
+        ASSERT_EQ(bits(x[c][i]), bits(want[i][c])) << "channel " << c << " cycle " << cycle - n + i;
+        ASSERT_EQ(bits(chain_out[i][c]), bits(want[i][c])) << "FilterChain, channel " << c;
+      }
+    }
+  }
 }
