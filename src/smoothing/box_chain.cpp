@@ -58,54 +58,88 @@ double ring_sum(const double* ring, std::size_t n) {
   return true;
 }
 
-/// One stage over n cycles, channel by channel, in runs of cycles up to the ring's end: the
-/// differences in - slot (one loop), then the running sum and its output (the serial part),
-/// the same operations in the same order as cycle by cycle.
-[[gnu::always_inline]] inline void stage_body(BoxChain::Average& s, double* const* x,
-                                              std::size_t channels, std::size_t n) {
-  const double inv = s.inv;
-  for (std::size_t c = 0; c < channels; ++c) {
-    double* io = x[c];
-    if (n >= k_steady_min && held(s, c, io, n)) continue;
-    double* ring = s.ring[c].data();
-    double sum = s.sum[c];
-    std::size_t pos = s.pos;
-    for (std::size_t i = 0; i < n;) {
-      const std::size_t m = std::min({n - i, s.n - pos, k_run});
-      double d[k_run];
-      double* __restrict in = io + i;
-      double* __restrict slot = ring + pos;
+constexpr std::size_t k_group = 5;  // channels whose sums run side by side
+
+/// The running sums of K channels over m cycles, side by side (independent chains, so the
+/// additions' latency overlaps), each the same additions in the same order as cycle by cycle.
+template <std::size_t K>
+[[gnu::always_inline]] inline void sums(double* const* out, const double (*d)[k_run], double* sum,
+                                        double inv, std::size_t m) {
+  double s[K];
+  for (std::size_t k = 0; k < K; ++k) s[k] = sum[k];
+  for (std::size_t j = 0; j < m; ++j) {
+    for (std::size_t k = 0; k < K; ++k) {
+      s[k] += d[k][j];
+      out[k][j] = s[k] * inv;
+    }
+  }
+  for (std::size_t k = 0; k < K; ++k) sum[k] = s[k];
+}
+
+/// One stage over n cycles for up to k_group channels (indices `ch`, none held), in runs of
+/// cycles up to the ring's end: the differences in - slot (one loop per channel), then the
+/// running sums and their outputs (the serial part), at a wrap the sum anew from the ring in
+/// slot order (no rounding accumulates; the output of the cycle that wrapped uses it).
+[[gnu::always_inline]] inline void group(BoxChain::Average& s, double* const* x,
+                                         const std::size_t* ch, std::size_t k_n, std::size_t n) {
+  double d[k_group][k_run];
+  double sum[k_group];
+  double* out[k_group];
+  for (std::size_t k = 0; k < k_n; ++k) sum[k] = s.sum[ch[k]];
+  std::size_t pos = s.pos;
+  for (std::size_t i = 0; i < n;) {
+    const std::size_t m = std::min({n - i, s.n - pos, k_run});
+    for (std::size_t k = 0; k < k_n; ++k) {
+      double* __restrict in = x[ch[k]] + i;
+      double* __restrict slot = s.ring[ch[k]].data() + pos;
+      double* __restrict dk = d[k];
       for (std::size_t j = 0; j < m; ++j) {
-        d[j] = in[j] - slot[j];
+        dk[j] = in[j] - slot[j];
         slot[j] = in[j];
       }
-      std::size_t j = 0;
-      for (; j + 4 <= m; j += 4) {  // unrolled: the same additions in the same order
-        sum += d[j];
-        in[j] = sum * inv;
-        sum += d[j + 1];
-        in[j + 1] = sum * inv;
-        sum += d[j + 2];
-        in[j + 2] = sum * inv;
-        sum += d[j + 3];
-        in[j + 3] = sum * inv;
-      }
-      for (; j < m; ++j) {
-        sum += d[j];
-        in[j] = sum * inv;
-      }
-      i += m;
-      pos += m;
-      if (pos == s.n) {
-        // Anew from the ring in slot order (no rounding accumulates); the output of the
-        // cycle that wrapped uses it.
-        pos = 0;
-        sum = ring_sum(ring, s.n);
-        in[m - 1] = sum * inv;
+      out[k] = in;
+    }
+    switch (k_n) {
+      case 1:
+        sums<1>(out, d, sum, s.inv, m);
+        break;
+      case 2:
+        sums<2>(out, d, sum, s.inv, m);
+        break;
+      case 3:
+        sums<3>(out, d, sum, s.inv, m);
+        break;
+      case 4:
+        sums<4>(out, d, sum, s.inv, m);
+        break;
+      default:
+        sums<5>(out, d, sum, s.inv, m);
+        break;
+    }
+    i += m;
+    pos += m;
+    if (pos == s.n) {
+      pos = 0;
+      for (std::size_t k = 0; k < k_n; ++k) {
+        sum[k] = ring_sum(s.ring[ch[k]].data(), s.n);
+        out[k][m - 1] = sum[k] * s.inv;
       }
     }
-    s.sum[c] = sum;
   }
+  for (std::size_t k = 0; k < k_n; ++k) s.sum[ch[k]] = sum[k];
+}
+
+/// One stage over n cycles: the held channels filled, the others in groups.
+[[gnu::always_inline]] inline void stage_body(BoxChain::Average& s, double* const* x,
+                                              std::size_t channels, std::size_t n) {
+  std::size_t ch[k_group];
+  std::size_t k_n = 0;
+  for (std::size_t c = 0; c < channels; ++c) {
+    if (n >= k_steady_min && held(s, c, x[c], n)) continue;
+    ch[k_n++] = c;
+    if (k_n == k_group) group(s, x, ch, k_n, n), k_n = 0;
+  }
+  if (k_n > 0) group(s, x, ch, k_n, n);
   s.pos = (s.pos + n) % s.n;
 }
 
