@@ -63,8 +63,7 @@ constexpr std::size_t k_group = 5;  // channels whose sums run side by side
 /// The running sums of K channels over m cycles, side by side (independent chains, so the
 /// additions' latency overlaps), each the same additions in the same order as cycle by cycle.
 template <std::size_t K>
-[[gnu::always_inline]] inline void sums(double* const* out, const double (*d)[k_run], double* sum,
-                                        double inv, std::size_t m) {
+void sums(double* const* out, const double (*d)[k_run], double* sum, double inv, std::size_t m) {
   double s[K];
   for (std::size_t k = 0; k < K; ++k) s[k] = sum[k];
   for (std::size_t j = 0; j < m; ++j) {
@@ -75,6 +74,8 @@ template <std::size_t K>
   }
   for (std::size_t k = 0; k < K; ++k) sum[k] = s[k];
 }
+
+using Sums = void (*)(double* const*, const double (*)[k_run], double*, double, std::size_t);
 
 /// One stage over n cycles for up to k_group channels (indices `ch`, none held), in runs of
 /// cycles up to the ring's end: the differences in - slot (one loop per channel), then the
@@ -99,23 +100,8 @@ template <std::size_t K>
       }
       out[k] = in;
     }
-    switch (k_n) {
-      case 1:
-        sums<1>(out, d, sum, s.inv, m);
-        break;
-      case 2:
-        sums<2>(out, d, sum, s.inv, m);
-        break;
-      case 3:
-        sums<3>(out, d, sum, s.inv, m);
-        break;
-      case 4:
-        sums<4>(out, d, sum, s.inv, m);
-        break;
-      default:
-        sums<5>(out, d, sum, s.inv, m);
-        break;
-    }
+    constexpr Sums k_sums[k_group] = {sums<1>, sums<2>, sums<3>, sums<4>, sums<5>};
+    k_sums[k_n - 1](out, d, sum, s.inv, m);
     i += m;
     pos += m;
     if (pos == s.n) {
