@@ -13,9 +13,10 @@ apart: `--trace-children=yes --separate-threads=yes`): the total of `--jobs 1`, 
 
     chain = serial + max(P1 / 2, longest thread of phase 1) + max(P2 / 2, longest of phase 2)
 
-serial: the main thread outside the heat maps it draws and the tables it writes (its start,
-the spec, the table, the commit); phase 1, while the runs go: the run threads and the font
-warm-up's thread (PLplot, cairo and fontconfig loaded; pango's FcInit thread); phase 2, after
+serial: the main thread outside the heat maps it draws, the tables it writes and the font
+warm-up (its start, the spec, the table, the commit); phase 1, while the runs go: the run
+threads and the font warm-up (PLplot, cairo and fontconfig loaded, pango's fonts: on the main
+thread, or in an older build on a thread of its own; pango's FcInit thread); phase 2, after
 the runs: the heat maps this process draws, those of its copies (fork()ed after the runs:
 callgrind gives a copy the parent's counts so far, so a copy counts only its own drawing, and
 its other threads' files, the parent's, are skipped), the tables (summary.json, sweep.csv)
@@ -38,6 +39,9 @@ DRAW = "rotsync::report::write_heatmap(rotsync::report::HeatMap const&"
 COPY = "rotsync::run::(anonymous namespace)::fork_share("
 SWEEP = "rotsync::run::sweep(rotsync::run::SweepRequest const&"
 TABLES = ("rotsync::report::sweep_summary_json", "rotsync::report::sweep_csv")
+# The libraries and fonts loaded by the main thread while the runs go (this build; an older
+# one loads them on a thread of their own, which counts in phase 1 as any other thread).
+WARM = ("rotsync::report::warm_up_plots", "rotsync::report::plots_available")
 
 
 def wall_once(argv: list[str], out: Path) -> float:
@@ -80,7 +84,8 @@ def threads(exe: str, jobs: int, extra: list[str], work: Path) -> list[dict]:
                         # a copy draws inside fork_share (the parent only forks there)
                         copy=inclusive(ann, COPY) > inclusive(ann, DRAW) / 2 > 0,
                         sweep=inclusive(ann, SWEEP) > 0,
-                        draw=inclusive(ann, DRAW), tables=sum(inclusive(ann, t) for t in TABLES)))
+                        draw=inclusive(ann, DRAW), tables=sum(inclusive(ann, t) for t in TABLES),
+                        warm=sum(inclusive(ann, t) for t in WARM)))
     shutil.rmtree(cg, ignore_errors=True)
     copies = {t["pid"] for t in out if t["copy"]}  # a copy's every file, by its main thread's
     sweeps = {t["pid"] for t in out if t["sweep"]} - copies
@@ -103,8 +108,8 @@ def chain(ts: list[dict]) -> dict:
     # thread (phase 1, joined before the runs end) may have left to it: only its tables are
     # phase 2.
     writer = [t for t in main if t["tables"] > 0 and t is not t1]
-    serial = t1["total"] - t1["draw"] - t1["tables"]
-    p1 = [t["total"] - t["tables"] for t in main if t is not t1]
+    serial = t1["total"] - t1["draw"] - t1["tables"] - t1["warm"]
+    p1 = [t1["warm"]] + [t["total"] - t["tables"] for t in main if t is not t1]
     p1 += [t["total"] - t["draw"] for t in helper]
     p2 = [t1["draw"] + t1["tables"]] + [t["draw"] for t in copies + helper]
     p2 += [t["tables"] for t in writer]

@@ -139,7 +139,7 @@ int run(const SweepOptions& o) {
   auto done = run::sweep(req, &progress->meter());
   if (!done) return report_error(done.error());
   if (!o.no_plots && !report::plots_available())
-    std::printf("built without PLplot: no heat maps\n");
+    std::printf("no heat maps: %s\n", report::plots_unavailable_reason().c_str());
   if (done->violations > 0) {
     std::printf("%zu axis-limit violations (in summary.json and sweep.csv, column warnings)\n",
                 done->violations);

@@ -1,6 +1,7 @@
 #include "rotsync/report/plots.hpp"
 
 #include <fmt/format.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -339,13 +340,46 @@ void draw_panel(const Panel& p) {
   }
 }
 
+/// Memory for the pixels of the PNGs this process draws (the caller holds g_plplot), reused by
+/// every figure: a fresh page costs a page fault at its first write (about 20 us on the
+/// virtual machines this was measured on, 250 of them for a heat map's pixels: more than
+/// drawing it), so the buffer asks for transparent huge pages (one fault per 2 MB where the
+/// kernel gives them) and is not shared with a copy made by fork (MADV_WIPEONFORK: the copy
+/// writes fresh pages of its own, not copies of ours). Null if the memory cannot be had.
+unsigned char* pixel_buffer(std::size_t bytes) {
+  constexpr std::size_t huge = std::size_t{2} << 20;
+  static unsigned char* base = nullptr;
+  static std::size_t size = 0;
+  if (bytes <= size) return base;
+  const std::size_t want = (bytes + huge - 1) / huge * huge;
+  void* p =
+      ::mmap(nullptr, want + huge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) return nullptr;
+  if (base) ::munmap(base, size);  // its alignment slack stays mapped: at most 2 MB, once
+  base =
+      static_cast<unsigned char*>(p) + (huge - reinterpret_cast<std::uintptr_t>(p) % huge) % huge;
+  size = want;
+  (void)::madvise(base, size, MADV_HUGEPAGE);    // advice: without it, 4 kB pages
+  (void)::madvise(base, size, MADV_WIPEONFORK);  // Linux 4.14
+  return base;
+}
+
 /// A drawn page as PNG: PLplot's cairo driver draws on an image surface of ours (extcairo,
-/// the background painted as pngcairo paints it), which libpng writes with its fast setting
-/// (PNG_IMAGE_FLAG_FAST: no per-row filter search, a low zlib level). pngcairo leaves libpng
-/// at its defaults, which were most of a sweep's CPU (docs/scale.md); the pixels are the same.
+/// the background painted as pngcairo paints it, on zeroed pixels as cairo's own surface
+/// has), which libpng writes with its fast setting (PNG_IMAGE_FLAG_FAST: no per-row filter
+/// search, a low zlib level). pngcairo leaves libpng at its defaults, which were most of a
+/// sweep's CPU (docs/scale.md); the pixels are the same.
 template <class Draw>
 Result<void> render_png(const std::filesystem::path& file, int w, int h, Draw draw) {
-  cairo_surface_t* surface = pl->cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  const int stride = pl->cairo_format_stride_for_width(CAIRO_FORMAT_RGB24, w);
+  const std::size_t cairo_bytes = static_cast<std::size_t>(stride) * static_cast<std::size_t>(h);
+  const std::size_t rgb_bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3;
+  unsigned char* const data = pixel_buffer(cairo_bytes + rgb_bytes);
+  if (stride <= 0 || !data)
+    return fail(ErrorCode::Io, fmt::format("no memory for a {} x {} figure", w, h));
+  std::memset(data, 0, cairo_bytes);
+  cairo_surface_t* surface =
+      pl->cairo_image_surface_create_for_data(data, CAIRO_FORMAT_RGB24, w, h, stride);
   cairo_t* cr = pl->cairo_create(surface);
   pl->plsdev("extcairo");
   pl->plsetopt("drvopt", "set_background=1");
@@ -357,29 +391,26 @@ Result<void> render_png(const std::filesystem::path& file, int w, int h, Draw dr
   pl->plend();
   pl->cairo_destroy(cr);
   pl->cairo_surface_flush(surface);
-  const unsigned char* data = pl->cairo_image_surface_get_data(surface);
-  const int stride = pl->cairo_image_surface_get_stride(surface);
-  std::vector<unsigned char> rgb(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
+  pl->cairo_surface_destroy(surface);
+  unsigned char* const rgb = data + cairo_bytes;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       std::uint32_t px = 0;  // RGB24: one native 32-bit word per pixel, 0x00RRGGBB
       std::memcpy(&px, data + static_cast<std::ptrdiff_t>(y) * stride + 4 * x, 4);
-      unsigned char* o =
-          rgb.data() + 3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                            static_cast<std::size_t>(x));
+      unsigned char* o = rgb + 3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                    static_cast<std::size_t>(x));
       o[0] = static_cast<unsigned char>(px >> 16);
       o[1] = static_cast<unsigned char>(px >> 8);
       o[2] = static_cast<unsigned char>(px);
     }
   }
-  pl->cairo_surface_destroy(surface);
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
   image.width = static_cast<png_uint_32>(w);
   image.height = static_cast<png_uint_32>(h);
   image.format = PNG_FORMAT_RGB;
   image.flags = PNG_IMAGE_FLAG_FAST;
-  const int ok = pl->png_image_write_to_file(&image, file.c_str(), 0, rgb.data(), 3 * w, nullptr);
+  const int ok = pl->png_image_write_to_file(&image, file.c_str(), 0, rgb, 3 * w, nullptr);
   const std::string message = image.message;
   pl->png_image_free(&image);
   if (!ok) return fail(ErrorCode::Io, fmt::format("cannot write '{}': {}", file.string(), message));
@@ -441,7 +472,12 @@ Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) 
 
 }  // namespace
 
-bool plots_available() noexcept { return true; }
+bool plots_available() noexcept { return detail::plplot_api().has_value(); }
+
+std::string plots_unavailable_reason() {
+  auto api = detail::plplot_api();
+  return api ? std::string() : api.error().message;
+}
 
 Result<void> write_figure(const Figure& fig, const std::filesystem::path& base) {
   const int n = std::max<int>(1, static_cast<int>(fig.panels.size()));
@@ -535,6 +571,9 @@ Result<void> warm_up_plots() {
 
 Result<void> warm_up_plots() { return {}; }
 bool plots_available() noexcept { return false; }
+std::string plots_unavailable_reason() {
+  return "this rotsync was built without PLplot: figures are not available";
+}
 
 Result<void> write_figure(const Figure&, const std::filesystem::path&) {
   return fail(ErrorCode::Unsupported,

@@ -22,9 +22,9 @@ namespace rotsync::report::detail {
   X(c_plsetopt) X(c_plsfnam) X(c_plspage) X(c_plssub) X(c_plstring) X(c_plvpor)              \
   X(c_plwidth) X(c_plwind) X(pl_cmd)
 #define ROTSYNC_CAIRO_FUNCTIONS(X)                                                           \
-  X(cairo_create) X(cairo_destroy) X(cairo_image_surface_create)                             \
-  X(cairo_image_surface_get_data) X(cairo_image_surface_get_stride) X(cairo_surface_destroy) \
-  X(cairo_surface_flush)
+  X(cairo_create) X(cairo_destroy) X(cairo_format_stride_for_width)                          \
+  X(cairo_image_surface_create) X(cairo_image_surface_create_for_data)                       \
+  X(cairo_surface_destroy) X(cairo_surface_flush)
 // clang-format on
 #define ROTSYNC_PNG_FUNCTIONS(X) X(png_image_free) X(png_image_write_to_file)
 

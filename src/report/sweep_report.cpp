@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <nlohmann/json.hpp>
 
 namespace rotsync::report {
 namespace {
@@ -96,70 +95,6 @@ std::vector<SweepHeatMap> sweep_heatmaps(const SweepTable& t) {
     // (every cell then the colour of 0).
     const double half = std::max(largest, k_error_floor_mm * 1e3);
     for (std::size_t k = first; k < maps.size(); ++k) maps[k].map.half_range = half;
-  }
-  return maps;
-}
-
-std::string heatmaps_json(const std::vector<SweepHeatMap>& maps) {
-  nlohmann::json all = nlohmann::json::array();
-  for (const auto& h : maps) {
-    const HeatMap& m = h.map;
-    nlohmann::json z = nlohmann::json::array();
-    for (const auto& row : m.z) {
-      nlohmann::json r = nlohmann::json::array();
-      for (double v : row) r.push_back(std::isfinite(v) ? nlohmann::json(v) : nlohmann::json());
-      z.push_back(std::move(r));
-    }
-    all.push_back({{"file_base", h.file_base},
-                   {"title", m.title},
-                   {"x_label", m.x_label},
-                   {"y_label", m.y_label},
-                   {"z_label", m.z_label},
-                   {"x_ticks", m.x_ticks},
-                   {"y_ticks", m.y_ticks},
-                   {"z", std::move(z)},
-                   {"half_range", m.half_range ? nlohmann::json(*m.half_range) : nlohmann::json()},
-                   {"signed_values", m.signed_values}});
-  }
-  return nlohmann::json{{"heatmaps", std::move(all)}}.dump() + "\n";
-}
-
-Result<std::vector<SweepHeatMap>> heatmaps_from_json(std::string_view text,
-                                                     const std::string& source) {
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  auto bad = [&](const std::string& what) {
-    return fail(ErrorCode::Parse, fmt::format("{}: not a heat-map file: {}", source, what));
-  };
-  if (j.is_discarded()) return bad("not JSON");
-  if (!j.is_object() || !j.contains("heatmaps") || !j["heatmaps"].is_array()) {
-    return bad("no \"heatmaps\" array");
-  }
-  std::vector<SweepHeatMap> maps;
-  for (const auto& e : j["heatmaps"]) {
-    SweepHeatMap h;
-    try {
-      h.file_base = e.at("file_base").get<std::string>();
-      HeatMap& m = h.map;
-      m.title = e.at("title").get<std::string>();
-      m.x_label = e.at("x_label").get<std::string>();
-      m.y_label = e.at("y_label").get<std::string>();
-      m.z_label = e.at("z_label").get<std::string>();
-      m.x_ticks = e.at("x_ticks").get<std::vector<std::string>>();
-      m.y_ticks = e.at("y_ticks").get<std::vector<std::string>>();
-      for (const auto& row : e.at("z")) {
-        std::vector<double> r;
-        for (const auto& v : row) {
-          r.push_back(v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>());
-        }
-        m.z.push_back(std::move(r));
-      }
-      const auto& half = e.at("half_range");
-      if (!half.is_null()) m.half_range = half.get<double>();
-      m.signed_values = e.at("signed_values").get<bool>();
-    } catch (const nlohmann::json::exception& x) {
-      return bad(fmt::format("heat map {}: {}", maps.size() + 1, x.what()));
-    }
-    maps.push_back(std::move(h));
   }
   return maps;
 }

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <exception>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
@@ -185,31 +186,55 @@ Result<report::SweepTable> sweep_table(const SweepSpec& spec, const std::vector<
   return t;
 }
 
+namespace {
+
+/// The runs of a sweep, here or on its Dask cluster.
+Result<std::vector<SweepRun>> sweep_runs(const SweepRequest& request, ProgressMeter* progress) {
+  return request.scheduler.empty() ? run_sweep(request.spec, progress) : run_sweep_on_dask(request);
+}
+
+}  // namespace
+
 Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress) {
   auto out_dir =
       report::OutputDir::create(request.out, request.out_name);  // one set: docs/errors.md
   if (!out_dir) return Unexpected{out_dir.error()};
   const std::filesystem::path dir = out_dir->path();  // temporary until committed
-  const bool plots = request.plots && report::plots_available();
   const unsigned processes =
-      plots && request.plot_processes
+      request.plots && request.plot_processes
           ? thread_count(sweep_jobs(request.spec).size(), request.spec.threads)
           : 1;
-  // PLplot and its fonts loaded while the runs go (the runs do not use it), so that the
-  // processes that draw the heat maps are copies of this one that have them (draw_heatmaps).
+  // With copies to draw the heat maps (draw_heatmaps), the runs go on threads of their own
+  // while this thread loads PLplot and its fonts (warm_up_plots): pango keeps its fonts per
+  // thread, and a copy (fork) is a copy of this thread, so this thread's are the ones a copy
+  // and this process draw with. One process: the runs, then the libraries at the first map.
+  std::optional<Result<std::vector<SweepRun>>> runs;
+  bool plots = false;
   Result<void> warmed;
-  std::thread warm_up;
-  if (processes > 1) warm_up = std::thread([&warmed] { warmed = report::warm_up_plots(); });
-  auto runs =
-      request.scheduler.empty() ? run_sweep(request.spec, progress) : run_sweep_on_dask(request);
-  if (warm_up.joinable()) warm_up.join();
+  if (processes > 1) {
+    std::exception_ptr thrown;  // what the runs threw, thrown again here
+    std::thread runner([&] {
+      try {
+        runs = sweep_runs(request, progress);
+      } catch (...) {
+        thrown = std::current_exception();
+      }
+    });
+    plots = report::plots_available();  // loads the libraries (or finds one missing)
+    if (plots) warmed = report::warm_up_plots();
+    runner.join();
+    if (thrown) std::rethrow_exception(thrown);
+  } else {
+    runs = sweep_runs(request, progress);
+    plots = request.plots && report::plots_available();
+  }
   if (progress) progress->finish();
-  if (!runs) return Unexpected{runs.error()};
+  if (!*runs) return Unexpected{runs->error()};
   ROTSYNC_TRY(warmed);
   SweepOutcome o;
-  o.runs = runs->size();
-  o.threads = thread_count(runs->size(), request.spec.threads);
-  auto table = sweep_table(request.spec, *runs, request.labels, request.accdec, request.warnings);
+  o.runs = (*runs)->size();
+  o.threads = thread_count(o.runs, request.spec.threads);
+  auto table = sweep_table(request.spec, **runs, request.labels, request.accdec, request.warnings);
   if (!table) return Unexpected{table.error()};
   o.table = std::move(*table);
   const auto write_tables = [&dir, &table = o.table]() -> Result<void> {

@@ -5,16 +5,21 @@
 // fresh process's start (loading PLplot's ~40 libraries and fontconfig's configuration was
 // most of what a helper process used to cost: docs/scale.md), and ends with _exit, its first
 // error sent back on a pipe.
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <poll.h>
+#include <sys/syscall.h>
 #include <sys/types.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cstring>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "rotsync/report/plots.hpp"
 #include "rotsync/run/sweep.hpp"
@@ -23,25 +28,50 @@
 namespace rotsync::run {
 namespace {
 
-/// This process's threads (Linux: the entries of /proc/self/task); 0 if unknown.
-std::size_t threads_now() {
+/// pidfd_open's flag for a thread rather than a process (linux/pidfd.h from Linux 6.9 on).
+constexpr unsigned k_pidfd_thread = O_EXCL;
+
+/// The ids of this process's other threads (Linux: /proc/self/task); nullopt if unknown.
+std::optional<std::vector<pid_t>> other_threads() {
+  const auto self = static_cast<pid_t>(::syscall(SYS_gettid));
+  std::vector<pid_t> ids;
   std::error_code ec;
-  std::size_t n = 0;
   for (std::filesystem::directory_iterator it("/proc/self/task", ec), end; !ec && it != end;
        it.increment(ec)) {
-    ++n;
+    const std::string name = it->path().filename().string();
+    pid_t id = 0;
+    const auto [rest, bad] = std::from_chars(name.data(), name.data() + name.size(), id);
+    if (bad != std::errc() || rest != name.data() + name.size()) return std::nullopt;
+    if (id != self) ids.push_back(id);
   }
-  return ec ? 0 : n;
+  if (ec) return std::nullopt;
+  return ids;
 }
 
-/// Whether this process has one thread, waiting up to 0.2 s for threads that are ending (pango's
-/// "[pango] FcInit", which the warm-up starts, may still be exiting after its work is done).
-bool single_threaded() {
-  for (int i = 0; i < 200; ++i) {
-    const std::size_t n = threads_now();
-    if (n == 1) return true;
-    if (n == 0) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+/// Whether this thread is, or becomes within `limit`, the only one of the process: waits for
+/// each other thread to end (pango's "[pango] FcInit", "FcFontSetMatch" and "FcFontSetSort",
+/// which the warm-up starts and which end on their own once their result is handed over), on a
+/// pidfd of the thread (pidfd_open with PIDFD_THREAD, Linux 6.9: readable once it has ended).
+/// False if one is still there at `limit`, or the kernel cannot wait for a thread.
+bool alone_within(std::chrono::milliseconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  for (int round = 0; round < 8; ++round) {  // again, in case one started another
+    const auto others = other_threads();
+    if (!others) return false;
+    if (others->empty()) return true;
+    for (const pid_t id : *others) {
+      const int fd = static_cast<int>(::syscall(SYS_pidfd_open, id, k_pidfd_thread));
+      if (fd < 0) {
+        if (errno == ESRCH) continue;  // ended already
+        return false;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      pollfd p{fd, POLLIN, 0};
+      const int ready = ::poll(&p, 1, static_cast<int>(std::max<long long>(0, left.count())));
+      ::close(fd);
+      if (ready != 1) return false;
+    }
   }
   return false;
 }
@@ -116,7 +146,8 @@ Result<void> draw_heatmaps(const std::vector<report::SweepHeatMap>& maps,
                            const std::function<Result<void>()>& alongside) {
   std::size_t n =
       std::min<std::size_t>(std::max(1u, processes), std::max<std::size_t>(1, maps.size()));
-  if (n > 1 && !single_threaded()) n = 1;  // not forked: another thread may hold a lock
+  // Not forked while another thread is left (it may hold a lock the copy would need).
+  if (n > 1 && !alone_within(std::chrono::seconds(2))) n = 1;
   if (n == 1) {
     ROTSYNC_TRY(alongside());
     return draw_share(maps, dir, 0, 1);

@@ -87,10 +87,15 @@ struct HeatScale {
 /// Position in the colour map (0 = blue end, 0.5 = white, 1 = red end) of value v.
 [[nodiscard]] double heatmap_colour(const HeatScale& s, double v);
 
-/// True if this build draws figures (PLplot found at configure time). Its libraries
-/// (PLplot, cairo, libpng) are loaded at the first figure: a figure writer then reports
-/// Unsupported, naming the library and its Debian package, if one is missing.
+/// True if figures can be drawn: this build has PLplot (found at configure time) and its
+/// libraries (PLplot, cairo, libpng, loaded with dlopen by the first call or figure) load. A
+/// library missing at run time: false, and a figure writer reports Unsupported, naming the
+/// library and its Debian package.
 [[nodiscard]] bool plots_available() noexcept;
+/// Why figures cannot be drawn ("this rotsync was built without PLplot...", or "figures are not
+/// available: cannot load LIBRARY (...; install the Debian package PACKAGE...)"); empty if
+/// they can (plots_available()).
+[[nodiscard]] std::string plots_unavailable_reason();
 
 /// Write `base`.png and `base`.svg. \return Unsupported without PLplot, Io on failure.
 [[nodiscard]] Result<void> write_figure(const Figure& fig, const std::filesystem::path& base);

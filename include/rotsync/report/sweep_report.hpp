@@ -47,13 +47,4 @@ struct SweepHeatMap {
 /// the numerical floor (k_error_floor_mm) are 0.
 [[nodiscard]] std::vector<SweepHeatMap> sweep_heatmaps(const SweepTable& t);
 
-/// Heat maps as JSON, for a helper process that draws them (run::sweep):
-/// {"heatmaps": [{"file_base", "title", "x_label", "y_label", "z_label", "x_ticks",
-/// "y_ticks", "z" (rows; an absent value is null), "half_range" (null: none),
-/// "signed_values"}]}. `heatmaps_from_json` reads it back exactly (numbers round-trip);
-/// its errors name `source` and what is wrong.
-[[nodiscard]] std::string heatmaps_json(const std::vector<SweepHeatMap>& maps);
-[[nodiscard]] Result<std::vector<SweepHeatMap>> heatmaps_from_json(std::string_view text,
-                                                                   const std::string& source);
-
 }  // namespace rotsync::report

@@ -50,7 +50,11 @@ TEST(Plots, DecimateKeepsEndsAndBound) {
 
 // PLplot is opened at the first figure (dlopen, by the soname found at configure time): a copy
 // of the CLI whose soname names a library that does not exist is a machine without it.
-TEST(Plots, AMissingPlplotLibraryIsAClearErrorNamingItAndItsDebianPackage) {
+// plots_available() said true when a library was missing at run time, so a sweep ran and then
+// failed at its first heat map, writing nothing. A copy of the CLI whose PLplot soname names
+// no library: the sweep writes its tables, skips the heat maps and says which library is
+// missing and which package has it.
+TEST(Plots, PlotsAreUnavailableWhenALibraryIsMissingAtRunTime) {
   if (!rotsync::report::plots_available()) GTEST_SKIP() << "built without PLplot";
   const rotsync::test::TempDir d("plots_missing_library");
   std::string exe = rotsync::test::slurp(ROTSYNC_CLI_PATH);
@@ -65,15 +69,23 @@ TEST(Plots, AMissingPlplotLibraryIsAClearErrorNamingItAndItsDebianPackage) {
     out << exe;
   }
   fs::permissions(d / "rotsync", fs::perms::owner_all);
-  const std::string cmd = rotsync::test::shell_quote((d / "rotsync").string()) +
-                          " sweep --feed 9180 --quiet --out " + d.str("out") + " 2>" + d.str("err");
-  EXPECT_EQ(rotsync::test::run_shell(cmd), 2);
-  const std::string err = rotsync::test::slurp(d / "err");
-  EXPECT_NE(err.find("figures are not available: cannot load libnoplot.so." + version),
-            std::string::npos)
-      << err;
-  EXPECT_NE(err.find("Debian package libnoplot" + version), std::string::npos) << err;
-  EXPECT_FALSE(fs::exists(d / "out"));  // nothing written (the set or nothing)
+  for (const char* jobs : {"1", "2"}) {  // two: the libraries are loaded beside the runs
+    const std::string out = d.str(std::string("out") + jobs);
+    const std::string cmd = rotsync::test::shell_quote((d / "rotsync").string()) +
+                            " sweep --feed 9180 --quiet --jobs " + jobs + " --out " + out + " >" +
+                            d.str("said") + " 2>&1";
+    EXPECT_EQ(rotsync::test::run_shell(cmd), 0) << jobs;
+    const std::string said = rotsync::test::slurp(d / "said");
+    EXPECT_NE(
+        said.find("no heat maps: figures are not available: cannot load libnoplot.so." + version),
+        std::string::npos)
+        << said;
+    EXPECT_NE(said.find("Debian package libnoplot" + version), std::string::npos) << said;
+    EXPECT_TRUE(fs::exists(fs::path(out) / "summary.json")) << jobs;
+    EXPECT_TRUE(fs::exists(fs::path(out) / "sweep.csv")) << jobs;
+    for (const auto& e : fs::directory_iterator(out))
+      EXPECT_NE(e.path().extension(), ".png") << e.path();
+  }
 }
 
 TEST(Plots, FigureWritesPngAndSvg) {

@@ -100,52 +100,5 @@ TEST(SweepReport, CsvRowsAreNumbersWithEmptyAbsentsAndQuotedText) {
       << r1;
 }
 
-// What a helper process draws is the map the sweep made: every field, a missing cell (NaN)
-// and the absent scale (nullopt) included, and the numbers exactly (JSON with 17 digits).
-TEST(SweepReport, HeatMapsJsonRoundTripsEveryField) {
-  auto maps = sweep_heatmaps(two_machines());
-  maps[0].map.z[1][0] = std::nan("");  // a run without a value
-  maps[1].map.half_range.reset();
-  maps[2].map.z[0][1] = 0.1 + 0.2;  // not a short decimal
-  const auto back = heatmaps_from_json(heatmaps_json(maps), "maps.json");
-  ASSERT_TRUE(back) << back.error().message;
-  ASSERT_EQ(back->size(), maps.size());
-  for (std::size_t k = 0; k < maps.size(); ++k) {
-    const HeatMap &a = maps[k].map, &b = (*back)[k].map;
-    EXPECT_EQ((*back)[k].file_base, maps[k].file_base);
-    EXPECT_EQ(b.title, a.title);
-    EXPECT_EQ(b.x_label, a.x_label);
-    EXPECT_EQ(b.y_label, a.y_label);
-    EXPECT_EQ(b.z_label, a.z_label);
-    EXPECT_EQ(b.x_ticks, a.x_ticks);
-    EXPECT_EQ(b.y_ticks, a.y_ticks);
-    EXPECT_EQ(b.half_range, a.half_range);
-    EXPECT_EQ(b.signed_values, a.signed_values);
-    ASSERT_EQ(b.z.size(), a.z.size());
-    for (std::size_t j = 0; j < a.z.size(); ++j) {
-      ASSERT_EQ(b.z[j].size(), a.z[j].size());
-      for (std::size_t i = 0; i < a.z[j].size(); ++i) {
-        if (std::isnan(a.z[j][i])) {
-          EXPECT_TRUE(std::isnan(b.z[j][i]));
-        } else {
-          EXPECT_EQ(b.z[j][i], a.z[j][i]) << k << " " << j << " " << i;
-        }
-      }
-    }
-  }
-  EXPECT_FALSE(maps[1].map.half_range);
-  EXPECT_EQ((*back)[2].map.z[0][1], 0.1 + 0.2);
-}
-
-TEST(SweepReport, ABadHeatMapFileIsAnErrorNamingIt) {
-  const auto not_json = heatmaps_from_json("{", "in.json");
-  ASSERT_FALSE(not_json);
-  EXPECT_NE(not_json.error().message.find("in.json: not a heat-map file"), std::string::npos);
-  const auto no_title = heatmaps_from_json(R"({"heatmaps":[{"file_base":"a"}]})", "in.json");
-  ASSERT_FALSE(no_title);
-  EXPECT_NE(no_title.error().message.find("heat map 1"), std::string::npos)
-      << no_title.error().message;
-}
-
 }  // namespace
 }  // namespace rotsync::report
