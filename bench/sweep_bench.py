@@ -20,7 +20,8 @@ thread, or in an older build on a thread of its own; pango's FcInit thread); pha
 the runs: the heat maps this process draws, those of its copies (fork()ed after the runs:
 callgrind gives a copy the parent's counts so far, so a copy counts only its own drawing, and
 its other threads' files, the parent's, are skipped), the tables (summary.json, sweep.csv)
-where a thread of their own writes them. (An older build's helper, a fresh `draw-heatmaps`
+where a thread of their own writes them after the runs (an older build; this one writes them
+on the thread that ran the runs, in phase 1). (An older build's helper, a fresh `draw-heatmaps`
 process: its start and fonts in phase 1, its drawing in phase 2.)
 """
 
@@ -85,7 +86,8 @@ def threads(exe: str, jobs: int, extra: list[str], work: Path) -> list[dict]:
                         copy=inclusive(ann, COPY) > inclusive(ann, DRAW) / 2 > 0,
                         sweep=inclusive(ann, SWEEP) > 0,
                         draw=inclusive(ann, DRAW), tables=sum(inclusive(ann, t) for t in TABLES),
-                        warm=sum(inclusive(ann, t) for t in WARM)))
+                        warm=sum(inclusive(ann, t) for t in WARM),
+                        runs=inclusive(ann, "rotsync::run::run_sweep(")))
     shutil.rmtree(cg, ignore_errors=True)
     copies = {t["pid"] for t in out if t["copy"]}  # a copy's every file, by its main thread's
     sweeps = {t["pid"] for t in out if t["sweep"]} - copies
@@ -107,9 +109,10 @@ def chain(ts: list[dict]) -> dict:
     # The tables' own thread; callgrind numbers a thread by its slot, which the font warm-up's
     # thread (phase 1, joined before the runs end) may have left to it: only its tables are
     # phase 2.
-    writer = [t for t in main if t["tables"] > 0 and t is not t1]
+    # (This build writes them on the thread that started the runs, once they are done: phase 1.)
+    writer = [t for t in main if t["tables"] > 0 and t is not t1 and t["runs"] == 0]
     serial = t1["total"] - t1["draw"] - t1["tables"] - t1["warm"]
-    p1 = [t1["warm"]] + [t["total"] - t["tables"] for t in main if t is not t1]
+    p1 = [t1["warm"]] + [t["total"] - (t in writer) * t["tables"] for t in main if t is not t1]
     p1 += [t["total"] - t["draw"] for t in helper]
     p2 = [t1["draw"] + t1["tables"]] + [t["draw"] for t in copies + helper]
     p2 += [t["tables"] for t in writer]

@@ -4,7 +4,6 @@
 
 #include <exception>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <thread>
 
 #include "rotsync/report/atomic_file.hpp"
@@ -204,18 +203,30 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
       request.plots && request.plot_processes
           ? thread_count(sweep_jobs(request.spec).size(), request.spec.threads)
           : 1;
-  // With copies to draw the heat maps (draw_heatmaps), the runs go on threads of their own
-  // while this thread loads PLplot and its fonts (warm_up_plots): pango keeps its fonts per
-  // thread, and a copy (fork) is a copy of this thread, so this thread's are the ones a copy
-  // and this process draw with. One process: the runs, then the libraries at the first map.
-  std::optional<Result<std::vector<SweepRun>>> runs;
+  // The runs, their table, sweep.csv and summary.json.
+  Result<report::SweepTable> table = report::SweepTable{};
+  const auto tabulate = [&]() -> Result<void> {
+    auto runs = sweep_runs(request, progress);
+    if (progress) progress->finish();
+    if (!runs) return Unexpected{runs.error()};
+    table = sweep_table(request.spec, *runs, request.labels, request.accdec, request.warnings);
+    if (!table) return Unexpected{table.error()};
+    ROTSYNC_TRY(report::write_file_atomic(dir / "sweep.csv", report::sweep_csv(*table)));
+    return report::write_file_atomic(dir / "summary.json", report::sweep_summary_json(*table));
+  };
+  // With copies to draw the heat maps (draw_heatmaps), the runs and the tables go on threads
+  // of their own while this thread loads PLplot and its fonts (warm_up_plots): pango keeps
+  // its fonts per thread, and a copy (fork) is a copy of this thread, so this thread's are
+  // the ones a copy and this process draw with. One process: the runs, the tables, then the
+  // libraries at the first map.
+  Result<void> tabulated;
   bool plots = false;
   Result<void> warmed;
   if (processes > 1) {
     std::exception_ptr thrown;  // what the runs threw, thrown again here
     std::thread runner([&] {
       try {
-        runs = sweep_runs(request, progress);
+        tabulated = tabulate();
       } catch (...) {
         thrown = std::current_exception();
       }
@@ -225,30 +236,19 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
     runner.join();
     if (thrown) std::rethrow_exception(thrown);
   } else {
-    runs = sweep_runs(request, progress);
+    tabulated = tabulate();
     plots = request.plots && report::plots_available();
   }
-  if (progress) progress->finish();
-  if (!*runs) return Unexpected{runs->error()};
+  ROTSYNC_TRY(tabulated);
   ROTSYNC_TRY(warmed);
   SweepOutcome o;
-  o.runs = (*runs)->size();
-  o.threads = thread_count(o.runs, request.spec.threads);
-  auto table = sweep_table(request.spec, **runs, request.labels, request.accdec, request.warnings);
-  if (!table) return Unexpected{table.error()};
   o.table = std::move(*table);
-  const auto write_tables = [&dir, &table = o.table]() -> Result<void> {
-    ROTSYNC_TRY(report::write_file_atomic(dir / "sweep.csv", report::sweep_csv(table)));
-    return report::write_file_atomic(dir / "summary.json", report::sweep_summary_json(table));
-  };
+  o.runs = o.table.cells.size();
+  o.threads = thread_count(o.runs, request.spec.threads);
   if (plots) {
-    // The tables (summary.json: about 8 % of a default sweep's instructions) are written on a
-    // thread of their own while the heat maps are drawn.
     const auto maps = report::sweep_heatmaps(o.table);
-    ROTSYNC_TRY(draw_heatmaps(maps, dir, processes, write_tables));
+    ROTSYNC_TRY(draw_heatmaps(maps, dir, processes, [] { return Result<void>{}; }));
     o.heatmaps = maps.size();
-  } else {
-    ROTSYNC_TRY(write_tables());
   }
   ROTSYNC_TRY(out_dir->commit());
   for (const auto& c : o.table.cells)
