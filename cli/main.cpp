@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <functional>
 #include <iterator>
 #include <string>
 #include <vector>
@@ -130,7 +131,8 @@ int main(int argc, char** argv) {
       "rotsync: virtual test bench for the dynamic synchronisation error of rotary "
       "and linear axes on five-axis machine tools",
       "rotsync"};  // usage names the tool, not the path it was started by
-  app.set_version_flag("--version", version_text());
+  // A function: the text loads the figure libraries (plots_available), for --version only.
+  app.set_version_flag("--version", std::function<std::string()>(version_text));
   app.require_subcommand(0, 1);
   rotsync::cli::Action action;
   for (const Command& c : k_commands) {

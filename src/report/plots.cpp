@@ -438,18 +438,6 @@ Result<void> stable_svg_id(const std::filesystem::path& file) {
   return {};
 }
 
-/// A drawn page as SVG (PLplot's svgcairo device); the caller holds g_plplot.
-template <class Draw>
-void render_svg(const std::filesystem::path& file, int w, int h, Draw draw) {
-  pl->plsdev("svgcairo");
-  pl->plsfnam(file.c_str());
-  pl->plspage(0.0, 0.0, w, h, 0, 0);
-  palette();
-  pl->plinit();
-  draw();
-  pl->plend();
-}
-
 template <class Draw>
 Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) {
   std::lock_guard<std::mutex> lock(g_plplot);
@@ -464,7 +452,13 @@ Result<void> render(const std::filesystem::path& base, int w, int h, Draw draw) 
     if (std::string(ext) == ".png") {
       ROTSYNC_TRY(render_png(tmp, w, h, draw));
     } else {
-      render_svg(tmp, w, h, draw);
+      pl->plsdev("svgcairo");
+      pl->plsfnam(tmp.c_str());
+      pl->plspage(0.0, 0.0, w, h, 0, 0);
+      palette();
+      pl->plinit();
+      draw();
+      pl->plend();
       ROTSYNC_TRY(stable_svg_id(tmp));
     }
     std::error_code ec;
@@ -494,97 +488,82 @@ Result<void> write_figure(const Figure& fig, const std::filesystem::path& base) 
   });
 }
 
-namespace {
-
-/// The page of heat map `m` (nx columns, ny rows), on the device PLplot has open.
-void draw_heatmap_page(const HeatMap& m, std::size_t nx, std::size_t ny) {
-  const HeatScale scale = heatmap_scale(m);
-  pl->pladv(0);
-  // Diverging colour map: blue (< 0), white (0), red (> 0).
-  PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {0.23, 1.0, 0.71}, g[] = {0.30, 1.0, 0.02},
-        b[] = {0.75, 1.0, 0.15};
-  pl->plscmap1l(1, 3, pos, r, g, b, nullptr);
-  pl->plschr(0.0, 0.8);
-  pl->plvpor(0.20, 0.78, 0.16, 0.86);
-  pl->plwind(0.0, static_cast<double>(nx), 0.0, static_cast<double>(ny));
-  for (std::size_t j = 0; j < ny; ++j) {
-    for (std::size_t i = 0; i < nx; ++i) {
-      const double v = m.z[j][i];
-      const double xi = static_cast<double>(i), yj = static_cast<double>(j);
-      PLFLT xs[] = {xi, xi + 1, xi + 1, xi};
-      PLFLT ys[] = {yj, yj, yj + 1, yj + 1};
-      if (std::isfinite(v)) {
-        pl->plcol1(heatmap_colour(scale, v));
-        pl->plfill(4, xs, ys);
-      }
-      pl->plcol0(1);
-      const std::string txt = std::isfinite(v) ? fmt::format("{:.2f}", v) : "-";
-      pl->plptex(xi + 0.5, yj + 0.4, 1.0, 0.0, 0.5, txt.c_str());
-    }
-  }
-  pl->plcol0(1);
-  pl->plbox("bc", 0.0, 0, "bc", 0.0, 0);
-  for (std::size_t i = 0; i < nx && i < m.x_ticks.size(); ++i) {
-    pl->plmtex("b", 1.2, (static_cast<double>(i) + 0.5) / static_cast<double>(nx), 0.5,
-               m.x_ticks[i].c_str());
-  }
-  for (std::size_t j = 0; j < ny && j < m.y_ticks.size(); ++j) {
-    pl->plmtex("lv", 0.8, (static_cast<double>(j) + 0.5) / static_cast<double>(ny), 1.0,
-               m.y_ticks[j].c_str());
-  }
-  pl->plmtex("b", 3.0, 0.5, 0.5, m.x_label.c_str());
-  pl->plmtex("t", 2.5, 0.5, 0.5, m.title.c_str());
-  pl->plmtex("t", 1.0, 0.5, 0.5, (m.y_label + " (rows); cells: " + m.z_label).c_str());
-  // Colour bar: the scale with its units.
-  pl->plvpor(0.84, 0.87, 0.16, 0.86);
-  pl->plwind(0.0, 1.0, scale.bar_lo, scale.bar_hi);
-  const int steps = 64;
-  for (int k = 0; k < steps; ++k) {
-    const double v0 = scale.bar_lo + (scale.bar_hi - scale.bar_lo) * k / steps;
-    const double v1 = scale.bar_lo + (scale.bar_hi - scale.bar_lo) * (k + 1) / steps;
-    PLFLT xs[] = {0.0, 1.0, 1.0, 0.0};
-    PLFLT ys[] = {v0, v0, v1, v1};
-    pl->plcol1(heatmap_colour(scale, 0.5 * (v0 + v1)));
-    pl->plfill(4, xs, ys);
-  }
-  pl->plcol0(1);
-  pl->plbox("bc", 0.0, 0, "bcmstv", 0.0, 0);
-  pl->plmtex("r", 5.5, 0.5, 0.5, m.z_label.c_str());
-  if (scale.constant) pl->plmtex("b", 1.5, 0.5, 0.5, "constant");
-}
-
-/// The page size of a heat map of nx columns and ny rows, px.
-std::array<int, 2> heatmap_size(std::size_t nx, std::size_t ny) {
-  return {320 + 110 * static_cast<int>(nx), 160 + 50 * static_cast<int>(ny)};
-}
-
-}  // namespace
-
 Result<void> write_heatmap(const HeatMap& m, const std::filesystem::path& base) {
   const std::size_t ny = m.z.size(), nx = ny ? m.z[0].size() : 0;
   if (nx == 0) return fail(ErrorCode::InvalidArgument, "empty heat map");
-  const auto [w, h] = heatmap_size(nx, ny);
-  return render(base, w, h, [&] { draw_heatmap_page(m, nx, ny); });
+  const HeatScale scale = heatmap_scale(m);
+  return render(base, 320 + 110 * static_cast<int>(nx), 160 + 50 * static_cast<int>(ny), [&] {
+    pl->pladv(0);
+    // Diverging colour map: blue (< 0), white (0), red (> 0).
+    PLFLT pos[] = {0.0, 0.5, 1.0}, r[] = {0.23, 1.0, 0.71}, g[] = {0.30, 1.0, 0.02},
+          b[] = {0.75, 1.0, 0.15};
+    pl->plscmap1l(1, 3, pos, r, g, b, nullptr);
+    pl->plschr(0.0, 0.8);
+    pl->plvpor(0.20, 0.78, 0.16, 0.86);
+    pl->plwind(0.0, static_cast<double>(nx), 0.0, static_cast<double>(ny));
+    for (std::size_t j = 0; j < ny; ++j) {
+      for (std::size_t i = 0; i < nx; ++i) {
+        const double v = m.z[j][i];
+        const double xi = static_cast<double>(i), yj = static_cast<double>(j);
+        PLFLT xs[] = {xi, xi + 1, xi + 1, xi};
+        PLFLT ys[] = {yj, yj, yj + 1, yj + 1};
+        if (std::isfinite(v)) {
+          pl->plcol1(heatmap_colour(scale, v));
+          pl->plfill(4, xs, ys);
+        }
+        pl->plcol0(1);
+        const std::string txt = std::isfinite(v) ? fmt::format("{:.2f}", v) : "-";
+        pl->plptex(xi + 0.5, yj + 0.4, 1.0, 0.0, 0.5, txt.c_str());
+      }
+    }
+    pl->plcol0(1);
+    pl->plbox("bc", 0.0, 0, "bc", 0.0, 0);
+    for (std::size_t i = 0; i < nx && i < m.x_ticks.size(); ++i) {
+      pl->plmtex("b", 1.2, (static_cast<double>(i) + 0.5) / static_cast<double>(nx), 0.5,
+                 m.x_ticks[i].c_str());
+    }
+    for (std::size_t j = 0; j < ny && j < m.y_ticks.size(); ++j) {
+      pl->plmtex("lv", 0.8, (static_cast<double>(j) + 0.5) / static_cast<double>(ny), 1.0,
+                 m.y_ticks[j].c_str());
+    }
+    pl->plmtex("b", 3.0, 0.5, 0.5, m.x_label.c_str());
+    pl->plmtex("t", 2.5, 0.5, 0.5, m.title.c_str());
+    pl->plmtex("t", 1.0, 0.5, 0.5, (m.y_label + " (rows); cells: " + m.z_label).c_str());
+    // Colour bar: the scale with its units.
+    pl->plvpor(0.84, 0.87, 0.16, 0.86);
+    pl->plwind(0.0, 1.0, scale.bar_lo, scale.bar_hi);
+    const int steps = 64;
+    for (int k = 0; k < steps; ++k) {
+      const double v0 = scale.bar_lo + (scale.bar_hi - scale.bar_lo) * k / steps;
+      const double v1 = scale.bar_lo + (scale.bar_hi - scale.bar_lo) * (k + 1) / steps;
+      PLFLT xs[] = {0.0, 1.0, 1.0, 0.0};
+      PLFLT ys[] = {v0, v0, v1, v1};
+      pl->plcol1(heatmap_colour(scale, 0.5 * (v0 + v1)));
+      pl->plfill(4, xs, ys);
+    }
+    pl->plcol0(1);
+    pl->plbox("bc", 0.0, 0, "bcmstv", 0.0, 0);
+    pl->plmtex("r", 5.5, 0.5, 0.5, m.z_label.c_str());
+    if (scale.constant) pl->plmtex("b", 1.5, 0.5, 0.5, "constant");
+  });
 }
 
 Result<void> warm_up_plots() {
   std::lock_guard<std::mutex> lock(g_plplot);
   ROTSYNC_TRY(load_plplot());
-  // A small heat map, drawn as the figures are (its PNG and SVG thrown away): the functions
-  // they call bound, the fonts and glyphs they use loaded, the pixel buffer touched.
-  HeatMap m{"warm-up 0.1 um",
-            "feed (mm/min)",
-            "filter",
-            "error (um)",
-            {"F1500", "F9180"},
-            {"bell 0.064", "none"},
-            {{-0.25, 1.5}, {0.0, std::nan("")}},
-            std::nullopt,
-            true};
-  const auto [w, h] = heatmap_size(2, 2);
-  const auto page = [&] { draw_heatmap_page(m, 2, 2); };
-  ROTSYNC_TRY(render_png("/dev/null", w, h, page));
-  render_svg("/dev/null", w, h, page);
+  cairo_surface_t* surface = pl->cairo_image_surface_create(CAIRO_FORMAT_RGB24, 16, 16);
+  cairo_t* cr = pl->cairo_create(surface);
+  pl->plsdev("extcairo");
+  pl->plspage(0.0, 0.0, 16, 16, 0, 0);
+  pl->plinit();
+  pl->pl_cmd(PLESC_DEVINIT, cr);
+  pl->pladv(0);
+  pl->plvpor(0.0, 1.0, 0.0, 1.0);
+  pl->plwind(0.0, 1.0, 0.0, 1.0);
+  pl->plptex(0.5, 0.5, 1.0, 0.0, 0.5, "0");
+  pl->plend();
+  pl->cairo_destroy(cr);
+  pl->cairo_surface_destroy(surface);
   return {};
 }
 
