@@ -247,7 +247,7 @@ Result<SweepOutcome> sweep(const SweepRequest& request, ProgressMeter* progress)
   o.threads = thread_count(o.runs, request.spec.threads);
   if (plots) {
     const auto maps = report::sweep_heatmaps(o.table);
-    ROTSYNC_TRY(draw_heatmaps(maps, dir, processes, [] { return Result<void>{}; }));
+    ROTSYNC_TRY(draw_heatmaps(maps, dir, processes));
     o.heatmaps = maps.size();
   }
   ROTSYNC_TRY(out_dir->commit());

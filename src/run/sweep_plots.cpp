@@ -18,7 +18,6 @@
 #include <chrono>
 #include <cstring>
 #include <optional>
-#include <thread>
 #include <vector>
 
 #include "rotsync/report/plots.hpp"
@@ -142,14 +141,12 @@ std::optional<Error> finish(const Copy& c) {
 }  // namespace
 
 Result<void> draw_heatmaps(const std::vector<report::SweepHeatMap>& maps,
-                           const std::filesystem::path& dir, unsigned processes,
-                           const std::function<Result<void>()>& alongside) {
+                           const std::filesystem::path& dir, unsigned processes) {
   std::size_t n =
       std::min<std::size_t>(std::max(1u, processes), std::max<std::size_t>(1, maps.size()));
   // Not forked while another thread is left (it may hold a lock the copy would need).
   if (n > 1 && !alone_within(std::chrono::seconds(2))) n = 1;
   if (n == 1) {
-    ROTSYNC_TRY(alongside());
     return draw_share(maps, dir, 0, 1);
   }
   std::vector<Copy> copies;
@@ -161,15 +158,11 @@ Result<void> draw_heatmaps(const std::vector<report::SweepHeatMap>& maps,
     else
       first = c.error();
   }
-  Result<void> side;
-  std::thread beside([&] { side = alongside(); });  // after the forks: they copy one thread
   Result<void> own = first ? Result<void>{} : draw_share(maps, dir, 0, n);
-  beside.join();
   for (const Copy& c : copies) {  // every copy is waited for
     auto e = finish(c);
     if (e && !first) first = std::move(e);
   }
-  ROTSYNC_TRY(side);
   ROTSYNC_TRY(own);
   if (first) return Unexpected{std::move(*first)};
   return {};

@@ -120,11 +120,9 @@ struct SweepOutcome {
 /// draws one figure at a time per process): map k by process k % n, 0 this one, the others
 /// copies of it (fork, no exec: they start with what this thread has loaded,
 /// report::warm_up_plots) that draw their share and end, sending back their first error.
-/// `alongside` runs on a thread of this process meanwhile (started after the forks), or first
-/// with one process. Forks only once this process has one thread (its other threads are waited
+/// Forks only once this process has one thread (its other threads are waited
 /// for, up to 2 s; else every map is drawn here). The first error.
 [[nodiscard]] Result<void> draw_heatmaps(const std::vector<report::SweepHeatMap>& maps,
-                                         const std::filesystem::path& dir, unsigned processes,
-                                         const std::function<Result<void>()>& alongside);
+                                         const std::filesystem::path& dir, unsigned processes);
 
 }  // namespace rotsync::run

@@ -50,13 +50,10 @@ TEST(SweepHelpers, HeatMapsDrawnByCopiesOfTheProcessAreTheFilesOfOneProcess) {
   const test::TempDir d("sweep_forked_maps");
   std::filesystem::create_directories(d / "one");
   std::filesystem::create_directories(d / "three");
-  int beside = 0;
-  const auto count = [&beside]() -> Result<void> { return ++beside, Result<void>{}; };
   ASSERT_TRUE(report::warm_up_plots());  // what run::sweep does before the copies are made
-  ASSERT_TRUE(draw_heatmaps(three_maps(), d / "one", 1, count));
-  const auto got = draw_heatmaps(three_maps(), d / "three", 3, count);
+  ASSERT_TRUE(draw_heatmaps(three_maps(), d / "one", 1));
+  const auto got = draw_heatmaps(three_maps(), d / "three", 3);
   ASSERT_TRUE(got) << got.error().message;
-  EXPECT_EQ(beside, 2);  // `alongside` once per call, in this process
   for (const char* f : {"map0.png", "map0.svg", "map1.png", "map1.svg", "map2.png", "map2.svg"}) {
     ASSERT_TRUE(std::filesystem::exists(d / "three" / f)) << f;
     EXPECT_EQ(test::slurp(d / "three" / f), test::slurp(d / "one" / f)) << f;
@@ -68,12 +65,11 @@ TEST(SweepHelpers, ACopyThatFailsFailsTheDrawingWithTheErrorOneProcessGives) {
   const test::TempDir d("sweep_forked_fails");
   auto maps = three_maps();
   maps[1].file_base = "no-such-dir/map1";  // map 1: the first copy's (k % 2 == 1)
-  const auto nothing = []() -> Result<void> { return {}; };
-  const auto serial = draw_heatmaps(maps, d.path(), 1, nothing);
+  const auto serial = draw_heatmaps(maps, d.path(), 1);
   ASSERT_FALSE(serial);
   EXPECT_NE(serial.error().message.find("no-such-dir"), std::string::npos)
       << serial.error().message;
-  const auto forked = draw_heatmaps(maps, d.path(), 2, nothing);
+  const auto forked = draw_heatmaps(maps, d.path(), 2);
   ASSERT_FALSE(forked);
   EXPECT_EQ(forked.error().message, serial.error().message);
   EXPECT_EQ(forked.error().code, serial.error().code);
