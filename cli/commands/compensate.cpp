@@ -85,7 +85,11 @@ int run(const CompensateOptions& o) {
         {"regularisation", "--regularisation"},
         {"rotary_tolerance_rad", "--rotary-tolerance"}};
     for (const auto& [field, flag] : k_flags) {
-      if (rep.error().field == field) return report_error(with_option(flag, rep.error()));
+      if (rep.error().field != field) continue;
+      // The option leads; its field is not rendered again ("----decimals: --decimals ...").
+      Error e = with_option(flag, rep.error());
+      e.field.clear();
+      return report_error(e);
     }
     return report_error(rep.error());
   }

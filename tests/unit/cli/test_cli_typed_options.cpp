@@ -2,6 +2,7 @@
 // refused by the option's own check (CLI11), with exit 2 and one line naming the flag, before
 // anything runs or is written. The options are read from each command's --help (their
 // metavars), so a new option is covered without editing this test.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,9 +10,8 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "cli_test.hpp"
 
@@ -23,9 +23,9 @@ using rotsync::test::run_cli;
 const std::set<std::string> k_numeric = {"MM", "MM/MIN", "S", "DEG", "N", "RPM", "X", "MM/MM"};
 
 /// LIST options whose items are numbers (other LIST options take names or specs).
-const std::set<std::string> k_numeric_lists = {"--fir",  "--feed",   "--omega",       "--x0",
-                                               "--step", "--before", "--after",       "--fir-scales",
-                                               "--tilt-before", "--tilt-after"};
+const std::set<std::string> k_numeric_lists = {
+    "--fir",    "--feed",  "--omega",      "--x0",          "--step",
+    "--before", "--after", "--fir-scales", "--tilt-before", "--tilt-after"};
 
 struct Opt {
   std::string flag, metavar;
@@ -53,10 +53,14 @@ TEST(CliTypedOptions, ABadNumberInEveryNumericOptionIsExitTwoNamingTheFlag) {
   // Each command with what it needs besides the option (nothing runs: the value is refused
   // while the command line is parsed).
   const std::vector<std::pair<std::string, std::string>> commands = {
-      {"reversal", ""},          {"singularity", ""},
-      {"sweep", ""},             {"tradeoff", ""},
-      {"simulate", "p.nc"},      {"analyze", "log.csv"},
-      {"surface", "scan.txt"},   {"identify", ""},
+      {"reversal", ""},
+      {"singularity", ""},
+      {"sweep", ""},
+      {"tradeoff", ""},
+      {"simulate", "p.nc"},
+      {"analyze", "log.csv"},
+      {"surface", "scan.txt"},
+      {"identify", ""},
       {"generate reversal", "--dialect fanuc"},
       {"generate singularity", "--dialect fanuc"},
   };
@@ -96,7 +100,8 @@ TEST(CliTypedOptions, WholeNumbersAcceptExponentsAndRefuseFractions) {
   EXPECT_NE(prog.find("10 BLOCK[S] PER HALF"), std::string::npos) << prog.substr(0, 800);
   const auto frac = run_cli("generate reversal --dialect fanuc --blocks 2.5 -o " + dir.str("q.nc"));
   EXPECT_EQ(frac.status, 2);
-  EXPECT_NE(frac.err.find("--blocks: must be a whole number (got '2.5')"), std::string::npos) << frac.err;
+  EXPECT_NE(frac.err.find("--blocks: must be a whole number (got '2.5')"), std::string::npos)
+      << frac.err;
   // A count below zero is refused, not wrapped round (--max-errors is a size_t).
   const auto neg = run_cli("simulate p.nc --max-errors -1 --out " + dir.str("out"), dir.path());
   EXPECT_EQ(neg.status, 2);
@@ -108,25 +113,49 @@ TEST(CliTypedOptions, RangesAreTheLibrarysInItsWords) {
   // One range each, stated once: the planner's rotary tolerance (0.2 rad = 11.46 deg), the
   // pole tolerance of the IK (same constant), the scan reader's pitch.
   const rotsync::test::TempDir dir("cli_ranges");
-  const auto rt = run_cli("reversal --scheme planned --rotary-tolerance 11.5 --out " + dir.str("o1"));
+  const auto rt =
+      run_cli("reversal --scheme planned --rotary-tolerance 11.5 --out " + dir.str("o1"));
   EXPECT_EQ(rt.status, 2);
-  EXPECT_NE(rt.err.find("--rotary-tolerance: rotary tolerance must be in [0, 0.2] rad = [0, 11.46] deg (got " +
-                        fmt::format("{:g}", 11.5 * 3.14159265358979323846 / 180.0) + " rad = 11.5 deg)"),
-            std::string::npos)
+  EXPECT_NE(
+      rt.err.find(
+          "--rotary-tolerance: rotary tolerance must be in [0, 0.2] rad = [0, 11.46] deg (got " +
+          fmt::format("{:g}", 11.5 * 3.14159265358979323846 / 180.0) + " rad = 11.5 deg)"),
+      std::string::npos)
       << rt.err;
   EXPECT_EQ(run_cli("reversal --scheme planned --length 20 --rotary-tolerance 11.4 --out " +
-                    dir.str("o2")).status,
+                    dir.str("o2"))
+                .status,
             0);
   const auto pt = run_cli("singularity --pole-tol 12 --out " + dir.str("o3"));
   EXPECT_EQ(pt.status, 2);
   // The value as given (deg) is in the message too: 12 deg = 12π/180 rad.
-  EXPECT_NE(pt.err.find("--pole-tol must be in [0, 0.2] rad = [0, 11.46] deg (got " +
-                        fmt::format("{:g}", 12.0 * 3.14159265358979323846 / 180.0) + " rad = 12 deg)"),
-            std::string::npos)
+  EXPECT_NE(
+      pt.err.find("--pole-tol must be in [0, 0.2] rad = [0, 11.46] deg (got " +
+                  fmt::format("{:g}", 12.0 * 3.14159265358979323846 / 180.0) + " rad = 12 deg)"),
+      std::string::npos)
       << pt.err;
   const auto help = run_cli("singularity --help");
   EXPECT_NE(help.out.find("--pole-tol DEG=1e-7"), std::string::npos) << help.out;
   EXPECT_NE(help.out.find("in [0, 11.46]"), std::string::npos) << help.out;
+}
+
+TEST(CliTypedOptions, CompensatesOutOfRangeOptionsNameTheirFlagOnce) {
+  // Was "----decimals: --decimals must be ...": the option was prefixed, then the field the
+  // message names was rendered as its flag a second time.
+  const rotsync::test::TempDir dir("cli_compensate_ranges");
+  const std::string program =
+      std::string(ROTSYNC_SOURCE_DIR) + "/tests/data/programs/fanuc_c_reversal.nc";
+  const std::pair<std::string, std::string> bad[] = {{"--decimals", "2"},
+                                                     {"--iterations", "101"},
+                                                     {"--regularisation", "2"},
+                                                     {"--model-uncertainty", "0.6"}};
+  for (const auto& [flag, value] : bad) {
+    const auto r =
+        run_cli("compensate " + program + " " + flag + " " + value + " --out " + dir.str("out"));
+    EXPECT_EQ(r.status, 2) << flag;
+    EXPECT_EQ(r.err.find("error: " + flag + ": "), r.err.find("error: ")) << r.err;
+    EXPECT_EQ(r.err.find("---"), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace
