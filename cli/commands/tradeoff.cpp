@@ -16,6 +16,7 @@
 #include "commands/run_options.hpp"
 #include "rotsync/nc/reader.hpp"
 #include "rotsync/parse.hpp"
+#include "rotsync/report/plots.hpp"
 #include "rotsync/report/tradeoff_report.hpp"
 #include "rotsync/report/wire_json.hpp"
 
@@ -115,11 +116,13 @@ int run(const TradeoffOptions& o) {
       "settled s: until every commanded axis is at rest at the end; load/lim: the largest axis "
       "velocity, acceleration or jerk over its limit; * = Pareto front of the feasible runs\n");
   const std::filesystem::path target(o.out);
+  // No figure without --no-plots: PLplot not built in, or its libraries missing at run time.
+  const std::string why = done->figure || o.no_plots ? "" : report::plots_unavailable_reason();
+  const std::string figure = done->figure  ? ", " + (target / "tradeoff.png").string() + " (.svg)"
+                             : why.empty() ? std::string()
+                                           : " (no figure: " + why + ")";
   std::printf("wrote %s, %s%s\n", (target / "tradeoff.json").c_str(),
-              (target / "tradeoff.csv").c_str(),
-              done->figure ? (", " + (target / "tradeoff.png").string() + " (.svg)").c_str()
-              : o.no_plots ? ""
-                           : " (built without PLplot: no figure)");
+              (target / "tradeoff.csv").c_str(), figure.c_str());
   return k_exit_ok;
 }
 

@@ -86,6 +86,18 @@ TEST(Plots, PlotsAreUnavailableWhenALibraryIsMissingAtRunTime) {
     for (const auto& e : fs::directory_iterator(out))
       EXPECT_NE(e.path().extension(), ".png") << e.path();
   }
+  // Was "(built without PLplot: no figure)" from tradeoff whatever the reason.
+  const std::string cmd = rotsync::test::shell_quote((d / "rotsync").string()) +
+                          " tradeoff --quiet --jobs 1 --out " + d.str("tradeoff") + " >" +
+                          d.str("said") + " 2>&1";
+  EXPECT_EQ(rotsync::test::run_shell(cmd), 0);
+  const std::string said = rotsync::test::slurp(d / "said");
+  EXPECT_NE(said.find("(no figure: figures are not available: cannot load libnoplot.so." + version),
+            std::string::npos)
+      << said;
+  EXPECT_EQ(said.find("built without PLplot"), std::string::npos) << said;
+  EXPECT_TRUE(fs::exists(d / "tradeoff" / "tradeoff.csv"));
+  EXPECT_FALSE(fs::exists(d / "tradeoff" / "tradeoff.png"));
 }
 
 TEST(Plots, FigureWritesPngAndSvg) {
