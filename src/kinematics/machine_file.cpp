@@ -1,13 +1,15 @@
 #include "rotsync/kinematics/machine_file.hpp"
 
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <optional>
 #include <set>
-
-#include <fmt/format.h>
+#include <string_view>
+#include <utility>
 
 #include "rotsync/limits.hpp"
-#include <toml++/toml.h>
 
 namespace rotsync::kinematics {
 namespace {
@@ -133,9 +135,9 @@ Result<std::optional<Vec3>> vec3(const Ctx& c, const toml::table& t, const std::
 
 Result<void> parse_linear(const Ctx& c, const toml::table& t, const std::string& prefix,
                           LinearAxis& ax) {
-  ROTSYNC_TRY(only_keys(c, t, prefix,
-                        {"min_mm", "max_mm", "max_velocity_mm_per_s", "max_accel_mm_per_s2",
-                         "max_jerk_mm_per_s3"}));
+  ROTSYNC_TRY(only_keys(
+      c, t, prefix,
+      {"min_mm", "max_mm", "max_velocity_mm_per_s", "max_accel_mm_per_s2", "max_jerk_mm_per_s3"}));
   auto lo = number(c, t, prefix, "min_mm");
   if (!lo) return Unexpected{lo.error()};
   auto hi = number(c, t, prefix, "max_mm");
@@ -218,13 +220,15 @@ Result<void> parse_rotary(const Ctx& c, const toml::table& t, const std::string&
 
 /// A reference point table ([home], [second_reference]): X_mm Y_mm Z_mm and the rotary
 /// axes by name (B_deg, C_deg); an axis left out takes the default (reference_point).
-Result<void> parse_reference(const Ctx& c, const toml::table& root, std::string_view key,
-                             int which, Machine& m) {
+Result<void> parse_reference(const Ctx& c, const toml::table& root, std::string_view key, int which,
+                             Machine& m) {
   const toml::node* n = root.get(key);
   if (!n) return {};
   const std::string k(key);
   const toml::table* t = n->as_table();
-  if (!t) return c.err(ErrorCode::Parse, *n, k, "must be a table (X_mm, Y_mm, Z_mm and the rotary axes' <name>_deg)");
+  if (!t)
+    return c.err(ErrorCode::Parse, *n, k,
+                 "must be a table (X_mm, Y_mm, Z_mm and the rotary axes' <name>_deg)");
   const std::string r1 = fmt::format("{}_deg", m.rotary[0].name);
   const std::string r2 = fmt::format("{}_deg", m.rotary[1].name);
   ROTSYNC_TRY(only_keys(c, *t, k + ".", {"X_mm", "Y_mm", "Z_mm", r1, r2}));
@@ -245,12 +249,13 @@ Result<void> parse_reference(const Ctx& c, const toml::table& root, std::string_
 
 Result<Machine> parse_doc(const Ctx& c, const toml::table& root) {
   ROTSYNC_TRY(only_keys(c, root, "",
-                        {"name", "description", "type", "tool_length_mm", "linear", "rotary", "home",
-                         "second_reference"}));
+                        {"name", "description", "type", "tool_length_mm", "linear", "rotary",
+                         "home", "second_reference"}));
   Machine m;
   auto name = string(c, root, "", "name", true, root);
   if (!name) return Unexpected{name.error()};
-  if (name->empty()) return c.err(ErrorCode::InvalidArgument, *root.get("name"), "name", "must not be empty");
+  if (name->empty())
+    return c.err(ErrorCode::InvalidArgument, *root.get("name"), "name", "must not be empty");
   m.name = *name;
   auto desc = string(c, root, "", "description", false, root);
   if (!desc) return Unexpected{desc.error()};
@@ -282,16 +287,17 @@ Result<Machine> parse_doc(const Ctx& c, const toml::table& root) {
                  "must be exactly two [[rotary]] tables (R1 then R2, in chain order)");
   }
   for (std::size_t i = 0; i < 2; ++i) {
-    ROTSYNC_TRY(parse_rotary(c, *ra->get(i)->as_table(), fmt::format("rotary[{}].", i),
-                             m.rotary[i]));
+    ROTSYNC_TRY(
+        parse_rotary(c, *ra->get(i)->as_table(), fmt::format("rotary[{}].", i), m.rotary[i]));
   }
   ROTSYNC_TRY(parse_reference(c, root, "home", 0, m));
   ROTSYNC_TRY(parse_reference(c, root, "second_reference", 1, m));
   const char* actual = to_string(kinematic_type(m));
   if (*type != "table-table" && *type != "head-head" && *type != "head-table") {
-    return c.err(ErrorCode::InvalidArgument, *root.get("type"), "type",
-                 fmt::format("must be \"table-table\", \"head-head\" or \"head-table\" (got \"{}\")",
-                             *type));
+    return c.err(
+        ErrorCode::InvalidArgument, *root.get("type"), "type",
+        fmt::format("must be \"table-table\", \"head-head\" or \"head-table\" (got \"{}\")",
+                    *type));
   }
   if (*type != actual) {
     return c.err(ErrorCode::InvalidArgument, *root.get("type"), "type",
@@ -348,10 +354,56 @@ std::string direction(const Vec3& d) {
   return vec(d);
 }
 
+/// Where the first non-ASCII character outside a string or a comment is (TOML allows them only
+/// there), as {line, column} counted in characters from 1; none if there is none. toml++ 3.3
+/// must not see such a character: where it looks for whitespace, U+00A1..U+0499 reach its
+/// `TOML_UNREACHABLE` (undefined behaviour; found by fuzz_machine_file with a bare key "_Є").
+std::optional<std::pair<int, int>> non_ascii_outside_strings(std::string_view t) {
+  int line = 1, column = 1;
+  std::string_view close;  // the open string's closing quotes; empty outside a string
+  bool comment = false;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      ++line, column = 1, comment = false;
+      if (close.size() == 1) close = {};  // an unclosed one-line string: toml++ reports it
+      continue;
+    }
+    if ((u & 0xC0) != 0x80) ++column;  // a UTF-8 continuation byte is not a character
+    if (comment) continue;
+    if (!close.empty()) {
+      if (c == '\\' && close[0] == '"' && i + 1 < t.size() && t[i + 1] != '\n') {
+        ++i;  // the escaped character (a line-ending backslash is counted as the line's end)
+        if ((static_cast<unsigned char>(t[i]) & 0xC0) != 0x80) ++column;
+      } else if (t.substr(i, close.size()) == close) {
+        i += close.size() - 1, column += static_cast<int>(close.size()) - 1, close = {};
+      }
+      continue;
+    }
+    if (c == '#') {
+      comment = true;
+    } else if (c == '"' || c == '\'') {
+      const bool multi = t.substr(i, 3) == std::string_view(c == '"' ? "\"\"\"" : "\'\'\'");
+      close = t.substr(i, multi ? 3 : 1);
+      if (multi) i += 2, column += 2;
+    } else if (u >= 0x80) {
+      return std::pair{line, column - 1};
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Result<Machine> parse_machine_toml(std::string_view text, const std::string& source) {
   const Ctx c{source};
+  if (const auto at = non_ascii_outside_strings(text)) {
+    return fail(ErrorCode::Parse,
+                "a non-ASCII character outside a string or a comment (TOML allows them only "
+                "in strings and comments)",
+                SourcePos{source, at->first, at->second});
+  }
 #if TOML_EXCEPTIONS
   toml::table root;
   try {
@@ -386,17 +438,20 @@ std::string machine_to_toml(const Machine& m) {
     o += fmt::format("[linear.{}]\n", ax.name);
     if (std::isfinite(ax.min_mm)) o += fmt::format("min_mm = {}\n", num(ax.min_mm));
     if (std::isfinite(ax.max_mm)) o += fmt::format("max_mm = {}\n", num(ax.max_mm));
-    o += fmt::format("max_velocity_mm_per_s = {}\nmax_accel_mm_per_s2 = {}\nmax_jerk_mm_per_s3 = {}\n\n",
-                     num(ax.max_velocity_mm_s), num(ax.max_accel_mm_s2), num(ax.max_jerk_mm_s3));
+    o += fmt::format(
+        "max_velocity_mm_per_s = {}\nmax_accel_mm_per_s2 = {}\nmax_jerk_mm_per_s3 = {}\n\n",
+        num(ax.max_velocity_mm_s), num(ax.max_accel_mm_s2), num(ax.max_jerk_mm_s3));
   }
   for (std::size_t i = 0; i < 2; ++i) {
     const RotaryAxis& ax = m.rotary[i];
     o += fmt::format("[[rotary]]  # R{}: {}\n", i + 1,
-                     ax.mount == Mount::Table ? (i == 0 ? "nearer the machine base" : "nearer the table")
-                                              : (i == 0 ? "nearer the ram" : "nearer the spindle"));
+                     ax.mount == Mount::Table
+                         ? (i == 0 ? "nearer the machine base" : "nearer the table")
+                         : (i == 0 ? "nearer the ram" : "nearer the spindle"));
     o += fmt::format("name = \"{}\"\nmount = \"{}\"\n", ax.name,
                      ax.mount == Mount::Table ? "table" : "head");
-    o += fmt::format("direction = {}  # +angle = right-hand rotation about it\n", direction(ax.direction));
+    o += fmt::format("direction = {}  # +angle = right-hand rotation about it\n",
+                     direction(ax.direction));
     o += fmt::format("centre_mm = {}  # a point on the axis{}\n", vec(ax.centre),
                      ax.mount == Mount::Head ? ", relative to the gauge point" : ", MCS at home");
     if (std::isfinite(ax.min_rad)) o += fmt::format("min_deg = {}\n", deg(ax.min_rad));

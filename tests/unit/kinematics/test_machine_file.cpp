@@ -1,9 +1,11 @@
 // Machine description files: round trip with the built-ins, errors with locations.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
-
-#include <gtest/gtest.h>
+#include <string>
+#include <utility>
 
 #include "rotsync/kinematics/catalog.hpp"
 #include "rotsync/kinematics/machine_file.hpp"
@@ -98,7 +100,8 @@ TEST(MachineFile, ErrorsNameFileLineColumnAndKey) {
   const std::vector<BadCase> cases = {
       {"direction = \"-Y\"", "direction = \"-W\"", 6, 13, "rotary[0].direction"},
       {"direction = [0, 0, -1]", "direction = [0, 0, -2]", 10, 13, "rotary[1].direction"},
-      {"mount = \"table\"\ndirection = [0", "mount = \"arm\"\ndirection = [0", 9, 9, "rotary[1].mount"},
+      {"mount = \"table\"\ndirection = [0", "mount = \"arm\"\ndirection = [0", 9, 9,
+       "rotary[1].mount"},
       {"type = \"table-table\"", "type = \"head-head\"", 2, 8, "type"},
       {"name = \"B\"", "name = \"B\"\nspeed = 3", 5, 9, "rotary[0].speed"},
       {"name = \"C\"", "name = \"Q\"", 8, 8, "rotary[1].name"},
@@ -113,7 +116,8 @@ TEST(MachineFile, ErrorsNameFileLineColumnAndKey) {
     EXPECT_EQ(m.error().where.file, "bad.toml");
     EXPECT_EQ(m.error().where.line, c.line) << m.error().to_string();
     EXPECT_EQ(m.error().where.column, c.column) << m.error().to_string();
-    EXPECT_NE(m.error().message.find("'" + c.key + "'"), std::string::npos) << m.error().to_string();
+    EXPECT_NE(m.error().message.find("'" + c.key + "'"), std::string::npos)
+        << m.error().to_string();
   }
 }
 
@@ -129,6 +133,34 @@ TEST(MachineFile, MissingRotaryTablesIsAnError) {
   auto m = parse_machine_toml("name = \"x\"\ntype = \"table-table\"\n", "r.toml");
   ASSERT_FALSE(m);
   EXPECT_NE(m.error().message.find("'rotary'"), std::string::npos);
+}
+
+TEST(MachineFile, NonAsciiOutsideStringsIsAParseErrorNotUndefinedBehaviour) {
+  // Was: toml++ 3.3 reached its TOML_UNREACHABLE on a bare key "_Є" (U+0404), found by
+  // fuzz_machine_file. TOML allows non-ASCII characters only in strings and comments.
+  const std::pair<std::string, std::pair<int, int>> bad[] = {
+      {"_\xD0\x84\n", {1, 2}},
+      {"name = \"x\" \xC2\xA1\n", {1, 12}},
+      {"# \xC3\xA4\nname = \"\xC3\xA4\\\"\" \xE2\x80\x83= 1\n", {2, 14}},
+      {"a = \"\"\"\n\xC3\xA4\n\"\"\"\nb = '\xC3\xA4' \xD0\x84\n", {4, 9}},
+  };
+  for (const auto& [text, at] : bad) {
+    auto m = parse_machine_toml(text, "u.toml");
+    ASSERT_FALSE(m) << text;
+    EXPECT_EQ(m.error().code, ErrorCode::Parse) << text;
+    EXPECT_EQ(m.error().where.line, at.first) << m.error().to_string();
+    EXPECT_EQ(m.error().where.column, at.second) << m.error().to_string();
+    EXPECT_NE(m.error().message.find("non-ASCII"), std::string::npos) << m.error().to_string();
+  }
+  // In strings and comments they are text: the file reads.
+  std::string ok = k_minimal;
+  ok.insert(0, "# Fr\xC3\xA4smaschine \xD0\x84 \"\n");
+  const auto at = ok.find("name = \"");
+  ASSERT_NE(at, std::string::npos);
+  ok.insert(at + 8, "\xC3\xA4\xD0\x84 '#' ");
+  auto m = parse_machine_toml(ok, "ok.toml");
+  ASSERT_TRUE(m) << m.error().to_string();
+  EXPECT_EQ(m->name.substr(0, 4), "\xC3\xA4\xD0\x84");
 }
 
 }  // namespace
