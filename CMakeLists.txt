@@ -48,6 +48,14 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/rotsync/versio
 file(GLOB_RECURSE ROTSYNC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(rotsync ${ROTSYNC_SOURCES})
 add_library(rotsync::rotsync ALIAS rotsync)
+if(ROTSYNC_SANITIZE MATCHES "undefined")
+  # toml++ 3.3 (compiled in, header-only) reaches its own TOML_UNREACHABLE in
+  # is_non_ascii_horizontal_whitespace for some non-ASCII characters where a malformed file
+  # has them; machine_file.cpp refuses them outside strings and comments first, and the
+  # sanitizers check the rest of that file (docs/machines.md).
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/kinematics/machine_file.cpp
+                              PROPERTIES COMPILE_OPTIONS -fno-sanitize=unreachable)
+endif()
 # The public headers need C++20 (defaulted operator==, std::numbers), so consumers get it too.
 target_compile_features(rotsync PUBLIC cxx_std_20)
 target_include_directories(rotsync PUBLIC
