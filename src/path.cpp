@@ -575,6 +575,11 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
       if (sr.in_range(q)) sr.visit(q);  // no search data: plain scan
     }
   }
+  if (sr.best_k == 0) [[unlikely]] {
+    // No distance was below infinity: p lies so far (beyond ~1e154 mm) that its squared
+    // distances overflow, or is not finite. The start segment's first point, at +inf.
+    sr.best_k = k, sr.best_u = 0.0;
+  }
   hint = sr.best_k;
   const std::size_t kb = sr.best_k;
   const double len = path.s_mm[kb] - path.s_mm[kb - 1];

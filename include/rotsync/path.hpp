@@ -235,7 +235,9 @@ struct PathPosition {
 /// `boxes` hierarchy is searched there, visiting only the runs of segments whose box is
 /// nearer than the best so far. The answer is the exact minimum over the range; a path that
 /// keeps close to the previous answer costs a few segment tests per call (O(1)), whatever
-/// the segmentation.
+/// the segmentation. A `p` so far that its squared distances overflow (beyond about 1e154 mm),
+/// or not finite, gets the first point of the start segment at distance +inf: callers bound
+/// their points first (`analyze_log` refuses tips beyond k_max_log_tip_mm).
 struct ClosestPoint {
   Vec3 point = Vec3::Zero();
   double s_mm = 0.0;

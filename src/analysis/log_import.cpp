@@ -270,14 +270,16 @@ Result<LogMapping> apply_constant_spec(LogMapping map, const std::string& spec,
     }
     const auto v =
         eq == std::string::npos ? std::nullopt : to_double(std::string_view(item).substr(eq + 1));
-    if (axis == 5 || !v) {
+    const double value = !v ? 0.0 : axis < 3 ? *v : deg_to_rad(*v);
+    if (axis == 5 || !v || !(std::abs(value) <= k_max_log_value)) {
       return fail(
           ErrorCode::InvalidArgument,
           fmt::format("'{}' is not AXIS=VALUE with AXIS one of {}, {}, {}, {}, {} and VALUE a "
-                      "finite number (mm for linear, deg for rotary axes)",
-                      item, names[0], names[1], names[2], names[3], names[4]));
+                      "finite number (mm for linear, deg for rotary axes; |value| <= {:g} mm "
+                      "or rad)",
+                      item, names[0], names[1], names[2], names[3], names[4], k_max_log_value));
     }
-    map.constant[axis] = axis < 3 ? *v : deg_to_rad(*v);
+    map.constant[axis] = value;
   }
   return map;
 }
@@ -482,6 +484,14 @@ class LogParser {
       v[k] = k == 6 ? *dv
                     : maps_[k]->sign * maps_[k]->scale * *dv * unit_factor(maps_[k]->unit) +
                           maps_[k]->offset;
+      if (k >= 1 && k <= 5 && !(std::abs(v[k]) <= k_max_log_value)) {
+        return fail(
+            ErrorCode::Parse,
+            fmt::format("'{}' is out of range (column '{}': |value| <= {:g} {} after its "
+                        "unit, scale and offset)",
+                        quote(x.text), maps_[k]->column, k_max_log_value, k <= 3 ? "mm" : "rad"),
+            where(lineno, x.column));
+      }
     }
     LogRecord r;
     r.file_line = lineno;
@@ -1042,6 +1052,12 @@ Result<SimStats> analyze_log(const std::vector<LogRecord>& log, const Path& nomi
     if (!smp.tip.allFinite()) {
       return fail(ErrorCode::NotFinite,
                   fmt::format("log line {}: the tool tip is not finite", r.file_line));
+    }
+    if (const double far = smp.tip.cwiseAbs().maxCoeff(); far > k_max_log_tip_mm) {
+      return fail(ErrorCode::InvalidArgument,
+                  fmt::format("log line {}: the tool tip lies {:.3g} mm from the machine's "
+                              "origin (more than {:g} mm): check the axes' units and scales",
+                              r.file_line, far, k_max_log_tip_mm));
     }
     // Search around the previous match, widened by the distance moved since.
     const double reach =

@@ -46,6 +46,13 @@ struct ColumnMap {
 inline constexpr double k_max_log_period_s = 10.0;
 /// Most lines `LogMapping::skip_rows` may skip.
 inline constexpr int k_max_log_skip_rows = 1000000;
+/// Largest |value| of a logged or constant axis position once in internal units (mm, rad):
+/// 1e9, as NC words (beyond it a value is a unit or scale mistake).
+inline constexpr double k_max_log_value = 1e9;
+/// Farthest a tool tip may lie from the machine's origin, per coordinate, in `analyze_log`, mm:
+/// above what axes within k_max_log_value reach on a machine within its length limits, and
+/// near enough that distances to the path are computed without overflow.
+inline constexpr double k_max_log_tip_mm = 1e12;
 
 /// Which columns are time, the five machine axes (Axes5 order) and, optionally, the program
 /// line; or a fixed sampling period instead of a time column.
@@ -172,8 +179,8 @@ struct LogAnalysisConfig {
 
 /// Convert every record to the WCS (FK of the logged axes) and compare with `nominal`: the
 /// sink gets one Sample per record (ref = cmd = logged axes, s_ref = s_near). Statistics as
-/// `simulate`, with `cycles` the rows kept. \return NotFinite for a non-finite tip, naming
-/// the file line.
+/// `simulate`, with `cycles` the rows kept. \return NotFinite for a non-finite tip, and
+/// InvalidArgument for a tip coordinate beyond k_max_log_tip_mm, naming the file line.
 [[nodiscard]] Result<SimStats> analyze_log(const std::vector<LogRecord>& log, const Path& nominal,
                                            const kinematics::Machine& m,
                                            const LogAnalysisConfig& cfg,

@@ -75,6 +75,10 @@ TEST(LogImport, ErrorsNameFileLineAndColumn) {
       {"t,X,Y,Z,B,C\n0,1,2,3,4,5\n0.1,1,2,abc,4,5\n", 3, 9, "'abc' is not a number"},
       {"t,X,Y,Z,B,C\n0,1,2,3,4,5\n0,1,2,3,4,5\n", 3, 1, "does not increase"},
       {"0 1 2 3 4 5\n", 1, 1, "no header line"},
+      // Beyond 1e9 mm or rad once converted (the CSV-preset fuzzer's finding: a tip so far that
+      // its squared distance to the path overflowed).
+      {"t,X,Y,Z,B,C\n0,1,2,3,4,5\n0.1,1e300,2,3,4,5\n", 3, 5, "'1e300' is out of range"},
+      {"t,X,Y,Z,B,C\n0,1,2,3,4,5\n0.1,1,2,3,1e12,5\n", 3, 11, "'1e12' is out of range"},
   };
   for (const Case& c : cases) {
     auto r = parse_log(c.text, "log.csv", map);
@@ -85,6 +89,39 @@ TEST(LogImport, ErrorsNameFileLineAndColumn) {
     EXPECT_EQ(r.error().where.column, c.column) << c.text;
     EXPECT_NE(r.error().message.find(c.what), std::string::npos) << r.error().message;
   }
+}
+
+TEST(LogImport, AxisValuesUpToTheLimitAreReadAndTipsBeyondTheirsAreRefused) {
+  const auto m = kinematics::paper_machine();
+  // 1e9 mm and 1e9 rad (in degrees: 1e9 * 180 / pi) are the largest values read.
+  const std::string big_deg = fmt::format("{:.17g}", 1e9 * 180.0 / k_pi * (1.0 - 1e-15));
+  auto log = parse_log("t,X,Y,Z,B,C\n0,0,0,0,0,0\n0.1,-1e9,0,0," + big_deg + ",0\n", "l.csv",
+                       linuxcnc_preset(m));
+  ASSERT_TRUE(log) << log.error().to_string();
+  EXPECT_EQ((*log)[1].axes[0], -1e9);
+  EXPECT_NEAR((*log)[1].axes[3], 1e9, 1.0);
+  // analyze_log refuses records built without parse_log whose tip lies beyond 1e12 mm (their
+  // squared distances would overflow), naming the record's file line.
+  std::vector<PathPoint> pts(2);
+  pts[1].tip = Vec3(10, 0, 0);
+  for (auto& q : pts) q.feed_mm_s = 10.0;
+  const auto line = make_path(pts);
+  ASSERT_TRUE(line);
+  std::vector<LogRecord> recs(2);
+  recs[1].t_s = 0.1;
+  recs[1].file_line = 7;
+  recs[1].axes = {0.0, -1e300, 0.0, 0.0, 0.0};
+  const auto st = analyze_log(recs, *line, m, LogAnalysisConfig{});
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().code, ErrorCode::InvalidArgument);
+  EXPECT_EQ(st.error().message.rfind("log line 7: the tool tip lies 1e+300 mm from", 0), 0u)
+      << st.error().message;
+  // A constant beyond the limit is refused too.
+  const auto c = apply_constant_spec(linuxcnc_preset(m), "X=2e9", m);
+  ASSERT_FALSE(c);
+  EXPECT_NE(c.error().message.find("|value| <= 1e+09 mm or rad"), std::string::npos)
+      << c.error().message;
+  EXPECT_TRUE(apply_constant_spec(linuxcnc_preset(m), "X=1e9,B=-90", m));
 }
 
 TEST(LogImport, BadColumnSpecNamesTheItemInTheLibrarysWords) {

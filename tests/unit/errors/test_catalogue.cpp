@@ -3,7 +3,6 @@
 // applies) and that no output file exists afterwards; the legal cases assert a correct
 // result instead (computed here from the geometry, not by the code under test).
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,10 +12,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "cli_test.hpp"
 
@@ -82,14 +80,18 @@ TEST_F(Catalogue, EmptyScanIsAnErrorAtLine1) {
 
 TEST_F(Catalogue, EmptyMachineFileNamesTheMissingKey) {
   write("empty.toml", "");
-  expect_error(std::string(k_sim) + "--machine ./empty.toml p.nc", 2, "./empty.toml:", "key 'name': missing");
+  expect_error(std::string(k_sim) + "--machine ./empty.toml p.nc", 2,
+               "./empty.toml:", "key 'name': missing");
 }
 
 // --- Binary data ------------------------------------------------------------------------
 
 TEST_F(Catalogue, BinaryProgramNamesTheByteEscaped) {
-  write("bin.nc", std::string("\x7f" "ELF\x02\x01\x01\x00\x00", 9));
-  expect_error(std::string(k_sim) + "bin.nc", 2, "bin.nc:1:1: error: ", "unexpected character '\\x7F'");
+  write("bin.nc", std::string("\x7f"
+                              "ELF\x02\x01\x01\x00\x00",
+                              9));
+  expect_error(std::string(k_sim) + "bin.nc", 2,
+               "bin.nc:1:1: error: ", "unexpected character '\\x7F'");
 }
 
 TEST_F(Catalogue, BinaryLogIsRejectedWithoutRawBytesOnTheTerminal) {
@@ -115,7 +117,8 @@ TEST_F(Catalogue, VeryLongCommentLineIsLegal) {
 
 TEST_F(Catalogue, VeryLongNumberIsOutOfRange) {
   write("longnum.nc", "G0 X0\nG1 X" + std::string(100000, '9') + " F600\n");
-  expect_error(std::string(k_sim) + "longnum.nc", 2, "longnum.nc:2:4: error: ", "word 'X' needs a number");
+  expect_error(std::string(k_sim) + "longnum.nc", 2,
+               "longnum.nc:2:4: error: ", "word 'X' needs a number");
 }
 
 TEST_F(Catalogue, VeryLongLogLineReportsTheExtraField) {
@@ -134,18 +137,26 @@ TEST_F(Catalogue, ExponentInProgramIsNamed) {
 
 TEST_F(Catalogue, LargeProgramValueIsOutOfRange) {
   write("big.nc", "G0 X0\nG1 X1 F6000000000000\n");
-  expect_error(std::string(k_sim) + "big.nc", 2, "big.nc:2:7: error: ", "word 'F': number out of range");
+  expect_error(std::string(k_sim) + "big.nc", 2,
+               "big.nc:2:7: error: ", "word 'F': number out of range");
 }
 
 TEST_F(Catalogue, LogValueOutOfRangeIsNotANumber) {
   write("big.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,1e400,0,0,0,0,1\n");
-  expect_error(std::string(k_analyze) + "big.csv", 2, "big.csv:3:7: error: ", "'1e400' is not a number (column 'X')");
+  expect_error(std::string(k_analyze) + "big.csv", 2,
+               "big.csv:3:7: error: ", "'1e400' is not a number (column 'X')");
+}
+
+TEST_F(Catalogue, LogValueBeyondTheLimitIsOutOfRange) {
+  write("far.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,1e300,0,0,0,0,1\n");
+  expect_error(std::string(k_analyze) + "far.csv", 2, "far.csv:3:7: error: ",
+               "'1e300' is out of range (column 'X': |value| <= 1e+09 mm after its unit");
 }
 
 TEST_F(Catalogue, MachineFileValueOutOfRangeIsNamed) {
   write("m.toml", "name = \"m\"\ntype = \"table-table\"\ntool_length_mm = 1e400\n");
-  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2, "./m.toml:3:23: error: ",
-               "'1e400' could not be interpreted as a value");
+  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2,
+               "./m.toml:3:23: error: ", "'1e400' could not be interpreted as a value");
 }
 
 // --- NaN and infinity words -------------------------------------------------------------
@@ -157,12 +168,14 @@ TEST_F(Catalogue, NanWordInProgramNeedsANumber) {
 
 TEST_F(Catalogue, InfWordInProgramIsAnErrorEvenWhenLenient) {
   write("i.nc", "G0 X0\nG1 X1 Finf\n");
-  expect_error(std::string(k_sim) + "--lenient i.nc", 2, "i.nc:2:7: error: ", "word 'F' needs a number");
+  expect_error(std::string(k_sim) + "--lenient i.nc", 2,
+               "i.nc:2:7: error: ", "word 'F' needs a number");
 }
 
 TEST_F(Catalogue, NanInLogIsNotANumber) {
   write("n.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,0,nan,0,0,0,1\n");
-  expect_error(std::string(k_analyze) + "n.csv", 2, "n.csv:3:9: error: ", "'nan' is not a number (column 'Y')");
+  expect_error(std::string(k_analyze) + "n.csv", 2,
+               "n.csv:3:9: error: ", "'nan' is not a number (column 'Y')");
 }
 
 TEST_F(Catalogue, NanInMachineFileMustBeFinite) {
@@ -186,15 +199,16 @@ TEST_F(Catalogue, UnterminatedCommentIsLocatedAtItsParenthesis) {
 TEST_F(Catalogue, UnterminatedTomlStringIsLocated) {
   write("m.toml", "name = \"m\ntype = \"table-table\"\n");
   // Column 10: the line break inside the string that is not closed on line 1.
-  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2, "./m.toml:1:10: error: ",
-               "unescaped control characters");
+  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2,
+               "./m.toml:1:10: error: ", "unescaped control characters");
 }
 
 // --- A word twice, conflicting modal codes ----------------------------------------------
 
 TEST_F(Catalogue, WordGivenTwiceNamesBothColumns) {
   write("w.nc", "G0 X0\nG1 X1 X2 F600\n");
-  expect_error(std::string(k_sim) + "w.nc", 2, "w.nc:2:7: error: ", "word 'X' appears twice in the block (first at column 4)");
+  expect_error(std::string(k_sim) + "w.nc", 2,
+               "w.nc:2:7: error: ", "word 'X' appears twice in the block (first at column 4)");
 }
 
 TEST_F(Catalogue, TwoMotionCodesInOneBlock) {
@@ -204,7 +218,8 @@ TEST_F(Catalogue, TwoMotionCodesInOneBlock) {
 
 TEST_F(Catalogue, AbsoluteAndIncrementalInOneBlock) {
   write("m.nc", "G0 X0\nG90 G91 G1 X1 F600\n");
-  expect_error(std::string(k_sim) + "m.nc", 2, "m.nc:2:5: error: ", "G90 and G91 in one block: two codes of the distance mode group");
+  expect_error(std::string(k_sim) + "m.nc", 2, "m.nc:2:5: error: ",
+               "G90 and G91 in one block: two codes of the distance mode group");
 }
 
 TEST_F(Catalogue, InchAndMetricInOneBlock) {
@@ -216,7 +231,8 @@ TEST_F(Catalogue, InchAndMetricInOneBlock) {
 
 TEST_F(Catalogue, UnknownWordSuggestsLenient) {
   write("u.nc", "G0 X0\nG1 X1 E5 F600\n");
-  expect_error(std::string(k_sim) + "u.nc", 2, "u.nc:2:7: error: ", "unknown word 'E' (--lenient ignores it)");
+  expect_error(std::string(k_sim) + "u.nc", 2,
+               "u.nc:2:7: error: ", "unknown word 'E' (--lenient ignores it)");
 }
 
 TEST_F(Catalogue, UnknownGCode) {
@@ -226,7 +242,8 @@ TEST_F(Catalogue, UnknownGCode) {
 
 TEST_F(Catalogue, UnknownMachineKeyListsTheAllowedKeys) {
   write("m.toml", "name = \"m\"\ntype = \"table-table\"\ntool_lenght_mm = 3\n");
-  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2, "./m.toml:3:", "key 'tool_lenght_mm': unknown key (allowed here:");
+  expect_error(std::string(k_sim) + "--machine ./m.toml p.nc", 2,
+               "./m.toml:3:", "key 'tool_lenght_mm': unknown key (allowed here:");
 }
 
 TEST_F(Catalogue, MissingValueOfAWord) {
@@ -236,7 +253,8 @@ TEST_F(Catalogue, MissingValueOfAWord) {
 
 TEST_F(Catalogue, MissingValueInLog) {
   write("v.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,,0,0,0,0,1\n");
-  expect_error(std::string(k_analyze) + "v.csv", 2, "v.csv:3:7: error: ", "missing value (column 'X')");
+  expect_error(std::string(k_analyze) + "v.csv", 2,
+               "v.csv:3:7: error: ", "missing value (column 'X')");
 }
 
 TEST_F(Catalogue, MissingFeedBeforeTheFirstFeedMove) {
@@ -269,7 +287,8 @@ TEST_F(Catalogue, ZeroLengthMovesAreLegalAndChangeNothing) {
 
 TEST_F(Catalogue, ZeroLengthLogSegmentIsLegal) {
   // A polyline with a repeated point and a log standing on it: error 0 (the tip is on it).
-  write("z.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,0,0,0,0,0,1\n0.002,5,0,0,0,0,1\n");
+  write("z.csv",
+        std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,0,0,0,0,0,1\n0.002,5,0,0,0,0,1\n");
   const CliRun r = run("analyze --preset linuxcnc --polyline '0,0,0;0,0,0;10,0,0' --out out z.csv");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(dir_ / "out" / "summary.json"));
@@ -281,8 +300,8 @@ TEST_F(Catalogue, ZeroLengthLogSegmentIsLegal) {
 TEST_F(Catalogue, RotaryWordBeyondTheTravelNamesTheAxis) {
   // The AC table machine's A axis travels [-120, 30] deg.
   write("t.nc", "G0 X0 Y0 Z0 A0 C0\nG1 X1 A45 F600\nM30\n");
-  expect_error("simulate --machine ac-table --scheme mcs --out out t.nc", 3, "t.nc:2:7: error: ",
-               "A = 45.000 deg beyond its travel [-120, 30] deg");
+  expect_error("simulate --machine ac-table --scheme mcs --out out t.nc", 3,
+               "t.nc:2:7: error: ", "A = 45.000 deg beyond its travel [-120, 30] deg");
 }
 
 TEST_F(Catalogue, ToolVectorTheMachineCannotReachIsLocated) {
@@ -297,8 +316,8 @@ TEST_F(Catalogue, ToolVectorTheMachineCannotReachIsLocated) {
 // --- Filter times shorter than the cycle ------------------------------------------------
 
 TEST_F(Catalogue, FilterShorterThanTheCycleNamesBothOptions) {
-  expect_error("reversal --fir 0.0005 --cycle 0.001 --out out", 2, "rotsync: error: --fir: ",
-               "shorter than the cycle");
+  expect_error("reversal --fir 0.0005 --cycle 0.001 --out out", 2,
+               "rotsync: error: --fir: ", "shorter than the cycle");
 }
 
 TEST_F(Catalogue, CycleOutOfRangeNamesItsRange) {
@@ -306,7 +325,8 @@ TEST_F(Catalogue, CycleOutOfRangeNamesItsRange) {
 }
 
 TEST_F(Catalogue, NonNumericOptionNamesTheAllowedRange) {
-  expect_error("reversal --fir 1e400 --out out", 2, "rotsync: error: --fir: '1e400' is not a number", "allowed");
+  expect_error("reversal --fir 1e400 --out out", 2,
+               "rotsync: error: --fir: '1e400' is not a number", "allowed");
 }
 
 // --- Runs too long to be useful ----------------------------------------------------------
@@ -328,8 +348,8 @@ TEST_F(Catalogue, LongDwellIsRefusedBeforeTheRunNamingMaxCycles) {
 TEST_F(Catalogue, RaisedMaxCyclesLetsALongRunThrough) {
   // 1 mm at 0.05 mm/min: 1200 s = 1.2e6 cycles; refused at 1e6, run at 2e6.
   write("slowish.nc", "G0 X0 Y0 Z0\nG1 X1 F0.05\nM30\n");
-  expect_error(std::string(k_sim) + "slowish.nc --max-cycles 1e6", 2, "rotsync: error: the run needs 1.2e+06 cycles",
-               "--max-cycles 1e+06");
+  expect_error(std::string(k_sim) + "slowish.nc --max-cycles 1e6", 2,
+               "rotsync: error: the run needs 1.2e+06 cycles", "--max-cycles 1e+06");
   const CliRun r = run(std::string(k_sim) + "slowish.nc --max-cycles 2e6");
   EXPECT_EQ(r.status, 0) << r.err;
 }
@@ -338,17 +358,20 @@ TEST_F(Catalogue, RaisedMaxCyclesLetsALongRunThrough) {
 
 TEST_F(Catalogue, LogRowWithAMissingColumnPointsAtTheEndOfTheLine) {
   write("m.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,1,0,0,0\n");
-  expect_error(std::string(k_analyze) + "m.csv", 2, "m.csv:3:14: error: ", "5 fields, expected 7 (missing field)");
+  expect_error(std::string(k_analyze) + "m.csv", 2,
+               "m.csv:3:14: error: ", "5 fields, expected 7 (missing field)");
 }
 
 TEST_F(Catalogue, LogRowWithAnExtraColumnPointsAtIt) {
   write("x.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,1,0,0,0,0,1,9\n");
-  expect_error(std::string(k_analyze) + "x.csv", 2, "x.csv:3:19: error: ", "8 fields, expected 7 (extra field)");
+  expect_error(std::string(k_analyze) + "x.csv", 2,
+               "x.csv:3:19: error: ", "8 fields, expected 7 (extra field)");
 }
 
 TEST_F(Catalogue, LogMissingAMappedColumnListsTheHeader) {
   write("h.csv", "t,X,Y,Z,B,line\n0,0,0,0,0,1\n");
-  expect_error(std::string(k_analyze) + "h.csv", 2, "h.csv:1:1: error: ", "missing column 'C' (header has: t X Y Z B line)");
+  expect_error(std::string(k_analyze) + "h.csv", 2,
+               "h.csv:1:1: error: ", "missing column 'C' (header has: t X Y Z B line)");
 }
 
 TEST_F(Catalogue, ScanRowWithMissingColumn) {
@@ -357,8 +380,10 @@ TEST_F(Catalogue, ScanRowWithMissingColumn) {
 }
 
 TEST_F(Catalogue, NonMonotonicTimeNamesBothLines) {
-  write("t.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.002,1,0,0,0,0,1\n0.001,2,0,0,0,0,1\n");
-  expect_error(std::string(k_analyze) + "t.csv", 2, "t.csv:4:1: error: ", "does not increase (line 3 has 0.002 s)");
+  write("t.csv",
+        std::string(k_log_header) + "0,0,0,0,0,0,1\n0.002,1,0,0,0,0,1\n0.001,2,0,0,0,0,1\n");
+  expect_error(std::string(k_analyze) + "t.csv", 2,
+               "t.csv:4:1: error: ", "does not increase (line 3 has 0.002 s)");
 }
 
 TEST_F(Catalogue, RepeatedTimeIsNonMonotonic) {
@@ -397,21 +422,23 @@ TEST_F(Catalogue, InterruptedSimulateLeavesNoPartialFiles) {
                                           " simulate --out out slow.nc >/dev/null 2>&1");
   ASSERT_EQ(st, 124) << "the run finished before the signal: make it longer";
   if (fs::exists(dir_ / "out")) {
-    for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
+    for (const auto& e : fs::directory_iterator(dir_ / "out"))
+      ADD_FAILURE() << "left behind: " << e.path();
   }
 }
 
 TEST_F(Catalogue, InterruptedAnalyzeWithSimulationLeavesNoPartialFiles) {
   // The log is short; the simulation of the test beside it (1000 mm at 10 mm/min) is long.
   write("l.csv", std::string(k_log_header) + "0,0,0,0,0,0,1\n0.001,0,0,0,0,0,1\n");
-  const int st = rotsync::test::run_shell(
-      "cd " + rotsync::test::shell_quote(dir_.str()) + " && timeout -s TERM 0.5 " +
-      rotsync::test::cli() +
-      " analyze --preset linuxcnc --test reversal --feed 10 --length 1000 "
-      "--simulate both --out out l.csv >/dev/null 2>&1");
+  const int st =
+      rotsync::test::run_shell("cd " + rotsync::test::shell_quote(dir_.str()) +
+                               " && timeout -s TERM 0.5 " + rotsync::test::cli() +
+                               " analyze --preset linuxcnc --test reversal --feed 10 --length 1000 "
+                               "--simulate both --out out l.csv >/dev/null 2>&1");
   ASSERT_EQ(st, 124) << "the run finished before the signal: make it longer";
   if (fs::exists(dir_ / "out")) {
-    for (const auto& e : fs::directory_iterator(dir_ / "out")) ADD_FAILURE() << "left behind: " << e.path();
+    for (const auto& e : fs::directory_iterator(dir_ / "out"))
+      ADD_FAILURE() << "left behind: " << e.path();
   }
 }
 

@@ -4,6 +4,7 @@
 // hints carried from call to call as the simulation does.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -238,6 +239,35 @@ TEST(ClosestPoint, FindsTheNearerBranchOfAHairpin) {
   // Restricted to the outward leg, the answer is on it.
   const ClosestPoint d = closest_point(path, Vec3(50.05, 0.9, 0.0), 0.0, 100.0, hint);
   EXPECT_NEAR(d.distance_mm, 0.9, 1e-12);
+}
+
+TEST(ClosestPoint, APointTooFarForItsSquaredDistanceGetsTheStartSegmentAtInfinity) {
+  // |p - a|^2 overflows beyond about 1.3e154 mm (and is NaN for a NaN coordinate): no segment
+  // is nearer than +inf, and the answer is the start segment's first point, not segment 0.
+  std::vector<PathPoint> pts(3);
+  pts[1].tip = Vec3(10, 0, 0);
+  pts[2].tip = Vec3(10, 10, 5);
+  for (auto& q : pts) q.feed_mm_s = 10.0;
+  const auto path = make_path(pts);
+  ASSERT_TRUE(path);
+  for (const Vec3& p :
+       {Vec3(1e300, -1e300, 0.0), Vec3(0.0, 0.0, 1e200), Vec3(std::nan(""), 0.0, 0.0)}) {
+    for (std::size_t start : {0, 1, 2, 5}) {
+      std::size_t hint = start;
+      const ClosestPoint cp = closest_point(*path, p, 0.0, path->length_mm(), hint);
+      const std::size_t k = std::clamp<std::size_t>(start, 1, 2);
+      EXPECT_EQ(cp.segment, k);
+      EXPECT_EQ(hint, k);
+      EXPECT_TRUE(cp.point.isApprox(pts[k - 1].tip) || cp.point == pts[k - 1].tip);
+      EXPECT_EQ(cp.s_mm, path->s_mm[k - 1]);
+      EXPECT_EQ(cp.distance_mm, std::numeric_limits<double>::infinity());
+    }
+  }
+  // 1e150 mm away the distance is still computed: the exact one to the far end (10, 10, 5).
+  std::size_t hint = 1;
+  const Vec3 far(0.0, 1e150, 0.0);
+  const ClosestPoint cp = closest_point(*path, far, 0.0, path->length_mm(), hint);
+  EXPECT_DOUBLE_EQ(cp.distance_mm, 1e150);
 }
 
 }  // namespace
