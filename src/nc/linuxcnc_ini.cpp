@@ -11,7 +11,6 @@
 #include <fstream>
 #include <limits>
 #include <optional>
-#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -176,20 +175,40 @@ class Ini {
   std::map<std::string, std::vector<Entry>> all_;
 };
 
+/// The lines of `text` as std::getline gives them (split at '\n'; no empty line after a final
+/// '\n'), each with its number from 1.
+template <class F>
+Result<void> for_each_line(std::string_view text, F&& f) {
+  int n = 0;
+  for (std::size_t pos = 0; pos < text.size();) {
+    const std::size_t nl = std::min(text.find('\n', pos), text.size());
+    ROTSYNC_TRY(f(text.substr(pos, nl - pos), ++n));
+    pos = nl + 1;
+  }
+  return {};
+}
+
+/// The whitespace-separated words of a line (as `istream >> std::string` reads them).
+std::vector<std::string_view> words_of(std::string_view line) {
+  std::vector<std::string_view> w;
+  const auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  for (std::size_t i = 0; i < line.size();) {
+    while (i < line.size() && space(line[i])) ++i;
+    const std::size_t b = i;
+    while (i < line.size() && !space(line[i])) ++i;
+    if (i > b) w.push_back(line.substr(b, i - b));
+  }
+  return w;
+}
+
 /// LinuxCNC tool table lines: "T1 P1 Z50 D6 ;comment" (only T and Z are used).
 Result<std::map<int, double>> parse_tool_table(std::string_view text, const std::string& file) {
   std::map<int, double> out;
-  std::istringstream in{std::string(text)};
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (auto sc = line.find(';'); sc != std::string::npos) line.resize(sc);
-    std::istringstream words(line);
-    std::string w;
+  ROTSYNC_TRY(for_each_line(text, [&](std::string_view line, int line_no) -> Result<void> {
+    line = line.substr(0, line.find(';'));
     std::optional<int> tool;
     double z = 0.0;
-    while (words >> w) {
+    for (const std::string_view w : words_of(line)) {
       const char letter = static_cast<char>(std::toupper(static_cast<unsigned char>(w[0])));
       double v = 0.0;
       auto [p, ec] = std::from_chars(w.data() + 1, w.data() + w.size(), v);
@@ -216,7 +235,8 @@ Result<std::map<int, double>> parse_tool_table(std::string_view text, const std:
       }
     }
     if (tool) out[*tool] = z;
-  }
+    return {};
+  }));
   return out;
 }
 
@@ -242,18 +262,18 @@ struct HalState {
 
 /// One HAL command (halcmd syntax: setp PIN VALUE, sets SIGNAL VALUE, net SIGNAL PINS...).
 void hal_command(std::string_view cmd, const std::string& file, int line, HalState& h) {
-  std::istringstream in{std::string(cmd)};
-  std::vector<std::string> w;
-  for (std::string t; in >> t;) {
+  std::vector<std::string_view> w;
+  for (const std::string_view t : words_of(cmd)) {
     if (t[0] == '#') break;
     if (t != "<=" && t != "=>" && t != "<=>") w.push_back(t);
   }
   if (w.size() >= 3 && (w[0] == "setp" || w[0] == "sets")) {
-    (w[0] == "setp" ? h.setp : h.sets)[w[1]] = w[2];
-    h.where[w[1]] = line;
-    h.where_file[w[1]] = file;
+    const std::string name(w[1]);
+    (w[0] == "setp" ? h.setp : h.sets)[name] = std::string(w[2]);
+    h.where[name] = line;
+    h.where_file[name] = file;
   } else if (w.size() >= 2 && w[0] == "net") {
-    for (std::size_t k = 2; k < w.size(); ++k) h.pin_net[w[k]] = w[1];
+    for (std::size_t k = 2; k < w.size(); ++k) h.pin_net[std::string(w[k])] = std::string(w[1]);
   }
 }
 
@@ -272,9 +292,11 @@ Result<HalState> read_hal(const Ini& ini, const std::filesystem::path& dir) {
       return Unexpected{err};
     }
     h.read = true;
-    std::istringstream in(*text);
-    int n = 0;
-    for (std::string line; std::getline(in, line);) hal_command(line, p.string(), ++n, h);
+    const std::string name = p.string();
+    (void)for_each_line(*text, [&](std::string_view line, int n) -> Result<void> {
+      hal_command(line, name, n, h);
+      return {};
+    });
   }
   for (const Entry& e : ini.all("HAL", "HALCMD")) {
     h.read = true;

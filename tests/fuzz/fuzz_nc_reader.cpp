@@ -37,6 +37,11 @@ void arbitrary_text(const std::uint8_t* data, std::size_t size) {
   nc::ReadOptions ro;
   ro.dialect = k_dialects[data[0] % 5];
   ro.lenient = (data[0] / 5) % 2 == 1;
+  // The budget of blocks run again through calls and repeats, 1e5 instead of 5e6: nested
+  // repeats and calls reach the budget, and 5e6 blocks in error take seconds under the
+  // sanitizers (the fuzzer's timeout is 10 s). The budget's own error is a unit test's
+  // (test_subprograms.cpp).
+  ro.max_repeated_blocks = 1e5;
   const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
   auto r = nc::read_program(text, "fuzz.nc", ro);
   if (!r) {
