@@ -1380,4 +1380,70 @@ bool LinuxcncPlanner::step(LinuxcncCycle& out) {
   return true;
 }
 
+std::size_t LinuxcncPlanner::cruise(std::size_t max, std::array<double, 6>* world, double* vel,
+                                    int& line) {
+  // The preconditions that hold for every cycle of the run (see step, run_segment_cycle,
+  // update_cycle, check_end and advance for the general cycle).
+  if (max == 0 || head_ >= segs_.size() || idle_left_ > 0) return 0;
+  Segment& s = segs_[head_];
+  if (!s.active || s.splitting || s.remove || s.blending_next || s.sph || s.circle) return 0;
+  const bool has_next = visible(head_ + 1);
+  const CycleLimits& lim = cycle_limits(head_, has_next);
+  // At v_target exactly: the cruise branch of update_cycle gives acc = 0 (no ramp).
+  if ((s.ramp && lim.tangent) || !(s.currentvel == lim.v_target) ||
+      !(lim.cruise_disc < std::numeric_limits<double>::infinity())) {
+    return 0;
+  }
+  std::size_t n = max;
+  if (arrived_ < batch_end_) {  // no segment arrives during the run
+    const std::size_t due = segs_[arrived_].arrive;
+    if (due <= batch_cycle_) return 0;
+    n = std::min(n, due - batch_cycle_);
+  }
+  const double v = s.currentvel, dt = dt_, a_max = lim.a_max, v_f = lim.v_f;
+  const double half_adt = a_max * dt * 0.5;
+  const double term3 = half_adt * half_adt;
+  const double v_avg = 0.5 * (v + v_f);
+  if (lim.goes_on && !(v_avg > k_vel_eps)) return 0;
+  const double v_next = v + 0.0 * dt;  // acc = 0: v_next is v
+  double progress = s.progress;
+  std::array<double, 6> pos = pos_;
+  std::size_t j = 0;
+  for (; j < n; ++j) {
+    // update_cycle's cruise test on the progress before the cycle ...
+    const double dx = s.target - progress;
+    const double disc = v_f * v_f + a_max * (2.0 * dx - v * dt) + term3;
+    if (!(disc >= lim.cruise_disc)) break;
+    double p = progress + (v_next + v) * 0.5 * dt;
+    p = std::clamp(p, 0.0, s.target);
+    // ... and check_end's on the progress after it: neither the end nor a split is near.
+    const double dx_end = s.target - p;
+    if (dx_end <= k_pos_eps) break;
+    if (lim.goes_on) {
+      const double t = std::max(0.5 * k_time_eps, dx_end / v_avg);
+      const double a = (v_f - v) / t;
+      if (a > a_max || a < -a_max || t < k_time_eps || t < dt) break;
+    }
+    const double d = p - progress;
+    for (std::size_t k = 0; k < 6; ++k) pos[k] += s.per_progress[k] * d;  // advance
+    progress = p;
+    world[j] = pos;
+    vel[j] = v;
+  }
+  if (j == 0) return 0;
+  // The state the j cycles leave, as step leaves it.
+  s.progress = progress;
+  s.currentvel = v_next;
+  s.cycle_time = dt_;
+  s.vel_at_blend_start = v;
+  s.on_final_decel = false;
+  pos_ = pos;
+  batch_cycle_ += j;
+  status_vel_ = v;
+  status_line_ = s.line;
+  status_tool_ = s.tool_offset;
+  line = s.line;
+  return j;
+}
+
 }  // namespace rotsync::interp

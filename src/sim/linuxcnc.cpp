@@ -247,6 +247,14 @@ Result<LinuxcncRunResult> simulate_linuxcnc(const nc::LinuxcncProgram& program,
       lines[n] = line;
       line = c.line;
       ++n;
+      // The cycles of plain cruise that follow, at once (the same segment: the same tool),
+      // within the block and the bound.
+      const std::size_t room =
+          std::min(k_block - n, last_cycle + 1 - std::min(last_cycle + 1, cycle + n));
+      int cruise_line = 0;
+      const std::size_t k = planner->cruise(room, &world[n], &vel[n], cruise_line);
+      for (std::size_t i = 0; i < k; ++i) lines[n + i] = line, line = cruise_line;
+      n += k;
     }
     kin->inverse(world.data(), n, coarse[0], coarse[1], coarse[2], {coarse[3], coarse[4]});
     const std::size_t good = finite_prefix(coarse, n);

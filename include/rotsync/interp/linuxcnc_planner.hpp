@@ -63,6 +63,14 @@ class LinuxcncPlanner {
   /// Run one trajectory cycle; false once the queue is empty (then `out` is the end point).
   bool step(LinuxcncCycle& out);
 
+  /// Run up to `max` cycles of plain cruise, the cycles in which `step` would only advance
+  /// the active segment at its target speed (no arrival, blend, split, ramp or end in
+  /// sight), with the same arithmetic as `step`: their world points and speeds into
+  /// world[0..k) and vel[0..k), their program line into `line`. \return k (0 when the next
+  /// cycle is not one of them: run `step`). The cycles are those `step` would have given,
+  /// bit for bit, and the state after them the same.
+  std::size_t cruise(std::size_t max, std::array<double, 6>* world, double* vel, int& line);
+
   /// Lines the planner does not reproduce (see the file comment), as diagnostics.
   [[nodiscard]] const std::vector<nc::Diagnostic>& warnings() const noexcept { return warn_; }
 

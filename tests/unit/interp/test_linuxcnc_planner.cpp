@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "rotsync/interp/linuxcnc_planner.hpp"
@@ -208,6 +210,65 @@ TEST(LinuxcncPlanner, ArcBlendKeepsTheCornerWithinG64PWithoutStopping) {
   const LinuxcncCycle& end = cyc.back();
   EXPECT_NEAR(end.world[0], 30.0, 1e-9);
   EXPECT_NEAR(end.world[1], 20.0, 1e-9);
+}
+
+/// Runs `text` through a planner that takes every run of plain cruise `cruise` offers
+/// (in pieces of at most `piece` cycles) and `step` otherwise; \return its cycles and how
+/// many came from `cruise`.
+std::pair<std::vector<LinuxcncCycle>, std::size_t> run_cruising(const std::string& text,
+                                                                std::size_t piece) {
+  const nc::LinuxcncConfig cfg = harness();
+  auto p = nc::read_linuxcnc_program(text, "t.ngc", cfg, {});
+  EXPECT_TRUE(p) << (p ? "" : p.error().to_string());
+  auto planner = LinuxcncPlanner::create(*p, cfg);
+  EXPECT_TRUE(planner);
+  std::vector<LinuxcncCycle> out;
+  std::size_t cruised = 0;
+  LinuxcncCycle c;
+  std::vector<std::array<double, 6>> world(piece);
+  std::vector<double> vel(piece);
+  for (;;) {
+    int line = -1;
+    const std::size_t k = planner->cruise(piece, world.data(), vel.data(), line);
+    if (k == 0) {
+      if (!planner->step(c)) break;
+      out.push_back(c);
+      continue;
+    }
+    EXPECT_LE(k, piece);
+    for (std::size_t i = 0; i < k; ++i) {
+      // The tool offset of the segment cruising: that of the cycle before.
+      out.push_back({world[i], vel[i], line, out.empty() ? 0.0 : out.back().tool_offset_mm});
+    }
+    cruised += k;
+  }
+  return {out, cruised};
+}
+
+TEST(LinuxcncPlanner, CruiseGivesTheCyclesOfStepBitForBit) {
+  // step alone is the reference: lines, arcs, blends (G64, G64 P), rotary moves, a tool
+  // length offset, dwells and stops, in pieces of 1, 7 and 256 cycles.
+  const std::string text =
+      "G21 G90 G17 G64\nG0 X0 Y0 Z0 B0 C0\nG1 X40 F3000\nG1 X80 Y10 F2400\nG1 C90 X100 F1800\n"
+      "G64 P0.01\nG1 X120 Y12\nG1 X140 Y20\nG2 X160 Y20 I10 J0 F1500\nG3 X170 Y30 R10\n"
+      "G61\nG1 Z-10 B20 F900\nG64\nG1 X100 Y-20 C-45 F2000\nG4 P0.1\nG0 X0 Y0 Z0 B0 C0\n"
+      "T1 M6\nG43 H1\nG1 X30 F1200\nG49\nG1 X0 Y0\nM2\n";
+  const auto reference = run(text);
+  ASSERT_GT(reference.size(), 1000u);
+  for (std::size_t piece : {1, 7, 256}) {
+    const auto [cycles, cruised] = run_cruising(text, piece);
+    ASSERT_EQ(cycles.size(), reference.size()) << piece;
+    for (std::size_t i = 0; i < cycles.size(); ++i) {
+      for (std::size_t k = 0; k < 6; ++k) {
+        ASSERT_EQ(cycles[i].world[k], reference[i].world[k]) << "cycle " << i << " piece " << piece;
+      }
+      ASSERT_EQ(cycles[i].vel, reference[i].vel) << "cycle " << i;
+      ASSERT_EQ(cycles[i].line, reference[i].line) << "cycle " << i;
+      ASSERT_EQ(cycles[i].tool_offset_mm, reference[i].tool_offset_mm) << "cycle " << i;
+    }
+    // Most of the motion is cruise (the long moves at their feed).
+    EXPECT_GT(static_cast<double>(cruised), 0.5 * static_cast<double>(reference.size())) << piece;
+  }
 }
 
 }  // namespace
