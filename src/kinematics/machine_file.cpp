@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <array>
 #include <cmath>
 #include <optional>
 #include <set>
@@ -425,6 +426,21 @@ Result<Machine> parse_machine_toml(std::string_view text, const std::string& sou
 #endif
 }
 
+namespace {
+
+/// An axis's travel (each end where finite) and its velocity, acceleration and jerk limits,
+/// written through `put` in `unit` (mm or deg): min, max, velocity, acceleration, jerk.
+void put_limits(std::string& o, const char* unit, std::string (*put)(double),
+                const std::array<double, 5>& v) {
+  if (std::isfinite(v[0])) o += fmt::format("min_{} = {}\n", unit, put(v[0]));
+  if (std::isfinite(v[1])) o += fmt::format("max_{} = {}\n", unit, put(v[1]));
+  o += fmt::format(
+      "max_velocity_{0}_per_s = {1}\nmax_accel_{0}_per_s2 = {2}\nmax_jerk_{0}_per_s3 = {3}\n\n",
+      unit, put(v[2]), put(v[3]), put(v[4]));
+}
+
+}  // namespace
+
 std::string machine_to_toml(const Machine& m) {
   std::string o;
   o += fmt::format("# rotsync machine description (docs/machines.md documents every key).\n");
@@ -436,11 +452,8 @@ std::string machine_to_toml(const Machine& m) {
                    num(m.tool_length_mm));
   for (const LinearAxis& ax : m.linear) {
     o += fmt::format("[linear.{}]\n", ax.name);
-    if (std::isfinite(ax.min_mm)) o += fmt::format("min_mm = {}\n", num(ax.min_mm));
-    if (std::isfinite(ax.max_mm)) o += fmt::format("max_mm = {}\n", num(ax.max_mm));
-    o += fmt::format(
-        "max_velocity_mm_per_s = {}\nmax_accel_mm_per_s2 = {}\nmax_jerk_mm_per_s3 = {}\n\n",
-        num(ax.max_velocity_mm_s), num(ax.max_accel_mm_s2), num(ax.max_jerk_mm_s3));
+    put_limits(o, "mm", num,
+               {ax.min_mm, ax.max_mm, ax.max_velocity_mm_s, ax.max_accel_mm_s2, ax.max_jerk_mm_s3});
   }
   for (std::size_t i = 0; i < 2; ++i) {
     const RotaryAxis& ax = m.rotary[i];
@@ -454,11 +467,9 @@ std::string machine_to_toml(const Machine& m) {
                      direction(ax.direction));
     o += fmt::format("centre_mm = {}  # a point on the axis{}\n", vec(ax.centre),
                      ax.mount == Mount::Head ? ", relative to the gauge point" : ", MCS at home");
-    if (std::isfinite(ax.min_rad)) o += fmt::format("min_deg = {}\n", deg(ax.min_rad));
-    if (std::isfinite(ax.max_rad)) o += fmt::format("max_deg = {}\n", deg(ax.max_rad));
-    o += fmt::format(
-        "max_velocity_deg_per_s = {}\nmax_accel_deg_per_s2 = {}\nmax_jerk_deg_per_s3 = {}\n\n",
-        deg(ax.max_velocity_rad_s), deg(ax.max_accel_rad_s2), deg(ax.max_jerk_rad_s3));
+    put_limits(
+        o, "deg", deg,
+        {ax.min_rad, ax.max_rad, ax.max_velocity_rad_s, ax.max_accel_rad_s2, ax.max_jerk_rad_s3});
   }
   for (std::size_t k = 0; k < 2; ++k) {
     const auto& r = m.reference[k];
