@@ -22,15 +22,22 @@ nc::LinuxcncConfig harness() {
   return *c;
 }
 
-std::vector<LinuxcncCycle> run(const std::string& text) {
+/// The planner of program `text` on the harness's configuration (it keeps no reference to
+/// either).
+LinuxcncPlanner planner_of(const std::string& text) {
   const nc::LinuxcncConfig cfg = harness();
   auto p = nc::read_linuxcnc_program(text, "t.ngc", cfg, {});
   EXPECT_TRUE(p) << (p ? "" : p.error().to_string());
   auto planner = LinuxcncPlanner::create(*p, cfg);
   EXPECT_TRUE(planner);
+  return std::move(*planner);
+}
+
+std::vector<LinuxcncCycle> run(const std::string& text) {
+  LinuxcncPlanner planner = planner_of(text);
   std::vector<LinuxcncCycle> out;
   LinuxcncCycle c;
-  while (planner->step(c)) out.push_back(c);
+  while (planner.step(c)) out.push_back(c);
   return out;
 }
 
@@ -217,11 +224,7 @@ TEST(LinuxcncPlanner, ArcBlendKeepsTheCornerWithinG64PWithoutStopping) {
 /// many came from `cruise`.
 std::pair<std::vector<LinuxcncCycle>, std::size_t> run_cruising(const std::string& text,
                                                                 std::size_t piece) {
-  const nc::LinuxcncConfig cfg = harness();
-  auto p = nc::read_linuxcnc_program(text, "t.ngc", cfg, {});
-  EXPECT_TRUE(p) << (p ? "" : p.error().to_string());
-  auto planner = LinuxcncPlanner::create(*p, cfg);
-  EXPECT_TRUE(planner);
+  LinuxcncPlanner planner = planner_of(text);
   std::vector<LinuxcncCycle> out;
   std::size_t cruised = 0;
   LinuxcncCycle c;
@@ -229,9 +232,9 @@ std::pair<std::vector<LinuxcncCycle>, std::size_t> run_cruising(const std::strin
   std::vector<double> vel(piece);
   for (;;) {
     int line = -1;
-    const std::size_t k = planner->cruise(piece, world.data(), vel.data(), line);
+    const std::size_t k = planner.cruise(piece, world.data(), vel.data(), line);
     if (k == 0) {
-      if (!planner->step(c)) break;
+      if (!planner.step(c)) break;
       out.push_back(c);
       continue;
     }
