@@ -1405,7 +1405,6 @@ std::size_t LinuxcncPlanner::cruise(std::size_t max, std::array<double, 6>* worl
   const double term3 = half_adt * half_adt;
   const double v_avg = 0.5 * (v + v_f);
   if (lim.goes_on && !(v_avg > k_vel_eps)) return 0;
-  const double v_next = v + 0.0 * dt;  // acc = 0: v_next is v
   double progress = s.progress;
   std::array<double, 6> pos = pos_;
   std::size_t j = 0;
@@ -1414,7 +1413,7 @@ std::size_t LinuxcncPlanner::cruise(std::size_t max, std::array<double, 6>* worl
     const double dx = s.target - progress;
     const double disc = v_f * v_f + a_max * (2.0 * dx - v * dt) + term3;
     if (!(disc >= lim.cruise_disc)) break;
-    double p = progress + (v_next + v) * 0.5 * dt;
+    double p = progress + (v + v) * 0.5 * dt;  // acc = 0: the speed after the cycle is v
     p = std::clamp(p, 0.0, s.target);
     // ... and check_end's on the progress after it: neither the end nor a split is near.
     const double dx_end = s.target - p;
@@ -1432,8 +1431,7 @@ std::size_t LinuxcncPlanner::cruise(std::size_t max, std::array<double, 6>* worl
   }
   if (j == 0) return 0;
   // The state the j cycles leave, as step leaves it.
-  s.progress = progress;
-  s.currentvel = v_next;
+  s.progress = progress;  // (currentvel stays v)
   s.cycle_time = dt_;
   s.vel_at_blend_start = v;
   s.on_final_decel = false;

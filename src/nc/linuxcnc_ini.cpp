@@ -26,6 +26,19 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+/// The lines of `text` as std::getline gives them (split at '\n'; no empty line after a final
+/// '\n'), each with its number from 1.
+template <class F>
+Result<void> for_each_line(std::string_view text, F&& f) {
+  int n = 0;
+  for (std::size_t pos = 0; pos < text.size();) {
+    const std::size_t nl = std::min(text.find('\n', pos), text.size());
+    ROTSYNC_TRY(f(text.substr(pos, nl - pos), ++n));
+    pos = nl + 1;
+  }
+  return {};
+}
+
 struct Entry {
   std::string value;
   int line = 0;
@@ -71,24 +84,16 @@ class Ini {
   Result<void> parse_lines(std::string_view text, const std::string& file,
                            const std::filesystem::path* dir) {
     std::string& section = section_;
-    int line_no = 0;
-    std::size_t pos = 0;
-    while (pos <= text.size()) {
-      const std::size_t nl = text.find('\n', pos);
-      std::string_view line =
-          text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
-      pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
-      ++line_no;
+    return for_each_line(text, [&](std::string_view line, int line_no) -> Result<void> {
       line = trim(line);
       if (dir && line.starts_with("#INCLUDE") &&
           (line.size() == 8 || std::isspace(static_cast<unsigned char>(line[8])))) {
         const std::string_view name = trim(line.substr(8));
         if (name.empty())
           return fail(ErrorCode::Parse, "#INCLUDE without a file name", {file, line_no, 1});
-        ROTSYNC_TRY(include(name, file, line_no, *dir));
-        continue;
+        return include(name, file, line_no, *dir);
       }  // in an included file (one level only) it is a comment, as in LinuxCNC
-      if (line.empty() || line.front() == '#' || line.front() == ';') continue;
+      if (line.empty() || line.front() == '#' || line.front() == ';') return {};
       if (line.front() == '[') {
         const auto close = line.find(']');
         if (close == std::string_view::npos) {
@@ -96,7 +101,7 @@ class Ini {
                       {file, line_no, 1});
         }
         section = std::string(trim(line.substr(1, close - 1)));
-        continue;
+        return {};
       }
       const auto eq = line.find('=');
       if (eq == std::string_view::npos) {
@@ -110,8 +115,8 @@ class Ini {
       const Entry e{std::string(trim(line.substr(eq + 1))), line_no, file};
       entries_.try_emplace(section + "\n" + key, e);
       all_[section + "\n" + key].push_back(e);
-    }
-    return {};
+      return {};
+    });
   }
 
  public:
@@ -174,19 +179,6 @@ class Ini {
   std::map<std::string, Entry> entries_;
   std::map<std::string, std::vector<Entry>> all_;
 };
-
-/// The lines of `text` as std::getline gives them (split at '\n'; no empty line after a final
-/// '\n'), each with its number from 1.
-template <class F>
-Result<void> for_each_line(std::string_view text, F&& f) {
-  int n = 0;
-  for (std::size_t pos = 0; pos < text.size();) {
-    const std::size_t nl = std::min(text.find('\n', pos), text.size());
-    ROTSYNC_TRY(f(text.substr(pos, nl - pos), ++n));
-    pos = nl + 1;
-  }
-  return {};
-}
 
 /// The whitespace-separated words of a line (as `istream >> std::string` reads them).
 std::vector<std::string_view> words_of(std::string_view line) {
