@@ -48,6 +48,21 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/rotsync/versio
 file(GLOB_RECURSE ROTSYNC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(rotsync ${ROTSYNC_SOURCES})
 add_library(rotsync::rotsync ALIAS rotsync)
+# Files compiled into the library (cmake/embed_files.cmake): OUT gets FUNCTION(name), the bytes
+# of each of FILES by its file name.
+function(rotsync_embed out namespace function files comment)
+  string(REPLACE ";" "|" _files "${files}")
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} "-DFILES=${_files}" -DNAMESPACE=${namespace} -DFUNCTION=${function}
+            -DOUT=${out} -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${files} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "${comment}" VERBATIM)
+  target_sources(rotsync PRIVATE ${out})
+endfunction()
+# The built-in machines are the shipped descriptions in machines/ (kinematics/catalog.cpp).
+file(GLOB ROTSYNC_MACHINE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/machines/*.toml)
+rotsync_embed(${PROJECT_BINARY_DIR}/generated/builtin_machines.cpp rotsync::kinematics::detail
+              builtin_machine_toml "${ROTSYNC_MACHINE_FILES}" "Embedding the machines of machines/")
 if(ROTSYNC_SANITIZE MATCHES "undefined")
   # toml++ 3.3 (compiled in, header-only) reaches its own TOML_UNREACHABLE in
   # is_non_ascii_horizontal_whitespace for some non-ASCII characters where a malformed file
@@ -124,15 +139,9 @@ endif()
 option(ROTSYNC_WITH_HTML_REPORT "Embed uPlot from web/node_modules for HTML reports" ON)
 set(ROTSYNC_UPLOT_DIR ${PROJECT_SOURCE_DIR}/web/node_modules/uplot/dist)
 if(ROTSYNC_WITH_HTML_REPORT AND EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js AND EXISTS ${ROTSYNC_UPLOT_DIR}/uPlot.min.css)
-  set(_assets ${PROJECT_BINARY_DIR}/generated/report_assets.cpp)
-  add_custom_command(OUTPUT ${_assets}
-    COMMAND ${CMAKE_COMMAND} -DJS=${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js
-            -DCSS=${ROTSYNC_UPLOT_DIR}/uPlot.min.css -DOUT=${_assets}
-            -P ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
-    DEPENDS ${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js ${ROTSYNC_UPLOT_DIR}/uPlot.min.css
-            ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
-    COMMENT "Embedding uPlot from web/node_modules")
-  target_sources(rotsync PRIVATE ${_assets})
+  rotsync_embed(${PROJECT_BINARY_DIR}/generated/report_assets.cpp rotsync::report::detail chart_asset
+                "${ROTSYNC_UPLOT_DIR}/uPlot.iife.min.js;${ROTSYNC_UPLOT_DIR}/uPlot.min.css"
+                "Embedding uPlot from web/node_modules")
   target_compile_definitions(rotsync PRIVATE ROTSYNC_HAVE_REPORT_ASSETS=1)
   message(STATUS "rotsync: HTML report with uPlot from web/node_modules")
 else()

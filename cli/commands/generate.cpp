@@ -158,12 +158,12 @@ void declare_singularity(CLI::App& sub, SingularityGenerateOptions& o) {
              "vector: tool orientation as a WCS unit vector (G43.5 I J K, A3= B3= C3=, LN TX TY "
              "TZ); angles: rotary axes from rotsync's IK",
              "NAME", {"vector", "angles"});
+  add_whole(sub, "--vector-decimals", o.vector_decimals, "Decimals of tool-vector components, 3..9",
+            "N");
   add_number(sub, "--cycle", o.cycle,
              "Interpolation cycle that sizes automatic transition blocks, s, in [1e-6, 0.1] (as "
              "'rotsync singularity --cycle')",
              "S");
-  add_whole(sub, "--vector-decimals", o.vector_decimals, "Decimals of tool-vector components, 3..9",
-            "N");
   o.nc.add_to(sub);
   o.machine.add_to(sub);
 }

@@ -91,8 +91,7 @@ void init_nc(py::module_& m, py::module_& sub) {
       &ReadOptions::chord_tol_mm, "linearisation of arcs and TCP-off moves, mm", "block_delete",
       &ReadOptions::block_delete, "skip blocks starting with '/'", "max_errors",
       &ReadOptions::max_errors,
-      "located errors reported before reading stops, in [1, 1000] (rotsync.Error."
-      "errors lists them)");
+      "located errors reported before reading stops, 1..1000 (in rotsync.Error.errors)");
 
   py::class_<Diagnostic>(m, "Diagnostic", "A warning about a program.")
       .def_property_readonly("file", [](const Diagnostic& d) { return d.where.file; })

@@ -47,13 +47,14 @@ Result<report::SimulateReport> simulate_file(
   return run::simulate(q);
 }
 
+constexpr const char* k_controller_spec_doc =
+    "The controller model as the CLI's options write it (--fir, --cycle, --accdec, "
+    "--axis-accdec, --servo, --axis-servo, --max-cycles, --tolerance, --rotary-tolerance); "
+    "resolve_sim_config turns it into a SimConfig.";
+
 void init_controller(py::module_& m) {
   readwrite(
-      py::class_<run::ControllerSpec>(
-          m, "ControllerSpec",
-          "The controller model as the CLI's options write it (--fir, --cycle, --accdec, "
-          "--axis-accdec, --servo, --axis-servo, --max-cycles, --tolerance, --rotary-tolerance); "
-          "resolve_sim_config turns it into a SimConfig.")
+      py::class_<run::ControllerSpec>(m, "ControllerSpec", k_controller_spec_doc)
           .def(py::init([](std::vector<double> fir_s, double cycle_s, std::string accdec,
                            std::vector<std::string> axis_accdec, std::string servo,
                            std::vector<std::string> axis_servo, double max_cycles,

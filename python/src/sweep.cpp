@@ -15,6 +15,12 @@ namespace rotsync::python {
 
 namespace {
 
+/// The docstring of rotsync.SweepSpec.
+constexpr const char* k_sweep_spec_doc =
+    "What rotsync.sweep runs: every machine x filter x feed x scheme "
+    "(the CLI's `sweep`). tests[m][f] is the test at feed f on machine "
+    "m; sims (optional) the controller model per machine x filter.";
+
 using Labels = std::optional<std::vector<std::string>>;
 using Warnings = std::optional<std::vector<std::vector<std::string>>>;
 
@@ -94,11 +100,7 @@ py::list sweep(const run::SweepSpec& spec, const Labels& labels, bool accdec,
 
 void init_sweep(py::module_& m) {
   readwrite(
-      py::class_<run::SweepSpec>(
-          m, "SweepSpec",
-          "What rotsync.sweep runs: every machine x filter x feed x scheme "
-          "(the CLI's `sweep`). tests[m][f] is the test at feed f on machine "
-          "m; sims (optional) the controller model per machine x filter.")
+      py::class_<run::SweepSpec>(m, "SweepSpec", k_sweep_spec_doc)
           .def(py::init([](std::vector<kinematics::Machine> machines,
                            std::vector<smoothing::FilterConfig> filters,
                            std::vector<std::vector<testpiece::ReversalConfig>> tests,

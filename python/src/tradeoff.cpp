@@ -17,6 +17,12 @@ namespace rotsync::python {
 
 namespace {
 
+/// The docstring of rotsync.TradeoffSpec.
+constexpr const char* k_tradeoff_spec_doc =
+    "What rotsync.tradeoff runs (the CLI's `tradeoff`): MCS with the "
+    "chains' time constants scaled, the ideal WCS scheme, planned "
+    "runs over pairs of tolerances (mm, rad).";
+
 run::TradeoffRequest request(const testpiece::ReversalConfig& test,
                              const kinematics::Machine& machine, const SimConfig& base,
                              const run::TradeoffSpec& spec) {
@@ -68,11 +74,7 @@ py::object tradeoff(const testpiece::ReversalConfig& test, const kinematics::Mac
 
 void init_tradeoff(py::module_& m) {
   readwrite(
-      py::class_<run::TradeoffSpec>(
-          m, "TradeoffSpec",
-          "What rotsync.tradeoff runs (the CLI's `tradeoff`): MCS with the "
-          "chains' time constants scaled, the ideal WCS scheme, planned "
-          "runs over pairs of tolerances (mm, rad).")
+      py::class_<run::TradeoffSpec>(m, "TradeoffSpec", k_tradeoff_spec_doc)
           .def(py::init([](std::vector<double> filter_scales, bool wcs,
                            std::vector<double> tolerances_mm,
                            std::vector<double> rotary_tolerances_rad, unsigned threads) {

@@ -253,42 +253,27 @@ Result<void> Reader::parse_g(int c, const Word& w, Block& b) {
 }
 
 Result<void> Reader::parse_m(int c, const Word& w, Block& b) {
-  switch (c) {
-    case 0:
-    case 10:
-      b.stop = c / 10, b.stop_column = w.column;
-      break;
-    case 20:
-    case 300:
-      b.end = true;
-      break;
-    case 30:
-    case 40:
-    case 50:
-      b.spindle += 1;
-      break;
-    case 70:
-    case 80:
-      b.coolant_io += 1;
-      break;
-    case 90:
-      b.coolant_io += 2;
-      break;  // mist off and flood off
-    case 60:
-      b.m6 = true, b.m6_column = w.column;
-      break;
-    case 4280:
-    case 4290:
-      if (!prog_.moves.empty()) {
-        return unsupported(w, "switching kinematics after the first move");
-      }
-      if (!cfg_.switchable) return unsupported(w, "switching kinematics without xyzbc-trt-kins");
-      // The stock remaps: M428 sets switchkins type 1, M429 type 0 (the startup kinematics,
-      // identity with sparm=identityfirst).
-      prog_.tcp = (c == 4280) == (cfg_.kins == LinuxcncKins::Identity);
-      break;
-    default:
-      return unsupported(w, "this M code");
+  // M codes ×10 (M3 -> 30); M428/M429 are the stock configuration's switchkins remaps.
+  if (c == 0 || c == 10) {
+    b.stop = c / 10, b.stop_column = w.column;
+  } else if (c == 20 || c == 300) {
+    b.end = true;
+  } else if (c == 30 || c == 40 || c == 50) {
+    b.spindle += 1;
+  } else if (c == 70 || c == 80) {
+    b.coolant_io += 1;
+  } else if (c == 90) {
+    b.coolant_io += 2;  // mist off and flood off
+  } else if (c == 60) {
+    b.m6 = true, b.m6_column = w.column;
+  } else if (c == 4280 || c == 4290) {
+    if (!prog_.moves.empty()) return unsupported(w, "switching kinematics after the first move");
+    if (!cfg_.switchable) return unsupported(w, "switching kinematics without xyzbc-trt-kins");
+    // The stock remaps: M428 sets switchkins type 1, M429 type 0 (the startup kinematics,
+    // identity with sparm=identityfirst).
+    prog_.tcp = (c == 4280) == (cfg_.kins == LinuxcncKins::Identity);
+  } else {
+    return unsupported(w, "this M code");
   }
   if (c != 20 && c != 300 && c != 4280 && c != 4290 && b.first_buster_column == 0) {
     b.first_buster_column = w.column;

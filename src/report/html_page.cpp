@@ -1,17 +1,17 @@
 // The HTML report's page: head, the kind's summary and charts, the parameters, the machine,
 // the chart library and the page's own script (the charts and its self-check).
-#include "json_text.hpp"
 #include <fmt/format.h>
 
 #include <algorithm>
 
 #include "html_detail.hpp"
+#include "json_text.hpp"
 #include "rotsync/version.hpp"
 
 #ifdef ROTSYNC_HAVE_REPORT_ASSETS
 namespace rotsync::report::detail {
-std::string_view chart_js();
-std::string_view chart_css();
+/// The chart library's file of that name (generated/report_assets.cpp, cmake/embed_files.cmake).
+std::string_view chart_asset(std::string_view name);
 }  // namespace rotsync::report::detail
 #endif
 
@@ -193,7 +193,7 @@ std::string page_html(const ReportInput& in, const Rendered& r, const std::strin
   h += "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
        "script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:\">\n";
   h += fmt::format("<title>{}</title>\n<style>{}</style>\n<style>{}</style>\n</head><body>\n",
-                   escape(heading), chart_css(), k_page_css);
+                   escape(heading), chart_asset("uPlot.min.css"), k_page_css);
   h += fmt::format(
       "<h1>{}</h1>\n<p class=\"note\">rotsync <span id=\"version\">{}</span> &middot; {} &middot; "
       "<span id=\"kind\">{}</span>{}{}. Drag on a chart to zoom, double-click to reset.</p>\n",
@@ -208,11 +208,12 @@ std::string page_html(const ReportInput& in, const Rendered& r, const std::strin
          escape(detail::json_text(in.params, 2)) + "</pre></details>\n";
   }
   h += "<h2>Machine</h2>\n<pre id=\"machine\">" +
-       escape(in.machine.is_null() ? std::string("(not recorded)") : detail::json_text(in.machine, 2)) +
+       escape(in.machine.is_null() ? std::string("(not recorded)")
+                                   : detail::json_text(in.machine, 2)) +
        "</pre>\n";
   h += "<script type=\"application/json\" id=\"rotsync-data\">" +
        script_json(nlohmann::json{{"charts", r.charts}}) + "</script>\n<script>";
-  h += chart_js();
+  h += chart_asset("uPlot.iife.min.js");
   h += "</script>\n<script>";
   h += k_page_js;
   h += "</script>\n</body></html>\n";

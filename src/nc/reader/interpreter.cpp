@@ -113,17 +113,6 @@ constexpr GCode k_g_codes[] = {
     {520, Group::None, GKind::Refuse, 0, k_all, "coordinate system shift"},
     {530, Group::None, GKind::MachineCoords},
     {531, Group::None, GKind::ToolAxis},
-    // Work offsets: program coordinates are taken as the WCS.
-    {540, Group::WorkOffset, GKind::Ignore},
-    {541, Group::WorkOffset, GKind::Ignore},
-    {550, Group::WorkOffset, GKind::Ignore},
-    {560, Group::WorkOffset, GKind::Ignore},
-    {570, Group::WorkOffset, GKind::Ignore},
-    {580, Group::WorkOffset, GKind::Ignore},
-    {590, Group::WorkOffset, GKind::Ignore},
-    {591, Group::WorkOffset, GKind::Ignore},
-    {592, Group::WorkOffset, GKind::Ignore},
-    {593, Group::WorkOffset, GKind::Ignore},
     // Exact stop: Siemens G60; Fanuc G61 (LinuxCNC G61 is exact path, no stop); G61.1.
     {600, Group::PathControl, GKind::ExactStopMode, k_siemens},
     {610, Group::PathControl, GKind::ExactStopMode, k_fanuc | k_siemens | k_heidenhain},
@@ -183,7 +172,18 @@ const T* find_in(const T (&table)[N], int key) {
 static_assert(sorted_by<&GCode::code10>(k_g_codes),
               "k_g_codes must be sorted by code10 (binary search)");
 
-const GCode* find_g(int code10) { return find_in<&GCode::code10>(k_g_codes, code10); }
+/// G54 to G59, G54.1 and G59.1 to G59.3, the work offsets: one entry for all, since the
+/// program's coordinates are taken as the WCS whichever is selected.
+constexpr int k_work_offsets[] = {540, 541, 550, 560, 570, 580, 590, 591, 592, 593};
+constexpr GCode k_work_offset{0, Group::WorkOffset, GKind::Ignore};
+
+const GCode* find_g(int code10) {
+  if (std::find(std::begin(k_work_offsets), std::end(k_work_offsets), code10) !=
+      std::end(k_work_offsets)) {
+    return &k_work_offset;
+  }
+  return find_in<&GCode::code10>(k_g_codes, code10);
+}
 
 /// What an M code does.
 enum class MKind : std::uint8_t {

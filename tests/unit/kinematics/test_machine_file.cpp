@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -48,14 +50,52 @@ std::string read(const std::string& path) {
   return s.str();
 }
 
-TEST(MachineFile, ShippedExampleFilesDescribeTheBuiltins) {
+TEST(MachineFile, TheBuiltinsAreTheShippedFilesEveryOne) {
+  // The catalogue is machines/*.toml compiled in: every shipped file is a built-in machine
+  // of its file name, read back to what the file says, and none is left out.
+  std::set<std::string> files;
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(ROTSYNC_SOURCE_DIR) + "/machines")) {
+    if (e.path().extension() == ".toml") files.insert(e.path().stem().string());
+  }
+  std::set<std::string> names;
   for (const Machine& m : builtin_machines()) {
+    names.insert(m.name);
     const std::string path = std::string(ROTSYNC_SOURCE_DIR) + "/machines/" + m.name + ".toml";
     const std::string text = read(path);
     ASSERT_FALSE(text.empty()) << path;
     auto parsed = parse_machine_toml(text, path);
     ASSERT_TRUE(parsed) << parsed.error().to_string();
     expect_same(*parsed, m);
+    // The shipped file is what the writer writes: a user's copy starts from the same text.
+    EXPECT_EQ(machine_to_toml(m), text) << path;
+  }
+  EXPECT_EQ(names, files);
+  EXPECT_EQ(builtin_machines().front().name, "paper-bc");  // the default
+}
+
+TEST(MachineFile, ThePapersBuiltinHasThePapersGeometry) {
+  // paper-bc is the model of the paper (Fig. 2: B about -Y carrying C about -Z, both through
+  // the WCS origin, no tool length), with travel and dynamic limits added.
+  const Machine file = *builtin_machine("paper-bc");
+  const Machine paper = paper_machine();
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(file.rotary[i].name, paper.rotary[i].name);
+    EXPECT_EQ(file.rotary[i].mount, paper.rotary[i].mount);
+    EXPECT_EQ(file.rotary[i].direction, paper.rotary[i].direction);
+    EXPECT_EQ(file.rotary[i].centre, paper.rotary[i].centre);
+  }
+  EXPECT_EQ(file.tool_length_mm, paper.tool_length_mm);
+}
+
+TEST(MachineFile, TheTrunnionsAAxisRunsThroughItsDocumentedPoint) {
+  // ac-table: "A about +X through (0, 0, -80) mm": a workpiece point on that line keeps its
+  // joint position whatever A, one off it does not.
+  const Machine m = *builtin_machine("ac-table");
+  const Vec3 on(25.0, 0.0, -80.0), off(25.0, 0.0, -70.0);
+  for (double a : {-1.5, -0.4, 0.3}) {
+    EXPECT_LT((linear_for(m, on, a, 0.0) - linear_for(m, on, 0.0, 0.0)).norm(), 1e-9);
+    EXPECT_GT((linear_for(m, off, a, 0.0) - linear_for(m, off, 0.0, 0.0)).norm(), 1.0);
   }
 }
 

@@ -357,3 +357,26 @@ TEST(NcReaderModes, LinuxcncPathControl) {
 
 }  // namespace
 }  // namespace rotsync::nc
+
+namespace rotsync::nc {
+namespace {
+
+TEST(NcReaderModes, EveryWorkOffsetReadsTheProgramAsTheWcs) {
+  // G54-G59, G54.1, G59.1-G59.3 leave the path as programmed (its coordinates are the WCS);
+  // two in one block are one modal group twice; a code beside them (G54.2) is unknown.
+  const std::string body = "G1 X10 Y5 F600\nG1 Z-2\n";
+  const Program plain = testing::ok("G0 X0 Y0 Z0\n" + body, Dialect::Fanuc);
+  for (const char* g :
+       {"G54", "G54.1", "G55", "G56", "G57", "G58", "G59", "G59.1", "G59.2", "G59.3"}) {
+    const Program p = testing::ok(std::string(g) + " G0 X0 Y0 Z0\n" + body, Dialect::Fanuc);
+    ASSERT_EQ(p.path.size(), plain.path.size()) << g;
+    for (std::size_t i = 0; i < p.path.size(); ++i) {
+      EXPECT_EQ(p.path.points[i].tip, plain.path.points[i].tip) << g;
+    }
+  }
+  EXPECT_NE(testing::err("G54 G55 G0 X0\n", Dialect::Fanuc).find("work offset"), std::string::npos);
+  EXPECT_NE(testing::err("G54.2 G0 X0\n", Dialect::Fanuc).find("G54.2"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rotsync::nc
