@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "rotsync/path_storage.hpp"
@@ -511,8 +512,86 @@ void build_segment_boxes(Path& path) {
   }
 }
 
+namespace {
+
+/// The answer of `closest_point` where its search would visit one straight segment alone: the
+/// hint walked (a few steps along its run) to the segment p projects into, then the search's
+/// own tests for that start, decided without the search: the range inside the segment, or
+/// neither neighbour in the run both in the range and within the band of p·e (the search's
+/// walk conditions, its margin), and the range not reaching beyond the run (its box search).
+/// The segment's point is then the search's, with its arithmetic (Search::visit, and the
+/// search's result from it); nullopt where any test fails (the search then runs). The answer
+/// is the exact minimum either way, whichever start it had: the search, started from any
+/// hint, finds the one segment whose distance the band proves the least.
+std::optional<ClosestPoint> on_hinted_straight(const Path& path, const Vec3& p, double lo,
+                                               double hi, std::size_t& hint) {
+  const std::size_t m = path.points.size() - 1;
+  const SegmentBoxes& bx = path.boxes;
+  std::size_t k = hint;
+  if (bx.segments != m || m < 2 || k < 1 || k > m) return std::nullopt;
+  const auto& s = path.s_mm;
+  const auto& pts = path.points;
+  const SegmentBoxes::Run& run = bx.runs[bx.run_of[k - 1]];
+  double q = 0.0, len = 0.0;
+  for (int step = 0;; ++step) {
+    if (pts[k].arc >= 0) return std::nullopt;
+    len = s[k] - s[k - 1];
+    if (!(len > 0.0)) return std::nullopt;
+    q = (p - pts[k - 1].tip).dot(pts[k].tip - pts[k - 1].tip) / (len * len);
+    if (step == 4) break;
+    if (q > 1.0 && k < run.last) {
+      ++k;
+    } else if (q < 0.0 && k > run.first) {
+      --k;
+    } else {
+      break;
+    }
+  }
+  const auto in_range = [&](std::size_t j) {
+    return j >= 1 && j <= m && s[j] >= lo && s[j - 1] <= hi;
+  };
+  if (!in_range(k)) return std::nullopt;
+  const Vec3& a = pts[k - 1].tip;
+  const Vec3 ab = pts[k].tip - a;
+  const double u = std::clamp(q, 0.0, 1.0);
+  const double d2 = (p - (a + u * ab)).squaredNorm();
+  if (!(d2 < std::numeric_limits<double>::infinity())) return std::nullopt;
+  if (!(s[k - 1] < lo && hi < s[k])) {
+    const bool next = k + 1 <= run.last && in_range(k + 1);
+    const bool prev = k - 1 >= run.first && in_range(k - 1);
+    if (next || prev) {
+      const Vec3 e(run.e[0], run.e[1], run.e[2]);
+      const double pe = p.dot(e);
+      // The search's margin; the largest |coordinate| as cwiseAbs().maxCoeff() (exact).
+      const Vec3& b = pts[k].tip;
+      const double largest_p =
+          std::max(std::max(std::abs(p.x()), std::abs(p.y())), std::abs(p.z()));
+      const double largest_b =
+          std::max(std::max(std::abs(b.x()), std::abs(b.y())), std::abs(b.z()));
+      const double margin = 1e-10 * (1.0 + largest_p + largest_b) + run.bulge;
+      const double band = std::sqrt(d2) + margin;
+      if (next && pts[k].tip.dot(e) < pe + band) return std::nullopt;
+      if (prev && pts[k - 1].tip.dot(e) > pe - band) return std::nullopt;
+    }
+    if (run.first > 1 && in_range(run.first - 1)) return std::nullopt;
+    if (run.last < m && in_range(run.last + 1)) return std::nullopt;
+  }
+  hint = k;
+  ClosestPoint best;
+  best.point = a + u * ab;  // tip_at on a straight segment
+  best.s_mm = s[k - 1] + u * len;
+  best.distance_mm = std::sqrt(d2);
+  best.segment = k;
+  return best;
+}
+
+}  // namespace
+
 ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, double s_hi_mm,
                            std::size_t& hint) {
+  if (auto fast = on_hinted_straight(path, p, std::max(0.0, s_lo_mm), s_hi_mm, hint)) {
+    return *fast;
+  }
   const std::size_t m = path.points.size() - 1;
   Search sr{path, p, std::max(0.0, s_lo_mm), s_hi_mm, m};
   // Start from the previous answer, moved into the range.

@@ -214,6 +214,47 @@ TEST(ClosestPoint, RunsAdvanceAlongTheirDirection) {
   }
 }
 
+TEST(ClosestPoint, EqualsBruteForceAlongStraightRunsOfShortBlocks) {
+  // The simulation's commonest case on a CAM program: a straight line cut into short blocks
+  // (0.01-0.3 mm, a few with a kink of 1e-7 rad, far from the origin), a tip that advances a
+  // block or less per call about 1e-4-0.05 mm off the line, over a window of 1 mm either
+  // side, the hint carried: the answer (distance, segment, point) is the exact minimum, found
+  // on the segment the tip projects into (the hinted segment walked to it), also where the
+  // window reaches past the run's ends (a corner of 90 degrees at each end).
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), jitter(-1.0, 1.0);
+  std::vector<PathPoint> pts;
+  Vec3 pos(-1200.0, 340.0, -75.0);
+  const Vec3 e = Vec3(1.0, 0.3, -0.1).normalized();
+  pts.push_back({pos + Vec3(0.0, 0.0, 5.0)});  // the corner before the run
+  for (int i = 0; i < 4000; ++i) {
+    pts.push_back({pos});
+    const double kink = i % 500 == 250 ? 1e-7 : 0.0;
+    pos += (0.01 + 0.29 * u01(rng)) * (e + kink * Vec3::UnitZ()).normalized();
+  }
+  pts.push_back({pos});
+  pts.push_back({pos + Vec3(0.0, 0.0, -5.0)});  // the corner after it
+  for (auto& q : pts) q.feed_mm_s = 50.0;
+  const Path path = *make_path(std::move(pts));
+  std::size_t hint = 1;
+  int queries = 0;
+  for (double s = 0.0; s < path.length_mm(); s += 0.02 + 0.2 * u01(rng), ++queries) {
+    std::size_t h = 1;
+    const PathSample at = evaluate(path, s, h);
+    const double off = queries % 11 == 0 ? 0.05 : 1e-4 + 1e-3 * u01(rng);
+    const Vec3 p = at.tip + off * Vec3(jitter(rng), jitter(rng), jitter(rng));
+    const double lo = s - 1.0, hi = s + 1.0;
+    const ClosestPoint c = closest_point(path, p, lo, hi, hint);
+    const double ref = brute_force(path, p, std::max(0.0, lo), hi);
+    ASSERT_NEAR(c.distance_mm, ref, 1e-12) << "s " << s;
+    ASSERT_NEAR((c.point - p).norm(), c.distance_mm, 1e-12);
+    ASSERT_GE(c.s_mm, path.s_mm[c.segment - 1] - 1e-9);
+    ASSERT_LE(c.s_mm, path.s_mm[c.segment] + 1e-9);
+    ASSERT_EQ(hint, c.segment);
+  }
+  EXPECT_GT(queries, 5000);
+}
+
 TEST(ClosestPoint, WithoutHierarchyScansTheRange) {
   std::mt19937 rng(99);
   Path path = folded_path(rng, 300, 0.2);
