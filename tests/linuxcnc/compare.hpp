@@ -215,6 +215,21 @@ inline PieceComparison compare_pieces(const std::vector<Joints>& log,
   return out;
 }
 
+/// Whether expect_pieces_match would pass (nothing printed or asserted).
+inline bool pieces_match(const PieceComparison& p) {
+  const Comparison& c = p.worst;
+  return p.pieces_log == p.pieces_model && c.max_linear_mm <= 1e-3 * 1e-3 + 1e-12 &&
+         c.max_rotary_deg <= 1e-3 && p.worst_cycle_diff <= 2 && c.line_mismatches == 0 &&
+         c.motion_cycles_log > 100;
+}
+
+/// Whether expect_matches would pass (nothing printed or asserted).
+inline bool matches(const Comparison& c, double linear_mm = 1e-3 * 1e-3 + 1e-12) {
+  return c.max_linear_mm <= linear_mm && c.max_rotary_deg <= 1e-3 &&
+         std::abs(c.motion_cycles_log - c.motion_cycles_model) <= 2 && c.line_mismatches == 0 &&
+         c.motion_cycles_log > 100;
+}
+
 /// The targets per piece: 1 µm, 0.001°, every piece's motion time within 2 servo cycles.
 inline void expect_pieces_match(const PieceComparison& p, const std::string& what) {
   const Comparison& c = p.worst;
