@@ -288,6 +288,32 @@ struct Near {
   double u = 0.0, d2 = 0.0;
 };
 
+/// The unclamped parameter of p's projection on straight segment k of length len > 0.
+[[gnu::always_inline]] inline double projection(const Path& path, std::size_t k, const Vec3& p,
+                                                double len) {
+  const Vec3& a = path.points[k - 1].tip;
+  return (p - a).dot(path.points[k].tip - a) / (len * len);
+}
+
+/// The nearest point of straight segment k for the projection parameter q: q clamped to
+/// [0, 1], and its squared distance from p.
+[[gnu::always_inline]] inline Near on_straight(const Path& path, std::size_t k, const Vec3& p,
+                                               double q) {
+  const Vec3& a = path.points[k - 1].tip;
+  const double u = std::clamp(q, 0.0, 1.0);
+  return {u, (p - (a + u * (path.points[k].tip - a))).squaredNorm()};
+}
+
+/// The band walk's margin (closest_point): more than the rounding of the coordinates along
+/// a run's direction and of the distances, 1e-10 of the largest |coordinate| of p and of
+/// the walk's start point `tip`, plus the run's arc bulge.
+[[gnu::always_inline]] inline double band_margin(const Vec3& p, const Vec3& tip, double bulge) {
+  const auto largest = [](const Vec3& v) {
+    return std::max(std::max(std::abs(v.x()), std::abs(v.y())), std::abs(v.z()));
+  };
+  return 1e-10 * (1.0 + largest(p) + largest(tip)) + bulge;
+}
+
 /// Nearest point of a plane arc segment (closed form): in the arc's frame the query is at
 /// height h above the plane and distance ρ from the axis, at angle φ from the start along
 /// the sweep; d² = h² + (ρ − r)² + 4 r ρ sin²((t − φ)/2) at angle t, least at t = φ if the
@@ -389,13 +415,10 @@ struct Search {
       if (q.d2 < best_d2) best_d2 = q.d2, best_k = k, best_u = q.u;
       return q.d2;
     }
-    const Vec3& a = path.points[k - 1].tip;
-    const Vec3 ab = path.points[k].tip - a;
     const double len = path.s_mm[k] - path.s_mm[k - 1];
-    const double u = len > 0.0 ? std::clamp((p - a).dot(ab) / (len * len), 0.0, 1.0) : 0.0;
-    const double d2 = (p - (a + u * ab)).squaredNorm();
-    if (d2 < best_d2) best_d2 = d2, best_k = k, best_u = u;
-    return d2;
+    const Near q = on_straight(path, k, p, len > 0.0 ? projection(path, k, p, len) : 0.0);
+    if (q.d2 < best_d2) best_d2 = q.d2, best_k = k, best_u = q.u;
+    return q.d2;
   }
 
   /// Whether no segment of k's level-0 group (2^k_first segments, their box) can be nearer
@@ -514,6 +537,18 @@ void build_segment_boxes(Path& path) {
 
 namespace {
 
+/// closest_point's answer: `point` (tip_at u on segment k), at squared distance d2 from the
+/// query.
+[[gnu::always_inline]] inline ClosestPoint answer(const Path& path, std::size_t k, double u,
+                                                  double d2, const Vec3& point) {
+  ClosestPoint best;
+  best.point = point;
+  best.s_mm = path.s_mm[k - 1] + u * (path.s_mm[k] - path.s_mm[k - 1]);
+  best.distance_mm = std::sqrt(d2);
+  best.segment = k;
+  return best;
+}
+
 /// The answer of `closest_point` where its search would visit one straight segment alone: the
 /// hint walked (a few steps along its run) to the segment p projects into, then the search's
 /// own tests for that start, decided without the search: the range inside the segment, or
@@ -532,12 +567,12 @@ std::optional<ClosestPoint> on_hinted_straight(const Path& path, const Vec3& p, 
   const auto& s = path.s_mm;
   const auto& pts = path.points;
   const SegmentBoxes::Run& run = bx.runs[bx.run_of[k - 1]];
-  double q = 0.0, len = 0.0;
+  double q = 0.0;
   for (int step = 0;; ++step) {
     if (pts[k].arc >= 0) return std::nullopt;
-    len = s[k] - s[k - 1];
+    const double len = s[k] - s[k - 1];
     if (!(len > 0.0)) return std::nullopt;
-    q = (p - pts[k - 1].tip).dot(pts[k].tip - pts[k - 1].tip) / (len * len);
+    q = projection(path, k, p, len);
     if (step == 4) break;
     if (q > 1.0 && k < run.last) {
       ++k;
@@ -551,10 +586,8 @@ std::optional<ClosestPoint> on_hinted_straight(const Path& path, const Vec3& p, 
     return j >= 1 && j <= m && s[j] >= lo && s[j - 1] <= hi;
   };
   if (!in_range(k)) return std::nullopt;
-  const Vec3& a = pts[k - 1].tip;
-  const Vec3 ab = pts[k].tip - a;
-  const double u = std::clamp(q, 0.0, 1.0);
-  const double d2 = (p - (a + u * ab)).squaredNorm();
+  const Near near = on_straight(path, k, p, q);
+  const double u = near.u, d2 = near.d2;
   if (!(d2 < std::numeric_limits<double>::infinity())) return std::nullopt;
   if (!(s[k - 1] < lo && hi < s[k])) {
     const bool next = k + 1 <= run.last && in_range(k + 1);
@@ -562,14 +595,7 @@ std::optional<ClosestPoint> on_hinted_straight(const Path& path, const Vec3& p, 
     if (next || prev) {
       const Vec3 e(run.e[0], run.e[1], run.e[2]);
       const double pe = p.dot(e);
-      // The search's margin; the largest |coordinate| as cwiseAbs().maxCoeff() (exact).
-      const Vec3& b = pts[k].tip;
-      const double largest_p =
-          std::max(std::max(std::abs(p.x()), std::abs(p.y())), std::abs(p.z()));
-      const double largest_b =
-          std::max(std::max(std::abs(b.x()), std::abs(b.y())), std::abs(b.z()));
-      const double margin = 1e-10 * (1.0 + largest_p + largest_b) + run.bulge;
-      const double band = std::sqrt(d2) + margin;
+      const double band = std::sqrt(d2) + band_margin(p, pts[k].tip, run.bulge);
       if (next && pts[k].tip.dot(e) < pe + band) return std::nullopt;
       if (prev && pts[k - 1].tip.dot(e) > pe - band) return std::nullopt;
     }
@@ -577,12 +603,8 @@ std::optional<ClosestPoint> on_hinted_straight(const Path& path, const Vec3& p, 
     if (run.last < m && in_range(run.last + 1)) return std::nullopt;
   }
   hint = k;
-  ClosestPoint best;
-  best.point = a + u * ab;  // tip_at on a straight segment
-  best.s_mm = s[k - 1] + u * len;
-  best.distance_mm = std::sqrt(d2);
-  best.segment = k;
-  return best;
+  const Vec3& a = pts[k - 1].tip;
+  return answer(path, k, u, d2, a + u * (pts[k].tip - a));  // tip_at on a straight segment
 }
 
 }  // namespace
@@ -615,9 +637,7 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
     if ((k + 1 <= run.last && sr.in_range(k + 1)) || (k - 1 >= run.first && sr.in_range(k - 1))) {
       const Vec3 e(run.e[0], run.e[1], run.e[2]);
       const double pe = p.dot(e);
-      const double margin =
-          1e-10 * (1.0 + p.cwiseAbs().maxCoeff() + path.points[k].tip.cwiseAbs().maxCoeff()) +
-          run.bulge;
+      const double margin = band_margin(p, path.points[k].tip, run.bulge);
       const auto c = [&](std::size_t i) { return path.points[i].tip.dot(e); };
       double band = std::sqrt(d2k) + margin;
       // A group of 8 segments whose box is no nearer than the best is stepped over whole:
@@ -660,14 +680,8 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
     sr.best_k = k, sr.best_u = 0.0;
   }
   hint = sr.best_k;
-  const std::size_t kb = sr.best_k;
-  const double len = path.s_mm[kb] - path.s_mm[kb - 1];
-  ClosestPoint best;
-  best.point = tip_at(path, PathPosition{kb, sr.best_u});
-  best.s_mm = path.s_mm[kb - 1] + sr.best_u * len;
-  best.distance_mm = std::sqrt(sr.best_d2);
-  best.segment = kb;
-  return best;
+  return answer(path, sr.best_k, sr.best_u, sr.best_d2,
+                tip_at(path, PathPosition{sr.best_k, sr.best_u}));
 }
 
 double max_feed_mm_s(const Path& path) {

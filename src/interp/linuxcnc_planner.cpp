@@ -1413,7 +1413,7 @@ std::size_t LinuxcncPlanner::cruise(std::size_t max, std::array<double, 6>* worl
     const double dx = s.target - progress;
     const double disc = v_f * v_f + a_max * (2.0 * dx - v * dt) + term3;
     if (!(disc >= lim.cruise_disc)) break;
-    double p = progress + (v + v) * 0.5 * dt;  // acc = 0: the speed after the cycle is v
+    double p = progress + v * dt;  // acc = 0: (v_next + v) / 2 = v, exactly
     p = std::clamp(p, 0.0, s.target);
     // ... and check_end's on the progress after it: neither the end nor a split is near.
     const double dx_end = s.target - p;

@@ -215,16 +215,20 @@ inline PieceComparison compare_pieces(const std::vector<Joints>& log,
   return out;
 }
 
+/// The linear tolerance the comparisons assert by default: the log's 6-decimal rounding, of
+/// both series together.
+constexpr double k_log_rounding_mm = 1e-3 * 1e-3 + 1e-12;
+
 /// Whether expect_pieces_match would pass (nothing printed or asserted).
 inline bool pieces_match(const PieceComparison& p) {
   const Comparison& c = p.worst;
-  return p.pieces_log == p.pieces_model && c.max_linear_mm <= 1e-3 * 1e-3 + 1e-12 &&
+  return p.pieces_log == p.pieces_model && c.max_linear_mm <= k_log_rounding_mm &&
          c.max_rotary_deg <= 1e-3 && p.worst_cycle_diff <= 2 && c.line_mismatches == 0 &&
          c.motion_cycles_log > 100;
 }
 
 /// Whether expect_matches would pass (nothing printed or asserted).
-inline bool matches(const Comparison& c, double linear_mm = 1e-3 * 1e-3 + 1e-12) {
+inline bool matches(const Comparison& c, double linear_mm = k_log_rounding_mm) {
   return c.max_linear_mm <= linear_mm && c.max_rotary_deg <= 1e-3 &&
          std::abs(c.motion_cycles_log - c.motion_cycles_model) <= 2 && c.line_mismatches == 0 &&
          c.motion_cycles_log > 100;
@@ -241,7 +245,7 @@ inline void expect_pieces_match(const PieceComparison& p, const std::string& wha
       c.max_rotary_deg, c.worst_rotary_cycle, p.worst_cycle_diff, p.worst_rest_diff,
       c.line_mismatches);
   EXPECT_EQ(p.pieces_log, p.pieces_model) << what << ": the stops";
-  EXPECT_LE(c.max_linear_mm, 1e-3 * 1e-3 + 1e-12) << what;
+  EXPECT_LE(c.max_linear_mm, k_log_rounding_mm) << what;
   EXPECT_LE(c.max_rotary_deg, 1e-3) << what;
   EXPECT_LE(p.worst_cycle_diff, 2) << what;
   EXPECT_EQ(c.line_mismatches, 0U) << what << ": the program line column";
@@ -252,7 +256,7 @@ inline void expect_pieces_match(const PieceComparison& p, const std::string& wha
 /// Every joint within `linear_mm` (default: the log's 6-decimal rounding, both series'
 /// together) and 0.001 deg, the motion time within 2 cycles, the same program line.
 inline void expect_matches(const Comparison& c, const std::string& what,
-                           double linear_mm = 1e-3 * 1e-3 + 1e-12) {
+                           double linear_mm = k_log_rounding_mm) {
   std::printf(
       "%s: worst |joint - LinuxCNC|: %.3g mm (cycle %zu), %.3g deg (cycle %zu); "
       "motion %ld cycles in LinuxCNC, %ld in the model; %zu line mismatches\n",

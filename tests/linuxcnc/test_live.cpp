@@ -87,12 +87,17 @@ void run_in(const fs::path& dir, const std::string& ini, const fs::path& prog,
                   c.worst.max_linear_mm, c.worst.max_rotary_deg);
       return;
     }
-    const auto pc = how.pieces ? compare_pieces(lc, model, how.skip) : PieceComparison{};
-    const auto wc = how.pieces ? Comparison{} : compare_joints(lc, model);
+    PieceComparison pc;
+    Comparison wc;
+    if (how.pieces) {
+      pc = compare_pieces(lc, model, how.skip);
+    } else {
+      wc = compare_joints(lc, model);
+    }
+    const Comparison& worst = how.pieces ? pc.worst : wc;
     if (attempt == 1 && !(how.pieces ? pieces_match(pc) : matches(wc))) {
       std::printf("%s: LinuxCNC's run 1 differs (%.3g mm, %.3g deg); running it again\n",
-                  what.c_str(), how.pieces ? pc.worst.max_linear_mm : wc.max_linear_mm,
-                  how.pieces ? pc.worst.max_rotary_deg : wc.max_rotary_deg);
+                  what.c_str(), worst.max_linear_mm, worst.max_rotary_deg);
       continue;
     }
     if (how.pieces) {

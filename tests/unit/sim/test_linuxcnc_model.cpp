@@ -128,7 +128,7 @@ TEST(LinuxcncModel, MatchesLinuxcncLogsOfUsersPrograms) {
     const char* ini;
     bool stops;            // queue busters: compared piece by piece
     std::size_t skip = 0;  // cycles of each piece's start not compared (a tilted tool change)
-    double linear_mm = 1e-3 * 1e-3 + 1e-12;  // the log's rounding; issue 22's 1 um where noted
+    double linear_mm = test::k_log_rounding_mm;  // issue 22's 1 um where noted
   };
   for (const Case& c :
        {Case{"first_move_g64", "xyzbc-trt.ini", false},
