@@ -121,59 +121,6 @@ Result<void> check_on_arc(std::vector<PathPoint>& points, std::vector<PathArc>& 
 
 }  // namespace
 
-void reserve_points(std::vector<PathPoint>& points, std::size_t n) { reserve_huge(points, n); }
-
-Result<Path> make_path(std::vector<PathPoint> points, std::vector<PathArc> arcs) {
-  if (points.size() < 2) {
-    return fail(ErrorCode::InvalidArgument, "a path needs at least 2 points");
-  }
-  for (std::size_t j = 0; j < arcs.size(); ++j) {
-    ROTSYNC_TRY(check_arc(arcs[j], j));
-    arcs[j].end_offset = Vec3::Zero();
-  }
-  const bool with_rotary = points.front().rotary.has_value();
-  Path path;
-  reserve_huge(path.s_mm, points.size());
-  double s = 0.0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    PathPoint& p = points[i];
-    if (!finite(p.tip))
-      return fail(ErrorCode::InvalidArgument, where(p, i) + ": tool tip is not finite");
-    if (!finite(p.orientation) || std::abs(p.orientation.norm() - 1.0) > 1e-6) {
-      return fail(ErrorCode::InvalidArgument,
-                  where(p, i) + ": tool orientation must be a finite unit vector");
-    }
-    p.orientation.normalize();
-    if (p.rotary.has_value() != with_rotary) {
-      return fail(ErrorCode::InvalidArgument,
-                  where(p, i) + ": rotary angles must be given on every point or on none");
-    }
-    if (p.rotary && !(std::isfinite((*p.rotary)[0]) && std::isfinite((*p.rotary)[1]))) {
-      return fail(ErrorCode::InvalidArgument, where(p, i) + ": rotary angle is not finite");
-    }
-    if (i > 0) {
-      if (!(p.feed_mm_s > 0.0) || !std::isfinite(p.feed_mm_s)) {
-        return fail(ErrorCode::InvalidArgument,
-                    where(p, i) + fmt::format(": feed must be > 0 mm/min (got {} mm/min)",
-                                              p.feed_mm_s * 60.0));
-      }
-      if (p.arc >= 0) {
-        ROTSYNC_TRY(check_on_arc(points, arcs, i));
-        const PathArc& arc = arcs[static_cast<std::size_t>(p.arc)];
-        const double f0 = points[i - 1].arc == p.arc ? points[i - 1].arc_f : 0.0;
-        s += (p.arc_f - f0) * arc.length_mm();
-      } else {
-        s += (p.tip - points[i - 1].tip).norm();
-      }
-    }
-    path.s_mm.push_back(s);
-  }
-  path.points = std::move(points);
-  path.arcs = std::move(arcs);
-  build_segment_boxes(path);
-  return path;
-}
-
 Vec3 arc_tip_at(const Path& path, const PathPosition& q) {
   const PathPoint& b = path.points[q.segment];
   if (q.u <= 0.0) return path.points[q.segment - 1].tip;
@@ -289,19 +236,19 @@ struct Near {
 };
 
 /// The unclamped parameter of p's projection on straight segment k of length len > 0.
-[[gnu::always_inline]] inline double projection(const Path& path, std::size_t k, const Vec3& p,
+[[gnu::always_inline]] inline double projection(const PathPoint* pts, std::size_t k, const Vec3& p,
                                                 double len) {
-  const Vec3& a = path.points[k - 1].tip;
-  return (p - a).dot(path.points[k].tip - a) / (len * len);
+  const Vec3& a = pts[k - 1].tip;
+  return (p - a).dot(pts[k].tip - a) / (len * len);
 }
 
 /// The nearest point of straight segment k for the projection parameter q: q clamped to
 /// [0, 1], and its squared distance from p.
-[[gnu::always_inline]] inline Near on_straight(const Path& path, std::size_t k, const Vec3& p,
+[[gnu::always_inline]] inline Near on_straight(const PathPoint* pts, std::size_t k, const Vec3& p,
                                                double q) {
-  const Vec3& a = path.points[k - 1].tip;
+  const Vec3& a = pts[k - 1].tip;
   const double u = std::clamp(q, 0.0, 1.0);
-  return {u, (p - (a + u * (path.points[k].tip - a))).squaredNorm()};
+  return {u, (p - (a + u * (pts[k].tip - a))).squaredNorm()};
 }
 
 /// The band walk's margin (closest_point): more than the rounding of the coordinates along
@@ -416,7 +363,8 @@ struct Search {
       return q.d2;
     }
     const double len = path.s_mm[k] - path.s_mm[k - 1];
-    const Near q = on_straight(path, k, p, len > 0.0 ? projection(path, k, p, len) : 0.0);
+    const PathPoint* pts = path.points.data();
+    const Near q = on_straight(pts, k, p, len > 0.0 ? projection(pts, k, p, len) : 0.0);
     if (q.d2 < best_d2) best_d2 = q.d2, best_k = k, best_u = q.u;
     return q.d2;
   }
@@ -470,84 +418,209 @@ struct Search {
 
 }  // namespace
 
-void build_segment_boxes(Path& path) {
-  SegmentBoxes& bx = path.boxes;
-  bx.levels.clear();
-  bx.run_of.clear();
-  bx.runs.clear();
-  const std::size_t m = path.points.size() < 2 ? 0 : path.points.size() - 1;
-  bx.segments = 0;
-  if (m < 1 || m >= std::numeric_limits<std::uint32_t>::max()) return;
-  // One pass over the points for both: monotone runs, and the first level of boxes, a box
-  // over each 8 segments (the last over the rest), each written once as it is appended (no
-  // clearing first), huge pages asked for.
-  // Runs: a run starts at a segment of nonzero length (its direction is e) and takes the
-  // following segments while each advances along e by at least a quarter of its length
-  // (zero-length segments always join).
-  constexpr std::size_t k_span = std::size_t{1} << k_first_exponent;
-  const std::size_t boxes = (m + k_span - 1) / k_span;
-  std::vector<Box> level;
-  reserve_huge(level, boxes);
-  reserve_huge(bx.run_of, m);  // appended in order of k, once each
-  for (std::size_t k = 1; k <= m;) {
-    SegmentBoxes::Run r;
-    r.first = k;
-    Vec3 e = Vec3::Zero();
-    for (; k <= m; ++k) {
-      const Vec3& a = path.points[k - 1].tip;
-      const Vec3& b = path.points[k].tip;
+namespace {
+
+/// Builds `SegmentBoxes` segment by segment, in order of k, in one pass over the points: the
+/// monotone runs, and the first level of boxes, a box over each 8 segments (the last over
+/// the rest), each written once as it is appended (no clearing first), huge pages asked
+/// for; `finish` adds the levels above. A run starts at a segment of nonzero length (its
+/// direction is e) and takes the following segments while each advances along e by at
+/// least a quarter of its length (zero-length segments always join).
+class BoxBuilder {
+ public:
+  /// For m segments; false (nothing to build) where m < 1 or too many to index.
+  BoxBuilder(SegmentBoxes& bx, std::size_t m) : bx_(bx), m_(m) {
+    bx_.levels.clear();
+    bx_.run_of.clear();
+    bx_.runs.clear();
+    bx_.segments = 0;
+    ok_ = m >= 1 && m < std::numeric_limits<std::uint32_t>::max();
+    if (!ok_) return;
+    reserve_huge(level_, (m + k_span - 1) / k_span);
+    reserve_huge(bx_.run_of, m);  // appended in order of k, once each
+  }
+  [[nodiscard]] bool ok() const { return ok_; }
+
+  /// Segment k from a to b, of length len = (b - a).norm(), leaving its chord by `bulge`.
+  [[gnu::always_inline]] void add(std::size_t k, const Vec3& a, const Vec3& b, double len,
+                                  double bulge) {
+    if (len > 0.0) {
       const Vec3 d = b - a;
-      const double len = d.norm();
-      if (len > 0.0) {
-        if (e.isZero()) {
-          e = d / len;
-        } else if (!(d.dot(e) >= 0.25 * len)) {
-          break;
-        }
+      if (e_.isZero()) {
+        e_ = d / len;
+      } else if (!(d.dot(e_) >= 0.25 * len)) {
+        close(k - 1);
+        e_ = d / len;
       }
-      bx.run_of.push_back(static_cast<std::uint32_t>(bx.runs.size()));
-      const double bulge = arc_bulge(path, k);
-      r.bulge = std::max(r.bulge, bulge);
-      const Box x = grown(box_of(a, b), bulge);
-      if ((k - 1) % k_span == 0) {
-        level.push_back(x);
+    }
+    bx_.run_of.push_back(static_cast<std::uint32_t>(bx_.runs.size()));
+    run_.bulge = std::max(run_.bulge, bulge);
+    const Box x = grown(box_of(a, b), bulge);
+    if ((k - 1) % k_span == 0) {
+      level_.push_back(x);
+    } else {
+      level_.back() = merge(level_.back(), x);
+    }
+  }
+
+  void finish() {
+    if (!ok_) return;
+    close(m_);
+    bx_.segments = m_;
+    if (m_ < 2) return;
+    const std::size_t boxes = level_.size();
+    bx_.levels.reserve(std::bit_width(boxes) + 1);  // one level per halving, and the first
+    bx_.levels.push_back(std::move(level_));
+    while (bx_.levels.back().size() > 1) {
+      const std::vector<Box>& below = bx_.levels.back();
+      std::vector<Box> up;
+      reserve_huge(up, (below.size() + 1) / 2);
+      for (std::size_t i = 0; 2 * i < below.size(); ++i) {
+        up.push_back(2 * i + 1 < below.size() ? merge(below[2 * i], below[2 * i + 1])
+                                              : below[2 * i]);
+      }
+      bx_.levels.push_back(std::move(up));
+    }
+  }
+
+ private:
+  static constexpr std::size_t k_span = std::size_t{1} << k_first_exponent;
+
+  /// The open run ends at segment `last`; the next opens after it.
+  void close(std::size_t last) {
+    run_.last = last;
+    if (e_.isZero()) e_ = Vec3::UnitX();  // only zero-length segments: any direction
+    run_.e = {e_.x(), e_.y(), e_.z()};
+    bx_.runs.push_back(run_);
+    run_ = SegmentBoxes::Run{};
+    run_.first = last + 1;
+    e_ = Vec3::Zero();
+  }
+
+  SegmentBoxes& bx_;
+  std::size_t m_;
+  bool ok_ = false;
+  std::vector<Box> level_;
+  SegmentBoxes::Run run_{};  ///< the open run (first = 1)
+  Vec3 e_ = Vec3::Zero();    ///< its direction, zero until a segment of nonzero length
+};
+
+}  // namespace
+
+void build_segment_boxes(Path& path) {
+  const std::size_t m = path.points.size() < 2 ? 0 : path.points.size() - 1;
+  BoxBuilder bb(path.boxes, m);
+  if (!bb.ok()) return;
+  for (std::size_t k = 1; k <= m; ++k) {
+    const Vec3& a = path.points[k - 1].tip;
+    const Vec3& b = path.points[k].tip;
+    bb.add(k, a, b, (b - a).norm(), arc_bulge(path, k));
+  }
+  bb.finish();
+}
+
+void reserve_points(std::vector<PathPoint>& points, std::size_t n) { reserve_huge(points, n); }
+
+Result<Path> make_path(std::vector<PathPoint> points, std::vector<PathArc> arcs) {
+  if (points.size() < 2) {
+    return fail(ErrorCode::InvalidArgument, "a path needs at least 2 points");
+  }
+  for (std::size_t j = 0; j < arcs.size(); ++j) {
+    ROTSYNC_TRY(check_arc(arcs[j], j));
+    arcs[j].end_offset = Vec3::Zero();
+  }
+  const bool with_rotary = points.front().rotary.has_value();
+  Path path;
+  reserve_huge(path.s_mm, points.size());
+  // Without arcs, the search data is built in the same pass (the segment lengths are the
+  // chords'); with arcs, after it, once every arc's end offset is known.
+  BoxBuilder bb(path.boxes, arcs.empty() ? points.size() - 1 : 0);
+  const bool boxes_here = bb.ok();
+  double s = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    PathPoint& p = points[i];
+    if (!finite(p.tip))
+      return fail(ErrorCode::InvalidArgument, where(p, i) + ": tool tip is not finite");
+    // (As Eigen's normalize(): divided by the norm; already unit, unchanged and not written.)
+    const double on = p.orientation.norm();
+    if (!finite(p.orientation) || std::abs(on - 1.0) > 1e-6) {
+      return fail(ErrorCode::InvalidArgument,
+                  where(p, i) + ": tool orientation must be a finite unit vector");
+    }
+    if (on != 1.0) p.orientation /= on;
+    if (p.rotary.has_value() != with_rotary) {
+      return fail(ErrorCode::InvalidArgument,
+                  where(p, i) + ": rotary angles must be given on every point or on none");
+    }
+    if (p.rotary && !(std::isfinite((*p.rotary)[0]) && std::isfinite((*p.rotary)[1]))) {
+      return fail(ErrorCode::InvalidArgument, where(p, i) + ": rotary angle is not finite");
+    }
+    if (i > 0) {
+      if (!(p.feed_mm_s > 0.0) || !std::isfinite(p.feed_mm_s)) {
+        return fail(ErrorCode::InvalidArgument,
+                    where(p, i) + fmt::format(": feed must be > 0 mm/min (got {} mm/min)",
+                                              p.feed_mm_s * 60.0));
+      }
+      if (p.arc >= 0) {
+        ROTSYNC_TRY(check_on_arc(points, arcs, i));
+        const PathArc& arc = arcs[static_cast<std::size_t>(p.arc)];
+        const double f0 = points[i - 1].arc == p.arc ? points[i - 1].arc_f : 0.0;
+        s += (p.arc_f - f0) * arc.length_mm();
       } else {
-        level.back() = merge(level.back(), x);
+        const double len = (p.tip - points[i - 1].tip).norm();
+        s += len;
+        if (boxes_here) bb.add(i, points[i - 1].tip, p.tip, len, 0.0);
       }
     }
-    r.last = k - 1;
-    if (e.isZero()) e = Vec3::UnitX();  // only zero-length segments: any direction
-    r.e = {e.x(), e.y(), e.z()};
-    bx.runs.push_back(r);
+    path.s_mm.push_back(s);
   }
-  bx.segments = m;
-  if (m < 2) return;
-  bx.levels.reserve(std::bit_width(boxes) + 1);  // one level per halving, and the first
-  bx.levels.push_back(std::move(level));
-  while (bx.levels.back().size() > 1) {
-    const std::vector<Box>& below = bx.levels.back();
-    std::vector<Box> up;
-    reserve_huge(up, (below.size() + 1) / 2);
-    for (std::size_t i = 0; 2 * i < below.size(); ++i) {
-      up.push_back(2 * i + 1 < below.size() ? merge(below[2 * i], below[2 * i + 1]) : below[2 * i]);
-    }
-    bx.levels.push_back(std::move(up));
+  path.points = std::move(points);
+  path.arcs = std::move(arcs);
+  if (boxes_here) {
+    bb.finish();
+  } else {
+    build_segment_boxes(path);
   }
+  return path;
 }
 
 namespace {
 
-/// closest_point's answer: `point` (tip_at u on segment k), at squared distance d2 from the
-/// query.
-[[gnu::always_inline]] inline ClosestPoint answer(const Path& path, std::size_t k, double u,
-                                                  double d2, const Vec3& point) {
+/// An answer of the closest-point search: `point` (tip_at u on segment k), at squared
+/// distance d2 from the query.
+struct Found {
+  std::size_t k = 1;
+  double u = 0.0, d2 = 0.0;
+  Vec3 point = Vec3::Zero();
+};
+
+/// closest_point's answer from the search's.
+[[gnu::always_inline]] inline ClosestPoint answer(const Path& path, const Found& f) {
   ClosestPoint best;
-  best.point = point;
-  best.s_mm = path.s_mm[k - 1] + u * (path.s_mm[k] - path.s_mm[k - 1]);
-  best.distance_mm = std::sqrt(d2);
-  best.segment = k;
+  best.point = f.point;
+  best.s_mm = path.s_mm[f.k - 1] + f.u * (path.s_mm[f.k] - path.s_mm[f.k - 1]);
+  best.distance_mm = std::sqrt(f.d2);
+  best.segment = f.k;
   return best;
 }
+
+/// What `on_hinted_straight` reads of a path, loaded once: a block of queries keeps it in
+/// registers.
+struct StraightView {
+  const PathPoint* pts;
+  const double* s;
+  const std::uint32_t* run_of;
+  const SegmentBoxes::Run* runs;
+  std::size_t m;  ///< segments
+  bool ok;        ///< the search data is built for them
+  explicit StraightView(const Path& path)
+      : pts(path.points.data()),
+        s(path.s_mm.data()),
+        run_of(path.boxes.run_of.data()),
+        runs(path.boxes.runs.data()),
+        m(path.points.size() - 1),
+        ok(path.boxes.segments == m && m >= 2) {}
+};
 
 /// The answer of `closest_point` where its search would visit one straight segment alone: the
 /// hint walked (a few steps along its run) to the segment p projects into, then the search's
@@ -555,24 +628,25 @@ namespace {
 /// neither neighbour in the run both in the range and within the band of p·e (the search's
 /// walk conditions, its margin), and the range not reaching beyond the run (its box search).
 /// The segment's point is then the search's, with its arithmetic (Search::visit, and the
-/// search's result from it); nullopt where any test fails (the search then runs). The answer
-/// is the exact minimum either way, whichever start it had: the search, started from any
-/// hint, finds the one segment whose distance the band proves the least.
-std::optional<ClosestPoint> on_hinted_straight(const Path& path, const Vec3& p, double lo,
-                                               double hi, std::size_t& hint) {
-  const std::size_t m = path.points.size() - 1;
-  const SegmentBoxes& bx = path.boxes;
+/// search's result from it); false where any test fails (the search then runs; `hint` and
+/// `f` unchanged). The answer is the exact minimum either way, whichever start it had: the
+/// search, started from any hint, finds the one segment whose distance the band proves the
+/// least. `lo` is already clamped to >= 0.
+[[gnu::always_inline]] inline bool on_hinted_straight(const StraightView& v, const Vec3& p,
+                                                      double lo, double hi, std::size_t& hint,
+                                                      Found& f) {
+  const std::size_t m = v.m;
   std::size_t k = hint;
-  if (bx.segments != m || m < 2 || k < 1 || k > m) return std::nullopt;
-  const auto& s = path.s_mm;
-  const auto& pts = path.points;
-  const SegmentBoxes::Run& run = bx.runs[bx.run_of[k - 1]];
+  if (!v.ok || k < 1 || k > m) return false;
+  const double* s = v.s;
+  const PathPoint* pts = v.pts;
+  const SegmentBoxes::Run& run = v.runs[v.run_of[k - 1]];
   double q = 0.0;
   for (int step = 0;; ++step) {
-    if (pts[k].arc >= 0) return std::nullopt;
+    if (pts[k].arc >= 0) return false;
     const double len = s[k] - s[k - 1];
-    if (!(len > 0.0)) return std::nullopt;
-    q = projection(path, k, p, len);
+    if (!(len > 0.0)) return false;
+    q = projection(pts, k, p, len);
     if (step == 4) break;
     if (q > 1.0 && k < run.last) {
       ++k;
@@ -582,13 +656,13 @@ std::optional<ClosestPoint> on_hinted_straight(const Path& path, const Vec3& p, 
       break;
     }
   }
-  const auto in_range = [&](std::size_t j) {
+  const auto in_range = [&](std::size_t j) __attribute__((always_inline)) {
     return j >= 1 && j <= m && s[j] >= lo && s[j - 1] <= hi;
   };
-  if (!in_range(k)) return std::nullopt;
-  const Near near = on_straight(path, k, p, q);
+  if (!in_range(k)) return false;
+  const Near near = on_straight(pts, k, p, q);
   const double u = near.u, d2 = near.d2;
-  if (!(d2 < std::numeric_limits<double>::infinity())) return std::nullopt;
+  if (!(d2 < std::numeric_limits<double>::infinity())) return false;
   if (!(s[k - 1] < lo && hi < s[k])) {
     const bool next = k + 1 <= run.last && in_range(k + 1);
     const bool prev = k - 1 >= run.first && in_range(k - 1);
@@ -596,26 +670,23 @@ std::optional<ClosestPoint> on_hinted_straight(const Path& path, const Vec3& p, 
       const Vec3 e(run.e[0], run.e[1], run.e[2]);
       const double pe = p.dot(e);
       const double band = std::sqrt(d2) + band_margin(p, pts[k].tip, run.bulge);
-      if (next && pts[k].tip.dot(e) < pe + band) return std::nullopt;
-      if (prev && pts[k - 1].tip.dot(e) > pe - band) return std::nullopt;
+      if (next && pts[k].tip.dot(e) < pe + band) return false;
+      if (prev && pts[k - 1].tip.dot(e) > pe - band) return false;
     }
-    if (run.first > 1 && in_range(run.first - 1)) return std::nullopt;
-    if (run.last < m && in_range(run.last + 1)) return std::nullopt;
+    if (run.first > 1 && in_range(run.first - 1)) return false;
+    if (run.last < m && in_range(run.last + 1)) return false;
   }
   hint = k;
   const Vec3& a = pts[k - 1].tip;
-  return answer(path, k, u, d2, a + u * (pts[k].tip - a));  // tip_at on a straight segment
+  f.k = k, f.u = u, f.d2 = d2;
+  f.point = a + u * (pts[k].tip - a);  // tip_at on a straight segment
+  return true;
 }
 
-}  // namespace
-
-ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, double s_hi_mm,
-                           std::size_t& hint) {
-  if (auto fast = on_hinted_straight(path, p, std::max(0.0, s_lo_mm), s_hi_mm, hint)) {
-    return *fast;
-  }
+/// closest_point's search (docs/fine-segments.md); `lo` is already clamped to >= 0.
+Found search_closest(const Path& path, const Vec3& p, double lo, double hi, std::size_t& hint) {
   const std::size_t m = path.points.size() - 1;
-  Search sr{path, p, std::max(0.0, s_lo_mm), s_hi_mm, m};
+  Search sr{path, p, lo, hi, m};
   // Start from the previous answer, moved into the range.
   std::size_t k = std::clamp<std::size_t>(hint, 1, m);
   while (k < m && path.s_mm[k] < sr.lo) ++k;
@@ -680,8 +751,44 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
     sr.best_k = k, sr.best_u = 0.0;
   }
   hint = sr.best_k;
-  return answer(path, sr.best_k, sr.best_u, sr.best_d2,
-                tip_at(path, PathPosition{sr.best_k, sr.best_u}));
+  return Found{sr.best_k, sr.best_u, sr.best_d2, tip_at(path, PathPosition{sr.best_k, sr.best_u})};
+}
+
+}  // namespace
+
+ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, double s_hi_mm,
+                           std::size_t& hint) {
+  const double lo = std::max(0.0, s_lo_mm);
+  Found f;
+  if (on_hinted_straight(StraightView(path), p, lo, s_hi_mm, hint, f)) return answer(path, f);
+  return answer(path, search_closest(path, p, lo, s_hi_mm, hint));
+}
+
+void closest_points(const Path& path, const ClosestQueries& in, std::size_t& hint,
+                    const ClosestColumns& out) {
+  // Everything in locals, the outputs restrict: a store to them does not make the loop
+  // reload the path's arrays or the hint.
+  const StraightView v(path);
+  const double* s = v.s;
+  const double *px = in.x, *py = in.y, *pz = in.z, *plo = in.s_lo_mm, *phi = in.s_hi_mm;
+  double* __restrict ox = out.x;
+  double* __restrict oy = out.y;
+  double* __restrict oz = out.z;
+  double* __restrict os = out.s_mm;
+  double* __restrict od = out.d2;
+  std::size_t* __restrict og = out.segment;
+  std::size_t k = hint;
+  for (std::size_t i = 0; i < in.n; ++i) {
+    const Vec3 p(px[i], py[i], pz[i]);
+    const double lo = std::max(0.0, plo[i]), hi = phi[i];
+    Found f;
+    if (!on_hinted_straight(v, p, lo, hi, k, f)) f = search_closest(path, p, lo, hi, k);
+    ox[i] = f.point.x(), oy[i] = f.point.y(), oz[i] = f.point.z();
+    os[i] = s[f.k - 1] + f.u * (s[f.k] - s[f.k - 1]);
+    od[i] = f.d2;
+    og[i] = f.k;
+  }
+  hint = k;
 }
 
 double max_feed_mm_s(const Path& path) {

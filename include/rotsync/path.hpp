@@ -247,6 +247,32 @@ struct ClosestPoint {
 [[nodiscard]] ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm,
                                          double s_hi_mm, std::size_t& hint);
 
+/// Queries of `closest_points`: n points, each with its own range [s_lo, s_hi], as columns.
+struct ClosestQueries {
+  const double* x = nullptr;
+  const double* y = nullptr;
+  const double* z = nullptr;
+  const double* s_lo_mm = nullptr;
+  const double* s_hi_mm = nullptr;
+  std::size_t n = 0;
+};
+/// Where `closest_points` writes its answers, element i for query i.
+struct ClosestColumns {
+  double* x = nullptr;  ///< the closest point
+  double* y = nullptr;
+  double* z = nullptr;
+  double* s_mm = nullptr;          ///< its path length
+  double* d2 = nullptr;            ///< its squared distance (distance_mm = std::sqrt(d2))
+  std::size_t* segment = nullptr;  ///< its segment
+};
+/// closest_point of each query in turn, the hint carried from one to the next: answer i is
+/// what closest_point(path, p_i, s_lo_i, s_hi_i, hint) returns after queries 0..i-1, bit for
+/// bit, its distance as the square whose root closest_point returns. One call per block of
+/// queries (the simulator's 256 cycles) keeps the common case, a point near a straight run,
+/// in one loop.
+void closest_points(const Path& path, const ClosestQueries& in, std::size_t& hint,
+                    const ClosestColumns& out);
+
 /// Highest programmed feed of the path's feed segments (of all segments if none is a feed),
 /// mm/s: the feed at which constant-acceleration stages are resolved.
 [[nodiscard]] double max_feed_mm_s(const Path& path);

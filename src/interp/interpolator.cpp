@@ -12,22 +12,21 @@
 namespace rotsync::interp {
 
 Interpolator::Interpolator(const Path& path, const InterpConfig& cfg) : path_(&path), cfg_(cfg) {
-  // Written once, first touch: huge pages asked for, no clearing before (resize would).
-  for (std::vector<double>* v : {&seg_t_, &depart_t_}) {
-    v->reserve(path.size());
-    advise_huge_pages(v->data(), v->capacity() * sizeof(double));
-  }
+  // Written once, first touch: huge pages asked for, no clearing before (resize would). The
+  // arrival times are not kept: arrive_time computes one with the same expression.
+  depart_t_.reserve(path.size());
+  advise_huge_pages(depart_t_.data(), depart_t_.capacity() * sizeof(double));
   auto hold = [&](std::size_t i) {
     const PathPoint& p = path.points[i];
     return p.dwell_s + (p.exact_stop ? cfg_.exact_stop_s : 0.0);
   };
-  seg_t_.push_back(0.0);
   depart_t_.push_back(hold(0));
+  double arrive = 0.0;
   for (std::size_t i = 1; i < path.size(); ++i) {
-    const double len = path.s_mm[i] - path.s_mm[i - 1];
-    seg_t_.push_back(depart_t_[i - 1] + len / path.points[i].feed_mm_s);
-    depart_t_.push_back(seg_t_[i] + hold(i));
+    arrive = arrival(i);
+    depart_t_.push_back(arrive + hold(i));
   }
+  end_t_ = arrive;
   const double total = depart_t_.back() + cfg_.settle_s;
   cycles_ = std::ceil(total / cfg_.cycle_s - 1e-9) + 1.0;
   if (!(cycles_ >= 1.0)) cycles_ = std::numeric_limits<double>::infinity();  // NaN: unbounded
@@ -74,7 +73,7 @@ Result<Interpolator> Interpolator::create(const Path& path, const InterpConfig& 
 double Interpolator::time_at(double s_mm) const {
   const auto& s = path_->s_mm;
   if (s_mm <= 0.0) return depart_t_.front();
-  if (s_mm >= s.back()) return seg_t_.back();
+  if (s_mm >= s.back()) return end_t_;
   const auto it = std::upper_bound(s.begin(), s.end(), s_mm);
   const std::size_t k = static_cast<std::size_t>(it - s.begin());
   return depart_t_[k - 1] + (s_mm - s[k - 1]) / path_->points[k].feed_mm_s;
@@ -85,8 +84,8 @@ bool Interpolator::next(RefSample& out) { return advance(out); }
 std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
   // `advance` cycle by cycle, with the segment's data read once per run of cycles on it.
   std::size_t n = 0;
-  const std::size_t segs = seg_t_.size();
-  const double t_end = seg_t_.back(), length = path_->length_mm();
+  const std::size_t segs = depart_t_.size();
+  const double t_end = end_t_, length = path_->length_mm();
   while (n < max && index_ < count_) {
     const double t0 = static_cast<double>(index_) * cfg_.cycle_s;
     while (seg_ + 1 < segs && t0 >= depart_t_[seg_]) ++seg_;
@@ -114,11 +113,11 @@ std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
 inline bool Interpolator::advance(RefSample& out) {
   if (index_ >= count_) return false;
   const double t = static_cast<double>(index_) * cfg_.cycle_s;
-  const std::size_t n = seg_t_.size();
+  const std::size_t n = depart_t_.size();
   // Stay on a segment through the standstill at its end point (dwell, exact stop).
   while (seg_ + 1 < n && t >= depart_t_[seg_]) ++seg_;
   double s;
-  if (t >= seg_t_.back()) {
+  if (t >= end_t_) {
     s = path_->length_mm();
   } else {
     s = path_->s_mm[seg_ - 1] +

@@ -99,11 +99,12 @@ struct Block {
   Lane s_ref;                ///< the reference's path length (r[i].s_mm as one array)
   Lane t;                    ///< the cycle's time (r[i].t_s)
   Lane s_lo, s_hi;           ///< range of the closest-point search
-  /// Stage 3b: the closest points of the whole block when every range lies inside the
-  /// hinted straight segment (`near_all`), else each is searched in stage 4.
-  bool near_all = false;
-  std::array<Lane, 3> near;  ///< the closest point
-  Lane near_s, near_d2;      ///< its path length and squared distance
+  /// Stage 3b: the closest points of the whole block; `near_one` where every one is on the
+  /// hinted straight segment (every range lies inside it).
+  bool near_one = false;
+  std::array<Lane, 3> near;                   ///< the closest point
+  Lane near_s, near_d2;                       ///< its path length and squared distance
+  std::array<std::size_t, k_block> near_seg;  ///< its segment
   /// Stage 4's results as columns (SampleColumns; the commanded axes are `cmd`).
   Lane err, err_act;
   std::array<int, k_block> line, ref_line;
@@ -200,8 +201,26 @@ struct Simulator::Workspace {
     const std::size_t count = gen->next_block(b.r.data(), k_block);
     for (std::size_t i = 0; i < count; ++i) b.s_ref[i] = b.r[i].s_mm, b.t[i] = b.r[i].t_s;
     std::size_t n = programmed && programmed_block(count) ? count : 0;
+    const auto& sm = path.s_mm;
     for (; n < count; ++n) {
       const interp::RefSample& r = b.r[n];
+      // The generator's segment, where s lies strictly inside it: the one position_at finds
+      // from any hint (on a boundary the hint decides: it stays).
+      const std::size_t rk = r.segment;
+      if (rk >= 1 && rk < sm.size() && sm[rk - 1] < r.s_mm && r.s_mm < sm[rk]) {
+        hint_ref = rk;
+        const PathPoint &pa = path.points[rk - 1], &pb = path.points[rk];
+        if (programmed && pb.arc < 0) {
+          // position, tip_at and rotary_at as programmed_block computes them (s inside).
+          const double f = (r.s_mm - sm[rk - 1]) / (sm[rk] - sm[rk - 1]);
+          b.ref[0][n] = pa.tip.x() + f * (pb.tip.x() - pa.tip.x());
+          b.ref[1][n] = pa.tip.y() + f * (pb.tip.y() - pa.tip.y());
+          b.ref[2][n] = pa.tip.z() + f * (pb.tip.z() - pa.tip.z());
+          b.ref[3][n] = (*pa.rotary)[0] + f * ((*pb.rotary)[0] - (*pa.rotary)[0]);
+          b.ref[4][n] = (*pa.rotary)[1] + f * ((*pb.rotary)[1] - (*pa.rotary)[1]);
+          continue;
+        }
+      }
       if (programmed) {
         const PathPosition q = position(r.s_mm, hint_ref);
         const Vec3 tip = tip_at(path, q);
@@ -235,7 +254,10 @@ struct Simulator::Workspace {
     const auto& s = path.s_mm;
     if (k < 1 || k >= s.size() || path.points[k].arc >= 0) return false;
     const double s0 = s[k - 1], s1 = s[k], len = s1 - s0, length = path.length_mm();
-    if (!(len > 0.0)) return false;
+    if (!(len > 0.0) || n == 0) return false;
+    // (The block's last s beyond the segment decides it at once: fine blocks.)
+    const double last = std::clamp(b.s_ref[n - 1], 0.0, length);
+    if (!((s0 <= last) & (last <= s1))) return false;
     Lane& u = b.s_lo;  // scratch until stage 2 sets it
     long outside = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -382,30 +404,38 @@ struct Simulator::Workspace {
                    trig(), n);
   }
 
-  /// Stage 3b: `nearest` of every tip of the block in one loop where each range lies inside
-  /// the hinted straight segment k (nearest's fast case, the same arithmetic element by
-  /// element: the closest point of segment k, the hint left at k); else near_all is false.
+  /// Stage 3b: the closest point of every tip of the block (`nearest`'s answers, bit for
+  /// bit, the hint carried from cycle to cycle). Where each range lies inside the hinted
+  /// straight segment k (nearest's fast case), one vectorised loop with its arithmetic
+  /// element by element (the hint left at k: `near_one`); else `closest_points`.
   void near_block(std::size_t n) {
     Block& b = *block;
-    b.near_all = false;
+    b.near_one = false;
     const std::size_t k = hint_near;
     const auto& s = path.s_mm;
-    if (k < 1 || k >= s.size() || path.points[k].arc >= 0) return;
-    const double s0 = s[k - 1], s1 = s[k];
-    long outside = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double lo = std::max(0.0, b.s_lo[i]);
-      outside += static_cast<long>(!((s0 < lo) & (b.s_hi[i] < s1)));
+    double *nx = b.near[0].data(), *ny = b.near[1].data(), *nz = b.near[2].data();
+    double *ns = b.near_s.data(), *nd = b.near_d2.data();
+    const double *px = b.tip[0].data(), *py = b.tip[1].data(), *pz = b.tip[2].data();
+    long outside = 1;
+    if (k >= 1 && k < s.size() && path.points[k].arc < 0) {
+      outside = 0;
+      const double s0 = s[k - 1], s1 = s[k];
+      for (std::size_t i = 0; i < n; ++i) {
+        const double lo = std::max(0.0, b.s_lo[i]);
+        outside += static_cast<long>(!((s0 < lo) & (b.s_hi[i] < s1)));
+      }
     }
-    if (outside != 0) return;
+    if (outside != 0) {
+      closest_points(path, ClosestQueries{px, py, pz, b.s_lo.data(), b.s_hi.data(), n}, hint_near,
+                     ClosestColumns{nx, ny, nz, ns, nd, b.near_seg.data()});
+      return;
+    }
+    const double s0 = s[k - 1], s1 = s[k];
     const Vec3& a = path.points[k - 1].tip;
     const Vec3 ab = path.points[k].tip - a;
     const double len = s1 - s0;  // > 0: the range lies inside
     const double len2 = len * len;
     const double ax = a.x(), ay = a.y(), az = a.z(), bx = ab.x(), by = ab.y(), bz = ab.z();
-    const double *px = b.tip[0].data(), *py = b.tip[1].data(), *pz = b.tip[2].data();
-    double *nx = b.near[0].data(), *ny = b.near[1].data(), *nz = b.near[2].data();
-    double *ns = b.near_s.data(), *nd = b.near_d2.data();
     for (std::size_t i = 0; i < n; ++i) {
       const double dot = (px[i] - ax) * bx + (py[i] - ay) * by + (pz[i] - az) * bz;
       const double q = dot / len2;
@@ -420,19 +450,19 @@ struct Simulator::Workspace {
       ns[i] = s0 + u * len;
       nd[i] = d2;  // its root in near_of (a root here would keep the loop scalar: errno)
     }
+    std::fill_n(b.near_seg.begin(), n, k);
     // A non-finite tip gives a non-finite distance here as there: measure fails on it.
-    b.near_all = true;
+    b.near_one = true;
   }
 
-  /// The closest point of cycle i's tip: stage 3b's, else `nearest`.
-  [[nodiscard]] ClosestPoint near_of(std::size_t i, const Vec3& tip) {
+  /// The closest point of cycle i's tip (stage 3b's).
+  [[nodiscard]] ClosestPoint near_of(std::size_t i) const {
     const Block& b = *block;
-    if (!b.near_all) return nearest(tip, b.s_lo[i], b.s_hi[i], hint_near);
     ClosestPoint cp;
     cp.point = Vec3(b.near[0][i], b.near[1][i], b.near[2][i]);
     cp.s_mm = b.near_s[i];
     cp.distance_mm = std::sqrt(b.near_d2[i]);
-    cp.segment = hint_near;
+    cp.segment = b.near_seg[i];
     return cp;
   }
 
@@ -462,7 +492,7 @@ struct Simulator::Workspace {
     Block& b = *block;
     const interp::RefSample& r = b.r[i];
     const Vec3 tip(b.tip[0][i], b.tip[1][i], b.tip[2][i]);
-    const ClosestPoint cp = near_of(i, tip);
+    const ClosestPoint cp = near_of(i);
     const double error = cfg.error_dir ? (tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
     // A non-finite tip makes its distance to the path non-finite.
     if (!std::isfinite(error) || !std::isfinite(cp.distance_mm)) {
@@ -527,7 +557,7 @@ struct Simulator::Workspace {
   }
 
   /// Stage 4 without a sample or a servo for cycles first.. n - 1 of a block whose closest
-  /// points stage 3b found (near_all): `measure`'s arithmetic element by element, its stats
+  /// points stage 3b found: `measure`'s arithmetic element by element, its stats
   /// from the block's extremes (the first cycle that reaches the block's largest |error|, as
   /// measure's strict comparison keeps). False, with nothing changed, where a value is not
   /// finite (measure then reports the cycle).
@@ -554,7 +584,13 @@ struct Simulator::Workspace {
              static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(d2[i]) & k_exp) == k_exp);
     }
     if (bad != 0) return false;
-    const int line = path.points[hint_near].source_line;
+    const std::size_t* near_seg = b.near_seg.data();
+    if (b.near_one) {
+      std::fill(b.line.begin() + first, b.line.begin() + n,
+                path.points[near_seg[first]].source_line);
+    } else {
+      for (std::size_t i = first; i < n; ++i) b.line[i] = path.points[near_seg[i]].source_line;
+    }
     const double t_rapid = st.motion_time_s - 1e-9;
     double worst = -1.0;
     std::size_t rapid_count = 0;
@@ -564,7 +600,6 @@ struct Simulator::Workspace {
                     !(seg0 > 0 && path.points[seg0].motion == Motion::Rapid);
     for (std::size_t i = first; i < n; ++i) one_feed &= b.r[i].segment == seg0;
     if (one_feed) {
-      std::fill(b.line.begin() + first, b.line.begin() + n, line);
       std::fill(b.ref_line.begin() + first, b.ref_line.begin() + n, path.points[seg0].source_line);
       std::fill(b.rapid.begin() + first, b.rapid.begin() + n, false);
       for (std::size_t i = first; i < n; ++i) {
@@ -577,7 +612,6 @@ struct Simulator::Workspace {
       const PathPoint& pt = path.points[seg];
       const bool rapid = seg > 0 && pt.motion == Motion::Rapid && b.r[i].t_s < t_rapid;
       rapid_count += rapid;
-      b.line[i] = line;
       b.ref_line[i] = pt.source_line;
       b.rapid[i] = rapid;
       const double e = rapid ? -1.0 : std::abs(err[i]);
@@ -591,8 +625,8 @@ struct Simulator::Workspace {
       st.max_abs_error_mm = worst;
       st.max_abs_error_t_s = b.r[i].t_s;
       st.max_abs_error_s_mm = b.near_s[i];
-      st.max_abs_error_line = line;
-      st.max_abs_error_block = path.points[hint_near].block_number;
+      st.max_abs_error_line = b.line[i];
+      st.max_abs_error_block = path.points[near_seg[i]].block_number;
     }
     return true;
   }
@@ -777,7 +811,7 @@ Result<SimStats> Simulator::run_columns(const SampleColumnsSink& columns,
       if (!*more) break;
     }
     const std::size_t first = w.i_block;
-    if (!samples && !w.with_servo && w.block->near_all && w.measure_block(first, w.n_block)) {
+    if (!samples && !w.with_servo && w.measure_block(first, w.n_block)) {
       w.i_block = w.n_block;
     }
     for (; w.i_block < w.n_block; ++w.i_block) {

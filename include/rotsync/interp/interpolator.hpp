@@ -39,7 +39,7 @@ class Interpolator final : public ReferenceGenerator {
   /// Duration of the motion (without the standstill), s.
   [[nodiscard]] double motion_time_s() const noexcept override { return depart_t_.back(); }
   /// Time at which the reference arrives at path point i, s.
-  [[nodiscard]] double arrive_time(std::size_t i) const { return seg_t_[i]; }
+  [[nodiscard]] double arrive_time(std::size_t i) const { return i == 0 ? 0.0 : arrival(i); }
   /// Time at which the reference leaves path point i (after its dwell and exact stop), s.
   [[nodiscard]] double depart_time(std::size_t i) const { return depart_t_[i]; }
   /// Number of cycles `next` yields in all.
@@ -54,8 +54,13 @@ class Interpolator final : public ReferenceGenerator {
  private:
   const Path* path_;
   InterpConfig cfg_;
-  std::vector<double> seg_t_;     ///< time of arrival at each path point, s
   std::vector<double> depart_t_;  ///< time of departure from each path point, s
+  double end_t_ = 0.0;            ///< time of arrival at the last point, s
+  /// Time of arrival at path point i >= 1, s: the departure from the one before plus the
+  /// segment's length at its feed.
+  [[nodiscard]] double arrival(std::size_t i) const {
+    return depart_t_[i - 1] + (path_->s_mm[i] - path_->s_mm[i - 1]) / path_->points[i].feed_mm_s;
+  }
   std::size_t count_ = 0;
   double cycles_ = 0.0;
   std::size_t index_ = 0;

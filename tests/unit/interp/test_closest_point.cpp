@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "rotsync/path.hpp"
 
@@ -312,3 +315,131 @@ TEST(ClosestPoint, APointTooFarForItsSquaredDistanceGetsTheStartSegmentAtInfinit
 }
 
 }  // namespace
+
+namespace {
+
+/// Queries as the simulator makes them: a tip that advances about one block per query
+/// along the path, off it by a small error (now and then a large one, or not finite), over a
+/// window of 1 mm either side (the start of the path clamped by closest_point itself).
+struct Queries {
+  std::vector<double> x, y, z, lo, hi;
+};
+Queries walk_along(const Path& path, std::mt19937& rng, double step) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0), jitter(-1.0, 1.0);
+  Queries q;
+  for (double s = 0.0; s < path.length_mm(); s += step * (0.5 + u01(rng))) {
+    std::size_t h = 1;
+    const PathSample at = evaluate(path, s, h);
+    const std::size_t i = q.x.size();
+    const double off = i % 97 == 0 ? 2.0 : (i % 13 == 0 ? 0.05 : 1e-3 * u01(rng));
+    Vec3 p = at.tip + off * Vec3(jitter(rng), jitter(rng), jitter(rng));
+    if (i == 333) p.x() = std::numeric_limits<double>::quiet_NaN();
+    q.x.push_back(p.x()), q.y.push_back(p.y()), q.z.push_back(p.z());
+    q.lo.push_back(s - 1.0), q.hi.push_back(s + 1.0);
+  }
+  return q;
+}
+
+/// Bit for bit the same double (NaN equal to NaN).
+bool same(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+}  // namespace
+
+TEST(ClosestPoint, ClosestPointsOfABlockAreClosestPointsOneByOne) {
+  // `closest_points` answers a block of queries in one call: each answer must be what
+  // closest_point gives for that query after the ones before it, bit for bit (the hint
+  // carried), and so the exact minimum of the brute-force scan: on fine straight blocks, on
+  // fine curves with corners, on a folded path (far-apart parts close), with arcs, and for
+  // a query that is not finite.
+  std::mt19937 rng(20261224);
+  std::vector<Path> paths;
+  paths.push_back(fine_path(rng, 4000));
+  paths.push_back(folded_path(rng, 2000, 0.1));
+  {
+    std::vector<PathPoint> pts;
+    Vec3 pos(-1200.0, 340.0, -75.0);
+    const Vec3 e = Vec3(1.0, 0.3, -0.1).normalized();
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    for (int i = 0; i < 3000; ++i) pts.push_back({pos}), pos += (0.05 + 0.1 * u01(rng)) * e;
+    for (auto& p : pts) p.feed_mm_s = 50.0;
+    paths.push_back(*make_path(std::move(pts)));
+  }
+  {
+    // A quarter circle of radius 5 mm as an arc, between two straight blocks.
+    PathArc arc;
+    arc.centre = Vec3(0.0, 0.0, 0.0), arc.e1 = Vec3::UnitX(), arc.e2 = Vec3::UnitY();
+    arc.radius = 5.0, arc.sweep = 0.5 * 3.14159265358979323846;
+    std::vector<PathPoint> pts(5);
+    pts[0].tip = Vec3(5.0, -3.0, 0.0), pts[1].tip = Vec3(5.0, 0.0, 0.0);
+    for (int j = 2; j <= 3; ++j) {
+      const double f = (j - 1) / 2.0;
+      pts[j].tip = arc.at(f), pts[j].arc = 0, pts[j].arc_f = f;
+    }
+    pts[4].tip = Vec3(-3.0, 5.0, 0.0);
+    for (auto& p : pts) p.feed_mm_s = 10.0;
+    paths.push_back(*make_path(std::move(pts), {arc}));
+  }
+  for (std::size_t which = 0; which < paths.size(); ++which) {
+    const Path& path = paths[which];
+    const Queries q = walk_along(path, rng, which == 3 ? 0.02 : 0.1);
+    const std::size_t n = q.x.size();
+    ASSERT_GT(n, 200U);
+    std::vector<double> x(n), y(n), z(n), s(n), d2(n);
+    std::vector<std::size_t> seg(n);
+    std::size_t hint_block = 1, hint_one = 1;
+    // In blocks of 256 (the simulator's) and a ragged last one.
+    for (std::size_t first = 0; first < n; first += 256) {
+      const std::size_t m = std::min<std::size_t>(256, n - first);
+      closest_points(
+          path,
+          ClosestQueries{&q.x[first], &q.y[first], &q.z[first], &q.lo[first], &q.hi[first], m},
+          hint_block,
+          ClosestColumns{&x[first], &y[first], &z[first], &s[first], &d2[first], &seg[first]});
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 p(q.x[i], q.y[i], q.z[i]);
+      const ClosestPoint c = closest_point(path, p, q.lo[i], q.hi[i], hint_one);
+      ASSERT_TRUE(same(x[i], c.point.x()) && same(y[i], c.point.y()) && same(z[i], c.point.z()))
+          << "path " << which << " query " << i;
+      ASSERT_TRUE(same(s[i], c.s_mm)) << "path " << which << " query " << i;
+      ASSERT_TRUE(same(std::sqrt(d2[i]), c.distance_mm)) << "path " << which << " query " << i;
+      ASSERT_EQ(seg[i], c.segment) << "path " << which << " query " << i;
+      if (which != 3 && std::isfinite(p.x())) {  // (the brute force knows straight segments)
+        ASSERT_NEAR(std::sqrt(d2[i]), brute_force(path, p, std::max(0.0, q.lo[i]), q.hi[i]), 1e-12)
+            << "path " << which << " query " << i;
+      }
+    }
+    EXPECT_EQ(hint_block, hint_one);
+  }
+}
+
+TEST(ClosestPoint, MakePathBuildsTheSearchDataThatBuildSegmentBoxesBuilds) {
+  // make_path builds the runs and boxes in its own pass over the points (no arcs); they must
+  // be what build_segment_boxes builds from the finished path, element for element.
+  std::mt19937 rng(7);
+  for (const Path& made : {fine_path(rng, 3001), folded_path(rng, 1234, 0.2),
+                           folded_path(rng, 9, 0.5), folded_path(rng, 2, 1.0)}) {
+    Path rebuilt = made;
+    build_segment_boxes(rebuilt);
+    const SegmentBoxes &a = made.boxes, &b = rebuilt.boxes;
+    ASSERT_EQ(a.segments, b.segments);
+    ASSERT_EQ(a.run_of, b.run_of);
+    ASSERT_EQ(a.runs.size(), b.runs.size());
+    for (std::size_t r = 0; r < a.runs.size(); ++r) {
+      EXPECT_EQ(a.runs[r].first, b.runs[r].first);
+      EXPECT_EQ(a.runs[r].last, b.runs[r].last);
+      EXPECT_EQ(a.runs[r].e, b.runs[r].e);
+      EXPECT_EQ(a.runs[r].bulge, b.runs[r].bulge);
+    }
+    ASSERT_EQ(a.levels.size(), b.levels.size());
+    for (std::size_t l = 0; l < a.levels.size(); ++l) {
+      ASSERT_EQ(a.levels[l].size(), b.levels[l].size());
+      for (std::size_t i = 0; i < a.levels[l].size(); ++i) {
+        EXPECT_EQ(a.levels[l][i].lo, b.levels[l][i].lo);
+        EXPECT_EQ(a.levels[l][i].hi, b.levels[l][i].hi);
+      }
+    }
+  }
+}
