@@ -457,14 +457,16 @@ class BoxBuilder {
     run_.bulge = std::max(run_.bulge, bulge);
     const Box x = grown(box_of(a, b), bulge);
     if ((k - 1) % k_span == 0) {
-      level_.push_back(x);
+      if (k > 1) level_.push_back(open_);
+      open_ = x;
     } else {
-      level_.back() = merge(level_.back(), x);
+      open_ = merge(open_, x);
     }
   }
 
   void finish() {
     if (!ok_) return;
+    level_.push_back(open_);
     close(m_);
     bx_.segments = m_;
     if (m_ < 2) return;
@@ -501,6 +503,7 @@ class BoxBuilder {
   std::size_t m_;
   bool ok_ = false;
   std::vector<Box> level_;
+  Box open_{};               ///< the box of the group of segments being added (not yet in level_)
   SegmentBoxes::Run run_{};  ///< the open run (first = 1)
   Vec3 e_ = Vec3::Zero();    ///< its direction, zero until a segment of nonzero length
 };
@@ -537,7 +540,8 @@ Result<Path> make_path(std::vector<PathPoint> points, std::vector<PathArc> arcs)
   BoxBuilder bb(path.boxes, arcs.empty() ? points.size() - 1 : 0);
   const bool boxes_here = bb.ok();
   double s = 0.0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  const std::size_t n = points.size();
+  for (std::size_t i = 0; i < n; ++i) {
     PathPoint& p = points[i];
     if (!finite(p.tip))
       return fail(ErrorCode::InvalidArgument, where(p, i) + ": tool tip is not finite");

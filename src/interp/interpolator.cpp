@@ -24,7 +24,9 @@ Interpolator::Interpolator(const Path& path, const InterpConfig& cfg) : path_(&p
   double arrive = 0.0;
   for (std::size_t i = 1; i < path.size(); ++i) {
     arrive = arrival(i);
-    depart_t_.push_back(arrive + hold(i));
+    // (arrive + 0 is arrive, arrive >= 0: the sum only where there is a hold.)
+    const double h = hold(i);
+    depart_t_.push_back(h != 0.0 ? arrive + h : arrive);
   }
   end_t_ = arrive;
   const double total = depart_t_.back() + cfg_.settle_s;
@@ -82,31 +84,37 @@ double Interpolator::time_at(double s_mm) const {
 bool Interpolator::next(RefSample& out) { return advance(out); }
 
 std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
-  // `advance` cycle by cycle, with the segment's data read once per run of cycles on it.
-  std::size_t n = 0;
+  // `advance` cycle by cycle, with the segment's data kept until the reference leaves it
+  // (read again only then: once per cycle on fine blocks, once per run of cycles on long
+  // ones).
   const std::size_t segs = depart_t_.size();
   const double t_end = end_t_, length = path_->length_mm();
-  while (n < max && index_ < count_) {
-    const double t0 = static_cast<double>(index_) * cfg_.cycle_s;
-    while (seg_ + 1 < segs && t0 >= depart_t_[seg_]) ++seg_;
-    // The cycles before the reference leaves this segment (advance's loop would move on).
-    const double leave =
-        seg_ + 1 < segs ? depart_t_[seg_] : std::numeric_limits<double>::infinity();
-    const double d0 = depart_t_[seg_ - 1], s0 = path_->s_mm[seg_ - 1];
-    const double s1 = path_->s_mm[seg_], feed = path_->points[seg_].feed_mm_s;
-    const std::size_t stop = std::min(count_, index_ + (max - n));
-    std::size_t i = index_;
-    for (; i < stop; ++i, ++n) {
-      const double t = static_cast<double>(i) * cfg_.cycle_s;
-      if (t >= leave) break;
-      RefSample& o = out[n];
-      o.index = i;
-      o.t_s = t;
-      o.s_mm = t >= t_end ? length : std::min(s0 + std::max(0.0, t - d0) * feed, s1);
-      o.segment = t > d0 ? seg_ : seg_ - 1;
-    }
-    index_ = i;
+  const std::size_t stop = std::min(count_, index_ + max);
+  if (index_ >= stop) return 0;
+  const double* const depart = depart_t_.data();
+  const double* const sm = path_->s_mm.data();
+  const PathPoint* const pts = path_->points.data();
+  double leave = 0.0, d0 = 0.0, s0 = 0.0, s1 = 0.0, feed = 0.0;
+  std::size_t seg = seg_;
+  // The segment the reference is on at time t, and its data.
+  const auto enter = [&](double t) {
+    while (seg + 1 < segs && t >= depart[seg]) ++seg;
+    leave = seg + 1 < segs ? depart[seg] : std::numeric_limits<double>::infinity();
+    d0 = depart[seg - 1], s0 = sm[seg - 1], s1 = sm[seg], feed = pts[seg].feed_mm_s;
+  };
+  enter(static_cast<double>(index_) * cfg_.cycle_s);
+  std::size_t n = 0;
+  for (std::size_t i = index_; i < stop; ++i, ++n) {
+    const double t = static_cast<double>(i) * cfg_.cycle_s;
+    if (t >= leave) enter(t);
+    RefSample& o = out[n];
+    o.index = i;
+    o.t_s = t;
+    o.s_mm = t >= t_end ? length : std::min(s0 + std::max(0.0, t - d0) * feed, s1);
+    o.segment = t > d0 ? seg : seg - 1;
   }
+  seg_ = seg;
+  index_ = stop;
   return n;
 }
 
