@@ -8,6 +8,10 @@ namespace rotsync::analysis {
 WorstBlocks::WorstBlocks(const Path& path, std::size_t n) : path_(&path), n_(n) {}
 
 void WorstBlocks::Kept::offer(const BlockError& b, std::size_t n) {
+  // With n kept, a run no worse than the least of them changes nothing: a line not kept
+  // would not count, and a kept line's entry is no better than the least, so this run does
+  // not exceed it (the test below, without the look-up).
+  if (order.size() == n && !Worse{}(b, *order.rbegin())) return;
   if (const auto it = error_of.find(b.line); it != error_of.end()) {
     // The line is kept: its largest error so far is the kept one (the first to reach it).
     if (!(b.error_mm > it->second)) return;
@@ -37,6 +41,20 @@ void WorstBlocks::add(const Sample& s) {
     run_ = {s.line, path_->points[s.near_segment].block_number, s.t_s, e};
   } else if (e > run_.error_mm) {
     run_ = {s.line, path_->points[s.near_segment].block_number, s.t_s, e};
+  }
+}
+
+void WorstBlocks::add_columns(const SampleColumns& c) {
+  if (n_ == 0) return;
+  for (std::size_t i = 0; i < c.n; ++i) {
+    if (c.rapid[i] || c.line[i] <= 0) continue;
+    const double e = std::abs(c.error_mm[i]);
+    if (c.line[i] != run_.line) {
+      if (run_.line > 0) kept_.offer(run_, n_);
+      run_ = {c.line[i], path_->points[c.near_segment[i]].block_number, c.t_s[i], e};
+    } else if (e > run_.error_mm) {
+      run_ = {c.line[i], path_->points[c.near_segment[i]].block_number, c.t_s[i], e};
+    }
   }
 }
 

@@ -58,18 +58,25 @@ Result<ProgramSimResult> simulate_job(const nc::Program& program, const ProgramT
     loads.emplace(machine, dt);
   }
   analysis::WorstBlocks worst(path, worst_blocks);
-  // A block at a time (the accumulators are independent: each sees every sample in order).
-  auto st = simulator->run_blocks([&](std::span<const Sample> block) {
-    for (const Sample& s : block) worst.add(s);
-    if (acc) acc->add_block(block);
-    if (sacc) {
-      for (const Sample& s : block) sacc->add(s);
-    }
-    if (loads) loads->add_block(block);
-    if (sink) {
-      for (const Sample& s : block) sink(s);
-    }
-  });
+  // A block at a time (the accumulators are independent: each sees every sample in order);
+  // as columns where nothing needs the whole sample (no sink, no singularity accumulator).
+  const auto columns = [&](const SampleColumns& c) {
+    worst.add_columns(c);
+    if (acc) acc->add_columns(c);
+    if (loads) loads->add_columns(c);
+  };
+  auto st = !sink && !sacc ? simulator->run_columns(columns, {})
+                           : simulator->run_blocks([&](std::span<const Sample> block) {
+                               for (const Sample& s : block) worst.add(s);
+                               if (acc) acc->add_block(block);
+                               if (sacc) {
+                                 for (const Sample& s : block) sacc->add(s);
+                               }
+                               if (loads) loads->add_block(block);
+                               if (sink) {
+                                 for (const Sample& s : block) sink(s);
+                               }
+                             });
   if (!st) return Unexpected{st.error()};
   ProgramSimResult out;
   out.stats = *st;

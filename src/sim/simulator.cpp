@@ -681,6 +681,7 @@ struct Simulator::Workspace {
     c.line = b.line.data() + first;
     c.ref_line = b.ref_line.data() + first;
     c.rapid = b.rapid.data() + first;
+    c.near_segment = b.near_seg.data() + first;
     return c;
   }
 

@@ -32,6 +32,8 @@ class WorstBlocks {
   /// `path` (for the N numbers) must outlive the accumulator; `n` blocks are kept.
   WorstBlocks(const Path& path, std::size_t n);
   void add(const Sample& s);
+  /// `add` of each sample of a block of columns, in order.
+  void add_columns(const SampleColumns& c);
   /// The worst `n` lines, largest error first (ties: the earlier line first).
   [[nodiscard]] std::vector<BlockError> finish() const;
 

@@ -116,11 +116,12 @@ struct SampleColumns {
   std::size_t n = 0;
   const double* t_s = nullptr;
   const double* error_mm = nullptr;
-  const double* error_act_mm = nullptr;  ///< with a servo only, else null
-  std::array<const double*, 5> cmd{};    ///< the commanded axes
-  const int* line = nullptr;             ///< Sample::line
-  const int* ref_line = nullptr;         ///< Sample::ref_line
-  const bool* rapid = nullptr;           ///< Sample::rapid
+  const double* error_act_mm = nullptr;       ///< with a servo only, else null
+  std::array<const double*, 5> cmd{};         ///< the commanded axes
+  const int* line = nullptr;                  ///< Sample::line
+  const int* ref_line = nullptr;              ///< Sample::ref_line
+  const bool* rapid = nullptr;                ///< Sample::rapid
+  const std::size_t* near_segment = nullptr;  ///< Sample::near_segment
 };
 using SampleColumnsSink = std::function<void(const SampleColumns&)>;
 

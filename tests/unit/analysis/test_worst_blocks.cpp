@@ -2,12 +2,13 @@
 // every sample's |error| per NC line, the first sample of each line's largest, all lines
 // sorted (larger error first, then the earlier line), the first n. Random runs revisit lines
 // (loops, subprograms), repeat errors exactly (ties within a line and across lines) and
-// interleave rapid moves.
+// interleave rapid moves; the same samples as columns (`add_columns`) too.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -73,13 +74,34 @@ TEST(WorstBlocks, EqualsThePerLineMaximumSortedOnRandomRunsThatRevisitLines) {
          {std::size_t{0}, std::size_t{1}, std::size_t{3}, std::size_t{1000}}) {
       WorstBlocks w(path, n);
       for (const Sample& s : samples) w.add(s);
-      const std::vector<BlockError> got = w.finish(), want = direct(path, samples, n);
-      ASSERT_EQ(got.size(), want.size()) << "trial " << trial << " n " << n;
-      for (std::size_t i = 0; i < got.size(); ++i) {
-        EXPECT_EQ(got[i].line, want[i].line) << "trial " << trial << " n " << n << " #" << i;
-        EXPECT_EQ(got[i].block_number, want[i].block_number);
-        EXPECT_EQ(got[i].t_s, want[i].t_s);
-        EXPECT_EQ(got[i].error_mm, want[i].error_mm);
+      // The same samples as columns (the simulator's blocks, here of 1-17 samples).
+      WorstBlocks wc(path, n);
+      for (std::size_t first = 0; first < samples.size();) {
+        const std::size_t m = std::min<std::size_t>(1 + rng() % 17, samples.size() - first);
+        std::vector<double> t_s, err;
+        std::vector<int> line;
+        std::vector<std::size_t> seg;
+        std::unique_ptr<bool[]> rapid(new bool[m]);
+        for (std::size_t i = 0; i < m; ++i) {
+          const Sample& s = samples[first + i];
+          t_s.push_back(s.t_s), err.push_back(s.error_mm), line.push_back(s.line);
+          seg.push_back(s.near_segment), rapid[i] = s.rapid;
+        }
+        SampleColumns c;
+        c.n = m, c.t_s = t_s.data(), c.error_mm = err.data(), c.line = line.data();
+        c.rapid = rapid.get(), c.near_segment = seg.data();
+        wc.add_columns(c);
+        first += m;
+      }
+      const std::vector<BlockError> want = direct(path, samples, n);
+      for (const std::vector<BlockError>& got : {w.finish(), wc.finish()}) {
+        ASSERT_EQ(got.size(), want.size()) << "trial " << trial << " n " << n;
+        for (std::size_t i = 0; i < got.size(); ++i) {
+          EXPECT_EQ(got[i].line, want[i].line) << "trial " << trial << " n " << n << " #" << i;
+          EXPECT_EQ(got[i].block_number, want[i].block_number);
+          EXPECT_EQ(got[i].t_s, want[i].t_s);
+          EXPECT_EQ(got[i].error_mm, want[i].error_mm);
+        }
       }
     }
   }
