@@ -6,7 +6,9 @@
 // fed sample by sample; the columns a block sink reads are the Samples' fields.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -261,6 +263,81 @@ TEST(BlockFastPaths, StageFourOfABlockEqualsTheCycleByCycleRun) {
       ASSERT_EQ(rapid[i], samples[i].rapid) << i;
     }
   }
+}
+
+// Fine blocks (0.1 mm, each its own NC line and N number, small kinks, programmed angles,
+// a cycle or so per block): the closest points of a block come from `closest_points`, the
+// reference pose from the generator's segment, and stage 4 from a block (measure_block) or
+// cycle by cycle (measure, when Samples are handed over). Both runs agree to the bit, each
+// cycle's distance is the brute-force minimum over the segments, its line and N number are
+// those of its nearest segment, and the reference angles are the path's at s.
+TEST(BlockFastPaths, FineBlocksAgreeWithBruteForceAndTheCycleByCycleRun) {
+  const kinematics::Machine m = kinematics::paper_machine();
+  std::vector<PathPoint> pts(1500);
+  Vec3 pos(-60.0, 10.0, 5.0), dir(1.0, 0.0, 0.0);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    pts[i].tip = pos;
+    pts[i].feed_mm_s = 80.0;  // 0.8 blocks per 1 ms cycle
+    pts[i].source_line = static_cast<int>(i) + 10;
+    pts[i].block_number = 10 * static_cast<int>(i);
+    pts[i].rotary = std::array<double, 2>{0.0, 1e-3 * static_cast<double>(i % 700)};
+    const double kink = (i % 37 == 0 ? 2e-3 : -3e-4);
+    dir = Vec3(dir.x() - kink * dir.y(), dir.y() + kink * dir.x(), 0.0).normalized();
+    pos += 0.1 * dir;
+  }
+  const Path path = make_path(pts).value_or_throw();
+  SimConfig sim;
+  sim.scheme = smoothing::Scheme::Mcs;
+  std::vector<Sample> samples;
+  auto a = Simulator::create(path, m, sim);
+  ASSERT_TRUE(a) << a.error().message;
+  auto sa = a->run_blocks(
+      [&](std::span<const Sample> b) { samples.insert(samples.end(), b.begin(), b.end()); });
+  ASSERT_TRUE(sa) << sa.error().message;
+  std::vector<double> err;
+  std::vector<int> line;
+  std::vector<std::size_t> near;
+  auto b = Simulator::create(path, m, sim);
+  ASSERT_TRUE(b) << b.error().message;
+  auto sb = b->run_columns([&](const SampleColumns& c) {
+    for (std::size_t k = 0; k < c.n; ++k) {
+      err.push_back(c.error_mm[k]), line.push_back(c.line[k]), near.push_back(c.near_segment[k]);
+    }
+  });
+  ASSERT_TRUE(sb) << sb.error().message;
+  EXPECT_EQ(sb->cycles, sa->cycles);
+  EXPECT_EQ(sb->max_abs_error_mm, sa->max_abs_error_mm);
+  EXPECT_GT(sa->max_abs_error_mm, 1e-4);
+  EXPECT_EQ(sb->max_abs_error_t_s, sa->max_abs_error_t_s);
+  EXPECT_EQ(sb->max_abs_error_s_mm, sa->max_abs_error_s_mm);
+  EXPECT_EQ(sb->max_abs_error_line, sa->max_abs_error_line);
+  EXPECT_EQ(sb->max_abs_error_block, sa->max_abs_error_block);
+  EXPECT_EQ(sa->max_abs_error_block, 10 * (sa->max_abs_error_line - 10));
+  ASSERT_EQ(err.size(), samples.size());
+  std::size_t hint = 1, segments_seen = 0, last = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Sample& s = samples[i];
+    ASSERT_EQ(err[i], s.error_mm) << i;
+    ASSERT_EQ(line[i], s.line) << i;
+    ASSERT_EQ(near[i], s.near_segment) << i;
+    ASSERT_EQ(s.line, path.points[s.near_segment].source_line) << i;
+    // The distance: the least over every segment (the path does not come back near itself).
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 1; k < path.size(); ++k) {
+      const Vec3 p0 = path.points[k - 1].tip, ab = path.points[k].tip - p0;
+      const double u = std::clamp((s.tip - p0).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (s.tip - (p0 + u * ab)).norm());
+    }
+    ASSERT_NEAR(s.distance_mm, best, 1e-12) << i;
+    // The reference angles: the path's programmed angles at the reference's s.
+    const PathPosition q = position_at(path, s.s_ref_mm, hint);
+    const std::array<double, 2> r = rotary_at(path, q);
+    ASSERT_EQ(s.ref[3], r[0]) << i;
+    ASSERT_EQ(s.ref[4], r[1]) << i;
+    segments_seen += s.near_segment != last;
+    last = s.near_segment;
+  }
+  EXPECT_GT(segments_seen, 1000u);  // a new nearest segment nearly every cycle
 }
 
 }  // namespace
