@@ -208,6 +208,18 @@ TEST(BlockFastPaths, ColumnsAreTheSamplesFields) {
   EXPECT_GT(a.axis[4].velocity.value, 0.0);  // C turns
 }
 
+/// Every Sample of a run handed over in blocks (stage 4 cycle by cycle), and its stats.
+std::vector<Sample> samples_of(const Path& path, const kinematics::Machine& m, const SimConfig& sim,
+                               SimStats& stats) {
+  std::vector<Sample> samples;
+  Simulator run = Simulator::create(path, m, sim).value_or_throw();
+  stats = run.run_blocks([&](std::span<const Sample> b) {
+               samples.insert(samples.end(), b.begin(), b.end());
+             })
+              .value_or_throw();
+  return samples;
+}
+
 // Without samples or a servo, stage 4 takes a block whose closest points are known at once
 // (Simulator::measure_block); the reference is the same run handing Samples over, which
 // measures cycle by cycle: equal stats and columns, on a path with a rapid move (left out of
@@ -228,12 +240,8 @@ TEST(BlockFastPaths, StageFourOfABlockEqualsTheCycleByCycleRun) {
     SimConfig sim;
     sim.scheme = smoothing::Scheme::Wcs;
     if (with_dir) sim.error_dir = Vec3(0.6, 0.8, 0.0);
-    std::vector<Sample> samples;
-    auto a = Simulator::create(path, m, sim);
-    ASSERT_TRUE(a) << a.error().message;
-    auto sa = a->run_blocks(
-        [&](std::span<const Sample> b) { samples.insert(samples.end(), b.begin(), b.end()); });
-    ASSERT_TRUE(sa) << sa.error().message;
+    SimStats sa;
+    const std::vector<Sample> samples = samples_of(path, m, sim, sa);
     std::vector<double> err;
     std::vector<int> line, ref_line;
     std::vector<bool> rapid;
@@ -246,15 +254,15 @@ TEST(BlockFastPaths, StageFourOfABlockEqualsTheCycleByCycleRun) {
       }
     });
     ASSERT_TRUE(sb) << sb.error().message;
-    EXPECT_EQ(sb->cycles, sa->cycles);
-    EXPECT_EQ(sb->rapid_cycles, sa->rapid_cycles);
-    EXPECT_GT(sa->rapid_cycles, 0u);
-    EXPECT_EQ(sb->max_abs_error_mm, sa->max_abs_error_mm);
-    EXPECT_GT(sa->max_abs_error_mm, 0.0);
-    EXPECT_EQ(sb->max_abs_error_t_s, sa->max_abs_error_t_s);
-    EXPECT_EQ(sb->max_abs_error_s_mm, sa->max_abs_error_s_mm);
-    EXPECT_EQ(sb->max_abs_error_line, sa->max_abs_error_line);
-    EXPECT_EQ(sb->max_abs_error_block, sa->max_abs_error_block);
+    EXPECT_EQ(sb->cycles, sa.cycles);
+    EXPECT_EQ(sb->rapid_cycles, sa.rapid_cycles);
+    EXPECT_GT(sa.rapid_cycles, 0u);
+    EXPECT_EQ(sb->max_abs_error_mm, sa.max_abs_error_mm);
+    EXPECT_GT(sa.max_abs_error_mm, 0.0);
+    EXPECT_EQ(sb->max_abs_error_t_s, sa.max_abs_error_t_s);
+    EXPECT_EQ(sb->max_abs_error_s_mm, sa.max_abs_error_s_mm);
+    EXPECT_EQ(sb->max_abs_error_line, sa.max_abs_error_line);
+    EXPECT_EQ(sb->max_abs_error_block, sa.max_abs_error_block);
     ASSERT_EQ(err.size(), samples.size());
     for (std::size_t i = 0; i < samples.size(); ++i) {
       ASSERT_EQ(err[i], samples[i].error_mm) << i;
@@ -288,12 +296,8 @@ TEST(BlockFastPaths, FineBlocksAgreeWithBruteForceAndTheCycleByCycleRun) {
   const Path path = make_path(pts).value_or_throw();
   SimConfig sim;
   sim.scheme = smoothing::Scheme::Mcs;
-  std::vector<Sample> samples;
-  auto a = Simulator::create(path, m, sim);
-  ASSERT_TRUE(a) << a.error().message;
-  auto sa = a->run_blocks(
-      [&](std::span<const Sample> b) { samples.insert(samples.end(), b.begin(), b.end()); });
-  ASSERT_TRUE(sa) << sa.error().message;
+  SimStats sa;
+  const std::vector<Sample> samples = samples_of(path, m, sim, sa);
   std::vector<double> err;
   std::vector<int> line;
   std::vector<std::size_t> near;
@@ -305,14 +309,14 @@ TEST(BlockFastPaths, FineBlocksAgreeWithBruteForceAndTheCycleByCycleRun) {
     }
   });
   ASSERT_TRUE(sb) << sb.error().message;
-  EXPECT_EQ(sb->cycles, sa->cycles);
-  EXPECT_EQ(sb->max_abs_error_mm, sa->max_abs_error_mm);
-  EXPECT_GT(sa->max_abs_error_mm, 1e-4);
-  EXPECT_EQ(sb->max_abs_error_t_s, sa->max_abs_error_t_s);
-  EXPECT_EQ(sb->max_abs_error_s_mm, sa->max_abs_error_s_mm);
-  EXPECT_EQ(sb->max_abs_error_line, sa->max_abs_error_line);
-  EXPECT_EQ(sb->max_abs_error_block, sa->max_abs_error_block);
-  EXPECT_EQ(sa->max_abs_error_block, 10 * (sa->max_abs_error_line - 10));
+  EXPECT_EQ(sb->cycles, sa.cycles);
+  EXPECT_EQ(sb->max_abs_error_mm, sa.max_abs_error_mm);
+  EXPECT_GT(sa.max_abs_error_mm, 1e-4);
+  EXPECT_EQ(sb->max_abs_error_t_s, sa.max_abs_error_t_s);
+  EXPECT_EQ(sb->max_abs_error_s_mm, sa.max_abs_error_s_mm);
+  EXPECT_EQ(sb->max_abs_error_line, sa.max_abs_error_line);
+  EXPECT_EQ(sb->max_abs_error_block, sa.max_abs_error_block);
+  EXPECT_EQ(sa.max_abs_error_block, 10 * (sa.max_abs_error_line - 10));
   ASSERT_EQ(err.size(), samples.size());
   std::size_t hint = 1, segments_seen = 0, last = 0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
