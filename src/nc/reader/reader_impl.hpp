@@ -124,7 +124,7 @@ struct Block {
 
 /// Fast decimal number: [+-] digits [. digits]; exact (correctly rounded) for up to 15
 /// significant digits, else std::from_chars. Returns the end, or nullptr if no number.
-inline const char* parse_num(const char* p, const char* end, double& out) {
+[[gnu::always_inline]] inline const char* parse_num(const char* p, const char* end, double& out) {
   const char* s = p;
   bool neg = false;
   if (p < end && (*p == '+' || *p == '-')) neg = *p++ == '-';
