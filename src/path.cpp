@@ -598,11 +598,16 @@ struct Found {
   Vec3 point = Vec3::Zero();
 };
 
+/// The path length of an answer: its fraction u of segment k (s: the path's `s_mm`).
+[[gnu::always_inline]] inline double path_length_of(const double* s, const Found& f) {
+  return s[f.k - 1] + f.u * (s[f.k] - s[f.k - 1]);
+}
+
 /// closest_point's answer from the search's.
 [[gnu::always_inline]] inline ClosestPoint answer(const Path& path, const Found& f) {
   ClosestPoint best;
   best.point = f.point;
-  best.s_mm = path.s_mm[f.k - 1] + f.u * (path.s_mm[f.k] - path.s_mm[f.k - 1]);
+  best.s_mm = path_length_of(path.s_mm.data(), f);
   best.distance_mm = std::sqrt(f.d2);
   best.segment = f.k;
   return best;
@@ -788,7 +793,7 @@ void closest_points(const Path& path, const ClosestQueries& in, std::size_t& hin
     Found f;
     if (!on_hinted_straight(v, p, lo, hi, k, f)) f = search_closest(path, p, lo, hi, k);
     ox[i] = f.point.x(), oy[i] = f.point.y(), oz[i] = f.point.z();
-    os[i] = s[f.k - 1] + f.u * (s[f.k] - s[f.k - 1]);
+    os[i] = path_length_of(s, f);
     od[i] = f.d2;
     og[i] = f.k;
   }

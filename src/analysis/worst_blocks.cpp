@@ -33,28 +33,26 @@ void WorstBlocks::Kept::offer(const BlockError& b, std::size_t n) {
   error_of.emplace(b.line, b.error_mm);
 }
 
+[[gnu::always_inline]] inline void WorstBlocks::take(int line, std::size_t near_segment, double t_s,
+                                                     double error_mm) {
+  const double e = std::abs(error_mm);
+  if (line != run_.line) {
+    if (run_.line > 0) kept_.offer(run_, n_);
+    run_ = {line, path_->points[near_segment].block_number, t_s, e};
+  } else if (e > run_.error_mm) {
+    run_ = {line, path_->points[near_segment].block_number, t_s, e};
+  }
+}
+
 void WorstBlocks::add(const Sample& s) {
   if (s.rapid || s.line <= 0 || n_ == 0) return;
-  const double e = std::abs(s.error_mm);
-  if (s.line != run_.line) {
-    if (run_.line > 0) kept_.offer(run_, n_);
-    run_ = {s.line, path_->points[s.near_segment].block_number, s.t_s, e};
-  } else if (e > run_.error_mm) {
-    run_ = {s.line, path_->points[s.near_segment].block_number, s.t_s, e};
-  }
+  take(s.line, s.near_segment, s.t_s, s.error_mm);
 }
 
 void WorstBlocks::add_columns(const SampleColumns& c) {
   if (n_ == 0) return;
   for (std::size_t i = 0; i < c.n; ++i) {
-    if (c.rapid[i] || c.line[i] <= 0) continue;
-    const double e = std::abs(c.error_mm[i]);
-    if (c.line[i] != run_.line) {
-      if (run_.line > 0) kept_.offer(run_, n_);
-      run_ = {c.line[i], path_->points[c.near_segment[i]].block_number, c.t_s[i], e};
-    } else if (e > run_.error_mm) {
-      run_ = {c.line[i], path_->points[c.near_segment[i]].block_number, c.t_s[i], e};
-    }
+    if (!c.rapid[i] && c.line[i] > 0) take(c.line[i], c.near_segment[i], c.t_s[i], c.error_mm[i]);
   }
 }
 

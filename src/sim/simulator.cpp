@@ -209,9 +209,9 @@ struct Simulator::Workspace {
       const std::size_t rk = r.segment;
       if (rk >= 1 && rk < sm.size() && sm[rk - 1] < r.s_mm && r.s_mm < sm[rk]) {
         hint_ref = rk;
-        const PathPoint &pa = path.points[rk - 1], &pb = path.points[rk];
-        if (programmed && pb.arc < 0) {
+        if (programmed && path.points[rk].arc < 0) {
           // position, tip_at and rotary_at as programmed_block computes them (s inside).
+          const PathPoint &pa = path.points[rk - 1], &pb = path.points[rk];
           const double f = (r.s_mm - sm[rk - 1]) / (sm[rk] - sm[rk - 1]);
           b.ref[0][n] = pa.tip.x() + f * (pb.tip.x() - pa.tip.x());
           b.ref[1][n] = pa.tip.y() + f * (pb.tip.y() - pa.tip.y());

@@ -38,6 +38,9 @@ class WorstBlocks {
   [[nodiscard]] std::vector<BlockError> finish() const;
 
  private:
+  /// One feed-move sample of an NC line (> 0): the run of its line goes on or a new one
+  /// starts.
+  void take(int line, std::size_t near_segment, double t_s, double error_mm);
   /// Worse first: the larger error, then the earlier line.
   struct Worse {
     bool operator()(const BlockError& a, const BlockError& b) const {
