@@ -86,9 +86,10 @@ set_target_properties(rotsync PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Vectorised sin/cos through glibc's libmvec (src/kinematics/axis_trig.cpp only).
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/kinematics/axis_trig.cpp PROPERTIES
   COMPILE_OPTIONS "-O3;-ffast-math;-fopenmp-simd")
-# `omp simd` reductions (exact: min/max of the axis loads' blocks), no fast-math.
-set_source_files_properties(${PROJECT_SOURCE_DIR}/src/analysis/axis_loads.cpp PROPERTIES
-  COMPILE_OPTIONS "-fopenmp-simd")
+# `omp simd` reductions, no fast-math: min/max of the axis loads' blocks (exact), the reversal
+# windows' chunk sums (their order is the compiler's, fixed in the binary).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/analysis/axis_loads.cpp
+  ${PROJECT_SOURCE_DIR}/src/analysis/reversal.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
 # The simulator's block loops with comparisons (clamps) vectorised: no FP traps assumed
 # (the values are those of the scalar code, which never traps either).
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/sim/simulator.cpp PROPERTIES

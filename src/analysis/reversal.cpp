@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace rotsync::analysis {
 namespace {
@@ -149,22 +150,182 @@ std::optional<ReversalWindows> reversal_windows_before(const testpiece::Reversal
   return ReversalWindows{ta + span_j + span, t_rev, t_rev + span, t_dec};
 }
 
+namespace {
+
+/// Four doubles side by side (GCC's vector extension): element-wise arithmetic, whatever
+/// registers the target has, so the same bits with or without AVX2.
+// (Passed only within inlined code: -Wpsabi's ABI note does not apply.)
+#pragma GCC diagnostic ignored "-Wpsabi"
+using V4 = double __attribute__((vector_size(32)));
+using M4 = long __attribute__((vector_size(32)));
+
+[[gnu::always_inline]] inline V4 load4(const double* p) {
+  V4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+/// Sums over a chunk of t - t0 and e - e0 (x, y): x, y, x², xy, y², in four interleaved
+/// lanes (i mod 4) added pairwise at the end: a fixed order.
+struct ChunkSums {
+  double x = 0.0, y = 0.0, xx = 0.0, xy = 0.0, yy = 0.0;
+};
+
+[[gnu::always_inline]] inline ChunkSums chunk_sums_body(const double* t, const double* e,
+                                                        std::size_t m, double t0, double e0) {
+  V4 x = {}, y = {}, xx = {}, xy = {}, yy = {};
+  std::size_t i = 0;
+  for (; i + 4 <= m; i += 4) {
+    const V4 dx = load4(t + i) - t0, dy = load4(e + i) - e0;
+    x += dx, y += dy, xx += dx * dx, xy += dx * dy, yy += dy * dy;
+  }
+  for (std::size_t l = 0; i < m; ++i, ++l) {
+    const double dx = t[i] - t0, dy = e[i] - e0;
+    x[l] += dx, y[l] += dy, xx[l] += dx * dx, xy[l] += dx * dy, yy[l] += dy * dy;
+  }
+  const auto total = [](const V4& v) { return (v[0] + v[1]) + (v[2] + v[3]); };
+  return ChunkSums{total(x), total(y), total(xx), total(xy), total(yy)};
+}
+
+ChunkSums chunk_sums(const double* t, const double* e, std::size_t m, double t0, double e0) {
+  return chunk_sums_body(t, e, m, t0, e0);
+}
+
+// The same arithmetic element by element (no FMA), in wider registers.
+__attribute__((target("avx2"))) ChunkSums chunk_sums_avx2(const double* t, const double* e,
+                                                          std::size_t m, double t0, double e0) {
+  return chunk_sums_body(t, e, m, t0, e0);
+}
+
+/// Whether every t[i] of count lies in [lo, hi] (a NaN counts as inside, as in `inside`).
+[[gnu::always_inline]] inline bool all_inside_body(const double* t, std::size_t count, double lo,
+                                                   double hi) {
+  M4 out = {};
+  std::size_t i = 0;
+  for (; i + 4 <= count; i += 4) {
+    const V4 v = load4(t + i);
+    out |= (v < lo) | (v > hi);
+  }
+  bool any = (out[0] | out[1] | out[2] | out[3]) != 0;
+  for (; i < count; ++i) any |= (t[i] < lo) | (t[i] > hi);
+  return !any;
+}
+
+/// e's sum in order (as one `+=` at a time) and its extremes from lo and hi (the first of
+/// equal values kept, as std::min and std::max one at a time).
+[[gnu::always_inline]] inline void sum_extremes_body(const double* e, std::size_t m, double& sum,
+                                                     double& lo, double& hi) {
+  double s = sum;
+  std::size_t k = 0;
+  for (; k + 4 <= m; k += 4) s = (((s + e[k]) + e[k + 1]) + e[k + 2]) + e[k + 3];
+  for (; k < m; ++k) s += e[k];
+  sum = s;
+  V4 l4 = {lo, lo, lo, lo}, h4 = {hi, hi, hi, hi};
+  k = 0;
+  for (; k + 4 <= m; k += 4) {
+    const V4 v = load4(e + k);
+    l4 = v < l4 ? v : l4;
+    h4 = v > h4 ? v : h4;
+  }
+  double l = std::min(std::min(l4[0], l4[1]), std::min(l4[2], l4[3]));
+  double h = std::max(std::max(h4[0], h4[1]), std::max(h4[2], h4[3]));
+  for (; k < m; ++k) l = std::min(l, e[k]), h = std::max(h, e[k]);
+  if (l == 0.0 || h == 0.0) {  // which zero (±0) is kept depends on the order
+    l = lo, h = hi;
+    for (k = 0; k < m; ++k) l = std::min(l, e[k]), h = std::max(h, e[k]);
+  }
+  lo = l, hi = h;
+}
+
+bool all_inside(const double* t, std::size_t count, double lo, double hi) {
+  return all_inside_body(t, count, lo, hi);
+}
+__attribute__((target("avx2"))) bool all_inside_avx2(const double* t, std::size_t count, double lo,
+                                                     double hi) {
+  return all_inside_body(t, count, lo, hi);
+}
+void sum_extremes(const double* e, std::size_t m, double& sum, double& lo, double& hi) {
+  sum_extremes_body(e, m, sum, lo, hi);
+}
+__attribute__((target("avx2"))) void sum_extremes_avx2(const double* e, std::size_t m, double& sum,
+                                                       double& lo, double& hi) {
+  sum_extremes_body(e, m, sum, lo, hi);
+}
+
+bool has_avx2() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+
+}  // namespace
+
+void ReversalAccumulator::Window::merge() {
+  const std::size_t m = pending;
+  if (m == 0) return;
+  pending = 0;
+  // The chunk's means and centred sums from sums about its first sample (t and e vary
+  // little within a chunk, so little cancels).
+  const double t0 = pt[0], e0 = pe[0];
+  const ChunkSums c = (has_avx2() ? chunk_sums_avx2 : chunk_sums)(pt.data(), pe.data(), m, t0, e0);
+  const double dm = static_cast<double>(m);
+  const double tb = t0 + c.x / dm, eb = e0 + c.y / dm;
+  const double stt = std::max(0.0, c.xx - c.x * (c.x / dm));
+  const double ste = c.xy - c.x * (c.y / dm);
+  const double see = std::max(0.0, c.yy - c.y * (c.y / dm));
+  const std::size_t merged = n - m;
+  if (merged == 0) {
+    mt = tb, me = eb, ctt = stt, cte = ste, cee = see;
+    return;
+  }
+  // Two groups of a and b samples: the means move by d·b/(a+b), the centred sums gain the
+  // groups' own and d_x·d_y·a·b/(a+b).
+  const double a = static_cast<double>(merged), ab = a + dm;
+  const double dt = tb - mt, de = eb - me, w = a * dm / ab;
+  mt += dt * (dm / ab);
+  me += de * (dm / ab);
+  ctt += stt + dt * dt * w;
+  cte += ste + dt * de * w;
+  cee += see + de * de * w;
+}
+
 inline void ReversalAccumulator::Window::add(double t, double e) {
   // Half a cycle of slack for the sampling of the window edges.
-  if (t < lo - 1e-9 || t > hi + 1e-9) return;
+  if (!inside(t)) return;
   sum += e;
   min = std::min(min, e);
   max = std::max(max, e);
   ++n;
-  const double dt = t - mt, de = e - me;
-  mt += dt / static_cast<double>(n);
-  me += de / static_cast<double>(n);
-  ctt += dt * (t - mt);
-  cte += dt * (e - me);
-  cee += de * (e - me);
+  pt[pending] = t;
+  pe[pending] = e;
+  if (++pending == k_chunk) merge();
+}
+
+void ReversalAccumulator::Window::add_run(const double* t, const double* e, std::size_t count) {
+  if (count == 0 || t[count - 1] < lo - 1e-9 || t[0] > hi + 1e-9) return;
+  // A block wholly inside as arrays; a block across an edge (or without e) one at a time.
+  if (e == nullptr ||
+      !(has_avx2() ? all_inside_avx2 : all_inside)(t, count, lo - 1e-9, hi + 1e-9)) {
+    for (std::size_t i = 0; i < count; ++i) add(t[i], e != nullptr ? e[i] : 0.0);
+    return;
+  }
+  for (std::size_t i = 0; i < count;) {
+    const std::size_t m = std::min(count - i, k_chunk - pending);
+    (has_avx2() ? sum_extremes_avx2 : sum_extremes)(e + i, m, sum, min, max);
+    std::copy_n(t + i, m, pt.data() + pending);
+    std::copy_n(e + i, m, pe.data() + pending);
+    n += m;
+    pending += m;
+    i += m;
+    if (pending == k_chunk) merge();
+  }
 }
 
 std::optional<std::pair<double, double>> ReversalAccumulator::Window::slope() const {
+  if (pending > 0) {
+    Window w = *this;
+    w.merge();
+    return w.slope();
+  }
   if (n < 3 || !(ctt > 0.0)) return std::nullopt;
   const double b = cte / ctt;
   const double res = std::max(0.0, cee - b * cte) / static_cast<double>(n - 2);
@@ -215,17 +376,11 @@ void ReversalAccumulator::add_block(std::span<const Sample> block) {
 
 void ReversalAccumulator::add_columns(const SampleColumns& c) {
   // As add_block (a Sample without a servo has error_act_mm 0).
-  if (c.n == 0) return;
-  const double first = c.t_s[0], last = c.t_s[c.n - 1];
-  const auto feed = [&](Window& w, const double* e) {
-    if (last < w.lo - 1e-9 || first > w.hi + 1e-9) return;
-    for (std::size_t i = 0; i < c.n; ++i) w.add(c.t_s[i], e != nullptr ? e[i] : 0.0);
-  };
-  feed(before_, c.error_mm);
-  feed(after_, c.error_mm);
+  before_.add_run(c.t_s, c.error_mm, c.n);
+  after_.add_run(c.t_s, c.error_mm, c.n);
   if (with_act_) {
-    feed(before_act_, c.error_act_mm);
-    feed(after_act_, c.error_act_mm);
+    before_act_.add_run(c.t_s, c.error_act_mm, c.n);
+    after_act_.add_run(c.t_s, c.error_act_mm, c.n);
   }
 }
 

@@ -13,6 +13,7 @@
 /// For small ω: φ ≈ 1 − σ²ω²/2, so ΔwX ≈ σ²ω(±F − X0 ω/2) and |step| ≈ 2 F σ² ω, with σ²
 /// the kernel variance (Σ T_i²/12 for continuous moving averages).
 
+#include <array>
 #include <optional>
 #include <span>
 #include <string>
@@ -134,12 +135,24 @@ class ReversalAccumulator {
   [[nodiscard]] ReversalSummary finish(const SimStats& stats) const;
 
  private:
+  /// One steady window: the sum, extremes and count of e, in sample order; and for the slope
+  /// de/dt the means and centred sums of t and e of the samples taken so far, merged in
+  /// chunks of k_chunk samples counted from the window's first (Chan, Golub and LeVeque's
+  /// pairwise update; each chunk's own sums are two-pass): the same chunks, so the same
+  /// bits, whether the samples come one at a time, in blocks or as columns.
   struct Window {
+    static constexpr std::size_t k_chunk = 256;
     double lo, hi, sum = 0.0, min = 1e300, max = -1e300;
-    std::size_t n = 0;
-    // Running means and centred sums of t and e (Welford) for the slope de/dt.
-    double mt = 0.0, me = 0.0, ctt = 0.0, cte = 0.0, cee = 0.0;
+    std::size_t n = 0;  ///< samples taken (merged and pending)
+    double mt = 0.0, me = 0.0, ctt = 0.0, cte = 0.0, cee = 0.0;  ///< of the merged samples
+    std::size_t pending = 0;                                     ///< samples not yet merged
+    std::array<double, k_chunk> pt{}, pe{};
+    [[nodiscard]] bool inside(double t) const { return !(t < lo - 1e-9 || t > hi + 1e-9); }
     void add(double t, double e);
+    /// `add` of samples i = 0..count-1 (t in time order; e null: zeros).
+    void add_run(const double* t, const double* e, std::size_t count);
+    /// The pending samples merged into the means and centred sums.
+    void merge();
     /// de/dt and its standard error (n >= 3 and a time span), else nullopt.
     [[nodiscard]] std::optional<std::pair<double, double>> slope() const;
   };

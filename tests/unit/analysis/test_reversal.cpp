@@ -1,7 +1,10 @@
 // Reversal test: simulation against the closed form, the WCS scheme, the paper's claims.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/kinematics/catalog.hpp"
@@ -177,7 +180,8 @@ TEST(ReversalEveryMachine, TableAxesMatchTheClosedFormHeadAxesSayWhyNot) {
       sim.filter = f;
       auto r = run_reversal(t, m, sim);
       ASSERT_TRUE(r) << r.error().to_string();
-      const bool head = m.rotary[static_cast<std::size_t>(m.rotary_index(axis))].mount == kinematics::Mount::Head;
+      const bool head =
+          m.rotary[static_cast<std::size_t>(m.rotary_index(axis))].mount == kinematics::Mount::Head;
       if (head) {
         ++head_runs;
         EXPECT_FALSE(r->predicted);
@@ -185,7 +189,8 @@ TEST(ReversalEveryMachine, TableAxesMatchTheClosedFormHeadAxesSayWhyNot) {
         continue;
       }
       ++table_runs;
-      ASSERT_TRUE(r->predicted && r->plateau_before_mm && r->plateau_after_mm) << r->prediction_note;
+      ASSERT_TRUE(r->predicted && r->plateau_before_mm && r->plateau_after_mm)
+          << r->prediction_note;
       EXPECT_TRUE(r->prediction_note.empty());
       EXPECT_NEAR(*r->plateau_before_mm, r->predicted->plateau_before_mm, k_closed_form_tol_mm);
       EXPECT_NEAR(*r->plateau_after_mm, r->predicted->plateau_after_mm, k_closed_form_tol_mm);
@@ -199,7 +204,7 @@ TEST(ReversalEveryMachine, TableAxesMatchTheClosedFormHeadAxesSayWhyNot) {
     }
   }
   EXPECT_EQ(table_runs, 9);  // paper-bc B C, two linuxcnc B C, ac-table A C, bc-head-table C
-  EXPECT_EQ(head_runs, 3);    // bc-head-head C B, bc-head-table B
+  EXPECT_EQ(head_runs, 3);   // bc-head-head C B, bc-head-table B
 }
 
 TEST(ReversalEveryMachine, AsymmetricKernelAndPerAxisChainsGiveANote) {
@@ -225,11 +230,15 @@ TEST(ReversalEveryMachine, PeakBeyondTheTravelIsRefusedOrClamped) {
   // In the library's words: the field, and the function that clamps as the advice.
   EXPECT_EQ(v.error().field, "peak_deg");
   EXPECT_EQ(v.error().message.rfind("peak_deg 45 deg: the A axis of machine 'ac-table'", 0), 0u);
-  EXPECT_NE(v.error().message.find("or clamp it to the travel with clamp_peak_to_travel)"), std::string::npos);
+  EXPECT_NE(v.error().message.find("or clamp it to the travel with clamp_peak_to_travel)"),
+            std::string::npos);
   EXPECT_FALSE(testpiece::reversal_path(t, *m));
   const auto w = testpiece::clamp_peak_to_travel(t, *m);
   ASSERT_TRUE(w);
-  EXPECT_EQ(w->rfind("peak_deg 45 deg clamped to 30 deg, the end of the A axis's travel [-120, 30] deg", 0), 0u)
+  EXPECT_EQ(
+      w->rfind("peak_deg 45 deg clamped to 30 deg, the end of the A axis's travel [-120, 30] deg",
+               0),
+      0u)
       << *w;
   EXPECT_DOUBLE_EQ(t.peak_deg, 30.0);
   EXPECT_TRUE(testpiece::validate(t, *m));
@@ -242,4 +251,83 @@ TEST(ReversalEveryMachine, PeakBeyondTheTravelIsRefusedOrClamped) {
   auto p = testpiece::reversal_path(t, *m);
   ASSERT_TRUE(p);
   EXPECT_NEAR(p->points.front().tip.z(), 50.0 - 80.0, 1e-12);
+}
+
+// The plateaus' slope de/dt and its standard error against the textbook least-squares line
+// computed two-pass in long double from the same samples; the accumulator fed one sample at a
+// time, in Sample blocks and in column blocks of random sizes (its chunks are counted from
+// each window's first sample, so all three give the same bits). A ramp with a curvature, a
+// noise of 1e-9 mm and an offset of 0.03 mm, over windows of 1 to 2000 samples: within one
+// chunk, across several and with a partial last one.
+TEST(ReversalAccumulatorTest, PlateauSlopesAreTheLeastSquaresLineHoweverTheSamplesCome) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> noise(-1e-9, 1e-9);
+  testpiece::ReversalConfig cfg;  // the tilts are the slopes over the feed F
+  const double F = cfg.feed_mm_min / 60.0;
+  const double dt = 1e-3;
+  for (const std::size_t n_before : {std::size_t{1}, std::size_t{3}, std::size_t{255},
+                                     std::size_t{256}, std::size_t{257}, std::size_t{2000}}) {
+    SCOPED_TRACE(n_before);
+    const std::size_t lead = 37, n_after = 700, gap = 11, total = lead + n_before + gap + n_after;
+    ReversalWindows w;
+    w.before_lo_s = lead * dt, w.before_hi_s = (lead + n_before - 1) * dt;
+    w.after_lo_s = (lead + n_before + gap) * dt, w.after_hi_s = (total - 1) * dt;
+    std::vector<double> t(total), e(total);
+    for (std::size_t i = 0; i < total; ++i) {
+      t[i] = static_cast<double>(i) * dt;
+      const double x = t[i] - 0.3;
+      e[i] = 0.03 + (i < lead + n_before ? 2e-4 : -3e-4) * x + 5e-5 * x * x + noise(rng);
+    }
+    // The reference: the samples of [lo, hi] (with the accumulator's half-cycle slack).
+    const auto line = [&](double lo, double hi) {
+      long double st = 0, se = 0, m = 0;
+      for (std::size_t i = 0; i < total; ++i) {
+        if (t[i] >= lo - 1e-9 && t[i] <= hi + 1e-9) st += t[i], se += e[i], ++m;
+      }
+      const long double tb = st / m, eb = se / m;
+      long double ctt = 0, cte = 0, cee = 0;
+      for (std::size_t i = 0; i < total; ++i) {
+        if (t[i] < lo - 1e-9 || t[i] > hi + 1e-9) continue;
+        ctt += (t[i] - tb) * (t[i] - tb), cte += (t[i] - tb) * (e[i] - eb);
+        cee += (e[i] - eb) * (e[i] - eb);
+      }
+      const long double b = cte / ctt;
+      const long double u = m > 2 ? std::sqrt(std::max(0.0L, cee - b * cte) / (m - 2) / ctt) : 0;
+      return std::pair{static_cast<double>(b), static_cast<double>(u)};
+    };
+    std::vector<Sample> samples(total);
+    for (std::size_t i = 0; i < total; ++i) samples[i].t_s = t[i], samples[i].error_mm = e[i];
+    ReversalAccumulator one(cfg, w), blocks(cfg, w), columns(cfg, w);
+    for (const Sample& s : samples) one.add(s);
+    for (std::size_t i = 0; i < total;) {
+      const std::size_t m = std::min<std::size_t>(total - i, 1 + rng() % 300);
+      blocks.add_block({samples.data() + i, m});
+      SampleColumns c;
+      c.n = m, c.t_s = t.data() + i, c.error_mm = e.data() + i;
+      columns.add_columns(c);
+      i += m;
+    }
+    SimStats st;
+    const ReversalSummary a = one.finish(st), b = blocks.finish(st), c = columns.finish(st);
+    const auto [b_before, u_before] = line(w.before_lo_s, w.before_hi_s);
+    const auto [b_after, u_after] = line(w.after_lo_s, w.after_hi_s);
+    if (n_before < 3) {  // fewer than 3 samples: no slope (and no tilts reported)
+      EXPECT_FALSE(a.plateau_before_tilt);
+      EXPECT_FALSE(a.plateau_after_tilt);
+    } else {
+      ASSERT_TRUE(a.plateau_before_tilt && a.plateau_after_tilt);
+      EXPECT_NEAR(*a.plateau_before_tilt * F, b_before, 1e-9 * std::abs(b_before));
+      EXPECT_NEAR(a.plateau_before_tilt_u * F, u_before, 1e-6 * u_before);
+      EXPECT_NEAR(*a.plateau_after_tilt * F, b_after, 1e-9 * std::abs(b_after));
+      EXPECT_NEAR(a.plateau_after_tilt_u * F, u_after, 1e-6 * u_after);
+    }
+    for (const ReversalSummary* r : {&b, &c}) {
+      EXPECT_EQ(r->plateau_before_mm, a.plateau_before_mm);
+      EXPECT_EQ(r->plateau_after_spread_mm, a.plateau_after_spread_mm);
+      EXPECT_EQ(r->plateau_before_tilt, a.plateau_before_tilt);
+      EXPECT_EQ(r->plateau_before_tilt_u, a.plateau_before_tilt_u);
+      EXPECT_EQ(r->plateau_after_tilt, a.plateau_after_tilt);
+      EXPECT_EQ(r->plateau_after_tilt_u, a.plateau_after_tilt_u);
+    }
+  }
 }
