@@ -140,6 +140,9 @@ Axes5 axes_at(const std::array<Lane, 5>& lanes, std::size_t i) {
 
 }  // namespace
 
+// The stages' block loops are built twice (target_clones, chosen at load time): for AVX2 and
+// for the baseline. "avx2" does not enable FMA, so both do the same arithmetic element by
+// element and give the same bits; the AVX2 build does it four lanes at a time.
 struct Simulator::Workspace {
   Workspace(const Path& p, const Machine& m, SimConfig c, int span_cycles,
             std::unique_ptr<interp::ReferenceGenerator> generator, const Axes5& start)
@@ -196,7 +199,7 @@ struct Simulator::Workspace {
   }
 
   /// Stage 1: the next block of reference samples and poses; its size (0 at the end).
-  Result<std::size_t> reference() {
+  [[gnu::target_clones("avx2", "default")]] Result<std::size_t> reference() {
     Block& b = *block;
     const std::size_t count = gen->next_block(b.r.data(), k_block);
     for (std::size_t i = 0; i < count; ++i) b.s_ref[i] = b.r[i].s_mm, b.t[i] = b.r[i].t_s;
@@ -248,7 +251,7 @@ struct Simulator::Workspace {
   /// Stage 1 of programmed angles in one loop where every s of the block lies on the hinted
   /// straight segment k (`position`'s fast case, then tip_at and rotary_at: the same
   /// arithmetic element by element, the hint left at k). False (nothing done) otherwise.
-  bool programmed_block(std::size_t n) {
+  [[gnu::target_clones("avx2", "default")]] bool programmed_block(std::size_t n) {
     Block& b = *block;
     const std::size_t k = hint_ref;
     const auto& s = path.s_mm;
@@ -284,7 +287,7 @@ struct Simulator::Workspace {
   }
 
   /// Stage 2, MCS: the reference axes through the filters.
-  void command_mcs(std::size_t n) {
+  [[gnu::target_clones("avx2", "default")]] void command_mcs(std::size_t n) {
     Block& b = *block;
     for (std::size_t k = 0; k < 5; ++k) std::copy_n(b.ref[k].data(), n, b.cmd[k].data());
     if (axis_box) [[likely]] {
@@ -408,7 +411,7 @@ struct Simulator::Workspace {
   /// bit, the hint carried from cycle to cycle). Where each range lies inside the hinted
   /// straight segment k (nearest's fast case), one vectorised loop with its arithmetic
   /// element by element (the hint left at k: `near_one`); else `closest_points`.
-  void near_block(std::size_t n) {
+  [[gnu::target_clones("avx2", "default")]] void near_block(std::size_t n) {
     Block& b = *block;
     b.near_one = false;
     const std::size_t k = hint_near;
@@ -467,7 +470,7 @@ struct Simulator::Workspace {
   }
 
   /// Stages 1 to 3 of the next block; false at the end of the run.
-  Result<bool> next_block() {
+  [[gnu::target_clones("avx2", "default")]] Result<bool> next_block() {
     auto got = reference();
     if (!got) return Unexpected{got.error()};
     n_block = *got;
@@ -561,7 +564,8 @@ struct Simulator::Workspace {
   /// from the block's extremes (the first cycle that reaches the block's largest |error|, as
   /// measure's strict comparison keeps). False, with nothing changed, where a value is not
   /// finite (measure then reports the cycle).
-  [[nodiscard]] bool measure_block(std::size_t first, std::size_t n) {
+  [[nodiscard]] [[gnu::target_clones("avx2", "default")]] bool measure_block(std::size_t first,
+                                                                             std::size_t n) {
     Block& b = *block;
     const double *tx = b.tip[0].data(), *ty = b.tip[1].data(), *tz = b.tip[2].data();
     const double *nx = b.near[0].data(), *ny = b.near[1].data(), *nz = b.near[2].data();
