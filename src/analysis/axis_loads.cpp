@@ -222,7 +222,9 @@ void AxisLoadAccumulator::add_steady(double t_s, const Axes5& cmd, int line, boo
   ++n_;
 }
 
-void AxisLoadAccumulator::add_columns(const SampleColumns& c) {
+// Built for AVX2 too (target_clones; "avx2" without FMA: the same bits).
+[[gnu::target_clones("avx2", "default")]] void AxisLoadAccumulator::add_columns(
+    const SampleColumns& c) {
   Pending& p = pending_;
   for (std::size_t i = 0; i < c.n;) {
     const std::size_t k = p.n, m = std::min(c.n - i, k_block - k);
@@ -252,7 +254,7 @@ void AxisLoadAccumulator::flush() {
   p.n = 0;
 }
 
-bool AxisLoadAccumulator::flush_block() {
+[[gnu::target_clones("avx2", "default")]] bool AxisLoadAccumulator::flush_block() {
   // add_steady over the block: the same differences as arrays, then per axis the block's
   // extremes. With every value finite and no threshold crossed, add_steady changes only the
   // peaks and the travel used, each at the first sample where the block's extreme is reached
@@ -294,7 +296,8 @@ bool AxisLoadAccumulator::flush_block() {
     for (std::size_t k = 0; k < k_block; ++k) r[k] = static_cast<double>(k);
     return r;
   }();
-  const auto first = [n](const double* x, double value, bool magnitude) {
+  const auto first = [n](const double* x, double value, bool magnitude)
+      __attribute__((always_inline)) {
     double at = static_cast<double>(n);
     if (magnitude) {
 #pragma omp simd reduction(min : at)
@@ -311,7 +314,7 @@ bool AxisLoadAccumulator::flush_block() {
     }
     return static_cast<std::size_t>(at);
   };
-  const auto peak = [&](Peak& pk, const double* x, double value) {
+  const auto peak = [&](Peak & pk, const double* x, double value) __attribute__((always_inline)) {
     if (!(value > pk.value)) return;
     const std::size_t k = first(x, value, true);
     pk = {value, p.t[k], p.line[k]};

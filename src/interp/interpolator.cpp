@@ -83,29 +83,37 @@ double Interpolator::time_at(double s_mm) const {
 
 bool Interpolator::next(RefSample& out) { return advance(out); }
 
-std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
-  // `advance` cycle by cycle, with the segment's data kept until the reference leaves it
-  // (read again only then: once per cycle on fine blocks, once per run of cycles on long
-  // ones).
-  const std::size_t segs = depart_t_.size();
-  const double t_end = end_t_, length = path_->length_mm();
-  const std::size_t stop = std::min(count_, index_ + max);
-  if (index_ >= stop) return 0;
-  const double* const depart = depart_t_.data();
-  const double* const sm = path_->s_mm.data();
-  const PathPoint* const pts = path_->points.data();
+namespace {
+
+/// Interpolator::next_block's loop, built for AVX2 too (target_clones: a virtual function
+/// cannot be; "avx2" without FMA, so the same bits).
+struct Cursor {
+  const double* depart;  ///< departure time of each point
+  std::size_t segs;
+  const double* sm;
+  const PathPoint* pts;
+  double t_end, length, cycle_s;
+};
+
+[[gnu::target_clones("avx2", "default")]] std::size_t fill_block(
+    const Cursor& c, std::size_t& index, std::size_t stop, std::size_t& seg_io, RefSample* out) {
+  const double* const depart = c.depart;
+  const double* const sm = c.sm;
+  const PathPoint* const pts = c.pts;
+  const std::size_t segs = c.segs;
+  const double t_end = c.t_end, length = c.length;
   double leave = 0.0, d0 = 0.0, s0 = 0.0, s1 = 0.0, feed = 0.0;
-  std::size_t seg = seg_;
+  std::size_t seg = seg_io;
   // The segment the reference is on at time t, and its data.
   const auto enter = [&](double t) {
     while (seg + 1 < segs && t >= depart[seg]) ++seg;
     leave = seg + 1 < segs ? depart[seg] : std::numeric_limits<double>::infinity();
     d0 = depart[seg - 1], s0 = sm[seg - 1], s1 = sm[seg], feed = pts[seg].feed_mm_s;
   };
-  enter(static_cast<double>(index_) * cfg_.cycle_s);
+  enter(static_cast<double>(index) * c.cycle_s);
   std::size_t n = 0;
-  for (std::size_t i = index_; i < stop; ++i, ++n) {
-    const double t = static_cast<double>(i) * cfg_.cycle_s;
+  for (std::size_t i = index; i < stop; ++i, ++n) {
+    const double t = static_cast<double>(i) * c.cycle_s;
     if (t >= leave) enter(t);
     RefSample& o = out[n];
     o.index = i;
@@ -113,9 +121,22 @@ std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
     o.s_mm = t >= t_end ? length : std::min(s0 + std::max(0.0, t - d0) * feed, s1);
     o.segment = t > d0 ? seg : seg - 1;
   }
-  seg_ = seg;
-  index_ = stop;
+  seg_io = seg;
+  index = stop;
   return n;
+}
+
+}  // namespace
+
+std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
+  // `advance` cycle by cycle, with the segment's data kept until the reference leaves it
+  // (read again only then: once per cycle on fine blocks, once per run of cycles on long
+  // ones).
+  const std::size_t stop = std::min(count_, index_ + max);
+  if (index_ >= stop) return 0;
+  const Cursor c{depart_t_.data(), depart_t_.size(),   path_->s_mm.data(), path_->points.data(),
+                 end_t_,           path_->length_mm(), cfg_.cycle_s};
+  return fill_block(c, index_, stop, seg_, out);
 }
 
 inline bool Interpolator::advance(RefSample& out) {

@@ -21,7 +21,7 @@ void trig_loop(const double* a, double* s, double* c, int n) {
 }
 
 __attribute__((target("avx2,fma"))) void trig_loop_avx2(const double* a, double* s, double* c,
-                                                       int n) {
+                                                        int n) {
 #pragma omp simd
   for (int i = 0; i < n; i++) {
     s[i] = std::sin(a[i]);
@@ -31,8 +31,10 @@ __attribute__((target("avx2,fma"))) void trig_loop_avx2(const double* a, double*
 
 }  // namespace
 
-void axis_trig(const double* r1, const double* r2, std::size_t n, double* c1, double* s1,
-               double* c2, double* s2) {
+// Built for AVX2 too (target_clones; "avx2" without FMA: the same bits).
+[[gnu::target_clones("avx2", "default")]] void axis_trig(const double* r1, const double* r2,
+                                                         std::size_t n, double* c1, double* s1,
+                                                         double* c2, double* s2) {
   static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   const double* in[2] = {r1, r2};
   double* ss[2] = {s1, s2};

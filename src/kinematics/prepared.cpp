@@ -110,8 +110,11 @@ PreparedMachine::PreparedMachine(const Machine& m) : tool_(0.0, 0.0, -m.tool_len
   }
 }
 
-void PreparedMachine::add_head_tip(const PointBlock& p, const TrigBlock& t, std::size_t n,
-                                   double sign) const {
+// Built for AVX2 too (target_clones; "avx2" without FMA: the same bits).
+[[gnu::target_clones("avx2", "default")]] void PreparedMachine::add_head_tip(const PointBlock& p,
+                                                                             const TrigBlock& t,
+                                                                             std::size_t n,
+                                                                             double sign) const {
   if (!any_head_) {
     for (std::size_t a = 0; a < 3; ++a) {
       const double h = sign * tool_[static_cast<Eigen::Index>(a)];
