@@ -4,7 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
+
+#include "../simd_detail.hpp"
 
 namespace rotsync::analysis {
 namespace {
@@ -152,18 +153,9 @@ std::optional<ReversalWindows> reversal_windows_before(const testpiece::Reversal
 
 namespace {
 
-/// Four doubles side by side (GCC's vector extension): element-wise arithmetic, whatever
-/// registers the target has, so the same bits with or without AVX2.
-// (Passed only within inlined code: -Wpsabi's ABI note does not apply.)
-#pragma GCC diagnostic ignored "-Wpsabi"
-using V4 = double __attribute__((vector_size(32)));
-using M4 = long __attribute__((vector_size(32)));
-
-[[gnu::always_inline]] inline V4 load4(const double* p) {
-  V4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+using simd::load4;
+using simd::M4;
+using simd::V4;
 
 /// Sums over a chunk of t - t0 and e - e0 (x, y): x, y, x², xy, y², in four interleaved
 /// lanes (i mod 4) added pairwise at the end: a fixed order.

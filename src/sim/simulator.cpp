@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "../simd_detail.hpp"
 #include "rotsync/interp/feed_profile.hpp"
 #include "rotsync/interp/interpolator.hpp"
 #include "rotsync/interp/planner.hpp"
@@ -261,24 +262,39 @@ struct Simulator::Workspace {
     // (The block's last s beyond the segment decides it at once: fine blocks.)
     const double last = std::clamp(b.s_ref[n - 1], 0.0, length);
     if (!((s0 <= last) & (last <= s1))) return false;
-    Lane& u = b.s_lo;  // scratch until stage 2 sets it
-    long outside = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double sc = std::clamp(b.s_ref[i], 0.0, length);
-      outside += static_cast<long>(!((s0 <= sc) & (sc <= s1)));
-      u[i] = sc;
+    double* up = b.s_lo.data();  // scratch until stage 2 sets it
+    const double* sr = b.s_ref.data();
+    // (Four lanes at a time, the vector extension's: GCC leaves these loops scalar.)
+    using simd::V4;
+    long inside = 0;
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+      const V4 sc = simd::clamp4(simd::load4(sr + i), 0.0, length);
+      inside += simd::count4((s0 <= sc) & (sc <= s1));
+      simd::store4(up + i, sc);
     }
-    if (outside != 0) return false;
+    for (; i < n; ++i) {
+      const double sc = std::clamp(sr[i], 0.0, length);
+      inside += static_cast<long>((s0 <= sc) & (sc <= s1));
+      up[i] = sc;
+    }
+    if (inside != static_cast<long>(n)) return false;
     const PathPoint &pa = path.points[k - 1], &pb = path.points[k];
     const double ax = pa.tip.x(), ay = pa.tip.y(), az = pa.tip.z();
     const double dx = pb.tip.x() - ax, dy = pb.tip.y() - ay, dz = pb.tip.z() - az;
     const double r0 = (*pa.rotary)[0], r1 = (*pa.rotary)[1];
     const double d0 = (*pb.rotary)[0] - r0, d1 = (*pb.rotary)[1] - r1;
     double *x = b.ref[0].data(), *y = b.ref[1].data(), *z = b.ref[2].data();
-    double *c0 = b.ref[3].data(), *c1 = b.ref[4].data(), *up = u.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      // position_at's std::clamp(f, 0, 1) is a no-op here: s0 <= s <= s1, and rounding
-      // is monotone, so 0 <= s - s0 <= len and 0 <= f <= 1.
+    double *c0 = b.ref[3].data(), *c1 = b.ref[4].data();
+    // position_at's std::clamp(f, 0, 1) is a no-op here: s0 <= s <= s1, and rounding is
+    // monotone, so 0 <= s - s0 <= len and 0 <= f <= 1.
+    for (i = 0; i + 4 <= n; i += 4) {
+      const V4 f = (simd::load4(up + i) - s0) / len;
+      simd::store4(x + i, ax + f * dx), simd::store4(y + i, ay + f * dy);
+      simd::store4(z + i, az + f * dz);
+      simd::store4(c0 + i, r0 + f * d0), simd::store4(c1 + i, r1 + f * d1);
+    }
+    for (; i < n; ++i) {
       const double f = (up[i] - s0) / len;
       x[i] = ax + f * dx, y[i] = ay + f * dy, z[i] = az + f * dz;
       c0[i] = r0 + f * d0, c1[i] = r1 + f * d1;
