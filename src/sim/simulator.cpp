@@ -439,10 +439,19 @@ struct Simulator::Workspace {
     if (k >= 1 && k < s.size() && path.points[k].arc < 0) {
       outside = 0;
       const double s0 = s[k - 1], s1 = s[k];
-      for (std::size_t i = 0; i < n; ++i) {
-        const double lo = std::max(0.0, b.s_lo[i]);
-        outside += static_cast<long>(!((s0 < lo) & (b.s_hi[i] < s1)));
+      const double *sl = b.s_lo.data(), *sh = b.s_hi.data();
+      long inside = 0;
+      std::size_t i = 0;
+      for (; i + 4 <= n; i += 4) {  // std::max(0.0, lo) is (0 < lo) ? lo : 0
+        const simd::V4 lo4 = simd::load4(sl + i);
+        const simd::V4 lo = 0.0 < lo4 ? lo4 : simd::splat4(0.0);
+        inside += simd::count4((s0 < lo) & (simd::load4(sh + i) < s1));
       }
+      for (; i < n; ++i) {
+        const double lo = std::max(0.0, sl[i]);
+        inside += static_cast<long>((s0 < lo) & (sh[i] < s1));
+      }
+      outside = static_cast<long>(n) - inside;
     }
     if (outside != 0) {
       closest_points(path, ClosestQueries{px, py, pz, b.s_lo.data(), b.s_hi.data(), n}, hint_near,
@@ -455,19 +464,29 @@ struct Simulator::Workspace {
     const double len = s1 - s0;  // > 0: the range lies inside
     const double len2 = len * len;
     const double ax = a.x(), ay = a.y(), az = a.z(), bx = ab.x(), by = ab.y(), bz = ab.z();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dot = (px[i] - ax) * bx + (py[i] - ay) * by + (pz[i] - az) * bz;
-      const double q = dot / len2;
-      ns[i] = std::min(std::max(q, 0.0), 1.0);  // std::clamp(q, 0.0, 1.0), kept here
+    // std::min(std::max(q, 0.0), 1.0) (kept, not std::clamp) is (1 < m) ? 1 : m with
+    // m = (q < 0) ? 0 : q; the distance's root is taken in near_of.
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+      using simd::V4;
+      const V4 x = simd::load4(px + i), y = simd::load4(py + i), z = simd::load4(pz + i);
+      const V4 q = ((x - ax) * bx + (y - ay) * by + (z - az) * bz) / len2;
+      const V4 m = q < 0.0 ? simd::splat4(0.0) : q;
+      const V4 u = 1.0 < m ? simd::splat4(1.0) : m;
+      const V4 cx = ax + u * bx, cy = ay + u * by, cz = az + u * bz;
+      const V4 ex = x - cx, ey = y - cy, ez = z - cz;
+      simd::store4(nx + i, cx), simd::store4(ny + i, cy), simd::store4(nz + i, cz);
+      simd::store4(ns + i, s0 + u * len);
+      simd::store4(nd + i, ex * ex + ey * ey + ez * ez);
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      const double u = ns[i];
+    for (; i < n; ++i) {
+      const double dot = (px[i] - ax) * bx + (py[i] - ay) * by + (pz[i] - az) * bz;
+      const double u = std::min(std::max(dot / len2, 0.0), 1.0);
       const double cx = ax + u * bx, cy = ay + u * by, cz = az + u * bz;
       const double ex = px[i] - cx, ey = py[i] - cy, ez = pz[i] - cz;
-      const double d2 = ex * ex + ey * ey + ez * ez;
       nx[i] = cx, ny[i] = cy, nz[i] = cz;
       ns[i] = s0 + u * len;
-      nd[i] = d2;  // its root in near_of (a root here would keep the loop scalar: errno)
+      nd[i] = ex * ex + ey * ey + ez * ez;
     }
     std::fill_n(b.near_seg.begin(), n, k);
     // A non-finite tip gives a non-finite distance here as there: measure fails on it.
