@@ -30,6 +30,21 @@ using M4 = long __attribute__((vector_size(32)));  ///< lanes of a comparison: 0
   const V4 upper = h < v ? h : v;
   return v < l ? l : upper;
 }
+/// The lanes' bits as integers.
+[[gnu::always_inline]] inline M4 bits4(const V4& v) {
+  M4 m;
+  std::memcpy(&m, &v, sizeof m);
+  return m;
+}
+/// |v| lane by lane (the sign bit cleared, as std::abs).
+[[gnu::always_inline]] inline V4 abs4(const V4& v) {
+  const M4 mask = {0x7FFF'FFFF'FFFF'FFFFL, 0x7FFF'FFFF'FFFF'FFFFL, 0x7FFF'FFFF'FFFF'FFFFL,
+                   0x7FFF'FFFF'FFFF'FFFFL};
+  const M4 m = bits4(v) & mask;
+  V4 r;
+  std::memcpy(&r, &m, sizeof r);
+  return r;
+}
 /// The number of lanes of m that are set.
 [[gnu::always_inline]] inline long count4(const M4& m) { return -(m[0] + m[1] + m[2] + m[3]); }
 

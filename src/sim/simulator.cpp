@@ -609,7 +609,14 @@ struct Simulator::Workspace {
     if (cfg.error_dir) {
       // Eigen's Vec3 dot as it evaluates: (x·ux + y·uy) + z·uz.
       const double ux = cfg.error_dir->x(), uy = cfg.error_dir->y(), uz = cfg.error_dir->z();
-      for (std::size_t i = first; i < n; ++i) {
+      std::size_t i = first;
+      for (; i + 4 <= n; i += 4) {
+        using simd::load4;
+        simd::store4(err + i,
+                     ((load4(tx + i) - load4(nx + i)) * ux + (load4(ty + i) - load4(ny + i)) * uy) +
+                         (load4(tz + i) - load4(nz + i)) * uz);
+      }
+      for (; i < n; ++i) {
         err[i] = ((tx[i] - nx[i]) * ux + (ty[i] - ny[i]) * uy) + (tz[i] - nz[i]) * uz;
       }
     } else {
@@ -618,7 +625,18 @@ struct Simulator::Workspace {
     // Not finite: all exponent bits set (the distance's root is finite where d2 is).
     constexpr std::uint64_t k_exp = 0x7FF0'0000'0000'0000ULL;
     std::uint64_t bad = 0;
-    for (std::size_t i = first; i < n; ++i) {
+    std::size_t i0 = first;
+    {
+      const simd::M4 exp4 = {static_cast<long>(k_exp), static_cast<long>(k_exp),
+                             static_cast<long>(k_exp), static_cast<long>(k_exp)};
+      simd::M4 any = {};
+      for (; i0 + 4 <= n; i0 += 4) {
+        any |= ((simd::bits4(simd::load4(err + i0)) & exp4) == exp4) |
+               ((simd::bits4(simd::load4(d2 + i0)) & exp4) == exp4);
+      }
+      bad = static_cast<std::uint64_t>(any[0] | any[1] | any[2] | any[3]);
+    }
+    for (std::size_t i = i0; i < n; ++i) {
       bad |= static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(err[i]) & k_exp) == k_exp) |
              static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(d2[i]) & k_exp) == k_exp);
     }
@@ -641,7 +659,15 @@ struct Simulator::Workspace {
     if (one_feed) {
       std::fill(b.ref_line.begin() + first, b.ref_line.begin() + n, path.points[seg0].source_line);
       std::fill(b.rapid.begin() + first, b.rapid.begin() + n, false);
-      for (std::size_t i = first; i < n; ++i) {
+      // The largest |error| (no NaN here, and |x| has no -0: any order gives its bits).
+      std::size_t i = first;
+      simd::V4 w4 = simd::splat4(worst);
+      for (; i + 4 <= n; i += 4) {
+        const simd::V4 e = simd::abs4(simd::load4(err + i));
+        w4 = e > w4 ? e : w4;
+      }
+      for (std::size_t l = 0; l < 4; ++l) worst = w4[l] > worst ? w4[l] : worst;
+      for (; i < n; ++i) {
         const double e = std::abs(err[i]);
         worst = e > worst ? e : worst;
       }
