@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "../simd_detail.hpp"
 #include "rotsync/limits.hpp"
 #include "rotsync/path_storage.hpp"
 
@@ -112,14 +113,37 @@ struct Cursor {
   };
   enter(static_cast<double>(index) * c.cycle_s);
   std::size_t n = 0;
-  for (std::size_t i = index; i < stop; ++i, ++n) {
-    const double t = static_cast<double>(i) * c.cycle_s;
+  const double dt = c.cycle_s;
+  for (std::size_t i = index; i < stop;) {
+    // Four cycles at once where all of them stay on the segment (t rises with i, so the
+    // last one decides); lane l's time is (i + l)·Δt exactly as below (i + l < 2^53).
+    if (i + 4 <= stop && static_cast<double>(i + 3) * dt < leave) {
+      using simd::V4;
+      const V4 t = (simd::splat4(static_cast<double>(i)) + V4{0.0, 1.0, 2.0, 3.0}) * dt;
+      const V4 run = t - d0;
+      const V4 ds = (0.0 < run ? run : simd::splat4(0.0)) * feed;  // std::max(0.0, run)
+      const V4 sa = s0 + ds;
+      const V4 sm4 = s1 < sa ? simd::splat4(s1) : sa;  // std::min(sa, s1)
+      const V4 sv = t >= t_end ? simd::splat4(length) : sm4;
+      const simd::M4 after = t > d0;  // -1 where it has left the point
+      for (std::size_t l = 0; l < 4; ++l, ++n) {
+        RefSample& o = out[n];
+        o.index = i + l;
+        o.t_s = t[l];
+        o.s_mm = sv[l];
+        o.segment = after[l] != 0 ? seg : seg - 1;
+      }
+      i += 4;
+      continue;
+    }
+    const double t = static_cast<double>(i) * dt;
     if (t >= leave) enter(t);
     RefSample& o = out[n];
     o.index = i;
     o.t_s = t;
     o.s_mm = t >= t_end ? length : std::min(s0 + std::max(0.0, t - d0) * feed, s1);
     o.segment = t > d0 ? seg : seg - 1;
+    ++i, ++n;
   }
   seg_io = seg;
   index = stop;
