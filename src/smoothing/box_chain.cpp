@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "../simd_detail.hpp"
+
 namespace rotsync::smoothing {
 namespace {
 
@@ -16,6 +18,18 @@ double ring_sum(const double* ring, std::size_t n) {
   double s = 0.0;
   for (std::size_t j = 0; j < n; ++j) s += ring[j];
   return s;
+}
+
+/// Whether all n values of x have the bits vb.
+[[gnu::always_inline]] inline bool all_bits(const double* x, std::size_t n, std::uint64_t vb) {
+  const simd::M4 b4 = {static_cast<long>(vb), static_cast<long>(vb), static_cast<long>(vb),
+                       static_cast<long>(vb)};
+  simd::M4 diff4 = {};
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) diff4 |= simd::bits4(simd::load4(x + i)) ^ b4;
+  std::uint64_t diff = static_cast<std::uint64_t>(diff4[0] | diff4[1] | diff4[2] | diff4[3]);
+  for (; i < n; ++i) diff |= std::bit_cast<std::uint64_t>(x[i]) ^ vb;
+  return diff == 0;
 }
 
 /// Channel c over n cycles if its ring and inputs all hold one finite value v (the bits
@@ -33,10 +47,9 @@ double ring_sum(const double* ring, std::size_t n) {
       std::bit_cast<std::uint64_t>(ring[s.pos]) != vb) {
     return false;
   }
-  std::uint64_t diff = 0;
-  for (std::size_t i = 0; i < n; ++i) diff |= std::bit_cast<std::uint64_t>(io[i]) ^ vb;
-  for (std::size_t j = 0; j < s.n; ++j) diff |= std::bit_cast<std::uint64_t>(ring[j]) ^ vb;
-  if (diff != 0) return false;
+  // (The ring is known to hold v after a held block or a reset: no need to look.)
+  if (!all_bits(io, n, vb) || (s.ring_bits[c] != vb && !all_bits(ring, s.n, vb))) return false;
+  s.ring_bits[c] = vb;
   double sum = s.sum[c] + (v - v);
   std::size_t pos = s.pos;
   for (std::size_t i = 0; i < n;) {
@@ -63,19 +76,22 @@ constexpr std::size_t k_group = 5;  // channels whose sums run side by side
 /// The running sums of K channels over m cycles, side by side (independent chains, so the
 /// additions' latency overlaps), each the same additions in the same order as cycle by cycle.
 template <std::size_t K>
-void sums(double* const* out, const double (*d)[k_run], double* sum, double inv, std::size_t m) {
+[[gnu::always_inline]] inline void sums(double* const* out, const double (*d)[k_run], double* sum,
+                                        double inv, std::size_t m) {
+  // (The pointers copied first: a store through out[k] could otherwise change out[] itself,
+  // and every cycle would read them again.)
   double s[K];
-  for (std::size_t k = 0; k < K; ++k) s[k] = sum[k];
+  double* o[K];
+  const double* dk[K];
+  for (std::size_t k = 0; k < K; ++k) s[k] = sum[k], o[k] = out[k], dk[k] = d[k];
   for (std::size_t j = 0; j < m; ++j) {
     for (std::size_t k = 0; k < K; ++k) {
-      s[k] += d[k][j];
-      out[k][j] = s[k] * inv;
+      s[k] += dk[k][j];
+      o[k][j] = s[k] * inv;
     }
   }
   for (std::size_t k = 0; k < K; ++k) sum[k] = s[k];
 }
-
-using Sums = void (*)(double* const*, const double (*)[k_run], double*, double, std::size_t);
 
 /// One stage over n cycles for up to k_group channels (indices `ch`, none held), in runs of
 /// cycles up to the ring's end: the differences in - slot (one loop per channel), then the
@@ -99,9 +115,25 @@ using Sums = void (*)(double* const*, const double (*)[k_run], double*, double, 
         slot[j] = in[j];
       }
       out[k] = in;
+      s.ring_bits[ch[k]] = k_no_bits;
     }
-    constexpr Sums k_sums[k_group] = {sums<1>, sums<2>, sums<3>, sums<4>, sums<5>};
-    k_sums[k_n - 1](out, d, sum, s.inv, m);
+    switch (k_n) {  // inlined: built as the stage is (AVX2 or not)
+      case 1:
+        sums<1>(out, d, sum, s.inv, m);
+        break;
+      case 2:
+        sums<2>(out, d, sum, s.inv, m);
+        break;
+      case 3:
+        sums<3>(out, d, sum, s.inv, m);
+        break;
+      case 4:
+        sums<4>(out, d, sum, s.inv, m);
+        break;
+      default:
+        sums<5>(out, d, sum, s.inv, m);
+        break;
+    }
     i += m;
     pos += m;
     if (pos == s.n) {
@@ -156,6 +188,7 @@ BoxChain::BoxChain(const FilterConfig& cfg, std::size_t channels) {
     s.sum.assign(channels, 0.0);
     s.held_bits.assign(channels, k_no_bits);
     s.held_sum.assign(channels, 0.0);
+    s.ring_bits.assign(channels, k_no_bits);
     stages_.push_back(std::move(s));
   }
 }
@@ -165,6 +198,7 @@ void BoxChain::reset(const double* values) {
     for (std::size_t c = 0; c < s.ring.size(); ++c) {
       std::fill(s.ring[c].begin(), s.ring[c].end(), values[c]);
       s.sum[c] = values[c] * static_cast<double>(s.n);
+      s.ring_bits[c] = std::bit_cast<std::uint64_t>(values[c]);
     }
     s.pos = 0;
   }

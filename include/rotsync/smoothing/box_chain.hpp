@@ -38,6 +38,9 @@ class BoxChain {
     /// A held channel's value (its bits) at its last wrap and the ring's sum then.
     std::vector<std::uint64_t> held_bits;
     std::vector<double> held_sum;
+    /// The bits every slot of a channel's ring holds, where known (after a reset or a
+    /// held block); a NaN pattern, never a held value, otherwise.
+    std::vector<std::uint64_t> ring_bits;
   };
 
  private:

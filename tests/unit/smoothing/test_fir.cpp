@@ -181,15 +181,16 @@ struct RunningSum {
 // BoxChain (the differences, then the running sum; a channel holding one value filled)
 // equals the cycle-by-cycle running sum, and so FilterChain, bit for bit: channels that move, hold
 // 0, hold -0 (the sum's sign turns at the first cycle), hold a value whose n-fold sum does not
-// divide back to it, or hold and then move inside a block; blocks of 1, 17 and 256 cycles, several
-// wraps of the 7-tap stage inside a block.
+// divide back to it, hold and then move inside a block, or move in a block's last cycles only
+// (the ring then holds the value in its oldest slot but not in all); blocks of 1, 17 and 256
+// cycles, several wraps of the 7-tap stage inside a block.
 TEST(Fir, BoxChainEqualsTheRunningSumCycleByCycle) {
   const FilterConfig cfg = moving_average_chain({0.1, 0.007}, 0.001);
   ASSERT_TRUE(BoxChain::applies(cfg));
-  const std::array<double, 4> start{1.25, 0.0, -0.0, 0.1};
-  BoxChain chain(cfg, 4);
+  const std::array<double, 5> start{1.25, 0.0, -0.0, 0.1, 0.5};
+  BoxChain chain(cfg, 5);
   chain.reset(start.data());
-  FilterChain<4> reference(cfg);
+  FilterChain<5> reference(cfg);
   reference.reset(start);
   std::vector<RunningSum> first, second;
   for (double v : start) first.emplace_back(100, v), second.emplace_back(7, v);
@@ -197,24 +198,27 @@ TEST(Fir, BoxChainEqualsTheRunningSumCycleByCycle) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::size_t cycle = 0;
   for (const std::size_t n : {256, 1, 17, 256, 256, 100, 256, 256, 256, 5, 256}) {
-    std::array<std::vector<double>, 4> x;
-    for (std::size_t c = 0; c < 4; ++c) x[c].resize(n);
+    std::array<std::vector<double>, 5> x;
+    for (std::size_t c = 0; c < 5; ++c) x[c].resize(n);
     for (std::size_t i = 0; i < n; ++i, ++cycle) {
       x[0][i] = u(rng);                                     // moves
       x[1][i] = 0.0;                                        // holds 0
       x[2][i] = cycle < 1500 ? -0.0 : 0.3;                  // holds -0, then moves on
       x[3][i] = cycle < 700 || cycle > 900 ? 0.1 : u(rng);  // holds, moves, holds
+      // Holds, moves in the last 3 cycles of a block, holds from the next block on: the
+      // ring's oldest slot holds the value again while its newest do not.
+      x[4][i] = cycle >= 783 && cycle < 786 ? u(rng) : 0.5;
     }
-    std::array<std::array<double, 4>, 256> want{}, chain_out{};
+    std::array<std::array<double, 5>, 256> want{}, chain_out{};
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t c = 0; c < 4; ++c) want[i][c] = second[c].step(first[c].step(x[c][i]));
-      chain_out[i] = reference.step({x[0][i], x[1][i], x[2][i], x[3][i]});
+      for (std::size_t c = 0; c < 5; ++c) want[i][c] = second[c].step(first[c].step(x[c][i]));
+      chain_out[i] = reference.step({x[0][i], x[1][i], x[2][i], x[3][i], x[4][i]});
     }
-    double* const xs[4] = {x[0].data(), x[1].data(), x[2].data(), x[3].data()};
+    double* const xs[5] = {x[0].data(), x[1].data(), x[2].data(), x[3].data(), x[4].data()};
     chain.step_block(xs, n);
     const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t c = 0; c < 4; ++c) {
+      for (std::size_t c = 0; c < 5; ++c) {
         ASSERT_EQ(bits(x[c][i]), bits(want[i][c])) << "channel " << c << " cycle " << cycle - n + i;
         ASSERT_EQ(bits(chain_out[i][c]), bits(want[i][c])) << "FilterChain, channel " << c;
       }
