@@ -226,6 +226,15 @@ void AxisLoadAccumulator::add_steady(double t_s, const Axes5& cmd, int line, boo
 [[gnu::target_clones("avx2", "default")]] void AxisLoadAccumulator::add_columns(
     const SampleColumns& c) {
   Pending& p = pending_;
+  // A whole block with none pending: read where it is (only the block lines are made).
+  if (p.n == 0 && c.n == k_block) {
+    for (std::size_t j = 0; j < k_block; ++j) {
+      const int b = c.ref_line[j];
+      p.block_line[j] = b < 0 ? c.line[j] : b;
+    }
+    flush(BlockView{k_block, c.t_s, c.cmd, c.line, p.block_line.data(), c.rapid});
+    return;
+  }
   for (std::size_t i = 0; i < c.n;) {
     const std::size_t k = p.n, m = std::min(c.n - i, k_block - k);
     std::copy_n(c.t_s + i, m, p.t.data() + k);
@@ -242,31 +251,45 @@ void AxisLoadAccumulator::add_steady(double t_s, const Axes5& cmd, int line, boo
   }
 }
 
+AxisLoadAccumulator::BlockView AxisLoadAccumulator::pending_view() const {
+  const Pending& p = pending_;
+  return BlockView{p.n,
+                   p.t.data(),
+                   {p.q[0].data(), p.q[1].data(), p.q[2].data(), p.q[3].data(), p.q[4].data()},
+                   p.line.data(),
+                   p.block_line.data(),
+                   p.rapid.data()};
+}
+
 void AxisLoadAccumulator::flush() {
-  Pending& p = pending_;
-  if (!flush_block()) {
+  flush(pending_view());
+  pending_.n = 0;
+}
+
+void AxisLoadAccumulator::flush(const BlockView& p) {
+  if (!flush_block(p)) {
     for (std::size_t k = 0; k < p.n; ++k) {
       Axes5 cmd;
       for (std::size_t i = 0; i < 5; ++i) cmd.v[i] = p.q[i][k];
       add_one(p.t[k], cmd, p.line[k], p.rapid[k], p.block_line[k]);
     }
   }
-  p.n = 0;
 }
 
-[[gnu::target_clones("avx2", "default")]] bool AxisLoadAccumulator::flush_block() {
+[[gnu::target_clones("avx2", "default")]] bool AxisLoadAccumulator::flush_block(
+    const BlockView& p) {
   // add_steady over the block: the same differences as arrays, then per axis the block's
   // extremes. With every value finite and no threshold crossed, add_steady changes only the
   // peaks and the travel used, each at the first sample where the block's extreme is reached
   // (its comparisons are strict), so these are set from the extremes directly.
-  const Pending& p = pending_;
   const std::size_t n = p.n;
   if (n_ < 3 || n == 0) return false;
   double nonfinite = 0.0;  // x - x is 0 for a finite x, NaN otherwise: a sum of zeros
+  const double *t = p.t, *q0 = p.q[0], *q1 = p.q[1], *q2 = p.q[2], *q3 = p.q[3], *q4 = p.q[4];
 #pragma omp simd reduction(+ : nonfinite)
   for (std::size_t k = 0; k < n; ++k) {
-    nonfinite += (p.t[k] - p.t[k]) + (p.q[0][k] - p.q[0][k]) + (p.q[1][k] - p.q[1][k]) +
-                 (p.q[2][k] - p.q[2][k]) + (p.q[3][k] - p.q[3][k]) + (p.q[4][k] - p.q[4][k]);
+    nonfinite += (t[k] - t[k]) + (q0[k] - q0[k]) + (q1[k] - q1[k]) + (q2[k] - q2[k]) +
+                 (q3[k] - q3[k]) + (q4[k] - q4[k]);
   }
   if (nonfinite != 0.0) return false;
   using Lane = std::array<double, k_block>;
@@ -277,10 +300,10 @@ void AxisLoadAccumulator::flush() {
   for (std::size_t i = 0; i < 5; ++i) {
     // An axis at rest that holds its position throughout (the same bits): every difference
     // is +0, so the extremes are its position and zeros, and no peak changes.
-    held[i] = v_[i] == 0.0 && a_[i] == 0.0 && holds(p.q[i].data(), n, q_[i]);
+    held[i] = v_[i] == 0.0 && a_[i] == 0.0 && holds(p.q[i], n, q_[i]);
     const Extremes e = held[i] ? Extremes{q_[i], q_[i]}
                                : (avx2 ? differences_avx2 : differences)(
-                                     p.q[i].data(), n, q_[i], v_[i], a_[i], inv_cycle_, V[i].data(),
+                                     p.q[i], n, q_[i], v_[i], a_[i], inv_cycle_, V[i].data(),
                                      A[i].data(), J[i].data());
     const Thresholds& th = thresholds_[i];
     if (e.lo < th.below || e.hi > th.above || e.v > th.velocity || e.a > th.accel ||
@@ -322,7 +345,7 @@ void AxisLoadAccumulator::flush() {
   for (std::size_t i = 0; i < 5; ++i) {
     AxisLoad& L = loads_.axis[i];
     const Extremes& e = ext[i];
-    const double* q = p.q[i].data();
+    const double* q = p.q[i];
     if (held[i]) {
       q_[i] = q[n - 1], v_[i] = 0.0, a_[i] = 0.0;
       continue;

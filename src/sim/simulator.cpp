@@ -98,6 +98,7 @@ struct Block {
   std::array<Lane, 4> trig;  ///< cos R1, sin R1, cos R2, sin R2 of `ref` or `cmd`
   Lane s_cmd, s_rot;         ///< WCS: filtered path length (linear, rotary axes' chain)
   Lane s_ref;                ///< the reference's path length (r[i].s_mm as one array)
+  bool one_segment = false;  ///< every r[i].segment equals r[0].segment
   Lane t;                    ///< the cycle's time (r[i].t_s)
   Lane s_lo, s_hi;           ///< range of the closest-point search
   /// Stage 3b: the closest points of the whole block; `near_one` where every one is on the
@@ -203,7 +204,14 @@ struct Simulator::Workspace {
   [[gnu::target_clones("avx2", "default")]] Result<std::size_t> reference() {
     Block& b = *block;
     const std::size_t count = gen->next_block(b.r.data(), k_block);
-    for (std::size_t i = 0; i < count; ++i) b.s_ref[i] = b.r[i].s_mm, b.t[i] = b.r[i].t_s;
+    // s and t as arrays, and whether every sample shares the first one's segment.
+    const std::size_t seg0 = count > 0 ? b.r[0].segment : 0;
+    bool one_seg = true;
+    for (std::size_t i = 0; i < count; ++i) {
+      b.s_ref[i] = b.r[i].s_mm, b.t[i] = b.r[i].t_s;
+      one_seg &= b.r[i].segment == seg0;
+    }
+    b.one_segment = one_seg;
     std::size_t n = programmed && programmed_block(count) ? count : 0;
     const auto& sm = path.s_mm;
     for (; n < count; ++n) {
@@ -655,7 +663,11 @@ struct Simulator::Workspace {
     const std::size_t seg0 = b.r[first].segment;
     bool one_feed = seg0 != interp::RefSample::k_segment_unknown &&
                     !(seg0 > 0 && path.points[seg0].motion == Motion::Rapid);
-    for (std::size_t i = first; i < n; ++i) one_feed &= b.r[i].segment == seg0;
+    if (first == 0) {
+      one_feed &= b.one_segment;  // stage 1's finding for the whole block
+    } else {
+      for (std::size_t i = first; i < n; ++i) one_feed &= b.r[i].segment == seg0;
+    }
     if (one_feed) {
       std::fill(b.ref_line.begin() + first, b.ref_line.begin() + n, path.points[seg0].source_line);
       std::fill(b.rapid.begin() + first, b.rapid.begin() + n, false);

@@ -129,12 +129,23 @@ class AxisLoadAccumulator {
     std::array<bool, k_block> rapid{};
   };
   Pending pending_;
-  /// Process the pending samples: as a block where that is exact, else one by one.
+  /// A block of samples as arrays: the pending ones, or a whole block of columns.
+  struct BlockView {
+    std::size_t n = 0;
+    const double* t = nullptr;
+    std::array<const double*, 5> q{};
+    const int *line = nullptr, *block_line = nullptr;
+    const bool* rapid = nullptr;
+  };
+  [[nodiscard]] BlockView pending_view() const;
+  /// Process the pending samples (then none are pending).
   void flush();
-  /// The pending block at once, when velocity, acceleration and jerk are all defined at its
-  /// start, every value is finite and no limit is exceeded in it; false (nothing changed)
+  /// Process a block: as a block where that is exact, else one by one.
+  void flush(const BlockView& v);
+  /// The block at once, when velocity, acceleration and jerk are all defined at its start,
+  /// every value is finite and no limit is exceeded in it; false (nothing changed)
   /// otherwise.
-  bool flush_block();
+  bool flush_block(const BlockView& v);
   void add_one(double t_s, const Axes5& cmd, int line, bool rapid, int block_line);
   void exceed(std::size_t axis, LimitExceedance::Quantity q, double value, double limit, double t_s,
               int line, bool rapid);
