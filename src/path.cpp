@@ -524,7 +524,9 @@ void build_segment_boxes(Path& path) {
 
 void reserve_points(std::vector<PathPoint>& points, std::size_t n) { reserve_huge(points, n); }
 
-Result<Path> make_path(std::vector<PathPoint> points, std::vector<PathArc> arcs) {
+// Built for AVX2 too (target_clones; "avx2" without FMA: the same bits).
+[[gnu::target_clones("avx2", "default")]] Result<Path> make_path(std::vector<PathPoint> points,
+                                                                 std::vector<PathArc> arcs) {
   if (points.size() < 2) {
     return fail(ErrorCode::InvalidArgument, "a path needs at least 2 points");
   }
@@ -773,8 +775,11 @@ ClosestPoint closest_point(const Path& path, const Vec3& p, double s_lo_mm, doub
   return answer(path, search_closest(path, p, lo, s_hi_mm, hint));
 }
 
-void closest_points(const Path& path, const ClosestQueries& in, std::size_t& hint,
-                    const ClosestColumns& out) {
+// Built for AVX2 too (target_clones; "avx2" without FMA: the same bits).
+[[gnu::target_clones("avx2", "default")]] void closest_points(const Path& path,
+                                                              const ClosestQueries& in,
+                                                              std::size_t& hint,
+                                                              const ClosestColumns& out) {
   // Everything in locals, the outputs restrict: a store to them does not make the loop
   // reload the path's arrays or the hint.
   const StraightView v(path);

@@ -111,7 +111,9 @@ double reversal_omega(const ReversalConfig& c) {
   return deg_to_rad(std::abs(c.peak_deg)) / half_time_s;
 }
 
-Result<Path> reversal_path(const ReversalConfig& c, const kinematics::Machine& m) {
+// Built for AVX2 too (target_clones; "avx2" without FMA: the same bits).
+[[gnu::target_clones("avx2", "default")]] Result<Path> reversal_path(const ReversalConfig& c,
+                                                                     const kinematics::Machine& m) {
   ROTSYNC_TRY(validate(c, m));
   const ReversalGeometry g = *reversal_geometry(c.axis);
   const int ri = m.rotary_index(c.axis);
