@@ -46,7 +46,14 @@ __attribute__((target("avx2,fma"))) void trig_loop_avx2(const double* a, double*
     for (int k = 0; k < 2; ++k) {
       const double* a = in[k] + b;
       // An axis that stays at 0 throughout (the idle one of a test) needs no trig.
-      if (std::all_of(a, a + m, [](double x) { return x == 0.0; })) {
+      // (The ends first, then one vectorised pass without an early exit.)
+      unsigned nonzero =
+          static_cast<unsigned>(a[0] != 0.0) | static_cast<unsigned>(a[m - 1] != 0.0);
+      for (std::size_t i = 0; i < m && nonzero == 0; i += 64) {
+        for (std::size_t j = i; j < std::min(m, i + 64); ++j)
+          nonzero |= static_cast<unsigned>(a[j] != 0.0);
+      }
+      if (nonzero == 0) {
         std::fill_n(ss[k] + b, m, 0.0);
         std::fill_n(cc[k] + b, m, 1.0);
       } else if (avx2) {
