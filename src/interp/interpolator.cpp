@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "../simd_detail.hpp"
@@ -96,8 +97,43 @@ struct Cursor {
   double t_end, length, cycle_s;
 };
 
-[[gnu::target_clones("avx2", "default")]] std::size_t fill_block(
-    const Cursor& c, std::size_t& index, std::size_t stop, std::size_t& seg_io, RefSample* out) {
+/// The samples as RefSamples.
+struct ToSamples {
+  RefSample* out;
+  [[gnu::always_inline]] void one(std::size_t n, std::size_t i, double t, double s,
+                                  std::size_t seg) const {
+    out[n] = RefSample{i, t, s, seg};
+  }
+  [[gnu::always_inline]] void four(std::size_t n, std::size_t i, const simd::V4& t,
+                                   const simd::V4& s, const simd::M4& seg) const {
+    for (std::size_t l = 0; l < 4; ++l) {
+      out[n + l] = RefSample{i + l, t[l], s[l], static_cast<std::size_t>(seg[l])};
+    }
+  }
+};
+
+/// The samples as columns.
+struct ToColumns {
+  RefColumns out;
+  [[gnu::always_inline]] void one(std::size_t n, std::size_t i, double t, double s,
+                                  std::size_t seg) const {
+    out.index[n] = i, out.t_s[n] = t, out.s_mm[n] = s, out.segment[n] = seg;
+  }
+  [[gnu::always_inline]] void four(std::size_t n, std::size_t i, const simd::V4& t,
+                                   const simd::V4& s, const simd::M4& seg) const {
+    const auto at = static_cast<long>(i);
+    const simd::M4 index = simd::M4{at, at, at, at} + simd::M4{0, 1, 2, 3};
+    std::memcpy(out.index + n, &index, sizeof index);
+    simd::store4(out.t_s + n, t);
+    simd::store4(out.s_mm + n, s);
+    std::memcpy(out.segment + n, &seg, sizeof seg);
+  }
+};
+
+template <class Out>
+[[gnu::always_inline]] inline std::size_t fill_body(const Cursor& c, std::size_t& index,
+                                                    std::size_t stop, std::size_t& seg_io,
+                                                    const Out& out) {
   const double* const depart = c.depart;
   const double* const sm = c.sm;
   const PathPoint* const pts = c.pts;
@@ -125,29 +161,35 @@ struct Cursor {
       const V4 sa = s0 + ds;
       const V4 sm4 = s1 < sa ? simd::splat4(s1) : sa;  // std::min(sa, s1)
       const V4 sv = t >= t_end ? simd::splat4(length) : sm4;
-      const simd::M4 after = t > d0;  // -1 where it has left the point
-      for (std::size_t l = 0; l < 4; ++l, ++n) {
-        RefSample& o = out[n];
-        o.index = i + l;
-        o.t_s = t[l];
-        o.s_mm = sv[l];
-        o.segment = after[l] != 0 ? seg : seg - 1;
-      }
-      i += 4;
+      // seg where it has left the point (t > d0: the lane is -1), else seg - 1
+      const auto sg = static_cast<long>(seg);
+      const simd::M4 seg4 = simd::M4{sg - 1, sg - 1, sg - 1, sg - 1} - (t > d0);
+      out.four(n, i, t, sv, seg4);
+      i += 4, n += 4;
       continue;
     }
     const double t = static_cast<double>(i) * dt;
     if (t >= leave) enter(t);
-    RefSample& o = out[n];
-    o.index = i;
-    o.t_s = t;
-    o.s_mm = t >= t_end ? length : std::min(s0 + std::max(0.0, t - d0) * feed, s1);
-    o.segment = t > d0 ? seg : seg - 1;
+    out.one(n, i, t, t >= t_end ? length : std::min(s0 + std::max(0.0, t - d0) * feed, s1),
+            t > d0 ? seg : seg - 1);
     ++i, ++n;
   }
   seg_io = seg;
   index = stop;
   return n;
+}
+
+[[gnu::target_clones("avx2", "default")]] std::size_t fill_block(
+    const Cursor& c, std::size_t& index, std::size_t stop, std::size_t& seg_io, RefSample* out) {
+  return fill_body(c, index, stop, seg_io, ToSamples{out});
+}
+
+[[gnu::target_clones("avx2", "default")]] std::size_t fill_columns(const Cursor& c,
+                                                                   std::size_t& index,
+                                                                   std::size_t stop,
+                                                                   std::size_t& seg_io,
+                                                                   const RefColumns& out) {
+  return fill_body(c, index, stop, seg_io, ToColumns{out});
 }
 
 }  // namespace
@@ -161,6 +203,14 @@ std::size_t Interpolator::next_block(RefSample* out, std::size_t max) {
   const Cursor c{depart_t_.data(), depart_t_.size(),   path_->s_mm.data(), path_->points.data(),
                  end_t_,           path_->length_mm(), cfg_.cycle_s};
   return fill_block(c, index_, stop, seg_, out);
+}
+
+std::size_t Interpolator::next_columns(const RefColumns& out, std::size_t max) {
+  const std::size_t stop = std::min(count_, index_ + max);
+  if (index_ >= stop) return 0;
+  const Cursor c{depart_t_.data(), depart_t_.size(),   path_->s_mm.data(), path_->points.data(),
+                 end_t_,           path_->length_mm(), cfg_.cycle_s};
+  return fill_columns(c, index_, stop, seg_, out);
 }
 
 inline bool Interpolator::advance(RefSample& out) {

@@ -91,16 +91,22 @@ using Lane = std::array<double, k_block>;
 
 /// One block of cycles, each quantity in its own array (structure of arrays).
 struct Block {
-  std::array<interp::RefSample, k_block> r;
+  /// The reference samples as columns (with `t` and `s_ref` below): their cycle numbers
+  /// and segments.
+  std::array<std::size_t, k_block> index, seg;
   std::array<Lane, 5> ref;   ///< reference axes (programmed: the tip until stage 1 ends)
   std::array<Lane, 5> cmd;   ///< commanded axes (WCS programmed: the tip until stage 3)
   std::array<Lane, 3> tip;   ///< commanded tool tip
   std::array<Lane, 4> trig;  ///< cos R1, sin R1, cos R2, sin R2 of `ref` or `cmd`
   Lane s_cmd, s_rot;         ///< WCS: filtered path length (linear, rotary axes' chain)
-  Lane s_ref;                ///< the reference's path length (r[i].s_mm as one array)
+  Lane s_ref;                ///< the reference's path length
   bool one_segment = false;  ///< every r[i].segment equals r[0].segment
-  Lane t;                    ///< the cycle's time (r[i].t_s)
-  Lane s_lo, s_hi;           ///< range of the closest-point search
+  Lane t;                    ///< the cycle's time
+  /// Sample i of the reference.
+  [[nodiscard]] interp::RefSample sample(std::size_t i) const {
+    return interp::RefSample{index[i], t[i], s_ref[i], seg[i]};
+  }
+  Lane s_lo, s_hi;  ///< range of the closest-point search
   /// Stage 3b: the closest points of the whole block; `near_one` where every one is on the
   /// hinted straight segment (every range lies inside it).
   bool near_one = false;
@@ -203,19 +209,17 @@ struct Simulator::Workspace {
   /// Stage 1: the next block of reference samples and poses; its size (0 at the end).
   [[gnu::target_clones("avx2", "default")]] Result<std::size_t> reference() {
     Block& b = *block;
-    const std::size_t count = gen->next_block(b.r.data(), k_block);
-    // s and t as arrays, and whether every sample shares the first one's segment.
-    const std::size_t seg0 = count > 0 ? b.r[0].segment : 0;
-    bool one_seg = true;
-    for (std::size_t i = 0; i < count; ++i) {
-      b.s_ref[i] = b.r[i].s_mm, b.t[i] = b.r[i].t_s;
-      one_seg &= b.r[i].segment == seg0;
-    }
-    b.one_segment = one_seg;
+    const std::size_t count = gen->next_columns(
+        interp::RefColumns{b.index.data(), b.t.data(), b.s_ref.data(), b.seg.data()}, k_block);
+    // Whether every sample shares the first one's segment.
+    const std::size_t seg0 = count > 0 ? b.seg[0] : 0;
+    std::size_t other = 0;
+    for (std::size_t i = 0; i < count; ++i) other |= b.seg[i] ^ seg0;
+    b.one_segment = other == 0;
     std::size_t n = programmed && programmed_block(count) ? count : 0;
     const auto& sm = path.s_mm;
     for (; n < count; ++n) {
-      const interp::RefSample& r = b.r[n];
+      const interp::RefSample r = b.sample(n);
       // The generator's segment, where s lies strictly inside it: the one position_at finds
       // from any hint (on a boundary the hint decides: it stays).
       const std::size_t rk = r.segment;
@@ -346,7 +350,7 @@ struct Simulator::Workspace {
   Result<void> command_planned(std::size_t n) {
     Block& b = *block;
     for (std::size_t i = 0; i < n; ++i) {
-      const double s_cmd = b.s_cmd[i] = b.r[i].s_mm;
+      const double s_cmd = b.s_cmd[i] = b.s_ref[i];
       b.s_lo[i] = s_cmd - plan_margin_mm;
       b.s_hi[i] = s_cmd + plan_margin_mm;
     }
@@ -363,7 +367,7 @@ struct Simulator::Workspace {
       auto cmd = kinematics::axes_for(machine, ps, prev_cmd, cfg.ik);
       if (!cmd) {
         return at_cycle(std::move(cmd).error(),
-                        fmt::format("t = {:.3f} s, s = {:.3f} mm", b.r[i].t_s, s_cmd));
+                        fmt::format("t = {:.3f} s, s = {:.3f} mm", b.t[i], s_cmd));
       }
       prev_cmd = *cmd;
       set_axes(b.cmd, i, *cmd);
@@ -374,11 +378,11 @@ struct Simulator::Workspace {
   /// Stage 2, WCS: the path length through the filters, then the pose at s*.
   Result<void> command_wcs(std::size_t n) {
     Block& b = *block;
-    for (std::size_t i = 0; i < n; ++i) b.s_cmd[i] = b.s_rot[i] = b.r[i].s_mm;
+    for (std::size_t i = 0; i < n; ++i) b.s_cmd[i] = b.s_rot[i] = b.s_ref[i];
     path_filter.step_block({b.s_cmd.data()}, n);
     if (per_axis) rot_path_filter[0].step_block({b.s_rot.data()}, n);
     for (std::size_t i = 0; i < n; ++i) {
-      const interp::RefSample& r = b.r[i];
+      const interp::RefSample r = b.sample(i);
       const double s_cmd = b.s_cmd[i];
       double s_min = s_cmd, s_max = s_cmd;
       if (wcs_deferred) {
@@ -536,7 +540,7 @@ struct Simulator::Workspace {
   /// False with `failure` set on an error (no Result per cycle: its Error is not free).
   [[nodiscard]] [[gnu::always_inline]] bool measure(std::size_t i, Sample* out) {
     Block& b = *block;
-    const interp::RefSample& r = b.r[i];
+    const interp::RefSample r = b.sample(i);
     const Vec3 tip(b.tip[0][i], b.tip[1][i], b.tip[2][i]);
     const ClosestPoint cp = near_of(i);
     const double error = cfg.error_dir ? (tip - cp.point).dot(*cfg.error_dir) : cp.distance_mm;
@@ -660,13 +664,13 @@ struct Simulator::Workspace {
     double worst = -1.0;
     std::size_t rapid_count = 0;
     // The common case: every reference of the block on one known feed segment.
-    const std::size_t seg0 = b.r[first].segment;
+    const std::size_t seg0 = b.seg[first];
     bool one_feed = seg0 != interp::RefSample::k_segment_unknown &&
                     !(seg0 > 0 && path.points[seg0].motion == Motion::Rapid);
     if (first == 0) {
       one_feed &= b.one_segment;  // stage 1's finding for the whole block
     } else {
-      for (std::size_t i = first; i < n; ++i) one_feed &= b.r[i].segment == seg0;
+      for (std::size_t i = first; i < n; ++i) one_feed &= b.seg[i] == seg0;
     }
     if (one_feed) {
       std::fill(b.ref_line.begin() + first, b.ref_line.begin() + n, path.points[seg0].source_line);
@@ -685,9 +689,9 @@ struct Simulator::Workspace {
       }
     }
     for (std::size_t i = one_feed ? n : first; i < n; ++i) {
-      const std::size_t seg = segment_of(b.r[i]);
+      const std::size_t seg = segment_of(b.sample(i));
       const PathPoint& pt = path.points[seg];
-      const bool rapid = seg > 0 && pt.motion == Motion::Rapid && b.r[i].t_s < t_rapid;
+      const bool rapid = seg > 0 && pt.motion == Motion::Rapid && b.t[i] < t_rapid;
       rapid_count += rapid;
       b.ref_line[i] = pt.source_line;
       b.rapid[i] = rapid;
@@ -700,7 +704,7 @@ struct Simulator::Workspace {
       std::size_t i = first;
       while (b.rapid[i] || std::abs(err[i]) != worst) ++i;
       st.max_abs_error_mm = worst;
-      st.max_abs_error_t_s = b.r[i].t_s;
+      st.max_abs_error_t_s = b.t[i];
       st.max_abs_error_s_mm = b.near_s[i];
       st.max_abs_error_line = b.line[i];
       st.max_abs_error_block = path.points[near_seg[i]].block_number;

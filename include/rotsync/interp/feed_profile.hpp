@@ -31,12 +31,11 @@
 
 namespace rotsync::interp {
 
-
 /// Settings of acc/dec before interpolation.
 struct FeedProfileConfig {
-  double accel_mm_s2 = 2000.0;   ///< A: path acceleration limit, mm/s²
-  double jerk_mm_s3 = 50000.0;   ///< J: path jerk limit, mm/s³
-  bool axis_limits = true;       ///< also respect the machine's axis velocity/accel limits
+  double accel_mm_s2 = 2000.0;  ///< A: path acceleration limit, mm/s²
+  double jerk_mm_s3 = 50000.0;  ///< J: path jerk limit, mm/s³
+  bool axis_limits = true;      ///< also respect the machine's axis velocity/accel limits
 };
 
 /// Check: A in (0, 1e8] mm/s², J in (0, 1e12] mm/s³, A/J <= 10 s.

@@ -50,6 +50,7 @@ class Interpolator final : public ReferenceGenerator {
   /// Produce the next cycle; false when done.
   bool next(RefSample& out) override;
   std::size_t next_block(RefSample* out, std::size_t max) override;
+  std::size_t next_columns(const RefColumns& out, std::size_t max) override;
 
  private:
   const Path* path_;

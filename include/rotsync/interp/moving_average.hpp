@@ -10,7 +10,8 @@ namespace rotsync::interp {
 class MovingAverage {
  public:
   /// n >= 1 taps, history filled with `init`.
-  explicit MovingAverage(std::size_t n = 1, double init = 0.0) : ring_(n, init), sum_(init * static_cast<double>(n)) {}
+  explicit MovingAverage(std::size_t n = 1, double init = 0.0)
+      : ring_(n, init), sum_(init * static_cast<double>(n)) {}
   [[nodiscard]] std::size_t taps() const noexcept { return ring_.size(); }
   double step(double x) {
     sum_ += x - ring_[pos_];

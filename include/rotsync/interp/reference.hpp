@@ -22,6 +22,14 @@ struct RefSample {
   static constexpr std::size_t k_segment_unknown = std::numeric_limits<std::size_t>::max();
 };
 
+/// Reference samples as columns: element i of each array is RefSample i's field.
+struct RefColumns {
+  std::size_t* index = nullptr;
+  double* t_s = nullptr;
+  double* s_mm = nullptr;
+  std::size_t* segment = nullptr;
+};
+
 /// A streaming source of reference samples at the cycle.
 class ReferenceGenerator {
  public:
@@ -39,6 +47,17 @@ class ReferenceGenerator {
   virtual std::size_t next_block(RefSample* out, std::size_t max) {
     std::size_t n = 0;
     while (n < max && next(out[n])) ++n;
+    return n;
+  }
+  /// `next_block` as columns (out's arrays hold at least `max` elements).
+  virtual std::size_t next_columns(const RefColumns& out, std::size_t max) {
+    std::size_t n = 0;
+    RefSample r;
+    while (n < max && next(r)) {
+      out.index[n] = r.index, out.t_s[n] = r.t_s, out.s_mm[n] = r.s_mm;
+      out.segment[n] = r.segment;
+      ++n;
+    }
     return n;
   }
   /// Duration of the motion (without the standstill appended for settling), s.

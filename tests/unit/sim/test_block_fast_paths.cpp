@@ -90,8 +90,8 @@ TEST(BlockFastPaths, ProgrammedReferenceAnglesAreLinearInPathLength) {
   EXPECT_EQ(n, st->cycles);
 }
 
-// next_block's segment runs give next's samples, bit for bit, across dwells, exact stops and
-// zero-length segments, whatever the block size.
+// next_block's and next_columns' segment runs give next's samples, bit for bit, across dwells,
+// exact stops and zero-length segments, whatever the block size.
 TEST(BlockFastPaths, InterpolatorBlocksEqualItsCycleByCycleSamples) {
   std::vector<PathPoint> pts(6);
   pts[1].tip = Vec3(10, 0, 0), pts[1].feed_mm_s = 10.0, pts[1].dwell_s = 0.0125;
@@ -106,7 +106,7 @@ TEST(BlockFastPaths, InterpolatorBlocksEqualItsCycleByCycleSamples) {
   std::vector<interp::RefSample> want;
   for (interp::RefSample r; one.next(r);) want.push_back(r);
   ASSERT_EQ(want.size(), one.cycle_count());
-  for (std::size_t size : {1u, 7u, 256u}) {
+  for (std::size_t size : {1u, 7u, 9u, 256u}) {
     SCOPED_TRACE(size);
     interp::Interpolator blocks(p, cfg);
     std::vector<interp::RefSample> got(want.size() + size);
@@ -118,6 +118,23 @@ TEST(BlockFastPaths, InterpolatorBlocksEqualItsCycleByCycleSamples) {
       ASSERT_EQ(got[i].t_s, want[i].t_s) << i;
       ASSERT_EQ(got[i].s_mm, want[i].s_mm) << i;
       ASSERT_EQ(got[i].segment, want[i].segment) << i;
+    }
+    // And as columns (four cycles at a time where they stay on one segment).
+    interp::Interpolator columns(p, cfg);
+    std::vector<std::size_t> index(want.size() + size), segment(want.size() + size);
+    std::vector<double> t(want.size() + size), s(want.size() + size);
+    n = 0;
+    while (const std::size_t k = columns.next_columns(
+               interp::RefColumns{index.data() + n, t.data() + n, s.data() + n, segment.data() + n},
+               size)) {
+      n += k;
+    }
+    ASSERT_EQ(n, want.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(index[i], want[i].index) << i;
+      ASSERT_EQ(t[i], want[i].t_s) << i;
+      ASSERT_EQ(s[i], want[i].s_mm) << i;
+      ASSERT_EQ(segment[i], want[i].segment) << i;
     }
   }
 }
