@@ -160,7 +160,7 @@ print("ended", flush=True)
     ("simulate(p, rotsync.paper_machine(), cfg, record=False)", 1e4),
     ("simulate(p, rotsync.paper_machine(), cfg, record=True)", 3e3),  # 3e6 cycles, 0.4 GB reserved
     ("Simulator(p, rotsync.paper_machine(), cfg).run()", 1e4),
-    ("run_reversal(rotsync.ReversalConfig(feed_mm_min=0.5), rotsync.paper_machine(), cfg)", 0),
+    ("run_reversal(rotsync.ReversalConfig(feed_mm_min=0.1), rotsync.paper_machine(), cfg)", 0),  # 1.1e8 cycles
 ])
 def test_ctrl_c_stops_a_long_call_at_once(call, length):
     # Was: Ctrl-C reached the call only when it returned, 29-52 s later.

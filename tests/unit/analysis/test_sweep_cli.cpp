@@ -220,7 +220,7 @@ TEST(SweepCli, HeatMapsColourOppositeStepsWithOppositeEndsOfOneScale) {
 }
 
 TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
-  // Four runs of ~6e6 cycles each on two threads take seconds; SIGTERM at several moments
+  // Four runs of 1.5e7-3e7 cycles each on two threads take seconds; SIGTERM at several moments
   // (during the runs, and later while the table and heat maps are written) must leave no
   // temporary file, and every file that is there must be complete.
   for (const double delay_s : {0.5, 1.0, 1.5, 2.0, 2.5, 3.0}) {
@@ -228,7 +228,7 @@ TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
     const fs::path d = tmp / "out";
     const int st = rotsync::test::run_shell(
         "timeout -s TERM " + std::to_string(delay_s) + " " + rotsync::test::cli() +
-        " sweep --feed 10,20 --length 1000 --firs '0.1;0.05' --scheme mcs --jobs 2 --out " +
+        " sweep --feed 2,4 --length 1000 --firs '0.1;0.05' --scheme mcs --jobs 2 --out " +
         d.string() + " >/dev/null 2>&1");
     if (delay_s == 0.5) {
       ASSERT_EQ(st, 124) << "the sweep finished before the signal: make it longer";
