@@ -130,6 +130,12 @@ struct ToColumns {
   }
 };
 
+/// i as a double: through a signed integer, which converts in one instruction (the same value:
+/// a cycle number is far below 2^63).
+[[gnu::always_inline]] inline double as_double(std::size_t i) {
+  return static_cast<double>(static_cast<long long>(i));
+}
+
 template <class Out>
 [[gnu::always_inline]] inline std::size_t fill_body(const Cursor& c, std::size_t& index,
                                                     std::size_t stop, std::size_t& seg_io,
@@ -153,22 +159,25 @@ template <class Out>
   for (std::size_t i = index; i < stop;) {
     // Four cycles at once where all of them stay on the segment (t rises with i, so the
     // last one decides); lane l's time is (i + l)·Δt exactly as below (i + l < 2^53).
-    if (i + 4 <= stop && static_cast<double>(i + 3) * dt < leave) {
+    if (i + 4 <= stop && as_double(i + 3) * dt < leave) {
       using simd::V4;
-      const V4 t = (simd::splat4(static_cast<double>(i)) + V4{0.0, 1.0, 2.0, 3.0}) * dt;
-      const V4 run = t - d0;
-      const V4 ds = (0.0 < run ? run : simd::splat4(0.0)) * feed;  // std::max(0.0, run)
-      const V4 sa = s0 + ds;
-      const V4 sm4 = s1 < sa ? simd::splat4(s1) : sa;  // std::min(sa, s1)
-      const V4 sv = t >= t_end ? simd::splat4(length) : sm4;
-      // seg where it has left the point (t > d0: the lane is -1), else seg - 1
+      const V4 d04 = simd::splat4(d0), s04 = simd::splat4(s0), s14 = simd::splat4(s1);
+      const V4 feed4 = simd::splat4(feed), end4 = simd::splat4(t_end), len4 = simd::splat4(length);
+      const V4 zero = simd::splat4(0.0), lanes = V4{0.0, 1.0, 2.0, 3.0};
       const auto sg = static_cast<long>(seg);
-      const simd::M4 seg4 = simd::M4{sg - 1, sg - 1, sg - 1, sg - 1} - (t > d0);
-      out.four(n, i, t, sv, seg4);
-      i += 4, n += 4;
+      const simd::M4 before = {sg - 1, sg - 1, sg - 1, sg - 1};
+      do {
+        const V4 t = (simd::splat4(as_double(i)) + lanes) * dt;
+        const V4 run = t - d04;
+        const V4 sa = s04 + (zero < run ? run : zero) * feed4;   // std::max(0.0, run)
+        const V4 sv = t >= end4 ? len4 : (s14 < sa ? s14 : sa);  // std::min(sa, s1)
+        // seg where it has left the point (t > d0: the lane is -1), else seg - 1
+        out.four(n, i, t, sv, before - (t > d04));
+        i += 4, n += 4;
+      } while (i + 4 <= stop && as_double(i + 3) * dt < leave);
       continue;
     }
-    const double t = static_cast<double>(i) * dt;
+    const double t = as_double(i) * dt;
     if (t >= leave) enter(t);
     out.one(n, i, t, t >= t_end ? length : std::min(s0 + std::max(0.0, t - d0) * feed, s1),
             t > d0 ? seg : seg - 1);
