@@ -317,16 +317,21 @@ struct Simulator::Workspace {
   /// Stage 2, MCS: the reference axes through the filters.
   [[gnu::target_clones("avx2", "default")]] void command_mcs(std::size_t n) {
     Block& b = *block;
-    for (std::size_t k = 0; k < 5; ++k) std::copy_n(b.ref[k].data(), n, b.cmd[k].data());
     if (axis_box) [[likely]] {
-      double* const x[5] = {b.cmd[0].data(), b.cmd[1].data(), b.cmd[2].data(), b.cmd[3].data(),
+      const double* const x[5] = {b.ref[0].data(), b.ref[1].data(), b.ref[2].data(),
+                                  b.ref[3].data(), b.ref[4].data()};
+      double* const y[5] = {b.cmd[0].data(), b.cmd[1].data(), b.cmd[2].data(), b.cmd[3].data(),
                             b.cmd[4].data()};
-      axis_box->step_block(x, n);
+      axis_box->step_block(x, y, n);
     } else if (!per_axis) {
+      for (std::size_t k = 0; k < 5; ++k) std::copy_n(b.ref[k].data(), n, b.cmd[k].data());
       static const bool avx2 = __builtin_cpu_supports("avx2");
       (avx2 ? filter_axes_avx2 : filter_axes)(axis_filter, channels(b.cmd), n);
     } else {
-      for (std::size_t k = 0; k < 5; ++k) axis_chains[k].step_block({b.cmd[k].data()}, n);
+      for (std::size_t k = 0; k < 5; ++k) {
+        std::copy_n(b.ref[k].data(), n, b.cmd[k].data());
+        axis_chains[k].step_block({b.cmd[k].data()}, n);
+      }
     }
     // s_hist is a ring of span+1 values: the slot written now held s_ref `span` cycles ago
     // (0 before the start, the standstill). It bounds the closest-point search. By runs of

@@ -36,19 +36,19 @@ double ring_sum(const double* ring, std::size_t n) {
 /// compared): each cycle adds v - v = +0 to the sum (which turns a sum of -0 into +0 at the
 /// first cycle and changes nothing after), the ring keeps v, a wrap sets the sum to the
 /// ring's. False (nothing changed) otherwise.
-[[gnu::always_inline]] inline bool held(BoxChain::Average& s, std::size_t c, double* io,
-                                        std::size_t n) {
-  const double v = io[0];
+[[gnu::always_inline]] inline bool held(BoxChain::Average& s, std::size_t c, const double* in,
+                                        double* io, std::size_t n) {
+  const double v = in[0];
   if (!std::isfinite(v)) return false;
   const std::uint64_t vb = std::bit_cast<std::uint64_t>(v);
   const double* ring = s.ring[c].data();
   // The last input and the oldest slot first: a moving channel fails here.
-  if (std::bit_cast<std::uint64_t>(io[n - 1]) != vb ||
+  if (std::bit_cast<std::uint64_t>(in[n - 1]) != vb ||
       std::bit_cast<std::uint64_t>(ring[s.pos]) != vb) {
     return false;
   }
   // (The ring is known to hold v after a held block or a reset: no need to look.)
-  if (!all_bits(io, n, vb) || (s.ring_bits[c] != vb && !all_bits(ring, s.n, vb))) return false;
+  if (!all_bits(in, n, vb) || (s.ring_bits[c] != vb && !all_bits(ring, s.n, vb))) return false;
   s.ring_bits[c] = vb;
   double sum = s.sum[c] + (v - v);
   std::size_t pos = s.pos;
@@ -97,8 +97,9 @@ template <std::size_t K>
 /// cycles up to the ring's end: the differences in - slot (one loop per channel), then the
 /// running sums and their outputs (the serial part), at a wrap the sum anew from the ring in
 /// slot order (no rounding accumulates; the output of the cycle that wrapped uses it).
-[[gnu::always_inline]] inline void group(BoxChain::Average& s, double* const* x,
-                                         const std::size_t* ch, std::size_t k_n, std::size_t n) {
+[[gnu::always_inline]] inline void group(BoxChain::Average& s, const double* const* x,
+                                         double* const* y, const std::size_t* ch, std::size_t k_n,
+                                         std::size_t n) {
   double d[k_group][k_run];
   double sum[k_group];
   double* out[k_group];
@@ -107,14 +108,14 @@ template <std::size_t K>
   for (std::size_t i = 0; i < n;) {
     const std::size_t m = std::min({n - i, s.n - pos, k_run});
     for (std::size_t k = 0; k < k_n; ++k) {
-      double* __restrict in = x[ch[k]] + i;
+      const double* __restrict in = x[ch[k]] + i;
       double* __restrict slot = s.ring[ch[k]].data() + pos;
       double* __restrict dk = d[k];
       for (std::size_t j = 0; j < m; ++j) {
         dk[j] = in[j] - slot[j];
         slot[j] = in[j];
       }
-      out[k] = in;
+      out[k] = y[ch[k]] + i;
       s.ring_bits[ch[k]] = k_no_bits;
     }
     switch (k_n) {  // inlined: built as the stage is (AVX2 or not)
@@ -148,27 +149,30 @@ template <std::size_t K>
 }
 
 /// One stage over n cycles: the held channels filled, the others in groups.
-[[gnu::always_inline]] inline void stage_body(BoxChain::Average& s, double* const* x,
-                                              std::size_t channels, std::size_t n) {
+[[gnu::always_inline]] inline void stage_body(BoxChain::Average& s, const double* const* x,
+                                              double* const* y, std::size_t channels,
+                                              std::size_t n) {
   std::size_t ch[k_group];
   std::size_t k_n = 0;
   for (std::size_t c = 0; c < channels; ++c) {
-    if (n >= k_steady_min && held(s, c, x[c], n)) continue;
+    if (n >= k_steady_min && held(s, c, x[c], y[c], n)) continue;
     ch[k_n++] = c;
-    if (k_n == k_group) group(s, x, ch, k_n, n), k_n = 0;
+    if (k_n == k_group) group(s, x, y, ch, k_n, n), k_n = 0;
   }
-  if (k_n > 0) group(s, x, ch, k_n, n);
+  if (k_n > 0) group(s, x, y, ch, k_n, n);
   s.pos = (s.pos + n) % s.n;
 }
 
-void stage(BoxChain::Average& s, double* const* x, std::size_t channels, std::size_t n) {
-  stage_body(s, x, channels, n);
+void stage(BoxChain::Average& s, const double* const* x, double* const* y, std::size_t channels,
+           std::size_t n) {
+  stage_body(s, x, y, channels, n);
 }
 
 // The same arithmetic element by element (no FMA), in wider registers.
-__attribute__((target("avx2"))) void stage_avx2(BoxChain::Average& s, double* const* x,
-                                                std::size_t channels, std::size_t n) {
-  stage_body(s, x, channels, n);
+__attribute__((target("avx2"))) void stage_avx2(BoxChain::Average& s, const double* const* x,
+                                                double* const* y, std::size_t channels,
+                                                std::size_t n) {
+  stage_body(s, x, y, channels, n);
 }
 
 }  // namespace
@@ -204,9 +208,15 @@ void BoxChain::reset(const double* values) {
   }
 }
 
-void BoxChain::step_block(double* const* x, std::size_t n) {
+void BoxChain::step_block(double* const* x, std::size_t n) { step_block(x, x, n); }
+
+void BoxChain::step_block(const double* const* in, double* const* out, std::size_t n) {
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  for (Average& s : stages_) (avx2 ? stage_avx2 : stage)(s, x, s.sum.size(), n);
+  const double* const* from = in;  // the first stage reads `in`, the others `out`
+  for (Average& s : stages_) {
+    (avx2 ? stage_avx2 : stage)(s, from, out, s.sum.size(), n);
+    from = out;
+  }
 }
 
 }  // namespace rotsync::smoothing

@@ -28,6 +28,8 @@ class BoxChain {
 
   /// n cycles in place: x[c][i] is channel c of cycle i, input and output.
   void step_block(double* const* x, std::size_t n);
+  /// n cycles from in[c][i] into out[c][i] (arrays that do not overlap, or the same).
+  void step_block(const double* const* in, double* const* out, std::size_t n);
 
   /// One moving average: each channel's ring of the last n inputs and its running sum.
   struct Average {
