@@ -232,7 +232,7 @@ void AxisLoadAccumulator::add_steady(double t_s, const Axes5& cmd, int line, boo
       const int b = c.ref_line[j];
       p.block_line[j] = b < 0 ? c.line[j] : b;
     }
-    flush(BlockView{k_block, c.t_s, c.cmd, c.line, p.block_line.data(), c.rapid});
+    flush(BlockView{k_block, c.t_s, c.cmd, c.line, p.block_line.data(), c.rapid, c.finite});
     return;
   }
   for (std::size_t i = 0; i < c.n;) {
@@ -287,7 +287,7 @@ void AxisLoadAccumulator::flush(const BlockView& p) {
   double nonfinite = 0.0;  // x - x is 0 for a finite x, NaN otherwise: a sum of zeros
   const double *t = p.t, *q0 = p.q[0], *q1 = p.q[1], *q2 = p.q[2], *q3 = p.q[3], *q4 = p.q[4];
 #pragma omp simd reduction(+ : nonfinite)
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < (p.finite ? 0 : n); ++k) {
     nonfinite += (t[k] - t[k]) + (q0[k] - q0[k]) + (q1[k] - q1[k]) + (q2[k] - q2[k]) +
                  (q3[k] - q3[k]) + (q4[k] - q4[k]);
   }

@@ -760,6 +760,7 @@ struct Simulator::Workspace {
     const Block& b = *block;
     SampleColumns c;
     c.n = n;
+    c.finite = true;  // measure and measure_block hand over only finite tips
     c.t_s = b.t.data() + first;
     c.error_mm = b.err.data() + first;
     c.error_act_mm = with_servo ? b.err_act.data() + first : nullptr;

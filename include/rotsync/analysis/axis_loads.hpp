@@ -136,6 +136,7 @@ class AxisLoadAccumulator {
     std::array<const double*, 5> q{};
     const int *line = nullptr, *block_line = nullptr;
     const bool* rapid = nullptr;
+    bool finite = false;  ///< every t and q known to be finite
   };
   [[nodiscard]] BlockView pending_view() const;
   /// Process the pending samples (then none are pending).

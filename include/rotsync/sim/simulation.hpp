@@ -122,6 +122,9 @@ struct SampleColumns {
   const int* ref_line = nullptr;              ///< Sample::ref_line
   const bool* rapid = nullptr;                ///< Sample::rapid
   const std::size_t* near_segment = nullptr;  ///< Sample::near_segment
+  /// Every t_s and cmd value is finite (the simulator's columns: a block is handed over only
+  /// once its commanded tips, so its axes, are finite); false: not known.
+  bool finite = false;
 };
 using SampleColumnsSink = std::function<void(const SampleColumns&)>;
 
