@@ -266,16 +266,7 @@ void AxisLoadAccumulator::flush() {
   pending_.n = 0;
 }
 
-void AxisLoadAccumulator::flush(const BlockView& p) {
-  if (!flush_block(p)) {
-    for (std::size_t k = 0; k < p.n; ++k) {
-      Axes5 cmd;
-      for (std::size_t i = 0; i < 5; ++i) cmd.v[i] = p.q[i][k];
-      add_one(p.t[k], cmd, p.line[k], p.rapid[k], p.block_line[k]);
-    }
-  }
-}
-
+// (Defined before its first use: clang cannot make a function multiversioned after it.)
 [[gnu::target_clones("avx2", "default")]] bool AxisLoadAccumulator::flush_block(
     const BlockView& p) {
   // add_steady over the block: the same differences as arrays, then per axis the block's
@@ -365,6 +356,16 @@ void AxisLoadAccumulator::flush(const BlockView& p) {
   }
   n_ += n;
   return true;
+}
+
+void AxisLoadAccumulator::flush(const BlockView& p) {
+  if (!flush_block(p)) {
+    for (std::size_t k = 0; k < p.n; ++k) {
+      Axes5 cmd;
+      for (std::size_t i = 0; i < 5; ++i) cmd.v[i] = p.q[i][k];
+      add_one(p.t[k], cmd, p.line[k], p.rapid[k], p.block_line[k]);
+    }
+  }
 }
 
 AxisLoads AxisLoadAccumulator::finish() const {

@@ -616,8 +616,8 @@ struct Simulator::Workspace {
   /// from the block's extremes (the first cycle that reaches the block's largest |error|, as
   /// measure's strict comparison keeps). False, with nothing changed, where a value is not
   /// finite (measure then reports the cycle).
-  [[nodiscard]] [[gnu::target_clones("avx2", "default")]] bool measure_block(std::size_t first,
-                                                                             std::size_t n) {
+  // (Not [[nodiscard]]: clang does not combine it with target_clones.)
+  [[gnu::target_clones("avx2", "default")]] bool measure_block(std::size_t first, std::size_t n) {
     Block& b = *block;
     const double *tx = b.tip[0].data(), *ty = b.tip[1].data(), *tz = b.tip[2].data();
     const double *nx = b.near[0].data(), *ny = b.near[1].data(), *nz = b.near[2].data();
