@@ -1,22 +1,21 @@
 // rotsync sweep: every combination in the table, steps equal to the closed form, the same
 // table on one thread as on several, no progress output when stderr is not a terminal.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <iterator>
 #include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
 #include "cli_test.hpp"
-
 #include "rotsync/analysis/reversal.hpp"
 #include "rotsync/report/plots.hpp"
 
@@ -29,7 +28,8 @@ using rotsync::test::TempDir;
 
 TEST(SweepCli, TableCoversTheGridAndStepsMatchTheClosedForm) {
   const TempDir d("sweep");
-  const std::string args = "sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots";
+  const std::string args =
+      "sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots";
   const auto one = run_cli(args + " --jobs 1 --out " + d.str("a"));
   ASSERT_EQ(one.status, 0) << one.err;
   EXPECT_EQ(one.err, "");  // a short run: no progress (docs/progress.md)
@@ -43,8 +43,9 @@ TEST(SweepCli, TableCoversTheGridAndStepsMatchTheClosedForm) {
     if (r["scheme"] != "mcs") continue;
     ++mcs;
     const std::string fir = r["filter"];
-    const auto filter = fir == "0.05" ? rotsync::smoothing::moving_average_chain({0.05}, 0.001)
-                                      : rotsync::smoothing::moving_average_chain({0.1, 0.064}, 0.001);
+    const auto filter = fir == "0.05"
+                            ? rotsync::smoothing::moving_average_chain({0.05}, 0.001)
+                            : rotsync::smoothing::moving_average_chain({0.1, 0.064}, 0.001);
     const double F = r["feed_mm_per_min"].get<double>() / 60.0;
     const double w = rotsync::deg_to_rad(45.0) / (91.8 / F);
     const auto p = rotsync::analysis::predict_reversal(F, w, 121.286, filter);
@@ -77,8 +78,10 @@ TEST(SweepCli, RecordsAreThoseOfReversalRunSeparatelyAndTheCsvSaysTheSame) {
   const TempDir d("sweep_vs_reversal");
   const std::vector<std::string> machines{"paper-bc", "linuxcnc-xyzbc-trt"};
   const std::vector<std::string> firs{"0.1,0.064", "0.05"};
-  const auto sw = run_cli("sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots "
-                          "--machine paper-bc,linuxcnc-xyzbc-trt --out " + d.str("s"));
+  const auto sw = run_cli(
+      "sweep --feed 3060,9180 --firs '0.1,0.064;0.05' --scheme both --no-plots "
+      "--machine paper-bc,linuxcnc-xyzbc-trt --out " +
+      d.str("s"));
   ASSERT_EQ(sw.status, 0) << sw.err;
   const auto runs = nlohmann::json::parse(slurp(d / "s" / "summary.json"));
   ASSERT_EQ(runs.size(), 16u);
@@ -87,8 +90,10 @@ TEST(SweepCli, RecordsAreThoseOfReversalRunSeparatelyAndTheCsvSaysTheSame) {
   for (const auto& m : machines) {
     for (const auto& f : firs) {
       const fs::path out = d / ("r_" + m + "_" + std::to_string(k));
-      const auto rv = run_cli("reversal --feed 3060,9180 --fir " + f + " --scheme both --series none "
-                              "--machine " + m + " --out " + out.string());
+      const auto rv = run_cli("reversal --feed 3060,9180 --fir " + f +
+                              " --scheme both --series none "
+                              "--machine " +
+                              m + " --out " + out.string());
       ASSERT_EQ(rv.status, 0) << rv.err;
       const auto ref = nlohmann::json::parse(slurp(out / "summary.json"));
       ASSERT_EQ(ref.size(), 4u);
@@ -131,12 +136,14 @@ TEST(SweepCli, RecordsAreThoseOfReversalRunSeparatelyAndTheCsvSaysTheSame) {
     EXPECT_EQ(f[col("axis")], r["axis"]);
     EXPECT_EQ(f[col("filter")], r["filter"]);
     EXPECT_EQ(f[col("scheme")], r["scheme"]);
-    for (const char* key : {"feed_mm_per_min", "omega_deg_per_min", "x0_mm", "max_abs_contour_error_mm",
-                            "plateau_before_mm", "plateau_after_mm", "step_mm", "plateau_before_spread_mm"}) {
+    for (const char* key :
+         {"feed_mm_per_min", "omega_deg_per_min", "x0_mm", "max_abs_contour_error_mm",
+          "plateau_before_mm", "plateau_after_mm", "step_mm", "plateau_before_spread_mm"}) {
       const double v = r[key].get<double>();
       EXPECT_NEAR(std::stod(f[col(key)]), v, 1e-8 * std::abs(v) + 1e-300) << key;
     }
-    EXPECT_NEAR(std::stod(f[col("predicted_step_mm")]), r["predicted"]["step_mm"].get<double>(), 1e-9);
+    EXPECT_NEAR(std::stod(f[col("predicted_step_mm")]), r["predicted"]["step_mm"].get<double>(),
+                1e-9);
     std::string w;  // the JSON's warnings (here the axis-limit violations of the loads)
     for (const auto& x : r["warnings"]) w += (w.empty() ? "" : "; ") + x.get<std::string>();
     EXPECT_EQ(f[col("warnings")], w);
@@ -149,8 +156,10 @@ TEST(SweepCli, RecordsAreThoseOfReversalRunSeparatelyAndTheCsvSaysTheSame) {
 TEST(SweepCli, WarningsAreKeptInEveryOutput) {
   // ac-table's A travels to 30 deg: the default 45 deg peak is clamped with --allow-travel.
   const TempDir d("sweep_warn");
-  const auto sw = run_cli("sweep --machine ac-table --axis A --allow-travel --feed 9180 --firs 0.05 "
-                          "--scheme mcs --no-plots --out " + d.str("s"));
+  const auto sw = run_cli(
+      "sweep --machine ac-table --axis A --allow-travel --feed 9180 --firs 0.05 "
+      "--scheme mcs --no-plots --out " +
+      d.str("s"));
   ASSERT_EQ(sw.status, 0) << sw.err;
   EXPECT_NE(sw.err.find("clamped to 30 deg"), std::string::npos) << sw.err;
   const auto runs = nlohmann::json::parse(slurp(d / "s" / "summary.json"));
@@ -162,8 +171,10 @@ TEST(SweepCli, WarningsAreKeptInEveryOutput) {
   EXPECT_NE(slurp(d / "s" / "sweep.csv").find("clamped to 30 deg"), std::string::npos);
   EXPECT_TRUE(runs[0].contains("axis_loads"));
   // Without --allow-travel the same sweep is refused before it runs.
-  const auto no = run_cli("sweep --machine ac-table --axis A --feed 9180 --firs 0.05 --scheme mcs "
-                          "--no-plots --out " + d.str("t"));
+  const auto no = run_cli(
+      "sweep --machine ac-table --axis A --feed 9180 --firs 0.05 --scheme mcs "
+      "--no-plots --out " +
+      d.str("t"));
   EXPECT_EQ(no.status, 2) << no.err;
   EXPECT_FALSE(fs::exists(d / "t"));
 }
@@ -186,8 +197,10 @@ TEST(SweepCli, HeatMapsColourOppositeStepsWithOppositeEndsOfOneScale) {
   // One cell per map: the paper's step, -470 um on paper-bc, +470 um on linuxcnc-xyzbc-trt
   // (its C turns the other way). Before: -470 was drawn white and +470 red.
   const TempDir d("sweep_maps");
-  const auto sw = run_cli("sweep --feed 9180 --firs 0.1,0.064 --scheme both "
-                          "--machine paper-bc,linuxcnc-xyzbc-trt --out " + d.str("s"));
+  const auto sw = run_cli(
+      "sweep --feed 9180 --firs 0.1,0.064 --scheme both "
+      "--machine paper-bc,linuxcnc-xyzbc-trt --out " +
+      d.str("s"));
   ASSERT_EQ(sw.status, 0) << sw.err;
   // The two maps share one scale, so they differ only in the cell: the fills of one that the
   // other lacks (multisets) are the cell's colour, the blue and the red end of the map.
@@ -210,8 +223,10 @@ TEST(SweepCli, HeatMapsColourOppositeStepsWithOppositeEndsOfOneScale) {
   const auto only_neg = minus(neg, pos), only_pos = minus(pos, neg);
   ASSERT_EQ(only_neg.size(), 1u);
   ASSERT_EQ(only_pos.size(), 1u);
-  EXPECT_TRUE(near(only_neg[0], blue)) << only_neg[0][0] << " " << only_neg[0][1] << " " << only_neg[0][2];
-  EXPECT_TRUE(near(only_pos[0], red)) << only_pos[0][0] << " " << only_pos[0][1] << " " << only_pos[0][2];
+  EXPECT_TRUE(near(only_neg[0], blue))
+      << only_neg[0][0] << " " << only_neg[0][1] << " " << only_neg[0][2];
+  EXPECT_TRUE(near(only_pos[0], red))
+      << only_pos[0][0] << " " << only_pos[0][1] << " " << only_pos[0][2];
   // WCS: no step (below 1 nm): the cell is the scale's centre, white.
   const auto wcs = svg_fills(slurp(d / "s" / "heatmap_step_wcs_paper-bc.svg"));
   const auto only_wcs = minus(wcs, pos);
@@ -236,7 +251,8 @@ TEST(SweepCli, InterruptedSweepLeavesNoPartialFiles) {
     if (fs::exists(d)) {
       for (const auto& e : fs::recursive_directory_iterator(d)) {
         if (e.is_directory()) continue;
-        EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << "left behind: " << e.path();
+        EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos)
+            << "left behind: " << e.path();
         if (e.path().filename() == "summary.json") {
           EXPECT_TRUE(nlohmann::json::accept(slurp(e.path()))) << e.path();
         }
