@@ -1,8 +1,5 @@
-""
-    "Issue 15, Python: every bound object validated on construction and at every entry point;
-    NaN in,
-    error out;
-no uninitialised object reachable; every call ends."""
+"""Issue 15, Python: every bound object validated on construction and at every entry point;
+NaN in, error out; no uninitialised object reachable; every call ends."""
 import math
 import pickle
 
@@ -13,7 +10,7 @@ import rotsync
 
 
 def test_path_cannot_be_created_uninitialised():
-#Was : rotsync.evaluate(rotsync.Path.__new__(rotsync.Path), 1.0) segfaulted.
+    # Was: rotsync.evaluate(rotsync.Path.__new__(rotsync.Path), 1.0) segfaulted.
     with pytest.raises(TypeError, match="cannot be created directly|No constructor defined"):
         rotsync.Path.__new__(rotsync.Path)
 
@@ -32,7 +29,7 @@ def test_objects_still_pickle_after_sealing():
 
 
 def test_interpolator_with_nan_cycle_raises_at_once():
-#Was : Interpolator(cycle_s = nan) never returned.
+    # Was: Interpolator(cycle_s=nan) never returned.
     p = rotsync.make_path(np.array([[0.0, 0, 0], [10.0, 0, 0]]), np.array([[0.0, 0, 1], [0.0, 0, 1]]),
                           feed_mm_s=50.0)
     for bad in (math.nan, math.inf, 0.0, 1e-20, -1.0):
@@ -43,7 +40,7 @@ def test_interpolator_with_nan_cycle_raises_at_once():
 
 
 def test_inverse_with_nan_previous_raises():
-#Was : NaN returned without an error.
+    # Was: NaN returned without an error.
     m = rotsync.paper_machine()
     pose = rotsync.Pose(tip=[10.0, 0, 0], orientation=[0.0, 0.0, 1.0])
     with pytest.raises(rotsync.Error, match="previous"):
@@ -51,7 +48,7 @@ def test_inverse_with_nan_previous_raises():
 
 
 def test_axis_load_accumulator_refuses_non_finite_input():
-#Was : fed inf, it reported nothing exceeded.
+    # Was: fed inf, it reported nothing exceeded.
     m = rotsync.paper_machine()
     acc = rotsync.AxisLoadAccumulator(m, 0.001)
     with pytest.raises(rotsync.Error, match="finite"):
@@ -80,8 +77,8 @@ def test_library_errors_name_fields_not_cli_flags():
         rotsync.reversal_path(rotsync.ReversalConfig(feed_mm_min=1e-320), m)
     assert "feed_mm_min" in str(e.value) and "--" not in str(e.value)
 
-#-- - Issue 27(C10) : calls without the GIL use copies, refuse NaN, \
-               and stop on Ctrl - C -- -- -- -- -
+
+# --- Issue 27 (C10): calls without the GIL use copies, refuse NaN, and stop on Ctrl-C ---------
 
 def _line_path(length_mm=100.0, feed_mm_s=50.0):
     tips = np.array([[0.0, 0, 0], [length_mm, 0, 0]])
@@ -89,9 +86,9 @@ def _line_path(length_mm=100.0, feed_mm_s=50.0):
 
 
 def test_assigning_the_filter_while_other_threads_simulate_with_it_is_safe():
-#Was : heap corruption(the GIL released and the config used by reference while another
-#thread replaced its filter).Each run now uses a copy taken at the call : its result is
-#that of one of the two filters, whole.
+    # Was: heap corruption (the GIL released and the config used by reference while another
+    # thread replaced its filter). Each run now uses a copy taken at the call: its result is
+    # that of one of the two filters, whole.
     import threading
 
     m = rotsync.paper_machine()
@@ -129,7 +126,7 @@ def test_assigning_the_filter_while_other_threads_simulate_with_it_is_safe():
 
 
 def test_evaluate_and_forward_refuse_nan():
-#Was : NaN in, NaN out.
+    # Was: NaN in, NaN out.
     p = _line_path()
     m = rotsync.paper_machine()
     for bad in (math.nan, math.inf):
@@ -151,8 +148,7 @@ p = rotsync.make_path(np.array([[0.0, 0, 0], [{length}, 0, 0]]), np.array([[0.0,
 cfg = rotsync.SimConfig(filter=rotsync.paper_filter(), max_cycles=1e9)
 print("start", flush=True)
 try:
-    rotsync
-                .{call}
+    rotsync.{call}
 except KeyboardInterrupt:
     print("interrupted", time.monotonic(), flush=True)
     sys.exit(0)
@@ -167,7 +163,7 @@ print("ended", flush=True)
     ("run_reversal(rotsync.ReversalConfig(feed_mm_min=0.1), rotsync.paper_machine(), cfg)", 0),  # 1.1e8 cycles
 ])
 def test_ctrl_c_stops_a_long_call_at_once(call, length):
-#Was : Ctrl - C reached the call only when it returned, 29 - 52 s later.
+    # Was: Ctrl-C reached the call only when it returned, 29-52 s later.
     import os
     import signal
     import subprocess
@@ -178,23 +174,25 @@ def test_ctrl_c_stops_a_long_call_at_once(call, length):
     child = subprocess.Popen([sys.executable, "-c", script],
                              stdout=subprocess.PIPE, text=True, env=os.environ.copy())
     try:
-        assert child
-.stdout.readline().strip() ==
-    "start" time.sleep(0.5) #well into the run(1e3 s of motion or more at 1 ms : 1e6 cycles)
-        sent = time.monotonic() child.send_signal(signal.SIGINT) out,
-        _ = child.communicate(timeout = 20) finally : child.kill() word,
-        caught = out.split() assert word == "interrupted" assert child.returncode ==
-                 0
-#When the child caught KeyboardInterrupt(CLOCK_MONOTONIC is one clock for both processes),
-#not when it exited : the interpreter's own shutdown takes ~0.17 s more. 0.02-0.04 s at a
-#load of 9 on 2 cores; the bound is a hang detector, not a timing.
-                 took = float(caught) - sent assert 0 <= took < 1.0,
-        f "stopped {took:.2f} s after SIGINT"
+        assert child.stdout.readline().strip() == "start"
+        time.sleep(0.5)  # well into the run (1e3 s of motion or more at 1 ms: 1e6 cycles)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, _ = child.communicate(timeout=20)
+    finally:
+        child.kill()
+    word, caught = out.split()
+    assert word == "interrupted"
+    assert child.returncode == 0
+    # When the child caught KeyboardInterrupt (CLOCK_MONOTONIC is one clock for both processes),
+    # not when it exited: the interpreter's own shutdown takes ~0.17 s more. 0.02-0.04 s at a
+    # load of 9 on 2 cores; the bound is a hang detector, not a timing.
+    took = float(caught) - sent
+    assert 0 <= took < 1.0, f"stopped {took:.2f} s after SIGINT"
 
-        def test_recording_more_than_the_memory_limit_is_refused_before_the_run()
-    :
-#Was : the arrays of 1e9 cycles reserved(bad_alloc) or grown until the machine swapped.
-      p = _line_path(length_mm = 1e5, feed_mm_s = 1.0) #1e5 s of motion : 1e8 cycles,
-        14 GB with pytest
-            .raises(rotsync.Error, match = "record: the series of 1e\\+08 cycles need 14.4 GB")
-    : rotsync.simulate(p, rotsync.paper_machine(), rotsync.SimConfig(max_cycles = 1e9))
+
+def test_recording_more_than_the_memory_limit_is_refused_before_the_run():
+    # Was: the arrays of 1e9 cycles reserved (bad_alloc) or grown until the machine swapped.
+    p = _line_path(length_mm=1e5, feed_mm_s=1.0)  # 1e5 s of motion: 1e8 cycles, 14 GB
+    with pytest.raises(rotsync.Error, match="record: the series of 1e\\+08 cycles need 14.4 GB"):
+        rotsync.simulate(p, rotsync.paper_machine(), rotsync.SimConfig(max_cycles=1e9))
