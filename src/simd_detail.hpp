@@ -5,7 +5,6 @@
 #pragma once
 
 #include <cstddef>
-#include <cstring>
 
 // (Passed only within inlined code: -Wpsabi's note on AVX vector arguments does not apply.)
 #if defined(__GNUC__) && !defined(__clang__)
@@ -16,34 +15,22 @@ namespace rotsync::simd {
 
 using V4 = double __attribute__((vector_size(32)));
 using M4 = long __attribute__((vector_size(32)));  ///< lanes of a comparison: 0 or -1
+/// The same types at any address of a double (for loads and stores where the arrays are).
+using V4u = double __attribute__((vector_size(32), aligned(8), may_alias));
+using M4u = long __attribute__((vector_size(32), aligned(8), may_alias));
 
-[[gnu::always_inline]] inline V4 load4(const double* p) {
-  V4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-[[gnu::always_inline]] inline void store4(double* p, const V4& v) { std::memcpy(p, &v, sizeof v); }
-[[gnu::always_inline]] inline V4 splat4(double x) { return V4{x, x, x, x}; }
-/// std::clamp(v, lo, hi) lane by lane: (v < lo) ? lo : (hi < v) ? hi : v.
-[[gnu::always_inline]] inline V4 clamp4(const V4& v, double lo, double hi) {
-  const V4 l = splat4(lo), h = splat4(hi);
-  const V4 upper = h < v ? h : v;
-  return v < l ? l : upper;
-}
-/// The lanes' bits as integers.
-[[gnu::always_inline]] inline M4 bits4(const V4& v) {
-  M4 m;
-  std::memcpy(&m, &v, sizeof m);
-  return m;
-}
-/// |v| lane by lane (the sign bit cleared, as std::abs).
-[[gnu::always_inline]] inline V4 abs4(const V4& v) {
-  const M4 mask = {0x7FFF'FFFF'FFFF'FFFFL, 0x7FFF'FFFF'FFFF'FFFFL, 0x7FFF'FFFF'FFFF'FFFFL,
-                   0x7FFF'FFFF'FFFF'FFFFL};
-  const M4 m = bits4(v) & mask;
-  V4 r;
-  std::memcpy(&r, &m, sizeof r);
-  return r;
+// Loads and broadcasts are expressions, not functions: clang refuses to pass or return a
+// 32-byte vector by value in code built without AVX (the baseline build of a loop), even
+// inlined.
+/// The four doubles at p.
+#define ROTSYNC_LOAD4(p) (*reinterpret_cast<const ::rotsync::simd::V4u*>(p))
+/// The bits of the four doubles at p, as integers.
+#define ROTSYNC_BITS4(p) (*reinterpret_cast<const ::rotsync::simd::M4u*>(p))
+/// x in every lane.
+#define ROTSYNC_SPLAT4(x) (::rotsync::simd::V4{(x), (x), (x), (x)})
+
+[[gnu::always_inline]] inline void store4(double* p, const V4& v) {
+  *reinterpret_cast<V4u*>(p) = v;
 }
 /// The number of lanes of m that are set.
 [[gnu::always_inline]] inline long count4(const M4& m) { return -(m[0] + m[1] + m[2] + m[3]); }

@@ -153,7 +153,6 @@ std::optional<ReversalWindows> reversal_windows_before(const testpiece::Reversal
 
 namespace {
 
-using simd::load4;
 using simd::M4;
 using simd::V4;
 
@@ -168,7 +167,7 @@ struct ChunkSums {
   V4 x = {}, y = {}, xx = {}, xy = {}, yy = {};
   std::size_t i = 0;
   for (; i + 4 <= m; i += 4) {
-    const V4 dx = load4(t + i) - t0, dy = load4(e + i) - e0;
+    const V4 dx = ROTSYNC_LOAD4(t + i) - t0, dy = ROTSYNC_LOAD4(e + i) - e0;
     x += dx, y += dy, xx += dx * dx, xy += dx * dy, yy += dy * dy;
   }
   for (std::size_t l = 0; i < m; ++i, ++l) {
@@ -195,7 +194,7 @@ __attribute__((target("avx2"))) ChunkSums chunk_sums_avx2(const double* t, const
   M4 out = {};
   std::size_t i = 0;
   for (; i + 4 <= count; i += 4) {
-    const V4 v = load4(t + i);
+    const V4 v = ROTSYNC_LOAD4(t + i);
     out |= (v < lo) | (v > hi);
   }
   bool any = (out[0] | out[1] | out[2] | out[3]) != 0;
@@ -215,7 +214,7 @@ __attribute__((target("avx2"))) ChunkSums chunk_sums_avx2(const double* t, const
   V4 l4 = {lo, lo, lo, lo}, h4 = {hi, hi, hi, hi};
   k = 0;
   for (; k + 4 <= m; k += 4) {
-    const V4 v = load4(e + k);
+    const V4 v = ROTSYNC_LOAD4(e + k);
     l4 = v < l4 ? v : l4;
     h4 = v > h4 ? v : h4;
   }

@@ -161,13 +161,14 @@ template <class Out>
     // last one decides); lane l's time is (i + l)·Δt exactly as below (i + l < 2^53).
     if (i + 4 <= stop && as_double(i + 3) * dt < leave) {
       using simd::V4;
-      const V4 d04 = simd::splat4(d0), s04 = simd::splat4(s0), s14 = simd::splat4(s1);
-      const V4 feed4 = simd::splat4(feed), end4 = simd::splat4(t_end), len4 = simd::splat4(length);
-      const V4 zero = simd::splat4(0.0), lanes = V4{0.0, 1.0, 2.0, 3.0};
+      const V4 d04 = ROTSYNC_SPLAT4(d0), s04 = ROTSYNC_SPLAT4(s0), s14 = ROTSYNC_SPLAT4(s1);
+      const V4 feed4 = ROTSYNC_SPLAT4(feed), end4 = ROTSYNC_SPLAT4(t_end),
+               len4 = ROTSYNC_SPLAT4(length);
+      const V4 zero = ROTSYNC_SPLAT4(0.0), lanes = V4{0.0, 1.0, 2.0, 3.0};
       const auto sg = static_cast<long>(seg);
       const simd::M4 before = {sg - 1, sg - 1, sg - 1, sg - 1};
       do {
-        const V4 t = (simd::splat4(as_double(i)) + lanes) * dt;
+        const V4 t = (ROTSYNC_SPLAT4(as_double(i)) + lanes) * dt;
         const V4 run = t - d04;
         const V4 sa = s04 + (zero < run ? run : zero) * feed4;   // std::max(0.0, run)
         const V4 sv = t >= end4 ? len4 : (s14 < sa ? s14 : sa);  // std::min(sa, s1)

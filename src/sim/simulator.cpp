@@ -281,7 +281,9 @@ struct Simulator::Workspace {
     long inside = 0;
     std::size_t i = 0;
     for (; i + 4 <= n; i += 4) {
-      const V4 sc = simd::clamp4(simd::load4(sr + i), 0.0, length);
+      // std::clamp(v, 0, length): (v < 0) ? 0 : (length < v) ? length : v
+      const V4 v = ROTSYNC_LOAD4(sr + i), upper = length < v ? ROTSYNC_SPLAT4(length) : v;
+      const V4 sc = v < 0.0 ? ROTSYNC_SPLAT4(0.0) : upper;
       inside += simd::count4((s0 <= sc) & (sc <= s1));
       simd::store4(up + i, sc);
     }
@@ -301,7 +303,7 @@ struct Simulator::Workspace {
     // position_at's std::clamp(f, 0, 1) is a no-op here: s0 <= s <= s1, and rounding is
     // monotone, so 0 <= s - s0 <= len and 0 <= f <= 1.
     for (i = 0; i + 4 <= n; i += 4) {
-      const V4 f = (simd::load4(up + i) - s0) / len;
+      const V4 f = (ROTSYNC_LOAD4(up + i) - s0) / len;
       simd::store4(x + i, ax + f * dx), simd::store4(y + i, ay + f * dy);
       simd::store4(z + i, az + f * dz);
       simd::store4(c0 + i, r0 + f * d0), simd::store4(c1 + i, r1 + f * d1);
@@ -460,9 +462,9 @@ struct Simulator::Workspace {
       long inside = 0;
       std::size_t i = 0;
       for (; i + 4 <= n; i += 4) {  // std::max(0.0, lo) is (0 < lo) ? lo : 0
-        const simd::V4 lo4 = simd::load4(sl + i);
-        const simd::V4 lo = 0.0 < lo4 ? lo4 : simd::splat4(0.0);
-        inside += simd::count4((s0 < lo) & (simd::load4(sh + i) < s1));
+        const simd::V4 lo4 = ROTSYNC_LOAD4(sl + i);
+        const simd::V4 lo = 0.0 < lo4 ? lo4 : ROTSYNC_SPLAT4(0.0);
+        inside += simd::count4((s0 < lo) & (ROTSYNC_LOAD4(sh + i) < s1));
       }
       for (; i < n; ++i) {
         const double lo = std::max(0.0, sl[i]);
@@ -486,10 +488,10 @@ struct Simulator::Workspace {
     std::size_t i = 0;
     for (; i + 4 <= n; i += 4) {
       using simd::V4;
-      const V4 x = simd::load4(px + i), y = simd::load4(py + i), z = simd::load4(pz + i);
+      const V4 x = ROTSYNC_LOAD4(px + i), y = ROTSYNC_LOAD4(py + i), z = ROTSYNC_LOAD4(pz + i);
       const V4 q = ((x - ax) * bx + (y - ay) * by + (z - az) * bz) / len2;
-      const V4 m = q < 0.0 ? simd::splat4(0.0) : q;
-      const V4 u = 1.0 < m ? simd::splat4(1.0) : m;
+      const V4 m = q < 0.0 ? ROTSYNC_SPLAT4(0.0) : q;
+      const V4 u = 1.0 < m ? ROTSYNC_SPLAT4(1.0) : m;
       const V4 cx = ax + u * bx, cy = ay + u * by, cz = az + u * bz;
       const V4 ex = x - cx, ey = y - cy, ez = z - cz;
       simd::store4(nx + i, cx), simd::store4(ny + i, cy), simd::store4(nz + i, cz);
@@ -628,10 +630,9 @@ struct Simulator::Workspace {
       const double ux = cfg.error_dir->x(), uy = cfg.error_dir->y(), uz = cfg.error_dir->z();
       std::size_t i = first;
       for (; i + 4 <= n; i += 4) {
-        using simd::load4;
-        simd::store4(err + i,
-                     ((load4(tx + i) - load4(nx + i)) * ux + (load4(ty + i) - load4(ny + i)) * uy) +
-                         (load4(tz + i) - load4(nz + i)) * uz);
+        simd::store4(err + i, ((ROTSYNC_LOAD4(tx + i) - ROTSYNC_LOAD4(nx + i)) * ux +
+                               (ROTSYNC_LOAD4(ty + i) - ROTSYNC_LOAD4(ny + i)) * uy) +
+                                  (ROTSYNC_LOAD4(tz + i) - ROTSYNC_LOAD4(nz + i)) * uz);
       }
       for (; i < n; ++i) {
         err[i] = ((tx[i] - nx[i]) * ux + (ty[i] - ny[i]) * uy) + (tz[i] - nz[i]) * uz;
@@ -648,8 +649,8 @@ struct Simulator::Workspace {
                              static_cast<long>(k_exp), static_cast<long>(k_exp)};
       simd::M4 any = {};
       for (; i0 + 4 <= n; i0 += 4) {
-        any |= ((simd::bits4(simd::load4(err + i0)) & exp4) == exp4) |
-               ((simd::bits4(simd::load4(d2 + i0)) & exp4) == exp4);
+        any |=
+            ((ROTSYNC_BITS4(err + i0) & exp4) == exp4) | ((ROTSYNC_BITS4(d2 + i0) & exp4) == exp4);
       }
       bad = static_cast<std::uint64_t>(any[0] | any[1] | any[2] | any[3]);
     }
@@ -682,9 +683,12 @@ struct Simulator::Workspace {
       std::fill(b.rapid.begin() + first, b.rapid.begin() + n, false);
       // The largest |error| (no NaN here, and |x| has no -0: any order gives its bits).
       std::size_t i = first;
-      simd::V4 w4 = simd::splat4(worst);
+      simd::V4 w4 = ROTSYNC_SPLAT4(worst);
       for (; i + 4 <= n; i += 4) {
-        const simd::V4 e = simd::abs4(simd::load4(err + i));
+        // |x|: the sign bit cleared, as std::abs
+        constexpr long k_abs = 0x7FFF'FFFF'FFFF'FFFFL;
+        const simd::M4 m = ROTSYNC_BITS4(err + i) & simd::M4{k_abs, k_abs, k_abs, k_abs};
+        const simd::V4 e = *reinterpret_cast<const simd::V4u*>(&m);
         w4 = e > w4 ? e : w4;
       }
       for (std::size_t l = 0; l < 4; ++l) worst = w4[l] > worst ? w4[l] : worst;

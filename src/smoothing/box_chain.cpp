@@ -26,7 +26,7 @@ double ring_sum(const double* ring, std::size_t n) {
                        static_cast<long>(vb)};
   simd::M4 diff4 = {};
   std::size_t i = 0;
-  for (; i + 4 <= n; i += 4) diff4 |= simd::bits4(simd::load4(x + i)) ^ b4;
+  for (; i + 4 <= n; i += 4) diff4 |= ROTSYNC_BITS4(x + i) ^ b4;
   std::uint64_t diff = static_cast<std::uint64_t>(diff4[0] | diff4[1] | diff4[2] | diff4[3]);
   for (; i < n; ++i) diff |= std::bit_cast<std::uint64_t>(x[i]) ^ vb;
   return diff == 0;
