@@ -688,7 +688,7 @@ struct Simulator::Workspace {
         // |x|: the sign bit cleared, as std::abs
         constexpr long k_abs = 0x7FFF'FFFF'FFFF'FFFFL;
         const simd::M4 m = ROTSYNC_BITS4(err + i) & simd::M4{k_abs, k_abs, k_abs, k_abs};
-        const simd::V4 e = *reinterpret_cast<const simd::V4u*>(&m);
+        const simd::V4 e = reinterpret_cast<const simd::V4p*>(&m)->v;
         w4 = e > w4 ? e : w4;
       }
       for (std::size_t l = 0; l < 4; ++l) worst = w4[l] > worst ? w4[l] : worst;
