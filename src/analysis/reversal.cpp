@@ -162,8 +162,10 @@ struct ChunkSums {
   double x = 0.0, y = 0.0, xx = 0.0, xy = 0.0, yy = 0.0;
 };
 
-[[gnu::always_inline]] inline ChunkSums chunk_sums_body(const double* t, const double* e,
-                                                        std::size_t m, double t0, double e0) {
+// Built for AVX2 too (target_clones; "avx2" without FMA: the same bits).
+[[gnu::target_clones("avx2", "default")]] ChunkSums chunk_sums(const double* t, const double* e,
+                                                               std::size_t m, double t0,
+                                                               double e0) {
   V4 x = {}, y = {}, xx = {}, xy = {}, yy = {};
   std::size_t i = 0;
   for (; i + 4 <= m; i += 4) {
@@ -178,19 +180,9 @@ struct ChunkSums {
   return ChunkSums{total(x), total(y), total(xx), total(xy), total(yy)};
 }
 
-ChunkSums chunk_sums(const double* t, const double* e, std::size_t m, double t0, double e0) {
-  return chunk_sums_body(t, e, m, t0, e0);
-}
-
-// The same arithmetic element by element (no FMA), in wider registers.
-__attribute__((target("avx2"))) ChunkSums chunk_sums_avx2(const double* t, const double* e,
-                                                          std::size_t m, double t0, double e0) {
-  return chunk_sums_body(t, e, m, t0, e0);
-}
-
 /// Whether every t[i] of count lies in [lo, hi] (a NaN counts as inside, as in `inside`).
-[[gnu::always_inline]] inline bool all_inside_body(const double* t, std::size_t count, double lo,
-                                                   double hi) {
+[[gnu::target_clones("avx2", "default")]] bool all_inside(const double* t, std::size_t count,
+                                                          double lo, double hi) {
   M4 out = {};
   std::size_t i = 0;
   for (; i + 4 <= count; i += 4) {
@@ -204,8 +196,8 @@ __attribute__((target("avx2"))) ChunkSums chunk_sums_avx2(const double* t, const
 
 /// e's sum in order (as one `+=` at a time) and its extremes from lo and hi (the first of
 /// equal values kept, as std::min and std::max one at a time).
-[[gnu::always_inline]] inline void sum_extremes_body(const double* e, std::size_t m, double& sum,
-                                                     double& lo, double& hi) {
+[[gnu::target_clones("avx2", "default")]] void sum_extremes(const double* e, std::size_t m,
+                                                            double& sum, double& lo, double& hi) {
   double s = sum;
   std::size_t k = 0;
   for (; k + 4 <= m; k += 4) s = (((s + e[k]) + e[k + 1]) + e[k + 2]) + e[k + 3];
@@ -228,26 +220,6 @@ __attribute__((target("avx2"))) ChunkSums chunk_sums_avx2(const double* t, const
   lo = l, hi = h;
 }
 
-bool all_inside(const double* t, std::size_t count, double lo, double hi) {
-  return all_inside_body(t, count, lo, hi);
-}
-__attribute__((target("avx2"))) bool all_inside_avx2(const double* t, std::size_t count, double lo,
-                                                     double hi) {
-  return all_inside_body(t, count, lo, hi);
-}
-void sum_extremes(const double* e, std::size_t m, double& sum, double& lo, double& hi) {
-  sum_extremes_body(e, m, sum, lo, hi);
-}
-__attribute__((target("avx2"))) void sum_extremes_avx2(const double* e, std::size_t m, double& sum,
-                                                       double& lo, double& hi) {
-  sum_extremes_body(e, m, sum, lo, hi);
-}
-
-bool has_avx2() {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2;
-}
-
 }  // namespace
 
 void ReversalAccumulator::Window::merge() {
@@ -257,7 +229,7 @@ void ReversalAccumulator::Window::merge() {
   // The chunk's means and centred sums from sums about its first sample (t and e vary
   // little within a chunk, so little cancels).
   const double t0 = pt[0], e0 = pe[0];
-  const ChunkSums c = (has_avx2() ? chunk_sums_avx2 : chunk_sums)(pt.data(), pe.data(), m, t0, e0);
+  const ChunkSums c = chunk_sums(pt.data(), pe.data(), m, t0, e0);
   const double dm = static_cast<double>(m);
   const double tb = t0 + c.x / dm, eb = e0 + c.y / dm;
   const double stt = std::max(0.0, c.xx - c.x * (c.x / dm));
@@ -294,14 +266,13 @@ inline void ReversalAccumulator::Window::add(double t, double e) {
 void ReversalAccumulator::Window::add_run(const double* t, const double* e, std::size_t count) {
   if (count == 0 || t[count - 1] < lo - 1e-9 || t[0] > hi + 1e-9) return;
   // A block wholly inside as arrays; a block across an edge (or without e) one at a time.
-  if (e == nullptr ||
-      !(has_avx2() ? all_inside_avx2 : all_inside)(t, count, lo - 1e-9, hi + 1e-9)) {
+  if (e == nullptr || !all_inside(t, count, lo - 1e-9, hi + 1e-9)) {
     for (std::size_t i = 0; i < count; ++i) add(t[i], e != nullptr ? e[i] : 0.0);
     return;
   }
   for (std::size_t i = 0; i < count;) {
     const std::size_t m = std::min(count - i, k_chunk - pending);
-    (has_avx2() ? sum_extremes_avx2 : sum_extremes)(e + i, m, sum, min, max);
+    sum_extremes(e + i, m, sum, min, max);
     std::copy_n(t + i, m, pt.data() + pending);
     std::copy_n(e + i, m, pe.data() + pending);
     n += m;
