@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands/commands.hpp"
+#include "rotsync/io/read_file.hpp"
 #include "rotsync/report/atomic_file.hpp"
 #include "rotsync/report/plots.hpp"
 #include "rotsync/version.hpp"
@@ -126,6 +127,8 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);
+  // A mapped NC program truncated while it is read: its unfinished outputs go too.
+  rotsync::io::on_input_truncated(rotsync::report::remove_pending_temporaries);
 
   CLI::App app{
       "rotsync: virtual test bench for the dynamic synchronisation error of rotary "

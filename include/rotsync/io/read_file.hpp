@@ -29,19 +29,50 @@ inline constexpr std::uint64_t k_max_config_bytes = std::uint64_t{64} << 20;
                                                     std::uint64_t cap = k_max_input_bytes,
                                                     std::string_view what = {});
 
-/// A file's bytes in storage that was not cleared first (`read_regular_file_bytes`).
-struct FileBytes {
-  std::unique_ptr<char[]> data;
-  std::size_t size = 0;
-  [[nodiscard]] std::string_view view() const { return {data.get(), size}; }
+/// A file's bytes (`read_regular_file_bytes`): a large file's mapped from the system's file
+/// cache (no fresh storage to clear, no copy), a small one's read into storage that was not
+/// cleared first. Move-only; the view lives as long as the object.
+class FileBytes {
+ public:
+  FileBytes() = default;
+  FileBytes(FileBytes&& o) noexcept { *this = std::move(o); }
+  FileBytes& operator=(FileBytes&& o) noexcept;
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  ~FileBytes();
+  [[nodiscard]] std::string_view view() const { return {data_, size_}; }
+  /// Whether the bytes are the file's mapping (else a copy read into memory).
+  [[nodiscard]] bool mapped() const { return slot_ >= 0; }
+
+ private:
+  friend struct FileBytesAccess;
+  void unmap() noexcept;
+  std::unique_ptr<char[]> owned_;
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+  void* map_ = nullptr;
+  std::size_t map_bytes_ = 0;
+  int slot_ = -1;  ///< its entry among the live mappings (the SIGBUS guard), -1: not mapped
 };
 
+/// Files from this size on are mapped rather than read (`FileBytes`).
+inline constexpr std::uint64_t k_map_min_bytes = std::uint64_t{1} << 20;
+
 /// `read_regular_file` for a large input read once (an NC program): the same checks and
-/// errors, the bytes read straight into fresh storage (no clearing of it first, no copy,
-/// huge pages asked for: a fresh process pays for every page it first writes).
+/// errors; the bytes mapped (from k_map_min_bytes on: a fresh process pays for every page of
+/// fresh storage it first writes, a third of reading a large program), else read straight
+/// into fresh storage (no clearing of it first, no copy, huge pages asked for).
+/// A mapped file that is truncated while its bytes are read makes the system raise SIGBUS:
+/// the process then writes "rotsync: error: cannot read '<file>': it was truncated while
+/// being read" to standard error, calls the `on_input_truncated` function and exits with
+/// exit_status(ErrorCode::Io). A file that grows while mapped is read at its size when opened.
 [[nodiscard]] Result<FileBytes> read_regular_file_bytes(const std::filesystem::path& file,
                                                         std::uint64_t cap = k_max_input_bytes,
                                                         std::string_view what = {});
+
+/// The function called, from the SIGBUS handler, before the process exits on a truncated
+/// mapped input (e.g. removing the temporaries of unfinished outputs): async-signal-safe.
+void on_input_truncated(void (*cleanup)() noexcept) noexcept;
 
 /// Why `mode` (an st_mode) is not a regular file ("is a directory", ...); empty if it is.
 [[nodiscard]] std::string not_regular_reason(unsigned mode);

@@ -74,5 +74,26 @@ TEST(NcReaderNumbers, EveryDigitCountReadsAsFromChars) {
   }
 }
 
+// Numbers last in the text (no line end after them) and before lone CR line ends: read as
+// from_chars.
+TEST(NcReaderNumbers, NumbersAtTheTextsEndAndBeforeLoneCrReadAsFromChars) {
+  std::mt19937 g(20261225);
+  for (int id = 0; id <= 9; ++id) {
+    for (int fd = 0; fd <= 10; ++fd) {
+      if (id + fd == 0) continue;
+      const std::string x = number(g, id, fd), z = number(g, id, fd);
+      const std::string text =
+          "G0 X0 Y0 Z0\rG1 X" + x + " Z" + z + " F100\rG1 X1 Z" + z + "\r(5.5)\rG1 X2 Z" + z;
+      const auto r = read_program(text, "t.nc", unbounded());
+      ASSERT_TRUE(r.has_value()) << r.error().to_string();
+      ASSERT_EQ(r->path.size(), 4u);
+      EXPECT_EQ(r->path.points[1].tip.x(), from_chars(x)) << x;
+      EXPECT_EQ(r->path.points[1].tip.z(), from_chars(z)) << z;
+      EXPECT_EQ(r->path.points[2].tip.z(), from_chars(z)) << z;
+      EXPECT_EQ(r->path.points[3].tip.z(), from_chars(z)) << z;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rotsync::nc

@@ -1,14 +1,17 @@
 // What the reader's fast paths must not change: a program read from its file equals the same
-// text read from memory (the file's bytes are read into uncleared storage), a file the reader
+// text read from memory (the file's bytes mapped, or read into uncleared storage; a mapped
+// file truncated while read ends the process with an error, not a crash), a file the reader
 // refuses is refused as io::read_regular_file refuses it, and the travel check of a TCP block
 // (which skips the inverse kinematics where the tip lies well inside the travel) still finds
 // every end point beyond it.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "rotsync/io/read_file.hpp"
 #include "rotsync/kinematics/catalog.hpp"
@@ -59,14 +62,26 @@ TEST(ReaderStorage, ProgramFromItsFileEqualsTheText) {
   const std::string text =
       "%\r\n(HEADER)\r\nN10 G21 G90 G94\nN20 G0 X0 Y0 Z0 B0 C0\rN30 G1 X1.5 Y-2 F600\r\n"
       "N40 X2.25 Y-2.5 B1.5 C-3\nN50 X3 M30";
+  // And a program large enough to be mapped, its header comment kept after the mapping is
+  // gone, its last line without a line end.
+  std::string large = "%\n(LARGE HEADER)\nG21 G90 G94\nG0 X0 Y0 Z0 B0 C0\nG1 F600\n";
+  for (int i = 1; large.size() < 2 * io::k_map_min_bytes; ++i) {
+    large += "X" + std::to_string(i % 100) + "." + std::to_string(i % 7) + " Y" +
+             std::to_string(i % 13) + " C" + std::to_string(i % 31) + ".25\n";
+  }
+  large += "X0.5 M30";
   ReadOptions o;
   o.dialect = Dialect::Fanuc;
-  auto from_file = read_program_file(t.write("p.nc", text), o);
-  auto from_text = read_program(text, (t.dir / "p.nc").string(), o);
-  ASSERT_TRUE(from_file.has_value()) << from_file.error().to_string();
-  ASSERT_TRUE(from_text.has_value()) << from_text.error().to_string();
-  EXPECT_EQ(from_file->path.size(), 5u);
-  expect_same_points(*from_file, *from_text);
+  for (const std::string& name : {std::string("p.nc"), std::string("large.nc")}) {
+    const std::string& program = name == "p.nc" ? text : large;
+    auto from_file = read_program_file(t.write(name, program), o);
+    auto from_text = read_program(program, (t.dir / name).string(), o);
+    ASSERT_TRUE(from_file.has_value()) << from_file.error().to_string();
+    ASSERT_TRUE(from_text.has_value()) << from_text.error().to_string();
+    if (name == "p.nc") EXPECT_EQ(from_file->path.size(), 5u);
+    EXPECT_GT(from_file->path.size(), name == "p.nc" ? 4u : 50000u);
+    expect_same_points(*from_file, *from_text);
+  }
 }
 
 TEST(ReaderStorage, BytesOfAFileAreItsText) {
@@ -79,7 +94,58 @@ TEST(ReaderStorage, BytesOfAFileAreItsText) {
     auto bytes = io::read_regular_file_bytes(p);
     ASSERT_TRUE(bytes.has_value()) << bytes.error().to_string();
     EXPECT_EQ(bytes->view(), text);
+    EXPECT_EQ(bytes->mapped(), text.size() >= io::k_map_min_bytes) << text.size();
+    // Moved, the bytes stay where they are (a mapping, or the storage) and stay readable.
+    const char* at = bytes->view().data();
+    io::FileBytes moved = std::move(*bytes);
+    EXPECT_EQ(moved.view().data(), at);
+    EXPECT_EQ(moved.view(), text);
+    EXPECT_TRUE(bytes->view().empty());
   }
+  ASSERT_GE(big.size(), io::k_map_min_bytes);
+  // More mappings one after another than the guard has slots, and more alive at once: each
+  // slot is given back (every file mapped), and a file beyond the slots is read instead.
+  const fs::path p = t.write("big.nc", big);
+  for (int i = 0; i < 40; ++i) {
+    auto bytes = io::read_regular_file_bytes(p);
+    ASSERT_TRUE(bytes.has_value());
+    EXPECT_TRUE(bytes->mapped()) << i;
+  }
+  std::vector<io::FileBytes> alive;
+  for (int i = 0; i < 20; ++i) alive.push_back(std::move(io::read_regular_file_bytes(p).value()));
+  int mapped = 0;
+  for (const io::FileBytes& b : alive) {
+    EXPECT_EQ(b.view(), big);
+    mapped += b.mapped();
+  }
+  EXPECT_EQ(mapped, 16);  // the guard's slots
+}
+
+// A mapped program truncated while it is read: the read of a page beyond the new end raises
+// SIGBUS, which ends the process with the error naming the file, the cleanup function called,
+// and the exit status of an I/O error. Another SIGBUS still kills the process as before.
+TEST(ReaderStorageDeathTest, TruncatedWhileMappedEndsWithAnError) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  TempDir t("rotsync-reader-truncated");
+  const fs::path p = t.write("cut.nc", std::string(8 * io::k_map_min_bytes, 'X'));
+  const auto cut_and_read = [&] {
+    auto bytes = io::read_regular_file_bytes(p);
+    if (!bytes || !bytes->mapped()) std::_Exit(50);
+    io::on_input_truncated([]() noexcept { (void)!::write(2, "cleanup called\n", 15); });
+    fs::resize_file(p, 0);
+    volatile char c = bytes->view()[4 * io::k_map_min_bytes];  // SIGBUS
+    (void)c;
+    std::_Exit(51);
+  };
+  EXPECT_EXIT(cut_and_read(), ::testing::ExitedWithCode(exit_status(ErrorCode::Io)),
+              "rotsync: error: cannot read '[^']*cut\\.nc': it was truncated while being "
+              "read\ncleanup called");
+  const auto other = [&] {
+    auto bytes = io::read_regular_file_bytes(p);
+    std::raise(SIGBUS);
+    std::_Exit(52);
+  };
+  EXPECT_EXIT(other(), ::testing::KilledBySignal(SIGBUS), "");
 }
 
 TEST(ReaderStorage, RefusedAsReadRegularFileRefuses) {
