@@ -78,6 +78,28 @@ constexpr std::uint32_t letter_bits(std::string_view letters) {
   return m;
 }
 
+/// The classes of a character the word loop asks about (one table load instead of a chain
+/// of comparisons per character).
+enum : std::uint8_t {
+  k_blank = 1,      ///< ' ', '\t', '\r'
+  k_letter = 2,     ///< A-Z, a-z
+  k_num_start = 4,  ///< a digit, '+', '-', '.'
+  k_num_more = 8,   ///< what may continue a number beyond parse_num's: '=', 'e', 'E'
+};
+
+constexpr std::array<std::uint8_t, 256> k_char_class = [] {
+  std::array<std::uint8_t, 256> t{};
+  const auto at = [&](char c) -> std::uint8_t& { return t[static_cast<unsigned char>(c)]; };
+  at(' ') = at('\t') = at('\r') = k_blank;
+  for (char c = 'A'; c <= 'Z'; ++c) at(c) |= k_letter, at(static_cast<char>(c + 32)) |= k_letter;
+  for (char c = '0'; c <= '9'; ++c) at(c) |= k_num_start;
+  at('+') |= k_num_start, at('-') |= k_num_start, at('.') |= k_num_start;
+  at('=') |= k_num_more, at('e') |= k_num_more, at('E') |= k_num_more;
+  return t;
+}();
+
+inline std::uint8_t char_class(char c) { return k_char_class[static_cast<unsigned char>(c)]; }
+
 }  // namespace
 
 inline bool Reader::plain_word(Block& b, char L, double v, int col, WordKind& kind) {
@@ -103,6 +125,11 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
   const char* p = line.data();
   const char* const e = p + line.size();
   const char* const base = p;
+  // A line of the program's text (they are views of it) ends before its LF or CR: numbers
+  // are read without testing for the line's end (parse_num<true>).
+  const auto at = [](const char* q) { return reinterpret_cast<std::uintptr_t>(q); };
+  const bool terminated = at(p) >= at(text_.data()) && at(e) < at(text_.data() + text_.size()) &&
+                          (*e == '\n' || *e == '\r');
   auto colof = [&](const char* q) { return static_cast<int>(q - base) + 1; };
   while (p < e && (*p == ' ' || *p == '\t')) ++p;
   if (p < e && *p == '/') {
@@ -114,13 +141,15 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
   }
   bool any = false;
   bool first_word = true;
+  const bool siemens = d_ == Dialect::Siemens;
   while (p < e) {
     const char c = *p;
-    if (c == ' ' || c == '\t' || c == '\r') {
+    const std::uint8_t cc = char_class(c);
+    if (cc & k_blank) {
       ++p;
       continue;
     }
-    if (is_letter(c)) {
+    if (cc & k_letter) {
       const char L = up(c);
       const int col = colof(p);
       if (!any) b.first_col = col;
@@ -129,11 +158,10 @@ Result<bool> Reader::parse_iso(std::string_view line, int ln, Block& b) {
       // A word of a letter and a decimal number (nearly every word of a CAM program): read
       // here. Anything else, and what may be more (Siemens R1=, L100, I1=, A3=; an exponent
       // the general path names), goes the general path.
-      if (p < e && (static_cast<unsigned>(*p - '0') < 10u || *p == '-' || *p == '+' || *p == '.') &&
-          !(d_ == Dialect::Siemens && (L == 'R' || L == 'L'))) {
+      if (p < e && (char_class(*p) & k_num_start) && !(siemens && (L == 'R' || L == 'L'))) {
         double v = 0.0;
-        const char* q = parse_num(p, e, v);
-        if (q && (q == e || (*q != '=' && *q != 'e' && *q != 'E'))) {
+        const char* q = terminated ? parse_num<true>(p, e, v) : parse_num(p, e, v);
+        if (q && (q == e || !(char_class(*q) & k_num_more))) {
           if (WordKind plain; plain_word(b, L, v, col, plain)) {
             w = IsoWord{plain, q};
           } else {

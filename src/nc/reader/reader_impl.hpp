@@ -124,19 +124,23 @@ struct Block {
 
 /// Fast decimal number: [+-] digits [. digits]; exact (correctly rounded) for up to 15
 /// significant digits, else std::from_chars. Returns the end, or nullptr if no number.
+/// `Terminated`: the byte at `end` is readable and neither a digit, a sign nor a point (a line
+/// end after the line), so the loops need not test for the end.
+template <bool Terminated = false>
 [[gnu::always_inline]] inline const char* parse_num(const char* p, const char* end, double& out) {
   const char* s = p;
   bool neg = false;
-  if (p < end && (*p == '+' || *p == '-')) neg = *p++ == '-';
+  const auto more = [&](const char* q) { return Terminated || q < end; };
+  if (more(p) && (*p == '+' || *p == '-')) neg = *p++ == '-';
   const auto digit = [](char c) { return static_cast<unsigned>(c - '0') < 10u; };
   std::uint64_t mant = 0;  // wraps beyond 19 digits: then from_chars (more than 15 count)
   const char* const int_begin = p;
-  while (p < end && digit(*p)) mant = mant * 10 + static_cast<unsigned>(*p++ - '0');
+  while (more(p) && digit(*p)) mant = mant * 10 + static_cast<unsigned>(*p++ - '0');
   const char* const int_end = p;
   const char* frac_begin = p;
-  if (p < end && *p == '.') {
+  if (more(p) && *p == '.') {
     frac_begin = ++p;
-    while (p < end && digit(*p)) mant = mant * 10 + static_cast<unsigned>(*p++ - '0');
+    while (more(p) && digit(*p)) mant = mant * 10 + static_cast<unsigned>(*p++ - '0');
   }
   const auto frac = static_cast<std::size_t>(p - frac_begin);
   const auto n_digits = static_cast<std::size_t>(int_end - int_begin) + frac;
