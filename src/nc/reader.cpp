@@ -51,20 +51,10 @@ void Reader::split_lines() {
   const char* p = text_.data();
   const char* const end = p + text_.size();
   const bool any_cr = std::memchr(p, '\r', text_.size()) != nullptr;
-  // At most a line per LF and CR, and the last: room for all at once (no copies as the
-  // vector grows).
-  const auto count = [&](char c) {  // memchr's steps: a line at a time, not a byte
-    std::size_t n = 0;
-    for (const char* q = p;
-         (q = static_cast<const char*>(std::memchr(q, c, static_cast<std::size_t>(end - q)))) !=
-         nullptr;
-         ++q) {
-      ++n;
-    }
-    return n;
-  };
-  const std::size_t breaks = count('\n') + (any_cr ? count('\r') : 0);
-  lines_.reserve(breaks + 1);
+  // Room for every line at once (no copies as the vector grows) for lines of 8 bytes or more
+  // on average (a CAM program's are 20-60), up to 2^26 lines (1 GiB): address space only, the
+  // pages are used as the lines fill them. (Shorter lines, more lines: the vector grows.)
+  lines_.reserve(std::min<std::size_t>(text_.size() / 8 + 64, std::size_t{1} << 26));
   advise_huge_pages(lines_.data(), lines_.capacity() * sizeof(std::string_view));
   while (p < end) {
     const char* nl =

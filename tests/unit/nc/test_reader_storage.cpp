@@ -84,6 +84,29 @@ TEST(ReaderStorage, ProgramFromItsFileEqualsTheText) {
   }
 }
 
+// Lines far shorter than the reader's room for them assumes (8 bytes on average): blank
+// lines of every line end between the moves, each move still at its own line.
+TEST(ReaderStorage, ShortLinesKeepTheirNumbers) {
+  std::string text = "G0 X0 Y0 Z0\n";
+  std::vector<int> move_lines;
+  int line = 1;
+  for (int i = 1; i <= 200; ++i) {
+    for (int k = 0; k < 50; ++k, ++line) text += k % 3 == 0 ? "\r\n" : k % 3 == 1 ? "\n" : "\r";
+    text += "G1 X" + std::to_string(i) + " F100\n";
+    move_lines.push_back(++line);
+  }
+  ReadOptions o;
+  o.dialect = Dialect::Fanuc;
+  const auto r = read_program(text, "short.nc", o);
+  ASSERT_TRUE(r.has_value()) << r.error().to_string();
+  ASSERT_EQ(r->path.size(), 201u);
+  EXPECT_EQ(r->lines, static_cast<std::size_t>(line));  // the last line end ends no line more
+  for (std::size_t i = 0; i < move_lines.size(); ++i) {
+    EXPECT_EQ(r->path.points[i + 1].source_line, move_lines[i]) << i;
+    EXPECT_EQ(r->path.points[i + 1].tip.x(), static_cast<double>(i + 1)) << i;
+  }
+}
+
 TEST(ReaderStorage, BytesOfAFileAreItsText) {
   TempDir t("rotsync-reader-bytes");
   std::string big;
