@@ -273,7 +273,7 @@ Result<void> Reader::check_travel(const Block& b, const std::array<double, 5>& p
     // Rotations keep lengths: |linear axes| <= |tip| + reach, within the travel's inner
     // radius needs no inverse kinematics (nearly every block of a part program).
     tip = to_wcs(Vec3(p1[0], p1[1], p1[2]));
-    if (rotary_inside && (tip.norm() + lin_reach_) * (1.0 + 1e-9) + 1e-9 < travel_radius_) {
+    if (rotary_inside && tip.squaredNorm() < inner_tip_r2_) {
       return {};
     }
   }

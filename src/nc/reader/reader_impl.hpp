@@ -311,6 +311,10 @@ class Reader {
     for (std::size_t i = 0; i < 3; ++i) {
       travel_radius_ = std::min({travel_radius_, -travel_lo_[i], travel_hi_[i]});
     }
+    // |tip| + reach below the radius, with a margin for the rounding, as |tip|^2 below a
+    // square (no square root per block); none where no tip is within it.
+    const double inner = (travel_radius_ - 1e-9) / (1.0 + 1e-9) - lin_reach_;
+    inner_tip_r2_ = inner > 0.0 ? inner * inner : -1.0;
     for (char L : {'A', 'B', 'C'}) {
       rotary_of_[static_cast<std::size_t>(L - 'A')] = m_.rotary_index(L);
     }
@@ -719,6 +723,8 @@ class Reader {
   /// own distance from the origin (twice each rotary axis' centre, the tool length): a tip
   /// within the difference has its linear axes within the travel at any rotary angles.
   double travel_radius_ = 0.0, lin_reach_ = 0.0;
+  /// The square of the largest |tip| so within (< 0: none; +inf: no travel limits).
+  double inner_tip_r2_ = -1.0;
   /// The rotary axis (0, 1) of the words A, B, C (-1: none), at [letter - 'A'].
   std::array<int, 3> rotary_of_{-1, -1, -1};
 };
