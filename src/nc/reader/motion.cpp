@@ -23,8 +23,7 @@ void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double 
                         Motion mo, int line) {
   PendingOrientations& q = pending_;
   if (r != orient_rot_) {
-    const kinematics::AxisTrig& t = trig(r);
-    q.c1[q.n] = t.c[0], q.s1[q.n] = t.s[0], q.c2[q.n] = t.c[1], q.s2[q.n] = t.s[1];
+    q.r1[q.n] = r[0], q.r2[q.n] = r[1];
     q.at[q.n++] = pts_.size();
     orient_rot_ = r;
   }
@@ -42,6 +41,9 @@ void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double 
 void Reader::orient_points() {
   PendingOrientations& q = pending_;
   std::array<double, PendingOrientations::k_block> x, y, z;
+  // The trig of a block at once (vectorised, as the simulator's of its commanded angles).
+  kinematics::axis_trig(q.r1.data(), q.r2.data(), q.n, q.c1.data(), q.s1.data(), q.c2.data(),
+                        q.s2.data());
   pm_.orientation(kinematics::PointBlock{x.data(), y.data(), z.data()},
                   kinematics::TrigBlock{{q.c1.data(), q.c2.data()}, {q.s1.data(), q.s2.data()}},
                   q.n);

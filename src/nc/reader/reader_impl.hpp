@@ -701,13 +701,16 @@ class Reader {
   Cycle800Args c800_;           ///< the CYCLE800 call of the block being read
   bool frame_tcp_ = false;      ///< TCP control before the plane (restored at its reset)
   // Orientation and trig caches. The points' orientations are made in blocks (the
-  // machine's batch orientation, the same arithmetic as one at a time): push_point keeps the
-  // trig of each point whose angles differ from the point before, orient_points fills in
-  // pts_[oriented_, end) (each point the orientation of the last such point up to it).
+  // machine's batch orientation, the same arithmetic as one at a time, on the vectorised
+  // cos/sin of the block's angles, as the simulator's of its commanded angles: within 4 ulp):
+  // push_point keeps the angles of each point whose angles differ from the point before,
+  // orient_points fills in pts_[oriented_, end) (each point the orientation of the last such
+  // point up to it).
   std::array<double, 2> orient_rot_{1e300, 1e300};
   Vec3 orient_ = Vec3::UnitZ();
   struct PendingOrientations {
     static constexpr std::size_t k_block = 256;
+    std::array<double, k_block> r1, r2;  ///< the angles (rad), their trig in orient_points
     std::array<double, k_block> c1, s1, c2, s2;
     std::array<std::size_t, k_block> at;  ///< the point's index in pts_
     std::size_t n = 0;
