@@ -184,8 +184,10 @@ def build_cases(repo: Path, work: Path, rs: str, z: Sizes) -> list[dict]:
     return cases
 
 
-def run_once(argv: list[str], out: Path) -> tuple[float, float]:
-    """CPU seconds (user + system, of the process and its children) and wall seconds."""
+def run_once(argv: list[str], out: Path) -> tuple[float, float, float]:
+    """CPU seconds (user + system, of the process and its children), wall seconds and the
+    system part of the CPU seconds (the kernel's: mostly clearing the fresh pages a run
+    first writes, which varies with the host's memory state far more than the user part)."""
     t0 = time.perf_counter()
     p = subprocess.Popen(argv + ["--out", str(out)], stdout=subprocess.DEVNULL,
                          stderr=subprocess.PIPE)
@@ -197,7 +199,7 @@ def run_once(argv: list[str], out: Path) -> tuple[float, float]:
         sys.exit(f"failed ({os.waitstatus_to_exitcode(status)}): {shlex.join(argv)}\n{err}")
     # A sweep's heat-map helpers are its children; wait4 counts them only once reaped, which
     # the sweep does before it exits.
-    return ru.ru_utime + ru.ru_stime, wall
+    return ru.ru_utime + ru.ru_stime, wall, ru.ru_stime
 
 
 def instructions(argv: list[str], out: Path, work: Path, children: bool) -> tuple[int, int | None]:
@@ -277,6 +279,7 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: list[dic
             c["make"]()
     cpu = {(b, n): [] for b in bins for n in needed}
     wall = {(b, n): [] for b in bins for n in needed}
+    system = {(b, n): [] for b in bins for n in needed}
     cycles = {}
     for rnd in range(a.repeat):  # interleaved: every case and binary once per round
         # The binaries' order alternates by round: the first to read an input after the
@@ -286,9 +289,10 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: list[dic
             for name in dict.fromkeys([c["ref"], c["name"]]):
                 for b, exe in order:
                     out = work / "out"
-                    t, w = run_once([exe, *by_name[name]["args"]], out)
+                    t, w, k = run_once([exe, *by_name[name]["args"]], out)
                     cpu[(b, name)].append(t)
                     wall[(b, name)].append(w)
+                    system[(b, name)].append(k)
                     cycles.setdefault(name, by_name[name]["cycles"] or summary_cycles(out))
     rows = []
     for c in chosen:
@@ -299,7 +303,8 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: list[dic
             w = statistics.median(wall[(b, c["name"])])
             key = wall if c.get("wall") else cpu
             r = statistics.median(key[(b, c["ref"])])
-            row[b] = dict(cpu_s=t, wall_s=w, ratio=(w if c.get("wall") else t) / r)
+            row[b] = dict(cpu_s=t, wall_s=w, ratio=(w if c.get("wall") else t) / r,
+                          sys_s=statistics.median(system[(b, c["name"])]))
             if row["cycles"]:
                 row[b]["mcycles_s"] = row["cycles"] / t / 1e6
             if "program" in c:
@@ -427,7 +432,7 @@ def update_doc(doc: Path, text: str) -> None:
 
 
 def cells(x: dict, cg: bool) -> list[str]:
-    out = [f"{x['cpu_s']:.3f}", f"{x['wall_s']:.3f}",
+    out = [f"{x['cpu_s']:.3f}", f"{x['sys_s']:.3f}", f"{x['wall_s']:.3f}",
            f"{x['mcycles_s']:.2f}" if "mcycles_s" in x else "", f"{x['ratio']:.2f}×"]
     if cg:
         out.append(f"{x['instr_per_cycle']:.0f}" if "instr_per_cycle" in x else
@@ -444,7 +449,8 @@ def markdown(head: str, rows: list[dict], bins: list[str], cg: bool, cases: list
     cols = ["case", "vs"]
     for b in bins:
         p = f"{b} " if len(bins) > 1 else ""
-        cols += [f"{p}CPU s", f"{p}wall s", f"{p}M cycles/s", f"{p}÷ reference"]
+        cols += [f"{p}CPU s", f"{p}of it system s", f"{p}wall s", f"{p}M cycles/s",
+                 f"{p}÷ reference"]
         cols += [f"{p}instr/cycle (without the reader)"] if cg else []
         cols += [f"{p}reader MB/s"]
     out.append("| " + " | ".join(cols) + " |")
