@@ -72,6 +72,17 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
     body = body.substr(0, sc);
   }
   c.end = c.i + body.size();
+  // An L block (nearly every block of a CAM program), its keyword read without a string.
+  if (const char k = line[c.i];
+      (k == 'L' || k == 'l') &&
+      (c.i + 1 >= n || line[c.i + 1] == ' ' || line[c.i + 1] == '\t' || line[c.i + 1] == '\r' ||
+       line[c.i + 1] == ';')) {
+    ++c.i;
+    hh_cycle_def_ = false;
+    b.ln_block = b.arc_block = b.radius_arc = b.set_centre = false;
+    ROTSYNC_TRY(hh_path_words(c, ln, b));
+    return true;
+  }
   const std::string kw = c.word();
   const std::string up_kw = upper(kw);
   if (up_kw == "L" || up_kw == "LN" || up_kw == "C" || up_kw == "CC" || up_kw == "CR") {
@@ -239,10 +250,23 @@ Result<bool> Reader::hh_assignment(std::string_view block, std::size_t pos, int 
 }
 
 Result<void> Reader::hh_path_words(HhCursor& c, int ln, Block& b) {
+  const char* const line_end = c.line.data() + c.line.size();
   while (true) {
     c.skip();
     if (c.i >= c.end) break;
     const int col = static_cast<int>(c.i) + 1;
+    // An axis, feed or M word with a plain number (nearly every word of a CAM program):
+    // read from the line, as hh_axis_word reads it. (Not R: R0, RL, RR are words of their own.)
+    if (const char L = up(c.line[c.i]); L == 'X' || L == 'Y' || L == 'Z' || L == 'A' ||
+                                        L == 'B' || L == 'C' || L == 'F' || L == 'M') {
+      double v = 0.0;
+      const char* q = parse_num(c.line.data() + c.i + 1, line_end, v);
+      if (q && (q == line_end || *q == ' ' || *q == '\t' || *q == '\r' || *q == ';')) {
+        ROTSYNC_TRY(add_word(b, L, v, col, false));
+        c.i = static_cast<std::size_t>(q - c.line.data());
+        continue;
+      }
+    }
     std::string w = upper(c.word());
     if (w == "FMAX") {
       b.rapid_once = true;

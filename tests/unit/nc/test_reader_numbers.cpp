@@ -95,5 +95,46 @@ TEST(NcReaderNumbers, NumbersAtTheTextsEndAndBeforeLoneCrReadAsFromChars) {
   }
 }
 
+// Heidenhain L blocks: the words of a plain number (read straight from the line) as
+// from_chars reads them, in either case, before a blank, a tab, a comment or the line's end;
+// FMAX, M words and incremental IX beside them.
+TEST(NcReaderNumbers, HeidenhainWordsReadAsFromChars) {
+  std::mt19937 g(20261226);
+  std::uniform_int_distribution<int> coin(0, 3);
+  struct Case {
+    std::string x, z;
+  };
+  std::vector<Case> cases;
+  std::string text = "0 BEGIN PGM T MM\n1 L X+0 Y+0 Z+0 FMAX\n";
+  int ln = 2;
+  for (int id = 0; id <= 9; ++id) {
+    for (int fd = 0; fd <= 12; ++fd) {
+      if (id + fd == 0) continue;
+      Case c{number(g, id, fd), number(g, id, fd)};
+      const char* x = coin(g) == 0 ? "x" : "X";
+      const char* sep = coin(g) == 0 ? "\t" : " ";
+      text += std::to_string(ln++) + " L " + x + c.x + sep + "Y+1 Z" + c.z + " F100 M3\n";
+      text += std::to_string(ln++) + " L IX+1 Y+2 z" + c.z + (coin(g) == 0 ? ";c\n" : "\n");
+      cases.push_back(c);
+    }
+  }
+  text += std::to_string(ln) + " END PGM T MM\n";
+  ReadOptions o = unbounded();
+  o.dialect = Dialect::Heidenhain;
+  const auto r = read_program(text, "t.h", o);
+  ASSERT_TRUE(r.has_value()) << r.error().to_string();
+  ASSERT_EQ(r->path.size(), 1 + 2 * cases.size());
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const PathPoint& a = r->path.points[1 + 2 * i];
+    const PathPoint& b = r->path.points[2 + 2 * i];
+    EXPECT_EQ(a.tip.x(), from_chars(cases[i].x)) << cases[i].x;
+    EXPECT_EQ(a.tip.y(), 1.0);
+    EXPECT_EQ(a.tip.z(), from_chars(cases[i].z)) << cases[i].z;
+    EXPECT_EQ(b.tip.x(), from_chars(cases[i].x) + 1.0) << cases[i].x;
+    EXPECT_EQ(b.tip.z(), from_chars(cases[i].z)) << cases[i].z;
+    EXPECT_EQ(a.feed_mm_s > 0.0, true);
+  }
+}
+
 }  // namespace
 }  // namespace rotsync::nc
