@@ -74,9 +74,8 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
   c.end = c.i + body.size();
   // An L block (nearly every block of a CAM program), its keyword read without a string.
   if (const char k = line[c.i];
-      (k == 'L' || k == 'l') &&
-      (c.i + 1 >= n || line[c.i + 1] == ' ' || line[c.i + 1] == '\t' || line[c.i + 1] == '\r' ||
-       line[c.i + 1] == ';')) {
+      (k == 'L' || k == 'l') && (c.i + 1 >= n || line[c.i + 1] == ' ' || line[c.i + 1] == '\t' ||
+                                 line[c.i + 1] == '\r' || line[c.i + 1] == ';')) {
     ++c.i;
     hh_cycle_def_ = false;
     b.ln_block = b.arc_block = b.radius_arc = b.set_centre = false;
@@ -257,8 +256,8 @@ Result<void> Reader::hh_path_words(HhCursor& c, int ln, Block& b) {
     const int col = static_cast<int>(c.i) + 1;
     // An axis, feed or M word with a plain number (nearly every word of a CAM program):
     // read from the line, as hh_axis_word reads it. (Not R: R0, RL, RR are words of their own.)
-    if (const char L = up(c.line[c.i]); L == 'X' || L == 'Y' || L == 'Z' || L == 'A' ||
-                                        L == 'B' || L == 'C' || L == 'F' || L == 'M') {
+    if (const char L = up(c.line[c.i]); L == 'X' || L == 'Y' || L == 'Z' || L == 'A' || L == 'B' ||
+                                        L == 'C' || L == 'F' || L == 'M') {
       double v = 0.0;
       const char* q = parse_num(c.line.data() + c.i + 1, line_end, v);
       if (q && (q == line_end || *q == ' ' || *q == '\t' || *q == '\r' || *q == ';')) {
