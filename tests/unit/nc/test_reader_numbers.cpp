@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "reader_helpers.hpp"
@@ -43,11 +44,35 @@ ReadOptions unbounded() {  // no travel limits: every word value up to 1e9 reads
   return o;
 }
 
+/// A case's X and Z as written.
+struct Case {
+  std::string x, z;
+};
+
+/// The two points of each case in `text` read in dialect `d` (after the program's start:
+/// points 1 + 2i and 2 + 2i); none, with a failure, if the program does not read or has
+/// other points.
+std::vector<std::pair<PathPoint, PathPoint>> case_points(const std::string& text, Dialect d,
+                                                         std::size_t cases) {
+  ReadOptions o = unbounded();
+  o.dialect = d;
+  const auto r = read_program(text, "t.nc", o);
+  if (!r) {
+    ADD_FAILURE() << r.error().to_string();
+    return {};
+  }
+  if (r->path.size() != 1 + 2 * cases) {
+    ADD_FAILURE() << r->path.size() << " points for " << cases << " cases";
+    return {};
+  }
+  std::vector<std::pair<PathPoint, PathPoint>> out;
+  for (std::size_t i = 1; i + 1 < r->path.size(); i += 2)
+    out.emplace_back(r->path.points[i], r->path.points[i + 1]);
+  return out;
+}
+
 TEST(NcReaderNumbers, EveryDigitCountReadsAsFromChars) {
   std::mt19937 g(20261224);
-  struct Case {
-    std::string x, z;
-  };
   std::vector<Case> cases;
   std::string text = "G0 X0 Y0 Z0\n";
   for (int id = 0; id <= 9; ++id) {
@@ -62,12 +87,10 @@ TEST(NcReaderNumbers, EveryDigitCountReadsAsFromChars) {
       }
     }
   }
-  const auto r = read_program(text, "t.nc", unbounded());
-  ASSERT_TRUE(r.has_value()) << r.error().to_string();
-  ASSERT_EQ(r->path.size(), 1 + 2 * cases.size());
+  const auto points = case_points(text, Dialect::Fanuc, cases.size());
+  ASSERT_EQ(points.size(), cases.size());
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const PathPoint& a = r->path.points[1 + 2 * i];
-    const PathPoint& b = r->path.points[2 + 2 * i];
+    const auto& [a, b] = points[i];
     EXPECT_EQ(a.tip.x(), from_chars(cases[i].x)) << cases[i].x;
     EXPECT_EQ(a.tip.z(), from_chars(cases[i].z)) << cases[i].z;
     EXPECT_EQ(b.tip.z(), from_chars(cases[i].z)) << cases[i].z;
@@ -101,9 +124,6 @@ TEST(NcReaderNumbers, NumbersAtTheTextsEndAndBeforeLoneCrReadAsFromChars) {
 TEST(NcReaderNumbers, HeidenhainWordsReadAsFromChars) {
   std::mt19937 g(20261226);
   std::uniform_int_distribution<int> coin(0, 3);
-  struct Case {
-    std::string x, z;
-  };
   std::vector<Case> cases;
   std::string text = "0 BEGIN PGM T MM\n1 L X+0 Y+0 Z+0 FMAX\n";
   int ln = 2;
@@ -119,14 +139,10 @@ TEST(NcReaderNumbers, HeidenhainWordsReadAsFromChars) {
     }
   }
   text += std::to_string(ln) + " END PGM T MM\n";
-  ReadOptions o = unbounded();
-  o.dialect = Dialect::Heidenhain;
-  const auto r = read_program(text, "t.h", o);
-  ASSERT_TRUE(r.has_value()) << r.error().to_string();
-  ASSERT_EQ(r->path.size(), 1 + 2 * cases.size());
+  const auto points = case_points(text, Dialect::Heidenhain, cases.size());
+  ASSERT_EQ(points.size(), cases.size());
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const PathPoint& a = r->path.points[1 + 2 * i];
-    const PathPoint& b = r->path.points[2 + 2 * i];
+    const auto& [a, b] = points[i];
     EXPECT_EQ(a.tip.x(), from_chars(cases[i].x)) << cases[i].x;
     EXPECT_EQ(a.tip.y(), 1.0);
     EXPECT_EQ(a.tip.z(), from_chars(cases[i].z)) << cases[i].z;
