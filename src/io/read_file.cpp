@@ -140,22 +140,18 @@ void release_slot(int i) {
 
 }  // namespace
 
-/// What read_file.cpp sets of a FileBytes.
+/// How read_file.cpp fills a FileBytes: with bytes read, or with a mapping.
 struct FileBytesAccess {
   static void own(FileBytes& b, std::unique_ptr<char[]> data, std::size_t size) {
     b.owned_ = std::move(data);
     b.data_ = b.owned_.get();
     b.size_ = size;
   }
-  static void set_size(FileBytes& b, std::size_t size) { b.size_ = size; }
-  static char* owned(const FileBytes& b) { return b.owned_.get(); }
-  static void map(FileBytes& b, void* p, std::size_t size, int slot) {
+  static void map(FileBytes& b, const void* p, std::size_t size, int slot) {
     b.owned_.reset();
-    b.map_ = p;
-    b.map_bytes_ = size;
-    b.slot_ = slot;
     b.data_ = static_cast<const char*>(p);
     b.size_ = size;
+    b.slot_ = slot;
   }
 };
 
@@ -165,8 +161,6 @@ FileBytes& FileBytes::operator=(FileBytes&& o) noexcept {
     owned_ = std::move(o.owned_);
     data_ = std::exchange(o.data_, nullptr);
     size_ = std::exchange(o.size_, 0);
-    map_ = std::exchange(o.map_, nullptr);
-    map_bytes_ = std::exchange(o.map_bytes_, 0);
     slot_ = std::exchange(o.slot_, -1);
   }
   return *this;
@@ -176,10 +170,9 @@ FileBytes::~FileBytes() { unmap(); }
 
 void FileBytes::unmap() noexcept {
   if (slot_ >= 0) {
-    ::munmap(map_, map_bytes_);
+    ::munmap(const_cast<char*>(data_), size_);
     release_slot(slot_);  // after the unmapping: no fault in it can come later
     slot_ = -1;
-    map_ = nullptr;
   }
 }
 
@@ -189,21 +182,20 @@ namespace {
 
 /// Storage of a `FileBytes` as the reading loop grows it (uncleared, preserving the bytes).
 struct BytesBuffer {
-  FileBytes& out;
-  std::size_t capacity = 0;
-  void resize(std::size_t n) {
-    if (n > capacity) {
-      std::unique_ptr<char[]> grown(new char[n]);
-      const std::size_t had = out.view().size();
-      if (had > 0) std::memcpy(grown.get(), FileBytesAccess::owned(out), had);
-      FileBytesAccess::own(out, std::move(grown), had);
-      capacity = n;
-      advise_huge_pages(FileBytesAccess::owned(out), capacity);
+  std::unique_ptr<char[]> bytes;
+  std::size_t n = 0, capacity = 0;
+  void resize(std::size_t size) {
+    if (size > capacity) {
+      std::unique_ptr<char[]> grown(new char[size]);
+      if (n > 0) std::memcpy(grown.get(), bytes.get(), n);
+      bytes = std::move(grown);
+      capacity = size;
+      advise_huge_pages(bytes.get(), capacity);
     }
-    FileBytesAccess::set_size(out, n);
+    n = size;
   }
-  [[nodiscard]] std::size_t size() const { return out.view().size(); }
-  [[nodiscard]] char* data() const { return FileBytesAccess::owned(out); }
+  [[nodiscard]] std::size_t size() const { return n; }
+  [[nodiscard]] char* data() const { return bytes.get(); }
 };
 
 Unexpected refusal(const std::filesystem::path& file, std::string_view what,
@@ -302,8 +294,9 @@ Result<FileBytes> read_regular_file_bytes(const std::filesystem::path& file, std
     }
     // (No mapping: read as a small file.)
   }
-  BytesBuffer buf{out};
+  BytesBuffer buf;
   ROTSYNC_TRY(read_opened(file, cap, what, f, *size, buf));
+  FileBytesAccess::own(out, std::move(buf.bytes), buf.n);
   return out;
 }
 

@@ -47,11 +47,9 @@ class FileBytes {
  private:
   friend struct FileBytesAccess;
   void unmap() noexcept;
-  std::unique_ptr<char[]> owned_;
-  const char* data_ = nullptr;
+  std::unique_ptr<char[]> owned_;  ///< the bytes read (not mapped)
+  const char* data_ = nullptr;     ///< owned_, or the mapping
   std::size_t size_ = 0;
-  void* map_ = nullptr;
-  std::size_t map_bytes_ = 0;
   int slot_ = -1;  ///< its entry among the live mappings (the SIGBUS guard), -1: not mapped
 };
 

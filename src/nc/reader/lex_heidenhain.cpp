@@ -25,13 +25,15 @@ void HhCursor::skip() {
   while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
 }
 
-std::string HhCursor::word() {
+std::string_view HhCursor::word_view() {
   skip();
   const std::size_t s = i;
   while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r' && line[i] != ';')
     ++i;
-  return std::string(line.substr(s, i - s));
+  return line.substr(s, i - s);
 }
+
+std::string HhCursor::word() { return std::string(word_view()); }
 
 /// Heidenhain conversational (Klartext) blocks.
 Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
@@ -72,28 +74,23 @@ Result<bool> Reader::parse_heidenhain(std::string_view line, int ln, Block& b) {
     body = body.substr(0, sc);
   }
   c.end = c.i + body.size();
-  // An L block (nearly every block of a CAM program), its keyword read without a string.
-  if (const char k = line[c.i];
-      (k == 'L' || k == 'l') && (c.i + 1 >= n || line[c.i + 1] == ' ' || line[c.i + 1] == '\t' ||
-                                 line[c.i + 1] == '\r' || line[c.i + 1] == ';')) {
-    ++c.i;
+  // The keyword read in place; strings only for the blocks that are not path blocks (L LN C
+  // CC CR, either case: nearly every block of a CAM program is an L block).
+  const std::string_view kw = c.word_view();
+  const bool one = kw.size() == 1, two = kw.size() == 2;
+  const char k0 = up(kw[0]), k1 = two ? up(kw[1]) : ' ';
+  const bool ln_kw = two && k0 == 'L' && k1 == 'N', c_kw = one && k0 == 'C';
+  const bool cc_kw = two && k0 == 'C' && k1 == 'C', cr_kw = two && k0 == 'C' && k1 == 'R';
+  if ((one && k0 == 'L') || ln_kw || c_kw || cc_kw || cr_kw) {
     hh_cycle_def_ = false;
-    b.ln_block = b.arc_block = b.radius_arc = b.set_centre = false;
+    b.ln_block = ln_kw;
+    b.arc_block = c_kw;
+    b.radius_arc = cr_kw;
+    b.set_centre = cc_kw;
     ROTSYNC_TRY(hh_path_words(c, ln, b));
     return true;
   }
-  const std::string kw = c.word();
-  const std::string up_kw = upper(kw);
-  if (up_kw == "L" || up_kw == "LN" || up_kw == "C" || up_kw == "CC" || up_kw == "CR") {
-    hh_cycle_def_ = false;
-    b.ln_block = up_kw == "LN";
-    b.arc_block = up_kw == "C";
-    b.radius_arc = up_kw == "CR";
-    b.set_centre = up_kw == "CC";
-    ROTSYNC_TRY(hh_path_words(c, ln, b));
-    return true;
-  }
-  return hh_keyword_block(c, kw, up_kw, ln, b);
+  return hh_keyword_block(c, std::string(kw), upper(kw), ln, b);
 }
 
 Result<bool> Reader::hh_keyword_block(HhCursor& c, const std::string& kw, const std::string& up_kw,

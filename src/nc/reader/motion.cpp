@@ -40,13 +40,11 @@ void Reader::push_point(const Vec3& tip, const std::array<double, 2>& r, double 
 
 void Reader::orient_points() {
   PendingOrientations& q = pending_;
-  std::array<double, PendingOrientations::k_block> x, y, z;
+  std::array<double, PendingOrientations::k_block> x, y, z, c1, s1, c2, s2;
   // The trig of a block at once (vectorised, as the simulator's of its commanded angles).
-  kinematics::axis_trig(q.r1.data(), q.r2.data(), q.n, q.c1.data(), q.s1.data(), q.c2.data(),
-                        q.s2.data());
+  kinematics::axis_trig(q.r1.data(), q.r2.data(), q.n, c1.data(), s1.data(), c2.data(), s2.data());
   pm_.orientation(kinematics::PointBlock{x.data(), y.data(), z.data()},
-                  kinematics::TrigBlock{{q.c1.data(), q.c2.data()}, {q.s1.data(), q.s2.data()}},
-                  q.n);
+                  kinematics::TrigBlock{{c1.data(), c2.data()}, {s1.data(), s2.data()}}, q.n);
   std::size_t j = 0;
   for (std::size_t i = oriented_; i < pts_.size(); ++i) {
     if (j < q.n && q.at[j] == i) {

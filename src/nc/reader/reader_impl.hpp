@@ -288,8 +288,9 @@ struct HhCursor {
   std::string_view line;
   std::size_t i = 0;
   std::size_t end = 0;
-  void skip();         ///< past blanks
-  std::string word();  ///< the next word, up to a blank or ';'
+  void skip();                   ///< past blanks
+  std::string_view word_view();  ///< the next word, up to a blank or ';'
+  std::string word();            ///< the same, as a string
 };
 
 /// The reader: lexes lines into Blocks and executes them on a modal machine state.
@@ -301,19 +302,24 @@ class Reader {
       travel_lo_[i] = m_.linear[i].min_mm;
       travel_hi_[i] = m_.linear[i].max_mm;
     }
+    // The least distance from the origin to a linear axis' travel limit (mm; <= 0 where the
+    // travel leaves out 0), and how far the linear axes may lie from the tool tip beyond its
+    // own distance from the origin (twice each rotary axis' centre, the tool length): a tip
+    // within the difference has its linear axes within the travel at any rotary angles.
+    double lin_reach = 0.0;
     for (std::size_t i = 0; i < 2; ++i) {
       travel_lo_[3 + i] = m_.rotary[i].min_rad;
       travel_hi_[3 + i] = m_.rotary[i].max_rad;
-      lin_reach_ += 2.0 * m_.rotary[i].centre.norm();
+      lin_reach += 2.0 * m_.rotary[i].centre.norm();
     }
-    lin_reach_ += std::abs(m_.tool_length_mm);
-    travel_radius_ = std::numeric_limits<double>::infinity();
+    lin_reach += std::abs(m_.tool_length_mm);
+    double travel_radius = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < 3; ++i) {
-      travel_radius_ = std::min({travel_radius_, -travel_lo_[i], travel_hi_[i]});
+      travel_radius = std::min({travel_radius, -travel_lo_[i], travel_hi_[i]});
     }
     // |tip| + reach below the radius, with a margin for the rounding, as |tip|^2 below a
     // square (no square root per block); none where no tip is within it.
-    const double inner = (travel_radius_ - 1e-9) / (1.0 + 1e-9) - lin_reach_;
+    const double inner = (travel_radius - 1e-9) / (1.0 + 1e-9) - lin_reach;
     inner_tip_r2_ = inner > 0.0 ? inner * inner : -1.0;
     for (char L : {'A', 'B', 'C'}) {
       rotary_of_[static_cast<std::size_t>(L - 'A')] = m_.rotary_index(L);
@@ -710,8 +716,7 @@ class Reader {
   Vec3 orient_ = Vec3::UnitZ();
   struct PendingOrientations {
     static constexpr std::size_t k_block = 256;
-    std::array<double, k_block> r1, r2;  ///< the angles (rad), their trig in orient_points
-    std::array<double, k_block> c1, s1, c2, s2;
+    std::array<double, k_block> r1, r2;   ///< the angles (rad), their trig in orient_points
     std::array<std::size_t, k_block> at;  ///< the point's index in pts_
     std::size_t n = 0;
   } pending_;
@@ -721,12 +726,8 @@ class Reader {
   /// The machine's travel limits (mm, rad; X Y Z, R1 R2): a point within them needs no
   /// further check.
   std::array<double, 5> travel_lo_{}, travel_hi_{};
-  /// The least distance from the origin to a linear axis' travel limit (mm; <= 0 where the
-  /// travel leaves out 0), and how far the linear axes may lie from the tool tip beyond its
-  /// own distance from the origin (twice each rotary axis' centre, the tool length): a tip
-  /// within the difference has its linear axes within the travel at any rotary angles.
-  double travel_radius_ = 0.0, lin_reach_ = 0.0;
-  /// The square of the largest |tip| so within (< 0: none; +inf: no travel limits).
+  /// The square of the largest |tip| whose linear axes lie within the travel at any rotary
+  /// angles (the constructor's; < 0: none; +inf: no travel limits).
   double inner_tip_r2_ = -1.0;
   /// The rotary axis (0, 1) of the words A, B, C (-1: none), at [letter - 'A'].
   std::array<int, 3> rotary_of_{-1, -1, -1};
