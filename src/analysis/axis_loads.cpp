@@ -9,11 +9,14 @@
 #include <limits>
 #include <tuple>
 
+#include "../simd_detail.hpp"
+
 namespace rotsync::analysis {
 namespace {
 
 constexpr double k_limit_slack = 1e-9;   // relative slack when comparing with a limit
 constexpr double k_travel_slack = 1e-9;  // mm or rad beyond a travel limit
+constexpr long k_sign_bit = static_cast<long>(0x8000'0000'0000'0000ULL);
 
 bool exceeds(double peak, double limit) {
   return limit > 0.0 && peak > limit * (1.0 + k_limit_slack);
@@ -303,30 +306,23 @@ void AxisLoadAccumulator::flush() {
     }
     ext[i] = e;
   }
-  // The first sample of the block where x[k] (|x[k]|) equals the block's extreme: the least
-  // index of a match, as a vectorised reduction (indices as doubles, exact below 2^53).
-  static const Lane iota = [] {
-    Lane r{};
-    for (std::size_t k = 0; k < k_block; ++k) r[k] = static_cast<double>(k);
-    return r;
-  }();
+  // The first sample of the block where x[k] (|x[k]|) equals the block's extreme (one of its
+  // samples): four at a time, up to the first group with a match.
   const auto first = [n](const double* x, double value, bool magnitude)
       __attribute__((always_inline)) {
-    double at = static_cast<double>(n);
-    if (magnitude) {
-#pragma omp simd reduction(min : at)
-      for (std::size_t k = 0; k < n; ++k) {
-        const double c = std::abs(x[k]) == value ? iota[k] : at;
-        at = c < at ? c : at;
-      }
-    } else {
-#pragma omp simd reduction(min : at)
-      for (std::size_t k = 0; k < n; ++k) {
-        const double c = x[k] == value ? iota[k] : at;
-        at = c < at ? c : at;
-      }
+    const simd::V4 v4 = ROTSYNC_SPLAT4(value);
+    const simd::M4 no_sign = {~k_sign_bit, ~k_sign_bit, ~k_sign_bit, ~k_sign_bit};
+    std::size_t k = 0;
+    for (; k + 4 <= n; k += 4) {
+      simd::V4 x4 = ROTSYNC_LOAD4(x + k);
+      if (magnitude) x4 = reinterpret_cast<simd::V4>(reinterpret_cast<simd::M4>(x4) & no_sign);
+      const simd::M4 hit = x4 == v4;
+      if ((hit[0] | hit[1] | hit[2] | hit[3]) != 0) break;
     }
-    return static_cast<std::size_t>(at);
+    for (; k < n; ++k) {
+      if ((magnitude ? std::abs(x[k]) : x[k]) == value) return k;
+    }
+    return n - 1;  // (not reached: the value is one of the block's)
   };
   const auto peak = [&](Peak & pk, const double* x, double value) __attribute__((always_inline)) {
     if (!(value > pk.value)) return;

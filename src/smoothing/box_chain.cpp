@@ -93,6 +93,20 @@ template <std::size_t K>
   for (std::size_t k = 0; k < K; ++k) sum[k] = s[k];
 }
 
+/// The ring sums of K channels (each its n slots in slot order, as ring_sum), side by side:
+/// independent chains, so the additions' latency overlaps.
+template <std::size_t K>
+[[gnu::always_inline]] inline void ring_sums(const BoxChain::Average& s, const std::size_t* ch,
+                                             double* sum) {
+  double t[K];
+  const double* r[K];
+  for (std::size_t k = 0; k < K; ++k) t[k] = 0.0, r[k] = s.ring[ch[k]].data();
+  for (std::size_t j = 0; j < s.n; ++j) {
+    for (std::size_t k = 0; k < K; ++k) t[k] += r[k][j];
+  }
+  for (std::size_t k = 0; k < K; ++k) sum[k] = t[k];
+}
+
 /// One stage over n cycles for up to k_group channels (indices `ch`, none held), in runs of
 /// cycles up to the ring's end: the differences in - slot (one loop per channel), then the
 /// running sums and their outputs (the serial part), at a wrap the sum anew from the ring in
@@ -139,10 +153,24 @@ template <std::size_t K>
     pos += m;
     if (pos == s.n) {
       pos = 0;
-      for (std::size_t k = 0; k < k_n; ++k) {
-        sum[k] = ring_sum(s.ring[ch[k]].data(), s.n);
-        out[k][m - 1] = sum[k] * s.inv;
+      switch (k_n) {
+        case 1:
+          ring_sums<1>(s, ch, sum);
+          break;
+        case 2:
+          ring_sums<2>(s, ch, sum);
+          break;
+        case 3:
+          ring_sums<3>(s, ch, sum);
+          break;
+        case 4:
+          ring_sums<4>(s, ch, sum);
+          break;
+        default:
+          ring_sums<5>(s, ch, sum);
+          break;
       }
+      for (std::size_t k = 0; k < k_n; ++k) out[k][m - 1] = sum[k] * s.inv;
     }
   }
   for (std::size_t k = 0; k < k_n; ++k) s.sum[ch[k]] = sum[k];
