@@ -35,19 +35,33 @@ struct Extremes {
 [[gnu::always_inline]] inline Extremes differences_body(const double* q, std::size_t n, double q0,
                                                         double v0, double a0, double inv, double* v,
                                                         double* a, double* j) {
-  v[0] = (q[0] - q0) * inv;
-  for (std::size_t k = 1; k < n; ++k) v[k] = (q[k] - q[k - 1]) * inv;
-  a[0] = (v[0] - v0) * inv;
-  for (std::size_t k = 1; k < n; ++k) a[k] = (v[k] - v[k - 1]) * inv;
-  j[0] = (a[0] - a0) * inv;
-  for (std::size_t k = 1; k < n; ++k) j[k] = (a[k] - a[k - 1]) * inv;
+  // The first three with the values before the block, then one pass that takes each
+  // difference from the positions (v[k - 1] and v[k - 2] again, the same arithmetic: the
+  // same bits as the value stored before) and the extremes with it.
   // From 0 for the magnitudes (a NaN difference, of an overflow, is never a peak).
   double lo = q[0], hi = q[0], mv = 0.0, ma = 0.0, mj = 0.0;
-#pragma omp simd reduction(min : lo) reduction(max : hi, mv, ma, mj)
-  for (std::size_t k = 0; k < n; ++k) {
+  const std::size_t head = std::min<std::size_t>(n, 3);
+  for (std::size_t k = 0; k < head; ++k) {
+    v[k] = (q[k] - (k == 0 ? q0 : q[k - 1])) * inv;
+    a[k] = (v[k] - (k == 0 ? v0 : v[k - 1])) * inv;
+    j[k] = (a[k] - (k == 0 ? a0 : a[k - 1])) * inv;
     lo = q[k] < lo ? q[k] : lo;
     hi = q[k] > hi ? q[k] : hi;
     const double av = std::abs(v[k]), aa = std::abs(a[k]), aj = std::abs(j[k]);
+    mv = av > mv ? av : mv;
+    ma = aa > ma ? aa : ma;
+    mj = aj > mj ? aj : mj;
+  }
+#pragma omp simd reduction(min : lo) reduction(max : hi, mv, ma, mj)
+  for (std::size_t k = 3; k < n; ++k) {
+    const double vk = (q[k] - q[k - 1]) * inv, v1 = (q[k - 1] - q[k - 2]) * inv,
+                 v2 = (q[k - 2] - q[k - 3]) * inv;
+    const double ak = (vk - v1) * inv, a1 = (v1 - v2) * inv;
+    const double jk = (ak - a1) * inv;
+    v[k] = vk, a[k] = ak, j[k] = jk;
+    lo = q[k] < lo ? q[k] : lo;
+    hi = q[k] > hi ? q[k] : hi;
+    const double av = std::abs(vk), aa = std::abs(ak), aj = std::abs(jk);
     mv = av > mv ? av : mv;
     ma = aa > ma ? aa : ma;
     mj = aj > mj ? aj : mj;

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <vector>
 
 #include "rotsync/analysis/axis_loads.hpp"
 #include "rotsync/kinematics/catalog.hpp"
@@ -139,6 +141,85 @@ TEST(AxisLoads, BlocksKeepTheFirstSampleOfAPeakAndSkipANonFiniteSample) {
   // Y never moves: the magnitude 0 is never a peak, so its sample stays at the default.
   EXPECT_EQ(l.axis[1].velocity.value, 0.0);
   EXPECT_EQ(l.axis[1].velocity.t_s, 0.0);
+}
+
+/// Peaks, travel and their samples straight from the definitions (backward differences,
+/// the first sample of the largest magnitude, the first of the extreme position), for
+/// samples k = 0 .. n - 1 at t = k * dt on line 1000 + k.
+struct Brute {
+  Peak v, a, j;
+  double min_pos = 0.0, max_pos = 0.0;
+  int min_line = 0, max_line = 0;
+};
+Brute brute_force(const std::vector<double>& q, double dt) {
+  const double inv = 1.0 / dt;
+  const std::size_t n = q.size();
+  std::vector<double> v(n, 0.0), a(n, 0.0), j(n, 0.0);
+  Brute b;
+  b.min_pos = b.max_pos = q[0];
+  b.min_line = b.max_line = 1000;
+  for (std::size_t k = 1; k < n; ++k) {
+    const int line = 1000 + static_cast<int>(k);
+    const double t = static_cast<double>(k) * dt;
+    if (q[k] < b.min_pos) b.min_pos = q[k], b.min_line = line;
+    if (q[k] > b.max_pos) b.max_pos = q[k], b.max_line = line;
+    v[k] = (q[k] - q[k - 1]) * inv;
+    if (std::abs(v[k]) > b.v.value) b.v = {std::abs(v[k]), t, line};
+    if (k >= 2) {
+      a[k] = (v[k] - v[k - 1]) * inv;
+      if (std::abs(a[k]) > b.a.value) b.a = {std::abs(a[k]), t, line};
+    }
+    if (k >= 3) {
+      j[k] = (a[k] - a[k - 1]) * inv;
+      if (std::abs(j[k]) > b.j.value) b.j = {std::abs(j[k]), t, line};
+    }
+  }
+  return b;
+}
+
+// The block path (whole blocks of finite values within the limits, the extremes found a
+// block at a time) against the definitions, bit for bit: random walks on every axis, one
+// of steps in eighths (ties everywhere: the first sample of equal peaks), one of arbitrary
+// doubles; lengths that leave a partial block.
+TEST(AxisLoads, BlocksOfRandomMotionGiveThePeaksOfTheDefinitions) {
+  const kinematics::Machine m = unlimited();
+  std::mt19937_64 rng(20261225);
+  for (const bool eighths : {true, false}) {
+    const double dt = eighths ? 1.0 : k_dt;
+    const std::size_t n = 5 * AxisLoadAccumulator::k_block + 77;
+    std::array<std::vector<double>, 5> q;
+    for (std::size_t i = 0; i < 5; ++i) {
+      std::uniform_int_distribution<int> step(-2, 2);
+      std::uniform_real_distribution<double> real(-1e-4, 1e-4);
+      q[i].resize(n);
+      q[i][0] = eighths ? 0.5 * static_cast<double>(i) : real(rng);
+      for (std::size_t k = 1; k < n; ++k) {
+        q[i][k] = q[i][k - 1] + (eighths ? 0.125 * step(rng) : real(rng));
+      }
+    }
+    AxisLoadAccumulator acc(m, dt);
+    for (std::size_t k = 0; k < n; ++k) {
+      Axes5 a;
+      for (std::size_t i = 0; i < 5; ++i) a[i] = q[i][k];
+      acc.add(static_cast<double>(k) * dt, a, 1000 + static_cast<int>(k));
+    }
+    const AxisLoads l = acc.finish();
+    for (std::size_t i = 0; i < 5; ++i) {
+      SCOPED_TRACE(::testing::Message() << "axis " << i << (eighths ? ", eighths" : ", reals"));
+      const Brute b = brute_force(q[i], dt);
+      const AxisLoad& L = l.axis[i];
+      EXPECT_EQ(L.min_pos, b.min_pos);
+      EXPECT_EQ(L.min_pos_line, b.min_line);
+      EXPECT_EQ(L.max_pos, b.max_pos);
+      EXPECT_EQ(L.max_pos_line, b.max_line);
+      for (const auto& [got, want] : {std::pair{L.velocity, b.v}, std::pair{L.accel, b.a},
+                                      std::pair{L.jerk, b.j}}) {
+        EXPECT_EQ(got.value, want.value);
+        EXPECT_EQ(got.t_s, want.t_s);
+        EXPECT_EQ(got.line, want.line);
+      }
+    }
+  }
 }
 
 Result<Path> line(double feed_mm_s, double length_mm) {
