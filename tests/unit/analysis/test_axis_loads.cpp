@@ -212,8 +212,8 @@ TEST(AxisLoads, BlocksOfRandomMotionGiveThePeaksOfTheDefinitions) {
       EXPECT_EQ(L.min_pos_line, b.min_line);
       EXPECT_EQ(L.max_pos, b.max_pos);
       EXPECT_EQ(L.max_pos_line, b.max_line);
-      for (const auto& [got, want] : {std::pair{L.velocity, b.v}, std::pair{L.accel, b.a},
-                                      std::pair{L.jerk, b.j}}) {
+      for (const auto& [got, want] :
+           {std::pair{L.velocity, b.v}, std::pair{L.accel, b.a}, std::pair{L.jerk, b.j}}) {
         EXPECT_EQ(got.value, want.value);
         EXPECT_EQ(got.t_s, want.t_s);
         EXPECT_EQ(got.line, want.line);
