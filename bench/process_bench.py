@@ -17,7 +17,8 @@ same machine); the same lines as 1 and 0.1 mm blocks (90 m) and 0.01 mm blocks (
 paths and as NC programs in every dialect; the planned scheme on 45 mm blocks against WCS;
 every series format on the 90 m line; `--control linuxcnc` on a 60 s program; `sweep` at its
 defaults on 1 and 2 jobs (wall time: the point of a second job); the NC reader on a ~55 MB
-five-axis program (MB/s). `--quick`: every case at a tenth of its size, one round, no
+five-axis program (MB/s); and, as the floor under the series formats' ratios, dd writing as
+many bytes as the line's CSV and npz files (nothing formatted). `--quick`: every case at a tenth of its size, one round, no
 callgrind (a smoke run); `--dry-run`: list the cases and their commands, run nothing.
 """
 
@@ -88,6 +89,21 @@ def generated(path: Path, argv: list[str]):
     return make
 
 
+def series_bytes(case: dict, argv: list[str], out: Path):
+    """Sets `case`'s dd command to write as many bytes as the series file of a run of `argv`
+    (run once into `out`, then removed)."""
+    def make():
+        if "args" in case:
+            return
+        subprocess.run(argv + ["--out", str(out)], check=True, stdout=subprocess.DEVNULL)
+        size = max(f.stat().st_size for f in out.iterdir() if f.suffix in (".csv", ".npz"))
+        shutil.rmtree(out)
+        case["bytes"] = size
+        case["args"] = ["dd", "if=/dev/zero", f"of={case['floor']}", "bs=1M", f"count={size}",
+                        "iflag=count_bytes", "status=none"]
+    return make
+
+
 class Sizes:
     """The lines, blocks and programs of one set of cases: `feed` times every feed (the same
     inputs in 1/feed of the cycles: callgrind), `div` divides every length and block count
@@ -150,6 +166,15 @@ def build_cases(repo: Path, work: Path, rs: str, z: Sizes) -> list[dict]:
         cases.append(dict(name=f"{line_name('long')}, --series {fmt}",
                           args=line_args(m, long, "--scheme", "mcs", "--series", fmt),
                           ref=line_name("long"), cycles=z.cycles))
+    # The floor under those two ratios: writing as many bytes as the series file has, and no
+    # more (dd of zeros to a file in the work directory; the file is removed after each run,
+    # outside its time; reading /dev/zero costs dd under 5 ms for 233 MB here).
+    for fmt in ("csv", "npz"):
+        src = next(c for c in cases if c["name"] == f"{line_name('long')}, --series {fmt}")
+        floor = dict(name=f"floor: the {fmt} file's bytes written by dd", ref=line_name("long"),
+                     cycles=None, floor=work / f"floor_{fmt}.bin")
+        floor["make"] = series_bytes(floor, [rs, *src["args"]], work / f"floor_{fmt}_out")
+        cases.append(floor)
     # The LinuxCNC control model: the reversal program for LinuxCNC's xyzbc-trt machine, 60 s
     # of motion (6*10^4 servo cycles of 1 ms), against the same program in mcs.
     lfeed = LCNC_LENGTH_MM / LCNC_SECONDS * 60.0 * z.feed * z.div
@@ -184,12 +209,21 @@ def build_cases(repo: Path, work: Path, rs: str, z: Sizes) -> list[dict]:
     return cases
 
 
-def run_once(argv: list[str], out: Path) -> tuple[float, float, float]:
+def run_case(exe: str, case: dict, out: Path) -> tuple[float, float, float]:
+    """run_once of a rotsync case, or of a floor's command as it is (its file removed after)."""
+    if "floor" not in case:
+        return run_once([exe, *case["args"]], out)
+    got = run_once(case["args"], None)
+    case["floor"].unlink(missing_ok=True)
+    return got
+
+
+def run_once(argv: list[str], out: Path | None) -> tuple[float, float, float]:
     """CPU seconds (user + system, of the process and its children), wall seconds and the
     system part of the CPU seconds (the kernel's: mostly clearing the fresh pages a run
     first writes, which varies with the host's memory state far more than the user part)."""
     t0 = time.perf_counter()
-    p = subprocess.Popen(argv + ["--out", str(out)], stdout=subprocess.DEVNULL,
+    p = subprocess.Popen(argv + (["--out", str(out)] if out else []), stdout=subprocess.DEVNULL,
                          stderr=subprocess.PIPE)
     _, status, ru = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t0
@@ -259,6 +293,10 @@ def command_text(case: dict, work: Path, repo: Path) -> str:
             a = a.replace(str(work.resolve()), "$WORK").replace(str(work), "$WORK")
             words.append(a.replace(str(repo) + "/", ""))
         return "rotsync " + " ".join(words)
+    if "floor" in case:
+        size = f"{case['bytes']}" if "bytes" in case else "N"
+        return (f"dd if=/dev/zero of=$WORK/{case['floor'].name} bs=1M count={size} "
+                f"iflag=count_bytes status=none")
     run = text(case["args"]) + " --out $WORK/out"
     if "gen" in case:
         return f"{text(case['gen'])} && {run}"
@@ -289,11 +327,12 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: list[dic
             for name in dict.fromkeys([c["ref"], c["name"]]):
                 for b, exe in order:
                     out = work / "out"
-                    t, w, k = run_once([exe, *by_name[name]["args"]], out)
+                    t, w, k = run_case(exe, by_name[name], out)
                     cpu[(b, name)].append(t)
                     wall[(b, name)].append(w)
                     system[(b, name)].append(k)
-                    cycles.setdefault(name, by_name[name]["cycles"] or summary_cycles(out))
+                    if "floor" not in by_name[name]:
+                        cycles.setdefault(name, by_name[name]["cycles"] or summary_cycles(out))
     rows = []
     for c in chosen:
         row = dict(name=c["name"], ref=c["ref"], cycles=cycles.get(c["name"]),
@@ -309,7 +348,7 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: list[dic
                 row[b]["mcycles_s"] = row["cycles"] / t / 1e6
             if "program" in c:
                 row[b]["mb_s"] = c["program"].stat().st_size / 1e6 / t
-            if a.callgrind and re.search(a.callgrind_cases, c["name"]):
+            if a.callgrind and re.search(a.callgrind_cases, c["name"]) and "floor" not in c:
                 add_instructions(row[b], c, [g[c["name"]] for g in cg_cases], bins[b], work,
                                  row["cycles"])
         rows.append(row)

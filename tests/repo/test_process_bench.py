@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """bench/process_bench.py still runs: its --dry-run lists every case issue 25 asks for, and a
---quick run of two of them (a reversal line and `sweep --jobs 2` against `--jobs 1`) writes a
-table with a row per case and positive, finite CPU and wall times. No timing is asserted.
+--quick run of three of them (a reversal line, `sweep --jobs 2` against `--jobs 1`, and dd
+writing the bytes of the line's CSV) writes a table with a row per case and positive, finite
+CPU and wall times. No timing is asserted.
 
     test_process_bench.py ROTSYNC_BINARY WORK_DIR"""
 import json
@@ -14,7 +15,8 @@ SCRIPT = Path(__file__).resolve().parents[2] / "bench" / "process_bench.py"
 WANTED = ["line 90 m", "blocks 1 mm (path)", "blocks 0.1 mm (path)", "blocks 0.01 mm (path)",
           "planned, 45 mm blocks", "line 90 m, --series csv", "line 90 m, --series npz",
           "--control linuxcnc, --series none", "sweep --jobs 1", "sweep --jobs 2",
-          "reader, five-axis program"]
+          "reader, five-axis program", "floor: the csv file's bytes written by dd",
+          "floor: the npz file's bytes written by dd"]
 WANTED += [f"blocks {s} mm (NC, {d})" for s in ("1", "0.1", "0.01")
            for d in ("fanuc", "siemens", "heidenhain", "linuxcnc")]
 
@@ -30,11 +32,12 @@ def main() -> int:
         print(f"--dry-run lists no case {missing}")
         return 1
     md = work / "quick.md"
-    out = subprocess.run(base + ["--quick", "--cases", r"^line 9 m$|^sweep --jobs 2$",
+    out = subprocess.run(base + ["--quick", "--cases",
+                                 r"^line 9 m$|^sweep --jobs 2$|^floor: the csv",
                                  "--markdown", str(md)], check=True, capture_output=True,
                          text=True, timeout=600).stdout
     rows = {r["name"]: r for r in json.loads(out)["rows"]}
-    if set(rows) != {"line 9 m", "sweep --jobs 2"}:
+    if set(rows) != {"line 9 m", "sweep --jobs 2", "floor: the csv file's bytes written by dd"}:
         print(f"--quick measured {sorted(rows)}")
         return 1
     for r in rows.values():
