@@ -588,9 +588,7 @@ double Planner::sigma_at(double t, std::size_t& k) const {
   const double dep = t_[k] + hold_[k];
   if (t <= dep) return s_[k];
   const double tau = t - dep;
-  const double h = s_[k + 1] - s_[k];
-  const double u = h > 0.0 ? (x_[k + 1] - x_[k]) / (2.0 * h) : 0.0;
-  const double s = s_[k] + std::sqrt(std::max(0.0, x_[k])) * tau + 0.5 * u * tau * tau;
+  const double s = s_[k] + root_[k] * tau + 0.5 * rate_[k] * tau * tau;
   return std::clamp(s, s_[k], s_[k + 1]);
 }
 
@@ -619,6 +617,7 @@ Result<void> Planner::verify(const kinematics::Machine& m, const kinematics::Pre
                              const std::array<std::array<double, 5>, 3>& limits,
                              std::vector<std::array<double, 3>>& bad) {
   const double dt = dt_;
+  const double inv_dt = 1.0 / dt;  // the axis loads' differences: times the cycle's inverse
   const bool programmed = blend_.programmed();
   const std::array<double, 5>& lv = limits[0];
   const std::array<double, 5>& la = limits[1];
@@ -684,14 +683,14 @@ Result<void> Planner::verify(const kinematics::Machine& m, const kinematics::Pre
     double* const acc = lanes->a.data();
     for (std::size_t j = 0; j < 5; ++j) {
       const double* const qj = lanes->q[j].data();  // qj[c + k_hist]: cycle c of the block
-      for (std::size_t c = 0; c < nb + 2; ++c) v[c] = (qj[c + 1] - qj[c]) / dt;  // v of c-2
-      for (std::size_t c = 0; c < nb + 1; ++c) acc[c] = (v[c + 1] - v[c]) / dt;  // of c-1
+      for (std::size_t c = 0; c < nb + 2; ++c) v[c] = (qj[c + 1] - qj[c]) * inv_dt;  // v of c-2
+      for (std::size_t c = 0; c < nb + 1; ++c) acc[c] = (v[c + 1] - v[c]) * inv_dt;  // of c-1
       const double Lv = lv[j], La = la[j], Lj = lj[j];
       // Counted first (a vectorised reduction); the ratios are taken only where some
       // limit is exceeded, and in the run's first block (its first cycles differ).
       std::int64_t count = 0;
       for (std::size_t c = 0; c < nb; ++c) {
-        const double jk = (acc[c + 1] - acc[c]) / dt;
+        const double jk = (acc[c + 1] - acc[c]) * inv_dt;
         count += static_cast<int>(std::abs(v[c + 2]) > Lv) |
                  static_cast<int>(std::abs(acc[c + 1]) > La) | static_cast<int>(std::abs(jk) > Lj);
       }
@@ -702,7 +701,7 @@ Result<void> Planner::verify(const kinematics::Machine& m, const kinematics::Pre
         const std::size_t ic = i + c;
         double r = ic >= 1 ? std::abs(v[c + 2]) / Lv : 0.0;
         if (ic >= 2) r = std::max(r, std::abs(acc[c + 1]) / La);
-        if (ic >= 3) r = std::max(r, std::abs((acc[c + 1] - acc[c]) / dt) / Lj);
+        if (ic >= 3) r = std::max(r, std::abs((acc[c + 1] - acc[c]) * inv_dt) / Lj);
         worst[c] = std::max(worst[c], r);
       }
     }
@@ -824,6 +823,13 @@ Result<Planner> Planner::plan_blended(BlendedPath blend, const kinematics::Machi
                     fmt::format("the axis limits allow no motion at s = {:.3f} mm", g.s[k]));
       }
       t[k + 1] = t[k] + p.hold_[k] + 2.0 * (g.s[k + 1] - g.s[k]) / v;
+    }
+    p.root_.resize(n);
+    p.rate_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double h = k + 1 < n ? p.s_[k + 1] - p.s_[k] : 0.0;
+      p.root_[k] = std::sqrt(std::max(0.0, p.x_[k]));
+      p.rate_[k] = h > 0.0 ? (p.x_[k + 1] - p.x_[k]) / (2.0 * h) : 0.0;
     }
     p.t_end_ = t[n - 1] + p.hold_[n - 1];
     p.motion_s_ = p.t_end_ + static_cast<double>(p.taps_ - 1) * dt;

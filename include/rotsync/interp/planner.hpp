@@ -176,6 +176,9 @@ class Planner final : public ReferenceGenerator {
   BlendedPath blend_;
   std::vector<double> s_, x_, t_;  ///< nodes, σ̇² at them, time of arrival at them
   std::vector<double> hold_;       ///< standstill at each node (dwell), s
+  /// Of each interval k (set with t_): σ̇ at its start, sqrt(max(0, x_[k])), and half its
+  /// σ̈, (x_[k + 1] - x_[k]) / (2 h) (0 where h = 0): sigma_at's per-cycle terms.
+  std::vector<double> root_, rate_;
   double dt_ = 0.001, t_end_ = 0.0, motion_s_ = 0.0, length_ = 0.0;
   std::size_t taps_ = 1, count_ = 0, index_ = 0, cur_ = 0;
   MovingAverage jerk_;
