@@ -93,6 +93,29 @@ template <std::size_t K>
   for (std::size_t k = 0; k < K; ++k) sum[k] = s[k];
 }
 
+/// f.template operator()<K>() for K = k (1 to k_group).
+template <class F>
+[[gnu::always_inline]] inline void by_count(std::size_t k, F&& f) {
+  static_assert(k_group == 5);
+  switch (k) {
+    case 1:
+      f.template operator()<1>();
+      break;
+    case 2:
+      f.template operator()<2>();
+      break;
+    case 3:
+      f.template operator()<3>();
+      break;
+    case 4:
+      f.template operator()<4>();
+      break;
+    default:
+      f.template operator()<5>();
+      break;
+  }
+}
+
 /// The ring sums of K channels (each its n slots in slot order, as ring_sum), side by side:
 /// independent chains, so the additions' latency overlaps.
 template <std::size_t K>
@@ -132,44 +155,16 @@ template <std::size_t K>
       out[k] = y[ch[k]] + i;
       s.ring_bits[ch[k]] = k_no_bits;
     }
-    switch (k_n) {  // inlined: built as the stage is (AVX2 or not)
-      case 1:
-        sums<1>(out, d, sum, s.inv, m);
-        break;
-      case 2:
-        sums<2>(out, d, sum, s.inv, m);
-        break;
-      case 3:
-        sums<3>(out, d, sum, s.inv, m);
-        break;
-      case 4:
-        sums<4>(out, d, sum, s.inv, m);
-        break;
-      default:
-        sums<5>(out, d, sum, s.inv, m);
-        break;
-    }
+    // (Inlined: built as the stage is, AVX2 or not.)
+    by_count(
+        k_n, [&]<std::size_t K>()
+                 __attribute__((always_inline)) { sums<K>(out, d, sum, s.inv, m); });
     i += m;
     pos += m;
     if (pos == s.n) {
       pos = 0;
-      switch (k_n) {
-        case 1:
-          ring_sums<1>(s, ch, sum);
-          break;
-        case 2:
-          ring_sums<2>(s, ch, sum);
-          break;
-        case 3:
-          ring_sums<3>(s, ch, sum);
-          break;
-        case 4:
-          ring_sums<4>(s, ch, sum);
-          break;
-        default:
-          ring_sums<5>(s, ch, sum);
-          break;
-      }
+      by_count(
+          k_n, [&]<std::size_t K>() __attribute__((always_inline)) { ring_sums<K>(s, ch, sum); });
       for (std::size_t k = 0; k < k_n; ++k) out[k][m - 1] = sum[k] * s.inv;
     }
   }
