@@ -95,10 +95,17 @@ def series_bytes(case: dict, argv: list[str], out: Path):
     def make():
         if "args" in case:
             return
-        subprocess.run(argv + ["--out", str(out)], check=True, stdout=subprocess.DEVNULL)
-        size = max(f.stat().st_size for f in out.iterdir() if f.suffix in (".csv", ".npz"))
+        run = subprocess.run(argv + ["--out", str(out)], stdout=subprocess.DEVNULL,
+                             stderr=subprocess.PIPE, text=True)
+        sizes = [f.stat().st_size for f in out.iterdir() if f.suffix in (".csv", ".npz")] \
+            if run.returncode == 0 else []
+        if not sizes:
+            sys.exit(f"{case['name']}: no series file from {shlex.join(argv)} "
+                     f"(exit {run.returncode})\n{run.stderr}")
+        size = max(sizes)
         shutil.rmtree(out)
         case["bytes"] = size
+        # (GNU dd: count in bytes with iflag=count_bytes.)
         case["args"] = ["dd", "if=/dev/zero", f"of={case['floor']}", "bs=1M", f"count={size}",
                         "iflag=count_bytes", "status=none"]
     return make
@@ -313,7 +320,7 @@ def measure(a, bins: dict, chosen: list[dict], by_name: dict, cg_cases: list[dic
             by_name[n]["make"]()
     for c in (c for g in cg_cases for c in g.values()):
         if a.callgrind and c["name"] in needed and re.search(a.callgrind_cases, c["name"]) \
-                and "make" in c:
+                and "make" in c and "floor" not in c:
             c["make"]()
     cpu = {(b, n): [] for b in bins for n in needed}
     wall = {(b, n): [] for b in bins for n in needed}

@@ -46,7 +46,8 @@ def main() -> int:
                 print(f"{r['name']}: {k} = {r['new'][k]}")
                 return 1
     table = md.read_text()
-    if "| line 9 m |" not in table or "| sweep --jobs 2 (wall) | sweep --jobs 1 |" not in table:
+    if "| line 9 m |" not in table or "| sweep --jobs 2 (wall) | sweep --jobs 1 |" not in table \
+            or "| floor: the csv file's bytes written by dd | line 90 m |" not in table:
         print(f"the table lacks a row:\n{table}")
         return 1
     return 0

@@ -179,44 +179,53 @@ Brute brute_force(const std::vector<double>& q, double dt) {
 
 // The block path (whole blocks of finite values within the limits, the extremes found a
 // block at a time) against the definitions, bit for bit: random walks on every axis, one
-// of steps in eighths (ties everywhere: the first sample of equal peaks), one of arbitrary
-// doubles; lengths that leave a partial block.
+// of steps in eighths that grow block by block (every block sets new peaks, among ties:
+// the first sample of equal peaks), one of arbitrary doubles; axis Z stops for over two
+// blocks (the held-axis path); lengths that leave a partial block of 77 samples and of 2.
 TEST(AxisLoads, BlocksOfRandomMotionGiveThePeaksOfTheDefinitions) {
   const kinematics::Machine m = unlimited();
+  constexpr std::size_t kb = AxisLoadAccumulator::k_block;
   std::mt19937_64 rng(20261225);
-  for (const bool eighths : {true, false}) {
-    const double dt = eighths ? 1.0 : k_dt;
-    const std::size_t n = 5 * AxisLoadAccumulator::k_block + 77;
-    std::array<std::vector<double>, 5> q;
-    for (std::size_t i = 0; i < 5; ++i) {
-      std::uniform_int_distribution<int> step(-2, 2);
-      std::uniform_real_distribution<double> real(-1e-4, 1e-4);
-      q[i].resize(n);
-      q[i][0] = eighths ? 0.5 * static_cast<double>(i) : real(rng);
-      for (std::size_t k = 1; k < n; ++k) {
-        q[i][k] = q[i][k - 1] + (eighths ? 0.125 * step(rng) : real(rng));
+  for (const std::size_t n : {5 * kb + 77, 4 * kb + 2}) {
+    for (const bool eighths : {true, false}) {
+      const double dt = eighths ? 1.0 : k_dt;
+      std::array<std::vector<double>, 5> q;
+      for (std::size_t i = 0; i < 5; ++i) {
+        std::uniform_int_distribution<int> step(-2, 2);
+        std::uniform_real_distribution<double> real(-1e-4, 1e-4);
+        q[i].resize(n);
+        q[i][0] = eighths ? 0.5 * static_cast<double>(i) : real(rng);
+        for (std::size_t k = 1; k < n; ++k) {
+          const bool stopped = i == 2 && k >= kb + 100 && k < 3 * kb + 30;
+          const double grow = static_cast<double>(1 + k / kb);  // exact: eighths times it
+          const double d = eighths ? 0.125 * step(rng) * grow : real(rng) * grow;
+          q[i][k] = q[i][k - 1] + (stopped ? 0.0 : d);
+        }
       }
-    }
-    AxisLoadAccumulator acc(m, dt);
-    for (std::size_t k = 0; k < n; ++k) {
-      Axes5 a;
-      for (std::size_t i = 0; i < 5; ++i) a[i] = q[i][k];
-      acc.add(static_cast<double>(k) * dt, a, 1000 + static_cast<int>(k));
-    }
-    const AxisLoads l = acc.finish();
-    for (std::size_t i = 0; i < 5; ++i) {
-      SCOPED_TRACE(::testing::Message() << "axis " << i << (eighths ? ", eighths" : ", reals"));
-      const Brute b = brute_force(q[i], dt);
-      const AxisLoad& L = l.axis[i];
-      EXPECT_EQ(L.min_pos, b.min_pos);
-      EXPECT_EQ(L.min_pos_line, b.min_line);
-      EXPECT_EQ(L.max_pos, b.max_pos);
-      EXPECT_EQ(L.max_pos_line, b.max_line);
-      for (const auto& [got, want] :
-           {std::pair{L.velocity, b.v}, std::pair{L.accel, b.a}, std::pair{L.jerk, b.j}}) {
-        EXPECT_EQ(got.value, want.value);
-        EXPECT_EQ(got.t_s, want.t_s);
-        EXPECT_EQ(got.line, want.line);
+      AxisLoadAccumulator acc(m, dt);
+      for (std::size_t k = 0; k < n; ++k) {
+        Axes5 a;
+        for (std::size_t i = 0; i < 5; ++i) a[i] = q[i][k];
+        acc.add(static_cast<double>(k) * dt, a, 1000 + static_cast<int>(k));
+      }
+      const AxisLoads l = acc.finish();
+      for (std::size_t i = 0; i < 5; ++i) {
+        SCOPED_TRACE(::testing::Message()
+                     << "axis " << i << ", " << n << " samples" << (eighths ? ", eighths" : ""));
+        const Brute b = brute_force(q[i], dt);
+        const AxisLoad& L = l.axis[i];
+        EXPECT_EQ(L.min_pos, b.min_pos);
+        EXPECT_EQ(L.min_pos_line, b.min_line);
+        EXPECT_EQ(L.max_pos, b.max_pos);
+        EXPECT_EQ(L.max_pos_line, b.max_line);
+        for (const auto& [got, want] :
+             {std::pair{L.velocity, b.v}, std::pair{L.accel, b.a}, std::pair{L.jerk, b.j}}) {
+          EXPECT_EQ(got.value, want.value);
+          EXPECT_EQ(got.t_s, want.t_s);
+          EXPECT_EQ(got.line, want.line);
+        }
+        // Peaks set after the first block (the block path's own), as the walks intend.
+        if (eighths) EXPECT_GT(b.v.t_s, static_cast<double>(kb));
       }
     }
   }
