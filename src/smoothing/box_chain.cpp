@@ -14,10 +14,17 @@ constexpr std::size_t k_run = 256;        // cycles per pass of the differences
 constexpr std::size_t k_steady_min = 16;  // shorter blocks are never checked for a held value
 constexpr std::uint64_t k_no_bits = 0x7FF8'DEAD'0000'0001ULL;  // a NaN: never a held value
 
-double ring_sum(const double* ring, std::size_t n) {
-  double s = 0.0;
-  for (std::size_t j = 0; j < n; ++j) s += ring[j];
-  return s;
+/// The sums of K rings of n slots, each from 0.0 in slot order (no rounding accumulates),
+/// side by side: independent chains, so the additions' latency overlaps.
+template <std::size_t K>
+[[gnu::always_inline]] inline void ring_sums(const double* const* rings, std::size_t n,
+                                             double* sum) {
+  double t[K];
+  for (std::size_t k = 0; k < K; ++k) t[k] = 0.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t k = 0; k < K; ++k) t[k] += rings[k][j];
+  }
+  for (std::size_t k = 0; k < K; ++k) sum[k] = t[k];
 }
 
 /// Whether all n values of x have the bits vb.
@@ -59,7 +66,7 @@ double ring_sum(const double* ring, std::size_t n) {
       std::fill_n(io + i, m - 1, sum * s.inv);
       pos = 0;
       // The ring's sum, n times v in slot order: kept from the last wrap of this value.
-      if (s.held_bits[c] != vb) s.held_bits[c] = vb, s.held_sum[c] = ring_sum(ring, s.n);
+      if (s.held_bits[c] != vb) s.held_bits[c] = vb, ring_sums<1>(&ring, s.n, &s.held_sum[c]);
       sum = s.held_sum[c];
       io[i + m - 1] = sum * s.inv;
     } else {
@@ -116,20 +123,6 @@ template <class F>
   }
 }
 
-/// The ring sums of K channels (each its n slots in slot order, as ring_sum), side by side:
-/// independent chains, so the additions' latency overlaps.
-template <std::size_t K>
-[[gnu::always_inline]] inline void ring_sums(const BoxChain::Average& s, const std::size_t* ch,
-                                             double* sum) {
-  double t[K];
-  const double* r[K];
-  for (std::size_t k = 0; k < K; ++k) t[k] = 0.0, r[k] = s.ring[ch[k]].data();
-  for (std::size_t j = 0; j < s.n; ++j) {
-    for (std::size_t k = 0; k < K; ++k) t[k] += r[k][j];
-  }
-  for (std::size_t k = 0; k < K; ++k) sum[k] = t[k];
-}
-
 /// One stage over n cycles for up to k_group channels (indices `ch`, none held), in runs of
 /// cycles up to the ring's end: the differences in - slot (one loop per channel), then the
 /// running sums and their outputs (the serial part), at a wrap the sum anew from the ring in
@@ -163,8 +156,11 @@ template <std::size_t K>
     pos += m;
     if (pos == s.n) {
       pos = 0;
+      const double* rings[k_group];
+      for (std::size_t k = 0; k < k_n; ++k) rings[k] = s.ring[ch[k]].data();
       by_count(
-          k_n, [&]<std::size_t K>() __attribute__((always_inline)) { ring_sums<K>(s, ch, sum); });
+          k_n, [&]<std::size_t K>()
+                   __attribute__((always_inline)) { ring_sums<K>(rings, s.n, sum); });
       for (std::size_t k = 0; k < k_n; ++k) out[k][m - 1] = sum[k] * s.inv;
     }
   }
